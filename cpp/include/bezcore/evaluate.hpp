@@ -1,0 +1,59 @@
+// CPU evaluation of tensor-product and triangular Bezier patches: points, derivatives, normals.
+//
+// All arithmetic is float64 whatever the input and output types (float32 results are the
+// float64 values rounded once), on SIMD lanes across points and OpenMP threads across patches.
+// Results do not depend on the instruction set or the thread count: no FMA contraction, and
+// every lane performs the scalar operation sequence of kernels/bezier_math.h.
+#pragma once
+#include <cstdint>
+#include <string>
+
+namespace bezcore {
+
+enum class Real { F32, F64 };
+
+// Where the results go; a null pointer means "not asked for". Each output is
+// P x (points per patch) x 3, C-contiguous, of type `out_type`.
+struct EvalOutputs {
+    void* points = nullptr;
+    void* normals = nullptr;
+    void* du = nullptr;
+    void* dv = nullptr;
+    void* duu = nullptr;
+    void* duv = nullptr;
+    void* dvv = nullptr;
+};
+
+struct EvalJob {
+    const void* ctrl = nullptr;  // P x (control points per patch) x dim, C-contiguous
+    Real ctrl_type = Real::F64;
+    long patches = 0;
+    int degu = 0, degv = 0;  // triangles: degu = total degree
+    int dim = 3;             // 3, or 4 for homogeneous rational points
+    // Sampling: grid > 0 samples a regular grid (tensor: grid x grid; triangles: grid (grid+1)/2
+    // points in BezierView order); otherwise `params` holds `nparams` points:
+    // tensor (u, v) pairs, triangles barycentric (u, v, w) triples.
+    int grid = 0;
+    const double* params = nullptr;
+    long nparams = 0;
+    int derivatives = 0;  // 0, 1 or 2
+    bool normals = false;
+    Real out_type = Real::F32;
+    EvalOutputs out;
+    // PN kinds: a separate normal patch gives the normals (same sampling), dim 3.
+    const void* normal_ctrl = nullptr;
+    int ndegu = 0, ndegv = 0;
+    int threads = 0;  // 0: the current default
+};
+
+// Numbers of points per patch the job produces.
+long samples_per_patch(const EvalJob& job, bool triangular);
+
+// Throw EvaluationError for a bad job (degrees, dims, a rational weight vanishing in the domain);
+// otherwise fill the outputs. Both release no locks and allocate nothing per point.
+void evaluate_tensor(const EvalJob& job);
+// Only the checks (degrees, dims, rational weights), for backends that compute elsewhere.
+void check_evaluation(const EvalJob& job, bool triangular);
+void evaluate_triangles(const EvalJob& job);
+
+}  // namespace bezcore

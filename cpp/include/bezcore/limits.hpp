@@ -1,0 +1,17 @@
+// Explicit limits on what the loaders accept; documented in docs/LIMITS.md and configurable
+// from Python (bezcore.load(..., max_degree=, max_file_bytes=, max_values=)).
+#pragma once
+#include <cstdint>
+
+namespace bezcore {
+
+struct LoadLimits {
+    int max_degree = 64;                          // per direction, for every patch kind
+    std::int64_t max_file_bytes = 1LL << 30;      // 1 GiB of text
+    std::int64_t max_values = 1LL << 28;          // numbers stored for the whole scene (2 GiB as float64)
+};
+
+// Degrees the evaluators accept (private scratch arrays in the kernels are sized by it).
+constexpr int kMaxEvalDegree = 64;
+
+}  // namespace bezcore

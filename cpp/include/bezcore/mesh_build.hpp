@@ -1,0 +1,31 @@
+// Mesh pieces the C++ core builds: triangulated polyhedra and mesh files.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace bezcore {
+
+// Fan-triangulates each face of a polyhedron (faces are assumed convex, as in BezierView) and
+// gives every face its own vertices carrying the face's Newell normal (flat shading).
+struct FlatMesh {
+    std::vector<float> vertices, normals;  // V x 3
+    std::vector<std::int32_t> triangles;   // T x 3
+    std::vector<std::int32_t> face_of_triangle;
+};
+FlatMesh triangulate_polyhedron(const double* vertices, long nverts, const std::int32_t* offsets,
+                                long nfaces, const std::int32_t* indices);
+
+struct MeshView {
+    const float* vertices = nullptr;
+    const float* normals = nullptr;  // optional
+    long nverts = 0;
+    const std::int32_t* triangles = nullptr;
+    long ntris = 0;
+    const std::int32_t* patch_ids = nullptr;  // optional, per triangle
+};
+// .obj (text, "v", "vn", "f i//i") or .ply (binary little-endian, with normals and patch ids).
+// Throws std::runtime_error naming the path when the file cannot be written.
+void save_mesh(const std::string& path, const MeshView& mesh);
+
+}  // namespace bezcore

@@ -1,0 +1,44 @@
+// Whitespace-separated token scanner over an in-memory text, tracking 1-based line and column
+// so that every parse error can say exactly where it happened.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+namespace bezcore {
+
+struct Token {
+    std::string_view text;  // empty at end of input
+    long line = 0, column = 0;
+    bool at_end() const { return text.empty(); }
+};
+
+class TextScanner {
+public:
+    TextScanner(std::string_view text, std::string path) : text_(text), path_(std::move(path)) {}
+
+    // Next token; an empty token at the end of the input.
+    Token next();
+    // Peek without consuming.
+    Token peek();
+    // The rest of the current line after the last token (without the newline), consumed.
+    Token rest_of_line();
+    // Bytes left after the current position (an upper bound on how many tokens can follow).
+    std::size_t bytes_left() const { return text_.size() - pos_; }
+
+    // Typed reads that throw ParseError naming `what` on failure.
+    std::int64_t read_int(const std::string& what, std::int64_t lo, std::int64_t hi);
+    double read_double(const std::string& what);
+
+    [[noreturn]] void fail(const Token& at, const std::string& expected) const;
+    const std::string& path() const { return path_; }
+
+private:
+    void skip_space();
+    std::string_view text_;
+    std::string path_;
+    std::size_t pos_ = 0;
+    long line_ = 1, column_ = 1;
+};
+
+}  // namespace bezcore

@@ -1,0 +1,328 @@
+// Every pybind11 line of bezcore, and nothing else: conversions between NumPy and the core's
+// plain data, GIL release around the heavy calls, and the exception mapping.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <stdexcept>
+
+#include "bezcore/cpu_features.hpp"
+#include "bezcore/errors.hpp"
+#include "bezcore/evaluate.hpp"
+#include "bezcore/loaders.hpp"
+#include "bezcore/mesh_build.hpp"
+#include "bezcore/store_rate.hpp"
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+namespace py = pybind11;
+using namespace bezcore;
+
+namespace {
+
+// Hands a vector to NumPy without copying: the array owns it through a capsule.
+template <typename T>
+py::array_t<T> to_numpy(std::vector<T>&& v, std::vector<py::ssize_t> shape) {
+    auto* heap = new std::vector<T>(std::move(v));
+    py::capsule owner(heap, [](void* p) { delete static_cast<std::vector<T>*>(p); });
+    return py::array_t<T>(shape, heap->data(), owner);
+}
+
+py::dict scene_to_python(SceneData&& s) {
+    py::dict out;
+    out["source"] = s.source;
+    out["patch_count"] = s.patch_count;
+    py::list groups;
+    for (const Group& g : s.groups) {
+        py::dict d;
+        d["name"] = g.name;
+        d["color"] = g.color;
+        d["subdivision"] = g.subdivision < 0 ? py::object(py::none()) : py::object(py::int_(g.subdivision));
+        d["line"] = g.line;
+        groups.append(d);
+    }
+    out["groups"] = groups;
+    py::list buckets;
+    for (PatchBucket& b : s.buckets) {
+        py::dict d;
+        const py::ssize_t P = b.count();
+        const bool tri = is_triangular(b.kind);
+        d["kind"] = static_cast<int>(b.kind);
+        d["degree"] = tri ? py::object(py::int_(b.degu)) : py::object(py::make_tuple(b.degu, b.degv));
+        std::vector<py::ssize_t> shape = tri ? std::vector<py::ssize_t>{P, b.points_per_patch(), b.dim}
+                                             : std::vector<py::ssize_t>{P, b.degu + 1, b.degv + 1, b.dim};
+        d["points"] = to_numpy(std::move(b.points), shape);
+        if (b.normals_per_patch() > 0) {
+            d["normal_degree"] = tri ? py::object(py::int_(b.ndegu)) : py::object(py::make_tuple(b.ndegu, b.ndegv));
+            std::vector<py::ssize_t> nshape = tri ? std::vector<py::ssize_t>{P, b.normals_per_patch(), 3}
+                                                  : std::vector<py::ssize_t>{P, b.ndegu + 1, b.ndegv + 1, 3};
+            d["normals"] = to_numpy(std::move(b.normals), nshape);
+        } else {
+            d["normal_degree"] = py::none();
+            d["normals"] = py::none();
+        }
+        d["patch_index"] = to_numpy(std::move(b.patch_index), {P});
+        d["group"] = to_numpy(std::move(b.group), {P});
+        buckets.append(d);
+    }
+    out["buckets"] = buckets;
+    py::list polys;
+    for (Polyhedron& p : s.polyhedra) {
+        py::dict d;
+        const py::ssize_t nv = static_cast<py::ssize_t>(p.vertices.size() / 3);
+        const py::ssize_t no = static_cast<py::ssize_t>(p.face_offsets.size());
+        const py::ssize_t ni = static_cast<py::ssize_t>(p.face_indices.size());
+        d["vertices"] = to_numpy(std::move(p.vertices), {nv, 3});
+        d["face_offsets"] = to_numpy(std::move(p.face_offsets), {no});
+        d["face_indices"] = to_numpy(std::move(p.face_indices), {ni});
+        d["patch_index"] = p.patch_index;
+        d["group"] = p.group;
+        polys.append(d);
+    }
+    out["polyhedra"] = polys;
+    return out;
+}
+
+LoadLimits make_limits(int max_degree, std::int64_t max_file_bytes, std::int64_t max_values) {
+    LoadLimits l;
+    if (max_degree < 1 || max_degree > kMaxEvalDegree)
+        throw std::invalid_argument("max_degree must be between 1 and " + std::to_string(kMaxEvalDegree));
+    if (max_file_bytes < 0 || max_values < 0) throw std::invalid_argument("limits must be non-negative");
+    l.max_degree = max_degree;
+    l.max_file_bytes = max_file_bytes;
+    l.max_values = max_values;
+    return l;
+}
+
+py::dict load(const std::string& path, const std::string& format, int max_degree,
+              std::int64_t max_file_bytes, std::int64_t max_values) {
+    LoadLimits limits = make_limits(max_degree, max_file_bytes, max_values);
+    SceneData s;
+    {
+        py::gil_scoped_release release;
+        s = load_scene(path, format, limits);
+    }
+    return scene_to_python(std::move(s));
+}
+
+py::dict parse_text(const std::string& text, const std::string& format, const std::string& path,
+                    int max_degree, std::int64_t max_file_bytes, std::int64_t max_values) {
+    LoadLimits limits = make_limits(max_degree, max_file_bytes, max_values);
+    SceneData s;
+    {
+        py::gil_scoped_release release;
+        if (format == "bv") s = parse_bv(text, path, limits);
+        else if (format == "obj") s = parse_obj(text, path, limits);
+        else if (format == "off") s = parse_off(text, path, limits);
+        else throw std::invalid_argument("format must be 'bv', 'obj' or 'off'");
+    }
+    return scene_to_python(std::move(s));
+}
+
+Real real_of(const py::array& a, const char* what) {
+    if (a.dtype().is(py::dtype::of<float>())) return Real::F32;
+    if (a.dtype().is(py::dtype::of<double>())) return Real::F64;
+    throw std::invalid_argument(std::string(what) + " must be float32 or float64");
+}
+
+void require_c_contiguous(const py::array& a, const char* what) {
+    if (!(a.flags() & py::array::c_style)) throw std::invalid_argument(std::string(what) + " must be C-contiguous");
+}
+
+// outputs: dict name -> writeable C-contiguous array of P x samples x 3 of the output dtype.
+void evaluate(const py::array& ctrl, bool triangular, int degu, int degv, int grid,
+              const py::object& params, int derivatives, bool normals, const py::dict& outputs,
+              const py::object& normal_ctrl, int ndegu, int ndegv, int threads) {
+    require_c_contiguous(ctrl, "control points");
+    EvalJob job;
+    job.ctrl = ctrl.data();
+    job.ctrl_type = real_of(ctrl, "control points");
+    job.patches = ctrl.ndim() > 0 ? static_cast<long>(ctrl.shape(0)) : 0;
+    job.degu = degu;
+    job.degv = triangular ? degu : degv;
+    job.dim = static_cast<int>(ctrl.shape(ctrl.ndim() - 1));
+    const long npts = triangular ? static_cast<long>(degu + 1) * (degu + 2) / 2 : static_cast<long>(degu + 1) * (degv + 1);
+    if (static_cast<long>(ctrl.size()) != job.patches * npts * job.dim)
+        throw std::invalid_argument("control point array does not match the degrees");
+    job.grid = grid;
+    py::array_t<double, py::array::c_style> par;
+    if (!params.is_none()) {
+        par = py::array_t<double, py::array::c_style>::ensure(params);
+        if (!par) throw std::invalid_argument("parameters must be a float64 array");
+        const int width = triangular ? 3 : 2;
+        if (par.ndim() != 2 || par.shape(1) != width)
+            throw std::invalid_argument(triangular ? "bary must have shape (K, 3)" : "uv must have shape (K, 2)");
+        job.params = par.data();
+        job.nparams = static_cast<long>(par.shape(0));
+    }
+    job.derivatives = derivatives;
+    job.normals = normals;
+    job.threads = threads;
+    py::array nctrl;
+    if (!normal_ctrl.is_none()) {
+        nctrl = py::array::ensure(normal_ctrl);
+        require_c_contiguous(nctrl, "normal control points");
+        if (!nctrl.dtype().is(ctrl.dtype())) throw std::invalid_argument("normal patches must have the dtype of the points");
+        const long nn = triangular ? static_cast<long>(ndegu + 1) * (ndegu + 2) / 2 : static_cast<long>(ndegu + 1) * (ndegv + 1);
+        if (static_cast<long>(nctrl.size()) != job.patches * nn * 3)
+            throw std::invalid_argument("normal patch array does not match its degrees");
+        job.normal_ctrl = nctrl.data();
+        job.ndegu = ndegu;
+        job.ndegv = triangular ? ndegu : ndegv;
+    }
+    const long expected = job.patches * samples_per_patch(job, triangular) * 3;
+    bool first = true;
+    for (auto item : outputs) {
+        std::string name = py::str(item.first);
+        py::array a = py::reinterpret_borrow<py::array>(item.second);
+        require_c_contiguous(a, ("output '" + name + "'").c_str());
+        if (!a.writeable()) throw std::invalid_argument("output '" + name + "' is read-only");
+        Real r = real_of(a, ("output '" + name + "'").c_str());
+        if (first) job.out_type = r;
+        if (r != job.out_type) throw std::invalid_argument("all outputs must have one dtype");
+        first = false;
+        if (static_cast<long>(a.size()) != expected)
+            throw std::invalid_argument("output '" + name + "' has " + std::to_string(a.size()) + " values, expected " + std::to_string(expected));
+        void* ptr = a.mutable_data();
+        if (name == "points") job.out.points = ptr;
+        else if (name == "normals") job.out.normals = ptr;
+        else if (name == "du") job.out.du = ptr;
+        else if (name == "dv") job.out.dv = ptr;
+        else if (name == "duu") job.out.duu = ptr;
+        else if (name == "duv") job.out.duv = ptr;
+        else if (name == "dvv") job.out.dvv = ptr;
+        else throw std::invalid_argument("unknown output '" + name + "'");
+    }
+    if ((job.out.du || job.out.dv) && derivatives < 1) throw std::invalid_argument("du/dv need derivatives >= 1");
+    if ((job.out.duu || job.out.duv || job.out.dvv) && derivatives < 2) throw std::invalid_argument("second derivatives need derivatives = 2");
+    if (job.out.normals && !normals) throw std::invalid_argument("a normals output needs normals=True");
+    py::gil_scoped_release release;
+    if (triangular) evaluate_triangles(job);
+    else evaluate_tensor(job);
+}
+
+// The checks evaluate() makes, without evaluating: for the OpenCL backend.
+void check_patches(const py::array& ctrl, bool triangular, int degu, int degv) {
+    require_c_contiguous(ctrl, "control points");
+    EvalJob job;
+    job.ctrl = ctrl.data();
+    job.ctrl_type = real_of(ctrl, "control points");
+    job.patches = ctrl.ndim() > 0 ? static_cast<long>(ctrl.shape(0)) : 0;
+    job.degu = degu;
+    job.degv = triangular ? degu : degv;
+    job.dim = static_cast<int>(ctrl.shape(ctrl.ndim() - 1));
+    py::gil_scoped_release release;
+    check_evaluation(job, triangular);
+}
+
+py::dict info() {
+    py::dict d;
+    d["version"] = BEZCORE_VERSION;
+    d["simd"] = isa_name(active_isa());
+    py::list isas;
+    for (Isa i : supported_isas()) isas.append(isa_name(i));
+    d["simd_supported"] = isas;
+    d["threads"] = default_threads();
+#ifdef _OPENMP
+    d["openmp"] = true;
+    d["max_threads"] = omp_get_num_procs();
+#else
+    d["openmp"] = false;
+    d["max_threads"] = 1;
+#endif
+    d["max_degree"] = kMaxEvalDegree;
+    return d;
+}
+
+py::dict triangulate(const py::array_t<double, py::array::c_style | py::array::forcecast>& vertices,
+                     const py::array_t<std::int32_t, py::array::c_style | py::array::forcecast>& offsets,
+                     const py::array_t<std::int32_t, py::array::c_style | py::array::forcecast>& indices) {
+    const long nv = static_cast<long>(vertices.size() / 3);
+    const long nf = static_cast<long>(offsets.size()) - 1;
+    for (long f = 0; f < nf; ++f)
+        if (offsets.data()[f] > offsets.data()[f + 1] || offsets.data()[f + 1] > indices.size())
+            throw std::invalid_argument("face offsets are not increasing within the index array");
+    for (py::ssize_t i = 0; i < indices.size(); ++i)
+        if (indices.data()[i] < 0 || indices.data()[i] >= nv) throw std::invalid_argument("face index out of range");
+    FlatMesh m;
+    {
+        py::gil_scoped_release release;
+        m = triangulate_polyhedron(vertices.data(), nv, offsets.data(), nf, indices.data());
+    }
+    py::dict d;
+    const py::ssize_t V = static_cast<py::ssize_t>(m.vertices.size() / 3);
+    const py::ssize_t T = static_cast<py::ssize_t>(m.triangles.size() / 3);
+    d["vertices"] = to_numpy(std::move(m.vertices), {V, 3});
+    d["normals"] = to_numpy(std::move(m.normals), {V, 3});
+    d["triangles"] = to_numpy(std::move(m.triangles), {T, 3});
+    d["face"] = to_numpy(std::move(m.face_of_triangle), {T});
+    return d;
+}
+
+void save_mesh_py(const std::string& path, const py::array_t<float, py::array::c_style>& vertices,
+                  const py::object& normals, const py::array_t<std::int32_t, py::array::c_style>& triangles,
+                  const py::object& patch_ids) {
+    MeshView v;
+    v.vertices = vertices.data();
+    v.nverts = static_cast<long>(vertices.size() / 3);
+    v.triangles = triangles.data();
+    v.ntris = static_cast<long>(triangles.size() / 3);
+    for (py::ssize_t i = 0; i < triangles.size(); ++i)
+        if (triangles.data()[i] < 0 || triangles.data()[i] >= v.nverts) throw std::invalid_argument("triangle index out of range");
+    py::array_t<float, py::array::c_style> n;
+    py::array_t<std::int32_t, py::array::c_style> ids;
+    if (!normals.is_none()) {
+        n = normals.cast<py::array_t<float, py::array::c_style>>();
+        if (n.size() != vertices.size()) throw std::invalid_argument("normals must match vertices");
+        v.normals = n.data();
+    }
+    if (!patch_ids.is_none()) {
+        ids = patch_ids.cast<py::array_t<std::int32_t, py::array::c_style>>();
+        if (ids.size() != v.ntris) throw std::invalid_argument("patch_ids must match triangles");
+        v.patch_ids = ids.data();
+    }
+    py::gil_scoped_release release;
+    save_mesh(path, v);
+}
+
+void fill(py::array_t<float, py::array::c_style>& buf, float value, int threads) {
+    float* p = buf.mutable_data();
+    std::size_t n = static_cast<std::size_t>(buf.size());
+    py::gil_scoped_release release;
+    parallel_fill(p, n, value, threads);
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_core, m) {
+    m.doc() = "bezcore's C++ core (use the bezcore package, not this module)";
+    py::register_exception_translator([](std::exception_ptr p) {
+        try {
+            if (p) std::rethrow_exception(p);
+        } catch (const ParseError& e) {
+            py::object cls = py::module_::import("bezcore.errors").attr("ParseError");
+            py::object exc = cls(e.what(), e.path, e.line, e.column, e.expected, e.found);
+            PyErr_SetObject(cls.ptr(), exc.ptr());
+        } catch (const EvaluationError& e) {
+            py::object cls = py::module_::import("bezcore.errors").attr("EvaluationError");
+            PyErr_SetObject(cls.ptr(), cls(e.what()).ptr());
+        }
+    });
+    m.def("load", &load, py::arg("path"), py::arg("format"), py::arg("max_degree"),
+          py::arg("max_file_bytes"), py::arg("max_values"));
+    m.def("parse_text", &parse_text, py::arg("text"), py::arg("format"), py::arg("path"),
+          py::arg("max_degree"), py::arg("max_file_bytes"), py::arg("max_values"));
+    m.def("evaluate", &evaluate, py::arg("ctrl"), py::arg("triangular"), py::arg("degu"), py::arg("degv"),
+          py::arg("grid"), py::arg("params"), py::arg("derivatives"), py::arg("normals"), py::arg("outputs"),
+          py::arg("normal_ctrl"), py::arg("ndegu"), py::arg("ndegv"), py::arg("threads"));
+    m.def("check_patches", &check_patches, py::arg("ctrl"), py::arg("triangular"), py::arg("degu"), py::arg("degv"));
+    m.def("info", &info);
+    m.def("set_simd", &set_isa, py::arg("name"));
+    m.def("set_num_threads", &set_default_threads, py::arg("n"));
+    m.def("triangulate_polyhedron", &triangulate, py::arg("vertices"), py::arg("face_offsets"), py::arg("face_indices"));
+    m.def("save_mesh", &save_mesh_py, py::arg("path"), py::arg("vertices"), py::arg("normals"),
+          py::arg("triangles"), py::arg("patch_ids"));
+    m.def("parallel_fill", &fill, py::arg("buffer"), py::arg("value"), py::arg("threads"));
+}

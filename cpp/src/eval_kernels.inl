@@ -1,0 +1,459 @@
+// Evaluation kernels, compiled once per instruction set: eval_isa_<name>.cpp defines
+// BEZCORE_ISA_NS and includes this file under its own compiler flags. All math comes from
+// kernels/bezier_math.h (namespace f64); this file only arranges it for SIMD lanes and writes
+// the results. Every lane performs the scalar operation sequence, so results are identical
+// across instruction sets.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+#include "bezcore/bezier_math.hpp"
+#include "bezcore/limits.hpp"
+#include "eval_plan.hpp"
+
+namespace bezcore {
+namespace BEZCORE_ISA_NS {
+namespace {
+
+constexpr int kChunk = 32;  // grid columns per SIMD block
+constexpr int f64_scratch_max = 6 * (kMaxEvalDegree + 1) + 3 * (kMaxEvalDegree + 1) * 4;
+constexpr int tri_scratch_max = (kMaxEvalDegree + 1) * (kMaxEvalDegree + 2) / 2;
+
+struct Scratch {
+    std::vector<double> ctrl, nctrl, r0, r1, r2, row, tmp;
+};
+
+void load_ctrl(const void* base, Real type, long offset, long count, double* out) {
+    if (type == Real::F64) {
+        std::memcpy(out, static_cast<const double*>(base) + offset, sizeof(double) * count);
+    } else {
+        const float* f = static_cast<const float*>(base) + offset;
+        for (long i = 0; i < count; ++i) out[i] = f[i];
+    }
+}
+
+template <typename OutT>
+inline void store3(void* base, long index, const double* v) {
+    OutT* o = static_cast<OutT*>(base) + index * 3;
+    o[0] = static_cast<OutT>(v[0]);
+    o[1] = static_cast<OutT>(v[1]);
+    o[2] = static_cast<OutT>(v[2]);
+}
+
+// Per-patch constants for the normal rule: the degeneracy threshold and the fallback normal.
+struct PatchFrame {
+    double tiny = 0;     // |S_u x S_v| at or below this counts as degenerate
+    double wtiny = 0;    // |w| at or below this counts as a vanishing weight
+    double fallback[3] = {0, 0, 1};
+};
+
+// corners: indices of the control points at the (0,0), (m,0), (0,n), (m,n) corners (tensor) or
+// the three corners (triangle, last repeated).
+PatchFrame patch_frame(const double* C, long npts, int dim, const long corners[4]) {
+    PatchFrame f;
+    double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+    double wmax = 0;
+    for (long i = 0; i < npts; ++i) {
+        double w = dim == 4 ? C[i * dim + 3] : 1.0;
+        wmax = std::max(wmax, std::fabs(w));
+        if (w == 0) continue;
+        for (int c = 0; c < 3; ++c) {
+            double x = C[i * dim + c] / w;
+            lo[c] = std::min(lo[c], x);
+            hi[c] = std::max(hi[c], x);
+        }
+    }
+    double ext = 0;
+    for (int c = 0; c < 3; ++c)
+        if (hi[c] >= lo[c]) ext = std::max(ext, hi[c] - lo[c]);
+    f.tiny = 1e-10 * ext * ext;
+    f.wtiny = 1e-12 * wmax;
+    double p[4][3];
+    for (int k = 0; k < 4; ++k) {
+        double w = dim == 4 ? C[corners[k] * dim + 3] : 1.0;
+        if (w == 0) w = 1;
+        for (int c = 0; c < 3; ++c) p[k][c] = C[corners[k] * dim + c] / w;
+    }
+    double a[3], b[3];
+    for (int c = 0; c < 3; ++c) {
+        a[c] = p[3][c] - p[0][c];  // diagonal (0,0) -> (m,n)
+        b[c] = p[2][c] - p[1][c];  // diagonal (m,0) -> (0,n)
+    }
+    f64::cross(b, a, f.fallback);  // orientation of S_u x S_v for a planar bilinear patch
+    if (corners[3] == corners[2]) {  // triangle: (p1 - p0) x (p2 - p0)
+        for (int c = 0; c < 3; ++c) {
+            a[c] = p[1][c] - p[0][c];
+            b[c] = p[2][c] - p[0][c];
+        }
+        f64::cross(a, b, f.fallback);
+    }
+    return f;
+}
+
+// Homogeneous blocks (dim values each: H, H_u, H_v, H_uu, H_uv, H_vv) -> Euclidean blocks of 3.
+// Returns false where the weight vanishes.
+template <int DIM>
+inline bool project(const double* h, int need, double wtiny, double* e) {
+    if (DIM == 3) {
+        int blocks = need >= 2 ? 6 : (need >= 1 ? 3 : 1);
+        for (int q = 0; q < 3 * blocks; ++q) e[q] = h[q];
+        return true;
+    }
+    if (!(std::fabs(h[3]) > wtiny)) return false;
+    f64::rational_derivs(need, h, h + 4, h + 8, h + 12, h + 16, h + 20, e, e + 3, e + 6, e + 9,
+                         e + 12, e + 15);
+    return true;
+}
+
+// Unit normal at one point with the degenerate rule; `second` fills e + 9 .. e + 17 (S_uu,
+// S_uv, S_vv) on demand, only when the point turns out degenerate.
+template <typename Second>
+inline void normal_at(double* e, const PatchFrame& fr, double du, double dv, bool have_second,
+                      Second second, double* n) {
+    double c[3];
+    f64::cross(e + 3, e + 6, c);
+    if (f64::dot3(c, c) > fr.tiny * fr.tiny) {
+        double inv = 1.0 / std::sqrt(f64::dot3(c, c));
+        for (int k = 0; k < 3; ++k) n[k] = c[k] * inv;
+        return;
+    }
+    if (!have_second) second(e);
+    f64::unit_normal(e + 3, e + 6, e + 9, e + 12, e + 15, du, dv, fr.tiny, fr.fallback, n);
+}
+
+// ---------------------------------------------------------------------------------------
+// Tensor-product patches on a grid: separable, SIMD across the columns of a block.
+template <typename OutT, int DIM, int MC, int NC, int NEED>
+void tensor_grid_patch(EvalPlan& plan, long p, Scratch& s) {
+    const EvalJob& job = *plan.job;
+    const int m = MC >= 0 ? MC : job.degu;
+    const int n = NC >= 0 ? NC : job.degv;
+    const int N = job.grid;
+    const long per = static_cast<long>(N) * N;
+    const long npts = static_cast<long>(m + 1) * (n + 1);
+    const bool normals = job.normals;
+    const bool second_rows = NEED >= 2 || normals;  // R2 rows feed S_vv (and degenerate normals)
+    double* C = s.ctrl.data();
+    load_ctrl(job.ctrl, job.ctrl_type, p * npts * DIM, npts * DIM, C);
+    const long corners[4] = {0, static_cast<long>(m) * (n + 1), n, npts - 1};
+    const PatchFrame fr = patch_frame(C, npts, DIM, corners);
+    double* R0 = s.r0.data();
+    double* R1 = s.r1.data();
+    double* R2 = s.r2.data();
+    // SoA row buffers: 6 blocks x 3 components x kChunk, plus normals
+    double* E = s.row.data();
+    double* NR = E + 18 * kChunk;
+    const long pn_npts = job.normal_ctrl ? static_cast<long>(job.ndegu + 1) * (job.ndegv + 1) : 0;
+    if (pn_npts) load_ctrl(job.normal_ctrl, job.ctrl_type, p * pn_npts * 3, pn_npts * 3, s.nctrl.data());
+
+    for (int j0 = 0; j0 < N; j0 += kChunk) {
+        const int cw = std::min(kChunk, N - j0);
+        // Stage 1: contract each control row with the v basis, for the block's columns.
+        for (int a = 0; a <= m; ++a) {
+            for (int c = 0; c < DIM; ++c) {
+                const double* row = C + static_cast<long>(a) * (n + 1) * DIM + c;
+                double* r0 = R0 + (a * DIM + c) * kChunk;
+                double* r1 = R1 + (a * DIM + c) * kChunk;
+                double* r2 = R2 + (a * DIM + c) * kChunk;
+                const double* b0 = plan.bv.lane[0].data() + j0;
+                const double* b1 = plan.bv.lane[1].data() + j0;
+                const double* b2 = plan.bv.lane[2].data() + j0;
+#pragma omp simd
+                for (int jj = 0; jj < cw; ++jj) r0[jj] = f64::sym_dot(n, row, DIM, b0 + jj, N);
+                if (NEED >= 1) {
+#pragma omp simd
+                    for (int jj = 0; jj < cw; ++jj) r1[jj] = f64::sym_dot(n, row, DIM, b1 + jj, N);
+                }
+                if (second_rows) {
+#pragma omp simd
+                    for (int jj = 0; jj < cw; ++jj) r2[jj] = f64::sym_dot(n, row, DIM, b2 + jj, N);
+                }
+            }
+        }
+        // Stage 2: contract the rows with the u basis, one output row at a time.
+        for (int i = 0; i < N; ++i) {
+            const double* bu0 = plan.bu.point[0].data() + static_cast<long>(i) * (m + 1);
+            const double* bu1 = plan.bu.point[1].data() + static_cast<long>(i) * (m + 1);
+            const double* bu2 = plan.bu.point[2].data() + static_cast<long>(i) * (m + 1);
+            int bad = 0;
+#pragma omp simd reduction(| : bad)
+            for (int jj = 0; jj < cw; ++jj) {
+                double h[6 * DIM], e[18];
+                for (int c = 0; c < DIM; ++c) {
+                    h[c] = f64::sym_dot(m, R0 + c * kChunk + jj, DIM * kChunk, bu0, 1);
+                    if (NEED >= 1) {
+                        h[DIM + c] = f64::sym_dot(m, R0 + c * kChunk + jj, DIM * kChunk, bu1, 1);
+                        h[2 * DIM + c] = f64::sym_dot(m, R1 + c * kChunk + jj, DIM * kChunk, bu0, 1);
+                    }
+                    if (NEED >= 2) {
+                        h[3 * DIM + c] = f64::sym_dot(m, R0 + c * kChunk + jj, DIM * kChunk, bu2, 1);
+                        h[4 * DIM + c] = f64::sym_dot(m, R1 + c * kChunk + jj, DIM * kChunk, bu1, 1);
+                        h[5 * DIM + c] = f64::sym_dot(m, R2 + c * kChunk + jj, DIM * kChunk, bu0, 1);
+                    }
+                }
+                bool ok = project<DIM>(h, NEED, fr.wtiny, e);
+                bad |= ok ? 0 : 1;
+                for (int q = 0; q < 3 * (NEED >= 2 ? 6 : (NEED >= 1 ? 3 : 1)); ++q) E[q * kChunk + jj] = e[q];
+            }
+            if (bad) {
+                long expected = -1;
+                plan.bad_weight.compare_exchange_strong(expected, p);
+                return;
+            }
+            if (normals && !pn_npts) {
+                const double u = grid_s(i, N);
+#pragma omp simd
+                for (int jj = 0; jj < cw; ++jj) {
+                    double su[3], sv[3], c[3];
+                    for (int k = 0; k < 3; ++k) {
+                        su[k] = E[(3 + k) * kChunk + jj];
+                        sv[k] = E[(6 + k) * kChunk + jj];
+                    }
+                    f64::cross(su, sv, c);
+                    double len2 = f64::dot3(c, c);
+                    double inv = len2 > fr.tiny * fr.tiny ? 1.0 / std::sqrt(len2) : 0.0;
+                    for (int k = 0; k < 3; ++k) NR[k * kChunk + jj] = c[k] * inv;
+                }
+                // Degenerate points (a collapsed edge): limit normal from second derivatives.
+                for (int jj = 0; jj < cw; ++jj) {
+                    if (NR[jj] != 0.0 || NR[kChunk + jj] != 0.0 || NR[2 * kChunk + jj] != 0.0) continue;
+                    double hh[6 * DIM], e[18], nn[3];
+                    double sc[f64_scratch_max];
+                    const int j = j0 + jj;
+                    f64::tensor_eval(m, n, DIM, C, grid_s(i, N), grid_r(i, N), grid_s(j, N), grid_r(j, N), 2, sc, hh);
+                    project<DIM>(hh, 2, fr.wtiny, e);
+                    normal_at(e, fr, 0.5 - u, 0.5 - grid_s(j, N), true, [](double*) {}, nn);
+                    for (int k = 0; k < 3; ++k) NR[k * kChunk + jj] = nn[k];
+                }
+            }
+            if (normals && pn_npts) {
+                for (int jj = 0; jj < cw; ++jj) {
+                    double sc[f64_scratch_max], nn[3];
+                    const int j = j0 + jj;
+                    f64::tensor_eval(job.ndegu, job.ndegv, 3, s.nctrl.data(), grid_s(i, N), grid_r(i, N),
+                                     grid_s(j, N), grid_r(j, N), 0, sc, nn);
+                    double len2 = f64::dot3(nn, nn);
+                    double inv = len2 > 0 ? 1.0 / std::sqrt(len2) : 0.0;
+                    for (int k = 0; k < 3; ++k) NR[k * kChunk + jj] = len2 > 0 ? nn[k] * inv : (k == 2);
+                }
+            }
+            // Write the row interleaved (x, y, z per point).
+            const long base = p * per + static_cast<long>(i) * N + j0;
+            const EvalOutputs& o = job.out;
+            void* outs[7] = {o.points, o.du, o.dv, o.duu, o.duv, o.dvv, o.normals};
+            const double* srcs[7] = {E, E + 3 * kChunk, E + 6 * kChunk, E + 9 * kChunk,
+                                     E + 12 * kChunk, E + 15 * kChunk, NR};
+            for (int q = 0; q < 7; ++q) {
+                if (!outs[q]) continue;
+                OutT* dst = static_cast<OutT*>(outs[q]) + base * 3;
+                const double* src = srcs[q];
+                for (int jj = 0; jj < cw; ++jj) {
+                    dst[jj * 3 + 0] = static_cast<OutT>(src[jj]);
+                    dst[jj * 3 + 1] = static_cast<OutT>(src[kChunk + jj]);
+                    dst[jj * 3 + 2] = static_cast<OutT>(src[2 * kChunk + jj]);
+                }
+            }
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// Tensor-product patches at arbitrary (u, v): one point at a time through f64::tensor_eval.
+template <typename OutT, int DIM>
+void tensor_params_patch(EvalPlan& plan, long p, Scratch& s) {
+    const EvalJob& job = *plan.job;
+    const int m = job.degu, n = job.degv;
+    const long npts = static_cast<long>(m + 1) * (n + 1);
+    double* C = s.ctrl.data();
+    load_ctrl(job.ctrl, job.ctrl_type, p * npts * DIM, npts * DIM, C);
+    const long corners[4] = {0, static_cast<long>(m) * (n + 1), n, npts - 1};
+    const PatchFrame fr = patch_frame(C, npts, DIM, corners);
+    const long pn_npts = job.normal_ctrl ? static_cast<long>(job.ndegu + 1) * (job.ndegv + 1) : 0;
+    if (pn_npts) load_ctrl(job.normal_ctrl, job.ctrl_type, p * pn_npts * 3, pn_npts * 3, s.nctrl.data());
+    const int need = plan.need;
+    const EvalOutputs& o = job.out;
+    double sc[f64_scratch_max];
+    for (long k = 0; k < job.nparams; ++k) {
+        const double u = job.params[2 * k], v = job.params[2 * k + 1];
+        double h[6 * DIM], e[18], nn[3];
+        f64::tensor_eval(m, n, DIM, C, u, 1.0 - u, v, 1.0 - v, need, sc, h);
+        if (!project<DIM>(h, need, fr.wtiny, e)) {
+            long expected = -1;
+            plan.bad_weight.compare_exchange_strong(expected, p);
+            return;
+        }
+        const long idx = p * job.nparams + k;
+        if (o.points) store3<OutT>(o.points, idx, e);
+        if (o.du) store3<OutT>(o.du, idx, e + 3);
+        if (o.dv) store3<OutT>(o.dv, idx, e + 6);
+        if (o.duu) store3<OutT>(o.duu, idx, e + 9);
+        if (o.duv) store3<OutT>(o.duv, idx, e + 12);
+        if (o.dvv) store3<OutT>(o.dvv, idx, e + 15);
+        if (!o.normals) continue;
+        if (pn_npts) {
+            f64::tensor_eval(job.ndegu, job.ndegv, 3, s.nctrl.data(), u, 1.0 - u, v, 1.0 - v, 0, sc, nn);
+            double len2 = f64::dot3(nn, nn);
+            if (len2 > 0) {
+                for (int c = 0; c < 3; ++c) nn[c] /= std::sqrt(len2);
+                store3<OutT>(o.normals, idx, nn);
+                continue;
+            }
+        }
+        auto second = [&](double* ee) {
+            double hh[6 * DIM];
+            f64::tensor_eval(m, n, DIM, C, u, 1.0 - u, v, 1.0 - v, 2, sc, hh);
+            project<DIM>(hh, 2, fr.wtiny, ee);
+        };
+        normal_at(e, fr, 0.5 - u, 0.5 - v, need >= 2, second, nn);
+        store3<OutT>(o.normals, idx, nn);
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// Triangular patches, on the BezierView-ordered grid or at barycentric points.
+template <typename OutT, int DIM>
+void triangle_patch(EvalPlan& plan, long p, Scratch& s) {
+    const EvalJob& job = *plan.job;
+    const int d = job.degu;
+    const long npts = static_cast<long>(d + 1) * (d + 2) / 2;
+    double* C = s.ctrl.data();
+    load_ctrl(job.ctrl, job.ctrl_type, p * npts * DIM, npts * DIM, C);
+    const long corners[4] = {0, d, npts - 1, npts - 1};
+    const PatchFrame fr = patch_frame(C, npts, DIM, corners);
+    const long pn_npts = job.normal_ctrl ? static_cast<long>(job.ndegu + 1) * (job.ndegu + 2) / 2 : 0;
+    if (pn_npts) load_ctrl(job.normal_ctrl, job.ctrl_type, p * pn_npts * 3, pn_npts * 3, s.nctrl.data());
+    // The three boundary curves, each from its own control points in one direction:
+    // edge 0 (w = 0) by j, edge 1 (v = 0) by k, edge 2 (u = 0) by k.
+    double* edge[3] = {s.tmp.data(), s.tmp.data() + (d + 1) * DIM, s.tmp.data() + 2 * (d + 1) * DIM};
+    for (int t = 0; t <= d; ++t)
+        for (int c = 0; c < DIM; ++c) {
+            edge[0][t * DIM + c] = C[f64::tri_index(t, 0, d) * DIM + c];
+            edge[1][t * DIM + c] = C[f64::tri_index(0, t, d) * DIM + c];
+            edge[2][t * DIM + c] = C[f64::tri_index(d - t, t, d) * DIM + c];
+        }
+    const int need = plan.need;
+    const int N = job.grid;
+    const long count = N > 0 ? static_cast<long>(N) * (N + 1) / 2 : job.nparams;
+    const EvalOutputs& o = job.out;
+    double T[tri_scratch_max], cs[kMaxEvalDegree + 1];
+    long k = 0;
+    for (int a = 0; N > 0 ? a < N : k < count; ++a) {
+        for (int b = 0; N > 0 ? b < N - a : b < 1; ++b, ++k) {
+            double u, v, w;
+            int on_edge = -1;
+            double es = 0, er = 0;
+            if (N > 0) {
+                u = N > 1 ? static_cast<double>(N - 1 - a - b) / (N - 1) : 1.0;
+                v = N > 1 ? grid_s(b, N) : 0.0;
+                w = N > 1 ? grid_s(a, N) : 0.0;
+                if (N > 1) {
+                    if (a == 0) { on_edge = 0; es = grid_s(b, N); er = grid_r(b, N); }
+                    else if (b == 0) { on_edge = 1; es = grid_s(a, N); er = grid_r(a, N); }
+                    else if (a + b == N - 1) { on_edge = 2; es = grid_s(a, N); er = grid_r(a, N); }
+                }
+            } else {
+                u = job.params[3 * k];
+                v = job.params[3 * k + 1];
+                w = job.params[3 * k + 2];
+            }
+            double h[6 * DIM], e[18], nn[3];
+            f64::tri_eval(d, DIM, C, u, v, w, need, T, h);
+            if (on_edge >= 0) f64::curve_eval(d, DIM, edge[on_edge], DIM, es, er, cs, h);
+            if (!project<DIM>(h, need, fr.wtiny, e)) {
+                long expected = -1;
+                plan.bad_weight.compare_exchange_strong(expected, p);
+                return;
+            }
+            const long idx = p * count + k;
+            if (o.points) store3<OutT>(o.points, idx, e);
+            if (o.du) store3<OutT>(o.du, idx, e + 3);
+            if (o.dv) store3<OutT>(o.dv, idx, e + 6);
+            if (o.duu) store3<OutT>(o.duu, idx, e + 9);
+            if (o.duv) store3<OutT>(o.duv, idx, e + 12);
+            if (o.dvv) store3<OutT>(o.dvv, idx, e + 15);
+            if (!o.normals) continue;
+            if (pn_npts) {
+                f64::tri_eval(job.ndegu, 3, s.nctrl.data(), u, v, w, 0, T, nn);
+                double len2 = f64::dot3(nn, nn);
+                if (len2 > 0) {
+                    for (int c = 0; c < 3; ++c) nn[c] /= std::sqrt(len2);
+                    store3<OutT>(o.normals, idx, nn);
+                    continue;
+                }
+            }
+            auto second = [&](double* ee) {
+                double hh[6 * DIM];
+                f64::tri_eval(d, DIM, C, u, v, w, 2, T, hh);
+                for (int c = 0; c < DIM; ++c) hh[c] = h[c];
+                project<DIM>(hh, 2, fr.wtiny, ee);
+            };
+            normal_at(e, fr, 1.0 / 3.0 - v, 1.0 / 3.0 - w, need >= 2, second, nn);
+            store3<OutT>(o.normals, idx, nn);
+        }
+    }
+}
+
+Scratch make_scratch(const EvalJob& job) {
+    Scratch s;
+    const int m = job.degu, n = job.degv;
+    s.ctrl.resize(static_cast<std::size_t>(m + 1) * (n + 1) * job.dim + 8);
+    s.nctrl.resize(static_cast<std::size_t>(job.ndegu + 1) * (job.ndegv + 1) * 3 + 8);
+    s.r0.resize(static_cast<std::size_t>(m + 1) * job.dim * kChunk);
+    s.r1.resize(s.r0.size());
+    s.r2.resize(s.r0.size());
+    s.row.resize(21 * kChunk);
+    s.tmp.resize(3 * static_cast<std::size_t>(m + 1) * job.dim + 8);
+    return s;
+}
+
+template <typename OutT, int DIM, int MC, int NC>
+void tensor_grid_range(EvalPlan& plan, long p0, long p1) {
+    Scratch s = make_scratch(*plan.job);
+    for (long p = p0; p < p1 && plan.bad_weight.load(std::memory_order_relaxed) < 0; ++p) {
+        switch (plan.need) {
+            case 0: tensor_grid_patch<OutT, DIM, MC, NC, 0>(plan, p, s); break;
+            case 1: tensor_grid_patch<OutT, DIM, MC, NC, 1>(plan, p, s); break;
+            default: tensor_grid_patch<OutT, DIM, MC, NC, 2>(plan, p, s); break;
+        }
+    }
+}
+
+template <typename OutT, int DIM, typename Fn>
+void per_patch_range(EvalPlan& plan, long p0, long p1, Fn fn) {
+    Scratch s = make_scratch(*plan.job);
+    for (long p = p0; p < p1 && plan.bad_weight.load(std::memory_order_relaxed) < 0; ++p) fn(plan, p, s);
+}
+
+template <typename OutT>
+void tensor_range_typed(EvalPlan& plan, long p0, long p1) {
+    const EvalJob& job = *plan.job;
+    if (job.grid > 0) {
+        if (job.dim == 4) return tensor_grid_range<OutT, 4, -1, -1>(plan, p0, p1);
+        if (job.degu == 3 && job.degv == 3) return tensor_grid_range<OutT, 3, 3, 3>(plan, p0, p1);
+        return tensor_grid_range<OutT, 3, -1, -1>(plan, p0, p1);
+    }
+    if (job.dim == 4) return per_patch_range<OutT, 4>(plan, p0, p1, tensor_params_patch<OutT, 4>);
+    return per_patch_range<OutT, 3>(plan, p0, p1, tensor_params_patch<OutT, 3>);
+}
+
+template <typename OutT>
+void triangle_range_typed(EvalPlan& plan, long p0, long p1) {
+    if (plan.job->dim == 4) return per_patch_range<OutT, 4>(plan, p0, p1, triangle_patch<OutT, 4>);
+    return per_patch_range<OutT, 3>(plan, p0, p1, triangle_patch<OutT, 3>);
+}
+
+}  // namespace
+
+void tensor_range(EvalPlan& plan, long p0, long p1) {
+    if (plan.job->out_type == Real::F32) tensor_range_typed<float>(plan, p0, p1);
+    else tensor_range_typed<double>(plan, p0, p1);
+}
+
+void triangle_range(EvalPlan& plan, long p0, long p1) {
+    if (plan.job->out_type == Real::F32) triangle_range_typed<float>(plan, p0, p1);
+    else triangle_range_typed<double>(plan, p0, p1);
+}
+
+}  // namespace BEZCORE_ISA_NS
+}  // namespace bezcore

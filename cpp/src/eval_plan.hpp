@@ -1,0 +1,42 @@
+// Internal: what the evaluation dispatcher prepares once per call and hands to the per-ISA
+// kernels (eval_kernels.inl), which each evaluate a range of patches.
+#pragma once
+#include <atomic>
+#include <vector>
+
+#include "bezcore/evaluate.hpp"
+
+namespace bezcore {
+
+// Bernstein values (and derivatives) of degree n at the N grid parameters j/(N-1), computed
+// with s = j/(N-1) and r = (N-1-j)/(N-1) so the grid is mirror-symmetric bit for bit.
+// lane[d][b*N + j] (points contiguous, for SIMD across points) and point[d][j*(n+1) + b].
+struct GridBasis {
+    int n = 0, N = 0;
+    std::vector<double> lane[3], point[3];
+    void build(int degree, int samples);
+};
+
+double grid_s(int j, int N);  // j/(N-1)
+double grid_r(int j, int N);  // (N-1-j)/(N-1)
+
+struct EvalPlan {
+    const EvalJob* job = nullptr;
+    int need = 0;            // derivative order the kernels compute: max(derivatives, normals ? 1 : 0)
+    GridBasis bu, bv;        // tensor grids
+    std::atomic<long> bad_weight{-1};  // a patch whose weight vanished at a sample point
+};
+
+using KernelFn = void (*)(EvalPlan& plan, long p0, long p1);
+
+#define BEZCORE_DECLARE_ISA(ns)                                  \
+    namespace ns {                                               \
+    void tensor_range(EvalPlan& plan, long p0, long p1);         \
+    void triangle_range(EvalPlan& plan, long p0, long p1);       \
+    }
+BEZCORE_DECLARE_ISA(isa_scalar)
+BEZCORE_DECLARE_ISA(isa_avx2)
+BEZCORE_DECLARE_ISA(isa_avx512)
+#undef BEZCORE_DECLARE_ISA
+
+}  // namespace bezcore

@@ -1,0 +1,142 @@
+// Evaluation dispatcher: checks the job, prepares the grid bases, refuses rational patches
+// whose weight vanishes, then runs the kernels of the active instruction set over the patches
+// on OpenMP threads (static schedule; every patch is independent, so results do not depend on
+// the thread count).
+#include "bezcore/evaluate.hpp"
+
+#include <string>
+
+#include "bezcore/bezier_math.hpp"
+#include "bezcore/cpu_features.hpp"
+#include "bezcore/errors.hpp"
+#include "bezcore/limits.hpp"
+#include "eval_plan.hpp"
+#include "weight_sign.hpp"
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+namespace bezcore {
+
+double grid_s(int j, int N) { return N > 1 ? static_cast<double>(j) / (N - 1) : 0.0; }
+double grid_r(int j, int N) { return N > 1 ? static_cast<double>(N - 1 - j) / (N - 1) : 1.0; }
+
+void GridBasis::build(int degree, int samples) {
+    n = degree;
+    N = samples;
+    std::vector<double> b0(n + 1), b1(n + 1), b2(n + 1);
+    for (int d = 0; d < 3; ++d) {
+        lane[d].assign(static_cast<std::size_t>(n + 1) * N, 0.0);
+        point[d].assign(static_cast<std::size_t>(n + 1) * N, 0.0);
+    }
+    for (int j = 0; j < N; ++j) {
+        f64::bernstein(n, grid_s(j, N), grid_r(j, N), 2, b0.data(), b1.data(), b2.data());
+        const double* src[3] = {b0.data(), b1.data(), b2.data()};
+        for (int d = 0; d < 3; ++d)
+            for (int b = 0; b <= n; ++b) {
+                lane[d][static_cast<std::size_t>(b) * N + j] = src[d][b];
+                point[d][static_cast<std::size_t>(j) * (n + 1) + b] = src[d][b];
+            }
+    }
+}
+
+long samples_per_patch(const EvalJob& job, bool triangular) {
+    if (job.grid > 0)
+        return triangular ? static_cast<long>(job.grid) * (job.grid + 1) / 2
+                          : static_cast<long>(job.grid) * job.grid;
+    return job.nparams;
+}
+
+namespace {
+
+void check_job(const EvalJob& job, bool triangular) {
+    auto fail = [](const std::string& s) { throw EvaluationError(s); };
+    if (job.degu < 1 || job.degu > kMaxEvalDegree || (!triangular && (job.degv < 1 || job.degv > kMaxEvalDegree)))
+        fail("degrees must be between 1 and " + std::to_string(kMaxEvalDegree));
+    if (job.dim != 3 && job.dim != 4) fail("control points must have 3 (x, y, z) or 4 (homogeneous) components");
+    if (job.derivatives < 0 || job.derivatives > 2) fail("derivatives must be 0, 1 or 2");
+    if (job.grid < 0 || job.grid > 1 << 15) fail("grid must be between 1 and 32768");
+    if (job.grid == 0 && job.nparams > 0 && !job.params) fail("no parameters given");
+    if (job.normal_ctrl && (job.ndegu < 1 || job.ndegu > kMaxEvalDegree ||
+                            (!triangular && (job.ndegv < 1 || job.ndegv > kMaxEvalDegree))))
+        fail("normal patch degrees must be between 1 and " + std::to_string(kMaxEvalDegree));
+}
+
+double ctrl_value(const EvalJob& job, long i) {
+    return job.ctrl_type == Real::F64 ? static_cast<const double*>(job.ctrl)[i]
+                                      : static_cast<const float*>(job.ctrl)[i];
+}
+
+// A rational weight that vanishes or changes sign in the domain is an error, not inf/NaN.
+void check_weights(const EvalJob& job, bool triangular) {
+    if (job.dim != 4) return;
+    const long npts = triangular ? static_cast<long>(job.degu + 1) * (job.degu + 2) / 2
+                                 : static_cast<long>(job.degu + 1) * (job.degv + 1);
+    std::vector<double> w(npts);
+    for (long p = 0; p < job.patches; ++p) {
+        bool finite = true;
+        for (long i = 0; i < npts * 4; ++i) finite = finite && std::isfinite(ctrl_value(job, p * npts * 4 + i));
+        if (!finite) throw EvaluationError("patch " + std::to_string(p) + " has a non-finite control point");
+        for (long i = 0; i < npts; ++i) w[i] = ctrl_value(job, (p * npts + i) * 4 + 3);
+        bool bad = triangular ? triangle_weight_may_vanish(w.data(), job.degu)
+                              : tensor_weight_may_vanish(w.data(), job.degu, job.degv);
+        if (bad)
+            throw EvaluationError("patch " + std::to_string(p) +
+                                  ": the rational weight vanishes or changes sign inside the domain" +
+                                  (triangular ? " (triangular patches need weights of one sign)" : ""));
+    }
+}
+
+void run(const EvalJob& job, bool triangular) {
+    check_job(job, triangular);
+    if (job.patches == 0 || samples_per_patch(job, triangular) == 0) return;
+    check_weights(job, triangular);
+    EvalPlan plan;
+    plan.job = &job;
+    plan.need = std::max(job.derivatives, job.normals ? 1 : 0);
+    if (!triangular && job.grid > 0) {
+        plan.bu.build(job.degu, job.grid);
+        plan.bv.build(job.degv, job.grid);
+    }
+    KernelFn fn = nullptr;
+    switch (active_isa()) {
+#ifdef BEZCORE_X86_KERNELS
+        case Isa::AVX512: fn = triangular ? isa_avx512::triangle_range : isa_avx512::tensor_range; break;
+        case Isa::AVX2: fn = triangular ? isa_avx2::triangle_range : isa_avx2::tensor_range; break;
+#endif
+        default: fn = triangular ? isa_scalar::triangle_range : isa_scalar::tensor_range; break;
+    }
+    const int threads = job.threads > 0 ? job.threads : default_threads();
+    const long P = job.patches;
+    if (threads <= 1 || P == 1) {
+        fn(plan, 0, P);
+    } else {
+        // Contiguous equal blocks of patches per thread: static, so deterministic placement.
+#pragma omp parallel num_threads(threads)
+        {
+#ifdef _OPENMP
+            const int t = omp_get_thread_num(), T = omp_get_num_threads();
+#else
+            const int t = 0, T = 1;
+#endif
+            const long p0 = P * t / T, p1 = P * (t + 1) / T;
+            if (p1 > p0) fn(plan, p0, p1);
+        }
+    }
+    long bad = plan.bad_weight.load();
+    if (bad >= 0)
+        throw EvaluationError("patch " + std::to_string(bad) +
+                              ": the rational weight vanishes at a sample point");
+}
+
+}  // namespace
+
+void evaluate_tensor(const EvalJob& job) { run(job, false); }
+void check_evaluation(const EvalJob& job, bool triangular) {
+    check_job(job, triangular);
+    check_weights(job, triangular);
+}
+void evaluate_triangles(const EvalJob& job) { run(job, true); }
+
+}  // namespace bezcore

@@ -1,0 +1,83 @@
+#include <cstdio>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "bezcore/mesh_build.hpp"
+
+namespace bezcore {
+namespace {
+
+using File = std::unique_ptr<std::FILE, int (*)(std::FILE*)>;
+
+File open_for_write(const std::string& path) {
+    File f(std::fopen(path.c_str(), "wb"), &std::fclose);
+    if (!f) throw std::runtime_error("cannot open '" + path + "' for writing");
+    return f;
+}
+
+void check(std::FILE* f, const std::string& path) {
+    if (std::ferror(f)) throw std::runtime_error("error while writing '" + path + "'");
+}
+
+void write_obj(const std::string& path, const MeshView& m) {
+    File f = open_for_write(path);
+    std::fprintf(f.get(), "# written by bezcore: %ld vertices, %ld triangles\n", m.nverts, m.ntris);
+    for (long i = 0; i < m.nverts; ++i)
+        std::fprintf(f.get(), "v %.9g %.9g %.9g\n", m.vertices[3 * i], m.vertices[3 * i + 1], m.vertices[3 * i + 2]);
+    if (m.normals)
+        for (long i = 0; i < m.nverts; ++i)
+            std::fprintf(f.get(), "vn %.9g %.9g %.9g\n", m.normals[3 * i], m.normals[3 * i + 1], m.normals[3 * i + 2]);
+    for (long t = 0; t < m.ntris; ++t) {
+        const std::int32_t* v = m.triangles + 3 * t;
+        if (m.normals)
+            std::fprintf(f.get(), "f %d//%d %d//%d %d//%d\n", v[0] + 1, v[0] + 1, v[1] + 1, v[1] + 1, v[2] + 1, v[2] + 1);
+        else
+            std::fprintf(f.get(), "f %d %d %d\n", v[0] + 1, v[1] + 1, v[2] + 1);
+    }
+    check(f.get(), path);
+}
+
+void write_ply(const std::string& path, const MeshView& m) {
+    File f = open_for_write(path);
+    std::string header = "ply\nformat binary_little_endian 1.0\ncomment written by bezcore\n";
+    header += "element vertex " + std::to_string(m.nverts) + "\n";
+    header += "property float x\nproperty float y\nproperty float z\n";
+    if (m.normals) header += "property float nx\nproperty float ny\nproperty float nz\n";
+    header += "element face " + std::to_string(m.ntris) + "\n";
+    header += "property list uchar int vertex_indices\n";
+    if (m.patch_ids) header += "property int patch_id\n";
+    header += "end_header\n";
+    std::fwrite(header.data(), 1, header.size(), f.get());
+    for (long i = 0; i < m.nverts; ++i) {
+        std::fwrite(m.vertices + 3 * i, sizeof(float), 3, f.get());
+        if (m.normals) std::fwrite(m.normals + 3 * i, sizeof(float), 3, f.get());
+    }
+    const unsigned char three = 3;
+    for (long t = 0; t < m.ntris; ++t) {
+        std::fwrite(&three, 1, 1, f.get());
+        std::fwrite(m.triangles + 3 * t, sizeof(std::int32_t), 3, f.get());
+        if (m.patch_ids) std::fwrite(m.patch_ids + t, sizeof(std::int32_t), 1, f.get());
+    }
+    check(f.get(), path);
+}
+
+bool ends_with(const std::string& s, const std::string& suffix) {
+    if (s.size() < suffix.size()) return false;
+    for (std::size_t i = 0; i < suffix.size(); ++i) {
+        char c = s[s.size() - suffix.size() + i];
+        if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
+        if (c != suffix[i]) return false;
+    }
+    return true;
+}
+
+}  // namespace
+
+void save_mesh(const std::string& path, const MeshView& mesh) {
+    if (ends_with(path, ".obj")) return write_obj(path, mesh);
+    if (ends_with(path, ".ply")) return write_ply(path, mesh);
+    throw std::runtime_error("cannot save '" + path + "': expected a .obj or .ply file name");
+}
+
+}  // namespace bezcore

@@ -1,0 +1,139 @@
+// Polygon-mesh readers: Wavefront .obj (v / f, with g and o starting groups) and .off.
+// Each file becomes one polyhedron per group, like BezierView's kind 1.
+#include "bezcore/errors.hpp"
+#include "bezcore/loaders.hpp"
+#include "bezcore/text_scanner.hpp"
+
+namespace bezcore {
+namespace {
+
+void check_size(std::string_view text, const std::string& path, const LoadLimits& limits) {
+    if (static_cast<std::int64_t>(text.size()) > limits.max_file_bytes)
+        throw ParseError(path, 0, 0,
+                         "a file of at most " + std::to_string(limits.max_file_bytes) + " bytes",
+                         std::to_string(text.size()) + " bytes");
+}
+
+// Parses one OBJ face corner "i", "i/t", "i//n" or "i/t/n" into a 0-based vertex index.
+std::int32_t obj_index(TextScanner& in, const Token& t, std::int64_t nverts) {
+    std::string_view s = t.text.substr(0, t.text.find('/'));
+    std::int64_t v = 0;
+    bool neg = !s.empty() && s[0] == '-';
+    if (neg) s.remove_prefix(1);
+    bool ok = !s.empty() && s.size() <= 12;
+    for (char c : s) {
+        ok = ok && c >= '0' && c <= '9';
+        if (ok) v = v * 10 + (c - '0');
+    }
+    if (!ok) in.fail(t, "a vertex index (1-based, or negative from the end)");
+    std::int64_t idx = neg ? nverts - v : v - 1;
+    if (v == 0 || idx < 0 || idx >= nverts)
+        in.fail(t, "a vertex index within the " + std::to_string(nverts) + " vertices defined so far");
+    return static_cast<std::int32_t>(idx);
+}
+
+}  // namespace
+
+SceneData parse_obj(std::string_view text, const std::string& path, const LoadLimits& limits) {
+    check_size(text, path, limits);
+    TextScanner in(text, path);
+    SceneData scene;
+    scene.source = path;
+    std::vector<double> verts;
+    Polyhedron current;
+    current.face_offsets.push_back(0);
+    auto flush = [&]() {
+        if (current.face_offsets.size() > 1) {
+            current.vertices = verts;  // OBJ indices are global: every polyhedron sees all vertices
+            current.patch_index = static_cast<std::int32_t>(scene.patch_count++);
+            scene.polyhedra.push_back(std::move(current));
+        }
+        current = Polyhedron();
+        current.face_offsets.push_back(0);
+        current.group = static_cast<std::int32_t>(scene.groups.size()) - 1;
+    };
+    std::int64_t values = 0;
+    for (;;) {
+        Token t = in.next();
+        if (t.at_end()) break;
+        if (t.text[0] == '#') {
+            in.rest_of_line();
+        } else if (t.text == "v") {
+            for (int c = 0; c < 3; ++c)
+                verts.push_back(in.read_double(std::string("vertex coordinate ") + "xyz"[c]));
+            Token w = in.rest_of_line();  // an optional w (or vertex colour) is ignored
+            (void)w;
+            values += 3;
+        } else if (t.text == "f") {
+            Token rest = in.rest_of_line();
+            TextScanner corners(rest.text, path);
+            int n = 0;
+            for (;;) {
+                Token c = corners.next();
+                if (c.at_end()) break;
+                c.line = rest.line;
+                c.column += rest.column - 1;
+                current.face_indices.push_back(obj_index(in, c, static_cast<std::int64_t>(verts.size() / 3)));
+                ++n;
+                ++values;
+            }
+            if (n < 3) in.fail(rest, "a face with at least 3 vertices");
+            current.face_offsets.push_back(static_cast<std::int32_t>(current.face_indices.size()));
+        } else if (t.text == "g" || t.text == "o") {
+            flush();
+            Group g;
+            g.line = t.line;
+            g.name = std::string(in.rest_of_line().text);
+            scene.groups.push_back(g);
+            current.group = static_cast<std::int32_t>(scene.groups.size()) - 1;
+        } else {
+            in.rest_of_line();  // vt, vn, s, usemtl, mtllib, l, p: carry nothing bezcore uses
+        }
+        if (values > limits.max_values)
+            in.fail(t, "a mesh within the memory budget of " + std::to_string(limits.max_values) + " numbers");
+    }
+    flush();
+    if (scene.polyhedra.empty()) in.fail(in.next(), "at least one face ('f')");
+    return scene;
+}
+
+SceneData parse_off(std::string_view text, const std::string& path, const LoadLimits& limits) {
+    check_size(text, path, limits);
+    TextScanner in(text, path);
+    Token head = in.next();
+    if (head.text != "OFF") in.fail(head, "the header 'OFF'");
+    const std::int64_t kMax = (1LL << 31) - 1;
+    std::int64_t nv = in.read_int("vertex count", 0, kMax);
+    std::int64_t nf = in.read_int("face count", 0, kMax);
+    in.read_int("edge count", 0, kMax * 4);
+    if (nv * 3 + nf * 4 > limits.max_values)
+        in.fail(in.peek(), "counts within the memory budget of " + std::to_string(limits.max_values) + " numbers");
+    if (nv * 3 + nf * 4 > static_cast<std::int64_t>(in.bytes_left() / 2 + 1))
+        in.fail(in.peek(), "counts that the file fills (it ends before)");
+    Polyhedron p;
+    p.vertices.reserve(nv * 3);
+    for (std::int64_t i = 0; i < nv; ++i) {
+        for (int c = 0; c < 3; ++c)
+            p.vertices.push_back(in.read_double(std::string("coordinate ") + "xyz"[c] + " of vertex " + std::to_string(i)));
+    }
+    p.face_offsets.push_back(0);
+    for (std::int64_t f = 0; f < nf; ++f) {
+        std::string face = "face " + std::to_string(f);
+        std::int64_t n = in.read_int("vertex count of " + face + " (at least 3)", 3, kMax);
+        if (n > static_cast<std::int64_t>(in.bytes_left() / 2 + 1)) in.fail(in.peek(), "vertex indices of " + face);
+        for (std::int64_t i = 0; i < n; ++i) {
+            if (nv == 0) in.fail(in.peek(), "vertices before faces");
+            p.face_indices.push_back(static_cast<std::int32_t>(in.read_int("vertex index of " + face, 0, nv - 1)));
+        }
+        Token colour = in.rest_of_line();  // optional per-face colour is ignored
+        (void)colour;
+        p.face_offsets.push_back(static_cast<std::int32_t>(p.face_indices.size()));
+    }
+    SceneData scene;
+    scene.source = path;
+    scene.polyhedra.push_back(std::move(p));
+    scene.patch_count = 1;
+    return scene;
+}
+
+}  // namespace bezcore

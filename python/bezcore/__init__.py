@@ -1,0 +1,40 @@
+"""bezcore: Bezier-surface scenes loaded, evaluated exactly and fast, tessellated and rendered.
+
+>>> import bezcore
+>>> scene = bezcore.load(bezcore.examples.path("teapot"))
+>>> mesh = bezcore.tessellate(scene, level=16)
+"""
+import logging as _logging
+
+from . import examples
+from .errors import BackendError, BezcoreError, EvaluationError, ParseError
+from .evaluation import Evaluation, evaluate, evaluate_triangles
+from .info import info, set_num_threads, set_simd
+from .mesh import Mesh, tessellate
+from .scene import Group, PatchBucket, PatchKind, Polyhedron, Scene, load, loads
+
+__version__ = "0.1.0"
+
+_logging.getLogger("bezcore").addHandler(_logging.NullHandler())
+
+
+def opencl_devices():
+    """OpenCL devices bezcore can use (empty when no OpenCL runtime is installed)."""
+    from .backends.opencl import opencl_devices as _devices
+
+    return _devices()
+
+
+def __getattr__(name):
+    if name == "OpenCL":
+        from .backends.opencl import OpenCL
+
+        return OpenCL
+    raise AttributeError(name)
+
+
+__all__ = [
+    "BackendError", "BezcoreError", "EvaluationError", "ParseError", "Evaluation", "evaluate",
+    "evaluate_triangles", "info", "set_num_threads", "set_simd", "Mesh", "tessellate", "Group",
+    "PatchBucket", "PatchKind", "Polyhedron", "Scene", "load", "loads", "opencl_devices", "examples",
+]

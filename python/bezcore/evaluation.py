@@ -1,0 +1,149 @@
+"""Array evaluation API: points, derivatives and normals of tensor-product and triangular patches."""
+from __future__ import annotations
+
+from typing import Optional
+
+import numpy as np
+
+from .backends import resolve_backend
+from .scene import triangle_degree
+
+OUTPUT_NAMES = ("points", "normals", "du", "dv", "duu", "duv", "dvv")
+
+
+class Evaluation:
+    """Results of an evaluation; unrequested arrays are None.
+
+    Tensor patches: ``grid=N`` gives arrays ``(P, N, N, 3)`` indexed [patch, i(u), j(v)];
+    ``uv=(K, 2)`` gives ``(P, K, 3)``. Triangular patches: ``grid=N`` gives ``(P, N(N+1)/2, 3)``
+    in BezierView order (rows of decreasing length); ``bary=(K, 3)`` gives ``(P, K, 3)``.
+    For triangles ``du``/``dv`` are the derivatives along the second and third barycentric
+    coordinates (s = v, t = w, u = 1 - s - t).
+    """
+
+    def __init__(self, **arrays):
+        for name in OUTPUT_NAMES:
+            setattr(self, name, arrays.get(name))
+
+    def arrays(self) -> dict:
+        return {n: getattr(self, n) for n in OUTPUT_NAMES if getattr(self, n) is not None}
+
+    def __repr__(self):
+        parts = ", ".join(f"{n}={a.shape}" for n, a in self.arrays().items())
+        return f"Evaluation({parts})"
+
+
+def _wanted(derivatives: int, normals: bool):
+    names = ["points"]
+    if normals:
+        names.append("normals")
+    if derivatives >= 1:
+        names += ["du", "dv"]
+    if derivatives >= 2:
+        names += ["duu", "duv", "dvv"]
+    return names
+
+
+def _prepare_ctrl(ctrl, ndim_patch: int, what: str):
+    a = np.asarray(ctrl)
+    single = a.ndim == ndim_patch
+    if single:
+        a = a[None]
+    if a.ndim != ndim_patch + 1 or a.shape[-1] not in (3, 4):
+        raise ValueError(f"{what} must have shape {'(P, m+1, n+1, 3|4)' if ndim_patch == 3 else '(P, (d+1)(d+2)/2, 3|4)'}, got {np.shape(ctrl)}")
+    if a.dtype not in (np.float32, np.float64):
+        a = a.astype(np.float64)
+    a = np.ascontiguousarray(a)
+    return a, single
+
+
+def _outputs(names, shape, dtype, out):
+    """Fresh arrays, or the caller's `out` buffers (an Evaluation or a dict), checked in C++."""
+    if out is None:
+        return {n: np.empty(shape, dtype=dtype) for n in names}
+    given = out.arrays() if isinstance(out, Evaluation) else dict(out)
+    missing = [n for n in names if n not in given]
+    if missing:
+        raise ValueError(f"out= lacks {missing}")
+    result = {}
+    for n in names:
+        a = given[n]
+        if not isinstance(a, np.ndarray) or a.shape != tuple(shape) or a.dtype != dtype:
+            raise ValueError(f"out['{n}'] must be an array of shape {tuple(shape)} and dtype {np.dtype(dtype).name}")
+        result[n] = a
+    return result
+
+
+def _resolve_dtype(dtype, ctrl):
+    dt = np.dtype(ctrl.dtype if dtype is None else dtype)
+    if dt not in (np.float32, np.float64):
+        raise ValueError("dtype must be float32 or float64")
+    return dt
+
+
+def evaluate(ctrl, grid: Optional[int] = None, uv=None, *, derivatives: int = 0, normals: bool = False,
+             dtype=None, out=None, backend="cpu", threads: Optional[int] = None, normal_patches=None) -> Evaluation:
+    """Evaluates tensor-product patches ``ctrl`` of shape ``(P, m+1, n+1, 3)`` (polynomial) or
+    ``(P, m+1, n+1, 4)`` (homogeneous rational, x*w y*w z*w w) on ``grid=N`` (u_i = i/(N-1),
+    v_j = j/(N-1)) or at ``uv=(K, 2)``.
+
+    ``derivatives`` 1 adds du, dv; 2 adds duu, duv, dvv. ``normals`` adds unit normals (the
+    limit normal at degenerate points). ``dtype`` defaults to the input's. ``out`` reuses
+    buffers from an earlier Evaluation (or a dict of arrays). ``normal_patches`` (P, k+1, l+1, 3)
+    gives PN normals. A single patch (3-D array) gives arrays without the patch axis.
+    """
+    a, single = _prepare_ctrl(ctrl, 3, "ctrl")
+    m, n = a.shape[1] - 1, a.shape[2] - 1
+    return _run(a, single, False, (m, n), grid, uv, derivatives, normals, dtype, out, backend, threads, normal_patches)
+
+
+def evaluate_triangles(ctrl, grid: Optional[int] = None, bary=None, *, derivatives: int = 0, normals: bool = False,
+                       dtype=None, out=None, backend="cpu", threads: Optional[int] = None,
+                       normal_patches=None) -> Evaluation:
+    """Evaluates triangular patches ``(P, (d+1)(d+2)/2, 3|4)`` (BezierView order) on ``grid=N``
+    (N points per side) or at barycentric ``bary=(K, 3)`` (or (K, 2): v, w with u = 1 - v - w)."""
+    a, single = _prepare_ctrl(ctrl, 2, "ctrl")
+    d = triangle_degree(a.shape[1])
+    if bary is not None:
+        b = np.asarray(bary, dtype=np.float64)
+        if b.ndim == 2 and b.shape[1] == 2:
+            b = np.column_stack([1.0 - b[:, 0] - b[:, 1], b[:, 0], b[:, 1]])
+        bary = b
+    return _run(a, single, True, (d, d), grid, bary, derivatives, normals, dtype, out, backend, threads, normal_patches)
+
+
+def _run(a, single, triangular, degrees, grid, params, derivatives, normals, dtype, out, backend, threads, normal_patches):
+    if (grid is None) == (params is None):
+        raise ValueError("give exactly one of grid= and uv=/bary=")
+    if derivatives not in (0, 1, 2):
+        raise ValueError("derivatives must be 0, 1 or 2")
+    dt = _resolve_dtype(dtype, a)
+    P = a.shape[0]
+    if grid is not None:
+        grid = int(grid)
+        if grid < 1:
+            raise ValueError("grid must be at least 1")
+        samples = (grid * (grid + 1) // 2,) if triangular else (grid, grid)
+    else:
+        params = np.ascontiguousarray(params, dtype=np.float64)
+        width = 3 if triangular else 2
+        if params.ndim != 2 or params.shape[1] != width:
+            raise ValueError(f"{'bary' if triangular else 'uv'} must have shape (K, {width})")
+        if not np.all(np.isfinite(params)):
+            raise ValueError("parameters must be finite")
+        samples = (params.shape[0],)
+    npatch = None
+    if normal_patches is not None:
+        npatch = np.ascontiguousarray(normal_patches, dtype=a.dtype)
+        if single and npatch.ndim == a.ndim - 1:
+            npatch = npatch[None]
+    shape = (P,) + samples + (3,)
+    outs = _outputs(_wanted(derivatives, normals), shape, dt, out)
+    be = resolve_backend(backend)
+    be.evaluate_arrays(a, triangular, degrees, grid or 0, params, derivatives, normals, outs, npatch, threads)
+    if single:
+        outs = {k: v[0] for k, v in outs.items()}
+    return Evaluation(**outs)
+
+
+__all__ = ["Evaluation", "evaluate", "evaluate_triangles"]

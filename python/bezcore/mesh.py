@@ -1,0 +1,136 @@
+"""Triangle meshes from scenes (uniform tessellation) and their export."""
+from __future__ import annotations
+
+import os
+import time
+
+import numpy as np
+
+from . import _core
+from .scene import Scene
+
+#: Segments per patch side when neither ``level`` nor a group's ``#N`` hint says otherwise.
+DEFAULT_LEVEL = 16
+
+
+class Mesh:
+    """Triangles with per-vertex normals: ``vertices`` (V, 3) float32, ``normals`` (V, 3),
+    ``triangles`` (T, 3) int32 (counter-clockwise about the normal), ``patch_ids`` (T,) the
+    file ordinal of each triangle's patch, and ``stats``. Vertices are per patch; shared patch
+    edges carry bit-identical positions, so :meth:`weld` joins them exactly."""
+
+    def __init__(self, vertices, normals, triangles, patch_ids, stats=None):
+        self.vertices = vertices
+        self.normals = normals
+        self.triangles = triangles
+        self.patch_ids = patch_ids
+        self.stats = dict(stats or {})
+
+    def __repr__(self):
+        return f"Mesh({len(self.vertices)} vertices, {len(self.triangles)} triangles)"
+
+    def save(self, path):
+        """Writes .obj (text) or .ply (binary, with normals and patch ids)."""
+        path = os.fspath(path)
+        _core.save_mesh(path, np.ascontiguousarray(self.vertices, dtype=np.float32),
+                        None if self.normals is None else np.ascontiguousarray(self.normals, dtype=np.float32),
+                        np.ascontiguousarray(self.triangles, dtype=np.int32),
+                        None if path.lower().endswith(".obj") else np.ascontiguousarray(self.patch_ids, dtype=np.int32))
+
+    def weld(self):
+        """A copy whose vertices with bit-identical positions are merged (normals: the first)."""
+        key = np.ascontiguousarray(self.vertices).view(np.dtype((np.void, 12))).ravel()
+        _, first, inverse = np.unique(key, return_index=True, return_inverse=True)
+        return Mesh(self.vertices[first], self.normals[first], inverse.astype(np.int32)[self.triangles],
+                    self.patch_ids, self.stats)
+
+
+def grid_triangles(N: int) -> np.ndarray:
+    """Triangles of an N x N tensor grid (index i*N + j), oriented along S_u x S_v."""
+    i, j = np.meshgrid(np.arange(N - 1), np.arange(N - 1), indexing="ij")
+    v00 = (i * N + j).ravel()
+    v10, v01, v11 = v00 + N, v00 + 1, v00 + N + 1
+    return np.stack([np.stack([v00, v10, v11], 1), np.stack([v00, v11, v01], 1)], 1).reshape(-1, 3).astype(np.int32)
+
+
+def triangle_grid_triangles(N: int) -> np.ndarray:
+    """Triangles of a triangular grid with N points per side in BezierView order (rows a of
+    length N - a), oriented along S_s x S_t."""
+    def idx(a, b):
+        return a * N - a * (a - 1) // 2 + b
+
+    tris = []
+    for a in range(N - 1):
+        b = np.arange(N - 1 - a)
+        tris.append(np.stack([idx(a, b), idx(a, b + 1), idx(a + 1, b)], 1))
+        b = np.arange(N - 2 - a)
+        if len(b):
+            tris.append(np.stack([idx(a, b + 1), idx(a + 1, b + 1), idx(a + 1, b)], 1))
+    return np.concatenate(tris).astype(np.int32) if tris else np.zeros((0, 3), np.int32)
+
+
+def _levels(scene: Scene, bucket, level):
+    """Segments per side for each patch of a bucket: `level`, else the group hint (2^N, as
+    BezierView's subdivision depth), else DEFAULT_LEVEL."""
+    if level is not None:
+        return np.full(bucket.count, int(level))
+    out = np.full(bucket.count, DEFAULT_LEVEL)
+    for k, g in enumerate(bucket.group):
+        if g >= 0 and scene.groups[g].subdivision:
+            out[k] = 2 ** min(int(scene.groups[g].subdivision), 10)
+    return out
+
+
+def tessellate(scene: Scene, level=None, *, dtype=np.float32, backend="cpu", threads=None) -> Mesh:
+    """Uniform tessellation: every patch side cut into ``level`` segments (default: each group's
+    ``#N`` hint as 2^N segments, else 16). Polyhedra are fan-triangulated with flat normals."""
+    if level is not None and (int(level) < 1 or int(level) > 4096):
+        raise ValueError("level must be between 1 and 4096")
+    from .evaluation import evaluate, evaluate_triangles
+
+    t0 = time.perf_counter()
+    verts, norms, tris, pids = [], [], [], []
+    nvert = 0
+    eval_s = 0.0
+    for b in scene.buckets:
+        levels = _levels(scene, b, level)
+        for lv in np.unique(levels):
+            sel = np.nonzero(levels == lv)[0]
+            N = int(lv) + 1
+            ctrl = b.control_points(np.float32)[sel]
+            ncp = None if b.normals is None else b.normals32[sel]
+            te = time.perf_counter()
+            fn = evaluate_triangles if b.triangular else evaluate
+            ev = fn(ctrl, grid=N, normals=True, dtype=dtype, backend=backend, threads=threads, normal_patches=ncp)
+            eval_s += time.perf_counter() - te
+            per = ev.points.shape[1] * (ev.points.shape[2] if not b.triangular else 1)
+            local = triangle_grid_triangles(N) if b.triangular else grid_triangles(N)
+            offsets = nvert + per * np.arange(len(sel), dtype=np.int64)
+            tris.append((local[None, :, :] + offsets[:, None, None]).reshape(-1, 3))
+            pids.append(np.repeat(b.patch_index[sel], len(local)))
+            verts.append(ev.points.reshape(-1, 3))
+            norms.append(ev.normals.reshape(-1, 3))
+            nvert += per * len(sel)
+    for p in scene.polyhedra:
+        if p.face_count == 0:
+            continue
+        m = _core.triangulate_polyhedron(p.vertices, p.face_offsets, p.face_indices)
+        tris.append(m["triangles"].astype(np.int64) + nvert)
+        pids.append(np.full(len(m["triangles"]), p.patch_index, dtype=np.int32))
+        verts.append(m["vertices"].astype(dtype))
+        norms.append(m["normals"].astype(dtype))
+        nvert += len(m["vertices"])
+    if nvert > np.iinfo(np.int32).max:
+        raise ValueError("the mesh would have more than 2^31 vertices; lower the level")
+    if not verts:
+        return Mesh(np.zeros((0, 3), dtype), np.zeros((0, 3), dtype), np.zeros((0, 3), np.int32), np.zeros(0, np.int32),
+                    {"triangles": 0, "vertices": 0})
+    mesh = Mesh(np.concatenate(verts), np.concatenate(norms), np.concatenate(tris).astype(np.int32),
+                np.concatenate(pids).astype(np.int32))
+    mesh.stats = {"vertices": int(len(mesh.vertices)), "triangles": int(len(mesh.triangles)),
+                  "evaluate_ms": eval_s * 1e3, "total_ms": (time.perf_counter() - t0) * 1e3,
+                  "level": None if level is None else int(level)}
+    return mesh
+
+
+__all__ = ["Mesh", "tessellate", "grid_triangles", "triangle_grid_triangles", "DEFAULT_LEVEL"]

@@ -1,0 +1,253 @@
+"""Scenes: patches bucketed by (kind, degree), polyhedra and groups. Backend-free plain data."""
+from __future__ import annotations
+
+import enum
+import os
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+
+from . import _core
+from .errors import ParseError
+
+#: Defaults of the loader's explicit limits (see docs/LIMITS.md).
+DEFAULT_MAX_DEGREE = 64
+DEFAULT_MAX_FILE_BYTES = 1 << 30
+DEFAULT_MAX_VALUES = 1 << 28
+
+
+class PatchKind(enum.IntEnum):
+    """BezierView's patch kind codes."""
+
+    POLYHEDRON = 1
+    TRIANGLE = 3
+    TENSOR = 4  # tensor-product, equal degrees
+    TENSOR_GENERAL = 5  # tensor-product, degrees (m, n)
+    RATIONAL = 8  # rational tensor-product, homogeneous (x*w, y*w, z*w, w)
+    PN_TRIANGLE = 9
+    PN_QUAD = 10
+
+    @property
+    def triangular(self) -> bool:
+        return self in (PatchKind.TRIANGLE, PatchKind.PN_TRIANGLE)
+
+
+@dataclass(frozen=True)
+class Group:
+    """A `group <color> <name> [#N]` declaration: colour index, name, subdivision hint."""
+
+    name: str
+    color: int = 0
+    subdivision: Optional[int] = None
+    line: int = 0
+
+
+class PatchBucket:
+    """All patches of one (kind, degree), as arrays.
+
+    ``points`` is float64: tensor kinds ``(P, m+1, n+1, 3|4)`` (row index with u), triangular
+    kinds ``(P, (d+1)(d+2)/2, 3)`` in BezierView order. ``normals`` holds the PN kinds' normal
+    patches. ``patch_index`` is each patch's ordinal in the file, ``group`` its index into
+    ``Scene.groups`` (-1: none). ``points32`` is a float32 copy made once, on first use.
+    """
+
+    def __init__(self, kind, degree, points, normal_degree=None, normals=None, patch_index=None, group=None):
+        self.kind = PatchKind(kind)
+        self.degree = degree
+        self.normal_degree = normal_degree
+        self.points = points
+        self.normals = normals
+        count = points.shape[0]
+        self.patch_index = np.arange(count, dtype=np.int32) if patch_index is None else patch_index
+        self.group = np.full(count, -1, dtype=np.int32) if group is None else group
+        self._points32 = None
+        self._normals32 = None
+
+    @property
+    def count(self) -> int:
+        return int(self.points.shape[0])
+
+    def __len__(self) -> int:
+        return self.count
+
+    @property
+    def triangular(self) -> bool:
+        return self.kind.triangular
+
+    @property
+    def rational(self) -> bool:
+        return self.points.shape[-1] == 4
+
+    @property
+    def points32(self) -> np.ndarray:
+        if self._points32 is None:
+            self._points32 = np.ascontiguousarray(self.points, dtype=np.float32)
+        return self._points32
+
+    @property
+    def normals32(self):
+        if self.normals is None:
+            return None
+        if self._normals32 is None:
+            self._normals32 = np.ascontiguousarray(self.normals, dtype=np.float32)
+        return self._normals32
+
+    def control_points(self, dtype=np.float64) -> np.ndarray:
+        """The control points in float64 (no copy) or float32 (cached copy)."""
+        return self.points32 if np.dtype(dtype) == np.float32 else self.points
+
+    def __repr__(self):
+        return f"PatchBucket(kind={self.kind.name}, degree={self.degree}, count={self.count})"
+
+
+class Polyhedron:
+    """A polygon mesh (kind 1): vertices (V, 3) and faces as offsets into an index array."""
+
+    def __init__(self, vertices, face_offsets, face_indices, patch_index=0, group=-1):
+        self.vertices = vertices
+        self.face_offsets = face_offsets
+        self.face_indices = face_indices
+        self.patch_index = int(patch_index)
+        self.group = int(group)
+
+    @property
+    def face_count(self) -> int:
+        return len(self.face_offsets) - 1
+
+    @property
+    def faces(self):
+        """The faces as a list of index arrays."""
+        o = self.face_offsets
+        return [self.face_indices[o[i]:o[i + 1]] for i in range(self.face_count)]
+
+    def __repr__(self):
+        return f"Polyhedron(vertices={len(self.vertices)}, faces={self.face_count})"
+
+
+class Scene:
+    """A loaded (or built) scene: ``buckets`` of patches, ``polyhedra``, ``groups``."""
+
+    def __init__(self, buckets=(), polyhedra=(), groups=(), source="", patch_count=None):
+        self.buckets = list(buckets)
+        self.polyhedra = list(polyhedra)
+        self.groups = list(groups)
+        self.source = source
+        if patch_count is None:
+            patch_count = sum(b.count for b in self.buckets) + len(self.polyhedra)
+        self._patch_count = int(patch_count)
+
+    def __len__(self) -> int:
+        return self._patch_count
+
+    def __repr__(self):
+        kinds = ", ".join(f"{b.count}x{b.kind.name}{b.degree}" for b in self.buckets)
+        return f"Scene({len(self)} patches: {kinds}; {len(self.polyhedra)} polyhedra; {len(self.groups)} groups)"
+
+    @classmethod
+    def _from_core(cls, d):
+        groups = [Group(g["name"], g["color"], g["subdivision"], g["line"]) for g in d["groups"]]
+        buckets = [
+            PatchBucket(b["kind"], b["degree"], b["points"], b["normal_degree"], b["normals"], b["patch_index"], b["group"])
+            for b in d["buckets"]
+        ]
+        polys = [
+            Polyhedron(p["vertices"], p["face_offsets"], p["face_indices"], p["patch_index"], p["group"])
+            for p in d["polyhedra"]
+        ]
+        return cls(buckets, polys, groups, d["source"], d["patch_count"])
+
+    @classmethod
+    def from_patches(cls, *arrays, groups=None):
+        """Builds a scene from control-point arrays.
+
+        Each array is one bucket: ``(P, m+1, n+1, 3)`` tensor-product, ``(P, m+1, n+1, 4)``
+        rational, or ``(P, (d+1)(d+2)/2, 3)`` triangular. ``groups`` optionally names a group
+        (a name or a :class:`Group`) per array.
+        """
+        if groups is not None and len(groups) != len(arrays):
+            raise ValueError("groups must name one group per array")
+        buckets, group_list, offset = [], [], 0
+        for k, a in enumerate(arrays):
+            a = np.array(a, dtype=np.float64, order="C")
+            if not np.all(np.isfinite(a)):
+                raise ValueError(f"array {k} holds NaN or infinite control points")
+            if a.ndim == 4 and a.shape[-1] in (3, 4):
+                m, n = a.shape[1] - 1, a.shape[2] - 1
+                if m < 1 or n < 1:
+                    raise ValueError(f"array {k}: degrees must be at least 1")
+                kind = PatchKind.RATIONAL if a.shape[-1] == 4 else (PatchKind.TENSOR if m == n else PatchKind.TENSOR_GENERAL)
+                degree = (m, n)
+            elif a.ndim == 3 and a.shape[-1] == 3:
+                degree = triangle_degree(a.shape[1])
+                kind = PatchKind.TRIANGLE
+            else:
+                raise ValueError(f"array {k} has shape {a.shape}: expected (P, m+1, n+1, 3|4) or (P, (d+1)(d+2)/2, 3)")
+            gid = -1
+            if groups is not None:
+                g = groups[k]
+                group_list.append(g if isinstance(g, Group) else Group(str(g)))
+                gid = len(group_list) - 1
+            count = a.shape[0]
+            buckets.append(PatchBucket(kind, degree, a, patch_index=np.arange(offset, offset + count, dtype=np.int32),
+                                       group=np.full(count, gid, dtype=np.int32)))
+            offset += count
+        return cls(buckets, (), group_list, "<arrays>")
+
+    def bounds(self):
+        """Axis-aligned bounds (lo, hi) of the control points (projected for rational
+        patches) and polyhedron vertices: the surface lies inside them."""
+        pts = []
+        for b in self.buckets:
+            p = b.points.reshape(-1, b.points.shape[-1])
+            if b.rational:
+                w = p[:, 3:4]
+                p = p[:, :3] / np.where(w == 0, 1, w)
+            pts.append(p[:, :3])
+        pts += [p.vertices for p in self.polyhedra if len(p.vertices)]
+        if not pts:
+            raise ValueError("an empty scene has no bounds")
+        allp = np.concatenate(pts)
+        return allp.min(axis=0), allp.max(axis=0)
+
+    def evaluate(self, grid, *, derivatives=0, normals=False, dtype=np.float32, backend="cpu", threads=None):
+        """Evaluates every patch bucket on a grid; returns one Evaluation per bucket, in the
+        order of ``self.buckets`` (PN kinds take their normals from the normal patch)."""
+        from .evaluation import evaluate, evaluate_triangles
+
+        results = []
+        for b in self.buckets:
+            ctrl = b.control_points(dtype)
+            ncp = b.normals32 if np.dtype(dtype) == np.float32 else b.normals
+            fn = evaluate_triangles if b.triangular else evaluate
+            results.append(fn(ctrl, grid=grid, derivatives=derivatives, normals=normals, dtype=dtype,
+                              backend=backend, threads=threads, normal_patches=ncp))
+        return results
+
+
+def triangle_degree(count: int) -> int:
+    """Degree d of a triangular patch with `count` = (d+1)(d+2)/2 control points."""
+    d = int(round((np.sqrt(8 * count + 1) - 3) / 2))
+    if d < 1 or (d + 1) * (d + 2) // 2 != count:
+        raise ValueError(f"{count} control points do not form a triangular patch ((d+1)(d+2)/2 for d >= 1)")
+    return d
+
+
+def load(path, format=None, *, max_degree=DEFAULT_MAX_DEGREE, max_file_bytes=DEFAULT_MAX_FILE_BYTES,
+         max_values=DEFAULT_MAX_VALUES) -> Scene:
+    """Loads a .bv, .obj or .off scene (by extension; ``format=`` overrides).
+
+    Raises :class:`bezcore.ParseError` with path, line and column on bad input; never returns
+    a partial scene.
+    """
+    path = os.fspath(path)
+    return Scene._from_core(_core.load(path, format or "", max_degree, max_file_bytes, max_values))
+
+
+def loads(text: str, format="bv", *, path="<string>", max_degree=DEFAULT_MAX_DEGREE,
+          max_file_bytes=DEFAULT_MAX_FILE_BYTES, max_values=DEFAULT_MAX_VALUES) -> Scene:
+    """Parses scene text (see :func:`load`)."""
+    return Scene._from_core(_core.parse_text(text, format, path, max_degree, max_file_bytes, max_values))
+
+
+__all__ = ["PatchKind", "Group", "PatchBucket", "Polyhedron", "Scene", "load", "loads", "ParseError", "triangle_degree"]
