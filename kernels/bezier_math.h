@@ -61,14 +61,24 @@ BZ_FN void BZ_NS(bernstein)(int n, BZ_REAL s, BZ_REAL r, int nderiv,
     }
 }
 
+/* The steps of a reversal-invariant dot product: pairs (i, n-i) are added one by one to the
+ * accumulator, then the middle term when n is even, then +0 (turns a -0 into +0 so both sides
+ * of an edge agree). bz_sym_dot below is the reference; SIMD loops in the C++ core apply the
+ * same steps lane by lane. */
+BZ_FN BZ_REAL BZ_NS(sym_pair)(BZ_REAL acc, BZ_REAL c0, BZ_REAL b0, BZ_REAL c1, BZ_REAL b1) {
+    return acc + (c0 * b0 + c1 * b1);
+}
+BZ_FN BZ_REAL BZ_NS(sym_middle)(BZ_REAL acc, BZ_REAL c, BZ_REAL b) { return acc + c * b; }
+BZ_FN BZ_REAL BZ_NS(sym_finish)(BZ_REAL acc) { return acc + (BZ_REAL)0; }
+
 /* sum_i c[i*cs] * B[i*bs], i = 0..n, pairing i with n-i: reversal-invariant, bit for bit. */
 BZ_FN BZ_REAL BZ_NS(sym_dot)(int n, const BZ_REAL* c, int cs, const BZ_REAL* B, int bs) {
     BZ_REAL acc = (BZ_REAL)0;
     int i = 0;
     for (; i < n - i; ++i)
-        acc = acc + (c[i * cs] * B[i * bs] + c[(n - i) * cs] * B[(n - i) * bs]);
-    if (i == n - i) acc = acc + c[i * cs] * B[i * bs];
-    return acc + (BZ_REAL)0; /* +0 turns a -0 into +0 so both sides of an edge agree */
+        acc = BZ_NS(sym_pair)(acc, c[i * cs], B[i * bs], c[(n - i) * cs], B[(n - i) * bs]);
+    if (i == n - i) acc = BZ_NS(sym_middle)(acc, c[i * cs], B[i * bs]);
+    return BZ_NS(sym_finish)(acc);
 }
 
 /* Index of control point b_ijk (i + j + k = d) of a triangular patch in BezierView order:

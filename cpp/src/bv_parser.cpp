@@ -1,5 +1,6 @@
 // BezierView .bv reader. Tokens are whitespace-separated and line breaks carry no meaning,
 // except on a group line: "group <color> <name> [#N]" ends at its newline.
+#include <algorithm>
 #include <map>
 
 #include "bezcore/errors.hpp"
@@ -83,15 +84,19 @@ private:
         current_group_ = static_cast<int>(scene_.groups.size()) - 1;
     }
 
+    std::size_t capped(std::int64_t count) const {
+        return static_cast<std::size_t>(std::min<std::int64_t>(count, in_.bytes_left() / 2 + 1));
+    }
+
     int read_degree(const std::string& what) {
         return static_cast<int>(in_.read_int(what, 1, limits_.max_degree));
     }
 
-    // Guard memory before allocating: the budget and what the rest of the file could hold.
+    // Guard memory before reading a declared count: the scene's budget of numbers. (A count
+    // the file cannot fill fails where the file ends; reservations are capped by what the rest
+    // of the file could hold, so a huge count in a small file allocates nothing big.)
     void reserve_values(std::int64_t count, const std::string& what) {
         Token here = in_.peek();
-        if (count > static_cast<std::int64_t>(in_.bytes_left() / 2 + 1))
-            in_.fail(here, what + " (the file ends before the count declared)");
         values_ += count;
         if (values_ > limits_.max_values)
             in_.fail(here, what + " within the memory budget of " +
@@ -151,10 +156,10 @@ private:
         reserve_values(npts * dim + nnrm * 3, "control points of " + where);
 
         std::vector<double> pts, nrm;
-        pts.reserve(npts * dim);
+        pts.reserve(capped(npts * dim));
         read_numbers(pts, npts, dim, "control point of " + where + ", point", dim);
         if (nnrm) {
-            nrm.reserve(nnrm * 3);
+            nrm.reserve(capped(nnrm * 3));
             read_numbers(nrm, nnrm, 3, "normal coefficient of " + where + ", point", 3);
         }
         PatchBucket& b = bucket_for(kind, du, dv, ndu, ndv, dim);
@@ -170,10 +175,10 @@ private:
         std::int64_t nf = in_.read_int("face count of " + where, 0, kMax - 1);
         reserve_values(nv * 3, "vertices of " + where);
         Polyhedron p;
-        p.vertices.reserve(nv * 3);
+        p.vertices.reserve(capped(nv * 3));
         read_numbers(p.vertices, nv, 3, "vertex of " + where + ",", 3);
         reserve_values(nf * 4, "faces of " + where);
-        p.face_offsets.reserve(nf + 1);
+        p.face_offsets.reserve(capped(nf + 1));
         p.face_offsets.push_back(0);
         for (std::int64_t f = 0; f < nf; ++f) {
             std::string face = "face " + std::to_string(f) + " of " + where;

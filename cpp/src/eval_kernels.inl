@@ -24,6 +24,36 @@ struct Scratch {
     std::vector<double> ctrl, nctrl, r0, r1, r2, row, tmp;
 };
 
+// f64::sym_dot applied across `cw` SIMD lanes: dst[jj] = sym_dot(n, c_jj, B_jj) where the
+// coefficients c (and/or basis values B) are either one value per lane (stride 1 between
+// lanes, `cs`/`bs` between terms) or shared by all lanes. Same steps, same order.
+template <bool C_LANES, bool B_LANES, int NC>
+inline void lanes_sym_dot(int n_rt, const double* c, long cs, const double* B, long bs, int cw, double* dst) {
+    const int n = NC >= 0 ? NC : n_rt;
+#pragma omp simd
+    for (int jj = 0; jj < cw; ++jj) dst[jj] = 0.0;
+    int i = 0;
+    for (; i < n - i; ++i) {
+        const double* c0 = c + i * cs;
+        const double* c1 = c + (n - i) * cs;
+        const double* b0 = B + i * bs;
+        const double* b1 = B + (n - i) * bs;
+#pragma omp simd
+        for (int jj = 0; jj < cw; ++jj)
+            dst[jj] = f64::sym_pair(dst[jj], C_LANES ? c0[jj] : c0[0], B_LANES ? b0[jj] : b0[0],
+                                    C_LANES ? c1[jj] : c1[0], B_LANES ? b1[jj] : b1[0]);
+    }
+    if (i == n - i) {
+        const double* cm = c + i * cs;
+        const double* bm = B + i * bs;
+#pragma omp simd
+        for (int jj = 0; jj < cw; ++jj)
+            dst[jj] = f64::sym_middle(dst[jj], C_LANES ? cm[jj] : cm[0], B_LANES ? bm[jj] : bm[0]);
+    }
+#pragma omp simd
+    for (int jj = 0; jj < cw; ++jj) dst[jj] = f64::sym_finish(dst[jj]);
+}
+
 void load_ctrl(const void* base, Real type, long offset, long count, double* out) {
     if (type == Real::F64) {
         std::memcpy(out, static_cast<const double*>(base) + offset, sizeof(double) * count);
@@ -141,9 +171,10 @@ void tensor_grid_patch(EvalPlan& plan, long p, Scratch& s) {
     double* R0 = s.r0.data();
     double* R1 = s.r1.data();
     double* R2 = s.r2.data();
-    // SoA row buffers: 6 blocks x 3 components x kChunk, plus normals
+    // SoA row buffers of kChunk lanes: E holds the Euclidean blocks (S, S_u, S_v, S_uu, S_uv,
+    // S_vv; 3 components each), NR the normals.
     double* E = s.row.data();
-    double* NR = E + 18 * kChunk;
+    double* NR = s.row.data() + 18 * kChunk;
     const long pn_npts = job.normal_ctrl ? static_cast<long>(job.ndegu + 1) * (job.ndegv + 1) : 0;
     if (pn_npts) load_ctrl(job.normal_ctrl, job.ctrl_type, p * pn_npts * 3, pn_npts * 3, s.nctrl.data());
 
@@ -153,70 +184,93 @@ void tensor_grid_patch(EvalPlan& plan, long p, Scratch& s) {
         for (int a = 0; a <= m; ++a) {
             for (int c = 0; c < DIM; ++c) {
                 const double* row = C + static_cast<long>(a) * (n + 1) * DIM + c;
-                double* r0 = R0 + (a * DIM + c) * kChunk;
-                double* r1 = R1 + (a * DIM + c) * kChunk;
-                double* r2 = R2 + (a * DIM + c) * kChunk;
-                const double* b0 = plan.bv.lane[0].data() + j0;
-                const double* b1 = plan.bv.lane[1].data() + j0;
-                const double* b2 = plan.bv.lane[2].data() + j0;
-#pragma omp simd
-                for (int jj = 0; jj < cw; ++jj) r0[jj] = f64::sym_dot(n, row, DIM, b0 + jj, N);
-                if (NEED >= 1) {
-#pragma omp simd
-                    for (int jj = 0; jj < cw; ++jj) r1[jj] = f64::sym_dot(n, row, DIM, b1 + jj, N);
-                }
-                if (second_rows) {
-#pragma omp simd
-                    for (int jj = 0; jj < cw; ++jj) r2[jj] = f64::sym_dot(n, row, DIM, b2 + jj, N);
-                }
+                const int at = (a * DIM + c) * kChunk;
+                lanes_sym_dot<false, true, NC>(n, row, DIM, plan.bv.lane[0].data() + j0, N, cw, R0 + at);
+                if (NEED >= 1) lanes_sym_dot<false, true, NC>(n, row, DIM, plan.bv.lane[1].data() + j0, N, cw, R1 + at);
+                if (second_rows) lanes_sym_dot<false, true, NC>(n, row, DIM, plan.bv.lane[2].data() + j0, N, cw, R2 + at);
             }
         }
-        // Stage 2: contract the rows with the u basis, one output row at a time.
+        // Stage 2: contract the rows with the u basis, one output row at a time, into the
+        // homogeneous blocks H (S, S_u, S_v, S_uu, S_uv, S_vv; DIM components of kChunk lanes).
+        double* H = s.tmp.data();
         for (int i = 0; i < N; ++i) {
             const double* bu0 = plan.bu.point[0].data() + static_cast<long>(i) * (m + 1);
             const double* bu1 = plan.bu.point[1].data() + static_cast<long>(i) * (m + 1);
             const double* bu2 = plan.bu.point[2].data() + static_cast<long>(i) * (m + 1);
-            int bad = 0;
-#pragma omp simd reduction(| : bad)
-            for (int jj = 0; jj < cw; ++jj) {
-                double h[6 * DIM], e[18];
-                for (int c = 0; c < DIM; ++c) {
-                    h[c] = f64::sym_dot(m, R0 + c * kChunk + jj, DIM * kChunk, bu0, 1);
-                    if (NEED >= 1) {
-                        h[DIM + c] = f64::sym_dot(m, R0 + c * kChunk + jj, DIM * kChunk, bu1, 1);
-                        h[2 * DIM + c] = f64::sym_dot(m, R1 + c * kChunk + jj, DIM * kChunk, bu0, 1);
-                    }
-                    if (NEED >= 2) {
-                        h[3 * DIM + c] = f64::sym_dot(m, R0 + c * kChunk + jj, DIM * kChunk, bu2, 1);
-                        h[4 * DIM + c] = f64::sym_dot(m, R1 + c * kChunk + jj, DIM * kChunk, bu1, 1);
-                        h[5 * DIM + c] = f64::sym_dot(m, R2 + c * kChunk + jj, DIM * kChunk, bu0, 1);
+            const long rs = DIM * kChunk;  // stride between rows a of R
+            if constexpr (MC >= 0 && DIM == 3) {
+                // Fixed degree: one fused SIMD loop keeps every lane's values in registers.
+                double* Hw = H;
+#pragma omp simd
+                for (int jj = 0; jj < cw; ++jj) {
+                    for (int c = 0; c < 3; ++c) {
+                        Hw[c * kChunk + jj] = f64::sym_dot(MC, R0 + c * kChunk + jj, rs, bu0, 1);
+                        if (NEED >= 1) {
+                            Hw[(3 + c) * kChunk + jj] = f64::sym_dot(MC, R0 + c * kChunk + jj, rs, bu1, 1);
+                            Hw[(6 + c) * kChunk + jj] = f64::sym_dot(MC, R1 + c * kChunk + jj, rs, bu0, 1);
+                        }
+                        if (NEED >= 2) {
+                            Hw[(9 + c) * kChunk + jj] = f64::sym_dot(MC, R0 + c * kChunk + jj, rs, bu2, 1);
+                            Hw[(12 + c) * kChunk + jj] = f64::sym_dot(MC, R1 + c * kChunk + jj, rs, bu1, 1);
+                            Hw[(15 + c) * kChunk + jj] = f64::sym_dot(MC, R2 + c * kChunk + jj, rs, bu0, 1);
+                        }
                     }
                 }
-                bool ok = project<DIM>(h, NEED, fr.wtiny, e);
-                bad |= ok ? 0 : 1;
-                for (int q = 0; q < 3 * (NEED >= 2 ? 6 : (NEED >= 1 ? 3 : 1)); ++q) E[q * kChunk + jj] = e[q];
+            } else {
+                for (int c = 0; c < DIM; ++c) {
+                    const int rc = c * kChunk;
+                    lanes_sym_dot<true, false, MC>(m, R0 + rc, rs, bu0, 1, cw, H + (0 * DIM + c) * kChunk);
+                    if (NEED >= 1) {
+                        lanes_sym_dot<true, false, MC>(m, R0 + rc, rs, bu1, 1, cw, H + (1 * DIM + c) * kChunk);
+                        lanes_sym_dot<true, false, MC>(m, R1 + rc, rs, bu0, 1, cw, H + (2 * DIM + c) * kChunk);
+                    }
+                    if (NEED >= 2) {
+                        lanes_sym_dot<true, false, MC>(m, R0 + rc, rs, bu2, 1, cw, H + (3 * DIM + c) * kChunk);
+                        lanes_sym_dot<true, false, MC>(m, R1 + rc, rs, bu1, 1, cw, H + (4 * DIM + c) * kChunk);
+                        lanes_sym_dot<true, false, MC>(m, R2 + rc, rs, bu0, 1, cw, H + (5 * DIM + c) * kChunk);
+                    }
+                }
             }
-            if (bad) {
-                long expected = -1;
-                plan.bad_weight.compare_exchange_strong(expected, p);
-                return;
+            const int blocks = NEED >= 2 ? 6 : (NEED >= 1 ? 3 : 1);
+            if (DIM == 3) {
+                E = H;  // already Euclidean
+            } else {
+                E = s.row.data();
+                int bad = 0;
+                for (int jj = 0; jj < cw; ++jj) {
+                    double h[6 * DIM], e[18];
+                    for (int q = 0; q < blocks * DIM; ++q) h[q] = H[q * kChunk + jj];
+                    bad |= project<DIM>(h, NEED, fr.wtiny, e) ? 0 : 1;
+                    for (int q = 0; q < 3 * blocks; ++q) E[q * kChunk + jj] = e[q];
+                }
+                if (bad) {
+                    long expected = -1;
+                    plan.bad_weight.compare_exchange_strong(expected, p);
+                    return;
+                }
             }
             if (normals && !pn_npts) {
                 const double u = grid_s(i, N);
-#pragma omp simd
+                const double t2 = fr.tiny * fr.tiny;
+                const double *sux = E + 3 * kChunk, *suy = E + 4 * kChunk, *suz = E + 5 * kChunk;
+                const double *svx = E + 6 * kChunk, *svy = E + 7 * kChunk, *svz = E + 8 * kChunk;
+                int degenerate = 0;
+#pragma omp simd reduction(| : degenerate)
                 for (int jj = 0; jj < cw; ++jj) {
-                    double su[3], sv[3], c[3];
-                    for (int k = 0; k < 3; ++k) {
-                        su[k] = E[(3 + k) * kChunk + jj];
-                        sv[k] = E[(6 + k) * kChunk + jj];
-                    }
-                    f64::cross(su, sv, c);
-                    double len2 = f64::dot3(c, c);
-                    double inv = len2 > fr.tiny * fr.tiny ? 1.0 / std::sqrt(len2) : 0.0;
-                    for (int k = 0; k < 3; ++k) NR[k * kChunk + jj] = c[k] * inv;
+                    // f64::cross, spelled out per lane so it vectorizes
+                    const double cx = suy[jj] * svz[jj] - suz[jj] * svy[jj];
+                    const double cy = suz[jj] * svx[jj] - sux[jj] * svz[jj];
+                    const double cz = sux[jj] * svy[jj] - suy[jj] * svx[jj];
+                    const double len2 = cx * cx + cy * cy + cz * cz;
+                    const bool ok = len2 > t2;
+                    const double inv = 1.0 / std::sqrt(ok ? len2 : 1.0);
+                    NR[jj] = ok ? cx * inv : 0.0;
+                    NR[kChunk + jj] = ok ? cy * inv : 0.0;
+                    NR[2 * kChunk + jj] = ok ? cz * inv : 0.0;
+                    degenerate |= ok ? 0 : 1;
                 }
                 // Degenerate points (a collapsed edge): limit normal from second derivatives.
-                for (int jj = 0; jj < cw; ++jj) {
+                for (int jj = 0; degenerate && jj < cw; ++jj) {
                     if (NR[jj] != 0.0 || NR[kChunk + jj] != 0.0 || NR[2 * kChunk + jj] != 0.0) continue;
                     double hh[6 * DIM], e[18], nn[3];
                     double sc[f64_scratch_max];
@@ -403,7 +457,7 @@ Scratch make_scratch(const EvalJob& job) {
     s.r1.resize(s.r0.size());
     s.r2.resize(s.r0.size());
     s.row.resize(21 * kChunk);
-    s.tmp.resize(3 * static_cast<std::size_t>(m + 1) * job.dim + 8);
+    s.tmp.resize(std::max<std::size_t>(3 * static_cast<std::size_t>(m + 1) * job.dim + 8, 6 * 4 * kChunk));
     return s;
 }
 

@@ -1,5 +1,7 @@
 // Polygon-mesh readers: Wavefront .obj (v / f, with g and o starting groups) and .off.
 // Each file becomes one polyhedron per group, like BezierView's kind 1.
+#include <algorithm>
+
 #include "bezcore/errors.hpp"
 #include "bezcore/loaders.hpp"
 #include "bezcore/text_scanner.hpp"
@@ -42,9 +44,16 @@ SceneData parse_obj(std::string_view text, const std::string& path, const LoadLi
     std::vector<double> verts;
     Polyhedron current;
     current.face_offsets.push_back(0);
-    auto flush = [&]() {
+    std::int64_t values = 0;
+    auto flush = [&](const Token& at) {
         if (current.face_offsets.size() > 1) {
-            current.vertices = verts;  // OBJ indices are global: every polyhedron sees all vertices
+            // OBJ indices are global: every polyhedron holds its own copy of all vertices so far.
+            // The "v" lines paid for one copy; each further one counts against the budget too.
+            if (!scene.polyhedra.empty()) values += static_cast<std::int64_t>(verts.size());
+            if (values > limits.max_values)
+                in.fail(at, "a mesh within the memory budget of " + std::to_string(limits.max_values) +
+                                " numbers (every group holds a copy of the vertices)");
+            current.vertices = verts;
             current.patch_index = static_cast<std::int32_t>(scene.patch_count++);
             scene.polyhedra.push_back(std::move(current));
         }
@@ -52,7 +61,6 @@ SceneData parse_obj(std::string_view text, const std::string& path, const LoadLi
         current.face_offsets.push_back(0);
         current.group = static_cast<std::int32_t>(scene.groups.size()) - 1;
     };
-    std::int64_t values = 0;
     for (;;) {
         Token t = in.next();
         if (t.at_end()) break;
@@ -80,7 +88,7 @@ SceneData parse_obj(std::string_view text, const std::string& path, const LoadLi
             if (n < 3) in.fail(rest, "a face with at least 3 vertices");
             current.face_offsets.push_back(static_cast<std::int32_t>(current.face_indices.size()));
         } else if (t.text == "g" || t.text == "o") {
-            flush();
+            flush(t);
             Group g;
             g.line = t.line;
             g.name = std::string(in.rest_of_line().text);
@@ -92,7 +100,7 @@ SceneData parse_obj(std::string_view text, const std::string& path, const LoadLi
         if (values > limits.max_values)
             in.fail(t, "a mesh within the memory budget of " + std::to_string(limits.max_values) + " numbers");
     }
-    flush();
+    flush(in.peek());
     if (scene.polyhedra.empty()) in.fail(in.next(), "at least one face ('f')");
     return scene;
 }
@@ -106,12 +114,13 @@ SceneData parse_off(std::string_view text, const std::string& path, const LoadLi
     std::int64_t nv = in.read_int("vertex count", 0, kMax);
     std::int64_t nf = in.read_int("face count", 0, kMax);
     in.read_int("edge count", 0, kMax * 4);
-    if (nv * 3 + nf * 4 > limits.max_values)
+    std::int64_t values = nv * 3 + nf * 4;  // 3 indices and an offset per face; larger faces add below
+    if (values > limits.max_values)
         in.fail(in.peek(), "counts within the memory budget of " + std::to_string(limits.max_values) + " numbers");
-    if (nv * 3 + nf * 4 > static_cast<std::int64_t>(in.bytes_left() / 2 + 1))
-        in.fail(in.peek(), "counts that the file fills (it ends before)");
     Polyhedron p;
-    p.vertices.reserve(nv * 3);
+    // capped by what the rest of the file could hold: a huge count in a small file fails where
+    // the file ends, without a big allocation first
+    p.vertices.reserve(static_cast<std::size_t>(std::min<std::int64_t>(nv * 3, in.bytes_left() / 2 + 1)));
     for (std::int64_t i = 0; i < nv; ++i) {
         for (int c = 0; c < 3; ++c)
             p.vertices.push_back(in.read_double(std::string("coordinate ") + "xyz"[c] + " of vertex " + std::to_string(i)));
@@ -120,7 +129,9 @@ SceneData parse_off(std::string_view text, const std::string& path, const LoadLi
     for (std::int64_t f = 0; f < nf; ++f) {
         std::string face = "face " + std::to_string(f);
         std::int64_t n = in.read_int("vertex count of " + face + " (at least 3)", 3, kMax);
-        if (n > static_cast<std::int64_t>(in.bytes_left() / 2 + 1)) in.fail(in.peek(), "vertex indices of " + face);
+        values += n - 3;
+        if (values > limits.max_values)
+            in.fail(in.peek(), "faces within the memory budget of " + std::to_string(limits.max_values) + " numbers");
         for (std::int64_t i = 0; i < n; ++i) {
             if (nv == 0) in.fail(in.peek(), "vertices before faces");
             p.face_indices.push_back(static_cast<std::int32_t>(in.read_int("vertex index of " + face, 0, nv - 1)));

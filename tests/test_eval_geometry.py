@@ -1,0 +1,239 @@
+"""Geometry the evaluator must get right: the torus, degenerate normals, shared edges, rational
+weights, and identical results across SIMD paths, threads and sampling modes."""
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import bezcore
+
+
+def torus_distance(p, R=2.0, r=1.0):
+    rho = np.hypot(p[..., 0], p[..., 1])
+    return np.abs(np.hypot(rho - R, p[..., 2]) - r)
+
+
+def exact_torus_patches():
+    """The same construction as tor.bv with exact weights: a half circle (cubic, weights
+    1, 1/3, 1/3, 1) swept by quarter circles (quadratic, weights 1, sqrt(2)/2, 1)."""
+    profile = [(3.0, 0.0, 1.0), (3.0, 2.0, 1 / 3), (1.0, 2.0, 1 / 3), (1.0, 0.0, 1.0)]  # (rho, z, w)
+    s = np.sqrt(0.5)
+    patches = []
+    for half in (1.0, -1.0):
+        for q in range(4):
+            c, sn = np.cos(q * np.pi / 2), np.sin(q * np.pi / 2)
+            dirs = [((c, sn), 1.0), ((c - sn, sn + c), s), ((-sn, c), 1.0)]
+            P = np.zeros((3, 4, 4))
+            for a, ((dx, dy), wa) in enumerate(dirs):
+                for k, (rho, z, wk) in enumerate(profile):
+                    w = wa * wk
+                    P[a, k] = [rho * dx * w, rho * dy * w, half * z * w, w]
+            patches.append(P)
+    return np.array(patches)
+
+
+def test_torus_file_lies_on_torus(data_dir):
+    s = bezcore.load(data_dir / "tor.bv")
+    (ev,) = s.evaluate(grid=17, dtype=np.float64)
+    # the file stores 5 significant digits (.66667, .70711): it is on the torus to that precision
+    assert torus_distance(ev.points).max() < 3e-5
+
+
+@pytest.mark.parametrize("dtype, tol", [(np.float32, 1e-6), (np.float64, 1e-13)])
+def test_exact_torus(dtype, tol):
+    ctrl = exact_torus_patches().astype(dtype)
+    ev = bezcore.evaluate(ctrl, grid=33, normals=True, dtype=dtype)
+    assert torus_distance(ev.points.astype(np.float64)).max() <= tol
+    # normals are radial from the tube's core circle
+    p = ev.points.astype(np.float64)
+    rho = np.hypot(p[..., 0], p[..., 1])
+    core = np.stack([2 * p[..., 0] / rho, 2 * p[..., 1] / rho, np.zeros_like(rho)], -1)
+    radial = p - core
+    radial /= np.linalg.norm(radial, axis=-1, keepdims=True)
+    assert np.abs(np.abs(np.sum(radial * ev.normals, -1)) - 1).max() < (1e-5 if dtype == np.float32 else 1e-12)
+
+
+def test_teapot_degenerate_normals(data_dir):
+    s = bezcore.load(data_dir / "teapot.bv")
+    for dtype in (np.float32, np.float64):
+        (ev,) = s.evaluate(grid=9, normals=True, dtype=dtype)
+        n = ev.normals
+        assert np.isfinite(n).all()
+        assert np.abs(np.linalg.norm(n, axis=-1) - 1).max() < 1e-6
+        pts = s.buckets[0].points
+        for p in range(28, 32):
+            # find the collapsed boundary and compare its normals with the next row inwards
+            if np.ptp(pts[p, 0], axis=0).max() == 0:
+                edge, inner = n[p, 0], n[p, 1]
+            elif np.ptp(pts[p, 3], axis=0).max() == 0:
+                edge, inner = n[p, -1], n[p, -2]
+            elif np.ptp(pts[p, :, 0], axis=0).max() == 0:
+                edge, inner = n[p, :, 0], n[p, :, 1]
+            else:
+                edge, inner = n[p, :, -1], n[p, :, -2]
+            assert np.sum(edge * inner, -1).min() > 0.9
+
+
+def boundary_sequences(ctrl):
+    """(edge name, control sequence) for the four boundaries of each tensor patch."""
+    return {"u0": ctrl[0], "u1": ctrl[-1], "v0": ctrl[:, 0], "v1": ctrl[:, -1]}
+
+
+def boundary_points(pts, edge):
+    return {"u0": pts[0], "u1": pts[-1], "v0": pts[:, 0], "v1": pts[:, -1]}[edge]
+
+
+@pytest.mark.parametrize("name", ["teapot.bv", "cubeg2.bv", "hex.bv"])
+def test_shared_edges_bit_identical(data_dir, name):
+    s = bezcore.load(data_dir / name)
+    evs = s.evaluate(grid=11, dtype=np.float32)
+    seen, matches = {}, 0
+    for b, ev in zip(s.buckets, evs):
+        c32 = b.points32
+        for p in range(b.count):
+            for edge, seq in boundary_sequences(c32[p]).items():
+                fwd = seq.tobytes()
+                rev = seq[::-1].tobytes()
+                if len(set(map(tuple, seq))) == 1:
+                    continue  # a collapsed edge
+                pts = boundary_points(ev.points[p], edge)
+                key = min(fwd, rev)
+                flipped = key != fwd
+                if key in seen:
+                    other, oflipped = seen[key]
+                    a = pts[::-1] if flipped else pts
+                    o = other[::-1] if oflipped else other
+                    assert a.tobytes() == o.tobytes(), f"edge of patch {p} differs from its neighbour"
+                    matches += 1
+                else:
+                    seen[key] = (pts, flipped)
+    # hex.bv: 8 of its 12 cube edges repeat their control points exactly (the others differ in
+    # the file by a printed -0.000001)
+    assert matches >= {"teapot.bv": 40, "cubeg2.bv": 100, "hex.bv": 8}[name]
+
+
+def test_triangle_and_quad_edges_agree(rng):
+    # a triangle whose edge w=0 is a quad's boundary row u=0, in reverse direction
+    d = 3
+    tri = rng.standard_normal((1, 10, 3))
+    quad = rng.standard_normal((1, 4, 4, 3))
+    quad[0, 0] = tri[0, :4][::-1]
+    N = 9
+    t = bezcore.evaluate_triangles(tri, grid=N).points[0, :N]
+    q = bezcore.evaluate(quad, grid=N).points[0, 0]
+    assert t.tobytes() == q[::-1].tobytes()
+
+
+def test_same_results_on_every_simd_path_and_thread_count(data_dir, rng):
+    s = bezcore.load(data_dir / "cubeg2.bv")
+    rnd = rng.standard_normal((64, 4, 4, 3)).astype(np.float32)
+    rat = np.concatenate([rng.standard_normal((8, 3, 5, 3)), rng.uniform(0.5, 2, (8, 3, 5, 1))], -1)
+
+    def run(**kw):
+        out = [e.arrays() for e in s.evaluate(grid=13, normals=True, derivatives=2, **kw)]
+        out.append(bezcore.evaluate(rnd, grid=32, normals=True, **kw).arrays())
+        out.append(bezcore.evaluate(rat, grid=10, normals=True, derivatives=2, **kw).arrays())
+        return out
+
+    supported = bezcore.info()["simd_supported"]
+    reference = None
+    try:
+        for simd in supported:
+            bezcore.set_simd(simd)
+            for threads in (1, 2):
+                got = run(threads=threads)
+                if reference is None:
+                    reference = got
+                for g, r in zip(got, reference):
+                    for k in r:
+                        assert g[k].tobytes() == r[k].tobytes(), (simd, threads, k)
+    finally:
+        bezcore.set_simd("auto")
+    assert "scalar" in supported
+
+
+def test_bezcore_simd_environment_variable():
+    code = "import bezcore; print(bezcore.info()['simd'])"
+    env = dict(os.environ, BEZCORE_SIMD="scalar")
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "scalar"
+
+
+def test_grid_equals_uv_bit_for_bit(rng):
+    for m, n, dim in [(3, 3, 3), (5, 2, 3), (2, 3, 4)]:
+        ctrl = rng.standard_normal((4, m + 1, n + 1, dim))
+        if dim == 4:
+            ctrl[..., 3] = rng.uniform(0.5, 2, ctrl.shape[:-1])
+        N = 6
+        t = np.arange(N) / (N - 1)
+        uv = np.stack(np.meshgrid(t, t, indexing="ij"), -1).reshape(-1, 2)
+        g = bezcore.evaluate(ctrl, grid=N, derivatives=2, normals=True)
+        p = bezcore.evaluate(ctrl, uv=uv, derivatives=2, normals=True)
+        for k, a in g.arrays().items():
+            # u = i/(N-1) as 1 - u is not always (N-1-i)/(N-1); compare where they agree exactly
+            exact = np.isclose(1 - t, t[::-1], rtol=0, atol=0)
+            sel = np.ix_(range(4), np.nonzero(exact)[0], np.nonzero(exact)[0])
+            assert np.array_equal(a[sel], p.arrays()[k].reshape(a.shape)[sel]), k
+
+
+def test_rational_weight_vanishing_is_an_error():
+    # a quadratic curve with weights (1, -1, 1) has w(1/2) = 0, tensored with a line
+    ctrl = np.zeros((1, 3, 2, 4))
+    for a, w in enumerate((1.0, -1.0, 1.0)):
+        for b in range(2):
+            ctrl[0, a, b] = [a * w, b * w, 0, w]
+    with pytest.raises(bezcore.EvaluationError, match="vanishes"):
+        bezcore.evaluate(ctrl, grid=5)
+    with pytest.raises(bezcore.EvaluationError):
+        bezcore.evaluate(ctrl, uv=[[0.1, 0.1]])
+    # mixed signs that do not vanish are fine: weights all negative
+    ctrl[0, :, :, :] *= -1
+    ctrl[0, 1, :, :] *= -1  # back to (-1, -1, -1) pattern: all negative
+    assert np.isfinite(bezcore.evaluate(ctrl, grid=5).points).all()
+
+
+def test_quarter_circle_on_unit_circle():
+    s = np.sqrt(0.5)
+    ctrl = np.array([[[[1, 0, 0, 1], [1, 0, 1, 1]], [[s, s, 0, s], [s, s, s, s]], [[0, 1, 0, 1], [0, 1, 1, 1]]]])
+    for dtype, tol in ((np.float32, 2e-7), (np.float64, 4e-16)):
+        p = bezcore.evaluate(ctrl.astype(dtype), grid=101).points.astype(np.float64)
+        assert np.abs(np.hypot(p[..., 0], p[..., 1]) - 1).max() <= tol
+
+
+def test_pn_normals_come_from_the_normal_patch():
+    text = "10 1 1 1 1\n0 0 0  0 1 0  1 0 0  1 1 0\n1 0 0  1 0 0  1 0 0  1 0 0\n9 1 1\n0 0 0 1 0 0 0 1 0\n0 1 0 0 1 0 0 1 0\n"
+    s = bezcore.loads(text)
+    quad, tri = s.evaluate(grid=3, normals=True)
+    assert np.allclose(quad.normals, [1, 0, 0]) and np.allclose(tri.normals, [0, 1, 0])
+
+
+def test_out_buffers_reused_and_checked(rng):
+    ctrl = rng.standard_normal((5, 4, 4, 3)).astype(np.float32)
+    first = bezcore.evaluate(ctrl, grid=8, normals=True)
+    again = bezcore.evaluate(ctrl * 2, grid=8, normals=True, out=first)
+    assert again.points is first.points and np.allclose(again.points, 2 * bezcore.evaluate(ctrl, grid=8).points)
+    with pytest.raises(ValueError):
+        bezcore.evaluate(ctrl, grid=9, normals=True, out=first)
+    ro = ctrl.copy()
+    ro.flags.writeable = False
+    assert np.array_equal(bezcore.evaluate(ro, grid=8).points, bezcore.evaluate(ctrl, grid=8).points)
+
+
+def test_bad_arguments(rng):
+    ctrl = rng.standard_normal((2, 4, 4, 3))
+    with pytest.raises(ValueError):
+        bezcore.evaluate(ctrl)
+    with pytest.raises(ValueError):
+        bezcore.evaluate(ctrl, grid=4, uv=[[0, 0]])
+    with pytest.raises(ValueError):
+        bezcore.evaluate(ctrl, grid=4, derivatives=3)
+    with pytest.raises(ValueError):
+        bezcore.evaluate(rng.standard_normal((2, 4, 4, 5)), grid=4)
+    with pytest.raises(bezcore.EvaluationError):
+        bezcore.evaluate(rng.standard_normal((1, 70, 2, 3)), grid=4)
+    single = bezcore.evaluate(ctrl[0], grid=4, normals=True)
+    assert single.points.shape == (4, 4, 3) and single.normals.shape == (4, 4, 3)
+    assert bezcore.evaluate(ctrl, grid=4).points.dtype == np.float64
+    assert bezcore.evaluate(ctrl, grid=4, dtype=np.float32).points.dtype == np.float32

@@ -1,0 +1,139 @@
+"""Loading every shipped .bv file with the counts the files really hold; OBJ/OFF; arrays API."""
+import numpy as np
+import pytest
+
+import bezcore
+from bezcore import PatchKind
+
+
+def kinds(scene):
+    return {(b.kind, b.degree): b.count for b in scene.buckets}
+
+
+def test_teapot(data_dir):
+    s = bezcore.load(data_dir / "teapot.bv")
+    assert len(s) == 32
+    assert kinds(s) == {(PatchKind.TENSOR, (3, 3)): 32}
+    pts = s.buckets[0].points
+    assert pts.shape == (32, 4, 4, 3) and pts.dtype == np.float64
+    # patches 29-32 (1-based) have one boundary row collapsed to a single point
+    for p in range(28, 32):
+        rows = [np.ptp(pts[p, a], axis=0).max() for a in (0, 3)]
+        cols = [np.ptp(pts[p, :, b], axis=0).max() for b in (0, 3)]
+        assert min(rows + cols) == 0.0
+    for p in range(28):
+        rows = [np.ptp(pts[p, a], axis=0).max() for a in (0, 3)]
+        cols = [np.ptp(pts[p, :, b], axis=0).max() for b in (0, 3)]
+        assert min(rows + cols) > 0.0
+
+
+def test_torus(data_dir):
+    s = bezcore.load(data_dir / "tor.bv")
+    assert len(s) == 8
+    assert kinds(s) == {(PatchKind.RATIONAL, (2, 3)): 8}
+    assert s.buckets[0].points.shape == (8, 3, 4, 4)
+    assert s.buckets[0].rational
+
+
+def test_small_files(data_dir):
+    tri = bezcore.load(data_dir / "tri1.bv")
+    assert len(tri) == 3 and kinds(tri) == {(PatchKind.TRIANGLE, 3): 3}
+    assert tri.buckets[0].points.shape == (3, 10, 3)
+    cube = bezcore.load(data_dir / "cube.bv")
+    assert len(cube) == 1 and not cube.buckets
+    (poly,) = cube.polyhedra
+    assert poly.vertices.shape == (8, 3) and poly.face_count == 6
+    assert all(len(f) == 4 for f in poly.faces)
+    hexs = bezcore.load(data_dir / "hex.bv")
+    assert len(hexs) == 6 and kinds(hexs) == {(PatchKind.TENSOR_GENERAL, (2, 2)): 6}
+    tp = bezcore.load(data_dir / "tp2x1.bv")
+    assert len(tp) == 1 and kinds(tp) == {(PatchKind.TENSOR_GENERAL, (1, 2)): 1}
+    assert tp.buckets[0].points.shape == (1, 2, 3, 3)
+    # row-major, rows with u: the second row starts at (2, -2, 0)
+    assert tp.buckets[0].points[0, 1, 0].tolist() == [2, -2, 0]
+
+
+def test_groups(data_dir):
+    s = bezcore.load(data_dir / "tp_poly.bv")
+    assert len(s) == 3
+    assert [(g.name, g.color, g.subdivision) for g in s.groups] == [("surface", 5, None), ("cube", 0, None)]
+    (b,) = s.buckets
+    assert b.degree == (2, 2) and b.group.tolist() == [0]
+    assert [p.group for p in s.polyhedra] == [1, 1]
+    assert [p.face_count for p in s.polyhedra] == [3, 3]
+    assert [p.patch_index for p in s.polyhedra] == [1, 2]
+
+
+def test_cubeg2(data_dir):
+    s = bezcore.load(data_dir / "cubeg2.bv")
+    assert len(s) == 96
+    assert kinds(s) == {(PatchKind.TENSOR, (3, 3)): 24, (PatchKind.TENSOR_GENERAL, (5, 4)): 48,
+                        (PatchKind.TENSOR, (4, 4)): 24}
+    order = np.concatenate([b.patch_index for b in s.buckets])
+    assert sorted(order.tolist()) == list(range(96))
+
+
+def test_group_hint_and_pn_kinds():
+    text = """group 3 body #4
+9 1 1
+0 0 0  1 0 0  0 1 0
+0 0 1  0 0 1  0 0 1
+Group 7 lid
+10 1 1 1 1
+0 0 0  0 1 0  1 0 0  1 1 0
+0 0 1  0 0 1  0 0 1  0 0 1
+"""
+    s = bezcore.loads(text)
+    assert [(g.name, g.color, g.subdivision) for g in s.groups] == [("body", 3, 4), ("lid", 7, None)]
+    tri, quad = s.buckets
+    assert tri.kind == PatchKind.PN_TRIANGLE and tri.degree == 1 and tri.normal_degree == 1
+    assert tri.normals.shape == (1, 3, 3)
+    assert quad.kind == PatchKind.PN_QUAD and quad.degree == (1, 1) and quad.normal_degree == (1, 1)
+    assert quad.normals.shape == (1, 2, 2, 3)
+    assert tri.group.tolist() == [0] and quad.group.tolist() == [1]
+
+
+def test_arrays_are_views_not_copies(data_dir):
+    s = bezcore.load(data_dir / "teapot.bv")
+    p = s.buckets[0].points
+    assert not p.flags.owndata and p.flags.c_contiguous
+    assert s.buckets[0].control_points(np.float64) is p
+    assert s.buckets[0].control_points(np.float32) is s.buckets[0].control_points(np.float32)
+
+
+def test_bounds(data_dir):
+    lo, hi = bezcore.load(data_dir / "cube.bv").bounds()
+    assert lo.tolist() == [-1, -1, -1] and hi.tolist() == [1, 1, 1]
+    lo, hi = bezcore.load(data_dir / "tor.bv").bounds()
+    assert np.allclose(lo, [-3, -3, -2], atol=1e-4) and np.allclose(hi, [3, 3, 2], atol=1e-4)
+
+
+def test_from_patches(rng):
+    a = rng.standard_normal((2, 3, 4, 3))
+    t = rng.standard_normal((1, 10, 3))
+    s = bezcore.Scene.from_patches(a, t, groups=["quads", "tris"])
+    assert len(s) == 3
+    assert [(b.kind, b.degree) for b in s.buckets] == [(PatchKind.TENSOR_GENERAL, (2, 3)), (PatchKind.TRIANGLE, 3)]
+    assert [g.name for g in s.groups] == ["quads", "tris"]
+    assert np.array_equal(s.buckets[0].points, a)
+    with pytest.raises(ValueError):
+        bezcore.Scene.from_patches(rng.standard_normal((1, 7, 3)))
+    with pytest.raises(ValueError):
+        bezcore.Scene.from_patches(np.full((1, 2, 2, 3), np.nan))
+
+
+def test_obj_and_off(tmp_path):
+    obj = tmp_path / "quad.obj"
+    obj.write_text("# a quad and a triangle\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\ng first\nf 1 2 3 4\ng second\nf -4 -2 -1\n")
+    s = bezcore.load(obj)
+    assert [g.name for g in s.groups] == ["first", "second"]
+    assert [p.face_count for p in s.polyhedra] == [1, 1]
+    assert s.polyhedra[1].faces[0].tolist() == [0, 2, 3]
+    off = tmp_path / "tri.off"
+    off.write_text("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n")
+    s = bezcore.load(off)
+    assert s.polyhedra[0].faces[0].tolist() == [0, 1, 2]
+    # format= overrides the extension
+    other = tmp_path / "tri.txt"
+    other.write_text(off.read_text())
+    assert bezcore.load(other, format="off").polyhedra[0].face_count == 1

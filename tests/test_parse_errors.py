@@ -1,0 +1,100 @@
+"""Every malformed-input case raises ParseError with the right path, line, column and expectation."""
+import pytest
+
+import bezcore
+from bezcore import ParseError
+
+PATCH = "4 1\n0 0 0\n1 0 0\n0 1 0\n1 1 1\n"
+
+
+def parse_error(text, **kw):
+    with pytest.raises(ParseError) as info:
+        bezcore.loads(text, path="bad.bv", **kw)
+    e = info.value
+    assert isinstance(e, bezcore.BezcoreError)
+    assert e.path == "bad.bv" and str(e).startswith(f"bad.bv:{e.line}:{e.column}: expected")
+    return e
+
+
+@pytest.mark.parametrize("text, line, column, expected", [
+    ("7\n1 2 3\n", 1, 1, "patch kind"),
+    (PATCH + "\n  x 1\n", 7, 3, "patch kind"),
+    ("4 1\n0 0 0\n1 0 zero\n", 3, 5, "coordinate z of control point of patch 1, point 1 (a number)"),
+    ("4 1\n0 0 nan\n", 2, 5, "finite"),
+    ("4 1\n0 0 0\ninf 0 0\n", 3, 1, "finite"),
+    ("4 1\n0 0 0\n1e999 0 0\n", 3, 1, "float64 range"),
+    ("4 0\n", 1, 3, "degree of patch 1 in [1, 64]"),
+    ("5 2 65\n", 1, 5, "v degree of patch 1 in [1, 64]"),
+    ("4 1.5\n", 1, 3, "an integer"),
+    ("4 1\n0 0 0\n1 0 0\n", 4, 1, "coordinate x of control point of patch 1, point 2"),
+    ("1\n3 1\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n", 6, 7, "vertex index of face 0 of patch 1 in [0, 2]"),
+    ("1\n3 1\n0 0 0\n1 0 0\n0 1 0\n2 0 1\n", 6, 1, "at least 3"),
+    ("1\n3 2\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", 7, 1, "vertex count of face 1"),
+    ("1\n-3 1\n", 2, 1, "vertex count of patch 1"),
+    ("", 1, 1, "at least one patch"),
+    ("group 2\n", 2, 1, "group name"),
+    ("group 2 body #x\n" + PATCH, 1, 14, "'#<subdivision level>'"),
+    ("group red body\n" + PATCH, 1, 7, "group colour index"),
+    ("8 1 1\n0 0 0 1\n1 0 0 1\n0 1 0 1\n1 1 1\n", 6, 1, "coordinate w"),
+    ("9 2 1\n" + "0 0 0\n" * 6 + "0 0 1\n" * 2, 10, 1, "normal coefficient"),
+])
+def test_bad_bv(text, line, column, expected):
+    e = parse_error(text)
+    assert (e.line, e.column) == (line, column), str(e)
+    assert expected in e.expected, str(e)
+
+
+def test_degree_limit_is_configurable():
+    e = parse_error("4 6\n", max_degree=5)
+    assert "in [1, 5]" in e.expected
+    assert len(bezcore.loads("4 6\n" + "0 0 0\n" * 49, max_degree=6)) == 1
+
+
+def test_memory_budget():
+    # a count far beyond what the file holds is refused before any allocation
+    e = parse_error("1\n2000000000 1\n0 0 0\n")
+    assert (e.line, e.column) == (3, 1) and "memory budget" in e.expected
+    e = parse_error("1\n2000 1\n0 0 0\n")  # within budget: fails where the file ends
+    assert (e.line, e.column) == (4, 1) and "coordinate x of vertex of patch 1, 1" in e.expected
+    e = parse_error(PATCH * 3, max_values=20)
+    assert "memory budget" in e.expected and e.line == 7
+
+
+def test_file_size_budget(tmp_path):
+    f = tmp_path / "big.bv"
+    f.write_text(PATCH * 10)
+    with pytest.raises(ParseError) as info:
+        bezcore.load(f, max_file_bytes=50)
+    assert "at most 50 bytes" in info.value.expected and info.value.path == str(f)
+
+
+def test_missing_file_and_unknown_extension(tmp_path):
+    with pytest.raises(ParseError) as info:
+        bezcore.load(tmp_path / "none.bv")
+    assert "readable" in info.value.expected
+    f = tmp_path / "scene.xyz"
+    f.write_text(PATCH)
+    with pytest.raises(ParseError) as info:
+        bezcore.load(f)
+    assert ".bv, .obj or .off" in info.value.expected
+
+
+def test_bad_obj_and_off():
+    with pytest.raises(ParseError) as info:
+        bezcore.loads("v 0 0 0\nv 1 0 0\nf 1 2 3\n", format="obj", path="m.obj")
+    assert (info.value.line, info.value.column) == (3, 7)
+    with pytest.raises(ParseError) as info:
+        bezcore.loads("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2\n", format="obj", path="m.obj")
+    assert info.value.line == 4 and "at least 3" in info.value.expected
+    with pytest.raises(ParseError) as info:
+        bezcore.loads("OFF\n3 1 0\n0 0 0\n1 0 0\n", format="off", path="m.off")
+    assert info.value.line == 5 and "coordinate x of vertex 2" in info.value.expected
+    with pytest.raises(ParseError) as info:
+        bezcore.loads("3 1 0\n", format="off", path="m.off")
+    assert (info.value.line, info.value.column) == (1, 1) and "OFF" in info.value.expected
+
+
+def test_no_partial_scene():
+    # a good patch followed by a bad one: nothing is returned
+    with pytest.raises(ParseError):
+        bezcore.loads(PATCH + "4 1\n0 0 0\n")
