@@ -20,8 +20,11 @@
 
 #ifdef __OPENCL_C_VERSION__
 #define BZ_FN inline
+#define BZ_UNROLL
 #else
 #define BZ_FN inline
+/* fixed-degree callers get the loop unrolled, which lets SIMD loops around the call vectorize */
+#define BZ_UNROLL _Pragma("GCC unroll 8")
 #endif
 
 /* Bernstein basis of degree n at parameter s (r = 1 - s, given separately), with first and
@@ -74,10 +77,11 @@ BZ_FN BZ_REAL BZ_NS(sym_finish)(BZ_REAL acc) { return acc + (BZ_REAL)0; }
 /* sum_i c[i*cs] * B[i*bs], i = 0..n, pairing i with n-i: reversal-invariant, bit for bit. */
 BZ_FN BZ_REAL BZ_NS(sym_dot)(int n, const BZ_REAL* c, int cs, const BZ_REAL* B, int bs) {
     BZ_REAL acc = (BZ_REAL)0;
-    int i = 0;
-    for (; i < n - i; ++i)
+    const int pairs = (n + 1) / 2;
+    BZ_UNROLL
+    for (int i = 0; i < pairs; ++i)
         acc = BZ_NS(sym_pair)(acc, c[i * cs], B[i * bs], c[(n - i) * cs], B[(n - i) * bs]);
-    if (i == n - i) acc = BZ_NS(sym_middle)(acc, c[i * cs], B[i * bs]);
+    if (n % 2 == 0) acc = BZ_NS(sym_middle)(acc, c[pairs * cs], B[pairs * bs]);
     return BZ_NS(sym_finish)(acc);
 }
 

@@ -32,8 +32,8 @@ inline void lanes_sym_dot(int n_rt, const double* c, long cs, const double* B, l
     const int n = NC >= 0 ? NC : n_rt;
 #pragma omp simd
     for (int jj = 0; jj < cw; ++jj) dst[jj] = 0.0;
-    int i = 0;
-    for (; i < n - i; ++i) {
+    const int pairs = (n + 1) / 2;
+    for (int i = 0; i < pairs; ++i) {
         const double* c0 = c + i * cs;
         const double* c1 = c + (n - i) * cs;
         const double* b0 = B + i * bs;
@@ -43,9 +43,9 @@ inline void lanes_sym_dot(int n_rt, const double* c, long cs, const double* B, l
             dst[jj] = f64::sym_pair(dst[jj], C_LANES ? c0[jj] : c0[0], B_LANES ? b0[jj] : b0[0],
                                     C_LANES ? c1[jj] : c1[0], B_LANES ? b1[jj] : b1[0]);
     }
-    if (i == n - i) {
-        const double* cm = c + i * cs;
-        const double* bm = B + i * bs;
+    if (n % 2 == 0) {
+        const double* cm = c + pairs * cs;
+        const double* bm = B + pairs * bs;
 #pragma omp simd
         for (int jj = 0; jj < cw; ++jj)
             dst[jj] = f64::sym_middle(dst[jj], C_LANES ? cm[jj] : cm[0], B_LANES ? bm[jj] : bm[0]);
@@ -198,11 +198,14 @@ void tensor_grid_patch(EvalPlan& plan, long p, Scratch& s) {
             const double* bu1 = plan.bu.point[1].data() + static_cast<long>(i) * (m + 1);
             const double* bu2 = plan.bu.point[2].data() + static_cast<long>(i) * (m + 1);
             const long rs = DIM * kChunk;  // stride between rows a of R
+            int degenerate = 0;
             if constexpr (MC >= 0 && DIM == 3) {
-                // Fixed degree: one fused SIMD loop keeps every lane's values in registers.
+                // Fixed degree: one fused SIMD loop over the lanes (measured: fusing the normals
+                // in as well stops GCC 12 vectorizing it, so they stay a loop of their own).
                 double* Hw = H;
 #pragma omp simd
                 for (int jj = 0; jj < cw; ++jj) {
+#pragma GCC unroll 3
                     for (int c = 0; c < 3; ++c) {
                         Hw[c * kChunk + jj] = f64::sym_dot(MC, R0 + c * kChunk + jj, rs, bu0, 1);
                         if (NEED >= 1) {
@@ -238,7 +241,7 @@ void tensor_grid_patch(EvalPlan& plan, long p, Scratch& s) {
                 E = s.row.data();
                 int bad = 0;
                 for (int jj = 0; jj < cw; ++jj) {
-                    double h[6 * DIM], e[18];
+                    double h[6 * DIM], e[18] = {};
                     for (int q = 0; q < blocks * DIM; ++q) h[q] = H[q * kChunk + jj];
                     bad |= project<DIM>(h, NEED, fr.wtiny, e) ? 0 : 1;
                     for (int q = 0; q < 3 * blocks; ++q) E[q * kChunk + jj] = e[q];
@@ -250,26 +253,26 @@ void tensor_grid_patch(EvalPlan& plan, long p, Scratch& s) {
                 }
             }
             if (normals && !pn_npts) {
-                const double u = grid_s(i, N);
                 const double t2 = fr.tiny * fr.tiny;
                 const double *sux = E + 3 * kChunk, *suy = E + 4 * kChunk, *suz = E + 5 * kChunk;
                 const double *svx = E + 6 * kChunk, *svy = E + 7 * kChunk, *svz = E + 8 * kChunk;
-                int degenerate = 0;
 #pragma omp simd reduction(| : degenerate)
                 for (int jj = 0; jj < cw; ++jj) {
-                    // f64::cross, spelled out per lane so it vectorizes
-                    const double cx = suy[jj] * svz[jj] - suz[jj] * svy[jj];
-                    const double cy = suz[jj] * svx[jj] - sux[jj] * svz[jj];
-                    const double cz = sux[jj] * svy[jj] - suy[jj] * svx[jj];
-                    const double len2 = cx * cx + cy * cy + cz * cz;
+                    const double su[3] = {sux[jj], suy[jj], suz[jj]}, sv[3] = {svx[jj], svy[jj], svz[jj]};
+                    double nc[3];
+                    f64::cross(su, sv, nc);
+                    const double len2 = f64::dot3(nc, nc);
                     const bool ok = len2 > t2;
                     const double inv = 1.0 / std::sqrt(ok ? len2 : 1.0);
-                    NR[jj] = ok ? cx * inv : 0.0;
-                    NR[kChunk + jj] = ok ? cy * inv : 0.0;
-                    NR[2 * kChunk + jj] = ok ? cz * inv : 0.0;
+                    NR[jj] = ok ? nc[0] * inv : 0.0;
+                    NR[kChunk + jj] = ok ? nc[1] * inv : 0.0;
+                    NR[2 * kChunk + jj] = ok ? nc[2] * inv : 0.0;
                     degenerate |= ok ? 0 : 1;
                 }
+            }
+            if (normals && !pn_npts) {
                 // Degenerate points (a collapsed edge): limit normal from second derivatives.
+                const double u = grid_s(i, N);
                 for (int jj = 0; degenerate && jj < cw; ++jj) {
                     if (NR[jj] != 0.0 || NR[kChunk + jj] != 0.0 || NR[2 * kChunk + jj] != 0.0) continue;
                     double hh[6 * DIM], e[18], nn[3];
