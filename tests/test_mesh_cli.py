@@ -1,0 +1,75 @@
+"""Uniform tessellation, mesh export and the command line."""
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import bezcore
+from bezcore.cli import main
+
+
+def test_tessellate_teapot(data_dir, tmp_path):
+    s = bezcore.load(data_dir / "teapot.bv")
+    m = bezcore.tessellate(s, level=8)
+    assert m.vertices.shape == (32 * 81, 3) and m.triangles.shape == (32 * 128, 3)
+    assert m.patch_ids.min() == 0 and m.patch_ids.max() == 31
+    assert np.isfinite(m.normals).all()
+    # triangles wind counter-clockwise about the vertex normals
+    v = m.vertices[m.triangles]
+    face_n = np.cross(v[:, 1] - v[:, 0], v[:, 2] - v[:, 0])
+    big = np.linalg.norm(face_n, axis=1) > 1e-6
+    assert (np.sum(face_n * m.normals[m.triangles[:, 0]], 1)[big] > 0).mean() > 0.99
+    for ext in ("obj", "ply"):
+        path = tmp_path / f"teapot.{ext}"
+        m.save(path)
+        assert path.stat().st_size > 0
+    back = bezcore.load(tmp_path / "teapot.obj")
+    assert len(back.polyhedra[0].vertices) == len(m.vertices)
+    assert np.allclose(back.polyhedra[0].vertices, m.vertices, atol=1e-6)
+    assert back.polyhedra[0].face_count == len(m.triangles)
+    header = (tmp_path / "teapot.ply").read_bytes()[:300]
+    assert b"element face 4096" in header and b"property int patch_id" in header
+
+
+def test_welded_torus_is_closed(data_dir):
+    m = bezcore.tessellate(bezcore.load(data_dir / "tor.bv"), level=12).weld()
+    edges = np.sort(np.concatenate([m.triangles[:, [0, 1]], m.triangles[:, [1, 2]], m.triangles[:, [2, 0]]]), 1)
+    _, counts = np.unique(edges, axis=0, return_counts=True)
+    assert (counts == 2).all()
+
+
+def test_mixed_scene_and_group_hints(data_dir):
+    m = bezcore.tessellate(bezcore.load(data_dir / "tp_poly.bv"), level=4)
+    # one (2,2) patch: 32 triangles; two polyhedra with 3 quads each: 12 triangles
+    assert len(m.triangles) == 32 + 12
+    s = bezcore.loads("group 1 fine #3\n4 1\n0 0 0 1 0 0 0 1 0 1 1 0\n")
+    assert len(bezcore.tessellate(s).triangles) == 2 * 8 * 8
+    tri = bezcore.tessellate(bezcore.load(data_dir / "tri1.bv"), level=4)
+    assert len(tri.triangles) == 3 * 16
+
+
+def test_cli_tessellate_and_info(tmp_path, capsys):
+    out = tmp_path / "teapot.ply"
+    assert main(["tessellate", "example:teapot", "-o", str(out), "--level", "6", "--json"]) == 0
+    stats = json.loads(capsys.readouterr().out)
+    assert stats["triangles"] == 32 * 72 and out.exists()
+    assert main(["info", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["simd"] in d["simd_supported"] and "opencl" in d
+    assert main(["inspect", "example:tp_poly", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["patches"] == 3
+
+
+def test_cli_reports_parse_errors(tmp_path, capsys):
+    bad = tmp_path / "bad.bv"
+    bad.write_text("4 3\n1 2 x\n")
+    assert main(["tessellate", str(bad), "-o", str(tmp_path / "x.ply")]) == 2
+    err = capsys.readouterr().err
+    assert f"{bad}:2:5: expected" in err
+
+
+def test_python_dash_m():
+    out = subprocess.run([sys.executable, "-m", "bezcore", "info"], capture_output=True, text=True, check=True)
+    assert out.stdout.startswith("bezcore ")

@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Sets up bezcore on a fresh Debian/Ubuntu machine: the system packages it builds with (when
+# missing), a virtual environment in .venv, and the package with its OpenCL (PyOpenCL + PoCL),
+# plotting and test extras. Safe to run again: it only installs what is missing and rebuilds.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+missing=()
+for pkg in libglm-dev g++ python3-venv; do
+  dpkg -s "$pkg" >/dev/null 2>&1 || missing+=("$pkg")
+done
+if ((${#missing[@]})); then
+  # python3-venv is only needed where the interpreter lacks venv (Debian's python3)
+  if python3 -c "import venv, ensurepip" 2>/dev/null; then
+    missing=("${missing[@]/python3-venv/}")
+  fi
+fi
+missing=($(printf '%s\n' "${missing[@]}" | grep -v '^$' || true))
+if ((${#missing[@]})); then
+  echo "setup: installing system packages: ${missing[*]}"
+  SUDO=""
+  [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${missing[@]}" >/dev/null
+fi
+
+[ -x .venv/bin/python ] || python3 -m venv .venv
+.venv/bin/python -m pip install -q --disable-pip-version-check ".[opencl,plot,test]"
+echo "setup: bezcore installed in .venv ($(.venv/bin/python -c 'import bezcore; print(bezcore.__version__)'))"
