@@ -18,8 +18,9 @@
 #error "define BZ_NS(name) (a name prefix per precision) before including bezier_math.h"
 #endif
 
-#ifdef __OPENCL_C_VERSION__
-#define BZ_FN inline
+#ifdef __OPENCL_VERSION__
+/* static: under OpenCL C's C99 inline rules a plain `inline` may leave an undefined symbol */
+#define BZ_FN static inline
 #define BZ_UNROLL
 #else
 #define BZ_FN inline
@@ -287,4 +288,74 @@ BZ_FN void BZ_NS(tri_eval)(int d, int dim, const BZ_REAL* P, BZ_REAL u, BZ_REAL 
             }
         for (int c = 0; c < 3 * dim; ++c) out[3 * dim + c] = (BZ_REAL)(d * (d - 1)) * out[3 * dim + c];
     }
+}
+
+/* Per-patch constants of the normal rule, from the patch's npts control points C (dim values
+ * each, homogeneous when dim == 4): frame[0] = tiny (|S_u x S_v| at or below it is degenerate:
+ * 1e-10 ext^2, ext the largest extent of the projected net), frame[1] = wtiny (|w| at or below
+ * it is a vanishing weight: 1e-12 max|w|), frame[2..4] = the fallback normal from the corners:
+ * corner indices k0..k3 of (0,0), (m,0), (0,n), (m,n) for tensor patches, or (0, d, last, last)
+ * for triangles (then (p1 - p0) x (p2 - p0)). */
+BZ_FN void BZ_NS(patch_frame)(int npts, int dim, const BZ_REAL* C, int k0, int k1, int k2, int k3,
+                              BZ_REAL* frame) {
+    BZ_REAL lo[3], hi[3];
+    int any = 0;
+    BZ_REAL wmax = (BZ_REAL)0;
+    for (int i = 0; i < npts; ++i) {
+        const BZ_REAL w = dim == 4 ? C[i * dim + 3] : (BZ_REAL)1;
+        const BZ_REAL aw = w < (BZ_REAL)0 ? -w : w;
+        wmax = wmax < aw ? aw : wmax;
+        if (w == (BZ_REAL)0) continue;
+        for (int c = 0; c < 3; ++c) {
+            const BZ_REAL x = C[i * dim + c] / w;
+            lo[c] = (any && lo[c] < x) ? lo[c] : x;
+            hi[c] = (any && hi[c] > x) ? hi[c] : x;
+        }
+        any = 1;
+    }
+    BZ_REAL ext = (BZ_REAL)0;
+    for (int c = 0; c < 3 && any; ++c) ext = ext < hi[c] - lo[c] ? hi[c] - lo[c] : ext;
+    frame[0] = (BZ_REAL)1e-10 * ext * ext;
+    frame[1] = (BZ_REAL)1e-12 * wmax;
+    const int ks[4] = {k0, k1, k2, k3};
+    BZ_REAL q[4][3];
+    for (int k = 0; k < 4; ++k) {
+        BZ_REAL w = dim == 4 ? C[ks[k] * dim + 3] : (BZ_REAL)1;
+        if (w == (BZ_REAL)0) w = (BZ_REAL)1;
+        for (int c = 0; c < 3; ++c) q[k][c] = C[ks[k] * dim + c] / w;
+    }
+    BZ_REAL a[3], b[3];
+    if (k3 == k2) { /* triangle */
+        for (int c = 0; c < 3; ++c) { a[c] = q[1][c] - q[0][c]; b[c] = q[2][c] - q[0][c]; }
+        BZ_NS(cross)(a, b, frame + 2);
+    } else { /* the diagonals, oriented as S_u x S_v of a planar bilinear patch */
+        for (int c = 0; c < 3; ++c) { a[c] = q[3][c] - q[0][c]; b[c] = q[2][c] - q[1][c]; }
+        BZ_NS(cross)(b, a, frame + 2);
+    }
+}
+
+/* Homogeneous blocks h (H, H_u, H_v, H_uu, H_uv, H_vv; dim values each, as many as `need`
+ * asks: 0 -> 1 block, 1 -> 3, 2 -> 6) to Euclidean blocks e of 3. Returns 0 where the weight
+ * vanishes (|w| <= wtiny), 1 otherwise. */
+BZ_FN int BZ_NS(project)(int dim, int need, BZ_REAL wtiny, const BZ_REAL* h, BZ_REAL* e) {
+    if (dim == 3) {
+        const int blocks = need >= 2 ? 6 : (need >= 1 ? 3 : 1);
+        for (int q = 0; q < 3 * blocks; ++q) e[q] = h[q];
+        return 1;
+    }
+    const BZ_REAL w = h[3];
+    if (!((w < (BZ_REAL)0 ? -w : w) > wtiny)) return 0;
+    BZ_NS(rational_derivs)(need, h, h + 4, h + 8, h + 12, h + 16, h + 20, e, e + 3, e + 6, e + 9,
+                           e + 12, e + 15);
+    return 1;
+}
+
+/* A PN normal-patch value made unit, in place. Returns 0 for a zero vector: the caller then
+ * uses the surface normal. */
+BZ_FN int BZ_NS(pn_normal)(BZ_REAL* n) {
+    const BZ_REAL len2 = BZ_NS(dot3)(n, n);
+    if (!(len2 > (BZ_REAL)0)) return 0;
+    const BZ_REAL inv = (BZ_REAL)1 / sqrt(len2);
+    for (int i = 0; i < 3; ++i) n[i] = n[i] * inv;
+    return 1;
 }

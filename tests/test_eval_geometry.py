@@ -237,3 +237,22 @@ def test_bad_arguments(rng):
     assert single.points.shape == (4, 4, 3) and single.normals.shape == (4, 4, 3)
     assert bezcore.evaluate(ctrl, grid=4).points.dtype == np.float64
     assert bezcore.evaluate(ctrl, grid=4, dtype=np.float32).points.dtype == np.float32
+
+
+def test_zero_pn_normal_falls_back_to_the_surface_normal():
+    # PN quad whose normal patch is zero: every sampling mode gives the surface normal (0, 0, 1)
+    text = "10 1 1 1 1\n0 0 0  0 1 0  1 0 0  1 1 0\n" + "0 0 0  " * 4 + "\n"
+    (b,) = bezcore.loads(text).buckets
+    grid = bezcore.evaluate(b.points, grid=3, normals=True, normal_patches=b.normals).normals
+    uv = bezcore.evaluate(b.points, uv=[[0.5, 0.5]], normals=True, normal_patches=b.normals).normals
+    assert np.allclose(grid, [0, 0, -1]) or np.allclose(grid, [0, 0, 1])
+    assert np.array_equal(uv[0, 0], grid[0, 1, 1])
+
+
+def test_non_finite_control_points_are_refused():
+    ctrl = np.zeros((2, 2, 2, 3))
+    ctrl[1, 0, 1, 2] = np.nan
+    with pytest.raises(bezcore.EvaluationError, match="patch 1 has a non-finite"):
+        bezcore.evaluate(ctrl, grid=3)
+    with pytest.raises(bezcore.EvaluationError):
+        bezcore.evaluate_triangles(np.full((1, 3, 3), np.inf), grid=3)

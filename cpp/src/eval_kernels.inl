@@ -81,59 +81,21 @@ struct PatchFrame {
 // corners: indices of the control points at the (0,0), (m,0), (0,n), (m,n) corners (tensor) or
 // the three corners (triangle, last repeated).
 PatchFrame patch_frame(const double* C, long npts, int dim, const long corners[4]) {
-    PatchFrame f;
-    double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
-    double wmax = 0;
-    for (long i = 0; i < npts; ++i) {
-        double w = dim == 4 ? C[i * dim + 3] : 1.0;
-        wmax = std::max(wmax, std::fabs(w));
-        if (w == 0) continue;
-        for (int c = 0; c < 3; ++c) {
-            double x = C[i * dim + c] / w;
-            lo[c] = std::min(lo[c], x);
-            hi[c] = std::max(hi[c], x);
-        }
-    }
-    double ext = 0;
-    for (int c = 0; c < 3; ++c)
-        if (hi[c] >= lo[c]) ext = std::max(ext, hi[c] - lo[c]);
-    f.tiny = 1e-10 * ext * ext;
-    f.wtiny = 1e-12 * wmax;
-    double p[4][3];
-    for (int k = 0; k < 4; ++k) {
-        double w = dim == 4 ? C[corners[k] * dim + 3] : 1.0;
-        if (w == 0) w = 1;
-        for (int c = 0; c < 3; ++c) p[k][c] = C[corners[k] * dim + c] / w;
-    }
-    double a[3], b[3];
-    for (int c = 0; c < 3; ++c) {
-        a[c] = p[3][c] - p[0][c];  // diagonal (0,0) -> (m,n)
-        b[c] = p[2][c] - p[1][c];  // diagonal (m,0) -> (0,n)
-    }
-    f64::cross(b, a, f.fallback);  // orientation of S_u x S_v for a planar bilinear patch
-    if (corners[3] == corners[2]) {  // triangle: (p1 - p0) x (p2 - p0)
-        for (int c = 0; c < 3; ++c) {
-            a[c] = p[1][c] - p[0][c];
-            b[c] = p[2][c] - p[0][c];
-        }
-        f64::cross(a, b, f.fallback);
-    }
-    return f;
+    double f[5];
+    f64::patch_frame(static_cast<int>(npts), dim, C, static_cast<int>(corners[0]), static_cast<int>(corners[1]),
+                     static_cast<int>(corners[2]), static_cast<int>(corners[3]), f);
+    PatchFrame fr;
+    fr.tiny = f[0];
+    fr.wtiny = f[1];
+    for (int c = 0; c < 3; ++c) fr.fallback[c] = f[2 + c];
+    return fr;
 }
 
 // Homogeneous blocks (dim values each: H, H_u, H_v, H_uu, H_uv, H_vv) -> Euclidean blocks of 3.
 // Returns false where the weight vanishes.
 template <int DIM>
 inline bool project(const double* h, int need, double wtiny, double* e) {
-    if (DIM == 3) {
-        int blocks = need >= 2 ? 6 : (need >= 1 ? 3 : 1);
-        for (int q = 0; q < 3 * blocks; ++q) e[q] = h[q];
-        return true;
-    }
-    if (!(std::fabs(h[3]) > wtiny)) return false;
-    f64::rational_derivs(need, h, h + 4, h + 8, h + 12, h + 16, h + 20, e, e + 3, e + 6, e + 9,
-                         e + 12, e + 15);
-    return true;
+    return f64::project(DIM, need, wtiny, h, e) != 0;
 }
 
 // Unit normal at one point with the degenerate rule; `second` fills e + 9 .. e + 17 (S_uu,
@@ -288,11 +250,15 @@ void tensor_grid_patch(EvalPlan& plan, long p, Scratch& s) {
                 for (int jj = 0; jj < cw; ++jj) {
                     double sc[f64_scratch_max], nn[3];
                     const int j = j0 + jj;
-                    f64::tensor_eval(job.ndegu, job.ndegv, 3, s.nctrl.data(), grid_s(i, N), grid_r(i, N),
-                                     grid_s(j, N), grid_r(j, N), 0, sc, nn);
-                    double len2 = f64::dot3(nn, nn);
-                    double inv = len2 > 0 ? 1.0 / std::sqrt(len2) : 0.0;
-                    for (int k = 0; k < 3; ++k) NR[k * kChunk + jj] = len2 > 0 ? nn[k] * inv : (k == 2);
+                    const double su = grid_s(i, N), ru = grid_r(i, N), sv = grid_s(j, N), rv = grid_r(j, N);
+                    f64::tensor_eval(job.ndegu, job.ndegv, 3, s.nctrl.data(), su, ru, sv, rv, 0, sc, nn);
+                    if (!f64::pn_normal(nn)) {  // a zero PN normal: the surface normal instead
+                        double hh[6 * DIM], e[18];
+                        f64::tensor_eval(m, n, DIM, C, su, ru, sv, rv, 2, sc, hh);
+                        project<DIM>(hh, 2, fr.wtiny, e);
+                        normal_at(e, fr, 0.5 - su, 0.5 - sv, true, [](double*) {}, nn);
+                    }
+                    for (int k = 0; k < 3; ++k) NR[k * kChunk + jj] = nn[k];
                 }
             }
             // Write the row interleaved (x, y, z per point).
@@ -350,9 +316,7 @@ void tensor_params_patch(EvalPlan& plan, long p, Scratch& s) {
         if (!o.normals) continue;
         if (pn_npts) {
             f64::tensor_eval(job.ndegu, job.ndegv, 3, s.nctrl.data(), u, 1.0 - u, v, 1.0 - v, 0, sc, nn);
-            double len2 = f64::dot3(nn, nn);
-            if (len2 > 0) {
-                for (int c = 0; c < 3; ++c) nn[c] /= std::sqrt(len2);
+            if (f64::pn_normal(nn)) {
                 store3<OutT>(o.normals, idx, nn);
                 continue;
             }
@@ -432,9 +396,7 @@ void triangle_patch(EvalPlan& plan, long p, Scratch& s) {
             if (!o.normals) continue;
             if (pn_npts) {
                 f64::tri_eval(job.ndegu, 3, s.nctrl.data(), u, v, w, 0, T, nn);
-                double len2 = f64::dot3(nn, nn);
-                if (len2 > 0) {
-                    for (int c = 0; c < 3; ++c) nn[c] /= std::sqrt(len2);
+                if (f64::pn_normal(nn)) {
                     store3<OutT>(o.normals, idx, nn);
                     continue;
                 }

@@ -4,6 +4,7 @@
 // the thread count).
 #include "bezcore/evaluate.hpp"
 
+#include <cmath>
 #include <string>
 
 #include "bezcore/bezier_math.hpp"
@@ -68,16 +69,27 @@ double ctrl_value(const EvalJob& job, long i) {
                                       : static_cast<const float*>(job.ctrl)[i];
 }
 
-// A rational weight that vanishes or changes sign in the domain is an error, not inf/NaN.
+// Non-finite control points are refused; so is a rational weight that vanishes or changes
+// sign in the domain (an error, not inf/NaN in the results).
 void check_weights(const EvalJob& job, bool triangular) {
-    if (job.dim != 4) return;
     const long npts = triangular ? static_cast<long>(job.degu + 1) * (job.degu + 2) / 2
                                  : static_cast<long>(job.degu + 1) * (job.degv + 1);
+    for (long i = 0; i < job.patches * npts * job.dim; ++i)
+        if (!std::isfinite(ctrl_value(job, i)))
+            throw EvaluationError("patch " + std::to_string(i / (npts * job.dim)) + " has a non-finite control point");
+    if (job.normal_ctrl) {
+        const long nn = triangular ? static_cast<long>(job.ndegu + 1) * (job.ndegu + 2) / 2
+                                   : static_cast<long>(job.ndegu + 1) * (job.ndegv + 1);
+        for (long i = 0; i < job.patches * nn * 3; ++i) {
+            double x = job.ctrl_type == Real::F64 ? static_cast<const double*>(job.normal_ctrl)[i]
+                                                  : static_cast<const float*>(job.normal_ctrl)[i];
+            if (!std::isfinite(x))
+                throw EvaluationError("patch " + std::to_string(i / (nn * 3)) + " has a non-finite normal coefficient");
+        }
+    }
+    if (job.dim != 4) return;
     std::vector<double> w(npts);
     for (long p = 0; p < job.patches; ++p) {
-        bool finite = true;
-        for (long i = 0; i < npts * 4; ++i) finite = finite && std::isfinite(ctrl_value(job, p * npts * 4 + i));
-        if (!finite) throw EvaluationError("patch " + std::to_string(p) + " has a non-finite control point");
         for (long i = 0; i < npts; ++i) w[i] = ctrl_value(job, (p * npts + i) * 4 + 3);
         bool bad = triangular ? triangle_weight_may_vanish(w.data(), job.degu)
                               : tensor_weight_may_vanish(w.data(), job.degu, job.degv);

@@ -1,20 +1,399 @@
-"""The OpenCL backend (PyOpenCL). Placeholder until the OpenCL work lands."""
-from ..errors import BackendError
+"""The OpenCL backend: ``kernels/evaluate.cl`` through PyOpenCL (PoCL on the CPU, or any OpenCL device).
+
+With a device that computes in float64 (PoCL does) the results are those of the CPU backend, bit
+for bit: the kernels use the same math header (``kernels/bezier_math.h``), the same operation
+order and no contraction to fused multiply-adds. Devices without fp64 compute in float32.
+
+>>> import bezcore
+>>> from bezcore.backends.opencl import OpenCL
+>>> ev = bezcore.evaluate(ctrl, grid=32, normals=True, backend=OpenCL(strategy="row"))  # doctest: +SKIP
+"""
+from __future__ import annotations
+
+import importlib.resources
+import logging
+import os
+import re
+import threading
+import time
+import warnings
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+
+from .. import _core
+from ..errors import BackendError, EvaluationError
+
+log = logging.getLogger("bezcore")
+
+INSTALL_HINT = 'pip install "bezcore[opencl]" (which brings pyopencl and the PoCL CPU runtime, pocl-binary-distribution)'
+
+#: Evaluation strategies. "global": one sample per work-item, each reading its patch from global
+#: memory. "row": one grid line (or a block of parameter points) per work-item, with the patch in
+#: private memory; a tensor grid line reuses its row sums. "auto" is "row": on PoCL (2 threads) it
+#: takes about half the kernel time of "global" on bicubic 32x32 grids with normals; on parameter
+#: points and triangles the two are within noise of each other.
+STRATEGIES = ("global", "row")
+_AUTO_STRATEGY = "row"
+
+_OUTPUT_ORDER = ("points", "normals", "du", "dv", "duu", "duv", "dvv")  # the kernels' output slots
+_LINE = 16  # parameter points per work-item of the "row" params kernel
+_FRAME = 5  # reals per patch frame (tiny, wtiny, fallback normal)
+_KERNELS = ("frames", "grid_global", "grid_row", "params_global", "params_row")
+_NO_BAD_PATCH = np.iinfo(np.int32).max
+_GROUP = 64  # work-items per work-group: fixed, so PoCL compiles one work-group function per kernel
+
+
+def _import_pyopencl():
+    try:
+        import pyopencl
+    except ImportError as e:
+        raise BackendError(f"the OpenCL backend needs pyopencl: {INSTALL_HINT}") from e
+    return pyopencl
+
+
+def _device_order(device):
+    """Sort key of opencl_devices(): GPUs and accelerators before CPUs, then by platform and device
+    name and version, so that two installed PoCL platforms always yield the same first device."""
+    cl = _import_pyopencl()
+    rank = 0 if device.type & (cl.device_type.GPU | cl.device_type.ACCELERATOR) else 1
+    return (rank, device.platform.name, device.platform.version, device.name, device.version)
 
 
 def opencl_devices():
+    """The OpenCL devices present, in bezcore's order of preference; [] without pyopencl or a
+    platform. Never raises."""
     try:
-        import pyopencl as cl
-    except ImportError:
+        cl = _import_pyopencl()
+        platforms = cl.get_platforms()
+    except Exception:  # no pyopencl, no ICD loader, or no platform (PLATFORM_NOT_FOUND_KHR)
         return []
-    out = []
+    devices = []
+    for platform in platforms:
+        try:
+            devices.extend(platform.get_devices())
+        except Exception:  # a platform without devices
+            continue
     try:
-        for p in cl.get_platforms():
-            out.extend(p.get_devices())
-    except cl.Error:
-        return []
-    return out
+        return sorted(devices, key=_device_order)
+    except Exception:
+        return devices
 
 
-def default_opencl():
-    raise BackendError("the OpenCL backend is not available yet")
+def _default_device(cl):
+    if os.environ.get("PYOPENCL_CTX"):
+        try:
+            return cl.create_some_context(interactive=False).devices[0]
+        except Exception as e:
+            raise BackendError(f"PYOPENCL_CTX={os.environ['PYOPENCL_CTX']!r} selects no usable OpenCL device: {e}") from e
+    devices = opencl_devices()
+    if not devices:
+        raise BackendError(f"no OpenCL platform or device found: {INSTALL_HINT}, or install your GPU vendor's OpenCL driver")
+    return devices[0]
+
+
+def _has_fp64(device) -> bool:
+    try:
+        return "cl_khr_fp64" in device.extensions and device.double_fp_config != 0
+    except Exception:
+        return False
+
+
+def _kernel_dir() -> Path:
+    """The kernel sources: bezcore/kernels/ in the installed package (CMake puts them in the
+    wheel), else kernels/ of the source checkout this module lives in."""
+    installed = importlib.resources.files("bezcore") / "kernels"
+    if isinstance(installed, Path) and (installed / "evaluate.cl").is_file():
+        return installed
+    checkout = Path(__file__).resolve().parents[3] / "kernels"
+    if (checkout / "evaluate.cl").is_file():
+        return checkout
+    raise BackendError(f"the OpenCL kernel sources (evaluate.cl) are missing from {installed} and {checkout}")
+
+
+_INCLUDE = re.compile(r'^[ \t]*#[ \t]*include[ \t]*"([^"]+)"[ \t]*$', re.M)
+
+
+def _inline_includes(source: str, directory: Path) -> str:
+    """#include "x.h" replaced by the file's text: for a kernel directory whose path has
+    whitespace, which -I cannot pass to every OpenCL compiler."""
+    return _INCLUDE.sub(lambda m: (directory / m.group(1)).read_text(), source)
+
+
+class _DeviceState:
+    """Context, queue and built programs of one device, shared by every OpenCL instance on it:
+    programs are built once per (context, options). The lock serialises the use of the shared
+    Kernel objects (their arguments are state)."""
+
+    def __init__(self, cl, device):
+        try:
+            self.context = cl.Context([device])
+            self.queue = cl.CommandQueue(self.context, properties=cl.command_queue_properties.PROFILING_ENABLE)
+        except cl.Error as e:
+            raise BackendError(f"cannot open OpenCL device {device.name}: {e}") from e
+        self.programs = {}  # (kernel dir, options) -> {kernel name: Kernel}
+        self.lock = threading.Lock()
+
+
+_states = {}
+_states_lock = threading.Lock()
+
+
+def _device_state(cl, device) -> _DeviceState:
+    with _states_lock:
+        state = _states.get(device.int_ptr)
+        if state is None:
+            state = _states[device.int_ptr] = _DeviceState(cl, device)
+        return state
+
+
+class OpenCL:
+    """The OpenCL evaluation backend; pass it as ``backend=`` (or use ``backend="opencl"``).
+
+    ``device``: a pyopencl Device; default: the one ``PYOPENCL_CTX`` selects when set, else the
+    first of :func:`opencl_devices`. ``strategy``: "global", "row" or "auto". ``max_chunk_bytes``
+    caps the device memory of one batch of patches (default: the device's maximum allocation);
+    larger jobs run in batches. ``fp64``: compute in float64 (default: when the device can).
+    ``kernel_dir``: a directory with evaluate.cl and bezier_math.h instead of the shipped ones.
+
+    Instances on one device share its context, queue and programs; a program is built once per
+    option set (degrees, dimension, outputs, precision) and its kernels kept. Device buffers are
+    kept between calls (:meth:`release` frees them). ``last_profile`` holds the seconds the last
+    call spent uploading, in kernels and downloading (OpenCL profiling events), and its number of
+    batches. Calls are serialised by a lock per device; ``threads`` is ignored (the OpenCL runtime
+    schedules; PoCL reads POCL_MAX_PTHREAD_COUNT).
+    """
+
+    name = "opencl"
+
+    def __init__(self, device=None, strategy: str = "auto", *, max_chunk_bytes: Optional[int] = None,
+                 fp64: Optional[bool] = None, kernel_dir=None):
+        if strategy != "auto" and strategy not in STRATEGIES:
+            raise ValueError(f"strategy must be 'auto' or one of {STRATEGIES}, got {strategy!r}")
+        cl = _import_pyopencl()
+        self._cl = cl
+        self.device = _default_device(cl) if device is None else device
+        self.strategy = _AUTO_STRATEGY if strategy == "auto" else strategy
+        can_fp64 = _has_fp64(self.device)
+        if fp64 and not can_fp64:
+            raise BackendError(f"{self.device.name} does not compute in float64")
+        self.fp64 = can_fp64 if fp64 is None else bool(fp64)
+        self._state = _device_state(cl, self.device)
+        self.context, self.queue = self._state.context, self._state.queue
+        self.max_chunk_bytes = int(max_chunk_bytes) if max_chunk_bytes else int(self.device.max_mem_alloc_size)
+        self._kernel_dir = Path(kernel_dir) if kernel_dir is not None else _kernel_dir()
+        self._source = None
+        self._buffers = {}  # role -> Buffer, grown on demand and reused
+        self.last_profile = {}
+
+    def __repr__(self):
+        return (f"OpenCL(device={self.device.name!r}, platform={self.device.platform.name!r}, "
+                f"strategy={self.strategy!r}, fp64={self.fp64})")
+
+    # -- programs ---------------------------------------------------------------------------------
+    def _kernels(self, defines: dict) -> dict:
+        options = tuple(sorted(defines.items()))
+        key = (str(self._kernel_dir), options)
+        kernels = self._state.programs.get(key)
+        if kernels is None:
+            kernels = self._state.programs[key] = self._build(options)
+        return kernels
+
+    def _build(self, key) -> dict:
+        cl = self._cl
+        directory = self._kernel_dir
+        if self._source is None:
+            try:
+                self._source = (directory / "evaluate.cl").read_text()
+            except OSError as e:
+                raise BackendError(f"cannot read the OpenCL kernel source: {e}") from e
+        source, options = self._source, [f"-D{k}={v}" for k, v in key]
+        if re.search(r"\s", str(directory)):
+            source = _inline_includes(source, directory)
+        else:
+            options += ["-I", str(directory)]
+        if not self.fp64 and self.device.single_fp_config & cl.device_fp_config.CORRECTLY_ROUNDED_DIVIDE_SQRT:
+            options.append("-cl-fp32-correctly-rounded-divide-sqrt")
+        start = time.perf_counter()
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")  # pyopencl warns about any build log; it is logged below
+                program = cl.Program(self.context, source).build(options=options)
+        except cl.Error as e:  # the message carries the compiler's build log
+            raise BackendError(f"building {directory / 'evaluate.cl'} for {self.device.name} failed "
+                               f"(options: {' '.join(options)}):\n{e}") from e
+        build_log = program.get_build_info(self.device, cl.program_build_info.LOG).strip()
+        log.debug("built evaluate.cl (%s) in %.2f s%s", " ".join(options), time.perf_counter() - start,
+                  f"; build log:\n{build_log}" if build_log else "")
+        kernels = {name: cl.Kernel(program, name) for name in _KERNELS}
+        kernels["frames"].set_scalar_arg_dtypes([None, np.int32, None])
+        for name in _KERNELS[1:]:
+            kernels[name].set_scalar_arg_dtypes([None, None, None, None, np.int32, np.int64, None, None, np.int32,
+                                                 np.int32])
+        return kernels
+
+    def _group_size(self, kernel) -> int:
+        """_GROUP, or the largest power of two the kernel allows on this device (private arrays
+        of high degrees can limit it on GPUs)."""
+        limit = kernel.get_work_group_info(self._cl.kernel_work_group_info.WORK_GROUP_SIZE, self.device)
+        size = _GROUP
+        while size > limit:
+            size //= 2
+        return max(size, 1)
+
+    def _buffer(self, role: str, nbytes: int):
+        buf = self._buffers.get(role)
+        if buf is None or buf.size < nbytes:
+            self._buffers.pop(role, None)  # free the old one before allocating the new
+            buf = self._cl.Buffer(self.context, self._cl.mem_flags.READ_WRITE, max(int(nbytes), 1))
+            self._buffers[role] = buf
+        return buf
+
+    def release(self):
+        """Frees the device buffers kept between calls."""
+        with self._state.lock:
+            self._buffers.clear()
+
+    # -- evaluation -------------------------------------------------------------------------------
+    def evaluate_arrays(self, ctrl, triangular, degrees, grid, params, derivatives, normals, outputs,
+                        normal_patches, threads):
+        """Fills the arrays in ``outputs`` like :meth:`bezcore.backends.cpu.CPU.evaluate_arrays`."""
+        ctrl = np.asarray(ctrl)
+        _core.check_patches(ctrl, triangular, degrees[0], degrees[1])
+        with self._state.lock:
+            self._evaluate(ctrl, triangular, degrees, grid, params, derivatives, normals, outputs, normal_patches)
+
+    def _evaluate(self, ctrl, triangular, degrees, grid, params, derivatives, normals, outputs, normal_patches):
+        cl = self._cl
+        degu = int(degrees[0])
+        degv = degu if triangular else int(degrees[1])
+        npts = (degu + 1) * (degu + 2) // 2 if triangular else (degu + 1) * (degv + 1)
+        P, dim = int(ctrl.shape[0]), int(ctrl.shape[-1])
+        if ctrl.size != P * npts * dim:
+            raise ValueError("control point array does not match the degrees")
+        if grid > 0:
+            samples = grid * (grid + 1) // 2 if triangular else grid * grid
+        else:
+            params = np.asarray(params)
+            samples = int(params.shape[0])
+        slots = [n for n in _OUTPUT_ORDER
+                 if n == "points" or (n == "normals" and normals) or (n in ("du", "dv") and derivatives >= 1)
+                 or (n in ("duu", "duv", "dvv") and derivatives >= 2)]
+        out_dtype = _check_outputs(outputs, slots, P * samples * 3)
+        pn_deg, pn_npts = (0, 0), 0
+        if normal_patches is not None and normals:
+            if triangular:
+                from ..scene import triangle_degree
+
+                d = triangle_degree(normal_patches.shape[1])
+                pn_deg, pn_npts = (d, d), (d + 1) * (d + 2) // 2
+            else:
+                pn_deg = (normal_patches.shape[1] - 1, normal_patches.shape[2] - 1)
+                pn_npts = (pn_deg[0] + 1) * (pn_deg[1] + 1)
+            if normal_patches.size != P * pn_npts * 3:
+                raise ValueError("normal patch array does not match its degrees")
+        if P == 0 or samples == 0:
+            return
+
+        real = np.dtype(np.float64 if self.fp64 else np.float32)
+        kernels = self._kernels(dict(
+            BZ_FP64=int(self.fp64), OUT_T="double" if out_dtype == np.float64 else "float", TRI=int(triangular),
+            DEGU=degu, DEGV=degv, DIM=dim, DERIVS=derivatives, NORMALS=int(bool(normals)),
+            PN_DEGU=pn_deg[0], PN_DEGV=pn_deg[1], LINE=_LINE))
+
+        # Batches of patches that fit the device: no buffer above max_chunk_bytes, all together
+        # within half the device memory.
+        per_patch_out = len(slots) * samples * 3 * out_dtype.itemsize
+        per_patch_in = (npts * dim + pn_npts * 3 + _FRAME) * real.itemsize
+        limit = min(self.max_chunk_bytes, int(self.device.max_mem_alloc_size))
+        chunk = min(P, limit // max(per_patch_out, per_patch_in),
+                    int(self.device.global_mem_size) // 2 // (per_patch_out + per_patch_in))
+        if chunk < 1:
+            raise BackendError(f"one patch's {samples} samples need {per_patch_out} bytes of device memory, more than "
+                               f"the {limit} one buffer may take here: use a smaller grid or fewer parameter points")
+
+        C = np.ascontiguousarray(ctrl, dtype=real).reshape(P, -1)
+        NC = np.ascontiguousarray(normal_patches, dtype=real).reshape(P, -1) if pn_npts else None
+        par = np.ascontiguousarray(params, dtype=real) if grid == 0 else None
+        flat_out = {n: outputs[n].reshape(P, -1) for n in slots if n in outputs}
+        # tasks per patch (see evaluate.cl)
+        if grid > 0:
+            name = "grid_row" if self.strategy == "row" else "grid_global"
+            width = grid if self.strategy == "row" else samples
+        else:
+            name = "params_row" if self.strategy == "row" else "params_global"
+            width = -(-samples // _LINE) if self.strategy == "row" else samples
+        count = grid if grid > 0 else samples
+        bad = np.array([_NO_BAD_PATCH], dtype=np.int32)
+        try:
+            kernel, frames = kernels[name], kernels["frames"]
+            group, fgroup = self._group_size(kernel), self._group_size(frames)
+            ctrl_buf = self._buffer("ctrl", chunk * npts * dim * real.itemsize)
+            nctrl_buf = self._buffer("nctrl", chunk * pn_npts * 3 * real.itemsize) if pn_npts else None
+            frame_buf = self._buffer("frames", chunk * _FRAME * real.itemsize)
+            out_buf = self._buffer("out", chunk * per_patch_out)
+            bad_buf = self._buffer("bad", 4)
+            params_buf = self._buffer("params", par.nbytes) if grid == 0 else None
+            events = {"upload": [cl.enqueue_copy(self.queue, bad_buf, bad, is_blocking=False)], "kernel": [], "download": []}
+            if grid == 0:
+                events["upload"].append(cl.enqueue_copy(self.queue, params_buf, par, is_blocking=False))
+            for p0 in range(0, P, chunk):
+                p1 = min(P, p0 + chunk)
+                pc = p1 - p0
+                stride = pc * samples * 3  # values per output slot in this batch
+                events["upload"].append(cl.enqueue_copy(self.queue, ctrl_buf, C[p0:p1], is_blocking=False))
+                if pn_npts:
+                    events["upload"].append(cl.enqueue_copy(self.queue, nctrl_buf, NC[p0:p1], is_blocking=False))
+                events["kernel"].append(frames(self.queue, (-(-pc // fgroup) * fgroup,), (fgroup,), ctrl_buf, pc,
+                                               frame_buf))
+                items = -(-width * pc // group) * group
+                events["kernel"].append(kernel(self.queue, (items,), (group,), ctrl_buf, nctrl_buf, frame_buf,
+                                               params_buf, count, stride, out_buf, bad_buf, p0, pc))
+                for q, n in enumerate(slots):
+                    if n in flat_out:
+                        events["download"].append(cl.enqueue_copy(
+                            self.queue, flat_out[n][p0:p1], out_buf, src_offset=q * stride * out_dtype.itemsize,
+                            is_blocking=False))
+            cl.enqueue_copy(self.queue, bad, bad_buf, is_blocking=True)
+            self.queue.finish()
+        except cl.Error as e:
+            raise BackendError(f"OpenCL evaluation on {self.device.name} failed: {e}") from e
+        self.last_profile = {k: sum(e.profile.end - e.profile.start for e in ev) * 1e-9 for k, ev in events.items()}
+        self.last_profile["batches"] = -(-P // chunk)
+        if bad[0] != _NO_BAD_PATCH:
+            raise EvaluationError(f"patch {bad[0]}: the rational weight vanishes at a sample point")
+
+
+def _check_outputs(outputs, slots, size):
+    """The checks the C++ binding makes of the CPU backend's outputs; returns their dtype."""
+    dtype = None
+    for name, a in outputs.items():
+        if name not in _OUTPUT_ORDER:
+            raise ValueError(f"unknown output '{name}'")
+        if name not in slots:
+            raise ValueError(f"output '{name}' needs {'normals=True' if name == 'normals' else 'more derivatives'}")
+        if not isinstance(a, np.ndarray) or not a.flags.c_contiguous or not a.flags.writeable:
+            raise ValueError(f"output '{name}' must be a writeable C-contiguous array")
+        if a.dtype not in (np.float32, np.float64) or (dtype is not None and a.dtype != dtype):
+            raise ValueError("all outputs must have one dtype, float32 or float64")
+        if a.size != size:
+            raise ValueError(f"output '{name}' has {a.size} values, expected {size}")
+        dtype = a.dtype
+    return np.dtype(np.float64 if dtype is None else dtype)
+
+
+_default = None
+_default_lock = threading.Lock()
+
+
+def default_opencl() -> OpenCL:
+    """The shared OpenCL backend of ``backend="opencl"``, created on first use."""
+    global _default
+    with _default_lock:
+        if _default is None:
+            _default = OpenCL()
+        return _default
+
+
+__all__ = ["OpenCL", "opencl_devices", "default_opencl", "STRATEGIES", "INSTALL_HINT"]

@@ -1,0 +1,347 @@
+/* evaluate.cl -- points, derivatives and normals of Bezier patches: the OpenCL twin of the CPU's
+ * cpp/src/eval_kernels.inl, with the same sampling, normal rules and operation order, so that in
+ * double precision both backends give the same bits. All math comes from bezier_math.h; this
+ * file only arranges it per work-item.
+ *
+ * Specialised at build time (-D):
+ *   BZ_FP64           1: compute in double (what the CPU core does), 0: in float (devices
+ *                     without fp64)
+ *   OUT_T             float or double, the type of the outputs
+ *   TRI               0: tensor-product patches of degree (DEGU, DEGV); 1: triangular of degree DEGU
+ *   DIM               3, or 4 for homogeneous rational control points (x*w, y*w, z*w, w)
+ *   DERIVS            0, 1 or 2: which derivative outputs are written
+ *   NORMALS           0 or 1
+ *   PN_DEGU, PN_DEGV  degree of the PN normal patches, 0 when there are none
+ *   LINE              parameter points per work-item of the "row" strategy's params kernel
+ *
+ * Outputs go to one buffer of slots, in the order points, normals, du, dv, duu, duv, dvv (only
+ * those asked for); slot q starts at q * stride and is indexed [patch][sample][xyz].
+ *
+ * Kernels (same arguments for all but `frames`), each over a 1-D range of at least
+ * npatch * width work-items (item g: patch g / width, task g % width; the rest return), so that
+ * the work-group size can stay fixed whatever the sampling:
+ *   frames          per patch: the degeneracy thresholds and fallback normal (the CPU's patch_frame)
+ *   grid_global     one grid sample per work-item                   width: samples per patch
+ *   grid_row        tensor: the N samples of one grid line v = v_j;  width: N
+ *                   triangle: one row of the BezierView grid
+ *   params_global   one (u, v) / barycentric point per work-item   width: K
+ *   params_row      LINE consecutive points per work-item          width: ceil(K / LINE)
+ * Every work-item copies its patch into private memory, which is what bezier_math.h works on.
+ */
+#pragma OPENCL FP_CONTRACT OFF
+
+#if BZ_FP64
+#pragma OPENCL EXTENSION cl_khr_fp64 : enable
+#define BZ_REAL double
+#define LIT(x) x
+#else
+#define BZ_REAL float
+#define LIT(x) x##f
+#endif
+#define BZ_NS(name) bz_##name
+#include "bezier_math.h"
+
+typedef BZ_REAL real;
+
+#if TRI
+#define NPTS ((DEGU + 1) * (DEGU + 2) / 2)
+#define PN_NPTS ((PN_DEGU + 1) * (PN_DEGU + 2) / 2)
+#else
+#define NPTS ((DEGU + 1) * (DEGV + 1))
+#define PN_NPTS ((PN_DEGU + 1) * (PN_DEGV + 1))
+#endif
+#define NEED (DERIVS > NORMALS ? DERIVS : NORMALS) /* derivative order computed */
+#define FRAME 5                                    /* reals per patch frame: tiny, wtiny, fallback */
+#define MAXI(a, b) ((a) > (b) ? (a) : (b))
+/* bz_tensor_scratch(m, n, dim) as a constant, for the surface and for the PN normal patch */
+#define TSCRATCH(m, n, dim) (3 * ((m) + 1) + 3 * ((n) + 1) + 3 * ((m) + 1) * (dim))
+#define TRI_SCRATCH MAXI(NPTS, PN_NPTS)
+
+/* Grid parameters j/(N-1) and (N-1-j)/(N-1), each rounded once (mirror-symmetric, as on the CPU). */
+real grid_s(int j, int N) { return N > 1 ? (real)j / (real)(N - 1) : (real)0; }
+real grid_r(int j, int N) { return N > 1 ? (real)(N - 1 - j) / (real)(N - 1) : (real)1; }
+
+void load(__global const real* src, int count, real* dst) {
+    for (int i = 0; i < count; ++i) dst[i] = src[i];
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * Per-patch constants of the normal rule (bz_patch_frame, as on the CPU). */
+__kernel void frames(__global const real* ctrl, const int npatch, __global real* frames) {
+    const int p = get_global_id(0);
+    if (p >= npatch) return;
+    real C[NPTS * DIM], f[FRAME];
+    load(ctrl + (long)p * NPTS * DIM, NPTS * DIM, C);
+#if TRI
+    bz_patch_frame(NPTS, DIM, C, 0, DEGU, NPTS - 1, NPTS - 1, f);
+#else
+    bz_patch_frame(NPTS, DIM, C, 0, DEGU * (DEGV + 1), DEGV, NPTS - 1, f);
+#endif
+    for (int k = 0; k < FRAME; ++k) frames[(long)p * FRAME + k] = f[k];
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * Shared tail of every sample: homogeneous -> Euclidean, normal, store. */
+
+/* Homogeneous -> Euclidean blocks (bz_project); false where the weight vanishes. */
+bool project(int need, real wtiny, const real* h, real* e) { return bz_project(DIM, need, wtiny, h, e) != 0; }
+
+/* Whether S_u x S_v (blocks 1, 2 of e) counts as degenerate: then the normal needs S_uu, S_uv, S_vv. */
+bool degenerate(const real* e, real tiny) {
+    real c[3];
+    bz_cross(e + 3, e + 6, c);
+    return !(bz_dot3(c, c) > tiny * tiny);
+}
+
+void put3(__global OUT_T* out, long stride, int slot, long idx, const real* v) {
+    __global OUT_T* o = out + slot * stride + idx * 3;
+    o[0] = (OUT_T)v[0];
+    o[1] = (OUT_T)v[1];
+    o[2] = (OUT_T)v[2];
+}
+
+void store(__global OUT_T* out, long stride, long idx, const real* e, const real* n) {
+    put3(out, stride, 0, idx, e);
+#if NORMALS
+    put3(out, stride, 1, idx, n);
+#endif
+#if DERIVS >= 1
+    put3(out, stride, 1 + NORMALS, idx, e + 3);
+    put3(out, stride, 2 + NORMALS, idx, e + 6);
+#endif
+#if DERIVS >= 2
+    put3(out, stride, 3 + NORMALS, idx, e + 9);
+    put3(out, stride, 4 + NORMALS, idx, e + 12);
+    put3(out, stride, 5 + NORMALS, idx, e + 15);
+#endif
+}
+
+#if !TRI
+/* ---------------------------------------------------------------------------------------------
+ * Tensor-product patches. */
+
+/* h: homogeneous blocks of bz_tensor_eval at (su, ru, sv, rv). Projects, takes the normal,
+ * stores sample idx. Returns false where the weight vanishes. */
+bool tensor_finish(const real* C, const real* NC, const real* fr, real su, real ru, real sv, real rv,
+                   const real* h, __global OUT_T* out, long stride, long idx) {
+    real e[18], nn[3];
+    if (!project(NEED, fr[1], h, e)) return false;
+#if NORMALS
+    bool done = false;
+#if PN_DEGU
+    real sc[TSCRATCH(PN_DEGU, PN_DEGV, 3)];
+    bz_tensor_eval(PN_DEGU, PN_DEGV, 3, NC, su, ru, sv, rv, 0, sc, nn);
+    done = bz_pn_normal(nn) != 0;
+#endif
+    if (!done) {
+        if (NEED < 2 && degenerate(e, fr[0])) {
+            /* a collapsed edge: second derivatives for the limit normal */
+            real sc2[TSCRATCH(DEGU, DEGV, DIM)], h2[6 * DIM];
+            bz_tensor_eval(DEGU, DEGV, DIM, C, su, ru, sv, rv, 2, sc2, h2);
+            project(2, fr[1], h2, e);
+        }
+        bz_unit_normal(e + 3, e + 6, e + 9, e + 12, e + 15, LIT(0.5) - su, LIT(0.5) - sv, fr[0], fr + 2, nn);
+    }
+#endif
+    store(out, stride, idx, e, nn);
+    return true;
+}
+
+bool tensor_sample(const real* C, const real* NC, const real* fr, real su, real ru, real sv, real rv,
+                   __global OUT_T* out, long stride, long idx) {
+    real sc[TSCRATCH(DEGU, DEGV, DIM)], h[6 * DIM];
+    bz_tensor_eval(DEGU, DEGV, DIM, C, su, ru, sv, rv, NEED, sc, h);
+    return tensor_finish(C, NC, fr, su, ru, sv, rv, h, out, stride, idx);
+}
+#else
+/* ---------------------------------------------------------------------------------------------
+ * Triangular patches. */
+
+/* Control points of boundary curve `edge` in the CPU's canonical direction: edge 0 (w = 0) by j,
+ * edge 1 (v = 0) by k, edge 2 (u = 0) by k. */
+void tri_edge(const real* C, int edge, real* E) {
+    for (int t = 0; t <= DEGU; ++t) {
+        const int idx = edge == 0 ? bz_tri_index(t, 0, DEGU)
+                      : edge == 1 ? bz_tri_index(0, t, DEGU) : bz_tri_index(DEGU - t, t, DEGU);
+        for (int c = 0; c < DIM; ++c) E[t * DIM + c] = C[idx * DIM + c];
+    }
+}
+
+/* One sample at barycentric (u, v, w); on a boundary (edge >= 0) the point comes from that edge's
+ * curve at (es, er), so neighbouring patches agree bit for bit. */
+bool tri_sample(const real* C, const real* NC, const real* fr, real u, real v, real w, int edge, real es,
+                real er, __global OUT_T* out, long stride, long idx) {
+    real T[TRI_SCRATCH], h[6 * DIM], e[18], nn[3];
+    bz_tri_eval(DEGU, DIM, C, u, v, w, NEED, T, h);
+    if (edge >= 0) {
+        real E[(DEGU + 1) * DIM], cs[DEGU + 1];
+        tri_edge(C, edge, E);
+        bz_curve_eval(DEGU, DIM, E, DIM, es, er, cs, h);
+    }
+    if (!project(NEED, fr[1], h, e)) return false;
+#if NORMALS
+    bool done = false;
+#if PN_DEGU
+    bz_tri_eval(PN_DEGU, 3, NC, u, v, w, 0, T, nn);
+    done = bz_pn_normal(nn) != 0;
+#endif
+    if (!done) {
+        if (NEED < 2 && degenerate(e, fr[0])) {
+            real h2[6 * DIM];
+            bz_tri_eval(DEGU, DIM, C, u, v, w, 2, T, h2);
+            for (int c = 0; c < DIM; ++c) h2[c] = h[c]; /* keep the boundary curve's point */
+            project(2, fr[1], h2, e);
+        }
+        bz_unit_normal(e + 3, e + 6, e + 9, e + 12, e + 15, (real)1 / (real)3 - v, (real)1 / (real)3 - w,
+                       fr[0], fr + 2, nn);
+    }
+#endif
+    store(out, stride, idx, e, nn);
+    return true;
+}
+
+/* BezierView grid sample (a, b): row a (w = a/(N-1)) of N - a points, b along the row. */
+bool tri_grid_sample(const real* C, const real* NC, const real* fr, int a, int b, int N, __global OUT_T* out,
+                     long stride, long idx) {
+    const real u = N > 1 ? (real)(N - 1 - a - b) / (real)(N - 1) : (real)1;
+    int edge = -1;
+    real es = 0, er = 0;
+    if (N > 1) {
+        if (a == 0) { edge = 0; es = grid_s(b, N); er = grid_r(b, N); }
+        else if (b == 0) { edge = 1; es = grid_s(a, N); er = grid_r(a, N); }
+        else if (a + b == N - 1) { edge = 2; es = grid_s(a, N); er = grid_r(a, N); }
+    }
+    return tri_sample(C, NC, fr, u, grid_s(b, N), grid_s(a, N), edge, es, er, out, stride, idx);
+}
+
+/* First index of row a in the BezierView grid of N points per side. */
+long tri_row_start(int a, int N) { return (long)a * N - (long)a * (a - 1) / 2; }
+#endif
+
+/* ---------------------------------------------------------------------------------------------
+ * Kernels. */
+
+#define KERNEL_ARGS                                                                                 \
+    __global const real *ctrl, __global const real *nctrl, __global const real *frames,             \
+        __global const real *params, const int count, const long stride, __global OUT_T *out,       \
+        __global int *bad, const int p_base, const int npatch
+
+/* Copies patch p (control points, PN normal patch, frame) into private memory. */
+#define LOAD_PATCH(p)                                                                               \
+    real C[NPTS * DIM], NC[PN_DEGU ? PN_NPTS * 3 : 1], fr[FRAME];                                   \
+    load(ctrl + (long)(p) * NPTS * DIM, NPTS * DIM, C);                                             \
+    if (PN_DEGU) load(nctrl + (long)(p) * PN_NPTS * 3, PN_NPTS * 3, NC);                            \
+    load(frames + (long)(p) * FRAME, FRAME, fr)
+
+#define FAIL(p) atomic_min(bad, p_base + (p))
+
+/* This work-item's patch p and task k (sample, line or block) of `width` per patch. */
+#define TASK(width)                                                                                 \
+    const long g_ = get_global_id(0), w_ = (width);                                                 \
+    if (g_ >= w_ * npatch) return;                                                                  \
+    const int p = (int)(g_ / w_), k = (int)(g_ - (long)p * w_)
+
+/* count = N: samples N x N (tensor) or N (N + 1) / 2 (triangle). */
+__kernel void grid_global(KERNEL_ARGS) {
+    const int N = count;
+#if TRI
+    const long S = (long)N * (N + 1) / 2;
+#else
+    const long S = (long)N * N;
+#endif
+    TASK(S);
+    LOAD_PATCH(p);
+#if TRI
+    /* row a of sample k: the largest a with tri_row_start(a) <= k */
+    int a = (int)(((real)(2 * N + 1) - sqrt((real)(2 * N + 1) * (real)(2 * N + 1) - (real)8 * (real)k)) / 2);
+    a = a < 0 ? 0 : (a >= N ? N - 1 : a);
+    while (a > 0 && tri_row_start(a, N) > k) --a;
+    while (a + 1 < N && tri_row_start(a + 1, N) <= k) ++a;
+    const int b = (int)(k - tri_row_start(a, N));
+    if (!tri_grid_sample(C, NC, fr, a, b, N, out, stride, (long)p * S + k)) FAIL(p);
+#else
+    const int i = k / N, j = k % N;
+    if (!tensor_sample(C, NC, fr, grid_s(i, N), grid_r(i, N), grid_s(j, N), grid_r(j, N), out, stride, p * S + k))
+        FAIL(p);
+#endif
+}
+
+__kernel void grid_row(KERNEL_ARGS) {
+    const int N = count;
+    TASK(N);
+    LOAD_PATCH(p);
+#if TRI
+    const long S = (long)N * (N + 1) / 2;
+    const int a = k;
+    for (int b = 0; b < N - a; ++b)
+        if (!tri_grid_sample(C, NC, fr, a, b, N, out, stride, (long)p * S + tri_row_start(a, N) + b)) {
+            FAIL(p);
+            return;
+        }
+#else
+    /* Grid line v = v_j: bz_tensor_eval's first stage (the rows of the net contracted with the v
+     * basis) is done once for the line, its second stage per sample. Same bz_bernstein and
+     * bz_sym_dot calls in the same order as bz_tensor_eval, so the bits are those of tensor_sample. */
+    const int j = k;
+    const real sv = grid_s(j, N), rv = grid_r(j, N);
+    real B0[MAXI(DEGU, DEGV) + 1], B1[MAXI(DEGU, DEGV) + 1], B2[MAXI(DEGU, DEGV) + 1];
+    real R0[(DEGU + 1) * DIM], R1[(DEGU + 1) * DIM], R2[(DEGU + 1) * DIM];
+    bz_bernstein(DEGV, sv, rv, NEED, B0, B1, B2);
+    for (int a = 0; a <= DEGU; ++a)
+        for (int c = 0; c < DIM; ++c) {
+            const real* row = C + a * (DEGV + 1) * DIM + c;
+            R0[a * DIM + c] = bz_sym_dot(DEGV, row, DIM, B0, 1);
+            if (NEED >= 1) R1[a * DIM + c] = bz_sym_dot(DEGV, row, DIM, B1, 1);
+            if (NEED >= 2) R2[a * DIM + c] = bz_sym_dot(DEGV, row, DIM, B2, 1);
+        }
+    for (int i = 0; i < N; ++i) {
+        const real su = grid_s(i, N), ru = grid_r(i, N);
+        real h[6 * DIM];
+        bz_bernstein(DEGU, su, ru, NEED, B0, B1, B2);
+        for (int c = 0; c < DIM; ++c) {
+            h[c] = bz_sym_dot(DEGU, R0 + c, DIM, B0, 1);
+            if (NEED >= 1) {
+                h[DIM + c] = bz_sym_dot(DEGU, R0 + c, DIM, B1, 1);
+                h[2 * DIM + c] = bz_sym_dot(DEGU, R1 + c, DIM, B0, 1);
+            }
+            if (NEED >= 2) {
+                h[3 * DIM + c] = bz_sym_dot(DEGU, R0 + c, DIM, B2, 1);
+                h[4 * DIM + c] = bz_sym_dot(DEGU, R1 + c, DIM, B1, 1);
+                h[5 * DIM + c] = bz_sym_dot(DEGU, R2 + c, DIM, B0, 1);
+            }
+        }
+        if (!tensor_finish(C, NC, fr, su, ru, sv, rv, h, out, stride, (long)p * N * N + (long)i * N + j)) {
+            FAIL(p);
+            return;
+        }
+    }
+#endif
+}
+
+/* One parameter point k of patch p; count = K. Tensor: (u, v) with r = 1 - s; triangle: (u, v, w). */
+bool params_sample(const real* C, const real* NC, const real* fr, __global const real* params, int k, int p,
+                   int K, __global OUT_T* out, long stride) {
+    const long idx = (long)p * K + k;
+#if TRI
+    return tri_sample(C, NC, fr, params[3 * k], params[3 * k + 1], params[3 * k + 2], -1, 0, 0, out, stride, idx);
+#else
+    const real u = params[2 * k], v = params[2 * k + 1];
+    return tensor_sample(C, NC, fr, u, (real)1 - u, v, (real)1 - v, out, stride, idx);
+#endif
+}
+
+__kernel void params_global(KERNEL_ARGS) {
+    TASK(count);
+    LOAD_PATCH(p);
+    if (!params_sample(C, NC, fr, params, k, p, count, out, stride)) FAIL(p);
+}
+
+__kernel void params_row(KERNEL_ARGS) {
+    TASK((count + LINE - 1) / LINE);
+    LOAD_PATCH(p);
+    for (int q = k * LINE; q < (k + 1) * LINE && q < count; ++q)
+        if (!params_sample(C, NC, fr, params, q, p, count, out, stride)) {
+            FAIL(p);
+            return;
+        }
+}

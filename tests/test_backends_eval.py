@@ -1,0 +1,377 @@
+"""The evaluation backends agree: every backend against the CPU core, on the shared BezierView
+scenes and on random patches (polynomial, rational, triangular, PN), on grids and at parameters.
+
+OpenCL cases are skipped, never failed, where no OpenCL device is present. On a device that
+computes in float64 (PoCL does) the OpenCL results are expected to be the CPU's, bit for bit.
+"""
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import bezcore
+from bezcore.backends import opencl as ocl
+
+DATA = Path(__file__).resolve().parents[2] / "shared" / "data"
+SCENES = sorted(DATA.glob("*.bv"))
+HAVE_OPENCL = bool(ocl.opencl_devices())
+needs_opencl = pytest.mark.skipif(not HAVE_OPENCL, reason=f"no OpenCL device ({ocl.INSTALL_HINT})")
+
+_backends = {}
+
+
+def make_backend(name):
+    """One backend object per name for the whole session (programs are built once)."""
+    if name not in _backends:
+        if name == "cpu":
+            _backends[name] = "cpu"
+        else:
+            kind, _, option = name.partition("-")
+            _backends[name] = ocl.OpenCL(strategy=option) if option != "fp32" else ocl.OpenCL(fp64=False)
+    return _backends[name]
+
+
+BACKENDS = ["cpu"] + [pytest.param(f"opencl-{s}", marks=needs_opencl) for s in ocl.STRATEGIES]
+
+
+@pytest.fixture(params=BACKENDS)
+def backend(request):
+    return make_backend(request.param)
+
+
+@pytest.fixture
+def opencl():
+    if not HAVE_OPENCL:
+        pytest.skip(f"no OpenCL device ({ocl.INSTALL_HINT})")
+    return make_backend("opencl-row")
+
+
+@pytest.fixture
+def rng():
+    return np.random.default_rng(20240611)
+
+
+# --------------------------------------------------------------------------------------------
+# Comparison helpers
+
+def ulps(dtype, scale):
+    return np.spacing(np.dtype(dtype).type(max(scale, np.finfo(np.float32).tiny)))
+
+
+def assert_matches(ref, got, dtype, point_scale, ulp_count=4, normal_tol=1e-5):
+    """Within `ulp_count` ulps of the scale (points: the geometry's; derivatives: their own
+    largest magnitude) in the output precision; unit normals within `normal_tol`."""
+    ref_arrays, got_arrays = ref.arrays(), got.arrays()
+    assert ref_arrays.keys() == got_arrays.keys()
+    for name, a in ref_arrays.items():
+        b = got_arrays[name]
+        assert b.dtype == a.dtype and b.shape == a.shape, name
+        assert np.all(np.isfinite(b)), name
+        if name == "normals":
+            tol = normal_tol
+        else:
+            scale = point_scale if name == "points" else float(np.abs(a).max(initial=0.0))
+            tol = ulp_count * ulps(dtype, scale)
+        err = float(np.abs(a.astype(np.float64) - b).max(initial=0.0))
+        assert err <= tol, f"{name}: max |CPU - backend| = {err:.3g} > {tol:.3g}"
+
+
+def geometry_scale(ctrl):
+    pts = ctrl[..., :3] / ctrl[..., 3:] if ctrl.shape[-1] == 4 else ctrl
+    return float(np.abs(pts).max())
+
+
+def random_tensor(rng, P, m, n, rational=False):
+    pts = rng.uniform(-2.0, 2.0, size=(P, m + 1, n + 1, 3))
+    if not rational:
+        return pts
+    w = rng.uniform(0.5, 2.0, size=(P, m + 1, n + 1, 1))
+    return np.concatenate([pts * w, w], axis=-1)
+
+
+def random_triangles(rng, P, d, rational=False):
+    pts = rng.uniform(-2.0, 2.0, size=(P, (d + 1) * (d + 2) // 2, 3))
+    if not rational:
+        return pts
+    w = rng.uniform(0.5, 2.0, size=pts.shape[:2] + (1,))
+    return np.concatenate([pts * w, w], axis=-1)
+
+
+def random_uv(rng, K):
+    corners = np.array([[0, 0], [1, 0], [0, 1], [1, 1], [0.5, 0], [0, 0.5], [0.25, 1]])
+    return np.concatenate([corners, rng.uniform(0, 1, size=(K, 2))])
+
+
+def random_bary(rng, K):
+    corners = np.array([[1, 0, 0], [0, 1, 0], [0, 0, 1], [0.5, 0.5, 0], [0, 0.5, 0.5], [0.5, 0, 0.5]])
+    b = rng.uniform(0, 1, size=(K, 3))
+    return np.concatenate([corners, b / b.sum(axis=1, keepdims=True)])
+
+
+# --------------------------------------------------------------------------------------------
+# The shared BezierView scenes
+
+@pytest.mark.skipif(not SCENES, reason=f"no .bv files in {DATA}")
+@pytest.mark.parametrize("path", SCENES, ids=lambda p: p.name)
+@pytest.mark.parametrize("dtype", [np.float32, np.float64], ids=["f32", "f64"])
+def test_scene_grid_matches_cpu(backend, path, dtype):
+    scene = bezcore.load(path)
+    if not scene.buckets:
+        pytest.skip("no patches (polyhedra only)")
+    lo, hi = scene.bounds()
+    scale = float(max(np.abs(lo).max(), np.abs(hi).max()))
+    ref = scene.evaluate(grid=9, normals=True, derivatives=2, dtype=dtype)
+    got = scene.evaluate(grid=9, normals=True, derivatives=2, dtype=dtype, backend=backend)
+    for r, g in zip(ref, got):
+        assert_matches(r, g, dtype, scale)
+
+
+@pytest.mark.skipif(not SCENES, reason=f"no .bv files in {DATA}")
+@pytest.mark.parametrize("path", SCENES, ids=lambda p: p.name)
+def test_scene_params_match_cpu(backend, path, rng):
+    scene = bezcore.load(path)
+    for b in scene.buckets:
+        ctrl = b.control_points(np.float64)
+        kw = dict(derivatives=2, normals=True, normal_patches=b.normals)
+        if b.triangular:
+            bary = random_bary(rng, 40)
+            ref = bezcore.evaluate_triangles(ctrl, bary=bary, **kw)
+            got = bezcore.evaluate_triangles(ctrl, bary=bary, backend=backend, **kw)
+        else:
+            uv = random_uv(rng, 40)
+            ref = bezcore.evaluate(ctrl, uv=uv, **kw)
+            got = bezcore.evaluate(ctrl, uv=uv, backend=backend, **kw)
+        assert_matches(ref, got, np.float64, geometry_scale(ctrl))
+
+
+# --------------------------------------------------------------------------------------------
+# Random patches
+
+# (degu, degv, rational, derivatives, normals): every output combination with polynomial and
+# rational patches, without building a program for each product of them
+TENSOR_CASES = [(1, 1, False, 0, False), (2, 3, False, 1, False), (3, 3, False, 0, True), (3, 3, False, 2, True),
+                (5, 2, False, 1, True), (7, 7, False, 2, True), (2, 2, True, 0, True), (3, 2, True, 2, True),
+                (4, 4, True, 1, False)]
+TRIANGLE_CASES = [(1, False, 0, False), (2, False, 1, True), (3, False, 2, True), (5, False, 0, True),
+                  (2, True, 2, True), (3, True, 1, False)]
+
+
+def case_id(case):
+    return "-".join(str(int(v)) if isinstance(v, bool) else str(v) for v in case)
+
+
+@pytest.mark.parametrize("m,n,rational,derivatives,normals", TENSOR_CASES, ids=[case_id(c) for c in TENSOR_CASES])
+@pytest.mark.parametrize("dtype", [np.float32, np.float64], ids=["f32", "f64"])
+def test_random_tensor_matches_cpu(backend, rng, m, n, rational, dtype, derivatives, normals):
+    ctrl = random_tensor(rng, 7, m, n, rational)
+    scale = geometry_scale(ctrl)
+    for sampling in (dict(grid=1), dict(grid=2), dict(grid=7), dict(uv=random_uv(rng, 30))):
+        kw = dict(derivatives=derivatives, normals=normals, dtype=dtype, **sampling)
+        ref = bezcore.evaluate(ctrl, **kw)
+        got = bezcore.evaluate(ctrl, backend=backend, **kw)
+        assert_matches(ref, got, dtype, scale)
+
+
+@pytest.mark.parametrize("d,rational,derivatives,normals", TRIANGLE_CASES, ids=[case_id(c) for c in TRIANGLE_CASES])
+@pytest.mark.parametrize("dtype", [np.float32, np.float64], ids=["f32", "f64"])
+def test_random_triangles_match_cpu(backend, rng, d, rational, dtype, derivatives, normals):
+    ctrl = random_triangles(rng, 6, d, rational)
+    scale = geometry_scale(ctrl)
+    for sampling in (dict(grid=1), dict(grid=2), dict(grid=8), dict(bary=random_bary(rng, 30))):
+        kw = dict(derivatives=derivatives, normals=normals, dtype=dtype, **sampling)
+        ref = bezcore.evaluate_triangles(ctrl, **kw)
+        got = bezcore.evaluate_triangles(ctrl, backend=backend, **kw)
+        assert_matches(ref, got, dtype, scale)
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64], ids=["f32", "f64"])
+def test_pn_normal_patches_match_cpu(backend, rng, dtype):
+    """PN normals, including zero normals where the CPU falls back ((0,0,1) on tensor grids, the
+    surface normal at parameters and on triangles)."""
+    ctrl = random_tensor(rng, 4, 3, 3).astype(dtype)
+    npatch = rng.uniform(-1, 1, size=(4, 3, 2, 3)).astype(dtype)
+    npatch[1] = 0.0
+    tri = random_triangles(rng, 3, 3).astype(dtype)
+    tri_n = rng.uniform(-1, 1, size=(3, 6, 3)).astype(dtype)
+    tri_n[2] = 0.0
+    cases = [(bezcore.evaluate, ctrl, npatch, dict(grid=6)), (bezcore.evaluate, ctrl, npatch, dict(uv=random_uv(rng, 20))),
+             (bezcore.evaluate_triangles, tri, tri_n, dict(grid=6)),
+             (bezcore.evaluate_triangles, tri, tri_n, dict(bary=random_bary(rng, 20)))]
+    for fn, c, nc, sampling in cases:
+        ref = fn(c, normals=True, derivatives=1, normal_patches=nc, **sampling)
+        got = fn(c, normals=True, derivatives=1, normal_patches=nc, backend=backend, **sampling)
+        assert_matches(ref, got, dtype, geometry_scale(c))
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64], ids=["f32", "f64"])
+def test_degenerate_normals_match_cpu(backend, rng, dtype):
+    """Collapsed edges take the limit normal; a patch collapsed to a point the fallback."""
+    ctrl = random_tensor(rng, 3, 3, 3)
+    ctrl[0, 0, :, :] = ctrl[0, 0, 0, :]  # edge u = 0 collapsed (a teapot-lid corner)
+    ctrl[1, :, 3, :] = ctrl[1, 0, 3, :]  # edge v = 1 collapsed
+    ctrl[2] = 1.5  # a point
+    tri = random_triangles(rng, 2, 3)
+    tri[0, [0, 1, 4]] = tri[0, 0]  # the two control points next to corner 0 coincide with it
+    for normals_only in (True, False):
+        kw = dict(normals=True, derivatives=0 if normals_only else 2, dtype=dtype)
+        for sampling in (dict(grid=5), dict(uv=random_uv(rng, 10))):
+            assert_matches(bezcore.evaluate(ctrl, **kw, **sampling),
+                           bezcore.evaluate(ctrl, backend=backend, **kw, **sampling), dtype, 2.0)
+        assert_matches(bezcore.evaluate_triangles(tri, grid=5, **kw),
+                       bezcore.evaluate_triangles(tri, grid=5, backend=backend, **kw), dtype, 2.0)
+
+
+def test_vanishing_weight_is_an_error(backend):
+    ctrl = random_tensor(np.random.default_rng(3), 2, 2, 2, rational=True)
+    ctrl[1, 1, 1, 3] = -5.0  # the weight changes sign inside the domain
+    with pytest.raises(bezcore.EvaluationError, match="patch 1"):
+        bezcore.evaluate(ctrl, grid=4, backend=backend)
+
+
+# --------------------------------------------------------------------------------------------
+# OpenCL specifics
+
+@needs_opencl
+@pytest.mark.parametrize("dtype", [np.float32, np.float64], ids=["f32", "f64"])
+def test_fp64_device_is_bit_identical_to_cpu(opencl, rng, dtype):
+    if not opencl.fp64:
+        pytest.skip("the device computes in float32")
+    ctrl = random_tensor(rng, 20, 3, 3)
+    tri = random_triangles(rng, 20, 4, rational=True)
+    for fn, c, sampling in [(bezcore.evaluate, ctrl, dict(grid=17)), (bezcore.evaluate, ctrl, dict(uv=random_uv(rng, 50))),
+                            (bezcore.evaluate_triangles, tri, dict(grid=9))]:
+        ref = fn(c, derivatives=2, normals=True, dtype=dtype, **sampling)
+        got = fn(c, derivatives=2, normals=True, dtype=dtype, backend=opencl, **sampling)
+        for name, a in ref.arrays().items():
+            np.testing.assert_array_equal(a, got.arrays()[name], err_msg=name)
+
+
+@needs_opencl
+def test_strategies_agree(rng):
+    ctrl = random_tensor(rng, 9, 3, 2, rational=True)
+    tri = random_triangles(rng, 5, 3)
+    runs = []
+    for s in ocl.STRATEGIES:
+        be = make_backend(f"opencl-{s}")
+        runs.append([bezcore.evaluate(ctrl, grid=11, derivatives=2, normals=True, backend=be),
+                     bezcore.evaluate(ctrl, uv=random_uv(np.random.default_rng(1), 40), normals=True, backend=be),
+                     bezcore.evaluate_triangles(tri, grid=7, derivatives=1, normals=True, backend=be)])
+    for a, b in zip(runs[0], runs[1]):
+        for name, x in a.arrays().items():
+            np.testing.assert_array_equal(x, b.arrays()[name], err_msg=name)
+
+
+@needs_opencl
+def test_float32_device_path_is_close(rng):
+    """Devices without fp64 compute in float32: close to the CPU, not identical."""
+    be = make_backend("opencl-fp32")
+    assert not be.fp64
+    ctrl = random_tensor(rng, 6, 3, 3)
+    ref = bezcore.evaluate(ctrl, grid=9, derivatives=2, normals=True, dtype=np.float32)
+    got = bezcore.evaluate(ctrl, grid=9, derivatives=2, normals=True, dtype=np.float32, backend=be)
+    assert_matches(ref, got, np.float32, geometry_scale(ctrl), ulp_count=64, normal_tol=1e-4)
+
+
+@needs_opencl
+@pytest.mark.parametrize("triangular", [False, True], ids=["tensor", "triangle"])
+@pytest.mark.parametrize("strategy", ocl.STRATEGIES)
+def test_chunked_equals_unchunked(rng, triangular, strategy):
+    whole = make_backend(f"opencl-{strategy}")
+    # room for 3 patches' outputs per batch: 10 patches run in 4 batches, the last one short
+    samples = 8 * 9 // 2 if triangular else 64
+    chunked = ocl.OpenCL(strategy=strategy, max_chunk_bytes=3 * 4 * samples * 3 * 8)
+    if triangular:
+        ctrl = random_triangles(rng, 10, 3, rational=True)
+        args = [dict(grid=8), dict(bary=random_bary(rng, 20))]
+        fn = bezcore.evaluate_triangles
+    else:
+        ctrl = random_tensor(rng, 10, 3, 3, rational=True)
+        args = [dict(grid=8), dict(uv=random_uv(rng, 20))]
+        fn = bezcore.evaluate
+    for sampling in args:
+        a = fn(ctrl, derivatives=1, normals=True, dtype=np.float64, backend=whole, **sampling)
+        b = fn(ctrl, derivatives=1, normals=True, dtype=np.float64, backend=chunked, **sampling)
+        assert chunked.last_profile["batches"] > 1
+        for name, x in a.arrays().items():
+            np.testing.assert_array_equal(x, b.arrays()[name], err_msg=name)
+
+
+@needs_opencl
+def test_weight_vanishing_at_a_sample_is_reported(opencl, monkeypatch):
+    """The kernel's own |w| <= wtiny check, behind the CPU's domain check (disabled here)."""
+    monkeypatch.setattr(ocl._core, "check_patches", lambda *a: None)
+    ctrl = random_tensor(np.random.default_rng(5), 3, 1, 1, rational=True)
+    ctrl[2, 0, 0, :] = 0.0  # weight 0 at the corner (0, 0)
+    with pytest.raises(bezcore.EvaluationError, match="patch 2"):
+        bezcore.evaluate(ctrl, grid=3, backend=opencl)
+
+
+@needs_opencl
+def test_programs_are_built_once(opencl, rng):
+    ctrl = random_tensor(rng, 2, 2, 2)
+    bezcore.evaluate(ctrl, grid=4, normals=True, backend=opencl)
+    programs = dict(opencl._state.programs)
+    bezcore.evaluate(ctrl + 1.0, grid=5, normals=True, backend=opencl)
+    bezcore.evaluate(ctrl, grid=4, normals=True, backend=ocl.OpenCL(device=opencl.device))
+    assert opencl._state.programs.keys() == programs.keys()
+    assert all(opencl._state.programs[k] is programs[k] for k in programs)
+
+
+@needs_opencl
+def test_backend_names_and_defaults(monkeypatch):
+    assert ocl.default_opencl() is ocl.default_opencl()
+    assert bezcore.backends.resolve_backend("opencl") is ocl.default_opencl()
+    assert ocl.OpenCL().strategy in ocl.STRATEGIES
+    monkeypatch.setenv("PYOPENCL_CTX", "0")
+    assert ocl.OpenCL().device in ocl.opencl_devices()
+    with pytest.raises(ValueError):
+        ocl.OpenCL(strategy="nonsense")
+
+
+@needs_opencl
+def test_broken_kernel_raises_with_build_log(tmp_path):
+    source_dir = ocl._kernel_dir()
+    (tmp_path / "bezier_math.h").write_text((source_dir / "bezier_math.h").read_text())
+    broken = (source_dir / "evaluate.cl").read_text().replace("real grid_s(", "real grid_s(undeclared_type x, ", 1)
+    (tmp_path / "evaluate.cl").write_text(broken)
+    be = ocl.OpenCL(kernel_dir=tmp_path)
+    with pytest.raises(bezcore.BackendError, match="undeclared_type") as info:
+        bezcore.evaluate(random_tensor(np.random.default_rng(0), 1, 1, 1), grid=2, backend=be)
+    assert "evaluate.cl" in str(info.value)
+
+
+@needs_opencl
+def test_kernel_dir_with_whitespace(tmp_path, rng):
+    """-I cannot carry such a path everywhere: the header is then inlined into the source."""
+    where = tmp_path / "with space"
+    where.mkdir()
+    for name in ("evaluate.cl", "bezier_math.h"):
+        (where / name).write_text((ocl._kernel_dir() / name).read_text())
+    ctrl = random_tensor(rng, 3, 2, 3)
+    got = bezcore.evaluate(ctrl, grid=5, normals=True, backend=ocl.OpenCL(kernel_dir=where))
+    ref = bezcore.evaluate(ctrl, grid=5, normals=True)
+    assert_matches(ref, got, np.float64, geometry_scale(ctrl))
+
+
+def test_missing_pyopencl_names_what_to_install(monkeypatch):
+    monkeypatch.setitem(sys.modules, "pyopencl", None)  # makes `import pyopencl` fail
+    assert ocl.opencl_devices() == []
+    with pytest.raises(bezcore.BackendError, match=r'pip install "bezcore\[opencl\]"'):
+        ocl.OpenCL()
+
+
+def test_no_platform_names_what_to_install(monkeypatch):
+    cl = pytest.importorskip("pyopencl")
+    monkeypatch.delenv("PYOPENCL_CTX", raising=False)
+
+    def no_platform():
+        raise cl.RuntimeError("clGetPlatformIDs failed: PLATFORM_NOT_FOUND_KHR")
+
+    monkeypatch.setattr(cl, "get_platforms", no_platform)
+    assert ocl.opencl_devices() == []
+    with pytest.raises(bezcore.BackendError, match=r'pip install "bezcore\[opencl\]"'):
+        ocl.OpenCL()
+    monkeypatch.setattr(cl, "get_platforms", lambda: [])
+    with pytest.raises(bezcore.BackendError, match="pocl-binary-distribution"):
+        ocl.OpenCL()
