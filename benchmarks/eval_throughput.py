@@ -82,7 +82,8 @@ class NumpyEvaluator:
         n[..., 1] -= su[..., 0] * sv[..., 2]
         np.multiply(su[..., 0], sv[..., 1], out=n[..., 2])
         n[..., 2] -= su[..., 1] * sv[..., 0]
-        n /= np.linalg.norm(n, axis=-1, keepdims=True)
+        with np.errstate(invalid="ignore", divide="ignore"):  # the teapot's collapsed edges give 0/0
+            n /= np.linalg.norm(n, axis=-1, keepdims=True)
         return out
 
 
