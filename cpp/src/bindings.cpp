@@ -131,21 +131,28 @@ void require_c_contiguous(const py::array& a, const char* what) {
     if (!(a.flags() & py::array::c_style)) throw std::invalid_argument(std::string(what) + " must be C-contiguous");
 }
 
-// outputs: dict name -> writeable C-contiguous array of P x samples x 3 of the output dtype.
-void evaluate(const py::array& ctrl, bool triangular, int degu, int degv, int grid,
-              const py::object& params, int derivatives, bool normals, const py::dict& outputs,
-              const py::object& normal_ctrl, int ndegu, int ndegv, int threads) {
+// A job over the control-point array `ctrl` (P x points x dim), checked against the degrees.
+EvalJob job_for(const py::array& ctrl, bool triangular, int degu, int degv) {
     require_c_contiguous(ctrl, "control points");
+    if (ctrl.ndim() < 2) throw std::invalid_argument("control points must be an array of patches");
     EvalJob job;
     job.ctrl = ctrl.data();
     job.ctrl_type = real_of(ctrl, "control points");
-    job.patches = ctrl.ndim() > 0 ? static_cast<long>(ctrl.shape(0)) : 0;
+    job.patches = static_cast<long>(ctrl.shape(0));
     job.degu = degu;
     job.degv = triangular ? degu : degv;
     job.dim = static_cast<int>(ctrl.shape(ctrl.ndim() - 1));
     const long npts = triangular ? static_cast<long>(degu + 1) * (degu + 2) / 2 : static_cast<long>(degu + 1) * (degv + 1);
     if (static_cast<long>(ctrl.size()) != job.patches * npts * job.dim)
         throw std::invalid_argument("control point array does not match the degrees");
+    return job;
+}
+
+// outputs: dict name -> writeable C-contiguous array of P x samples x 3 of the output dtype.
+void evaluate(const py::array& ctrl, bool triangular, int degu, int degv, int grid,
+              const py::object& params, int derivatives, bool normals, const py::dict& outputs,
+              const py::object& normal_ctrl, int ndegu, int ndegv, int threads) {
+    EvalJob job = job_for(ctrl, triangular, degu, degv);
     job.grid = grid;
     py::array_t<double, py::array::c_style> par;
     if (!params.is_none()) {
@@ -205,14 +212,7 @@ void evaluate(const py::array& ctrl, bool triangular, int degu, int degv, int gr
 
 // The checks evaluate() makes, without evaluating: for the OpenCL backend.
 void check_patches(const py::array& ctrl, bool triangular, int degu, int degv) {
-    require_c_contiguous(ctrl, "control points");
-    EvalJob job;
-    job.ctrl = ctrl.data();
-    job.ctrl_type = real_of(ctrl, "control points");
-    job.patches = ctrl.ndim() > 0 ? static_cast<long>(ctrl.shape(0)) : 0;
-    job.degu = degu;
-    job.degv = triangular ? degu : degv;
-    job.dim = static_cast<int>(ctrl.shape(ctrl.ndim() - 1));
+    EvalJob job = job_for(ctrl, triangular, degu, degv);
     py::gil_scoped_release release;
     check_evaluation(job, triangular);
 }
