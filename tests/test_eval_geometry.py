@@ -256,3 +256,36 @@ def test_non_finite_control_points_are_refused():
         bezcore.evaluate(ctrl, grid=3)
     with pytest.raises(bezcore.EvaluationError):
         bezcore.evaluate_triangles(np.full((1, 3, 3), np.inf), grid=3)
+
+
+def test_gil_is_released_during_evaluation(rng):
+    import threading
+    import time
+
+    def count_for(seconds):
+        n, end = 0, time.perf_counter() + seconds
+        while time.perf_counter() < end:
+            n += 1
+        return n
+
+    rate = count_for(0.05) / 0.05  # loop iterations per second with the GIL to ourselves
+    ctrl = rng.standard_normal((4000, 4, 4, 3)).astype(np.float32)
+    started, done = threading.Event(), threading.Event()
+
+    def work():
+        started.set()
+        bezcore.evaluate(ctrl, grid=64, normals=True, threads=1)
+        done.set()
+
+    worker = threading.Thread(target=work)
+    worker.start()
+    started.wait()
+    ticks, t0 = 0, time.perf_counter()
+    while not done.is_set():
+        time.perf_counter()
+        ticks += 1
+    duration = time.perf_counter() - t0
+    worker.join()
+    # with the GIL held for the whole call the loop could run for one switch interval (5 ms) at most
+    assert duration > 0.1
+    assert ticks > 0.1 * rate * duration, (ticks, rate, duration)
