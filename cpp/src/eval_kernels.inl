@@ -125,7 +125,7 @@ void tensor_grid_patch(EvalPlan& plan, long p, Scratch& s) {
     const long per = static_cast<long>(N) * N;
     const long npts = static_cast<long>(m + 1) * (n + 1);
     const bool normals = job.normals;
-    const bool second_rows = NEED >= 2 || normals;  // R2 rows feed S_vv (and degenerate normals)
+    const bool second_rows = NEED >= 2;  // R2 rows feed S_vv (degenerate normals re-evaluate)
     double* C = s.ctrl.data();
     load_ctrl(job.ctrl, job.ctrl_type, p * npts * DIM, npts * DIM, C);
     const long corners[4] = {0, static_cast<long>(m) * (n + 1), n, npts - 1};
