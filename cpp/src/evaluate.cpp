@@ -4,6 +4,7 @@
 // the thread count).
 #include "bezcore/evaluate.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -11,6 +12,8 @@
 #include "bezcore/cpu_features.hpp"
 #include "bezcore/errors.hpp"
 #include "bezcore/limits.hpp"
+#include "method_eval.hpp"
+#include "standard_form.hpp"
 #include "eval_plan.hpp"
 #include "weight_sign.hpp"
 
@@ -100,10 +103,33 @@ void check_weights(const EvalJob& job, bool triangular) {
     }
 }
 
+// Rational tensor patches whose corner weights differ by more than kStandardFormRatio go the
+// per-point way, reparametrised to standard form (standard_form.hpp).
+bool huge_weight_ratio(const EvalJob& job) {
+    if (job.dim != 4) return false;
+    const long npts = static_cast<long>(job.degu + 1) * (job.degv + 1);
+    const long corner[4] = {0, job.degv, static_cast<long>(job.degu) * (job.degv + 1), npts - 1};
+    for (long p = 0; p < job.patches; ++p) {
+        double lo = INFINITY, hi = 0;
+        for (long k : corner) {
+            const double w = std::fabs(ctrl_value(job, (p * npts + k) * 4 + 3));
+            lo = std::min(lo, w);
+            hi = std::max(hi, w);
+        }
+        if (lo > 0 && hi > kStandardFormRatio * lo) return true;
+    }
+    return false;
+}
+
 void run(const EvalJob& job, bool triangular) {
     check_job(job, triangular);
     if (job.patches == 0 || samples_per_patch(job, triangular) == 0) return;
     check_weights(job, triangular);
+    if (job.method != Method::Bernstein || job.precision != Real::F64 || (!triangular && huge_weight_ratio(job))) {
+        // Every other method and precision: per point in eval_methods.cpp.
+        evaluate_with_method(job, triangular, job.threads > 0 ? job.threads : default_threads());
+        return;
+    }
     EvalPlan plan;
     plan.job = &job;
     plan.need = std::max(job.derivatives, job.normals ? 1 : 0);

@@ -5,6 +5,7 @@ from typing import Optional
 
 import numpy as np
 
+from . import methods as _methods
 from .backends import resolve_backend
 from .scene import triangle_degree
 
@@ -20,6 +21,10 @@ class Evaluation:
     For triangles ``du``/``dv`` are the derivatives along the second and third barycentric
     coordinates (s = v, t = w, u = 1 - s - t).
     """
+
+    #: the method and working precision that computed the arrays (see docs/METHODS.md)
+    method = "bernstein"
+    precision = "float64"
 
     def __init__(self, **arrays):
         for name in OUTPUT_NAMES:
@@ -82,7 +87,8 @@ def _resolve_dtype(dtype, ctrl):
 
 
 def evaluate(ctrl, grid: Optional[int] = None, uv=None, *, derivatives: int = 0, normals: bool = False,
-             dtype=None, out=None, backend="cpu", threads: Optional[int] = None, normal_patches=None) -> Evaluation:
+             dtype=None, out=None, backend="cpu", threads: Optional[int] = None, normal_patches=None,
+             method: str = "auto", precision: Optional[str] = None, tol: Optional[float] = None) -> Evaluation:
     """Evaluates tensor-product patches ``ctrl`` of shape ``(P, m+1, n+1, 3)`` (polynomial) or
     ``(P, m+1, n+1, 4)`` (homogeneous rational, x*w y*w z*w w) on ``grid=N`` (u_i = i/(N-1),
     v_j = j/(N-1)) or at ``uv=(K, 2)``.
@@ -91,17 +97,27 @@ def evaluate(ctrl, grid: Optional[int] = None, uv=None, *, derivatives: int = 0,
     limit normal at degenerate points). ``dtype`` defaults to the input's. ``out`` reuses
     buffers from an earlier Evaluation (or a dict of arrays). ``normal_patches`` (P, k+1, l+1, 3)
     gives PN normals. A single patch (3-D array) gives arrays without the patch axis.
+
+    ``method``: "bernstein", "decasteljau", "horner", "vs", "forward" (grids only),
+    "compensated", or "auto" (default: float64 Bernstein; with ``tol=`` the fastest method and
+    precision whose a-priori error bound is at most ``tol``, absolute in scene units).
+    ``precision``: the working precision, "float32" or "float64" (default float64),
+    independent of ``dtype``. See docs/METHODS.md for each method's bound and limits.
     """
     a, single = _prepare_ctrl(ctrl, 3, "ctrl")
     m, n = a.shape[1] - 1, a.shape[2] - 1
-    return _run(a, single, False, (m, n), grid, uv, derivatives, normals, dtype, out, backend, threads, normal_patches)
+    return _run(a, single, False, (m, n), grid, uv, derivatives, normals, dtype, out, backend, threads, normal_patches,
+                method, precision, tol)
 
 
 def evaluate_triangles(ctrl, grid: Optional[int] = None, bary=None, *, derivatives: int = 0, normals: bool = False,
                        dtype=None, out=None, backend="cpu", threads: Optional[int] = None,
-                       normal_patches=None) -> Evaluation:
+                       normal_patches=None, method: str = "auto", precision: Optional[str] = None,
+                       tol: Optional[float] = None) -> Evaluation:
     """Evaluates triangular patches ``(P, (d+1)(d+2)/2, 3|4)`` (BezierView order) on ``grid=N``
-    (N points per side) or at barycentric ``bary=(K, 3)`` (or (K, 2): v, w with u = 1 - v - w)."""
+    (N points per side) or at barycentric ``bary=(K, 3)`` (or (K, 2): v, w with u = 1 - v - w).
+    ``method``/``precision``/``tol`` as for :func:`evaluate`; triangles have "bernstein",
+    "decasteljau" and "compensated"."""
     a, single = _prepare_ctrl(ctrl, 2, "ctrl")
     d = triangle_degree(a.shape[1])
     if bary is not None:
@@ -109,10 +125,12 @@ def evaluate_triangles(ctrl, grid: Optional[int] = None, bary=None, *, derivativ
         if b.ndim == 2 and b.shape[1] == 2:
             b = np.column_stack([1.0 - b[:, 0] - b[:, 1], b[:, 0], b[:, 1]])
         bary = b
-    return _run(a, single, True, (d, d), grid, bary, derivatives, normals, dtype, out, backend, threads, normal_patches)
+    return _run(a, single, True, (d, d), grid, bary, derivatives, normals, dtype, out, backend, threads, normal_patches,
+                method, precision, tol)
 
 
-def _run(a, single, triangular, degrees, grid, params, derivatives, normals, dtype, out, backend, threads, normal_patches):
+def _run(a, single, triangular, degrees, grid, params, derivatives, normals, dtype, out, backend, threads, normal_patches,
+         method="auto", precision=None, tol=None):
     if (grid is None) == (params is None):
         raise ValueError("give exactly one of grid= and uv=/bary=")
     if derivatives not in (0, 1, 2):
@@ -140,10 +158,21 @@ def _run(a, single, triangular, degrees, grid, params, derivatives, normals, dty
     shape = (P,) + samples + (3,)
     outs = _outputs(_wanted(derivatives, normals), shape, dt, out)
     be = resolve_backend(backend)
-    be.evaluate_arrays(a, triangular, degrees, grid or 0, params, derivatives, normals, outs, npatch, threads)
+    _methods.check_request(method, precision, triangular, grid is not None, derivatives > 0 or normals)
+    meth, prec = _methods.choose(a, triangular, degrees, grid, derivatives > 0 or normals, method, precision, tol, dt.name)
+    if (meth, prec) == ("bernstein", "float64"):
+        be.evaluate_arrays(a, triangular, degrees, grid or 0, params, derivatives, normals, outs, npatch, threads)
+    elif getattr(be, "name", "") == "cpu":
+        be.evaluate_arrays(a, triangular, degrees, grid or 0, params, derivatives, normals, outs, npatch, threads,
+                           method=meth, precision=prec)
+    else:
+        raise ValueError(f"the {getattr(be, 'name', backend)} backend evaluates with method 'bernstein' in float64 only; "
+                         f"use backend='cpu' for method '{meth}' in {prec}")
     if single:
         outs = {k: v[0] for k, v in outs.items()}
-    return Evaluation(**outs)
+    ev = Evaluation(**outs)
+    ev.method, ev.precision = meth, prec
+    return ev
 
 
 __all__ = ["Evaluation", "evaluate", "evaluate_triangles"]

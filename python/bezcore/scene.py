@@ -210,7 +210,8 @@ class Scene:
         allp = np.concatenate(pts)
         return allp.min(axis=0), allp.max(axis=0)
 
-    def evaluate(self, grid, *, derivatives=0, normals=False, dtype=np.float32, backend="cpu", threads=None):
+    def evaluate(self, grid, *, derivatives=0, normals=False, dtype=np.float32, backend="cpu", threads=None,
+                 method="auto", precision=None, tol=None):
         """Evaluates every patch bucket on a grid; returns one Evaluation per bucket, in the
         order of ``self.buckets`` (PN kinds take their normals from the normal patch)."""
         from .evaluation import evaluate, evaluate_triangles
@@ -221,7 +222,8 @@ class Scene:
             ncp = b.normals32 if np.dtype(dtype) == np.float32 else b.normals
             fn = evaluate_triangles if b.triangular else evaluate
             results.append(fn(ctrl, grid=grid, derivatives=derivatives, normals=normals, dtype=dtype,
-                              backend=backend, threads=threads, normal_patches=ncp))
+                              backend=backend, threads=threads, normal_patches=ncp, method=method,
+                              precision=precision, tol=tol))
         return results
 
 

@@ -1,7 +1,8 @@
 // CPU evaluation of tensor-product and triangular Bezier patches: points, derivatives, normals.
 //
-// All arithmetic is float64 whatever the input and output types (float32 results are the
-// float64 values rounded once), on SIMD lanes across points and OpenMP threads across patches.
+// The default (method Bernstein, precision F64) computes in float64 whatever the input and output
+// types (float32 results are the float64 values rounded once), on SIMD lanes across points and
+// OpenMP threads across patches; other methods and precisions run per point (eval_methods.cpp).
 // Results do not depend on the instruction set or the thread count: no FMA contraction, and
 // every lane performs the scalar operation sequence of kernels/bezier_math.h.
 #pragma once
@@ -11,6 +12,10 @@
 namespace bezcore {
 
 enum class Real { F32, F64 };
+
+// Evaluation methods (docs/METHODS.md). Bernstein in float64 is the SIMD fast path; the others
+// run per point in their working precision (eval_methods.cpp).
+enum class Method { Bernstein, DeCasteljau, Horner, VS, Forward, Compensated };
 
 // Where the results go; a null pointer means "not asked for". Each output is
 // P x (points per patch) x 3, C-contiguous, of type `out_type`.
@@ -44,6 +49,9 @@ struct EvalJob {
     const void* normal_ctrl = nullptr;
     int ndegu = 0, ndegv = 0;
     int threads = 0;  // 0: the current default
+    Method method = Method::Bernstein;
+    Real precision = Real::F64;  // working precision of the method (independent of out_type)
+    bool vs_reflect = true;      // Volk-Schumaker's reflection for s >= 1/2 (off only in tests)
 };
 
 // Numbers of points per patch the job produces.
@@ -55,5 +63,11 @@ void evaluate_tensor(const EvalJob& job);
 // Only the checks (degrees, dims, rational weights), for backends that compute elsewhere.
 void check_evaluation(const EvalJob& job, bool triangular);
 void evaluate_triangles(const EvalJob& job);
+
+// The a-priori bound on the absolute error of the points the job would compute (max over
+// patches and components; docs/METHODS.md), including the rounding to out_type. Checks the job.
+double error_bound(const EvalJob& job, bool triangular);
+// A method name ("bernstein", "decasteljau", ...) to the enum; EvaluationError if unknown.
+Method method_from_name(const std::string& name);
 
 }  // namespace bezcore

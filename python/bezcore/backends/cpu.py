@@ -8,7 +8,7 @@ class CPU:
     name = "cpu"
 
     def evaluate_arrays(self, ctrl, triangular, degrees, grid, params, derivatives, normals, outputs,
-                        normal_patches, threads):
+                        normal_patches, threads, method="bernstein", precision="float64"):
         ndeg = (0, 0)
         if normal_patches is not None:
             if triangular:
@@ -19,7 +19,7 @@ class CPU:
             else:
                 ndeg = (normal_patches.shape[1] - 1, normal_patches.shape[2] - 1)
         _core.evaluate(ctrl, triangular, degrees[0], degrees[1], grid, params, derivatives, normals, outputs,
-                       normal_patches, ndeg[0], ndeg[1], 0 if threads is None else int(threads))
+                       normal_patches, ndeg[0], ndeg[1], 0 if threads is None else int(threads), method, precision)
 
     def __repr__(self):
         return "CPU()"

@@ -1,0 +1,107 @@
+// A-priori error bounds of the evaluation methods (docs/METHODS.md), from the control points
+// alone: with B_j >= 0 summing to 1, the condition sum |b_j| B_j(s) is at most max |b_j|, so
+// every bound below is (a method's factor) x max|b| and holds at every point of the domain.
+// Used by method="auto" with tol= to pick the fastest method that is certain to meet it.
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "bezcore/errors.hpp"
+#include "bezcore/eval_methods.hpp"
+#include "bezcore/evaluate.hpp"
+#include "method_eval.hpp"
+#include "standard_form.hpp"
+
+namespace bezcore {
+namespace {
+
+double unit_roundoff(Real r) { return r == Real::F32 ? std::ldexp(1.0, -24) : std::ldexp(1.0, -53); }
+
+double gamma(double k, double u) {
+    const double ku = k * u;
+    return ku < 1 ? ku / (1 - ku) : INFINITY;
+}
+
+// Relative factor (times max|b|) of a method for total degree n (tensor: m + n).
+double method_factor(Method method, int n, double u, int grid, int m_dir, int n_dir) {
+    switch (method) {
+        case Method::DeCasteljau: return gamma(3.0 * n, u);
+        case Method::Bernstein: return gamma(3.0 * n + 2, u);   // basis recurrence + sums
+        case Method::VS: return gamma(3.0 * n + 6, u);          // t = s/r, Horner in t, r^n
+        case Method::Compensated: return u + 4 * gamma(3.0 * n + 2, u) * gamma(3.0 * n + 2, u);
+        case Method::Forward: {
+            // Each stepped difference carries its rounding into p: about steps * u * |Delta^k|
+            // with |Delta^k| <= (2n/N)^k n^k/k! max|b| -> 2 steps u sum_k (2n)^k / k! per direction.
+            const double steps = grid > 1 ? std::ceil((grid - 1) / 2.0) : 0.0;
+            auto dir = [&](int d) {
+                double s = 0, t = 1;
+                for (int k = 0; k <= d; ++k) { s += t; t *= 2.0 * d / (k + 1); }
+                return 2 * (steps + d + 1) * u * s;
+            };
+            return dir(m_dir) + dir(n_dir);
+        }
+        case Method::Horner: return 0;  // per patch from the power coefficients, below
+    }
+    return INFINITY;
+}
+
+}  // namespace
+
+double error_bound(const EvalJob& job, bool triangular) {
+    check_evaluation(job, triangular);
+    const double u = unit_roundoff(job.precision);
+    const double uout = job.out_type == Real::F32 ? unit_roundoff(Real::F32) : unit_roundoff(Real::F64);
+    const int m = job.degu, n = triangular ? job.degu : job.degv, dim = job.dim;
+    const int total = triangular ? m : m + n;
+    const long npts = triangular ? static_cast<long>(m + 1) * (m + 2) / 2 : static_cast<long>(m + 1) * (n + 1);
+    std::vector<double> C(npts * dim);
+    double worst = 0;
+    for (long p = 0; p < job.patches; ++p) {
+        for (long i = 0; i < npts * dim; ++i)
+            C[i] = job.ctrl_type == Real::F64 ? static_cast<const double*>(job.ctrl)[p * npts * dim + i]
+                                              : static_cast<const float*>(job.ctrl)[p * npts * dim + i];
+        if (dim == 4 && !triangular && job.method != Method::Forward) to_standard_form(C.data(), m, n);
+        double mh = 0, mx = 0, wmin = INFINITY;  // max |homogeneous|, max |x/w|, min |w|
+        for (long i = 0; i < npts; ++i) {
+            const double w = dim == 4 ? std::fabs(C[i * dim + 3]) : 1.0;
+            wmin = std::min(wmin, w);
+            for (int c = 0; c < dim; ++c) mh = std::max(mh, std::fabs(C[i * dim + c]));
+            for (int c = 0; c < 3; ++c) mx = std::max(mx, std::fabs(C[i * dim + c]) / (w > 0 ? w : 1.0));
+        }
+        double eh;  // bound on the error of each homogeneous component
+        if (job.method == Method::Horner) {
+            // Horner's error is gamma_2n sum |a_kl|; the conversion in double adds about
+            // gamma_{n+4} 3^n max|b| (double), and rounding the a_kl to T adds u sum |a_kl|.
+            // The evaluator expands about the nearest corner: take the worst of the four.
+            double sa = 0;
+            std::vector<double> F(npts * dim);
+            for (int fu = 0; fu < 2; ++fu)
+                for (int fv = 0; fv < 2; ++fv) {
+                    for (int a = 0; a <= m; ++a)
+                        for (int b = 0; b <= n; ++b)
+                            for (int c = 0; c < dim; ++c)
+                                F[(a * (n + 1) + b) * dim + c] = C[((fu ? m - a : a) * (n + 1) + (fv ? n - b : b)) * dim + c];
+                    const std::vector<double> A = power_coefficients(F.data(), m, n, dim);
+                    for (int c = 0; c < dim; ++c) {
+                        double s = 0;
+                        for (long i = 0; i < npts; ++i) s += std::fabs(A[i * dim + c]);
+                        sa = std::max(sa, s);
+                    }
+                }
+            eh = (gamma(2.0 * total + 2, u) + u) * sa + gamma(total + 4.0, unit_roundoff(Real::F64)) * std::pow(3.0, total) * mh;
+        } else {
+            eh = method_factor(job.method, total, u, job.grid, m, n) * mh;
+        }
+        // S = X / W: (|dX| + |S| |dW|) / |W| plus the division's rounding; then the output's.
+        // In float32 the parameters themselves round (s, and r on grids): |dp| <= u |s p'(s)|
+        // + u |r dp/dr| <= 2 u (2 total) max|b|.
+        if (job.precision == Real::F32) eh += 4.0 * total * u * mh;
+        double bound = dim == 4 ? (eh + mx * eh) / wmin + u * mx : eh;
+        bound += uout * mx;
+        worst = std::max(worst, bound);
+    }
+    return worst;
+}
+
+}  // namespace bezcore

@@ -1,0 +1,28 @@
+// Internal: evaluation with the methods other than the float64 Bernstein fast path
+// (eval_methods.cpp), per point in the job's working precision.
+#pragma once
+#include <vector>
+
+#include "bezcore/evaluate.hpp"
+
+namespace bezcore {
+
+// Runs a checked job (weights already checked) over its patches on `threads` threads.
+// Throws EvaluationError for a method/option it does not support or a weight vanishing at a point.
+void evaluate_with_method(const EvalJob& job, bool triangular, int threads);
+
+// Binomial rows C(q, 0..q), q = 0..n, in double (exact for n <= kMaxExactBinomialDegree),
+// as the (n+1)^2 table bz_to_power reads.
+std::vector<double> binomial_table(int n);
+constexpr int kMaxExactBinomialDegree = 56;
+
+// Power-basis coefficients A[(k*(n+1) + l)*dim + c] of a tensor patch C (row-major, double).
+std::vector<double> power_coefficients(const double* C, int m, int n, int dim);
+
+// One curve (n+1 control points P[i*stride + c], dim components, double) by forward
+// differencing on the grid s_j = j/(N-1) in the working precision T, into out (N x dim).
+// two_sided: the second half steps back from s = 1 (exact ends, half the drift).
+template <typename T>
+void forward_curve(int n, int dim, const double* P, int stride, int N, bool two_sided, T* out);
+
+}  // namespace bezcore

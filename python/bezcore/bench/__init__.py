@@ -1,0 +1,1 @@
+"""Benchmarks shipped with bezcore (``bezcore bench ...``); not part of the evaluation API."""
