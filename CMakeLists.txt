@@ -27,10 +27,22 @@ add_library(bezcore_core STATIC
   cpp/src/cpu_features.cpp
   cpp/src/weight_sign.cpp
   cpp/src/evaluate.cpp
+  cpp/src/eval_methods.cpp
+  cpp/src/standard_form.cpp
+  cpp/src/error_bounds.cpp
   cpp/src/eval_isa_scalar.cpp
   cpp/src/polyhedron_mesh.cpp
   cpp/src/mesh_io.cpp
   cpp/src/store_rate.cpp
+  cpp/src/render/triangle_setup.cpp
+  cpp/src/render/tile_raster.cpp
+  cpp/src/render/visibility.cpp
+  cpp/src/render/gbuffer.cpp
+  cpp/src/render/shadow_map.cpp
+  cpp/src/render/lighting.cpp
+  cpp/src/render/ssao.cpp
+  cpp/src/render/composite.cpp
+  cpp/src/render/render_frame.cpp
 )
 target_include_directories(bezcore_core PUBLIC cpp/include kernels)
 target_link_libraries(bezcore_core PUBLIC glm::glm)
@@ -65,7 +77,7 @@ endif()
 
 if(BEZCORE_BUILD_TESTS)
   enable_testing()
-  foreach(name test_bernstein test_decasteljau test_parser test_evaluate)
+  foreach(name test_bernstein test_decasteljau test_parser test_evaluate test_eval_methods test_raster)
     add_executable(${name} cpp/tests/${name}.cpp)
     target_link_libraries(${name} PRIVATE bezcore_core)
     target_compile_options(${name} PRIVATE -Wall -Wextra -ffp-contract=off)

@@ -9,9 +9,12 @@
 #include "bezcore/cpu_features.hpp"
 #include "bezcore/errors.hpp"
 #include "bezcore/evaluate.hpp"
+#include "bezcore/eval_methods.hpp"
 #include "bezcore/loaders.hpp"
 #include "bezcore/mesh_build.hpp"
+#include "bezcore/render/render_frame.hpp"
 #include "bezcore/store_rate.hpp"
+#include "method_eval.hpp"  // test hooks: forward_curve
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -148,11 +151,25 @@ EvalJob job_for(const py::array& ctrl, bool triangular, int degu, int degv) {
     return job;
 }
 
+Real precision_of(const std::string& p) {
+    if (p == "float32") return Real::F32;
+    if (p == "float64") return Real::F64;
+    throw std::invalid_argument("precision must be 'float32' or 'float64'");
+}
+
+void set_method(EvalJob& job, const std::string& method, const std::string& precision) {
+    job.method = method_from_name(method);
+    job.precision = precision_of(precision);
+}
+
 // outputs: dict name -> writeable C-contiguous array of P x samples x 3 of the output dtype.
 void evaluate(const py::array& ctrl, bool triangular, int degu, int degv, int grid,
               const py::object& params, int derivatives, bool normals, const py::dict& outputs,
-              const py::object& normal_ctrl, int ndegu, int ndegv, int threads) {
+              const py::object& normal_ctrl, int ndegu, int ndegv, int threads,
+              const std::string& method, const std::string& precision, bool vs_reflect) {
     EvalJob job = job_for(ctrl, triangular, degu, degv);
+    set_method(job, method, precision);
+    job.vs_reflect = vs_reflect;
     job.grid = grid;
     py::array_t<double, py::array::c_style> par;
     if (!params.is_none()) {
@@ -215,6 +232,44 @@ void check_patches(const py::array& ctrl, bool triangular, int degu, int degv) {
     EvalJob job = job_for(ctrl, triangular, degu, degv);
     py::gil_scoped_release release;
     check_evaluation(job, triangular);
+}
+
+// The a-priori error bound (absolute, max over the patches) of a method and precision.
+double error_bound_py(const py::array& ctrl, bool triangular, int degu, int degv, int grid,
+                      const std::string& method, const std::string& precision, const std::string& out_dtype) {
+    EvalJob job = job_for(ctrl, triangular, degu, degv);
+    set_method(job, method, precision);
+    job.grid = grid;
+    job.out_type = precision_of(out_dtype);
+    py::gil_scoped_release release;
+    return error_bound(job, triangular);
+}
+
+// Test hooks (bezcore._core only): one curve by forward differencing (one-sided, N-1 steps),
+// and the multiplicative binomial in a precision.
+py::array forward_curve_py(const py::array_t<double, py::array::c_style | py::array::forcecast>& ctrl, int N,
+                           const std::string& precision) {
+    if (ctrl.ndim() != 2 || ctrl.shape(0) < 2 || N < 1) throw std::invalid_argument("ctrl must be (n+1, dim), N >= 1");
+    const int n = static_cast<int>(ctrl.shape(0)) - 1, dim = static_cast<int>(ctrl.shape(1));
+    if (precision_of(precision) == Real::F32) {
+        py::array_t<float> out({static_cast<py::ssize_t>(N), static_cast<py::ssize_t>(dim)});
+        forward_curve<float>(n, dim, ctrl.data(), dim, N, false, out.mutable_data());
+        return out;
+    }
+    py::array_t<double> out({static_cast<py::ssize_t>(N), static_cast<py::ssize_t>(dim)});
+    forward_curve<double>(n, dim, ctrl.data(), dim, N, false, out.mutable_data());
+    return out;
+}
+
+double binomial_mult_py(int n, int k, const std::string& precision) {
+    return precision_of(precision) == Real::F32 ? static_cast<double>(f32::binomial_mult(n, k)) : f64::binomial_mult(n, k);
+}
+
+std::vector<double> binomials_py(int n) {
+    if (n < 0 || n > 64) throw std::invalid_argument("n must be between 0 and 64");
+    std::vector<double> row(n + 1);
+    f64::binomial_row(n, row.data());
+    return row;
 }
 
 py::dict info() {
@@ -294,6 +349,138 @@ void fill(py::array_t<float, py::array::c_style>& buf, float value, int threads)
     parallel_fill(p, n, value, threads);
 }
 
+
+// --- rendering (issue 3) ---
+render::Mat4 to_mat4(const py::array_t<double, py::array::c_style | py::array::forcecast>& a) {
+    if (a.ndim() != 2 || a.shape(0) != 4 || a.shape(1) != 4) throw std::invalid_argument("matrices must be 4x4");
+    render::Mat4 m;
+    for (int i = 0; i < 16; ++i) m.m[i] = a.data()[i];
+    return m;
+}
+
+template <typename T>
+py::array_t<T, py::array::c_style> rows_of(const py::array& a, py::ssize_t cols, const char* what) {
+    auto r = py::array_t<T, py::array::c_style>::ensure(a);
+    if (!r || r.ndim() != (cols ? 2 : 1) || (cols && r.shape(1) != cols))
+        throw std::invalid_argument(std::string(what) + " has the wrong shape or type");
+    return r;
+}
+
+py::dict render_frame_py(const py::array& vertices, const py::array& normals, const py::array& triangles,
+                         const py::array& tri_material, const py::array& tri_patch, const py::array& materials,
+                         int width, int height, const py::array_t<double>& view, const py::array_t<double>& proj,
+                         const py::list& lights, const py::list& shadows, const py::dict& opt) {
+    auto V = rows_of<float>(vertices, 3, "vertices");
+    auto N = rows_of<float>(normals, 3, "normals");
+    auto T = rows_of<std::int32_t>(triangles, 3, "triangles");
+    auto TM = rows_of<std::int32_t>(tri_material, 0, "tri_material");
+    auto TP = rows_of<std::int32_t>(tri_patch, 0, "tri_patch");
+    auto M = rows_of<float>(materials, render::kMaterialFloats, "materials");
+    if (N.shape(0) != V.shape(0) || TM.shape(0) != T.shape(0) || TP.shape(0) != T.shape(0))
+        throw std::invalid_argument("mesh arrays disagree in length");
+    render::RenderJob job;
+    job.vertices = V.data();
+    job.normals = N.data();
+    job.nvertices = static_cast<std::size_t>(V.shape(0));
+    job.triangles = T.data();
+    job.tri_material = TM.data();
+    job.tri_patch = TP.data();
+    job.ntriangles = static_cast<std::size_t>(T.shape(0));
+    job.materials = M.data();
+    job.nmaterials = static_cast<std::size_t>(M.shape(0));
+    job.width = width;
+    job.height = height;
+    job.view = to_mat4(view);
+    job.proj = to_mat4(proj);
+    for (const auto& item : lights) {
+        py::dict d = item.cast<py::dict>();
+        render::Light l;
+        l.type = d["type"].cast<int>();
+        auto vec = d["vec"].cast<std::vector<double>>();
+        auto col = d["color"].cast<std::vector<double>>();
+        if (vec.size() != 3 || col.size() != 3) throw std::invalid_argument("light vectors need 3 values");
+        for (int j = 0; j < 3; ++j) {
+            l.vec[j] = vec[j];
+            l.color[j] = col[j];
+        }
+        l.shadow = d["shadow"].cast<int>();
+        job.lights.push_back(l);
+    }
+    for (const auto& item : shadows) {
+        py::dict d = item.cast<py::dict>();
+        render::ShadowSpec s;
+        s.size = d["size"].cast<int>();
+        s.world_to_clip = to_mat4(d["world_to_clip"].cast<py::array_t<double>>());
+        s.view_to_clip = to_mat4(d["view_to_clip"].cast<py::array_t<double>>());
+        s.texel_world = d["texel_world"].cast<double>();
+        s.z_per_world = d["z_per_world"].cast<double>();
+        s.perspective = d["perspective"].cast<bool>();
+        s.near = d["near"].cast<double>();
+        s.tan_half = d["tan_half"].cast<double>();
+        job.shadows.push_back(s);
+    }
+    auto amb = opt["ambient"].cast<std::vector<double>>();
+    auto bg = opt["background"].cast<std::vector<double>>();
+    if (amb.size() != 3 || bg.size() != 3) throw std::invalid_argument("ambient and background need 3 values");
+    for (int j = 0; j < 3; ++j) {
+        job.ambient[j] = amb[j];
+        job.background[j] = bg[j];
+    }
+    job.two_sided = opt["two_sided"].cast<bool>();
+    job.pcf = opt["pcf"].cast<int>();
+    job.bias_constant = opt["bias_constant"].cast<double>();
+    job.bias_slope = opt["bias_slope"].cast<double>();
+    job.ssao = opt["ssao"].cast<bool>();
+    job.ssao_samples = opt["ssao_samples"].cast<int>();
+    job.ssao_radius = opt["ssao_radius"].cast<double>();
+    job.ssao_bias = opt["ssao_bias"].cast<double>();
+    job.blur_radius = opt["blur_radius"].cast<int>();
+    job.ssao_half = opt["ssao_half"].cast<bool>();
+    job.threads = opt["threads"].cast<int>();
+
+    render::RenderResult r;
+    {
+        py::gil_scoped_release release;
+        r = render::render_frame(job);
+    }
+    const py::ssize_t H = r.height, W = r.width;
+    py::dict out;
+    out["depth"] = to_numpy(std::move(r.depth), {H, W});
+    out["position"] = to_numpy(std::move(r.position), {H, W, 3});
+    out["normal"] = to_numpy(std::move(r.normal), {H, W, 3});
+    out["albedo"] = to_numpy(std::move(r.albedo), {H, W, 3});
+    out["patch_id"] = to_numpy(std::move(r.patch_id), {H, W});
+    out["material"] = to_numpy(std::move(r.material), {H, W});
+    out["ao"] = r.ao.empty() ? py::object(py::none()) : py::object(to_numpy(std::move(r.ao), {H, W}));
+    out["shadow"] = to_numpy(std::move(r.shadow), {H, W});
+    out["lit"] = to_numpy(std::move(r.lit), {H, W, 3});
+    out["rgb"] = to_numpy(std::move(r.rgb), {H, W, 3});
+    py::list maps;
+    for (std::size_t i = 0; i < r.shadow_maps.size(); ++i) {
+        const py::ssize_t S = job.shadows[i].size;
+        maps.append(to_numpy(std::move(r.shadow_maps[i]), {S, S}));
+    }
+    out["shadow_maps"] = maps;
+    py::list timings;
+    for (auto& t : r.timings_ms) timings.append(py::make_tuple(t.first, t.second));
+    out["timings"] = timings;
+    out["raster_triangles"] = r.raster_triangles;
+    out["covered_pixels"] = r.covered_pixels;
+    return out;
+}
+
+py::array_t<std::int32_t> raster_coverage_py(const py::array& xy, int width, int height, int threads) {
+    auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(xy);
+    if (!a || a.ndim() != 3 || a.shape(1) != 3 || a.shape(2) != 2)
+        throw std::invalid_argument("triangles must be (T, 3, 2) pixel coordinates");
+    const std::size_t T = static_cast<std::size_t>(a.shape(0));
+    std::vector<std::int32_t> c;
+    {
+        py::gil_scoped_release release;
+        c = render::raster_coverage(a.data(), T, width, height, threads);
+    }
+    return to_numpy(std::move(c), {height, width});
+}
 }  // namespace
 
 PYBIND11_MODULE(_core, m) {
@@ -316,7 +503,13 @@ PYBIND11_MODULE(_core, m) {
           py::arg("max_degree"), py::arg("max_file_bytes"), py::arg("max_values"));
     m.def("evaluate", &evaluate, py::arg("ctrl"), py::arg("triangular"), py::arg("degu"), py::arg("degv"),
           py::arg("grid"), py::arg("params"), py::arg("derivatives"), py::arg("normals"), py::arg("outputs"),
-          py::arg("normal_ctrl"), py::arg("ndegu"), py::arg("ndegv"), py::arg("threads"));
+          py::arg("normal_ctrl"), py::arg("ndegu"), py::arg("ndegv"), py::arg("threads"),
+          py::arg("method") = "bernstein", py::arg("precision") = "float64", py::arg("vs_reflect") = true);
+    m.def("error_bound", &error_bound_py, py::arg("ctrl"), py::arg("triangular"), py::arg("degu"), py::arg("degv"),
+          py::arg("grid"), py::arg("method"), py::arg("precision"), py::arg("out_dtype"));
+    m.def("_forward_curve", &forward_curve_py, py::arg("ctrl"), py::arg("N"), py::arg("precision"));
+    m.def("_binomial_mult", &binomial_mult_py, py::arg("n"), py::arg("k"), py::arg("precision"));
+    m.def("_binomials", &binomials_py, py::arg("n"));
     m.def("check_patches", &check_patches, py::arg("ctrl"), py::arg("triangular"), py::arg("degu"), py::arg("degv"));
     m.def("info", &info);
     m.def("set_simd", &set_isa, py::arg("name"));
@@ -325,4 +518,9 @@ PYBIND11_MODULE(_core, m) {
     m.def("save_mesh", &save_mesh_py, py::arg("path"), py::arg("vertices"), py::arg("normals"),
           py::arg("triangles"), py::arg("patch_ids"));
     m.def("parallel_fill", &fill, py::arg("buffer"), py::arg("value"), py::arg("threads"));
+    m.def("render_frame", &render_frame_py, py::arg("vertices"), py::arg("normals"), py::arg("triangles"),
+          py::arg("tri_material"), py::arg("tri_patch"), py::arg("materials"), py::arg("width"), py::arg("height"),
+          py::arg("view"), py::arg("proj"), py::arg("lights"), py::arg("shadows"), py::arg("options"));
+    m.def("raster_coverage", &raster_coverage_py, py::arg("triangles"), py::arg("width"), py::arg("height"),
+          py::arg("threads"));
 }

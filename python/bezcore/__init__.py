@@ -11,6 +11,10 @@ from .errors import BackendError, BezcoreError, EvaluationError, ParseError
 from .evaluation import Evaluation, evaluate, evaluate_triangles
 from .info import info, set_num_threads, set_simd
 from .mesh import Mesh, tessellate
+from .camera import Camera
+from .frame import Frame
+from .lights import DirectionalLight, PointLight
+from .rendering import RenderError, render
 from .scene import Group, PatchBucket, PatchKind, Polyhedron, Scene, load, loads
 
 __version__ = "0.1.0"
@@ -37,4 +41,5 @@ __all__ = [
     "BackendError", "BezcoreError", "EvaluationError", "ParseError", "Evaluation", "evaluate",
     "evaluate_triangles", "info", "set_num_threads", "set_simd", "Mesh", "tessellate", "Group",
     "PatchBucket", "PatchKind", "Polyhedron", "Scene", "load", "loads", "opencl_devices", "examples",
+    "render", "Camera", "Frame", "DirectionalLight", "PointLight", "RenderError",
 ]

@@ -1,4 +1,5 @@
-"""The bezcore command line: `bezcore info`, `bezcore inspect SCENE`, `bezcore tessellate SCENE -o OUT`."""
+"""The bezcore command line: `bezcore info`, `bezcore inspect SCENE`, `bezcore tessellate SCENE -o OUT`,
+`bezcore render SCENE -o OUT.png`."""
 from __future__ import annotations
 
 import argparse
@@ -91,6 +92,111 @@ def cmd_tessellate(args) -> int:
     return 0
 
 
+def _size(text):
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--size wants WxH, e.g. 1024x768; got {text!r}") from None
+    return w, h
+
+
+def _numbered(path, k, n):
+    """OUT.png -> OUT_0007.png for frame k of a turntable of n."""
+    if n == 1:
+        return path
+    stem, dot, ext = path.rpartition(".")
+    if not dot:
+        stem, ext = path, "png"
+    return f"{stem}_{k:0{max(4, len(str(n - 1)))}d}.{ext}"
+
+
+def cmd_render(args) -> int:
+    from .camera import Camera
+    from .rendering import render
+
+    if args.threads:
+        set_num_threads(args.threads)
+    if args.frames < 1:
+        raise ValueError("--frames must be at least 1")
+    if min(args.size) < 1:
+        raise ValueError(f"--size must be positive, got {args.size[0]}x{args.size[1]}")
+    t0 = time.perf_counter()
+    scene = load(scene_path(args.scene), args.format)
+    load_ms = (time.perf_counter() - t0) * 1e3
+    mesh = tessellate(scene, level=args.level)  # once, shared by every frame
+    width, height = args.size
+    quality = {"ground": args.ground, "shadow_size": args.shadow_size, "pcf": args.pcf, "mesh": mesh}
+    if args.ssao_samples:
+        quality["ssao_samples"] = args.ssao_samples
+    records = []
+    for k in range(args.frames):
+        az = args.azimuth + 360.0 * k / args.frames
+        cam = Camera.frame(mesh, azimuth=az, elevation=args.elevation, aspect=width / height)
+        frame = render(scene, width, height, camera=cam, ssao=not args.no_ssao, shadows=not args.no_shadows,
+                       view=args.view, anaglyph=args.anaglyph, **quality)
+        out = _numbered(args.output, k, args.frames)
+        frame.save(out)
+        records.append({"output": out, "azimuth": az, **frame.stats})
+        if args.frames > 1 and not args.json:
+            done = (k + 1) * 30 // args.frames
+            print(f"\rrendering [{'#' * done}{'.' * (30 - done)}] {k + 1}/{args.frames}", end="", file=sys.stderr,
+                  flush=True)
+    if args.frames > 1 and not args.json:
+        print(file=sys.stderr)
+    total_ms = (time.perf_counter() - t0) * 1e3
+    stats = {"scene": scene.source, "patches": len(scene), "triangles": int(len(mesh.triangles)),
+             "load_ms": load_ms, "tessellate_ms": mesh.stats.get("total_ms", 0.0), "total_ms": total_ms,
+             "frames": records}
+    if args.json:
+        print(json.dumps(stats, indent=2))
+        return 0
+    last = records[-1]
+    print(f"wrote {last['output'] if args.frames == 1 else str(args.frames) + ' frames'}: {width}x{height}, "
+          f"{stats['triangles']} triangles, {total_ms:.1f} ms")
+    if args.stats:
+        print(f"  {'load':>10}: {load_ms:8.2f} ms")
+        print(f"  {'tessellate':>10}: {stats['tessellate_ms']:8.2f} ms")
+        for name, ms in last["ms"].items():
+            if name != "tessellate":
+                print(f"  {name:>10}: {ms:8.2f} ms" + ("  (last frame)" if args.frames > 1 else ""))
+    return 0
+
+
+def _csv(kind):
+    def parse(text):
+        try:
+            return [kind(v) for v in text.split(",") if v]
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a comma-separated list, got {text!r}") from None
+    return parse
+
+
+def cmd_bench_accuracy(args) -> int:
+    from .bench import accuracy
+
+    for p in args.precision:
+        if p not in ("float32", "float64"):
+            raise ValueError(f"--precision takes float32 and/or float64, got {p!r}")
+    if not args.degrees or min(args.degrees) < 1 or max(args.degrees) > 56:
+        raise ValueError("--degrees must be between 1 and 56")
+
+    def progress(msg):
+        if not args.quiet:
+            print(f"  {msg}", file=sys.stderr, flush=True)
+
+    if args.points < 1024:
+        raise ValueError("--points must be at least 1024")
+    res = accuracy.run(args.degrees, args.precision, args.output, args.json, repeat=args.repeat, progress=progress,
+                       points=args.points)
+    print(f"wrote {', '.join(res['charts'])}" + (f" and {args.json}" if args.json else ""))
+    for r in res["throughput"]:
+        print(f"  degree {r['degree']:2d} {r['method']:>12} {r['precision']}: {r['points_per_s'] / 1e6:9.2f} M points/s,"
+              f" max error {r['max_rel_error']:.2e} x max|b|")
+    for k, v in res["targets"].items():
+        print(f"  {k}: {v}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="bezcore", description="Bezier-surface scenes: load, evaluate, tessellate.")
     sub = p.add_subparsers(dest="command", required=True)
@@ -111,6 +217,40 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--stats", action="store_true", help="print timings")
     s.add_argument("--json", action="store_true", help="print the statistics as JSON")
     s.set_defaults(func=cmd_tessellate)
+    s = sub.add_parser("render", help="render a shaded image (.png): shadows, SSAO, any buffer")
+    s.add_argument("scene", help="a .bv/.obj/.off file, or example:teapot")
+    s.add_argument("-o", "--output", required=True, help="image file (.png); with --frames, numbered")
+    s.add_argument("--size", type=_size, default=(1024, 768), help="WxH pixels (default 1024x768)")
+    s.add_argument("--view", default="composite",
+                   choices=["composite", "albedo", "normal", "depth", "position", "ao", "shadow", "shadow_map"])
+    s.add_argument("--anaglyph", action="store_true", help="red-cyan stereo")
+    s.add_argument("--no-ssao", action="store_true")
+    s.add_argument("--no-shadows", action="store_true")
+    s.add_argument("--azimuth", type=float, default=-60.0, help="degrees about the up axis (z)")
+    s.add_argument("--elevation", type=float, default=25.0, help="degrees above the horizontal")
+    s.add_argument("--frames", type=int, default=1, help="a turntable of N frames")
+    s.add_argument("--ground", action="store_true", help="add a ground plane for the shadows")
+    s.add_argument("--level", type=int, default=None, help="tessellation level (default: group hints, else 16)")
+    s.add_argument("--shadow-size", type=int, default=2048)
+    s.add_argument("--pcf", type=int, default=3, choices=[1, 3, 5, 7])
+    s.add_argument("--ssao-samples", type=int, default=0)
+    s.add_argument("--format", choices=["bv", "obj", "off"])
+    s.add_argument("--threads", type=int, default=0)
+    s.add_argument("--stats", action="store_true", help="print the time of every pass")
+    s.add_argument("--json", action="store_true", help="print the statistics as JSON")
+    s.set_defaults(func=cmd_render)
+    s = sub.add_parser("bench", help="benchmarks: speed against accuracy")
+    bsub = s.add_subparsers(dest="bench", required=True)
+    b = bsub.add_parser("accuracy", help="every evaluation method: throughput vs error, error vs condition (PNG + JSON)")
+    b.add_argument("--degrees", type=_csv(int), default=[3, 5, 10, 20], help="patch degrees, e.g. 3,5,10,20")
+    b.add_argument("--precision", type=_csv(str), default=["float32", "float64"], help="float32,float64")
+    b.add_argument("-o", "--output", default="accuracy.png",
+                   help="chart PNG (the condition chart goes to NAME_condition.png)")
+    b.add_argument("--json", default=None, help="write every measured row as JSON")
+    b.add_argument("--repeat", type=int, default=5, help="timing runs per row (best is kept)")
+    b.add_argument("--points", type=int, default=1_000_000, help="grid points per row at degree 3 (fewer at higher degrees)")
+    b.add_argument("--quiet", action="store_true", help="no progress lines")
+    b.set_defaults(func=cmd_bench_accuracy)
     return p
 
 

@@ -1,0 +1,131 @@
+"""Pinhole cameras: a look-at view and a reversed-z, infinite-far perspective projection."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def _vec3(v, what):
+    a = np.asarray(v, dtype=np.float64).reshape(-1)
+    if a.shape != (3,):
+        raise ValueError(f"{what} must have 3 components, got {np.shape(v)}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{what} must be finite, got {a.tolist()}")
+    return a
+
+
+def mul(a, b):
+    """a @ b for the small matrices and vectors here, without BLAS: OpenBLAS's threads keep
+    spinning after a call and would take cores from the renderer's own threads."""
+    return np.einsum("ij,j->i" if np.ndim(b) == 1 else "ij,jk->ik", a, b)
+
+
+def bounding_sphere(lo, hi):
+    """Centre and radius of the sphere around an axis-aligned box (radius > 0)."""
+    lo, hi = np.asarray(lo, np.float64), np.asarray(hi, np.float64)
+    c = (lo + hi) / 2
+    r = float(np.linalg.norm(hi - lo) / 2)
+    return c, (r if r > 0 else 1.0)
+
+
+def look_at(eye, target, up):
+    """World -> view matrix: the camera at `eye` looks down its -z axis at `target`, +y is up."""
+    f = target - eye
+    f = f / np.linalg.norm(f)
+    s = np.cross(f, up)
+    if np.linalg.norm(s) < 1e-9 * np.linalg.norm(up):
+        # up parallel to the view direction: any perpendicular will do
+        alt = np.array([1.0, 0, 0]) if abs(f[0]) < 0.9 else np.array([0, 1.0, 0])
+        s = np.cross(f, alt)
+    s = s / np.linalg.norm(s)
+    u = np.cross(s, f)
+    m = np.eye(4)
+    m[0, :3], m[1, :3], m[2, :3] = s, u, -f
+    m[:3, 3] = -mul(m[:3, :3], eye)
+    return m
+
+
+class Camera:
+    """A perspective camera: ``eye`` looking at ``target``, vertical field of view ``fov``
+    degrees. ``near`` defaults to just in front of the scene (or a small fraction of its size
+    when the eye is inside its bounds); depth is reversed-z with no far plane, so ``far`` is
+    accepted for reference only."""
+
+    def __init__(self, eye, target, up=(0, 0, 1), fov=40.0, near=None, far=None):
+        self.eye = _vec3(eye, "eye")
+        self.target = _vec3(target, "target")
+        self.up = _vec3(up, "up")
+        if np.linalg.norm(self.target - self.eye) == 0:
+            raise ValueError("eye and target must differ")
+        if np.linalg.norm(self.up) == 0:
+            raise ValueError("up must not be zero")
+        self.fov = float(fov)
+        if not (0.1 <= self.fov <= 179.0):
+            raise ValueError(f"fov must be between 0.1 and 179 degrees, got {fov}")
+        for name, v in (("near", near), ("far", far)):
+            if v is not None and not (math.isfinite(float(v)) and float(v) > 0):
+                raise ValueError(f"{name} must be a positive finite number, got {v}")
+        self.near = None if near is None else float(near)
+        self.far = None if far is None else float(far)
+
+    def __repr__(self):
+        return f"Camera(eye={self.eye.tolist()}, target={self.target.tolist()}, fov={self.fov})"
+
+    @classmethod
+    def frame(cls, scene, azimuth=-60.0, elevation=25.0, *, fov=40.0, aspect=4 / 3, up=(0, 0, 1), margin=1.05):
+        """A camera that fits the scene's bounds (a Scene, a Mesh, or a (lo, hi) pair) in view:
+        looking at the centre from `azimuth` degrees about `up` (from +x) and `elevation`
+        degrees above the horizontal, far enough that the bounding sphere fits both the vertical
+        and the horizontal field of view (`aspect` = width / height)."""
+        lo, hi = _bounds_of(scene)
+        c, r = bounding_sphere(lo, hi)
+        az, el = math.radians(float(azimuth)), math.radians(float(elevation))
+        if not (math.isfinite(az) and math.isfinite(el)):
+            raise ValueError("azimuth and elevation must be finite")
+        if not (math.isfinite(float(aspect)) and float(aspect) > 0):
+            raise ValueError(f"aspect must be a positive number, got {aspect}")
+        upv = _vec3(up, "up")
+        upv = upv / np.linalg.norm(upv)
+        # a horizontal frame orthogonal to up
+        ref = np.array([1.0, 0, 0]) if abs(upv[0]) < 0.9 else np.array([0, 1.0, 0])
+        ex = ref - upv * float(np.sum(ref * upv))
+        ex /= np.linalg.norm(ex)
+        ey = np.cross(upv, ex)
+        d = math.cos(el) * (math.cos(az) * ex + math.sin(az) * ey) + math.sin(el) * upv
+        half = math.radians(fov) / 2
+        half_h = math.atan(math.tan(half) * min(float(aspect), 1.0))
+        dist = margin * r / math.sin(min(half, half_h))
+        return cls(c + dist * d, c, up=up, fov=fov)
+
+    def view_matrix(self):
+        return look_at(self.eye, self.target, self.up)
+
+    def near_for(self, center, radius):
+        """The near plane used for a scene with this bounding sphere."""
+        if self.near is not None:
+            return self.near
+        dist = float(np.linalg.norm(self.eye - center))
+        return max(0.9 * (dist - radius), 1e-4 * radius)
+
+    def projection(self, aspect, near):
+        """View -> clip: reversed z (depth = near / distance: 1 at the near plane, 0 at infinity)."""
+        f = 1.0 / math.tan(math.radians(self.fov) / 2)
+        p = np.zeros((4, 4))
+        p[0, 0], p[1, 1], p[2, 3], p[3, 2] = f / aspect, f, near, -1.0
+        return p
+
+
+def _bounds_of(obj):
+    if hasattr(obj, "bounds"):
+        return obj.bounds()
+    if hasattr(obj, "vertices"):
+        v = np.asarray(obj.vertices)
+        if len(v) == 0:
+            raise ValueError("an empty mesh has no bounds")
+        return v.min(0), v.max(0)
+    lo, hi = obj
+    return np.asarray(lo, np.float64), np.asarray(hi, np.float64)
+
+
+__all__ = ["Camera", "look_at", "bounding_sphere", "mul"]

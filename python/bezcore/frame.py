@@ -1,0 +1,67 @@
+"""A rendered frame: the displayed image plus every buffer as NumPy arrays, and timings."""
+from __future__ import annotations
+
+import io
+import os
+
+import numpy as np
+
+from .errors import BezcoreError
+
+
+class Frame:
+    """``rgb`` (H, W, 3) uint8, top row first: the chosen ``view``. Float32 buffers:
+    ``depth`` (H, W) view distance along the axis (inf on the background), ``position``
+    (H, W, 3) and ``normal`` (H, W, 3) in view space (normals face the camera), ``albedo``
+    (H, W, 3) linear, ``ao`` (H, W) (1: unoccluded; all ones without SSAO), ``shadow`` (H, W)
+    visibility of the first shadowed light (1: lit), ``patch_id`` (H, W) int32 (-1: background,
+    -2: the ground plane), ``shadow_map`` (S, S) the first light's depth map or None.
+    ``stats``: ``ms`` per pass in order, ``total_ms``, ``triangles``, ``pixels``, ...
+    For an anaglyph, ``rgb`` is the red-cyan image and the buffers are the left eye's (the
+    pass times add both eyes).
+    """
+
+    def __init__(self, rgb, buffers, stats, view="composite"):
+        self.rgb = rgb
+        self.depth = buffers.get("depth")
+        self.position = buffers.get("position")
+        self.normal = buffers.get("normal")
+        self.albedo = buffers.get("albedo")
+        self.ao = buffers.get("ao")
+        self.shadow = buffers.get("shadow")
+        self.patch_id = buffers.get("patch_id")
+        self.shadow_map = buffers.get("shadow_map")
+        self.stats = stats
+        self.view = view
+
+    @property
+    def width(self) -> int:
+        return int(self.rgb.shape[1])
+
+    @property
+    def height(self) -> int:
+        return int(self.rgb.shape[0])
+
+    def __repr__(self):
+        return f"Frame({self.width}x{self.height}, view={self.view!r}, {self.stats.get('total_ms', 0):.1f} ms)"
+
+    def _image(self):
+        try:
+            from PIL import Image
+        except ImportError as exc:  # pillow is a dependency; a broken install still gets a clear message
+            raise BezcoreError("saving images needs Pillow: pip install pillow") from exc
+        return Image.fromarray(np.ascontiguousarray(self.rgb), "RGB")
+
+    def save(self, path):
+        """Writes ``rgb`` as an image file (PNG, or whatever Pillow infers from the suffix)."""
+        path = os.fspath(path)
+        self._image().save(path)
+        return path
+
+    def _repr_png_(self):
+        buf = io.BytesIO()
+        self._image().save(buf, format="PNG")
+        return buf.getvalue()
+
+
+__all__ = ["Frame"]

@@ -1,0 +1,364 @@
+"""`render`: a scene to a shaded image on the CPU (shadow maps, G-buffer, deferred Blinn-Phong,
+SSAO with a depth-aware blur, composite, optional red-cyan anaglyph), every pass timed."""
+from __future__ import annotations
+
+import logging
+import time
+
+import numpy as np
+
+from . import _core
+from .camera import Camera, bounding_sphere, mul
+from .errors import BezcoreError
+from .frame import Frame
+from .lights import DirectionalLight, PointLight, default_lights
+from .mesh import Mesh, tessellate
+from .scene import Scene
+
+log = logging.getLogger("bezcore")
+
+VIEWS = ("composite", "albedo", "normal", "depth", "position", "ao", "shadow", "shadow_map")
+MAX_SIDE = 16384
+#: At most this many pixels a frame (about 20 GiB of buffers), whatever memory is free.
+MAX_PIXELS = 2 ** 27
+#: Bytes per pixel the CPU passes hold at once (buffers in C++ plus the NumPy views of them).
+BYTES_PER_PIXEL = 176
+GROUND_PATCH_ID = -2
+
+#: Linear albedo per group colour index (BezierView numbers its colours; 0 is the default).
+PALETTE = np.array([
+    (0.62, 0.66, 0.75),  # 0: neutral blue-grey
+    (0.75, 0.12, 0.10),  # 1: red
+    (0.15, 0.55, 0.15),  # 2: green
+    (0.12, 0.25, 0.70),  # 3: blue
+    (0.80, 0.65, 0.10),  # 4: yellow
+    (0.60, 0.15, 0.55),  # 5: magenta
+    (0.10, 0.55, 0.60),  # 6: cyan
+    (0.85, 0.35, 0.05),  # 7: orange
+], dtype=np.float32)
+GROUND_ALBEDO = (0.7, 0.7, 0.7)
+
+QUALITY = {
+    "level": None,           # tessellation level (None: group hints, else 16)
+    "mesh": None,            # a tessellation of the scene to reuse (turntables)
+    "shadow_size": 2048,     # shadow map texels a side
+    "pcf": 3,                # PCF kernel width: 1, 3, 5 or 7
+    "bias_constant": 1.5,    # shadow bias, texels
+    "bias_slope": 1.0,       # slope-scaled bias factor
+    "ssao_samples": 16,
+    "ssao_radius": None,     # world units; None: 8% of the scene's bounding radius
+    "ssao_bias": 0.0,        # world units; 0: 2.5% of the radius
+    "ssao_half": True,       # sample AO at half resolution (4x fewer samples), fill in depth-aware
+    "blur_radius": 4,        # pixels of the separable AO blur
+    "ambient": 0.15,         # ambient light (scalar or RGB, linear)
+    "background": (1.0, 1.0, 1.0),  # sRGB 0..1 (or 0..255 ints)
+    "specular": 0.25,
+    "shininess": 40.0,
+    "albedo": None,          # one linear colour for every patch, instead of the group colours
+    "two_sided": True,
+    "ground": False,         # add a ground plane under the scene
+    "eye_separation": None,  # anaglyph; None: 4% of the distance to the target
+    "threads": 0,            # 0: bezcore.set_num_threads / OpenMP default
+}
+
+
+class RenderError(BezcoreError, ValueError):
+    """A frame that cannot be rendered as asked (e.g. more memory than is available)."""
+
+
+def _available_memory():
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return None
+
+
+def _check_size(width, height, shadow_size, nlights):
+    for name, v in (("width", width), ("height", height), ("shadow_size", shadow_size)):
+        if not isinstance(v, (int, np.integer)) or isinstance(v, bool):
+            raise ValueError(f"{name} must be an integer, got {v!r}")
+        if not (1 <= v <= MAX_SIDE):
+            raise ValueError(f"{name} must be between 1 and {MAX_SIDE}, got {v}")
+    if int(width) * int(height) > MAX_PIXELS:
+        raise RenderError(f"a {width}x{height} frame has more than {MAX_PIXELS} pixels")
+    need = int(width) * int(height) * BYTES_PER_PIXEL + nlights * int(shadow_size) ** 2 * 8
+    avail = _available_memory()
+    if avail is not None and need > 0.8 * avail:
+        raise RenderError(f"a {width}x{height} frame needs about {need / 2**30:.1f} GiB; "
+                          f"{avail / 2**30:.1f} GiB is available")
+
+
+def _rgb(value, what):
+    a = np.broadcast_to(np.asarray(value, dtype=np.float64), (3,)).copy()
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{what} must be finite")
+    return a
+
+
+def ground_plane(lo, hi, scale=1.6):
+    """Two triangles at the bottom of the bounds (z = lo.z), `scale` times the bounding radius
+    from the centre: vertices, normals, triangles."""
+    c, r = bounding_sphere(lo, hi)
+    s = scale * r
+    z = lo[2]
+    v = np.array([[c[0] - s, c[1] - s, z], [c[0] + s, c[1] - s, z], [c[0] + s, c[1] + s, z], [c[0] - s, c[1] + s, z]],
+                 np.float32)
+    n = np.tile(np.array([0, 0, 1], np.float32), (4, 1))
+    t = np.array([[0, 1, 2], [0, 2, 3]], np.int32)
+    return v, n, t
+
+
+def _materials(scene, mesh, q):
+    """Material table (M, 5) and one material per triangle: group colours, then the ground."""
+    spec, shin = float(q["specular"]), float(q["shininess"])
+    if not (np.isfinite(spec) and np.isfinite(shin) and shin >= 0):
+        raise ValueError("specular and shininess must be finite (shininess >= 0)")
+    rows = [tuple(c) for c in PALETTE]
+    if q["albedo"] is not None:
+        rows = [tuple(_rgb(q["albedo"], "albedo"))]
+    mats = np.array([(*c, spec, shin) for c in rows] + [(*GROUND_ALBEDO, 0.0, 1.0)], np.float32)
+    pids = np.asarray(mesh.patch_ids, np.int64)
+    tri_mat = np.zeros(len(pids), np.int32)
+    if q["albedo"] is None and scene is not None and len(pids):
+        # patch ordinal -> group -> colour index
+        npatch = max(int(pids.max()) + 1, 1)
+        colour = np.zeros(npatch, np.int32)
+        groups = scene.groups
+        for b in scene.buckets:
+            g = np.asarray(b.group)
+            ok = (g >= 0) & (np.asarray(b.patch_index) < npatch)
+            idx = np.asarray(b.patch_index)[ok]
+            colour[idx] = [groups[k].color % len(PALETTE) for k in g[ok]]
+        for p in scene.polyhedra:
+            if 0 <= p.group < len(groups) and p.patch_index < npatch:
+                colour[p.patch_index] = groups[p.group].color % len(PALETTE)
+        valid = pids >= 0
+        tri_mat[valid] = colour[pids[valid]]
+    tri_mat[pids == GROUND_PATCH_ID] = len(mats) - 1
+    return mats, tri_mat
+
+
+def rigid_inverse(m):
+    """Inverse of a rotation + translation (no LAPACK call, whose threads would spin beside ours)."""
+    inv = np.eye(4)
+    inv[:3, :3] = m[:3, :3].T
+    inv[:3, 3] = -mul(m[:3, :3].T, m[:3, 3])
+    return inv
+
+
+def _light_rows(lights, view, center, radius, shadows, q):
+    rows, specs = [], []
+    inv_view = rigid_inverse(view)
+    for L in lights:
+        color = (L.color * L.intensity).tolist()
+        if isinstance(L, DirectionalLight):
+            shadow = -1
+            if shadows and L.shadows:
+                w2c, texel, zpw = L.shadow_frame(center, radius, q["shadow_size"])
+                shadow = len(specs)
+                specs.append({"size": int(q["shadow_size"]), "world_to_clip": w2c, "view_to_clip": mul(w2c, inv_view),
+                              "texel_world": texel, "z_per_world": zpw, "perspective": False, "near": 0.0,
+                              "tan_half": 0.0})
+            rows.append({"type": 0, "vec": mul(view[:3, :3], -L.direction).tolist(), "color": color, "shadow": shadow})
+        elif isinstance(L, PointLight):
+            shadow = -1
+            frame = L.shadow_frame(center, radius, q["shadow_size"]) if shadows and L.shadows else None
+            if frame is not None:
+                w2c, near, tan_half = frame
+                shadow = len(specs)
+                specs.append({"size": int(q["shadow_size"]), "world_to_clip": w2c, "view_to_clip": mul(w2c, inv_view),
+                              "texel_world": 0.0, "z_per_world": 0.0, "perspective": True, "near": near,
+                              "tan_half": tan_half})
+            p = mul(view[:3, :3], L.position) + view[:3, 3]
+            rows.append({"type": 1, "vec": p.tolist(), "color": color, "shadow": shadow})
+        else:
+            raise TypeError(f"lights must be DirectionalLight or PointLight, got {type(L).__name__}")
+    return rows, specs
+
+
+def _render_eye(mesh_arrays, camera, width, height, lights, shadows, ssao, q, sphere):
+    center, radius = sphere
+    view = camera.view_matrix()
+    proj = camera.projection(width / height, camera.near_for(center, radius))
+    rows, specs = _light_rows(lights, view, center, radius, shadows, q)
+    amb = _rgb(q["ambient"], "ambient")
+    bg = _rgb(q["background"], "background")
+    if np.any(bg > 1):
+        bg = bg / 255.0
+    ao_radius = q["ssao_radius"] if q["ssao_radius"] is not None else 0.08 * mesh_arrays["radius"]
+    opts = {"ambient": amb.tolist(), "background": bg.tolist(), "two_sided": bool(q["two_sided"]),
+            "pcf": int(q["pcf"]), "bias_constant": float(q["bias_constant"]), "bias_slope": float(q["bias_slope"]),
+            "ssao": bool(ssao), "ssao_samples": int(q["ssao_samples"]), "ssao_radius": float(ao_radius),
+            "ssao_bias": float(q["ssao_bias"]), "blur_radius": int(q["blur_radius"]),
+            "ssao_half": bool(q["ssao_half"]), "threads": int(q["threads"])}
+    if not (1 <= opts["ssao_samples"] <= 256) or opts["ssao_radius"] <= 0 or not (0 <= opts["blur_radius"] <= 32):
+        raise ValueError("ssao_samples must be 1..256, ssao_radius > 0, blur_radius 0..32")
+    m = mesh_arrays
+    return _core.render_frame(m["vertices"], m["normals"], m["triangles"], m["tri_material"], m["patch_ids"],
+                              m["materials"], int(width), int(height), view, proj, rows, specs, opts), bg
+
+
+def _gray(x, bg, mask):
+    g = np.clip(np.nan_to_num(x, nan=0.0), 0, 1)
+    img = np.repeat((g * 255 + 0.5).astype(np.uint8)[..., None], 3, axis=2)
+    img[~mask] = (bg * 255 + 0.5).astype(np.uint8)
+    return img
+
+
+def _view_image(view, r, bg):
+    mask = r["patch_id"] != -1
+    bg8 = (bg * 255 + 0.5).astype(np.uint8)
+    if view == "composite":
+        return r["rgb"]
+    if view == "albedo":
+        a = np.clip(r["albedo"], 0, 1)
+        s = np.where(a <= 0.0031308, 12.92 * a, 1.055 * a ** (1 / 2.4) - 0.055)
+        img = (s * 255 + 0.5).astype(np.uint8)
+    elif view == "normal":
+        img = ((r["normal"] * 0.5 + 0.5).clip(0, 1) * 255 + 0.5).astype(np.uint8)
+    elif view == "depth":
+        d = r["depth"]
+        if mask.any():
+            lo, hi = float(d[mask].min()), float(d[mask].max())
+            g = 1.0 - (d - lo) / (hi - lo) if hi > lo else np.ones_like(d)
+        else:
+            g = np.zeros_like(d)
+        return _gray(np.where(mask, 0.15 + 0.85 * g, 0), bg, mask)
+    elif view == "position":
+        p = r["position"]
+        if mask.any():
+            lo, hi = p[mask].min(0), p[mask].max(0)
+            g = (p - lo) / np.where(hi > lo, hi - lo, 1)
+        else:
+            g = np.zeros_like(p)
+        img = (g.clip(0, 1) * 255 + 0.5).astype(np.uint8)
+    elif view == "ao":
+        return _gray(r["ao"] if r["ao"] is not None else np.ones(mask.shape, np.float32), bg, mask)
+    elif view == "shadow":
+        return _gray(r["shadow"], bg, mask)
+    elif view == "shadow_map":
+        if not r["shadow_maps"]:
+            raise ValueError("view='shadow_map' needs a shadowed light (shadows=True)")
+        sm = r["shadow_maps"][0]
+        g = np.where(np.isfinite(sm), sm, 0.0)
+        return np.repeat((g.clip(0, 1) * 255 + 0.5).astype(np.uint8)[..., None], 3, axis=2)
+    img[~mask] = bg8
+    return img
+
+
+def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True, shadows=True, view="composite",
+           anaglyph=False, backend="cpu", **quality) -> Frame:
+    """Renders a Scene (tessellated uniformly at ``level``) or a Mesh to a :class:`Frame`.
+
+    ``camera``: a :class:`Camera` (default: ``Camera.frame(scene)``). ``lights``: a list of
+    :class:`DirectionalLight` / :class:`PointLight` (default: a shadowed key light and a fill).
+    ``view``: which buffer ``Frame.rgb`` shows: composite, albedo, normal, depth, position, ao,
+    shadow (visibility), shadow_map. ``anaglyph``: red-cyan stereo from two eyes. Quality
+    settings (keywords): see ``bezcore.rendering.QUALITY`` for names and defaults.
+    """
+    t_start = time.perf_counter()
+    unknown = set(quality) - set(QUALITY)
+    if unknown:
+        raise TypeError(f"render() got unknown settings: {', '.join(sorted(unknown))}")
+    q = {**QUALITY, **quality}
+    if backend not in ("cpu", "auto"):
+        raise BezcoreError(f"render backend {backend!r} is not available; use backend='cpu'")
+    if view not in VIEWS:
+        raise ValueError(f"view must be one of {', '.join(VIEWS)}; got {view!r}")
+    if view == "shadow_map" and anaglyph:
+        raise ValueError("view='shadow_map' cannot be an anaglyph")
+    if not (isinstance(q["pcf"], (int, np.integer)) and q["pcf"] in (1, 3, 5, 7)):
+        raise ValueError(f"pcf must be 1, 3, 5 or 7, got {q['pcf']!r}")
+    if camera is not None and not isinstance(camera, Camera):
+        raise TypeError("camera must be a bezcore.Camera")
+    light_list = None if lights is None else list(lights)
+    n_shadow = 1 if light_list is None else sum(1 for L in light_list if getattr(L, "shadows", False))
+    _check_size(width, height, q["shadow_size"], n_shadow if shadows else 0)
+
+    if not isinstance(scene, (Mesh, Scene)):
+        raise TypeError(f"render() takes a bezcore.Scene or bezcore.Mesh, got {type(scene).__name__}")
+    ms = {}
+    t0 = time.perf_counter()
+    if isinstance(scene, Mesh):
+        mesh, src_scene = scene, None
+    elif q["mesh"] is not None:
+        mesh, src_scene = q["mesh"], scene
+    else:
+        mesh, src_scene = tessellate(scene, level=q["level"]), scene
+    ms["tessellate"] = (time.perf_counter() - t0) * 1e3
+
+    verts = np.ascontiguousarray(mesh.vertices, np.float32)
+    norms = np.ascontiguousarray(mesh.normals, np.float32)
+    tris = np.ascontiguousarray(mesh.triangles, np.int32)
+    pids = np.ascontiguousarray(mesh.patch_ids, np.int32)
+    if len(verts):
+        lo, hi = verts.min(0).astype(np.float64), verts.max(0).astype(np.float64)
+        if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
+            raise ValueError("the mesh has NaN or infinite vertices")
+    else:
+        lo, hi = -np.ones(3), np.ones(3)
+    if q["ground"]:
+        gv, gn, gt = ground_plane(lo, hi)
+        tris = np.concatenate([tris, gt + len(verts)])
+        verts, norms = np.concatenate([verts, gv]), np.concatenate([norms, gn])
+        pids = np.concatenate([pids, np.full(len(gt), GROUND_PATCH_ID, np.int32)])
+    scene_sphere = bounding_sphere(lo, hi)
+    all_sphere = scene_sphere
+    if q["ground"]:
+        all_sphere = bounding_sphere(np.minimum(lo, gv.min(0)), np.maximum(hi, gv.max(0)))
+    mats, tri_mat = _materials(src_scene, Mesh(verts, norms, tris, pids), q)
+    arrays = {"vertices": verts, "normals": norms, "triangles": tris, "patch_ids": pids, "tri_material": tri_mat,
+              "materials": mats, "radius": scene_sphere[1]}
+
+    if camera is None:
+        camera = Camera.frame((lo, hi), aspect=width / height)
+    if light_list is None:
+        light_list = default_lights(camera)
+
+    eyes = [camera]
+    if anaglyph:
+        dist = float(np.linalg.norm(camera.target - camera.eye))
+        sep = q["eye_separation"] if q["eye_separation"] is not None else 0.04 * dist
+        right = camera.view_matrix()[0, :3]
+        eyes = [Camera(camera.eye + s * 0.5 * sep * right, camera.target, camera.up, camera.fov, camera.near, camera.far)
+                for s in (-1, 1)]
+    results = []
+    for cam in eyes:
+        results.append(_render_eye(arrays, cam, width, height, light_list, shadows, ssao, q, all_sphere))
+    r, bg = results[0]
+    for res, _ in results:
+        for name, t in res["timings"]:
+            ms[name] = ms.get(name, 0.0) + t
+
+    t0 = time.perf_counter()
+    if anaglyph:
+        left, right = (_view_image(view, res, bg) for res, _ in results)
+        rgb = np.concatenate([left[..., :1], right[..., 1:]], axis=2)
+    else:
+        rgb = _view_image(view, r, bg)
+    ms["view"] = (time.perf_counter() - t0) * 1e3
+
+    ao = r["ao"] if r["ao"] is not None else np.ones((height, width), np.float32)
+    buffers = {"depth": r["depth"], "position": r["position"], "normal": r["normal"], "albedo": r["albedo"], "ao": ao,
+               "shadow": r["shadow"], "patch_id": r["patch_id"],
+               "shadow_map": r["shadow_maps"][0] if r["shadow_maps"] else None}
+    stats = {"ms": ms, "total_ms": (time.perf_counter() - t_start) * 1e3, "triangles": int(len(tris)),
+             "raster_triangles": int(sum(res["raster_triangles"] for res, _ in results)),
+             "pixels": int(width) * int(height), "covered_pixels": int(r["covered_pixels"]),
+             "width": int(width), "height": int(height), "view": view, "anaglyph": bool(anaglyph),
+             "lights": len(light_list), "shadow_size": int(q["shadow_size"]) if shadows else 0}
+    log.debug("rendered %dx%d in %.1f ms", width, height, stats["total_ms"])
+    return Frame(rgb, buffers, stats, view)
+
+
+def raster_coverage(triangles, width, height, threads=0):
+    """How many triangles cover each pixel: (T, 3, 2) pixel coordinates (x right, y down, pixel
+    centres at +0.5) through the renderer's own fixed-point rasterizer. For fill-rule tests."""
+    return _core.raster_coverage(np.ascontiguousarray(triangles, np.float64), int(width), int(height), int(threads))
+
+
+__all__ = ["render", "raster_coverage", "RenderError", "QUALITY", "VIEWS", "PALETTE", "ground_plane"]

@@ -1,0 +1,145 @@
+"""bezcore.render: the Frame, views, anaglyph, cameras and lights, bad input, and the CLI."""
+import json
+
+import numpy as np
+import pytest
+
+import bezcore
+from bezcore import Camera, DirectionalLight, PointLight
+from bezcore.cli import main
+
+VIEWS = ["composite", "albedo", "normal", "depth", "position", "ao", "shadow", "shadow_map"]
+
+
+@pytest.fixture(scope="module")
+def teapot():
+    return bezcore.load(bezcore.examples.path("teapot"))
+
+
+@pytest.fixture(scope="module")
+def frame(teapot):
+    return bezcore.render(teapot, 80, 60, level=6, shadow_size=256, ground=True)
+
+
+def test_frame_buffers(frame):
+    assert frame.rgb.shape == (60, 80, 3) and frame.rgb.dtype == np.uint8
+    for name, shape in (("depth", (60, 80)), ("normal", (60, 80, 3)), ("albedo", (60, 80, 3)), ("ao", (60, 80)),
+                        ("shadow", (60, 80)), ("position", (60, 80, 3))):
+        a = getattr(frame, name)
+        assert a.shape == shape and a.dtype == np.float32, name
+    covered = frame.patch_id != -1
+    assert 0.2 < covered.mean() < 1.0
+    assert np.all(np.isinf(frame.depth[~covered])) and np.all(frame.depth[covered] > 0)
+    assert np.allclose(np.linalg.norm(frame.normal[covered], axis=-1), 1, atol=1e-5)
+    assert frame.normal[covered][:, 2].mean() > 0.3  # facing the camera (two-sided)
+    assert np.all((frame.ao >= 0) & (frame.ao <= 1))
+    assert (frame.shadow[covered] < 0.5).any()  # the teapot shades the ground
+    assert frame.shadow_map.shape == (256, 256)
+    assert np.all(frame.rgb[~covered] == 255)  # white background
+    st = frame.stats
+    assert list(st["ms"]) == ["tessellate", "shadow", "gbuffer", "lighting", "ssao", "blur", "composite", "view"]
+    assert st["pixels"] == 80 * 60 and st["triangles"] > 0 and st["total_ms"] > 0
+
+
+def test_save_and_repr_png(frame, tmp_path):
+    from PIL import Image
+
+    out = frame.save(tmp_path / "f.png")
+    assert np.array_equal(np.asarray(Image.open(out).convert("RGB")), frame.rgb)
+    assert frame._repr_png_()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.parametrize("view", VIEWS)
+def test_views(teapot, view):
+    f = bezcore.render(teapot, 48, 32, level=4, shadow_size=128, view=view)
+    assert f.rgb.dtype == np.uint8 and f.rgb.ndim == 3
+    assert f.rgb.shape == ((128, 128, 3) if view == "shadow_map" else (32, 48, 3))
+    assert f.rgb.std() > 0
+
+
+def test_anaglyph(teapot):
+    f = bezcore.render(teapot, 64, 48, level=4, shadow_size=128, anaglyph=True, ssao=False)
+    left = bezcore.render(teapot, 64, 48, level=4, shadow_size=128, ssao=False)
+    assert f.rgb.shape == (48, 64, 3)
+    assert not np.array_equal(f.rgb, left.rgb)
+    assert f.stats["anaglyph"]
+
+
+def test_lights_and_options(teapot):
+    cam = Camera.frame(teapot, azimuth=10, elevation=40, aspect=1.0)
+    f = bezcore.render(teapot, 40, 40, camera=cam, level=4, shadows=False,
+                       lights=[PointLight((300, -300, 300), intensity=0.7), DirectionalLight((0, 0, -1), shadows=False)],
+                       background=(0, 0, 0), pcf=1, ssao_samples=8)
+    assert f.shadow_map is None and np.all(f.shadow == 1)
+    assert np.all(f.rgb[f.patch_id == -1] == 0)
+    # a point light inside the scene's bounds casts no shadows (logged), it still lights
+    f = bezcore.render(teapot, 40, 40, camera=cam, level=4, lights=[PointLight((0, 0, 60))], ssao=False)
+    assert f.shadow_map is None and f.rgb.std() > 0
+
+
+def test_group_colours():
+    ctrl = np.zeros((2, 2, 2, 3))
+    ctrl[:, :, :, 0] = [[-1, -1], [1, 1]]
+    ctrl[:, :, :, 1] = [[-1, 1], [-1, 1]]
+    ctrl[1, :, :, 0] += 2.5
+    scene = bezcore.Scene.from_patches(ctrl[:1], ctrl[1:], groups=[bezcore.Group("a", 1), bezcore.Group("b", 3)])
+    f = bezcore.render(scene, 64, 32, camera=Camera((1.25, 0, 6), (1.25, 0, 0), up=(0, 1, 0)), ssao=False,
+                       view="albedo")
+    red = f.albedo[f.patch_id == 0]
+    blue = f.albedo[f.patch_id == 1]
+    assert len(red) and len(blue)
+    assert np.allclose(red, bezcore.rendering.PALETTE[1]) and np.allclose(blue, bezcore.rendering.PALETTE[3])
+
+
+@pytest.mark.parametrize("size", [(0, 10), (10, 0), (-5, 10), (100000, 10), (2.5, 10), (16384, 16384)])
+def test_bad_sizes(teapot, size):
+    with pytest.raises((ValueError, bezcore.BezcoreError)):
+        bezcore.render(teapot, *size, level=2)
+
+
+def test_bad_arguments(teapot):
+    with pytest.raises(ValueError):
+        Camera((np.nan, 0, 0), (0, 0, 0))
+    with pytest.raises(ValueError):
+        Camera((0, 0, 0), (0, 0, 0))
+    with pytest.raises(ValueError):
+        Camera((1, 0, 0), (0, 0, 0), fov=0)
+    with pytest.raises(ValueError):
+        DirectionalLight((0, 0, 0))
+    with pytest.raises(ValueError):
+        bezcore.render(teapot, 8, 8, view="nope")
+    with pytest.raises(ValueError):
+        bezcore.render(teapot, 8, 8, pcf=4)
+    with pytest.raises(TypeError):
+        bezcore.render(teapot, 8, 8, no_such_setting=1)
+    with pytest.raises(TypeError):
+        bezcore.render("teapot.bv", 8, 8)
+    with pytest.raises(bezcore.BezcoreError):
+        bezcore.render(teapot, 8, 8, backend="opencl")
+    with pytest.raises(ValueError):
+        bezcore.render(teapot, 8, 8, shadow_size=0)
+
+
+def test_camera_inside_and_nothing_in_view(data_dir):
+    scene = bezcore.load(data_dir / "cube.bv")
+    inside = bezcore.render(scene, 32, 32, camera=Camera((0, 0, 0), (1, 0.2, 0.1)), shadow_size=64)
+    assert (inside.patch_id >= 0).all()  # the inside of the cube fills the view
+    assert np.isfinite(inside.rgb.astype(float)).all()
+    away = bezcore.render(scene, 32, 32, camera=Camera((0, 0, 10), (0, 0, 20)), shadow_size=64)
+    assert (away.patch_id == -1).all() and np.all(away.rgb == 255) and np.all(away.ao == 1)
+    empty = bezcore.render(bezcore.Mesh(np.zeros((0, 3), np.float32), np.zeros((0, 3), np.float32),
+                                        np.zeros((0, 3), np.int32), np.zeros(0, np.int32)), 16, 16)
+    assert np.all(empty.rgb == 255)
+
+
+def test_cli_render(tmp_path, capsys):
+    out = tmp_path / "t.png"
+    assert main(["render", "example:tor", "-o", str(out), "--size", "64x48", "--ground", "--level", "4",
+                 "--shadow-size", "256", "--stats"]) == 0
+    assert out.is_file() and "shadow" in capsys.readouterr().out
+    assert main(["render", "example:tor", "-o", str(tmp_path / "s.png"), "--size", "32x24", "--frames", "2",
+                 "--level", "2", "--shadow-size", "64", "--json", "--view", "depth", "--no-ssao"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert len(d["frames"]) == 2 and (tmp_path / "s_0000.png").is_file() and (tmp_path / "s_0001.png").is_file()
+    assert main(["render", "example:tor", "-o", str(tmp_path / "x.png"), "--size", "0x10"]) == 2
+    assert "error" in capsys.readouterr().err
