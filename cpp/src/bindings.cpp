@@ -318,7 +318,7 @@ py::dict triangulate(const py::array_t<double, py::array::c_style | py::array::f
 
 void save_mesh_py(const std::string& path, const py::array_t<float, py::array::c_style>& vertices,
                   const py::object& normals, const py::array_t<std::int32_t, py::array::c_style>& triangles,
-                  const py::object& patch_ids) {
+                  const py::object& patch_ids, const py::object& uv) {
     MeshView v;
     v.vertices = vertices.data();
     v.nverts = static_cast<long>(vertices.size() / 3);
@@ -337,6 +337,12 @@ void save_mesh_py(const std::string& path, const py::array_t<float, py::array::c
         ids = patch_ids.cast<py::array_t<std::int32_t, py::array::c_style>>();
         if (ids.size() != v.ntris) throw std::invalid_argument("patch_ids must match triangles");
         v.patch_ids = ids.data();
+    }
+    py::array_t<float, py::array::c_style> t;
+    if (!uv.is_none()) {
+        t = uv.cast<py::array_t<float, py::array::c_style>>();
+        if (t.size() != 2 * v.nverts) throw std::invalid_argument("uv must have one (u, v) per vertex");
+        v.uv = t.data();
     }
     py::gil_scoped_release release;
     save_mesh(path, v);
@@ -369,7 +375,8 @@ py::array_t<T, py::array::c_style> rows_of(const py::array& a, py::ssize_t cols,
 py::dict render_frame_py(const py::array& vertices, const py::array& normals, const py::array& triangles,
                          const py::array& tri_material, const py::array& tri_patch, const py::array& materials,
                          int width, int height, const py::array_t<double>& view, const py::array_t<double>& proj,
-                         const py::list& lights, const py::list& shadows, const py::dict& opt) {
+                         const py::list& lights, const py::list& shadows, const py::dict& opt,
+                         const py::object& uv) {
     auto V = rows_of<float>(vertices, 3, "vertices");
     auto N = rows_of<float>(normals, 3, "normals");
     auto T = rows_of<std::int32_t>(triangles, 3, "triangles");
@@ -378,9 +385,15 @@ py::dict render_frame_py(const py::array& vertices, const py::array& normals, co
     auto M = rows_of<float>(materials, render::kMaterialFloats, "materials");
     if (N.shape(0) != V.shape(0) || TM.shape(0) != T.shape(0) || TP.shape(0) != T.shape(0))
         throw std::invalid_argument("mesh arrays disagree in length");
+    py::array_t<float, py::array::c_style> UV;
+    if (!uv.is_none()) {
+        UV = rows_of<float>(uv.cast<py::array>(), 2, "uv");
+        if (UV.shape(0) != V.shape(0)) throw std::invalid_argument("uv must have one row per vertex");
+    }
     render::RenderJob job;
     job.vertices = V.data();
     job.normals = N.data();
+    job.uv = uv.is_none() ? nullptr : UV.data();
     job.nvertices = static_cast<std::size_t>(V.shape(0));
     job.triangles = T.data();
     job.tri_material = TM.data();
@@ -450,6 +463,7 @@ py::dict render_frame_py(const py::array& vertices, const py::array& normals, co
     out["normal"] = to_numpy(std::move(r.normal), {H, W, 3});
     out["albedo"] = to_numpy(std::move(r.albedo), {H, W, 3});
     out["patch_id"] = to_numpy(std::move(r.patch_id), {H, W});
+    out["uv"] = to_numpy(std::move(r.uv), {H, W, 2});
     out["material"] = to_numpy(std::move(r.material), {H, W});
     out["ao"] = r.ao.empty() ? py::object(py::none()) : py::object(to_numpy(std::move(r.ao), {H, W}));
     out["shadow"] = to_numpy(std::move(r.shadow), {H, W});
@@ -516,11 +530,12 @@ PYBIND11_MODULE(_core, m) {
     m.def("set_num_threads", &set_default_threads, py::arg("n"));
     m.def("triangulate_polyhedron", &triangulate, py::arg("vertices"), py::arg("face_offsets"), py::arg("face_indices"));
     m.def("save_mesh", &save_mesh_py, py::arg("path"), py::arg("vertices"), py::arg("normals"),
-          py::arg("triangles"), py::arg("patch_ids"));
+          py::arg("triangles"), py::arg("patch_ids"), py::arg("uv") = py::none());
     m.def("parallel_fill", &fill, py::arg("buffer"), py::arg("value"), py::arg("threads"));
     m.def("render_frame", &render_frame_py, py::arg("vertices"), py::arg("normals"), py::arg("triangles"),
           py::arg("tri_material"), py::arg("tri_patch"), py::arg("materials"), py::arg("width"), py::arg("height"),
-          py::arg("view"), py::arg("proj"), py::arg("lights"), py::arg("shadows"), py::arg("options"));
+          py::arg("view"), py::arg("proj"), py::arg("lights"), py::arg("shadows"), py::arg("options"),
+          py::arg("uv") = py::none());
     m.def("raster_coverage", &raster_coverage_py, py::arg("triangles"), py::arg("width"), py::arg("height"),
           py::arg("threads"));
 }

@@ -25,12 +25,19 @@ void write_obj(const std::string& path, const MeshView& m) {
     std::fprintf(f.get(), "# written by bezcore: %ld vertices, %ld triangles\n", m.nverts, m.ntris);
     for (long i = 0; i < m.nverts; ++i)
         std::fprintf(f.get(), "v %.9g %.9g %.9g\n", m.vertices[3 * i], m.vertices[3 * i + 1], m.vertices[3 * i + 2]);
+    if (m.uv)
+        for (long i = 0; i < m.nverts; ++i) std::fprintf(f.get(), "vt %.9g %.9g\n", m.uv[2 * i], m.uv[2 * i + 1]);
     if (m.normals)
         for (long i = 0; i < m.nverts; ++i)
             std::fprintf(f.get(), "vn %.9g %.9g %.9g\n", m.normals[3 * i], m.normals[3 * i + 1], m.normals[3 * i + 2]);
     for (long t = 0; t < m.ntris; ++t) {
         const std::int32_t* v = m.triangles + 3 * t;
-        if (m.normals)
+        if (m.uv && m.normals)
+            std::fprintf(f.get(), "f %d/%d/%d %d/%d/%d %d/%d/%d\n", v[0] + 1, v[0] + 1, v[0] + 1, v[1] + 1, v[1] + 1,
+                         v[1] + 1, v[2] + 1, v[2] + 1, v[2] + 1);
+        else if (m.uv)
+            std::fprintf(f.get(), "f %d/%d %d/%d %d/%d\n", v[0] + 1, v[0] + 1, v[1] + 1, v[1] + 1, v[2] + 1, v[2] + 1);
+        else if (m.normals)
             std::fprintf(f.get(), "f %d//%d %d//%d %d//%d\n", v[0] + 1, v[0] + 1, v[1] + 1, v[1] + 1, v[2] + 1, v[2] + 1);
         else
             std::fprintf(f.get(), "f %d %d %d\n", v[0] + 1, v[1] + 1, v[2] + 1);
@@ -44,6 +51,7 @@ void write_ply(const std::string& path, const MeshView& m) {
     header += "element vertex " + std::to_string(m.nverts) + "\n";
     header += "property float x\nproperty float y\nproperty float z\n";
     if (m.normals) header += "property float nx\nproperty float ny\nproperty float nz\n";
+    if (m.uv) header += "property float u\nproperty float v\n";
     header += "element face " + std::to_string(m.ntris) + "\n";
     header += "property list uchar int vertex_indices\n";
     if (m.patch_ids) header += "property int patch_id\n";
@@ -52,6 +60,7 @@ void write_ply(const std::string& path, const MeshView& m) {
     for (long i = 0; i < m.nverts; ++i) {
         std::fwrite(m.vertices + 3 * i, sizeof(float), 3, f.get());
         if (m.normals) std::fwrite(m.normals + 3 * i, sizeof(float), 3, f.get());
+        if (m.uv) std::fwrite(m.uv + 2 * i, sizeof(float), 2, f.get());
     }
     const unsigned char three = 3;
     for (long t = 0; t < m.ntris; ++t) {

@@ -222,7 +222,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("-o", "--output", required=True, help="image file (.png); with --frames, numbered")
     s.add_argument("--size", type=_size, default=(1024, 768), help="WxH pixels (default 1024x768)")
     s.add_argument("--view", default="composite",
-                   choices=["composite", "albedo", "normal", "depth", "position", "ao", "shadow", "shadow_map"])
+                   choices=["composite", "albedo", "normal", "depth", "position", "ao", "shadow", "shadow_map", "uv"],
+                   help="which buffer to show (uv: the patch parameters, u red, v green)")
     s.add_argument("--anaglyph", action="store_true", help="red-cyan stereo")
     s.add_argument("--no-ssao", action="store_true")
     s.add_argument("--no-shadows", action="store_true")

@@ -15,7 +15,10 @@ class Frame:
     (H, W, 3) and ``normal`` (H, W, 3) in view space (normals face the camera), ``albedo``
     (H, W, 3) linear, ``ao`` (H, W) (1: unoccluded; all ones without SSAO), ``shadow`` (H, W)
     visibility of the first shadowed light (1: lit), ``patch_id`` (H, W) int32 (-1: background,
-    -2: the ground plane), ``shadow_map`` (S, S) the first light's depth map or None.
+    -2: the ground plane), ``uv`` (H, W, 2) the patch parameters (u, v) at each pixel,
+    interpolated perspective-correct from the mesh's ``uv`` (NaN on the background; (0, 0) on
+    polyhedra and on meshes without ``uv``; see :class:`~bezcore.Mesh`), ``shadow_map`` (S, S)
+    the first light's depth map or None.
     ``stats``: ``ms`` per pass in order, ``total_ms``, ``triangles``, ``pixels``, ...
     For an anaglyph, ``rgb`` is the red-cyan image and the buffers are the left eye's (the
     pass times add both eyes).
@@ -30,6 +33,7 @@ class Frame:
         self.ao = buffers.get("ao")
         self.shadow = buffers.get("shadow")
         self.patch_id = buffers.get("patch_id")
+        self.uv = buffers.get("uv")
         self.shadow_map = buffers.get("shadow_map")
         self.stats = stats
         self.view = view

@@ -16,33 +16,44 @@ DEFAULT_LEVEL = 16
 class Mesh:
     """Triangles with per-vertex normals: ``vertices`` (V, 3) float32, ``normals`` (V, 3),
     ``triangles`` (T, 3) int32 (counter-clockwise about the normal), ``patch_ids`` (T,) the
-    file ordinal of each triangle's patch, and ``stats``. Vertices are per patch; shared patch
-    edges carry bit-identical positions, so :meth:`weld` joins them exactly."""
+    file ordinal of each triangle's patch, ``uv`` (V, 2) float32 the patch parameters of each
+    vertex (or None), and ``stats``. Vertices are per patch; shared patch edges carry
+    bit-identical positions, so :meth:`weld` joins them exactly.
 
-    def __init__(self, vertices, normals, triangles, patch_ids, stats=None):
+    ``uv`` from :func:`tessellate`: tensor patches (u_i, v_j) = (i/(N-1), j/(N-1)) at grid
+    vertex i*N + j (the order of :func:`grid_triangles` and of ``evaluate(grid=N)``);
+    triangular patches the barycentric (v, w) = (s, t) (u = 1 - s - t), vertex (a, b) of
+    :func:`triangle_grid_triangles` having (s, t) = (b/(N-1), a/(N-1)), the order of
+    ``evaluate_triangles(grid=N)``; polyhedra (0, 0), since their faces have no parameters."""
+
+    def __init__(self, vertices, normals, triangles, patch_ids, stats=None, uv=None):
         self.vertices = vertices
         self.normals = normals
         self.triangles = triangles
         self.patch_ids = patch_ids
+        self.uv = uv
         self.stats = dict(stats or {})
 
     def __repr__(self):
         return f"Mesh({len(self.vertices)} vertices, {len(self.triangles)} triangles)"
 
     def save(self, path):
-        """Writes .obj (text) or .ply (binary, with normals and patch ids)."""
+        """Writes .obj (text; ``vt`` lines from ``uv``) or .ply (binary, with normals, the vertex
+        properties ``u``, ``v`` and the face property ``patch_id``)."""
         path = os.fspath(path)
         _core.save_mesh(path, np.ascontiguousarray(self.vertices, dtype=np.float32),
                         None if self.normals is None else np.ascontiguousarray(self.normals, dtype=np.float32),
                         np.ascontiguousarray(self.triangles, dtype=np.int32),
-                        None if path.lower().endswith(".obj") else np.ascontiguousarray(self.patch_ids, dtype=np.int32))
+                        None if path.lower().endswith(".obj") else np.ascontiguousarray(self.patch_ids, dtype=np.int32),
+                        None if self.uv is None else np.ascontiguousarray(self.uv, dtype=np.float32))
 
     def weld(self):
-        """A copy whose vertices with bit-identical positions are merged (normals: the first)."""
+        """A copy whose vertices with bit-identical positions are merged (normals and uv: the
+        first vertex's, so on a shared patch edge the uv is the first patch's)."""
         key = np.ascontiguousarray(self.vertices).view(np.dtype((np.void, 12))).ravel()
         _, first, inverse = np.unique(key, return_index=True, return_inverse=True)
-        return Mesh(self.vertices[first], self.normals[first], inverse.astype(np.int32)[self.triangles],
-                    self.patch_ids, self.stats)
+        return Mesh(self.vertices[first], self.normals[first], inverse.reshape(-1).astype(np.int32)[self.triangles],
+                    self.patch_ids, self.stats, uv=None if self.uv is None else self.uv[first])
 
 
 def grid_triangles(N: int) -> np.ndarray:
@@ -69,6 +80,22 @@ def triangle_grid_triangles(N: int) -> np.ndarray:
     return np.concatenate(tris).astype(np.int32) if tris else np.zeros((0, 3), np.int32)
 
 
+def grid_uv(N: int) -> np.ndarray:
+    """(u, v) of the N x N tensor grid, (N*N, 2) float32, vertex i*N + j at (i/(N-1), j/(N-1))."""
+    s = np.arange(N, dtype=np.float64) / (N - 1) if N > 1 else np.zeros(1)
+    u, v = np.meshgrid(s, s, indexing="ij")
+    return np.stack([u.ravel(), v.ravel()], 1).astype(np.float32)
+
+
+def triangle_grid_uv(N: int) -> np.ndarray:
+    """Barycentric (s, t) of the triangular grid, (N(N+1)/2, 2) float32 in BezierView order:
+    row a, entry b at (b/(N-1), a/(N-1))."""
+    a = np.concatenate([np.full(N - k, k) for k in range(N)])
+    b = np.concatenate([np.arange(N - k) for k in range(N)])
+    d = float(N - 1) if N > 1 else 1.0
+    return np.stack([b / d, a / d], 1).astype(np.float32)
+
+
 def _levels(scene: Scene, bucket, level):
     """Segments per side for each patch of a bucket: `level`, else the group hint (2^N, as
     BezierView's subdivision depth), else DEFAULT_LEVEL."""
@@ -89,7 +116,7 @@ def tessellate(scene: Scene, level=None, *, dtype=np.float32, backend="cpu", thr
     from .evaluation import evaluate, evaluate_triangles
 
     t0 = time.perf_counter()
-    verts, norms, tris, pids = [], [], [], []
+    verts, norms, tris, pids, uvs = [], [], [], [], []
     nvert = 0
     eval_s = 0.0
     for b in scene.buckets:
@@ -110,6 +137,7 @@ def tessellate(scene: Scene, level=None, *, dtype=np.float32, backend="cpu", thr
             pids.append(np.repeat(b.patch_index[sel], len(local)))
             verts.append(ev.points.reshape(-1, 3))
             norms.append(ev.normals.reshape(-1, 3))
+            uvs.append(np.tile(triangle_grid_uv(N) if b.triangular else grid_uv(N), (len(sel), 1)))
             nvert += per * len(sel)
     for p in scene.polyhedra:
         if p.face_count == 0:
@@ -119,18 +147,20 @@ def tessellate(scene: Scene, level=None, *, dtype=np.float32, backend="cpu", thr
         pids.append(np.full(len(m["triangles"]), p.patch_index, dtype=np.int32))
         verts.append(m["vertices"].astype(dtype))
         norms.append(m["normals"].astype(dtype))
+        uvs.append(np.zeros((len(m["vertices"]), 2), np.float32))
         nvert += len(m["vertices"])
     if nvert > np.iinfo(np.int32).max:
         raise ValueError("the mesh would have more than 2^31 vertices; lower the level")
     if not verts:
         return Mesh(np.zeros((0, 3), dtype), np.zeros((0, 3), dtype), np.zeros((0, 3), np.int32), np.zeros(0, np.int32),
-                    {"triangles": 0, "vertices": 0})
+                    {"triangles": 0, "vertices": 0}, uv=np.zeros((0, 2), np.float32))
     mesh = Mesh(np.concatenate(verts), np.concatenate(norms), np.concatenate(tris).astype(np.int32),
-                np.concatenate(pids).astype(np.int32))
+                np.concatenate(pids).astype(np.int32), uv=np.concatenate(uvs))
     mesh.stats = {"vertices": int(len(mesh.vertices)), "triangles": int(len(mesh.triangles)),
                   "evaluate_ms": eval_s * 1e3, "total_ms": (time.perf_counter() - t0) * 1e3,
                   "level": None if level is None else int(level)}
     return mesh
 
 
-__all__ = ["Mesh", "tessellate", "grid_triangles", "triangle_grid_triangles", "DEFAULT_LEVEL"]
+__all__ = ["Mesh", "tessellate", "grid_triangles", "triangle_grid_triangles", "grid_uv", "triangle_grid_uv",
+           "DEFAULT_LEVEL"]

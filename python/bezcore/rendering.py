@@ -17,12 +17,12 @@ from .scene import Scene
 
 log = logging.getLogger("bezcore")
 
-VIEWS = ("composite", "albedo", "normal", "depth", "position", "ao", "shadow", "shadow_map")
+VIEWS = ("composite", "albedo", "normal", "depth", "position", "ao", "shadow", "shadow_map", "uv")
 MAX_SIDE = 16384
 #: At most this many pixels a frame (about 20 GiB of buffers), whatever memory is free.
 MAX_PIXELS = 2 ** 27
 #: Bytes per pixel the CPU passes hold at once (buffers in C++ plus the NumPy views of them).
-BYTES_PER_PIXEL = 176
+BYTES_PER_PIXEL = 184
 GROUND_PATCH_ID = -2
 
 #: Linear albedo per group colour index (BezierView numbers its colours; 0 is the default).
@@ -101,7 +101,8 @@ def _rgb(value, what):
 
 def ground_plane(lo, hi, scale=1.6):
     """Two triangles at the bottom of the bounds (z = lo.z), `scale` times the bounding radius
-    from the centre: vertices, normals, triangles."""
+    from the centre: vertices, normals, triangles. (Its (u, v) in a render: the square's own
+    parameters, (0, 0) at the -x -y corner, u along +x, v along +y.)"""
     c, r = bounding_sphere(lo, hi)
     s = scale * r
     z = lo[2]
@@ -199,7 +200,7 @@ def _render_eye(mesh_arrays, camera, width, height, lights, shadows, ssao, q, sp
         raise ValueError("ssao_samples must be 1..256, ssao_radius > 0, blur_radius 0..32")
     m = mesh_arrays
     return _core.render_frame(m["vertices"], m["normals"], m["triangles"], m["tri_material"], m["patch_ids"],
-                              m["materials"], int(width), int(height), view, proj, rows, specs, opts), bg
+                              m["materials"], int(width), int(height), view, proj, rows, specs, opts, m["uv"]), bg
 
 
 def _gray(x, bg, mask):
@@ -236,6 +237,11 @@ def _view_image(view, r, bg):
         else:
             g = np.zeros_like(p)
         img = (g.clip(0, 1) * 255 + 0.5).astype(np.uint8)
+    elif view == "uv":
+        # u in red, v in green (linear 0..1 to 8-bit codes), blue 0.
+        uv = np.nan_to_num(r["uv"], nan=0.0).clip(0, 1)
+        img = np.zeros(uv.shape[:2] + (3,), np.uint8)
+        img[..., :2] = (uv * 255 + 0.5).astype(np.uint8)
     elif view == "ao":
         return _gray(r["ao"] if r["ao"] is not None else np.ones(mask.shape, np.float32), bg, mask)
     elif view == "shadow":
@@ -257,8 +263,9 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
     ``camera``: a :class:`Camera` (default: ``Camera.frame(scene)``). ``lights``: a list of
     :class:`DirectionalLight` / :class:`PointLight` (default: a shadowed key light and a fill).
     ``view``: which buffer ``Frame.rgb`` shows: composite, albedo, normal, depth, position, ao,
-    shadow (visibility), shadow_map. ``anaglyph``: red-cyan stereo from two eyes. Quality
-    settings (keywords): see ``bezcore.rendering.QUALITY`` for names and defaults.
+    shadow (visibility), shadow_map, uv (the patch parameters: u in red, v in green).
+    ``anaglyph``: red-cyan stereo from two eyes. Quality settings (keywords): see
+    ``bezcore.rendering.QUALITY`` for names and defaults.
     """
     t_start = time.perf_counter()
     unknown = set(quality) - set(QUALITY)
@@ -295,6 +302,12 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
     norms = np.ascontiguousarray(mesh.normals, np.float32)
     tris = np.ascontiguousarray(mesh.triangles, np.int32)
     pids = np.ascontiguousarray(mesh.patch_ids, np.int32)
+    uv = getattr(mesh, "uv", None)
+    uv = np.zeros((len(verts), 2), np.float32) if uv is None else np.ascontiguousarray(uv, np.float32)
+    if uv.shape != (len(verts), 2):
+        raise ValueError(f"mesh.uv must be ({len(verts)}, 2), got {uv.shape}")
+    if not np.all(np.isfinite(uv)):
+        raise ValueError("mesh.uv has NaN or infinite values")
     if len(verts):
         lo, hi = verts.min(0).astype(np.float64), verts.max(0).astype(np.float64)
         if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
@@ -305,6 +318,7 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
         gv, gn, gt = ground_plane(lo, hi)
         tris = np.concatenate([tris, gt + len(verts)])
         verts, norms = np.concatenate([verts, gv]), np.concatenate([norms, gn])
+        uv = np.concatenate([uv, np.array([[0, 0], [1, 0], [1, 1], [0, 1]], np.float32)])
         pids = np.concatenate([pids, np.full(len(gt), GROUND_PATCH_ID, np.int32)])
     scene_sphere = bounding_sphere(lo, hi)
     all_sphere = scene_sphere
@@ -312,7 +326,7 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
         all_sphere = bounding_sphere(np.minimum(lo, gv.min(0)), np.maximum(hi, gv.max(0)))
     mats, tri_mat = _materials(src_scene, Mesh(verts, norms, tris, pids), q)
     arrays = {"vertices": verts, "normals": norms, "triangles": tris, "patch_ids": pids, "tri_material": tri_mat,
-              "materials": mats, "radius": scene_sphere[1]}
+              "materials": mats, "radius": scene_sphere[1], "uv": uv}
 
     if camera is None:
         camera = Camera.frame((lo, hi), aspect=width / height)
@@ -344,7 +358,7 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
 
     ao = r["ao"] if r["ao"] is not None else np.ones((height, width), np.float32)
     buffers = {"depth": r["depth"], "position": r["position"], "normal": r["normal"], "albedo": r["albedo"], "ao": ao,
-               "shadow": r["shadow"], "patch_id": r["patch_id"],
+               "shadow": r["shadow"], "patch_id": r["patch_id"], "uv": r["uv"],
                "shadow_map": r["shadow_maps"][0] if r["shadow_maps"] else None}
     stats = {"ms": ms, "total_ms": (time.perf_counter() - t_start) * 1e3, "triangles": int(len(tris)),
              "raster_triangles": int(sum(res["raster_triangles"] for res, _ in results)),

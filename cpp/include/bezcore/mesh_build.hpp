@@ -23,8 +23,10 @@ struct MeshView {
     const std::int32_t* triangles = nullptr;
     long ntris = 0;
     const std::int32_t* patch_ids = nullptr;  // optional, per triangle
+    const float* uv = nullptr;                // optional, V x 2: patch parameters
 };
-// .obj (text, "v", "vn", "f i//i") or .ply (binary little-endian, with normals and patch ids).
+// .obj (text, "v", "vt", "vn", "f i/i/i") or .ply (binary little-endian, with normals, uv as
+// vertex properties u, v, and patch ids).
 // Throws std::runtime_error naming the path when the file cannot be written.
 void save_mesh(const std::string& path, const MeshView& mesh);
 

@@ -1,5 +1,6 @@
 #include "bezcore/render/gbuffer.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -14,6 +15,7 @@ void resolve_gbuffer(const RenderJob& job, const VisibilityBuffer& vis, int thre
     out.normal.assign(3 * n, 0.0f);
     out.albedo.assign(3 * n, 0.0f);
     out.patch_id.assign(n, -1);
+    out.uv.assign(2 * n, std::numeric_limits<float>::quiet_NaN());
     out.material.assign(n, -1);
     // View-space vertices and normals, once per vertex rather than three times per pixel.
     const std::int64_t nv = static_cast<std::int64_t>(job.nvertices);
@@ -66,6 +68,23 @@ void resolve_gbuffer(const RenderJob& job, const VisibilityBuffer& vis, int thre
         out.material[p] = m;
         out.patch_id[p] = job.tri_patch[t];
         for (int j = 0; j < 3; ++j) out.albedo[3 * p + j] = job.materials[kMaterialFloats * m + j];
+        if (job.uv) {
+            // The same perspective-correct weights, clamped to the triangle's (u, v) box: the
+            // weights are convex up to rounding, so this only removes rounding excursions
+            // (a patch's (u, v) stays in [0, 1]).
+            for (int j = 0; j < 2; ++j) {
+                double a = 0, lo = 0, hi = 0;
+                for (int k = 0; k < 3; ++k) {
+                    const double c = job.uv[2 * static_cast<std::size_t>(ix[k]) + j];
+                    a += b[k] * c;
+                    lo = k ? std::min(lo, c) : c;
+                    hi = k ? std::max(hi, c) : c;
+                }
+                out.uv[2 * p + j] = static_cast<float>(std::min(std::max(a, lo), hi));
+            }
+        } else {
+            out.uv[2 * p] = out.uv[2 * p + 1] = 0.0f;
+        }
     }
     out.covered_pixels = covered;
 }

@@ -1,5 +1,5 @@
 // The G-buffer pass's resolve: visibility (triangle + weights) into view-space position and
-// normal, albedo, patch id and material per pixel.
+// normal, albedo, patch id, patch parameters (u, v) and material per pixel.
 #pragma once
 #include "bezcore/render/render_job.hpp"
 #include "bezcore/render/visibility.hpp"

@@ -41,6 +41,7 @@ constexpr int kMaterialFloats = 5;
 struct RenderJob {
     const float* vertices = nullptr;  // (V, 3) world
     const float* normals = nullptr;   // (V, 3) world, unit
+    const float* uv = nullptr;        // (V, 2) patch parameters; null: (0, 0) everywhere
     std::size_t nvertices = 0;
     const std::int32_t* triangles = nullptr;  // (T, 3)
     const std::int32_t* tri_material = nullptr;  // (T,)
@@ -78,6 +79,7 @@ struct RenderResult {
     std::vector<float> normal;    // view space, facing the camera, 3 per pixel
     std::vector<float> albedo;    // linear, 3 per pixel
     std::vector<std::int32_t> patch_id;
+    std::vector<float> uv;        // patch parameters (u, v), perspective-correct, 2 per pixel; NaN on the background
     std::vector<std::int32_t> material;
     std::vector<float> ao;        // 1 unoccluded
     std::vector<float> shadow;    // visibility of the first shadowed light: 1 lit, 0 in shadow
