@@ -159,10 +159,13 @@ def _run(a, single, triangular, degrees, grid, params, derivatives, normals, dty
     outs = _outputs(_wanted(derivatives, normals), shape, dt, out)
     be = resolve_backend(backend)
     _methods.check_request(method, precision, triangular, grid is not None, derivatives > 0 or normals)
-    meth, prec = _methods.choose(a, triangular, degrees, grid, derivatives > 0 or normals, method, precision, tol, dt.name)
+    available = be.available_methods(triangular) if hasattr(be, "available_methods") else None
+    meth, prec = _methods.choose(a, triangular, degrees, grid, derivatives > 0 or normals, method, precision, tol, dt.name,
+                                 available)
     if (meth, prec) == ("bernstein", "float64"):
         be.evaluate_arrays(a, triangular, degrees, grid or 0, params, derivatives, normals, outs, npatch, threads)
-    elif getattr(be, "name", "") == "cpu":
+    elif getattr(be, "name", "") in ("cpu", "opencl"):
+        # the OpenCL backend has the float32 methods on tensor patches; it names what it lacks
         be.evaluate_arrays(a, triangular, degrees, grid or 0, params, derivatives, normals, outs, npatch, threads,
                            method=meth, precision=prec)
     else:

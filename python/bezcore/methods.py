@@ -79,8 +79,9 @@ def error_bound(ctrl, triangular, degrees, grid, method, precision, out_dtype) -
                              "float32" if str(out_dtype) == "float32" else "float64")
 
 
-def choose(ctrl, triangular, degrees, grid, derivatives, method, precision, tol, out_dtype):
-    """(method, precision) to run."""
+def choose(ctrl, triangular, degrees, grid, derivatives, method, precision, tol, out_dtype, available=None):
+    """(method, precision) to run. ``available``: the (method, precision) pairs the backend has
+    (None: all); ``auto`` with ``tol`` chooses among those only."""
     check(method, precision)
     if tol is not None and not tol > 0:
         raise ValueError("tol must be a positive number (absolute, in scene units)")
@@ -92,11 +93,16 @@ def choose(ctrl, triangular, degrees, grid, derivatives, method, precision, tol,
     for m, p in auto_order(degrees, grid):
         if (precision is not None and p != precision) or not supports(m, triangular, bool(grid), derivatives):
             continue
+        if available is not None and (m, p) not in available:
+            continue
         b = error_bound(ctrl, triangular, degrees, grid, m, p, out_dtype)
         if b <= tol:
             return m, p
         if best is None or b < best[0]:
             best = (b, m, p)
+    if best is None:
+        raise ValueError(f"no method{'' if precision is None else ' in ' + precision} on this backend can evaluate "
+                         "what was asked; use backend='cpu'")
     hint = ("leave precision= unset" if precision is not None
             else "ask for float64 output" if str(out_dtype) == "float32" else "raise tol")
     raise ValueError(f"no method can guarantee tol={tol:g}: the smallest a-priori bound is {best[0]:.3g} "

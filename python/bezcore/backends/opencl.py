@@ -4,6 +4,10 @@ With a device that computes in float64 (PoCL does) the results are those of the 
 for bit: the kernels use the same math header (``kernels/bezier_math.h``), the same operation
 order and no contraction to fused multiply-adds. Devices without fp64 compute in float32.
 
+The float32 methods (``method="bernstein" | "decasteljau" | "horner" | "vs" | "compensated" |
+"forward"`` with ``precision="float32"``, tensor patches) run ``kernels/eval_methods.cl`` on the functions
+of ``kernels/eval_methods.h``: the CPU core's float32 bits (docs/METHODS.md, "OpenCL").
+
 >>> import bezcore
 >>> from bezcore.backends.opencl import OpenCL
 >>> ev = bezcore.evaluate(ctrl, grid=32, normals=True, backend=OpenCL(strategy="row"))  # doctest: +SKIP
@@ -41,6 +45,15 @@ _OUTPUT_ORDER = ("points", "normals", "du", "dv", "duu", "duv", "dvv")  # the ke
 _LINE = 16  # parameter points per work-item of the "row" params kernel
 _FRAME = 5  # reals per patch frame (tiny, wtiny, fallback normal)
 _KERNELS = ("frames", "grid_global", "grid_row", "params_global", "params_row")
+#: eval_methods.cl: the float32 methods on tensor patches (docs/METHODS.md, "OpenCL")
+_METHODS_FILE = "eval_methods.cl"
+_METHOD_KERNELS = ("prepare", "grid", "points")
+_METHOD_IDS = {"bernstein": 1, "decasteljau": 2, "horner": 3, "vs": 4, "compensated": 5, "forward": 6}
+_FORWARD_KERNELS = ("prepare", "fwd_cols", "fwd_rows")
+#: (method, precision) pairs the OpenCL backend evaluates; float64 Bernstein is evaluate.cl
+METHODS = (("bernstein", "float64"),) + tuple((m, "float32") for m in _METHOD_IDS)
+_STANDARD_FORM_RATIO = 1024.0  # cpp/src/standard_form.hpp: kStandardFormRatio
+_MAX_EXACT_BINOMIAL_DEGREE = 56  # cpp/src/method_eval.hpp
 _NO_BAD_PATCH = np.iinfo(np.int32).max
 _GROUP = 64  # work-items per work-group: fixed, so PoCL compiles one work-group function per kernel
 
@@ -183,7 +196,7 @@ class OpenCL:
         self.context, self.queue = self._state.context, self._state.queue
         self.max_chunk_bytes = int(max_chunk_bytes) if max_chunk_bytes else int(self.device.max_mem_alloc_size)
         self._kernel_dir = Path(kernel_dir) if kernel_dir is not None else _kernel_dir()
-        self._source = None
+        self._sources = {}  # file -> kernel source text
         self._buffers = {}  # role -> Buffer, grown on demand and reused
         self.last_profile = {}
 
@@ -192,28 +205,31 @@ class OpenCL:
                 f"strategy={self.strategy!r}, fp64={self.fp64})")
 
     # -- programs ---------------------------------------------------------------------------------
-    def _kernels(self, defines: dict) -> dict:
+    def _kernels(self, defines: dict, file: str = "evaluate.cl") -> dict:
         options = tuple(sorted(defines.items()))
-        key = (str(self._kernel_dir), options)
+        key = (str(self._kernel_dir), file, options)
         kernels = self._state.programs.get(key)
         if kernels is None:
-            kernels = self._state.programs[key] = self._build(options)
+            kernels = self._state.programs[key] = self._build(options, file)
         return kernels
 
-    def _build(self, key) -> dict:
+    def _build(self, key, file: str = "evaluate.cl") -> dict:
         cl = self._cl
         directory = self._kernel_dir
-        if self._source is None:
+        if file not in self._sources:
             try:
-                self._source = (directory / "evaluate.cl").read_text()
+                self._sources[file] = (directory / file).read_text()
             except OSError as e:
                 raise BackendError(f"cannot read the OpenCL kernel source: {e}") from e
-        source, options = self._source, [f"-D{k}={v}" for k, v in key]
+        source, options = self._sources[file], [f"-D{k}={v}" for k, v in key]
         if re.search(r"\s", str(directory)):
             source = _inline_includes(source, directory)
         else:
             options += ["-I", str(directory)]
-        if not self.fp64 and self.device.single_fp_config & cl.device_fp_config.CORRECTLY_ROUNDED_DIVIDE_SQRT:
+        # float32 work (evaluate.cl without fp64, every eval_methods.cl kernel): divisions and
+        # square roots correctly rounded, as on the CPU, where the device can
+        if (file != "evaluate.cl" or not self.fp64) and \
+                self.device.single_fp_config & cl.device_fp_config.CORRECTLY_ROUNDED_DIVIDE_SQRT:
             options.append("-cl-fp32-correctly-rounded-divide-sqrt")
         start = time.perf_counter()
         try:
@@ -221,11 +237,24 @@ class OpenCL:
                 warnings.simplefilter("ignore")  # pyopencl warns about any build log; it is logged below
                 program = cl.Program(self.context, source).build(options=options)
         except cl.Error as e:  # the message carries the compiler's build log
-            raise BackendError(f"building {directory / 'evaluate.cl'} for {self.device.name} failed "
+            raise BackendError(f"building {directory / file} for {self.device.name} failed "
                                f"(options: {' '.join(options)}):\n{e}") from e
         build_log = program.get_build_info(self.device, cl.program_build_info.LOG).strip()
-        log.debug("built evaluate.cl (%s) in %.2f s%s", " ".join(options), time.perf_counter() - start,
+        log.debug("built %s (%s) in %.2f s%s", file, " ".join(options), time.perf_counter() - start,
                   f"; build log:\n{build_log}" if build_log else "")
+        if file == _METHODS_FILE and dict(key)["METHOD"] == _METHOD_IDS["forward"]:
+            kernels = {name: cl.Kernel(program, name) for name in _FORWARD_KERNELS}
+            kernels["prepare"].set_scalar_arg_dtypes([None, np.int32, None, None, None])
+            kernels["fwd_cols"].set_scalar_arg_dtypes([None, None, np.int32, np.int32])
+            kernels["fwd_rows"].set_scalar_arg_dtypes([None, None, np.int32, np.int64, None, None, np.int32, np.int32])
+            return kernels
+        if file == _METHODS_FILE:
+            kernels = {name: cl.Kernel(program, name) for name in _METHOD_KERNELS}
+            kernels["prepare"].set_scalar_arg_dtypes([None, np.int32, None, None, None])
+            for name in _METHOD_KERNELS[1:]:
+                kernels[name].set_scalar_arg_dtypes([None, None, None, None, None, None, np.int32, np.int64, None,
+                                                     None, np.int32, np.int32])
+            return kernels
         kernels = {name: cl.Kernel(program, name) for name in _KERNELS}
         kernels["frames"].set_scalar_arg_dtypes([None, np.int32, None])
         for name in _KERNELS[1:]:
@@ -257,12 +286,174 @@ class OpenCL:
 
     # -- evaluation -------------------------------------------------------------------------------
     def evaluate_arrays(self, ctrl, triangular, degrees, grid, params, derivatives, normals, outputs,
-                        normal_patches, threads):
-        """Fills the arrays in ``outputs`` like :meth:`bezcore.backends.cpu.CPU.evaluate_arrays`."""
+                        normal_patches, threads, method="bernstein", precision="float64"):
+        """Fills the arrays in ``outputs`` like :meth:`bezcore.backends.cpu.CPU.evaluate_arrays`.
+
+        ``method``/``precision``: float64 Bernstein (evaluate.cl), or one of the float32 methods
+        of :data:`METHODS` on tensor patches (eval_methods.cl, the CPU core's bits);
+        ``ValueError`` names what is supported otherwise."""
         ctrl = np.asarray(ctrl)
         _core.check_patches(ctrl, triangular, degrees[0], degrees[1])
+        if (method, precision) == ("bernstein", "float64"):
+            with self._state.lock:
+                self._evaluate(ctrl, triangular, degrees, grid, params, derivatives, normals, outputs, normal_patches)
+            return
+        self._check_method(ctrl, triangular, degrees, grid, derivatives, normals, normal_patches, method, precision)
         with self._state.lock:
-            self._evaluate(ctrl, triangular, degrees, grid, params, derivatives, normals, outputs, normal_patches)
+            self._evaluate_method(ctrl, degrees, grid, params, derivatives, normals, outputs, method)
+
+    def available_methods(self, triangular: bool):
+        """The (method, precision) pairs this backend evaluates (``method="auto"`` with ``tol``
+        chooses among them): float64 Bernstein for every patch; the float32 methods for tensor
+        patches (forward differencing where the device has fp64 for its start tables)."""
+        if triangular:
+            return METHODS[:1]
+        return tuple(e for e in METHODS if e[0] != "forward" or _has_fp64(self.device))
+
+    @staticmethod
+    def _check_method(ctrl, triangular, degrees, grid, derivatives, normals, normal_patches, method, precision):
+        if (method, precision) not in METHODS:
+            supported = ", ".join(f"'{m}'" for m in _METHOD_IDS)
+            raise ValueError(f"the opencl backend evaluates method '{method}' in {precision} with backend='cpu' only; "
+                             f"it has 'bernstein' in float64 and {supported} in float32")
+        if triangular:
+            raise ValueError(f"the opencl backend evaluates triangular patches with method 'bernstein' in float64 only; "
+                             f"use backend='cpu' for method '{method}' in {precision}")
+        if normal_patches is not None and normals:
+            raise ValueError(f"the opencl backend takes normal_patches= with method 'bernstein' in float64 only; "
+                             f"use backend='cpu' for method '{method}' in {precision}")
+        if method in ("horner", "vs") and max(degrees) > _MAX_EXACT_BINOMIAL_DEGREE:
+            raise EvaluationError(f"method '{method}' needs exact binomials: degrees up to {_MAX_EXACT_BINOMIAL_DEGREE}")
+        if method == "forward" and grid <= 0:
+            raise ValueError("method 'forward' (forward differencing) works on uniform grids only: give grid=, not uv=")
+        if method in ("horner", "vs", "forward") and (derivatives > 0 or normals):
+            raise ValueError(f"method '{method}' computes points only; derivatives and normals need "
+                             "'bernstein', 'decasteljau' or 'compensated'")
+        if ctrl.shape[-1] == 4 and ctrl.size and method != "forward":  # forward skips it, as on the CPU
+            # the CPU core reparametrises such patches to standard form first (docs/METHODS.md)
+            w = np.abs(np.asarray(ctrl, dtype=np.float64)[:, [0, 0, -1, -1], [0, -1, 0, -1], 3])
+            lo, hi = w.min(axis=1), w.max(axis=1)
+            if np.any((lo > 0) & (hi > _STANDARD_FORM_RATIO * lo)):
+                raise ValueError("the opencl backend does not reparametrise rational patches to standard form (corner "
+                                 f"weights differing by more than {_STANDARD_FORM_RATIO:g}x): use backend='cpu' for "
+                                 f"method '{method}' in {precision}")
+
+    def _evaluate_method(self, ctrl, degrees, grid, params, derivatives, normals, outputs, method):
+        """The float32 methods of eval_methods.cl on tensor patches."""
+        cl = self._cl
+        degu, degv = int(degrees[0]), int(degrees[1])
+        npts = (degu + 1) * (degv + 1)
+        P, dim = int(ctrl.shape[0]), int(ctrl.shape[-1])
+        if ctrl.size != P * npts * dim:
+            raise ValueError("control point array does not match the degrees")
+        # Parameter triples (s, r, o) in float32, rounded as the CPU core rounds them: grids
+        # s = fl(j/(N-1)), r = fl((N-1-j)/(N-1)) from double quotients; points s = fl(u),
+        # r = 1 - s in float32; o = fl(0.5 - s) from double (the normal rule's offset).
+        if grid > 0:
+            j = np.arange(grid, dtype=np.float64)
+            s64 = j / (grid - 1) if grid > 1 else np.zeros(1)
+            r64 = (grid - 1 - j) / (grid - 1) if grid > 1 else np.ones(1)
+            upar = np.ascontiguousarray(np.stack([s64.astype(np.float32), r64.astype(np.float32),
+                                                  (0.5 - s64).astype(np.float32)], axis=1))
+            vpar = upar
+            samples, width, name = grid * grid, grid, "grid"
+        else:
+            params = np.asarray(params, dtype=np.float64)
+            samples = width = int(params.shape[0])
+            name = "points"
+
+            def triples(x):
+                s32 = x.astype(np.float32)
+                return np.ascontiguousarray(np.stack([s32, np.float32(1) - s32, (0.5 - x).astype(np.float32)], axis=1))
+
+            upar, vpar = triples(params[:, 0]), triples(params[:, 1])
+        slots = [n for n in _OUTPUT_ORDER
+                 if n == "points" or (n == "normals" and normals) or (n in ("du", "dv") and derivatives >= 1)
+                 or (n in ("duu", "duv", "dvv") and derivatives >= 2)]
+        out_dtype = _check_outputs(outputs, slots, P * samples * 3)
+        if P == 0 or samples == 0:
+            return
+        prep = np.dtype(np.float64 if _has_fp64(self.device) else np.float32)
+        forward = method == "forward"
+        if forward and prep != np.float64:
+            raise ValueError(f"method 'forward' on OpenCL needs a device with fp64 for its start tables, which "
+                             f"{self.device.name} lacks: use backend='cpu'")
+        kernels = self._kernels(dict(
+            METHOD=_METHOD_IDS[method], PREP_FP64=int(prep == np.float64),
+            OUT_T="double" if out_dtype == np.float64 else "float",
+            DEGU=degu, DEGV=degv, DIM=dim, DERIVS=derivatives, NORMALS=int(bool(normals))), _METHODS_FILE)
+        if method == "vs":
+            binom = np.concatenate([np.asarray(_core._binomials(degu)), np.asarray(_core._binomials(degv))])
+        else:
+            binom = np.zeros(degu + degv + 2)
+        binom = np.ascontiguousarray(binom.astype(np.float32))  # exact in double, rounded once (as the CPU)
+        apatch = 4 * npts * dim if method == "horner" else 0
+
+        per_patch_out = len(slots) * samples * 3 * out_dtype.itemsize
+        qpatch = grid * (degv + 1) * dim if forward else 0  # forward: the columns' values on the grid
+        per_patch_in = npts * dim * prep.itemsize + (npts * dim + _FRAME + apatch + qpatch) * 4
+        limit = min(self.max_chunk_bytes, int(self.device.max_mem_alloc_size))
+        chunk = min(P, limit // max(per_patch_out, per_patch_in),
+                    int(self.device.global_mem_size) // 2 // (per_patch_out + per_patch_in))
+        if chunk < 1:
+            raise BackendError(f"one patch's {samples} samples need {per_patch_out} bytes of device memory, more than "
+                               f"the {limit} one buffer may take here: use a smaller grid or fewer parameter points")
+        C = np.ascontiguousarray(ctrl, dtype=prep).reshape(P, -1)
+        flat_out = {n: outputs[n].reshape(P, -1) for n in slots if n in outputs}
+        bad = np.array([_NO_BAD_PATCH], dtype=np.int32)
+        try:
+            prepare = kernels["prepare"]
+            kernel = kernels["fwd_rows" if forward else name]
+            group, pgroup = self._group_size(kernel), self._group_size(prepare)
+            if forward:
+                cols = kernels["fwd_cols"]
+                cgroup = self._group_size(cols)
+                q_buf = self._buffer("m_q", chunk * qpatch * 4)
+            src_buf = self._buffer("m_src", chunk * npts * dim * prep.itemsize)
+            ctrl_buf = self._buffer("m_ctrl", chunk * npts * dim * 4)
+            frame_buf = self._buffer("m_frames", chunk * _FRAME * 4)
+            power_buf = self._buffer("m_power", chunk * apatch * 4)
+            binom_buf = self._buffer("m_binom", binom.nbytes)
+            upar_buf = self._buffer("m_upar", upar.nbytes)
+            vpar_buf = upar_buf if vpar is upar else self._buffer("m_vpar", vpar.nbytes)
+            out_buf = self._buffer("out", chunk * per_patch_out)
+            bad_buf = self._buffer("bad", 4)
+            events = {"upload": [cl.enqueue_copy(self.queue, bad_buf, bad, is_blocking=False),
+                                 cl.enqueue_copy(self.queue, binom_buf, binom, is_blocking=False),
+                                 cl.enqueue_copy(self.queue, upar_buf, upar, is_blocking=False)],
+                      "kernel": [], "download": []}
+            if vpar is not upar:
+                events["upload"].append(cl.enqueue_copy(self.queue, vpar_buf, vpar, is_blocking=False))
+            for p0 in range(0, P, chunk):
+                p1 = min(P, p0 + chunk)
+                pc = p1 - p0
+                stride = pc * samples * 3  # values per output slot in this batch
+                events["upload"].append(cl.enqueue_copy(self.queue, src_buf, C[p0:p1], is_blocking=False))
+                events["kernel"].append(prepare(self.queue, (-(-pc // pgroup) * pgroup,), (pgroup,), src_buf, pc,
+                                                ctrl_buf, frame_buf, power_buf))
+                items = -(-width * pc // group) * group
+                if forward:
+                    citems = -(-(degv + 1) * pc // cgroup) * cgroup
+                    events["kernel"].append(cols(self.queue, (citems,), (cgroup,), src_buf, q_buf, grid, pc))
+                    events["kernel"].append(kernel(self.queue, (items,), (group,), q_buf, frame_buf, grid, stride,
+                                                   out_buf, bad_buf, p0, pc))
+                else:
+                    events["kernel"].append(kernel(self.queue, (items,), (group,), ctrl_buf, frame_buf, power_buf,
+                                                   binom_buf, upar_buf, vpar_buf, width, stride, out_buf, bad_buf,
+                                                   p0, pc))
+                for q, n in enumerate(slots):
+                    if n in flat_out:
+                        events["download"].append(cl.enqueue_copy(
+                            self.queue, flat_out[n][p0:p1], out_buf, src_offset=q * stride * out_dtype.itemsize,
+                            is_blocking=False))
+            cl.enqueue_copy(self.queue, bad, bad_buf, is_blocking=True)
+            self.queue.finish()
+        except cl.Error as e:
+            raise BackendError(f"OpenCL evaluation on {self.device.name} failed: {e}") from e
+        self.last_profile = {k: sum(e.profile.end - e.profile.start for e in ev) * 1e-9 for k, ev in events.items()}
+        self.last_profile["batches"] = -(-P // chunk)
+        if bad[0] != _NO_BAD_PATCH:
+            raise EvaluationError(f"patch {bad[0]}: the rational weight vanishes at a sample point")
 
     def _evaluate(self, ctrl, triangular, degrees, grid, params, derivatives, normals, outputs, normal_patches):
         cl = self._cl
@@ -396,4 +587,4 @@ def default_opencl() -> OpenCL:
         return _default
 
 
-__all__ = ["OpenCL", "opencl_devices", "default_opencl", "STRATEGIES", "INSTALL_HINT"]
+__all__ = ["OpenCL", "opencl_devices", "default_opencl", "STRATEGIES", "METHODS", "INSTALL_HINT"]
