@@ -422,3 +422,109 @@ BZ_FN void BZ_NS(fd_step)(int n, int dim, BZ_REAL* D) {
     for (int k = 0; k < n; ++k)
         for (int c = 0; c < dim; ++c) D[k * dim + c] = D[k * dim + c] + D[(k + 1) * dim + c];
 }
+
+/* ---- triangles: Horner, Volk-Schumaker, forward differencing --------------------------------- */
+
+/* The corner (0: u, 1: v, 2: w) of the largest barycentric coordinate (ties to the first):
+ * Horner expands about it and Volk-Schumaker divides by it, so no division by a coordinate
+ * near 0 and both stay in |x| <= 1. */
+BZ_FN int BZ_NS(tri_corner)(BZ_REAL u, BZ_REAL v, BZ_REAL w) {
+    return (u >= v && u >= w) ? 0 : (v >= w ? 1 : 2);
+}
+
+/* The corner's frame, cyclic: (x0, x1, x2) = (u, v, w), (v, w, u) or (w, u, v), and control
+ * point (j, k) of that frame (exponents j of x1, k of x2) is this original index. */
+BZ_FN int BZ_NS(tri_frame_index)(int corner, int j, int k, int d) {
+    const int i = d - j - k;
+    if (corner == 0) return BZ_NS(tri_index)(j, k, d);
+    if (corner == 1) return BZ_NS(tri_index)(i, j, d); /* x0 = v: j0 = i, k0 = j */
+    return BZ_NS(tri_index)(k, i, d);                  /* x0 = w: j0 = k, k0 = i */
+}
+
+/* Power-basis coefficients of a triangle of degree d in the corner's frame:
+ * p = sum_{p+q<=d} a_pq x1^p x2^q (x0 = 1 - x1 - x2), with
+ * a_pq = C(d, p+q) C(p+q, p) sum_{k<=q} (-1)^(q-k) C(q,k) sum_{j<=p} (-1)^(p-j) C(p,j) b_jk,
+ * stored at A[tri_index(p, q, d)*dim + c]. binom: (d+1)^2 values, row r holding C(r, 0..r)
+ * at binom[r*(d+1) + i]; the multinomial is exact in double while 3^d < 2^53 (d <= 33).
+ * Done in double by the C++ core. */
+BZ_FN void BZ_NS(tri_to_power)(int d, int dim, const BZ_REAL* P, int corner, const BZ_REAL* binom, BZ_REAL* A) {
+    for (int q = 0; q <= d; ++q)
+        for (int p = 0; p + q <= d; ++p)
+            for (int c = 0; c < dim; ++c) {
+                BZ_REAL outer = (BZ_REAL)0;
+                for (int k = 0; k <= q; ++k) {
+                    BZ_REAL inner = (BZ_REAL)0;
+                    for (int j = 0; j <= p; ++j) {
+                        const BZ_REAL t = binom[p * (d + 1) + j] * P[BZ_NS(tri_frame_index)(corner, j, k, d) * dim + c];
+                        inner = ((p - j) % 2 == 0) ? inner + t : inner - t;
+                    }
+                    const BZ_REAL t = binom[q * (d + 1) + k] * inner;
+                    outer = ((q - k) % 2 == 0) ? outer + t : outer - t;
+                }
+                const BZ_REAL mult = binom[d * (d + 1) + p + q] * binom[(p + q) * (d + 1) + p];
+                A[BZ_NS(tri_index)(p, q, d) * dim + c] = mult * outer;
+            }
+}
+
+/* Nested Horner: out = sum_q x2^q (sum_p a_pq x1^p), A as from bz_tri_to_power. */
+BZ_FN void BZ_NS(tri_horner)(int d, int dim, const BZ_REAL* A, BZ_REAL x1, BZ_REAL x2, BZ_REAL* out) {
+    for (int c = 0; c < dim; ++c) {
+        BZ_REAL acc = (BZ_REAL)0;
+        for (int q = d; q >= 0; --q) {
+            BZ_REAL in = A[BZ_NS(tri_index)(d - q, q, d) * dim + c];
+            for (int p = d - q - 1; p >= 0; --p) in = in * x1 + A[BZ_NS(tri_index)(p, q, d) * dim + c];
+            acc = (q == d) ? in : acc * x2 + in;
+        }
+        out[c] = acc;
+    }
+}
+
+/* Volk-Schumaker on a triangle: with x0 the largest coordinate (the reflection: x0 >= 1/3, so
+ * t1 = x1/x0 and t2 = x2/x0 lie in [0, 1]),
+ * p = x0^d sum_k C(d,k) t2^k sum_j C(d-k,j) b_jk t1^j, nested Horner over the rows k.
+ * binom: as for bz_tri_to_power. */
+BZ_FN void BZ_NS(tri_vs)(int d, int dim, const BZ_REAL* P, const BZ_REAL* binom, BZ_REAL u, BZ_REAL v,
+                         BZ_REAL w, BZ_REAL* out) {
+    const int corner = BZ_NS(tri_corner)(u, v, w);
+    const BZ_REAL x0 = corner == 0 ? u : (corner == 1 ? v : w);
+    const BZ_REAL x1 = corner == 0 ? v : (corner == 1 ? w : u);
+    const BZ_REAL x2 = corner == 0 ? w : (corner == 1 ? u : v);
+    const BZ_REAL t1 = x1 / x0, t2 = x2 / x0;
+    BZ_REAL scale = (BZ_REAL)1;
+    for (int k = 0; k < d; ++k) scale = scale * x0;
+    for (int c = 0; c < dim; ++c) {
+        BZ_REAL acc = (BZ_REAL)0;
+        for (int k = d; k >= 0; --k) {
+            const int e = d - k;
+            BZ_REAL in = binom[e * (d + 1) + e] * P[BZ_NS(tri_frame_index)(corner, e, k, d) * dim + c];
+            for (int j = e - 1; j >= 0; --j)
+                in = in * t1 + binom[e * (d + 1) + j] * P[BZ_NS(tri_frame_index)(corner, j, k, d) * dim + c];
+            in = binom[d * (d + 1) + k] * in;
+            acc = (k == d) ? in : acc * t2 + in;
+        }
+        out[c] = acc * scale;
+    }
+}
+
+/* Control point j of the triangle restricted to the segment from barycentric A to B (degree d
+ * curve, t = 0 at A): the blossom b[A^(d-j), B^j], by d de Casteljau steps (j with B, d - j
+ * with A). Forward differencing uses it for the rows w = const of a triangular grid.
+ * W: (d+1)(d+2)/2 * dim scratch. */
+BZ_FN void BZ_NS(tri_blossom)(int d, int dim, const BZ_REAL* P, const BZ_REAL* A, const BZ_REAL* B, int j,
+                              BZ_REAL* W, BZ_REAL* out) {
+    const int npts = (d + 1) * (d + 2) / 2;
+    for (int q = 0; q < npts * dim; ++q) W[q] = P[q];
+    for (int e = d; e >= 1; --e) {
+        const BZ_REAL* X = (d - e) < j ? B : A;
+        for (int k = 0; k <= e - 1; ++k)
+            for (int jj = 0; jj <= e - 1 - k; ++jj) {
+                const int o = BZ_NS(tri_index)(jj, k, e - 1) * dim;
+                const int i0 = BZ_NS(tri_index)(jj, k, e) * dim;
+                const int i1 = BZ_NS(tri_index)(jj + 1, k, e) * dim;
+                const int i2 = BZ_NS(tri_index)(jj, k + 1, e) * dim;
+                for (int c = 0; c < dim; ++c)
+                    W[o + c] = (X[0] * W[i0 + c] + X[1] * W[i1 + c]) + X[2] * W[i2 + c];
+            }
+    }
+    for (int c = 0; c < dim; ++c) out[c] = W[c];
+}

@@ -389,8 +389,8 @@ def test_normals_and_derivatives_per_method(rng):
     for method in ("horner", "vs", "forward"):
         with pytest.raises(ValueError, match="points only"):
             bezcore.evaluate(P, grid=4, normals=True, method=method)
-    with pytest.raises(ValueError, match="triangular"):
-        bezcore.evaluate_triangles(np.zeros((1, 10, 3)), grid=3, method="horner")
+    with pytest.raises(ValueError, match="points only"):
+        bezcore.evaluate_triangles(np.zeros((1, 10, 3)), grid=3, normals=True, method="horner")
     with pytest.raises(ValueError, match="unknown method"):
         bezcore.evaluate(P, grid=3, method="magic")
     with pytest.raises(ValueError, match="precision"):
@@ -477,7 +477,6 @@ def test_auto_meets_tol_on_rational_patches_and_triangles(rng):
                 ev = bezcore.evaluate(P, uv=uv, tol=tol, precision=precision, dtype=np.float64)
                 assert np.abs(ev.points - ref).max() <= tol
                 tv = bezcore.evaluate_triangles(T, grid=9, tol=tol, precision=precision, dtype=np.float64)
-                assert tv.method in ("bernstein", "decasteljau", "compensated")
                 assert np.abs(tv.points - tref).max() <= tol
             except ValueError as exc:
                 assert precision == "float32" and tol <= 1e-5, exc  # float32 cannot promise that

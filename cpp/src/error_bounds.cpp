@@ -39,7 +39,7 @@ double method_factor(Method method, int n, double u, int grid, int m_dir, int n_
                 for (int k = 0; k <= d; ++k) { s += t; t *= 2.0 * d / (k + 1); }
                 return 2 * (steps + d + 1) * u * s;
             };
-            return dir(m_dir) + dir(n_dir);
+            return dir(m_dir) + (n_dir >= 0 ? dir(n_dir) : 0.0);
         }
         case Method::Horner: return 0;  // per patch from the power coefficients, below
     }
@@ -62,6 +62,7 @@ double error_bound(const EvalJob& job, bool triangular) {
             C[i] = job.ctrl_type == Real::F64 ? static_cast<const double*>(job.ctrl)[p * npts * dim + i]
                                               : static_cast<const float*>(job.ctrl)[p * npts * dim + i];
         if (dim == 4 && !triangular && job.method != Method::Forward) to_standard_form(C.data(), m, n);
+        if (dim == 4 && triangular && job.method != Method::Forward) tri_to_standard_form(C.data(), m);
         double mh = 0, mx = 0, wmin = INFINITY;  // max |homogeneous|, max |x/w|, min |w|
         for (long i = 0; i < npts; ++i) {
             const double w = dim == 4 ? std::fabs(C[i * dim + 3]) : 1.0;
@@ -70,7 +71,32 @@ double error_bound(const EvalJob& job, bool triangular) {
             for (int c = 0; c < 3; ++c) mx = std::max(mx, std::fabs(C[i * dim + c]) / (w > 0 ? w : 1.0));
         }
         double eh;  // bound on the error of each homogeneous component
-        if (job.method == Method::Horner) {
+        if (triangular && job.method == Method::Horner) {
+            // Nested Horner: term a_pq x1^p x2^q meets at most 2p + 2q + 2 <= 2d + 2 roundings,
+            // so gamma_{2d+2} sum |a_pq| (|x1|, |x2| <= 1), plus u sum |a_pq| for rounding the
+            // a_pq to T, worst of the three corner expansions. The conversion in double: a_pq =
+            // M_pq (2-D difference of b) with d + 3 roundings, sum_pq M_pq 2^(p+q) = 5^d.
+            const std::vector<double> A = triangle_power_coefficients(C.data(), m, dim);
+            double sa = 0;
+            for (int corner = 0; corner < 3; ++corner)
+                for (int c = 0; c < dim; ++c) {
+                    double s = 0;
+                    for (long i = 0; i < npts; ++i) s += std::fabs(A[(corner * npts + i) * dim + c]);
+                    sa = std::max(sa, s);
+                }
+            eh = (gamma(2.0 * m + 2, u) + u) * sa + gamma(m + 4.0, unit_roundoff(Real::F64)) * std::pow(5.0, m) * mh;
+        } else if (triangular && job.method == Method::VS) {
+            // t1 = x1/x0, t2 = x2/x0 in [0, 1] (x0 the largest coordinate): the term (j, k) meets
+            // the binomial products (2), Horner (2j + 2k + 2), the powers of t1, t2 (j + k) and
+            // x0^d (d): at most 4d + 4 roundings, relative to the non-negative sum, i.e. cond.
+            eh = gamma(4.0 * m + 4, u) * mh;
+        } else if (triangular && job.method == Method::Forward) {
+            // Every grid row is a degree-d curve (control points from the blossom in double:
+            // convex combinations, gamma_{3d+2}(double) max|b|) stepped by forward_curve over at
+            // most N points: the tensor's per-direction factor once.
+            eh = method_factor(job.method, m, u, job.grid, m, -1) * mh +
+                 gamma(3.0 * m + 2, unit_roundoff(Real::F64)) * mh;
+        } else if (job.method == Method::Horner) {
             // Horner's error is gamma_2n sum |a_kl|; the conversion in double adds about
             // gamma_{n+4} 3^n max|b| (double), and rounding the a_kl to T adds u sum |a_kl|.
             // The evaluator expands about the nearest corner: take the worst of the four.

@@ -42,6 +42,9 @@ using f32::tensor_eval; using f64::tensor_eval;
 using f32::tri_eval; using f64::tri_eval;
 using f32::unit_normal; using f64::unit_normal;
 using f32::vs_curve; using f64::vs_curve;
+using f32::tri_corner; using f64::tri_corner;
+using f32::tri_horner; using f64::tri_horner;
+using f32::tri_vs; using f64::tri_vs;
 }  // namespace ops
 
 std::vector<double> power_coefficients(const double* C, int m, int n, int dim) {
@@ -54,6 +57,23 @@ std::vector<double> power_coefficients(const double* C, int m, int n, int dim) {
     for (int b = 0; b <= n; ++b)
         f64::to_power(m, dim, R.data() + b * dim, (n + 1) * dim, bm.data(), A.data() + b * dim, (n + 1) * dim);
     return A;
+}
+
+std::vector<double> triangle_power_coefficients(const double* C, int d, int dim) {
+    const std::vector<double> bt = binomial_table(d);
+    const std::size_t npts = static_cast<std::size_t>(d + 1) * (d + 2) / 2 * dim;
+    std::vector<double> A(3 * npts);
+    for (int corner = 0; corner < 3; ++corner) f64::tri_to_power(d, dim, C, corner, bt.data(), A.data() + corner * npts);
+    return A;
+}
+
+std::vector<double> triangle_row_curve(const double* C, int d, int dim, int a, int N) {
+    // Row a of the grid: w = a/(N-1) from (1-w, 0, w) (t = 0) to (0, 1-w, w) (t = 1).
+    const double w = grid_s(a, N), r = grid_r(a, N);
+    const double A[3] = {r, 0.0, w}, B[3] = {0.0, r, w};
+    std::vector<double> W(static_cast<std::size_t>(d + 1) * (d + 2) / 2 * dim), Q(static_cast<std::size_t>(d + 1) * dim);
+    for (int j = 0; j <= d; ++j) f64::tri_blossom(d, dim, C, A, B, j, W.data(), Q.data() + j * dim);
+    return Q;
 }
 
 std::vector<double> binomial_table(int n) {
@@ -138,6 +158,7 @@ struct PatchData {
     std::vector<T> scratch, scratch2;
     std::vector<T> rows, grid_rows;     // stage-1 blocks: one sample, every grid column
     StandardForm sf;
+    TriStandardForm tsf;
     T tiny = 0, wtiny = 0, fallback[3] = {0, 0, 1};
 };
 
@@ -189,6 +210,8 @@ void prepare_patch(const Ctx& x, long p, PatchData<T>& d) {
     load_double(job, job.ctrl, p * npts * dim, npts * dim, d.Cd.data());
     d.sf = StandardForm();
     if (dim == 4 && !x.triangular && job.method != Method::Forward) d.sf = to_standard_form(d.Cd.data(), m, n);
+    d.tsf = TriStandardForm();
+    if (dim == 4 && x.triangular && job.method != Method::Forward) d.tsf = tri_to_standard_form(d.Cd.data(), m);
     const long k[4] = {0, x.triangular ? m : static_cast<long>(m) * (n + 1), x.triangular ? npts - 1 : n, npts - 1};
     double f[5];
     f64::patch_frame(static_cast<int>(npts), dim, d.Cd.data(), int(k[0]), int(k[1]), int(k[2]), int(k[3]), f);
@@ -203,7 +226,18 @@ void prepare_patch(const Ctx& x, long p, PatchData<T>& d) {
         load_double(job, job.normal_ctrl, p * nn * 3, nn * 3, tmp.data());
         d.nctrl.assign(tmp.begin(), tmp.end());
     }
-    if (job.method == Method::Horner) {
+    if (x.triangular && job.method == Method::Horner) {
+        // Power basis in double with exact binomials and multinomials, about each corner in
+        // its cyclic frame (bz_tri_to_power); triangle_patch expands about the corner of the
+        // largest barycentric coordinate, so |x1|, |x2| <= 1/2 and the corners are exact.
+        const std::vector<double> A = triangle_power_coefficients(d.Cd.data(), m, dim);
+        d.A.assign(A.begin(), A.end());
+    }
+    if (x.triangular && job.method == Method::VS) {
+        const std::vector<double> bt = binomial_table(m);
+        d.binu.assign(bt.begin(), bt.end());
+    }
+    if (!x.triangular && job.method == Method::Horner) {
         // Power basis in double with exact binomials, about s = 0 and (reflected) about s = 1 in
         // each direction: set fu*2 + fv expands in u (or 1 - u when fu) and v (or 1 - v when fv),
         // so |s| <= 1/2 in Horner and both ends reproduce the corner points exactly.
@@ -219,7 +253,7 @@ void prepare_patch(const Ctx& x, long p, PatchData<T>& d) {
                 std::copy(A.begin(), A.end(), d.A.begin() + (fu * 2 + fv) * npts * dim);
             }
     }
-    if (job.method == Method::VS) {
+    if (!x.triangular && job.method == Method::VS) {
         const std::vector<double> bm = binomial_table(m), bn = binomial_table(n);
         d.binu.assign(bm.end() - (m + 1), bm.end());
         d.binv.assign(bn.end() - (n + 1), bn.end());
@@ -423,12 +457,27 @@ void triangle_patch(const Ctx& x, long p, PatchData<T>& d) {
             } else {
                 ud = job.params[3 * k]; vd = job.params[3 * k + 1]; wd = job.params[3 * k + 2];
             }
+            TriMapped tm{};
+            if (d.tsf.active) {
+                tm = tri_map_param(ud, vd, wd, d.tsf);
+                ud = tm.u; vd = tm.v; wd = tm.w;
+            }
             const T u = static_cast<T>(ud), v = static_cast<T>(vd), w = static_cast<T>(wd);
             T h[24], e[18], nn[3], pt[4];
             auto derivs = [&](int nd, T* hh) { ops::tri_eval(deg, dim, d.C.data(), u, v, w, nd, d.scratch.data(), hh); };
             if (job.method == Method::Bernstein || need > 0) derivs(need, h);
             if (job.method == Method::DeCasteljau) {
                 ops::dc_triangle(deg, dim, d.C.data(), u, v, w, d.scratch2.data(), pt);
+                for (int c = 0; c < dim; ++c) h[c] = pt[c];
+            } else if (job.method == Method::Horner) {
+                const int corner = ops::tri_corner(u, v, w);
+                const T x1 = corner == 0 ? v : (corner == 1 ? w : u);
+                const T x2 = corner == 0 ? w : (corner == 1 ? u : v);
+                const std::size_t np = static_cast<std::size_t>(deg + 1) * (deg + 2) / 2 * dim;
+                ops::tri_horner(deg, dim, d.A.data() + corner * np, x1, x2, pt);
+                for (int c = 0; c < dim; ++c) h[c] = pt[c];
+            } else if (job.method == Method::VS) {
+                ops::tri_vs(deg, dim, d.C.data(), d.binu.data(), u, v, w, pt);
                 for (int c = 0; c < dim; ++c) h[c] = pt[c];
             } else if (job.method == Method::Compensated) {
                 const std::size_t np = static_cast<std::size_t>(deg + 1) * (deg + 2) / 2 * dim;
@@ -439,6 +488,12 @@ void triangle_patch(const Ctx& x, long p, PatchData<T>& d) {
                 long expected = -1;
                 x.bad->compare_exchange_strong(expected, p);
                 return;
+            }
+            if (d.tsf.active && need > 0) {
+                double ed[18];
+                std::copy(e, e + 18, ed);
+                tri_chain_rule(ed, need, tm);
+                for (int i = 0; i < 18; ++i) e[i] = static_cast<T>(ed[i]);
             }
             const long idx = p * x.per + k;
             store_all<T, OutT>(job, idx, e);
@@ -468,6 +523,31 @@ void triangle_patch(const Ctx& x, long p, PatchData<T>& d) {
     }
 }
 
+// Forward differencing on the triangular grid: row a (w = a/(N-1), N - a points, BezierView
+// order) is the degree-d curve from (1-w, 0, w) to (0, 1-w, w), whose control points come from
+// the blossom in double (bz_tri_blossom); forward_curve steps it, two-sided. Points only.
+template <typename T, typename OutT>
+void triangle_forward_patch(const Ctx& x, long p, PatchData<T>& d) {
+    const EvalJob& job = *x.job;
+    const int deg = job.degu, dim = job.dim, N = job.grid;
+    prepare_patch(x, p, d);
+    std::vector<T> row(static_cast<std::size_t>(N) * dim);
+    long k = 0;
+    for (int a = 0; a < N; ++a) {
+        const std::vector<double> Q = triangle_row_curve(d.Cd.data(), deg, dim, a, N);
+        forward_curve<T>(deg, dim, Q.data(), dim, N - a, true, row.data());
+        for (int b = 0; b < N - a; ++b, ++k) {
+            T e[18];
+            if (!ops::project(dim, 0, d.wtiny, row.data() + b * dim, e)) {
+                long expected = -1;
+                x.bad->compare_exchange_strong(expected, p);
+                return;
+            }
+            store_all<T, OutT>(job, p * x.per + k, e);
+        }
+    }
+}
+
 template <typename T, typename OutT>
 void run_range(const Ctx& x, long p0, long p1) {
     const EvalJob& job = *x.job;
@@ -482,7 +562,8 @@ void run_range(const Ctx& x, long p0, long p1) {
     d.rows.resize(5 * static_cast<std::size_t>(m + 1) * 4 + 8);
     d.scratch2.resize(std::max<std::size_t>(static_cast<std::size_t>(f64::comp_tensor_scratch(m, n, 4)), 2 * tri * 4) + 8);
     for (long p = p0; p < p1 && x.bad->load() < 0; ++p) {
-        if (x.triangular) triangle_patch<T, OutT>(x, p, d);
+        if (x.triangular && job.method == Method::Forward) triangle_forward_patch<T, OutT>(x, p, d);
+        else if (x.triangular) triangle_patch<T, OutT>(x, p, d);
         else if (job.method == Method::Forward) tensor_forward_patch<T, OutT>(x, p, d);
         else tensor_patch<T, OutT>(x, p, d);
     }
@@ -491,9 +572,9 @@ void run_range(const Ctx& x, long p0, long p1) {
 void check_supported(const EvalJob& job, bool triangular, int need) {
     auto fail = [](const std::string& s) { throw EvaluationError(s); };
     const std::string name = method_name(job.method);
-    if (triangular && !(job.method == Method::Bernstein || job.method == Method::DeCasteljau ||
-                        job.method == Method::Compensated))
-        fail("method '" + name + "' is not available for triangular patches; use 'bernstein', 'decasteljau' or 'compensated'");
+    if (triangular && job.method == Method::Horner && job.degu > kMaxTriangleHornerDegree)
+        fail("method 'horner' on triangles needs exact multinomials: degrees up to " +
+             std::to_string(kMaxTriangleHornerDegree));
     const bool derivs_ok = job.method == Method::Bernstein || job.method == Method::DeCasteljau ||
                            job.method == Method::Compensated;
     if (need > 0 && !derivs_ok)

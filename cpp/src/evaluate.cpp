@@ -103,12 +103,14 @@ void check_weights(const EvalJob& job, bool triangular) {
     }
 }
 
-// Rational tensor patches whose corner weights differ by more than kStandardFormRatio go the
+// Rational patches (tensor or triangular) whose corner weights differ by more than kStandardFormRatio go the
 // per-point way, reparametrised to standard form (standard_form.hpp).
-bool huge_weight_ratio(const EvalJob& job) {
+bool huge_weight_ratio(const EvalJob& job, bool triangular) {
     if (job.dim != 4) return false;
-    const long npts = static_cast<long>(job.degu + 1) * (job.degv + 1);
-    const long corner[4] = {0, job.degv, static_cast<long>(job.degu) * (job.degv + 1), npts - 1};
+    const long npts = triangular ? static_cast<long>(job.degu + 1) * (job.degu + 2) / 2
+                                 : static_cast<long>(job.degu + 1) * (job.degv + 1);
+    const long corner[4] = {0, triangular ? job.degu : job.degv,
+                            triangular ? npts - 1 : static_cast<long>(job.degu) * (job.degv + 1), npts - 1};
     for (long p = 0; p < job.patches; ++p) {
         double lo = INFINITY, hi = 0;
         for (long k : corner) {
@@ -125,7 +127,7 @@ void run(const EvalJob& job, bool triangular) {
     check_job(job, triangular);
     if (job.patches == 0 || samples_per_patch(job, triangular) == 0) return;
     check_weights(job, triangular);
-    if (job.method != Method::Bernstein || job.precision != Real::F64 || (!triangular && huge_weight_ratio(job))) {
+    if (job.method != Method::Bernstein || job.precision != Real::F64 || huge_weight_ratio(job, triangular)) {
         // Every other method and precision: per point in eval_methods.cpp.
         evaluate_with_method(job, triangular, job.threads > 0 ? job.threads : default_threads());
         return;

@@ -15,6 +15,17 @@ void evaluate_with_method(const EvalJob& job, bool triangular, int threads);
 // as the (n+1)^2 table bz_to_power reads.
 std::vector<double> binomial_table(int n);
 constexpr int kMaxExactBinomialDegree = 56;
+// Triangles' Horner conversion multiplies two binomials (a multinomial <= 3^d): exact in
+// double while 3^d < 2^53.
+constexpr int kMaxTriangleHornerDegree = 33;
+
+// Power-basis coefficients of a triangle C (degree d, BezierView order, double) about each
+// corner in its cyclic frame (bz_tri_to_power): 3 sets of (d+1)(d+2)/2 * dim values.
+std::vector<double> triangle_power_coefficients(const double* C, int d, int dim);
+
+// Bernstein control points ((d+1) * dim, double) of row a of an N-point triangular grid
+// (w = a/(N-1)), from (1-w, 0, w) to (0, 1-w, w).
+std::vector<double> triangle_row_curve(const double* C, int d, int dim, int a, int N);
 
 // Power-basis coefficients A[(k*(n+1) + l)*dim + c] of a tensor patch C (row-major, double).
 std::vector<double> power_coefficients(const double* C, int m, int n, int dim);

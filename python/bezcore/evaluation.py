@@ -116,8 +116,8 @@ def evaluate_triangles(ctrl, grid: Optional[int] = None, bary=None, *, derivativ
                        tol: Optional[float] = None) -> Evaluation:
     """Evaluates triangular patches ``(P, (d+1)(d+2)/2, 3|4)`` (BezierView order) on ``grid=N``
     (N points per side) or at barycentric ``bary=(K, 3)`` (or (K, 2): v, w with u = 1 - v - w).
-    ``method``/``precision``/``tol`` as for :func:`evaluate`; triangles have "bernstein",
-    "decasteljau" and "compensated"."""
+    ``method``/``precision``/``tol`` as for :func:`evaluate`, every method included ("horner",
+    "vs" and "forward" compute points only; "forward" needs ``grid=``)."""
     a, single = _prepare_ctrl(ctrl, 2, "ctrl")
     d = triangle_degree(a.shape[1])
     if bary is not None:

@@ -11,7 +11,7 @@ from . import _core
 
 METHODS = ("bernstein", "decasteljau", "horner", "vs", "forward", "compensated")
 PRECISIONS = ("float32", "float64")
-TRIANGLE_METHODS = ("bernstein", "decasteljau", "compensated")
+TRIANGLE_METHODS = METHODS
 DERIVATIVE_METHODS = ("bernstein", "decasteljau", "compensated")
 
 # Fastest first (benchmarks/RESULTS.md, "Speed against accuracy"): the SIMD float64 Bernstein
