@@ -200,6 +200,39 @@ BZ_FN int BZ_NS(tensor_scratch)(int m, int n, int dim) {
     return 3 * (m + 1) + 3 * (n + 1) + 3 * (m + 1) * dim;
 }
 
+/* The two stages of bz_tensor_eval, separately callable so that a grid contracts the rows once
+ * per column (and gets the same bits). Stage 1: the rows with the
+ * v basis (Bv0..Bv2 from bz_bernstein) into R0..R2, (m+1)*dim each. */
+BZ_FN void BZ_NS(bern_tensor_rows)(int m, int n, int dim, const BZ_REAL* P, const BZ_REAL* Bv0,
+                                   const BZ_REAL* Bv1, const BZ_REAL* Bv2, int nderiv,
+                                   BZ_REAL* R0, BZ_REAL* R1, BZ_REAL* R2) {
+    for (int a = 0; a <= m; ++a)
+        for (int c = 0; c < dim; ++c) {
+            const BZ_REAL* row = P + a * (n + 1) * dim + c;
+            R0[a * dim + c] = BZ_NS(sym_dot)(n, row, dim, Bv0, 1);
+            if (nderiv >= 1) R1[a * dim + c] = BZ_NS(sym_dot)(n, row, dim, Bv1, 1);
+            if (nderiv >= 2) R2[a * dim + c] = BZ_NS(sym_dot)(n, row, dim, Bv2, 1);
+        }
+}
+
+/* Stage 2: the rows with the u basis; output blocks as bz_tensor_eval. */
+BZ_FN void BZ_NS(bern_tensor_cols)(int m, int dim, const BZ_REAL* R0, const BZ_REAL* R1, const BZ_REAL* R2,
+                                   const BZ_REAL* Bu0, const BZ_REAL* Bu1, const BZ_REAL* Bu2, int nderiv,
+                                   BZ_REAL* out) {
+    for (int c = 0; c < dim; ++c) {
+        out[c] = BZ_NS(sym_dot)(m, R0 + c, dim, Bu0, 1);
+        if (nderiv >= 1) {
+            out[dim + c] = BZ_NS(sym_dot)(m, R0 + c, dim, Bu1, 1);
+            out[2 * dim + c] = BZ_NS(sym_dot)(m, R1 + c, dim, Bu0, 1);
+        }
+        if (nderiv >= 2) {
+            out[3 * dim + c] = BZ_NS(sym_dot)(m, R0 + c, dim, Bu2, 1);
+            out[4 * dim + c] = BZ_NS(sym_dot)(m, R1 + c, dim, Bu1, 1);
+            out[5 * dim + c] = BZ_NS(sym_dot)(m, R2 + c, dim, Bu0, 1);
+        }
+    }
+}
+
 /* Point and partial derivatives of a tensor-product patch of degree (m, n) with row-major
  * control points P[(a*(n+1) + b)*dim + c] at (u, v), given as (su, ru) and (sv, rv) with
  * r = 1 - s. Separable: first the rows are contracted with the v basis (R_a), then the R_a with
@@ -218,25 +251,8 @@ BZ_FN void BZ_NS(tensor_eval)(int m, int n, int dim, const BZ_REAL* P, BZ_REAL s
     BZ_REAL* R2 = R1 + (m + 1) * dim;
     BZ_NS(bernstein)(m, su, ru, nderiv, Bu0, Bu1, Bu2);
     BZ_NS(bernstein)(n, sv, rv, nderiv, Bv0, Bv1, Bv2);
-    for (int a = 0; a <= m; ++a)
-        for (int c = 0; c < dim; ++c) {
-            const BZ_REAL* row = P + a * (n + 1) * dim + c;
-            R0[a * dim + c] = BZ_NS(sym_dot)(n, row, dim, Bv0, 1);
-            if (nderiv >= 1) R1[a * dim + c] = BZ_NS(sym_dot)(n, row, dim, Bv1, 1);
-            if (nderiv >= 2) R2[a * dim + c] = BZ_NS(sym_dot)(n, row, dim, Bv2, 1);
-        }
-    for (int c = 0; c < dim; ++c) {
-        out[c] = BZ_NS(sym_dot)(m, R0 + c, dim, Bu0, 1);
-        if (nderiv >= 1) {
-            out[dim + c] = BZ_NS(sym_dot)(m, R0 + c, dim, Bu1, 1);
-            out[2 * dim + c] = BZ_NS(sym_dot)(m, R1 + c, dim, Bu0, 1);
-        }
-        if (nderiv >= 2) {
-            out[3 * dim + c] = BZ_NS(sym_dot)(m, R0 + c, dim, Bu2, 1);
-            out[4 * dim + c] = BZ_NS(sym_dot)(m, R1 + c, dim, Bu1, 1);
-            out[5 * dim + c] = BZ_NS(sym_dot)(m, R2 + c, dim, Bu0, 1);
-        }
-    }
+    BZ_NS(bern_tensor_rows)(m, n, dim, P, Bv0, Bv1, Bv2, nderiv, R0, R1, R2);
+    BZ_NS(bern_tensor_cols)(m, dim, R0, R1, R2, Bu0, Bu1, Bu2, nderiv, out);
 }
 
 /* Point and partial derivatives of a triangular patch of degree d (BezierView order, dim

@@ -100,39 +100,6 @@ BZ_FN void BZ_NS(dc_tensor)(int m, int n, int dim, const BZ_REAL* P, BZ_REAL su,
     BZ_NS(dc_tensor_cols)(m, dim, R0, R1, R2, su, ru, nderiv, W, t, out);
 }
 
-/* bz_tensor_eval (bezier_math.h) in its two stages, so that a grid contracts the rows once per
- * column: the same operations in the same order, so the same bits. Stage 1: the rows with the
- * v basis (Bv0..Bv2 from bz_bernstein) into R0..R2, (m+1)*dim each. */
-BZ_FN void BZ_NS(bern_tensor_rows)(int m, int n, int dim, const BZ_REAL* P, const BZ_REAL* Bv0,
-                                   const BZ_REAL* Bv1, const BZ_REAL* Bv2, int nderiv,
-                                   BZ_REAL* R0, BZ_REAL* R1, BZ_REAL* R2) {
-    for (int a = 0; a <= m; ++a)
-        for (int c = 0; c < dim; ++c) {
-            const BZ_REAL* row = P + a * (n + 1) * dim + c;
-            R0[a * dim + c] = BZ_NS(sym_dot)(n, row, dim, Bv0, 1);
-            if (nderiv >= 1) R1[a * dim + c] = BZ_NS(sym_dot)(n, row, dim, Bv1, 1);
-            if (nderiv >= 2) R2[a * dim + c] = BZ_NS(sym_dot)(n, row, dim, Bv2, 1);
-        }
-}
-
-/* Stage 2: the rows with the u basis; output blocks as bz_tensor_eval. */
-BZ_FN void BZ_NS(bern_tensor_cols)(int m, int dim, const BZ_REAL* R0, const BZ_REAL* R1, const BZ_REAL* R2,
-                                   const BZ_REAL* Bu0, const BZ_REAL* Bu1, const BZ_REAL* Bu2, int nderiv,
-                                   BZ_REAL* out) {
-    for (int c = 0; c < dim; ++c) {
-        out[c] = BZ_NS(sym_dot)(m, R0 + c, dim, Bu0, 1);
-        if (nderiv >= 1) {
-            out[dim + c] = BZ_NS(sym_dot)(m, R0 + c, dim, Bu1, 1);
-            out[2 * dim + c] = BZ_NS(sym_dot)(m, R1 + c, dim, Bu0, 1);
-        }
-        if (nderiv >= 2) {
-            out[3 * dim + c] = BZ_NS(sym_dot)(m, R0 + c, dim, Bu2, 1);
-            out[4 * dim + c] = BZ_NS(sym_dot)(m, R1 + c, dim, Bu1, 1);
-            out[5 * dim + c] = BZ_NS(sym_dot)(m, R2 + c, dim, Bu0, 1);
-        }
-    }
-}
-
 /* Triangular patch of degree d (BezierView order) at barycentric (u, v, w): the point only.
  * b^(e-1)_ijk = u b^e_(i+1)jk + v b^e_i(j+1)k + w b^e_ij(k+1), in place (every write lands at
  * or before the reads still to come). W: scratch of (d+1)(d+2)/2 * dim values. */
