@@ -12,11 +12,9 @@
 #include "bezcore/eval_methods.hpp"
 #include "bezcore/errors.hpp"
 #include "eval_plan.hpp"
+#include "patch_threads.hpp"
 #include "standard_form.hpp"
 
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 namespace bezcore {
 
@@ -607,21 +605,7 @@ void evaluate_with_method(const EvalJob& job, bool triangular, int threads) {
         else if (o32) run_range<double, float>(x, p0, p1);
         else run_range<double, double>(x, p0, p1);
     };
-    const long P = job.patches;
-    if (threads <= 1 || P == 1) {
-        range(0, P);
-    } else {
-#pragma omp parallel num_threads(threads)
-        {
-#ifdef _OPENMP
-            const int t = omp_get_thread_num(), T = omp_get_num_threads();
-#else
-            const int t = 0, T = 1;
-#endif
-            const long p0 = P * t / T, p1 = P * (t + 1) / T;
-            if (p1 > p0) range(p0, p1);
-        }
-    }
+    for_patch_blocks(job.patches, threads, range);
     if (bad.load() >= 0)
         throw EvaluationError("patch " + std::to_string(bad.load()) + ": the rational weight vanishes at a sample point");
 }

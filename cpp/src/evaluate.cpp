@@ -15,11 +15,9 @@
 #include "method_eval.hpp"
 #include "standard_form.hpp"
 #include "eval_plan.hpp"
+#include "patch_threads.hpp"
 #include "weight_sign.hpp"
 
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 namespace bezcore {
 
@@ -148,22 +146,7 @@ void run(const EvalJob& job, bool triangular) {
         default: fn = triangular ? isa_scalar::triangle_range : isa_scalar::tensor_range; break;
     }
     const int threads = job.threads > 0 ? job.threads : default_threads();
-    const long P = job.patches;
-    if (threads <= 1 || P == 1) {
-        fn(plan, 0, P);
-    } else {
-        // Contiguous equal blocks of patches per thread: static, so deterministic placement.
-#pragma omp parallel num_threads(threads)
-        {
-#ifdef _OPENMP
-            const int t = omp_get_thread_num(), T = omp_get_num_threads();
-#else
-            const int t = 0, T = 1;
-#endif
-            const long p0 = P * t / T, p1 = P * (t + 1) / T;
-            if (p1 > p0) fn(plan, p0, p1);
-        }
-    }
+    for_patch_blocks(job.patches, threads, [&](long p0, long p1) { fn(plan, p0, p1); });
     long bad = plan.bad_weight.load();
     if (bad >= 0)
         throw EvaluationError("patch " + std::to_string(bad) +
