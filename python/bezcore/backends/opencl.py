@@ -338,6 +338,22 @@ class OpenCL:
                                  f"weights differing by more than {_STANDARD_FORM_RATIO:g}x): use backend='cpu' for "
                                  f"method '{method}' in {precision}")
 
+    def _download(self, events, slots, flat_out, out_buf, p0, p1, stride, out_dtype):
+        """Queues the copies of patches [p0, p1) of every requested output slot."""
+        cl = _import_pyopencl()
+        for q, n in enumerate(slots):
+            if n in flat_out:
+                events["download"].append(cl.enqueue_copy(
+                    self.queue, flat_out[n][p0:p1], out_buf, src_offset=q * stride * out_dtype.itemsize,
+                    is_blocking=False))
+
+    def _finish(self, events, bad, batches):
+        """Records the profile of the finished call and reports a vanishing weight."""
+        self.last_profile = {k: sum(e.profile.end - e.profile.start for e in ev) * 1e-9 for k, ev in events.items()}
+        self.last_profile["batches"] = batches
+        if bad[0] != _NO_BAD_PATCH:
+            raise EvaluationError(f"patch {bad[0]}: the rational weight vanishes at a sample point")
+
     def _evaluate_method(self, ctrl, degrees, grid, params, derivatives, normals, outputs, method):
         """The float32 methods of eval_methods.cl on tensor patches."""
         cl = self._cl
@@ -441,19 +457,12 @@ class OpenCL:
                     events["kernel"].append(kernel(self.queue, (items,), (group,), ctrl_buf, frame_buf, power_buf,
                                                    binom_buf, upar_buf, vpar_buf, width, stride, out_buf, bad_buf,
                                                    p0, pc))
-                for q, n in enumerate(slots):
-                    if n in flat_out:
-                        events["download"].append(cl.enqueue_copy(
-                            self.queue, flat_out[n][p0:p1], out_buf, src_offset=q * stride * out_dtype.itemsize,
-                            is_blocking=False))
+                self._download(events, slots, flat_out, out_buf, p0, p1, stride, out_dtype)
             cl.enqueue_copy(self.queue, bad, bad_buf, is_blocking=True)
             self.queue.finish()
         except cl.Error as e:
             raise BackendError(f"OpenCL evaluation on {self.device.name} failed: {e}") from e
-        self.last_profile = {k: sum(e.profile.end - e.profile.start for e in ev) * 1e-9 for k, ev in events.items()}
-        self.last_profile["batches"] = -(-P // chunk)
-        if bad[0] != _NO_BAD_PATCH:
-            raise EvaluationError(f"patch {bad[0]}: the rational weight vanishes at a sample point")
+        self._finish(events, bad, -(-P // chunk))
 
     def _evaluate(self, ctrl, triangular, degrees, grid, params, derivatives, normals, outputs, normal_patches):
         cl = self._cl
@@ -541,19 +550,12 @@ class OpenCL:
                 items = -(-width * pc // group) * group
                 events["kernel"].append(kernel(self.queue, (items,), (group,), ctrl_buf, nctrl_buf, frame_buf,
                                                params_buf, count, stride, out_buf, bad_buf, p0, pc))
-                for q, n in enumerate(slots):
-                    if n in flat_out:
-                        events["download"].append(cl.enqueue_copy(
-                            self.queue, flat_out[n][p0:p1], out_buf, src_offset=q * stride * out_dtype.itemsize,
-                            is_blocking=False))
+                self._download(events, slots, flat_out, out_buf, p0, p1, stride, out_dtype)
             cl.enqueue_copy(self.queue, bad, bad_buf, is_blocking=True)
             self.queue.finish()
         except cl.Error as e:
             raise BackendError(f"OpenCL evaluation on {self.device.name} failed: {e}") from e
-        self.last_profile = {k: sum(e.profile.end - e.profile.start for e in ev) * 1e-9 for k, ev in events.items()}
-        self.last_profile["batches"] = -(-P // chunk)
-        if bad[0] != _NO_BAD_PATCH:
-            raise EvaluationError(f"patch {bad[0]}: the rational weight vanishes at a sample point")
+        self._finish(events, bad, -(-P // chunk))
 
 
 def _check_outputs(outputs, slots, size):
