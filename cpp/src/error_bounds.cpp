@@ -101,13 +101,9 @@ double error_bound(const EvalJob& job, bool triangular) {
             // gamma_{n+4} 3^n max|b| (double), and rounding the a_kl to T adds u sum |a_kl|.
             // The evaluator expands about the nearest corner: take the worst of the four.
             double sa = 0;
-            std::vector<double> F(npts * dim);
             for (int fu = 0; fu < 2; ++fu)
                 for (int fv = 0; fv < 2; ++fv) {
-                    for (int a = 0; a <= m; ++a)
-                        for (int b = 0; b <= n; ++b)
-                            for (int c = 0; c < dim; ++c)
-                                F[(a * (n + 1) + b) * dim + c] = C[((fu ? m - a : a) * (n + 1) + (fv ? n - b : b)) * dim + c];
+                    const std::vector<double> F = flipped_net(C.data(), m, n, dim, fu, fv);
                     const std::vector<double> A = power_coefficients(F.data(), m, n, dim);
                     for (int c = 0; c < dim; ++c) {
                         double s = 0;

@@ -23,6 +23,7 @@ namespace ops {
 using f32::bern_tensor_cols; using f64::bern_tensor_cols;
 using f32::bern_tensor_rows; using f64::bern_tensor_rows;
 using f32::bernstein; using f64::bernstein;
+using f32::pn_normal; using f64::pn_normal;
 using f32::comp_curve; using f64::comp_curve;
 using f32::comp_triangle; using f64::comp_triangle;
 using f32::cross; using f64::cross;
@@ -44,6 +45,15 @@ using f32::tri_corner; using f64::tri_corner;
 using f32::tri_horner; using f64::tri_horner;
 using f32::tri_vs; using f64::tri_vs;
 }  // namespace ops
+
+std::vector<double> flipped_net(const double* C, int m, int n, int dim, bool fu, bool fv) {
+    std::vector<double> F(static_cast<std::size_t>(m + 1) * (n + 1) * dim);
+    for (int a = 0; a <= m; ++a)
+        for (int b = 0; b <= n; ++b)
+            for (int c = 0; c < dim; ++c)
+                F[(a * (n + 1) + b) * dim + c] = C[((fu ? m - a : a) * (n + 1) + (fv ? n - b : b)) * dim + c];
+    return F;
+}
 
 std::vector<double> power_coefficients(const double* C, int m, int n, int dim) {
     // First every row (v), then every column (u), in double with exact binomials.
@@ -240,13 +250,9 @@ void prepare_patch(const Ctx& x, long p, PatchData<T>& d) {
         // each direction: set fu*2 + fv expands in u (or 1 - u when fu) and v (or 1 - v when fv),
         // so |s| <= 1/2 in Horner and both ends reproduce the corner points exactly.
         d.A.resize(4 * npts * dim);
-        std::vector<double> F(npts * dim);
         for (int fu = 0; fu < 2; ++fu)
             for (int fv = 0; fv < 2; ++fv) {
-                for (int a = 0; a <= m; ++a)
-                    for (int b = 0; b <= n; ++b)
-                        for (int c = 0; c < dim; ++c)
-                            F[(a * (n + 1) + b) * dim + c] = d.Cd[((fu ? m - a : a) * (n + 1) + (fv ? n - b : b)) * dim + c];
+                const std::vector<double> F = flipped_net(d.Cd.data(), m, n, dim, fu, fv);
                 const std::vector<double> A = power_coefficients(F.data(), m, n, dim);
                 std::copy(A.begin(), A.end(), d.A.begin() + (fu * 2 + fv) * npts * dim);
             }
@@ -386,10 +392,7 @@ void tensor_patch(const Ctx& x, long p, PatchData<T>& d) {
         if (!d.nctrl.empty()) {
             ops::tensor_eval(job.ndegu, job.ndegv, 3, d.nctrl.data(), static_cast<T>(q[0]), static_cast<T>(q[1]),
                              static_cast<T>(q[2]), static_cast<T>(q[3]), 0, d.scratch.data(), nn);
-            T len2 = ops::dot3(nn, nn);
-            if (len2 > 0) {
-                const T inv = static_cast<T>(1) / std::sqrt(len2);
-                for (int c = 0; c < 3; ++c) nn[c] = nn[c] * inv;
+            if (ops::pn_normal(nn)) {  // else a zero PN normal: the surface normal below
                 store3<OutT>(job.out.normals, idx, nn);
                 continue;
             }
@@ -498,10 +501,7 @@ void triangle_patch(const Ctx& x, long p, PatchData<T>& d) {
             if (!job.out.normals) continue;
             if (!d.nctrl.empty()) {
                 ops::tri_eval(job.ndegu, 3, d.nctrl.data(), u, v, w, 0, d.scratch.data(), nn);
-                T len2 = ops::dot3(nn, nn);
-                if (len2 > 0) {
-                    const T inv = static_cast<T>(1) / std::sqrt(len2);
-                    for (int c = 0; c < 3; ++c) nn[c] = nn[c] * inv;
+                if (ops::pn_normal(nn)) {  // else a zero PN normal: the surface normal below
                     store3<OutT>(job.out.normals, idx, nn);
                     continue;
                 }

@@ -27,6 +27,10 @@ std::vector<double> triangle_power_coefficients(const double* C, int d, int dim)
 // (w = a/(N-1)), from (1-w, 0, w) to (0, 1-w, w).
 std::vector<double> triangle_row_curve(const double* C, int d, int dim, int a, int N);
 
+// The net of a tensor patch C (row-major, double) mirrored in u when fu and in v when fv:
+// Horner expands about the corner nearest the point, so each corner gets its own net.
+std::vector<double> flipped_net(const double* C, int m, int n, int dim, bool fu, bool fv);
+
 // Power-basis coefficients A[(k*(n+1) + l)*dim + c] of a tensor patch C (row-major, double).
 std::vector<double> power_coefficients(const double* C, int m, int n, int dim);
 
