@@ -43,6 +43,10 @@ add_library(bezcore_core STATIC
   cpp/src/render/ssao.cpp
   cpp/src/render/composite.cpp
   cpp/src/render/render_frame.cpp
+  cpp/src/tess/net_bounds.cpp
+  cpp/src/tess/stitch.cpp
+  cpp/src/tess/patch_cull.cpp
+  cpp/src/tess/adaptive_tessellation.cpp
 )
 target_include_directories(bezcore_core PUBLIC cpp/include kernels)
 target_link_libraries(bezcore_core PUBLIC glm::glm)

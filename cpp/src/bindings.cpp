@@ -6,6 +6,7 @@
 
 #include <stdexcept>
 
+#include "bezcore/adaptive_tessellation.hpp"
 #include "bezcore/cpu_features.hpp"
 #include "bezcore/errors.hpp"
 #include "bezcore/evaluate.hpp"
@@ -483,6 +484,82 @@ py::dict render_frame_py(const py::array& vertices, const py::array& normals, co
     return out;
 }
 
+// One bucket tessellated adaptively. `camera`: None (world tolerance) or a dict with
+// world_to_view, world_to_clip (4x4), near, f_px, tan_x, tan_y, tolerance_px, eye.
+py::dict tessellate_adaptive_py(const py::array& ctrl, bool triangular, int degu, int degv,
+                                const py::object& normal_ctrl, int ndegu, int ndegv, const py::object& camera,
+                                double tolerance, int max_level, bool cull_frustum, bool cull_backface, int threads) {
+    auto c = py::array_t<double, py::array::c_style>::ensure(ctrl);
+    if (!c) throw std::invalid_argument("control points must be a float64 array");
+    EvalJob shape = job_for(c, triangular, degu, degv);
+    TessBatch batch;
+    batch.ctrl = c.data();
+    batch.patches = shape.patches;
+    batch.degu = degu;
+    batch.degv = triangular ? degu : degv;
+    batch.dim = shape.dim;
+    batch.triangular = triangular;
+    py::array_t<double, py::array::c_style> nc;
+    if (!normal_ctrl.is_none()) {
+        nc = py::array_t<double, py::array::c_style>::ensure(normal_ctrl);
+        if (!nc) throw std::invalid_argument("normal patches must be a float64 array");
+        const long nn = triangular ? static_cast<long>(ndegu + 1) * (ndegu + 2) / 2 : static_cast<long>(ndegu + 1) * (ndegv + 1);
+        if (static_cast<long>(nc.size()) != batch.patches * nn * 3)
+            throw std::invalid_argument("normal patch array does not match its degrees");
+        batch.normal_ctrl = nc.data();
+        batch.ndegu = ndegu;
+        batch.ndegv = triangular ? ndegu : ndegv;
+    }
+    TessView view;
+    if (!camera.is_none()) {
+        py::dict cam = camera.cast<py::dict>();
+        view.has_camera = true;
+        auto mat = [&](const char* key, double* out) {
+            auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(cam[key]);
+            if (!a || a.size() != 16) throw std::invalid_argument(std::string(key) + " must be a 4x4 matrix");
+            for (int i = 0; i < 16; ++i) out[i] = a.data()[i];
+        };
+        mat("world_to_view", view.world_to_view);
+        mat("world_to_clip", view.world_to_clip);
+        view.near = cam["near"].cast<double>();
+        view.f_px = cam["f_px"].cast<double>();
+        view.tan_x = cam["tan_x"].cast<double>();
+        view.tan_y = cam["tan_y"].cast<double>();
+        view.tolerance_px = cam["tolerance_px"].cast<double>();
+        auto eye = cam["eye"].cast<std::vector<double>>();
+        if (eye.size() != 3) throw std::invalid_argument("eye must have 3 components");
+        for (int i = 0; i < 3; ++i) view.eye[i] = eye[i];
+    } else {
+        view.tolerance_world = tolerance;
+    }
+    TessOptions opt;
+    opt.max_level = max_level;
+    opt.cull_frustum = cull_frustum;
+    opt.cull_backface = cull_backface;
+    opt.threads = threads;
+    TessResult r;
+    {
+        py::gil_scoped_release release;
+        r = tessellate_adaptive(batch, view, opt);
+    }
+    const py::ssize_t V = static_cast<py::ssize_t>(r.vertices.size() / 3), T = static_cast<py::ssize_t>(r.patch.size());
+    const py::ssize_t P = static_cast<py::ssize_t>(batch.patches);
+    py::dict d;
+    d["vertices"] = to_numpy(std::move(r.vertices), {V, 3});
+    d["normals"] = to_numpy(std::move(r.normals), {V, 3});
+    d["uv"] = to_numpy(std::move(r.uv), {V, 2});
+    d["triangles"] = to_numpy(std::move(r.triangles), {T, 3});
+    d["patch"] = to_numpy(std::move(r.patch), {T});
+    d["edge_levels"] = to_numpy(std::move(r.edge_levels), {P, 4});
+    d["interior_levels"] = to_numpy(std::move(r.interior_levels), {P, 2});
+    d["culled_frustum"] = r.culled_frustum;
+    d["culled_backface"] = r.culled_backface;
+    d["near_clamped"] = r.near_clamped;
+    d["capped"] = r.capped;
+    d["max_level"] = r.max_level_used;
+    return d;
+}
+
 py::array_t<std::int32_t> raster_coverage_py(const py::array& xy, int width, int height, int threads) {
     auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(xy);
     if (!a || a.ndim() != 3 || a.shape(1) != 3 || a.shape(2) != 2)
@@ -536,6 +613,10 @@ PYBIND11_MODULE(_core, m) {
           py::arg("tri_material"), py::arg("tri_patch"), py::arg("materials"), py::arg("width"), py::arg("height"),
           py::arg("view"), py::arg("proj"), py::arg("lights"), py::arg("shadows"), py::arg("options"),
           py::arg("uv") = py::none());
+    m.def("tessellate_adaptive", &tessellate_adaptive_py, py::arg("ctrl"), py::arg("triangular"), py::arg("degu"),
+          py::arg("degv"), py::arg("normal_ctrl"), py::arg("ndegu"), py::arg("ndegv"), py::arg("camera"),
+          py::arg("tolerance"), py::arg("max_level"), py::arg("cull_frustum"), py::arg("cull_backface"),
+          py::arg("threads"));
     m.def("raster_coverage", &raster_coverage_py, py::arg("triangles"), py::arg("width"), py::arg("height"),
           py::arg("threads"));
 }

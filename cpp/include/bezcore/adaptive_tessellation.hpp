@@ -1,0 +1,65 @@
+// Adaptive, crack-free tessellation of a batch of patches (one bucket: one kind and degree) for
+// a view: per-edge levels from the edges' own control points, interior levels from the whole
+// net, interiors stitched to their edges without T-junctions, patches culled off-screen (and
+// back-facing, when asked). docs/TESSELLATION.md has the bounds and the stitching rule.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+namespace bezcore {
+
+// What the error tolerance is measured against.
+struct TessView {
+    // Screen mode (has_camera): world -> view (the camera looks down -z) and world -> clip
+    // (reversed z, infinite far), both row-major for column vectors, and the near-plane distance.
+    bool has_camera = false;
+    double world_to_view[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+    double world_to_clip[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+    double near = 0;
+    // The focal length in pixels and the tangents of the half angles. A displacement e at view
+    // depth z and direction (x/z, y/z) = (a, b) moves its projection by at most
+    // e * f_px * sqrt(1 + a^2 + b^2) / z pixels; a, b are bounded over each hull (at most the
+    // tangents, since only points on screen matter).
+    double f_px = 1, tan_x = 1, tan_y = 1;
+    double tolerance_px = 0.5;
+    // World mode (!has_camera): the tolerance in scene units.
+    double tolerance_world = 0;
+    double eye[3] = {0, 0, 0};  // for back-face culling
+};
+
+struct TessOptions {
+    int max_level = 256;          // segments per edge / interior direction at most
+    bool cull_frustum = true;     // patches outside one frustum plane give no triangles
+    bool cull_backface = false;   // patches facing away everywhere give no triangles
+    int threads = 0;              // 0: the current default
+};
+
+// One bucket of patches, control points in float64 (P x points x dim, dim 4 = homogeneous).
+struct TessBatch {
+    const double* ctrl = nullptr;
+    long patches = 0;
+    int degu = 0, degv = 0;  // triangles: degu = total degree
+    int dim = 3;
+    bool triangular = false;
+    const double* normal_ctrl = nullptr;  // PN kinds: the normal patches (dim 3)
+    int ndegu = 0, ndegv = 0;
+};
+
+struct TessResult {
+    std::vector<float> vertices, normals, uv;  // V x 3, V x 3, V x 2 (tensor (u, v); triangles (s, t))
+    std::vector<std::int32_t> triangles;       // T x 3, counter-clockwise about S_u x S_v
+    std::vector<std::int32_t> patch;           // T: the patch's index in the batch
+    // Per patch: levels of the edges (tensor: v=0, u=1, v=1, u=0; triangles: w=0, u=0, v=0, -1)
+    // and of the interior (u, v; triangles: N, N); 0 everywhere for a culled patch.
+    std::vector<std::int32_t> edge_levels, interior_levels;  // P x 4, P x 2
+    long culled_frustum = 0, culled_backface = 0;
+    long near_clamped = 0;  // patches whose control hull reaches the near plane (depth clamped)
+    long capped = 0;        // patches where some level hit max_level
+    int max_level_used = 0;
+};
+
+// Throws EvaluationError for bad patches (as evaluate does) and std::invalid_argument for bad
+// options.
+TessResult tessellate_adaptive(const TessBatch& batch, const TessView& view, const TessOptions& options);
+
+}  // namespace bezcore

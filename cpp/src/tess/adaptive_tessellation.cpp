@@ -1,0 +1,308 @@
+// The adaptive tessellation driver (adaptive_tessellation.hpp): per patch, cull, choose levels,
+// stitch the topology, evaluate; patches run on threads in static blocks and are gathered in
+// patch order, so the mesh does not depend on the thread count.
+#include "bezcore/adaptive_tessellation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "../patch_threads.hpp"
+#include "bezcore/bezier_math.hpp"
+#include "bezcore/cpu_features.hpp"
+#include "bezcore/errors.hpp"
+#include "bezcore/evaluate.hpp"
+#include "net_bounds.hpp"
+#include "patch_cull.hpp"
+#include "stitch.hpp"
+
+namespace bezcore {
+namespace {
+
+using tess::NetPoint;
+
+// Levels of a patch whose bounds do not exist (a weight <= 0): a fixed, documented fallback.
+constexpr long kUnboundedLevel = 32;
+
+struct PatchOut {
+    std::vector<float> vertices, normals, uv;
+    std::vector<std::int32_t> triangles;
+    long edge[4] = {0, 0, 0, 0}, interior[2] = {0, 0};
+    bool culled_frustum = false, culled_backface = false, near_clamped = false, capped = false;
+};
+
+// Index lists of the control points on each side, in the side's own direction (stitch.hpp).
+std::vector<int> side_indices(const TessBatch& b, int side) {
+    std::vector<int> idx;
+    if (b.triangular) {
+        const int d = b.degu;
+        for (int k = 0; k <= d; ++k) {
+            if (side == 0) idx.push_back(f64::tri_index(k, 0, d));
+            else if (side == 1) idx.push_back(f64::tri_index(d - k, k, d));
+            else idx.push_back(f64::tri_index(0, k, d));
+        }
+        return idx;
+    }
+    const int m = b.degu, n = b.degv;
+    if (side == 0 || side == 2)
+        for (int a = 0; a <= m; ++a) idx.push_back(a * (n + 1) + (side == 0 ? 0 : n));
+    else
+        for (int c = 0; c <= n; ++c) idx.push_back((side == 3 ? 0 : m) * (n + 1) + c);
+    return idx;
+}
+
+class Tessellator {
+public:
+    Tessellator(const TessBatch& b, const TessView& v, const TessOptions& o) : batch(b), view(v), opt(o) {
+        npts = b.triangular ? (b.degu + 1) * (b.degu + 2) / 2 : (b.degu + 1) * (b.degv + 1);
+        nnpts = b.triangular ? (b.ndegu + 1) * (b.ndegu + 2) / 2 : (b.ndegu + 1) * (b.ndegv + 1);
+        for (int s = 0; s < (b.triangular ? 3 : 4); ++s) sides.push_back(side_indices(b, s));
+    }
+
+    void run(long p, PatchOut& out) const {
+        const double* ctrl = batch.ctrl + static_cast<long>(p) * npts * batch.dim;
+        std::vector<NetPoint> net(npts);
+        for (int i = 0; i < npts; ++i) {
+            const double w = batch.dim == 4 ? ctrl[i * 4 + 3] : 1.0;
+            for (int c = 0; c < 3; ++c) net[i].x[c] = ctrl[i * batch.dim + c] / w;
+            net[i].w = w;
+        }
+        normalise_weight_sign(net);
+        if (view.has_camera && opt.cull_frustum && tess::outside_frustum(net.data(), npts, view.world_to_clip)) {
+            out.culled_frustum = true;
+            return;
+        }
+        if (view.has_camera && opt.cull_backface &&
+            tess::faces_away(net.data(), batch.degu, batch.degv, batch.triangular, view.eye)) {
+            out.culled_backface = true;
+            return;
+        }
+        const int nsides = batch.triangular ? 3 : 4;
+        bool collapsed[4] = {false, false, false, false};
+        for (int s = 0; s < nsides; ++s) {
+            std::vector<NetPoint> edge;
+            for (int i : sides[s]) edge.push_back(net[i]);
+            collapsed[s] = is_point(edge);
+            const tess::CurveBounds cb = tess::curve_bounds(edge.data(), static_cast<int>(edge.size()) - 1);
+            out.edge[s] = cb.ok ? clamp_level(tess::curve_level(cb.second, tolerance(edge, out)), out) : kUnboundedLevel;
+        }
+        tess::SurfaceBounds sb = batch.triangular ? tess::triangle_bounds(net.data(), batch.degu)
+                                                  : tess::tensor_bounds(net.data(), batch.degu, batch.degv);
+        const double eps = tolerance(net, out);
+        long nu = kUnboundedLevel, nv = kUnboundedLevel;
+        if (sb.ok) {
+            if (batch.triangular) nu = nv = clamp_level(tess::triangle_level(sb, eps), out);
+            else {
+                tess::tensor_levels(sb, eps, opt.max_level, &nu, &nv);
+                nu = clamp_level(nu, out);
+                nv = clamp_level(nv, out);
+            }
+        }
+        // A side collapsed to a point (the teapot's lid and bottom) takes the interior level
+        // across it: its vertices all coincide, so no neighbour can see a T-junction, and the
+        // cells next to it stay grid cells, which the cell bound covers (a fan would not be).
+        for (int s = 0; s < nsides; ++s)
+            if (collapsed[s]) out.edge[s] = batch.triangular ? nu : ((s == 0 || s == 2) ? nu : nv);
+        tess::LocalMesh local;
+        if (batch.triangular) {
+            tess::stitch_triangle(out.edge, nu, local);
+            out.interior[0] = out.interior[1] = std::max({nu, out.edge[0], out.edge[1], out.edge[2]});
+        } else {
+            tess::stitch_tensor(out.edge, nu, nv, local);
+            out.interior[0] = std::max({nu, out.edge[0], out.edge[2]});
+            out.interior[1] = std::max({nv, out.edge[1], out.edge[3]});
+        }
+        evaluate_patch(p, ctrl, local, out);
+    }
+
+private:
+    const TessBatch& batch;
+    const TessView& view;
+    const TessOptions& opt;
+    int npts = 0, nnpts = 0;
+    std::vector<std::vector<int>> sides;
+
+    // Every point of the side is the same point (bit for bit).
+    static bool is_point(const std::vector<NetPoint>& e) {
+        for (const NetPoint& q : e)
+            for (int c = 0; c < 3; ++c)
+                if (q.x[c] != e[0].x[c]) return false;
+        return true;
+    }
+
+    // All-negative weights describe the same surface as their negatives.
+    static void normalise_weight_sign(std::vector<NetPoint>& net) {
+        if (std::all_of(net.begin(), net.end(), [](const NetPoint& q) { return q.w < 0; }))
+            for (NetPoint& q : net) q.w = -q.w;
+    }
+
+    // The world-space tolerance for points inside the hull of `pts`: from the nearest depth
+    // (clamped to the near plane) in screen mode.
+    double tolerance(const std::vector<NetPoint>& pts, PatchOut& out) const {
+        if (!view.has_camera) return view.tolerance_world;
+        const double* V = view.world_to_view;
+        double zmin = INFINITY, a = 0, b = 0;
+        for (const NetPoint& q : pts) {
+            const double x = V[0] * q.x[0] + V[1] * q.x[1] + V[2] * q.x[2] + V[3];
+            const double y = V[4] * q.x[0] + V[5] * q.x[1] + V[6] * q.x[2] + V[7];
+            const double z = -(V[8] * q.x[0] + V[9] * q.x[1] + V[10] * q.x[2] + V[11]);
+            zmin = std::min(zmin, z);
+            // x / z is linear-fractional, so over the hull (z > 0) its extremes are at vertices
+            if (z > 0) {
+                a = std::max(a, std::fabs(x / z));
+                b = std::max(b, std::fabs(y / z));
+            }
+        }
+        if (!(zmin >= view.near)) {
+            zmin = view.near;
+            a = b = INFINITY;
+            out.near_clamped = true;
+        }
+        a = std::min(a, view.tan_x);
+        b = std::min(b, view.tan_y);
+        return view.tolerance_px * zmin / (view.f_px * std::sqrt(1 + a * a + b * b));
+    }
+
+    long clamp_level(long level, PatchOut& out) const {
+        if (level <= 0 || level > opt.max_level) {
+            out.capped = true;
+            return opt.max_level;
+        }
+        return level;
+    }
+
+    void evaluate_patch(long p, const double* ctrl, const tess::LocalMesh& local, PatchOut& out) const {
+        const long V = static_cast<long>(local.verts.size());
+        std::vector<double> params(static_cast<std::size_t>(V) * (batch.triangular ? 3 : 2));
+        for (long i = 0; i < V; ++i) {
+            const tess::LocalVertex& lv = local.verts[i];
+            if (batch.triangular)
+                for (int c = 0; c < 3; ++c) params[i * 3 + c] = lv.bary[c];
+            else {
+                params[i * 2] = lv.p[0];
+                params[i * 2 + 1] = lv.p[1];
+            }
+        }
+        out.vertices.resize(V * 3);
+        out.normals.resize(V * 3);
+        EvalJob job;
+        job.ctrl = ctrl;
+        job.ctrl_type = Real::F64;
+        job.patches = 1;
+        job.degu = batch.degu;
+        job.degv = batch.triangular ? batch.degu : batch.degv;
+        job.dim = batch.dim;
+        job.params = params.data();
+        job.nparams = V;
+        job.normals = true;
+        job.out_type = Real::F32;
+        job.out.points = out.vertices.data();
+        job.out.normals = out.normals.data();
+        job.threads = 1;
+        if (batch.normal_ctrl) {
+            job.normal_ctrl = batch.normal_ctrl + p * nnpts * 3;
+            job.ndegu = batch.ndegu;
+            job.ndegv = batch.triangular ? batch.ndegu : batch.ndegv;
+        }
+        if (batch.triangular) evaluate_triangles(job);
+        else evaluate_tensor(job);
+        // Side vertices from the side's own curve at (k / E, (E - k) / E): the neighbour across
+        // the side computes the same bits (bz_sym_dot is reversal-invariant).
+        std::vector<double> curve, scratch(std::max(batch.degu, batch.degv) + 1);
+        for (long i = 0; i < V; ++i) {
+            const tess::LocalVertex& lv = local.verts[i];
+            if (lv.side < 0) continue;
+            const std::vector<int>& idx = sides[lv.side];
+            curve.resize(idx.size() * batch.dim);
+            for (std::size_t j = 0; j < idx.size(); ++j)
+                for (int c = 0; c < batch.dim; ++c) curve[j * batch.dim + c] = ctrl[idx[j] * batch.dim + c];
+            double h[4];
+            const double s = static_cast<double>(lv.k) / lv.E, r = static_cast<double>(lv.E - lv.k) / lv.E;
+            f64::curve_eval(static_cast<int>(idx.size()) - 1, batch.dim, curve.data(), batch.dim, s, r, scratch.data(), h);
+            for (int c = 0; c < 3; ++c)
+                out.vertices[i * 3 + c] = static_cast<float>(batch.dim == 4 ? h[c] / h[3] : h[c]);
+        }
+        out.uv.resize(V * 2);
+        for (long i = 0; i < V; ++i)
+            for (int c = 0; c < 2; ++c) out.uv[i * 2 + c] = static_cast<float>(local.verts[i].p[c]);
+        out.triangles.assign(local.tris.begin(), local.tris.end());
+    }
+};
+
+}  // namespace
+
+TessResult tessellate_adaptive(const TessBatch& batch, const TessView& view, const TessOptions& opt) {
+    if (opt.max_level < 1 || opt.max_level > 4096) throw std::invalid_argument("max_level must be between 1 and 4096");
+    if (view.has_camera) {
+        if (!(view.tolerance_px > 0) || !std::isfinite(view.tolerance_px))
+            throw std::invalid_argument("tolerance_px must be a positive number");
+        if (!(view.near > 0) || !(view.f_px > 0) || !(view.tan_x > 0) || !(view.tan_y > 0))
+            throw std::invalid_argument("bad camera: near, f_px and the half-angle tangents must be positive");
+    } else if (!(view.tolerance_world > 0) || !std::isfinite(view.tolerance_world)) {
+        throw std::invalid_argument("tolerance must be a positive number");
+    }
+    TessResult res;
+    const long P = batch.patches;
+    res.edge_levels.assign(P * 4, 0);
+    res.interior_levels.assign(P * 2, 0);
+    if (P == 0) return res;
+    // The checks evaluate makes (degrees, weights), once for the batch, with patch numbers.
+    EvalJob check;
+    check.ctrl = batch.ctrl;
+    check.ctrl_type = Real::F64;
+    check.patches = P;
+    check.degu = batch.degu;
+    check.degv = batch.triangular ? batch.degu : batch.degv;
+    check.dim = batch.dim;
+    check.grid = 2;
+    check_evaluation(check, batch.triangular);
+
+    Tessellator t(batch, view, opt);
+    std::vector<PatchOut> outs(P);
+    std::vector<std::string> errors(P);
+    const int threads = opt.threads > 0 ? opt.threads : default_threads();
+    for_patch_blocks(P, threads, [&](long p0, long p1) {
+        for (long p = p0; p < p1; ++p) {
+            try {
+                t.run(p, outs[p]);
+            } catch (const std::exception& e) {
+                errors[p] = e.what();
+            }
+        }
+    });
+    for (long p = 0; p < P; ++p)
+        if (!errors[p].empty()) throw EvaluationError("patch " + std::to_string(p) + ": " + errors[p]);
+
+    long nv = 0, nt = 0;
+    for (const PatchOut& o : outs) {
+        nv += static_cast<long>(o.vertices.size() / 3);
+        nt += static_cast<long>(o.triangles.size() / 3);
+    }
+    if (nv > INT32_MAX) throw std::length_error("the mesh would have more than 2^31 vertices; raise the tolerance");
+    res.vertices.reserve(nv * 3);
+    res.normals.reserve(nv * 3);
+    res.uv.reserve(nv * 2);
+    res.triangles.reserve(nt * 3);
+    res.patch.reserve(nt);
+    for (long p = 0; p < P; ++p) {
+        const PatchOut& o = outs[p];
+        const std::int32_t base = static_cast<std::int32_t>(res.vertices.size() / 3);
+        res.vertices.insert(res.vertices.end(), o.vertices.begin(), o.vertices.end());
+        res.normals.insert(res.normals.end(), o.normals.begin(), o.normals.end());
+        res.uv.insert(res.uv.end(), o.uv.begin(), o.uv.end());
+        for (std::int32_t i : o.triangles) res.triangles.push_back(base + i);
+        res.patch.insert(res.patch.end(), o.triangles.size() / 3, static_cast<std::int32_t>(p));
+        for (int s = 0; s < 4; ++s) res.edge_levels[p * 4 + s] = static_cast<std::int32_t>(o.edge[s]);
+        if (batch.triangular) res.edge_levels[p * 4 + 3] = -1;
+        for (int s = 0; s < 2; ++s) res.interior_levels[p * 2 + s] = static_cast<std::int32_t>(o.interior[s]);
+        res.culled_frustum += o.culled_frustum;
+        res.culled_backface += o.culled_backface;
+        res.near_clamped += o.near_clamped;
+        res.capped += o.capped;
+        for (int s = 0; s < 2; ++s) res.max_level_used = std::max(res.max_level_used, static_cast<int>(o.interior[s]));
+    }
+    return res;
+}
+
+}  // namespace bezcore

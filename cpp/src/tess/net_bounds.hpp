@@ -1,0 +1,50 @@
+// Internal: a-priori bounds on the derivatives of a Bezier curve or patch from its control net,
+// and the tessellation levels they imply (docs/TESSELLATION.md).
+//
+// Rational nets are handled through f = S - c = Q / w with Q the net w_i (X_i - c), c the centre
+// of the net's box: |f| <= R (the net's radius about c), |f'| <= (|Q'| + |w'| R) / w_min and
+// |f''| <= (|Q''| + 2 |w'| |f'| + |w''| R) / w_min, each |Q^(k)| bounded by the degree factor
+// times the largest k-th difference of the net. Polynomial nets (w = 1) reduce to Wang's bounds.
+// Every formula is symmetric under reversing the net, so the two patches on a shared edge
+// compute the same bits.
+#pragma once
+
+namespace bezcore::tess {
+
+// A control point as a Euclidean point and its weight (1 for polynomial nets).
+struct NetPoint {
+    double x[3];
+    double w;
+};
+
+// Bounds over the whole parameter domain. Curve and tensor nets are cut into 4 (x 4) pieces (de
+// Casteljau at 1/2, twice per direction) and the pieces' bounds combined: much tighter. `ok` is false when some weight is not positive (the
+// convex-hull argument behind the bounds needs positive weights).
+struct CurveBounds {
+    bool ok = true;
+    double second = 0;  // sup |C''|
+};
+struct SurfaceBounds {
+    bool ok = true;
+    double uu = 0, uv = 0, vv = 0;  // sup |S_uu|, |S_uv|, |S_vv| (triangles: s, t)
+};
+
+// Curve of degree n: points P[0..n].
+CurveBounds curve_bounds(const NetPoint* P, int n);
+// Tensor patch of degree (m, n), row-major P[a * (n + 1) + b].
+SurfaceBounds tensor_bounds(const NetPoint* P, int m, int n);
+// Triangular patch of degree d in BezierView order (tri_index).
+SurfaceBounds triangle_bounds(const NetPoint* P, int d);
+
+// Segments that keep the chords of a curve with sup |C''| = second within eps (Wang):
+// ceil(sqrt(second / (8 eps))), at least 1. Returns 0 when no finite level exists.
+long curve_level(double second, double eps);
+// Levels (Nu, Nv) with the fewest cells whose grid triangles stay within eps by the cell bound
+// (1/8)(h_u^2 M_uu + 2 h_u h_v M_uv + h_v^2 M_vv) (Filip, Magedson and Markot), h = 1 / N.
+void tensor_levels(const SurfaceBounds& b, double eps, long max_level, long* nu, long* nv);
+// Level N of a triangle grid (right isosceles cells of legs 1/N in (s, t)):
+// error <= (1/2) r^2 sup|D^2 S[d, d]| with r^2 = h^2 / 2 the squared circumradius, and
+// sup|D^2 S[d, d]| <= max(M_ss, M_tt) + M_st for unit d.
+long triangle_level(const SurfaceBounds& b, double eps);
+
+}  // namespace bezcore::tess

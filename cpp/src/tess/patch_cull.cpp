@@ -1,0 +1,140 @@
+// Frustum and back-face culling of patches from their control nets (patch_cull.hpp).
+#include "patch_cull.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "bezcore/bezier_math.hpp"
+
+namespace bezcore::tess {
+namespace {
+
+bool positive_weights(const NetPoint* P, int count) {
+    for (int i = 0; i < count; ++i)
+        if (!(P[i].w > 0)) return false;
+    return true;
+}
+
+double binomial(int n, int k) {
+    double r = 1;
+    for (int i = 1; i <= k; ++i) r = r * (n - k + i) / i;
+    return r;
+}
+
+// A scalar polynomial in Bernstein form: tensor (a+1) x (b+1) coefficients, or triangular of
+// degree a ((a+1)(a+2)/2 coefficients in tri_index order).
+struct Poly {
+    int a = 0, b = 0;
+    std::vector<double> c;
+};
+
+// h += sign * f * g, all tensor; h has degree (f.a + g.a, f.b + g.b).
+void add_product_tensor(Poly& h, const Poly& f, const Poly& g, double sign) {
+    for (int i = 0; i <= f.a; ++i)
+        for (int j = 0; j <= f.b; ++j)
+            for (int k = 0; k <= g.a; ++k)
+                for (int l = 0; l <= g.b; ++l) {
+                    const double wu = binomial(f.a, i) * binomial(g.a, k) / binomial(h.a, i + k);
+                    const double wv = binomial(f.b, j) * binomial(g.b, l) / binomial(h.b, j + l);
+                    h.c[(i + k) * (h.b + 1) + (j + l)] += sign * wu * wv * f.c[i * (f.b + 1) + j] * g.c[k * (g.b + 1) + l];
+                }
+}
+
+// Multinomial d! / (i! j! k!) with i = d - j - k.
+double multinomial(int d, int j, int k) { return binomial(d, j) * binomial(d - j, k); }
+
+void add_product_triangle(Poly& h, const Poly& f, const Poly& g, double sign) {
+    for (int k1 = 0; k1 <= f.a; ++k1)
+        for (int j1 = 0; j1 + k1 <= f.a; ++j1)
+            for (int k2 = 0; k2 <= g.a; ++k2)
+                for (int j2 = 0; j2 + k2 <= g.a; ++j2) {
+                    const double wgt = multinomial(f.a, j1, k1) * multinomial(g.a, j2, k2) /
+                                       multinomial(h.a, j1 + j2, k1 + k2);
+                    h.c[f64::tri_index(j1 + j2, k1 + k2, h.a)] +=
+                        sign * wgt * f.c[f64::tri_index(j1, k1, f.a)] * g.c[f64::tri_index(j2, k2, g.a)];
+                }
+}
+
+}  // namespace
+
+bool outside_frustum(const NetPoint* P, int count, const double* M) {
+    if (!positive_weights(P, count)) return false;
+    // planes in clip space: w + x, w - x, w + y, w - y, w - z (all >= 0 inside)
+    bool out[5] = {true, true, true, true, true};
+    for (int i = 0; i < count; ++i) {
+        double c[4];
+        for (int r = 0; r < 4; ++r)
+            c[r] = M[4 * r] * P[i].x[0] + M[4 * r + 1] * P[i].x[1] + M[4 * r + 2] * P[i].x[2] + M[4 * r + 3];
+        const double L[5] = {c[3] + c[0], c[3] - c[0], c[3] + c[1], c[3] - c[1], c[3] - c[2]};
+        for (int p = 0; p < 5; ++p) out[p] = out[p] && L[p] < 0;
+    }
+    return std::any_of(out, out + 5, [](bool b) { return b; });
+}
+
+bool faces_away(const NetPoint* P, int m, int n, bool triangular, const double* eye) {
+    if (m > 10 || (!triangular && n > 10) || m < 1 || (!triangular && n < 1)) return false;
+    const int count = triangular ? (m + 1) * (m + 2) / 2 : (m + 1) * (n + 1);
+    if (!positive_weights(P, count)) return false;
+    // G and its two first-difference nets (positive degree factors dropped: they keep the sign)
+    Poly G[3], Gu[3], Gv[3];
+    for (int c = 0; c < 3; ++c) {
+        G[c].a = m;
+        G[c].b = triangular ? 0 : n;
+        G[c].c.resize(count);
+        for (int i = 0; i < count; ++i) G[c].c[i] = P[i].w * (P[i].x[c] - eye[c]);
+        if (triangular) {
+            Gu[c].a = Gv[c].a = m - 1;
+            Gu[c].c.resize(m * (m + 1) / 2);
+            Gv[c].c.resize(m * (m + 1) / 2);
+            for (int k = 0; k + 1 <= m; ++k)
+                for (int j = 0; j + k + 1 <= m; ++j) {
+                    const double g0 = G[c].c[f64::tri_index(j, k, m)];
+                    Gu[c].c[f64::tri_index(j, k, m - 1)] = G[c].c[f64::tri_index(j + 1, k, m)] - g0;
+                    Gv[c].c[f64::tri_index(j, k, m - 1)] = G[c].c[f64::tri_index(j, k + 1, m)] - g0;
+                }
+        } else {
+            Gu[c].a = m - 1;
+            Gu[c].b = n;
+            Gv[c].a = m;
+            Gv[c].b = n - 1;
+            Gu[c].c.resize(m * (n + 1));
+            Gv[c].c.resize((m + 1) * n);
+            for (int i = 0; i <= m; ++i)
+                for (int j = 0; j <= n; ++j) {
+                    if (i < m) Gu[c].c[i * (n + 1) + j] = G[c].c[(i + 1) * (n + 1) + j] - G[c].c[i * (n + 1) + j];
+                    if (j < n) Gv[c].c[i * n + j] = G[c].c[i * (n + 1) + j + 1] - G[c].c[i * (n + 1) + j];
+                }
+        }
+    }
+    auto zero = [&](int a, int b) {
+        Poly p;
+        p.a = a;
+        p.b = b;
+        p.c.assign(triangular ? (a + 1) * (a + 2) / 2 : (a + 1) * (b + 1), 0.0);
+        return p;
+    };
+    auto add = [&](Poly& h, const Poly& f, const Poly& g, double sign) {
+        if (triangular) add_product_triangle(h, f, g, sign);
+        else add_product_tensor(h, f, g, sign);
+    };
+    // N = Gu x Gv, then D = G . N
+    Poly N[3];
+    for (int c = 0; c < 3; ++c) {
+        const int c1 = (c + 1) % 3, c2 = (c + 2) % 3;
+        N[c] = triangular ? zero(2 * m - 2, 0) : zero(2 * m - 1, 2 * n - 1);
+        add(N[c], Gu[c1], Gv[c2], 1.0);
+        add(N[c], Gu[c2], Gv[c1], -1.0);
+    }
+    Poly D = triangular ? zero(3 * m - 2, 0) : zero(3 * m - 1, 3 * n - 1);
+    for (int c = 0; c < 3; ++c) add(D, G[c], N[c], 1.0);
+    // Positive with a relative margin, so rounding in the products cannot flip a verdict.
+    double scale = 0, lowest = D.c[0];
+    for (double v : D.c) {
+        scale = std::max(scale, std::fabs(v));
+        lowest = std::min(lowest, v);
+    }
+    return scale > 0 && std::isfinite(scale) && lowest > 1e-9 * scale;
+}
+
+}  // namespace bezcore::tess

@@ -1,0 +1,201 @@
+// Stitched patch topology in the parameter domain (stitch.hpp).
+#include "stitch.hpp"
+
+#include <algorithm>
+
+namespace bezcore::tess {
+namespace {
+
+// A run of vertices along one side: their indices and positions pos[i] / den along the side.
+struct Polyline {
+    std::vector<int> idx;
+    std::vector<long> pos;
+    long den = 1;
+    void add(int v, long p) {
+        idx.push_back(v);
+        pos.push_back(p);
+    }
+};
+
+int add_vertex(LocalMesh& m, double p0, double p1, int side, long k, long E) {
+    LocalVertex v;
+    v.p[0] = p0;
+    v.p[1] = p1;
+    v.bary[0] = v.bary[1] = v.bary[2] = 0;
+    v.side = side;
+    v.k = k;
+    v.E = E;
+    m.verts.push_back(v);
+    return static_cast<int>(m.verts.size()) - 1;
+}
+
+// Triangle barycentric lattice point (a, b, c) / n (a + b + c = n): each coordinate its own quotient.
+int add_lattice(LocalMesh& m, long a, long b, long c, long n, int side, long k, long E) {
+    const int i = add_vertex(m, static_cast<double>(b) / n, static_cast<double>(c) / n, side, k, E);
+    m.verts[i].bary[0] = static_cast<double>(a) / n;
+    m.verts[i].bary[1] = m.verts[i].p[0];
+    m.verts[i].bary[2] = m.verts[i].p[1];
+    return i;
+}
+
+// Appends a triangle counter-clockwise in the parameter plane.
+void add_triangle(LocalMesh& m, int a, int b, int c) {
+    const double* pa = m.verts[a].p;
+    const double* pb = m.verts[b].p;
+    const double* pc = m.verts[c].p;
+    const double area = (pb[0] - pa[0]) * (pc[1] - pa[1]) - (pb[1] - pa[1]) * (pc[0] - pa[0]);
+    if (area == 0) return;  // cannot happen for the lattices below; kept as a guard
+    if (area < 0) std::swap(b, c);
+    m.tris.insert(m.tris.end(), {a, b, c});
+}
+
+// Triangulates the strip between two runs that go the same way: each step advances the run
+// whose next segment has the nearer midpoint (exact integer comparison, so deterministic).
+void join(const Polyline& outer, const Polyline& inner, LocalMesh& m) {
+    std::size_t a = 0, b = 0;
+    while (a + 1 < outer.idx.size() || b + 1 < inner.idx.size()) {
+        bool advance_outer;
+        if (a + 1 == outer.idx.size()) advance_outer = false;
+        else if (b + 1 == inner.idx.size()) advance_outer = true;
+        else advance_outer = (outer.pos[a] + outer.pos[a + 1]) * inner.den <= (inner.pos[b] + inner.pos[b + 1]) * outer.den;
+        if (advance_outer) {
+            add_triangle(m, outer.idx[a], outer.idx[a + 1], inner.idx[b]);
+            ++a;
+        } else {
+            add_triangle(m, outer.idx[a], inner.idx[b + 1], inner.idx[b]);
+            ++b;
+        }
+    }
+}
+
+}  // namespace
+
+void stitch_tensor(const long edges[4], long nu, long nv, LocalMesh& m) {
+    nu = std::max({nu, edges[0], edges[2], 1L});
+    nv = std::max({nv, edges[1], edges[3], 1L});
+    const long E0 = edges[0], E1 = edges[1], E2 = edges[2], E3 = edges[3];
+    // Corners and sides (a corner is the end of two sides; either gives the same control point).
+    const int c00 = add_vertex(m, 0, 0, 0, 0, E0), c10 = add_vertex(m, 1, 0, 0, E0, E0);
+    const int c01 = add_vertex(m, 0, 1, 2, 0, E2), c11 = add_vertex(m, 1, 1, 2, E2, E2);
+    Polyline side[4];
+    side[0].den = E0;
+    side[0].add(c00, 0);
+    for (long k = 1; k < E0; ++k) side[0].add(add_vertex(m, static_cast<double>(k) / E0, 0, 0, k, E0), k);
+    side[0].add(c10, E0);
+    side[1].den = E1;
+    side[1].add(c10, 0);
+    for (long k = 1; k < E1; ++k) side[1].add(add_vertex(m, 1, static_cast<double>(k) / E1, 1, k, E1), k);
+    side[1].add(c11, E1);
+    side[2].den = E2;
+    side[2].add(c01, 0);
+    for (long k = 1; k < E2; ++k) side[2].add(add_vertex(m, static_cast<double>(k) / E2, 1, 2, k, E2), k);
+    side[2].add(c11, E2);
+    side[3].den = E3;
+    side[3].add(c00, 0);
+    for (long k = 1; k < E3; ++k) side[3].add(add_vertex(m, 0, static_cast<double>(k) / E3, 3, k, E3), k);
+    side[3].add(c01, E3);
+
+    // One row of cells (flat across v, both u-sides single segments) whose two long sides carry
+    // the interior level: the grid itself, as one strip.
+    if (nv == 1 && E0 == nu && E2 == nu) {
+        join(side[0], side[2], m);
+        return;
+    }
+    if (nu == 1 && E1 == nv && E3 == nv) {
+        join(side[3], side[1], m);
+        return;
+    }
+    // Otherwise an inner grid (at least one vertex) with a ring of strips.
+    nu = std::max(nu, 2L);
+    nv = std::max(nv, 2L);
+    // Inner grid (i / nu, j / nv), 0 < i < nu, 0 < j < nv.
+    const long iu = nu - 1, iv = nv - 1;
+    const int first = static_cast<int>(m.verts.size());
+    for (long i = 1; i < nu; ++i)
+        for (long j = 1; j < nv; ++j)
+            add_vertex(m, static_cast<double>(i) / nu, static_cast<double>(j) / nv, -1, 0, 0);
+    auto inner = [&](long i, long j) { return first + static_cast<int>((i - 1) * iv + (j - 1)); };
+    for (long i = 1; i + 1 < nu; ++i)
+        for (long j = 1; j + 1 < nv; ++j) {
+            add_triangle(m, inner(i, j), inner(i + 1, j), inner(i + 1, j + 1));
+            add_triangle(m, inner(i, j), inner(i + 1, j + 1), inner(i, j + 1));
+        }
+    Polyline ring[4];
+    ring[0].den = ring[2].den = nu;
+    ring[1].den = ring[3].den = nv;
+    for (long i = 1; i < nu; ++i) {
+        ring[0].add(inner(i, 1), i);
+        ring[2].add(inner(i, iv), i);
+    }
+    for (long j = 1; j < nv; ++j) {
+        ring[1].add(inner(iu, j), j);
+        ring[3].add(inner(1, j), j);
+    }
+    for (int s = 0; s < 4; ++s) join(side[s], ring[s], m);
+}
+
+void stitch_triangle(const long edges[3], long n, LocalMesh& m) {
+    const long E0 = edges[0], E1 = edges[1], E2 = edges[2];
+    n = std::max({n, E0, E1, E2, 1L});
+    if (n == 1) {
+        const int u = add_lattice(m, 1, 0, 0, 1, 0, 0, 1), v = add_lattice(m, 0, 1, 0, 1, 0, 1, 1);
+        const int w = add_lattice(m, 0, 0, 1, 1, 1, 1, 1);
+        add_triangle(m, u, v, w);
+        return;
+    }
+    if (n == 2 && E0 == 2 && E1 == 2 && E2 == 2) {  // the uniform level-2 grid
+        int idx[3][3];
+        for (long k = 0; k <= 2; ++k)
+            for (long j = 0; j + k <= 2; ++j) {
+                const long i = 2 - j - k;
+                int side = -1;
+                long kk = 0;
+                if (k == 0) { side = 0; kk = j; }
+                else if (j == 0) { side = 2; kk = k; }
+                else if (i == 0) { side = 1; kk = k; }
+                idx[j][k] = add_lattice(m, i, j, k, 2, side, kk, 2);
+            }
+        add_triangle(m, idx[0][0], idx[1][0], idx[0][1]);
+        add_triangle(m, idx[1][0], idx[2][0], idx[1][1]);
+        add_triangle(m, idx[0][1], idx[1][1], idx[0][2]);
+        add_triangle(m, idx[1][0], idx[1][1], idx[0][1]);
+        return;
+    }
+    n = std::max(n, 3L);
+    const int U = add_lattice(m, 1, 0, 0, 1, 0, 0, E0), V = add_lattice(m, 0, 1, 0, 1, 0, E0, E0);
+    const int W = add_lattice(m, 0, 0, 1, 1, 1, E1, E1);
+    Polyline side[3];
+    side[0].den = E0;
+    side[0].add(U, 0);
+    for (long k = 1; k < E0; ++k) side[0].add(add_lattice(m, E0 - k, k, 0, E0, 0, k, E0), k);
+    side[0].add(V, E0);
+    side[1].den = E1;
+    side[1].add(V, 0);
+    for (long k = 1; k < E1; ++k) side[1].add(add_lattice(m, 0, E1 - k, k, E1, 1, k, E1), k);
+    side[1].add(W, E1);
+    side[2].den = E2;
+    side[2].add(U, 0);
+    for (long k = 1; k < E2; ++k) side[2].add(add_lattice(m, E2 - k, 0, k, E2, 2, k, E2), k);
+    side[2].add(W, E2);
+    // Inner lattice (j, k) / n with j, k >= 1 and j + k <= n - 1: a triangle grid of level n - 3.
+    const long L = n - 3;
+    std::vector<int> inner((L + 1) * (L + 1), -1);
+    auto at = [&](long j, long k) -> int& { return inner[(j - 1) * (L + 1) + (k - 1)]; };
+    for (long k = 1; k + 1 <= n - 1; ++k)
+        for (long j = 1; j + k <= n - 1; ++j) at(j, k) = add_lattice(m, n - j - k, j, k, n, -1, 0, 0);
+    for (long k = 1; k <= n - 1; ++k)
+        for (long j = 1; j + k <= n - 2; ++j) {
+            add_triangle(m, at(j, k), at(j + 1, k), at(j, k + 1));
+            if (j + k + 1 <= n - 2) add_triangle(m, at(j + 1, k), at(j + 1, k + 1), at(j, k + 1));
+        }
+    Polyline ring[3];
+    ring[0].den = ring[1].den = ring[2].den = n;
+    for (long j = 1; j <= n - 2; ++j) ring[0].add(at(j, 1), j);
+    for (long k = 1; k <= n - 2; ++k) {
+        ring[1].add(at(n - 1 - k, k), k);
+        ring[2].add(at(1, k), k);
+    }
+    for (int s = 0; s < 3; ++s) join(side[s], ring[s], m);
+}
+
+}  // namespace bezcore::tess

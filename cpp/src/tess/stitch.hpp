@@ -1,0 +1,33 @@
+// Internal: the triangles of one patch in its parameter domain, from its edge levels and its
+// interior level(s): a regular inner grid, and a strip along each side that joins the side's
+// own vertices (edge level) to the inner grid's outer row without T-junctions. Every vertex on
+// a side is k/E of the way along it, so a neighbour with the same edge level puts its vertices
+// on the same parameters of the shared curve.
+#pragma once
+#include <vector>
+
+namespace bezcore::tess {
+
+struct LocalVertex {
+    double p[2];        // tensor (u, v); triangles (s, t)
+    double bary[3];     // triangles: (u, v, w) = (1 - s - t, s, t), each from its own integers
+    int side = -1;      // the side the vertex lies on (-1: interior)
+    long k = 0, E = 0;  // on a side: at parameter k / E along the side's own direction
+};
+
+struct LocalMesh {
+    std::vector<LocalVertex> verts;
+    std::vector<int> tris;  // counter-clockwise in the parameter plane
+};
+
+// Tensor sides: 0: v = 0 (u from 0 to 1), 1: u = 1 (v from 0 to 1), 2: v = 1 (u from 0 to 1),
+// 3: u = 0 (v from 0 to 1). edges[s] >= 1; nu, nv >= 1, raised to at least the opposite
+// sides' levels.
+void stitch_tensor(const long edges[4], long nu, long nv, LocalMesh& out);
+
+// Triangle sides (BezierView order, barycentric (u, v, w), s = v, t = w): 0: w = 0 (from corner u
+// to corner v, parameter s), 1: u = 0 (from v to w, parameter t), 2: v = 0 (from u to w,
+// parameter t). n: the interior level, raised to at least every side's level.
+void stitch_triangle(const long edges[3], long n, LocalMesh& out);
+
+}  // namespace bezcore::tess
