@@ -108,9 +108,40 @@ def _levels(scene: Scene, bucket, level):
     return out
 
 
-def tessellate(scene: Scene, level=None, *, dtype=np.float32, backend="cpu", threads=None) -> Mesh:
-    """Uniform tessellation: every patch side cut into ``level`` segments (default: each group's
-    ``#N`` hint as 2^N segments, else 16). Polyhedra are fan-triangulated with flat normals."""
+def tessellate(scene: Scene, camera=None, width=1024, height=768, *, tolerance_px=0.5, tolerance=None, level=None,
+               cull=True, two_sided=True, max_level=None, dtype=np.float32, backend="cpu", threads=None) -> Mesh:
+    """Triangles for a scene.
+
+    Adaptive (with ``camera``, a :class:`bezcore.Camera`, viewing a ``width`` x ``height`` image):
+    every patch edge gets its own level from its control points, every interior the level its
+    net needs, so the mesh stays within ``tolerance_px`` pixels of the surface on screen, and
+    shared edges get the same vertices on both sides (no cracks). ``cull`` drops patches whose
+    control points all lie outside one frustum plane and, with ``two_sided=False``, patches
+    that face away from the camera everywhere. ``max_level`` caps the segments per edge or
+    direction (default 256). Without a camera, ``tolerance=`` (scene units) gives the same
+    adaptive mesh for a world-space tolerance. ``mesh.stats`` says how many patches were culled,
+    the largest level, and each patch's levels. docs/TESSELLATION.md has the bounds.
+
+    Uniform (``level=N``, or no camera and no tolerance): every patch side cut into N segments
+    (default: each group's ``#N`` hint as 2^N segments, else 16). Polyhedra are fan-triangulated
+    with flat normals in both modes."""
+    if camera is not None and not hasattr(camera, "view_matrix"):
+        raise TypeError(f"camera must be a bezcore.Camera, got {type(camera).__name__} "
+                        "(for a uniform level write tessellate(scene, level=N))")
+    if level is None and (camera is not None or tolerance is not None):
+        if backend not in ("cpu", "auto"):
+            raise ValueError("adaptive tessellation runs on the CPU backend; use backend='cpu' (or level=N)")
+        if np.dtype(dtype) != np.float32:
+            raise ValueError("adaptive tessellation produces float32 vertices; use dtype=np.float32 (or level=N)")
+        from .adaptive import MAX_LEVEL, tessellate_adaptive
+
+        return tessellate_adaptive(scene, camera, width, height, tolerance_px=tolerance_px, tolerance=tolerance,
+                                   cull=cull, two_sided=two_sided, max_level=MAX_LEVEL if max_level is None else max_level,
+                                   threads=threads)
+    return _tessellate_uniform(scene, level, dtype, backend, threads)
+
+
+def _tessellate_uniform(scene, level, dtype, backend, threads) -> Mesh:
     if level is not None and (int(level) < 1 or int(level) > 4096):
         raise ValueError("level must be between 1 and 4096")
     from .evaluation import evaluate, evaluate_triangles
@@ -158,7 +189,7 @@ def tessellate(scene: Scene, level=None, *, dtype=np.float32, backend="cpu", thr
                 np.concatenate(pids).astype(np.int32), uv=np.concatenate(uvs))
     mesh.stats = {"vertices": int(len(mesh.vertices)), "triangles": int(len(mesh.triangles)),
                   "evaluate_ms": eval_s * 1e3, "total_ms": (time.perf_counter() - t0) * 1e3,
-                  "level": None if level is None else int(level)}
+                  "level": None if level is None else int(level), "mode": "uniform"}
     return mesh
 
 

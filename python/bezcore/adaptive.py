@@ -1,0 +1,140 @@
+"""Adaptive tessellation: only as many triangles as a view (or a world tolerance) needs, no
+cracks, patches off-screen (and, when asked, facing away) culled. The C++ core does the work
+(cpp/src/tess/); this module turns a Camera into the numbers it needs and gathers the buckets
+into one Mesh. docs/TESSELLATION.md has the bounds and the stitching rule."""
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from . import _core
+from .camera import Camera, bounding_sphere, mul
+from .scene import Scene, triangle_degree
+
+#: Segments per edge or interior direction at most (a hull at the near plane would ask for more).
+MAX_LEVEL = 256
+#: Samples per patch side for view_bounds: the grid of the uniform default level (16 segments).
+BOUNDS_GRID = 17
+
+
+def view_bounds(scene: Scene):
+    """Bounds (lo, hi) of the surface sampled on a 17 x 17 grid per patch (and the polyhedra's
+    vertices): what render frames, lights and places the ground by. They do not depend on how
+    the scene is tessellated or culled, so culling cannot change the image."""
+    from .evaluation import evaluate, evaluate_triangles
+
+    pts = [p.vertices for p in scene.polyhedra if len(p.vertices)]
+    for b in scene.buckets:
+        fn = evaluate_triangles if b.triangular else evaluate
+        pts.append(fn(b.control_points(np.float32), grid=BOUNDS_GRID, dtype=np.float32).points.reshape(-1, 3))
+    if not pts:
+        raise ValueError("an empty scene has no bounds")
+    allp = np.concatenate([np.asarray(p, np.float64) for p in pts])
+    return allp.min(axis=0), allp.max(axis=0)
+
+
+def camera_view(camera: Camera, width: int, height: int, near: float, tolerance_px: float) -> dict:
+    """What the core needs of a view: world->view and world->clip, the near plane, the focal
+    length in pixels and the tangents of the half angles (an error e at view depth z moves a
+    projected point by at most e * f_px * sqrt(1 + (x/z)^2 + (y/z)^2) / z pixels)."""
+    view = camera.view_matrix()
+    proj = camera.projection(width / height, near)
+    ty = math.tan(math.radians(camera.fov) / 2)
+    return {"world_to_view": np.ascontiguousarray(view), "world_to_clip": np.ascontiguousarray(mul(proj, view)),
+            "near": float(near), "f_px": (height / 2) / ty, "tan_x": ty * width / height, "tan_y": ty,
+            "tolerance_px": float(tolerance_px), "eye": camera.eye.tolist()}
+
+
+def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, tolerance_px=0.5, tolerance=None,
+                        cull=True, two_sided=True, max_level=MAX_LEVEL, threads=None, near=None):
+    """Adaptive tessellation of `scene` for `camera` at `width` x `height` within `tolerance_px`
+    pixels, or (camera None) within `tolerance` scene units. See bezcore.tessellate."""
+    from .mesh import Mesh
+
+    t0 = time.perf_counter()
+    if camera is not None:
+        if not isinstance(camera, Camera):
+            raise TypeError(f"camera must be a bezcore.Camera, got {type(camera).__name__}")
+        for name, v in (("width", width), ("height", height)):
+            if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or not (1 <= v <= 16384):
+                raise ValueError(f"{name} must be an integer between 1 and 16384, got {v!r}")
+        if not (isinstance(tolerance_px, (int, float)) and math.isfinite(tolerance_px) and tolerance_px > 0):
+            raise ValueError(f"tolerance_px must be a positive number, got {tolerance_px!r}")
+        if near is None:
+            center, radius = bounding_sphere(*view_bounds(scene)) if len(scene) else (np.zeros(3), 1.0)
+            near = camera.near_for(center, radius)
+        cam = camera_view(camera, int(width), int(height), near, tolerance_px)
+        tol = 0.0
+    else:
+        if tolerance is None or not (math.isfinite(float(tolerance)) and float(tolerance) > 0):
+            raise ValueError(f"tolerance must be a positive number of scene units, got {tolerance!r}")
+        cam, tol = None, float(tolerance)
+    if not (isinstance(max_level, (int, np.integer)) and 1 <= max_level <= 4096):
+        raise ValueError(f"max_level must be an integer between 1 and 4096, got {max_level!r}")
+    nthreads = 0 if threads is None else int(threads)
+
+    verts, norms, tris, pids, uvs = [], [], [], [], []
+    npatch = sum(b.count for b in scene.buckets)
+    ordinals = [int(np.max(b.patch_index)) for b in scene.buckets if b.count] + [p.patch_index for p in scene.polyhedra]
+    # per patch ordinal (polyhedra keep zeros): the levels chosen, 0 for a culled patch
+    edge_levels = np.zeros((max(ordinals, default=-1) + 1, 4), np.int32)
+    interior_levels = np.zeros((len(edge_levels), 2), np.int32)
+    totals = {"culled_frustum": 0, "culled_backface": 0, "near_clamped": 0, "capped": 0, "max_level": 0}
+    nvert = 0
+    for b in scene.buckets:
+        pts = b.control_points(np.float64)
+        if b.triangular:
+            degu = degv = triangle_degree(pts.shape[1])
+        else:
+            degu, degv = pts.shape[1] - 1, pts.shape[2] - 1
+        nctrl, ndu, ndv = None, 0, 0
+        if b.normals is not None:
+            nctrl = np.ascontiguousarray(b.normals, np.float64)
+            if b.triangular:
+                ndu = ndv = triangle_degree(nctrl.shape[1])
+            else:
+                ndu, ndv = nctrl.shape[1] - 1, nctrl.shape[2] - 1
+        r = _core.tessellate_adaptive(np.ascontiguousarray(pts), bool(b.triangular), int(degu), int(degv), nctrl,
+                                      int(ndu), int(ndv), cam, tol, int(max_level), bool(cull),
+                                      bool(cull and not two_sided), nthreads)
+        verts.append(r["vertices"])
+        norms.append(r["normals"])
+        uvs.append(r["uv"])
+        tris.append(r["triangles"].astype(np.int64) + nvert)
+        pids.append(np.asarray(b.patch_index, np.int32)[r["patch"]])
+        nvert += len(r["vertices"])
+        edge_levels[b.patch_index] = r["edge_levels"]
+        interior_levels[b.patch_index] = r["interior_levels"]
+        for k in totals:
+            totals[k] = max(totals[k], r[k]) if k == "max_level" else totals[k] + r[k]
+    for p in scene.polyhedra:
+        if p.face_count == 0:
+            continue
+        m = _core.triangulate_polyhedron(p.vertices, p.face_offsets, p.face_indices)
+        tris.append(m["triangles"].astype(np.int64) + nvert)
+        pids.append(np.full(len(m["triangles"]), p.patch_index, dtype=np.int32))
+        verts.append(m["vertices"])
+        norms.append(m["normals"])
+        uvs.append(np.zeros((len(m["vertices"]), 2), np.float32))
+        nvert += len(m["vertices"])
+    if nvert > np.iinfo(np.int32).max:
+        raise ValueError("the mesh would have more than 2^31 vertices; raise the tolerance")
+    if verts:
+        mesh = Mesh(np.concatenate(verts), np.concatenate(norms), np.concatenate(tris).astype(np.int32),
+                    np.concatenate(pids).astype(np.int32), uv=np.concatenate(uvs))
+    else:
+        mesh = Mesh(np.zeros((0, 3), np.float32), np.zeros((0, 3), np.float32), np.zeros((0, 3), np.int32),
+                    np.zeros(0, np.int32), uv=np.zeros((0, 2), np.float32))
+    mesh.stats = {"mode": "adaptive", "vertices": int(len(mesh.vertices)), "triangles": int(len(mesh.triangles)),
+                  "patches": int(npatch), "patches_culled": int(totals["culled_frustum"] + totals["culled_backface"]),
+                  **{k: int(v) for k, v in totals.items()},
+                  "tolerance_px": None if camera is None else float(tolerance_px),
+                  "tolerance": None if camera is not None else tol,
+                  "edge_levels": edge_levels, "interior_levels": interior_levels,
+                  "total_ms": (time.perf_counter() - t0) * 1e3}
+    return mesh
+
+
+__all__ = ["tessellate_adaptive", "view_bounds", "camera_view", "MAX_LEVEL"]

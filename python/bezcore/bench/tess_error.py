@@ -1,0 +1,87 @@
+"""How far a tessellation is from its surface on screen, measured (not bounded): dense samples
+of each patch against the point of the mesh at the same parameters, both projected to pixels.
+
+The mesh point at the same (u, v) is found by locating (u, v) among the patch's triangles in the
+parameter plane (Mesh.uv) and interpolating the triangle's vertices linearly there. The screen
+distance between the two projections is at least the distance from the projected surface point
+to the projected mesh, so a mesh that passes this test is within the tolerance of its surface."""
+from __future__ import annotations
+
+import numpy as np
+
+from ..camera import mul
+from ..evaluation import evaluate, evaluate_triangles
+
+
+def project(points, camera, width, height):
+    """World points (K, 3) to pixel coordinates (K, 2) (x right, y down) and view depth (K,)."""
+    v = camera.view_matrix()
+    p = mul(v[:3, :3], np.asarray(points, np.float64).T).T + v[:3, 3]
+    depth = -p[:, 2]
+    ty = np.tan(np.radians(camera.fov) / 2)
+    f = (height / 2) / ty
+    x = width / 2 + f * p[:, 0] / depth
+    y = height / 2 - f * p[:, 1] / depth
+    return np.stack([x, y], 1), depth
+
+
+def _locate(uv_tri, samples):
+    """For each sample (K, 2), the index of a parameter triangle (T, 3, 2) containing it and its
+    barycentric weights (K, 3); -1 where none does (outside the patch's covered domain)."""
+    K = len(samples)
+    found = np.full(K, -1)
+    weights = np.zeros((K, 3))
+    a, b, c = uv_tri[:, 0], uv_tri[:, 1], uv_tri[:, 2]
+    det = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+    for k0 in range(0, K, 256):
+        s = samples[k0:k0 + 256]
+        dx = s[:, None, 0] - a[None, :, 0]
+        dy = s[:, None, 1] - a[None, :, 1]
+        l1 = (dx * (c[None, :, 1] - a[None, :, 1]) - dy * (c[None, :, 0] - a[None, :, 0])) / det
+        l2 = ((b[None, :, 0] - a[None, :, 0]) * dy - (b[None, :, 1] - a[None, :, 1]) * dx) / det
+        l0 = 1 - l1 - l2
+        inside = (l0 >= -1e-9) & (l1 >= -1e-9) & (l2 >= -1e-9)
+        any_in = inside.any(1)
+        t = np.argmax(inside, 1)
+        rows = np.arange(len(s))
+        found[k0:k0 + 256] = np.where(any_in, t, -1)
+        weights[k0:k0 + 256] = np.stack([l0[rows, t], l1[rows, t], l2[rows, t]], 1)
+    return found, weights
+
+
+def screen_error(scene, mesh, camera, width, height, samples=33, patches=None):
+    """Largest screen distance (pixels) between surface samples and the mesh at the same
+    parameters, per patch ordinal: a dict {ordinal: max px}. Samples behind the near plane or off
+    screen are ignored; `patches` limits the ordinals measured. Culled patches are skipped."""
+    s = np.linspace(0.0, 1.0, samples)
+    U, V = np.meshgrid(s, s, indexing="ij")
+    tensor_uv = np.stack([U.ravel(), V.ravel()], 1)
+    tri_uv = tensor_uv[tensor_uv.sum(1) <= 1 + 1e-12]
+    out = {}
+    for b in scene.buckets:
+        for local, ordinal in enumerate(np.asarray(b.patch_index)):
+            if patches is not None and int(ordinal) not in patches:
+                continue
+            sel = np.nonzero(mesh.patch_ids == ordinal)[0]
+            if len(sel) == 0:
+                continue
+            tri = mesh.triangles[sel]
+            uvt = mesh.uv[tri].astype(np.float64)
+            ps = tri_uv if b.triangular else tensor_uv
+            ctrl = b.control_points(np.float64)[local]
+            if b.triangular:
+                S = evaluate_triangles(ctrl, bary=ps, dtype=np.float64).points
+            else:
+                S = evaluate(ctrl, uv=ps, dtype=np.float64).points
+            t, w = _locate(uvt, ps)
+            ok = t >= 0
+            L = np.einsum("kj,kjc->kc", w[ok], mesh.vertices[tri[t[ok]]].astype(np.float64))
+            ps_px, d1 = project(S[ok], camera, width, height)
+            pl_px, d2 = project(L, camera, width, height)
+            on = (d1 > 0) & (d2 > 0) & (ps_px[:, 0] >= 0) & (ps_px[:, 0] <= width) & (ps_px[:, 1] >= 0) & (ps_px[:, 1] <= height)
+            err = np.linalg.norm(ps_px - pl_px, axis=1)[on]
+            out[int(ordinal)] = float(err.max()) if len(err) else 0.0
+    return out
+
+
+__all__ = ["screen_error", "project"]
