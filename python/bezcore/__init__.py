@@ -12,6 +12,7 @@ from .evaluation import Evaluation, evaluate, evaluate_triangles
 from .info import info, set_num_threads, set_simd
 from .mesh import Mesh, tessellate
 from .camera import Camera
+from .curvature import mesh_curvature
 from .frame import Frame
 from .lights import DirectionalLight, PointLight
 from .rendering import RenderError, render
@@ -41,5 +42,5 @@ __all__ = [
     "BackendError", "BezcoreError", "EvaluationError", "ParseError", "Evaluation", "evaluate",
     "evaluate_triangles", "info", "set_num_threads", "set_simd", "Mesh", "tessellate", "Group",
     "PatchBucket", "PatchKind", "Polyhedron", "Scene", "load", "loads", "opencl_devices", "examples",
-    "render", "Camera", "Frame", "DirectionalLight", "PointLight", "RenderError",
+    "render", "Camera", "Frame", "DirectionalLight", "PointLight", "RenderError", "mesh_curvature",
 ]

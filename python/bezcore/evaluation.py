@@ -10,6 +10,8 @@ from .backends import resolve_backend
 from .scene import triangle_degree
 
 OUTPUT_NAMES = ("points", "normals", "du", "dv", "duu", "duv", "dvv")
+#: with curvature=True (bezcore/curvature.py, docs/CURVATURE.md)
+CURVATURE_NAMES = ("gaussian", "mean", "k1", "k2", "degenerate")
 
 
 class Evaluation:
@@ -20,6 +22,10 @@ class Evaluation:
     in BezierView order (rows of decreasing length); ``bary=(K, 3)`` gives ``(P, K, 3)``.
     For triangles ``du``/``dv`` are the derivatives along the second and third barycentric
     coordinates (s = v, t = w, u = 1 - s - t).
+
+    With ``curvature=True``: ``gaussian``, ``mean``, ``k1`` >= ``k2`` (shaped like ``points``
+    without its last axis, in the output dtype, never NaN; signs with respect to ``normals``) and
+    the bool ``degenerate`` (curvature undefined there; the values are 0). See docs/CURVATURE.md.
     """
 
     #: the method and working precision that computed the arrays (see docs/METHODS.md)
@@ -27,11 +33,11 @@ class Evaluation:
     precision = "float64"
 
     def __init__(self, **arrays):
-        for name in OUTPUT_NAMES:
+        for name in OUTPUT_NAMES + CURVATURE_NAMES:
             setattr(self, name, arrays.get(name))
 
     def arrays(self) -> dict:
-        return {n: getattr(self, n) for n in OUTPUT_NAMES if getattr(self, n) is not None}
+        return {n: getattr(self, n) for n in OUTPUT_NAMES + CURVATURE_NAMES if getattr(self, n) is not None}
 
     def __repr__(self):
         parts = ", ".join(f"{n}={a.shape}" for n, a in self.arrays().items())
@@ -88,7 +94,8 @@ def _resolve_dtype(dtype, ctrl):
 
 def evaluate(ctrl, grid: Optional[int] = None, uv=None, *, derivatives: int = 0, normals: bool = False,
              dtype=None, out=None, backend="cpu", threads: Optional[int] = None, normal_patches=None,
-             method: str = "auto", precision: Optional[str] = None, tol: Optional[float] = None) -> Evaluation:
+             method: str = "auto", precision: Optional[str] = None, tol: Optional[float] = None,
+             curvature: bool = False) -> Evaluation:
     """Evaluates tensor-product patches ``ctrl`` of shape ``(P, m+1, n+1, 3)`` (polynomial) or
     ``(P, m+1, n+1, 4)`` (homogeneous rational, x*w y*w z*w w) on ``grid=N`` (u_i = i/(N-1),
     v_j = j/(N-1)) or at ``uv=(K, 2)``.
@@ -103,21 +110,24 @@ def evaluate(ctrl, grid: Optional[int] = None, uv=None, *, derivatives: int = 0,
     precision whose a-priori error bound is at most ``tol``, absolute in scene units).
     ``precision``: the working precision, "float32" or "float64" (default float64),
     independent of ``dtype``. See docs/METHODS.md for each method's bound and limits.
+    ``curvature``: adds gaussian, mean, k1, k2 and degenerate (see :class:`Evaluation`), always
+    from a float64 Bernstein evaluation of second derivatives, whatever method/precision/dtype.
     """
     a, single = _prepare_ctrl(ctrl, 3, "ctrl")
     m, n = a.shape[1] - 1, a.shape[2] - 1
     return _run(a, single, False, (m, n), grid, uv, derivatives, normals, dtype, out, backend, threads, normal_patches,
-                method, precision, tol)
+                method, precision, tol, curvature)
 
 
 def evaluate_triangles(ctrl, grid: Optional[int] = None, bary=None, *, derivatives: int = 0, normals: bool = False,
                        dtype=None, out=None, backend="cpu", threads: Optional[int] = None,
                        normal_patches=None, method: str = "auto", precision: Optional[str] = None,
-                       tol: Optional[float] = None) -> Evaluation:
+                       tol: Optional[float] = None, curvature: bool = False) -> Evaluation:
     """Evaluates triangular patches ``(P, (d+1)(d+2)/2, 3|4)`` (BezierView order) on ``grid=N``
     (N points per side) or at barycentric ``bary=(K, 3)`` (or (K, 2): v, w with u = 1 - v - w).
     ``method``/``precision``/``tol`` as for :func:`evaluate`, every method included ("horner",
-    "vs" and "forward" compute points only; "forward" needs ``grid=``)."""
+    "vs" and "forward" compute points only; "forward" needs ``grid=``). ``curvature`` as for
+    :func:`evaluate` (with respect to S_s x S_t)."""
     a, single = _prepare_ctrl(ctrl, 2, "ctrl")
     d = triangle_degree(a.shape[1])
     if bary is not None:
@@ -126,11 +136,11 @@ def evaluate_triangles(ctrl, grid: Optional[int] = None, bary=None, *, derivativ
             b = np.column_stack([1.0 - b[:, 0] - b[:, 1], b[:, 0], b[:, 1]])
         bary = b
     return _run(a, single, True, (d, d), grid, bary, derivatives, normals, dtype, out, backend, threads, normal_patches,
-                method, precision, tol)
+                method, precision, tol, curvature)
 
 
 def _run(a, single, triangular, degrees, grid, params, derivatives, normals, dtype, out, backend, threads, normal_patches,
-         method="auto", precision=None, tol=None):
+         method="auto", precision=None, tol=None, curvature=False):
     if (grid is None) == (params is None):
         raise ValueError("give exactly one of grid= and uv=/bary=")
     if derivatives not in (0, 1, 2):
@@ -171,6 +181,10 @@ def _run(a, single, triangular, degrees, grid, params, derivatives, normals, dty
     else:
         raise ValueError(f"the {getattr(be, 'name', backend)} backend evaluates with method 'bernstein' in float64 only; "
                          f"use backend='cpu' for method '{meth}' in {prec}")
+    if curvature:
+        from .curvature import evaluation_curvature
+
+        outs.update(evaluation_curvature(a, triangular, grid, params, dtype=dt, backend=backend, threads=threads))
     if single:
         outs = {k: v[0] for k, v in outs.items()}
     ev = Evaluation(**outs)

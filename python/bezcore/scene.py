@@ -211,19 +211,21 @@ class Scene:
         return allp.min(axis=0), allp.max(axis=0)
 
     def evaluate(self, grid, *, derivatives=0, normals=False, dtype=np.float32, backend="cpu", threads=None,
-                 method="auto", precision=None, tol=None):
+                 method="auto", precision=None, tol=None, curvature=False):
         """Evaluates every patch bucket on a grid; returns one Evaluation per bucket, in the
-        order of ``self.buckets`` (PN kinds take their normals from the normal patch)."""
+        order of ``self.buckets`` (PN kinds take their normals from the normal patch).
+        ``curvature=True`` adds the curvature arrays (see :class:`~bezcore.Evaluation`); then every
+        array comes from the float64 control points, rounded once to ``dtype``."""
         from .evaluation import evaluate, evaluate_triangles
 
         results = []
         for b in self.buckets:
-            ctrl = b.control_points(dtype)
+            ctrl = b.points if curvature else b.control_points(dtype)
             ncp = b.normals32 if np.dtype(dtype) == np.float32 else b.normals
             fn = evaluate_triangles if b.triangular else evaluate
             results.append(fn(ctrl, grid=grid, derivatives=derivatives, normals=normals, dtype=dtype,
                               backend=backend, threads=threads, normal_patches=ncp, method=method,
-                              precision=precision, tol=tol))
+                              precision=precision, tol=tol, curvature=curvature))
         return results
 
 
