@@ -18,7 +18,9 @@ class Frame:
     -2: the ground plane), ``uv`` (H, W, 2) the patch parameters (u, v) at each pixel,
     interpolated perspective-correct from the mesh's ``uv`` (NaN on the background; (0, 0) on
     polyhedra and on meshes without ``uv``; see :class:`~bezcore.Mesh`), ``shadow_map`` (S, S)
-    the first light's depth map or None.
+    the first light's depth map or None. Curvature views only (else None): ``curvature`` (H, W)
+    the shown curvature per pixel (NaN on the background, 0 on the ground), ``curvature_degenerate``
+    (H, W) bool where it is undefined (docs/CURVATURE.md).
     ``stats``: ``ms`` per pass in order, ``total_ms``, ``triangles``, ``pixels``, ...
     For an anaglyph, ``rgb`` is the red-cyan image and the buffers are the left eye's (the
     pass times add both eyes).
@@ -35,6 +37,8 @@ class Frame:
         self.patch_id = buffers.get("patch_id")
         self.uv = buffers.get("uv")
         self.shadow_map = buffers.get("shadow_map")
+        self.curvature = buffers.get("curvature")
+        self.curvature_degenerate = buffers.get("curvature_degenerate")
         self.stats = stats
         self.view = view
 

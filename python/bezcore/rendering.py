@@ -7,7 +7,7 @@ import time
 
 import numpy as np
 
-from . import _core
+from . import _core, curvature_view
 from .camera import Camera, bounding_sphere, mul
 from .errors import BezcoreError
 from .frame import Frame
@@ -17,7 +17,8 @@ from .scene import Scene
 
 log = logging.getLogger("bezcore")
 
-VIEWS = ("composite", "albedo", "normal", "depth", "position", "ao", "shadow", "shadow_map", "uv")
+VIEWS = ("composite", "albedo", "normal", "depth", "position", "ao", "shadow", "shadow_map", "uv",
+         *curvature_view.CURVATURE_VIEWS)
 MAX_SIDE = 16384
 #: At most this many pixels a frame (about 20 GiB of buffers), whatever memory is free.
 MAX_PIXELS = 2 ** 27
@@ -59,6 +60,10 @@ QUALITY = {
     "ground": False,         # add a ground plane under the scene
     "eye_separation": None,  # anaglyph; None: 4% of the distance to the target
     "threads": 0,            # 0: bezcore.set_num_threads / OpenMP default
+    "curvature_range": None,   # curvature views: (lo, hi); None: percentiles (curvature_view.PERCENTILES)
+    "curvature_style": "color",  # "color" (smooth map), "bands" (iso-bands), "gray"
+    "curvature_bands": 10,     # bands of the "bands" style
+    "legend": True,            # curvature views: a colour bar with the range at the right edge
 }
 
 
@@ -263,7 +268,9 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
     ``camera``: a :class:`Camera` (default: ``Camera.frame(scene)``). ``lights``: a list of
     :class:`DirectionalLight` / :class:`PointLight` (default: a shadowed key light and a fill).
     ``view``: which buffer ``Frame.rgb`` shows: composite, albedo, normal, depth, position, ao,
-    shadow (visibility), shadow_map, uv (the patch parameters: u in red, v in green).
+    shadow (visibility), shadow_map, uv (the patch parameters: u in red, v in green), and the
+    curvature views gaussian, mean, max (k1), min (k2), evaluated exactly per pixel (a Scene
+    only; ``Frame.curvature``, ``stats["curvature"]``; docs/CURVATURE.md).
     ``anaglyph``: red-cyan stereo from two eyes. Quality settings (keywords): see
     ``bezcore.rendering.QUALITY`` for names and defaults.
     """
@@ -278,6 +285,10 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
         raise ValueError(f"view must be one of {', '.join(VIEWS)}; got {view!r}")
     if view == "shadow_map" and anaglyph:
         raise ValueError("view='shadow_map' cannot be an anaglyph")
+    if view in curvature_view.CURVATURE_VIEWS:
+        curvature_view.check_settings(q)
+        if isinstance(scene, Mesh):
+            raise ValueError(f"view={view!r} needs a Scene (curvature is evaluated on its patches), not a Mesh")
     if not (isinstance(q["pcf"], (int, np.integer)) and q["pcf"] in (1, 3, 5, 7)):
         raise ValueError(f"pcf must be 1, 3, 5 or 7, got {q['pcf']!r}")
     if camera is not None and not isinstance(camera, Camera):
@@ -349,11 +360,12 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
             ms[name] = ms.get(name, 0.0) + t
 
     t0 = time.perf_counter()
-    if anaglyph:
-        left, right = (_view_image(view, res, bg) for res, _ in results)
-        rgb = np.concatenate([left[..., :1], right[..., 1:]], axis=2)
+    curvature = None
+    if view in curvature_view.CURVATURE_VIEWS:
+        images, *curvature = curvature_view.shade(src_scene, view, [res for res, _ in results], bg, q)
     else:
-        rgb = _view_image(view, r, bg)
+        images = [_view_image(view, res, bg) for res, _ in results]
+    rgb = np.concatenate([images[0][..., :1], images[1][..., 1:]], axis=2) if anaglyph else images[0]
     ms["view"] = (time.perf_counter() - t0) * 1e3
 
     ao = r["ao"] if r["ao"] is not None else np.ones((height, width), np.float32)
@@ -365,6 +377,9 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
              "pixels": int(width) * int(height), "covered_pixels": int(r["covered_pixels"]),
              "width": int(width), "height": int(height), "view": view, "anaglyph": bool(anaglyph),
              "lights": len(light_list), "shadow_size": int(q["shadow_size"]) if shadows else 0}
+    if curvature is not None:
+        buffers.update(curvature[0])
+        stats["curvature"] = curvature[1]
     log.debug("rendered %dx%d in %.1f ms", width, height, stats["total_ms"])
     return Frame(rgb, buffers, stats, view)
 

@@ -1,0 +1,165 @@
+"""The curvature views of ``render``: "gaussian", "mean", "max" (k1), "min" (k2), exact per pixel.
+
+Each visible pixel's patch ordinal and (u, v) come from the G-buffer; the pixels are grouped by
+patch and each patch is evaluated at its pixels' parameters (bezcore/curvature.py: float64
+second derivatives, the limit rule at degenerate parameters). Colours are BezierView's map, flat
+(unlit), so equal curvature shows as equal colour. Rules in docs/CURVATURE.md.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .curvature import scene_curvature
+
+#: view name -> the curvature array it shows
+CURVATURE_VIEWS = {"gaussian": "gaussian", "mean": "mean", "max": "k1", "min": "k2"}
+STYLES = ("color", "bands", "gray")
+#: BezierView's colour map: blue, cyan, green, yellow, red at 0, .25, .5, .75, 1
+COLOR_STOPS = np.array([0.0, 0.25, 0.5, 0.75, 1.0])
+COLOR_MAP = np.array([(0, 0, 1), (0, 1, 1), (0, 1, 0), (1, 1, 0), (1, 0, 0)], np.float64)
+#: where curvature is undefined: magenta, which the map never produces
+DEGENERATE_RGB = (255, 0, 255)
+#: the ground plane (patch id -2) is not part of the scene: a neutral grey, outside the range
+GROUND_RGB = (200, 200, 200)
+#: the automatic range: these percentiles of the visible, defined values (outliers near singular
+#: points would otherwise squeeze everything else into one colour, as in BezierView)
+PERCENTILES = (2.0, 98.0)
+#: a range narrower than this fraction of its magnitude is widened to it (a sphere: one colour,
+#: the middle of the map, rather than its rounding noise stretched over the whole map)
+MIN_RELATIVE_SPAN = 1e-3
+MIN_ABSOLUTE_SPAN = 1e-12
+
+
+def check_settings(q):
+    """Validates the curvature keywords of ``render``; returns (range or None, style, bands, legend)."""
+    style = q["curvature_style"]
+    if style not in STYLES:
+        raise ValueError(f"curvature_style must be one of {', '.join(STYLES)}; got {style!r}")
+    bands = q["curvature_bands"]
+    if not isinstance(bands, (int, np.integer)) or isinstance(bands, bool) or not (2 <= bands <= 256):
+        raise ValueError(f"curvature_bands must be an integer from 2 to 256, got {bands!r}")
+    rng = q["curvature_range"]
+    if rng is not None:
+        try:
+            lo, hi = (float(v) for v in rng)
+        except (TypeError, ValueError):
+            raise ValueError(f"curvature_range must be (lo, hi), got {rng!r}") from None
+        if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
+            raise ValueError(f"curvature_range must be finite with lo < hi, got ({lo}, {hi})")
+        rng = (lo, hi)
+    return rng, style, int(bands), bool(q["legend"])
+
+
+def pixel_curvature(scene, view, r, *, backend="cpu", threads=None):
+    """Per-pixel values of ``view`` (H, W) float64 (NaN on the background, 0 on the ground, on
+    polyhedra and where undefined) and the degenerate mask (H, W), from the G-buffer ``r``."""
+    pid = r["patch_id"]
+    values = np.full(pid.shape, np.nan)
+    degenerate = np.zeros(pid.shape, bool)
+    values[pid == -2] = 0.0
+    on = pid >= 0
+    if on.any():
+        res = scene_curvature(scene, pid[on], np.asarray(r["uv"], np.float64)[on], backend=backend, threads=threads)
+        values[on] = res[CURVATURE_VIEWS[view]]
+        degenerate[on] = res["degenerate"]
+    return values, degenerate
+
+
+def auto_range(values):
+    """The PERCENTILES of ``values`` (finite, defined, visible), widened to MIN_RELATIVE_SPAN."""
+    if len(values) == 0:
+        return -1.0, 1.0
+    lo, hi = (float(v) for v in np.percentile(values, PERCENTILES))
+    need = max(MIN_RELATIVE_SPAN * max(abs(lo), abs(hi)), MIN_ABSOLUTE_SPAN)
+    if hi - lo < need:
+        mid = 0.5 * (lo + hi)
+        lo, hi = mid - 0.5 * need, mid + 0.5 * need
+    return lo, hi
+
+
+def colorize(t, style, bands):
+    """RGB codes (..., 3) uint8 for normalised values t in [0, 1] (clipped)."""
+    t = np.clip(t, 0.0, 1.0)
+    if style == "bands":
+        # iso-bands: each band one colour, that of its centre
+        t = (np.minimum(np.floor(t * bands), bands - 1) + 0.5) / bands
+    if style == "gray":
+        rgb = np.repeat(t[..., None], 3, axis=-1)
+    else:
+        rgb = np.stack([np.interp(t, COLOR_STOPS, COLOR_MAP[:, c]) for c in range(3)], -1)
+    return (rgb * 255 + 0.5).astype(np.uint8)
+
+
+def _label(v):
+    return f"{v:.4g}"
+
+
+def draw_legend(img, lo, hi, style, bands, degenerate_pixels):
+    """Draws a colour bar (top: hi, bottom: lo) at the right edge, with its labels where the image
+    is large enough for text; returns the bar's box (x0, y0, x1, y1), pixel bounds, exclusive."""
+    from PIL import Image, ImageDraw
+
+    H, W = img.shape[:2]
+    bar_w = max(3, W // 40)
+    bar_h = max(4, H // 2)
+    margin = max(2, W // 64)
+    x1, y0 = W - margin, (H - bar_h) // 2
+    x0, y1 = x1 - bar_w, y0 + bar_h
+    if x0 < 0 or y0 < 0:
+        return None
+    t = 1.0 - (np.arange(bar_h) + 0.5) / bar_h
+    img[y0:y1, x0:x1] = colorize(t, style, bands)[:, None, :]
+    if H >= 64 and W >= 96:
+        pil = Image.fromarray(img)
+        draw = ImageDraw.Draw(pil)
+        draw.rectangle([x0 - 1, y0 - 1, x1, y1], outline=(0, 0, 0))
+        for text, y in ((_label(hi), y0), (_label(lo), y1 - 10)):
+            tw = draw.textlength(text)
+            bx = max(0, x0 - 4 - tw)
+            draw.rectangle([bx - 1, y - 1, x0 - 3, y + 10], fill=(255, 255, 255))
+            draw.text((bx, y), text, fill=(0, 0, 0))
+        if degenerate_pixels:
+            draw.rectangle([x0, y1 + 4, x1 - 1, y1 + 4 + bar_w], fill=DEGENERATE_RGB, outline=(0, 0, 0))
+            draw.text((max(0, x0 - 4 - draw.textlength("undefined")), y1 + 4), "undefined", fill=(0, 0, 0))
+        img[...] = np.asarray(pil)
+    return (int(x0), int(y0), int(x1), int(y1))
+
+
+def shade(scene, view, eyes, bg, q, *, backend="cpu"):
+    """The images of a curvature view, one per eye's G-buffer in ``eyes`` (one range for all,
+    from the first), with the first eye's per-pixel buffers and the ``stats["curvature"]`` entry.
+
+    Range: ``curvature_range`` if given, else the PERCENTILES of the first eye's visible defined
+    values (not the ground). Background pixels keep ``bg``; degenerate pixels are DEGENERATE_RGB.
+    """
+    if scene is None:
+        raise ValueError(f"view={view!r} needs a Scene (curvature is evaluated on the patches); a Mesh has none")
+    rng, style, bands, legend = check_settings(q)
+    threads = int(q.get("threads") or 0) or None
+    computed = [pixel_curvature(scene, view, r, backend=backend, threads=threads) for r in eyes]
+    values, degenerate = computed[0]
+    defined = (eyes[0]["patch_id"] >= 0) & ~degenerate
+    lo, hi = rng if rng is not None else auto_range(values[defined])
+    bg8 = (np.asarray(bg) * 255 + 0.5).astype(np.uint8)
+    images = []
+    for (vals, deg), r in zip(computed, eyes):
+        pid = r["patch_id"]
+        img = colorize((np.nan_to_num(vals, nan=0.0) - lo) / (hi - lo), style, bands)
+        img[deg] = DEGENERATE_RGB
+        img[pid == -2] = GROUND_RGB
+        img[pid == -1] = bg8
+        images.append(img)
+    box = None
+    ndeg = int(degenerate.sum())
+    if legend:
+        for img in images:
+            box = draw_legend(img, lo, hi, style, bands, ndeg)
+    stats = {"quantity": CURVATURE_VIEWS[view], "range": (float(lo), float(hi)),
+             "range_rule": "explicit" if rng is not None else f"percentiles {PERCENTILES[0]:g}-{PERCENTILES[1]:g}",
+             "style": style, "degenerate_pixels": ndeg, "legend_box": box}
+    buffers = {"curvature": values.astype(np.float32), "curvature_degenerate": degenerate}
+    return images, buffers, stats
+
+
+__all__ = ["CURVATURE_VIEWS", "STYLES", "COLOR_MAP", "COLOR_STOPS", "DEGENERATE_RGB", "PERCENTILES", "shade",
+           "check_settings", "pixel_curvature", "auto_range", "colorize", "draw_legend"]
