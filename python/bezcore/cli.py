@@ -100,6 +100,14 @@ def _size(text):
     return w, h
 
 
+def _range(text):
+    try:
+        lo, hi = (float(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--curvature-range wants LO,HI, e.g. -1,0.5; got {text!r}") from None
+    return lo, hi
+
+
 def _numbered(path, k, n):
     """OUT.png -> OUT_0007.png for frame k of a turntable of n."""
     if n == 1:
@@ -128,6 +136,7 @@ def cmd_render(args) -> int:
     quality = {"ground": args.ground, "shadow_size": args.shadow_size, "pcf": args.pcf, "mesh": mesh}
     if args.ssao_samples:
         quality["ssao_samples"] = args.ssao_samples
+    quality.update(curvature_range=args.curvature_range, curvature_style=args.curvature_style, legend=not args.no_legend)
     records = []
     for k in range(args.frames):
         az = args.azimuth + 360.0 * k / args.frames
@@ -222,8 +231,16 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("-o", "--output", required=True, help="image file (.png); with --frames, numbered")
     s.add_argument("--size", type=_size, default=(1024, 768), help="WxH pixels (default 1024x768)")
     s.add_argument("--view", default="composite",
-                   choices=["composite", "albedo", "normal", "depth", "position", "ao", "shadow", "shadow_map", "uv"],
-                   help="which buffer to show (uv: the patch parameters, u red, v green)")
+                   choices=["composite", "albedo", "normal", "depth", "position", "ao", "shadow", "shadow_map", "uv",
+                            "gaussian", "mean", "max", "min"],
+                   help="which buffer to show (uv: the patch parameters, u red, v green; gaussian, mean, max, min: "
+                        "curvature, exact per pixel)")
+    s.add_argument("--curvature-range", type=_range, default=None, metavar="LO,HI",
+                   help="curvature views: the values at the ends of the colour map (default: 2nd-98th percentiles); "
+                        "write a negative LO as --curvature-range=-1,0.5")
+    s.add_argument("--curvature-style", choices=["color", "bands", "gray"], default="color",
+                   help="curvature views: smooth colours, iso-bands or gray")
+    s.add_argument("--no-legend", action="store_true", help="curvature views: no colour bar")
     s.add_argument("--anaglyph", action="store_true", help="red-cyan stereo")
     s.add_argument("--no-ssao", action="store_true")
     s.add_argument("--no-shadows", action="store_true")
