@@ -32,10 +32,13 @@ NAMES = ("gaussian", "mean", "k1", "k2")
 
 
 def curvature_from_derivatives(du, dv, duu, duv, dvv):
-    """K, H and |S_u x S_v| (float64, shape without the last axis) from the partials (..., 3).
+    """K, H, D = ((k1 - k2) / 2)^2 and |S_u x S_v| (float64, shape without the last axis) from the
+    partials (..., 3).
 
     K = (LN - M^2) / |S_u x S_v|^2, H = (EN - 2FM + GL) / (2 |S_u x S_v|^2), with E, F, G the
-    first fundamental form and L, M, N = S_uu.n, S_uv.n, S_vv.n. Non-finite where S_u x S_v = 0.
+    first fundamental form and L, M, N = S_uu.n, S_uv.n, S_vv.n. D from the shape operator
+    I^-1 II = [[a, b], [c, d]] as ((a - d) / 2)^2 + bc, not as H^2 - K, whose cancellation at
+    umbilics would cost half the digits of k1 and k2. Non-finite where S_u x S_v = 0.
     """
     du, dv, duu, duv, dvv = (np.asarray(x, np.float64) for x in (du, dv, duu, duv, dvv))
     cross = np.cross(du, dv)
@@ -51,12 +54,14 @@ def curvature_from_derivatives(du, dv, duu, duv, dvv):
         a2 = area * area  # = EG - F^2, without its cancellation
         K = (L * N - M * M) / a2
         H = (E * N - 2.0 * F * M + G * L) / (2.0 * a2)
-    return K, H, area
+        half_diff = (G * L - E * N) / (2.0 * a2)  # (a - d) / 2
+        D = half_diff * half_diff + (G * M - F * N) * (E * M - F * L) / (a2 * a2)
+    return K, H, D, area
 
 
-def principal(K, H):
-    """k1 >= k2 from K and H: H +- sqrt(max(H^2 - K, 0)) (the clamp absorbs rounding at umbilics)."""
-    s = np.sqrt(np.maximum(H * H - K, 0.0))
+def principal(H, D):
+    """k1 >= k2 from H and D = ((k1 - k2) / 2)^2: H +- sqrt(max(D, 0)) (the clamp absorbs rounding)."""
+    s = np.sqrt(np.maximum(D, 0.0))
     return H + s, H - s
 
 
@@ -116,9 +121,10 @@ def _clip_to_domain(q, triangular):
 
 def _limit(ctrl, triangular, patch, params, size, backend, threads):
     """The limit rule at points where the parametrization degenerates: K and H at points nudged
-    into the domain by h0 * 2^k along the direction towards its centre, extrapolated to offset 0
+    into the domain by h0 * 2^k along the direction towards its centre (K, H and D, all smooth
+    where the surface is; k1 and k2 are not at umbilics), extrapolated to offset 0
     (cubic), checked against the quadratic through the three nearest offsets and against a second
-    direction turned by LIMIT_TURN. Returns K, H and a mask of the points where they disagree (or
+    direction turned by LIMIT_TURN. Returns K, H, D and a mask of the points where they disagree (or
     are not finite): curvature undefined there."""
     centre = np.array([1 / 3, 1 / 3]) if triangular else np.array([0.5, 0.5])
     d = centre - params
@@ -132,20 +138,20 @@ def _limit(ctrl, triangular, patch, params, size, backend, threads):
     nudged = _clip_to_domain(nudged, triangular)
     n = len(params)
     der = _derivatives_per_point(ctrl, triangular, np.repeat(patch, 7), nudged.reshape(-1, 2), backend, threads)
-    K, H, _ = curvature_from_derivatives(der["du"], der["dv"], der["duu"], der["duv"], der["dvv"])
-    K, H = K.reshape(n, 7), H.reshape(n, 7)
+    K, H, D, _ = curvature_from_derivatives(der["du"], der["dv"], der["duu"], der["duv"], der["dvv"])
+    K, H, D = K.reshape(n, 7), H.reshape(n, 7), D.reshape(n, 7)
     est = {}
-    for name, f in (("K", K), ("H", H)):
+    for name, f in (("K", K), ("H", H), ("D", D)):
         est[name] = (f[:, :4] @ _CUBIC, f[:, :3] @ _QUADRATIC, f[:, 4:] @ _QUADRATIC)
-    K0, H0 = est["K"][0], est["H"][0]
+    K0, H0, D0 = est["K"][0], est["H"][0], est["D"][0]
     with np.errstate(invalid="ignore", over="ignore"):
         scale = np.maximum(np.maximum(np.abs(H0), np.sqrt(np.abs(K0))), 1.0 / np.where(size > 0, size, np.inf))
-        bad = ~(np.isfinite(K).all(1) & np.isfinite(H).all(1) & (scale > 0))
-        for name, power in (("K", 2), ("H", 1)):
+        bad = ~(np.isfinite(K).all(1) & np.isfinite(H).all(1) & np.isfinite(D).all(1) & (scale > 0))
+        for name, power in (("K", 2), ("H", 1), ("D", 2)):
             e0, e1, e2 = est[name]
             tol = LIMIT_AGREEMENT * scale ** power
             bad |= ~((np.abs(e0 - e1) <= tol) & (np.abs(e0 - e2) <= tol))
-    return K0, H0, bad
+    return K0, H0, D0, bad
 
 
 def curvature_at(ctrl, triangular, patch, params, derivs, *, backend="cpu", threads=None):
@@ -159,19 +165,18 @@ def curvature_at(ctrl, triangular, patch, params, derivs, *, backend="cpu", thre
     ctrl = np.asarray(ctrl, np.float64)
     patch = np.asarray(patch, np.int64)
     params = np.asarray(params, np.float64)
-    K, H, area = curvature_from_derivatives(derivs["du"], derivs["dv"], derivs["duu"], derivs["duv"], derivs["dvv"])
+    K, H, D, area = curvature_from_derivatives(derivs["du"], derivs["dv"], derivs["duu"], derivs["duv"], derivs["dvv"])
     size = patch_sizes(ctrl)[patch] if len(patch) else np.zeros(0)
     with np.errstate(invalid="ignore"):
-        needs_limit = ~(area > LIMIT_THRESHOLD * size * size) | ~np.isfinite(K) | ~np.isfinite(H)
+        needs_limit = ~(area > LIMIT_THRESHOLD * size * size) | ~(np.isfinite(K) & np.isfinite(H) & np.isfinite(D))
     degenerate = np.zeros(len(patch), bool)
     idx = np.flatnonzero(needs_limit)
     if len(idx):
-        K[idx], H[idx], degenerate[idx] = _limit(ctrl, triangular, patch[idx], params[idx], size[idx], backend,
+        K[idx], H[idx], D[idx], degenerate[idx] = _limit(ctrl, triangular, patch[idx], params[idx], size[idx], backend,
                                                  threads)
-    degenerate |= ~(np.isfinite(K) & np.isfinite(H))
-    K = np.where(degenerate, 0.0, K)
-    H = np.where(degenerate, 0.0, H)
-    k1, k2 = principal(K, H)
+    degenerate |= ~(np.isfinite(K) & np.isfinite(H) & np.isfinite(D))
+    K, H, D = (np.where(degenerate, 0.0, x) for x in (K, H, D))
+    k1, k2 = principal(H, D)
     return {"gaussian": K, "mean": H, "k1": k1, "k2": k2, "degenerate": degenerate}
 
 
