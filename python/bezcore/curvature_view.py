@@ -144,10 +144,12 @@ def shade(scene, view, eyes, bg, q, *, backend="cpu"):
     images = []
     for (vals, deg), r in zip(computed, eyes):
         pid = r["patch_id"]
-        img = colorize((np.nan_to_num(vals, nan=0.0) - lo) / (hi - lo), style, bands)
+        img = np.empty(pid.shape + (3,), np.uint8)
+        img[...] = bg8
+        on = pid >= 0
+        img[on] = colorize((vals[on] - lo) / (hi - lo), style, bands)
         img[deg] = DEGENERATE_RGB
         img[pid == -2] = GROUND_RGB
-        img[pid == -1] = bg8
         images.append(img)
     box = None
     ndeg = int(degenerate.sum())

@@ -111,7 +111,8 @@ def evaluate(ctrl, grid: Optional[int] = None, uv=None, *, derivatives: int = 0,
     ``precision``: the working precision, "float32" or "float64" (default float64),
     independent of ``dtype``. See docs/METHODS.md for each method's bound and limits.
     ``curvature``: adds gaussian, mean, k1, k2 and degenerate (see :class:`Evaluation`), always
-    from a float64 Bernstein evaluation of second derivatives, whatever method/precision/dtype.
+    from a float64 Bernstein evaluation of second derivatives, whatever method/precision/dtype
+    (always new arrays: ``out=`` covers the other outputs).
     """
     a, single = _prepare_ctrl(ctrl, 3, "ctrl")
     m, n = a.shape[1] - 1, a.shape[2] - 1
