@@ -109,7 +109,7 @@ def draw_legend(img, lo, hi, style, bands, degenerate_pixels):
         return None
     t = 1.0 - (np.arange(bar_h) + 0.5) / bar_h
     img[y0:y1, x0:x1] = colorize(t, style, bands)[:, None, :]
-    if H >= 64 and W >= 96:
+    if H >= 96 and W >= 160:  # room for the labels beside the object
         pil = Image.fromarray(img)
         draw = ImageDraw.Draw(pil)
         draw.rectangle([x0 - 1, y0 - 1, x1, y1], outline=(0, 0, 0))
