@@ -237,6 +237,22 @@ def test_cone_apex_is_undefined():
     assert np.abs(ev.gaussian[3:]).max() < 1e-6 and np.abs(ev.mean[3:]).min() > 0.1
 
 
+def test_pole_with_direction_dependent_limits_is_undefined(rng):
+    # a collapsed edge whose next control row lies in one plane through the point: the surface
+    # has a tangent plane there, but its curvature's limit depends on the meridian of approach
+    uv_edge = np.column_stack([np.zeros(5), np.linspace(0, 1, 5)])
+    for _ in range(4):
+        P = rng.standard_normal((4, 4, 3))
+        P[0] = P[0, 0]
+        P[1, :, 2] = P[0, 0, 2]
+        ev = bezcore.evaluate(P, uv=np.concatenate([uv_edge, uv_edge + [1e-7, 0], [[0.4, 0.6]]]), curvature=True)
+        assert ev.degenerate[:10].all() and not ev.degenerate[10]
+        assert np.all(ev.gaussian[:10] == 0) and np.all(ev.mean[:10] == 0)
+    # while the sphere's poles (one limit along every meridian) are not
+    ev = bezcore.evaluate(sphere_patches(1.0), uv=uv_edge, curvature=True)
+    assert not ev.degenerate.any()
+
+
 def test_stereographic_sphere_triangle(rng):
     R = 2.0
     tri = stereographic_triangle(R, [(-0.3, -0.2), (0.9, 0.1), (0.2, 1.1)])

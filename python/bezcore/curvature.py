@@ -28,6 +28,14 @@ LIMIT_TURN = np.radians(10.0)
 #: max(|H|, sqrt|K|, 1/size), or the point is degenerate (curvature undefined there).
 LIMIT_AGREEMENT = 1e-3
 
+#: On a collapsed edge every parameter leaves the singular point along its own meridian, so the
+#: per-point checks see one direction only; the limits at EDGE_SAMPLES parameters along the edge
+#: must also agree within this fraction of the curvature scale (c^2 for K and D). Measured: the
+#: teapot's lid top, whose circles are cubic approximations, spreads by 0.013 (K) and 0.017 (H)
+#: (K itself by 9%); poles of random bicubics that are only tangent-plane continuous by about 1.
+LIMIT_SPREAD = 0.1
+EDGE_SAMPLES = 9
+
 NAMES = ("gaussian", "mean", "k1", "k2")
 
 
@@ -154,13 +162,57 @@ def _limit(ctrl, triangular, patch, params, size, backend, threads):
     return K0, H0, D0, bad
 
 
+def _edge_points(triangular, edge, tau):
+    """Parameters (len(tau), 2) along boundary ``edge`` of the domain (see _edge_distances)."""
+    z = np.zeros_like(tau)
+    if triangular:
+        return np.stack([(z, tau), (tau, z), (1.0 - tau, tau)][edge], -1)
+    return np.stack([(z, tau), (z + 1.0, tau), (tau, z), (tau, z + 1.0)][edge], -1)
+
+
+def _edge_distances(triangular, params):
+    """Each point's parameter distance to each domain edge (K, 4 | 3). Tensor: 0 u=0, 1 u=1,
+    2 v=0, 3 v=1; triangles ((s, t)): 0 s=0, 1 t=0, 2 s+t=1."""
+    s, t = params[:, 0], params[:, 1]
+    return np.stack([s, t, 1.0 - s - t] if triangular else [s, 1.0 - s, t, 1.0 - t], -1)
+
+
+def _collapsed_edge_disagrees(ctrl, triangular, patch, params, size, backend, threads):
+    """For limit points on (or within LIMIT_H0 of) a collapsed boundary edge: True where the
+    limits at EDGE_SAMPLES parameters along that edge, the meridians of the one singular point,
+    spread by more than LIMIT_SPREAD of the curvature scale (or any is undefined)."""
+    from .evaluation import evaluate, evaluate_triangles
+
+    bad = np.zeros(len(patch), bool)
+    near = _edge_distances(triangular, params) <= LIMIT_H0  # (K, edges): a corner is near two
+    tau = np.linspace(0.0, 1.0, EDGE_SAMPLES)
+    fn = evaluate_triangles if triangular else evaluate
+    pairs = sorted({(int(patch[i]), int(e)) for i, e in zip(*np.nonzero(near))})
+    for p, e in pairs:
+        q = _edge_points(triangular, e, tau)
+        kw = {"bary": q} if triangular else {"uv": q}
+        pts = fn(ctrl[p], dtype=np.float64, backend=backend, threads=threads, **kw).points
+        sz = size[patch == p][0]
+        if np.ptp(pts, axis=0).max() > 1e-12 * sz:
+            continue  # not a collapsed edge: an isolated singular point, checked per point
+        K, H, D, edge_bad = _limit(ctrl, triangular, np.full(len(q), p), q, np.full(len(q), sz), backend, threads)
+        with np.errstate(invalid="ignore", over="ignore"):
+            scale = max(np.abs(H).max(), np.sqrt(np.abs(K)).max(), 1.0 / sz if sz > 0 else 0.0)
+            spread_ok = all(np.ptp(f) <= LIMIT_SPREAD * scale ** power for f, power in ((K, 2), (H, 1), (D, 2)))
+        if edge_bad.any() or not spread_ok:
+            bad[near[:, e] & (patch == p)] = True
+    return bad
+
+
 def curvature_at(ctrl, triangular, patch, params, derivs, *, backend="cpu", threads=None):
     """Curvature of ``ctrl[patch[i]]`` at ``params[i]`` ((u, v), or (s, t) on triangles), given
     its float64 partials ``derivs`` (du, dv, duu, duv, dvv, each (K, 3)).
 
     Returns float64 ``gaussian``, ``mean``, ``k1``, ``k2`` (K,) and bool ``degenerate`` (K,): the
     direct formula where the parametrization is regular, the limit rule where |S_u x S_v| <=
-    LIMIT_THRESHOLD * size^2, and 0 with ``degenerate`` True where curvature is undefined.
+    LIMIT_THRESHOLD * size^2, and 0 with ``degenerate`` True where curvature is undefined (the
+    limit estimates disagree, or, on a collapsed edge, the limits along the edge spread by more
+    than LIMIT_SPREAD).
     """
     ctrl = np.asarray(ctrl, np.float64)
     patch = np.asarray(patch, np.int64)
@@ -173,7 +225,9 @@ def curvature_at(ctrl, triangular, patch, params, derivs, *, backend="cpu", thre
     idx = np.flatnonzero(needs_limit)
     if len(idx):
         K[idx], H[idx], D[idx], degenerate[idx] = _limit(ctrl, triangular, patch[idx], params[idx], size[idx], backend,
-                                                 threads)
+                                                         threads)
+        degenerate[idx] |= _collapsed_edge_disagrees(ctrl, triangular, patch[idx], params[idx], size[idx], backend,
+                                                     threads)
     degenerate |= ~(np.isfinite(K) & np.isfinite(H) & np.isfinite(D))
     K, H, D = (np.where(degenerate, 0.0, x) for x in (K, H, D))
     k1, k2 = principal(H, D)
