@@ -536,3 +536,18 @@ def test_cli_curvature(tmp_path):
     assert out.stat().st_size > 0
     assert main(["render", "example:teapot", "-o", str(out), "--size", "64x48", "--view", "max", "--level", "4",
                  "--curvature-range", "1,0"]) == 2
+
+
+def test_every_shared_file(data_dir):
+    # every kind the loader makes (tensor, general degrees, rational, triangles, polyhedra):
+    # finite values everywhere, in evaluate, per vertex and per pixel
+    for path in sorted(data_dir.glob("*.bv")):
+        scene = bezcore.load(path)
+        for ev in scene.evaluate(grid=9, curvature=True):
+            for name in ("gaussian", "mean", "k1", "k2"):
+                assert np.isfinite(getattr(ev, name)).all(), (path.name, name)
+            assert np.all(ev.k1 >= ev.k2)
+        mc = bezcore.mesh_curvature(scene, bezcore.tessellate(scene, level=4))
+        assert all(np.isfinite(mc[n]).all() for n in ("gaussian", "mean", "k1", "k2")), path.name
+        f = bezcore.render(scene, 64, 48, view="min", **QUIET)
+        assert np.isfinite(f.curvature[f.patch_id != -1]).all(), path.name

@@ -13,8 +13,9 @@ from __future__ import annotations
 import numpy as np
 
 #: A point whose |S_u x S_v| is at most this fraction of the patch's squared size (the diagonal of
-#: its control points' bounding box) takes the limit rule: there the direct formula, which
-#: divides by |S_u x S_v|^2, loses about eps/fraction^2 of its digits (1e-8 at the threshold).
+#: its control points' bounding box) takes the limit rule: the direct formula divides by
+#: |S_u x S_v|^2, and its relative error grows like eps/fraction^2 near a pole (measured on the
+#: sphere: 5e-9 at the threshold, 1e-4 at a hundredth of it).
 LIMIT_THRESHOLD = 1e-4
 #: Parameter offsets of the limit rule: h0 * 2^k, k = 0..3 (the largest, 2^-7, stays close enough
 #: for a cubic extrapolation to be accurate, the smallest far enough from the singular point for
