@@ -360,9 +360,9 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
             ms[name] = ms.get(name, 0.0) + t
 
     t0 = time.perf_counter()
-    curvature = None
     if view in curvature_view.CURVATURE_VIEWS:
-        images, *curvature = curvature_view.shade(src_scene, view, [res for res, _ in results], bg, q)
+        images, curvature_buffers, curvature_stats = curvature_view.shade(src_scene, view, [res for res, _ in results],
+                                                                          bg, q)
     else:
         images = [_view_image(view, res, bg) for res, _ in results]
     rgb = np.concatenate([images[0][..., :1], images[1][..., 1:]], axis=2) if anaglyph else images[0]
@@ -377,9 +377,9 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
              "pixels": int(width) * int(height), "covered_pixels": int(r["covered_pixels"]),
              "width": int(width), "height": int(height), "view": view, "anaglyph": bool(anaglyph),
              "lights": len(light_list), "shadow_size": int(q["shadow_size"]) if shadows else 0}
-    if curvature is not None:
-        buffers.update(curvature[0])
-        stats["curvature"] = curvature[1]
+    if view in curvature_view.CURVATURE_VIEWS:
+        buffers.update(curvature_buffers)
+        stats["curvature"] = curvature_stats
     log.debug("rendered %dx%d in %.1f ms", width, height, stats["total_ms"])
     return Frame(rgb, buffers, stats, view)
 
