@@ -2,10 +2,13 @@
 of rational patches (poles included), the torus, plane, cylinder, a cone's apex (undefined),
 triangular patches (a stereographic sphere piece, a paraboloid), the teapot's collapsed edges;
 the per-vertex values, the curvature views, the CLI."""
+from fractions import Fraction
+
 import numpy as np
 import pytest
 
 import bezcore
+import exact
 from bezcore import curvature_view
 from bezcore.cli import main
 from test_eval_geometry import exact_torus_patches
@@ -328,6 +331,53 @@ def test_teapot_collapsed_edges_have_limit_values(data_dir):
             worst = max(worst, err)
             assert err < 1e-5, (p, name, q, err)
     assert worst > 0  # the check compared something
+
+
+def exact_curvature(P, u, v):
+    """K and H (float64, rounded once) of a tensor patch P (polynomial xyz, or homogeneous xyzw)
+    at (u, v) from exact Fraction derivatives (tests/exact.py) and the quotient rule done
+    exactly: K = (L'N' - M'^2) / |c|^4 and H^2 = (E N' - 2F M' + G L')^2 / (4 |c|^6), with
+    c = S_u x S_v and L' = S_uu . c (all rational); H's sign from its numerator."""
+    u, v = Fraction(u), Fraction(v)
+    d = {(a, b): exact.tensor_point(P, u, v, a, b) for a, b in ((0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2))}
+    if len(P[0][0]) == 4:
+        w = {k: x[3] for k, x in d.items()}
+        S = [c / w[0, 0] for c in d[0, 0][:3]]
+        Su = [(d[1, 0][i] - S[i] * w[1, 0]) / w[0, 0] for i in range(3)]
+        Sv = [(d[0, 1][i] - S[i] * w[0, 1]) / w[0, 0] for i in range(3)]
+        Suu = [(d[2, 0][i] - 2 * Su[i] * w[1, 0] - S[i] * w[2, 0]) / w[0, 0] for i in range(3)]
+        Svv = [(d[0, 2][i] - 2 * Sv[i] * w[0, 1] - S[i] * w[0, 2]) / w[0, 0] for i in range(3)]
+        Suv = [(d[1, 1][i] - Su[i] * w[0, 1] - Sv[i] * w[1, 0] - S[i] * w[1, 1]) / w[0, 0] for i in range(3)]
+    else:
+        Su, Sv, Suu, Suv, Svv = d[1, 0], d[0, 1], d[2, 0], d[1, 1], d[0, 2]
+
+    def dot(a, b):
+        return sum(x * y for x, y in zip(a, b))
+    c = [Su[1] * Sv[2] - Su[2] * Sv[1], Su[2] * Sv[0] - Su[0] * Sv[2], Su[0] * Sv[1] - Su[1] * Sv[0]]
+    c2 = dot(c, c)
+    L, M, N = dot(Suu, c), dot(Suv, c), dot(Svv, c)
+    E, F, G = dot(Su, Su), dot(Su, Sv), dot(Sv, Sv)
+    K = (L * N - M * M) / (c2 * c2)
+    num = E * N - 2 * F * M + G * L
+    H2 = num * num / (4 * c2 ** 3)
+    return float(K), float(np.sign(float(num))) * np.sqrt(float(H2))
+
+
+@pytest.mark.parametrize("rational", [False, True])
+def test_random_patches_against_exact_arithmetic(rational, rng):
+    for _ in range(3):
+        if rational:
+            P = rng.standard_normal((3, 4, 4))
+            P[..., 3] = rng.uniform(0.5, 2.0, (3, 4))
+            P[..., :3] *= P[..., 3:]
+        else:
+            P = rng.standard_normal((4, 4, 3))
+        uv = rng.random((6, 2))
+        ev = bezcore.evaluate(P, uv=uv, curvature=True, dtype=np.float64)
+        ref = np.array([exact_curvature(P.tolist(), *p) for p in uv])
+        # measured: within 1e-13 relative
+        assert np.allclose(ev.gaussian, ref[:, 0], rtol=1e-11, atol=1e-12 * np.abs(ref[:, 0]).max())
+        assert np.allclose(ev.mean, ref[:, 1], rtol=1e-11, atol=1e-12 * np.abs(ref[:, 1]).max())
 
 
 def test_curvature_with_other_methods_and_out():
