@@ -561,6 +561,21 @@ def test_degenerate_pixels_get_their_colour():
     assert np.all(buffers["curvature"][0, :3] == 0) and np.isnan(buffers["curvature"][0, 4])
 
 
+def test_flipped_normals_flip_the_signs():
+    # shade() with flip_normals (render's keyword on the views branch): -H, and k1, k2 -> -k2, -k1
+    scene = torus_scene()
+    bucket = scene.buckets[0]
+    uv = np.array([[[0.2, 0.1], [0.3, 0.5], [0.7, 0.9]]], np.float32)
+    r = {"patch_id": np.array([[0, 3, 5]], np.int32), "uv": uv}
+    ref = [bezcore.evaluate(bucket.points[p], uv=uv[0, [k]].astype(np.float64), curvature=True)
+           for k, p in enumerate((0, 3, 5))]
+    for view, name, sign in (("gaussian", "gaussian", 1), ("mean", "mean", -1), ("max", "k2", -1), ("min", "k1", -1)):
+        q = {**bezcore.rendering.QUALITY, "flip_normals": True}
+        _, buffers, _ = curvature_view.shade(scene, view, [r], np.ones(3), q)
+        expected = np.array([sign * getattr(e, name)[0] for e in ref])
+        assert np.allclose(buffers["curvature"][0], expected, rtol=1e-6), view
+
+
 def test_curvature_view_errors(data_dir):
     scene = bezcore.load(data_dir / "teapot.bv")
     mesh = bezcore.tessellate(scene, level=4)

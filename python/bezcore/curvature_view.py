@@ -50,9 +50,14 @@ def check_settings(q):
     return rng, style, int(bands), bool(q["legend"])
 
 
-def pixel_curvature(scene, view, r, *, backend="cpu", threads=None):
+#: with the normals flipped (render's flip_normals), the view shows -H, and k1, k2 become -k2, -k1
+FLIPPED = {"gaussian": ("gaussian", 1.0), "mean": ("mean", -1.0), "max": ("k2", -1.0), "min": ("k1", -1.0)}
+
+
+def pixel_curvature(scene, view, r, *, flip=False, backend="cpu", threads=None):
     """Per-pixel values of ``view`` (H, W) float64 (NaN on the background, 0 on the ground, on
-    polyhedra and where undefined) and the degenerate mask (H, W), from the G-buffer ``r``."""
+    polyhedra and where undefined) and the degenerate mask (H, W), from the G-buffer ``r``.
+    ``flip``: signs with respect to the reversed normals (-S_u x S_v)."""
     pid = r["patch_id"]
     values = np.full(pid.shape, np.nan)
     degenerate = np.zeros(pid.shape, bool)
@@ -60,7 +65,8 @@ def pixel_curvature(scene, view, r, *, backend="cpu", threads=None):
     on = pid >= 0
     if on.any():
         res = scene_curvature(scene, pid[on], np.asarray(r["uv"], np.float64)[on], backend=backend, threads=threads)
-        values[on] = res[CURVATURE_VIEWS[view]]
+        name, sign = FLIPPED[view] if flip else (CURVATURE_VIEWS[view], 1.0)
+        values[on] = sign * res[name] + 0.0  # + 0.0: no negative zeros
         degenerate[on] = res["degenerate"]
     return values, degenerate
 
@@ -131,12 +137,14 @@ def shade(scene, view, eyes, bg, q, *, backend="cpu"):
 
     Range: ``curvature_range`` if given, else the PERCENTILES of the first eye's visible defined
     values (not the ground). Background pixels keep ``bg``; degenerate pixels are DEGENERATE_RGB.
+    With ``q["flip_normals"]`` (where render has it) the signs follow the flipped normals.
     """
     if scene is None:
         raise ValueError(f"view={view!r} needs a Scene (curvature is evaluated on the patches); a Mesh has none")
     rng, style, bands, legend = check_settings(q)
     threads = int(q.get("threads") or 0) or None
-    computed = [pixel_curvature(scene, view, r, backend=backend, threads=threads) for r in eyes]
+    flip = bool(q.get("flip_normals", False))
+    computed = [pixel_curvature(scene, view, r, flip=flip, backend=backend, threads=threads) for r in eyes]
     values, degenerate = computed[0]
     defined = (eyes[0]["patch_id"] >= 0) & ~degenerate
     lo, hi = rng if rng is not None else auto_range(values[defined])
