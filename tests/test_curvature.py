@@ -418,10 +418,15 @@ def test_mesh_curvature_matches_evaluate(data_dir):
         # mesh.uv is float32 (i/8 exactly): the same parameters, float32 values
         assert np.allclose(mc[name], ref, rtol=1e-5, atol=1e-7 * np.abs(ref).max()), name
     mesh.curvature = mc  # the Mesh attribute that carries them (contract with Mesh.save)
-    # welded: each vertex keeps the first patch's uv, and the values of that patch
+    # welded: each vertex keeps the first patch's uv, and the values of that patch (the values the
+    # unwelded mesh has at the first vertex of each position)
     welded = mesh.weld()
     mw = bezcore.mesh_curvature(scene, welded)
-    assert np.all(np.isfinite(mw["mean"])) and len(mw["mean"]) == len(welded.vertices)
+    key = np.ascontiguousarray(mesh.vertices).view(np.dtype((np.void, 12))).ravel()
+    _, first = np.unique(key, return_index=True)
+    assert len(first) == len(welded.vertices) < len(mesh.vertices)
+    for name in ("gaussian", "mean", "k1", "k2", "degenerate"):
+        assert np.array_equal(mw[name], mc[name][first]), name
 
 
 def test_mesh_curvature_triangles_and_polyhedra(data_dir):
