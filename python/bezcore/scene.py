@@ -194,6 +194,14 @@ class Scene:
             offset += count
         return cls(buckets, (), group_list, "<arrays>")
 
+    def save(self, path):
+        """Writes the scene as BezierView ``.bv`` (:mod:`bezcore.bv_writer`): it loads back
+        with the same buckets, control points and weights (bit for bit), PN normal patches,
+        polyhedra and groups. Returns the path; OSError when it cannot be written."""
+        from .bv_writer import save_bv
+
+        return save_bv(self, path)
+
     def bounds(self):
         """Axis-aligned bounds (lo, hi) of the control points (projected for rational
         patches) and polyhedron vertices: the surface lies inside them."""

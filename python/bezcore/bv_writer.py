@@ -1,0 +1,139 @@
+"""Writing a Scene as BezierView `.bv` text that loads back to the same scene.
+
+Numbers are written with Python's ``repr`` (the shortest text that parses back to the same
+float64), so control points and weights survive bit for bit. Patches are written in file
+order (``patch_index``); a group line goes before the first patch of its group, so each patch
+loads back into the group it came from. Polyhedra (kind 1) are written with 0-based indices,
+which is also how scenes loaded from OBJ/OFF become `.bv`.
+"""
+from __future__ import annotations
+
+import logging
+import os
+import re
+
+import numpy as np
+
+from .scene import PatchKind
+
+log = logging.getLogger("bezcore")
+
+#: The parser's ceilings for a group line (cpp/src/bv_parser.cpp).
+MAX_GROUP_COLOR = 1 << 30
+MAX_SUBDIVISION_DIGITS = 7
+
+
+def _num(x) -> str:
+    v = float(x)
+    if not np.isfinite(v):
+        raise ValueError(f"cannot write a non-finite number ({v}) to a .bv file")
+    if v == int(v) and abs(v) < 1e15:
+        return repr(int(v)) if not (v == 0 and np.signbit(v)) else "-0.0"
+    return repr(v)
+
+
+def _rows(points) -> str:
+    return "\n".join(" ".join(_num(c) for c in row) for row in np.asarray(points).reshape(-1, np.shape(points)[-1]))
+
+
+def _group_name(name: str) -> str:
+    """A .bv group name is one token on the group line: white space becomes '_' (OBJ group
+    names may hold spaces), an empty name 'unnamed'."""
+    token = re.sub(r"\s+", "_", name.strip()) or "unnamed"
+    if token != name:
+        log.warning("group name %r written to .bv as %r", name, token)
+    return token
+
+
+def _group_line(g) -> str:
+    color = int(g.color)
+    if not (0 <= color <= MAX_GROUP_COLOR):
+        raise ValueError(f"group {g.name!r}: colour index {color} is outside 0..{MAX_GROUP_COLOR}")
+    line = f"group {color} {_group_name(g.name)}"
+    if g.subdivision is not None:
+        sub = int(g.subdivision)
+        if sub < 0 or len(str(sub)) > MAX_SUBDIVISION_DIGITS:
+            raise ValueError(f"group {g.name!r}: subdivision hint {sub} is not 0..{10 ** MAX_SUBDIVISION_DIGITS - 1}")
+        line += f" #{sub}"
+    return line
+
+
+def _patch_text(bucket, k) -> str:
+    kind = bucket.kind
+    if kind in (PatchKind.TRIANGLE,):
+        head = f"{int(kind)} {bucket.degree}"
+    elif kind == PatchKind.PN_TRIANGLE:
+        head = f"{int(kind)} {bucket.degree} {bucket.normal_degree}"
+    elif kind == PatchKind.TENSOR:
+        m, n = bucket.degree
+        if m != n:
+            raise ValueError(f"a kind-4 bucket must have equal degrees, got {bucket.degree}")
+        head = f"{int(kind)} {m}"
+    elif kind == PatchKind.PN_QUAD:
+        (m, n), (nm, nn) = bucket.degree, bucket.normal_degree
+        head = f"{int(kind)} {m} {n} {nm} {nn}"
+    else:  # TENSOR_GENERAL, RATIONAL
+        m, n = bucket.degree
+        head = f"{int(kind)} {m} {n}"
+    body = _rows(bucket.points[k])
+    if bucket.normals is not None:
+        body += "\n" + _rows(bucket.normals[k])
+    return head + "\n" + body
+
+
+def _polyhedron_text(p) -> str:
+    faces = p.faces
+    lines = [f"{int(PatchKind.POLYHEDRON)}", f"{len(p.vertices)} {len(faces)}"]
+    if len(p.vertices):
+        lines.append(_rows(p.vertices))
+    lines += [" ".join([str(len(f))] + [str(int(i)) for i in f]) for f in faces]
+    return "\n".join(lines)
+
+
+def scene_to_bv(scene) -> str:
+    """The scene as .bv text (see the module docstring)."""
+    items = []  # (patch_index, order, group, writer)
+    for b in scene.buckets:
+        for k in range(b.count):
+            items.append((int(b.patch_index[k]), len(items), int(b.group[k]), lambda b=b, k=k: _patch_text(b, k)))
+    for p in scene.polyhedra:
+        items.append((p.patch_index, len(items), int(p.group), lambda p=p: _polyhedron_text(p)))
+    if not items:
+        raise ValueError("an empty scene cannot be written as .bv (the format needs at least one patch)")
+    items.sort(key=lambda t: (t[0], t[1]))
+    groups = scene.groups
+    out, declared, current = [], 0, -1
+    for _, _, g, text in items:
+        if g != current:
+            if g < 0:
+                raise ValueError("a patch without a group follows grouped patches; .bv cannot say that")
+            if g >= len(groups):
+                raise ValueError(f"patch group {g} is not in scene.groups ({len(groups)} groups)")
+            if g >= declared:
+                # declare every group up to this one, in order, so group indices load back the same
+                out += [_group_line(groups[j]) for j in range(declared, g + 1)]
+                declared = g + 1
+            else:
+                # patches out of group order: the group is declared again (a second Group entry)
+                log.warning("group %r written twice: its patches are not contiguous", groups[g].name)
+                out.append(_group_line(groups[g]))
+            current = g
+        out.append(text())
+    out += [_group_line(groups[j]) for j in range(declared, len(groups))]
+    return "\n".join(out) + "\n"
+
+
+def save_bv(scene, path) -> str:
+    """Writes ``scene`` to ``path`` as .bv; returns the path. Raises OSError naming the path
+    when it cannot be written."""
+    path = os.fspath(path)
+    text = scene_to_bv(scene)
+    try:
+        with open(path, "w", encoding="utf-8", newline="\n") as f:
+            f.write(text)
+    except OSError as exc:
+        raise OSError(exc.errno, f"cannot write '{path}': {exc.strerror}") from exc
+    return path
+
+
+__all__ = ["scene_to_bv", "save_bv"]

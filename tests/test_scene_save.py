@@ -1,0 +1,90 @@
+"""Scene.save writes .bv that loads back to the same scene, on every shared data file."""
+import numpy as np
+import pytest
+
+import bezcore
+from bezcore.scene import Group
+
+DATA_FILES = sorted((__import__("conftest").DATA).glob("*.bv"))
+
+
+def assert_same_scene(a, b):
+    assert len(a) == len(b)
+    assert len(a.buckets) == len(b.buckets)
+    for x, y in zip(a.buckets, b.buckets):
+        assert (x.kind, x.degree, x.normal_degree, x.count) == (y.kind, y.degree, y.normal_degree, y.count)
+        assert x.points.shape == y.points.shape
+        # bit-exact: the same float64 bits, not merely close
+        assert np.array_equal(x.points.view(np.uint64), y.points.view(np.uint64))
+        assert (x.normals is None) == (y.normals is None)
+        if x.normals is not None:
+            assert np.array_equal(x.normals.view(np.uint64), y.normals.view(np.uint64))
+        assert np.array_equal(x.patch_index, y.patch_index)
+        assert np.array_equal(x.group, y.group)
+    assert len(a.polyhedra) == len(b.polyhedra)
+    for p, q in zip(a.polyhedra, b.polyhedra):
+        assert np.array_equal(p.vertices.view(np.uint64), q.vertices.view(np.uint64))
+        assert np.array_equal(p.face_offsets, q.face_offsets)
+        assert np.array_equal(p.face_indices, q.face_indices)
+        assert (p.patch_index, p.group) == (q.patch_index, q.group)
+    assert [(g.name, g.color, g.subdivision) for g in a.groups] == [(g.name, g.color, g.subdivision) for g in b.groups]
+
+
+@pytest.mark.parametrize("path", DATA_FILES, ids=lambda p: p.name)
+def test_round_trip_every_shared_file(path, tmp_path):
+    scene = bezcore.load(path)
+    out = scene.save(tmp_path / "copy.bv")
+    again = bezcore.load(out)
+    assert_same_scene(scene, again)
+    # and writing the copy gives the same text (a fixed point)
+    assert open(again.save(tmp_path / "copy2.bv")).read() == open(out).read()
+
+
+def test_shared_data_present(data_dir):
+    assert len(DATA_FILES) >= 8
+
+
+def test_awkward_numbers_round_trip_bit_exact(tmp_path, rng):
+    # random doubles, tiny and huge magnitudes, negative zero, 0.1 (not a binary fraction)
+    pts = rng.standard_normal((3, 4, 3, 4)) * 10.0 ** rng.integers(-300, 300, (3, 4, 3, 4))
+    pts[..., 3] = np.abs(pts[..., 3]) + 0.5  # weights away from zero
+    pts[0, 0, 0, :3] = [-0.0, 0.1, 1 / 3]
+    tri = rng.standard_normal((2, 10, 3))
+    scene = bezcore.Scene.from_patches(pts, tri, groups=[Group("first", 3, 2), Group("second", 7)])
+    again = bezcore.load(scene.save(tmp_path / "x.bv"))
+    assert_same_scene(scene, again)
+    assert np.signbit(again.buckets[0].points[0, 0, 0, 0])
+
+
+def test_pn_patches_round_trip(tmp_path):
+    text = ("9 2 1\n" + "\n".join(f"{i} {i * i} 0.5" for i in range(6)) + "\n0 0 1\n0 1 1\n1 0 1\n"
+            "10 1 2 1 1\n" + "\n".join(f"{i} 0.25 {-i}" for i in range(6)) + "\n0 0 1\n0 1 0\n1 0 0\n0.6 0 0.8\n")
+    scene = bezcore.loads(text)
+    assert {b.kind for b in scene.buckets} == {bezcore.PatchKind.PN_TRIANGLE, bezcore.PatchKind.PN_QUAD}
+    assert_same_scene(scene, bezcore.load(scene.save(tmp_path / "pn.bv")))
+
+
+def test_groups_interleaved_and_trailing(tmp_path):
+    text = ("group 2 lid #3\n4 1\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n"
+            "group 0 empty\ngroup 5 body\n3 1\n0 0 0\n1 0 0\n0 1 0\n4 1\n0 0 1\n1 0 1\n0 1 1\n1 1 1\n"
+            "group 1 last #0\n")
+    scene = bezcore.loads(text)
+    assert_same_scene(scene, bezcore.load(scene.save(tmp_path / "g.bv")))
+
+
+def test_obj_scene_saves_to_bv(tmp_path):
+    obj = tmp_path / "m.obj"
+    obj.write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\ng my part\nf 1 2 3 4\ng other\nf 1 3 4\n")
+    scene = bezcore.load(obj)
+    again = bezcore.load(scene.save(tmp_path / "m.bv"))
+    assert len(again.polyhedra) == 2
+    for p, q in zip(scene.polyhedra, again.polyhedra):
+        assert np.array_equal(p.vertices, q.vertices) and np.array_equal(p.face_indices, q.face_indices)
+    # .bv names are one token: white space becomes '_'
+    assert [g.name for g in again.groups] == ["my_part", "other"]
+
+
+def test_unwritable_path_is_a_clear_error(tmp_path):
+    scene = bezcore.Scene.from_patches(np.zeros((1, 2, 2, 3)))
+    with pytest.raises(OSError, match="cannot write"):
+        scene.save(tmp_path / "no" / "such" / "dir" / "x.bv")
