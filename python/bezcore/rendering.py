@@ -7,17 +7,19 @@ import time
 
 import numpy as np
 
-from . import _core
+from . import _core, overlays
 from .camera import Camera, bounding_sphere, mul
+from .clipping import check_planes, clip_mesh
 from .errors import BezcoreError
 from .frame import Frame
+from .highlight_lines import DEFAULT_STEP_FRACTION, LINE_VIEWS, check_light_line, default_light_line, line_image
 from .lights import DirectionalLight, PointLight, default_lights
 from .mesh import Mesh, tessellate
 from .scene import Scene
 
 log = logging.getLogger("bezcore")
 
-VIEWS = ("composite", "albedo", "normal", "depth", "position", "ao", "shadow", "shadow_map", "uv")
+VIEWS = ("composite", "albedo", "normal", "depth", "position", "ao", "shadow", "shadow_map", "uv") + LINE_VIEWS
 MAX_SIDE = 16384
 #: At most this many pixels a frame (about 20 GiB of buffers), whatever memory is free.
 MAX_PIXELS = 2 ** 27
@@ -59,6 +61,15 @@ QUALITY = {
     "ground": False,         # add a ground plane under the scene
     "eye_separation": None,  # anaglyph; None: 4% of the distance to the target
     "threads": 0,            # 0: bezcore.set_num_threads / OpenMP default
+    # analysis (issue 7): highlight/reflection lines, section planes, overlays
+    "highlight_step": None,  # world units between light lines; None: 0.2 x the bounding radius
+    "highlight_line": None,  # (point, direction) in world space; None: 2 radii above the centre, along x
+    "highlight_width": 0.25,  # stripe width, a fraction of the step
+    "clip": None,            # [(a, b, c, d), ...]: keep a*x + b*y + c*z + d >= 0 for every plane
+    "flip_normals": False,   # reverse every patch's orientation (normals and winding)
+    "control_net": False,    # overlay each patch's control polygon
+    "wireframe": False,      # overlay the mesh's triangle edges
+    "bounding_box": False,   # overlay the scene's bounding box
 }
 
 
@@ -256,6 +267,40 @@ def _view_image(view, r, bg):
     return img
 
 
+def _eye_image(view, res, bg, cam, width, height, sphere, analysis):
+    """The view's image for one eye, with the overlays drawn over it."""
+    if view in LINE_VIEWS:
+        img = line_image(view, res["position"], res["normal"], cam.view_matrix(), analysis["line"], analysis["step"],
+                         analysis["width"], bg, mask=res["patch_id"] != -1)
+    else:
+        img = _view_image(view, res, bg)
+    if analysis["segments"]:
+        img = np.array(img)
+        near = cam.near_for(*sphere)
+        vm, proj = cam.view_matrix(), cam.projection(width / height, near)
+        for segs, color in analysis["segments"]:
+            overlays.draw_segments(img, res["depth"], segs, vm, proj, near, color)
+    return img
+
+
+def _analysis(mesh, src_scene, camera, q):
+    """Highlight-line settings (defaults from the unclipped mesh's bounds) and overlay segments."""
+    v = np.asarray(mesh.vertices, np.float64)
+    lo, hi = (v.min(0), v.max(0)) if len(v) else (-np.ones(3), np.ones(3))
+    center, radius = bounding_sphere(lo, hi)
+    line = check_light_line(q["highlight_line"] if q["highlight_line"] is not None
+                            else default_light_line(center, radius, camera.up))
+    step = q["highlight_step"] if q["highlight_step"] is not None else DEFAULT_STEP_FRACTION * radius
+    segments = []
+    if q["bounding_box"]:
+        segments.append((overlays.box_segments(lo, hi), overlays.BOUNDING_BOX_RGB))
+    if q["control_net"]:
+        if src_scene is None:
+            raise ValueError("control_net=True needs a Scene (a Mesh has no control points)")
+        segments.append((overlays.control_net_segments(src_scene), overlays.CONTROL_NET_RGB))
+    return {"line": line, "step": step, "width": q["highlight_width"], "segments": segments}
+
+
 def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True, shadows=True, view="composite",
            anaglyph=False, backend="cpu", **quality) -> Frame:
     """Renders a Scene (tessellated uniformly at ``level``) or a Mesh to a :class:`Frame`.
@@ -263,7 +308,13 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
     ``camera``: a :class:`Camera` (default: ``Camera.frame(scene)``). ``lights``: a list of
     :class:`DirectionalLight` / :class:`PointLight` (default: a shadowed key light and a fill).
     ``view``: which buffer ``Frame.rgb`` shows: composite, albedo, normal, depth, position, ao,
-    shadow (visibility), shadow_map, uv (the patch parameters: u in red, v in green).
+    shadow (visibility), shadow_map, uv (the patch parameters: u in red, v in green),
+    highlight / reflection (stripes: :mod:`bezcore.highlight_lines`; ``highlight_step``,
+    ``highlight_line``, ``highlight_width``). ``clip=[(a, b, c, d), ...]`` keeps the part of the
+    surface with a*x + b*y + c*z + d >= 0 for every plane (:mod:`bezcore.clipping`);
+    ``flip_normals=True`` reverses every patch's orientation; ``control_net``, ``wireframe``,
+    ``bounding_box`` draw lines over the image, hidden where the surface is nearer
+    (:mod:`bezcore.overlays`).
     ``anaglyph``: red-cyan stereo from two eyes. Quality settings (keywords): see
     ``bezcore.rendering.QUALITY`` for names and defaults.
     """
@@ -296,6 +347,12 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
         mesh, src_scene = q["mesh"], scene
     else:
         mesh, src_scene = tessellate(scene, level=q["level"]), scene
+    full_mesh = mesh  # before the cut: the bounding box and highlight defaults stay put
+    if q["flip_normals"]:
+        mesh = mesh.flipped()
+    planes = check_planes(q["clip"])
+    if len(planes):
+        mesh = clip_mesh(mesh, planes)
     ms["tessellate"] = (time.perf_counter() - t0) * 1e3
 
     verts = np.ascontiguousarray(mesh.vertices, np.float32)
@@ -332,6 +389,9 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
         camera = Camera.frame((lo, hi), aspect=width / height)
     if light_list is None:
         light_list = default_lights(camera)
+    analysis = _analysis(full_mesh, src_scene, camera, q)
+    if q["wireframe"]:
+        analysis["segments"].append((overlays.wireframe_segments(mesh), overlays.WIREFRAME_RGB))
 
     eyes = [camera]
     if anaglyph:
@@ -350,10 +410,11 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
 
     t0 = time.perf_counter()
     if anaglyph:
-        left, right = (_view_image(view, res, bg) for res, _ in results)
+        left, right = (_eye_image(view, res, bg, cam, width, height, all_sphere, analysis)
+                       for (res, _), cam in zip(results, eyes))
         rgb = np.concatenate([left[..., :1], right[..., 1:]], axis=2)
     else:
-        rgb = _view_image(view, r, bg)
+        rgb = _eye_image(view, r, bg, camera, width, height, all_sphere, analysis)
     ms["view"] = (time.perf_counter() - t0) * 1e3
 
     ao = r["ao"] if r["ao"] is not None else np.ones((height, width), np.float32)
