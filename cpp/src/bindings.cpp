@@ -318,7 +318,7 @@ py::dict triangulate(const py::array_t<double, py::array::c_style | py::array::f
 
 void save_mesh_py(const std::string& path, const py::array_t<float, py::array::c_style>& vertices,
                   const py::object& normals, const py::array_t<std::int32_t, py::array::c_style>& triangles,
-                  const py::object& patch_ids, const py::object& uv) {
+                  const py::object& patch_ids, const py::object& uv, const py::object& curvature) {
     MeshView v;
     v.vertices = vertices.data();
     v.nverts = static_cast<long>(vertices.size() / 3);
@@ -343,6 +343,25 @@ void save_mesh_py(const std::string& path, const py::array_t<float, py::array::c
         t = uv.cast<py::array_t<float, py::array::c_style>>();
         if (t.size() != 2 * v.nverts) throw std::invalid_argument("uv must have one (u, v) per vertex");
         v.uv = t.data();
+    }
+    // curvature: None or a dict of (V,) arrays gaussian, mean, k1, k2 (float32), degenerate (uint8)
+    py::array_t<float, py::array::c_style> cv[4];
+    py::array_t<std::uint8_t, py::array::c_style> deg;
+    if (!curvature.is_none()) {
+        py::dict d = curvature.cast<py::dict>();
+        const char* names[4] = {"gaussian", "mean", "k1", "k2"};
+        const float** slots[4] = {&v.gaussian, &v.mean, &v.k1, &v.k2};
+        for (int k = 0; k < 4; ++k) {
+            if (!d.contains(names[k])) throw std::invalid_argument(std::string("curvature has no '") + names[k] + "'");
+            cv[k] = d[names[k]].cast<py::array_t<float, py::array::c_style>>();
+            if (cv[k].size() != v.nverts)
+                throw std::invalid_argument(std::string("curvature '") + names[k] + "' must have one value per vertex");
+            *slots[k] = cv[k].data();
+        }
+        if (!d.contains("degenerate")) throw std::invalid_argument("curvature has no 'degenerate'");
+        deg = d["degenerate"].cast<py::array_t<std::uint8_t, py::array::c_style>>();
+        if (deg.size() != v.nverts) throw std::invalid_argument("curvature 'degenerate' must have one value per vertex");
+        v.degenerate = deg.data();
     }
     py::gil_scoped_release release;
     save_mesh(path, v);
@@ -530,7 +549,7 @@ PYBIND11_MODULE(_core, m) {
     m.def("set_num_threads", &set_default_threads, py::arg("n"));
     m.def("triangulate_polyhedron", &triangulate, py::arg("vertices"), py::arg("face_offsets"), py::arg("face_indices"));
     m.def("save_mesh", &save_mesh_py, py::arg("path"), py::arg("vertices"), py::arg("normals"),
-          py::arg("triangles"), py::arg("patch_ids"), py::arg("uv") = py::none());
+          py::arg("triangles"), py::arg("patch_ids"), py::arg("uv") = py::none(), py::arg("curvature") = py::none());
     m.def("parallel_fill", &fill, py::arg("buffer"), py::arg("value"), py::arg("threads"));
     m.def("render_frame", &render_frame_py, py::arg("vertices"), py::arg("normals"), py::arg("triangles"),
           py::arg("tri_material"), py::arg("tri_patch"), py::arg("materials"), py::arg("width"), py::arg("height"),

@@ -1,4 +1,5 @@
 #include <cstdio>
+#include <initializer_list>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -52,6 +53,9 @@ void write_ply(const std::string& path, const MeshView& m) {
     header += "property float x\nproperty float y\nproperty float z\n";
     if (m.normals) header += "property float nx\nproperty float ny\nproperty float nz\n";
     if (m.uv) header += "property float u\nproperty float v\n";
+    if (m.gaussian)
+        header += "property float gaussian\nproperty float mean\nproperty float k1\nproperty float k2\n"
+                  "property uchar degenerate\n";
     header += "element face " + std::to_string(m.ntris) + "\n";
     header += "property list uchar int vertex_indices\n";
     if (m.patch_ids) header += "property int patch_id\n";
@@ -61,6 +65,10 @@ void write_ply(const std::string& path, const MeshView& m) {
         std::fwrite(m.vertices + 3 * i, sizeof(float), 3, f.get());
         if (m.normals) std::fwrite(m.normals + 3 * i, sizeof(float), 3, f.get());
         if (m.uv) std::fwrite(m.uv + 2 * i, sizeof(float), 2, f.get());
+        if (m.gaussian) {
+            for (const float* c : {m.gaussian, m.mean, m.k1, m.k2}) std::fwrite(c + i, sizeof(float), 1, f.get());
+            std::fwrite(m.degenerate + i, 1, 1, f.get());
+        }
     }
     const unsigned char three = 3;
     for (long t = 0; t < m.ntris; ++t) {
@@ -84,7 +92,15 @@ bool ends_with(const std::string& s, const std::string& suffix) {
 }  // namespace
 
 void save_mesh(const std::string& path, const MeshView& mesh) {
-    if (ends_with(path, ".obj")) return write_obj(path, mesh);
+    const bool curvature = mesh.gaussian || mesh.mean || mesh.k1 || mesh.k2 || mesh.degenerate;
+    if (curvature && !(mesh.gaussian && mesh.mean && mesh.k1 && mesh.k2 && mesh.degenerate))
+        throw std::invalid_argument("curvature needs all of gaussian, mean, k1, k2 and degenerate");
+    if (ends_with(path, ".obj")) {
+        if (curvature)
+            throw std::invalid_argument("cannot save curvature to '" + path +
+                                        "': OBJ has no per-vertex scalars; use a .ply file");
+        return write_obj(path, mesh);
+    }
     if (ends_with(path, ".ply")) return write_ply(path, mesh);
     throw std::runtime_error("cannot save '" + path + "': expected a .obj or .ply file name");
 }

@@ -24,36 +24,78 @@ class Mesh:
     vertex i*N + j (the order of :func:`grid_triangles` and of ``evaluate(grid=N)``);
     triangular patches the barycentric (v, w) = (s, t) (u = 1 - s - t), vertex (a, b) of
     :func:`triangle_grid_triangles` having (s, t) = (b/(N-1), a/(N-1)), the order of
-    ``evaluate_triangles(grid=N)``; polyhedra (0, 0), since their faces have no parameters."""
+    ``evaluate_triangles(grid=N)``; polyhedra (0, 0), since their faces have no parameters.
 
-    def __init__(self, vertices, normals, triangles, patch_ids, stats=None, uv=None):
+    ``curvature``: None, or per-vertex curvature as a dict: "gaussian", "mean", "k1", "k2"
+    (V,) float32 and "degenerate" (V,) bool (see ``bezcore.mesh_curvature``)."""
+
+    #: The keys of ``Mesh.curvature``.
+    CURVATURE_KEYS = ("gaussian", "mean", "k1", "k2", "degenerate")
+
+    def __init__(self, vertices, normals, triangles, patch_ids, stats=None, uv=None, curvature=None):
         self.vertices = vertices
         self.normals = normals
         self.triangles = triangles
         self.patch_ids = patch_ids
         self.uv = uv
+        self.curvature = curvature
         self.stats = dict(stats or {})
 
     def __repr__(self):
         return f"Mesh({len(self.vertices)} vertices, {len(self.triangles)} triangles)"
 
-    def save(self, path):
+    def save(self, path, curvature=False):
         """Writes .obj (text; ``vt`` lines from ``uv``) or .ply (binary, with normals, the vertex
-        properties ``u``, ``v`` and the face property ``patch_id``)."""
+        properties ``u``, ``v`` and the face property ``patch_id``). ``curvature=True`` adds
+        ``mesh.curvature`` as the PLY vertex properties float ``gaussian``, ``mean``, ``k1``,
+        ``k2`` and uchar ``degenerate``; .ply only (OBJ has no per-vertex scalars)."""
         path = os.fspath(path)
+        obj = path.lower().endswith(".obj")
+        curv = None
+        if curvature:
+            if obj:
+                raise ValueError(f"cannot save curvature to {path!r}: OBJ has no per-vertex scalars; use .ply")
+            if self.curvature is None:
+                raise ValueError("this mesh has no curvature: set mesh.curvature = bezcore.mesh_curvature(scene, mesh)")
+            curv = self._curvature_arrays()
         _core.save_mesh(path, np.ascontiguousarray(self.vertices, dtype=np.float32),
                         None if self.normals is None else np.ascontiguousarray(self.normals, dtype=np.float32),
                         np.ascontiguousarray(self.triangles, dtype=np.int32),
-                        None if path.lower().endswith(".obj") else np.ascontiguousarray(self.patch_ids, dtype=np.int32),
-                        None if self.uv is None else np.ascontiguousarray(self.uv, dtype=np.float32))
+                        None if obj else np.ascontiguousarray(self.patch_ids, dtype=np.int32),
+                        None if self.uv is None else np.ascontiguousarray(self.uv, dtype=np.float32), curv)
+
+    def _curvature_arrays(self):
+        missing = [k for k in self.CURVATURE_KEYS if k not in self.curvature]
+        if missing:
+            raise ValueError(f"mesh.curvature lacks {', '.join(missing)}")
+        out = {}
+        for k in self.CURVATURE_KEYS:
+            a = np.asarray(self.curvature[k]).reshape(-1)
+            if len(a) != len(self.vertices):
+                raise ValueError(f"mesh.curvature[{k!r}] has {len(a)} values for {len(self.vertices)} vertices")
+            out[k] = np.ascontiguousarray(a, np.uint8 if k == "degenerate" else np.float32)
+        return out
+
+    def flipped(self):
+        """The mesh with every patch's orientation reversed: normals negated, triangle winding
+        reversed (principal curvatures swap and change sign; mean curvature changes sign)."""
+        curv = None
+        if self.curvature is not None:
+            c = self.curvature
+            curv = {"gaussian": c["gaussian"], "mean": -np.asarray(c["mean"]), "k1": -np.asarray(c["k2"]),
+                    "k2": -np.asarray(c["k1"]), "degenerate": c["degenerate"]}
+        return Mesh(self.vertices, None if self.normals is None else -np.asarray(self.normals),
+                    np.ascontiguousarray(np.asarray(self.triangles)[:, ::-1]), self.patch_ids, self.stats, uv=self.uv,
+                    curvature=curv)
 
     def weld(self):
-        """A copy whose vertices with bit-identical positions are merged (normals and uv: the
-        first vertex's, so on a shared patch edge the uv is the first patch's)."""
+        """A copy whose vertices with bit-identical positions are merged (normals, uv and
+        curvature: the first vertex's, so on a shared patch edge the uv is the first patch's)."""
         key = np.ascontiguousarray(self.vertices).view(np.dtype((np.void, 12))).ravel()
         _, first, inverse = np.unique(key, return_index=True, return_inverse=True)
+        curv = None if self.curvature is None else {k: np.asarray(v)[first] for k, v in self.curvature.items()}
         return Mesh(self.vertices[first], self.normals[first], inverse.reshape(-1).astype(np.int32)[self.triangles],
-                    self.patch_ids, self.stats, uv=None if self.uv is None else self.uv[first])
+                    self.patch_ids, self.stats, uv=None if self.uv is None else self.uv[first], curvature=curv)
 
 
 def grid_triangles(N: int) -> np.ndarray:

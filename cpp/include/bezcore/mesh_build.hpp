@@ -24,9 +24,16 @@ struct MeshView {
     long ntris = 0;
     const std::int32_t* patch_ids = nullptr;  // optional, per triangle
     const float* uv = nullptr;                // optional, V x 2: patch parameters
+    // optional (all or none), V each: per-vertex curvature, PLY only (OBJ has no vertex scalars)
+    const float* gaussian = nullptr;
+    const float* mean = nullptr;
+    const float* k1 = nullptr;
+    const float* k2 = nullptr;
+    const std::uint8_t* degenerate = nullptr;  // 1 where curvature is undefined
 };
 // .obj (text, "v", "vt", "vn", "f i/i/i") or .ply (binary little-endian, with normals, uv as
-// vertex properties u, v, and patch ids).
+// vertex properties u, v, curvature as float gaussian, mean, k1, k2 and uchar degenerate, and
+// patch ids). Curvature with an .obj path throws std::invalid_argument.
 // Throws std::runtime_error naming the path when the file cannot be written.
 void save_mesh(const std::string& path, const MeshView& mesh);
 

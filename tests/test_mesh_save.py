@@ -1,0 +1,117 @@
+"""Mesh.save with curvature: PLY vertex properties read back by an independent reader."""
+import numpy as np
+import pytest
+
+import bezcore
+from bezcore import Mesh
+
+PLY_TYPES = {"float": "<f4", "uchar": "u1", "int": "<i4", "uint": "<u4", "char": "i1", "short": "<i2",
+             "ushort": "<u2", "double": "<f8"}
+
+
+def read_ply(path):
+    """A small binary little-endian PLY reader: {element: structured array}; face lists must
+    be 'uchar int' triangles."""
+    data = open(path, "rb").read()
+    end = data.index(b"end_header\n") + len(b"end_header\n")
+    header = data[:end].decode("ascii").splitlines()
+    assert header[0] == "ply" and header[1] == "format binary_little_endian 1.0"
+    elements = []
+    for line in header:
+        words = line.split()
+        if words[0] == "element":
+            elements.append([words[1], int(words[2]), []])
+        elif words[0] == "property":
+            if words[1] == "list":
+                assert words[2:4] == ["uchar", "int"]
+                elements[-1][2] += [(words[4] + "_count", "u1"), (words[4], "<i4", (3,))]
+            else:
+                elements[-1][2].append((words[2], PLY_TYPES[words[1]]))
+    out, pos = {}, end
+    for name, count, fields in elements:
+        dt = np.dtype(fields)
+        out[name] = np.frombuffer(data, dt, count, pos)
+        pos += dt.itemsize * count
+    assert pos == len(data)
+    return out
+
+
+def curved_mesh(rng, n=40):
+    v = rng.standard_normal((n, 3)).astype(np.float32)
+    nn = rng.standard_normal((n, 3))
+    nn = (nn / np.linalg.norm(nn, axis=1, keepdims=True)).astype(np.float32)
+    t = rng.integers(0, n, (60, 3)).astype(np.int32)
+    m = Mesh(v, nn, t, rng.integers(0, 5, 60).astype(np.int32), uv=rng.random((n, 2)).astype(np.float32))
+    k1 = rng.standard_normal(n).astype(np.float32)
+    k2 = k1 - np.abs(rng.standard_normal(n)).astype(np.float32)
+    m.curvature = {"gaussian": k1 * k2, "mean": (k1 + k2) / 2, "k1": k1, "k2": k2,
+                   "degenerate": rng.random(n) < 0.2}
+    return m
+
+
+def test_ply_carries_curvature_per_vertex(tmp_path, rng):
+    m = curved_mesh(rng)
+    path = tmp_path / "c.ply"
+    m.save(path, curvature=True)
+    ply = read_ply(path)
+    v = ply["vertex"]
+    assert v.dtype.names == ("x", "y", "z", "nx", "ny", "nz", "u", "v", "gaussian", "mean", "k1", "k2", "degenerate")
+    assert v.dtype["degenerate"] == np.uint8
+    np.testing.assert_array_equal(np.stack([v["x"], v["y"], v["z"]], 1), m.vertices)
+    np.testing.assert_array_equal(np.stack([v["nx"], v["ny"], v["nz"]], 1), m.normals)
+    for k in ("gaussian", "mean", "k1", "k2"):
+        np.testing.assert_array_equal(v[k], m.curvature[k])
+    np.testing.assert_array_equal(v["degenerate"].astype(bool), m.curvature["degenerate"])
+    np.testing.assert_array_equal(ply["face"]["vertex_indices"], m.triangles)
+    np.testing.assert_array_equal(ply["face"]["patch_id"], m.patch_ids)
+
+
+def test_ply_without_curvature_is_unchanged(tmp_path, rng):
+    m = curved_mesh(rng)
+    m.save(tmp_path / "p.ply")
+    assert read_ply(tmp_path / "p.ply")["vertex"].dtype.names == ("x", "y", "z", "nx", "ny", "nz", "u", "v")
+
+
+def test_curvature_errors(tmp_path, rng):
+    m = curved_mesh(rng)
+    with pytest.raises(ValueError, match="ply"):
+        m.save(tmp_path / "c.obj", curvature=True)
+    m.save(tmp_path / "c.obj")  # without curvature, OBJ is fine
+    bare = Mesh(m.vertices, m.normals, m.triangles, m.patch_ids)
+    assert bare.curvature is None
+    with pytest.raises(ValueError, match="bezcore.mesh_curvature"):
+        bare.save(tmp_path / "b.ply", curvature=True)
+    short = curved_mesh(rng)
+    short.curvature["k1"] = short.curvature["k1"][:-1]
+    with pytest.raises(ValueError, match="k1"):
+        short.save(tmp_path / "s.ply", curvature=True)
+    del short.curvature["mean"]
+    with pytest.raises(ValueError, match="mean"):
+        short.save(tmp_path / "s.ply", curvature=True)
+
+
+def test_weld_carries_curvature_from_the_first_vertex():
+    v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]], np.float32)
+    n = np.tile(np.array([0, 0, 1], np.float32), (6, 1))
+    m = Mesh(v, n, np.array([[0, 1, 2], [3, 5, 4]], np.int32), np.array([0, 1], np.int32))
+    m.curvature = {"gaussian": np.arange(6, dtype=np.float32), "mean": -np.arange(6, dtype=np.float32),
+                   "k1": np.zeros(6, np.float32), "k2": np.zeros(6, np.float32),
+                   "degenerate": np.array([0, 1, 0, 0, 0, 1], bool)}
+    w = m.weld()
+    assert len(w.vertices) == 4
+    for k in Mesh.CURVATURE_KEYS:
+        assert len(w.curvature[k]) == 4
+    # (1, 0, 0) is vertices 1 and 3: the first one's values
+    at = int(np.nonzero(np.all(w.vertices == [1, 0, 0], axis=1))[0][0])
+    assert w.curvature["gaussian"][at] == 1.0 and w.curvature["degenerate"][at]
+
+
+def test_tessellated_mesh_round_trip_with_curvature(tmp_path, data_dir):
+    # a real mesh with made-up (analytic in the vertex index) curvature values: bit-exact in the file
+    mesh = bezcore.tessellate(bezcore.load(data_dir / "tor.bv"), level=4)
+    i = np.arange(len(mesh.vertices), dtype=np.float32)
+    mesh.curvature = {"gaussian": i / 7, "mean": -i / 3, "k1": i, "k2": -i, "degenerate": i % 5 == 0}
+    mesh.save(tmp_path / "t.ply", curvature=True)
+    v = read_ply(tmp_path / "t.ply")["vertex"]
+    np.testing.assert_array_equal(v["gaussian"], i / 7)
+    np.testing.assert_array_equal(v["degenerate"] == 1, i % 5 == 0)
