@@ -128,6 +128,7 @@ def cmd_render(args) -> int:
     quality = {"ground": args.ground, "shadow_size": args.shadow_size, "pcf": args.pcf, "mesh": mesh}
     if args.ssao_samples:
         quality["ssao_samples"] = args.ssao_samples
+    quality.update(_analysis_settings(args))
     records = []
     for k in range(args.frames):
         az = args.azimuth + 360.0 * k / args.frames
@@ -160,6 +161,33 @@ def cmd_render(args) -> int:
             if name != "tessellate":
                 print(f"  {name:>10}: {ms:8.2f} ms" + ("  (last frame)" if args.frames > 1 else ""))
     return 0
+
+
+def _floats(n, what):
+    def parse(text):
+        try:
+            vals = [float(v) for v in text.split(",")]
+        except ValueError:
+            vals = []
+        if len(vals) != n:
+            raise argparse.ArgumentTypeError(f"{what} wants {n} comma-separated numbers, got {text!r}")
+        return vals
+    return parse
+
+
+def _analysis_settings(args):
+    """render() keywords of the analysis options (highlight lines, clipping, overlays)."""
+    q = {"flip_normals": args.flip_normals, "control_net": args.control_net, "wireframe": args.wireframe,
+         "bounding_box": args.bounding_box}
+    if args.clip:
+        q["clip"] = args.clip
+    if args.highlight_step is not None:
+        q["highlight_step"] = args.highlight_step
+    if args.highlight_line is not None:
+        q["highlight_line"] = (args.highlight_line[:3], args.highlight_line[3:])
+    if args.highlight_width is not None:
+        q["highlight_width"] = args.highlight_width
+    return q
 
 
 def _csv(kind):
@@ -222,8 +250,10 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("-o", "--output", required=True, help="image file (.png); with --frames, numbered")
     s.add_argument("--size", type=_size, default=(1024, 768), help="WxH pixels (default 1024x768)")
     s.add_argument("--view", default="composite",
-                   choices=["composite", "albedo", "normal", "depth", "position", "ao", "shadow", "shadow_map", "uv"],
-                   help="which buffer to show (uv: the patch parameters, u red, v green)")
+                   choices=["composite", "albedo", "normal", "depth", "position", "ao", "shadow", "shadow_map", "uv",
+                            "highlight", "reflection"],
+                   help="which buffer to show (uv: the patch parameters, u red, v green; highlight, "
+                        "reflection: stripes of light lines)")
     s.add_argument("--anaglyph", action="store_true", help="red-cyan stereo")
     s.add_argument("--no-ssao", action="store_true")
     s.add_argument("--no-shadows", action="store_true")
@@ -235,6 +265,17 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--shadow-size", type=int, default=2048)
     s.add_argument("--pcf", type=int, default=3, choices=[1, 3, 5, 7])
     s.add_argument("--ssao-samples", type=int, default=0)
+    s.add_argument("--highlight-step", type=float, default=None,
+                   help="world units between highlight/reflection light lines (default 0.2 x the bounding radius)")
+    s.add_argument("--highlight-line", type=_floats(6, "--highlight-line"), default=None, metavar="PX,PY,PZ,DX,DY,DZ",
+                   help="the light line: a point and a direction in world space (default: above the scene, along x)")
+    s.add_argument("--highlight-width", type=float, default=None, help="stripe width, a fraction of the step (0.25)")
+    s.add_argument("--clip", type=_floats(4, "--clip"), action="append", default=[], metavar="A,B,C,D",
+                   help="keep a*x + b*y + c*z + d >= 0 (a section view); repeatable")
+    s.add_argument("--flip-normals", action="store_true", help="reverse every patch's orientation")
+    s.add_argument("--control-net", action="store_true", help="draw each patch's control polygon")
+    s.add_argument("--wireframe", action="store_true", help="draw the mesh's triangle edges")
+    s.add_argument("--bounding-box", action="store_true", help="draw the scene's bounding box")
     s.add_argument("--format", choices=["bv", "obj", "off"])
     s.add_argument("--threads", type=int, default=0)
     s.add_argument("--stats", action="store_true", help="print the time of every pass")
