@@ -131,3 +131,8 @@ def test_overlays_are_deterministic(data_dir):
     b = bezcore.render(scene, 160, 120, **kw)
     assert np.array_equal(a.rgb, b.rgb)
     assert drawn(a, CONTROL_NET_RGB).sum() > 200 and drawn(a, WIREFRAME_RGB).sum() > 200
+
+
+def test_overlays_refuse_the_shadow_map_view():
+    with pytest.raises(ValueError, match="shadow_map"):
+        bezcore.render(unit_quad(), 32, 32, view="shadow_map", wireframe=True)

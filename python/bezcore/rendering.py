@@ -275,6 +275,8 @@ def _eye_image(view, res, bg, cam, width, height, sphere, analysis):
     else:
         img = _view_image(view, res, bg)
     if analysis["segments"]:
+        if view == "shadow_map":
+            raise ValueError("overlays are drawn on the camera's image, not on view='shadow_map'")
         img = np.array(img)
         near = cam.near_for(*sphere)
         vm, proj = cam.view_matrix(), cam.projection(width / height, near)
