@@ -129,3 +129,35 @@ def test_clip_carries_curvature_linearly():
     assert cut.curvature["mean"][at_cut][0] == pytest.approx(2.0)
     assert cut.curvature["degenerate"][at_cut][0]  # undefined at one end: flagged
     assert cut.curvature["gaussian"].dtype == np.float32 and cut.curvature["degenerate"].dtype == bool
+
+
+def test_vertices_on_the_plane_leave_no_slivers():
+    # an octagon fanned from its centre, cut through the centre: by x >= 0 (through two rim
+    # vertices too) and by a plane through the centre only. Exactly half the area stays, with
+    # no zero-area triangle where a vertex lies on the plane.
+    c, r = np.cos(np.pi / 4), np.sin(np.pi / 4)
+    rim = [(1, 0), (c, r), (0, 1), (-c, r), (-1, 0), (-c, -r), (0, -1), (c, -r)]
+    v = np.array([(0, 0, 0)] + [(x, y, 0) for x, y in rim], np.float32)
+    t = np.array([[0, 1 + k, 1 + (k + 1) % 8] for k in range(8)], np.int32)
+    m = Mesh(v, np.tile(np.array([0, 0, 1], np.float32), (9, 1)), t, np.zeros(8, np.int32))
+    octagon = 8 * 0.5 * np.sin(np.pi / 4)
+    for plane, ntris in (((1, 0, 0, 0), 4), ((1, 0.2, 0, 0), None)):
+        cut = clip_mesh(m, [plane])
+        vv = cut.vertices.astype(np.float64)
+        area = np.linalg.norm(np.cross(vv[cut.triangles[:, 1]] - vv[cut.triangles[:, 0]],
+                                       vv[cut.triangles[:, 2]] - vv[cut.triangles[:, 0]]), axis=1) / 2
+        assert area.min() > 1e-3
+        assert area.sum() == pytest.approx(octagon / 2, rel=1e-6)
+        if ntris is not None:
+            assert len(cut.triangles) == ntris
+
+
+def test_cut_through_mesh_vertices_stays_watertight(torus):
+    # planes through the torus' own grid vertices (z = 0 and x = 0 hold whole rows of them)
+    mesh = bezcore.tessellate(torus, level=8)
+    for plane in ((0, 0, 1, 0), (1, 0, 0, 0), (1, 0, 1, 0)):
+        assert (side(mesh, plane) == 0).sum() > 8
+        cut = clip_mesh(mesh, [plane]).weld()
+        edges = boundary_edges(cut)
+        assert len(edges) > 8
+        assert np.abs(side(cut, plane)[edges]).max() < 1e-5

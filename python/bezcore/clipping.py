@@ -59,9 +59,12 @@ def _clip_once(arrays, tris, pids, plane):
     keep = tris[count == 3]
     keep_pid = pids[count == 3]
 
+    # crossed: a vertex strictly inside and one outside (a triangle that only touches the
+    # plane from outside has no inside area: it goes, rather than leaving a zero-area sliver)
+    strictly = (s > 0)[tris].any(1)
+    crossed = (count > 0) & (count < 3) & strictly
     # rotate each crossed triangle (keeping its winding) so that vertex 0 is the odd one out:
     # the lone inside vertex (one inside) or the lone outside vertex (two inside)
-    crossed = (count == 1) | (count == 2)
     ct, cins, ccount, cpid = tris[crossed], ins[crossed], count[crossed], pids[crossed]
     odd = np.where(ccount == 1, np.argmax(cins, 1), np.argmin(cins, 1))
     rot = (odd[:, None] + np.arange(3)[None, :]) % 3
@@ -85,8 +88,9 @@ def _clip_once(arrays, tris, pids, plane):
     b = np.where(swap, i, j)
     t = s[a] / (s[a] - s[b])  # the endpoints lie on opposite sides: s[a] != s[b]
     new = {}
+    at_b = (t == 1)[:, None]  # b on the plane: exactly b, so the cut meets b's other triangles
     for name, arr in arrays.items():
-        new[name] = arr[a] + t[:, None] * (arr[b] - arr[a])
+        new[name] = np.where(at_b, arr[b], arr[a] + t[:, None] * (arr[b] - arr[a]))
     if "normals" in new:
         n = new["normals"]
         ln = np.linalg.norm(n, axis=1, keepdims=True)
@@ -101,10 +105,14 @@ def _clip_once(arrays, tris, pids, plane):
     one = ccount == 1
     tri_one = np.stack([ct[one, 0], e01[one], e20[one]], 1)
     two = ~one
-    tri_two_a = np.stack([e01[two], ct[two, 1], ct[two, 2]], 1)
-    tri_two_b = np.stack([e01[two], ct[two, 2], e20[two]], 1)
+    # the inside quad (e01, v1, v2, e20) as two triangles; where v1 (or v2) lies on the plane,
+    # e01 (or e20) is that vertex and its triangle has no area: left out
+    two_a = two & (s[ct[:, 1]] != 0)
+    two_b = two & (s[ct[:, 2]] != 0)
+    tri_two_a = np.stack([e01[two_a], ct[two_a, 1], ct[two_a, 2]], 1)
+    tri_two_b = np.stack([e01[two_b], ct[two_b, 2], e20[two_b]], 1)
     out_tris = np.concatenate([keep, tri_one, tri_two_a, tri_two_b]).astype(np.int64)
-    out_pids = np.concatenate([keep_pid, cpid[one], cpid[two], cpid[two]])
+    out_pids = np.concatenate([keep_pid, cpid[one], cpid[two_a], cpid[two_b]])
     out_arrays = {name: np.concatenate([arr, new[name]]) for name, arr in arrays.items()}
     return out_arrays, out_tris, out_pids
 
