@@ -88,3 +88,22 @@ def test_unwritable_path_is_a_clear_error(tmp_path):
     scene = bezcore.Scene.from_patches(np.zeros((1, 2, 2, 3)))
     with pytest.raises(OSError, match="cannot write"):
         scene.save(tmp_path / "no" / "such" / "dir" / "x.bv")
+
+
+def test_patches_out_of_group_order(tmp_path):
+    # groups [a, b] assigned a, b, a: the second run of a is declared again; every patch keeps
+    # its group's name and colour
+    pts = np.zeros((3, 2, 2, 3))
+    pts[:, 1, :, 0] = 1
+    pts[:, :, 1, 1] = 1
+    pts[:, :, :, 2] = np.arange(3)[:, None, None]
+    b = bezcore.PatchBucket(bezcore.PatchKind.TENSOR, (1, 1), pts, group=np.array([0, 1, 0], np.int32))
+    scene = bezcore.Scene([b], groups=[Group("a", 1), Group("b", 2)])
+    again = bezcore.load(scene.save(tmp_path / "o.bv"))
+    names = [again.groups[g].name for g in again.buckets[0].group]
+    assert names == ["a", "b", "a"]
+    assert np.array_equal(again.buckets[0].points, pts)
+    # an ungrouped patch after grouped ones cannot be said in .bv
+    b.group = np.array([0, -1, 0], np.int32)
+    with pytest.raises(ValueError, match="without a group"):
+        scene.save(tmp_path / "u.bv")
