@@ -12,7 +12,8 @@ from .camera import Camera, bounding_sphere, mul
 from .clipping import check_planes, clip_mesh
 from .errors import BezcoreError
 from .frame import Frame
-from .highlight_lines import DEFAULT_STEP_FRACTION, LINE_VIEWS, check_light_line, default_light_line, line_image
+from .highlight_lines import (DEFAULT_STEP_FRACTION, LINE_VIEWS, check_light_line, check_step, default_light_line,
+                              line_image)
 from .lights import DirectionalLight, PointLight, default_lights
 from .mesh import Mesh, tessellate
 from .scene import Scene
@@ -335,6 +336,8 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
         raise ValueError(f"pcf must be 1, 3, 5 or 7, got {q['pcf']!r}")
     if camera is not None and not isinstance(camera, Camera):
         raise TypeError("camera must be a bezcore.Camera")
+    planes = check_planes(q["clip"])  # bad planes fail before any work
+    check_step(q["highlight_step"] if q["highlight_step"] is not None else 1.0, q["highlight_width"])
     light_list = None if lights is None else list(lights)
     n_shadow = 1 if light_list is None else sum(1 for L in light_list if getattr(L, "shadows", False))
     _check_size(width, height, q["shadow_size"], n_shadow if shadows else 0)
@@ -352,10 +355,11 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
     full_mesh = mesh  # before the cut: the bounding box and highlight defaults stay put
     if q["flip_normals"]:
         mesh = mesh.flipped()
-    planes = check_planes(q["clip"])
-    if len(planes):
-        mesh = clip_mesh(mesh, planes)
     ms["tessellate"] = (time.perf_counter() - t0) * 1e3
+    if len(planes):
+        t0 = time.perf_counter()
+        mesh = clip_mesh(mesh, planes)
+        ms["clip"] = (time.perf_counter() - t0) * 1e3
 
     verts = np.ascontiguousarray(mesh.vertices, np.float32)
     norms = np.ascontiguousarray(mesh.normals, np.float32)
