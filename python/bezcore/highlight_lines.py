@@ -70,49 +70,57 @@ def check_step(step, width):
     return step, width
 
 
+def _xyz(v):
+    return v[..., 0], v[..., 1], v[..., 2]
+
+
 def line_distance(points, dirs, a, b):
     """Signed distance between the lines points + mu dirs (per pixel, (..., 3)) and a + lambda b
     (b a unit vector): (a - p) . (b x d) / |b x d|, or |(a - p) x b| where the lines are parallel."""
-    ap = a - points
-    c = np.cross(b, dirs)
-    cn = np.linalg.norm(c, axis=-1)
-    dn = np.linalg.norm(dirs, axis=-1)
+    # written out per component: np.cross and einsum build large temporaries on full frames
+    px, py, pz = _xyz(np.asarray(points, np.float64))
+    dx, dy, dz = _xyz(np.asarray(dirs, np.float64))
+    bx, by, bz = (float(c) for c in b)
+    ax, ay, az = a[0] - px, a[1] - py, a[2] - pz
+    cx, cy, cz = by * dz - bz * dy, bz * dx - bx * dz, bx * dy - by * dx  # b x d
+    cn = np.sqrt(cx * cx + cy * cy + cz * cz)
+    dn = np.sqrt(dx * dx + dy * dy + dz * dz)
     skew = cn > 1e-9 * np.maximum(dn, 1e-30)
-    out = np.linalg.norm(np.cross(ap, b), axis=-1)
-    num = np.einsum("...k,...k->...", ap, c)
-    np.divide(num, cn, out=out, where=skew)
+    # parallel lines: |(a - p) x b|
+    qx, qy, qz = ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
+    out = np.sqrt(qx * qx + qy * qy + qz * qz)
+    np.divide(ax * cx + ay * cy + az * cz, cn, out=out, where=skew)
     return out
 
 
 def reflect(view_dirs, normals):
     """The view ray reflected about the normal: v - 2 (v . n) n."""
-    return view_dirs - 2.0 * np.einsum("...k,...k->...", view_dirs, normals)[..., None] * normals
+    return view_dirs - 2.0 * np.sum(view_dirs * normals, axis=-1)[..., None] * normals
 
 
 def line_field(view, position, normal, view_matrix, line, mask=None):
     """The signed distance d per pixel (float64, NaN off the surface: where ``mask`` is False
     or the buffers are not finite) for ``view`` ("highlight" or "reflection"), from view-space
     ``position``/``normal`` (H, W, 3) and a world-space ``line`` (point, direction)."""
+    if view not in LINE_VIEWS:
+        raise ValueError(f"unknown line view {view!r}; expected one of {LINE_VIEWS}")
     point, direction = check_light_line(line)
     rot = view_matrix[:3, :3]
     a = mul(rot, point) + view_matrix[:3, 3]
     b = mul(rot, direction)
-    p = position.astype(np.float64)
-    n = normal.astype(np.float64)
-    finite = np.all(np.isfinite(p), axis=-1) & np.all(np.isfinite(n), axis=-1)
+    finite = np.isfinite(position).all(-1) & np.isfinite(normal).all(-1)
     mask = finite if mask is None else (finite & mask)
-    p = np.where(mask[..., None], p, 0.0)
-    n = np.where(mask[..., None], n, 0.0)
+    # only the covered pixels, in float64
+    p = position[mask].astype(np.float64)
+    n = normal[mask].astype(np.float64)
     if view == "highlight":
         dirs = n
-    elif view == "reflection":
-        # the eye is the view-space origin
-        v = p / np.maximum(np.linalg.norm(p, axis=-1, keepdims=True), 1e-300)
-        dirs = reflect(v, n)
     else:
-        raise ValueError(f"unknown line view {view!r}; expected one of {LINE_VIEWS}")
-    d = line_distance(p, dirs, a, b)
-    d[~mask] = np.nan
+        # the eye is the view-space origin
+        v = p / np.maximum(np.sqrt(np.sum(p * p, axis=-1)), 1e-300)[:, None]
+        dirs = reflect(v, n)
+    d = np.full(mask.shape, np.nan)
+    d[mask] = line_distance(p, dirs, a, b)
     return d
 
 
@@ -140,13 +148,15 @@ def line_image(view, position, normal, view_matrix, line, step, width, bg, mask=
     d = line_field(view, position, normal, view_matrix, line, mask)
     mask = np.isfinite(d)
     cov = stripe_coverage(d, step, width)
-    p = np.nan_to_num(position.astype(np.float64))
-    n = np.nan_to_num(normal.astype(np.float64))
-    facing = np.abs(np.einsum("...k,...k->...", n, -p)) / np.maximum(np.linalg.norm(p, axis=-1), 1e-300)
-    shade = (0.55 + 0.45 * facing)[..., None] * SURFACE_RGB
-    rgb = shade * (1 - cov[..., None]) + STRIPE_RGB * cov[..., None]
-    rgb = np.where(mask[..., None], rgb, np.asarray(bg, np.float64))
-    return (np.clip(rgb, 0, 1) * 255 + 0.5).astype(np.uint8)
+    p = position[mask].astype(np.float64)
+    n = normal[mask].astype(np.float64)
+    facing = np.abs(np.sum(n * p, axis=-1)) / np.maximum(np.sqrt(np.sum(p * p, axis=-1)), 1e-300)
+    c = cov[mask][:, None]
+    rgb = ((0.55 + 0.45 * facing)[:, None] * SURFACE_RGB) * (1 - c) + STRIPE_RGB * c
+    img = np.empty(mask.shape + (3,), np.uint8)
+    img[...] = (np.clip(np.asarray(bg, np.float64), 0, 1) * 255 + 0.5).astype(np.uint8)
+    img[mask] = (np.clip(rgb, 0, 1) * 255 + 0.5).astype(np.uint8)
+    return img
 
 
 __all__ = ["LINE_VIEWS", "default_light_line", "check_light_line", "line_distance", "reflect", "line_field",
