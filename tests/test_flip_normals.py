@@ -76,3 +76,18 @@ def test_one_sided_flipped_sphere_shows_its_inside():
     for flip, expect in ((False, 4.0), (True, 6.0)):
         f = bezcore.render(sphere, 65, 65, camera=cam, two_sided=False, flip_normals=flip, **QUIET)
         assert abs(f.depth[32, 32] - expect) < 0.01
+
+
+def test_flipped_curvature_changes_sign_with_the_normal():
+    v = np.eye(3, dtype=np.float32)
+    m = Mesh(v, v.copy(), np.array([[0, 1, 2]], np.int32), np.zeros(1, np.int32))
+    m.curvature = {"gaussian": np.array([2, 3, -1], np.float32), "mean": np.array([1.5, 2, 0], np.float32),
+                   "k1": np.array([2, 3, 1], np.float32), "k2": np.array([1, 1, -1], np.float32),
+                   "degenerate": np.array([False, True, False])}
+    f = m.flipped().curvature
+    np.testing.assert_array_equal(f["gaussian"], m.curvature["gaussian"])
+    np.testing.assert_array_equal(f["mean"], -m.curvature["mean"])
+    np.testing.assert_array_equal(f["k1"], -m.curvature["k2"])  # still k1 >= k2
+    np.testing.assert_array_equal(f["k2"], -m.curvature["k1"])
+    assert (f["k1"] >= f["k2"]).all()
+    np.testing.assert_array_equal(f["degenerate"], m.curvature["degenerate"])

@@ -82,8 +82,11 @@ class Mesh:
         curv = None
         if self.curvature is not None:
             c = self.curvature
-            curv = {"gaussian": c["gaussian"], "mean": -np.asarray(c["mean"]), "k1": -np.asarray(c["k2"]),
-                    "k2": -np.asarray(c["k1"]), "degenerate": c["degenerate"]}
+            curv = dict(c)
+            if "mean" in c:
+                curv["mean"] = -np.asarray(c["mean"])
+            if "k1" in c and "k2" in c:
+                curv["k1"], curv["k2"] = -np.asarray(c["k2"]), -np.asarray(c["k1"])
         return Mesh(self.vertices, None if self.normals is None else -np.asarray(self.normals),
                     np.ascontiguousarray(np.asarray(self.triangles)[:, ::-1]), self.patch_ids, self.stats, uv=self.uv,
                     curvature=curv)
