@@ -7,10 +7,13 @@ import time
 
 import numpy as np
 
-from . import _core, curvature_view
+from . import _core, curvature_view, overlays
 from .camera import Camera, bounding_sphere, mul
+from .clipping import check_planes, clip_mesh
 from .errors import BezcoreError
 from .frame import Frame
+from .highlight_lines import (DEFAULT_STEP_FRACTION, LINE_VIEWS, check_light_line, check_step, default_light_line,
+                              line_image)
 from .lights import DirectionalLight, PointLight, default_lights
 from .mesh import Mesh, tessellate
 from .scene import Scene
@@ -18,7 +21,7 @@ from .scene import Scene
 log = logging.getLogger("bezcore")
 
 VIEWS = ("composite", "albedo", "normal", "depth", "position", "ao", "shadow", "shadow_map", "uv",
-         *curvature_view.CURVATURE_VIEWS)
+         *curvature_view.CURVATURE_VIEWS) + LINE_VIEWS
 MAX_SIDE = 16384
 #: At most this many pixels a frame (about 20 GiB of buffers), whatever memory is free.
 MAX_PIXELS = 2 ** 27
@@ -64,6 +67,15 @@ QUALITY = {
     "curvature_style": "color",  # "color" (smooth map), "bands" (iso-bands), "gray"
     "curvature_bands": 10,     # bands of the "bands" style
     "legend": True,            # curvature views: a colour bar with the range at the right edge
+    # analysis (issue 7): highlight/reflection lines, section planes, overlays
+    "highlight_step": None,  # world units between light lines; None: 0.2 x the bounding radius
+    "highlight_line": None,  # (point, direction) in world space; None: 2 radii above the centre, along x
+    "highlight_width": 0.25,  # stripe width, a fraction of the step
+    "clip": None,            # [(a, b, c, d), ...]: keep a*x + b*y + c*z + d >= 0 for every plane
+    "flip_normals": False,   # reverse every patch's orientation (normals and winding)
+    "control_net": False,    # overlay each patch's control polygon
+    "wireframe": False,      # overlay the mesh's triangle edges
+    "bounding_box": False,   # overlay the scene's bounding box
 }
 
 
@@ -261,6 +273,45 @@ def _view_image(view, r, bg):
     return img
 
 
+def _eye_image(view, res, bg, cam, width, height, sphere, analysis, base=None):
+    """The view's image for one eye (`base`: one made already, e.g. a curvature view), with the
+    overlays drawn over it."""
+    if base is not None:
+        img = base
+    elif view in LINE_VIEWS:
+        img = line_image(view, res["position"], res["normal"], cam.view_matrix(), analysis["line"], analysis["step"],
+                         analysis["width"], bg, mask=res["patch_id"] != -1)
+    else:
+        img = _view_image(view, res, bg)
+    if analysis["segments"]:
+        if view == "shadow_map":
+            raise ValueError("overlays are drawn on the camera's image, not on view='shadow_map'")
+        img = np.array(img)
+        near = cam.near_for(*sphere)
+        vm, proj = cam.view_matrix(), cam.projection(width / height, near)
+        for segs, color in analysis["segments"]:
+            overlays.draw_segments(img, res["depth"], segs, vm, proj, near, color)
+    return img
+
+
+def _analysis(mesh, src_scene, camera, q):
+    """Highlight-line settings (defaults from the unclipped mesh's bounds) and overlay segments."""
+    v = np.asarray(mesh.vertices, np.float64)
+    lo, hi = (v.min(0), v.max(0)) if len(v) else (-np.ones(3), np.ones(3))
+    center, radius = bounding_sphere(lo, hi)
+    line = check_light_line(q["highlight_line"] if q["highlight_line"] is not None
+                            else default_light_line(center, radius, camera.up))
+    step = q["highlight_step"] if q["highlight_step"] is not None else DEFAULT_STEP_FRACTION * radius
+    segments = []
+    if q["bounding_box"]:
+        segments.append((overlays.box_segments(lo, hi), overlays.BOUNDING_BOX_RGB))
+    if q["control_net"]:
+        if src_scene is None:
+            raise ValueError("control_net=True needs a Scene (a Mesh has no control points)")
+        segments.append((overlays.control_net_segments(src_scene), overlays.CONTROL_NET_RGB))
+    return {"line": line, "step": step, "width": q["highlight_width"], "segments": segments}
+
+
 def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True, shadows=True, view="composite",
            anaglyph=False, backend="cpu", **quality) -> Frame:
     """Renders a Scene (tessellated uniformly at ``level``) or a Mesh to a :class:`Frame`.
@@ -270,7 +321,13 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
     ``view``: which buffer ``Frame.rgb`` shows: composite, albedo, normal, depth, position, ao,
     shadow (visibility), shadow_map, uv (the patch parameters: u in red, v in green), and the
     curvature views gaussian, mean, max (k1), min (k2), evaluated exactly per pixel (a Scene
-    only; ``Frame.curvature``, ``stats["curvature"]``; docs/CURVATURE.md).
+    only; ``Frame.curvature``, ``stats["curvature"]``; docs/CURVATURE.md),
+    highlight / reflection (stripes: :mod:`bezcore.highlight_lines`; ``highlight_step``,
+    ``highlight_line``, ``highlight_width``). ``clip=[(a, b, c, d), ...]`` keeps the part of the
+    surface with a*x + b*y + c*z + d >= 0 for every plane (:mod:`bezcore.clipping`);
+    ``flip_normals=True`` reverses every patch's orientation; ``control_net``, ``wireframe``,
+    ``bounding_box`` draw lines over the image, hidden where the surface is nearer
+    (:mod:`bezcore.overlays`).
     ``anaglyph``: red-cyan stereo from two eyes. Quality settings (keywords): see
     ``bezcore.rendering.QUALITY`` for names and defaults.
     """
@@ -293,6 +350,8 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
         raise ValueError(f"pcf must be 1, 3, 5 or 7, got {q['pcf']!r}")
     if camera is not None and not isinstance(camera, Camera):
         raise TypeError("camera must be a bezcore.Camera")
+    planes = check_planes(q["clip"])  # bad planes fail before any work
+    check_step(q["highlight_step"] if q["highlight_step"] is not None else 1.0, q["highlight_width"])
     light_list = None if lights is None else list(lights)
     n_shadow = 1 if light_list is None else sum(1 for L in light_list if getattr(L, "shadows", False))
     _check_size(width, height, q["shadow_size"], n_shadow if shadows else 0)
@@ -307,7 +366,14 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
         mesh, src_scene = q["mesh"], scene
     else:
         mesh, src_scene = tessellate(scene, level=q["level"]), scene
+    full_mesh = mesh  # before the cut: the bounding box and highlight defaults stay put
+    if q["flip_normals"]:
+        mesh = mesh.flipped()
     ms["tessellate"] = (time.perf_counter() - t0) * 1e3
+    if len(planes):
+        t0 = time.perf_counter()
+        mesh = clip_mesh(mesh, planes)
+        ms["clip"] = (time.perf_counter() - t0) * 1e3
 
     verts = np.ascontiguousarray(mesh.vertices, np.float32)
     norms = np.ascontiguousarray(mesh.normals, np.float32)
@@ -343,6 +409,9 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
         camera = Camera.frame((lo, hi), aspect=width / height)
     if light_list is None:
         light_list = default_lights(camera)
+    analysis = _analysis(full_mesh, src_scene, camera, q)
+    if q["wireframe"]:
+        analysis["segments"].append((overlays.wireframe_segments(mesh), overlays.WIREFRAME_RGB))
 
     eyes = [camera]
     if anaglyph:
@@ -361,10 +430,12 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
 
     t0 = time.perf_counter()
     if view in curvature_view.CURVATURE_VIEWS:
-        images, curvature_buffers, curvature_stats = curvature_view.shade(src_scene, view, [res for res, _ in results],
-                                                                          bg, q)
+        bases, curvature_buffers, curvature_stats = curvature_view.shade(src_scene, view, [res for res, _ in results],
+                                                                         bg, q)
     else:
-        images = [_view_image(view, res, bg) for res, _ in results]
+        bases = [None] * len(results)
+    images = [_eye_image(view, res, bg, cam, width, height, all_sphere, analysis, base)
+              for (res, _), cam, base in zip(results, eyes, bases)]
     rgb = np.concatenate([images[0][..., :1], images[1][..., 1:]], axis=2) if anaglyph else images[0]
     ms["view"] = (time.perf_counter() - t0) * 1e3
 
