@@ -4,6 +4,7 @@ import pytest
 from PIL import Image
 
 import bezcore
+from bezcore.adaptive import view_bounds
 from bezcore.cli import main
 
 
@@ -16,7 +17,7 @@ def test_cli_analysis_options_match_the_api(tmp_path):
     assert main(args) == 0
     scene = bezcore.load(bezcore.examples.path("teapot"))
     mesh = bezcore.tessellate(scene, level=4)
-    cam = bezcore.Camera.frame(mesh, azimuth=-60.0, elevation=25.0, aspect=96 / 72)
+    cam = bezcore.Camera.frame(view_bounds(scene), azimuth=-60.0, elevation=25.0, aspect=96 / 72)
     f = bezcore.render(scene, 96, 72, camera=cam, ssao=False, shadows=False, view="highlight", mesh=mesh,
                        highlight_step=12.5, highlight_line=((0, 0, 200), (1, 0.5, 0)), highlight_width=0.3,
                        clip=[(1, 0, 0, 10), (0, 1, 0, 40)], flip_normals=True, control_net=True, wireframe=True,

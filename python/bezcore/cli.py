@@ -72,7 +72,15 @@ def cmd_tessellate(args) -> int:
     t0 = time.perf_counter()
     scene = load(scene_path(args.scene), args.format)
     t1 = time.perf_counter()
-    mesh = tessellate(scene, level=args.level)
+    if args.level is None and (args.tolerance is not None or args.camera is not None or args.azimuth is not None
+                               or args.elevation is not None):
+        width, height = args.size
+        mesh = tessellate(scene, _camera(args, scene, width, height), width, height,
+                          tolerance_px=0.5 if args.tolerance is None else args.tolerance, cull=not args.no_cull)
+    elif args.level is None and args.world_tolerance is not None:
+        mesh = tessellate(scene, tolerance=args.world_tolerance)
+    else:
+        mesh = tessellate(scene, level=args.level)
     t2 = time.perf_counter()
     mesh.save(args.output)
     t3 = time.perf_counter()
@@ -81,15 +89,42 @@ def cmd_tessellate(args) -> int:
         "vertices": mesh.stats["vertices"], "triangles": mesh.stats["triangles"],
         "load_ms": (t1 - t0) * 1e3, "evaluate_ms": mesh.stats.get("evaluate_ms", 0.0),
         "tessellate_ms": (t2 - t1) * 1e3, "save_ms": (t3 - t2) * 1e3, "total_ms": (t3 - t0) * 1e3,
+        "mode": mesh.stats.get("mode"),
     }
+    if mesh.stats.get("mode") == "adaptive":
+        stats.update({k: mesh.stats[k] for k in ("patches_culled", "max_level", "tolerance_px", "tolerance")})
     if args.json:
         print(json.dumps(stats, indent=2))
     else:
-        print(f"wrote {args.output}: {stats['vertices']} vertices, {stats['triangles']} triangles from {len(scene)} patches")
+        print(f"wrote {args.output}: {stats['vertices']} vertices, {stats['triangles']} triangles from {len(scene)} patches"
+              + (f" (adaptive, {stats['patches_culled']} culled, levels up to {stats['max_level']})"
+                 if stats["mode"] == "adaptive" else ""))
         if args.stats:
             for k in ("load_ms", "evaluate_ms", "tessellate_ms", "save_ms", "total_ms"):
                 print(f"  {k[:-3]:>10}: {stats[k]:8.2f} ms")
     return 0
+
+
+def _camera(args, scene, width, height, azimuth=None):
+    """The view of --camera EX,EY,EZ,TX,TY,TZ[,FOV], or the scene framed from --azimuth/--elevation."""
+    from .adaptive import view_bounds
+    from .camera import Camera
+
+    if args.camera is not None:
+        c = args.camera
+        if len(c) not in (6, 7):
+            raise ValueError(f"--camera wants EX,EY,EZ,TX,TY,TZ[,FOV], got {len(c)} numbers")
+        return Camera(c[:3], c[3:6], fov=c[6] if len(c) == 7 else 40.0)
+    az = azimuth if azimuth is not None else (args.azimuth if args.azimuth is not None else -60.0)
+    el = args.elevation if args.elevation is not None else 25.0
+    return Camera.frame(view_bounds(scene), azimuth=az, elevation=el, aspect=width / height)
+
+
+def _numbers(text):
+    try:
+        return [float(v) for v in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"wants comma-separated numbers, got {text!r}") from None
 
 
 def _size(text):
@@ -131,9 +166,11 @@ def cmd_render(args) -> int:
     t0 = time.perf_counter()
     scene = load(scene_path(args.scene), args.format)
     load_ms = (time.perf_counter() - t0) * 1e3
-    mesh = tessellate(scene, level=args.level)  # once, shared by every frame
     width, height = args.size
-    quality = {"ground": args.ground, "shadow_size": args.shadow_size, "pcf": args.pcf, "mesh": mesh}
+    # a uniform level: one mesh for every frame; otherwise each frame is tessellated for its view
+    mesh = tessellate(scene, level=args.level) if args.level is not None else None
+    quality = {"ground": args.ground, "shadow_size": args.shadow_size, "pcf": args.pcf, "mesh": mesh,
+               "tolerance_px": args.tolerance}
     if args.ssao_samples:
         quality["ssao_samples"] = args.ssao_samples
     quality.update(curvature_range=args.curvature_range, curvature_style=args.curvature_style, legend=not args.no_legend)
@@ -141,7 +178,7 @@ def cmd_render(args) -> int:
     records = []
     for k in range(args.frames):
         az = args.azimuth + 360.0 * k / args.frames
-        cam = Camera.frame(mesh, azimuth=az, elevation=args.elevation, aspect=width / height)
+        cam = _camera(args, scene, width, height, azimuth=az)
         frame = render(scene, width, height, camera=cam, ssao=not args.no_ssao, shadows=not args.no_shadows,
                        view=args.view, anaglyph=args.anaglyph, **quality)
         out = _numbered(args.output, k, args.frames)
@@ -154,9 +191,9 @@ def cmd_render(args) -> int:
     if args.frames > 1 and not args.json:
         print(file=sys.stderr)
     total_ms = (time.perf_counter() - t0) * 1e3
-    stats = {"scene": scene.source, "patches": len(scene), "triangles": int(len(mesh.triangles)),
-             "load_ms": load_ms, "tessellate_ms": mesh.stats.get("total_ms", 0.0), "total_ms": total_ms,
-             "frames": records}
+    stats = {"scene": scene.source, "patches": len(scene), "triangles": records[-1]["triangles"],
+             "load_ms": load_ms, "tessellate_ms": mesh.stats.get("total_ms", 0.0) if mesh is not None
+             else records[-1]["ms"]["tessellate"], "total_ms": total_ms, "frames": records}
     if args.json:
         print(json.dumps(stats, indent=2))
         return 0
@@ -248,7 +285,18 @@ def build_parser() -> argparse.ArgumentParser:
     s = sub.add_parser("tessellate", help="write a triangle mesh (.obj or .ply)")
     s.add_argument("scene", help="a .bv/.obj/.off file, or example:teapot")
     s.add_argument("-o", "--output", required=True, help="mesh file: .obj or .ply")
-    s.add_argument("--level", type=int, default=None, help="segments per patch side (default: group hints, else 16)")
+    s.add_argument("--level", type=int, default=None,
+                   help="uniform: segments per patch side (default without a view: group hints, else 16)")
+    s.add_argument("--tolerance", type=float, default=None, metavar="PX",
+                   help="adaptive for a view: at most PX pixels from the surface on screen (default 0.5 with a view)")
+    s.add_argument("--camera", type=_numbers, default=None, metavar="EX,EY,EZ,TX,TY,TZ[,FOV]",
+                   help="the view for --tolerance: eye, target (and vertical field of view, default 40)")
+    s.add_argument("--azimuth", type=float, default=None, help="the view for --tolerance: the scene framed from here")
+    s.add_argument("--elevation", type=float, default=None)
+    s.add_argument("--size", type=_size, default=(1024, 768), help="the view's WxH pixels (default 1024x768)")
+    s.add_argument("--no-cull", action="store_true", help="keep patches off-screen")
+    s.add_argument("--world-tolerance", type=float, default=None, metavar="U",
+                   help="adaptive without a view: at most U scene units from the surface")
     s.add_argument("--format", choices=["bv", "obj", "off"])
     s.add_argument("--threads", type=int, default=0)
     s.add_argument("--stats", action="store_true", help="print timings")
@@ -276,7 +324,11 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--elevation", type=float, default=25.0, help="degrees above the horizontal")
     s.add_argument("--frames", type=int, default=1, help="a turntable of N frames")
     s.add_argument("--ground", action="store_true", help="add a ground plane for the shadows")
-    s.add_argument("--level", type=int, default=None, help="tessellation level (default: group hints, else 16)")
+    s.add_argument("--level", type=int, default=None, help="uniform tessellation level (default: adaptive for the view)")
+    s.add_argument("--tolerance", type=float, default=0.5, metavar="PX",
+                   help="adaptive tessellation: at most PX pixels from the surface (default 0.5)")
+    s.add_argument("--camera", type=_numbers, default=None, metavar="EX,EY,EZ,TX,TY,TZ[,FOV]",
+                   help="eye, target (and vertical field of view); default: framed from --azimuth/--elevation")
     s.add_argument("--shadow-size", type=int, default=2048)
     s.add_argument("--pcf", type=int, default=3, choices=[1, 3, 5, 7])
     s.add_argument("--ssao-samples", type=int, default=0)

@@ -15,6 +15,7 @@ from .frame import Frame
 from .highlight_lines import (DEFAULT_STEP_FRACTION, LINE_VIEWS, check_light_line, check_step, default_light_line,
                               line_image)
 from .lights import DirectionalLight, PointLight, default_lights
+from .adaptive import tessellate_adaptive, view_bounds
 from .mesh import Mesh, tessellate
 from .scene import Scene
 
@@ -43,7 +44,9 @@ PALETTE = np.array([
 GROUND_ALBEDO = (0.7, 0.7, 0.7)
 
 QUALITY = {
-    "level": None,           # tessellation level (None: group hints, else 16)
+    "level": None,           # uniform tessellation level (None: adaptive for the view)
+    "tolerance_px": 0.5,     # adaptive tessellation: screen error at most this many pixels
+    "cull": True,            # adaptive: drop patches off-screen (and facing away, one-sided) when no shadows
     "mesh": None,            # a tessellation of the scene to reuse (turntables)
     "shadow_size": 2048,     # shadow map texels a side
     "pcf": 3,                # PCF kernel width: 1, 3, 5 or 7
@@ -294,10 +297,18 @@ def _eye_image(view, res, bg, cam, width, height, sphere, analysis, base=None):
     return img
 
 
-def _analysis(mesh, src_scene, camera, q):
-    """Highlight-line settings (defaults from the unclipped mesh's bounds) and overlay segments."""
-    v = np.asarray(mesh.vertices, np.float64)
-    lo, hi = (v.min(0), v.max(0)) if len(v) else (-np.ones(3), np.ones(3))
+def _mesh_bounds(mesh):
+    v = np.asarray(mesh.vertices)
+    if not len(v):
+        return -np.ones(3), np.ones(3)
+    lo, hi = v.min(0).astype(np.float64), v.max(0).astype(np.float64)
+    if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
+        raise ValueError("the mesh has NaN or infinite vertices")
+    return lo, hi
+
+
+def _analysis(lo, hi, src_scene, camera, q):
+    """Highlight-line settings (defaults from the frame's bounds, before any cut) and overlay segments."""
     center, radius = bounding_sphere(lo, hi)
     line = check_light_line(q["highlight_line"] if q["highlight_line"] is not None
                             else default_light_line(center, radius, camera.up))
@@ -314,7 +325,9 @@ def _analysis(mesh, src_scene, camera, q):
 
 def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True, shadows=True, view="composite",
            anaglyph=False, backend="cpu", **quality) -> Frame:
-    """Renders a Scene (tessellated uniformly at ``level``) or a Mesh to a :class:`Frame`.
+    """Renders a Scene or a Mesh to a :class:`Frame`. A Scene is tessellated adaptively for the
+    view (within ``tolerance_px`` pixels, default 0.5; see :func:`bezcore.tessellate`), or
+    uniformly with ``level=N``; ``Frame.stats["tessellation"]`` says what was made.
 
     ``camera``: a :class:`Camera` (default: ``Camera.frame(scene)``). ``lights``: a list of
     :class:`DirectionalLight` / :class:`PointLight` (default: a shadowed key light and a fill).
@@ -359,14 +372,39 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
     if not isinstance(scene, (Mesh, Scene)):
         raise TypeError(f"render() takes a bezcore.Scene or bezcore.Mesh, got {type(scene).__name__}")
     ms = {}
-    t0 = time.perf_counter()
-    if isinstance(scene, Mesh):
-        mesh, src_scene = scene, None
-    elif q["mesh"] is not None:
-        mesh, src_scene = q["mesh"], scene
+    src_scene = None if isinstance(scene, Mesh) else scene
+    given = scene if isinstance(scene, Mesh) else q["mesh"]
+    # What the frame is fitted to (camera, near plane, lights, ground, SSAO radius): a Mesh's
+    # vertices, or a Scene's sampled surface, which no tessellation or culling can change.
+    if src_scene is None:
+        lo, hi = _mesh_bounds(given)
+    elif len(src_scene.buckets) or any(len(p.vertices) for p in src_scene.polyhedra):
+        lo, hi = view_bounds(src_scene)
     else:
-        mesh, src_scene = tessellate(scene, level=q["level"]), scene
-    full_mesh = mesh  # before the cut: the bounding box and highlight defaults stay put
+        lo, hi = -np.ones(3), np.ones(3)
+    scene_sphere = all_sphere = bounding_sphere(lo, hi)
+    if q["ground"]:
+        gv, gn, gt = ground_plane(lo, hi)
+        all_sphere = bounding_sphere(np.minimum(lo, gv.min(0)), np.maximum(hi, gv.max(0)))
+    if camera is None:
+        camera = Camera.frame((lo, hi), aspect=width / height)
+    if light_list is None:
+        light_list = default_lights(camera)
+
+    t0 = time.perf_counter()
+    if given is not None:
+        mesh = given
+    elif q["level"] is not None:
+        mesh = tessellate(scene, level=q["level"])
+    else:
+        # Culling may drop only what cannot reach the image: not shadow casters, not what one
+        # eye of an anaglyph sees beyond the centre camera, not back faces that a flip turns.
+        casts = shadows and any(getattr(L, "shadows", False) for L in light_list)
+        mesh = tessellate_adaptive(scene, camera, width, height, tolerance_px=q["tolerance_px"],
+                                   cull=bool(q["cull"]) and not casts and not anaglyph,
+                                   two_sided=bool(q["two_sided"]) or bool(q["flip_normals"]),
+                                   near=camera.near_for(*all_sphere), threads=q["threads"] or None)
+    full_mesh = mesh  # before flip and cut: its stats go into Frame.stats
     if q["flip_normals"]:
         mesh = mesh.flipped()
     ms["tessellate"] = (time.perf_counter() - t0) * 1e3
@@ -385,31 +423,18 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
         raise ValueError(f"mesh.uv must be ({len(verts)}, 2), got {uv.shape}")
     if not np.all(np.isfinite(uv)):
         raise ValueError("mesh.uv has NaN or infinite values")
-    if len(verts):
-        lo, hi = verts.min(0).astype(np.float64), verts.max(0).astype(np.float64)
-        if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
-            raise ValueError("the mesh has NaN or infinite vertices")
-    else:
-        lo, hi = -np.ones(3), np.ones(3)
+    if len(verts) and not np.all(np.isfinite(verts)):
+        raise ValueError("the mesh has NaN or infinite vertices")
     if q["ground"]:
-        gv, gn, gt = ground_plane(lo, hi)
         tris = np.concatenate([tris, gt + len(verts)])
         verts, norms = np.concatenate([verts, gv]), np.concatenate([norms, gn])
         uv = np.concatenate([uv, np.array([[0, 0], [1, 0], [1, 1], [0, 1]], np.float32)])
         pids = np.concatenate([pids, np.full(len(gt), GROUND_PATCH_ID, np.int32)])
-    scene_sphere = bounding_sphere(lo, hi)
-    all_sphere = scene_sphere
-    if q["ground"]:
-        all_sphere = bounding_sphere(np.minimum(lo, gv.min(0)), np.maximum(hi, gv.max(0)))
     mats, tri_mat = _materials(src_scene, Mesh(verts, norms, tris, pids), q)
     arrays = {"vertices": verts, "normals": norms, "triangles": tris, "patch_ids": pids, "tri_material": tri_mat,
               "materials": mats, "radius": scene_sphere[1], "uv": uv}
 
-    if camera is None:
-        camera = Camera.frame((lo, hi), aspect=width / height)
-    if light_list is None:
-        light_list = default_lights(camera)
-    analysis = _analysis(full_mesh, src_scene, camera, q)
+    analysis = _analysis(lo, hi, src_scene, camera, q)
     if q["wireframe"]:
         analysis["segments"].append((overlays.wireframe_segments(mesh), overlays.WIREFRAME_RGB))
 
@@ -444,6 +469,7 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
                "shadow": r["shadow"], "patch_id": r["patch_id"], "uv": r["uv"],
                "shadow_map": r["shadow_maps"][0] if r["shadow_maps"] else None}
     stats = {"ms": ms, "total_ms": (time.perf_counter() - t_start) * 1e3, "triangles": int(len(tris)),
+             "tessellation": {k: v for k, v in full_mesh.stats.items() if not isinstance(v, np.ndarray)},
              "raster_triangles": int(sum(res["raster_triangles"] for res, _ in results)),
              "pixels": int(width) * int(height), "covered_pixels": int(r["covered_pixels"]),
              "width": int(width), "height": int(height), "view": view, "anaglyph": bool(anaglyph),

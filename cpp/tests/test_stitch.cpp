@@ -1,0 +1,144 @@
+// The stitched patch topology (cpp/src/tess/stitch.cpp) for every combination of small edge
+// and interior levels: triangles counter-clockwise in the parameter plane, tiling the domain
+// exactly (total area), every inner edge shared by exactly two triangles and every boundary
+// edge lying on a side, the side cut into exactly its edge level's segments: no T-junctions.
+// Also the derivative bounds of net_bounds.cpp against a curve whose second derivative is known.
+#include <cmath>
+#include <map>
+#include <utility>
+#include <vector>
+
+#include "../src/tess/net_bounds.hpp"
+#include "../src/tess/stitch.hpp"
+#include "check.hpp"
+
+using namespace bezcore::tess;
+
+static double area(const LocalMesh& m, int t) {
+    const double* a = m.verts[m.tris[3 * t]].p;
+    const double* b = m.verts[m.tris[3 * t + 1]].p;
+    const double* c = m.verts[m.tris[3 * t + 2]].p;
+    return ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])) / 2;
+}
+
+// Which side a parameter-plane segment lies on (-1: none). Tensor: 0 v=0, 1 u=1, 2 v=1, 3 u=0;
+// triangles: 0 t=0, 1 s+t=1, 2 s=0.
+static int side_of(const double* a, const double* b, bool tri) {
+    auto on = [&](int s, const double* p) {
+        if (tri) return s == 0 ? p[1] == 0 : s == 1 ? std::fabs(p[0] + p[1] - 1) < 1e-12 : p[0] == 0;
+        return s == 0 ? p[1] == 0 : s == 1 ? p[0] == 1 : s == 2 ? p[1] == 1 : p[0] == 0;
+    };
+    for (int s = 0; s < (tri ? 3 : 4); ++s)
+        if (on(s, a) && on(s, b)) return s;
+    return -1;
+}
+
+static void check_mesh(const LocalMesh& m, const long* edges, bool tri) {
+    const int T = static_cast<int>(m.tris.size() / 3);
+    double total = 0;
+    bool ccw = true;
+    std::map<std::pair<int, int>, int> uses;
+    for (int t = 0; t < T; ++t) {
+        const double a = area(m, t);
+        ccw = ccw && a > 0;
+        total += a;
+        for (int k = 0; k < 3; ++k) {
+            int i = m.tris[3 * t + k], j = m.tris[3 * t + (k + 1) % 3];
+            uses[{std::min(i, j), std::max(i, j)}]++;
+        }
+    }
+    CHECK(ccw);
+    CHECK(std::fabs(total - (tri ? 0.5 : 1.0)) < 1e-12);
+    int per_side[4] = {0, 0, 0, 0};
+    bool manifold = true;
+    for (auto& [e, n] : uses) {
+        if (n == 2) continue;
+        if (n != 1) {
+            manifold = false;
+            continue;
+        }
+        const int s = side_of(m.verts[e.first].p, m.verts[e.second].p, tri);
+        if (s < 0) manifold = false;  // an open edge inside the domain: a T-junction or a hole
+        else per_side[s]++;
+    }
+    CHECK(manifold);
+    for (int s = 0; s < (tri ? 3 : 4); ++s) CHECK(per_side[s] == edges[s]);
+    // side vertices sit at k / E of their side
+    for (const LocalVertex& v : m.verts)
+        if (v.side >= 0) CHECK(v.E == edges[v.side] && v.k >= 0 && v.k <= v.E);
+}
+
+int main() {
+    for (long e0 = 1; e0 <= 5; ++e0)
+        for (long e1 = 1; e1 <= 5; ++e1)
+            for (long e2 = 1; e2 <= 5; ++e2)
+                for (long e3 = 1; e3 <= 5; ++e3)
+                    for (long nu = 1; nu <= 6; nu += 2)
+                        for (long nv = 1; nv <= 6; nv += 2) {
+                            const long edges[4] = {e0, e1, e2, e3};
+                            LocalMesh m;
+                            stitch_tensor(edges, nu, nv, m);
+                            check_mesh(m, edges, false);
+                        }
+    for (long e0 = 1; e0 <= 6; ++e0)
+        for (long e1 = 1; e1 <= 6; ++e1)
+            for (long e2 = 1; e2 <= 6; ++e2)
+                for (long n = 1; n <= 8; ++n) {
+                    const long edges[3] = {e0, e1, e2};
+                    LocalMesh m;
+                    stitch_triangle(edges, n, m);
+                    check_mesh(m, edges, true);
+                }
+    // Uniform levels give as many triangles as the uniform grid.
+    {
+        const long edges[4] = {7, 7, 7, 7};
+        LocalMesh m;
+        stitch_tensor(edges, 7, 7, m);
+        CHECK(m.tris.size() / 3 == 2 * 7 * 7);
+        const long te[3] = {7, 7, 7};
+        LocalMesh t;
+        stitch_triangle(te, 7, t);
+        CHECK(t.tris.size() / 3 == 7 * 7);
+    }
+    // Curve bound: the parabola (t, t^2) as a quadratic Bezier has |C''| = 2 everywhere, and
+    // the bound is exact for it; reversing the net gives the same bits.
+    {
+        NetPoint P[3] = {{{0, 0, 0}, 1}, {{0.5, 0, 0}, 1}, {{1, 1, 0}, 1}};
+        NetPoint R[3] = {P[2], P[1], P[0]};
+        CurveBounds a = curve_bounds(P, 2), b = curve_bounds(R, 2);
+        CHECK(a.ok && std::fabs(a.second - 2) < 1e-12);
+        CHECK(a.second == b.second);
+        CHECK(curve_level(2, 1.0 / 16) == 2);  // ceil(sqrt(2 / (8 / 16))) = 2
+        CHECK(curve_level(2, 1.0 / 17) == 3);
+        CHECK(curve_level(0, 1.0) == 1);
+    }
+    // A quarter circle (weights 1, sqrt(2)/2, 1) has |C''| = 1 at unit speed but its rational
+    // parametrisation is faster at the middle; the bound must cover the true sup (sampled).
+    {
+        const double w = std::sqrt(0.5);
+        NetPoint P[3] = {{{1, 0, 0}, 1}, {{1, 1, 0}, w}, {{0, 1, 0}, 1}};
+        CurveBounds a = curve_bounds(P, 2);
+        double sup = 0;
+        for (int i = 0; i <= 1000; ++i) {
+            const double t = i / 1000.0, h = 1e-4;
+            auto C = [&](double s, int c) {
+                const double b0 = (1 - s) * (1 - s), b1 = 2 * s * (1 - s) * w, b2 = s * s;
+                return (b0 * P[0].x[c] + b1 * P[1].x[c] + b2 * P[2].x[c]) / (b0 + b1 + b2);
+            };
+            if (t < h || t > 1 - h) continue;
+            double d2 = 0;
+            for (int c = 0; c < 2; ++c) {
+                const double v = (C(t + h, c) - 2 * C(t, c) + C(t - h, c)) / (h * h);
+                d2 += v * v;
+            }
+            sup = std::max(sup, std::sqrt(d2));
+        }
+        CHECK(a.ok && a.second >= sup && a.second < 4 * sup);
+    }
+    // A weight <= 0: no bound.
+    {
+        NetPoint P[3] = {{{1, 0, 0}, 1}, {{1, 1, 0}, -0.5}, {{0, 1, 0}, 1}};
+        CHECK(!curve_bounds(P, 2).ok);
+    }
+    return bztest::finish("test_stitch");
+}

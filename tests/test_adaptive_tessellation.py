@@ -1,0 +1,246 @@
+"""Adaptive tessellation (issue 6): the screen-error bound holds when measured, the closed torus
+stays watertight at mixed levels from 30 views, culling drops only what the image cannot show,
+and an adaptive render matches a very fine uniform one."""
+import numpy as np
+import pytest
+
+import bezcore
+from bezcore.adaptive import view_bounds
+from bezcore.bench.tess_error import screen_error
+from test_render_raster import _inside_any
+
+W, H = 640, 480
+
+
+def framed(scene, scale=1.0, azimuth=-60.0, elevation=25.0, w=W, h=H):
+    """Camera.frame's view of the scene, moved `scale` times as far from the target."""
+    c = bezcore.Camera.frame(view_bounds(scene), azimuth=azimuth, elevation=elevation, aspect=w / h)
+    return bezcore.Camera(c.target + scale * (c.eye - c.target), c.target, fov=c.fov)
+
+
+def welded_edge_uses(mesh):
+    t = mesh.weld().triangles
+    e = np.sort(np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]]), axis=1)
+    _, counts = np.unique(e, axis=0, return_counts=True)
+    return counts
+
+
+@pytest.mark.parametrize("name", ["teapot", "cubeg2", "tor", "tri1"])
+@pytest.mark.parametrize("scale", [0.6, 1.0, 3.0])
+def test_screen_error_within_tolerance(data_dir, name, scale):
+    scene = bezcore.load(data_dir / f"{name}.bv")
+    cam = framed(scene, scale)
+    for tol in (0.5, 2.0):
+        mesh = bezcore.tessellate(scene, cam, W, H, tolerance_px=tol)
+        err = screen_error(scene, mesh, cam, W, H, samples=21)
+        assert err, "nothing measured"
+        worst = max(err.values())
+        assert worst <= tol, (name, scale, tol, worst)
+        # and not absurdly finer than asked: the bound is within a small factor of the truth
+        assert worst > tol / 8, (name, scale, tol, worst)
+
+
+def test_coarser_tolerance_and_distance_give_fewer_triangles(data_dir):
+    scene = bezcore.load(data_dir / "teapot.bv")
+    near, far = framed(scene, 1.0), framed(scene, 3.0)
+    n = {k: len(bezcore.tessellate(scene, c, W, H, tolerance_px=t).triangles)
+         for k, c, t in (("near", near, 0.5), ("far", far, 0.5), ("coarse", near, 2.0))}
+    assert n["far"] < n["near"] / 3 and n["coarse"] < n["near"] / 2.5
+
+
+def test_closed_torus_watertight_from_30_views_at_mixed_levels(data_dir, rng):
+    scene = bezcore.load(data_dir / "tor.bv")
+    w, h = 72, 56
+    mixed = 0
+    for _ in range(30):
+        cam = bezcore.Camera.frame(view_bounds(scene), azimuth=rng.uniform(0, 360), elevation=rng.uniform(-89, 89),
+                                   aspect=w / h, margin=rng.uniform(0.6, 1.2))
+        mesh = bezcore.tessellate(scene, cam, w, h, tolerance_px=float(rng.uniform(0.3, 3.0)), cull=False)
+        counts = welded_edge_uses(mesh)
+        assert np.all(counts == 2), np.bincount(counts)
+        levels = mesh.stats["edge_levels"]
+        mixed += len(np.unique(levels)) > 1
+        f = bezcore.render(mesh, w, h, camera=cam, ssao=False, shadows=False, view="albedo", two_sided=False)
+        inside = _inside_any(mesh, cam, w, h)
+        assert inside.sum() > 100
+        assert not (inside & (f.patch_id < 0)).any()
+    assert mixed == 30  # every view mixed levels across the edges
+
+
+def _two_patch_scene(curved_second, groups=False):
+    """Two bicubic patches sharing the edge x = 1: a flat one and one bent (or flat), the
+    second in another group with another subdivision hint when `groups`."""
+    def patch(x0, bend):
+        rows = []
+        for i in range(4):
+            for j in range(4):
+                x, y = x0 + i / 3, j / 3
+                z = bend * np.sin(np.pi * i / 3) * (j % 2) if bend else 0.0
+                rows.append(f"{x:.17g} {y:.17g} {z:.17g}")
+        return "5 3 3\n" + "\n".join(rows) + "\n"
+    text = ("group 1 a #1\n" if groups else "") + patch(0.0, 0.0)
+    text += ("group 2 b #5\n" if groups else "") + patch(1.0, 0.6 if curved_second else 0.0)
+    return bezcore.loads(text)
+
+
+@pytest.mark.parametrize("groups", [False, True])
+def test_shared_edge_between_flat_and_curved_patches_has_no_t_junction(groups):
+    scene = _two_patch_scene(True, groups)
+    cam = bezcore.Camera((1, -3, 2.5), (1, 0.5, 0))
+    mesh = bezcore.tessellate(scene, cam, W, H, tolerance_px=0.5)
+    e = mesh.stats["edge_levels"]
+    interior = mesh.stats["interior_levels"]
+    assert interior[1].max() > interior[0].max()  # the bent patch is finer
+    assert e[0, 1] == e[1, 3]  # u = 1 of the first is u = 0 of the second
+    counts = welded_edge_uses(mesh)
+    # open edges only on the outer boundary of the two-patch sheet: none along x = 1
+    w = mesh.weld()
+    t = w.triangles
+    edges = np.sort(np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]]), axis=1)
+    uniq, cnt = np.unique(edges, axis=0, return_counts=True)
+    assert cnt.max() == 2
+    open_e = uniq[cnt == 1]
+    mid = w.vertices[open_e].mean(1)
+    on_shared = np.abs(mid[:, 0] - 1.0) < 1e-6
+    assert not on_shared.any()
+    assert counts.size
+
+
+def test_triangular_and_tensor_patches_share_vertices_bit_for_bit():
+    # a bilinear-ish bicubic quad and a cubic triangle sharing its edge y = 0 (x from 0 to 1)
+    edge = [(k / 3, 0.0, 0.3 * np.sin(np.pi * k / 3)) for k in range(4)]
+    quad = []
+    for i in range(4):
+        for j in range(4):
+            x, _, z = edge[i]
+            quad.append((x, j / 3, z))
+    tri = []
+    for k in range(4):  # rows k = 0..3 of BezierView order; row 0 is the shared edge
+        for j in range(4 - k):
+            if k == 0:
+                tri.append(edge[j])
+            else:
+                tri.append((j / 3 + k / 6, -k / 3, 0.0))
+    text = "5 3 3\n" + "\n".join(" ".join(repr(float(c)) for c in p) for p in quad) + "\n"
+    text += "3 3\n" + "\n".join(" ".join(repr(float(c)) for c in p) for p in tri) + "\n"
+    scene = bezcore.loads(text)
+    cam = bezcore.Camera((0.5, -1.5, 3), (0.5, 0, 0))
+    mesh = bezcore.tessellate(scene, cam, W, H, tolerance_px=0.2)
+    on_edge = lambda pid: {tuple(v) for v in mesh.vertices[np.unique(mesh.triangles[mesh.patch_ids == pid])]
+                           if abs(v[1]) == 0.0}
+    a, b = on_edge(0), on_edge(1)
+    assert len(a) > 4 and a == b
+
+
+def test_culling_drops_off_screen_patches_and_keeps_the_image(data_dir):
+    scene = bezcore.load(data_dir / "teapot.bv")
+    c = bezcore.Camera((250, -150, 120), (120, 0, 50), fov=20)  # the spout: most patches off-screen
+    culled = bezcore.tessellate(scene, c, 160, 120, cull=True)
+    kept = bezcore.tessellate(scene, c, 160, 120, cull=False)
+    assert culled.stats["culled_frustum"] > 0 and len(culled.triangles) < len(kept.triangles)
+    off = np.nonzero(culled.stats["interior_levels"][:, 0] == 0)[0]
+    assert not np.isin(culled.patch_ids, off).any()  # culled patches give no triangles
+    kw = dict(camera=c, shadows=False, ssao=True)
+    a = bezcore.render(scene, 160, 120, cull=True, **kw)
+    b = bezcore.render(scene, 160, 120, cull=False, **kw)
+    assert a.stats["tessellation"]["culled_frustum"] > 0 and b.stats["tessellation"]["culled_frustum"] == 0
+    assert a.rgb.tobytes() == b.rgb.tobytes()
+    # a camera looking away from everything: nothing at all
+    away = bezcore.Camera(c.eye, c.eye + (c.eye - c.target))
+    assert len(bezcore.tessellate(scene, away, 160, 120).triangles) == 0
+
+
+def test_backface_culling_one_sided_keeps_the_image(data_dir):
+    scene = bezcore.load(data_dir / "teapot.bv")  # from above: the bottom faces away everywhere
+    c = framed(scene, 1.0, elevation=60)
+    m = bezcore.tessellate(scene, c, 160, 120, two_sided=False)
+    assert m.stats["culled_backface"] > 0
+    kw = dict(camera=c, shadows=False, ssao=False, two_sided=False)
+    a = bezcore.render(scene, 160, 120, cull=True, **kw)
+    b = bezcore.render(scene, 160, 120, cull=False, **kw)
+    assert a.stats["tessellation"]["culled_backface"] > 0
+    assert np.array_equal(a.patch_id >= 0, b.patch_id >= 0)
+    assert a.rgb.tobytes() == b.rgb.tobytes()
+
+
+def test_shadow_casters_off_screen_are_kept(data_dir):
+    scene = bezcore.load(data_dir / "teapot.bv")
+    c = bezcore.Camera((250, -150, 120), (120, 0, 50), fov=20)
+    f = bezcore.render(scene, 160, 120, camera=c)  # default lights cast shadows
+    assert f.stats["tessellation"]["culled_frustum"] == 0
+
+
+def test_adaptive_render_matches_a_fine_uniform_render(data_dir):
+    scene = bezcore.load(data_dir / "teapot.bv")
+    kw = dict(ground=True, shadow_size=1024)
+    a = bezcore.render(scene, 256, 192, **kw)
+    ref = bezcore.render(scene, 256, 192, level=96, **kw)
+    assert a.stats["tessellation"]["mode"] == "adaptive"
+    mse = np.mean((a.rgb.astype(np.float64) - ref.rgb.astype(np.float64)) ** 2)
+    psnr = 10 * np.log10(255.0 ** 2 / mse) if mse > 0 else np.inf
+    assert psnr >= 40, psnr
+    assert a.stats["triangles"] < ref.stats["triangles"] / 10
+
+
+def test_deterministic_across_threads(data_dir):
+    scene = bezcore.load(data_dir / "teapot.bv")
+    c = framed(scene)
+    a = bezcore.tessellate(scene, c, W, H, threads=1)
+    b = bezcore.tessellate(scene, c, W, H, threads=2)
+    for name in ("vertices", "normals", "triangles", "patch_ids", "uv"):
+        assert getattr(a, name).tobytes() == getattr(b, name).tobytes(), name
+
+
+def test_world_tolerance_mode(data_dir):
+    scene = bezcore.load(data_dir / "teapot.bv")
+    m = bezcore.tessellate(scene, tolerance=0.05)
+    assert m.stats["mode"] == "adaptive" and m.stats["tolerance"] == 0.05
+    # measured in world units: an orthographic-like check through the same sampler at a
+    # camera far away with a long lens is not needed; compare points at the same parameters
+    b = scene.buckets[0]
+    tri = m.triangles[m.patch_ids == 0]
+    uvt = m.uv[tri].astype(np.float64)
+    from bezcore.bench.tess_error import _locate
+
+    s = np.linspace(0, 1, 33)
+    U, V = np.meshgrid(s, s, indexing="ij")
+    ps = np.stack([U.ravel(), V.ravel()], 1)
+    S = bezcore.evaluate(b.points[0], uv=ps, dtype=np.float64).points
+    t, w = _locate(uvt, ps)
+    L = np.einsum("kj,kjc->kc", w, m.vertices[tri[t]].astype(np.float64))
+    assert np.linalg.norm(S - L, axis=1).max() <= 0.05
+
+
+def test_uniform_mode_is_unchanged(data_dir):
+    scene = bezcore.load(data_dir / "teapot.bv")
+    assert len(bezcore.tessellate(scene, level=8).triangles) == 32 * 2 * 64
+    assert bezcore.tessellate(scene).stats["mode"] == "uniform"
+
+
+def test_bad_arguments(data_dir):
+    scene = bezcore.load(data_dir / "teapot.bv")
+    c = framed(scene)
+    with pytest.raises(TypeError, match="level=N"):
+        bezcore.tessellate(scene, 8)
+    with pytest.raises(ValueError, match="tolerance_px"):
+        bezcore.tessellate(scene, c, W, H, tolerance_px=0)
+    with pytest.raises(ValueError, match="tolerance_px"):
+        bezcore.tessellate(scene, c, W, H, tolerance_px=float("nan"))
+    with pytest.raises(ValueError, match="width"):
+        bezcore.tessellate(scene, c, 0, H)
+    with pytest.raises(ValueError, match="max_level"):
+        bezcore.tessellate(scene, c, W, H, max_level=0)
+    with pytest.raises(ValueError, match="tolerance"):
+        bezcore.tessellate(scene, tolerance=-1)
+    with pytest.raises(ValueError, match="float32"):
+        bezcore.tessellate(scene, c, W, H, dtype=np.float64)
+
+
+def test_near_plane_clamp_and_cap_are_reported(data_dir):
+    scene = bezcore.load(data_dir / "teapot.bv")
+    lo, hi = view_bounds(scene)
+    inside = bezcore.Camera((lo + hi) / 2, (lo + hi) / 2 + np.array([1.0, 0, 0]))
+    m = bezcore.tessellate(scene, inside, 160, 120, max_level=24)
+    assert m.stats["near_clamped"] > 0
+    assert m.stats["max_level"] <= 24
+    assert m.stats["capped"] > 0
