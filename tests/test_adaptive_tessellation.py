@@ -36,8 +36,9 @@ def test_screen_error_within_tolerance(data_dir, name, scale):
         assert err, "nothing measured"
         worst = max(err.values())
         assert worst <= tol, (name, scale, tol, worst)
-        # and not absurdly finer than asked: the bound is within a small factor of the truth
-        assert worst > tol / 8, (name, scale, tol, worst)
+        # and not absurdly finer than asked: the bounds are within a small factor of the truth
+        # (looser for the rational torus, whose quotient bound counts |w'||S'| twice)
+        assert worst > tol / (6 if name == "tor" else 3), (name, scale, tol, worst)
 
 
 def test_coarser_tolerance_and_distance_give_fewer_triangles(data_dir):

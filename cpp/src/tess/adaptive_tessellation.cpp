@@ -24,6 +24,10 @@ using tess::NetPoint;
 
 // Levels of a patch whose bounds do not exist (a weight <= 0): a fixed, documented fallback.
 constexpr long kUnboundedLevel = 32;
+// The share of the tolerance a side's chords may use. The strip triangles between a side and
+// the inner grid are not covered by the cell bound; their error is the side's chord error plus
+// terms that shrink with the strip's width, so the sides keep half the tolerance in reserve.
+constexpr double kSideShare = 0.5;
 
 struct PatchOut {
     std::vector<float> vertices, normals, uv;
@@ -84,23 +88,24 @@ public:
             std::vector<NetPoint> edge;
             for (int i : sides[s]) edge.push_back(net[i]);
             collapsed[s] = is_point(edge);
-            const tess::CurveBounds cb = tess::curve_bounds(edge.data(), static_cast<int>(edge.size()) - 1);
-            out.edge[s] = cb.ok ? clamp_level(tess::curve_level(cb.second, tolerance(edge, out)), out) : kUnboundedLevel;
+            out.edge[s] = edge_level(edge, out);
         }
-        tess::SurfaceBounds sb = batch.triangular ? tess::triangle_bounds(net.data(), batch.degu)
-                                                  : tess::tensor_bounds(net.data(), batch.degu, batch.degv);
-        const double eps = tolerance(net, out);
+        // Interior levels from the world-space bound and, where the hull is in front of the
+        // camera, from the screen-space one: both bound the distance to the projected mesh, so
+        // the cheaper of the two serves.
         long nu = kUnboundedLevel, nv = kUnboundedLevel;
-        if (sb.ok) {
-            if (batch.triangular) nu = nv = clamp_level(tess::triangle_level(sb, eps), out);
-            else {
-                tess::tensor_levels(sb, eps, opt.max_level, &nu, &nv);
-                nu = clamp_level(nu, out);
-                nv = clamp_level(nv, out);
+        interior_levels(net, false, out, &nu, &nv);
+        std::vector<NetPoint> screen;
+        if (to_screen(net, screen)) {
+            long su = 0, sv = 0;
+            interior_levels(screen, true, out, &su, &sv);
+            if (static_cast<double>(su) * sv < static_cast<double>(nu) * nv) {
+                nu = su;
+                nv = sv;
             }
         }
         // A side collapsed to a point (the teapot's lid and bottom) takes the interior level
-        // across it: its vertices all coincide, so no neighbour can see a T-junction, and the
+        // along it: its vertices all coincide, so no neighbour can see a T-junction, and the
         // cells next to it stay grid cells, which the cell bound covers (a fan would not be).
         for (int s = 0; s < nsides; ++s)
             if (collapsed[s]) out.edge[s] = batch.triangular ? nu : ((s == 0 || s == 2) ? nu : nv);
@@ -137,6 +142,30 @@ private:
             for (NetPoint& q : net) q.w = -q.w;
     }
 
+    // The net seen on screen: a rational net in pixels, point (X / W, Y / W) * (half width,
+    // half height) with weight w W (W the clip w, the depth). The projection of the patch is
+    // this rational patch, and the projected mesh triangle holds the 2-D linear interpolant of
+    // its projected vertices, so bounding this net bounds the screen distance to the mesh
+    // directly (error along the line of sight does not count). False (use the world-space
+    // bound) when a control point is not in front of the near plane.
+    bool to_screen(const std::vector<NetPoint>& pts, std::vector<NetPoint>& out) const {
+        if (!view.has_camera) return false;
+        const double* M = view.world_to_clip;
+        const double sx = view.f_px * view.tan_x, sy = view.f_px * view.tan_y;
+        out.resize(pts.size());
+        for (std::size_t i = 0; i < pts.size(); ++i) {
+            const double* x = pts[i].x;
+            double c[4];
+            for (int r = 0; r < 4; ++r) c[r] = M[4 * r] * x[0] + M[4 * r + 1] * x[1] + M[4 * r + 2] * x[2] + M[4 * r + 3];
+            if (!(c[3] > view.near) || !(pts[i].w > 0)) return false;
+            out[i].x[0] = c[0] / c[3] * sx;
+            out[i].x[1] = c[1] / c[3] * sy;
+            out[i].x[2] = 0;
+            out[i].w = pts[i].w * c[3];
+        }
+        return true;
+    }
+
     // The world-space tolerance for points inside the hull of `pts`: from the nearest depth
     // (clamped to the near plane) in screen mode.
     double tolerance(const std::vector<NetPoint>& pts, PatchOut& out) const {
@@ -162,6 +191,45 @@ private:
         a = std::min(a, view.tan_x);
         b = std::min(b, view.tan_y);
         return view.tolerance_px * zmin / (view.f_px * std::sqrt(1 + a * a + b * b));
+    }
+
+    // The level of one side, from its own control points only (so both patches on it agree):
+    // each quarter of the curve bounded with the depth of its own hull.
+    long edge_level(const std::vector<NetPoint>& edge, PatchOut& out) const {
+        long level = curve_level(edge, false, out);
+        std::vector<NetPoint> screen;
+        if (to_screen(edge, screen)) level = std::min(level, curve_level(screen, true, out));
+        return level;
+    }
+
+    // The level a curve needs by its bound: in screen space (`screen`: the net from to_screen,
+    // the tolerance in pixels) or in world space (the tolerance from each piece's depth).
+    long curve_level(const std::vector<NetPoint>& e, bool screen, PatchOut& out) const {
+        const std::vector<tess::CurvePiece> pieces = tess::curve_pieces(e.data(), static_cast<int>(e.size()) - 1);
+        if (!pieces[0].ok) return kUnboundedLevel;
+        std::vector<double> second, eps;
+        for (const tess::CurvePiece& p : pieces) {
+            second.push_back(p.second);
+            eps.push_back(kSideShare * (screen ? view.tolerance_px : tolerance(p.pts, out)));
+        }
+        return clamp_level(tess::curve_level_pieces(second, eps, opt.max_level), out);
+    }
+
+    // Interior levels by the bound in screen or world space (as curve_level).
+    void interior_levels(const std::vector<NetPoint>& net, bool screen, PatchOut& out, long* nu, long* nv) const {
+        *nu = *nv = kUnboundedLevel;
+        if (batch.triangular) {
+            const tess::SurfaceBounds sb = tess::triangle_bounds(net.data(), batch.degu);
+            if (sb.ok) *nu = *nv = clamp_level(tess::triangle_level(sb, screen ? view.tolerance_px : tolerance(net, out)), out);
+            return;
+        }
+        const std::vector<tess::SurfacePiece> pieces = tess::tensor_pieces(net.data(), batch.degu, batch.degv);
+        if (!pieces[0].b.ok) return;
+        std::vector<double> eps;
+        for (const tess::SurfacePiece& p : pieces) eps.push_back(screen ? view.tolerance_px : tolerance(p.pts, out));
+        tess::tensor_levels_pieces(pieces, eps, opt.max_level, nu, nv);
+        *nu = clamp_level(*nu, out);
+        *nv = clamp_level(*nv, out);
     }
 
     long clamp_level(long level, PatchOut& out) const {

@@ -194,72 +194,185 @@ SurfaceBounds triangle_bounds(const NetPoint* P, int d) {
 
 
 namespace {
-// Pieces per direction: the bounds of the pieces (each of a quarter of the domain, scaled back
-// by 4^2) converge to the true sups of the derivatives; on a whole bicubic net the mixed term
-// is about twice its sup, and a rational net's weights and hull shrink piece by piece.
-constexpr int kHalvings = 2;
+
+// The net (stride s, degree n, count values) cut at 1/4, 1/2, 3/4 into kPieces ordered pieces.
+std::vector<std::vector<H>> split_curve(const H* c, int n, int s) {
+    std::vector<H> whole(n + 1), l(n + 1), r(n + 1), ll(n + 1), lr(n + 1), rl(n + 1), rr(n + 1);
+    for (int i = 0; i <= n; ++i) whole[i] = c[i * s];
+    halve(whole.data(), n, 1, l.data(), r.data());
+    halve(l.data(), n, 1, ll.data(), lr.data());
+    halve(r.data(), n, 1, rl.data(), rr.data());
+    return {ll, lr, rl, rr};
+}
+
+std::vector<NetPoint> to_points(const std::vector<H>& c) {
+    std::vector<NetPoint> e;
+    for (const H& a : c) e.push_back(euclidean(a));
+    return e;
+}
+
+bool positive(const NetPoint* P, int count) {
+    for (int i = 0; i < count; ++i)
+        if (!(P[i].w > 0)) return false;
+    return true;
+}
+
 }  // namespace
 
-CurveBounds curve_bounds(const NetPoint* P, int n) {
-    for (int i = 0; i <= n; ++i)
-        if (!(P[i].w > 0)) return curve_bounds_net(P, n);  // reports !ok
-    std::vector<std::vector<H>> pieces(1);
-    for (int i = 0; i <= n; ++i) pieces[0].push_back(homogeneous(P[i]));
-    for (int h = 0; h < kHalvings; ++h) {
-        std::vector<std::vector<H>> next;
-        for (auto& c : pieces) {
-            std::vector<H> l(n + 1), r(n + 1);
-            halve(c.data(), n, 1, l.data(), r.data());
-            next.push_back(l);
-            next.push_back(r);
-        }
-        pieces.swap(next);
+std::vector<CurvePiece> curve_pieces(const NetPoint* P, int n) {
+    std::vector<CurvePiece> out;
+    if (!positive(P, n + 1)) {
+        out.push_back({false, 0, std::vector<NetPoint>(P, P + n + 1)});
+        return out;
     }
+    std::vector<H> h;
+    for (int i = 0; i <= n; ++i) h.push_back(homogeneous(P[i]));
+    const double k2 = static_cast<double>(kPieces) * kPieces;
+    for (auto& c : split_curve(h.data(), n, 1)) {
+        CurvePiece piece;
+        piece.pts = to_points(c);
+        CurveBounds b = curve_bounds_net(piece.pts.data(), n);
+        piece.ok = b.ok;
+        piece.second = k2 * b.second;
+        out.push_back(std::move(piece));
+    }
+    return out;
+}
+
+CurveBounds curve_bounds(const NetPoint* P, int n) {
     CurveBounds out;
-    const double k = static_cast<double>(1 << kHalvings);
-    for (auto& c : pieces) {
-        std::vector<NetPoint> e;
-        for (const H& a : c) e.push_back(euclidean(a));
-        CurveBounds b = curve_bounds_net(e.data(), n);
-        out.ok = out.ok && b.ok;
-        out.second = std::max(out.second, k * k * b.second);
+    for (const CurvePiece& c : curve_pieces(P, n)) {
+        out.ok = out.ok && c.ok;
+        out.second = std::max(out.second, c.second);
+    }
+    return out;
+}
+
+std::vector<SurfacePiece> tensor_pieces(const NetPoint* P, int m, int n) {
+    const int count = (m + 1) * (n + 1);
+    std::vector<SurfacePiece> out;
+    if (!positive(P, count)) {
+        SurfacePiece whole;
+        whole.b.ok = false;
+        whole.pts.assign(P, P + count);
+        out.push_back(whole);
+        return out;
+    }
+    std::vector<H> h;
+    for (int i = 0; i < count; ++i) h.push_back(homogeneous(P[i]));
+    // columns (fixed b) cut along u into kPieces nets, each then cut along v row by row
+    std::vector<std::vector<H>> strips(kPieces, std::vector<H>(count));
+    for (int b = 0; b <= n; ++b) {
+        auto parts = split_curve(h.data() + b, m, n + 1);
+        for (int p = 0; p < kPieces; ++p)
+            for (int a = 0; a <= m; ++a) strips[p][a * (n + 1) + b] = parts[p][a];
+    }
+    const double k2 = static_cast<double>(kPieces) * kPieces;
+    out.resize(kPieces * kPieces);
+    for (int pu = 0; pu < kPieces; ++pu) {
+        std::vector<std::vector<H>> cells(kPieces, std::vector<H>(count));
+        for (int a = 0; a <= m; ++a) {
+            auto parts = split_curve(strips[pu].data() + a * (n + 1), n, 1);
+            for (int pv = 0; pv < kPieces; ++pv)
+                for (int b = 0; b <= n; ++b) cells[pv][a * (n + 1) + b] = parts[pv][b];
+        }
+        for (int pv = 0; pv < kPieces; ++pv) {
+            SurfacePiece& piece = out[pu * kPieces + pv];
+            piece.pts = to_points(cells[pv]);
+            SurfaceBounds b = tensor_bounds_net(piece.pts.data(), m, n);
+            piece.b.ok = b.ok;
+            piece.b.uu = k2 * b.uu;
+            piece.b.uv = k2 * b.uv;
+            piece.b.vv = k2 * b.vv;
+        }
     }
     return out;
 }
 
 SurfaceBounds tensor_bounds(const NetPoint* P, int m, int n) {
-    const int count = (m + 1) * (n + 1);
-    for (int i = 0; i < count; ++i)
-        if (!(P[i].w > 0)) return tensor_bounds_net(P, m, n);
-    std::vector<std::vector<H>> pieces(1);
-    for (int i = 0; i < count; ++i) pieces[0].push_back(homogeneous(P[i]));
-    for (int h = 0; h < kHalvings; ++h)
-        for (int dir = 0; dir < 2; ++dir) {
-            std::vector<std::vector<H>> next;
-            for (auto& c : pieces) {
-                std::vector<H> l(count), r(count);
-                if (dir == 0)  // along u: each column b
-                    for (int b = 0; b <= n; ++b) halve(c.data() + b, m, n + 1, l.data() + b, r.data() + b);
-                else
-                    for (int a = 0; a <= m; ++a)
-                        halve(c.data() + a * (n + 1), n, 1, l.data() + a * (n + 1), r.data() + a * (n + 1));
-                next.push_back(l);
-                next.push_back(r);
-            }
-            pieces.swap(next);
-        }
     SurfaceBounds out;
-    const double k = static_cast<double>(1 << kHalvings);
-    for (auto& c : pieces) {
-        std::vector<NetPoint> e;
-        for (const H& a : c) e.push_back(euclidean(a));
-        SurfaceBounds b = tensor_bounds_net(e.data(), m, n);
-        out.ok = out.ok && b.ok;
-        out.uu = std::max(out.uu, k * k * b.uu);
-        out.uv = std::max(out.uv, k * k * b.uv);
-        out.vv = std::max(out.vv, k * k * b.vv);
+    for (const SurfacePiece& c : tensor_pieces(P, m, n)) {
+        out.ok = out.ok && c.b.ok;
+        out.uu = std::max(out.uu, c.b.uu);
+        out.uv = std::max(out.uv, c.b.uv);
+        out.vv = std::max(out.vv, c.b.vv);
     }
     return out;
+}
+
+namespace {
+// How many consecutive pieces (of kPieces) one of N equal segments can overlap.
+int window(long N) {
+    if (N >= kPieces) return 2;
+    return static_cast<int>(std::min<long>(kPieces, (kPieces + N - 1) / N + 1));
+}
+}  // namespace
+
+long curve_level_pieces(const std::vector<double>& second, const std::vector<double>& eps, long max_level) {
+    const int P = static_cast<int>(second.size());
+    auto fits = [&](long N) {
+        const int w = P == 1 ? 1 : window(N);
+        for (int i = 0; i + w <= P; ++i) {
+            double M = 0, e = INFINITY;
+            for (int j = i; j < i + w; ++j) {
+                M = std::max(M, second[j]);
+                e = std::min(e, eps[j]);
+            }
+            if (!(M / (8.0 * static_cast<double>(N) * N) <= e)) return false;
+        }
+        return true;
+    };
+    if (!fits(max_level)) return 0;
+    long lo = 1, hi = max_level;  // fits is monotone in N (the bound and the windows shrink)
+    while (lo < hi) {
+        const long mid = (lo + hi) / 2;
+        if (fits(mid)) hi = mid;
+        else lo = mid + 1;
+    }
+    return lo;
+}
+
+void tensor_levels_pieces(const std::vector<SurfacePiece>& pieces, const std::vector<double>& eps, long max_level,
+                          long* nu, long* nv) {
+    const int side = pieces.size() == 1 ? 1 : kPieces;
+    auto fits = [&](long u, long v) {
+        const int wu = side == 1 ? 1 : window(u), wv = side == 1 ? 1 : window(v);
+        for (int i = 0; i + wu <= side; ++i)
+            for (int j = 0; j + wv <= side; ++j) {
+                double uu = 0, uv = 0, vv = 0, e = INFINITY;
+                for (int a = i; a < i + wu; ++a)
+                    for (int b = j; b < j + wv; ++b) {
+                        const SurfacePiece& p = pieces[a * side + b];
+                        uu = std::max(uu, p.b.uu);
+                        uv = std::max(uv, p.b.uv);
+                        vv = std::max(vv, p.b.vv);
+                        e = std::min(e, eps[a * side + b]);
+                    }
+                const double du = static_cast<double>(u), dv = static_cast<double>(v);
+                if (!((uu / (du * du) + 2 * uv / (du * dv) + vv / (dv * dv)) / 8 <= e)) return false;
+            }
+        return true;
+    };
+    *nu = *nv = 0;
+    if (!fits(max_level, max_level)) return;
+    // For each nu, the least nv that fits (monotone in nv); keep the pair with the fewest cells.
+    long best_u = max_level, best_v = max_level;
+    for (long u = 1; u <= max_level; ++u) {
+        if (u * 1 > best_u * best_v) break;
+        if (!fits(u, max_level)) continue;
+        long lo = 1, hi = max_level;
+        while (lo < hi) {
+            const long mid = (lo + hi) / 2;
+            if (fits(u, mid)) hi = mid;
+            else lo = mid + 1;
+        }
+        if (u * lo < best_u * best_v || (u * lo == best_u * best_v && std::max(u, lo) < std::max(best_u, best_v))) {
+            best_u = u;
+            best_v = lo;
+        }
+    }
+    *nu = best_u;
+    *nv = best_v;
 }
 
 namespace {
@@ -274,44 +387,6 @@ long level_for(double M, double k, double eps) {
 }  // namespace
 
 long curve_level(double second, double eps) { return level_for(second, 8, eps); }
-
-void tensor_levels(const SurfaceBounds& b, double eps, long max_level, long* nu, long* nv) {
-    // The split bound gives a feasible pair; then, for each nu up to it, the least nv that meets
-    // the cell bound itself (a quadratic in 1/nv), keeping the pair with the fewest cells.
-    long bu = level_for(b.uu + b.uv, 4, eps), bv = level_for(b.vv + b.uv, 4, eps);
-    if (bu == 0 || bv == 0) {
-        *nu = bu;
-        *nv = bv;
-        return;
-    }
-    auto fits = [&](double u, double v) {
-        return (b.uu / (u * u) + 2 * b.uv / (u * v) + b.vv / (v * v)) / 8 <= eps;
-    };
-    long best_u = bu, best_v = bv;
-    for (long u = 1; u <= std::min(bu, max_level); ++u) {
-        // solve for the smallest x = 1/v with M_vv x^2 + 2 M_uv x / u + M_uu / u^2 <= 8 eps
-        const double c = b.uu / (static_cast<double>(u) * u) - 8 * eps;
-        if (c > 0) continue;
-        long v;
-        if (b.vv > 0) {
-            const double p = b.uv / u;
-            const double x = (-p + std::sqrt(p * p - b.vv * c)) / b.vv;
-            v = static_cast<long>(std::ceil(1 / x));
-        } else if (b.uv > 0) {
-            v = static_cast<long>(std::ceil(2 * b.uv / (u * -c)));
-        } else {
-            v = 1;
-        }
-        v = std::max(v, 1L);
-        while (!fits(static_cast<double>(u), static_cast<double>(v))) ++v;  // guard the rounding
-        if (u * v < best_u * best_v || (u * v == best_u * best_v && std::max(u, v) < std::max(best_u, best_v))) {
-            best_u = u;
-            best_v = v;
-        }
-    }
-    *nu = best_u;
-    *nv = best_v;
-}
 
 long triangle_level(const SurfaceBounds& b, double eps) { return level_for(std::max(b.uu, b.vv) + b.uv, 4, eps); }
 

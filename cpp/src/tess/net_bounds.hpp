@@ -8,6 +8,7 @@
 // Every formula is symmetric under reversing the net, so the two patches on a shared edge
 // compute the same bits.
 #pragma once
+#include <vector>
 
 namespace bezcore::tess {
 
@@ -29,9 +30,25 @@ struct SurfaceBounds {
     double uu = 0, uv = 0, vv = 0;  // sup |S_uu|, |S_uv|, |S_vv| (triangles: s, t)
 };
 
-// Curve of degree n: points P[0..n].
-CurveBounds curve_bounds(const NetPoint* P, int n);
-// Tensor patch of degree (m, n), row-major P[a * (n + 1) + b].
+// Pieces per direction the bounds are taken on: each piece's own bounds (scaled back to the
+// whole domain) and its own control points, for the depth the screen tolerance needs there.
+constexpr int kPieces = 4;
+struct CurvePiece {
+    bool ok = true;
+    double second = 0;  // sup |C''| over the piece, in the whole curve's parameter
+    std::vector<NetPoint> pts;
+};
+struct SurfacePiece {
+    SurfaceBounds b;
+    std::vector<NetPoint> pts;
+};
+// Curve of degree n: points P[0..n], cut into kPieces in order (one whole piece, !ok, when a
+// weight is not positive).
+std::vector<CurvePiece> curve_pieces(const NetPoint* P, int n);
+CurveBounds curve_bounds(const NetPoint* P, int n);  // the largest over the pieces
+// Tensor patch of degree (m, n), row-major P[a * (n + 1) + b]: kPieces x kPieces pieces,
+// index pu * kPieces + pv (one whole piece, !ok, when a weight is not positive).
+std::vector<SurfacePiece> tensor_pieces(const NetPoint* P, int m, int n);
 SurfaceBounds tensor_bounds(const NetPoint* P, int m, int n);
 // Triangular patch of degree d in BezierView order (tri_index).
 SurfaceBounds triangle_bounds(const NetPoint* P, int d);
@@ -39,9 +56,15 @@ SurfaceBounds triangle_bounds(const NetPoint* P, int d);
 // Segments that keep the chords of a curve with sup |C''| = second within eps (Wang):
 // ceil(sqrt(second / (8 eps))), at least 1. Returns 0 when no finite level exists.
 long curve_level(double second, double eps);
+// The least number of equal segments whose chords stay within each piece's eps: every segment
+// lies in a window of consecutive pieces (2 when N >= kPieces), bounded by the window's largest
+// sup |C''| and smallest eps: M / (8 N^2) <= eps (Wang). 0 when even max_level does not fit.
+long curve_level_pieces(const std::vector<double>& second, const std::vector<double>& eps, long max_level);
 // Levels (Nu, Nv) with the fewest cells whose grid triangles stay within eps by the cell bound
-// (1/8)(h_u^2 M_uu + 2 h_u h_v M_uv + h_v^2 M_vv) (Filip, Magedson and Markot), h = 1 / N.
-void tensor_levels(const SurfaceBounds& b, double eps, long max_level, long* nu, long* nv);
+// (1/8)(h_u^2 M_uu + 2 h_u h_v M_uv + h_v^2 M_vv) (Filip, Magedson and Markot), h = 1 / N, each
+// cell bounded by the window of pieces it can overlap. (0, 0) when max_level does not fit.
+void tensor_levels_pieces(const std::vector<SurfacePiece>& pieces, const std::vector<double>& eps, long max_level,
+                          long* nu, long* nv);
 // Level N of a triangle grid (right isosceles cells of legs 1/N in (s, t)):
 // error <= (1/2) r^2 sup|D^2 S[d, d]| with r^2 = h^2 / 2 the squared circumradius, and
 // sup|D^2 S[d, d]| <= max(M_ss, M_tt) + M_st for unit d.

@@ -1,10 +1,12 @@
 """How far a tessellation is from its surface on screen, measured (not bounded): dense samples
-of each patch against the point of the mesh at the same parameters, both projected to pixels.
+of each patch against the mesh triangle that holds the same parameters, on screen.
 
-The mesh point at the same (u, v) is found by locating (u, v) among the patch's triangles in the
-parameter plane (Mesh.uv) and interpolating the triangle's vertices linearly there. The screen
-distance between the two projections is at least the distance from the projected surface point
-to the projected mesh, so a mesh that passes this test is within the tolerance of its surface."""
+The triangle is found by locating (u, v) among the patch's triangles in the parameter plane
+(Mesh.uv), with barycentric weights l. Two points of the projected triangle stand in for the
+nearest one: the projection of the 3-D point sum l_k V_k, and the 2-D point sum l_k pi(V_k). The
+smaller of their distances to the projected sample is at least the distance from the projected
+surface point to the projected mesh, so a mesh that passes this test is within the tolerance of
+its surface on screen (at every sample)."""
 from __future__ import annotations
 
 import numpy as np
@@ -33,6 +35,7 @@ def _locate(uv_tri, samples):
     weights = np.zeros((K, 3))
     a, b, c = uv_tri[:, 0], uv_tri[:, 1], uv_tri[:, 2]
     det = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+    det = np.where(np.abs(det) > 1e-12, det, np.nan)  # slivers (no parameter area) hold no sample
     for k0 in range(0, K, 256):
         s = samples[k0:k0 + 256]
         dx = s[:, None, 0] - a[None, :, 0]
@@ -49,14 +52,29 @@ def _locate(uv_tri, samples):
     return found, weights
 
 
+def sample_parameters(samples, seed=20261213):
+    """Jittered samples: one random point in each of samples x samples cells of the unit square,
+    and `4 samples` random points on its sides (tensor), and the same restricted to s + t <= 1
+    with points on the diagonal side (triangles). Random positions never line up with a mesh's
+    vertices, where the error is zero (a regular sample grid would at some levels)."""
+    rng = np.random.default_rng(seed)
+    i, j = np.meshgrid(np.arange(samples), np.arange(samples), indexing="ij")
+    cells = (np.stack([i.ravel(), j.ravel()], 1) + rng.random((samples * samples, 2))) / samples
+    t = rng.random((4, 4 * samples))
+    sides = np.concatenate([np.stack([t[0], np.zeros_like(t[0])], 1), np.stack([np.ones_like(t[1]), t[1]], 1),
+                            np.stack([t[2], np.ones_like(t[2])], 1), np.stack([np.zeros_like(t[3]), t[3]], 1)])
+    tensor_uv = np.concatenate([cells, sides, [[0, 0], [1, 0], [0, 1], [1, 1]]])
+    inner = cells[cells.sum(1) <= 1]
+    tri_sides = np.concatenate([sides[sides[:, 1] == 0], sides[sides[:, 0] == 0],
+                                np.stack([t[1], 1 - t[1]], 1), [[0, 0], [1, 0], [0, 1]]])
+    return tensor_uv, np.concatenate([inner, tri_sides])
+
+
 def screen_error(scene, mesh, camera, width, height, samples=33, patches=None):
     """Largest screen distance (pixels) between surface samples and the mesh at the same
     parameters, per patch ordinal: a dict {ordinal: max px}. Samples behind the near plane or off
     screen are ignored; `patches` limits the ordinals measured. Culled patches are skipped."""
-    s = np.linspace(0.0, 1.0, samples)
-    U, V = np.meshgrid(s, s, indexing="ij")
-    tensor_uv = np.stack([U.ravel(), V.ravel()], 1)
-    tri_uv = tensor_uv[tensor_uv.sum(1) <= 1 + 1e-12]
+    tensor_uv, tri_uv = sample_parameters(samples)
     out = {}
     for b in scene.buckets:
         for local, ordinal in enumerate(np.asarray(b.patch_index)):
@@ -78,10 +96,13 @@ def screen_error(scene, mesh, camera, width, height, samples=33, patches=None):
             L = np.einsum("kj,kjc->kc", w[ok], mesh.vertices[tri[t[ok]]].astype(np.float64))
             ps_px, d1 = project(S[ok], camera, width, height)
             pl_px, d2 = project(L, camera, width, height)
-            on = (d1 > 0) & (d2 > 0) & (ps_px[:, 0] >= 0) & (ps_px[:, 0] <= width) & (ps_px[:, 1] >= 0) & (ps_px[:, 1] <= height)
-            err = np.linalg.norm(ps_px - pl_px, axis=1)[on]
+            vk_px, d3 = project(mesh.vertices[tri[t[ok]]].reshape(-1, 3), camera, width, height)
+            l2d = np.einsum("kj,kjc->kc", w[ok], vk_px.reshape(-1, 3, 2))
+            front = (d1 > 0) & (d2 > 0) & np.all(d3.reshape(-1, 3) > 0, axis=1)
+            on = front & (ps_px[:, 0] >= 0) & (ps_px[:, 0] <= width) & (ps_px[:, 1] >= 0) & (ps_px[:, 1] <= height)
+            err = np.minimum(np.linalg.norm(ps_px - pl_px, axis=1), np.linalg.norm(ps_px - l2d, axis=1))[on]
             out[int(ordinal)] = float(err.max()) if len(err) else 0.0
     return out
 
 
-__all__ = ["screen_error", "project"]
+__all__ = ["screen_error", "project", "sample_parameters"]
