@@ -245,3 +245,28 @@ def test_near_plane_clamp_and_cap_are_reported(data_dir):
     assert m.stats["near_clamped"] > 0
     assert m.stats["max_level"] <= 24
     assert m.stats["capped"] > 0
+
+
+def test_cli_tessellate_and_render_adaptive(tmp_path, capsys):
+    import json
+
+    from bezcore.cli import main
+
+    out = tmp_path / "t.ply"
+    assert main(["tessellate", "example:teapot", "-o", str(out), "--tolerance", "1.0", "--size", "320x240",
+                 "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["mode"] == "adaptive" and d["tolerance_px"] == 1.0 and out.stat().st_size > 0
+    scene = bezcore.load(bezcore.examples.path("teapot"))
+    cam = bezcore.Camera.frame(view_bounds(scene), aspect=320 / 240)
+    assert d["triangles"] == len(bezcore.tessellate(scene, cam, 320, 240, tolerance_px=1.0).triangles)
+    assert main(["tessellate", "example:teapot", "-o", str(out), "--camera", "300,-300,200,0,0,60", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["mode"] == "adaptive"
+    assert main(["tessellate", "example:teapot", "-o", str(out), "--camera", "1,2,3"]) != 0
+    assert "--camera wants" in capsys.readouterr().err
+    png = tmp_path / "r.png"
+    assert main(["render", "example:teapot", "-o", str(png), "--size", "96x72", "--tolerance", "2", "--no-ssao",
+                 "--json"]) == 0
+    r = json.loads(capsys.readouterr().out)
+    assert r["frames"][0]["tessellation"]["mode"] == "adaptive"
+    assert r["frames"][0]["tessellation"]["tolerance_px"] == 2.0

@@ -101,6 +101,8 @@ def cmd_tessellate(args) -> int:
                  if stats["mode"] == "adaptive" else ""))
         if args.stats:
             for k in ("load_ms", "evaluate_ms", "tessellate_ms", "save_ms", "total_ms"):
+                if k == "evaluate_ms" and stats["mode"] == "adaptive":
+                    continue  # evaluation is inside the adaptive tessellation's time
                 print(f"  {k[:-3]:>10}: {stats[k]:8.2f} ms")
     return 0
 
