@@ -38,8 +38,12 @@ def max_error(scene, mesh, cam, samples, patches=None):
 
 
 def least_level(fits, hi=256):
-    """Smallest level in 1..hi with fits(level) (errors fall as the level rises)."""
-    lo = 1
+    """Smallest level in 1..hi with fits(level) (errors fall as the level rises): doubling from
+    8, then bisection."""
+    lo, top = 1, 8
+    while top < hi and not fits(top):
+        lo, top = top + 1, top * 2
+    hi = min(top, hi)
     if not fits(hi):
         return None
     while lo < hi:
@@ -65,19 +69,37 @@ def frame_ms(scene, mesh, cam, repeat=3):
     return best * 1e3
 
 
+class UniformMeshes:
+    """Uniform tessellations of one scene, made once per level."""
+
+    def __init__(self, scene):
+        self.scene, self.cache = scene, {}
+
+    def __call__(self, level):
+        if level not in self.cache:
+            self.cache[level] = bezcore.tessellate(self.scene, level=level)
+        return self.cache[level]
+
+
 def case(name, scene, cam, samples):
     t = time.perf_counter()
     ad = bezcore.tessellate(scene, cam, W, H, tolerance_px=TOL)
     ad_ms = (time.perf_counter() - t) * 1e3
     ad_err = max_error(scene, ad, cam, samples)
     visible = {int(o) for o in np.unique(ad.patch_ids)}
-    uni = least_level(lambda L: max_error(scene, bezcore.tessellate(scene, level=L), cam, samples, visible) <= TOL)
-    per_patch = {}
-    for o in sorted(visible):
-        per_patch[o] = least_level(lambda L: max_error(scene, bezcore.tessellate(scene, level=L), cam, samples, {o}) <= TOL)
+    meshes = UniformMeshes(scene)
+    errors = {}  # level -> per-patch measured error of the uniform mesh
+
+    def uniform_error(L):
+        if L not in errors:
+            errors[L] = screen_error(scene, meshes(L), cam, W, H, samples=samples, patches=visible)
+        return errors[L]
+
+    uni = least_level(lambda L: max(uniform_error(L).values()) <= TOL)
+    per_patch = {o: least_level(lambda L: uniform_error(L).get(o, 0.0) <= TOL) for o in sorted(visible)}
     tri_a = sum(v for o, v in triangles_per_patch(scene, uni).items() if o in visible)
     tri_b = sum(triangles_per_patch(scene, L)[o] for o, L in per_patch.items())
-    uniform_mesh = bezcore.tessellate(scene, level=uni)
+    uniform_mesh = meshes(uni)
     row = {"case": name, "adaptive_triangles": int(len(ad.triangles)), "adaptive_error_px": ad_err,
            "adaptive_tessellate_ms": ad_ms, "patches_culled": ad.stats["patches_culled"],
            "uniform_level": uni, "uniform_triangles": int(tri_a), "per_patch_best_triangles": int(tri_b),

@@ -37,8 +37,7 @@ def test_screen_error_within_tolerance(data_dir, name, scale):
         worst = max(err.values())
         assert worst <= tol, (name, scale, tol, worst)
         # and not absurdly finer than asked: the bounds are within a small factor of the truth
-        # (looser for the rational torus, whose quotient bound counts |w'||S'| twice)
-        assert worst > tol / (6 if name == "tor" else 3), (name, scale, tol, worst)
+        assert worst > tol / 4, (name, scale, tol, worst)
 
 
 def test_coarser_tolerance_and_distance_give_fewer_triangles(data_dir):

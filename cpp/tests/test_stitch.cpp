@@ -89,7 +89,7 @@ int main() {
                     stitch_triangle(edges, n, m);
                     check_mesh(m, edges, true);
                 }
-    // Uniform levels give as many triangles as the uniform grid.
+    // Uniform levels: as many triangles as the uniform grid (no thin strips).
     {
         const long edges[4] = {7, 7, 7, 7};
         LocalMesh m;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <vector>
 
+#include "bernstein_poly.hpp"
 #include "bezcore/bezier_math.hpp"
 
 namespace bezcore::tess {
@@ -219,6 +220,92 @@ bool positive(const NetPoint* P, int count) {
 
 }  // namespace
 
+namespace {
+
+bool constant_weights(const std::vector<NetPoint>& pts) {
+    for (const NetPoint& q : pts)
+        if (q.w != pts[0].w) return false;
+    return true;
+}
+
+double max_norm(const Poly (&N)[3]) {
+    double m = 0;
+    for (std::size_t j = 0; j < N[0].c.size(); ++j)
+        m = std::max(m, std::sqrt(N[0].c[j] * N[0].c[j] + N[1].c[j] * N[1].c[j] + N[2].c[j] * N[2].c[j]));
+    return m;
+}
+
+// Bounds of a rational net (degree (m, n); n = 0: a curve) from the exact numerators of its
+// second derivatives, S = P / w:
+//   S_uu = (w^2 P_uu - 2 w w_u P_u + (2 w_u^2 - w w_uu) P) / w^3,
+//   S_uv = (w^2 P_uv - w w_v P_u - w w_u P_v + (2 w_u w_v - w w_uv) P) / w^3,
+// each numerator bounded by its largest Bernstein coefficient and w^3 from below by its least
+// one. Unlike the quotient bound this counts nothing twice, so it tends to the true sup as the
+// piece shrinks. P is taken about the box centre (the numerators do not change: for P = w c
+// they vanish). ok = false when w^3 has a coefficient <= 0.
+SurfaceBounds numerator_bounds(const std::vector<NetPoint>& pts, int m, int n) {
+    SurfaceBounds out;
+    double lo[3], hi[3];
+    for (int c = 0; c < 3; ++c) lo[c] = hi[c] = pts[0].x[c];
+    for (const NetPoint& q : pts)
+        for (int c = 0; c < 3; ++c) {
+            lo[c] = std::min(lo[c], q.x[c]);
+            hi[c] = std::max(hi[c], q.x[c]);
+        }
+    Poly W = zero_tensor(m, n), P[3] = {zero_tensor(m, n), zero_tensor(m, n), zero_tensor(m, n)};
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+        W.c[i] = pts[i].w;
+        for (int c = 0; c < 3; ++c) P[c].c[i] = pts[i].w * (pts[i].x[c] - (lo[c] + hi[c]) / 2);
+    }
+    Poly W2 = zero_tensor(2 * m, 2 * n), W3 = zero_tensor(3 * m, 3 * n);
+    add_product_tensor(W2, W, W, 1);
+    add_product_tensor(W3, W2, W, 1);
+    const double w3min = *std::min_element(W3.c.begin(), W3.c.end());
+    if (!(w3min > 0)) {
+        out.ok = false;
+        return out;
+    }
+    const Poly Wu = derivative_u(W), Wv = derivative_v(W);
+    Poly WWu = zero_tensor(2 * m - 1, 2 * n), Au = zero_tensor(2 * m - 2, 2 * n);
+    add_product_tensor(WWu, W, Wu, 1);
+    add_product_tensor(Au, Wu, Wu, 2);
+    if (m >= 2) add_product_tensor(Au, W, derivative_u(Wu), -1);
+    Poly Nuu[3];
+    for (int c = 0; c < 3; ++c) {
+        Nuu[c] = zero_tensor(3 * m - 2, 3 * n);
+        const Poly Pu = derivative_u(P[c]);
+        if (m >= 2) add_product_tensor(Nuu[c], W2, derivative_u(Pu), 1);
+        add_product_tensor(Nuu[c], WWu, Pu, -2);
+        add_product_tensor(Nuu[c], Au, P[c], 1);
+    }
+    out.uu = max_norm(Nuu) / w3min;
+    if (n == 0) return out;
+    Poly WWv = zero_tensor(2 * m, 2 * n - 1), Av = zero_tensor(2 * m, 2 * n - 2), Auv = zero_tensor(2 * m - 1, 2 * n - 1);
+    add_product_tensor(WWv, W, Wv, 1);
+    add_product_tensor(Av, Wv, Wv, 2);
+    if (n >= 2) add_product_tensor(Av, W, derivative_v(Wv), -1);
+    add_product_tensor(Auv, Wu, Wv, 2);
+    add_product_tensor(Auv, W, derivative_v(Wu), -1);
+    Poly Nvv[3], Nuv[3];
+    for (int c = 0; c < 3; ++c) {
+        const Poly Pu = derivative_u(P[c]), Pv = derivative_v(P[c]);
+        Nvv[c] = zero_tensor(3 * m, 3 * n - 2);
+        if (n >= 2) add_product_tensor(Nvv[c], W2, derivative_v(Pv), 1);
+        add_product_tensor(Nvv[c], WWv, Pv, -2);
+        add_product_tensor(Nvv[c], Av, P[c], 1);
+        Nuv[c] = zero_tensor(3 * m - 1, 3 * n - 1);
+        add_product_tensor(Nuv[c], W2, derivative_v(Pu), 1);
+        add_product_tensor(Nuv[c], WWv, Pu, -1);
+        add_product_tensor(Nuv[c], WWu, Pv, -1);
+        add_product_tensor(Nuv[c], Auv, P[c], 1);
+    }
+    out.vv = max_norm(Nvv) / w3min;
+    out.uv = max_norm(Nuv) / w3min;
+    return out;
+}
+
+}  // namespace
+
 std::vector<CurvePiece> curve_pieces(const NetPoint* P, int n) {
     std::vector<CurvePiece> out;
     if (!positive(P, n + 1)) {
@@ -233,6 +320,10 @@ std::vector<CurvePiece> curve_pieces(const NetPoint* P, int n) {
         piece.pts = to_points(c);
         CurveBounds b = curve_bounds_net(piece.pts.data(), n);
         piece.ok = b.ok;
+        if (b.ok && !constant_weights(piece.pts)) {
+            const SurfaceBounds e = numerator_bounds(piece.pts, n, 0);
+            if (e.ok) b.second = std::min(b.second, e.uu);
+        }
         piece.second = k2 * b.second;
         out.push_back(std::move(piece));
     }
@@ -280,6 +371,14 @@ std::vector<SurfacePiece> tensor_pieces(const NetPoint* P, int m, int n) {
             SurfacePiece& piece = out[pu * kPieces + pv];
             piece.pts = to_points(cells[pv]);
             SurfaceBounds b = tensor_bounds_net(piece.pts.data(), m, n);
+            if (b.ok && !constant_weights(piece.pts)) {
+                const SurfaceBounds e = numerator_bounds(piece.pts, m, n);
+                if (e.ok) {
+                    b.uu = std::min(b.uu, e.uu);
+                    b.uv = std::min(b.uv, e.uv);
+                    b.vv = std::min(b.vv, e.vv);
+                }
+            }
             piece.b.ok = b.ok;
             piece.b.uu = k2 * b.uu;
             piece.b.uv = k2 * b.uv;

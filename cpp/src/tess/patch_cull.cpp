@@ -5,6 +5,7 @@
 #include <cmath>
 #include <vector>
 
+#include "bernstein_poly.hpp"
 #include "bezcore/bezier_math.hpp"
 
 namespace bezcore::tess {
@@ -14,46 +15,6 @@ bool positive_weights(const NetPoint* P, int count) {
     for (int i = 0; i < count; ++i)
         if (!(P[i].w > 0)) return false;
     return true;
-}
-
-double binomial(int n, int k) {
-    double r = 1;
-    for (int i = 1; i <= k; ++i) r = r * (n - k + i) / i;
-    return r;
-}
-
-// A scalar polynomial in Bernstein form: tensor (a+1) x (b+1) coefficients, or triangular of
-// degree a ((a+1)(a+2)/2 coefficients in tri_index order).
-struct Poly {
-    int a = 0, b = 0;
-    std::vector<double> c;
-};
-
-// h += sign * f * g, all tensor; h has degree (f.a + g.a, f.b + g.b).
-void add_product_tensor(Poly& h, const Poly& f, const Poly& g, double sign) {
-    for (int i = 0; i <= f.a; ++i)
-        for (int j = 0; j <= f.b; ++j)
-            for (int k = 0; k <= g.a; ++k)
-                for (int l = 0; l <= g.b; ++l) {
-                    const double wu = binomial(f.a, i) * binomial(g.a, k) / binomial(h.a, i + k);
-                    const double wv = binomial(f.b, j) * binomial(g.b, l) / binomial(h.b, j + l);
-                    h.c[(i + k) * (h.b + 1) + (j + l)] += sign * wu * wv * f.c[i * (f.b + 1) + j] * g.c[k * (g.b + 1) + l];
-                }
-}
-
-// Multinomial d! / (i! j! k!) with i = d - j - k.
-double multinomial(int d, int j, int k) { return binomial(d, j) * binomial(d - j, k); }
-
-void add_product_triangle(Poly& h, const Poly& f, const Poly& g, double sign) {
-    for (int k1 = 0; k1 <= f.a; ++k1)
-        for (int j1 = 0; j1 + k1 <= f.a; ++j1)
-            for (int k2 = 0; k2 <= g.a; ++k2)
-                for (int j2 = 0; j2 + k2 <= g.a; ++j2) {
-                    const double wgt = multinomial(f.a, j1, k1) * multinomial(g.a, j2, k2) /
-                                       multinomial(h.a, j1 + j2, k1 + k2);
-                    h.c[f64::tri_index(j1 + j2, k1 + k2, h.a)] +=
-                        sign * wgt * f.c[f64::tri_index(j1, k1, f.a)] * g.c[f64::tri_index(j2, k2, g.a)];
-                }
 }
 
 }  // namespace
@@ -107,13 +68,7 @@ bool faces_away(const NetPoint* P, int m, int n, bool triangular, const double* 
                 }
         }
     }
-    auto zero = [&](int a, int b) {
-        Poly p;
-        p.a = a;
-        p.b = b;
-        p.c.assign(triangular ? (a + 1) * (a + 2) / 2 : (a + 1) * (b + 1), 0.0);
-        return p;
-    };
+    auto zero = [&](int a, int b) { return triangular ? zero_triangle(a) : zero_tensor(a, b); };
     auto add = [&](Poly& h, const Poly& f, const Poly& g, double sign) {
         if (triangular) add_product_triangle(h, f, g, sign);
         else add_product_tensor(h, f, g, sign);

@@ -68,6 +68,9 @@ void join(const Polyline& outer, const Polyline& inner, LocalMesh& m) {
     }
 }
 
+// A side whose level times this is below the grid's level along it gets a thin strip.
+constexpr long kThinStrip = 2;
+
 }  // namespace
 
 void stitch_tensor(const long edges[4], long nu, long nv, LocalMesh& m) {
@@ -105,31 +108,45 @@ void stitch_tensor(const long edges[4], long nu, long nv, LocalMesh& m) {
         join(side[3], side[1], m);
         return;
     }
-    // Otherwise an inner grid (at least one vertex) with a ring of strips.
-    nu = std::max(nu, 2L);
-    nv = std::max(nv, 2L);
-    // Inner grid (i / nu, j / nv), 0 < i < nu, 0 < j < nv.
-    const long iu = nu - 1, iv = nv - 1;
+    // Otherwise an inner grid with a ring of strips. The grid's lines are at i / nu (0 < i <
+    // nu), plus a line a quarter cell from each side much coarser than the grid along it
+    // (1 / (4 nu) or 1 - 1 / (4 nu)): the strip between that side and the grid is then thin,
+    // so its error is the side's chord error plus terms of its width (a strip a whole cell
+    // wide fans a coarse side across surface the side's own level knows nothing of). The thin
+    // cells only shrink the grid's. Positions are in units of 1 / (4 n).
+    // Only a side coarser than the grid along it needs the thin strip (a side as fine as the
+    // grid makes a strip of cell-like triangles).
+    auto lines = [](long n, bool thin_lo, bool thin_hi) {
+        std::vector<long> q;
+        if (thin_lo) q.push_back(1);
+        for (long i = 1; i < n; ++i) q.push_back(4 * i);
+        if (thin_hi) q.push_back(4 * n - 1);
+        if (q.empty()) q.push_back(2);  // one cell: a middle line
+        return q;
+    };
+    const std::vector<long> qu = lines(nu, kThinStrip * E3 < nv, kThinStrip * E1 < nv);
+    const std::vector<long> qv = lines(nv, kThinStrip * E0 < nu, kThinStrip * E2 < nu);
+    const long ku = static_cast<long>(qu.size()), kv = static_cast<long>(qv.size());
     const int first = static_cast<int>(m.verts.size());
-    for (long i = 1; i < nu; ++i)
-        for (long j = 1; j < nv; ++j)
-            add_vertex(m, static_cast<double>(i) / nu, static_cast<double>(j) / nv, -1, 0, 0);
-    auto inner = [&](long i, long j) { return first + static_cast<int>((i - 1) * iv + (j - 1)); };
-    for (long i = 1; i + 1 < nu; ++i)
-        for (long j = 1; j + 1 < nv; ++j) {
+    for (long i = 0; i < ku; ++i)
+        for (long j = 0; j < kv; ++j)
+            add_vertex(m, static_cast<double>(qu[i]) / (4 * nu), static_cast<double>(qv[j]) / (4 * nv), -1, 0, 0);
+    auto inner = [&](long i, long j) { return first + static_cast<int>(i * kv + j); };
+    for (long i = 0; i + 1 < ku; ++i)
+        for (long j = 0; j + 1 < kv; ++j) {
             add_triangle(m, inner(i, j), inner(i + 1, j), inner(i + 1, j + 1));
             add_triangle(m, inner(i, j), inner(i + 1, j + 1), inner(i, j + 1));
         }
     Polyline ring[4];
-    ring[0].den = ring[2].den = nu;
-    ring[1].den = ring[3].den = nv;
-    for (long i = 1; i < nu; ++i) {
-        ring[0].add(inner(i, 1), i);
-        ring[2].add(inner(i, iv), i);
+    ring[0].den = ring[2].den = 4 * nu;
+    ring[1].den = ring[3].den = 4 * nv;
+    for (long i = 0; i < ku; ++i) {
+        ring[0].add(inner(i, 0), qu[i]);
+        ring[2].add(inner(i, kv - 1), qu[i]);
     }
-    for (long j = 1; j < nv; ++j) {
-        ring[1].add(inner(iu, j), j);
-        ring[3].add(inner(1, j), j);
+    for (long j = 0; j < kv; ++j) {
+        ring[1].add(inner(ku - 1, j), qv[j]);
+        ring[3].add(inner(0, j), qv[j]);
     }
     for (int s = 0; s < 4; ++s) join(side[s], ring[s], m);
 }
