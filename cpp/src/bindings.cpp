@@ -16,6 +16,7 @@
 #include "bezcore/render/render_frame.hpp"
 #include "bezcore/store_rate.hpp"
 #include "method_eval.hpp"  // test hooks: forward_curve
+#include "standard_form.hpp"
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -264,6 +265,39 @@ py::array forward_curve_py(const py::array_t<double, py::array::c_style | py::ar
 
 double binomial_mult_py(int n, int k, const std::string& precision) {
     return precision_of(precision) == Real::F32 ? static_cast<double>(f32::binomial_mult(n, k)) : f64::binomial_mult(n, k);
+}
+
+// The per-patch half of the standard-form reparametrisation for the OpenCL backend: homogeneous
+// control points (P, npts, 4) -> (the nets as the core evaluates them, reparametrised where the
+// corner weights differ by more than kStandardFormRatio; (P, 3) factors: active, cu, cv for
+// tensor patches, active, 1/alpha, 1/beta for triangles). The kernels do the per-sample half
+// (kernels/standard_form.h).
+py::tuple standard_form_py(const py::array_t<double, py::array::c_style | py::array::forcecast>& ctrl, bool triangular,
+                           int degu, int degv) {
+    const long npts = triangular ? static_cast<long>(degu + 1) * (degu + 2) / 2 : static_cast<long>(degu + 1) * (degv + 1);
+    if (ctrl.ndim() < 2 || ctrl.shape(ctrl.ndim() - 1) != 4 || ctrl.size() % (npts * 4) != 0)
+        throw std::invalid_argument("ctrl must hold (P, npts, 4) homogeneous control points");
+    const py::ssize_t P = ctrl.size() / (npts * 4);
+    py::array_t<double> nets({P, static_cast<py::ssize_t>(npts), static_cast<py::ssize_t>(4)});
+    py::array_t<double> factors({P, static_cast<py::ssize_t>(3)});
+    const double* src = ctrl.data();
+    double* dst = nets.mutable_data();
+    double* f = factors.mutable_data();
+    {
+        py::gil_scoped_release release;
+        std::copy(src, src + P * npts * 4, dst);
+        for (py::ssize_t p = 0; p < P; ++p) {
+            double* C = dst + p * npts * 4;
+            if (triangular) {
+                const TriStandardForm t = tri_to_standard_form(C, degu);
+                f[3 * p] = t.active ? 1 : 0; f[3 * p + 1] = t.a; f[3 * p + 2] = t.b;
+            } else {
+                const StandardForm t = to_standard_form(C, degu, degv);
+                f[3 * p] = t.active ? 1 : 0; f[3 * p + 1] = t.cu; f[3 * p + 2] = t.cv;
+            }
+        }
+    }
+    return py::make_tuple(nets, factors);
 }
 
 std::vector<double> binomials_py(int n) {
@@ -620,6 +654,7 @@ PYBIND11_MODULE(_core, m) {
     m.def("_forward_curve", &forward_curve_py, py::arg("ctrl"), py::arg("N"), py::arg("precision"));
     m.def("_binomial_mult", &binomial_mult_py, py::arg("n"), py::arg("k"), py::arg("precision"));
     m.def("_binomials", &binomials_py, py::arg("n"));
+    m.def("_standard_form", &standard_form_py, py::arg("ctrl"), py::arg("triangular"), py::arg("degu"), py::arg("degv"));
     m.def("check_patches", &check_patches, py::arg("ctrl"), py::arg("triangular"), py::arg("degu"), py::arg("degv"));
     m.def("info", &info);
     m.def("set_simd", &set_isa, py::arg("name"));

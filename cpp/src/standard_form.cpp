@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "bezcore/standard_form_math.hpp"
+
 namespace bezcore {
 
 StandardForm to_standard_form(double* C, int m, int n) {
@@ -30,32 +32,15 @@ StandardForm to_standard_form(double* C, int m, int n) {
 }
 
 MappedParam map_param(double s, double r, double c) {
-    // t / (1 - t) = c s / r ... solved for the new parameter: t = s / D, 1 - t = c r / D
-    // with D = s + c r; endpoints map to themselves exactly.
-    MappedParam p;
-    const double D = s + c * r;
-    p.t = s / D;
-    p.rt = c * r / D;
-    p.d1 = c / (D * D);
-    p.d2 = -2.0 * c * (1.0 - c) / (D * D * D);
-    return p;
+    // kernels/standard_form.h: t = s / (s + c r), shared with the OpenCL kernels.
+    double m[BZ_SF_MAP];
+    f64::sf_map(s, r, c, m);
+    return MappedParam{m[0], m[1], m[2], m[3]};
 }
 
 void chain_rule(double* e, int need, const MappedParam& pu, const MappedParam& pv) {
-    if (need < 1) return;
-    double St[3], Sv[3];
-    for (int c = 0; c < 3; ++c) {
-        St[c] = e[3 + c];
-        Sv[c] = e[6 + c];
-        e[3 + c] = St[c] * pu.d1;
-        e[6 + c] = Sv[c] * pv.d1;
-    }
-    if (need < 2) return;
-    for (int c = 0; c < 3; ++c) {
-        e[9 + c] = e[9 + c] * pu.d1 * pu.d1 + St[c] * pu.d2;
-        e[12 + c] = e[12 + c] * pu.d1 * pv.d1;
-        e[15 + c] = e[15 + c] * pv.d1 * pv.d1 + Sv[c] * pv.d2;
-    }
+    const double mu[BZ_SF_MAP] = {pu.t, pu.rt, pu.d1, pu.d2}, mv[BZ_SF_MAP] = {pv.t, pv.rt, pv.d1, pv.d2};
+    f64::sf_chain(e, need, mu, mv);
 }
 
 TriStandardForm tri_to_standard_form(double* C, int d) {
@@ -80,48 +65,25 @@ TriStandardForm tri_to_standard_form(double* C, int d) {
 }
 
 TriMapped tri_map_param(double u, double v, double w, const TriStandardForm& f) {
+    // kernels/standard_form.h, shared with the OpenCL kernels.
+    double q[BZ_TRI_SF_MAP];
+    f64::tri_sf_map(u, v, w, f.a, f.b, q);
     TriMapped m;
-    const double D = u + f.a * v + f.b * w;
-    m.u = u / D;
-    m.v = f.a * v / D;
-    m.w = f.b * w / D;
-    // (v', w') = N / D with N = (a v, b w), D = 1 + (a-1) v + (b-1) w:
-    // f_x = (N_x D - N D_x) / D^2, f_xy = -(N_x D_y + N_y D_x) / D^2 + 2 N D_x D_y / D^3.
-    const double Dg[2] = {f.a - 1, f.b - 1};
-    const double Nv[2] = {f.a * v, f.b * w};
-    const double Ng[2][2] = {{f.a, 0}, {0, f.b}};
+    m.u = q[0];
+    m.v = q[1];
+    m.w = q[2];
     for (int i = 0; i < 2; ++i) {
-        for (int x = 0; x < 2; ++x) m.J[i][x] = (Ng[i][x] * D - Nv[i] * Dg[x]) / (D * D);
-        const int xs[3][2] = {{0, 0}, {0, 1}, {1, 1}};
-        for (int q = 0; q < 3; ++q) {
-            const int x = xs[q][0], y = xs[q][1];
-            m.H[i][q] = -(Ng[i][x] * Dg[y] + Ng[i][y] * Dg[x]) / (D * D) + 2 * Nv[i] * Dg[x] * Dg[y] / (D * D * D);
-        }
+        for (int x = 0; x < 2; ++x) m.J[i][x] = q[3 + 2 * i + x];
+        for (int k = 0; k < 3; ++k) m.H[i][k] = q[7 + 3 * i + k];
     }
     return m;
 }
 
 void tri_chain_rule(double* e, int need, const TriMapped& m) {
-    if (need < 1) return;
-    double Q1[3], Q2[3], Q11[3], Q12[3], Q22[3];
-    for (int c = 0; c < 3; ++c) {
-        Q1[c] = e[3 + c];
-        Q2[c] = e[6 + c];
-        Q11[c] = e[9 + c];
-        Q12[c] = e[12 + c];
-        Q22[c] = e[15 + c];
-        e[3 + c] = Q1[c] * m.J[0][0] + Q2[c] * m.J[1][0];
-        e[6 + c] = Q1[c] * m.J[0][1] + Q2[c] * m.J[1][1];
-    }
-    if (need < 2) return;
-    const int xs[3][2] = {{0, 0}, {0, 1}, {1, 1}};
-    for (int q = 0; q < 3; ++q) {
-        const int x = xs[q][0], y = xs[q][1];
-        for (int c = 0; c < 3; ++c)
-            e[9 + 3 * q + c] = Q11[c] * m.J[0][x] * m.J[0][y] +
-                               Q12[c] * (m.J[0][x] * m.J[1][y] + m.J[1][x] * m.J[0][y]) +
-                               Q22[c] * m.J[1][x] * m.J[1][y] + Q1[c] * m.H[0][q] + Q2[c] * m.H[1][q];
-    }
+    double q[BZ_TRI_SF_MAP] = {m.u, m.v, m.w, m.J[0][0], m.J[0][1], m.J[1][0], m.J[1][1]};
+    for (int i = 0; i < 2; ++i)
+        for (int k = 0; k < 3; ++k) q[7 + 3 * i + k] = m.H[i][k];
+    f64::tri_sf_chain(e, need, q);
 }
 
 }  // namespace bezcore

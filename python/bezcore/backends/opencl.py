@@ -50,10 +50,12 @@ _METHODS_FILE = "eval_methods.cl"
 _METHOD_KERNELS = ("prepare", "grid", "points")
 _METHOD_IDS = {"bernstein": 1, "decasteljau": 2, "horner": 3, "vs": 4, "compensated": 5, "forward": 6}
 _FORWARD_KERNELS = ("prepare", "fwd_cols", "fwd_rows")
+_FORWARD_TRI_KERNELS = ("prepare", "fwd_tri")
 #: (method, precision) pairs the OpenCL backend evaluates; float64 Bernstein is evaluate.cl
 METHODS = (("bernstein", "float64"),) + tuple((m, "float32") for m in _METHOD_IDS)
 _STANDARD_FORM_RATIO = 1024.0  # cpp/src/standard_form.hpp: kStandardFormRatio
 _MAX_EXACT_BINOMIAL_DEGREE = 56  # cpp/src/method_eval.hpp
+_MAX_TRIANGLE_HORNER_DEGREE = 33  # cpp/src/method_eval.hpp: kMaxTriangleHornerDegree
 _NO_BAD_PATCH = np.iinfo(np.int32).max
 _GROUP = 64  # work-items per work-group: fixed, so PoCL compiles one work-group function per kernel
 
@@ -243,17 +245,20 @@ class OpenCL:
         log.debug("built %s (%s) in %.2f s%s", file, " ".join(options), time.perf_counter() - start,
                   f"; build log:\n{build_log}" if build_log else "")
         if file == _METHODS_FILE and dict(key)["METHOD"] == _METHOD_IDS["forward"]:
-            kernels = {name: cl.Kernel(program, name) for name in _FORWARD_KERNELS}
+            names = _FORWARD_TRI_KERNELS if dict(key).get("TRI") else _FORWARD_KERNELS
+            kernels = {name: cl.Kernel(program, name) for name in names}
             kernels["prepare"].set_scalar_arg_dtypes([None, np.int32, None, None, None])
-            kernels["fwd_cols"].set_scalar_arg_dtypes([None, None, np.int32, np.int32])
-            kernels["fwd_rows"].set_scalar_arg_dtypes([None, None, np.int32, np.int64, None, None, np.int32, np.int32])
+            if "fwd_cols" in kernels:
+                kernels["fwd_cols"].set_scalar_arg_dtypes([None, None, np.int32, np.int32])
+            last = kernels["fwd_tri" if "fwd_tri" in kernels else "fwd_rows"]
+            last.set_scalar_arg_dtypes([None, None, np.int32, np.int64, None, None, np.int32, np.int32])
             return kernels
         if file == _METHODS_FILE:
             kernels = {name: cl.Kernel(program, name) for name in _METHOD_KERNELS}
             kernels["prepare"].set_scalar_arg_dtypes([None, np.int32, None, None, None])
             for name in _METHOD_KERNELS[1:]:
-                kernels[name].set_scalar_arg_dtypes([None, None, None, None, None, None, np.int32, np.int64, None,
-                                                     None, np.int32, np.int32])
+                kernels[name].set_scalar_arg_dtypes([None, None, None, None, None, None, None, None, np.int32,
+                                                     np.int64, None, None, np.int32, np.int32])
             return kernels
         kernels = {name: cl.Kernel(program, name) for name in _KERNELS}
         kernels["frames"].set_scalar_arg_dtypes([None, np.int32, None])
@@ -290,53 +295,68 @@ class OpenCL:
         """Fills the arrays in ``outputs`` like :meth:`bezcore.backends.cpu.CPU.evaluate_arrays`.
 
         ``method``/``precision``: float64 Bernstein (evaluate.cl), or one of the float32 methods
-        of :data:`METHODS` on tensor patches (eval_methods.cl, the CPU core's bits);
-        ``ValueError`` names what is supported otherwise."""
+        of :data:`METHODS` (eval_methods.cl, the CPU core's bits), on tensor and triangular
+        patches. Rational patches whose corner weights differ by more than 1024x are
+        reparametrised to standard form as on the CPU: float64 Bernstein then takes, as there,
+        the per-point path (eval_methods.cl in double). ``ValueError`` names what is supported
+        otherwise."""
         ctrl = np.asarray(ctrl)
         _core.check_patches(ctrl, triangular, degrees[0], degrees[1])
         if (method, precision) == ("bernstein", "float64"):
+            if not _needs_standard_form(ctrl, triangular):
+                with self._state.lock:
+                    self._evaluate(ctrl, triangular, degrees, grid, params, derivatives, normals, outputs,
+                                   normal_patches)
+                return
+            # the CPU core's per-point path (evaluate.cpp: huge_weight_ratio), in double
+            if not (self.fp64 and _has_fp64(self.device)):
+                raise ValueError("rational patches whose corner weights differ by more than "
+                                 f"{_STANDARD_FORM_RATIO:g}x are reparametrised to standard form, which the opencl "
+                                 f"backend does in float64 only and {self.device.name} (fp64={self.fp64}) does not "
+                                 "offer: use backend='cpu'")
+            if normal_patches is not None and normals:
+                raise ValueError("the opencl backend takes normal_patches= on rational patches reparametrised to "
+                                 "standard form (corner weights differing by more than "
+                                 f"{_STANDARD_FORM_RATIO:g}x) with backend='cpu' only")
             with self._state.lock:
-                self._evaluate(ctrl, triangular, degrees, grid, params, derivatives, normals, outputs, normal_patches)
+                self._evaluate_method(ctrl, triangular, degrees, grid, params, derivatives, normals, outputs,
+                                      "bernstein", work64=True)
             return
         self._check_method(ctrl, triangular, degrees, grid, derivatives, normals, normal_patches, method, precision)
         with self._state.lock:
-            self._evaluate_method(ctrl, degrees, grid, params, derivatives, normals, outputs, method)
+            self._evaluate_method(ctrl, triangular, degrees, grid, params, derivatives, normals, outputs, method)
 
     def available_methods(self, triangular: bool):
         """The (method, precision) pairs this backend evaluates (``method="auto"`` with ``tol``
-        chooses among them): float64 Bernstein for every patch; the float32 methods for tensor
-        patches (forward differencing where the device has fp64 for its start tables)."""
-        if triangular:
-            return METHODS[:1]
+        chooses among them), for tensor and triangular patches alike: float64 Bernstein and the
+        float32 methods (forward differencing where the device has fp64 for its start tables)."""
         return tuple(e for e in METHODS if e[0] != "forward" or _has_fp64(self.device))
 
-    @staticmethod
-    def _check_method(ctrl, triangular, degrees, grid, derivatives, normals, normal_patches, method, precision):
+    def _check_method(self, ctrl, triangular, degrees, grid, derivatives, normals, normal_patches, method, precision):
         if (method, precision) not in METHODS:
             supported = ", ".join(f"'{m}'" for m in _METHOD_IDS)
             raise ValueError(f"the opencl backend evaluates method '{method}' in {precision} with backend='cpu' only; "
                              f"it has 'bernstein' in float64 and {supported} in float32")
-        if triangular:
-            raise ValueError(f"the opencl backend evaluates triangular patches with method 'bernstein' in float64 only; "
-                             f"use backend='cpu' for method '{method}' in {precision}")
         if normal_patches is not None and normals:
             raise ValueError(f"the opencl backend takes normal_patches= with method 'bernstein' in float64 only; "
                              f"use backend='cpu' for method '{method}' in {precision}")
-        if method in ("horner", "vs") and max(degrees) > _MAX_EXACT_BINOMIAL_DEGREE:
-            raise EvaluationError(f"method '{method}' needs exact binomials: degrees up to {_MAX_EXACT_BINOMIAL_DEGREE}")
-        if method == "forward" and grid <= 0:
-            raise ValueError("method 'forward' (forward differencing) works on uniform grids only: give grid=, not uv=")
+        # the CPU core's checks (eval_methods.cpp: check_supported), in its order
+        if triangular and method == "horner" and degrees[0] > _MAX_TRIANGLE_HORNER_DEGREE:
+            raise EvaluationError("method 'horner' on triangles needs exact multinomials: degrees up to "
+                                  f"{_MAX_TRIANGLE_HORNER_DEGREE}")
         if method in ("horner", "vs", "forward") and (derivatives > 0 or normals):
             raise ValueError(f"method '{method}' computes points only; derivatives and normals need "
                              "'bernstein', 'decasteljau' or 'compensated'")
-        if ctrl.shape[-1] == 4 and ctrl.size and method != "forward":  # forward skips it, as on the CPU
-            # the CPU core reparametrises such patches to standard form first (docs/METHODS.md)
-            w = np.abs(np.asarray(ctrl, dtype=np.float64)[:, [0, 0, -1, -1], [0, -1, 0, -1], 3])
-            lo, hi = w.min(axis=1), w.max(axis=1)
-            if np.any((lo > 0) & (hi > _STANDARD_FORM_RATIO * lo)):
-                raise ValueError("the opencl backend does not reparametrise rational patches to standard form (corner "
-                                 f"weights differing by more than {_STANDARD_FORM_RATIO:g}x): use backend='cpu' for "
-                                 f"method '{method}' in {precision}")
+        if method == "forward" and grid <= 0:
+            raise ValueError("method 'forward' (forward differencing) works on uniform grids only: give grid=, not uv=")
+        if method in ("horner", "vs") and max(degrees) > _MAX_EXACT_BINOMIAL_DEGREE:
+            raise EvaluationError(f"method '{method}' needs exact binomials: degrees up to {_MAX_EXACT_BINOMIAL_DEGREE}")
+        if method != "forward" and not _has_fp64(self.device) and _needs_standard_form(ctrl, triangular):
+            # forward differencing skips the standard form, as on the CPU
+            raise ValueError("rational patches whose corner weights differ by more than "
+                             f"{_STANDARD_FORM_RATIO:g}x are reparametrised to standard form, which needs fp64 on the "
+                             f"device for its maps and chain rule; {self.device.name} lacks it: use backend='cpu' for "
+                             f"method '{method}' in {precision}")
 
     def _download(self, events, slots, flat_out, out_buf, p0, p1, stride, out_dtype):
         """Queues the copies of patches [p0, p1) of every requested output slot."""
@@ -354,35 +374,50 @@ class OpenCL:
         if bad[0] != _NO_BAD_PATCH:
             raise EvaluationError(f"patch {bad[0]}: the rational weight vanishes at a sample point")
 
-    def _evaluate_method(self, ctrl, degrees, grid, params, derivatives, normals, outputs, method):
-        """The float32 methods of eval_methods.cl on tensor patches."""
+    def _evaluate_method(self, ctrl, triangular, degrees, grid, params, derivatives, normals, outputs, method,
+                         work64=False):
+        """eval_methods.cl: the float32 methods on tensor and triangular patches, or (work64)
+        float64 Bernstein the way the CPU core's per-point path computes it."""
         cl = self._cl
-        degu, degv = int(degrees[0]), int(degrees[1])
-        npts = (degu + 1) * (degv + 1)
+        degu = int(degrees[0])
+        degv = degu if triangular else int(degrees[1])
+        npts = (degu + 1) * (degu + 2) // 2 if triangular else (degu + 1) * (degv + 1)
         P, dim = int(ctrl.shape[0]), int(ctrl.shape[-1])
         if ctrl.size != P * npts * dim:
             raise ValueError("control point array does not match the degrees")
-        # Parameter triples (s, r, o) in float32, rounded as the CPU core rounds them: grids
-        # s = fl(j/(N-1)), r = fl((N-1-j)/(N-1)) from double quotients; points s = fl(u),
-        # r = 1 - s in float32; o = fl(0.5 - s) from double (the normal rule's offset).
+        wreal = np.dtype(np.float64 if work64 else np.float32)  # the working precision
+        # Parameters in the working precision, rounded as the CPU core rounds them (docs at the
+        # top of eval_methods.cl). Grids: s = fl(j/(N-1)), r = fl((N-1-j)/(N-1)) from double
+        # quotients, o = fl(0.5 - s) (tensor) or fl(1/3 - s) (triangle) from double, the normal
+        # rule's offset. Tensor points: s = fl(u), r = 1 - s in the working precision, o as on
+        # grids; triangle points: fl(u, v, w) and fl(1/3 - v, 1/3 - w). dpar: the same in double.
+        offset = 1.0 / 3.0 if triangular else 0.5
         if grid > 0:
             j = np.arange(grid, dtype=np.float64)
             s64 = j / (grid - 1) if grid > 1 else np.zeros(1)
             r64 = (grid - 1 - j) / (grid - 1) if grid > 1 else np.ones(1)
-            upar = np.ascontiguousarray(np.stack([s64.astype(np.float32), r64.astype(np.float32),
-                                                  (0.5 - s64).astype(np.float32)], axis=1))
+            upar = np.ascontiguousarray(np.stack([s64.astype(wreal), r64.astype(wreal),
+                                                  (offset - s64).astype(wreal)], axis=1))
             vpar = upar
-            samples, width, name = grid * grid, grid, "grid"
+            dpar = np.ascontiguousarray(np.stack([s64, r64], axis=1))
+            samples = grid * (grid + 1) // 2 if triangular else grid * grid
+            width, name = grid, "grid"
         else:
-            params = np.asarray(params, dtype=np.float64)
+            params = np.ascontiguousarray(params, dtype=np.float64)
             samples = width = int(params.shape[0])
             name = "points"
+            dpar = params
+            if triangular:
+                upar = np.ascontiguousarray(params.astype(wreal))
+                vpar = np.ascontiguousarray(np.stack([(offset - params[:, 1]).astype(wreal),
+                                                      (offset - params[:, 2]).astype(wreal),
+                                                      np.zeros(samples, dtype=wreal)], axis=1))
+            else:
+                def triples(x):
+                    sw = x.astype(wreal)
+                    return np.ascontiguousarray(np.stack([sw, wreal.type(1) - sw, (offset - x).astype(wreal)], axis=1))
 
-            def triples(x):
-                s32 = x.astype(np.float32)
-                return np.ascontiguousarray(np.stack([s32, np.float32(1) - s32, (0.5 - x).astype(np.float32)], axis=1))
-
-            upar, vpar = triples(params[:, 0]), triples(params[:, 1])
+                upar, vpar = triples(params[:, 0]), triples(params[:, 1])
         slots = [n for n in _OUTPUT_ORDER
                  if n == "points" or (n == "normals" and normals) or (n in ("du", "dv") and derivatives >= 1)
                  or (n in ("duu", "duv", "dvv") and derivatives >= 2)]
@@ -394,69 +429,100 @@ class OpenCL:
         if forward and prep != np.float64:
             raise ValueError(f"method 'forward' on OpenCL needs a device with fp64 for its start tables, which "
                              f"{self.device.name} lacks: use backend='cpu'")
+        # Standard form (rational patches with corner weights more than 1024x apart; forward
+        # differencing skips it, as on the CPU): the new nets and factors from the C++ core's
+        # own functions (logarithms and exponentials, which device and host libraries round
+        # differently), the per-sample maps and chain rule on the device (standard_form.h).
+        src, factors = ctrl, None
+        if dim == 4 and not forward and _needs_standard_form(ctrl, triangular):
+            src, factors = _core._standard_form(np.asarray(ctrl, dtype=np.float64).reshape(P, npts, 4), triangular,
+                                                degu, degv)
+            factors = np.ascontiguousarray(factors)
+        stdform = factors is not None and bool(np.any(factors[:, 0] != 0))
+        if stdform and prep != np.float64:
+            raise ValueError(f"the standard form needs fp64 on the device, which {self.device.name} lacks: "
+                             "use backend='cpu'")
         kernels = self._kernels(dict(
-            METHOD=_METHOD_IDS[method], PREP_FP64=int(prep == np.float64),
-            OUT_T="double" if out_dtype == np.float64 else "float",
+            METHOD=_METHOD_IDS[method], PREP_FP64=int(prep == np.float64), WORK64=int(work64), TRI=int(triangular),
+            STDFORM=int(stdform), OUT_T="double" if out_dtype == np.float64 else "float",
             DEGU=degu, DEGV=degv, DIM=dim, DERIVS=derivatives, NORMALS=int(bool(normals))), _METHODS_FILE)
-        if method == "vs":
+        if method == "vs" and triangular:
+            binom = np.zeros((degu + 1, degu + 1))
+            for q in range(degu + 1):
+                binom[q, :q + 1] = _core._binomials(q)
+            binom = binom.ravel()
+        elif method == "vs":
             binom = np.concatenate([np.asarray(_core._binomials(degu)), np.asarray(_core._binomials(degv))])
         else:
-            binom = np.zeros(degu + degv + 2)
-        binom = np.ascontiguousarray(binom.astype(np.float32))  # exact in double, rounded once (as the CPU)
-        apatch = 4 * npts * dim if method == "horner" else 0
+            binom = np.zeros(1)
+        binom = np.ascontiguousarray(binom.astype(wreal))  # exact in double, rounded once (as the CPU)
+        apatch = (3 if triangular else 4) * npts * dim if method == "horner" else 0
+        w = wreal.itemsize
 
         per_patch_out = len(slots) * samples * 3 * out_dtype.itemsize
-        qpatch = grid * (degv + 1) * dim if forward else 0  # forward: the columns' values on the grid
-        per_patch_in = npts * dim * prep.itemsize + (npts * dim + _FRAME + apatch + qpatch) * 4
+        qpatch = grid * (degv + 1) * dim if forward and not triangular else 0  # forward: the columns' values
+        per_patch_in = npts * dim * prep.itemsize + (npts * dim + _FRAME + apatch + qpatch) * w + 24
         limit = min(self.max_chunk_bytes, int(self.device.max_mem_alloc_size))
         chunk = min(P, limit // max(per_patch_out, per_patch_in),
                     int(self.device.global_mem_size) // 2 // (per_patch_out + per_patch_in))
         if chunk < 1:
             raise BackendError(f"one patch's {samples} samples need {per_patch_out} bytes of device memory, more than "
                                f"the {limit} one buffer may take here: use a smaller grid or fewer parameter points")
-        C = np.ascontiguousarray(ctrl, dtype=prep).reshape(P, -1)
+        C = np.ascontiguousarray(src, dtype=prep).reshape(P, -1)
         flat_out = {n: outputs[n].reshape(P, -1) for n in slots if n in outputs}
         bad = np.array([_NO_BAD_PATCH], dtype=np.int32)
         try:
             prepare = kernels["prepare"]
-            kernel = kernels["fwd_rows" if forward else name]
+            kernel = kernels[("fwd_tri" if triangular else "fwd_rows") if forward else name]
             group, pgroup = self._group_size(kernel), self._group_size(prepare)
-            if forward:
+            if forward and not triangular:
                 cols = kernels["fwd_cols"]
                 cgroup = self._group_size(cols)
-                q_buf = self._buffer("m_q", chunk * qpatch * 4)
+                q_buf = self._buffer("m_q", chunk * qpatch * w)
             src_buf = self._buffer("m_src", chunk * npts * dim * prep.itemsize)
-            ctrl_buf = self._buffer("m_ctrl", chunk * npts * dim * 4)
-            frame_buf = self._buffer("m_frames", chunk * _FRAME * 4)
-            power_buf = self._buffer("m_power", chunk * apatch * 4)
-            binom_buf = self._buffer("m_binom", binom.nbytes)
-            upar_buf = self._buffer("m_upar", upar.nbytes)
-            vpar_buf = upar_buf if vpar is upar else self._buffer("m_vpar", vpar.nbytes)
+            ctrl_buf = self._buffer("m_ctrl", chunk * npts * dim * w)
+            frame_buf = self._buffer("m_frames", chunk * _FRAME * w)
+            power_buf = self._buffer("m_power", chunk * apatch * w)
             out_buf = self._buffer("out", chunk * per_patch_out)
             bad_buf = self._buffer("bad", 4)
-            events = {"upload": [cl.enqueue_copy(self.queue, bad_buf, bad, is_blocking=False),
-                                 cl.enqueue_copy(self.queue, binom_buf, binom, is_blocking=False),
-                                 cl.enqueue_copy(self.queue, upar_buf, upar, is_blocking=False)],
+            events = {"upload": [cl.enqueue_copy(self.queue, bad_buf, bad, is_blocking=False)],
                       "kernel": [], "download": []}
-            if vpar is not upar:
-                events["upload"].append(cl.enqueue_copy(self.queue, vpar_buf, vpar, is_blocking=False))
+            if not forward:
+                binom_buf = self._buffer("m_binom", binom.nbytes)
+                upar_buf = self._buffer("m_upar", upar.nbytes)
+                vpar_buf = upar_buf if vpar is upar else self._buffer("m_vpar", vpar.nbytes)
+                events["upload"] += [cl.enqueue_copy(self.queue, binom_buf, binom, is_blocking=False),
+                                     cl.enqueue_copy(self.queue, upar_buf, upar, is_blocking=False)]
+                if vpar is not upar:
+                    events["upload"].append(cl.enqueue_copy(self.queue, vpar_buf, vpar, is_blocking=False))
+                if stdform:
+                    dpar_buf = self._buffer("m_dpar", dpar.nbytes)
+                    sform_buf = self._buffer("m_sform", chunk * 3 * 8)
+                    events["upload"].append(cl.enqueue_copy(self.queue, dpar_buf, dpar, is_blocking=False))
+                else:
+                    dpar_buf = sform_buf = self._buffer("m_unused", 8)
             for p0 in range(0, P, chunk):
                 p1 = min(P, p0 + chunk)
                 pc = p1 - p0
                 stride = pc * samples * 3  # values per output slot in this batch
                 events["upload"].append(cl.enqueue_copy(self.queue, src_buf, C[p0:p1], is_blocking=False))
+                if stdform:
+                    events["upload"].append(cl.enqueue_copy(self.queue, sform_buf, factors[p0:p1], is_blocking=False))
                 events["kernel"].append(prepare(self.queue, (-(-pc // pgroup) * pgroup,), (pgroup,), src_buf, pc,
                                                 ctrl_buf, frame_buf, power_buf))
                 items = -(-width * pc // group) * group
-                if forward:
+                if forward and triangular:
+                    events["kernel"].append(kernel(self.queue, (items,), (group,), src_buf, frame_buf, grid, stride,
+                                                   out_buf, bad_buf, p0, pc))
+                elif forward:
                     citems = -(-(degv + 1) * pc // cgroup) * cgroup
                     events["kernel"].append(cols(self.queue, (citems,), (cgroup,), src_buf, q_buf, grid, pc))
                     events["kernel"].append(kernel(self.queue, (items,), (group,), q_buf, frame_buf, grid, stride,
                                                    out_buf, bad_buf, p0, pc))
                 else:
                     events["kernel"].append(kernel(self.queue, (items,), (group,), ctrl_buf, frame_buf, power_buf,
-                                                   binom_buf, upar_buf, vpar_buf, width, stride, out_buf, bad_buf,
-                                                   p0, pc))
+                                                   binom_buf, upar_buf, vpar_buf, dpar_buf, sform_buf, width, stride,
+                                                   out_buf, bad_buf, p0, pc))
                 self._download(events, slots, flat_out, out_buf, p0, p1, stride, out_dtype)
             cl.enqueue_copy(self.queue, bad, bad_buf, is_blocking=True)
             self.queue.finish()
@@ -556,6 +622,23 @@ class OpenCL:
         except cl.Error as e:
             raise BackendError(f"OpenCL evaluation on {self.device.name} failed: {e}") from e
         self._finish(events, bad, -(-P // chunk))
+
+
+def _needs_standard_form(ctrl, triangular) -> bool:
+    """Whether the CPU core reparametrises some patch to standard form (evaluate.cpp:
+    huge_weight_ratio; standard_form.hpp: kStandardFormRatio): rational, corner weights more
+    than 1024x apart."""
+    if ctrl.shape[-1] != 4 or ctrl.size == 0:
+        return False
+    c = np.asarray(ctrl)
+    if triangular:
+        n = c.shape[1]
+        d = int(round((np.sqrt(8 * n + 1) - 3) / 2))
+        w = np.abs(c[:, [0, d, n - 1], 3].astype(np.float64))
+    else:
+        w = np.abs(c[:, [0, 0, -1, -1], [0, -1, 0, -1], 3].astype(np.float64))
+    lo, hi = w.min(axis=1), w.max(axis=1)
+    return bool(np.any((lo > 0) & (hi > _STANDARD_FORM_RATIO * lo)))
 
 
 def _check_outputs(outputs, slots, size):
