@@ -186,13 +186,11 @@ def test_unsupported_requests_name_the_cpu_backend(opencl, rng):
         bezcore.evaluate(C, grid=4, method="forward", precision="float32", derivatives=1, backend=opencl)
     T = rng.standard_normal((2, 10, 3))
     with pytest.raises(ValueError, match="backend='cpu'"):
-        bezcore.evaluate_triangles(T, grid=4, method="decasteljau", precision="float32", backend=opencl)
+        bezcore.evaluate_triangles(T, grid=4, method="decasteljau", precision="float64", backend=opencl)
     with pytest.raises(ValueError, match="points only"):
         bezcore.evaluate(C, grid=4, method="horner", precision="float32", normals=True, backend=opencl)
-    R = random_patches(rng, 1, 2, 2, 4)
-    R[0, -1, -1] *= 1e5  # corner weights 1e5 apart: the CPU reparametrises to standard form
-    with pytest.raises(ValueError, match="standard form"):
-        bezcore.evaluate(R, grid=4, method="compensated", precision="float32", backend=opencl)
+    # triangles and the standard form run on OpenCL now: tests/test_backends_methods_triangles.py,
+    # tests/test_backends_standard_form.py
 
 
 def test_auto_with_tol_chooses_among_the_opencl_methods(opencl, rng):
@@ -206,8 +204,8 @@ def test_auto_with_tol_chooses_among_the_opencl_methods(opencl, rng):
     T = rng.standard_normal((2, 10, 3))
     ev = bezcore.evaluate_triangles(T, grid=5, tol=1e-6, backend=opencl)
     assert (ev.method, ev.precision) == ("bernstein", "float64")
-    with pytest.raises(ValueError, match="backend='cpu'"):
-        bezcore.evaluate_triangles(T, grid=5, tol=1e-3, precision="float32", backend=opencl)
+    ev = bezcore.evaluate_triangles(T, grid=5, tol=1e-3, precision="float32", backend=opencl)
+    assert ev.precision == "float32" and (ev.method, ev.precision) in opencl.available_methods(True)
 
 
 def test_device_without_fp64_sets_up_in_float32(opencl, rng, monkeypatch):
