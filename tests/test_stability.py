@@ -12,6 +12,7 @@ import pytest
 
 import bezcore
 from bezcore import _core
+from bezcore import methods as _methods
 
 D = np.array([1.0, -2.0, 0.5])  # lift direction: b * d is exact in binary floating point
 V = 0.25                        # the v parameter: 1 - v is exact
@@ -101,13 +102,45 @@ def test_decasteljau_within_gamma_3n_cond(name, precision):
 
 @pytest.mark.parametrize("name", sorted(CASES))
 @pytest.mark.parametrize("precision", ["float32", "float64"])
-@pytest.mark.parametrize("method,extra", [("bernstein", 2), ("vs", 6)])
-def test_bernstein_and_vs_within_their_bounds(name, precision, method, extra):
-    """The bounds docs/METHODS.md states (and auto relies on): gamma_{3n+2} and gamma_{3n+6}."""
+@pytest.mark.parametrize("method,factor,extra", [("bernstein", 3, 2), ("vs", 4, 2)])
+def test_bernstein_and_vs_within_their_bounds(name, precision, method, factor, extra):
+    """The bounds docs/METHODS.md states (and auto relies on): gamma_{3n+2} and gamma_{4n+2}."""
     b, s, p, cond, ref = case(name, precision)
     N = len(b)
     err = errors(run(b, s, method, precision), ref)
-    assert np.all(err <= gamma(3 * N + extra, U[precision]) * cond)
+    assert np.all(err <= gamma(factor * N + extra, U[precision]) * cond)
+
+
+def _bernstein_rows(n, s):
+    return np.array([comb(n, k) * s**k * (1 - s) ** (n - k) for k in range(n + 1)])
+
+
+@pytest.mark.parametrize("m,n", [(3, 3), (6, 6), (10, 10), (20, 20)])
+def test_vs_tensor_bound_counts_every_rounding(m, n, rng):
+    """Volk-Schumaker on a tensor patch: the strict count of roundings per term (docs/METHODS.md)
+    is 3j + k + 2 <= 4k + 1 per direction of degree k, so 4(m + n) + 2 in all -- more than the
+    gamma_{3N+6} bezcore stated before for N = m + n > 4. The a-priori bound is the count; the
+    measured worst case over 20000 float32 points (parameters in [1/4, 3/4], so r = 1 - s is
+    exact and only the method rounds) of a single-term patch b_mn = 1 (p = u^m v^n, the term
+    with the most roundings) and of a positive patch stays within it (measured: about 1.1 N u
+    cond, docs/METHODS.md). The reference is float64 (its own error ~N 1e-16, far below)."""
+    u = U["float32"]
+    N = m + n
+    uv = rng.uniform(0.25, 0.75, (20000, 2)).astype(np.float32).astype(np.float64)
+    Bu, Bv = _bernstein_rows(m, uv[:, 0]), _bernstein_rows(n, uv[:, 1])
+    for C in (np.zeros((1, m + 1, n + 1, 3)), rng.uniform(0.5, 2, (1, m + 1, n + 1, 3)).astype(np.float32)):
+        if not C.any():
+            C[0, m, n] = 1.0
+        ev = bezcore.evaluate(C, uv=uv, method="vs", precision="float32", dtype=np.float64)
+        ref = np.einsum("ak,bk,abc->kc", Bu, Bv, C[0])
+        cond = np.einsum("ak,bk,abc->kc", Bu, Bv, np.abs(C[0]))
+        assert np.all(np.abs(ev.points[0] - ref) <= gamma(4 * N + 2, u) * cond)
+    # the bound auto uses: gamma_{4N+2} max|b| (+ the float32 parameters' 4 N u max|b|)
+    C = np.ones((1, m + 1, n + 1, 3))
+    for precision in ("float32", "float64"):
+        b = _methods.error_bound(C, False, (m, n), 0, "vs", precision, "float64")
+        expect = gamma(4 * N + 2, U[precision]) + (4 * N * u if precision == "float32" else 0) + U["float64"]
+        assert b == pytest.approx(expect, rel=1e-12)
 
 
 @pytest.mark.parametrize("name", sorted(CASES))

@@ -28,7 +28,17 @@ double method_factor(Method method, int n, double u, int grid, int m_dir, int n_
     switch (method) {
         case Method::DeCasteljau: return gamma(3.0 * n, u);
         case Method::Bernstein: return gamma(3.0 * n + 2, u);   // basis recurrence + sums
-        case Method::VS: return gamma(3.0 * n + 6, u);          // t = s/r, Horner in t, r^n
+        case Method::VS: {
+            // Per direction of degree k, the term C(k,j) b_j t^j r^k meets: the binomial
+            // product (1), its entering sum (1, none for j = k), the 2j roundings of the later
+            // Horner steps, the quotient t = s/r raised to j (j), the final product by the
+            // scale (1) and the scale r^k itself (k - 1): 3j + k + 2 <= 4k + 1. Two directions
+            // in sequence: 4 (m + n) + 2. In float32 binomials above 2^24 (degree > 26) are
+            // rounded once from double: one more per direction.
+            const int round_binom = (u == unit_roundoff(Real::F32) && std::max(m_dir, n_dir) > 26) ? 1 : 0;
+            const int dirs = n_dir >= 0 ? 2 : 1;
+            return gamma(4.0 * n + dirs * (1 + round_binom), u);
+        }
         case Method::Compensated: return u + 4 * gamma(3.0 * n + 2, u) * gamma(3.0 * n + 2, u);
         case Method::Forward: {
             // Each stepped difference carries its rounding into p: about steps * u * |Delta^k|
@@ -88,8 +98,10 @@ double error_bound(const EvalJob& job, bool triangular) {
         } else if (triangular && job.method == Method::VS) {
             // t1 = x1/x0, t2 = x2/x0 in [0, 1] (x0 the largest coordinate): the term (j, k) meets
             // the binomial products (2), Horner (2j + 2k + 2), the powers of t1, t2 (j + k) and
-            // x0^d (d): at most 4d + 4 roundings, relative to the non-negative sum, i.e. cond.
-            eh = gamma(4.0 * m + 4, u) * mh;
+            // x0^d (d - 1 products, and the final one): 3j + 3k + d + 4 <= 4d + 4 roundings,
+            // relative to the non-negative sum, i.e. cond. In float32 binomials above 2^24
+            // (d > 26) are rounded once from double: two more.
+            eh = gamma(4.0 * m + 4 + (job.precision == Real::F32 && m > 26 ? 2 : 0), u) * mh;
         } else if (triangular && job.method == Method::Forward) {
             // Every grid row is a degree-d curve (control points from the blossom in double:
             // convex combinations, gamma_{3d+2}(double) max|b|) stepped by forward_curve over at

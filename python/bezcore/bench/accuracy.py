@@ -47,7 +47,7 @@ def bound_factor(method, n, u):
     if method == "bernstein":
         return lambda c: gamma(3 * n + 2, u) * c
     if method == "vs":
-        return lambda c: gamma(3 * n + 6, u) * c
+        return lambda c: gamma(4 * n + 2, u) * c  # the strict count (docs/METHODS.md)
     if method == "compensated":
         return lambda c: u + 2 * gamma(3 * n, u) ** 2 * c
     return None  # Horner's bound depends on the power-basis coefficients, not on cond
