@@ -169,3 +169,25 @@ def test_limits_as_on_the_cpu(opencl, rng):
         bezcore.evaluate_triangles(big, grid=3, method="horner", precision="float32", backend=opencl)
     with pytest.raises(ValueError, match="backend='cpu'"):
         bezcore.evaluate_triangles(T, grid=4, method="vs", precision="float64", backend=opencl)
+
+
+def test_device_without_fp64_sets_up_in_float32(opencl, rng, monkeypatch):
+    """A device without fp64 (simulated): the per-patch set-up in float32. Only Horner's corner
+    power bases (converted in double on the CPU) move, within the conversion bound's order
+    (gamma_{d+4} 5^d max|b| in float32, plus the parameters); forward differencing is refused."""
+    from test_stability import U, gamma
+
+    monkeypatch.setattr(ocl, "_has_fp64", lambda device: False)
+    be = ocl.OpenCL(device=opencl.device)
+    d = 4
+    T = random_triangles(rng, 3, d, 3)
+    for method in METHODS:
+        kw = dict(normals=True) if method in DERIVATIVE_METHODS else {}
+        a, b = both(T, be, method, grid=9, **kw)
+        if method == "horner":
+            u, mb = U["float32"], np.max(np.abs(T))
+            assert np.max(np.abs(a.points - b.points)) <= gamma(d + 4, u) * 5.0**d * mb + 4 * d * u * mb
+        else:
+            assert_same(a, b)
+    with pytest.raises(ValueError, match="fp64"):
+        bezcore.evaluate_triangles(T, grid=9, method="forward", precision="float32", backend=be)

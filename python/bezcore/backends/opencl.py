@@ -5,8 +5,12 @@ for bit: the kernels use the same math header (``kernels/bezier_math.h``), the s
 order and no contraction to fused multiply-adds. Devices without fp64 compute in float32.
 
 The float32 methods (``method="bernstein" | "decasteljau" | "horner" | "vs" | "compensated" |
-"forward"`` with ``precision="float32"``, tensor patches) run ``kernels/eval_methods.cl`` on the functions
-of ``kernels/eval_methods.h``: the CPU core's float32 bits (docs/METHODS.md, "OpenCL").
+"forward"`` with ``precision="float32"``, tensor and triangular patches) run
+``kernels/eval_methods.cl`` on the functions of ``kernels/eval_methods.h``: the CPU core's float32
+bits. Rational patches with corner weights more than 1024x apart are reparametrised to standard
+form as on the CPU: the nets by the core (``_core._standard_form``), the per-sample maps and chain
+rule by ``kernels/standard_form.h`` on the device; float64 Bernstein then runs, as the CPU's
+per-point path does, in eval_methods.cl in double (docs/METHODS.md, "OpenCL").
 
 >>> import bezcore
 >>> from bezcore.backends.opencl import OpenCL
