@@ -86,6 +86,16 @@ BZ_FN BZ_REAL BZ_NS(sym_dot)(int n, const BZ_REAL* c, int cs, const BZ_REAL* B, 
     return BZ_NS(sym_finish)(acc);
 }
 
+/* One de Casteljau step: the point at s between a and b (r = 1 - s given separately), so that
+ * swapping (a, s) with (b, r) gives the same bits. The OpenCL "local" strategy applies it level
+ * by level (kernels/evaluate.cl). */
+BZ_FN BZ_REAL BZ_NS(lerp)(BZ_REAL a, BZ_REAL b, BZ_REAL s, BZ_REAL r) { return r * a + s * b; }
+
+/* One triangular de Casteljau step: u b_(i+1)jk + v b_i(j+1)k + w b_ij(k+1), in that order. */
+BZ_FN BZ_REAL BZ_NS(tri_lerp)(BZ_REAL a, BZ_REAL b, BZ_REAL c, BZ_REAL u, BZ_REAL v, BZ_REAL w) {
+    return (u * a + v * b) + w * c;
+}
+
 /* Index of control point b_ijk (i + j + k = d) of a triangular patch in BezierView order:
  * rows k = 0..d of length d+1-k, column j inside the row; i = d - j - k goes with corner 0. */
 BZ_FN int BZ_NS(tri_index)(int j, int k, int d) {

@@ -27,6 +27,9 @@
  *   params_global   one (u, v) / barycentric point per work-item   width: K
  *   params_row      LINE consecutive points per work-item          width: ceil(K / LINE)
  * Every work-item copies its patch into private memory, which is what bezier_math.h works on.
+ * With LOCAL_T and LOCAL_S defined (the "local" strategy) there are instead, besides `frames`:
+ *   grid_local, params_local   de Casteljau in local memory, LOCAL_T work-items per sample and
+ *                   LOCAL_S samples per work-group (see the end of this file)
  */
 #pragma OPENCL FP_CONTRACT OFF
 
@@ -121,22 +124,26 @@ void store(__global OUT_T* out, long stride, long idx, const real* e, const real
  * Tensor-product patches. */
 
 /* h: homogeneous blocks of bz_tensor_eval at (su, ru, sv, rv). Projects, takes the normal,
- * stores sample idx. Returns false where the weight vanishes. */
-bool tensor_finish(const real* C, const real* NC, const real* fr, real su, real ru, real sv, real rv,
-                   const real* h, __global OUT_T* out, long stride, long idx) {
+ * stores sample idx. Returns false where the weight vanishes. Cg, NCg: the patch and its PN
+ * normal patch in global memory, read only by the branches that need them (every strategy
+ * passes the same data, so the bits do not depend on where the caller keeps its copy). */
+bool tensor_finish(__global const real* Cg, __global const real* NCg, const real* fr, real su, real ru, real sv,
+                   real rv, const real* h, __global OUT_T* out, long stride, long idx) {
     real e[18], nn[3];
     if (!project(NEED, fr[1], h, e)) return false;
 #if NORMALS
     bool done = false;
 #if PN_DEGU
-    real sc[TSCRATCH(PN_DEGU, PN_DEGV, 3)];
+    real NC[PN_NPTS * 3], sc[TSCRATCH(PN_DEGU, PN_DEGV, 3)];
+    load(NCg, PN_NPTS * 3, NC);
     bz_tensor_eval(PN_DEGU, PN_DEGV, 3, NC, su, ru, sv, rv, 0, sc, nn);
     done = bz_pn_normal(nn) != 0;
 #endif
     if (!done) {
         if (NEED < 2 && degenerate(e, fr[0])) {
             /* a collapsed edge: second derivatives for the limit normal */
-            real sc2[TSCRATCH(DEGU, DEGV, DIM)], h2[6 * DIM];
+            real C[NPTS * DIM], sc2[TSCRATCH(DEGU, DEGV, DIM)], h2[6 * DIM];
+            load(Cg, NPTS * DIM, C);
             bz_tensor_eval(DEGU, DEGV, DIM, C, su, ru, sv, rv, 2, sc2, h2);
             project(2, fr[1], h2, e);
         }
@@ -147,11 +154,11 @@ bool tensor_finish(const real* C, const real* NC, const real* fr, real su, real 
     return true;
 }
 
-bool tensor_sample(const real* C, const real* NC, const real* fr, real su, real ru, real sv, real rv,
-                   __global OUT_T* out, long stride, long idx) {
+bool tensor_sample(const real* C, __global const real* Cg, __global const real* NCg, const real* fr, real su,
+                   real ru, real sv, real rv, __global OUT_T* out, long stride, long idx) {
     real sc[TSCRATCH(DEGU, DEGV, DIM)], h[6 * DIM];
     bz_tensor_eval(DEGU, DEGV, DIM, C, su, ru, sv, rv, NEED, sc, h);
-    return tensor_finish(C, NC, fr, su, ru, sv, rv, h, out, stride, idx);
+    return tensor_finish(Cg, NCg, fr, su, ru, sv, rv, h, out, stride, idx);
 }
 #else
 /* ---------------------------------------------------------------------------------------------
@@ -167,27 +174,24 @@ void tri_edge(const real* C, int edge, real* E) {
     }
 }
 
-/* One sample at barycentric (u, v, w); on a boundary (edge >= 0) the point comes from that edge's
- * curve at (es, er), so neighbouring patches agree bit for bit. */
-bool tri_sample(const real* C, const real* NC, const real* fr, real u, real v, real w, int edge, real es,
-                real er, __global OUT_T* out, long stride, long idx) {
-    real T[TRI_SCRATCH], h[6 * DIM], e[18], nn[3];
-    bz_tri_eval(DEGU, DIM, C, u, v, w, NEED, T, h);
-    if (edge >= 0) {
-        real E[(DEGU + 1) * DIM], cs[DEGU + 1];
-        tri_edge(C, edge, E);
-        bz_curve_eval(DEGU, DIM, E, DIM, es, er, cs, h);
-    }
+/* h: homogeneous blocks of bz_tri_eval at barycentric (u, v, w). Projects, takes the normal,
+ * stores sample idx (as tensor_finish; Cg, NCg in global memory for the rare branches). */
+bool tri_finish(__global const real* Cg, __global const real* NCg, const real* fr, real u, real v, real w,
+                const real* h, __global OUT_T* out, long stride, long idx) {
+    real T[TRI_SCRATCH], e[18], nn[3];
     if (!project(NEED, fr[1], h, e)) return false;
 #if NORMALS
     bool done = false;
 #if PN_DEGU
+    real NC[PN_NPTS * 3];
+    load(NCg, PN_NPTS * 3, NC);
     bz_tri_eval(PN_DEGU, 3, NC, u, v, w, 0, T, nn);
     done = bz_pn_normal(nn) != 0;
 #endif
     if (!done) {
         if (NEED < 2 && degenerate(e, fr[0])) {
-            real h2[6 * DIM];
+            real C[NPTS * DIM], h2[6 * DIM];
+            load(Cg, NPTS * DIM, C);
             bz_tri_eval(DEGU, DIM, C, u, v, w, 2, T, h2);
             for (int c = 0; c < DIM; ++c) h2[c] = h[c]; /* keep the boundary curve's point */
             project(2, fr[1], h2, e);
@@ -200,10 +204,32 @@ bool tri_sample(const real* C, const real* NC, const real* fr, real u, real v, r
     return true;
 }
 
+/* One sample at barycentric (u, v, w); on a boundary (edge >= 0) the point comes from that edge's
+ * curve at (es, er), so neighbouring patches agree bit for bit. */
+bool tri_sample(const real* C, __global const real* Cg, __global const real* NCg, const real* fr, real u, real v,
+                real w, int edge, real es, real er, __global OUT_T* out, long stride, long idx) {
+    real T[TRI_SCRATCH], h[6 * DIM];
+    bz_tri_eval(DEGU, DIM, C, u, v, w, NEED, T, h);
+    if (edge >= 0) {
+        real E[(DEGU + 1) * DIM], cs[DEGU + 1];
+        tri_edge(C, edge, E);
+        bz_curve_eval(DEGU, DIM, E, DIM, es, er, cs, h);
+    }
+    return tri_finish(Cg, NCg, fr, u, v, w, h, out, stride, idx);
+}
+
+/* Barycentric (u, v, w) of BezierView grid sample (a, b): row a (w = a/(N-1)) of N - a points. */
+void tri_grid_bary(int a, int b, int N, real* u, real* v, real* w) {
+    *u = N > 1 ? (real)(N - 1 - a - b) / (real)(N - 1) : (real)1;
+    *v = grid_s(b, N);
+    *w = grid_s(a, N);
+}
+
 /* BezierView grid sample (a, b): row a (w = a/(N-1)) of N - a points, b along the row. */
-bool tri_grid_sample(const real* C, const real* NC, const real* fr, int a, int b, int N, __global OUT_T* out,
-                     long stride, long idx) {
-    const real u = N > 1 ? (real)(N - 1 - a - b) / (real)(N - 1) : (real)1;
+bool tri_grid_sample(const real* C, __global const real* Cg, __global const real* NCg, const real* fr, int a, int b,
+                     int N, __global OUT_T* out, long stride, long idx) {
+    real u, v, w;
+    tri_grid_bary(a, b, N, &u, &v, &w);
     int edge = -1;
     real es = 0, er = 0;
     if (N > 1) {
@@ -211,11 +237,20 @@ bool tri_grid_sample(const real* C, const real* NC, const real* fr, int a, int b
         else if (b == 0) { edge = 1; es = grid_s(a, N); er = grid_r(a, N); }
         else if (a + b == N - 1) { edge = 2; es = grid_s(a, N); er = grid_r(a, N); }
     }
-    return tri_sample(C, NC, fr, u, grid_s(b, N), grid_s(a, N), edge, es, er, out, stride, idx);
+    return tri_sample(C, Cg, NCg, fr, u, v, w, edge, es, er, out, stride, idx);
 }
 
 /* First index of row a in the BezierView grid of N points per side. */
 long tri_row_start(int a, int N) { return (long)a * N - (long)a * (a - 1) / 2; }
+
+/* Row of grid sample k: the largest a with tri_row_start(a) <= k. */
+int tri_row_of(long k, int N) {
+    int a = (int)(((real)(2 * N + 1) - sqrt((real)(2 * N + 1) * (real)(2 * N + 1) - (real)8 * (real)k)) / 2);
+    a = a < 0 ? 0 : (a >= N ? N - 1 : a);
+    while (a > 0 && tri_row_start(a, N) > k) --a;
+    while (a + 1 < N && tri_row_start(a + 1, N) <= k) ++a;
+    return a;
+}
 #endif
 
 /* ---------------------------------------------------------------------------------------------
@@ -226,11 +261,15 @@ long tri_row_start(int a, int N) { return (long)a * N - (long)a * (a - 1) / 2; }
         __global const real *params, const int count, const long stride, __global OUT_T *out,       \
         __global int *bad, const int p_base, const int npatch
 
-/* Copies patch p (control points, PN normal patch, frame) into private memory. */
+/* Patch p: its control points Cg and PN normal patch NCg in global memory; C, fr: its control
+ * points and frame copied into private memory. */
+#define PATCH_PTRS(p)                                                                               \
+    __global const real* Cg = ctrl + (long)(p) * NPTS * DIM;                                        \
+    __global const real* NCg = PN_DEGU ? nctrl + (long)(p) * PN_NPTS * 3 : nctrl
 #define LOAD_PATCH(p)                                                                               \
-    real C[NPTS * DIM], NC[PN_DEGU ? PN_NPTS * 3 : 1], fr[FRAME];                                   \
-    load(ctrl + (long)(p) * NPTS * DIM, NPTS * DIM, C);                                             \
-    if (PN_DEGU) load(nctrl + (long)(p) * PN_NPTS * 3, PN_NPTS * 3, NC);                            \
+    PATCH_PTRS(p);                                                                                  \
+    real C[NPTS * DIM], fr[FRAME];                                                                  \
+    load(Cg, NPTS * DIM, C);                                                                        \
     load(frames + (long)(p) * FRAME, FRAME, fr)
 
 #define FAIL(p) atomic_min(bad, p_base + (p))
@@ -252,16 +291,11 @@ __kernel void grid_global(KERNEL_ARGS) {
     TASK(S);
     LOAD_PATCH(p);
 #if TRI
-    /* row a of sample k: the largest a with tri_row_start(a) <= k */
-    int a = (int)(((real)(2 * N + 1) - sqrt((real)(2 * N + 1) * (real)(2 * N + 1) - (real)8 * (real)k)) / 2);
-    a = a < 0 ? 0 : (a >= N ? N - 1 : a);
-    while (a > 0 && tri_row_start(a, N) > k) --a;
-    while (a + 1 < N && tri_row_start(a + 1, N) <= k) ++a;
-    const int b = (int)(k - tri_row_start(a, N));
-    if (!tri_grid_sample(C, NC, fr, a, b, N, out, stride, (long)p * S + k)) FAIL(p);
+    const int a = tri_row_of(k, N), b = (int)(k - tri_row_start(a, N));
+    if (!tri_grid_sample(C, Cg, NCg, fr, a, b, N, out, stride, (long)p * S + k)) FAIL(p);
 #else
     const int i = k / N, j = k % N;
-    if (!tensor_sample(C, NC, fr, grid_s(i, N), grid_r(i, N), grid_s(j, N), grid_r(j, N), out, stride, p * S + k))
+    if (!tensor_sample(C, Cg, NCg, fr, grid_s(i, N), grid_r(i, N), grid_s(j, N), grid_r(j, N), out, stride, p * S + k))
         FAIL(p);
 #endif
 }
@@ -274,7 +308,7 @@ __kernel void grid_row(KERNEL_ARGS) {
     const long S = (long)N * (N + 1) / 2;
     const int a = k;
     for (int b = 0; b < N - a; ++b)
-        if (!tri_grid_sample(C, NC, fr, a, b, N, out, stride, (long)p * S + tri_row_start(a, N) + b)) {
+        if (!tri_grid_sample(C, Cg, NCg, fr, a, b, N, out, stride, (long)p * S + tri_row_start(a, N) + b)) {
             FAIL(p);
             return;
         }
@@ -310,7 +344,7 @@ __kernel void grid_row(KERNEL_ARGS) {
                 h[5 * DIM + c] = bz_sym_dot(DEGU, R2 + c, DIM, B0, 1);
             }
         }
-        if (!tensor_finish(C, NC, fr, su, ru, sv, rv, h, out, stride, (long)p * N * N + (long)i * N + j)) {
+        if (!tensor_finish(Cg, NCg, fr, su, ru, sv, rv, h, out, stride, (long)p * N * N + (long)i * N + j)) {
             FAIL(p);
             return;
         }
@@ -319,29 +353,176 @@ __kernel void grid_row(KERNEL_ARGS) {
 }
 
 /* One parameter point k of patch p; count = K. Tensor: (u, v) with r = 1 - s; triangle: (u, v, w). */
-bool params_sample(const real* C, const real* NC, const real* fr, __global const real* params, int k, int p,
-                   int K, __global OUT_T* out, long stride) {
+bool params_sample(const real* C, __global const real* Cg, __global const real* NCg, const real* fr,
+                   __global const real* params, int k, int p, int K, __global OUT_T* out, long stride) {
     const long idx = (long)p * K + k;
 #if TRI
-    return tri_sample(C, NC, fr, params[3 * k], params[3 * k + 1], params[3 * k + 2], -1, 0, 0, out, stride, idx);
+    return tri_sample(C, Cg, NCg, fr, params[3 * k], params[3 * k + 1], params[3 * k + 2], -1, 0, 0, out, stride, idx);
 #else
     const real u = params[2 * k], v = params[2 * k + 1];
-    return tensor_sample(C, NC, fr, u, (real)1 - u, v, (real)1 - v, out, stride, idx);
+    return tensor_sample(C, Cg, NCg, fr, u, (real)1 - u, v, (real)1 - v, out, stride, idx);
 #endif
 }
 
 __kernel void params_global(KERNEL_ARGS) {
     TASK(count);
     LOAD_PATCH(p);
-    if (!params_sample(C, NC, fr, params, k, p, count, out, stride)) FAIL(p);
+    if (!params_sample(C, Cg, NCg, fr, params, k, p, count, out, stride)) FAIL(p);
 }
 
 __kernel void params_row(KERNEL_ARGS) {
     TASK((count + LINE - 1) / LINE);
     LOAD_PATCH(p);
     for (int q = k * LINE; q < (k + 1) * LINE && q < count; ++q)
-        if (!params_sample(C, NC, fr, params, q, p, count, out, stride)) {
+        if (!params_sample(C, Cg, NCg, fr, params, q, p, count, out, stride)) {
             FAIL(p);
             return;
         }
 }
+
+#ifdef LOCAL_T
+/* ---------------------------------------------------------------------------------------------
+ * The "local" strategy: de Casteljau in local memory, LOCAL_T work-items per sample (the seed
+ * blog's variant: 9 for a bicubic, one per point of the first level), LOCAL_S samples per
+ * work-group. Each sample's slot of local memory gets its own patch's net (the samples of one
+ * work-group may belong to different patches: each slot computes its patch from its own global
+ * sample index), then every level is one pass over the level's points by the slot's items and a
+ * barrier; every item reaches every barrier, also those past the end of the range. The levels
+ * stop at the net of degree min(deg, NEED) per direction, which one item evaluates with
+ * bz_tensor_eval / bz_tri_eval: that net is the blossom b[x^(m-k), . ^k], so its derivatives,
+ * times m/k and m(m-1)/(k(k-1)), are the patch's. Results are within rounding of the other
+ * strategies, not bit-identical (different operation order). */
+#define LBUF (NPTS * DIM) /* reals per net in local memory */
+
+#if TRI
+#define LK (DEGU < NEED ? DEGU : NEED)
+#define LSTEPS (DEGU - LK)
+#else
+#define LKU (DEGU < NEED ? DEGU : NEED)
+#define LKV (DEGV < NEED ? DEGV : NEED)
+#define LSTEPS MAXI(DEGU - LKU, DEGV - LKV)
+#endif
+
+/* Scale of a derivative of the kept net of degree k to the patch's of degree m (order 1 or 2). */
+real dc_scale(int m, int k, int order) {
+    if (order == 1) return k > 0 ? (real)m / (real)k : (real)1;
+    return k > 1 ? (real)(m * (m - 1)) / (real)(k * (k - 1)) : (real)1;
+}
+
+#if !TRI
+/* One level of slot item t: (a, b) points -> (a - du, b - dv), bilinear (v first, then u) or linear. */
+void dc_level(__local const real* src, __local real* dst, int a, int b, int du, int dv, real su, real ru, real sv,
+              real rv, int t) {
+    const int na = a - du, nb = b - dv;
+    for (int q = t; q < na * nb; q += LOCAL_T) {
+        const int i = q / nb, j = q - i * nb;
+        __local const real* x = src + (i * b + j) * DIM;
+        for (int c = 0; c < DIM; ++c) {
+            real y0 = dv ? bz_lerp(x[c], x[DIM + c], sv, rv) : x[c];
+            if (du) {
+                const real y1 = dv ? bz_lerp(x[b * DIM + c], x[(b + 1) * DIM + c], sv, rv) : x[b * DIM + c];
+                y0 = bz_lerp(y0, y1, su, ru);
+            }
+            dst[q * DIM + c] = y0;
+        }
+    }
+}
+#else
+/* One level of slot item t: degree e -> e - 1. */
+void dc_level(__local const real* src, __local real* dst, int e, real u, real v, real w, int t) {
+    const int count = e * (e + 1) / 2;
+    for (int q = t; q < count; q += LOCAL_T) {
+        int k = 0, j = q;
+        while (j >= e - k) { j -= e - k; ++k; } /* row k of degree e - 1 has e - k points */
+        __local const real* x0 = src + bz_tri_index(j, k, e) * DIM;
+        __local const real* x1 = src + bz_tri_index(j + 1, k, e) * DIM;
+        __local const real* x2 = src + bz_tri_index(j, k + 1, e) * DIM;
+        for (int c = 0; c < DIM; ++c)
+            dst[bz_tri_index(j, k, e - 1) * DIM + c] = bz_tri_lerp(x0[c], x1[c], x2[c], u, v, w);
+    }
+}
+#endif
+
+/* The body of both local kernels for this item's slot; A, B: the slot's two nets. */
+void local_sample(__global const real* ctrl, __global const real* nctrl, __global const real* frames,
+                  __global const real* params, const int count, const long stride, __global OUT_T* out,
+                  __global int* bad, const int p_base, const int npatch, int is_grid, __local real* A,
+                  __local real* B) {
+    const int t = (int)(get_local_id(0) % LOCAL_T);
+    const long gs = (long)get_group_id(0) * LOCAL_S + (long)(get_local_id(0) / LOCAL_T);
+#if TRI
+    const long S = is_grid ? (long)count * (count + 1) / 2 : count;
+#else
+    const long S = is_grid ? (long)count * count : count;
+#endif
+    const bool valid = gs < S * npatch;
+    const int p = valid ? (int)(gs / S) : 0;
+    const long k = valid ? gs - (long)p * S : 0;
+    PATCH_PTRS(p);
+    for (int q = t; q < LBUF; q += LOCAL_T) A[q] = Cg[q];
+    barrier(CLK_LOCAL_MEM_FENCE);
+    __local real* src = A;
+    __local real* dst = B;
+#if TRI
+    real u, v, w;
+    if (!is_grid) {
+        u = params[3 * k]; v = params[3 * k + 1]; w = params[3 * k + 2];
+    } else {
+        const int a = tri_row_of(k, count);
+        tri_grid_bary(a, (int)(k - tri_row_start(a, count)), count, &u, &v, &w);
+    }
+    for (int e = DEGU; e > LK; --e) {
+        dc_level(src, dst, e, u, v, w, t);
+        barrier(CLK_LOCAL_MEM_FENCE);
+        __local real* tmp = src; src = dst; dst = tmp;
+    }
+    if (t != 0 || !valid) return;
+    real Q[(LK + 1) * (LK + 2) / 2 * DIM], T[(LK + 1) * (LK + 2) / 2], h[6 * DIM], fr[FRAME];
+    for (int q = 0; q < (LK + 1) * (LK + 2) / 2 * DIM; ++q) Q[q] = src[q];
+    bz_tri_eval(LK, DIM, Q, u, v, w, NEED, T, h);
+    for (int q = DIM; q < (NEED >= 2 ? 6 : (NEED >= 1 ? 3 : 1)) * DIM; ++q)
+        h[q] = h[q] * dc_scale(DEGU, LK, q < 3 * DIM ? 1 : 2);
+    load(frames + (long)p * FRAME, FRAME, fr);
+    if (!tri_finish(Cg, NCg, fr, u, v, w, h, out, stride, (long)p * S + k)) FAIL(p);
+#else
+    real su, ru, sv, rv;
+    if (is_grid) {
+        const int i = (int)(k / count), j = (int)(k % count);
+        su = grid_s(i, count); ru = grid_r(i, count); sv = grid_s(j, count); rv = grid_r(j, count);
+    } else {
+        su = params[2 * k]; ru = (real)1 - su; sv = params[2 * k + 1]; rv = (real)1 - sv;
+    }
+    int a = DEGU + 1, b = DEGV + 1;
+    for (int step = 0; step < LSTEPS; ++step) {
+        const int du = a > LKU + 1, dv = b > LKV + 1;
+        dc_level(src, dst, a, b, du, dv, su, ru, sv, rv, t);
+        barrier(CLK_LOCAL_MEM_FENCE);
+        a -= du; b -= dv;
+        __local real* tmp = src; src = dst; dst = tmp;
+    }
+    if (t != 0 || !valid) return;
+    real Q[(LKU + 1) * (LKV + 1) * DIM], sc[TSCRATCH(LKU, LKV, DIM)], h[6 * DIM], fr[FRAME];
+    for (int q = 0; q < (LKU + 1) * (LKV + 1) * DIM; ++q) Q[q] = src[q];
+    bz_tensor_eval(LKU, LKV, DIM, Q, su, ru, sv, rv, NEED, sc, h);
+    const real scale[6] = {(real)1, dc_scale(DEGU, LKU, 1), dc_scale(DEGV, LKV, 1), dc_scale(DEGU, LKU, 2),
+                           dc_scale(DEGU, LKU, 1) * dc_scale(DEGV, LKV, 1), dc_scale(DEGV, LKV, 2)};
+    for (int q = DIM; q < (NEED >= 2 ? 6 : (NEED >= 1 ? 3 : 1)) * DIM; ++q) h[q] = h[q] * scale[q / DIM];
+    load(frames + (long)p * FRAME, FRAME, fr);
+    if (!tensor_finish(Cg, NCg, fr, su, ru, sv, rv, h, out, stride, (long)p * S + k)) FAIL(p);
+#endif
+}
+
+/* count = N (grid) or K (parameter points); range: LOCAL_T items per sample, whole work-groups
+ * of LOCAL_S * LOCAL_T items. */
+__kernel __attribute__((reqd_work_group_size(LOCAL_S * LOCAL_T, 1, 1))) void grid_local(KERNEL_ARGS) {
+    __local real A[LOCAL_S][LBUF], B[LOCAL_S][LBUF];
+    const int slot = (int)(get_local_id(0) / LOCAL_T);
+    local_sample(ctrl, nctrl, frames, params, count, stride, out, bad, p_base, npatch, 1, A[slot], B[slot]);
+}
+
+__kernel __attribute__((reqd_work_group_size(LOCAL_S * LOCAL_T, 1, 1))) void params_local(KERNEL_ARGS) {
+    __local real A[LOCAL_S][LBUF], B[LOCAL_S][LBUF];
+    const int slot = (int)(get_local_id(0) / LOCAL_T);
+    local_sample(ctrl, nctrl, frames, params, count, stride, out, bad, p_base, npatch, 0, A[slot], B[slot]);
+}
+#endif

@@ -59,9 +59,11 @@ def ulps(dtype, scale):
     return np.spacing(np.dtype(dtype).type(max(scale, np.finfo(np.float32).tiny)))
 
 
-def assert_matches(ref, got, dtype, point_scale, ulp_count=4, normal_tol=1e-5):
+def assert_matches(ref, got, dtype, point_scale, ulp_count=4, normal_tol=1e-5, deriv_ulp_count=None):
     """Within `ulp_count` ulps of the scale (points: the geometry's; derivatives: their own
-    largest magnitude) in the output precision; unit normals within `normal_tol`."""
+    largest magnitude) in the output precision; unit normals within `normal_tol`. With
+    `deriv_ulp_count` (a different algorithm, see `tolerance`), derivatives within that many
+    ulps of the larger of their own magnitude and the geometry's scale."""
     ref_arrays, got_arrays = ref.arrays(), got.arrays()
     assert ref_arrays.keys() == got_arrays.keys()
     for name, a in ref_arrays.items():
@@ -70,11 +72,26 @@ def assert_matches(ref, got, dtype, point_scale, ulp_count=4, normal_tol=1e-5):
         assert np.all(np.isfinite(b)), name
         if name == "normals":
             tol = normal_tol
+        elif deriv_ulp_count is not None and name != "points":
+            tol = deriv_ulp_count * ulps(dtype, max(float(np.abs(a).max(initial=0.0)), point_scale))
         else:
             scale = point_scale if name == "points" else float(np.abs(a).max(initial=0.0))
             tol = ulp_count * ulps(dtype, scale)
         err = float(np.abs(a.astype(np.float64) - b).max(initial=0.0))
         assert err <= tol, f"{name}: max |CPU - backend| = {err:.3g} > {tol:.3g}"
+
+
+def tolerance(backend):
+    """Extra keywords of assert_matches for `backend`. The "local" strategy evaluates by de
+    Casteljau, not the CPU's Bernstein sums, so it rounds differently: points within 16 ulps of
+    the geometry's scale (de Casteljau's a priori bound is gamma_3n of the hull's scale, and
+    rational points are divided by the weight; measured: at most 5 ulps); derivatives are
+    k-th differences of de Casteljau levels times deg^k, whose rounding is a few ulps of the
+    geometry's scale times up to deg^k (measured: at most 76 ulps for the degree-7 second
+    derivatives here, 11 for first derivatives)."""
+    if getattr(backend, "strategy", None) == "local":
+        return dict(ulp_count=16, deriv_ulp_count=128)
+    return {}
 
 
 def geometry_scale(ctrl):
@@ -124,7 +141,7 @@ def test_scene_grid_matches_cpu(backend, path, dtype):
     ref = scene.evaluate(grid=9, normals=True, derivatives=2, dtype=dtype)
     got = scene.evaluate(grid=9, normals=True, derivatives=2, dtype=dtype, backend=backend)
     for r, g in zip(ref, got):
-        assert_matches(r, g, dtype, scale)
+        assert_matches(r, g, dtype, scale, **tolerance(backend))
 
 
 @pytest.mark.skipif(not SCENES, reason=f"no .bv files in {DATA}")
@@ -142,7 +159,7 @@ def test_scene_params_match_cpu(backend, path, rng):
             uv = random_uv(rng, 40)
             ref = bezcore.evaluate(ctrl, uv=uv, **kw)
             got = bezcore.evaluate(ctrl, uv=uv, backend=backend, **kw)
-        assert_matches(ref, got, np.float64, geometry_scale(ctrl))
+        assert_matches(ref, got, np.float64, geometry_scale(ctrl), **tolerance(backend))
 
 
 # --------------------------------------------------------------------------------------------
@@ -170,7 +187,7 @@ def test_random_tensor_matches_cpu(backend, rng, m, n, rational, dtype, derivati
         kw = dict(derivatives=derivatives, normals=normals, dtype=dtype, **sampling)
         ref = bezcore.evaluate(ctrl, **kw)
         got = bezcore.evaluate(ctrl, backend=backend, **kw)
-        assert_matches(ref, got, dtype, scale)
+        assert_matches(ref, got, dtype, scale, **tolerance(backend))
 
 
 @pytest.mark.parametrize("d,rational,derivatives,normals", TRIANGLE_CASES, ids=[case_id(c) for c in TRIANGLE_CASES])
@@ -182,7 +199,7 @@ def test_random_triangles_match_cpu(backend, rng, d, rational, dtype, derivative
         kw = dict(derivatives=derivatives, normals=normals, dtype=dtype, **sampling)
         ref = bezcore.evaluate_triangles(ctrl, **kw)
         got = bezcore.evaluate_triangles(ctrl, backend=backend, **kw)
-        assert_matches(ref, got, dtype, scale)
+        assert_matches(ref, got, dtype, scale, **tolerance(backend))
 
 
 @pytest.mark.parametrize("dtype", [np.float32, np.float64], ids=["f32", "f64"])
@@ -201,7 +218,7 @@ def test_pn_normal_patches_match_cpu(backend, rng, dtype):
     for fn, c, nc, sampling in cases:
         ref = fn(c, normals=True, derivatives=1, normal_patches=nc, **sampling)
         got = fn(c, normals=True, derivatives=1, normal_patches=nc, backend=backend, **sampling)
-        assert_matches(ref, got, dtype, geometry_scale(c))
+        assert_matches(ref, got, dtype, geometry_scale(c), **tolerance(backend))
 
 
 @pytest.mark.parametrize("dtype", [np.float32, np.float64], ids=["f32", "f64"])
@@ -217,9 +234,9 @@ def test_degenerate_normals_match_cpu(backend, rng, dtype):
         kw = dict(normals=True, derivatives=0 if normals_only else 2, dtype=dtype)
         for sampling in (dict(grid=5), dict(uv=random_uv(rng, 10))):
             assert_matches(bezcore.evaluate(ctrl, **kw, **sampling),
-                           bezcore.evaluate(ctrl, backend=backend, **kw, **sampling), dtype, 2.0)
+                           bezcore.evaluate(ctrl, backend=backend, **kw, **sampling), dtype, 2.0, **tolerance(backend))
         assert_matches(bezcore.evaluate_triangles(tri, grid=5, **kw),
-                       bezcore.evaluate_triangles(tri, grid=5, backend=backend, **kw), dtype, 2.0)
+                       bezcore.evaluate_triangles(tri, grid=5, backend=backend, **kw), dtype, 2.0, **tolerance(backend))
 
 
 def test_vanishing_weight_is_an_error(backend):
@@ -260,6 +277,37 @@ def test_strategies_agree(rng):
     for a, b in zip(runs[0], runs[1]):
         for name, x in a.arrays().items():
             np.testing.assert_array_equal(x, b.arrays()[name], err_msg=name)
+
+
+@needs_opencl
+def test_local_strategy_samples_read_their_own_patch(rng):
+    """The "local" strategy puts several samples in one work-group (7 bicubic samples of 9
+    work-items each); with 3 samples per patch every work-group straddles patches, which is
+    where the seed blog's kernel read the wrong patch. Distinct patches, each compared."""
+    be = make_backend("opencl-local")
+    ctrl = random_tensor(rng, 41, 3, 3) + np.arange(41)[:, None, None, None]
+    uv = rng.uniform(0, 1, size=(3, 2))
+    ref = bezcore.evaluate(ctrl, uv=uv, derivatives=1, normals=True)
+    got = bezcore.evaluate(ctrl, uv=uv, derivatives=1, normals=True, backend=be)
+    assert_matches(ref, got, np.float64, geometry_scale(ctrl), **tolerance(be))
+    shape = be._local_shape(False, 3, 3, 16 * 3 * 8, 1)
+    assert shape["LOCAL_T"] == 9 and shape["LOCAL_S"] > 1  # the seed's 9 work-items per (u, v)
+    tri = random_triangles(rng, 23, 3) + np.arange(23)[:, None, None]
+    ref = bezcore.evaluate_triangles(tri, grid=2, normals=True)
+    got = bezcore.evaluate_triangles(tri, grid=2, normals=True, backend=be)
+    assert_matches(ref, got, np.float64, geometry_scale(tri), **tolerance(be))
+
+
+@needs_opencl
+def test_local_strategy_shared_tensor_edges_are_bit_identical(rng):
+    """Each de Casteljau step r*a + s*b is symmetric under reversal, and at s = 0 it returns a:
+    two bicubic patches sharing an edge (one reversed and transposed) give the same bits on it."""
+    be = make_backend("opencl-local")
+    a = random_tensor(rng, 1, 3, 3)[0]
+    b = random_tensor(rng, 1, 3, 3)[0]
+    b[:, 0] = a[::-1, 3]  # b's edge v = 0 is a's edge v = 1, reversed
+    got = bezcore.evaluate(np.stack([a, b]), grid=9, normals=True, backend=be)
+    np.testing.assert_array_equal(got.points[0, ::-1, 8], got.points[1, :, 0])
 
 
 @needs_opencl

@@ -35,16 +35,20 @@ INSTALL_HINT = 'pip install "bezcore[opencl]" (which brings pyopencl and the PoC
 
 #: Evaluation strategies. "global": one sample per work-item, each reading its patch from global
 #: memory. "row": one grid line (or a block of parameter points) per work-item, with the patch in
-#: private memory; a tensor grid line reuses its row sums. "auto" is "row": on PoCL (2 threads) it
-#: takes about half the kernel time of "global" on bicubic 32x32 grids with normals; on parameter
-#: points and triangles the two are within noise of each other.
-STRATEGIES = ("global", "row")
+#: private memory; a tensor grid line reuses its row sums. "local": de Casteljau in local memory,
+#: several work-items per sample (9 for a bicubic: one per point of the first level) with a
+#: barrier per level (the seed blog's variant); within rounding of the others, not bit-identical.
+#: "auto" is "row": on PoCL (2 threads) it takes about half the kernel time of "global" on
+#: bicubic 32x32 grids with normals; on parameter points and triangles the two are within noise
+#: of each other (benchmarks/RESULTS.md for "local").
+STRATEGIES = ("global", "row", "local")
 _AUTO_STRATEGY = "row"
 
 _OUTPUT_ORDER = ("points", "normals", "du", "dv", "duu", "duv", "dvv")  # the kernels' output slots
 _LINE = 16  # parameter points per work-item of the "row" params kernel
 _FRAME = 5  # reals per patch frame (tiny, wtiny, fallback normal)
 _KERNELS = ("frames", "grid_global", "grid_row", "params_global", "params_row")
+_LOCAL_KERNELS = ("frames", "grid_local", "params_local")  # evaluate.cl built with LOCAL_T, LOCAL_S
 #: eval_methods.cl: the float32 methods on tensor patches (docs/METHODS.md, "OpenCL")
 _METHODS_FILE = "eval_methods.cl"
 _METHOD_KERNELS = ("prepare", "grid", "points")
@@ -165,7 +169,7 @@ class OpenCL:
     """The OpenCL evaluation backend; pass it as ``backend=`` (or use ``backend="opencl"``).
 
     ``device``: a pyopencl Device; default: the one ``PYOPENCL_CTX`` selects when set, else the
-    first of :func:`opencl_devices`. ``strategy``: "global", "row" or "auto". ``max_chunk_bytes``
+    first of :func:`opencl_devices`. ``strategy``: "global", "row", "local" or "auto". ``max_chunk_bytes``
     caps the device memory of one batch of patches (default: the device's maximum allocation);
     larger jobs run in batches. ``fp64``: compute in float64 (default: when the device can).
     ``kernel_dir``: a directory with evaluate.cl and bezier_math.h instead of the shipped ones.
@@ -255,9 +259,10 @@ class OpenCL:
                 kernels[name].set_scalar_arg_dtypes([None, None, None, None, None, None, np.int32, np.int64, None,
                                                      None, np.int32, np.int32])
             return kernels
-        kernels = {name: cl.Kernel(program, name) for name in _KERNELS}
+        names = _LOCAL_KERNELS if "LOCAL_T" in dict(key) else _KERNELS
+        kernels = {name: cl.Kernel(program, name) for name in names}
         kernels["frames"].set_scalar_arg_dtypes([None, np.int32, None])
-        for name in _KERNELS[1:]:
+        for name in names[1:]:
             kernels[name].set_scalar_arg_dtypes([None, None, None, None, np.int32, np.int64, None, None, np.int32,
                                                  np.int32])
         return kernels
@@ -270,6 +275,27 @@ class OpenCL:
         while size > limit:
             size //= 2
         return max(size, 1)
+
+    def _local_shape(self, triangular, degu, degv, net_bytes, need) -> dict:
+        """LOCAL_T (work-items per sample: the points of the first de Casteljau level, at most
+        _GROUP) and LOCAL_S (samples per work-group: _GROUP // LOCAL_T, fewer where two nets per
+        sample would not fit the device's local memory) of the "local" strategy."""
+        if triangular:
+            kept = min(degu, need)
+            first = degu * (degu + 1) // 2 if degu > kept else 1
+        else:
+            ku, kv = min(degu, need), min(degv, need)
+            du, dv = int(degu > ku), int(degv > kv)
+            first = (degu + 1 - du) * (degv + 1 - dv) if du or dv else 1
+        lt = max(1, min(first, _GROUP))
+        ls = max(1, _GROUP // lt)
+        room = int(self.device.local_mem_size) - 1024  # what the runtime may keep for itself
+        while ls > 1 and 2 * ls * net_bytes > room:
+            ls -= 1
+        if 2 * ls * net_bytes > room:
+            raise BackendError(f"strategy 'local' needs {2 * net_bytes} bytes of local memory per sample for degree "
+                               f"{degu}x{degv}; {self.device.name} has {self.device.local_mem_size}: use 'row'")
+        return {"LOCAL_T": lt, "LOCAL_S": ls}
 
     def _buffer(self, role: str, nbytes: int):
         buf = self._buffers.get(role)
@@ -497,10 +523,14 @@ class OpenCL:
             return
 
         real = np.dtype(np.float64 if self.fp64 else np.float32)
-        kernels = self._kernels(dict(
+        defines = dict(
             BZ_FP64=int(self.fp64), OUT_T="double" if out_dtype == np.float64 else "float", TRI=int(triangular),
             DEGU=degu, DEGV=degv, DIM=dim, DERIVS=derivatives, NORMALS=int(bool(normals)),
-            PN_DEGU=pn_deg[0], PN_DEGV=pn_deg[1], LINE=_LINE))
+            PN_DEGU=pn_deg[0], PN_DEGV=pn_deg[1], LINE=_LINE)
+        if self.strategy == "local":
+            defines.update(self._local_shape(triangular, degu, degv, npts * dim * real.itemsize,
+                                             max(derivatives, int(bool(normals)))))
+        kernels = self._kernels(defines)
 
         # Batches of patches that fit the device: no buffer above max_chunk_bytes, all together
         # within half the device memory.
@@ -518,7 +548,10 @@ class OpenCL:
         par = np.ascontiguousarray(params, dtype=real) if grid == 0 else None
         flat_out = {n: outputs[n].reshape(P, -1) for n in slots if n in outputs}
         # tasks per patch (see evaluate.cl)
-        if grid > 0:
+        if self.strategy == "local":
+            name = "grid_local" if grid > 0 else "params_local"
+            lt, ls = defines["LOCAL_T"], defines["LOCAL_S"]
+        elif grid > 0:
             name = "grid_row" if self.strategy == "row" else "grid_global"
             width = grid if self.strategy == "row" else samples
         else:
@@ -529,6 +562,11 @@ class OpenCL:
         try:
             kernel, frames = kernels[name], kernels["frames"]
             group, fgroup = self._group_size(kernel), self._group_size(frames)
+            if self.strategy == "local":
+                if group < lt * ls:
+                    raise BackendError(f"strategy 'local' needs work-groups of {lt * ls} items for degree "
+                                       f"{degu}x{degv} on {self.device.name}, which allows {group}: use 'row'")
+                group = lt * ls
             ctrl_buf = self._buffer("ctrl", chunk * npts * dim * real.itemsize)
             nctrl_buf = self._buffer("nctrl", chunk * pn_npts * 3 * real.itemsize) if pn_npts else None
             frame_buf = self._buffer("frames", chunk * _FRAME * real.itemsize)
@@ -547,7 +585,10 @@ class OpenCL:
                     events["upload"].append(cl.enqueue_copy(self.queue, nctrl_buf, NC[p0:p1], is_blocking=False))
                 events["kernel"].append(frames(self.queue, (-(-pc // fgroup) * fgroup,), (fgroup,), ctrl_buf, pc,
                                                frame_buf))
-                items = -(-width * pc // group) * group
+                if self.strategy == "local":  # LOCAL_T items per sample, LOCAL_S samples per group
+                    items = -(-samples * pc // ls) * group
+                else:
+                    items = -(-width * pc // group) * group
                 events["kernel"].append(kernel(self.queue, (items,), (group,), ctrl_buf, nctrl_buf, frame_buf,
                                                params_buf, count, stride, out_buf, bad_buf, p0, pc))
                 self._download(events, slots, flat_out, out_buf, p0, p1, stride, out_dtype)
