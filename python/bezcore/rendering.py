@@ -336,6 +336,10 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
     if unknown:
         raise TypeError(f"render() got unknown settings: {', '.join(sorted(unknown))}")
     q = {**QUALITY, **quality}
+    if backend == "opencl" or getattr(backend, "name", None) == "opencl":
+        from .backends.opencl_render import missing_pipeline_error  # G-buffer only so far
+
+        raise missing_pipeline_error()
     if backend not in ("cpu", "auto"):
         raise BezcoreError(f"render backend {backend!r} is not available; use backend='cpu'")
     if view not in VIEWS:

@@ -1,5 +1,7 @@
 #include "bezcore/render/gbuffer.hpp"
 
+#include "raster_setup.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -34,36 +36,16 @@ void resolve_gbuffer(const RenderJob& job, const VisibilityBuffer& vis, int thre
         if (t < 0) continue;
         ++covered;
         const std::int32_t* ix = job.triangles + 3 * static_cast<std::size_t>(t);
-        const double b1 = vis.bary[2 * p], b2 = vis.bary[2 * p + 1];
-        const double b[3] = {1.0 - b1 - b2, b1, b2};
-        double P[3] = {0, 0, 0}, N[3] = {0, 0, 0}, V[3][3];
-        for (int k = 0; k < 3; ++k) {
-            const double* v = &vpos[3 * static_cast<std::size_t>(ix[k])];
-            const double* nk = &vnrm[3 * static_cast<std::size_t>(ix[k])];
+        const float b1 = vis.bary[2 * p], b2 = vis.bary[2 * p + 1];
+        double V[9], Nv[9];
+        for (int k = 0; k < 3; ++k)
             for (int j = 0; j < 3; ++j) {
-                V[k][j] = v[j];
-                P[j] += b[k] * v[j];
-                N[j] += b[k] * nk[j];
+                V[3 * k + j] = vpos[3 * static_cast<std::size_t>(ix[k]) + j];
+                Nv[3 * k + j] = vnrm[3 * static_cast<std::size_t>(ix[k]) + j];
             }
-        }
-        double len = std::sqrt(N[0] * N[0] + N[1] * N[1] + N[2] * N[2]);
-        if (!(len > 1e-12) || !std::isfinite(len)) {
-            // No usable vertex normal: the face normal (counter-clockwise order).
-            const double e1[3] = {V[1][0] - V[0][0], V[1][1] - V[0][1], V[1][2] - V[0][2]};
-            const double e2[3] = {V[2][0] - V[0][0], V[2][1] - V[0][1], V[2][2] - V[0][2]};
-            N[0] = e1[1] * e2[2] - e1[2] * e2[1];
-            N[1] = e1[2] * e2[0] - e1[0] * e2[2];
-            N[2] = e1[0] * e2[1] - e1[1] * e2[0];
-            len = std::sqrt(N[0] * N[0] + N[1] * N[1] + N[2] * N[2]);
-            if (!(len > 0)) N[2] = len = 1;  // a zero-area triangle seen edge-on: face the camera
-        }
-        // Two-sided lighting: a triangle seen from behind shows its back, so its normal turns.
-        const double sgn = vis.back[p] ? -1.0 : 1.0;
-        for (int j = 0; j < 3; ++j) {
-            out.position[3 * p + j] = static_cast<float>(P[j]);
-            out.normal[3 * p + j] = static_cast<float>(sgn * N[j] / len);
-        }
-        out.depth[p] = static_cast<float>(-P[2]);
+        // position, normal (face normal where the vertex normals cancel; turned for back faces:
+        // two-sided lighting) and depth: kernels/raster_setup.h, as the OpenCL G-buffer
+        bz_gbuffer_point(V, Nv, b1, b2, vis.back[p], &out.position[3 * p], &out.normal[3 * p], &out.depth[p]);
         const std::int32_t m = job.tri_material[t];
         out.material[p] = m;
         out.patch_id[p] = job.tri_patch[t];
@@ -73,14 +55,9 @@ void resolve_gbuffer(const RenderJob& job, const VisibilityBuffer& vis, int thre
             // weights are convex up to rounding, so this only removes rounding excursions
             // (a patch's (u, v) stays in [0, 1]).
             for (int j = 0; j < 2; ++j) {
-                double a = 0, lo = 0, hi = 0;
-                for (int k = 0; k < 3; ++k) {
-                    const double c = job.uv[2 * static_cast<std::size_t>(ix[k]) + j];
-                    a += b[k] * c;
-                    lo = k ? std::min(lo, c) : c;
-                    hi = k ? std::max(hi, c) : c;
-                }
-                out.uv[2 * p + j] = static_cast<float>(std::min(std::max(a, lo), hi));
+                float c[3];
+                for (int k = 0; k < 3; ++k) c[k] = job.uv[2 * static_cast<std::size_t>(ix[k]) + j];
+                out.uv[2 * p + j] = bz_gbuffer_param(c, b1, b2);
             }
         } else {
             out.uv[2 * p] = out.uv[2 * p + 1] = 0.0f;

@@ -246,6 +246,8 @@ class OpenCL:
         build_log = program.get_build_info(self.device, cl.program_build_info.LOG).strip()
         log.debug("built %s (%s) in %.2f s%s", file, " ".join(options), time.perf_counter() - start,
                   f"; build log:\n{build_log}" if build_log else "")
+        if file not in ("evaluate.cl", _METHODS_FILE):  # e.g. gbuffer.cl (opencl_render.py): every kernel
+            return {k.function_name: k for k in program.all_kernels()}
         if file == _METHODS_FILE and dict(key)["METHOD"] == _METHOD_IDS["forward"]:
             kernels = {name: cl.Kernel(program, name) for name in _FORWARD_KERNELS}
             kernels["prepare"].set_scalar_arg_dtypes([None, np.int32, None, None, None])
