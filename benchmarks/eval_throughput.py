@@ -8,7 +8,15 @@ arrays; a straightforward NumPy evaluator (Bernstein basis matrices and matmul, 
 reused and fresh arrays; and the machine's store rates measured in the same run (the physical
 limit: 24 bytes written per point), into a reused buffer and into freshly allocated memory.
 
+OpenCL rows (where a device is present; --no-opencl skips them), one per strategy of
+bezcore.backends.opencl.STRATEGIES: kernel-only (the kernels' profiling events: the frames
+kernel and the evaluation kernel, no transfers) and end-to-end (wall clock of
+bezcore.evaluate(..., backend=OpenCL(strategy=...), out=...): upload, kernels, download into the
+reused host arrays), best of the repeats, after one warm-up call that builds the program. On W1
+also the kernel-only rate of points alone (no normals), the seed blog's workload.
+
     python benchmarks/eval_throughput.py [--json benchmarks/results/eval_throughput.json] [--repeat 5]
+        [--no-opencl]
 """
 from __future__ import annotations
 
@@ -106,7 +114,43 @@ def store_rates(points, repeat):
     return rows
 
 
-def measure(name, P, N, repeat, with_numpy=True):
+def opencl_backends():
+    """One OpenCL backend per strategy, or {} without a device."""
+    from bezcore.backends import opencl as ocl
+
+    if not ocl.opencl_devices():
+        return {}
+    return {s: ocl.OpenCL(strategy=s) for s in ocl.STRATEGIES}
+
+
+def measure_opencl(P, N, repeat, backends, points_only):
+    """Kernel-only and end-to-end points/s of each strategy (see the module's docstring)."""
+    points = P.shape[0] * N * N
+    rows = {}
+    ref = bezcore.evaluate(P, grid=N, normals=True)
+    for strategy, be in backends.items():
+        out = bezcore.evaluate(P, grid=N, normals=True, backend=be)  # builds the program
+        rows[f"_max_abs_diff_opencl_{strategy}_vs_cpu"] = float(max(
+            np.abs(ref.points - out.points).max(), np.abs(ref.normals - out.normals).max()))
+        kernel, wall = [], []
+        for _ in range(repeat):
+            t = time.perf_counter()
+            bezcore.evaluate(P, grid=N, normals=True, backend=be, out=out)
+            wall.append(time.perf_counter() - t)
+            kernel.append(be.last_profile["kernel"])
+        rows[f"opencl {strategy}, kernel-only"] = points / min(kernel)
+        rows[f"opencl {strategy}, end-to-end"] = points / min(wall)
+        if points_only:
+            pts = bezcore.evaluate(P, grid=N, backend=be)
+            kernel = []
+            for _ in range(repeat):
+                bezcore.evaluate(P, grid=N, backend=be, out=pts)
+                kernel.append(be.last_profile["kernel"])
+            rows[f"opencl {strategy}, points only, kernel-only"] = points / min(kernel)
+    return rows
+
+
+def measure(name, P, N, repeat, with_numpy=True, backends=None, points_only=False):
     points = P.shape[0] * N * N
     rows = {}
     out = bezcore.evaluate(P, grid=N, normals=True)
@@ -124,6 +168,8 @@ def measure(name, P, N, repeat, with_numpy=True):
         got = bezcore.evaluate(P, grid=N, normals=True)
         rows["_max_abs_diff_vs_numpy"] = float(np.abs(got.points - reused["points"]).max())
     rows.update(store_rates(points, repeat))
+    if backends:
+        rows.update(measure_opencl(P, N, max(3, repeat // 2) if points > 10**6 else repeat, backends, points_only))
     return {"workload": name, "points": points, "rates": rows}
 
 
@@ -131,16 +177,24 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--json", default="benchmarks/results/eval_throughput.json")
     ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--no-opencl", action="store_true", help="skip the OpenCL rows")
     args = ap.parse_args()
+    backends = {} if args.no_opencl else opencl_backends()
 
     rng = np.random.default_rng(1)
     w1 = rng.standard_normal((10000, 4, 4, 3)).astype(np.float32)
     teapot = bezcore.load(bezcore.examples.path("teapot")).buckets[0].points32
+    machine = {"cpu": platform.processor() or platform.machine(), "cores": os.cpu_count(), "bezcore": bezcore.info(),
+               "load_average": os.getloadavg()}
+    if backends:
+        dev = next(iter(backends.values())).device
+        machine["opencl_device"] = f"{dev.name} ({dev.platform.name} {dev.platform.version})"
+        machine["POCL_MAX_PTHREAD_COUNT"] = os.environ.get("POCL_MAX_PTHREAD_COUNT")
     results = {
-        "machine": {"cpu": platform.processor() or platform.machine(), "cores": os.cpu_count(),
-                    "bezcore": bezcore.info()},
-        "workloads": [measure("W1: 10,000 random bicubic, 32x32, normals, float32", w1, 32, args.repeat),
-                      measure("W2: teapot, 64x64, normals, float32", teapot, 64, args.repeat * 20)],
+        "machine": machine,
+        "workloads": [measure("W1: 10,000 random bicubic, 32x32, normals, float32", w1, 32, args.repeat,
+                              backends=backends, points_only=True),
+                      measure("W2: teapot, 64x64, normals, float32", teapot, 64, args.repeat * 20, backends=backends)],
     }
     for w in results["workloads"]:
         r = w["rates"]
@@ -152,6 +206,13 @@ def main():
         print(f"  bezcore(out=, 2 thr) / stores reused (2 thr): {r['bezcore out=, 2 thr'] / r['stores reused, 2 thr']:.0%}")
         print(f"  bezcore(fresh, 2 thr) / stores fresh (2 thr): {r['bezcore fresh, 2 thr'] / r['stores fresh, 2 thr']:.0%}")
         print(f"  max |bezcore - numpy| = {r['_max_abs_diff_vs_numpy']:.2e}")
+        if "opencl global, kernel-only" in r and "opencl local, kernel-only" in r:
+            print(f"  opencl kernel-only global / local: "
+                  f"{r['opencl global, kernel-only'] / r['opencl local, kernel-only']:.2f}x"
+                  + (f" (points only: {r['opencl global, points only, kernel-only'] / r['opencl local, points only, kernel-only']:.2f}x)"
+                     if "opencl local, points only, kernel-only" in r else ""))
+            print(f"  opencl end-to-end (auto = row) / bezcore(out=, 2 thr): "
+                  f"{r['opencl row, end-to-end'] / r['bezcore out=, 2 thr']:.2f}")
     Path(args.json).parent.mkdir(parents=True, exist_ok=True)
     Path(args.json).write_text(json.dumps(results, indent=2))
     print(f"\nwrote {args.json}")
