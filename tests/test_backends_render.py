@@ -1,9 +1,11 @@
-"""The OpenCL G-buffer pass (bezcore.backends.opencl_render) against the CPU frame's G-buffer.
+"""The OpenCL render passes (bezcore.backends.opencl_render) against the CPU's.
 
-The issue's bounds: identical coverage masks, depth within 1e-6. Both passes take their math
-from kernels/raster.h and kernels/raster_setup.h, so on a device with fp64 (PoCL) every buffer is
-expected to be the CPU's bit for bit, which is tested too. Skipped, never failed, where no
-OpenCL device is present.
+The issue's bounds: identical coverage masks, depth within 1e-6, colour within 2/255 on 99.9% of
+the pixels, PSNR >= 45 dB. The G-buffer passes take their math from kernels/raster.h and
+kernels/raster_setup.h (shared with the C++ core), so on a device with fp64 (PoCL) its buffers
+are expected to be the CPU's bit for bit, which is tested too. Shadow maps and SSAO have no
+OpenCL kernels yet: asking for them raises. Skipped, never failed, where no OpenCL device is
+present.
 """
 from pathlib import Path
 
@@ -106,9 +108,61 @@ def test_depth_ties_go_to_the_earlier_triangle(backend):
     assert ids == {-1, 0, 1}
 
 
+def psnr(a, b):
+    mse = float(np.mean((a.astype(np.float64) - b.astype(np.float64)) ** 2))
+    return float("inf") if mse == 0 else 10 * np.log10(255.0 ** 2 / mse)
+
+
+def compare_frames(cpu, got):
+    """The issue's bounds for a whole frame."""
+    mask = cpu.patch_id != -1
+    np.testing.assert_array_equal(got.patch_id != -1, mask, err_msg="coverage")
+    assert float(np.abs(got.depth[mask].astype(np.float64) - cpu.depth[mask]).max(initial=0)) <= 1e-6
+    bad = np.abs(cpu.rgb.astype(np.int32) - got.rgb.astype(np.int32)).max(axis=-1) > 2
+    assert bad.mean() <= 0.001, f"{bad.mean():.4%} of the pixels differ by more than 2/255"
+    assert psnr(cpu.rgb, got.rgb) >= 45.0
+    assert got.stats["covered_pixels"] == cpu.stats["covered_pixels"]
+    for name in ("gbuffer", "lighting", "composite"):
+        assert got.stats["ms"][name] > 0
+
+
+@pytest.mark.parametrize("name", ["teapot", "tor", "tp_poly"])
+def test_render_matches_cpu(backend, name):
+    """render(backend="opencl") without shadow maps and SSAO: G-buffer, lighting and composite on
+    the device; the default lights (unshadowed here) and a point light with a coloured specular
+    material scene-wide."""
+    scene = bezcore.load(DATA / f"{name}.bv")
+    kw = dict(ssao=False, shadows=False, level=8)
+    compare_frames(bezcore.render(scene, 160, 120, **kw), bezcore.render(scene, 160, 120, backend=backend, **kw))
+    lo, hi = scene.bounds()
+    c, r = bounding_sphere(np.asarray(lo, float), np.asarray(hi, float))
+    lights = [bezcore.PointLight(c + np.array([2.0, -1.5, 2.5]) * r, color=(1.0, 0.9, 0.8), shadows=False),
+              bezcore.DirectionalLight((0.3, 0.5, -1.0), intensity=0.4, shadows=False)]
+    kw = dict(ssao=False, lights=lights, albedo=(0.2, 0.5, 0.8), specular=0.6, shininess=12.0, ground=True,
+              background=(20, 30, 40), level=8)
+    compare_frames(bezcore.render(scene, 131, 97, **kw), bezcore.render(scene, 131, 97, backend="opencl", **kw))
+
+
+def test_render_views_and_anaglyph_on_opencl(backend):
+    """Views computed from the G-buffer (normal, uv, a curvature view) and the anaglyph's two eyes."""
+    scene = bezcore.load(DATA / "teapot.bv")
+    for kw in (dict(view="normal"), dict(view="uv"), dict(view="mean"), dict(anaglyph=True)):
+        kw.update(ssao=False, shadows=False, level=6)
+        cpu = bezcore.render(scene, 96, 72, **kw)
+        got = bezcore.render(scene, 96, 72, backend=backend, **kw)
+        np.testing.assert_array_equal(got.patch_id, cpu.patch_id)
+        assert psnr(cpu.rgb, got.rgb) >= 45.0, kw
+
+
 def test_render_on_opencl_names_the_missing_passes():
     mesh = scene_mesh("teapot")
-    with pytest.raises(bezcore.BezcoreError, match="shadow, lighting, ssao, blur, composite"):
+    with pytest.raises(bezcore.BezcoreError, match="no shadow, ssao, blur pass"):
         bezcore.render(mesh, 32, 24, backend="opencl")
-    with pytest.raises(bezcore.BezcoreError, match="G-buffer"):
-        bezcore.render(mesh, 32, 24, backend=ocl.default_opencl())
+    with pytest.raises(bezcore.BezcoreError, match="no ssao, blur pass.*ssao=False"):
+        bezcore.render(mesh, 32, 24, shadows=False, backend=ocl.default_opencl())
+    with pytest.raises(bezcore.BezcoreError, match="no shadow pass.*shadows=False"):
+        bezcore.render(mesh, 32, 24, ssao=False, backend="opencl")
+    # unshadowed lights need no shadow pass
+    lights = [bezcore.DirectionalLight((0, 0, -1), shadows=False)]
+    frame = bezcore.render(mesh, 32, 24, ssao=False, lights=lights, backend="opencl")
+    assert frame.rgb.shape == (24, 32, 3)

@@ -198,7 +198,7 @@ def _light_rows(lights, view, center, radius, shadows, q):
     return rows, specs
 
 
-def _render_eye(mesh_arrays, camera, width, height, lights, shadows, ssao, q, sphere):
+def _render_eye(mesh_arrays, camera, width, height, lights, shadows, ssao, q, sphere, frame_fn=None):
     center, radius = sphere
     view = camera.view_matrix()
     proj = camera.projection(width / height, camera.near_for(center, radius))
@@ -216,7 +216,7 @@ def _render_eye(mesh_arrays, camera, width, height, lights, shadows, ssao, q, sp
     if not (1 <= opts["ssao_samples"] <= 256) or opts["ssao_radius"] <= 0 or not (0 <= opts["blur_radius"] <= 32):
         raise ValueError("ssao_samples must be 1..256, ssao_radius > 0, blur_radius 0..32")
     m = mesh_arrays
-    return _core.render_frame(m["vertices"], m["normals"], m["triangles"], m["tri_material"], m["patch_ids"],
+    return (frame_fn or _core.render_frame)(m["vertices"], m["normals"], m["triangles"], m["tri_material"], m["patch_ids"],
                               m["materials"], int(width), int(height), view, proj, rows, specs, opts, m["uv"]), bg
 
 
@@ -336,11 +336,15 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
     if unknown:
         raise TypeError(f"render() got unknown settings: {', '.join(sorted(unknown))}")
     q = {**QUALITY, **quality}
+    frame_fn = None  # the passes of one eye: _core.render_frame, or their OpenCL twin
     if backend == "opencl" or getattr(backend, "name", None) == "opencl":
-        from .backends.opencl_render import missing_pipeline_error  # G-buffer only so far
+        from functools import partial
 
-        raise missing_pipeline_error()
-    if backend not in ("cpu", "auto"):
+        from .backends import opencl_render  # G-buffer, lighting, composite; no shadow/SSAO yet
+
+        opencl_render.check_request(ssao, shadows, lights)  # names the passes it lacks, before any work
+        frame_fn = partial(opencl_render.render_frame, backend=None if backend == "opencl" else backend)
+    elif backend not in ("cpu", "auto"):
         raise BezcoreError(f"render backend {backend!r} is not available; use backend='cpu'")
     if view not in VIEWS:
         raise ValueError(f"view must be one of {', '.join(VIEWS)}; got {view!r}")
@@ -426,7 +430,7 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
                 for s in (-1, 1)]
     results = []
     for cam in eyes:
-        results.append(_render_eye(arrays, cam, width, height, light_list, shadows, ssao, q, all_sphere))
+        results.append(_render_eye(arrays, cam, width, height, light_list, shadows, ssao, q, all_sphere, frame_fn))
     r, bg = results[0]
     for res, _ in results:
         for name, t in res["timings"]:

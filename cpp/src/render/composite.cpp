@@ -1,15 +1,13 @@
 #include "bezcore/render/composite.hpp"
 
+#include "shading.h"  // sRGB codes, shared with kernels/shading.cl
+
 #include <algorithm>
 #include <cmath>
 
 namespace bezcore::render {
 
-double srgb_encode(double c) {
-    if (!(c > 0.0)) return 0.0;  // also NaN
-    c = std::min(c, 1.0);
-    return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055;
-}
+double srgb_encode(double c) { return bz_srgb_encode(c); }
 
 // The 8-bit code of a linear value, exactly round(255 * srgb_encode(c)): the 255 linear
 // thresholds where the code steps up are found once (bisection of srgb_encode), then a value's
@@ -17,14 +15,7 @@ double srgb_encode(double c) {
 class SrgbCodes {
 public:
     SrgbCodes() {
-        for (int k = 1; k < 256; ++k) {
-            double lo = 0, hi = 1;
-            for (int it = 0; it < 60; ++it) {
-                const double mid = 0.5 * (lo + hi);
-                (std::lround(srgb_encode(mid) * 255.0) >= k ? hi : lo) = mid;
-            }
-            step_[k - 1] = hi;
-        }
+        for (int k = 1; k < 256; ++k) step_[k - 1] = bz_srgb_step(k);
         int code = 0;
         for (int b = 0; b < kBins; ++b) {
             while (code < 255 && step_[code] <= static_cast<double>(b) / kBins) ++code;
@@ -52,7 +43,7 @@ void composite(const RenderJob& job, int threads, RenderResult& out) {
     static const SrgbCodes codes;
     std::uint8_t bg[3];
     for (int j = 0; j < 3; ++j)
-        bg[j] = static_cast<std::uint8_t>(std::lround(std::clamp(job.background[j], 0.0, 1.0) * 255.0));
+        bg[j] = static_cast<std::uint8_t>(bz_background_code(job.background[j]));
 #pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
     for (std::int64_t p = 0; p < n; ++p)
         for (int j = 0; j < 3; ++j) {
