@@ -13,6 +13,8 @@
  *   resolve       per pixel: the winner's perspective-correct weights, view-space position,
  *                 normal, depth, albedo, patch id, (u, v) (NaN on the background)
  *   sizeof_tri    the size of bz_screen_triangle on this device (for the buffer)
+ *   raster_depth, decode_depth   the shadow maps' depth-only pass (after setup_* with the
+ *                 light's clip matrix)
  */
 #pragma OPENCL FP_CONTRACT OFF
 #pragma OPENCL EXTENSION cl_khr_fp64 : enable
@@ -131,4 +133,36 @@ __kernel void resolve(__global const ulong* keys, __global const bz_screen_trian
         for (int k = 0; k < 3; ++k) c[k] = uvs[2 * (long)tris[3 * t.tri + k] + j];
         uv[2 * p + j] = bz_gbuffer_param(c, b1, b2);
     }
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * Shadow maps: the same setup (light clip matrix, no culling), depth only. The depth test keeps
+ * the largest depth per texel (a 32-bit atomic max of the ordered bits); cleared to -inf. */
+uint depth_bits(float z) {
+    const uint u = as_uint(z + 0.0f);
+    return (u & 0x80000000u) ? ~u : (u | 0x80000000u);
+}
+
+__kernel void raster_depth(__global const bz_screen_triangle* screen, const int nscreen, const int width,
+                           __global uint* map) {
+    const int i = get_global_id(0);
+    if (i >= nscreen) return;
+    const bz_screen_triangle t = screen[i];
+    for (int y = t.y0; y <= t.y1; ++y)
+        for (int x = t.x0; x <= t.x1; ++x) {
+            const bz_i64 e0 = bz_edge_at_pixel(t.edge[0], x, y), e1 = bz_edge_at_pixel(t.edge[1], x, y),
+                         e2 = bz_edge_at_pixel(t.edge[2], x, y);
+            if ((e0 | e1 | e2) < 0) continue;
+            const float z = bz_pixel_depth(&t, e0, e1, e2);
+            if (!(z > -INFINITY)) continue;
+            atomic_max(&map[(long)y * width + x], depth_bits(z));
+        }
+}
+
+/* Ordered bits back to depths, in place. */
+__kernel void decode_depth(__global uint* map, const int n) {
+    const int i = get_global_id(0);
+    if (i >= n) return;
+    const uint k = map[i];
+    map[i] = (k & 0x80000000u) ? (k ^ 0x80000000u) : ~k;
 }

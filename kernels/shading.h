@@ -2,10 +2,10 @@
  * (cpp/src/render/lighting.cpp, composite.cpp) and the OpenCL kernels (kernels/shading.cl):
  * Blinn-Phong terms per light and the exact sRGB 8-bit codes.
  *
- * Common subset of C++17 and OpenCL C (OpenCL: needs fp64). Shadow visibility is the caller's
- * (the C++ shadow-map lookup); the OpenCL lighting pass runs without shadowed lights so far.
- * pow() is correctly rounded in neither language's standard, so the two backends' colours agree
- * to rounding, not bit for bit.
+ * Also the shadow-map lookup (biased PCF, bz_shadow_visibility).
+ *
+ * Common subset of C++17 and OpenCL C (OpenCL: needs fp64). pow() is correctly rounded in
+ * neither language's standard, so the two backends' colours agree to rounding, not bit for bit.
  */
 #ifndef BZ_SHADING_H
 #define BZ_SHADING_H
@@ -13,11 +13,15 @@
 #ifdef __OPENCL_VERSION__
 #define BZ_SFN static inline
 #define BZ_LROUND(x) ((long)round(x)) /* half away from zero, as lround */
+#define BZ_GLOBAL __global
 #else
 #include <math.h>
 #define BZ_SFN inline
 #define BZ_LROUND(x) lround(x)
+#define BZ_GLOBAL
 #endif
+
+#include "raster_setup.h" /* bz_mat4_apply */
 
 /* Unit direction from the view-space point P to the eye (0 where P is the eye). */
 BZ_SFN void bz_view_dir(const float* P, double* Vd) {
@@ -51,6 +55,55 @@ BZ_SFN void bz_add_light(const float* N, const float* A, const double* Ld, const
     const double nh = hl > 0 ? (N[0] * H[0] + N[1] * H[1] + N[2] * H[2]) / hl : 0;
     const double spec = (ks > 0 && nh > 0) ? ks * pow(nh, shininess) : 0.0;
     for (int j = 0; j < 3; ++j) c[j] += vis * color[j] * (A[j] * nl + spec);
+}
+
+/* A shadow map's lookup parameters (render_job.hpp's ShadowSpec). */
+typedef struct {
+    double view_to_clip[16];
+    int size;
+    int perspective; /* 1: a point light's frustum (clip z = near / distance), 0: orthographic */
+    double near, tan_half, texel_world, z_per_world;
+} bz_shadow_spec;
+
+/* Fraction of the pcf x pcf texels around view-space point p that see it lit (1: fully lit);
+ * cos_nl (normal . light) sets the slope-scaled bias. map: size x size depths, -inf empty. */
+BZ_SFN float bz_shadow_visibility(const bz_shadow_spec* spec, BZ_GLOBAL const float* map, int pcf,
+                                  double bias_constant, double bias_slope, const float* p, double cos_nl) {
+    double q[4];
+    bz_mat4_apply(spec->view_to_clip, p[0], p[1], p[2], q);
+    const int S = spec->size;
+    if (spec->perspective && !(q[3] > 0)) return 1.0f; /* behind the light: outside its frustum */
+    const double iw = spec->perspective ? 1.0 / q[3] : 1.0;
+    const double u = (q[0] * iw * 0.5 + 0.5) * S, v = (0.5 - q[1] * iw * 0.5) * S;
+    const int ci = (int)floor(u), cj = (int)floor(v);
+    const int r = pcf / 2;
+    /* Slope-scaled bias: across r + 1 texels a surface at angle theta to the light changes
+     * depth by up to (r + 1) texels x tan(theta); the constant term covers rounding. */
+    const double ac = fabs(cos_nl);
+    const double c = ac < 0.05 ? 0.05 : (1.0 < ac ? 1.0 : ac);
+    const double tan_theta = sqrt(1.0 - c * c) / c;
+    const double texels = bias_constant + bias_slope * (r + 1) * tan_theta;
+    double z; /* the receiver's depth moved towards the light by the bias, in clip z */
+    if (spec->perspective) {
+        /* q[3] is the distance along the light's axis; stored depth is near / distance */
+        const double bias = texels * 2.0 * spec->tan_half * q[3] / S;
+        const double a = q[3] - bias, lo = 1e-30 * q[3];
+        z = spec->near / (a < lo ? lo : a);
+    } else {
+        z = q[2] + spec->z_per_world * spec->texel_world * texels;
+    }
+    int lit = 0, total = 0;
+    for (int dj = -r; dj <= r; ++dj)
+        for (int di = -r; di <= r; ++di) {
+            const int i = ci + di, j = cj + dj;
+            ++total;
+            if (i < 0 || j < 0 || i >= S || j >= S) {
+                ++lit; /* outside the map: nothing there casts */
+                continue;
+            }
+            if (map[(long)j * S + i] <= z) ++lit;
+        }
+    return (float)lit / (float)total;
 }
 
 /* Linear -> sRGB (0..1), 0 for NaN and negatives, clamped at 1. */

@@ -128,19 +128,39 @@ def compare_frames(cpu, got):
 
 @pytest.mark.parametrize("name", ["teapot", "tor", "tp_poly"])
 def test_render_matches_cpu(backend, name):
-    """render(backend="opencl") without shadow maps and SSAO: G-buffer, lighting and composite on
-    the device; the default lights (unshadowed here) and a point light with a coloured specular
-    material scene-wide."""
+    """render(backend="opencl") without SSAO: shadow maps, G-buffer, lighting and composite on
+    the device. The default lights (a shadowed key light), without shadows, and a shadowed point
+    light + an unshadowed directional light over a ground plane with a specular material."""
     scene = bezcore.load(DATA / f"{name}.bv")
-    kw = dict(ssao=False, shadows=False, level=8)
-    compare_frames(bezcore.render(scene, 160, 120, **kw), bezcore.render(scene, 160, 120, backend=backend, **kw))
+    for kw in (dict(ssao=False, level=8), dict(ssao=False, shadows=False, level=8)):
+        cpu = bezcore.render(scene, 160, 120, **kw)
+        got = bezcore.render(scene, 160, 120, backend=backend, **kw)
+        compare_frames(cpu, got)
     lo, hi = scene.bounds()
     c, r = bounding_sphere(np.asarray(lo, float), np.asarray(hi, float))
-    lights = [bezcore.PointLight(c + np.array([2.0, -1.5, 2.5]) * r, color=(1.0, 0.9, 0.8), shadows=False),
+    lights = [bezcore.PointLight(c + np.array([2.0, -1.5, 2.5]) * r, color=(1.0, 0.9, 0.8)),
               bezcore.DirectionalLight((0.3, 0.5, -1.0), intensity=0.4, shadows=False)]
     kw = dict(ssao=False, lights=lights, albedo=(0.2, 0.5, 0.8), specular=0.6, shininess=12.0, ground=True,
-              background=(20, 30, 40), level=8)
-    compare_frames(bezcore.render(scene, 131, 97, **kw), bezcore.render(scene, 131, 97, backend="opencl", **kw))
+              background=(20, 30, 40), level=8, shadow_size=300, pcf=5)
+    cpu = bezcore.render(scene, 131, 97, **kw)
+    got = bezcore.render(scene, 131, 97, backend="opencl", **kw)
+    compare_frames(cpu, got)
+    assert got.stats["ms"]["shadow"] > 0
+    assert float(np.abs(got.shadow - cpu.shadow).max()) <= 1e-6 and cpu.shadow.min() < 1  # some shadow
+    if backend.fp64:  # the shared math: the same bits
+        np.testing.assert_array_equal(got.shadow_map, cpu.shadow_map)
+        np.testing.assert_array_equal(got.shadow, cpu.shadow)
+
+
+def test_light_straight_down_shadow_matches_cpu(backend):
+    """The teapot over a ground plane under a directional light straight down: the shadow it
+    casts on the ground (visibility buffer) agrees with the CPU's."""
+    scene = bezcore.load(DATA / "teapot.bv")
+    kw = dict(ssao=False, level=6, ground=True, lights=[bezcore.DirectionalLight((0, 0, -1))], shadow_size=512)
+    cpu = bezcore.render(scene, 120, 90, **kw)
+    got = bezcore.render(scene, 120, 90, backend=backend, **kw)
+    compare_frames(cpu, got)
+    assert float(np.abs(got.shadow - cpu.shadow).max()) <= 1e-6
 
 
 def test_render_views_and_anaglyph_on_opencl(backend):
@@ -155,14 +175,12 @@ def test_render_views_and_anaglyph_on_opencl(backend):
 
 
 def test_render_on_opencl_names_the_missing_passes():
+    """SSAO has no kernels: render(backend="opencl") with ssao=True (the default) raises before
+    any work, naming the passes, instead of returning a frame without ambient occlusion."""
     mesh = scene_mesh("teapot")
-    with pytest.raises(bezcore.BezcoreError, match="no shadow, ssao, blur pass"):
-        bezcore.render(mesh, 32, 24, backend="opencl")
     with pytest.raises(bezcore.BezcoreError, match="no ssao, blur pass.*ssao=False"):
+        bezcore.render(mesh, 32, 24, backend="opencl")
+    with pytest.raises(bezcore.BezcoreError, match="no ssao, blur pass"):
         bezcore.render(mesh, 32, 24, shadows=False, backend=ocl.default_opencl())
-    with pytest.raises(bezcore.BezcoreError, match="no shadow pass.*shadows=False"):
-        bezcore.render(mesh, 32, 24, ssao=False, backend="opencl")
-    # unshadowed lights need no shadow pass
-    lights = [bezcore.DirectionalLight((0, 0, -1), shadows=False)]
-    frame = bezcore.render(mesh, 32, 24, ssao=False, lights=lights, backend="opencl")
+    frame = bezcore.render(mesh, 32, 24, ssao=False, backend="opencl")
     assert frame.rgb.shape == (24, 32, 3)

@@ -25,7 +25,7 @@ from ..errors import BackendError, BezcoreError
 GBUFFER_FILE = "gbuffer.cl"
 SHADING_FILE = "shading.cl"
 #: The passes of the CPU frame that have no OpenCL kernels yet.
-MISSING_PASSES = ("shadow", "ssao", "blur")
+MISSING_PASSES = ("ssao", "blur")
 _GROUP = 64
 _TILE = (16, 4)
 
@@ -79,49 +79,65 @@ _GBUFFER_OUT = (("depth", np.float32, ()), ("position", np.float32, (3,)), ("nor
                 ("material", np.int32, ()))
 
 
-def _run_gbuffer(be, verts, norms, tris, tri_material, pids, materials, uv, W, H, view, proj, two_sided, events):
-    """Queues the G-buffer pass; returns its device buffers (names of _GBUFFER_OUT), the
-    materials' buffer and the number of screen triangles. Call under be._state.lock."""
+def _upload(be, a, events):
     cl = be._cl
-    k = be._kernels({"GBUFFER": 1}, GBUFFER_FILE)
+    buf = cl.Buffer(be.context, cl.mem_flags.READ_ONLY, max(a.nbytes, 1))
+    if a.nbytes:
+        events["transfer"].append(cl.enqueue_copy(be.queue, buf, np.ascontiguousarray(a), is_blocking=False))
+    return buf
+
+
+def _setup(be, k, b_verts, b_tris, T, matrix, W, H, cull, events, key):
+    """Queues the triangle setup under the clip matrix (setup_count, the prefix sum of the
+    counts on the host, setup_write); returns the screen triangles' buffer and count."""
+    cl = be._cl
     ctx, queue = be.context, be.queue
     mf = cl.mem_flags
-    mvp = np.ascontiguousarray(_matmul_like_cpu(proj, view))
-    view = np.ascontiguousarray(view, np.float64)
-
-    def upload(a):
-        buf = cl.Buffer(ctx, mf.READ_ONLY, max(a.nbytes, 1))
-        if a.nbytes:
-            events["transfer"].append(cl.enqueue_copy(queue, buf, a, is_blocking=False))
-        return buf
-
     size = np.zeros(1, np.int32)
     size_buf = cl.Buffer(ctx, mf.WRITE_ONLY, 4)
     k["sizeof_tri"](queue, (1,), None, size_buf)
     cl.enqueue_copy(queue, size, size_buf, is_blocking=True)
-    T = len(tris)
-    b_verts, b_norms, b_tris, b_uv = upload(verts), upload(norms), upload(tris), upload(uv)
-    b_mat, b_pid, b_mats = upload(tri_material), upload(pids), upload(materials)
-    b_mvp, b_view = upload(mvp), upload(view)
+    b_mvp = _upload(be, np.ascontiguousarray(matrix, np.float64), events)
     counts = np.zeros(max(T, 1), np.int32)
     b_counts = cl.Buffer(ctx, mf.READ_WRITE, counts.nbytes)
     tgroups = -(-max(T, 1) // _GROUP) * _GROUP
-    cull = np.int32(0 if two_sided else 1)
+    cull = np.int32(cull)
     if T:
-        events["gbuffer.setup"].append(k["setup_count"](queue, (tgroups,), (_GROUP,), b_verts, b_tris, np.int32(T),
-                                                        b_mvp, np.int32(W), np.int32(H), cull, b_counts))
+        events[key].append(k["setup_count"](queue, (tgroups,), (_GROUP,), b_verts, b_tris, np.int32(T), b_mvp,
+                                            np.int32(W), np.int32(H), cull, b_counts))
         events["transfer"].append(cl.enqueue_copy(queue, counts, b_counts, is_blocking=True))
     offsets = np.zeros(max(T, 1), np.int32)
     if T > 1:
         np.cumsum(counts[:T - 1], out=offsets[1:T])
     nscreen = int(counts[:T].sum()) if T else 0
-    b_off = upload(offsets)
+    b_off = _upload(be, offsets, events)
     b_screen = cl.Buffer(ctx, mf.READ_WRITE, max(nscreen, 1) * int(size[0]))
+    if nscreen:
+        events[key].append(k["setup_write"](queue, (tgroups,), (_GROUP,), b_verts, b_tris, np.int32(T), b_mvp,
+                                            np.int32(W), np.int32(H), cull, b_off, b_screen))
+    return b_screen, nscreen
+
+
+def _mesh_buffers(be, verts, norms, tris, tri_material, pids, materials, uv, events):
+    return {name: _upload(be, a, events) for name, a in (
+        ("verts", verts), ("norms", norms), ("tris", tris), ("tri_material", tri_material), ("pids", pids),
+        ("materials", materials), ("uv", uv))}
+
+
+def _run_gbuffer(be, mb, T, W, H, view, proj, two_sided, events):
+    """Queues the G-buffer pass on the mesh buffers mb (_mesh_buffers); returns its device
+    buffers (names of _GBUFFER_OUT) and the number of screen triangles. Call under
+    be._state.lock."""
+    cl = be._cl
+    k = be._kernels({"GBUFFER": 1}, GBUFFER_FILE)
+    ctx, queue = be.context, be.queue
+    mf = cl.mem_flags
+    b_view = _upload(be, np.ascontiguousarray(view, np.float64), events)
+    b_screen, nscreen = _setup(be, k, mb["verts"], mb["tris"], T, _matmul_like_cpu(proj, view), W, H,
+                               0 if two_sided else 1, events, "gbuffer.setup")
     b_keys = cl.Buffer(ctx, mf.READ_WRITE, W * H * 8)
     events["gbuffer.raster"].append(cl.enqueue_fill_buffer(queue, b_keys, np.uint64(0), 0, W * H * 8))
     if nscreen:
-        events["gbuffer.setup"].append(k["setup_write"](queue, (tgroups,), (_GROUP,), b_verts, b_tris, np.int32(T),
-                                                        b_mvp, np.int32(W), np.int32(H), cull, b_off, b_screen))
         sgroups = -(-nscreen // _GROUP) * _GROUP
         events["gbuffer.raster"].append(k["raster"](queue, (sgroups,), (_GROUP,), b_screen, np.int32(nscreen),
                                                     np.int32(W), b_keys))
@@ -129,9 +145,26 @@ def _run_gbuffer(be, verts, norms, tris, tri_material, pids, materials, uv, W, H
             for name, dt, shape in _GBUFFER_OUT}
     gx, gy = -(-W // _TILE[0]) * _TILE[0], -(-H // _TILE[1]) * _TILE[1]
     events["gbuffer.resolve"].append(k["resolve"](
-        queue, (gx, gy), _TILE, b_keys, b_screen, b_verts, b_norms, b_tris, b_uv, b_mat, b_pid, b_mats, b_view,
-        np.int32(W), np.int32(H), *[bufs[name] for name, _, _ in _GBUFFER_OUT]))
-    return bufs, b_mats, nscreen
+        queue, (gx, gy), _TILE, b_keys, b_screen, mb["verts"], mb["norms"], mb["tris"], mb["uv"], mb["tri_material"],
+        mb["pids"], mb["materials"], b_view, np.int32(W), np.int32(H), *[bufs[name] for name, _, _ in _GBUFFER_OUT]))
+    return bufs, nscreen
+
+
+def _run_shadow_map(be, mb, T, spec, events):
+    """Queues one shadow map (depth only, both faces, cleared to -inf); returns its buffer."""
+    cl = be._cl
+    k = be._kernels({"GBUFFER": 1}, GBUFFER_FILE)
+    S = int(spec["size"])
+    b_screen, nscreen = _setup(be, k, mb["verts"], mb["tris"], T, np.asarray(spec["world_to_clip"], np.float64), S, S,
+                               0, events, "shadow")
+    b_map = cl.Buffer(be.context, cl.mem_flags.READ_WRITE, S * S * 4)
+    events["shadow"].append(cl.enqueue_fill_buffer(be.queue, b_map, np.uint32(0x007FFFFF), 0, S * S * 4))  # -inf
+    if nscreen:
+        events["shadow"].append(k["raster_depth"](be.queue, (-(-nscreen // _GROUP) * _GROUP,), (_GROUP,), b_screen,
+                                                  np.int32(nscreen), np.int32(S), b_map))
+    events["shadow"].append(k["decode_depth"](be.queue, (-(-S * S // _GROUP) * _GROUP,), (_GROUP,), b_map,
+                                              np.int32(S * S)))
+    return b_map
 
 
 def _download(be, bufs, names_shapes, W, H, events):
@@ -198,8 +231,8 @@ def gbuffer(mesh, camera, width, height, *, materials=None, tri_material=None, t
     cl = be._cl
     with be._state.lock:
         try:
-            bufs, _, nscreen = _run_gbuffer(be, verts, norms, tris, tri_material, pids, materials, uv, W, H, view,
-                                            proj, two_sided, events)
+            mb = _mesh_buffers(be, verts, norms, tris, tri_material, pids, materials, uv, events)
+            bufs, nscreen = _run_gbuffer(be, mb, len(tris), W, H, view, proj, two_sided, events)
             out = _download(be, bufs, _GBUFFER_OUT, W, H, events)
             be.queue.finish()
         except cl.Error as e:
@@ -226,43 +259,33 @@ def _srgb_steps(be):
 
 def _missing_error(missing):
     return BezcoreError(
-        f"render(backend='opencl') has no {', '.join(missing)} pass yet (the OpenCL pipeline runs the G-buffer, "
-        "lighting and composite passes): pass " + " and ".join(
-            [s for s, m in (("shadows=False", "shadow"), ("ssao=False", "ssao")) if m in missing])
-        + ", or use backend='cpu'")
+        f"render(backend='opencl') has no {', '.join(missing)} pass yet (the OpenCL pipeline runs the shadow, "
+        "G-buffer, lighting and composite passes): pass ssao=False, or use backend='cpu'")
 
 
-def check_request(ssao, shadows, lights):
-    """Raises BezcoreError naming the missing passes a render(backend="opencl") call would need:
-    "shadow" when shadows=True with a shadowed light (the default lights have one), "ssao" and
-    "blur" when ssao=True."""
-    missing = []
-    if shadows and (lights is None or any(getattr(L, "shadows", False) for L in lights)):
-        missing.append("shadow")
+def check_request(ssao):
+    """Raises BezcoreError naming the missing passes ("ssao", "blur") a render(backend="opencl")
+    call would need: those of ssao=True."""
     if ssao:
-        missing += ["ssao", "blur"]
-    if missing:
-        raise _missing_error(missing)
+        raise _missing_error(list(MISSING_PASSES))
 
 
 def render_frame(vertices, normals, triangles, tri_material, patch_ids, materials, width, height, view, proj, lights,
                  shadows, opts, uv, backend=None):
     """``bezcore._core.render_frame`` on OpenCL, same arguments and result (rendering.py's
-    per-eye call): G-buffer, lighting and composite on the device, each pass timed from
-    profiling events. Shadow maps (``shadows`` non-empty) and SSAO (``opts["ssao"]``) have no
-    kernels yet: asking for them raises :class:`bezcore.BezcoreError` naming the missing passes."""
-    missing = []
-    if len(shadows) or any(int(L["shadow"]) >= 0 for L in lights):
-        missing.append("shadow")
+    per-eye call): shadow maps, G-buffer, lighting (with the PCF shadow lookup) and composite on
+    the device, each pass timed from profiling events. SSAO (``opts["ssao"]``) has no kernels
+    yet: asking for it raises :class:`bezcore.BezcoreError` naming the missing passes."""
     if opts["ssao"]:
-        missing += ["ssao", "blur"]
-    if missing:
-        raise _missing_error(missing)
+        raise _missing_error(list(MISSING_PASSES))
     be = _backend(backend)
     _check_device(be)
     cl = be._cl
     W, H = int(width), int(height)
     _check_size(W, H)
+    pcf = int(opts["pcf"])
+    if pcf not in (1, 3, 5, 7):
+        raise ValueError("pcf must be 1, 3, 5 or 7")
     verts = np.ascontiguousarray(vertices, np.float32)
     norms = np.ascontiguousarray(normals, np.float32)
     tris = np.ascontiguousarray(triangles, np.int32).reshape(-1, 3)
@@ -271,43 +294,70 @@ def render_frame(vertices, normals, triangles, tri_material, patch_ids, material
     materials = np.ascontiguousarray(materials, np.float32)
     uv = np.zeros((len(verts), 2), np.float32) if uv is None else np.ascontiguousarray(uv, np.float32)
     _check_mesh(verts, tris, tri_material, materials)
-    light_rows = np.array([[float(L["type"]), *L["vec"], *L["color"]] for L in lights], np.float64).reshape(-1, 7)
+    for L in lights:
+        if not (-1 <= int(L["shadow"]) < len(shadows)):
+            raise ValueError("light names a missing shadow map")
+    for spec in shadows:
+        if not (1 <= int(spec["size"]) <= 16384):
+            raise ValueError("shadow map size must be between 1 and 16384")
+    light_rows = np.array([[float(L["type"]), *L["vec"], *L["color"], float(L["shadow"])] for L in lights],
+                          np.float64).reshape(-1, 8)
+    first_shadowed = next((i for i, L in enumerate(lights) if int(L["shadow"]) >= 0), -1)
+    spec_rows = np.array([[*np.asarray(sp["view_to_clip"], np.float64).reshape(16), float(sp["size"]),
+                           float(bool(sp["perspective"])), float(sp["near"]), float(sp["tan_half"]),
+                           float(sp["texel_world"]), float(sp["z_per_world"])] for sp in shadows],
+                         np.float64).reshape(-1, 22)
+    sizes = [int(sp["size"]) ** 2 for sp in shadows]
+    map_offsets = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
     amb = [float(x) for x in opts["ambient"]]
     bg = [float(x) for x in opts["background"]]
     n = W * H
-    events = {"gbuffer.setup": [], "gbuffer.raster": [], "gbuffer.resolve": [], "lighting": [], "composite": [],
-              "transfer": []}
+    events = {"shadow": [], "gbuffer.setup": [], "gbuffer.raster": [], "gbuffer.resolve": [], "lighting": [],
+              "composite": [], "transfer": []}
     with be._state.lock:
         try:
-            bufs, b_mats, nscreen = _run_gbuffer(be, verts, norms, tris, tri_material, pids, materials, uv, W, H,
-                                                 view, proj, bool(opts["two_sided"]), events)
+            mf = cl.mem_flags
+            mb = _mesh_buffers(be, verts, norms, tris, tri_material, pids, materials, uv, events)
+            T = len(tris)
+            maps = [_run_shadow_map(be, mb, T, spec, events) for spec in shadows]
+            b_maps = cl.Buffer(be.context, mf.READ_WRITE, max(int(map_offsets[-1]) * 4, 4))
+            for b_map, off, size in zip(maps, map_offsets, sizes):  # one buffer for the lighting kernel
+                events["shadow"].append(cl.enqueue_copy(be.queue, b_maps, b_map, dst_offset=int(off) * 4,
+                                                        byte_count=size * 4))
+            bufs, nscreen = _run_gbuffer(be, mb, T, W, H, view, proj, bool(opts["two_sided"]), events)
             k = be._kernels({"SHADING": 1}, SHADING_FILE)
             steps = _srgb_steps(be)
-            mf = cl.mem_flags
-            b_lights = cl.Buffer(be.context, mf.READ_ONLY, max(light_rows.nbytes, 8))
-            if light_rows.nbytes:
-                events["transfer"].append(cl.enqueue_copy(be.queue, b_lights, light_rows, is_blocking=False))
+            b_lights = _upload(be, light_rows, events)
+            b_specs = _upload(be, spec_rows, events)
+            b_offsets = _upload(be, map_offsets, events)
             bufs["lit"] = cl.Buffer(be.context, mf.READ_WRITE, n * 12)
+            bufs["shadow"] = cl.Buffer(be.context, mf.READ_WRITE, n * 4)
             bufs["rgb"] = cl.Buffer(be.context, mf.READ_WRITE, n * 3)
             items = -(-n // _GROUP) * _GROUP
             events["lighting"].append(k["lighting"](
                 be.queue, (items,), (_GROUP,), bufs["position"], bufs["normal"], bufs["albedo"], bufs["material"],
-                b_mats, b_lights, np.int32(len(light_rows)), np.float64(amb[0]), np.float64(amb[1]),
-                np.float64(amb[2]), np.int32(n), bufs["lit"]))
+                mb["materials"], b_lights, np.int32(len(light_rows)), np.float64(amb[0]), np.float64(amb[1]),
+                np.float64(amb[2]), b_specs, b_maps, b_offsets, np.int32(pcf), np.float64(opts["bias_constant"]),
+                np.float64(opts["bias_slope"]), np.int32(first_shadowed), np.int32(n), bufs["lit"], bufs["shadow"]))
             events["composite"].append(k["composite"](
                 be.queue, (items,), (_GROUP,), bufs["lit"], bufs["material"], bufs["lit"], np.int32(0), steps,
                 np.float64(bg[0]), np.float64(bg[1]), np.float64(bg[2]), np.int32(n), bufs["rgb"]))
-            out = _download(be, bufs, _GBUFFER_OUT + (("lit", np.float32, (3,)), ("rgb", np.uint8, (3,))), W, H,
-                            events)
+            out = _download(be, bufs, _GBUFFER_OUT + (("lit", np.float32, (3,)), ("shadow", np.float32, ()),
+                                                      ("rgb", np.uint8, (3,))), W, H, events)
+            out["shadow_maps"] = []
+            for spec, off, size in zip(shadows, map_offsets, sizes):
+                S = int(spec["size"])
+                m = np.empty((S, S), np.float32)
+                events["transfer"].append(cl.enqueue_copy(be.queue, m, b_maps, src_offset=int(off) * 4,
+                                                          is_blocking=False))
+                out["shadow_maps"].append(m)
             be.queue.finish()
         except cl.Error as e:
             raise BackendError(f"the OpenCL render passes on {be.device.name} failed: {e}") from e
     ms = _profile_ms(events)
     out["ao"] = None
-    out["shadow"] = np.ones((H, W), np.float32)  # no shadowed light: everything visible, as on the CPU
-    out["shadow_maps"] = []
-    # the CPU's pass names, in its order; "shadow": no shadow maps were asked for
-    out["timings"] = [("shadow", 0.0),
+    # the CPU's pass names, in its order, then the transfers
+    out["timings"] = [("shadow", ms["shadow"]),
                       ("gbuffer", ms["gbuffer.setup"] + ms["gbuffer.raster"] + ms["gbuffer.resolve"]),
                       ("lighting", ms["lighting"]), ("composite", ms["composite"]), ("opencl_transfer", ms["transfer"])]
     out["raster_triangles"] = nscreen
