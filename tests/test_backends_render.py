@@ -3,8 +3,8 @@
 The issue's bounds: identical coverage masks, depth within 1e-6, colour within 2/255 on 99.9% of
 the pixels, PSNR >= 45 dB. The G-buffer passes take their math from kernels/raster.h and
 kernels/raster_setup.h (shared with the C++ core), so on a device with fp64 (PoCL) its buffers
-are expected to be the CPU's bit for bit, which is tested too. Shadow maps and SSAO have no
-OpenCL kernels yet: asking for them raises. Skipped, never failed, where no OpenCL device is
+are expected to be the CPU's bit for bit, which is tested too (the shading passes' pow, cos
+and sin happen to round as glibc's on PoCL). Skipped, never failed, where no OpenCL device is
 present.
 """
 from pathlib import Path
@@ -129,7 +129,7 @@ def compare_frames(cpu, got):
 @pytest.mark.parametrize("name", ["teapot", "tor", "tp_poly"])
 def test_render_matches_cpu(backend, name):
     """render(backend="opencl") without SSAO: shadow maps, G-buffer, lighting and composite on
-    the device. The default lights (a shadowed key light), without shadows, and a shadowed point
+    the device (SSAO: test_default_render_with_ssao_matches_cpu). The default lights (a shadowed key light), without shadows, and a shadowed point
     light + an unshadowed directional light over a ground plane with a specular material."""
     scene = bezcore.load(DATA / f"{name}.bv")
     for kw in (dict(ssao=False, level=8), dict(ssao=False, shadows=False, level=8)):
@@ -174,13 +174,18 @@ def test_render_views_and_anaglyph_on_opencl(backend):
         assert psnr(cpu.rgb, got.rgb) >= 45.0, kw
 
 
-def test_render_on_opencl_names_the_missing_passes():
-    """SSAO has no kernels: render(backend="opencl") with ssao=True (the default) raises before
-    any work, naming the passes, instead of returning a frame without ambient occlusion."""
-    mesh = scene_mesh("teapot")
-    with pytest.raises(bezcore.BezcoreError, match="no ssao, blur pass.*ssao=False"):
-        bezcore.render(mesh, 32, 24, backend="opencl")
-    with pytest.raises(bezcore.BezcoreError, match="no ssao, blur pass"):
-        bezcore.render(mesh, 32, 24, shadows=False, backend=ocl.default_opencl())
-    frame = bezcore.render(mesh, 32, 24, ssao=False, backend="opencl")
-    assert frame.rgb.shape == (24, 32, 3)
+def test_default_render_with_ssao_matches_cpu(backend):
+    """The whole default frame (shadowed key light, SSAO at half resolution, blur) and SSAO at
+    full resolution with another blur radius, over a ground plane."""
+    scene = bezcore.load(DATA / "teapot.bv")
+    for kw in (dict(level=8), dict(level=8, ground=True, ssao_half=False, blur_radius=2, ssao_samples=8)):
+        cpu = bezcore.render(scene, 160, 120, **kw)
+        got = bezcore.render(scene, 160, 120, backend=backend, **kw)
+        compare_frames(cpu, got)
+        mask = cpu.patch_id != -1
+        assert float(np.abs(got.ao - cpu.ao)[mask].max()) <= 1 / 16  # one sample of 16 at most
+        assert cpu.ao[mask].min() < 0.95  # some occlusion to compare
+        assert got.stats["ms"]["ssao"] > 0 and "blur" in got.stats["ms"]
+        if backend.fp64:
+            np.testing.assert_array_equal(got.ao, cpu.ao)
+            np.testing.assert_array_equal(got.rgb, cpu.rgb)

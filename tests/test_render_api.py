@@ -115,7 +115,7 @@ def test_bad_arguments(teapot):
     with pytest.raises(TypeError):
         bezcore.render("teapot.bv", 8, 8)
     with pytest.raises(bezcore.BezcoreError):
-        bezcore.render(teapot, 8, 8, backend="opencl")
+        bezcore.render(teapot, 8, 8, backend="vulkan")  # backend="opencl": tests/test_backends_render.py
     with pytest.raises(ValueError):
         bezcore.render(teapot, 8, 8, shadow_size=0)
 

@@ -340,9 +340,8 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
     if backend == "opencl" or getattr(backend, "name", None) == "opencl":
         from functools import partial
 
-        from .backends import opencl_render  # shadow, G-buffer, lighting, composite; no SSAO yet
+        from .backends import opencl_render
 
-        opencl_render.check_request(ssao)  # names the passes it lacks, before any work
         frame_fn = partial(opencl_render.render_frame, backend=None if backend == "opencl" else backend)
     elif backend not in ("cpu", "auto"):
         raise BezcoreError(f"render backend {backend!r} is not available; use backend='cpu'")

@@ -1,31 +1,35 @@
-"""The OpenCL render passes (``kernels/gbuffer.cl``): so far the G-buffer pass only.
+"""The render passes on OpenCL: ``render(..., backend="opencl")`` runs the whole frame on the device.
 
-:func:`gbuffer` runs the CPU's G-buffer pass on an OpenCL device: transform, near-plane and
-guard-band clipping, the fixed-point rasterization with the top-left rule, the depth test
-(nearer wins, ties to the earlier triangle), perspective-correct weights and the resolve to
-view-space position, normal, depth, albedo, patch id and (u, v). All its math comes from
-``kernels/raster.h`` and ``kernels/raster_setup.h``, which the C++ passes include too, so on a
-device with fp64 and 64-bit atomics (PoCL has both) every buffer is the CPU's, bit for bit
-(``tests/test_backends_render.py``).
+:func:`render_frame` is the twin of ``bezcore._core.render_frame`` (same arguments, same result;
+``rendering.render`` calls one or the other per eye): shadow maps (depth only, from the light),
+the G-buffer (transform, near-plane and guard-band clipping, the fixed-point rasterization with
+the top-left rule, the depth test -- nearer wins, ties to the earlier triangle -- and the
+resolve with perspective-correct weights), lighting (Blinn-Phong, PCF shadow lookup), SSAO
+(half resolution filled in depth-aware), the separable blur and the sRGB composite. Kernels:
+``kernels/gbuffer.cl``, ``shading.cl``, ``ssao.cl``; their math comes from ``kernels/raster.h``,
+``raster_setup.h``, ``shading.h`` and ``ssao.h``, which the C++ passes include too. On PoCL every
+buffer is the CPU's bit for bit (``tests/test_backends_render.py``); on other devices the
+transcendental functions (pow, cos, sin) may round differently, which moves colours and AO by
+rounding. Each pass is timed from OpenCL profiling events, under the CPU's pass names in
+``Frame.stats["ms"]``, plus ``opencl_transfer`` (uploads and downloads).
 
-Missing: the shadow, lighting, SSAO, blur and composite passes. ``render(..., backend="opencl")``
-therefore raises :class:`bezcore.BezcoreError` naming them (:data:`MISSING_PASSES`) rather than
-returning a frame that is partly CPU work.
+:func:`gbuffer` runs the G-buffer pass alone and returns its buffers.
 
->>> from bezcore.backends import opencl_render
->>> g = opencl_render.gbuffer(mesh, camera, 640, 480)  # doctest: +SKIP
->>> g["depth"].shape, g["stats"]["ms"]  # doctest: +SKIP
+Needs a device with fp64 and 64-bit atomics (PoCL has both); otherwise BackendError.
+
+>>> import bezcore
+>>> frame = bezcore.render(bezcore.load(bezcore.examples.path("teapot")), 640, 480, backend="opencl")  # doctest: +SKIP
+>>> frame.stats["ms"]  # doctest: +SKIP
 """
 from __future__ import annotations
 
 import numpy as np
 
-from ..errors import BackendError, BezcoreError
+from ..errors import BackendError
 
 GBUFFER_FILE = "gbuffer.cl"
 SHADING_FILE = "shading.cl"
-#: The passes of the CPU frame that have no OpenCL kernels yet.
-MISSING_PASSES = ("ssao", "blur")
+SSAO_FILE = "ssao.cl"
 _GROUP = 64
 _TILE = (16, 4)
 
@@ -58,7 +62,7 @@ def _check_device(be):
     ext = be.device.extensions
     missing = [e for e in ("cl_khr_fp64", "cl_khr_int64_extended_atomics") if e not in ext]
     if missing:
-        raise BackendError(f"the OpenCL G-buffer pass needs {' and '.join(missing)}, which {be.device.name} lacks: "
+        raise BackendError(f"the OpenCL render passes need {' and '.join(missing)}, which {be.device.name} lacks: "
                            "use backend='cpu'")
 
 
@@ -257,27 +261,43 @@ def _srgb_steps(be):
     return buf
 
 
-def _missing_error(missing):
-    return BezcoreError(
-        f"render(backend='opencl') has no {', '.join(missing)} pass yet (the OpenCL pipeline runs the shadow, "
-        "G-buffer, lighting and composite passes): pass ssao=False, or use backend='cpu'")
-
-
-def check_request(ssao):
-    """Raises BezcoreError naming the missing passes ("ssao", "blur") a render(backend="opencl")
-    call would need: those of ssao=True."""
-    if ssao:
-        raise _missing_error(list(MISSING_PASSES))
+def _run_ssao(be, bufs, W, H, proj, opts, events):
+    """Queues SSAO (sample, half-resolution fill) and the separable blur; returns the AO buffer."""
+    cl = be._cl
+    k = be._kernels({"SSAO": 1}, SSAO_FILE)
+    K = max(1, int(opts["ssao_samples"]))
+    R = float(opts["ssao_radius"])
+    bias = float(opts["ssao_bias"]) if float(opts["ssao_bias"]) > 0 else 0.025 * R
+    half = bool(opts["ssao_half"])
+    mf = cl.mem_flags
+    kern = cl.Buffer(be.context, mf.READ_WRITE, 16 * K * 3 * 8)
+    events["ssao"].append(k["ssao_offsets"](be.queue, (-(-16 * K // _GROUP) * _GROUP,), (_GROUP,), kern, np.int32(K),
+                                            np.float64(R)))
+    b_proj = _upload(be, np.ascontiguousarray(proj, np.float64), events)
+    ao = cl.Buffer(be.context, mf.READ_WRITE, W * H * 4)
+    tmp = cl.Buffer(be.context, mf.READ_WRITE, W * H * 4)
+    gx, gy = -(-W // _TILE[0]) * _TILE[0], -(-H // _TILE[1]) * _TILE[1]
+    common = (bufs["position"], bufs["normal"], bufs["material"], kern, b_proj, np.int32(W), np.int32(H), np.int32(K),
+              np.float64(R), np.float64(bias))
+    events["ssao"].append(k["ssao_sample"](be.queue, (gx, gy), _TILE, *common, np.int32(2 if half else 1), ao))
+    if half:
+        events["ssao"].append(k["ssao_fill"](be.queue, (gx, gy), _TILE, *common, bufs["depth"], np.float64(0.5 * R),
+                                             ao))
+    r = int(opts["blur_radius"])
+    if r > 0:
+        dmax = np.float32(0.5 * float(opts["ssao_radius"]))
+        for src, dst, p in ((ao, tmp, 0), (tmp, ao, 1)):
+            events["blur"].append(k["blur"](be.queue, (gx, gy), _TILE, src, bufs["depth"], np.int32(W), np.int32(H),
+                                            np.int32(r), dmax, np.int32(p), dst))
+    return ao
 
 
 def render_frame(vertices, normals, triangles, tri_material, patch_ids, materials, width, height, view, proj, lights,
                  shadows, opts, uv, backend=None):
     """``bezcore._core.render_frame`` on OpenCL, same arguments and result (rendering.py's
-    per-eye call): shadow maps, G-buffer, lighting (with the PCF shadow lookup) and composite on
-    the device, each pass timed from profiling events. SSAO (``opts["ssao"]``) has no kernels
-    yet: asking for it raises :class:`bezcore.BezcoreError` naming the missing passes."""
-    if opts["ssao"]:
-        raise _missing_error(list(MISSING_PASSES))
+    per-eye call): shadow maps, G-buffer, lighting (with the PCF shadow lookup), SSAO, blur and
+    composite on the device, each pass timed from profiling events (``timings``: the CPU's pass
+    names, then ``opencl_transfer``, the uploads and downloads)."""
     be = _backend(backend)
     _check_device(be)
     cl = be._cl
@@ -313,7 +333,8 @@ def render_frame(vertices, normals, triangles, tri_material, patch_ids, material
     bg = [float(x) for x in opts["background"]]
     n = W * H
     events = {"shadow": [], "gbuffer.setup": [], "gbuffer.raster": [], "gbuffer.resolve": [], "lighting": [],
-              "composite": [], "transfer": []}
+              "ssao": [], "blur": [], "composite": [], "transfer": []}
+    ssao = bool(opts["ssao"])
     with be._state.lock:
         try:
             mf = cl.mem_flags
@@ -339,11 +360,16 @@ def render_frame(vertices, normals, triangles, tri_material, patch_ids, material
                 mb["materials"], b_lights, np.int32(len(light_rows)), np.float64(amb[0]), np.float64(amb[1]),
                 np.float64(amb[2]), b_specs, b_maps, b_offsets, np.int32(pcf), np.float64(opts["bias_constant"]),
                 np.float64(opts["bias_slope"]), np.int32(first_shadowed), np.int32(n), bufs["lit"], bufs["shadow"]))
+            if ssao:
+                bufs["ao"] = _run_ssao(be, bufs, W, H, proj, opts, events)
             events["composite"].append(k["composite"](
-                be.queue, (items,), (_GROUP,), bufs["lit"], bufs["material"], bufs["lit"], np.int32(0), steps,
-                np.float64(bg[0]), np.float64(bg[1]), np.float64(bg[2]), np.int32(n), bufs["rgb"]))
-            out = _download(be, bufs, _GBUFFER_OUT + (("lit", np.float32, (3,)), ("shadow", np.float32, ()),
-                                                      ("rgb", np.uint8, (3,))), W, H, events)
+                be.queue, (items,), (_GROUP,), bufs["lit"], bufs["material"], bufs["ao"] if ssao else bufs["lit"],
+                np.int32(ssao), steps, np.float64(bg[0]), np.float64(bg[1]), np.float64(bg[2]), np.int32(n),
+                bufs["rgb"]))
+            names = _GBUFFER_OUT + (("lit", np.float32, (3,)), ("shadow", np.float32, ()), ("rgb", np.uint8, (3,)))
+            if ssao:
+                names += (("ao", np.float32, ()),)
+            out = _download(be, bufs, names, W, H, events)
             out["shadow_maps"] = []
             for spec, off, size in zip(shadows, map_offsets, sizes):
                 S = int(spec["size"])
@@ -355,14 +381,18 @@ def render_frame(vertices, normals, triangles, tri_material, patch_ids, material
         except cl.Error as e:
             raise BackendError(f"the OpenCL render passes on {be.device.name} failed: {e}") from e
     ms = _profile_ms(events)
-    out["ao"] = None
+    if not ssao:
+        out["ao"] = None
     # the CPU's pass names, in its order, then the transfers
     out["timings"] = [("shadow", ms["shadow"]),
                       ("gbuffer", ms["gbuffer.setup"] + ms["gbuffer.raster"] + ms["gbuffer.resolve"]),
-                      ("lighting", ms["lighting"]), ("composite", ms["composite"]), ("opencl_transfer", ms["transfer"])]
+                      ("lighting", ms["lighting"])]
+    if ssao:
+        out["timings"] += [("ssao", ms["ssao"]), ("blur", ms["blur"])]
+    out["timings"] += [("composite", ms["composite"]), ("opencl_transfer", ms["transfer"])]
     out["raster_triangles"] = nscreen
     out["covered_pixels"] = int(np.count_nonzero(out["patch_id"] != -1))
     return out
 
 
-__all__ = ["gbuffer", "render_frame", "check_request", "MISSING_PASSES"]
+__all__ = ["gbuffer", "render_frame"]
