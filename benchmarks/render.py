@@ -3,7 +3,9 @@
 R1: the Utah teapot (level 16, 16,384 triangles + a ground plane) at 1920x1080 with every pass
 on (2048^2 shadow map with PCF 3x3, G-buffer, two lights, SSAO 16 samples at half resolution,
 depth-aware blur, composite): the best of --repeat runs, ms per pass, at 1 and 2 threads.
-The tessellation is made once and reused (its time is reported separately).
+The tessellation is made once and reused (its time is reported separately). Where an OpenCL
+device is present (--no-opencl skips it), also the same frame with backend="opencl": ms per
+pass from OpenCL profiling events, plus the transfers ("opencl_transfer").
 
 R2: a fixed mesh of about 1M triangles (the teapot at level 128) at 1920x1080: the G-buffer
 pass alone, and G-buffer + lighting (one unshadowed directional light, Blinn-Phong), against
@@ -145,10 +147,10 @@ def bezcore_r2(mesh, camera, w, h, threads, repeat):
             "covered_pixels": f.stats["covered_pixels"]}
 
 
-def best_frame(scene, mesh, w, h, threads, repeat):
+def best_frame(scene, mesh, w, h, threads, repeat, backend="cpu"):
     best = None
     for _ in range(repeat):
-        f = bezcore.render(scene, w, h, ground=True, threads=threads, mesh=mesh)
+        f = bezcore.render(scene, w, h, ground=True, threads=threads, mesh=mesh, backend=backend)
         if best is None or f.stats["total_ms"] < best.stats["total_ms"]:
             best = f
     return best
@@ -161,6 +163,7 @@ def main():
     ap.add_argument("--images", default=str(here / "results"))
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--size", default="1920x1080")
+    ap.add_argument("--no-opencl", action="store_true", help="skip the OpenCL row of R1")
     args = ap.parse_args()
     w, h = (int(v) for v in args.size.split("x"))
     scene = bezcore.load(bezcore.examples.path("teapot"))
@@ -175,6 +178,20 @@ def main():
                      "total_ms": f.stats["total_ms"]})
         print(f"{threads} thread(s): " + ", ".join(f"{k} {v:.1f}" for k, v in passes.items())
               + f"; passes {rows[-1]['passes_ms']:.1f} ms, call {f.stats['total_ms']:.1f} ms")
+    from bezcore.backends import opencl as ocl
+
+    if not args.no_opencl and ocl.opencl_devices():
+        be = ocl.default_opencl()
+        cpu = f
+        bezcore.render(scene, 64, 48, ground=True, mesh=mesh, backend=be)  # builds the programs
+        f = best_frame(scene, mesh, w, h, 0, args.repeat, backend=be)
+        passes = {k: v for k, v in f.stats["ms"].items() if k != "tessellate"}
+        rows.append({"threads": "opencl", "device": f"{be.device.name} ({be.device.platform.name})", "ms": passes,
+                     "passes_ms": sum(passes.values()), "total_ms": f.stats["total_ms"],
+                     "rgb_identical_to_cpu": bool(np.array_equal(f.rgb, cpu.rgb))})
+        print("opencl: " + ", ".join(f"{k} {v:.1f}" for k, v in passes.items())
+              + f"; passes {rows[-1]['passes_ms']:.1f} ms, call {f.stats['total_ms']:.1f} ms; "
+              f"rgb identical to the CPU's: {rows[-1]['rgb_identical_to_cpu']}")
     r2 = {"skipped": None}
     big = bezcore.tessellate(scene, level=128)
     cam = bezcore.Camera.frame(scene, aspect=w / h)
