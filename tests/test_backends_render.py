@@ -189,3 +189,25 @@ def test_default_render_with_ssao_matches_cpu(backend):
         if backend.fp64:
             np.testing.assert_array_equal(got.ao, cpu.ao)
             np.testing.assert_array_equal(got.rgb, cpu.rgb)
+
+
+def test_render_programs_are_built_once(backend):
+    mesh = scene_mesh("tp_poly")
+    bezcore.render(mesh, 40, 30, backend=backend)
+    programs = dict(backend._state.programs)
+    bezcore.render(mesh, 50, 20, backend=backend, ground=True)
+    assert backend._state.programs.keys() == programs.keys()
+    assert all(backend._state.programs[k] is programs[k] for k in programs)
+    assert {k[1] for k in programs} >= {"gbuffer.cl", "shading.cl", "ssao.cl"}
+
+
+def test_device_without_int64_atomics_is_refused(monkeypatch):
+    class Device:
+        name = "a device without them"
+        extensions = "cl_khr_fp64"
+
+    class Fake:
+        device = Device()
+
+    with pytest.raises(bezcore.BackendError, match="cl_khr_int64_extended_atomics"):
+        ocr._check_device(Fake())

@@ -329,7 +329,9 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
     ``bounding_box`` draw lines over the image, hidden where the surface is nearer
     (:mod:`bezcore.overlays`).
     ``anaglyph``: red-cyan stereo from two eyes. Quality settings (keywords): see
-    ``bezcore.rendering.QUALITY`` for names and defaults.
+    ``bezcore.rendering.QUALITY`` for names and defaults. ``backend``: "cpu" (the C++ passes)
+    or "opencl" / a ``bezcore.OpenCL``: the same passes on that device
+    (:mod:`bezcore.backends.opencl_render`).
     """
     t_start = time.perf_counter()
     unknown = set(quality) - set(QUALITY)
