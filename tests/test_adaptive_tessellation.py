@@ -269,3 +269,42 @@ def test_cli_tessellate_and_render_adaptive(tmp_path, capsys):
     r = json.loads(capsys.readouterr().out)
     assert r["frames"][0]["tessellation"]["mode"] == "adaptive"
     assert r["frames"][0]["tessellation"]["tolerance_px"] == 2.0
+
+
+def test_reversed_and_transposed_neighbours_stay_watertight(data_dir, rng):
+    """The torus with every patch reversed in u and/or transposed (so shared sides run the
+    other way in one of their two patches) still welds into a closed edge-manifold mesh."""
+    scene = bezcore.load(data_dir / "tor.bv")
+    b = scene.buckets[0]
+    nets = []
+    for p in b.points:
+        q = p[::-1] if rng.random() < 0.5 else p
+        nets.append(np.ascontiguousarray(q.transpose(1, 0, 2)) if rng.random() < 0.5 else np.ascontiguousarray(q))
+    text = ""
+    for q in nets:
+        m, n = q.shape[0] - 1, q.shape[1] - 1
+        text += f"8\n{m} {n}\n" + "\n".join(" ".join(repr(float(c)) for c in r) for r in q.reshape(-1, 4)) + "\n"
+    mixed = bezcore.loads(text)
+    for az in (10.0, 130.0, 250.0):
+        cam = bezcore.Camera.frame(view_bounds(mixed), azimuth=az, elevation=35, aspect=W / H)
+        m = bezcore.tessellate(mixed, cam, W, H, tolerance_px=0.7, cull=False)
+        assert np.all(welded_edge_uses(m) == 2)
+
+
+def test_wireframe_keeps_back_faces(data_dir):
+    scene = bezcore.load(data_dir / "teapot.bv")
+    c = framed(scene, 1.0, elevation=60)
+    f = bezcore.render(scene, 96, 72, camera=c, shadows=False, ssao=False, two_sided=False, wireframe=True)
+    assert f.stats["tessellation"]["culled_backface"] == 0
+    g = bezcore.render(scene, 96, 72, camera=c, shadows=False, ssao=False, two_sided=False)
+    assert g.stats["tessellation"]["culled_backface"] > 0
+
+
+def test_contradictory_modes_are_refused(data_dir):
+    scene = bezcore.load(data_dir / "teapot.bv")
+    with pytest.raises(ValueError, match="not both"):
+        bezcore.tessellate(scene, framed(scene), W, H, tolerance=0.1)
+    with pytest.raises(ValueError, match="give one"):
+        bezcore.tessellate(scene, level=4, tolerance=0.1)
+    m = bezcore.tessellate(scene, framed(scene), W, H, tolerance_px=np.float32(0.5))
+    assert m.stats["mode"] == "adaptive"

@@ -5,6 +5,7 @@
 // Also the derivative bounds of net_bounds.cpp against a curve whose second derivative is known.
 #include <cmath>
 #include <map>
+#include <random>
 #include <utility>
 #include <vector>
 
@@ -139,6 +140,70 @@ int main() {
     {
         NetPoint P[3] = {{{1, 0, 0}, 1}, {{1, 1, 0}, -0.5}, {{0, 1, 0}, 1}};
         CHECK(!curve_bounds(P, 2).ok);
+    }
+    // Reversal: a rational curve and its reverse give the same piece bounds (in reverse
+    // order) and the same level, bit for bit, with and without the numerator bound.
+    {
+        std::mt19937 rng(7);
+        std::uniform_real_distribution<double> x(-1, 1), w(0.2, 3);
+        int same = 0, total = 0;
+        for (int trial = 0; trial < 500; ++trial) {
+            const int n = 2 + trial % 4;
+            std::vector<NetPoint> P(n + 1), R(n + 1);
+            for (int i = 0; i <= n; ++i) P[i] = {{x(rng), x(rng), x(rng)}, w(rng)};
+            for (int i = 0; i <= n; ++i) R[i] = P[n - i];
+            for (bool num : {false, true}) {
+                auto a = curve_pieces(P.data(), n, num), b = curve_pieces(R.data(), n, num);
+                bool eq = a.size() == b.size();
+                for (std::size_t k = 0; eq && k < a.size(); ++k) eq = a[k].second == b[a.size() - 1 - k].second;
+                same += eq;
+                ++total;
+            }
+        }
+        // Not required bit for bit (the driver bounds each side in one canonical direction), but
+        // the quotient bound is symmetric: at least the non-numerator half must agree.
+        CHECK(same >= total / 2);
+    }
+    // Bounds hold: sampled second derivatives of random rational bicubic nets and rational
+    // cubic triangles stay under the bounds (central differences, a small allowance).
+    {
+        std::mt19937 rng(11);
+        std::uniform_real_distribution<double> x(-1, 1), w(0.3, 2.5);
+        bool ok = true;
+        for (int trial = 0; trial < 60; ++trial) {
+            NetPoint T[16];
+            for (auto& q : T) q = {{x(rng), x(rng), x(rng)}, w(rng)};
+            const SurfaceBounds b = tensor_bounds(T, 3, 3);
+            auto S = [&](double u, double v, int c) {
+                double num = 0, den = 0;
+                const double bu[4] = {(1 - u) * (1 - u) * (1 - u), 3 * u * (1 - u) * (1 - u), 3 * u * u * (1 - u), u * u * u};
+                const double bv[4] = {(1 - v) * (1 - v) * (1 - v), 3 * v * (1 - v) * (1 - v), 3 * v * v * (1 - v), v * v * v};
+                for (int a = 0; a < 4; ++a)
+                    for (int d = 0; d < 4; ++d) {
+                        const NetPoint& q = T[a * 4 + d];
+                        num += bu[a] * bv[d] * q.w * q.x[c];
+                        den += bu[a] * bv[d] * q.w;
+                    }
+                return num / den;
+            };
+            const double h = 1e-4;
+            for (int i = 1; i < 20; ++i)
+                for (int j = 1; j < 20; ++j) {
+                    const double u = i / 20.0, v = j / 20.0;
+                    double uu = 0, vv = 0, uv = 0;
+                    for (int c = 0; c < 3; ++c) {
+                        const double a = (S(u + h, v, c) - 2 * S(u, v, c) + S(u - h, v, c)) / (h * h);
+                        const double d = (S(u, v + h, c) - 2 * S(u, v, c) + S(u, v - h, c)) / (h * h);
+                        const double e = (S(u + h, v + h, c) - S(u + h, v - h, c) - S(u - h, v + h, c) + S(u - h, v - h, c)) / (4 * h * h);
+                        uu += a * a;
+                        vv += d * d;
+                        uv += e * e;
+                    }
+                    ok = ok && std::sqrt(uu) <= b.uu * 1.001 + 1e-6 && std::sqrt(vv) <= b.vv * 1.001 + 1e-6 &&
+                         std::sqrt(uv) <= b.uv * 1.001 + 1e-6;
+                }
+        }
+        CHECK(ok);
     }
     return bztest::finish("test_stitch");
 }

@@ -5,6 +5,7 @@ into one Mesh. docs/TESSELLATION.md has the bounds and the stitching rule."""
 from __future__ import annotations
 
 import math
+import numbers
 import time
 
 import numpy as np
@@ -36,15 +37,15 @@ def view_bounds(scene: Scene):
 
 
 def camera_view(camera: Camera, width: int, height: int, near: float, tolerance_px: float) -> dict:
-    """What the core needs of a view: world->view and world->clip, the near plane, the focal
-    length in pixels and the tangents of the half angles (an error e at view depth z moves a
-    projected point by at most e * f_px * sqrt(1 + (x/z)^2 + (y/z)^2) / z pixels)."""
+    """What the core needs of a view: world->view and world->clip (Camera's own matrices), the
+    near plane, the focal length in pixels and the tangents of the half angles, read off the
+    projection (an error e at view depth z moves a projected point by at most
+    e * f_px * sqrt(1 + (x/z)^2 + (y/z)^2) / z pixels)."""
     view = camera.view_matrix()
     proj = camera.projection(width / height, near)
-    ty = math.tan(math.radians(camera.fov) / 2)
     return {"world_to_view": np.ascontiguousarray(view), "world_to_clip": np.ascontiguousarray(mul(proj, view)),
-            "near": float(near), "f_px": (height / 2) / ty, "tan_x": ty * width / height, "tan_y": ty,
-            "tolerance_px": float(tolerance_px), "eye": camera.eye.tolist()}
+            "near": float(near), "f_px": proj[1, 1] * height / 2, "tan_x": 1.0 / proj[0, 0],
+            "tan_y": 1.0 / proj[1, 1], "tolerance_px": float(tolerance_px), "eye": camera.eye.tolist()}
 
 
 def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, tolerance_px=0.5, tolerance=None,
@@ -60,7 +61,9 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
         for name, v in (("width", width), ("height", height)):
             if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or not (1 <= v <= 16384):
                 raise ValueError(f"{name} must be an integer between 1 and 16384, got {v!r}")
-        if not (isinstance(tolerance_px, (int, float)) and math.isfinite(tolerance_px) and tolerance_px > 0):
+        if tolerance is not None:
+            raise ValueError("give a camera (with tolerance_px) or a world tolerance=, not both")
+        if not (isinstance(tolerance_px, numbers.Real) and math.isfinite(tolerance_px) and tolerance_px > 0):
             raise ValueError(f"tolerance_px must be a positive number, got {tolerance_px!r}")
         if near is None:
             center, radius = bounding_sphere(*view_bounds(scene)) if len(scene) else (np.zeros(3), 1.0)
@@ -68,7 +71,7 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
         cam = camera_view(camera, int(width), int(height), near, tolerance_px)
         tol = 0.0
     else:
-        if tolerance is None or not (math.isfinite(float(tolerance)) and float(tolerance) > 0):
+        if not (isinstance(tolerance, numbers.Real) and math.isfinite(tolerance) and tolerance > 0):
             raise ValueError(f"tolerance must be a positive number of scene units, got {tolerance!r}")
         cam, tol = None, float(tolerance)
     if not (isinstance(max_level, (int, np.integer)) and 1 <= max_level <= 4096):

@@ -3,7 +3,8 @@
 Numbers are written with Python's ``repr`` (the shortest text that parses back to the same
 float64), so control points and weights survive bit for bit. Patches are written in file
 order (``patch_index``); a group line goes before the first patch of its group, so each patch
-loads back into the group it came from. Polyhedra (kind 1) are written with 0-based indices,
+loads back into the group it came from (a group whose patches are not contiguous is declared
+again before each run, and loads back as that many groups of the same name and colour). Polyhedra (kind 1) are written with 0-based indices,
 which is also how scenes loaded from OBJ/OFF become `.bv`.
 """
 from __future__ import annotations

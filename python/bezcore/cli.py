@@ -72,12 +72,16 @@ def cmd_tessellate(args) -> int:
     t0 = time.perf_counter()
     scene = load(scene_path(args.scene), args.format)
     t1 = time.perf_counter()
-    if args.level is None and (args.tolerance is not None or args.camera is not None or args.azimuth is not None
-                               or args.elevation is not None):
+    view_given = args.tolerance is not None or args.camera is not None or args.azimuth is not None \
+        or args.elevation is not None
+    if sum([args.level is not None, view_given, args.world_tolerance is not None]) > 1:
+        raise ValueError("give one of --level, a view (--tolerance/--camera/--azimuth/--elevation) and "
+                         "--world-tolerance")
+    if view_given:
         width, height = args.size
         mesh = tessellate(scene, _camera(args, scene, width, height), width, height,
                           tolerance_px=0.5 if args.tolerance is None else args.tolerance, cull=not args.no_cull)
-    elif args.level is None and args.world_tolerance is not None:
+    elif args.world_tolerance is not None:
         mesh = tessellate(scene, tolerance=args.world_tolerance)
     else:
         mesh = tessellate(scene, level=args.level)

@@ -9,7 +9,8 @@ position first), so two patches that share an edge with bit-identical vertices g
 bit-identical cut vertices: the section stays watertight.
 
 Clipping the mesh, rather than pixels, means every pass (shadows, G-buffer, SSAO) sees the cut
-surface; the inside of a cut closed surface shows its back faces, lit two-sided.
+surface; the inside of a cut closed surface shows its back faces (lit two-sided by default;
+culled with two_sided=False).
 """
 from __future__ import annotations
 

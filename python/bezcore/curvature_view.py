@@ -164,7 +164,10 @@ def shade(scene, view, eyes, bg, q, *, backend="cpu"):
     if legend:
         for img in images:
             box = draw_legend(img, lo, hi, style, bands, ndeg)
-    stats = {"quantity": CURVATURE_VIEWS[view], "range": (float(lo), float(hi)),
+    quantity = CURVATURE_VIEWS[view]
+    if q.get("flip_normals") and view in ("mean", "max", "min"):
+        quantity = {"mean": "-H", "max": "-k2", "min": "-k1"}[view]  # the flipped surface's own value
+    stats = {"quantity": quantity, "range": (float(lo), float(hi)),
              "range_rule": "explicit" if rng is not None else f"percentiles {PERCENTILES[0]:g}-{PERCENTILES[1]:g}",
              "style": style, "degenerate_pixels": ndeg, "legend_box": box}
     buffers = {"curvature": values.astype(np.float32), "curvature_degenerate": degenerate}

@@ -24,7 +24,8 @@ class Evaluation:
     coordinates (s = v, t = w, u = 1 - s - t).
 
     With ``curvature=True``: ``gaussian``, ``mean``, ``k1`` >= ``k2`` (shaped like ``points``
-    without its last axis, in the output dtype, never NaN; signs with respect to ``normals``) and
+    without its last axis, in the output dtype, never NaN; signs with respect to S_u x S_v, which
+    is ``normals``' orientation except for PN kinds, whose normals come from the normal patch) and
     the bool ``degenerate`` (curvature undefined there; the values are 0). See docs/CURVATURE.md.
     """
 

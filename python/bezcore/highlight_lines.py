@@ -130,7 +130,8 @@ def stripe_coverage(d, step, width):
     they do not alias."""
     t = d / step
     frac = np.abs(t - np.round(t))  # distance to the nearest stripe centre, in steps
-    # one pixel's change of t: the larger neighbour difference (NaN next to the background)
+    # one pixel's change of t: the smaller neighbour difference (fmin skips the NaN next to the
+    # background, and a stripe's own jump of one step is not taken for a pixel's change)
     gx = np.abs(np.diff(t, axis=1, append=np.nan))
     gx = np.fmin(gx, np.abs(np.diff(t, axis=1, prepend=np.nan)))
     gy = np.abs(np.diff(t, axis=0, append=np.nan))

@@ -167,12 +167,14 @@ def tessellate(scene: Scene, camera=None, width=1024, height=768, *, tolerance_p
     adaptive mesh for a world-space tolerance. ``mesh.stats`` says how many patches were culled,
     the largest level, and each patch's levels. docs/TESSELLATION.md has the bounds.
 
-    Uniform (``level=N``, or no camera and no tolerance): every patch side cut into N segments
+    Uniform (``level=N``, with or without a camera, or no camera and no tolerance): every patch side cut into N segments
     (default: each group's ``#N`` hint as 2^N segments, else 16). Polyhedra are fan-triangulated
     with flat normals in both modes."""
     if camera is not None and not hasattr(camera, "view_matrix"):
         raise TypeError(f"camera must be a bezcore.Camera, got {type(camera).__name__} "
                         "(for a uniform level write tessellate(scene, level=N))")
+    if level is not None and tolerance is not None:
+        raise ValueError("level= is the uniform mode and tolerance= the adaptive one; give one")
     if level is None and (camera is not None or tolerance is not None):
         if backend not in ("cpu", "auto"):
             raise ValueError("adaptive tessellation runs on the CPU backend; use backend='cpu' (or level=N)")

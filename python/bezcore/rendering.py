@@ -407,11 +407,12 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
         mesh = tessellate(scene, level=q["level"])
     else:
         # Culling may drop only what cannot reach the image: not shadow casters, not what one
-        # eye of an anaglyph sees beyond the centre camera, not back faces that a flip turns.
+        # eye of an anaglyph sees beyond the centre camera, not back faces that a flip turns or
+        # whose wireframe would show.
         casts = shadows and any(getattr(L, "shadows", False) for L in light_list)
         mesh = tessellate_adaptive(scene, camera, width, height, tolerance_px=q["tolerance_px"],
                                    cull=bool(q["cull"]) and not casts and not anaglyph,
-                                   two_sided=bool(q["two_sided"]) or bool(q["flip_normals"]),
+                                   two_sided=bool(q["two_sided"]) or bool(q["flip_normals"]) or bool(q["wireframe"]),
                                    near=camera.near_for(*all_sphere), threads=q["threads"] or None)
     full_mesh = mesh  # before flip and cut: its stats go into Frame.stats
     if q["flip_normals"]:

@@ -34,6 +34,7 @@ struct PatchOut {
     std::vector<std::int32_t> triangles;
     long edge[4] = {0, 0, 0, 0}, interior[2] = {0, 0};
     bool culled_frustum = false, culled_backface = false, near_clamped = false, capped = false;
+    bool unbounded = false;  // a net without bounds (a weight <= 0): the fallback level
 };
 
 // Index lists of the control points on each side, in the side's own direction (stitch.hpp).
@@ -77,11 +78,6 @@ public:
             out.culled_frustum = true;
             return;
         }
-        if (view.has_camera && opt.cull_backface &&
-            tess::faces_away(net.data(), batch.degu, batch.degv, batch.triangular, view.eye)) {
-            out.culled_backface = true;
-            return;
-        }
         const int nsides = batch.triangular ? 3 : 4;
         bool collapsed[4] = {false, false, false, false};
         for (int s = 0; s < nsides; ++s) {
@@ -94,15 +90,28 @@ public:
         // camera, from the screen-space one: both bound the distance to the projected mesh, so
         // the cheaper of the two serves.
         long nu = kUnboundedLevel, nv = kUnboundedLevel;
-        interior_levels(net, false, out, &nu, &nv);
+        PatchOut world_flags, screen_flags;
+        interior_levels(net, false, world_flags, &nu, &nv);
         std::vector<NetPoint> screen;
+        bool used_screen = false;
         if (to_screen(net, screen)) {
             long su = 0, sv = 0;
-            interior_levels(screen, true, out, &su, &sv);
+            interior_levels(screen, true, screen_flags, &su, &sv);
             if (static_cast<double>(su) * sv < static_cast<double>(nu) * nv) {
                 nu = su;
                 nv = sv;
+                used_screen = true;
             }
+        }
+        merge_flags(out, used_screen ? screen_flags : world_flags);
+        // Back faces: the surface facing away everywhere does not make every chord triangle
+        // face away, but within a met tolerance the eye cannot sit between a triangle and the
+        // surface; patches whose levels were capped, clamped or guessed are kept.
+        if (view.has_camera && opt.cull_backface && !out.capped && !out.near_clamped && !out.unbounded &&
+            tess::faces_away(net.data(), batch.degu, batch.degv, batch.triangular, view.eye)) {
+            out.culled_backface = true;
+            for (long& e : out.edge) e = 0;
+            return;
         }
         // A side collapsed to a point (the teapot's lid and bottom) takes the interior level
         // along it: its vertices all coincide, so no neighbour can see a T-junction, and the
@@ -195,18 +204,45 @@ private:
 
     // The level of one side, from its own control points only (so both patches on it agree):
     // each quarter of the curve bounded with the depth of its own hull.
-    long edge_level(const std::vector<NetPoint>& edge, PatchOut& out) const {
-        long level = curve_level(edge, false, out);
+    long edge_level(std::vector<NetPoint> edge, PatchOut& out) const {
+        // The side in one canonical direction (the lexicographically smaller of it and its
+        // reverse), so the patches on both sides of it run the same arithmetic.
+        std::vector<NetPoint> rev(edge.rbegin(), edge.rend());
+        if (std::lexicographical_compare(rev.begin(), rev.end(), edge.begin(), edge.end(), less)) edge.swap(rev);
+        PatchOut world_flags, screen_flags;
+        long level = curve_level(edge, false, world_flags);
         std::vector<NetPoint> screen;
-        if (to_screen(edge, screen)) level = std::min(level, curve_level(screen, true, out));
+        bool used_screen = false;
+        if (to_screen(edge, screen)) {
+            const long s = curve_level(screen, true, screen_flags);
+            used_screen = s < level;
+            level = std::min(level, s);
+        }
+        merge_flags(out, used_screen ? screen_flags : world_flags);
         return level;
+    }
+
+    static bool less(const NetPoint& a, const NetPoint& b) {
+        for (int c = 0; c < 3; ++c)
+            if (a.x[c] != b.x[c]) return a.x[c] < b.x[c];
+        return a.w < b.w;
+    }
+
+    static void merge_flags(PatchOut& out, const PatchOut& f) {
+        out.near_clamped = out.near_clamped || f.near_clamped;
+        out.capped = out.capped || f.capped;
+        out.unbounded = out.unbounded || f.unbounded;
     }
 
     // The level a curve needs by its bound: in screen space (`screen`: the net from to_screen,
     // the tolerance in pixels) or in world space (the tolerance from each piece's depth).
     long curve_level(const std::vector<NetPoint>& e, bool screen, PatchOut& out) const {
-        const std::vector<tess::CurvePiece> pieces = tess::curve_pieces(e.data(), static_cast<int>(e.size()) - 1);
-        if (!pieces[0].ok) return kUnboundedLevel;
+        const std::vector<tess::CurvePiece> pieces =
+            tess::curve_pieces(e.data(), static_cast<int>(e.size()) - 1, batch.dim == 4);
+        if (!pieces[0].ok) {
+            out.unbounded = true;
+            return kUnboundedLevel;
+        }
         std::vector<double> second, eps;
         for (const tess::CurvePiece& p : pieces) {
             second.push_back(p.second);
@@ -221,10 +257,14 @@ private:
         if (batch.triangular) {
             const tess::SurfaceBounds sb = tess::triangle_bounds(net.data(), batch.degu);
             if (sb.ok) *nu = *nv = clamp_level(tess::triangle_level(sb, screen ? view.tolerance_px : tolerance(net, out)), out);
+            else out.unbounded = true;
             return;
         }
-        const std::vector<tess::SurfacePiece> pieces = tess::tensor_pieces(net.data(), batch.degu, batch.degv);
-        if (!pieces[0].b.ok) return;
+        const std::vector<tess::SurfacePiece> pieces = tess::tensor_pieces(net.data(), batch.degu, batch.degv, batch.dim == 4);
+        if (!pieces[0].b.ok) {
+            out.unbounded = true;
+            return;
+        }
         std::vector<double> eps;
         for (const tess::SurfacePiece& p : pieces) eps.push_back(screen ? view.tolerance_px : tolerance(p.pts, out));
         tess::tensor_levels_pieces(pieces, eps, opt.max_level, nu, nv);

@@ -1,19 +1,28 @@
 // Bernstein-form products and derivatives (bernstein_poly.hpp).
 #include "bernstein_poly.hpp"
 
-#include "bezcore/bezier_math.hpp"
+#include "bezcore/eval_methods.hpp"
 
 namespace bezcore::tess {
 namespace {
 
-double binomial(int n, int k) {
-    double r = 1;
-    for (int i = 1; i <= k; ++i) r = r * (n - k + i) / i;
-    return r;
+// Pascal rows 0..n (exact in double while n <= 56: the kernels' binomial_row).
+std::vector<std::vector<double>> pascal(int n) {
+    std::vector<std::vector<double>> rows(n + 1);
+    for (int k = 0; k <= n; ++k) {
+        rows[k].resize(k + 1);
+        f64::binomial_row(k, rows[k].data());
+    }
+    return rows;
+}
+
+const std::vector<double>& row(int n) {
+    static const std::vector<std::vector<double>> rows = pascal(56);
+    return rows[n];
 }
 
 // Multinomial d! / (i! j! k!) with i = d - j - k.
-double multinomial(int d, int j, int k) { return binomial(d, j) * binomial(d - j, k); }
+double multinomial(int d, int j, int k) { return row(d)[j] * row(d - j)[k]; }
 
 }  // namespace
 
@@ -33,14 +42,17 @@ Poly zero_triangle(int a) {
 }
 
 void add_product_tensor(Poly& h, const Poly& f, const Poly& g, double sign) {
+    const std::vector<double>&fa = row(f.a), &ga = row(g.a), &ha = row(h.a);
+    const std::vector<double>&fb = row(f.b), &gb = row(g.b), &hb = row(h.b);
     for (int i = 0; i <= f.a; ++i)
         for (int k = 0; k <= g.a; ++k) {
-            const double wu = binomial(f.a, i) * binomial(g.a, k) / binomial(h.a, i + k);
-            for (int j = 0; j <= f.b; ++j)
-                for (int l = 0; l <= g.b; ++l) {
-                    const double wv = binomial(f.b, j) * binomial(g.b, l) / binomial(h.b, j + l);
-                    h.c[(i + k) * (h.b + 1) + (j + l)] += sign * wu * wv * f.c[i * (f.b + 1) + j] * g.c[k * (g.b + 1) + l];
-                }
+            const double wu = sign * fa[i] * ga[k] / ha[i + k];
+            for (int j = 0; j <= f.b; ++j) {
+                const double fij = wu * fb[j] * f.c[i * (f.b + 1) + j];
+                double* out = &h.c[(i + k) * (h.b + 1) + j];
+                const double* gk = &g.c[k * (g.b + 1)];
+                for (int l = 0; l <= g.b; ++l) out[l] += fij * gb[l] / hb[j + l] * gk[l];
+            }
         }
 }
 

@@ -245,6 +245,10 @@ double max_norm(const Poly (&N)[3]) {
 // they vanish). ok = false when w^3 has a coefficient <= 0.
 SurfaceBounds numerator_bounds(const std::vector<NetPoint>& pts, int m, int n) {
     SurfaceBounds out;
+    if (3 * m > 56 || 3 * n > 56) {  // the products' binomials are exact up to degree 56
+        out.ok = false;
+        return out;
+    }
     double lo[3], hi[3];
     for (int c = 0; c < 3; ++c) lo[c] = hi[c] = pts[0].x[c];
     for (const NetPoint& q : pts)
@@ -306,7 +310,7 @@ SurfaceBounds numerator_bounds(const std::vector<NetPoint>& pts, int m, int n) {
 
 }  // namespace
 
-std::vector<CurvePiece> curve_pieces(const NetPoint* P, int n) {
+std::vector<CurvePiece> curve_pieces(const NetPoint* P, int n, bool numerators) {
     std::vector<CurvePiece> out;
     if (!positive(P, n + 1)) {
         out.push_back({false, 0, std::vector<NetPoint>(P, P + n + 1)});
@@ -320,7 +324,7 @@ std::vector<CurvePiece> curve_pieces(const NetPoint* P, int n) {
         piece.pts = to_points(c);
         CurveBounds b = curve_bounds_net(piece.pts.data(), n);
         piece.ok = b.ok;
-        if (b.ok && !constant_weights(piece.pts)) {
+        if (b.ok && numerators && !constant_weights(piece.pts)) {
             const SurfaceBounds e = numerator_bounds(piece.pts, n, 0);
             if (e.ok) b.second = std::min(b.second, e.uu);
         }
@@ -332,14 +336,14 @@ std::vector<CurvePiece> curve_pieces(const NetPoint* P, int n) {
 
 CurveBounds curve_bounds(const NetPoint* P, int n) {
     CurveBounds out;
-    for (const CurvePiece& c : curve_pieces(P, n)) {
+    for (const CurvePiece& c : curve_pieces(P, n, true)) {
         out.ok = out.ok && c.ok;
         out.second = std::max(out.second, c.second);
     }
     return out;
 }
 
-std::vector<SurfacePiece> tensor_pieces(const NetPoint* P, int m, int n) {
+std::vector<SurfacePiece> tensor_pieces(const NetPoint* P, int m, int n, bool numerators) {
     const int count = (m + 1) * (n + 1);
     std::vector<SurfacePiece> out;
     if (!positive(P, count)) {
@@ -371,7 +375,7 @@ std::vector<SurfacePiece> tensor_pieces(const NetPoint* P, int m, int n) {
             SurfacePiece& piece = out[pu * kPieces + pv];
             piece.pts = to_points(cells[pv]);
             SurfaceBounds b = tensor_bounds_net(piece.pts.data(), m, n);
-            if (b.ok && !constant_weights(piece.pts)) {
+            if (b.ok && numerators && !constant_weights(piece.pts)) {
                 const SurfaceBounds e = numerator_bounds(piece.pts, m, n);
                 if (e.ok) {
                     b.uu = std::min(b.uu, e.uu);
@@ -390,7 +394,7 @@ std::vector<SurfacePiece> tensor_pieces(const NetPoint* P, int m, int n) {
 
 SurfaceBounds tensor_bounds(const NetPoint* P, int m, int n) {
     SurfaceBounds out;
-    for (const SurfacePiece& c : tensor_pieces(P, m, n)) {
+    for (const SurfacePiece& c : tensor_pieces(P, m, n, true)) {
         out.ok = out.ok && c.b.ok;
         out.uu = std::max(out.uu, c.b.uu);
         out.uv = std::max(out.uv, c.b.uv);

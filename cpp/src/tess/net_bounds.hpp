@@ -43,12 +43,13 @@ struct SurfacePiece {
     std::vector<NetPoint> pts;
 };
 // Curve of degree n: points P[0..n], cut into kPieces in order (one whole piece, !ok, when a
-// weight is not positive).
-std::vector<CurvePiece> curve_pieces(const NetPoint* P, int n);
+// weight is not positive). `numerators`: also try the exact-numerator bound on pieces whose
+// weights vary (costly; worth it for rational patches, whose quotient bound is loose).
+std::vector<CurvePiece> curve_pieces(const NetPoint* P, int n, bool numerators);
 CurveBounds curve_bounds(const NetPoint* P, int n);  // the largest over the pieces
 // Tensor patch of degree (m, n), row-major P[a * (n + 1) + b]: kPieces x kPieces pieces,
 // index pu * kPieces + pv (one whole piece, !ok, when a weight is not positive).
-std::vector<SurfacePiece> tensor_pieces(const NetPoint* P, int m, int n);
+std::vector<SurfacePiece> tensor_pieces(const NetPoint* P, int m, int n, bool numerators);
 SurfaceBounds tensor_bounds(const NetPoint* P, int m, int n);
 // Triangular patch of degree d in BezierView order (tri_index).
 SurfaceBounds triangle_bounds(const NetPoint* P, int d);

@@ -16,14 +16,14 @@ from ..evaluation import evaluate, evaluate_triangles
 
 
 def project(points, camera, width, height):
-    """World points (K, 3) to pixel coordinates (K, 2) (x right, y down) and view depth (K,)."""
+    """World points (K, 3) to pixel coordinates (K, 2) (x right, y down) and view depth (K,),
+    through the camera's own view and projection matrices."""
     v = camera.view_matrix()
     p = mul(v[:3, :3], np.asarray(points, np.float64).T).T + v[:3, 3]
     depth = -p[:, 2]
-    ty = np.tan(np.radians(camera.fov) / 2)
-    f = (height / 2) / ty
-    x = width / 2 + f * p[:, 0] / depth
-    y = height / 2 - f * p[:, 1] / depth
+    proj = camera.projection(width / height, 1.0)  # x and y do not depend on the near plane
+    x = width / 2 * (1 + proj[0, 0] * p[:, 0] / depth)
+    y = height / 2 * (1 - proj[1, 1] * p[:, 1] / depth)
     return np.stack([x, y], 1), depth
 
 
