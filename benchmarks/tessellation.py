@@ -10,7 +10,8 @@ tolerance 0.5 px), the triangle count of:
              the tolerance on that patch, measured the same way.
 The baselines are measured, not bounded, so they are the least any uniform scheme could do;
 adaptive uses a-priori bounds and is still measured with the same tool (its error column).
-Also the time of a frame (tessellation + render, shadows and SSAO on) with adaptive and with (a).
+Also the time of a whole frame (tessellation included, shadows and SSAO on) with adaptive and
+with (a).
 
     python benchmarks/tessellation.py [--json benchmarks/results/tessellation.json] [--samples 33]
 """
@@ -60,11 +61,13 @@ def triangles_per_patch(scene, level):
             for b in scene.buckets for o in np.asarray(b.patch_index)}
 
 
-def frame_ms(scene, mesh, cam, repeat=3):
+def frame_ms(scene, cam, level=None, repeat=3):
+    """Best-of-`repeat` time of a whole frame, its tessellation included (adaptive, or
+    uniform at `level`)."""
     best = float("inf")
     for _ in range(repeat):
         t = time.perf_counter()
-        bezcore.render(scene, W, H, camera=cam, mesh=mesh if mesh is not None else None)
+        bezcore.render(scene, W, H, camera=cam, level=level)
         best = min(best, time.perf_counter() - t)
     return best * 1e3
 
@@ -99,12 +102,11 @@ def case(name, scene, cam, samples):
     per_patch = {o: least_level(lambda L: uniform_error(L).get(o, 0.0) <= TOL) for o in sorted(visible)}
     tri_a = sum(v for o, v in triangles_per_patch(scene, uni).items() if o in visible)
     tri_b = sum(triangles_per_patch(scene, L)[o] for o, L in per_patch.items())
-    uniform_mesh = meshes(uni)
     row = {"case": name, "adaptive_triangles": int(len(ad.triangles)), "adaptive_error_px": ad_err,
            "adaptive_tessellate_ms": ad_ms, "patches_culled": ad.stats["patches_culled"],
            "uniform_level": uni, "uniform_triangles": int(tri_a), "per_patch_best_triangles": int(tri_b),
            "ratio_vs_uniform": tri_a / len(ad.triangles), "ratio_vs_per_patch": len(ad.triangles) / tri_b,
-           "frame_ms_adaptive": frame_ms(scene, None, cam), "frame_ms_uniform": frame_ms(scene, uniform_mesh, cam)}
+           "frame_ms_adaptive": frame_ms(scene, cam), "frame_ms_uniform": frame_ms(scene, cam, level=uni)}
     print(f"{name:14s} adaptive {row['adaptive_triangles']:7d} (err {ad_err:.3f} px)  (a) level {uni:3d} "
           f"{tri_a:7d} = {row['ratio_vs_uniform']:.2f}x  (b) {tri_b:7d} -> adaptive/(b) {row['ratio_vs_per_patch']:.2f}  "
           f"frame {row['frame_ms_adaptive']:.0f} ms vs {row['frame_ms_uniform']:.0f} ms")

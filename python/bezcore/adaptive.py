@@ -52,7 +52,7 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
                         cull=True, two_sided=True, max_level=MAX_LEVEL, threads=None, near=None):
     """Adaptive tessellation of `scene` for `camera` at `width` x `height` within `tolerance_px`
     pixels, or (camera None) within `tolerance` scene units. See bezcore.tessellate."""
-    from .mesh import Mesh
+    from .mesh import Mesh, append_polyhedra
 
     t0 = time.perf_counter()
     if camera is not None:
@@ -112,16 +112,7 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
         interior_levels[b.patch_index] = r["interior_levels"]
         for k in totals:
             totals[k] = max(totals[k], r[k]) if k == "max_level" else totals[k] + r[k]
-    for p in scene.polyhedra:
-        if p.face_count == 0:
-            continue
-        m = _core.triangulate_polyhedron(p.vertices, p.face_offsets, p.face_indices)
-        tris.append(m["triangles"].astype(np.int64) + nvert)
-        pids.append(np.full(len(m["triangles"]), p.patch_index, dtype=np.int32))
-        verts.append(m["vertices"])
-        norms.append(m["normals"])
-        uvs.append(np.zeros((len(m["vertices"]), 2), np.float32))
-        nvert += len(m["vertices"])
+    nvert = append_polyhedra(scene, nvert, np.float32, verts, norms, tris, pids, uvs)
     if nvert > np.iinfo(np.int32).max:
         raise ValueError("the mesh would have more than 2^31 vertices; raise the tolerance")
     if verts:

@@ -188,6 +188,23 @@ def tessellate(scene: Scene, camera=None, width=1024, height=768, *, tolerance_p
     return _tessellate_uniform(scene, level, dtype, backend, threads)
 
 
+def append_polyhedra(scene, nvert, dtype, verts, norms, tris, pids, uvs):
+    """Appends every polyhedron of the scene, fan-triangulated with flat normals and (u, v) =
+    (0, 0), to the part lists (vertex indices offset by `nvert`); returns the new vertex count.
+    Both tessellation modes make polyhedra this way."""
+    for p in scene.polyhedra:
+        if p.face_count == 0:
+            continue
+        m = _core.triangulate_polyhedron(p.vertices, p.face_offsets, p.face_indices)
+        tris.append(m["triangles"].astype(np.int64) + nvert)
+        pids.append(np.full(len(m["triangles"]), p.patch_index, dtype=np.int32))
+        verts.append(m["vertices"].astype(dtype))
+        norms.append(m["normals"].astype(dtype))
+        uvs.append(np.zeros((len(m["vertices"]), 2), np.float32))
+        nvert += len(m["vertices"])
+    return nvert
+
+
 def _tessellate_uniform(scene, level, dtype, backend, threads) -> Mesh:
     if level is not None and (int(level) < 1 or int(level) > 4096):
         raise ValueError("level must be between 1 and 4096")
@@ -217,16 +234,7 @@ def _tessellate_uniform(scene, level, dtype, backend, threads) -> Mesh:
             norms.append(ev.normals.reshape(-1, 3))
             uvs.append(np.tile(triangle_grid_uv(N) if b.triangular else grid_uv(N), (len(sel), 1)))
             nvert += per * len(sel)
-    for p in scene.polyhedra:
-        if p.face_count == 0:
-            continue
-        m = _core.triangulate_polyhedron(p.vertices, p.face_offsets, p.face_indices)
-        tris.append(m["triangles"].astype(np.int64) + nvert)
-        pids.append(np.full(len(m["triangles"]), p.patch_index, dtype=np.int32))
-        verts.append(m["vertices"].astype(dtype))
-        norms.append(m["normals"].astype(dtype))
-        uvs.append(np.zeros((len(m["vertices"]), 2), np.float32))
-        nvert += len(m["vertices"])
+    nvert = append_polyhedra(scene, nvert, dtype, verts, norms, tris, pids, uvs)
     if nvert > np.iinfo(np.int32).max:
         raise ValueError("the mesh would have more than 2^31 vertices; lower the level")
     if not verts:
