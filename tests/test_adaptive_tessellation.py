@@ -191,24 +191,31 @@ def test_deterministic_across_threads(data_dir):
         assert getattr(a, name).tobytes() == getattr(b, name).tobytes(), name
 
 
-def test_world_tolerance_mode(data_dir):
-    scene = bezcore.load(data_dir / "teapot.bv")
-    m = bezcore.tessellate(scene, tolerance=0.05)
-    assert m.stats["mode"] == "adaptive" and m.stats["tolerance"] == 0.05
-    # measured in world units: an orthographic-like check through the same sampler at a
-    # camera far away with a long lens is not needed; compare points at the same parameters
-    b = scene.buckets[0]
-    tri = m.triangles[m.patch_ids == 0]
-    uvt = m.uv[tri].astype(np.float64)
-    from bezcore.bench.tess_error import _locate
+@pytest.mark.parametrize("name", ["teapot", "tri1", "tor"])
+def test_world_tolerance_mode(data_dir, name):
+    scene = bezcore.load(data_dir / f"{name}.bv")
+    lo, hi = view_bounds(scene)
+    tol = 2e-3 * float(np.linalg.norm(hi - lo))
+    m = bezcore.tessellate(scene, tolerance=tol)
+    assert m.stats["mode"] == "adaptive" and m.stats["tolerance"] == tol
+    from bezcore.bench.tess_error import _locate, sample_parameters
 
-    s = np.linspace(0, 1, 33)
-    U, V = np.meshgrid(s, s, indexing="ij")
-    ps = np.stack([U.ravel(), V.ravel()], 1)
-    S = bezcore.evaluate(b.points[0], uv=ps, dtype=np.float64).points
-    t, w = _locate(uvt, ps)
-    L = np.einsum("kj,kjc->kc", w, m.vertices[tri[t]].astype(np.float64))
-    assert np.linalg.norm(S - L, axis=1).max() <= 0.05
+    tensor_uv, tri_uv = sample_parameters(17)
+    worst = 0.0
+    for b in scene.buckets:
+        for local, ordinal in enumerate(b.patch_index):
+            tri = m.triangles[m.patch_ids == ordinal]
+            if b.triangular:
+                ps = tri_uv
+                S = bezcore.evaluate_triangles(b.points[local], bary=ps, dtype=np.float64).points
+            else:
+                ps = tensor_uv
+                S = bezcore.evaluate(b.points[local], uv=ps, dtype=np.float64).points
+            t, w = _locate(m.uv[tri].astype(np.float64), ps)
+            ok = t >= 0
+            L = np.einsum("kj,kjc->kc", w[ok], m.vertices[tri[t[ok]]].astype(np.float64))
+            worst = max(worst, float(np.linalg.norm(S[ok] - L, axis=1).max()))
+    assert tol / 8 < worst <= tol, (worst, tol)
 
 
 def test_uniform_mode_is_unchanged(data_dir):

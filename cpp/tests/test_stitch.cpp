@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "../src/tess/net_bounds.hpp"
+#include "bezcore/bezier_math.hpp"
 #include "../src/tess/stitch.hpp"
 #include "check.hpp"
 
@@ -201,6 +202,49 @@ int main() {
                     }
                     ok = ok && std::sqrt(uu) <= b.uu * 1.001 + 1e-6 && std::sqrt(vv) <= b.vv * 1.001 + 1e-6 &&
                          std::sqrt(uv) <= b.uv * 1.001 + 1e-6;
+                }
+        }
+        CHECK(ok);
+    }
+    // The same for rational cubic triangles (derivatives along s = v and t = w, u = 1 - s - t).
+    {
+        std::mt19937 rng(13);
+        std::uniform_real_distribution<double> x(-1, 1), w(0.3, 2.5);
+        bool ok = true;
+        for (int trial = 0; trial < 60; ++trial) {
+            NetPoint T[10];
+            for (auto& q : T) q = {{x(rng), x(rng), x(rng)}, w(rng)};
+            const SurfaceBounds b = triangle_bounds(T, 3);
+            auto S = [&](double s, double t, int c) {
+                const double u = 1 - s - t;
+                double num = 0, den = 0;
+                for (int k = 0; k <= 3; ++k)
+                    for (int j = 0; j + k <= 3; ++j) {
+                        const int i = 3 - j - k;
+                        const double fact[4] = {1, 1, 2, 6};
+                        const double B = 6 / (fact[i] * fact[j] * fact[k]) * std::pow(u, i) * std::pow(s, j) * std::pow(t, k);
+                        const NetPoint& q = T[bezcore::f64::tri_index(j, k, 3)];
+                        num += B * q.w * q.x[c];
+                        den += B * q.w;
+                    }
+                return num / den;
+            };
+            const double h = 1e-4;
+            for (int i = 1; i < 16; ++i)
+                for (int j = 1; i + j < 16; ++j) {
+                    const double s0 = i / 16.0, t0 = j / 16.0;
+                    double ss = 0, tt = 0, st = 0;
+                    for (int c = 0; c < 3; ++c) {
+                        const double a = (S(s0 + h, t0, c) - 2 * S(s0, t0, c) + S(s0 - h, t0, c)) / (h * h);
+                        const double d = (S(s0, t0 + h, c) - 2 * S(s0, t0, c) + S(s0, t0 - h, c)) / (h * h);
+                        const double e = (S(s0 + h, t0 + h, c) - S(s0 + h, t0 - h, c) - S(s0 - h, t0 + h, c) +
+                                          S(s0 - h, t0 - h, c)) / (4 * h * h);
+                        ss += a * a;
+                        tt += d * d;
+                        st += e * e;
+                    }
+                    ok = ok && std::sqrt(ss) <= b.uu * 1.001 + 1e-6 && std::sqrt(tt) <= b.vv * 1.001 + 1e-6 &&
+                         std::sqrt(st) <= b.uv * 1.001 + 1e-6;
                 }
         }
         CHECK(ok);
