@@ -1,6 +1,7 @@
 // Bernstein-form products and derivatives (bernstein_poly.hpp).
 #include "bernstein_poly.hpp"
 
+#include "bezcore/bezier_math.hpp"
 #include "bezcore/eval_methods.hpp"
 
 namespace bezcore::tess {
@@ -84,5 +85,20 @@ Poly derivative_v(const Poly& f) {
         for (int j = 0; j < f.b; ++j) d.c[i * f.b + j] = f.b * (f.c[i * (f.b + 1) + j + 1] - f.c[i * (f.b + 1) + j]);
     return d;
 }
+
+namespace {
+Poly triangle_difference(const Poly& f, int dj, int dk) {
+    if (f.a == 0) return zero_triangle(0);
+    Poly d = zero_triangle(f.a - 1);
+    for (int k = 0; k <= f.a - 1; ++k)
+        for (int j = 0; j + k <= f.a - 1; ++j)
+            d.c[f64::tri_index(j, k, f.a - 1)] =
+                f.a * (f.c[f64::tri_index(j + dj, k + dk, f.a)] - f.c[f64::tri_index(j, k, f.a)]);
+    return d;
+}
+}  // namespace
+
+Poly derivative_s(const Poly& f) { return triangle_difference(f, 1, 0); }
+Poly derivative_t(const Poly& f) { return triangle_difference(f, 0, 1); }
 
 }  // namespace bezcore::tess

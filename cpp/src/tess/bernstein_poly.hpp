@@ -21,5 +21,9 @@ void add_product_triangle(Poly& h, const Poly& f, const Poly& g, double sign);
 // d/du and d/dv of a tensor polynomial (with the degree factor); a degree-0 direction gives 0.
 Poly derivative_u(const Poly& f);
 Poly derivative_v(const Poly& f);
+// d/ds and d/dt of a triangular polynomial (s = v, t = w, u = 1 - s - t; tri_eval's S_s, S_t);
+// degree 0 gives 0 (of degree 0).
+Poly derivative_s(const Poly& f);
+Poly derivative_t(const Poly& f);
 
 }  // namespace bezcore::tess

@@ -159,7 +159,8 @@ SurfaceBounds tensor_bounds_net(const NetPoint* P, int m, int n) {
     return out;
 }
 
-SurfaceBounds triangle_bounds(const NetPoint* P, int d) {
+// The quotient bound of a triangular net, on the whole net.
+SurfaceBounds triangle_quotient_bounds(const NetPoint* P, int d) {
     SurfaceBounds out;
     Centred c = centre(P, (d + 1) * (d + 2) / 2);
     if (!c.ok) {
@@ -308,6 +309,72 @@ SurfaceBounds numerator_bounds(const std::vector<NetPoint>& pts, int m, int n) {
     return out;
 }
 
+// The same for a triangular net of degree d (derivatives along s and t).
+SurfaceBounds triangle_numerator_bounds(const NetPoint* pts, int d) {
+    SurfaceBounds out;
+    if (3 * d > 56) {
+        out.ok = false;
+        return out;
+    }
+    const int count = (d + 1) * (d + 2) / 2;
+    double lo[3], hi[3];
+    for (int c = 0; c < 3; ++c) lo[c] = hi[c] = pts[0].x[c];
+    for (int i = 0; i < count; ++i)
+        for (int c = 0; c < 3; ++c) {
+            lo[c] = std::min(lo[c], pts[i].x[c]);
+            hi[c] = std::max(hi[c], pts[i].x[c]);
+        }
+    Poly W = zero_triangle(d), P[3] = {zero_triangle(d), zero_triangle(d), zero_triangle(d)};
+    for (int i = 0; i < count; ++i) {
+        W.c[i] = pts[i].w;
+        for (int c = 0; c < 3; ++c) P[c].c[i] = pts[i].w * (pts[i].x[c] - (lo[c] + hi[c]) / 2);
+    }
+    Poly W2 = zero_triangle(2 * d), W3 = zero_triangle(3 * d);
+    add_product_triangle(W2, W, W, 1);
+    add_product_triangle(W3, W2, W, 1);
+    const double w3min = *std::min_element(W3.c.begin(), W3.c.end());
+    if (!(w3min > 0) || d < 1) {
+        out.ok = false;
+        return out;
+    }
+    const Poly Ws = derivative_s(W), Wt = derivative_t(W);
+    Poly WWs = zero_triangle(2 * d - 1), WWt = zero_triangle(2 * d - 1);
+    add_product_triangle(WWs, W, Ws, 1);
+    add_product_triangle(WWt, W, Wt, 1);
+    Poly As = zero_triangle(2 * d - 2), At = zero_triangle(2 * d - 2), Ast = zero_triangle(2 * d - 2);
+    add_product_triangle(As, Ws, Ws, 2);
+    add_product_triangle(At, Wt, Wt, 2);
+    add_product_triangle(Ast, Ws, Wt, 2);
+    if (d >= 2) {
+        add_product_triangle(As, W, derivative_s(Ws), -1);
+        add_product_triangle(At, W, derivative_t(Wt), -1);
+        add_product_triangle(Ast, W, derivative_t(Ws), -1);
+    }
+    Poly Nss[3], Ntt[3], Nst[3];
+    for (int c = 0; c < 3; ++c) {
+        const Poly Ps = derivative_s(P[c]), Pt = derivative_t(P[c]);
+        Nss[c] = zero_triangle(3 * d - 2);
+        Ntt[c] = zero_triangle(3 * d - 2);
+        Nst[c] = zero_triangle(3 * d - 2);
+        if (d >= 2) {
+            add_product_triangle(Nss[c], W2, derivative_s(Ps), 1);
+            add_product_triangle(Ntt[c], W2, derivative_t(Pt), 1);
+            add_product_triangle(Nst[c], W2, derivative_t(Ps), 1);
+        }
+        add_product_triangle(Nss[c], WWs, Ps, -2);
+        add_product_triangle(Ntt[c], WWt, Pt, -2);
+        add_product_triangle(Nst[c], WWt, Ps, -1);
+        add_product_triangle(Nst[c], WWs, Pt, -1);
+        add_product_triangle(Nss[c], As, P[c], 1);
+        add_product_triangle(Ntt[c], At, P[c], 1);
+        add_product_triangle(Nst[c], Ast, P[c], 1);
+    }
+    out.uu = max_norm(Nss) / w3min;
+    out.vv = max_norm(Ntt) / w3min;
+    out.uv = max_norm(Nst) / w3min;
+    return out;
+}
+
 }  // namespace
 
 std::vector<CurvePiece> curve_pieces(const NetPoint* P, int n, bool numerators) {
@@ -401,6 +468,22 @@ SurfaceBounds tensor_bounds(const NetPoint* P, int m, int n) {
         out.vv = std::max(out.vv, c.b.vv);
     }
     return out;
+}
+
+SurfaceBounds triangle_bounds(const NetPoint* P, int d) {
+    SurfaceBounds q = triangle_quotient_bounds(P, d);
+    const int count = (d + 1) * (d + 2) / 2;
+    bool varying = false;
+    for (int i = 1; i < count; ++i) varying = varying || P[i].w != P[0].w;
+    if (q.ok && varying) {
+        const SurfaceBounds e = triangle_numerator_bounds(P, d);
+        if (e.ok) {
+            q.uu = std::min(q.uu, e.uu);
+            q.uv = std::min(q.uv, e.uv);
+            q.vv = std::min(q.vv, e.vv);
+        }
+    }
+    return q;
 }
 
 namespace {
