@@ -255,8 +255,17 @@ private:
     void interior_levels(const std::vector<NetPoint>& net, bool screen, PatchOut& out, long* nu, long* nv) const {
         *nu = *nv = kUnboundedLevel;
         if (batch.triangular) {
-            const tess::SurfaceBounds sb = tess::triangle_bounds(net.data(), batch.degu);
-            if (sb.ok) *nu = *nv = clamp_level(tess::triangle_level(sb, screen ? view.tolerance_px : tolerance(net, out)), out);
+            // a cell may lie in any piece: the largest piece bound and the least tolerance
+            tess::SurfaceBounds sb;
+            double eps = INFINITY;
+            for (const tess::SurfacePiece& p : tess::triangle_pieces(net.data(), batch.degu)) {
+                sb.ok = sb.ok && p.b.ok;
+                sb.uu = std::max(sb.uu, p.b.uu);
+                sb.uv = std::max(sb.uv, p.b.uv);
+                sb.vv = std::max(sb.vv, p.b.vv);
+                eps = std::min(eps, screen ? view.tolerance_px : tolerance(p.pts, out));
+            }
+            if (sb.ok) *nu = *nv = clamp_level(tess::triangle_level(sb, eps), out);
             else out.unbounded = true;
             return;
         }

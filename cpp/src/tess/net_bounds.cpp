@@ -487,6 +487,78 @@ SurfaceBounds triangle_bounds(const NetPoint* P, int d) {
 }
 
 namespace {
+
+// The control net of the sub-triangle with barycentric corners (a, b, c) of a triangular net of
+// degree d (homogeneous, tri_index order): point (j, k) is the blossom at a^i b^j c^k.
+std::vector<H> sub_triangle(const std::vector<H>& net, int d, const double* a, const double* b, const double* c) {
+    std::vector<H> out(net.size());
+    for (int k = 0; k <= d; ++k)
+        for (int j = 0; j + k <= d; ++j) {
+            std::vector<H> cur = net;
+            int deg = d;
+            for (int step = 0; step < d; ++step) {
+                const double* r = step < d - j - k ? a : (step < d - k ? b : c);
+                std::vector<H> next((deg) * (deg + 1) / 2);
+                for (int kk = 0; kk <= deg - 1; ++kk)
+                    for (int jj = 0; jj + kk <= deg - 1; ++jj) {
+                        const H& p0 = cur[f64::tri_index(jj, kk, deg)];
+                        const H& p1 = cur[f64::tri_index(jj + 1, kk, deg)];
+                        const H& p2 = cur[f64::tri_index(jj, kk + 1, deg)];
+                        H& q = next[f64::tri_index(jj, kk, deg - 1)];
+                        for (int e = 0; e < 4; ++e) q.h[e] = r[0] * p0.h[e] + r[1] * p1.h[e] + r[2] * p2.h[e];
+                    }
+                cur.swap(next);
+                --deg;
+            }
+            out[f64::tri_index(j, k, d)] = cur[0];
+        }
+    return out;
+}
+
+// The four midpoint sub-triangles, each with its local (s, t) along +-(global s, t) / 2, so
+// their second derivatives are the global ones over 4 (the centre one is turned by half a turn).
+std::vector<std::vector<H>> split_triangle(const std::vector<H>& net, int d) {
+    static const double U[3] = {1, 0, 0}, V[3] = {0, 1, 0}, W[3] = {0, 0, 1};
+    static const double UV[3] = {0.5, 0.5, 0}, VW[3] = {0, 0.5, 0.5}, UW[3] = {0.5, 0, 0.5};
+    return {sub_triangle(net, d, U, UV, UW), sub_triangle(net, d, UV, V, VW), sub_triangle(net, d, UW, VW, W),
+            sub_triangle(net, d, VW, UW, UV)};
+}
+
+}  // namespace
+
+std::vector<SurfacePiece> triangle_pieces(const NetPoint* P, int d) {
+    const int count = (d + 1) * (d + 2) / 2;
+    std::vector<SurfacePiece> out;
+    if (!positive(P, count)) {
+        SurfacePiece whole;
+        whole.b.ok = false;
+        whole.pts.assign(P, P + count);
+        out.push_back(whole);
+        return out;
+    }
+    std::vector<std::vector<H>> nets(1);
+    for (int i = 0; i < count; ++i) nets[0].push_back(homogeneous(P[i]));
+    for (int level = 0; level < 2; ++level) {  // 16 pieces
+        std::vector<std::vector<H>> next;
+        for (auto& n : nets)
+            for (auto& q : split_triangle(n, d)) next.push_back(q);
+        nets.swap(next);
+    }
+    const double k2 = 16;  // two halvings: derivatives over 4 each time
+    for (auto& n : nets) {
+        SurfacePiece piece;
+        piece.pts = to_points(n);
+        SurfaceBounds b = triangle_bounds(piece.pts.data(), d);
+        piece.b.ok = b.ok;
+        piece.b.uu = k2 * b.uu;
+        piece.b.uv = k2 * b.uv;
+        piece.b.vv = k2 * b.vv;
+        out.push_back(std::move(piece));
+    }
+    return out;
+}
+
+namespace {
 // How many consecutive pieces (of kPieces) one of N equal segments can overlap.
 int window(long N) {
     if (N >= kPieces) return 2;

@@ -51,8 +51,11 @@ CurveBounds curve_bounds(const NetPoint* P, int n);  // the largest over the pie
 // index pu * kPieces + pv (one whole piece, !ok, when a weight is not positive).
 std::vector<SurfacePiece> tensor_pieces(const NetPoint* P, int m, int n, bool numerators);
 SurfaceBounds tensor_bounds(const NetPoint* P, int m, int n);
-// Triangular patch of degree d in BezierView order (tri_index).
+// Triangular patch of degree d in BezierView order (tri_index), on the whole net.
 SurfaceBounds triangle_bounds(const NetPoint* P, int d);
+// The same on 16 sub-triangles (midpoint splits twice, by blossoming), scaled back to the whole
+// domain: any grid cell lies in the union of pieces, so the largest piece bound serves.
+std::vector<SurfacePiece> triangle_pieces(const NetPoint* P, int d);
 
 // Segments that keep the chords of a curve with sup |C''| = second within eps (Wang):
 // ceil(sqrt(second / (8 eps))), at least 1. Returns 0 when no finite level exists.
