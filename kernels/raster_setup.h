@@ -170,16 +170,22 @@ BZ_RFN int bz_setup_triangle(const double* p0, const double* p1, const double* p
     return count;
 }
 
-/* Depth at a covered pixel with edge values e0, e1, e2. */
-BZ_RFN float bz_pixel_depth(const bz_screen_triangle* t, bz_i64 e0, bz_i64 e1, bz_i64 e2) {
-    const double inv = 1.0 / (double)t->area2;
+/* 1 / area2: what the per-pixel weights below divide by (a caller may compute it once per
+ * triangle and use the _inv forms: the same bits). */
+BZ_RFN double bz_inv_area(const bz_screen_triangle* t) { return 1.0 / (double)t->area2; }
+
+/* Depth at a covered pixel with edge values e0, e1, e2; inv = bz_inv_area(t). */
+BZ_RFN float bz_pixel_depth_inv(const bz_screen_triangle* t, double inv, bz_i64 e0, bz_i64 e1, bz_i64 e2) {
     return (float)((e0 * inv) * t->z[0] + (e1 * inv) * t->z[1] + (e2 * inv) * t->z[2]);
+}
+BZ_RFN float bz_pixel_depth(const bz_screen_triangle* t, bz_i64 e0, bz_i64 e1, bz_i64 e2) {
+    return bz_pixel_depth_inv(t, bz_inv_area(t), e0, e1, e2);
 }
 
 /* Perspective-correct weights of source vertices 1 and 2 at that pixel: the weights over w
- * interpolate linearly on screen; divide by the interpolated 1/w. */
-BZ_RFN void bz_pixel_bary(const bz_screen_triangle* t, bz_i64 e0, bz_i64 e1, bz_i64 e2, float* b1, float* b2) {
-    const double inv = 1.0 / (double)t->area2;
+ * interpolate linearly on screen; divide by the interpolated 1/w. inv = bz_inv_area(t). */
+BZ_RFN void bz_pixel_bary_inv(const bz_screen_triangle* t, double inv, bz_i64 e0, bz_i64 e1, bz_i64 e2, float* b1,
+                              float* b2) {
     double l[3];
     l[0] = e0 * inv;
     l[1] = e1 * inv;
@@ -192,6 +198,9 @@ BZ_RFN void bz_pixel_bary(const bz_screen_triangle* t, bz_i64 e0, bz_i64 e1, bz_
     }
     *b1 = (float)(q1 / s);
     *b2 = (float)(q2 / s);
+}
+BZ_RFN void bz_pixel_bary(const bz_screen_triangle* t, bz_i64 e0, bz_i64 e1, bz_i64 e2, float* b1, float* b2) {
+    bz_pixel_bary_inv(t, bz_inv_area(t), e0, e1, e2, b1, b2);
 }
 
 /* G-buffer point of a pixel: V, Nv the source triangle's view-space vertices and normals

@@ -38,13 +38,13 @@ private:
 
 void composite(const RenderJob& job, int threads, RenderResult& out) {
     const std::int64_t n = static_cast<std::int64_t>(out.width) * out.height;
-    out.rgb.assign(3 * n, 0);
+    out.rgb.resize(3 * n);  // unfilled: every byte is written below
     const bool ao = !out.ao.empty();
     static const SrgbCodes codes;
     std::uint8_t bg[3];
     for (int j = 0; j < 3; ++j)
         bg[j] = static_cast<std::uint8_t>(bz_background_code(job.background[j]));
-#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
+#pragma omp parallel for schedule(dynamic, 8192) num_threads(threads) if (threads > 1)
     for (std::int64_t p = 0; p < n; ++p)
         for (int j = 0; j < 3; ++j) {
             if (out.material[p] < 0)

@@ -12,13 +12,15 @@ namespace bezcore::render {
 void resolve_gbuffer(const RenderJob& job, const VisibilityBuffer& vis, int threads, RenderResult& out) {
     const std::int64_t n = static_cast<std::int64_t>(vis.width) * vis.height;
     const float inf = std::numeric_limits<float>::infinity();
-    out.depth.assign(n, inf);
-    out.position.assign(3 * n, 0.0f);
-    out.normal.assign(3 * n, 0.0f);
-    out.albedo.assign(3 * n, 0.0f);
-    out.patch_id.assign(n, -1);
-    out.uv.assign(2 * n, std::numeric_limits<float>::quiet_NaN());
-    out.material.assign(n, -1);
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    // Allocated unfilled; the loop below writes every pixel (the background's values too).
+    out.depth.resize(n);
+    out.position.resize(3 * n);
+    out.normal.resize(3 * n);
+    out.albedo.resize(3 * n);
+    out.patch_id.resize(n);
+    out.uv.resize(2 * n);
+    out.material.resize(n);
     // View-space vertices and normals, once per vertex rather than three times per pixel.
     const std::int64_t nv = static_cast<std::int64_t>(job.nvertices);
     std::vector<double> vpos(3 * nv), vnrm(3 * nv);
@@ -30,10 +32,17 @@ void resolve_gbuffer(const RenderJob& job, const VisibilityBuffer& vis, int thre
         job.view.apply_dir(job.normals[3 * i], job.normals[3 * i + 1], job.normals[3 * i + 2], &vnrm[3 * i]);
     }
     std::size_t covered = 0;
-#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1) reduction(+ : covered)
+#pragma omp parallel for schedule(dynamic, 8192) num_threads(threads) if (threads > 1) reduction(+ : covered)
     for (std::int64_t p = 0; p < n; ++p) {
         const std::int32_t t = vis.tri[p];
-        if (t < 0) continue;
+        if (t < 0) {
+            out.depth[p] = inf;
+            for (int j = 0; j < 3; ++j) out.position[3 * p + j] = out.normal[3 * p + j] = out.albedo[3 * p + j] = 0.0f;
+            out.patch_id[p] = -1;
+            out.uv[2 * p] = out.uv[2 * p + 1] = nan;
+            out.material[p] = -1;
+            continue;
+        }
         ++covered;
         const std::int32_t* ix = job.triangles + 3 * static_cast<std::size_t>(t);
         const float b1 = vis.bary[2 * p], b2 = vis.bary[2 * p + 1];

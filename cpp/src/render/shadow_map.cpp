@@ -9,7 +9,7 @@
 
 namespace bezcore::render {
 
-std::vector<float> build_shadow_map(const RenderJob& job, const ShadowSpec& spec, int threads) {
+PixelVec<float> build_shadow_map(const RenderJob& job, const ShadowSpec& spec, int threads) {
     SetupOptions opt;
     opt.width = opt.height = spec.size;
     opt.cull_back = false;  // both faces cast: open surfaces and two-sided scenes
@@ -20,9 +20,7 @@ std::vector<float> build_shadow_map(const RenderJob& job, const ShadowSpec& spec
     return std::move(vis.depth);
 }
 
-float shadow_visibility(const RenderJob& job, const ShadowSpec& spec, const std::vector<float>& map, const float* p,
-                        double cos_nl) {
-    // kernels/shading.h, shared with the OpenCL lighting pass
+bz_shadow_spec shadow_lookup_spec(const ShadowSpec& spec) {
     bz_shadow_spec s;
     for (int i = 0; i < 16; ++i) s.view_to_clip[i] = spec.view_to_clip.m[i];
     s.size = spec.size;
@@ -31,7 +29,7 @@ float shadow_visibility(const RenderJob& job, const ShadowSpec& spec, const std:
     s.tan_half = spec.tan_half;
     s.texel_world = spec.texel_world;
     s.z_per_world = spec.z_per_world;
-    return bz_shadow_visibility(&s, map.data(), job.pcf, job.bias_constant, job.bias_slope, p, cos_nl);
+    return s;
 }
 
 }  // namespace bezcore::render

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "bezcore/render/mat4.hpp"
+#include "bezcore/render/pixel_buffer.hpp"
 
 namespace bezcore::render {
 
@@ -72,20 +73,21 @@ struct RenderJob {
     int threads = 0;
 };
 
+// Every buffer is written in full by its pass (pixel_buffer.hpp: allocated unfilled).
 struct RenderResult {
     int width = 0, height = 0;
-    std::vector<float> depth;     // view distance along the axis, +inf on the background
-    std::vector<float> position;  // view space, 3 per pixel
-    std::vector<float> normal;    // view space, facing the camera, 3 per pixel
-    std::vector<float> albedo;    // linear, 3 per pixel
-    std::vector<std::int32_t> patch_id;
-    std::vector<float> uv;        // patch parameters (u, v), perspective-correct, 2 per pixel; NaN on the background
-    std::vector<std::int32_t> material;
-    std::vector<float> ao;        // 1 unoccluded
-    std::vector<float> shadow;    // visibility of the first shadowed light: 1 lit, 0 in shadow
-    std::vector<float> lit;       // linear radiance before AO, 3 per pixel
-    std::vector<std::uint8_t> rgb;
-    std::vector<std::vector<float>> shadow_maps;
+    PixelVec<float> depth;     // view distance along the axis, +inf on the background
+    PixelVec<float> position;  // view space, 3 per pixel
+    PixelVec<float> normal;    // view space, facing the camera, 3 per pixel
+    PixelVec<float> albedo;    // linear, 3 per pixel
+    PixelVec<std::int32_t> patch_id;
+    PixelVec<float> uv;        // patch parameters (u, v), perspective-correct, 2 per pixel; NaN on the background
+    PixelVec<std::int32_t> material;
+    PixelVec<float> ao;        // 1 unoccluded
+    PixelVec<float> shadow;    // visibility of the first shadowed light: 1 lit, 0 in shadow
+    PixelVec<float> lit;       // linear radiance before AO, 3 per pixel
+    PixelVec<std::uint8_t> rgb;
+    std::vector<PixelVec<float>> shadow_maps;
     std::vector<std::pair<std::string, double>> timings_ms;  // in pass order
     std::size_t raster_triangles = 0;  // screen triangles after clipping, G-buffer pass
     std::size_t covered_pixels = 0;

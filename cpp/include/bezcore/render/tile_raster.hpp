@@ -46,9 +46,11 @@ inline void raster_triangle(const ScreenTriangle& t, int rx0, int ry0, int rx1, 
 }
 
 // Every tile, in parallel (dynamic schedule, one owner per tile), its triangles in order.
-template <class Fn>
+// init(rx0, ry0, rx1, ry1) runs first on each tile's pixels (inclusive bounds) by its owner:
+// the clear of the tile's buffers, so the pages are first touched by the thread that draws them.
+template <class Fn, class Init>
 inline void raster_tiles(const std::vector<ScreenTriangle>& tris, const TileBins& bins, int width, int height,
-                         int threads, Fn fn) {
+                         int threads, Fn fn, Init init) {
     const int ntiles = bins.tiles_x * bins.tiles_y;
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads) if (threads > 1)
     for (int tile = 0; tile < ntiles; ++tile) {
@@ -56,9 +58,16 @@ inline void raster_tiles(const std::vector<ScreenTriangle>& tris, const TileBins
         const int rx0 = tx * kTileSize, ry0 = ty * kTileSize;
         const int rx1 = (rx0 + kTileSize < width ? rx0 + kTileSize : width) - 1;
         const int ry1 = (ry0 + kTileSize < height ? ry0 + kTileSize : height) - 1;
+        init(rx0, ry0, rx1, ry1);
         Fn local = fn;  // per-thread copy of the (small) functor
         for (std::uint32_t i : bins.lists[tile]) raster_triangle(tris[i], rx0, ry0, rx1, ry1, local);
     }
+}
+
+template <class Fn>
+inline void raster_tiles(const std::vector<ScreenTriangle>& tris, const TileBins& bins, int width, int height,
+                         int threads, Fn fn) {
+    raster_tiles(tris, bins, width, height, threads, fn, [](int, int, int, int) {});
 }
 
 }  // namespace bezcore::render

@@ -4,16 +4,17 @@
 #include <cstdint>
 #include <vector>
 
+#include "bezcore/render/pixel_buffer.hpp"
 #include "bezcore/render/triangle_setup.hpp"
 
 namespace bezcore::render {
 
 struct VisibilityBuffer {
     int width = 0, height = 0;
-    std::vector<float> depth;          // z_clip / w_clip, larger is nearer; -inf where empty
-    std::vector<std::int32_t> tri;     // source triangle, -1 where empty (not kept for depth only)
-    std::vector<float> bary;           // weights of source vertices 1 and 2 (vertex 0: 1 - both)
-    std::vector<std::uint8_t> back;    // 1 where the triangle is seen from behind
+    PixelVec<float> depth;          // z_clip / w_clip, larger is nearer; -inf where empty
+    PixelVec<std::int32_t> tri;     // source triangle, -1 where empty (not kept for depth only)
+    PixelVec<float> bary;           // weights of source vertices 1 and 2 (vertex 0: 1 - both)
+    PixelVec<std::uint8_t> back;    // 1 where the triangle is seen from behind
 };
 
 // Rasterizes `tris` (the depth test keeps the nearer; on a tie the earlier triangle). With
