@@ -16,13 +16,17 @@
 
 #include "ssao.h"
 
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
+
 namespace bezcore::render {
 
 // The per-pixel math is kernels/ssao.h, shared with the OpenCL SSAO and blur kernels.
 void compute_ssao(const RenderJob& job, int threads, RenderResult& out) {
     const int W = out.width, H = out.height;
     const std::int64_t n = static_cast<std::int64_t>(W) * H;
-    out.ao.assign(n, 1.0f);
+    out.ao.resize(n);  // unfilled: the passes below write every pixel
     const int K = std::max(1, job.ssao_samples);
     const double R = job.ssao_radius;
     const double bias = job.ssao_bias > 0 ? job.ssao_bias : 0.025 * R;
@@ -37,27 +41,78 @@ void compute_ssao(const RenderJob& job, int threads, RenderResult& out) {
     };
     const int step = job.ssao_half ? 2 : 1;
     // Pass 1: every pixel (full resolution) or every other pixel in x and y (half).
-#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
+#pragma omp parallel for schedule(dynamic, 2) num_threads(threads) if (threads > 1)
     for (int y = 0; y < H; y += step)
         for (int x = 0; x < W; x += step) {
             const std::int64_t p = static_cast<std::int64_t>(y) * W + x;
-            if (out.material[p] >= 0) out.ao[p] = ao_at(x, y, x / step, y / step);
+            out.ao[p] = out.material[p] >= 0 ? ao_at(x, y, x / step, y / step) : 1.0f;
         }
     if (step == 1) return;
     // Pass 2 (half): the others average the surrounding computed pixels of the same surface
     // (depth within half the radius); where there are none (silhouettes), their own samples.
     const double dmax = 0.5 * R;
-#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
+#pragma omp parallel for schedule(dynamic, 4) num_threads(threads) if (threads > 1)
     for (int y = 0; y < H; ++y)
         for (int x = 0; x < W; ++x) {
             if ((x & 1) == 0 && (y & 1) == 0) continue;
             const std::int64_t p = static_cast<std::int64_t>(y) * W + x;
-            if (out.material[p] < 0) continue;
+            if (out.material[p] < 0) {
+                out.ao[p] = 1.0f;
+                continue;
+            }
             int found = 0;
             const float a = bz_ssao_fill(out.ao.data(), out.depth.data(), out.material.data(), W, H, dmax, x, y, &found);
             out.ao[p] = found ? a : ao_at(x, y, x / 2, y / 2);
         }
 }
+
+namespace {
+
+// One row of bz_blur_at (kernels/ssao.h) for every x: where all 2r+1 taps are inside the
+// image, the taps are summed tap by tap across the row (each pixel's sum and count still add
+// its taps in the order o = -r..r, so the bits are bz_blur_at's, and the inner loop over x
+// vectorizes); pixels whose taps would leave the image, and the background, are bz_blur_at.
+void blur_row(const float* src, const float* depth, int W, int H, int r, float dmax, int y, int pass, float* sum,
+              float* cnt, float* dst) {
+    const std::int64_t row = static_cast<std::int64_t>(y) * W;
+    const float* d = depth + row;
+    const bool full_y = pass == 0 || (y - r >= 0 && y + r < H);
+    // x range whose taps are all inside: [xlo, xhi)
+    const int xlo = !full_y ? 0 : (pass == 0 ? r : 0), xhi = !full_y ? 0 : (pass == 0 ? W - r : W);
+    if (xlo < xhi) {
+        const std::int64_t stride = pass == 0 ? 1 : W;
+        for (int x = xlo; x < xhi; ++x) sum[x] = cnt[x] = 0.0f;
+        float* __restrict s = sum;
+        float* __restrict c = cnt;
+        const float* __restrict d0 = d;
+        for (int o = -r; o <= r; ++o) {
+            const float* __restrict sq = src + row + o * stride;
+            const float* __restrict dq = depth + row + o * stride;
+            int x = xlo;
+#ifdef __SSE2__
+            // Four pixels at a time: the same float compare, select and adds as below.
+            const __m128 vmax = _mm_set1_ps(dmax), sign = _mm_set1_ps(-0.0f), one = _mm_set1_ps(1.0f);
+            for (; x + 4 <= xhi; x += 4) {
+                const __m128 diff = _mm_sub_ps(_mm_loadu_ps(dq + x), _mm_loadu_ps(d0 + x));
+                const __m128 ok = _mm_cmple_ps(_mm_andnot_ps(sign, diff), vmax);  // false for NaN
+                _mm_storeu_ps(s + x, _mm_add_ps(_mm_loadu_ps(s + x), _mm_and_ps(ok, _mm_loadu_ps(sq + x))));
+                _mm_storeu_ps(c + x, _mm_add_ps(_mm_loadu_ps(c + x), _mm_and_ps(ok, one)));
+            }
+#endif
+            for (; x < xhi; ++x) {
+                const float v = sq[x];
+                const bool ok = std::fabs(dq[x] - d0[x]) <= dmax;  // bz_absf's test (NaN, -0 alike)
+                s[x] += ok ? v : 0.0f;
+                c[x] += ok ? 1.0f : 0.0f;
+            }
+        }
+        for (int x = xlo; x < xhi; ++x) dst[x] = d[x] < INFINITY ? sum[x] / cnt[x] : src[row + x];
+    }
+    for (int x = 0; x < W; ++x)
+        if (x < xlo || x >= xhi) dst[x] = bz_blur_at(src, depth, W, H, r, dmax, x, y, pass);
+}
+
+}  // namespace
 
 // Separable box blur over (2r+1) taps that skips pixels whose depth differs by more than half
 // the radius (no AO bleeding across silhouettes; the background's depth is +inf, so it is
@@ -68,15 +123,18 @@ void blur_ssao(const RenderJob& job, int threads, RenderResult& out) {
     const int W = out.width, H = out.height;
     const float dmax = static_cast<float>(0.5 * job.ssao_radius);
     const float* depth = out.depth.data();
-    std::vector<float> tmp(out.ao.size());
+    PixelVec<float> tmp(out.ao.size());  // unfilled: pass 0 writes every pixel
     for (int pass = 0; pass < 2; ++pass) {
         const float* src = pass == 0 ? out.ao.data() : tmp.data();
         float* dst = pass == 0 ? tmp.data() : out.ao.data();
         // pass 0 reads ao and writes tmp; pass 1 reads tmp and writes ao
-#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
-        for (int y = 0; y < H; ++y)
-            for (int x = 0; x < W; ++x)
-                dst[static_cast<std::int64_t>(y) * W + x] = bz_blur_at(src, depth, W, H, r, dmax, x, y, pass);
+#pragma omp parallel num_threads(threads) if (threads > 1)
+        {
+            std::vector<float> sum(W), cnt(W);
+#pragma omp for schedule(dynamic, 8)
+            for (int y = 0; y < H; ++y)
+                blur_row(src, depth, W, H, r, dmax, y, pass, sum.data(), cnt.data(), dst + static_cast<std::int64_t>(y) * W);
+        }
     }
 }
 
