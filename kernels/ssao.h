@@ -30,10 +30,12 @@ BZ_SFN void bz_ssao_offset(int cell, int k, int K, double R, double* o) {
 }
 
 /* Visibility at pixel (x, y) with the rotation of pattern cell (cx, cy); kern: 16 x K offsets
- * (bz_ssao_offset), proj: view -> clip. */
-BZ_SFN float bz_ssao_at(BZ_GLOBAL const float* position, BZ_GLOBAL const float* normal, BZ_GLOBAL const int* material,
-                        BZ_GLOBAL const double* kern, const double* proj, int W, int H, int K, double R,
-                        double bias, int x, int y, int cx, int cy) {
+ * (bz_ssao_offset), proj: view -> clip; depth: the G-buffer's depth (-z of position, +inf on the
+ * background) or 0. */
+BZ_SFN float bz_ssao_at_depth(BZ_GLOBAL const float* position, BZ_GLOBAL const float* normal,
+                              BZ_GLOBAL const int* material, BZ_GLOBAL const float* depth, BZ_GLOBAL const double* kern,
+                              const double* proj, int W, int H, int K, double R, double bias, int x, int y, int cx,
+                              int cy) {
     const long p = (long)y * W + x;
     float P[3], N[3];
     for (int j = 0; j < 3; ++j) {
@@ -64,16 +66,25 @@ BZ_SFN float bz_ssao_at(BZ_GLOBAL const float* position, BZ_GLOBAL const float* 
         const double sx = (q[0] / q[3] * 0.5 + 0.5) * W, sy = (0.5 - q[1] / q[3] * 0.5) * H;
         if (!(sx >= 0 && sy >= 0 && sx < W && sy < H)) continue;
         const long sp = (long)sy * W + (long)sx;
-        if (material[sp] < 0) continue;
-        const float O[3] = {position[3 * sp], position[3 * sp + 1], position[3 * sp + 2]};
-        const double stored = O[2];
         /* The stored surface must be in front of the sample and above P's tangent plane (by
          * BZ_SSAO_MIN_RISE of the distance): depth steps between pixels of a plane seen at a
-         * grazing angle then never count as occlusion. */
+         * grazing angle then never count as occlusion. With a depth buffer, the stored z is read
+         * from it first (-depth is the position's z exactly: both are P[2] rounded to float, and
+         * the background's -inf fails the test), so most samples touch 4 bytes, not 16. */
+        double stored;
+        if (depth) {
+            stored = -depth[sp];
+            if (!(stored >= S[2] + bias) || material[sp] < 0) continue;
+        } else {
+            if (material[sp] < 0) continue;
+            stored = position[3 * sp + 2];
+            if (!(stored >= S[2] + bias)) continue;
+        }
+        const float O[3] = {position[3 * sp], position[3 * sp + 1], position[3 * sp + 2]};
         const double d[3] = {O[0] - P[0], O[1] - P[1], O[2] - P[2]}; /* float differences, as ever */
         const double rise = d[0] * N[0] + d[1] * N[1] + d[2] * N[2];
         const double dist = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-        if (stored >= S[2] + bias && rise > BZ_SSAO_MIN_RISE * dist) {
+        if (rise > BZ_SSAO_MIN_RISE * dist) {
             const double dz = bz_absd(P[2] - stored);
             const double rz = dz > 0 ? R / dz : 1.0;
             const double t = dz > 0 ? (rz < 1.0 ? rz : 1.0) : 1.0;
@@ -81,6 +92,13 @@ BZ_SFN float bz_ssao_at(BZ_GLOBAL const float* position, BZ_GLOBAL const float* 
         }
     }
     return (float)(1.0 - occluded / K);
+}
+
+/* The same without a depth buffer (the OpenCL kernels): the same bits. */
+BZ_SFN float bz_ssao_at(BZ_GLOBAL const float* position, BZ_GLOBAL const float* normal, BZ_GLOBAL const int* material,
+                        BZ_GLOBAL const double* kern, const double* proj, int W, int H, int K, double R,
+                        double bias, int x, int y, int cx, int cy) {
+    return bz_ssao_at_depth(position, normal, material, 0, kern, proj, W, H, K, R, bias, x, y, cx, cy);
 }
 
 /* Half resolution, an odd pixel (x or y odd): the mean of the computed (even, even) pixels

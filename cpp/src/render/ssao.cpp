@@ -36,8 +36,8 @@ void compute_ssao(const RenderJob& job, int threads, RenderResult& out) {
         for (int k = 0; k < K; ++k) bz_ssao_offset(cell, k, K, R, &kern[(cell * K + k) * 3]);
     // Visibility at pixel (x, y); the rotation comes from cell (cx, cy) of the 4x4 pattern.
     auto ao_at = [&](int x, int y, int cx, int cy) -> float {
-        return bz_ssao_at(out.position.data(), out.normal.data(), out.material.data(), kern.data(), job.proj.m, W, H,
-                          K, R, bias, x, y, cx, cy);
+        return bz_ssao_at_depth(out.position.data(), out.normal.data(), out.material.data(), out.depth.data(),
+                                kern.data(), job.proj.m, W, H, K, R, bias, x, y, cx, cy);
     };
     const int step = job.ssao_half ? 2 : 1;
     // Pass 1: every pixel (full resolution) or every other pixel in x and y (half).
