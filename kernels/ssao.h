@@ -14,6 +14,7 @@
 #define BZ_SSAO_MIN_Z 0.1    /* keeps samples off the tangent plane (no self-occlusion) */
 #define BZ_SSAO_MIN_RISE 0.1 /* sin of the smallest elevation an occluder must have */
 #define BZ_SSAO_PI 3.14159265358979323846
+#define BZ_SSAO_BLOCK 8     /* samples projected together in bz_ssao_at_depth */
 
 BZ_SFN double bz_absd(double v) { return v < 0 ? -v : v; }
 BZ_SFN float bz_absf(float v) { return v < 0 ? -v : v; }
@@ -57,38 +58,52 @@ BZ_SFN float bz_ssao_at_depth(BZ_GLOBAL const float* position, BZ_GLOBAL const f
     B[2] = N[0] * T[1] - N[1] * T[0];
     BZ_GLOBAL const double* cell = kern + (((cy & 3) * 4 + (cx & 3)) * K) * 3;
     double occluded = 0;
-    for (int k = 0; k < K; ++k) {
-        const double a = cell[3 * k], b = cell[3 * k + 1], z = cell[3 * k + 2];
-        double S[3], q[4];
-        for (int j = 0; j < 3; ++j) S[j] = P[j] + (a * T[j] + b * B[j] + z * N[j]);
-        bz_mat4_apply(proj, S[0], S[1], S[2], q);
-        if (!(q[3] > 0)) continue;
-        const double sx = (q[0] / q[3] * 0.5 + 0.5) * W, sy = (0.5 - q[1] / q[3] * 0.5) * H;
-        if (!(sx >= 0 && sy >= 0 && sx < W && sy < H)) continue;
-        const long sp = (long)sy * W + (long)sx;
-        /* The stored surface must be in front of the sample and above P's tangent plane (by
-         * BZ_SSAO_MIN_RISE of the distance): depth steps between pixels of a plane seen at a
-         * grazing angle then never count as occlusion. With a depth buffer, the stored z is read
-         * from it first (-depth is the position's z exactly: both are P[2] rounded to float, and
-         * the background's -inf fails the test), so most samples touch 4 bytes, not 16. */
-        double stored;
-        if (depth) {
-            stored = -depth[sp];
-            if (!(stored >= S[2] + bias) || material[sp] < 0) continue;
-        } else {
-            if (material[sp] < 0) continue;
-            stored = position[3 * sp + 2];
-            if (!(stored >= S[2] + bias)) continue;
+    /* Samples in blocks of BZ_SSAO_BLOCK: first every sample's position and projection (no
+     * branches: the loop vectorizes; values of samples behind the eye are computed and then
+     * skipped), then the lookups. */
+    for (int k0 = 0; k0 < K; k0 += BZ_SSAO_BLOCK) {
+        const int nk = K - k0 < BZ_SSAO_BLOCK ? K - k0 : BZ_SSAO_BLOCK;
+        double Sz[BZ_SSAO_BLOCK], Qw[BZ_SSAO_BLOCK], Sx[BZ_SSAO_BLOCK], Sy[BZ_SSAO_BLOCK];
+        for (int i = 0; i < nk; ++i) {
+            const int k = k0 + i;
+            const double a = cell[3 * k], b = cell[3 * k + 1], z = cell[3 * k + 2];
+            double S[3], q[4];
+            for (int j = 0; j < 3; ++j) S[j] = P[j] + (a * T[j] + b * B[j] + z * N[j]);
+            bz_mat4_apply(proj, S[0], S[1], S[2], q);
+            Sz[i] = S[2];
+            Qw[i] = q[3];
+            Sx[i] = (q[0] / q[3] * 0.5 + 0.5) * W;
+            Sy[i] = (0.5 - q[1] / q[3] * 0.5) * H;
         }
-        const float O[3] = {position[3 * sp], position[3 * sp + 1], position[3 * sp + 2]};
-        const double d[3] = {O[0] - P[0], O[1] - P[1], O[2] - P[2]}; /* float differences, as ever */
-        const double rise = d[0] * N[0] + d[1] * N[1] + d[2] * N[2];
-        const double dist = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-        if (rise > BZ_SSAO_MIN_RISE * dist) {
-            const double dz = bz_absd(P[2] - stored);
-            const double rz = dz > 0 ? R / dz : 1.0;
-            const double t = dz > 0 ? (rz < 1.0 ? rz : 1.0) : 1.0;
-            occluded += t * t * (3.0 - 2.0 * t); /* smoothstep range check */
+        for (int i = 0; i < nk; ++i) {
+            if (!(Qw[i] > 0)) continue;
+            const double sx = Sx[i], sy = Sy[i];
+            if (!(sx >= 0 && sy >= 0 && sx < W && sy < H)) continue;
+            const long sp = (long)sy * W + (long)sx;
+            /* The stored surface must be in front of the sample and above P's tangent plane (by
+             * BZ_SSAO_MIN_RISE of the distance): depth steps between pixels of a plane seen at a
+             * grazing angle then never count as occlusion. With a depth buffer, the stored z is read
+             * from it first (-depth is the position's z exactly: both are P[2] rounded to float, and
+             * the background's -inf fails the test), so most samples touch 4 bytes, not 16. */
+            double stored;
+            if (depth) {
+                stored = -depth[sp];
+                if (!(stored >= Sz[i] + bias) || material[sp] < 0) continue;
+            } else {
+                if (material[sp] < 0) continue;
+                stored = position[3 * sp + 2];
+                if (!(stored >= Sz[i] + bias)) continue;
+            }
+            const float O[3] = {position[3 * sp], position[3 * sp + 1], position[3 * sp + 2]};
+            const double d[3] = {O[0] - P[0], O[1] - P[1], O[2] - P[2]}; /* float differences, as ever */
+            const double rise = d[0] * N[0] + d[1] * N[1] + d[2] * N[2];
+            const double dist = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+            if (rise > BZ_SSAO_MIN_RISE * dist) {
+                const double dz = bz_absd(P[2] - stored);
+                const double rz = dz > 0 ? R / dz : 1.0;
+                const double t = dz > 0 ? (rz < 1.0 ? rz : 1.0) : 1.0;
+                occluded += t * t * (3.0 - 2.0 * t); /* smoothstep range check */
+            }
         }
     }
     return (float)(1.0 - occluded / K);
