@@ -43,6 +43,7 @@ add_library(bezcore_core STATIC
   cpp/src/render/ssao.cpp
   cpp/src/render/composite.cpp
   cpp/src/render/render_frame.cpp
+  cpp/src/render/pixel_buffer.cpp
   cpp/src/tess/bernstein_poly.cpp
   cpp/src/tess/net_bounds.cpp
   cpp/src/tess/stitch.cpp

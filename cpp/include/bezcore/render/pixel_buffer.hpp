@@ -2,12 +2,28 @@
 // its outputs itself, inside its parallel loop, so the pages of a fresh 1080p frame (about
 // 200 MB) are first touched by the threads that compute them, once, instead of being zeroed by
 // one thread and then written again.
+//
+// Large buffers (1 MiB and up) come from a small pool of freed blocks of the same size when one
+// is there: the next frame of the same size (a turntable, a benchmark) reuses the pages of the
+// last one's freed buffers instead of faulting in fresh zeroed pages from the kernel. The pool
+// keeps at most kPixelPoolBytes; pixel_pool_trim() hands it all back.
 #pragma once
+#include <cstddef>
 #include <memory>
 #include <new>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace bezcore::render {
+
+constexpr std::size_t kPixelPoolMin = std::size_t(1) << 20;    // smaller blocks: operator new
+constexpr std::size_t kPixelPoolBytes = std::size_t(384) << 20;  // most the pool keeps
+
+void* pixel_pool_allocate(std::size_t bytes);
+void pixel_pool_free(void* p, std::size_t bytes);
+void pixel_pool_trim();                   // frees every pooled block
+std::size_t pixel_pool_bytes();           // bytes held by the pool now
 
 // std::allocator, except that value-initialization (resize(n)) leaves the elements unset.
 template <class T>
@@ -17,6 +33,8 @@ struct DefaultInitAllocator : std::allocator<T> {
     struct rebind {
         using other = DefaultInitAllocator<U>;
     };
+    T* allocate(std::size_t n) { return static_cast<T*>(pixel_pool_allocate(n * sizeof(T))); }
+    void deallocate(T* p, std::size_t n) noexcept { pixel_pool_free(p, n * sizeof(T)); }
     template <class U>
     void construct(U* p) noexcept(std::is_nothrow_default_constructible<U>::value) {
         ::new (static_cast<void*>(p)) U;

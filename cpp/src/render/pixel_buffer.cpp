@@ -1,0 +1,68 @@
+#include "bezcore/render/pixel_buffer.hpp"
+
+#include <map>
+#include <mutex>
+
+namespace bezcore::render {
+namespace {
+
+struct Pool {
+    std::mutex mu;
+    std::multimap<std::size_t, void*> blocks;  // freed blocks by size
+    std::size_t bytes = 0;
+};
+
+Pool& pool() {
+    static Pool* p = new Pool;  // never destroyed: buffers may be freed at interpreter exit
+    return *p;
+}
+
+}  // namespace
+
+void* pixel_pool_allocate(std::size_t bytes) {
+    if (bytes >= kPixelPoolMin) {
+        Pool& P = pool();
+        std::lock_guard<std::mutex> lock(P.mu);
+        auto it = P.blocks.find(bytes);
+        if (it != P.blocks.end()) {
+            void* b = it->second;
+            P.blocks.erase(it);
+            P.bytes -= bytes;
+            return b;
+        }
+    }
+    return ::operator new(bytes);
+}
+
+void pixel_pool_free(void* p, std::size_t bytes) {
+    if (!p) return;
+    if (bytes >= kPixelPoolMin) {
+        Pool& P = pool();
+        std::lock_guard<std::mutex> lock(P.mu);
+        if (P.bytes + bytes <= kPixelPoolBytes) {
+            P.blocks.emplace(bytes, p);
+            P.bytes += bytes;
+            return;
+        }
+    }
+    ::operator delete(p);
+}
+
+void pixel_pool_trim() {
+    Pool& P = pool();
+    std::multimap<std::size_t, void*> blocks;
+    {
+        std::lock_guard<std::mutex> lock(P.mu);
+        blocks.swap(P.blocks);
+        P.bytes = 0;
+    }
+    for (auto& b : blocks) ::operator delete(b.second);
+}
+
+std::size_t pixel_pool_bytes() {
+    Pool& P = pool();
+    std::lock_guard<std::mutex> lock(P.mu);
+    return P.bytes;
+}
+
+}  // namespace bezcore::render
