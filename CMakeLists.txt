@@ -67,6 +67,10 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
   set_source_files_properties(cpp/src/eval_isa_avx512.cpp PROPERTIES COMPILE_OPTIONS
     "-mavx512f;-mavx512dq;-mavx512vl;-mavx512bw;-mprefer-vector-width=512")
 endif()
+# The lighting pass's per-block loops (square roots and divisions under a select) vectorize only
+# when the compiler may evaluate a division whose result is then not selected: floating-point
+# exception flags are never read, and the values are the same IEEE operations.
+set_source_files_properties(cpp/src/render/lighting.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math")
 set_source_files_properties(cpp/src/eval_isa_scalar.cpp PROPERTIES COMPILE_OPTIONS
   "-fno-tree-vectorize;-fno-tree-slp-vectorize")
 

@@ -46,15 +46,25 @@ BZ_SFN void bz_light_dir(int type, const double* vec, const float* P, double* Ld
 
 BZ_SFN double bz_dot_nl(const float* N, const double* Ld) { return N[0] * Ld[0] + N[1] * Ld[1] + N[2] * Ld[2]; }
 
-/* Adds one light's diffuse + specular term (visibility vis, nl = N.L > 0) to c. */
-BZ_SFN void bz_add_light(const float* N, const float* A, const double* Ld, const double* Vd, double nl, double ks,
-                         double shininess, const double* color, float vis, double* c) {
+/* N.H / |H| for the half vector H = Ld + Vd (0 where H is 0): the specular term's cosine. */
+BZ_SFN double bz_half_nh(const float* N, const double* Ld, const double* Vd) {
     double H[3];
     for (int j = 0; j < 3; ++j) H[j] = Ld[j] + Vd[j];
     const double hl = sqrt(H[0] * H[0] + H[1] * H[1] + H[2] * H[2]);
-    const double nh = hl > 0 ? (N[0] * H[0] + N[1] * H[1] + N[2] * H[2]) / hl : 0;
+    return hl > 0 ? (N[0] * H[0] + N[1] * H[1] + N[2] * H[2]) / hl : 0;
+}
+
+/* Adds one light's diffuse + specular term to c, given nh = bz_half_nh(...). */
+BZ_SFN void bz_add_light_nh(const float* A, double nl, double nh, double ks, double shininess, const double* color,
+                            float vis, double* c) {
     const double spec = (ks > 0 && nh > 0) ? ks * pow(nh, shininess) : 0.0;
     for (int j = 0; j < 3; ++j) c[j] += vis * color[j] * (A[j] * nl + spec);
+}
+
+/* Adds one light's diffuse + specular term (visibility vis, nl = N.L > 0) to c. */
+BZ_SFN void bz_add_light(const float* N, const float* A, const double* Ld, const double* Vd, double nl, double ks,
+                         double shininess, const double* color, float vis, double* c) {
+    bz_add_light_nh(A, nl, bz_half_nh(N, Ld, Vd), ks, shininess, color, vis, c);
 }
 
 /* A shadow map's lookup parameters (render_job.hpp's ShadowSpec). */
@@ -65,17 +75,18 @@ typedef struct {
     double near, tan_half, texel_world, z_per_world;
 } bz_shadow_spec;
 
-/* Fraction of the pcf x pcf texels around view-space point p that see it lit (1: fully lit);
- * cos_nl (normal . light) sets the slope-scaled bias. map: size x size depths, -inf empty. */
-BZ_SFN float bz_shadow_visibility(const bz_shadow_spec* spec, BZ_GLOBAL const float* map, int pcf,
-                                  double bias_constant, double bias_slope, const float* p, double cos_nl) {
+/* Where view-space point p looks up the map: the texel (ci, cj) and the biased receiver depth
+ * z (the first half of bz_shadow_visibility); 0 where p is behind a point light (lit). */
+BZ_SFN int bz_shadow_coords(const bz_shadow_spec* spec, int pcf, double bias_constant, double bias_slope,
+                            const float* p, double cos_nl, int* ci, int* cj, double* zr) {
     double q[4];
     bz_mat4_apply(spec->view_to_clip, p[0], p[1], p[2], q);
     const int S = spec->size;
-    if (spec->perspective && !(q[3] > 0)) return 1.0f; /* behind the light: outside its frustum */
+    const int inside = !spec->perspective || q[3] > 0; /* behind the light: outside its frustum */
     const double iw = spec->perspective ? 1.0 / q[3] : 1.0;
     const double u = (q[0] * iw * 0.5 + 0.5) * S, v = (0.5 - q[1] * iw * 0.5) * S;
-    const int ci = (int)floor(u), cj = (int)floor(v);
+    *ci = inside ? (int)floor(u) : 0;
+    *cj = inside ? (int)floor(v) : 0;
     const int r = pcf / 2;
     /* Slope-scaled bias: across r + 1 texels a surface at angle theta to the light changes
      * depth by up to (r + 1) texels x tan(theta); the constant term covers rounding. */
@@ -92,6 +103,13 @@ BZ_SFN float bz_shadow_visibility(const bz_shadow_spec* spec, BZ_GLOBAL const fl
     } else {
         z = q[2] + spec->z_per_world * spec->texel_world * texels;
     }
+    *zr = z;
+    return inside;
+}
+
+/* The pcf x pcf texels around (ci, cj) that see depth z lit, as a fraction (1: fully lit). */
+BZ_SFN float bz_shadow_pcf(BZ_GLOBAL const float* map, int S, int pcf, int ci, int cj, double z) {
+    const int r = pcf / 2;
     int lit = 0, total = 0;
     for (int dj = -r; dj <= r; ++dj)
         for (int di = -r; di <= r; ++di) {
@@ -104,6 +122,16 @@ BZ_SFN float bz_shadow_visibility(const bz_shadow_spec* spec, BZ_GLOBAL const fl
             if (map[(long)j * S + i] <= z) ++lit;
         }
     return (float)lit / (float)total;
+}
+
+/* Fraction of the pcf x pcf texels around view-space point p that see it lit (1: fully lit);
+ * cos_nl (normal . light) sets the slope-scaled bias. map: size x size depths, -inf empty. */
+BZ_SFN float bz_shadow_visibility(const bz_shadow_spec* spec, BZ_GLOBAL const float* map, int pcf,
+                                  double bias_constant, double bias_slope, const float* p, double cos_nl) {
+    int ci, cj;
+    double z;
+    if (!bz_shadow_coords(spec, pcf, bias_constant, bias_slope, p, cos_nl, &ci, &cj, &z)) return 1.0f;
+    return bz_shadow_pcf(map, spec->size, pcf, ci, cj, z);
 }
 
 /* Linear -> sRGB (0..1), 0 for NaN and negatives, clamped at 1. */
