@@ -82,14 +82,12 @@ void rasterize_visibility(const std::vector<ScreenTriangle>& tris, int width, in
     float* bary = out.bary.data();
     std::uint8_t* back = out.back.data();
     raster_tiles(tris, bins, width, height, threads, Full{depth, tri, bary, back, width, {}},
-                 [=](int x0, int y0, int x1, int y1) {
+                 [depth, tri, width, empty](int x0, int y0, int x1, int y1) {
                      for (int y = y0; y <= y1; ++y)
                          for (int x = x0; x <= x1; ++x) {
                              const std::size_t p = static_cast<std::size_t>(y) * width + x;
-                             depth[p] = empty;
+                             depth[p] = empty;  // bary and back: written with tri, read only there
                              tri[p] = -1;
-                             bary[2 * p] = bary[2 * p + 1] = 0.0f;
-                             back[p] = 0;
                          }
                  });
 }

@@ -13,8 +13,9 @@ struct VisibilityBuffer {
     int width = 0, height = 0;
     PixelVec<float> depth;          // z_clip / w_clip, larger is nearer; -inf where empty
     PixelVec<std::int32_t> tri;     // source triangle, -1 where empty (not kept for depth only)
-    PixelVec<float> bary;           // weights of source vertices 1 and 2 (vertex 0: 1 - both)
-    PixelVec<std::uint8_t> back;    // 1 where the triangle is seen from behind
+    PixelVec<float> bary;           // weights of source vertices 1 and 2 (vertex 0: 1 - both);
+                                    // set only where tri >= 0
+    PixelVec<std::uint8_t> back;    // 1 where the triangle is seen from behind; only where tri >= 0
 };
 
 // Rasterizes `tris` (the depth test keeps the nearer; on a tie the earlier triangle). With
