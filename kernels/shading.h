@@ -111,6 +111,13 @@ BZ_SFN int bz_shadow_coords(const bz_shadow_spec* spec, int pcf, double bias_con
 BZ_SFN float bz_shadow_pcf(BZ_GLOBAL const float* map, int S, int pcf, int ci, int cj, double z) {
     const int r = pcf / 2;
     int lit = 0, total = 0;
+    if (ci - r >= 0 && cj - r >= 0 && ci + r < S && cj + r < S) { /* all taps inside: no checks */
+        for (int dj = -r; dj <= r; ++dj) {
+            BZ_GLOBAL const float* row = map + (long)(cj + dj) * S + ci;
+            for (int di = -r; di <= r; ++di) lit += row[di] <= z ? 1 : 0;
+        }
+        return (float)lit / (float)((2 * r + 1) * (2 * r + 1));
+    }
     for (int dj = -r; dj <= r; ++dj)
         for (int di = -r; di <= r; ++di) {
             const int i = ci + di, j = cj + dj;
