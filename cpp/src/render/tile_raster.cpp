@@ -3,7 +3,7 @@
 
 namespace bezcore::render {
 
-TileBins bin_triangles(const std::vector<ScreenTriangle>& tris, int width, int height) {
+TileBins bin_triangles(const ScreenTriangles& tris, int width, int height) {
     TileBins bins;
     bins.tiles_x = (width + kTileSize - 1) / kTileSize;
     bins.tiles_y = (height + kTileSize - 1) / kTileSize;

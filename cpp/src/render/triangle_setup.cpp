@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "bezcore/cpu_features.hpp"
 
@@ -13,7 +14,7 @@ namespace {
 
 // One source triangle (kernels/raster_setup.h: clip, map, orient, set up), appended in fan order.
 void setup_one(const double* p0, const double* p1, const double* p2, int tri, const SetupOptions& opt,
-               std::vector<ScreenTriangle>& out) {
+               ScreenTriangles& out) {
     ScreenTriangle t[BZ_SETUP_TRIS];
     const int n = bz_setup_triangle(p0, p1, p2, tri, opt.width, opt.height, opt.cull_back ? 1 : 0, t);
     out.insert(out.end(), t, t + n);
@@ -21,7 +22,7 @@ void setup_one(const double* p0, const double* p1, const double* p2, int tri, co
 
 }  // namespace
 
-std::vector<ScreenTriangle> setup_triangles(const float* vertices, std::size_t nvertices, const std::int32_t* triangles,
+ScreenTriangles setup_triangles(const float* vertices, std::size_t nvertices, const std::int32_t* triangles,
                                             std::size_t ntriangles, const Mat4& mvp, const SetupOptions& opt) {
     const int threads = opt.threads > 0 ? opt.threads : default_threads();
     std::vector<double> clip(nvertices * 4);
@@ -31,7 +32,7 @@ std::vector<ScreenTriangle> setup_triangles(const float* vertices, std::size_t n
 
     // Contiguous chunks per thread, joined in chunk order: the input order survives.
     const int nchunks = std::max(1, threads);
-    std::vector<std::vector<ScreenTriangle>> parts(nchunks);
+    std::vector<ScreenTriangles> parts(nchunks);
 #pragma omp parallel for schedule(static, 1) num_threads(threads) if (threads > 1)
     for (int c = 0; c < nchunks; ++c) {
         const std::size_t lo = ntriangles * c / nchunks, hi = ntriangles * (c + 1) / nchunks;
@@ -45,16 +46,20 @@ std::vector<ScreenTriangle> setup_triangles(const float* vertices, std::size_t n
         }
     }
     if (nchunks == 1) return std::move(parts[0]);
-    std::size_t total = 0;
-    for (auto& p : parts) total += p.size();
-    std::vector<ScreenTriangle> out;
-    out.reserve(total);
-    for (auto& p : parts) out.insert(out.end(), p.begin(), p.end());
+    // Joined in parallel, each chunk copied to its offset (out is allocated unfilled).
+    std::vector<std::size_t> offset(nchunks + 1, 0);
+    for (int c = 0; c < nchunks; ++c) offset[c + 1] = offset[c] + parts[c].size();
+    ScreenTriangles out(offset[nchunks]);
+#pragma omp parallel for schedule(static, 1) num_threads(threads) if (threads > 1)
+    for (int c = 0; c < nchunks; ++c) {
+        if (!parts[c].empty()) std::memcpy(out.data() + offset[c], parts[c].data(), parts[c].size() * sizeof(ScreenTriangle));
+        ScreenTriangles().swap(parts[c]);  // back to the pool now
+    }
     return out;
 }
 
-std::vector<ScreenTriangle> setup_screen_triangles(const double* xy, std::size_t ntriangles, int width, int height) {
-    std::vector<ScreenTriangle> out;
+ScreenTriangles setup_screen_triangles(const double* xy, std::size_t ntriangles, int width, int height) {
+    ScreenTriangles out;
     SetupOptions opt;
     opt.width = width;
     opt.height = height;

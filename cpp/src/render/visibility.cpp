@@ -54,7 +54,7 @@ struct Full {
 
 }  // namespace
 
-void rasterize_visibility(const std::vector<ScreenTriangle>& tris, int width, int height, bool depth_only,
+void rasterize_visibility(const ScreenTriangles& tris, int width, int height, bool depth_only,
                           int threads, VisibilityBuffer& out) {
     const std::size_t n = static_cast<std::size_t>(width) * height;
     out.width = width;

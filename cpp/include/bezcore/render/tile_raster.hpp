@@ -16,7 +16,7 @@ struct TileBins {
     std::vector<std::vector<std::uint32_t>> lists;  // per tile: indices into the triangle array
 };
 
-TileBins bin_triangles(const std::vector<ScreenTriangle>& tris, int width, int height);
+TileBins bin_triangles(const ScreenTriangles& tris, int width, int height);
 
 // Calls fn(tri, x, y, e0, e1, e2) for every covered pixel of `t` inside [rx0, rx1] x [ry0, ry1]
 // (edge values e_k >= 0; e_k / area2 is vertex k's screen-space weight).
@@ -49,7 +49,7 @@ inline void raster_triangle(const ScreenTriangle& t, int rx0, int ry0, int rx1, 
 // init(rx0, ry0, rx1, ry1) runs first on each tile's pixels (inclusive bounds) by its owner:
 // the clear of the tile's buffers, so the pages are first touched by the thread that draws them.
 template <class Fn, class Init>
-inline void raster_tiles(const std::vector<ScreenTriangle>& tris, const TileBins& bins, int width, int height,
+inline void raster_tiles(const ScreenTriangles& tris, const TileBins& bins, int width, int height,
                          int threads, Fn fn, Init init) {
     const int ntiles = bins.tiles_x * bins.tiles_y;
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads) if (threads > 1)
@@ -65,7 +65,7 @@ inline void raster_tiles(const std::vector<ScreenTriangle>& tris, const TileBins
 }
 
 template <class Fn>
-inline void raster_tiles(const std::vector<ScreenTriangle>& tris, const TileBins& bins, int width, int height,
+inline void raster_tiles(const ScreenTriangles& tris, const TileBins& bins, int width, int height,
                          int threads, Fn fn) {
     raster_tiles(tris, bins, width, height, threads, fn, [](int, int, int, int) {});
 }

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "bezcore/render/mat4.hpp"
+#include "bezcore/render/pixel_buffer.hpp"
 #include "raster.h"
 #include "raster_setup.h"
 
@@ -20,6 +21,9 @@ constexpr int kMaxImageSide = 16384;
 // z_clip / w_clip, larger is nearer (the projections in camera.py/lights.py are reversed-z),
 // kept where z_clip <= w_clip (near plane).
 using ScreenTriangle = bz_screen_triangle;
+// The rasterized array: about 160 bytes a triangle (160 MB at a million), so from the buffer
+// pool (pixel_buffer.hpp) like the frame's buffers.
+using ScreenTriangles = PixelVec<ScreenTriangle>;
 
 struct SetupOptions {
     int width = 0, height = 0;
@@ -30,10 +34,10 @@ struct SetupOptions {
 // Clips and sets up every triangle (vertices (V,3) world, triangles (T,3)) under `mvp`. Output
 // order follows the input order (deterministic whatever the thread count). Degenerate (zero
 // area in fixed point) and off-screen triangles are dropped.
-std::vector<ScreenTriangle> setup_triangles(const float* vertices, std::size_t nvertices, const std::int32_t* triangles,
+ScreenTriangles setup_triangles(const float* vertices, std::size_t nvertices, const std::int32_t* triangles,
                                             std::size_t ntriangles, const Mat4& mvp, const SetupOptions& opt);
 
 // The same for triangles already in screen pixels ((T,3,2), depth 0, w = 1): the fill-rule tests.
-std::vector<ScreenTriangle> setup_screen_triangles(const double* xy, std::size_t ntriangles, int width, int height);
+ScreenTriangles setup_screen_triangles(const double* xy, std::size_t ntriangles, int width, int height);
 
 }  // namespace bezcore::render

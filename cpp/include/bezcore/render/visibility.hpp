@@ -20,7 +20,7 @@ struct VisibilityBuffer {
 
 // Rasterizes `tris` (the depth test keeps the nearer; on a tie the earlier triangle). With
 // depth_only the tri/bary/back buffers are left empty (shadow maps).
-void rasterize_visibility(const std::vector<ScreenTriangle>& tris, int width, int height, bool depth_only,
+void rasterize_visibility(const ScreenTriangles& tris, int width, int height, bool depth_only,
                           int threads, VisibilityBuffer& out);
 
 }  // namespace bezcore::render
