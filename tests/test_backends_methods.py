@@ -13,6 +13,7 @@ import pytest
 
 import bezcore
 from bezcore.backends import opencl as ocl
+from opencl_compare import assert_same, evaluate_both, random_net, shared_backend
 from test_stability import CASES, U, V, case, errors, gamma, lift
 
 HAVE_OPENCL = bool(ocl.opencl_devices())
@@ -21,14 +22,9 @@ pytestmark = pytest.mark.skipif(not HAVE_OPENCL, reason=f"no OpenCL device ({ocl
 METHODS = ("bernstein", "decasteljau", "horner", "vs", "compensated")
 DERIVATIVE_METHODS = ("bernstein", "decasteljau", "compensated")
 
-_backend = []
-
-
 @pytest.fixture
 def opencl():
-    if not _backend:
-        _backend.append(ocl.OpenCL())
-    return _backend[0]
+    return shared_backend()
 
 
 @pytest.fixture
@@ -37,28 +33,12 @@ def rng():
 
 
 def random_patches(rng, P, m, n, dim):
-    C = rng.standard_normal((P, m + 1, n + 1, dim))
-    if dim == 4:
-        w = rng.uniform(0.5, 2.0, (P, m + 1, n + 1))
-        C[..., :3] *= w[..., None]
-        C[..., 3] = w
-    return C
+    return random_net(rng, (P, m + 1, n + 1), dim)
 
 
 def both(C, opencl, method, **kw):
     """(cpu, opencl) Evaluations of the same float32 method."""
-    a = bezcore.evaluate(C, method=method, precision="float32", backend="cpu", **kw)
-    b = bezcore.evaluate(C, method=method, precision="float32", backend=opencl, **kw)
-    assert (b.method, b.precision) == (method, "float32")
-    return a, b
-
-
-def assert_same(a, b):
-    assert a.arrays().keys() == b.arrays().keys()
-    for name, x in a.arrays().items():
-        y = getattr(b, name)
-        assert y.dtype == x.dtype and y.shape == x.shape
-        np.testing.assert_array_equal(y, x, err_msg=name)
+    return evaluate_both(bezcore.evaluate, C, opencl, method, "float32", **kw)
 
 
 @pytest.mark.parametrize("method", METHODS)

@@ -17,6 +17,7 @@ import pytest
 import bezcore
 from bezcore import methods as _methods
 from bezcore.backends import opencl as ocl
+from opencl_compare import assert_same, evaluate_both, random_net, shared_backend
 from test_stability_triangles import grid_bary, ill_conditioned_triangle, max_error, npts
 
 HAVE_OPENCL = bool(ocl.opencl_devices())
@@ -25,14 +26,9 @@ pytestmark = pytest.mark.skipif(not HAVE_OPENCL, reason=f"no OpenCL device ({ocl
 METHODS = ("bernstein", "decasteljau", "horner", "vs", "compensated")
 DERIVATIVE_METHODS = ("bernstein", "decasteljau", "compensated")
 
-_backend = []
-
-
 @pytest.fixture
 def opencl():
-    if not _backend:
-        _backend.append(ocl.OpenCL())
-    return _backend[0]
+    return shared_backend()
 
 
 @pytest.fixture
@@ -41,27 +37,11 @@ def rng():
 
 
 def random_triangles(rng, P, d, dim):
-    T = rng.standard_normal((P, npts(d), dim))
-    if dim == 4:
-        w = rng.uniform(0.5, 2.0, (P, npts(d)))
-        T[..., :3] *= w[..., None]
-        T[..., 3] = w
-    return T
+    return random_net(rng, (P, npts(d)), dim)
 
 
 def both(T, opencl, method, **kw):
-    a = bezcore.evaluate_triangles(T, method=method, precision="float32", backend="cpu", **kw)
-    b = bezcore.evaluate_triangles(T, method=method, precision="float32", backend=opencl, **kw)
-    assert (b.method, b.precision) == (method, "float32")
-    return a, b
-
-
-def assert_same(a, b):
-    assert a.arrays().keys() == b.arrays().keys()
-    for name, x in a.arrays().items():
-        y = getattr(b, name)
-        assert y.dtype == x.dtype and y.shape == x.shape
-        np.testing.assert_array_equal(y, x, err_msg=name)
+    return evaluate_both(bezcore.evaluate_triangles, T, opencl, method, "float32", **kw)
 
 
 @pytest.mark.parametrize("method", METHODS)

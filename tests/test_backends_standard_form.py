@@ -18,6 +18,7 @@ import pytest
 
 import bezcore
 from bezcore.backends import opencl as ocl
+from opencl_compare import assert_same, evaluate_both, shared_backend
 from test_stability import U, V, rational_strip
 from test_stability_triangles import exact_rational, huge_ratio_triangle, npts
 
@@ -28,14 +29,9 @@ FLOAT32_METHODS = ("bernstein", "decasteljau", "horner", "vs", "compensated")
 DERIVATIVE_METHODS = ("bernstein", "decasteljau", "compensated")
 CASES = [("float64", "bernstein")] + [("float32", m) for m in FLOAT32_METHODS]
 
-_backend = []
-
-
 @pytest.fixture
 def opencl():
-    if not _backend:
-        _backend.append(ocl.OpenCL())
-    return _backend[0]
+    return shared_backend()
 
 
 @pytest.fixture
@@ -63,18 +59,7 @@ def triangles(rng, P, d):
 
 
 def both(f, C, opencl, method, precision, **kw):
-    a = f(C, method=method, precision=precision, backend="cpu", **kw)
-    b = f(C, method=method, precision=precision, backend=opencl, **kw)
-    assert (b.method, b.precision) == (method, precision)
-    return a, b
-
-
-def assert_same(a, b):
-    assert a.arrays().keys() == b.arrays().keys()
-    for name, x in a.arrays().items():
-        y = getattr(b, name)
-        assert y.dtype == x.dtype and y.shape == x.shape
-        np.testing.assert_array_equal(y, x, err_msg=name)
+    return evaluate_both(f, C, opencl, method, precision, **kw)
 
 
 def extras(method):

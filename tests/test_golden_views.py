@@ -6,15 +6,11 @@ Regenerate (after checking the change is intended, by looking at the images):
     PYTHONPATH=python python tests/test_golden_views.py
 which rewrites tests/golden/teapot_<case>.png.
 """
-from pathlib import Path
-
 import numpy as np
 import pytest
 
-import bezcore
+from golden_images import GOLDEN, assert_matches_golden, render_teapot, within
 
-GOLDEN = Path(__file__).resolve().parent / "golden"
-SIZE = (96, 72)
 BASE = {"level": 8, "shadow_size": 256}
 CASES = {
     "highlight": {"view": "highlight"},
@@ -25,50 +21,26 @@ CASES = {
     "bounding_box": {"bounding_box": True},
     "flip_normals": {"flip_normals": True, "two_sided": False},
 }
-MAX_MEAN_ABS = 1.5  # 8-bit codes
-MIN_PSNR = 30.0  # dB
-BAD_CODE = 48
-MAX_BAD_FRACTION = 0.01
 
 
 def render_case(name):
-    kw = dict(CASES[name])
-    scene = bezcore.load(bezcore.examples.path("teapot"))
-    cam = bezcore.Camera.frame(scene, azimuth=kw.pop("azimuth", -60.0), aspect=SIZE[0] / SIZE[1])
-    return bezcore.render(scene, *SIZE, camera=cam, **{**BASE, **kw})
-
-
-def compare(a, b):
-    d = np.abs(a.astype(np.float64) - b.astype(np.float64))
-    mse = float(np.mean(d ** 2))
-    psnr = np.inf if mse == 0 else 10 * np.log10(255.0 ** 2 / mse)
-    return float(d.mean()), psnr, float(np.mean(d.max(-1) > BAD_CODE))
+    return render_teapot(**{**BASE, **CASES[name]})
 
 
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_teapot_golden(name):
-    from PIL import Image
-
     f = render_case(name)
     mask = f.patch_id >= 0
     assert mask.sum() > 500
     # no NaN anywhere on the surface, whatever the view
     for buf in (f.position, f.normal, f.depth):
         assert np.isfinite(buf[mask]).all()
-    path = GOLDEN / f"teapot_{name}.png"
-    if not path.exists():
-        pytest.fail(f"{path} is missing; run tests/test_golden_views.py to create it")
-    golden = np.asarray(Image.open(path).convert("RGB"))
-    assert golden.shape == f.rgb.shape
-    mean_abs, psnr, bad = compare(f.rgb, golden)
-    assert mean_abs <= MAX_MEAN_ABS and psnr >= MIN_PSNR and bad <= MAX_BAD_FRACTION, (name, mean_abs, psnr, bad)
+    assert_matches_golden(f.rgb, f"teapot_{name}.png", "tests/test_golden_views.py")
 
 
 def test_golden_comparison_sees_a_change():
     # the tolerance is not so loose that another view passes for this one
-    a, b = render_case("highlight").rgb, render_case("reflection").rgb
-    mean_abs, psnr, bad = compare(a, b)
-    assert mean_abs > MAX_MEAN_ABS or psnr < MIN_PSNR or bad > MAX_BAD_FRACTION
+    assert not within(render_case("highlight").rgb, render_case("reflection").rgb)
 
 
 if __name__ == "__main__":
