@@ -11,9 +11,11 @@ limit: 24 bytes written per point), into a reused buffer and into freshly alloca
 OpenCL rows (where a device is present; --no-opencl skips them), one per strategy of
 bezcore.backends.opencl.STRATEGIES: kernel-only (the kernels' profiling events: the frames
 kernel and the evaluation kernel, no transfers) and end-to-end (wall clock of
-bezcore.evaluate(..., backend=OpenCL(strategy=...), out=...): upload, kernels, download into the
-reused host arrays), best of the repeats, after one warm-up call that builds the program. On W1
-also the kernel-only rate of points alone (no normals), the seed blog's workload.
+bezcore.evaluate(..., backend=OpenCL(strategy=...), out=...): upload, kernels, and the download
+into the reused host arrays, or on a device that shares host memory (PoCL) the map that makes
+the kernel's writes into them visible; also with fresh outputs), best of the repeats, after one
+warm-up call that builds the program. On W1 also the kernel-only rate of points alone (no
+normals), the seed blog's workload.
 
     python benchmarks/eval_throughput.py [--json benchmarks/results/eval_throughput.json] [--repeat 5]
         [--no-opencl]
@@ -123,6 +125,12 @@ def opencl_backends():
     return {s: ocl.OpenCL(strategy=s) for s in ocl.STRATEGIES}
 
 
+def _auto_strategy():
+    from bezcore.backends import opencl as ocl
+
+    return ocl._AUTO_STRATEGY
+
+
 def measure_opencl(P, N, repeat, backends, points_only):
     """Kernel-only and end-to-end points/s of each strategy (see the module's docstring)."""
     points = P.shape[0] * N * N
@@ -140,6 +148,8 @@ def measure_opencl(P, N, repeat, backends, points_only):
             kernel.append(be.last_profile["kernel"])
         rows[f"opencl {strategy}, kernel-only"] = points / min(kernel)
         rows[f"opencl {strategy}, end-to-end"] = points / min(wall)
+        rows[f"opencl {strategy}, end-to-end, fresh outputs"] = points / best_of(
+            lambda: bezcore.evaluate(P, grid=N, normals=True, backend=be), repeat)
         if points_only:
             pts = bezcore.evaluate(P, grid=N, backend=be)
             kernel = []
@@ -211,8 +221,11 @@ def main():
                   f"{r['opencl global, kernel-only'] / r['opencl local, kernel-only']:.2f}x"
                   + (f" (points only: {r['opencl global, points only, kernel-only'] / r['opencl local, points only, kernel-only']:.2f}x)"
                      if "opencl local, points only, kernel-only" in r else ""))
-            print(f"  opencl end-to-end (auto = row) / bezcore(out=, 2 thr): "
-                  f"{r['opencl row, end-to-end'] / r['bezcore out=, 2 thr']:.2f}")
+        auto = _auto_strategy()
+        if f"opencl {auto}, end-to-end" in r:
+            print(f"  opencl end-to-end (auto = {auto}) / bezcore(out=, 2 thr): "
+                  f"{r[f'opencl {auto}, end-to-end'] / r['bezcore out=, 2 thr']:.2f}; fresh outputs: "
+                  f"{r[f'opencl {auto}, end-to-end, fresh outputs'] / r['bezcore fresh, 2 thr']:.2f}")
     Path(args.json).parent.mkdir(parents=True, exist_ok=True)
     Path(args.json).write_text(json.dumps(results, indent=2))
     print(f"\nwrote {args.json}")

@@ -10,6 +10,11 @@
  *    r = 1 - s both passed in, so swapping (s, r) mirrors the basis bit for bit;
  *  - sums over control points pair index i with n-i (bz_sym_dot), so a curve evaluated from its
  *    reversed control points at the mirrored parameter gives the same bits (shared patch edges).
+ *
+ * OpenCL kernels may include it a second time with BZ_REAL an OpenCL vector type (double8) and
+ * BZ_LANES defined: every operation then runs lane by lane with the same bits, and the functions
+ * that branch on values (patch_frame, project, pn_normal, unit_normal) are left out. BZ_SQRT
+ * names the square root of BZ_REAL (default: sqrt).
  */
 #ifndef BZ_REAL
 #error "define BZ_REAL (float or double) before including bezier_math.h"
@@ -21,11 +26,18 @@
 #ifdef __OPENCL_VERSION__
 /* static: under OpenCL C's C99 inline rules a plain `inline` may leave an undefined symbol */
 #define BZ_FN static inline
-#define BZ_UNROLL
+/* kernels are built for one degree: fully unrolled loops keep the arrays in registers (PoCL does
+ * not unroll them on its own: 1.6x on the "vector" strategy, benchmarks/RESULTS.md) */
+#define BZ_UNROLL _Pragma("unroll")
+#define BZ_UNROLL_DEVICE _Pragma("unroll")
 #else
 #define BZ_FN inline
 /* fixed-degree callers get the loop unrolled, which lets SIMD loops around the call vectorize */
 #define BZ_UNROLL _Pragma("GCC unroll 8")
+#define BZ_UNROLL_DEVICE
+#endif
+#ifndef BZ_SQRT
+#define BZ_SQRT sqrt
 #endif
 
 /* Bernstein basis of degree n at parameter s (r = 1 - s, given separately), with first and
@@ -33,7 +45,8 @@
 BZ_FN void BZ_NS(bernstein)(int n, BZ_REAL s, BZ_REAL r, int nderiv,
                             BZ_REAL* B0, BZ_REAL* B1, BZ_REAL* B2) {
     B0[0] = (BZ_REAL)1;
-    for (int k = 0;; ++k) {
+    BZ_UNROLL_DEVICE
+    for (int k = 0; k <= n; ++k) {
         /* B0 holds the degree-k basis here. Keep degrees n-2 and n-1 for the derivatives. */
         if (nderiv >= 2 && k == n - 2)
             for (int i = 0; i <= k; ++i) B2[i] = B0[i];
@@ -47,6 +60,7 @@ BZ_FN void BZ_NS(bernstein)(int n, BZ_REAL s, BZ_REAL r, int nderiv,
     if (nderiv >= 1) {
         /* d/ds B_i^n = n (B_(i-1)^(n-1) - B_i^(n-1)) */
         BZ_REAL prev = (BZ_REAL)0;
+        BZ_UNROLL_DEVICE
         for (int i = 0; i <= n; ++i) {
             BZ_REAL cur = (i < n) ? B1[i] : (BZ_REAL)0;
             B1[i] = (BZ_REAL)n * (prev - cur);
@@ -56,6 +70,7 @@ BZ_FN void BZ_NS(bernstein)(int n, BZ_REAL s, BZ_REAL r, int nderiv,
     if (nderiv >= 2) {
         /* d2/ds2 B_i^n = n (n-1) ((B_(i-2) - B_(i-1)) - (B_(i-1) - B_i)), degree n-2 values */
         BZ_REAL pp = (BZ_REAL)0, p = (BZ_REAL)0;
+        BZ_UNROLL_DEVICE
         for (int i = 0; i <= n; ++i) {
             BZ_REAL cur = (i <= n - 2) ? B2[i] : (BZ_REAL)0;
             B2[i] = (BZ_REAL)(n * (n - 1)) * ((pp - p) - (p - cur));
@@ -141,13 +156,16 @@ BZ_FN void BZ_NS(rational_derivs)(int nderiv, const BZ_REAL* h, const BZ_REAL* h
                                   BZ_REAL* S, BZ_REAL* Su, BZ_REAL* Sv,
                                   BZ_REAL* Suu, BZ_REAL* Suv, BZ_REAL* Svv) {
     BZ_REAL w = h[3];
+    BZ_UNROLL_DEVICE
     for (int c = 0; c < 3; ++c) S[c] = h[c] / w;
     if (nderiv < 1) return;
+    BZ_UNROLL_DEVICE
     for (int c = 0; c < 3; ++c) {
         Su[c] = (hu[c] - S[c] * hu[3]) / w;
         Sv[c] = (hv[c] - S[c] * hv[3]) / w;
     }
     if (nderiv < 2) return;
+    BZ_UNROLL_DEVICE
     for (int c = 0; c < 3; ++c) {
         Suu[c] = (huu[c] - (BZ_REAL)2 * Su[c] * hu[3] - S[c] * huu[3]) / w;
         Svv[c] = (hvv[c] - (BZ_REAL)2 * Sv[c] * hv[3] - S[c] * hvv[3]) / w;
@@ -155,6 +173,14 @@ BZ_FN void BZ_NS(rational_derivs)(int nderiv, const BZ_REAL* h, const BZ_REAL* h
     }
 }
 
+/* n scaled to unit length, len2 = n.n > 0: the last step of every normal. */
+BZ_FN void BZ_NS(normalize)(BZ_REAL* n, BZ_REAL len2) {
+    const BZ_REAL inv = (BZ_REAL)1 / BZ_SQRT(len2);
+    BZ_UNROLL_DEVICE
+    for (int i = 0; i < 3; ++i) n[i] = n[i] * inv;
+}
+
+#ifndef BZ_LANES
 /* Unit normal from S_u x S_v, with the degenerate-point rule: where |S_u x S_v| <= tiny (a
  * collapsed edge or corner), use the first-order limit of S_u x S_v along the direction
  * (du, dv) that points into the domain:
@@ -190,10 +216,10 @@ BZ_FN int BZ_NS(unit_normal)(const BZ_REAL* Su, const BZ_REAL* Sv, const BZ_REAL
             }
         }
     }
-    BZ_REAL inv = (BZ_REAL)1 / sqrt(len2);
-    for (int i = 0; i < 3; ++i) n[i] = n[i] * inv;
+    BZ_NS(normalize)(n, len2);
     return status;
 }
+#endif
 
 /* Point of a Bezier curve of degree n with control points P[i*stride + c], c < dim, at
  * parameter s (r = 1 - s). scratch: n + 1 values; out: dim values. Patch boundaries are
@@ -216,7 +242,9 @@ BZ_FN int BZ_NS(tensor_scratch)(int m, int n, int dim) {
 BZ_FN void BZ_NS(bern_tensor_rows)(int m, int n, int dim, const BZ_REAL* P, const BZ_REAL* Bv0,
                                    const BZ_REAL* Bv1, const BZ_REAL* Bv2, int nderiv,
                                    BZ_REAL* R0, BZ_REAL* R1, BZ_REAL* R2) {
+    BZ_UNROLL_DEVICE
     for (int a = 0; a <= m; ++a)
+        BZ_UNROLL_DEVICE
         for (int c = 0; c < dim; ++c) {
             const BZ_REAL* row = P + a * (n + 1) * dim + c;
             R0[a * dim + c] = BZ_NS(sym_dot)(n, row, dim, Bv0, 1);
@@ -229,6 +257,7 @@ BZ_FN void BZ_NS(bern_tensor_rows)(int m, int n, int dim, const BZ_REAL* P, cons
 BZ_FN void BZ_NS(bern_tensor_cols)(int m, int dim, const BZ_REAL* R0, const BZ_REAL* R1, const BZ_REAL* R2,
                                    const BZ_REAL* Bu0, const BZ_REAL* Bu1, const BZ_REAL* Bu2, int nderiv,
                                    BZ_REAL* out) {
+    BZ_UNROLL_DEVICE
     for (int c = 0; c < dim; ++c) {
         out[c] = BZ_NS(sym_dot)(m, R0 + c, dim, Bu0, 1);
         if (nderiv >= 1) {
@@ -316,6 +345,7 @@ BZ_FN void BZ_NS(tri_eval)(int d, int dim, const BZ_REAL* P, BZ_REAL u, BZ_REAL 
     }
 }
 
+#ifndef BZ_LANES
 /* Per-patch constants of the normal rule, from the patch's npts control points C (dim values
  * each, homogeneous when dim == 4): frame[0] = tiny (|S_u x S_v| at or below it is degenerate:
  * 1e-10 ext^2, ext the largest extent of the projected net), frame[1] = wtiny (|w| at or below
@@ -359,7 +389,9 @@ BZ_FN void BZ_NS(patch_frame)(int npts, int dim, const BZ_REAL* C, int k0, int k
         BZ_NS(cross)(b, a, frame + 2);
     }
 }
+#endif
 
+#ifndef BZ_LANES
 /* Homogeneous blocks h (H, H_u, H_v, H_uu, H_uv, H_vv; dim values each, as many as `need`
  * asks: 0 -> 1 block, 1 -> 3, 2 -> 6) to Euclidean blocks e of 3. Returns 0 where the weight
  * vanishes (|w| <= wtiny), 1 otherwise. */
@@ -375,13 +407,15 @@ BZ_FN int BZ_NS(project)(int dim, int need, BZ_REAL wtiny, const BZ_REAL* h, BZ_
                            e + 12, e + 15);
     return 1;
 }
+#endif
 
+#ifndef BZ_LANES
 /* A PN normal-patch value made unit, in place. Returns 0 for a zero vector: the caller then
  * uses the surface normal. */
 BZ_FN int BZ_NS(pn_normal)(BZ_REAL* n) {
     const BZ_REAL len2 = BZ_NS(dot3)(n, n);
     if (!(len2 > (BZ_REAL)0)) return 0;
-    const BZ_REAL inv = (BZ_REAL)1 / sqrt(len2);
-    for (int i = 0; i < 3; ++i) n[i] = n[i] * inv;
+    BZ_NS(normalize)(n, len2);
     return 1;
 }
+#endif

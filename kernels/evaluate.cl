@@ -13,9 +13,12 @@
  *   NORMALS           0 or 1
  *   PN_DEGU, PN_DEGV  degree of the PN normal patches, 0 when there are none
  *   LINE              parameter points per work-item of the "row" strategy's params kernel
+ *   LANES             8 for the "vector" strategy's grid_lanes kernel (see there), else undefined
  *
- * Outputs go to one buffer of slots, in the order points, normals, du, dv, duu, duv, dvv (only
- * those asked for); slot q starts at q * stride and is indexed [patch][sample][xyz].
+ * Outputs: one buffer per slot, in the order points, normals, du, dv, duu, duv, dvv (only those
+ * asked for; the kernel arguments out0..out6 of the slots not asked for may be any buffer), each
+ * indexed [patch][sample][xyz]. One buffer each lets the host hand its own arrays to a device
+ * that shares host memory (PoCL), with no copy.
  *
  * Kernels (same arguments for all but `frames`), each over a 1-D range of at least
  * npatch * width work-items (item g: patch g / width, task g % width; the rest return), so that
@@ -27,11 +30,19 @@
  *   params_global   one (u, v) / barycentric point per work-item   width: K
  *   params_row      LINE consecutive points per work-item          width: ceil(K / LINE)
  * Every work-item copies its patch into private memory, which is what bezier_math.h works on.
+ * With LANES defined (the "vector" strategy, tensor patches without PN normals) there is also
+ *   grid_lanes      LANES consecutive samples of one grid line u = u_i per vector, a block of
+ *                   LANES lines v_j..v_j+LANES-1 per work-item    width: ceil(N / LANES)
  * With LOCAL_T and LOCAL_S defined (the "local" strategy) there are instead, besides `frames`:
  *   grid_local, params_local   de Casteljau in local memory, LOCAL_T work-items per sample and
  *                   LOCAL_S samples per work-group (see the end of this file)
  */
 #pragma OPENCL FP_CONTRACT OFF
+#ifdef __clang__
+/* bezier_math.h asks for fully unrolled loops; where the unroller declines (some degrees) the
+ * code is the same, only slower: no warning on the user's terminal */
+#pragma clang diagnostic ignored "-Wpass-failed"
+#endif
 
 #if BZ_FP64
 #pragma OPENCL EXTENSION cl_khr_fp64 : enable
@@ -96,26 +107,31 @@ bool degenerate(const real* e, real tiny) {
     return !(bz_dot3(c, c) > tiny * tiny);
 }
 
-void put3(__global OUT_T* out, long stride, int slot, long idx, const real* v) {
-    __global OUT_T* o = out + slot * stride + idx * 3;
+/* The output slots of a kernel call (see the top of the file). */
+typedef struct {
+    __global OUT_T* slot[7];
+} Outputs;
+
+void put3(Outputs out, int slot, long idx, const real* v) {
+    __global OUT_T* o = out.slot[slot] + idx * 3;
     o[0] = (OUT_T)v[0];
     o[1] = (OUT_T)v[1];
     o[2] = (OUT_T)v[2];
 }
 
-void store(__global OUT_T* out, long stride, long idx, const real* e, const real* n) {
-    put3(out, stride, 0, idx, e);
+void store(Outputs out, long idx, const real* e, const real* n) {
+    put3(out, 0, idx, e);
 #if NORMALS
-    put3(out, stride, 1, idx, n);
+    put3(out, 1, idx, n);
 #endif
 #if DERIVS >= 1
-    put3(out, stride, 1 + NORMALS, idx, e + 3);
-    put3(out, stride, 2 + NORMALS, idx, e + 6);
+    put3(out, 1 + NORMALS, idx, e + 3);
+    put3(out, 2 + NORMALS, idx, e + 6);
 #endif
 #if DERIVS >= 2
-    put3(out, stride, 3 + NORMALS, idx, e + 9);
-    put3(out, stride, 4 + NORMALS, idx, e + 12);
-    put3(out, stride, 5 + NORMALS, idx, e + 15);
+    put3(out, 3 + NORMALS, idx, e + 9);
+    put3(out, 4 + NORMALS, idx, e + 12);
+    put3(out, 5 + NORMALS, idx, e + 15);
 #endif
 }
 
@@ -128,7 +144,7 @@ void store(__global OUT_T* out, long stride, long idx, const real* e, const real
  * normal patch in global memory, read only by the branches that need them (every strategy
  * passes the same data, so the bits do not depend on where the caller keeps its copy). */
 bool tensor_finish(__global const real* Cg, __global const real* NCg, const real* fr, real su, real ru, real sv,
-                   real rv, const real* h, __global OUT_T* out, long stride, long idx) {
+                   real rv, const real* h, Outputs out, long idx) {
     real e[18], nn[3];
     if (!project(NEED, fr[1], h, e)) return false;
 #if NORMALS
@@ -150,15 +166,15 @@ bool tensor_finish(__global const real* Cg, __global const real* NCg, const real
         bz_unit_normal(e + 3, e + 6, e + 9, e + 12, e + 15, LIT(0.5) - su, LIT(0.5) - sv, fr[0], fr + 2, nn);
     }
 #endif
-    store(out, stride, idx, e, nn);
+    store(out, idx, e, nn);
     return true;
 }
 
 bool tensor_sample(const real* C, __global const real* Cg, __global const real* NCg, const real* fr, real su,
-                   real ru, real sv, real rv, __global OUT_T* out, long stride, long idx) {
+                   real ru, real sv, real rv, Outputs out, long idx) {
     real sc[TSCRATCH(DEGU, DEGV, DIM)], h[6 * DIM];
     bz_tensor_eval(DEGU, DEGV, DIM, C, su, ru, sv, rv, NEED, sc, h);
-    return tensor_finish(Cg, NCg, fr, su, ru, sv, rv, h, out, stride, idx);
+    return tensor_finish(Cg, NCg, fr, su, ru, sv, rv, h, out, idx);
 }
 #else
 /* ---------------------------------------------------------------------------------------------
@@ -177,7 +193,7 @@ void tri_edge(const real* C, int edge, real* E) {
 /* h: homogeneous blocks of bz_tri_eval at barycentric (u, v, w). Projects, takes the normal,
  * stores sample idx (as tensor_finish; Cg, NCg in global memory for the rare branches). */
 bool tri_finish(__global const real* Cg, __global const real* NCg, const real* fr, real u, real v, real w,
-                const real* h, __global OUT_T* out, long stride, long idx) {
+                const real* h, Outputs out, long idx) {
     real T[TRI_SCRATCH], e[18], nn[3];
     if (!project(NEED, fr[1], h, e)) return false;
 #if NORMALS
@@ -200,14 +216,14 @@ bool tri_finish(__global const real* Cg, __global const real* NCg, const real* f
                        fr[0], fr + 2, nn);
     }
 #endif
-    store(out, stride, idx, e, nn);
+    store(out, idx, e, nn);
     return true;
 }
 
 /* One sample at barycentric (u, v, w); on a boundary (edge >= 0) the point comes from that edge's
  * curve at (es, er), so neighbouring patches agree bit for bit. */
 bool tri_sample(const real* C, __global const real* Cg, __global const real* NCg, const real* fr, real u, real v,
-                real w, int edge, real es, real er, __global OUT_T* out, long stride, long idx) {
+                real w, int edge, real es, real er, Outputs out, long idx) {
     real T[TRI_SCRATCH], h[6 * DIM];
     bz_tri_eval(DEGU, DIM, C, u, v, w, NEED, T, h);
     if (edge >= 0) {
@@ -215,7 +231,7 @@ bool tri_sample(const real* C, __global const real* Cg, __global const real* NCg
         tri_edge(C, edge, E);
         bz_curve_eval(DEGU, DIM, E, DIM, es, er, cs, h);
     }
-    return tri_finish(Cg, NCg, fr, u, v, w, h, out, stride, idx);
+    return tri_finish(Cg, NCg, fr, u, v, w, h, out, idx);
 }
 
 /* Barycentric (u, v, w) of BezierView grid sample (a, b): row a (w = a/(N-1)) of N - a points. */
@@ -227,7 +243,7 @@ void tri_grid_bary(int a, int b, int N, real* u, real* v, real* w) {
 
 /* BezierView grid sample (a, b): row a (w = a/(N-1)) of N - a points, b along the row. */
 bool tri_grid_sample(const real* C, __global const real* Cg, __global const real* NCg, const real* fr, int a, int b,
-                     int N, __global OUT_T* out, long stride, long idx) {
+                     int N, Outputs out, long idx) {
     real u, v, w;
     tri_grid_bary(a, b, N, &u, &v, &w);
     int edge = -1;
@@ -237,7 +253,7 @@ bool tri_grid_sample(const real* C, __global const real* Cg, __global const real
         else if (b == 0) { edge = 1; es = grid_s(a, N); er = grid_r(a, N); }
         else if (a + b == N - 1) { edge = 2; es = grid_s(a, N); er = grid_r(a, N); }
     }
-    return tri_sample(C, Cg, NCg, fr, u, v, w, edge, es, er, out, stride, idx);
+    return tri_sample(C, Cg, NCg, fr, u, v, w, edge, es, er, out, idx);
 }
 
 /* First index of row a in the BezierView grid of N points per side. */
@@ -258,8 +274,12 @@ int tri_row_of(long k, int N) {
 
 #define KERNEL_ARGS                                                                                 \
     __global const real *ctrl, __global const real *nctrl, __global const real *frames,             \
-        __global const real *params, const int count, const long stride, __global OUT_T *out,       \
-        __global int *bad, const int p_base, const int npatch
+        __global const real *params, const int count, __global OUT_T *out0, __global OUT_T *out1,   \
+        __global OUT_T *out2, __global OUT_T *out3, __global OUT_T *out4, __global OUT_T *out5,         \
+        __global OUT_T *out6, __global int *bad, const int p_base, const int npatch
+
+/* The kernel's output slots as one value, for the functions above. */
+#define OUTPUTS const Outputs out = {{out0, out1, out2, out3, out4, out5, out6}}
 
 /* Patch p: its control points Cg and PN normal patch NCg in global memory; C, fr: its control
  * points and frame copied into private memory. */
@@ -282,6 +302,7 @@ int tri_row_of(long k, int N) {
 
 /* count = N: samples N x N (tensor) or N (N + 1) / 2 (triangle). */
 __kernel void grid_global(KERNEL_ARGS) {
+    OUTPUTS;
     const int N = count;
 #if TRI
     const long S = (long)N * (N + 1) / 2;
@@ -292,15 +313,16 @@ __kernel void grid_global(KERNEL_ARGS) {
     LOAD_PATCH(p);
 #if TRI
     const int a = tri_row_of(k, N), b = (int)(k - tri_row_start(a, N));
-    if (!tri_grid_sample(C, Cg, NCg, fr, a, b, N, out, stride, (long)p * S + k)) FAIL(p);
+    if (!tri_grid_sample(C, Cg, NCg, fr, a, b, N, out, (long)p * S + k)) FAIL(p);
 #else
     const int i = k / N, j = k % N;
-    if (!tensor_sample(C, Cg, NCg, fr, grid_s(i, N), grid_r(i, N), grid_s(j, N), grid_r(j, N), out, stride, p * S + k))
+    if (!tensor_sample(C, Cg, NCg, fr, grid_s(i, N), grid_r(i, N), grid_s(j, N), grid_r(j, N), out, p * S + k))
         FAIL(p);
 #endif
 }
 
 __kernel void grid_row(KERNEL_ARGS) {
+    OUTPUTS;
     const int N = count;
     TASK(N);
     LOAD_PATCH(p);
@@ -308,7 +330,7 @@ __kernel void grid_row(KERNEL_ARGS) {
     const long S = (long)N * (N + 1) / 2;
     const int a = k;
     for (int b = 0; b < N - a; ++b)
-        if (!tri_grid_sample(C, Cg, NCg, fr, a, b, N, out, stride, (long)p * S + tri_row_start(a, N) + b)) {
+        if (!tri_grid_sample(C, Cg, NCg, fr, a, b, N, out, (long)p * S + tri_row_start(a, N) + b)) {
             FAIL(p);
             return;
         }
@@ -344,7 +366,7 @@ __kernel void grid_row(KERNEL_ARGS) {
                 h[5 * DIM + c] = bz_sym_dot(DEGU, R2 + c, DIM, B0, 1);
             }
         }
-        if (!tensor_finish(Cg, NCg, fr, su, ru, sv, rv, h, out, stride, (long)p * N * N + (long)i * N + j)) {
+        if (!tensor_finish(Cg, NCg, fr, su, ru, sv, rv, h, out, (long)p * N * N + (long)i * N + j)) {
             FAIL(p);
             return;
         }
@@ -354,31 +376,174 @@ __kernel void grid_row(KERNEL_ARGS) {
 
 /* One parameter point k of patch p; count = K. Tensor: (u, v) with r = 1 - s; triangle: (u, v, w). */
 bool params_sample(const real* C, __global const real* Cg, __global const real* NCg, const real* fr,
-                   __global const real* params, int k, int p, int K, __global OUT_T* out, long stride) {
+                   __global const real* params, int k, int p, int K, Outputs out) {
     const long idx = (long)p * K + k;
 #if TRI
-    return tri_sample(C, Cg, NCg, fr, params[3 * k], params[3 * k + 1], params[3 * k + 2], -1, 0, 0, out, stride, idx);
+    return tri_sample(C, Cg, NCg, fr, params[3 * k], params[3 * k + 1], params[3 * k + 2], -1, 0, 0, out, idx);
 #else
     const real u = params[2 * k], v = params[2 * k + 1];
-    return tensor_sample(C, Cg, NCg, fr, u, (real)1 - u, v, (real)1 - v, out, stride, idx);
+    return tensor_sample(C, Cg, NCg, fr, u, (real)1 - u, v, (real)1 - v, out, idx);
 #endif
 }
 
 __kernel void params_global(KERNEL_ARGS) {
+    OUTPUTS;
     TASK(count);
     LOAD_PATCH(p);
-    if (!params_sample(C, Cg, NCg, fr, params, k, p, count, out, stride)) FAIL(p);
+    if (!params_sample(C, Cg, NCg, fr, params, k, p, count, out)) FAIL(p);
 }
 
 __kernel void params_row(KERNEL_ARGS) {
+    OUTPUTS;
     TASK((count + LINE - 1) / LINE);
     LOAD_PATCH(p);
     for (int q = k * LINE; q < (k + 1) * LINE && q < count; ++q)
-        if (!params_sample(C, Cg, NCg, fr, params, q, p, count, out, stride)) {
+        if (!params_sample(C, Cg, NCg, fr, params, q, p, count, out)) {
             FAIL(p);
             return;
         }
 }
+
+#if defined(LANES) && !TRI && !PN_DEGU
+/* ---------------------------------------------------------------------------------------------
+ * The "vector" strategy: bezier_math.h again, on OpenCL vectors of LANES reals, one sample per
+ * lane. Each work-item takes the block of grid lines v_j0..v_j0+LANES-1 of one patch: the rows of
+ * the net are contracted with the block's v bases once (stage 1 of bz_tensor_eval, a lane per
+ * line), then every u_i is one stage 2 for all lanes. Lane by lane these are the scalar
+ * operations of tensor_sample, so the bits are those of the other strategies; the explicit
+ * vectors are what makes PoCL use SIMD (it does not vectorise the other kernels across
+ * work-items). Lanes that need a branch (a weight at or below wtiny, a degenerate normal) are
+ * redone by tensor_sample, which overwrites the block's store. */
+#if LANES != 8
+#error "grid_lanes is written for LANES == 8"
+#endif
+#define VEC_(t, n) t##n
+#define VEC(t, n) VEC_(t, n)
+typedef VEC(BZ_REAL, LANES) realv;
+typedef VEC(OUT_T, LANES) outv;
+typedef VEC(OUT_T, 16) outv16;
+/* outv at any 4- or 8-byte aligned address: the 24 values of a block start anywhere */
+typedef OUT_T outv_unaligned __attribute__((ext_vector_type(LANES), aligned(sizeof(OUT_T))));
+
+/* Square root lane by lane with the scalar builtin: inlined (PoCL's vector sqrt is a call, and
+ * every call spills the vector registers), correctly rounded as the scalar sqrt. */
+realv sqrt_lanes(realv x) {
+    realv r;
+#pragma unroll
+    for (int l = 0; l < LANES; ++l) r[l] = __builtin_sqrt(x[l]);
+    return r;
+}
+
+#undef BZ_REAL
+#undef BZ_NS
+#undef BZ_SQRT
+#define BZ_LANES LANES
+#define BZ_REAL realv
+#define BZ_NS(name) bzv_##name
+#define BZ_SQRT sqrt_lanes
+#include "bezier_math.h"
+#undef BZ_REAL
+#define BZ_REAL real
+
+#if BZ_FP64
+typedef VEC(long, LANES) maskv; /* what comparing two realv gives */
+#else
+typedef VEC(int, LANES) maskv;
+#endif
+
+/* Whether any lane of a comparison result is set (OpenCL's any() is a call in PoCL). */
+bool any_lane(maskv m) {
+    long acc = 0;
+#pragma unroll
+    for (int l = 0; l < LANES; ++l) acc |= (long)m[l];
+    return acc != 0;
+}
+
+/* Output slot `slot` of `lanes` consecutive samples from idx: x, y, z of every lane, interleaved. */
+void put3_lanes(Outputs out, int slot, long idx, const realv* v, int lanes) {
+    __global OUT_T* o = out.slot[slot] + idx * 3;
+    const outv x = __builtin_convertvector(v[0], outv), y = __builtin_convertvector(v[1], outv),
+               z = __builtin_convertvector(v[2], outv);
+    if (lanes == LANES) {
+        const outv16 xy = __builtin_shufflevector(x, y, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+        const outv16 zz = __builtin_shufflevector(z, z, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+        __global outv_unaligned* d = (__global outv_unaligned*)o;
+        d[0] = __builtin_shufflevector(xy, zz, 0, 8, 16, 1, 9, 17, 2, 10);
+        d[1] = __builtin_shufflevector(xy, zz, 18, 3, 11, 19, 4, 12, 20, 5);
+        d[2] = __builtin_shufflevector(xy, zz, 13, 21, 6, 14, 22, 7, 15, 23);
+        return;
+    }
+    for (int l = 0; l < lanes; ++l) {
+        o[3 * l] = x[l];
+        o[3 * l + 1] = y[l];
+        o[3 * l + 2] = z[l];
+    }
+}
+
+/* store() for a block of lanes. */
+void store_lanes(Outputs out, long idx, const realv* e, const realv* n, int lanes) {
+    put3_lanes(out, 0, idx, e, lanes);
+#if NORMALS
+    put3_lanes(out, 1, idx, n, lanes);
+#endif
+#if DERIVS >= 1
+    put3_lanes(out, 1 + NORMALS, idx, e + 3, lanes);
+    put3_lanes(out, 2 + NORMALS, idx, e + 6, lanes);
+#endif
+#if DERIVS >= 2
+    put3_lanes(out, 3 + NORMALS, idx, e + 9, lanes);
+    put3_lanes(out, 4 + NORMALS, idx, e + 12, lanes);
+    put3_lanes(out, 5 + NORMALS, idx, e + 15, lanes);
+#endif
+}
+
+__kernel void grid_lanes(KERNEL_ARGS) {
+    OUTPUTS;
+    const int N = count;
+    TASK((N + LANES - 1) / LANES);
+    LOAD_PATCH(p);
+    const int j0 = k * LANES, lanes = min(LANES, N - j0);
+    realv Pv[NPTS * DIM], sv, rv;
+    for (int q = 0; q < NPTS * DIM; ++q) Pv[q] = (realv)(C[q]);
+#pragma unroll
+    for (int l = 0; l < LANES; ++l) { /* lanes past the grid repeat its last line */
+        const int j = min(j0 + l, N - 1);
+        sv[l] = grid_s(j, N);
+        rv[l] = grid_r(j, N);
+    }
+    realv B0[MAXI(DEGU, DEGV) + 1], B1[MAXI(DEGU, DEGV) + 1], B2[MAXI(DEGU, DEGV) + 1];
+    realv R0[(DEGU + 1) * DIM], R1[(DEGU + 1) * DIM], R2[(DEGU + 1) * DIM];
+    bzv_bernstein(DEGV, sv, rv, NEED, B0, B1, B2);
+    bzv_bern_tensor_rows(DEGU, DEGV, DIM, Pv, B0, B1, B2, NEED, R0, R1, R2);
+    for (int i = 0; i < N; ++i) {
+        const real su = grid_s(i, N), ru = grid_r(i, N);
+        realv h[6 * DIM], e[18], nn[3];
+        bzv_bernstein(DEGU, (realv)(su), (realv)(ru), NEED, B0, B1, B2);
+        bzv_bern_tensor_cols(DEGU, DIM, R0, R1, R2, B0, B1, B2, NEED, h);
+        bool redo = false;
+#if DIM == 4
+        const realv w = h[3];
+        redo = any_lane(!((w < (real)0 ? -w : w) > fr[1])); /* bz_project's test */
+        bzv_rational_derivs(NEED, h, h + 4, h + 8, h + 12, h + 16, h + 20, e, e + 3, e + 6, e + 9, e + 12, e + 15);
+#else
+#pragma unroll
+        for (int q = 0; q < 3 * (NEED >= 2 ? 6 : (NEED >= 1 ? 3 : 1)); ++q) e[q] = h[q];
+#endif
+#if NORMALS
+        bzv_cross(e + 3, e + 6, nn);
+        const realv len2 = bzv_dot3(nn, nn);
+        redo = redo || any_lane(!(len2 > fr[0] * fr[0])); /* bz_unit_normal's test */
+        bzv_normalize(nn, len2);
+#endif
+        const long idx = ((long)p * N + i) * N + j0;
+        store_lanes(out, idx, e, nn, lanes);
+        if (redo)
+            for (int l = 0; l < lanes; ++l)
+                if (!tensor_sample(C, Cg, NCg, fr, su, ru, grid_s(j0 + l, N), grid_r(j0 + l, N), out, idx + l))
+                    FAIL(p);
+    }
+}
+#endif
 
 #ifdef LOCAL_T
 /* ---------------------------------------------------------------------------------------------
@@ -445,7 +610,7 @@ void dc_level(__local const real* src, __local real* dst, int e, real u, real v,
 
 /* The body of both local kernels for this item's slot; A, B: the slot's two nets. */
 void local_sample(__global const real* ctrl, __global const real* nctrl, __global const real* frames,
-                  __global const real* params, const int count, const long stride, __global OUT_T* out,
+                  __global const real* params, const int count, Outputs out,
                   __global int* bad, const int p_base, const int npatch, int is_grid, __local real* A,
                   __local real* B) {
     const int t = (int)(get_local_id(0) % LOCAL_T);
@@ -483,7 +648,7 @@ void local_sample(__global const real* ctrl, __global const real* nctrl, __globa
     for (int q = DIM; q < (NEED >= 2 ? 6 : (NEED >= 1 ? 3 : 1)) * DIM; ++q)
         h[q] = h[q] * dc_scale(DEGU, LK, q < 3 * DIM ? 1 : 2);
     load(frames + (long)p * FRAME, FRAME, fr);
-    if (!tri_finish(Cg, NCg, fr, u, v, w, h, out, stride, (long)p * S + k)) FAIL(p);
+    if (!tri_finish(Cg, NCg, fr, u, v, w, h, out, (long)p * S + k)) FAIL(p);
 #else
     real su, ru, sv, rv;
     if (is_grid) {
@@ -508,21 +673,23 @@ void local_sample(__global const real* ctrl, __global const real* nctrl, __globa
                            dc_scale(DEGU, LKU, 1) * dc_scale(DEGV, LKV, 1), dc_scale(DEGV, LKV, 2)};
     for (int q = DIM; q < (NEED >= 2 ? 6 : (NEED >= 1 ? 3 : 1)) * DIM; ++q) h[q] = h[q] * scale[q / DIM];
     load(frames + (long)p * FRAME, FRAME, fr);
-    if (!tensor_finish(Cg, NCg, fr, su, ru, sv, rv, h, out, stride, (long)p * S + k)) FAIL(p);
+    if (!tensor_finish(Cg, NCg, fr, su, ru, sv, rv, h, out, (long)p * S + k)) FAIL(p);
 #endif
 }
 
 /* count = N (grid) or K (parameter points); range: LOCAL_T items per sample, whole work-groups
  * of LOCAL_S * LOCAL_T items. */
 __kernel __attribute__((reqd_work_group_size(LOCAL_S * LOCAL_T, 1, 1))) void grid_local(KERNEL_ARGS) {
+    OUTPUTS;
     __local real A[LOCAL_S][LBUF], B[LOCAL_S][LBUF];
     const int slot = (int)(get_local_id(0) / LOCAL_T);
-    local_sample(ctrl, nctrl, frames, params, count, stride, out, bad, p_base, npatch, 1, A[slot], B[slot]);
+    local_sample(ctrl, nctrl, frames, params, count, out, bad, p_base, npatch, 1, A[slot], B[slot]);
 }
 
 __kernel __attribute__((reqd_work_group_size(LOCAL_S * LOCAL_T, 1, 1))) void params_local(KERNEL_ARGS) {
+    OUTPUTS;
     __local real A[LOCAL_S][LBUF], B[LOCAL_S][LBUF];
     const int slot = (int)(get_local_id(0) / LOCAL_T);
-    local_sample(ctrl, nctrl, frames, params, count, stride, out, bad, p_base, npatch, 0, A[slot], B[slot]);
+    local_sample(ctrl, nctrl, frames, params, count, out, bad, p_base, npatch, 0, A[slot], B[slot]);
 }
 #endif

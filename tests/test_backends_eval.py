@@ -326,9 +326,10 @@ def test_float32_device_path_is_close(rng):
 @pytest.mark.parametrize("strategy", ocl.STRATEGIES)
 def test_chunked_equals_unchunked(rng, triangular, strategy):
     whole = make_backend(f"opencl-{strategy}")
-    # room for 3 patches' outputs per batch: 10 patches run in 4 batches, the last one short
+    # room for 3 patches per output buffer (one per output) and batch: 10 patches run in 4
+    # batches, the last one short
     samples = 8 * 9 // 2 if triangular else 64
-    chunked = ocl.OpenCL(strategy=strategy, max_chunk_bytes=3 * 4 * samples * 3 * 8)
+    chunked = ocl.OpenCL(strategy=strategy, max_chunk_bytes=3 * samples * 3 * 8)
     if triangular:
         ctrl = random_triangles(rng, 10, 3, rational=True)
         args = [dict(grid=8), dict(bary=random_bary(rng, 20))]
@@ -344,6 +345,54 @@ def test_chunked_equals_unchunked(rng, triangular, strategy):
         for name, x in a.arrays().items():
             np.testing.assert_array_equal(x, b.arrays()[name], err_msg=name)
 
+
+
+def bits(a):
+    return np.ascontiguousarray(a).view(np.uint8)
+
+
+@needs_opencl
+@pytest.mark.parametrize("dtype", [np.float32, np.float64], ids=["f32", "f64"])
+def test_vector_strategy_bits_on_full_and_partial_blocks(rng, dtype):
+    """The "vector" strategy evaluates 8 grid lines per work-item in vector registers: grids of
+    8, 16 and 19 lines have only full blocks or full and partial ones. Collapsed edges make
+    whole blocks of degenerate normals, which are redone lane by lane by the scalar path; rational
+    nets go through the vector quotient rule. Every output is the CPU's, bit for bit (signed
+    zeros included)."""
+    be = make_backend("opencl-vector")
+    if not be.fp64:
+        pytest.skip("the device computes in float32")
+    poly = random_tensor(rng, 4, 3, 3)
+    poly[0, 0, :, :] = poly[0, 0, 0, :]  # edge u = 0 collapsed: limit normals
+    poly[1, :, 3, :] = poly[1, 0, 3, :]  # edge v = 1 collapsed
+    poly[2] = 1.5  # a point: the fallback normal
+    for ctrl in (poly, random_tensor(rng, 3, 2, 5, rational=True)):
+        for N in (8, 16, 19):
+            for kw in (dict(normals=True), dict(derivatives=2, normals=True), dict(derivatives=1)):
+                ref = bezcore.evaluate(ctrl, grid=N, dtype=dtype, **kw)
+                got = bezcore.evaluate(ctrl, grid=N, dtype=dtype, backend=be, **kw)
+                for name, a in ref.arrays().items():
+                    assert np.array_equal(bits(a), bits(got.arrays()[name])), (name, N, kw)
+
+
+@needs_opencl
+def test_outputs_are_written_in_place_on_host_memory_devices(rng):
+    """On a device that shares host memory (PoCL) the kernels write into the caller's out=
+    arrays themselves; forced into batches, the same job is downloaded instead. Both give the
+    CPU's values, in the caller's arrays."""
+    be = make_backend("opencl-vector")
+    if not be._shares_host_memory():
+        pytest.skip("the device has its own memory")
+    ctrl = random_tensor(rng, 6, 3, 3, rational=True)
+    ref = bezcore.evaluate(ctrl, grid=12, derivatives=1, normals=True)
+    shape = ref.points.shape
+    for backend, in_place in ((be, True), (ocl.OpenCL(strategy="vector", max_chunk_bytes=2 * 144 * 3 * 8), False)):
+        out = {name: np.full(shape, np.nan) for name in ("points", "normals", "du", "dv")}
+        got = bezcore.evaluate(ctrl, grid=12, derivatives=1, normals=True, backend=backend, out=out)
+        assert backend.last_profile["in_place"] is in_place
+        for name, a in out.items():
+            assert got.arrays()[name] is a or np.shares_memory(got.arrays()[name], a)
+            np.testing.assert_array_equal(a, ref.arrays()[name], err_msg=name)
 
 @needs_opencl
 def test_weight_vanishing_at_a_sample_is_reported(opencl, monkeypatch):
@@ -361,7 +410,7 @@ def test_programs_are_built_once(opencl, rng):
     bezcore.evaluate(ctrl, grid=4, normals=True, backend=opencl)
     programs = dict(opencl._state.programs)
     bezcore.evaluate(ctrl + 1.0, grid=5, normals=True, backend=opencl)
-    bezcore.evaluate(ctrl, grid=4, normals=True, backend=ocl.OpenCL(device=opencl.device))
+    bezcore.evaluate(ctrl, grid=4, normals=True, backend=ocl.OpenCL(device=opencl.device, strategy=opencl.strategy))
     assert opencl._state.programs.keys() == programs.keys()
     assert all(opencl._state.programs[k] is programs[k] for k in programs)
 

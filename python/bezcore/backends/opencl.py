@@ -39,14 +39,16 @@ INSTALL_HINT = 'pip install "bezcore[opencl]" (which brings pyopencl and the PoC
 
 #: Evaluation strategies. "global": one sample per work-item, each reading its patch from global
 #: memory. "row": one grid line (or a block of parameter points) per work-item, with the patch in
-#: private memory; a tensor grid line reuses its row sums. "local": de Casteljau in local memory,
-#: several work-items per sample (9 for a bicubic: one per point of the first level) with a
-#: barrier per level (the seed blog's variant); within rounding of the others, not bit-identical.
-#: "auto" is "row": on PoCL (2 threads) it takes about half the kernel time of "global" on
-#: bicubic 32x32 grids with normals; on parameter points and triangles the two are within noise
-#: of each other (benchmarks/RESULTS.md for "local").
-STRATEGIES = ("global", "row", "local")
-_AUTO_STRATEGY = "row"
+#: private memory; a tensor grid line reuses its row sums. "vector": on tensor grids without PN
+#: normals, 8 grid lines per work-item computed at once in OpenCL vectors (double8), the row sums
+#: once per block; elsewhere "row". "local": de Casteljau in local memory, several work-items
+#: per sample (9 for a bicubic: one per point of the first level) with a barrier per level (the
+#: seed blog's variant); within rounding of the others, not bit-identical. All but "local" give
+#: the CPU backend's bits. "auto" is "vector", the fastest on PoCL (benchmarks/RESULTS.md): PoCL
+#: does not vectorise the scalar kernels across work-items.
+STRATEGIES = ("global", "row", "vector", "local")
+_AUTO_STRATEGY = "vector"
+_LANES = 8  # samples per vector of the "vector" strategy (evaluate.cl: grid_lanes)
 
 _OUTPUT_ORDER = ("points", "normals", "du", "dv", "duu", "duv", "dvv")  # the kernels' output slots
 _LINE = 16  # parameter points per work-item of the "row" params kernel
@@ -175,7 +177,8 @@ class OpenCL:
     """The OpenCL evaluation backend; pass it as ``backend=`` (or use ``backend="opencl"``).
 
     ``device``: a pyopencl Device; default: the one ``PYOPENCL_CTX`` selects when set, else the
-    first of :func:`opencl_devices`. ``strategy``: "global", "row", "local" or "auto". ``max_chunk_bytes``
+    first of :func:`opencl_devices`. ``strategy``: "global", "row", "vector", "local" or "auto"
+    (:data:`STRATEGIES`). ``max_chunk_bytes``
     caps the device memory of one batch of patches (default: the device's maximum allocation);
     larger jobs run in batches. ``fp64``: compute in float64 (default: when the device can).
     ``kernel_dir``: a directory with evaluate.cl and bezier_math.h instead of the shipped ones.
@@ -183,8 +186,10 @@ class OpenCL:
     Instances on one device share its context, queue and programs; a program is built once per
     option set (degrees, dimension, outputs, precision) and its kernels kept. Device buffers are
     kept between calls (:meth:`release` frees them). ``last_profile`` holds the seconds the last
-    call spent uploading, in kernels and downloading (OpenCL profiling events), and its number of
-    batches. Calls are serialised by a lock per device; ``threads`` is ignored (the OpenCL runtime
+    call spent uploading, in kernels and downloading (OpenCL profiling events), its number of
+    batches, and ``in_place``: whether the kernels wrote straight into the output arrays (a
+    device that shares host memory, such as PoCL, with the job in one batch), so that nothing
+    was downloaded. Calls are serialised by a lock per device; ``threads`` is ignored (the OpenCL runtime
     schedules; PoCL reads POCL_MAX_PTHREAD_COUNT).
     """
 
@@ -270,12 +275,13 @@ class OpenCL:
                 kernels[name].set_scalar_arg_dtypes([None, None, None, None, None, None, None, None, np.int32,
                                                      np.int64, None, None, np.int32, np.int32])
             return kernels
-        names = _LOCAL_KERNELS if "LOCAL_T" in dict(key) else _KERNELS
+        names = _LOCAL_KERNELS if "LOCAL_T" in dict(key) else _KERNELS + (("grid_lanes",) if "LANES" in dict(key) else ())
         kernels = {name: cl.Kernel(program, name) for name in names}
         kernels["frames"].set_scalar_arg_dtypes([None, np.int32, None])
         for name in names[1:]:
-            kernels[name].set_scalar_arg_dtypes([None, None, None, None, np.int32, np.int64, None, None, np.int32,
-                                                 np.int32])
+            # ctrl, nctrl, frames, params, count, out0..out6 (one per output slot), bad, p_base, npatch
+            kernels[name].set_scalar_arg_dtypes([None, None, None, None, np.int32] + [None] * 7 + [None, np.int32,
+                                                                                                  np.int32])
         return kernels
 
     def _group_size(self, kernel) -> int:
@@ -315,6 +321,14 @@ class OpenCL:
             buf = self._cl.Buffer(self.context, self._cl.mem_flags.READ_WRITE, max(int(nbytes), 1))
             self._buffers[role] = buf
         return buf
+
+    def _shares_host_memory(self) -> bool:
+        """Whether the device works in host memory (PoCL, integrated GPUs): then buffers over the
+        caller's arrays (CL_MEM_USE_HOST_PTR) are written in place."""
+        try:
+            return bool(self.device.host_unified_memory)
+        except Exception:
+            return False
 
     def release(self):
         """Frees the device buffers kept between calls."""
@@ -399,10 +413,11 @@ class OpenCL:
                     self.queue, flat_out[n][p0:p1], out_buf, src_offset=q * stride * out_dtype.itemsize,
                     is_blocking=False))
 
-    def _finish(self, events, bad, batches):
+    def _finish(self, events, bad, batches, in_place=False):
         """Records the profile of the finished call and reports a vanishing weight."""
         self.last_profile = {k: sum(e.profile.end - e.profile.start for e in ev) * 1e-9 for k, ev in events.items()}
         self.last_profile["batches"] = batches
+        self.last_profile["in_place"] = in_place
         if bad[0] != _NO_BAD_PATCH:
             raise EvaluationError(f"patch {bad[0]}: the rational weight vanishes at a sample point")
 
@@ -602,33 +617,42 @@ class OpenCL:
         if self.strategy == "local":
             defines.update(self._local_shape(triangular, degu, degv, npts * dim * real.itemsize,
                                              max(derivatives, int(bool(normals)))))
+        lanes = self.strategy == "vector" and not triangular and grid > 0 and not pn_npts
+        if lanes:
+            defines["LANES"] = _LANES
         kernels = self._kernels(defines)
 
         # Batches of patches that fit the device: no buffer above max_chunk_bytes, all together
         # within half the device memory.
-        per_patch_out = len(slots) * samples * 3 * out_dtype.itemsize
+        per_patch_slot = samples * 3 * out_dtype.itemsize  # one output buffer per slot
         per_patch_in = (npts * dim + pn_npts * 3 + _FRAME) * real.itemsize
         limit = min(self.max_chunk_bytes, int(self.device.max_mem_alloc_size))
-        chunk = min(P, limit // max(per_patch_out, per_patch_in),
-                    int(self.device.global_mem_size) // 2 // (per_patch_out + per_patch_in))
+        chunk = min(P, limit // max(per_patch_slot, per_patch_in),
+                    int(self.device.global_mem_size) // 2 // (len(slots) * per_patch_slot + per_patch_in))
         if chunk < 1:
-            raise BackendError(f"one patch's {samples} samples need {per_patch_out} bytes of device memory, more than "
-                               f"the {limit} one buffer may take here: use a smaller grid or fewer parameter points")
+            raise BackendError(f"one patch's {samples} samples need {per_patch_slot} bytes of device memory per output, "
+                               f"more than the {limit} one buffer may take here: use a smaller grid or fewer parameter "
+                               "points")
 
         C = np.ascontiguousarray(ctrl, dtype=real).reshape(P, -1)
         NC = np.ascontiguousarray(normal_patches, dtype=real).reshape(P, -1) if pn_npts else None
         par = np.ascontiguousarray(params, dtype=real) if grid == 0 else None
         flat_out = {n: outputs[n].reshape(P, -1) for n in slots if n in outputs}
+        # A device that shares host memory (PoCL) writes into the caller's arrays: no download.
+        # One batch only (a buffer over a part of an array would need an aligned start).
+        in_place = chunk >= P and all(n in flat_out for n in slots) and self._shares_host_memory()
         # tasks per patch (see evaluate.cl)
         if self.strategy == "local":
             name = "grid_local" if grid > 0 else "params_local"
             lt, ls = defines["LOCAL_T"], defines["LOCAL_S"]
+        elif lanes:
+            name, width = "grid_lanes", -(-grid // _LANES)
         elif grid > 0:
-            name = "grid_row" if self.strategy == "row" else "grid_global"
-            width = grid if self.strategy == "row" else samples
+            name = "grid_global" if self.strategy == "global" else "grid_row"
+            width = samples if self.strategy == "global" else grid
         else:
-            name = "params_row" if self.strategy == "row" else "params_global"
-            width = -(-samples // _LINE) if self.strategy == "row" else samples
+            name = "params_global" if self.strategy == "global" else "params_row"
+            width = samples if self.strategy == "global" else -(-samples // _LINE)
         count = grid if grid > 0 else samples
         bad = np.array([_NO_BAD_PATCH], dtype=np.int32)
         try:
@@ -642,7 +666,12 @@ class OpenCL:
             ctrl_buf = self._buffer("ctrl", chunk * npts * dim * real.itemsize)
             nctrl_buf = self._buffer("nctrl", chunk * pn_npts * 3 * real.itemsize) if pn_npts else None
             frame_buf = self._buffer("frames", chunk * _FRAME * real.itemsize)
-            out_buf = self._buffer("out", chunk * per_patch_out)
+            if in_place:
+                flags = cl.mem_flags.WRITE_ONLY | cl.mem_flags.USE_HOST_PTR
+                out_bufs = [cl.Buffer(self.context, flags, hostbuf=flat_out[n]) for n in slots]
+            else:
+                out_bufs = [self._buffer(f"out{q}", chunk * samples * 3 * out_dtype.itemsize) for q in range(len(slots))]
+            out_args = out_bufs + [out_bufs[0]] * (7 - len(out_bufs))  # the kernels' out0..out6
             bad_buf = self._buffer("bad", 4)
             params_buf = self._buffer("params", par.nbytes) if grid == 0 else None
             events = {"upload": [cl.enqueue_copy(self.queue, bad_buf, bad, is_blocking=False)], "kernel": [], "download": []}
@@ -651,7 +680,6 @@ class OpenCL:
             for p0 in range(0, P, chunk):
                 p1 = min(P, p0 + chunk)
                 pc = p1 - p0
-                stride = pc * samples * 3  # values per output slot in this batch
                 events["upload"].append(cl.enqueue_copy(self.queue, ctrl_buf, C[p0:p1], is_blocking=False))
                 if pn_npts:
                     events["upload"].append(cl.enqueue_copy(self.queue, nctrl_buf, NC[p0:p1], is_blocking=False))
@@ -662,13 +690,21 @@ class OpenCL:
                 else:
                     items = -(-width * pc // group) * group
                 events["kernel"].append(kernel(self.queue, (items,), (group,), ctrl_buf, nctrl_buf, frame_buf,
-                                               params_buf, count, stride, out_buf, bad_buf, p0, pc))
-                self._download(events, slots, flat_out, out_buf, p0, p1, stride, out_dtype)
+                                               params_buf, count, *out_args, bad_buf, p0, pc))
+                for n, buf in zip(slots, out_bufs):
+                    if in_place:  # mapping is what makes the kernel's writes visible to the host
+                        mapped, ev = cl.enqueue_map_buffer(self.queue, buf, cl.map_flags.READ, 0, flat_out[n].shape,
+                                                           out_dtype, is_blocking=False)
+                        events["download"].append(ev)
+                        mapped.base.release(self.queue)
+                    elif n in flat_out:
+                        events["download"].append(cl.enqueue_copy(self.queue, flat_out[n][p0:p1], buf,
+                                                                  is_blocking=False))
             cl.enqueue_copy(self.queue, bad, bad_buf, is_blocking=True)
             self.queue.finish()
         except cl.Error as e:
             raise BackendError(f"OpenCL evaluation on {self.device.name} failed: {e}") from e
-        self._finish(events, bad, -(-P // chunk))
+        self._finish(events, bad, -(-P // chunk), in_place)
 
 
 def _needs_standard_form(ctrl, triangular) -> bool:
