@@ -26,7 +26,8 @@ typedef std::int64_t bz_i64;
 
 /* E(p) = a*px + b*py + c: >= 0 inside, for a triangle of positive area2 (see bz_area2). */
 typedef struct {
-    bz_i64 a, b, c;
+    int a, b; /* -dy and dx: below 2^28 in magnitude in the guard band, so 32 bits (smaller records) */
+    bz_i64 c;
 } bz_edge;
 
 /* Nearest fixed-point value of a pixel coordinate (round half away from zero). */
@@ -50,8 +51,8 @@ BZ_RFN int bz_is_top_left(bz_i64 dx, bz_i64 dy) { return dy < 0 || (dy == 0 && d
 BZ_RFN bz_edge bz_edge_setup(bz_i64 ax, bz_i64 ay, bz_i64 bx, bz_i64 by) {
     bz_edge e;
     bz_i64 dx = bx - ax, dy = by - ay;
-    e.a = -dy;
-    e.b = dx;
+    e.a = (int)-dy;
+    e.b = (int)dx;
     e.c = dy * ax - dx * ay - (bz_is_top_left(dx, dy) ? 0 : 1);
     return e;
 }
@@ -60,12 +61,12 @@ BZ_RFN bz_edge bz_edge_setup(bz_i64 ax, bz_i64 ay, bz_i64 bx, bz_i64 by) {
 BZ_RFN bz_i64 bz_edge_at_pixel(bz_edge e, int x, int y) {
     bz_i64 px = (bz_i64)x * BZ_SUBPIXEL_ONE + BZ_SUBPIXEL_HALF;
     bz_i64 py = (bz_i64)y * BZ_SUBPIXEL_ONE + BZ_SUBPIXEL_HALF;
-    return e.a * px + e.b * py + e.c;
+    return (bz_i64)e.a * px + (bz_i64)e.b * py + e.c;
 }
 
 /* Change of E from one pixel to the next along x and along y. */
-BZ_RFN bz_i64 bz_edge_step_x(bz_edge e) { return e.a * BZ_SUBPIXEL_ONE; }
-BZ_RFN bz_i64 bz_edge_step_y(bz_edge e) { return e.b * BZ_SUBPIXEL_ONE; }
+BZ_RFN bz_i64 bz_edge_step_x(bz_edge e) { return (bz_i64)e.a * BZ_SUBPIXEL_ONE; }
+BZ_RFN bz_i64 bz_edge_step_y(bz_edge e) { return (bz_i64)e.b * BZ_SUBPIXEL_ONE; }
 
 /* Pixel range whose centres lie in [lo, hi] (fixed point): bounding boxes. The shifts floor
  * (arithmetic shift of two's complement), so ceil(t) is -floor(-t). */

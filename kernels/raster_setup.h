@@ -39,12 +39,14 @@ typedef struct {
 /* One screen triangle, ready to rasterize. Depth is z_clip / w_clip, larger is nearer
  * (reversed z), kept where z_clip <= w_clip (near plane). */
 typedef struct {
-    bz_edge edge[3];    /* edge[k] is opposite vertex k: E_k / area2 is vertex k's screen weight */
-    bz_i64 area2;       /* > 0 after orientation */
+    /* what the rasterizer reads for every triangle first, in the first 64 bytes */
     int x0, y0, x1, y1; /* pixel bounds, inclusive, inside the image */
+    bz_edge edge[3];    /* edge[k] is opposite vertex k: E_k / area2 is vertex k's screen weight */
+    /* what covered pixels read */
+    bz_i64 area2;       /* > 0 after orientation */
     float z[3];         /* depth per vertex */
     float inv_w[3];     /* 1 / w_clip per vertex */
-    float bary_w[3][3]; /* per vertex: its barycentric weights in the source triangle, over w */
+    float bary_w[3][2]; /* per vertex: its barycentric weights 1 and 2 in the source triangle, over w */
     int tri;            /* source triangle */
     int back;           /* 1: back-facing (clockwise in the y-up view) */
 } bz_screen_triangle;
@@ -132,7 +134,7 @@ BZ_RFN int bz_make_triangle(const bz_screen_vertex* a, const bz_screen_vertex* b
         t->edge[k] = bz_edge_setup(p->x, p->y, q->x, q->y);
         t->z[k] = v[k]->z;
         t->inv_w[k] = v[k]->inv_w;
-        for (int j = 0; j < 3; ++j) t->bary_w[k][j] = v[k]->bw[j];
+        for (int j = 0; j < 2; ++j) t->bary_w[k][j] = v[k]->bw[j + 1]; /* weight 0 is 1 - the others */
     }
     t->area2 = area;
     t->tri = tri;
@@ -172,6 +174,37 @@ BZ_RFN int bz_setup_triangle(const double* p0, const double* p1, const double* p
 
 /* 1 / area2: what the per-pixel weights below divide by (a caller may compute it once per
  * triangle and use the _inv forms: the same bits). */
+/* The fast path of bz_setup_triangle, for meshes: most triangles need no clipping, and their
+ * vertices are shared by about six triangles each, so each vertex is tested and mapped to the
+ * screen once. bz_vertex_screen gives vertex p's screen vertex as bz_setup_triangle's first
+ * corner (weights (1, 0, 0)) and whether p is inside every clipping plane. For a triangle of
+ * three inside vertices, bz_setup_unclipped gives bz_setup_triangle's result, bit for bit: that
+ * path copies the three corners unclipped and maps each with bz_to_screen, whose weights are
+ * (float)(1 * iw) and (float)(0 * iw). */
+BZ_RFN int bz_vertex_screen(const double* p, int width, int height, bz_screen_vertex* s) {
+    bz_clip_vertex c;
+    int inside = 1;
+    for (int j = 0; j < 4; ++j) c.p[j] = p[j];
+    c.b[0] = 1.0;
+    c.b[1] = c.b[2] = 0.0;
+    for (int k = 0; k < 5; ++k) inside = inside && bz_plane_distance(k, p) >= 0;
+    *s = bz_to_screen(&c, width, height);
+    return inside;
+}
+
+BZ_RFN int bz_setup_unclipped(const bz_screen_vertex* s0, const bz_screen_vertex* s1, const bz_screen_vertex* s2,
+                              int tri, int width, int height, int cull_back, bz_screen_triangle* out) {
+    bz_screen_vertex s[3];
+    s[0] = *s0;
+    s[1] = *s1;
+    s[2] = *s2;
+    for (int k = 0; k < 3; ++k) {
+        const float one = s[k].bw[0], zero = s[k].bw[1];
+        for (int j = 0; j < 3; ++j) s[k].bw[j] = j == k ? one : zero;
+    }
+    return bz_make_triangle(&s[0], &s[1], &s[2], tri, width, height, cull_back, out);
+}
+
 BZ_RFN double bz_inv_area(const bz_screen_triangle* t) { return 1.0 / (double)t->area2; }
 
 /* Depth at a covered pixel with edge values e0, e1, e2; inv = bz_inv_area(t). */
@@ -193,8 +226,8 @@ BZ_RFN void bz_pixel_bary_inv(const bz_screen_triangle* t, double inv, bz_i64 e0
     double s = 0, q1 = 0, q2 = 0;
     for (int k = 0; k < 3; ++k) {
         s += l[k] * t->inv_w[k];
-        q1 += l[k] * t->bary_w[k][1];
-        q2 += l[k] * t->bary_w[k][2];
+        q1 += l[k] * t->bary_w[k][0];
+        q2 += l[k] * t->bary_w[k][1];
     }
     *b1 = (float)(q1 / s);
     *b2 = (float)(q2 / s);

@@ -23,7 +23,7 @@ void resolve_gbuffer(const RenderJob& job, const VisibilityBuffer& vis, int thre
     out.material.resize(n);
     // View-space vertices and normals, once per vertex rather than three times per pixel.
     const std::int64_t nv = static_cast<std::int64_t>(job.nvertices);
-    std::vector<double> vpos(3 * nv), vnrm(3 * nv);
+    PixelVec<double> vpos(3 * nv), vnrm(3 * nv);  // unfilled, pooled: the loop writes every element
 #pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
     for (std::int64_t i = 0; i < nv; ++i) {
         double q[4];

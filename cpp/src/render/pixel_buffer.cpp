@@ -17,6 +17,10 @@ Pool& pool() {
     return *p;
 }
 
+// Large blocks start on a cache line, so that 64- and 128-byte records (screen triangles) do
+// not straddle one line more than they must.
+constexpr std::align_val_t kBlockAlign{64};
+
 }  // namespace
 
 void* pixel_pool_allocate(std::size_t bytes) {
@@ -30,6 +34,7 @@ void* pixel_pool_allocate(std::size_t bytes) {
             P.bytes -= bytes;
             return b;
         }
+        return ::operator new(bytes, kBlockAlign);
     }
     return ::operator new(bytes);
 }
@@ -44,6 +49,8 @@ void pixel_pool_free(void* p, std::size_t bytes) {
             P.bytes += bytes;
             return;
         }
+        ::operator delete(p, kBlockAlign);
+        return;
     }
     ::operator delete(p);
 }
@@ -56,7 +63,7 @@ void pixel_pool_trim() {
         blocks.swap(P.blocks);
         P.bytes = 0;
     }
-    for (auto& b : blocks) ::operator delete(b.second);
+    for (auto& b : blocks) ::operator delete(b.second, kBlockAlign);
 }
 
 std::size_t pixel_pool_bytes() {

@@ -102,12 +102,13 @@ std::vector<std::int32_t> raster_coverage(const double* xy, std::size_t ntriangl
         throw std::invalid_argument("image size must be between 1 and " + std::to_string(kMaxImageSide) + " a side");
     const auto tris = setup_screen_triangles(xy, ntriangles, width, height);
     std::vector<std::int32_t> count(static_cast<std::size_t>(width) * height, 0);
-    const TileBins bins = bin_triangles(tris, width, height);
+    threads = threads > 0 ? threads : default_threads();
+    const TileBins bins = bin_triangles(tris, width, height, threads);
     std::int32_t* c = count.data();
     auto add = [c, width](const ScreenTriangle&, int x, int y, bz_i64, bz_i64, bz_i64) {
         ++c[static_cast<std::size_t>(y) * width + x];
     };
-    raster_tiles(tris, bins, width, height, threads > 0 ? threads : default_threads(), add);
+    raster_tiles(tris, bins, width, height, threads, add);
     return count;
 }
 

@@ -62,7 +62,7 @@ void rasterize_visibility(const ScreenTriangles& tris, int width, int height, bo
     // Allocated unfilled: each tile's owner clears its pixels before drawing them.
     out.depth.resize(n);
     const float empty = -std::numeric_limits<float>::infinity();
-    const TileBins bins = bin_triangles(tris, width, height);
+    const TileBins bins = bin_triangles(tris, width, height, threads);
     float* depth = out.depth.data();
     if (depth_only) {
         out.tri.clear();

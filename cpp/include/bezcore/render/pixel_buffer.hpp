@@ -18,7 +18,7 @@
 namespace bezcore::render {
 
 constexpr std::size_t kPixelPoolMin = std::size_t(1) << 20;    // smaller blocks: operator new
-constexpr std::size_t kPixelPoolBytes = std::size_t(384) << 20;  // most the pool keeps
+constexpr std::size_t kPixelPoolBytes = std::size_t(512) << 20;  // most the pool keeps
 
 void* pixel_pool_allocate(std::size_t bytes);
 void pixel_pool_free(void* p, std::size_t bytes);

@@ -11,12 +11,16 @@ namespace bezcore::render {
 
 constexpr int kTileSize = 64;
 
+// Tile t's triangles: index[start[t]] .. index[start[t + 1] - 1], indices into the triangle
+// array, in triangle order.
 struct TileBins {
     int tiles_x = 0, tiles_y = 0;
-    std::vector<std::vector<std::uint32_t>> lists;  // per tile: indices into the triangle array
+    std::vector<std::size_t> start;
+    PixelVec<std::uint32_t> index;
 };
 
-TileBins bin_triangles(const ScreenTriangles& tris, int width, int height);
+// `threads` bin in parallel; the bins are the same for any count.
+TileBins bin_triangles(const ScreenTriangles& tris, int width, int height, int threads);
 
 // Calls fn(tri, x, y, e0, e1, e2) for every covered pixel of `t` inside [rx0, rx1] x [ry0, ry1]
 // (edge values e_k >= 0; e_k / area2 is vertex k's screen-space weight).
@@ -60,7 +64,8 @@ inline void raster_tiles(const ScreenTriangles& tris, const TileBins& bins, int 
         const int ry1 = (ry0 + kTileSize < height ? ry0 + kTileSize : height) - 1;
         init(rx0, ry0, rx1, ry1);
         Fn local = fn;  // per-thread copy of the (small) functor
-        for (std::uint32_t i : bins.lists[tile]) raster_triangle(tris[i], rx0, ry0, rx1, ry1, local);
+        for (std::size_t k = bins.start[tile]; k < bins.start[tile + 1]; ++k)
+            raster_triangle(tris[bins.index[k]], rx0, ry0, rx1, ry1, local);
     }
 }
 

@@ -21,7 +21,8 @@ constexpr int kMaxImageSide = 16384;
 // z_clip / w_clip, larger is nearer (the projections in camera.py/lights.py are reversed-z),
 // kept where z_clip <= w_clip (near plane).
 using ScreenTriangle = bz_screen_triangle;
-// The rasterized array: about 160 bytes a triangle (160 MB at a million), so from the buffer
+static_assert(sizeof(ScreenTriangle) == 128, "the record kernels/raster_setup.h describes");
+// The rasterized array: 128 bytes a triangle (128 MB at a million), so from the buffer
 // pool (pixel_buffer.hpp) like the frame's buffers.
 using ScreenTriangles = PixelVec<ScreenTriangle>;
 
