@@ -99,6 +99,27 @@ BZ_RFN bz_screen_vertex bz_to_screen(const bz_clip_vertex* c, int width, int hei
     return s;
 }
 
+/* Whether a set-up triangle covers any pixel centre, decided exactly where its bounds are at
+ * most 2 x 2 pixels (larger ones: yes). A dense mesh far away has many triangles smaller than a
+ * pixel whose bounds hold a centre they miss; dropping them at setup spares storing, binning and
+ * rasterizing triangles that draw nothing, and changes no pixel. Branch-free over the (up to)
+ * four centres: the edge values step exactly as the rasterizer's. */
+BZ_RFN int bz_covers_a_pixel(const bz_screen_triangle* t) {
+    const int wide = t->x1 > t->x0, tall = t->y1 > t->y0;
+    if (t->x1 - t->x0 > 1 || t->y1 - t->y0 > 1) return 1;
+    bz_i64 e[3], sx[3], sy[3];
+    for (int k = 0; k < 3; ++k) {
+        e[k] = bz_edge_at_pixel(t->edge[k], t->x0, t->y0);
+        sx[k] = wide ? bz_edge_step_x(t->edge[k]) : 0; /* past the bounds: the same centre again */
+        sy[k] = tall ? bz_edge_step_y(t->edge[k]) : 0;
+    }
+    const bz_i64 c00 = e[0] | e[1] | e[2];
+    const bz_i64 c10 = (e[0] + sx[0]) | (e[1] + sx[1]) | (e[2] + sx[2]);
+    const bz_i64 c01 = (e[0] + sy[0]) | (e[1] + sy[1]) | (e[2] + sy[2]);
+    const bz_i64 c11 = (e[0] + sx[0] + sy[0]) | (e[1] + sx[1] + sy[1]) | (e[2] + sx[2] + sy[2]);
+    return (c00 & c10 & c01 & c11) >= 0; /* the sign bit of the and: set only if every centre is out */
+}
+
 /* Orientation, bounds and edges of one screen triangle; 0 when it covers no pixel centre in
  * the image or has zero area. */
 BZ_RFN int bz_make_triangle(const bz_screen_vertex* a, const bz_screen_vertex* b0, const bz_screen_vertex* c0,
@@ -139,7 +160,7 @@ BZ_RFN int bz_make_triangle(const bz_screen_vertex* a, const bz_screen_vertex* b
     t->area2 = area;
     t->tri = tri;
     t->back = back;
-    return 1;
+    return bz_covers_a_pixel(t);
 }
 
 /* One source triangle (clip-space vertices p0, p1, p2) to at most BZ_SETUP_TRIS screen

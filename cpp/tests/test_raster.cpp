@@ -1,10 +1,12 @@
 // The rasterizer's fill rule (kernels/raster.h through the tiled rasterizer): meshes of
 // triangles sharing edges cover every pixel exactly once, whatever the winding, including
-// edges through pixel centres and along rows; degenerate triangles cover nothing; threads do
-// not change the result.
+// edges through pixel centres and along rows, and meshes of sub-pixel triangles (most dropped at
+// setup as covering no pixel centre); degenerate triangles cover nothing; threads do not change
+// the result.
 #include <cmath>
 #include <cstdint>
 #include <random>
+#include <tuple>
 #include <vector>
 
 #include "bezcore/render/render_frame.hpp"
@@ -56,8 +58,10 @@ static std::vector<double> grid(std::mt19937& rng, int n, double lo, double hi, 
 int main() {
     std::mt19937 rng(20261213);
     const int W = 150, H = 130;
-    for (int snap : {0, 2, 1}) {
-        std::vector<double> t = grid(rng, 16, -10.0, 160.0, 3.0, snap);
+    // coarse grids, and grids of triangles smaller than a pixel (most cover no pixel centre and
+    // are dropped at setup: the others must still cover every pixel exactly once)
+    for (auto [n, jitter, snap] : {std::tuple{16, 3.0, 0}, {16, 3.0, 2}, {16, 3.0, 1}, {400, 0.1, 0}, {400, 0.1, 4}}) {
+        std::vector<double> t = grid(rng, n, -10.0, 160.0, jitter, snap);
         std::vector<std::int32_t> c1 = render::raster_coverage(t.data(), t.size() / 6, W, H, 1);
         std::vector<std::int32_t> c2 = render::raster_coverage(t.data(), t.size() / 6, W, H, 2);
         CHECK(c1 == c2);
