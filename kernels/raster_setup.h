@@ -153,6 +153,9 @@ BZ_RFN int bz_make_triangle(const bz_screen_vertex* a, const bz_screen_vertex* b
         const bz_screen_vertex* p = v[(k + 1) % 3];
         const bz_screen_vertex* q = v[(k + 2) % 3];
         t->edge[k] = bz_edge_setup(p->x, p->y, q->x, q->y);
+    }
+    if (!bz_covers_a_pixel(t)) return 0; /* before the attributes: most dropped triangles end here */
+    for (int k = 0; k < 3; ++k) {
         t->z[k] = v[k]->z;
         t->inv_w[k] = v[k]->inv_w;
         for (int j = 0; j < 2; ++j) t->bary_w[k][j] = v[k]->bw[j + 1]; /* weight 0 is 1 - the others */
@@ -160,7 +163,7 @@ BZ_RFN int bz_make_triangle(const bz_screen_vertex* a, const bz_screen_vertex* b
     t->area2 = area;
     t->tri = tri;
     t->back = back;
-    return bz_covers_a_pixel(t);
+    return 1;
 }
 
 /* One source triangle (clip-space vertices p0, p1, p2) to at most BZ_SETUP_TRIS screen

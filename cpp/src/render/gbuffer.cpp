@@ -32,44 +32,51 @@ void resolve_gbuffer(const RenderJob& job, const VisibilityBuffer& vis, int thre
         job.view.apply_dir(job.normals[3 * i], job.normals[3 * i + 1], job.normals[3 * i + 2], &vnrm[3 * i]);
     }
     std::size_t covered = 0;
-#pragma omp parallel for schedule(dynamic, 8192) num_threads(threads) if (threads > 1) reduction(+ : covered)
-    for (std::int64_t p = 0; p < n; ++p) {
-        const std::int32_t t = vis.tri[p];
-        if (t < 0) {
-            out.depth[p] = inf;
-            for (int j = 0; j < 3; ++j) out.position[3 * p + j] = out.normal[3 * p + j] = out.albedo[3 * p + j] = 0.0f;
-            out.patch_id[p] = -1;
-            out.uv[2 * p] = out.uv[2 * p + 1] = nan;
-            out.material[p] = -1;
-            continue;
-        }
-        ++covered;
-        const std::int32_t* ix = job.triangles + 3 * static_cast<std::size_t>(t);
-        const float b1 = vis.bary[2 * p], b2 = vis.bary[2 * p + 1];
-        double V[9], Nv[9];
-        for (int k = 0; k < 3; ++k)
-            for (int j = 0; j < 3; ++j) {
-                V[3 * k + j] = vpos[3 * static_cast<std::size_t>(ix[k]) + j];
-                Nv[3 * k + j] = vnrm[3 * static_cast<std::size_t>(ix[k]) + j];
+    // In blocks of pixels: each block's background values first, in one plain fill per array
+    // (vectorised stores; most pixels of a frame are often background), then its covered pixels
+    // written over them. The same thread does both, so a block's pages are touched by one thread.
+    constexpr std::int64_t kBlock = 8192;
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads) if (threads > 1) reduction(+ : covered)
+    for (std::int64_t lo = 0; lo < n; lo += kBlock) {
+        const std::int64_t hi = std::min(n, lo + kBlock), count = hi - lo;
+        std::fill_n(&out.depth[lo], count, inf);
+        std::fill_n(&out.position[3 * lo], 3 * count, 0.0f);
+        std::fill_n(&out.normal[3 * lo], 3 * count, 0.0f);
+        std::fill_n(&out.albedo[3 * lo], 3 * count, 0.0f);
+        std::fill_n(&out.patch_id[lo], count, -1);
+        std::fill_n(&out.uv[2 * lo], 2 * count, nan);
+        std::fill_n(&out.material[lo], count, -1);
+        for (std::int64_t p = lo; p < hi; ++p) {
+            const std::int32_t t = vis.tri[p];
+            if (t < 0) continue;
+            ++covered;
+            const std::int32_t* ix = job.triangles + 3 * static_cast<std::size_t>(t);
+            const float b1 = vis.bary[2 * p], b2 = vis.bary[2 * p + 1];
+            double V[9], Nv[9];
+            for (int k = 0; k < 3; ++k)
+                for (int j = 0; j < 3; ++j) {
+                    V[3 * k + j] = vpos[3 * static_cast<std::size_t>(ix[k]) + j];
+                    Nv[3 * k + j] = vnrm[3 * static_cast<std::size_t>(ix[k]) + j];
+                }
+            // position, normal (face normal where the vertex normals cancel; turned for back faces:
+            // two-sided lighting) and depth: kernels/raster_setup.h, as the OpenCL G-buffer
+            bz_gbuffer_point(V, Nv, b1, b2, vis.back[p], &out.position[3 * p], &out.normal[3 * p], &out.depth[p]);
+            const std::int32_t m = job.tri_material[t];
+            out.material[p] = m;
+            out.patch_id[p] = job.tri_patch[t];
+            for (int j = 0; j < 3; ++j) out.albedo[3 * p + j] = job.materials[kMaterialFloats * m + j];
+            if (job.uv) {
+                // The same perspective-correct weights, clamped to the triangle's (u, v) box: the
+                // weights are convex up to rounding, so this only removes rounding excursions
+                // (a patch's (u, v) stays in [0, 1]).
+                for (int j = 0; j < 2; ++j) {
+                    float c[3];
+                    for (int k = 0; k < 3; ++k) c[k] = job.uv[2 * static_cast<std::size_t>(ix[k]) + j];
+                    out.uv[2 * p + j] = bz_gbuffer_param(c, b1, b2);
+                }
+            } else {
+                out.uv[2 * p] = out.uv[2 * p + 1] = 0.0f;
             }
-        // position, normal (face normal where the vertex normals cancel; turned for back faces:
-        // two-sided lighting) and depth: kernels/raster_setup.h, as the OpenCL G-buffer
-        bz_gbuffer_point(V, Nv, b1, b2, vis.back[p], &out.position[3 * p], &out.normal[3 * p], &out.depth[p]);
-        const std::int32_t m = job.tri_material[t];
-        out.material[p] = m;
-        out.patch_id[p] = job.tri_patch[t];
-        for (int j = 0; j < 3; ++j) out.albedo[3 * p + j] = job.materials[kMaterialFloats * m + j];
-        if (job.uv) {
-            // The same perspective-correct weights, clamped to the triangle's (u, v) box: the
-            // weights are convex up to rounding, so this only removes rounding excursions
-            // (a patch's (u, v) stays in [0, 1]).
-            for (int j = 0; j < 2; ++j) {
-                float c[3];
-                for (int k = 0; k < 3; ++k) c[k] = job.uv[2 * static_cast<std::size_t>(ix[k]) + j];
-                out.uv[2 * p + j] = bz_gbuffer_param(c, b1, b2);
-            }
-        } else {
-            out.uv[2 * p] = out.uv[2 * p + 1] = 0.0f;
         }
     }
     out.covered_pixels = covered;
