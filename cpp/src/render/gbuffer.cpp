@@ -32,23 +32,30 @@ void resolve_gbuffer(const RenderJob& job, const VisibilityBuffer& vis, int thre
         job.view.apply_dir(job.normals[3 * i], job.normals[3 * i + 1], job.normals[3 * i + 2], &vnrm[3 * i]);
     }
     std::size_t covered = 0;
-    // In blocks of pixels: each block's background values first, in one plain fill per array
-    // (vectorised stores; most pixels of a frame are often background), then its covered pixels
-    // written over them. The same thread does both, so a block's pages are touched by one thread.
+    // Background pixels by runs: each run of them between covered pixels takes its values in one
+    // plain fill per array (vectorised stores; a dense mesh far away leaves most of the frame
+    // background, in long runs), so no pixel is written twice.
+    auto background = [&](std::int64_t a, std::int64_t b) {
+        if (b <= a) return;
+        const std::int64_t count = b - a;
+        std::fill_n(&out.depth[a], count, inf);
+        std::fill_n(&out.position[3 * a], 3 * count, 0.0f);
+        std::fill_n(&out.normal[3 * a], 3 * count, 0.0f);
+        std::fill_n(&out.albedo[3 * a], 3 * count, 0.0f);
+        std::fill_n(&out.patch_id[a], count, -1);
+        std::fill_n(&out.uv[2 * a], 2 * count, nan);
+        std::fill_n(&out.material[a], count, -1);
+    };
     constexpr std::int64_t kBlock = 8192;
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads) if (threads > 1) reduction(+ : covered)
     for (std::int64_t lo = 0; lo < n; lo += kBlock) {
-        const std::int64_t hi = std::min(n, lo + kBlock), count = hi - lo;
-        std::fill_n(&out.depth[lo], count, inf);
-        std::fill_n(&out.position[3 * lo], 3 * count, 0.0f);
-        std::fill_n(&out.normal[3 * lo], 3 * count, 0.0f);
-        std::fill_n(&out.albedo[3 * lo], 3 * count, 0.0f);
-        std::fill_n(&out.patch_id[lo], count, -1);
-        std::fill_n(&out.uv[2 * lo], 2 * count, nan);
-        std::fill_n(&out.material[lo], count, -1);
+        const std::int64_t hi = std::min(n, lo + kBlock);
+        std::int64_t run = lo;  // the current run of background pixels starts here
         for (std::int64_t p = lo; p < hi; ++p) {
             const std::int32_t t = vis.tri[p];
             if (t < 0) continue;
+            background(run, p);
+            run = p + 1;
             ++covered;
             const std::int32_t* ix = job.triangles + 3 * static_cast<std::size_t>(t);
             const float b1 = vis.bary[2 * p], b2 = vis.bary[2 * p + 1];
@@ -78,6 +85,7 @@ void resolve_gbuffer(const RenderJob& job, const VisibilityBuffer& vis, int thre
                 out.uv[2 * p] = out.uv[2 * p + 1] = 0.0f;
             }
         }
+        background(run, hi);
     }
     out.covered_pixels = covered;
 }
