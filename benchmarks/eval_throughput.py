@@ -128,7 +128,7 @@ def opencl_backends():
 def _auto_strategy():
     from bezcore.backends import opencl as ocl
 
-    return ocl._AUTO_STRATEGY
+    return ocl.OpenCL().strategy  # what strategy="auto" picks on the default device
 
 
 def measure_opencl(P, N, repeat, backends, points_only):

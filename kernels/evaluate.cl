@@ -425,12 +425,18 @@ typedef VEC(OUT_T, 16) outv16;
 /* outv at any 4- or 8-byte aligned address: the 24 values of a block start anywhere */
 typedef OUT_T outv_unaligned __attribute__((ext_vector_type(LANES), aligned(sizeof(OUT_T))));
 
-/* Square root lane by lane with the scalar builtin: inlined (PoCL's vector sqrt is a call, and
- * every call spills the vector registers), correctly rounded as the scalar sqrt. */
+/* Square root lane by lane with the scalar builtin of the working precision: inlined (PoCL's
+ * vector sqrt is a call, and every call spills the vector registers), correctly rounded as the
+ * scalar sqrt. */
+#if BZ_FP64
+#define BZ_LANE_SQRT __builtin_sqrt
+#else
+#define BZ_LANE_SQRT __builtin_sqrtf
+#endif
 realv sqrt_lanes(realv x) {
     realv r;
 #pragma unroll
-    for (int l = 0; l < LANES; ++l) r[l] = __builtin_sqrt(x[l]);
+    for (int l = 0; l < LANES; ++l) r[l] = BZ_LANE_SQRT(x[l]);
     return r;
 }
 

@@ -200,20 +200,22 @@ BZ_RFN int bz_setup_triangle(const double* p0, const double* p1, const double* p
  * triangle and use the _inv forms: the same bits). */
 /* The fast path of bz_setup_triangle, for meshes: most triangles need no clipping, and their
  * vertices are shared by about six triangles each, so each vertex is tested and mapped to the
- * screen once. bz_vertex_screen gives vertex p's screen vertex as bz_setup_triangle's first
- * corner (weights (1, 0, 0)) and whether p is inside every clipping plane. For a triangle of
+ * screen once. bz_vertex_screen tells whether p is inside every clipping plane and, if so, gives
+ * its screen vertex as bz_setup_triangle's first corner (weights (1, 0, 0)). For a triangle of
  * three inside vertices, bz_setup_unclipped gives bz_setup_triangle's result, bit for bit: that
  * path copies the three corners unclipped and maps each with bz_to_screen, whose weights are
  * (float)(1 * iw) and (float)(0 * iw). */
 BZ_RFN int bz_vertex_screen(const double* p, int width, int height, bz_screen_vertex* s) {
-    bz_clip_vertex c;
     int inside = 1;
+    for (int k = 0; k < 5; ++k) inside = inside && bz_plane_distance(k, p) >= 0;
+    if (!inside) return 0; /* *s unset: such a vertex's triangles take bz_setup_triangle (and an
+                            * outside vertex may map out of the fixed-point range) */
+    bz_clip_vertex c;
     for (int j = 0; j < 4; ++j) c.p[j] = p[j];
     c.b[0] = 1.0;
     c.b[1] = c.b[2] = 0.0;
-    for (int k = 0; k < 5; ++k) inside = inside && bz_plane_distance(k, p) >= 0;
     *s = bz_to_screen(&c, width, height);
-    return inside;
+    return 1;
 }
 
 BZ_RFN int bz_setup_unclipped(const bz_screen_vertex* s0, const bz_screen_vertex* s1, const bz_screen_vertex* s2,

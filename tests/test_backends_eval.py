@@ -371,6 +371,7 @@ def test_vector_strategy_bits_on_full_and_partial_blocks(rng, dtype):
             for kw in (dict(normals=True), dict(derivatives=2, normals=True), dict(derivatives=1)):
                 ref = bezcore.evaluate(ctrl, grid=N, dtype=dtype, **kw)
                 got = bezcore.evaluate(ctrl, grid=N, dtype=dtype, backend=be, **kw)
+                assert be.last_profile["kernel_name"] == "grid_lanes"
                 for name, a in ref.arrays().items():
                     assert np.array_equal(bits(a), bits(got.arrays()[name])), (name, N, kw)
 
@@ -383,6 +384,8 @@ def test_outputs_are_written_in_place_on_host_memory_devices(rng):
     be = make_backend("opencl-vector")
     if not be._shares_host_memory():
         pytest.skip("the device has its own memory")
+    if not be.fp64:
+        pytest.skip("the device computes in float32: not the CPU's bits")
     ctrl = random_tensor(rng, 6, 3, 3, rational=True)
     ref = bezcore.evaluate(ctrl, grid=12, derivatives=1, normals=True)
     shape = ref.points.shape
@@ -395,13 +398,17 @@ def test_outputs_are_written_in_place_on_host_memory_devices(rng):
             np.testing.assert_array_equal(a, ref.arrays()[name], err_msg=name)
 
 @needs_opencl
-def test_weight_vanishing_at_a_sample_is_reported(opencl, monkeypatch):
-    """The kernel's own |w| <= wtiny check, behind the CPU's domain check (disabled here)."""
+@pytest.mark.parametrize("strategy", ["row", "vector"])
+def test_weight_vanishing_at_a_sample_is_reported(monkeypatch, strategy):
+    """The kernel's own |w| <= wtiny check, behind the CPU's domain check (disabled here); in
+    the "vector" kernel the lane is redone by the scalar path, which reports it."""
+    be = make_backend(f"opencl-{strategy}")
     monkeypatch.setattr(ocl._core, "check_patches", lambda *a: None)
     ctrl = random_tensor(np.random.default_rng(5), 3, 1, 1, rational=True)
     ctrl[2, 0, 0, :] = 0.0  # weight 0 at the corner (0, 0)
-    with pytest.raises(bezcore.EvaluationError, match="patch 2"):
-        bezcore.evaluate(ctrl, grid=3, backend=opencl)
+    for grid in (3, 11):  # a partial block; a full one and a partial one
+        with pytest.raises(bezcore.EvaluationError, match="patch 2"):
+            bezcore.evaluate(ctrl, grid=grid, backend=be)
 
 
 @needs_opencl
@@ -436,6 +443,27 @@ def test_broken_kernel_raises_with_build_log(tmp_path):
     with pytest.raises(bezcore.BackendError, match="undeclared_type") as info:
         bezcore.evaluate(random_tensor(np.random.default_rng(0), 1, 1, 1), grid=2, backend=be)
     assert "evaluate.cl" in str(info.value)
+
+
+@needs_opencl
+def test_vector_strategy_falls_back_to_row_where_it_does_not_build(tmp_path, rng):
+    """A compiler that cannot build the "vector" kernel (here: an error planted in its part of
+    evaluate.cl) gets the "row" kernels, with one warning, and the same results."""
+    source_dir = ocl._kernel_dir()
+    text = (source_dir / "evaluate.cl").read_text()
+    marker = "__kernel void grid_lanes(KERNEL_ARGS) {"
+    assert marker in text
+    (tmp_path / "evaluate.cl").write_text(text.replace(marker, "#error no vector builtins here\n" + marker, 1))
+    for name in ("bezier_math.h",):
+        (tmp_path / name).write_text((source_dir / name).read_text())
+    be = ocl.OpenCL(strategy="vector", kernel_dir=tmp_path)
+    ctrl = random_tensor(rng, 3, 3, 3)
+    with pytest.warns(RuntimeWarning, match="'vector' strategy does not build"):
+        got = bezcore.evaluate(ctrl, grid=9, normals=True, backend=be)
+    assert be.last_profile["kernel_name"] == "grid_row"
+    ref = bezcore.evaluate(ctrl, grid=9, normals=True)
+    for name, a in ref.arrays().items():
+        np.testing.assert_array_equal(a, got.arrays()[name], err_msg=name)
 
 
 @needs_opencl

@@ -44,10 +44,12 @@ INSTALL_HINT = 'pip install "bezcore[opencl]" (which brings pyopencl and the PoC
 #: once per block; elsewhere "row". "local": de Casteljau in local memory, several work-items
 #: per sample (9 for a bicubic: one per point of the first level) with a barrier per level (the
 #: seed blog's variant); within rounding of the others, not bit-identical. All but "local" give
-#: the CPU backend's bits. "auto" is "vector", the fastest on PoCL (benchmarks/RESULTS.md): PoCL
-#: does not vectorise the scalar kernels across work-items.
+#: the CPU backend's bits. "auto" is "vector" on CPU devices, the fastest on PoCL
+#: (benchmarks/RESULTS.md: PoCL does not vectorise the scalar kernels across work-items), and
+#: "row" elsewhere (GPUs run many more work-items than a CPU has lanes; not measured here).
+#: "vector" uses clang's vector builtins; where its kernel does not build, "row" runs instead.
 STRATEGIES = ("global", "row", "vector", "local")
-_AUTO_STRATEGY = "vector"
+_AUTO_STRATEGY = "vector"  # on CPU devices (_auto_strategy)
 _LANES = 8  # samples per vector of the "vector" strategy (evaluate.cl: grid_lanes)
 
 _OUTPUT_ORDER = ("points", "normals", "du", "dv", "duu", "duv", "dvv")  # the kernels' output slots
@@ -116,6 +118,14 @@ def _default_device(cl):
     if not devices:
         raise BackendError(f"no OpenCL platform or device found: {INSTALL_HINT}, or install your GPU vendor's OpenCL driver")
     return devices[0]
+
+
+def _auto_strategy(cl, device) -> str:
+    """What strategy="auto" means on `device`: "vector" on CPU devices, "row" elsewhere."""
+    try:
+        return _AUTO_STRATEGY if device.type & cl.device_type.CPU else "row"
+    except Exception:
+        return "row"
 
 
 def _has_fp64(device) -> bool:
@@ -187,9 +197,9 @@ class OpenCL:
     option set (degrees, dimension, outputs, precision) and its kernels kept. Device buffers are
     kept between calls (:meth:`release` frees them). ``last_profile`` holds the seconds the last
     call spent uploading, in kernels and downloading (OpenCL profiling events), its number of
-    batches, and ``in_place``: whether the kernels wrote straight into the output arrays (a
+    batches, ``in_place``: whether the kernels wrote straight into the output arrays (a
     device that shares host memory, such as PoCL, with the job in one batch), so that nothing
-    was downloaded. Calls are serialised by a lock per device; ``threads`` is ignored (the OpenCL runtime
+    was downloaded, and ``kernel_name``: the evaluation kernel that ran (evaluate.cl). Calls are serialised by a lock per device; ``threads`` is ignored (the OpenCL runtime
     schedules; PoCL reads POCL_MAX_PTHREAD_COUNT).
     """
 
@@ -202,7 +212,7 @@ class OpenCL:
         cl = _import_pyopencl()
         self._cl = cl
         self.device = _default_device(cl) if device is None else device
-        self.strategy = _AUTO_STRATEGY if strategy == "auto" else strategy
+        self.strategy = _auto_strategy(cl, self.device) if strategy == "auto" else strategy
         can_fp64 = _has_fp64(self.device)
         if fp64 and not can_fp64:
             raise BackendError(f"{self.device.name} does not compute in float64")
@@ -213,6 +223,7 @@ class OpenCL:
         self._kernel_dir = Path(kernel_dir) if kernel_dir is not None else _kernel_dir()
         self._sources = {}  # file -> kernel source text
         self._buffers = {}  # role -> Buffer, grown on demand and reused
+        self._lanes_warned = False
         self.last_profile = {}
 
     def __repr__(self):
@@ -618,9 +629,18 @@ class OpenCL:
             defines.update(self._local_shape(triangular, degu, degv, npts * dim * real.itemsize,
                                              max(derivatives, int(bool(normals)))))
         lanes = self.strategy == "vector" and not triangular and grid > 0 and not pn_npts
+        lanes_error = None
         if lanes:
-            defines["LANES"] = _LANES
-        kernels = self._kernels(defines)
+            try:
+                kernels = self._kernels(dict(defines, LANES=_LANES))
+            except BackendError as e:  # a compiler without clang's vector builtins: the row kernels
+                lanes, lanes_error = False, e
+        if not lanes:
+            kernels = self._kernels(defines)  # raises its own build error if this fails too
+            if lanes_error is not None and not self._lanes_warned:
+                self._lanes_warned = True
+                warnings.warn(f"the OpenCL 'vector' strategy does not build on {self.device.name}; using 'row' "
+                              f"({str(lanes_error).splitlines()[0]})", RuntimeWarning, stacklevel=4)
 
         # Batches of patches that fit the device: no buffer above max_chunk_bytes, all together
         # within half the device memory.
@@ -703,8 +723,13 @@ class OpenCL:
             cl.enqueue_copy(self.queue, bad, bad_buf, is_blocking=True)
             self.queue.finish()
         except cl.Error as e:
+            try:  # queued kernels may still write into the caller's arrays (in place): let them end
+                self.queue.finish()
+            except cl.Error:
+                pass
             raise BackendError(f"OpenCL evaluation on {self.device.name} failed: {e}") from e
         self._finish(events, bad, -(-P // chunk), in_place)
+        self.last_profile["kernel_name"] = name
 
 
 def _needs_standard_form(ctrl, triangular) -> bool:
