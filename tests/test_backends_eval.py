@@ -379,8 +379,8 @@ def test_vector_strategy_bits_on_full_and_partial_blocks(rng, dtype):
 @needs_opencl
 def test_outputs_are_written_in_place_on_host_memory_devices(rng):
     """On a device that shares host memory (PoCL) the kernels write into the caller's out=
-    arrays themselves; forced into batches, the same job is downloaded instead. Both give the
-    CPU's values, in the caller's arrays."""
+    arrays themselves; forced into batches, or given an array that is not element-aligned, the
+    same job is downloaded instead. Each gives the CPU's values, in the caller's arrays."""
     be = make_backend("opencl-vector")
     if not be._shares_host_memory():
         pytest.skip("the device has its own memory")
@@ -396,6 +396,14 @@ def test_outputs_are_written_in_place_on_host_memory_devices(rng):
         for name, a in out.items():
             assert got.arrays()[name] is a or np.shares_memory(got.arrays()[name], a)
             np.testing.assert_array_equal(a, ref.arrays()[name], err_msg=name)
+    # an array that is not element-aligned (a view at an odd byte offset): downloaded, not in place
+    raw = bytearray(ref.points.nbytes + 1)
+    odd = np.frombuffer(raw, dtype=np.float64, count=ref.points.size, offset=1).reshape(shape)
+    assert not odd.flags.aligned
+    out = {"points": odd, "normals": np.empty(shape), "du": np.empty(shape), "dv": np.empty(shape)}
+    bezcore.evaluate(ctrl, grid=12, derivatives=1, normals=True, backend=be, out=out)
+    assert be.last_profile["in_place"] is False
+    np.testing.assert_array_equal(odd, ref.points)
 
 @needs_opencl
 @pytest.mark.parametrize("strategy", ["row", "vector"])

@@ -660,7 +660,8 @@ class OpenCL:
         flat_out = {n: outputs[n].reshape(P, -1) for n in slots if n in outputs}
         # A device that shares host memory (PoCL) writes into the caller's arrays: no download.
         # One batch only (a buffer over a part of an array would need an aligned start).
-        in_place = chunk >= P and all(n in flat_out for n in slots) and self._shares_host_memory()
+        in_place = (chunk >= P and all(n in flat_out and flat_out[n].flags.aligned for n in slots)
+                    and self._shares_host_memory())  # element-aligned arrays only: the kernels' stores
         # tasks per patch (see evaluate.cl)
         if self.strategy == "local":
             name = "grid_local" if grid > 0 else "params_local"
