@@ -6,10 +6,11 @@
  *   setup_count   per source triangle: how many screen triangles it becomes (clip, map, orient)
  *   setup_write   the same again, written at the exclusive prefix sum of the counts: the screen
  *                 triangles in the CPU's order (source order, then fan order)
- *   raster        per screen triangle, every covered pixel of its bounds: the depth test as a
- *                 64-bit atomic max of (ordered depth bits, ~triangle index), i.e. the nearer
- *                 triangle, and on a tie the earlier one -- the CPU's rule, whatever the
- *                 schedule
+ *   raster        per screen triangle and band of its rows (every `bands`-th row), every covered
+ *                 pixel: the depth test as a 64-bit atomic max of (ordered depth bits,
+ *                 ~triangle index), i.e. the nearer triangle, and on a tie the earlier one --
+ *                 the CPU's rule, whatever the schedule
+ *   view_vertices per mesh vertex: its view-space position and normal (for resolve)
  *   resolve       per pixel: the winner's perspective-correct weights, view-space position,
  *                 normal, depth, albedo, patch id, (u, v) (NaN on the background)
  *   sizeof_tri    the size of bz_screen_triangle on this device (for the buffer)
@@ -70,13 +71,23 @@ ulong depth_key(float z) {
     return (ulong)((u & 0x80000000u) ? ~u : (u | 0x80000000u));
 }
 
-__kernel void raster(__global const bz_screen_triangle* screen, const int nscreen, const int width,
+/* Work-item (i, b) of the raster kernels: screen triangle i's rows y0 + b, y0 + b + bands, ...
+ * (a large triangle is shared by `bands` work-items instead of walked by one; the atomic depth
+ * test makes the result independent of which item writes first). Returns false when this item
+ * has no row of its triangle. */
+bool raster_item(__global const bz_screen_triangle* screen, const int nscreen, int* i, int* b) {
+    *i = get_global_id(0);
+    *b = get_global_id(1);
+    return *i < nscreen && screen[*i].y0 + *b <= screen[*i].y1;
+}
+
+__kernel void raster(__global const bz_screen_triangle* screen, const int nscreen, const int width, const int bands,
                      __global ulong* keys) {
-    const int i = get_global_id(0);
-    if (i >= nscreen) return;
+    int i, b;
+    if (!raster_item(screen, nscreen, &i, &b)) return;
     const bz_screen_triangle t = screen[i];
     const ulong order = (ulong)(0xFFFFFFFFu - (uint)i);
-    for (int y = t.y0; y <= t.y1; ++y)
+    for (int y = t.y0 + b; y <= t.y1; y += bands)
         for (int x = t.x0; x <= t.x1; ++x) {
             const bz_i64 e0 = bz_edge_at_pixel(t.edge[0], x, y), e1 = bz_edge_at_pixel(t.edge[1], x, y),
                          e2 = bz_edge_at_pixel(t.edge[2], x, y);
@@ -87,10 +98,26 @@ __kernel void raster(__global const bz_screen_triangle* screen, const int nscree
         }
 }
 
+/* View-space positions and normals of the mesh vertices, once per vertex (the CPU's resolve does
+ * the same), for the resolve. */
+__kernel void view_vertices(__global const float* verts, __global const float* norms, const int nverts,
+                            __global const double* view, __global double* vpos, __global double* vnrm) {
+    const int v = get_global_id(0);
+    if (v >= nverts) return;
+    double m[16], q[4], d[3];
+    load_matrix(view, m);
+    bz_mat4_apply(m, (double)verts[3 * (long)v], (double)verts[3 * (long)v + 1], (double)verts[3 * (long)v + 2], q);
+    bz_mat4_apply_dir(m, (double)norms[3 * (long)v], (double)norms[3 * (long)v + 1], (double)norms[3 * (long)v + 2], d);
+    for (int j = 0; j < 3; ++j) {
+        vpos[3 * (long)v + j] = q[j];
+        vnrm[3 * (long)v + j] = d[j];
+    }
+}
+
 __kernel void resolve(__global const ulong* keys, __global const bz_screen_triangle* screen,
-                      __global const float* verts, __global const float* norms, __global const int* tris,
+                      __global const double* vpos, __global const double* vnrm, __global const int* tris,
                       __global const float* uvs, __global const int* tri_material, __global const int* tri_patch,
-                      __global const float* materials, __global const double* view, const int width,
+                      __global const float* materials, const int width,
                       const int height, __global float* depth, __global float* position, __global float* normal,
                       __global float* albedo, __global int* patch_id, __global float* uv, __global int* material) {
     const int x = get_global_id(0), y = get_global_id(1);
@@ -109,13 +136,13 @@ __kernel void resolve(__global const ulong* keys, __global const bz_screen_trian
     float b1, b2;
     bz_pixel_bary(&t, bz_edge_at_pixel(t.edge[0], x, y), bz_edge_at_pixel(t.edge[1], x, y),
                   bz_edge_at_pixel(t.edge[2], x, y), &b1, &b2);
-    double m[16], V[9], Nv[9], q[4];
-    load_matrix(view, m);
+    double V[9], Nv[9];
     for (int k = 0; k < 3; ++k) {
         const long v = tris[3 * t.tri + k];
-        bz_mat4_apply(m, (double)verts[3 * v], (double)verts[3 * v + 1], (double)verts[3 * v + 2], q);
-        for (int j = 0; j < 3; ++j) V[3 * k + j] = q[j];
-        bz_mat4_apply_dir(m, (double)norms[3 * v], (double)norms[3 * v + 1], (double)norms[3 * v + 2], Nv + 3 * k);
+        for (int j = 0; j < 3; ++j) {
+            V[3 * k + j] = vpos[3 * v + j];
+            Nv[3 * k + j] = vnrm[3 * v + j];
+        }
     }
     float P[3], N[3], d;
     bz_gbuffer_point(V, Nv, b1, b2, t.back, P, N, &d);
@@ -144,11 +171,11 @@ uint depth_bits(float z) {
 }
 
 __kernel void raster_depth(__global const bz_screen_triangle* screen, const int nscreen, const int width,
-                           __global uint* map) {
-    const int i = get_global_id(0);
-    if (i >= nscreen) return;
+                           const int bands, __global uint* map) {
+    int i, b;
+    if (!raster_item(screen, nscreen, &i, &b)) return;
     const bz_screen_triangle t = screen[i];
-    for (int y = t.y0; y <= t.y1; ++y)
+    for (int y = t.y0 + b; y <= t.y1; y += bands)
         for (int x = t.x0; x <= t.x1; ++x) {
             const bz_i64 e0 = bz_edge_at_pixel(t.edge[0], x, y), e1 = bz_edge_at_pixel(t.edge[1], x, y),
                          e2 = bz_edge_at_pixel(t.edge[2], x, y);

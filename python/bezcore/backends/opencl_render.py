@@ -142,16 +142,35 @@ def _run_gbuffer(be, mb, T, W, H, view, proj, two_sided, events):
     b_keys = cl.Buffer(ctx, mf.READ_WRITE, W * H * 8)
     events["gbuffer.raster"].append(cl.enqueue_fill_buffer(queue, b_keys, np.uint64(0), 0, W * H * 8))
     if nscreen:
+        bands = _raster_bands(be)
         sgroups = -(-nscreen // _GROUP) * _GROUP
-        events["gbuffer.raster"].append(k["raster"](queue, (sgroups,), (_GROUP,), b_screen, np.int32(nscreen),
-                                                    np.int32(W), b_keys))
+        events["gbuffer.raster"].append(k["raster"](queue, (sgroups, bands), (_GROUP, 1), b_screen, np.int32(nscreen),
+                                                    np.int32(W), np.int32(bands), b_keys))
     bufs = {name: cl.Buffer(ctx, mf.READ_WRITE, W * H * int(np.prod(shape, dtype=np.int64)) * np.dtype(dt).itemsize)
             for name, dt, shape in _GBUFFER_OUT}
+    nverts = int(mb["verts"].size // 12)
+    b_vpos = cl.Buffer(ctx, mf.READ_WRITE, max(nverts, 1) * 24)
+    b_vnrm = cl.Buffer(ctx, mf.READ_WRITE, max(nverts, 1) * 24)
+    if nverts:
+        events["gbuffer.resolve"].append(k["view_vertices"](
+            queue, (-(-nverts // _GROUP) * _GROUP,), (_GROUP,), mb["verts"], mb["norms"], np.int32(nverts), b_view,
+            b_vpos, b_vnrm))
     gx, gy = -(-W // _TILE[0]) * _TILE[0], -(-H // _TILE[1]) * _TILE[1]
     events["gbuffer.resolve"].append(k["resolve"](
-        queue, (gx, gy), _TILE, b_keys, b_screen, mb["verts"], mb["norms"], mb["tris"], mb["uv"], mb["tri_material"],
-        mb["pids"], mb["materials"], b_view, np.int32(W), np.int32(H), *[bufs[name] for name, _, _ in _GBUFFER_OUT]))
+        queue, (gx, gy), _TILE, b_keys, b_screen, b_vpos, b_vnrm, mb["tris"], mb["uv"], mb["tri_material"],
+        mb["pids"], mb["materials"], np.int32(W), np.int32(H), *[bufs[name] for name, _, _ in _GBUFFER_OUT]))
     return bufs, nscreen
+
+
+def _raster_bands(be) -> int:
+    """Work-items per screen triangle in the raster kernels (each takes every bands-th row): enough
+    that a triangle covering much of the image (a ground plane) is shared by the device's compute
+    units, few enough that the many small triangles of a dense mesh cost little in idle items."""
+    try:
+        units = int(be.device.max_compute_units)
+    except Exception:
+        units = 1
+    return max(1, min(64, 4 * units))
 
 
 def _run_shadow_map(be, mb, T, spec, events):
@@ -164,8 +183,9 @@ def _run_shadow_map(be, mb, T, spec, events):
     b_map = cl.Buffer(be.context, cl.mem_flags.READ_WRITE, S * S * 4)
     events["shadow"].append(cl.enqueue_fill_buffer(be.queue, b_map, np.uint32(0x007FFFFF), 0, S * S * 4))  # -inf
     if nscreen:
-        events["shadow"].append(k["raster_depth"](be.queue, (-(-nscreen // _GROUP) * _GROUP,), (_GROUP,), b_screen,
-                                                  np.int32(nscreen), np.int32(S), b_map))
+        bands = _raster_bands(be)
+        events["shadow"].append(k["raster_depth"](be.queue, (-(-nscreen // _GROUP) * _GROUP, bands), (_GROUP, 1),
+                                                  b_screen, np.int32(nscreen), np.int32(S), np.int32(bands), b_map))
     events["shadow"].append(k["decode_depth"](be.queue, (-(-S * S // _GROUP) * _GROUP,), (_GROUP,), b_map,
                                               np.int32(S * S)))
     return b_map
