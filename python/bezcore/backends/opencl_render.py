@@ -148,7 +148,7 @@ def _run_gbuffer(be, mb, T, W, H, view, proj, two_sided, events):
                                                     np.int32(W), np.int32(bands), b_keys))
     bufs = {name: cl.Buffer(ctx, mf.READ_WRITE, W * H * int(np.prod(shape, dtype=np.int64)) * np.dtype(dt).itemsize)
             for name, dt, shape in _GBUFFER_OUT}
-    nverts = int(mb["verts"].size // 12)
+    nverts = int(mb["verts"].size // 12)  # float32 x, y, z per vertex (an empty mesh: a 1-byte buffer)
     b_vpos = cl.Buffer(ctx, mf.READ_WRITE, max(nverts, 1) * 24)
     b_vnrm = cl.Buffer(ctx, mf.READ_WRITE, max(nverts, 1) * 24)
     if nverts:
