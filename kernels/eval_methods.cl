@@ -206,6 +206,21 @@ void put3(__global OUT_T* out, long stride, int slot, long idx, const real* v) {
         for (int i_ = 0; i_ < BSIZE; ++i_) bins[i_] = binom[i_];                                    \
     const int act = STDFORM ? sform[3 * (long)(p)] != (preal)0 : 0
 
+/* The point and derivative slots of sample idx from the Euclidean blocks e (the normal's slot,
+ * when asked for, is written by the caller). */
+void put_point_derivs(__global OUT_T* out, long stride, long idx, const real* e) {
+    put3(out, stride, 0, idx, e);
+#if DERIVS >= 1
+    put3(out, stride, 1 + NORMALS, idx, e + 3);
+    put3(out, stride, 2 + NORMALS, idx, e + 6);
+#endif
+#if DERIVS >= 2
+    put3(out, stride, 3 + NORMALS, idx, e + 9);
+    put3(out, stride, 4 + NORMALS, idx, e + 12);
+    put3(out, stride, 5 + NORMALS, idx, e + 15);
+#endif
+}
+
 /* The Euclidean blocks e of a reparametrised patch -> the caller's, in double, rounded back to
  * the working precision (tensor_patch / triangle_patch: chain_rule, tri_chain_rule). */
 void chain(real* e, const preal* mu, const preal* mv) {
@@ -299,16 +314,7 @@ bool finish(const real* C, const real* A, const real* binu, const real* binv, co
     for (int q = 0; q < 18; ++q) e[q] = (real)0;
     if (!bz_project(DIM, NEED, fr[1], h, e)) return false;
     if (act) chain(e, mu, mv);
-    put3(out, stride, 0, idx, e);
-#if DERIVS >= 1
-    put3(out, stride, 1 + NORMALS, idx, e + 3);
-    put3(out, stride, 2 + NORMALS, idx, e + 6);
-#endif
-#if DERIVS >= 2
-    put3(out, stride, 3 + NORMALS, idx, e + 9);
-    put3(out, stride, 4 + NORMALS, idx, e + 12);
-    put3(out, stride, 5 + NORMALS, idx, e + 15);
-#endif
+    put_point_derivs(out, stride, idx, e);
 #if NORMALS
 #if NEED < 2
     real cr[3];
@@ -411,16 +417,7 @@ bool tri_sample(const real* C, const real* A, const real* bins, const real* fr, 
 #endif
     if (!bz_project(DIM, NEED, fr[1], h, e)) return false;
     if (act) chain(e, tm, tm);
-    put3(out, stride, 0, idx, e);
-#if DERIVS >= 1
-    put3(out, stride, 1 + NORMALS, idx, e + 3);
-    put3(out, stride, 2 + NORMALS, idx, e + 6);
-#endif
-#if DERIVS >= 2
-    put3(out, stride, 3 + NORMALS, idx, e + 9);
-    put3(out, stride, 4 + NORMALS, idx, e + 12);
-    put3(out, stride, 5 + NORMALS, idx, e + 15);
-#endif
+    put_point_derivs(out, stride, idx, e);
 #if NORMALS
     real cr[3], nn[3];
     bz_cross(e + 3, e + 6, cr);

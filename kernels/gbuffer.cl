@@ -40,16 +40,22 @@ void load_matrix(__global const double* g, double* m) {
     for (int i = 0; i < 16; ++i) m[i] = g[i];
 }
 
+/* Source triangle t's screen triangles under mvp (bz_setup_triangle): their count, in out. */
+int setup_of(__global const float* verts, __global const int* tris, int t, __global const double* mvp, int width,
+             int height, int cull_back, bz_screen_triangle* out) {
+    double m[16], p[12];
+    load_matrix(mvp, m);
+    clip_vertices(verts, tris, t, m, p);
+    return bz_setup_triangle(p, p + 4, p + 8, t, width, height, cull_back, out);
+}
+
 __kernel void setup_count(__global const float* verts, __global const int* tris, const int ntris,
                           __global const double* mvp, const int width, const int height, const int cull_back,
                           __global int* counts) {
     const int t = get_global_id(0);
     if (t >= ntris) return;
-    double m[16], p[12];
     bz_screen_triangle out[BZ_SETUP_TRIS];
-    load_matrix(mvp, m);
-    clip_vertices(verts, tris, t, m, p);
-    counts[t] = bz_setup_triangle(p, p + 4, p + 8, t, width, height, cull_back, out);
+    counts[t] = setup_of(verts, tris, t, mvp, width, height, cull_back, out);
 }
 
 __kernel void setup_write(__global const float* verts, __global const int* tris, const int ntris,
@@ -57,11 +63,8 @@ __kernel void setup_write(__global const float* verts, __global const int* tris,
                           __global const int* offsets, __global bz_screen_triangle* screen) {
     const int t = get_global_id(0);
     if (t >= ntris) return;
-    double m[16], p[12];
     bz_screen_triangle out[BZ_SETUP_TRIS];
-    load_matrix(mvp, m);
-    clip_vertices(verts, tris, t, m, p);
-    const int n = bz_setup_triangle(p, p + 4, p + 8, t, width, height, cull_back, out);
+    const int n = setup_of(verts, tris, t, mvp, width, height, cull_back, out);
     for (int i = 0; i < n; ++i) screen[offsets[t] + i] = out[i];
 }
 

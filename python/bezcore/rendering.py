@@ -97,6 +97,24 @@ def _available_memory():
     return None
 
 
+def mesh_arrays(mesh):
+    """The arrays both backends render from: vertices, normals (float32), triangles, patch ids
+    (int32) and (u, v) per vertex (float32, zeros where the mesh has none), checked."""
+    verts = np.ascontiguousarray(mesh.vertices, np.float32)
+    norms = np.ascontiguousarray(mesh.normals, np.float32)
+    tris = np.ascontiguousarray(mesh.triangles, np.int32)
+    pids = np.ascontiguousarray(mesh.patch_ids, np.int32)
+    uv = getattr(mesh, "uv", None)
+    uv = np.zeros((len(verts), 2), np.float32) if uv is None else np.ascontiguousarray(uv, np.float32)
+    if uv.shape != (len(verts), 2):
+        raise ValueError(f"mesh.uv must be ({len(verts)}, 2), got {uv.shape}")
+    if not np.all(np.isfinite(uv)):
+        raise ValueError("mesh.uv has NaN or infinite values")
+    if len(verts) and not np.all(np.isfinite(verts)):
+        raise ValueError("the mesh has NaN or infinite vertices")
+    return verts, norms, tris, pids, uv
+
+
 def _check_size(width, height, shadow_size, nlights):
     for name, v in (("width", width), ("height", height), ("shadow_size", shadow_size)):
         if not isinstance(v, (int, np.integer)) or isinstance(v, bool):
@@ -423,18 +441,7 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
         mesh = clip_mesh(mesh, planes)
         ms["clip"] = (time.perf_counter() - t0) * 1e3
 
-    verts = np.ascontiguousarray(mesh.vertices, np.float32)
-    norms = np.ascontiguousarray(mesh.normals, np.float32)
-    tris = np.ascontiguousarray(mesh.triangles, np.int32)
-    pids = np.ascontiguousarray(mesh.patch_ids, np.int32)
-    uv = getattr(mesh, "uv", None)
-    uv = np.zeros((len(verts), 2), np.float32) if uv is None else np.ascontiguousarray(uv, np.float32)
-    if uv.shape != (len(verts), 2):
-        raise ValueError(f"mesh.uv must be ({len(verts)}, 2), got {uv.shape}")
-    if not np.all(np.isfinite(uv)):
-        raise ValueError("mesh.uv has NaN or infinite values")
-    if len(verts) and not np.all(np.isfinite(verts)):
-        raise ValueError("the mesh has NaN or infinite vertices")
+    verts, norms, tris, pids, uv = mesh_arrays(mesh)
     if q["ground"]:
         tris = np.concatenate([tris, gt + len(verts)])
         verts, norms = np.concatenate([verts, gv]), np.concatenate([norms, gn])

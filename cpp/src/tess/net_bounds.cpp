@@ -410,16 +410,20 @@ CurveBounds curve_bounds(const NetPoint* P, int n) {
     return out;
 }
 
+namespace {
+// A net with a weight that is not positive has no bound: one whole piece, !ok.
+std::vector<SurfacePiece> unbounded_piece(const NetPoint* P, int count) {
+    SurfacePiece whole;
+    whole.b.ok = false;
+    whole.pts.assign(P, P + count);
+    return {whole};
+}
+}  // namespace
+
 std::vector<SurfacePiece> tensor_pieces(const NetPoint* P, int m, int n, bool numerators) {
     const int count = (m + 1) * (n + 1);
+    if (!positive(P, count)) return unbounded_piece(P, count);
     std::vector<SurfacePiece> out;
-    if (!positive(P, count)) {
-        SurfacePiece whole;
-        whole.b.ok = false;
-        whole.pts.assign(P, P + count);
-        out.push_back(whole);
-        return out;
-    }
     std::vector<H> h;
     for (int i = 0; i < count; ++i) h.push_back(homogeneous(P[i]));
     // columns (fixed b) cut along u into kPieces nets, each then cut along v row by row
@@ -528,14 +532,8 @@ std::vector<std::vector<H>> split_triangle(const std::vector<H>& net, int d) {
 
 std::vector<SurfacePiece> triangle_pieces(const NetPoint* P, int d) {
     const int count = (d + 1) * (d + 2) / 2;
+    if (!positive(P, count)) return unbounded_piece(P, count);
     std::vector<SurfacePiece> out;
-    if (!positive(P, count)) {
-        SurfacePiece whole;
-        whole.b.ok = false;
-        whole.pts.assign(P, P + count);
-        out.push_back(whole);
-        return out;
-    }
     std::vector<std::vector<H>> nets(1);
     for (int i = 0; i < count; ++i) nets[0].push_back(homogeneous(P[i]));
     for (int level = 0; level < 2; ++level) {  // 16 pieces

@@ -68,6 +68,23 @@ void join(const Polyline& outer, const Polyline& inner, LocalMesh& m) {
     }
 }
 
+// Tensor side s (stitch.hpp) from corner vertex a to corner vertex b in E segments: its inner
+// vertices at k / E along the side's own direction.
+Polyline square_side(LocalMesh& m, int s, int a, int b, long E) {
+    static const double start[4][2] = {{0, 0}, {1, 0}, {0, 1}, {0, 0}};
+    const int along = s % 2;  // sides 0, 2 run along u, sides 1, 3 along v
+    Polyline line;
+    line.den = E;
+    line.add(a, 0);
+    for (long k = 1; k < E; ++k) {
+        double p[2] = {start[s][0], start[s][1]};
+        p[along] = static_cast<double>(k) / E;
+        line.add(add_vertex(m, p[0], p[1], s, k, E), k);
+    }
+    line.add(b, E);
+    return line;
+}
+
 // A side whose level times this is below the grid's level along it gets a thin strip.
 constexpr long kThinStrip = 2;
 
@@ -80,23 +97,8 @@ void stitch_tensor(const long edges[4], long nu, long nv, LocalMesh& m) {
     // Corners and sides (a corner is the end of two sides; either gives the same control point).
     const int c00 = add_vertex(m, 0, 0, 0, 0, E0), c10 = add_vertex(m, 1, 0, 0, E0, E0);
     const int c01 = add_vertex(m, 0, 1, 2, 0, E2), c11 = add_vertex(m, 1, 1, 2, E2, E2);
-    Polyline side[4];
-    side[0].den = E0;
-    side[0].add(c00, 0);
-    for (long k = 1; k < E0; ++k) side[0].add(add_vertex(m, static_cast<double>(k) / E0, 0, 0, k, E0), k);
-    side[0].add(c10, E0);
-    side[1].den = E1;
-    side[1].add(c10, 0);
-    for (long k = 1; k < E1; ++k) side[1].add(add_vertex(m, 1, static_cast<double>(k) / E1, 1, k, E1), k);
-    side[1].add(c11, E1);
-    side[2].den = E2;
-    side[2].add(c01, 0);
-    for (long k = 1; k < E2; ++k) side[2].add(add_vertex(m, static_cast<double>(k) / E2, 1, 2, k, E2), k);
-    side[2].add(c11, E2);
-    side[3].den = E3;
-    side[3].add(c00, 0);
-    for (long k = 1; k < E3; ++k) side[3].add(add_vertex(m, 0, static_cast<double>(k) / E3, 3, k, E3), k);
-    side[3].add(c01, E3);
+    Polyline side[4] = {square_side(m, 0, c00, c10, E0), square_side(m, 1, c10, c11, E1),
+                        square_side(m, 2, c01, c11, E2), square_side(m, 3, c00, c01, E3)};
 
     // One row of cells (flat across v, both u-sides single segments) whose two long sides carry
     // the interior level: the grid itself, as one strip.

@@ -204,12 +204,7 @@ def _download(be, bufs, names_shapes, W, H, events):
 def _mesh_arrays(mesh, materials, tri_material):
     from .. import rendering
 
-    verts = np.ascontiguousarray(mesh.vertices, np.float32)
-    norms = np.ascontiguousarray(mesh.normals, np.float32)
-    tris = np.ascontiguousarray(mesh.triangles, np.int32)
-    pids = np.ascontiguousarray(mesh.patch_ids, np.int32)
-    uv = getattr(mesh, "uv", None)
-    uv = np.zeros((len(verts), 2), np.float32) if uv is None else np.ascontiguousarray(uv, np.float32)
+    verts, norms, tris, pids, uv = rendering.mesh_arrays(mesh)
     if materials is None or tri_material is None:
         materials, tri_material = rendering._materials(None, mesh, rendering.QUALITY)
     materials = np.ascontiguousarray(materials, np.float32)
