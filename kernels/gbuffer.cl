@@ -69,9 +69,19 @@ __kernel void setup_write(__global const float* verts, __global const int* tris,
 }
 
 /* Depth bits ordered as unsigned integers (IEEE order), with -0 as +0 (equal depths tie). */
-ulong depth_key(float z) {
+uint depth_bits(float z) {
     const uint u = as_uint(z + 0.0f);
-    return (ulong)((u & 0x80000000u) ? ~u : (u | 0x80000000u));
+    return (u & 0x80000000u) ? ~u : (u | 0x80000000u);
+}
+
+/* Whether pixel (x, y) is covered by t with a depth above the cleared -inf (the CPU's test, NaN
+ * included): then its depth in *z. */
+bool covered_depth(const bz_screen_triangle* t, int x, int y, float* z) {
+    const bz_i64 e0 = bz_edge_at_pixel(t->edge[0], x, y), e1 = bz_edge_at_pixel(t->edge[1], x, y),
+                 e2 = bz_edge_at_pixel(t->edge[2], x, y);
+    if ((e0 | e1 | e2) < 0) return false;
+    *z = bz_pixel_depth(t, e0, e1, e2);
+    return *z > -INFINITY;
 }
 
 /* Work-item (i, b) of the raster kernels: screen triangle i's rows y0 + b, y0 + b + bands, ...
@@ -92,12 +102,8 @@ __kernel void raster(__global const bz_screen_triangle* screen, const int nscree
     const ulong order = (ulong)(0xFFFFFFFFu - (uint)i);
     for (int y = t.y0 + b; y <= t.y1; y += bands)
         for (int x = t.x0; x <= t.x1; ++x) {
-            const bz_i64 e0 = bz_edge_at_pixel(t.edge[0], x, y), e1 = bz_edge_at_pixel(t.edge[1], x, y),
-                         e2 = bz_edge_at_pixel(t.edge[2], x, y);
-            if ((e0 | e1 | e2) < 0) continue;
-            const float z = bz_pixel_depth(&t, e0, e1, e2);
-            if (!(z > -INFINITY)) continue; /* the CPU's test against the cleared -inf (and NaN) */
-            atom_max(&keys[(long)y * width + x], (depth_key(z) << 32) | order);
+            float z;
+            if (covered_depth(&t, x, y, &z)) atom_max(&keys[(long)y * width + x], ((ulong)depth_bits(z) << 32) | order);
         }
 }
 
@@ -168,11 +174,6 @@ __kernel void resolve(__global const ulong* keys, __global const bz_screen_trian
 /* ---------------------------------------------------------------------------------------------
  * Shadow maps: the same setup (light clip matrix, no culling), depth only. The depth test keeps
  * the largest depth per texel (a 32-bit atomic max of the ordered bits); cleared to -inf. */
-uint depth_bits(float z) {
-    const uint u = as_uint(z + 0.0f);
-    return (u & 0x80000000u) ? ~u : (u | 0x80000000u);
-}
-
 __kernel void raster_depth(__global const bz_screen_triangle* screen, const int nscreen, const int width,
                            const int bands, __global uint* map) {
     int i, b;
@@ -180,12 +181,8 @@ __kernel void raster_depth(__global const bz_screen_triangle* screen, const int 
     const bz_screen_triangle t = screen[i];
     for (int y = t.y0 + b; y <= t.y1; y += bands)
         for (int x = t.x0; x <= t.x1; ++x) {
-            const bz_i64 e0 = bz_edge_at_pixel(t.edge[0], x, y), e1 = bz_edge_at_pixel(t.edge[1], x, y),
-                         e2 = bz_edge_at_pixel(t.edge[2], x, y);
-            if ((e0 | e1 | e2) < 0) continue;
-            const float z = bz_pixel_depth(&t, e0, e1, e2);
-            if (!(z > -INFINITY)) continue;
-            atomic_max(&map[(long)y * width + x], depth_bits(z));
+            float z;
+            if (covered_depth(&t, x, y, &z)) atomic_max(&map[(long)y * width + x], depth_bits(z));
         }
 }
 
