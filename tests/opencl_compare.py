@@ -1,9 +1,18 @@
 """Shared pieces of the OpenCL-against-CPU method tests (test_backends_methods*.py,
-test_backends_standard_form.py): one backend for the whole run, both evaluations of a request,
-the bit-for-bit comparison, and homogeneous weighting of random nets."""
+test_backends_standard_form.py): the skip without a device, the float32 methods, one backend
+for the whole run (the `opencl` fixture), both evaluations of a request, the bit-for-bit
+comparison, and homogeneous weighting of random nets. A test module takes `pytestmark` and the
+fixture by importing them."""
 import numpy as np
+import pytest
 
 from bezcore.backends import opencl as ocl
+
+pytestmark = pytest.mark.skipif(not ocl.opencl_devices(), reason=f"no OpenCL device ({ocl.INSTALL_HINT})")
+
+#: the float32 methods the OpenCL backend runs, and those of them with derivatives and normals
+FLOAT32_METHODS = ("bernstein", "decasteljau", "horner", "vs", "compensated")
+DERIVATIVE_METHODS = ("bernstein", "decasteljau", "compensated")
 
 _backend = []
 
@@ -13,6 +22,11 @@ def shared_backend():
     if not _backend:
         _backend.append(ocl.OpenCL())
     return _backend[0]
+
+
+@pytest.fixture
+def opencl():
+    return shared_backend()
 
 
 def evaluate_both(f, C, backend, method, precision, **kw):

@@ -17,18 +17,9 @@ import pytest
 import bezcore
 from bezcore import methods as _methods
 from bezcore.backends import opencl as ocl
-from opencl_compare import assert_same, evaluate_both, random_net, shared_backend
+from opencl_compare import (  # noqa: F401 (pytestmark and the opencl fixture act by being here)
+    assert_same, DERIVATIVE_METHODS, evaluate_both, FLOAT32_METHODS as METHODS, opencl, pytestmark, random_net)
 from test_stability_triangles import grid_bary, ill_conditioned_triangle, max_error, npts
-
-HAVE_OPENCL = bool(ocl.opencl_devices())
-pytestmark = pytest.mark.skipif(not HAVE_OPENCL, reason=f"no OpenCL device ({ocl.INSTALL_HINT})")
-
-METHODS = ("bernstein", "decasteljau", "horner", "vs", "compensated")
-DERIVATIVE_METHODS = ("bernstein", "decasteljau", "compensated")
-
-@pytest.fixture
-def opencl():
-    return shared_backend()
 
 
 @pytest.fixture

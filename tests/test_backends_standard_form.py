@@ -18,21 +18,12 @@ import pytest
 
 import bezcore
 from bezcore.backends import opencl as ocl
-from opencl_compare import assert_same, evaluate_both, shared_backend
+from opencl_compare import (  # noqa: F401 (pytestmark and the opencl fixture act by being here)
+    assert_same, DERIVATIVE_METHODS, evaluate_both, FLOAT32_METHODS, opencl, pytestmark)
 from test_stability import U, V, rational_strip
 from test_stability_triangles import exact_rational, huge_ratio_triangle, npts
 
-HAVE_OPENCL = bool(ocl.opencl_devices())
-pytestmark = pytest.mark.skipif(not HAVE_OPENCL, reason=f"no OpenCL device ({ocl.INSTALL_HINT})")
-
-FLOAT32_METHODS = ("bernstein", "decasteljau", "horner", "vs", "compensated")
-DERIVATIVE_METHODS = ("bernstein", "decasteljau", "compensated")
 CASES = [("float64", "bernstein")] + [("float32", m) for m in FLOAT32_METHODS]
-
-@pytest.fixture
-def opencl():
-    return shared_backend()
-
 
 @pytest.fixture
 def rng():
