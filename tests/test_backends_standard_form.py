@@ -11,7 +11,7 @@ value (Fraction) within float rounding where the unreparametrised weights overfl
 Skipped, never failed, where no OpenCL device is present.
 """
 from fractions import Fraction
-from math import comb, sqrt
+from math import sqrt
 
 import numpy as np
 import pytest
@@ -20,7 +20,7 @@ import bezcore
 from bezcore.backends import opencl as ocl
 from opencl_compare import (  # noqa: F401 (pytestmark and the opencl fixture act by being here)
     assert_same, DERIVATIVE_METHODS, evaluate_both, FLOAT32_METHODS, opencl, pytestmark)
-from test_stability import U, V, rational_strip
+from test_stability import U, V, assert_strip_points_exact, rational_strip
 from test_stability_triangles import exact_rational, huge_ratio_triangle, npts
 
 CASES = [("float64", "bernstein")] + [("float32", m) for m in FLOAT32_METHODS]
@@ -129,14 +129,7 @@ def test_quarter_circle_with_weights_beyond_float32(precision, method, opencl):
     uv = np.column_stack([s, np.full(len(s), V)])
     tol = 8 * U["float32"] if precision == "float32" else 64 * U["float64"]
     pts = bezcore.evaluate(P, uv=uv, method=method, precision=precision, dtype=np.float64, backend=opencl).points[0]
-    assert np.all(np.isfinite(pts))
-    for k, sk in enumerate(s):
-        t = Fraction(float(sk))
-        B = [comb(2, i) * t**i * (1 - t) ** (2 - i) for i in range(3)]
-        W = sum(B[i] * Fraction(P[0, i, 0, 3]) for i in range(3))
-        for comp in range(2):
-            X = sum(B[i] * Fraction(P[0, i, 0, comp]) for i in range(3))
-            assert abs(float(Fraction(float(pts[k, comp])) - X / W)) <= tol, (sk, comp)
+    assert_strip_points_exact(P, s, pts, tol, precision)
 
 
 @pytest.mark.parametrize("method", FLOAT32_METHODS)

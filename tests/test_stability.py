@@ -272,6 +272,19 @@ def rational_strip(points2d, weights):
     return P
 
 
+def assert_strip_points_exact(P, s, pts, tol, label):
+    """pts (K, 3), rational_strip P's points at u = s[k], within tol of the exact rational
+    value in x and y (exact Bernstein sums and quotient in rationals)."""
+    assert np.all(np.isfinite(pts))
+    for k, sk in enumerate(s):
+        t = Fraction(float(sk))
+        B = [comb(2, i) * t**i * (1 - t) ** (2 - i) for i in range(3)]
+        W = sum(B[i] * Fraction(P[0, i, 0, 3]) for i in range(3))
+        for comp in range(2):
+            X = sum(B[i] * Fraction(P[0, i, 0, comp]) for i in range(3))
+            assert abs(float(Fraction(float(pts[k, comp])) - X / W)) <= tol, (label, sk, comp)
+
+
 @pytest.mark.parametrize("method", METHODS)
 def test_vanishing_weight_is_an_error(method):
     P = rational_strip([(0, 0), (1, 1), (2, 0)], [1.0, -1.0, 1.0])
@@ -300,15 +313,7 @@ def test_huge_weight_ratios_reparametrised_to_standard_form(method):
     uv = np.column_stack([s, np.full(len(s), V)])
     for precision, tol in (("float32", 8 * U["float32"]), ("float64", 64 * U["float64"])):
         ev = bezcore.evaluate(P, uv=uv, method=method, precision=precision, dtype=np.float64)
-        pts = ev.points[0]
-        assert np.all(np.isfinite(pts))
-        for k, sk in enumerate(s):
-            t = Fraction(float(sk))
-            B = [comb(2, i) * t**i * (1 - t) ** (2 - i) for i in range(3)]
-            W = sum(B[i] * Fraction(P[0, i, 0, 3]) for i in range(3))
-            for comp in range(2):
-                X = sum(B[i] * Fraction(P[0, i, 0, comp]) for i in range(3))
-                assert abs(float(Fraction(float(pts[k, comp])) - X / W)) <= tol, (precision, sk, comp)
+        assert_strip_points_exact(P, s, ev.points[0], tol, precision)
 
 
 # ---- high degree and binomials ----------------------------------------------------------------
