@@ -70,6 +70,24 @@ static void check_mesh(const LocalMesh& m, const long* edges, bool tri) {
         if (v.side >= 0) CHECK(v.E == edges[v.side] && v.k >= 0 && v.k <= v.E);
 }
 
+// Whether the central-difference second derivatives of S (S(a, b, c): component c at (a, b))
+// at (a, b), step h, are within the bounds b (up to the differences' own error).
+template <class Surface>
+static bool within_bounds(const Surface& S, double a, double b0, double h, const bezcore::tess::SurfaceBounds& b) {
+    double aa = 0, bb = 0, ab = 0;
+    for (int c = 0; c < 3; ++c) {
+        const double d2a = (S(a + h, b0, c) - 2 * S(a, b0, c) + S(a - h, b0, c)) / (h * h);
+        const double d2b = (S(a, b0 + h, c) - 2 * S(a, b0, c) + S(a, b0 - h, c)) / (h * h);
+        const double dab = (S(a + h, b0 + h, c) - S(a + h, b0 - h, c) - S(a - h, b0 + h, c) + S(a - h, b0 - h, c)) /
+                           (4 * h * h);
+        aa += d2a * d2a;
+        bb += d2b * d2b;
+        ab += dab * dab;
+    }
+    return std::sqrt(aa) <= b.uu * 1.001 + 1e-6 && std::sqrt(bb) <= b.vv * 1.001 + 1e-6 &&
+           std::sqrt(ab) <= b.uv * 1.001 + 1e-6;
+}
+
 int main() {
     for (long e0 = 1; e0 <= 5; ++e0)
         for (long e1 = 1; e1 <= 5; ++e1)
@@ -190,18 +208,7 @@ int main() {
             const double h = 1e-4;
             for (int i = 1; i < 20; ++i)
                 for (int j = 1; j < 20; ++j) {
-                    const double u = i / 20.0, v = j / 20.0;
-                    double uu = 0, vv = 0, uv = 0;
-                    for (int c = 0; c < 3; ++c) {
-                        const double a = (S(u + h, v, c) - 2 * S(u, v, c) + S(u - h, v, c)) / (h * h);
-                        const double d = (S(u, v + h, c) - 2 * S(u, v, c) + S(u, v - h, c)) / (h * h);
-                        const double e = (S(u + h, v + h, c) - S(u + h, v - h, c) - S(u - h, v + h, c) + S(u - h, v - h, c)) / (4 * h * h);
-                        uu += a * a;
-                        vv += d * d;
-                        uv += e * e;
-                    }
-                    ok = ok && std::sqrt(uu) <= b.uu * 1.001 + 1e-6 && std::sqrt(vv) <= b.vv * 1.001 + 1e-6 &&
-                         std::sqrt(uv) <= b.uv * 1.001 + 1e-6;
+                    ok = ok && within_bounds(S, i / 20.0, j / 20.0, h, b);
                 }
         }
         CHECK(ok);
@@ -232,19 +239,7 @@ int main() {
             const double h = 1e-4;
             for (int i = 1; i < 16; ++i)
                 for (int j = 1; i + j < 16; ++j) {
-                    const double s0 = i / 16.0, t0 = j / 16.0;
-                    double ss = 0, tt = 0, st = 0;
-                    for (int c = 0; c < 3; ++c) {
-                        const double a = (S(s0 + h, t0, c) - 2 * S(s0, t0, c) + S(s0 - h, t0, c)) / (h * h);
-                        const double d = (S(s0, t0 + h, c) - 2 * S(s0, t0, c) + S(s0, t0 - h, c)) / (h * h);
-                        const double e = (S(s0 + h, t0 + h, c) - S(s0 + h, t0 - h, c) - S(s0 - h, t0 + h, c) +
-                                          S(s0 - h, t0 - h, c)) / (4 * h * h);
-                        ss += a * a;
-                        tt += d * d;
-                        st += e * e;
-                    }
-                    ok = ok && std::sqrt(ss) <= b.uu * 1.001 + 1e-6 && std::sqrt(tt) <= b.vv * 1.001 + 1e-6 &&
-                         std::sqrt(st) <= b.uv * 1.001 + 1e-6;
+                    ok = ok && within_bounds(S, i / 16.0, j / 16.0, h, b);
                 }
         }
         CHECK(ok);
