@@ -183,6 +183,57 @@ int main() {
         // the quotient bound is symmetric: at least the non-numerator half must agree.
         CHECK(same >= total / 2);
     }
+    // Tensor levels: the walk of tensor_levels_pieces against every (nu, nv) up to max_level,
+    // on random piece bounds and tolerances (the fewest cells, ties to the smaller larger level).
+    {
+        std::mt19937 rng(5);
+        std::uniform_real_distribution<double> lg(-2, 3);
+        const long max_level = 48;
+        int agree = 0, fitted = 0;
+        const int trials = 300;
+        for (int trial = 0; trial < trials; ++trial) {
+            std::vector<SurfacePiece> pieces(kPieces * kPieces);
+            std::vector<double> eps(pieces.size());
+            for (std::size_t k = 0; k < pieces.size(); ++k) {
+                pieces[k].b.uu = std::pow(10.0, lg(rng));
+                pieces[k].b.uv = trial % 3 == 0 ? 0 : std::pow(10.0, lg(rng));
+                pieces[k].b.vv = std::pow(10.0, lg(rng) + (trial % 5) - 2);
+                eps[k] = std::pow(10.0, lg(rng) / 3);
+            }
+            long nu, nv;
+            tensor_levels_pieces(pieces, eps, max_level, &nu, &nv);
+            // brute force: the same window rule (a segment of N >= 4 overlaps 2 pieces, else up to 4)
+            auto window = [](long N) { return N >= kPieces ? 2L : std::min<long>(kPieces, (kPieces + N - 1) / N + 1); };
+            auto fits = [&](long u, long v) {
+                for (long i = 0; i + window(u) <= kPieces; ++i)
+                    for (long j = 0; j + window(v) <= kPieces; ++j) {
+                        double uu = 0, uv = 0, vv = 0, e = INFINITY;
+                        for (long a = i; a < i + window(u); ++a)
+                            for (long b = j; b < j + window(v); ++b) {
+                                const SurfaceBounds& q = pieces[a * kPieces + b].b;
+                                uu = std::max(uu, q.uu);
+                                uv = std::max(uv, q.uv);
+                                vv = std::max(vv, q.vv);
+                                e = std::min(e, eps[a * kPieces + b]);
+                            }
+                        const double du = static_cast<double>(u), dv = static_cast<double>(v);
+                        if (!((uu / (du * du) + 2 * uv / (du * dv) + vv / (dv * dv)) / 8 <= e)) return false;
+                    }
+                return true;
+            };
+            long bu = 0, bv = 0;
+            for (long u = 1; u <= max_level; ++u)
+                for (long v = 1; v <= max_level; ++v)
+                    if (fits(u, v) && (bu == 0 || u * v < bu * bv || (u * v == bu * bv && std::max(u, v) < std::max(bu, bv)))) {
+                        bu = u;
+                        bv = v;
+                    }
+            fitted += bu != 0;
+            agree += nu == bu && nv == bv;
+        }
+        CHECK(agree == trials);
+        CHECK(fitted > trials / 4 && fitted < trials);  // both outcomes exercised
+    }
     // Bounds hold: sampled second derivatives of random rational bicubic nets and rational
     // cubic triangles stay under the bounds (central differences, a small allowance).
     {

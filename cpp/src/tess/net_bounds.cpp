@@ -591,40 +591,64 @@ long curve_level_pieces(const std::vector<double>& second, const std::vector<dou
 void tensor_levels_pieces(const std::vector<SurfacePiece>& pieces, const std::vector<double>& eps, long max_level,
                           long* nu, long* nv) {
     const int side = pieces.size() == 1 ? 1 : kPieces;
+    // Each window's largest sups and least tolerance, per window shape (wu x wv pieces): the
+    // shape depends on the levels only through window(), so these are made once.
+    struct Window {
+        double uu, uv, vv, e;
+    };
+    std::vector<Window> windows[kPieces + 1][kPieces + 1];
+    for (int wu = 1; wu <= side; ++wu)
+        for (int wv = 1; wv <= side; ++wv)
+            for (int i = 0; i + wu <= side; ++i)
+                for (int j = 0; j + wv <= side; ++j) {
+                    Window w{0, 0, 0, INFINITY};
+                    for (int a = i; a < i + wu; ++a)
+                        for (int b = j; b < j + wv; ++b) {
+                            const SurfacePiece& p = pieces[a * side + b];
+                            w.uu = std::max(w.uu, p.b.uu);
+                            w.uv = std::max(w.uv, p.b.uv);
+                            w.vv = std::max(w.vv, p.b.vv);
+                            w.e = std::min(w.e, eps[a * side + b]);
+                        }
+                    windows[wu][wv].push_back(w);
+                }
+    // u = 0: the v terms alone, one piece wide in u, which every grid (u, v) that fits also
+    // meets (each such window lies in one of its windows): a floor for the least v.
     auto fits = [&](long u, long v) {
-        const int wu = side == 1 ? 1 : window(u), wv = side == 1 ? 1 : window(v);
-        for (int i = 0; i + wu <= side; ++i)
-            for (int j = 0; j + wv <= side; ++j) {
-                double uu = 0, uv = 0, vv = 0, e = INFINITY;
-                for (int a = i; a < i + wu; ++a)
-                    for (int b = j; b < j + wv; ++b) {
-                        const SurfacePiece& p = pieces[a * side + b];
-                        uu = std::max(uu, p.b.uu);
-                        uv = std::max(uv, p.b.uv);
-                        vv = std::max(vv, p.b.vv);
-                        e = std::min(e, eps[a * side + b]);
-                    }
-                const double du = static_cast<double>(u), dv = static_cast<double>(v);
-                if (!((uu / (du * du) + 2 * uv / (du * dv) + vv / (dv * dv)) / 8 <= e)) return false;
-            }
+        const int wu = side == 1 || u == 0 ? 1 : window(u), wv = side == 1 ? 1 : window(v);
+        const double du = static_cast<double>(u), dv = static_cast<double>(v);
+        for (const Window& w : windows[wu][wv]) {
+            const double bound = u == 0 ? w.vv / (dv * dv) : w.uu / (du * du) + 2 * w.uv / (du * dv) + w.vv / (dv * dv);
+            if (!(bound / 8 <= w.e)) return false;
+        }
         return true;
     };
-    *nu = *nv = 0;
-    if (!fits(max_level, max_level)) return;
-    // For each nu, the least nv that fits (monotone in nv); keep the pair with the fewest cells.
-    long best_u = max_level, best_v = max_level;
-    for (long u = 1; u <= max_level; ++u) {
-        if (u * 1 > best_u * best_v) break;
-        if (!fits(u, max_level)) continue;
-        long lo = 1, hi = max_level;
+    // The least v in [lo, hi] with fits(u, v), given fits(u, hi) (fits is monotone in v).
+    auto least_v = [&](long u, long lo, long hi) {
         while (lo < hi) {
             const long mid = (lo + hi) / 2;
             if (fits(u, mid)) hi = mid;
             else lo = mid + 1;
         }
-        if (u * lo < best_u * best_v || (u * lo == best_u * best_v && std::max(u, lo) < std::max(best_u, best_v))) {
+        return lo;
+    };
+    *nu = *nv = 0;
+    if (!fits(max_level, max_level)) return;
+    // fits is monotone in both levels (the bound and the windows shrink as a level rises), so
+    // the least nv for each nu never grows with nu, nor falls below the floor: one walk down
+    // it. Keep the pair with the fewest cells.
+    const long v_floor = least_v(0, 1, max_level);
+    long best_u = max_level, best_v = max_level, v = 0;
+    for (long u = 1; u <= max_level && u * v_floor <= best_u * best_v; ++u) {
+        if (v == 0) {  // no nu has fitted yet
+            if (!fits(u, max_level)) continue;
+            v = least_v(u, v_floor, max_level);
+        } else {
+            while (v > v_floor && fits(u, v - 1)) --v;
+        }
+        if (u * v < best_u * best_v || (u * v == best_u * best_v && std::max(u, v) < std::max(best_u, best_v))) {
             best_u = u;
-            best_v = lo;
+            best_v = v;
         }
     }
     *nu = best_u;
