@@ -115,14 +115,16 @@ inline void normal_at(double* e, const PatchFrame& fr, double du, double dv, boo
 }
 
 // ---------------------------------------------------------------------------------------
-// Tensor-product patches on a grid: separable, SIMD across the columns of a block.
+// Tensor-product patches on a grid (uniform or product; plan.bu, plan.bv): separable, SIMD
+// across the columns of a block.
 template <typename OutT, int DIM, int MC, int NC, int NEED>
 void tensor_grid_patch(EvalPlan& plan, long p, Scratch& s) {
     const EvalJob& job = *plan.job;
     const int m = MC >= 0 ? MC : job.degu;
     const int n = NC >= 0 ? NC : job.degv;
-    const int N = job.grid;
-    const long per = static_cast<long>(N) * N;
+    const int Nu = plan.bu.N, Nv = plan.bv.N;
+    const double *us = plan.bu.s.data(), *ur = plan.bu.r.data(), *vs = plan.bv.s.data(), *vr = plan.bv.r.data();
+    const long per = static_cast<long>(Nu) * Nv;
     const long npts = static_cast<long>(m + 1) * (n + 1);
     const bool normals = job.normals;
     const bool second_rows = NEED >= 2;  // R2 rows feed S_vv (degenerate normals re-evaluate)
@@ -140,22 +142,22 @@ void tensor_grid_patch(EvalPlan& plan, long p, Scratch& s) {
     const long pn_npts = job.normal_ctrl ? static_cast<long>(job.ndegu + 1) * (job.ndegv + 1) : 0;
     if (pn_npts) load_ctrl(job.normal_ctrl, job.ctrl_type, p * pn_npts * 3, pn_npts * 3, s.nctrl.data());
 
-    for (int j0 = 0; j0 < N; j0 += kChunk) {
-        const int cw = std::min(kChunk, N - j0);
+    for (int j0 = 0; j0 < Nv; j0 += kChunk) {
+        const int cw = std::min(kChunk, Nv - j0);
         // Stage 1: contract each control row with the v basis, for the block's columns.
         for (int a = 0; a <= m; ++a) {
             for (int c = 0; c < DIM; ++c) {
                 const double* row = C + static_cast<long>(a) * (n + 1) * DIM + c;
                 const int at = (a * DIM + c) * kChunk;
-                lanes_sym_dot<false, true, NC>(n, row, DIM, plan.bv.lane[0].data() + j0, N, cw, R0 + at);
-                if (NEED >= 1) lanes_sym_dot<false, true, NC>(n, row, DIM, plan.bv.lane[1].data() + j0, N, cw, R1 + at);
-                if (second_rows) lanes_sym_dot<false, true, NC>(n, row, DIM, plan.bv.lane[2].data() + j0, N, cw, R2 + at);
+                lanes_sym_dot<false, true, NC>(n, row, DIM, plan.bv.lane[0].data() + j0, Nv, cw, R0 + at);
+                if (NEED >= 1) lanes_sym_dot<false, true, NC>(n, row, DIM, plan.bv.lane[1].data() + j0, Nv, cw, R1 + at);
+                if (second_rows) lanes_sym_dot<false, true, NC>(n, row, DIM, plan.bv.lane[2].data() + j0, Nv, cw, R2 + at);
             }
         }
         // Stage 2: contract the rows with the u basis, one output row at a time, into the
         // homogeneous blocks H (S, S_u, S_v, S_uu, S_uv, S_vv; DIM components of kChunk lanes).
         double* H = s.tmp.data();
-        for (int i = 0; i < N; ++i) {
+        for (int i = 0; i < Nu; ++i) {
             const double* bu0 = plan.bu.point[0].data() + static_cast<long>(i) * (m + 1);
             const double* bu1 = plan.bu.point[1].data() + static_cast<long>(i) * (m + 1);
             const double* bu2 = plan.bu.point[2].data() + static_cast<long>(i) * (m + 1);
@@ -234,15 +236,15 @@ void tensor_grid_patch(EvalPlan& plan, long p, Scratch& s) {
             }
             if (normals && !pn_npts) {
                 // Degenerate points (a collapsed edge): limit normal from second derivatives.
-                const double u = grid_s(i, N);
+                const double u = us[i];
                 for (int jj = 0; degenerate && jj < cw; ++jj) {
                     if (NR[jj] != 0.0 || NR[kChunk + jj] != 0.0 || NR[2 * kChunk + jj] != 0.0) continue;
                     double hh[6 * DIM], e[18], nn[3];
                     double sc[f64_scratch_max];
                     const int j = j0 + jj;
-                    f64::tensor_eval(m, n, DIM, C, grid_s(i, N), grid_r(i, N), grid_s(j, N), grid_r(j, N), 2, sc, hh);
+                    f64::tensor_eval(m, n, DIM, C, us[i], ur[i], vs[j], vr[j], 2, sc, hh);
                     project<DIM>(hh, 2, fr.wtiny, e);
-                    normal_at(e, fr, 0.5 - u, 0.5 - grid_s(j, N), true, [](double*) {}, nn);
+                    normal_at(e, fr, 0.5 - u, 0.5 - vs[j], true, [](double*) {}, nn);
                     for (int k = 0; k < 3; ++k) NR[k * kChunk + jj] = nn[k];
                 }
             }
@@ -250,7 +252,7 @@ void tensor_grid_patch(EvalPlan& plan, long p, Scratch& s) {
                 for (int jj = 0; jj < cw; ++jj) {
                     double sc[f64_scratch_max], nn[3];
                     const int j = j0 + jj;
-                    const double su = grid_s(i, N), ru = grid_r(i, N), sv = grid_s(j, N), rv = grid_r(j, N);
+                    const double su = us[i], ru = ur[i], sv = vs[j], rv = vr[j];
                     f64::tensor_eval(job.ndegu, job.ndegv, 3, s.nctrl.data(), su, ru, sv, rv, 0, sc, nn);
                     if (!f64::pn_normal(nn)) {  // a zero PN normal: the surface normal instead
                         double hh[6 * DIM], e[18];
@@ -262,7 +264,7 @@ void tensor_grid_patch(EvalPlan& plan, long p, Scratch& s) {
                 }
             }
             // Write the row interleaved (x, y, z per point).
-            const long base = p * per + static_cast<long>(i) * N + j0;
+            const long base = p * per + static_cast<long>(i) * Nv + j0;
             const EvalOutputs& o = job.out;
             void* outs[7] = {o.points, o.du, o.dv, o.duu, o.duv, o.dvv, o.normals};
             const double* srcs[7] = {E, E + 3 * kChunk, E + 6 * kChunk, E + 9 * kChunk,
@@ -447,7 +449,7 @@ void per_patch_range(EvalPlan& plan, long p0, long p1, Fn fn) {
 template <typename OutT>
 void tensor_range_typed(EvalPlan& plan, long p0, long p1) {
     const EvalJob& job = *plan.job;
-    if (job.grid > 0) {
+    if (plan.bu.N > 0) {  // a uniform or product grid
         if (job.dim == 4) return tensor_grid_range<OutT, 4, -1, -1>(plan, p0, p1);
         if (job.degu == 3 && job.degv == 3) return tensor_grid_range<OutT, 3, 3, 3>(plan, p0, p1);
         return tensor_grid_range<OutT, 3, -1, -1>(plan, p0, p1);

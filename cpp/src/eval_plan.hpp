@@ -8,13 +8,17 @@
 
 namespace bezcore {
 
-// Bernstein values (and derivatives) of degree n at the N grid parameters j/(N-1), computed
-// with s = j/(N-1) and r = (N-1-j)/(N-1) so the grid is mirror-symmetric bit for bit.
-// lane[d][b*N + j] (points contiguous, for SIMD across points) and point[d][j*(n+1) + b].
+// Bernstein values (and derivatives) of degree n at the N parameters (s[j], r[j]) of one grid
+// direction: j/(N-1) with r = (N-1-j)/(N-1) for a uniform grid (mirror-symmetric bit for bit),
+// or given values with r = 1 - s (a product grid). lane[d][b*N + j] (points contiguous, for
+// SIMD across points) and point[d][j*(n+1) + b].
 struct GridBasis {
     int n = 0, N = 0;
-    std::vector<double> lane[3], point[3];
-    void build(int degree, int samples);
+    std::vector<double> s, r, lane[3], point[3];
+    void build(int degree, int samples);              // uniform
+    void build(int degree, const double* values, int count);  // given s
+private:
+    void fill();
 };
 
 double grid_s(int j, int N);  // j/(N-1)

@@ -27,13 +27,32 @@ double grid_r(int j, int N) { return N > 1 ? static_cast<double>(N - 1 - j) / (N
 void GridBasis::build(int degree, int samples) {
     n = degree;
     N = samples;
+    s.resize(N);
+    r.resize(N);
+    for (int j = 0; j < N; ++j) {
+        s[j] = grid_s(j, N);
+        r[j] = grid_r(j, N);
+    }
+    fill();
+}
+
+void GridBasis::build(int degree, const double* values, int count) {
+    n = degree;
+    N = count;
+    s.assign(values, values + count);
+    r.resize(N);
+    for (int j = 0; j < N; ++j) r[j] = 1.0 - s[j];
+    fill();
+}
+
+void GridBasis::fill() {
     std::vector<double> b0(n + 1), b1(n + 1), b2(n + 1);
     for (int d = 0; d < 3; ++d) {
         lane[d].assign(static_cast<std::size_t>(n + 1) * N, 0.0);
         point[d].assign(static_cast<std::size_t>(n + 1) * N, 0.0);
     }
     for (int j = 0; j < N; ++j) {
-        f64::bernstein(n, grid_s(j, N), grid_r(j, N), 2, b0.data(), b1.data(), b2.data());
+        f64::bernstein(n, s[j], r[j], 2, b0.data(), b1.data(), b2.data());
         const double* src[3] = {b0.data(), b1.data(), b2.data()};
         for (int d = 0; d < 3; ++d)
             for (int b = 0; b <= n; ++b) {
@@ -44,6 +63,7 @@ void GridBasis::build(int degree, int samples) {
 }
 
 long samples_per_patch(const EvalJob& job, bool triangular) {
+    if (job.grid_nu > 0 || job.grid_nv > 0) return static_cast<long>(job.grid_nu) * job.grid_nv;
     if (job.grid > 0)
         return triangular ? static_cast<long>(job.grid) * (job.grid + 1) / 2
                           : static_cast<long>(job.grid) * job.grid;
@@ -60,6 +80,15 @@ void check_job(const EvalJob& job, bool triangular) {
     if (job.derivatives < 0 || job.derivatives > 2) fail("derivatives must be 0, 1 or 2");
     if (job.grid < 0 || job.grid > 1 << 15) fail("grid must be between 1 and 32768");
     if (job.grid == 0 && job.nparams > 0 && !job.params) fail("no parameters given");
+    if (job.grid_nu > 0 || job.grid_nv > 0 || job.grid_u || job.grid_v) {
+        if (triangular || job.grid > 0 || job.params || job.nparams > 0)
+            fail("a product grid is for tensor patches, without a regular grid or parameters");
+        if (job.grid_nu < 1 || job.grid_nv < 1 || !job.grid_u || !job.grid_v) fail("a product grid needs both directions");
+        for (int k = 0; k < job.grid_nu + job.grid_nv; ++k) {
+            const double t = k < job.grid_nu ? job.grid_u[k] : job.grid_v[k - job.grid_nu];
+            if (!(t >= 0 && t <= 1)) fail("product grid parameters must lie in [0, 1]");
+        }
+    }
     if (job.normal_ctrl && (job.ndegu < 1 || job.ndegu > kMaxEvalDegree ||
                             (!triangular && (job.ndegv < 1 || job.ndegv > kMaxEvalDegree))))
         fail("normal patch degrees must be between 1 and " + std::to_string(kMaxEvalDegree));
@@ -125,6 +154,21 @@ void run(const EvalJob& job, bool triangular) {
     check_job(job, triangular);
     if (job.patches == 0 || samples_per_patch(job, triangular) == 0) return;
     check_weights(job, triangular);
+    if (job.grid_nu > 0 && (job.method != Method::Bernstein || job.precision != Real::F64 || huge_weight_ratio(job, triangular))) {
+        // Only the Bernstein kernels have a product grid: the other ways take its points.
+        std::vector<double> uv(static_cast<std::size_t>(job.grid_nu) * job.grid_nv * 2);
+        for (int i = 0; i < job.grid_nu; ++i)
+            for (int j = 0; j < job.grid_nv; ++j) {
+                uv[(static_cast<std::size_t>(i) * job.grid_nv + j) * 2] = job.grid_u[i];
+                uv[(static_cast<std::size_t>(i) * job.grid_nv + j) * 2 + 1] = job.grid_v[j];
+            }
+        EvalJob points = job;
+        points.grid_u = points.grid_v = nullptr;
+        points.grid_nu = points.grid_nv = 0;
+        points.params = uv.data();
+        points.nparams = static_cast<long>(job.grid_nu) * job.grid_nv;
+        return run(points, triangular);
+    }
     if (job.method != Method::Bernstein || job.precision != Real::F64 || huge_weight_ratio(job, triangular)) {
         // Every other method and precision: per point in eval_methods.cpp.
         evaluate_with_method(job, triangular, job.threads > 0 ? job.threads : default_threads());
@@ -136,6 +180,9 @@ void run(const EvalJob& job, bool triangular) {
     if (!triangular && job.grid > 0) {
         plan.bu.build(job.degu, job.grid);
         plan.bv.build(job.degv, job.grid);
+    } else if (job.grid_nu > 0) {
+        plan.bu.build(job.degu, job.grid_u, job.grid_nu);
+        plan.bv.build(job.degv, job.grid_v, job.grid_nv);
     }
     KernelFn fn = nullptr;
     switch (active_isa()) {

@@ -41,6 +41,12 @@ struct EvalJob {
     int grid = 0;
     const double* params = nullptr;
     long nparams = 0;
+    // Or (tensor patches, with grid = 0 and no params) the product grid of grid_u[0..grid_nu)
+    // and grid_v[0..grid_nv), row-major (u outer), each point exactly as `params` would give it
+    // (r = 1 - s): what adaptive tessellation's inner grids need, at a grid's cost.
+    const double* grid_u = nullptr;
+    const double* grid_v = nullptr;
+    int grid_nu = 0, grid_nv = 0;
     int derivatives = 0;  // 0, 1 or 2
     bool normals = false;
     Real out_type = Real::F32;
