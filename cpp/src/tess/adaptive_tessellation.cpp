@@ -291,8 +291,13 @@ private:
 
     void evaluate_patch(long p, const double* ctrl, const tess::LocalMesh& local, PatchOut& out) const {
         const long V = static_cast<long>(local.verts.size());
-        std::vector<double> params(static_cast<std::size_t>(V) * (batch.triangular ? 3 : 2));
-        for (long i = 0; i < V; ++i) {
+        // The vertices before a tensor patch's inner grid one by one, the grid as a product
+        // grid (the same bits, each row of control points contracted once per column).
+        const long G = local.grid_first >= 0 ? static_cast<long>(local.grid_u.size() * local.grid_v.size()) : 0;
+        const long single = V - G;
+        if (G > 0 && local.grid_first != single) throw std::logic_error("the inner grid must be the last vertices");
+        std::vector<double> params(static_cast<std::size_t>(single) * (batch.triangular ? 3 : 2));
+        for (long i = 0; i < single; ++i) {
             const tess::LocalVertex& lv = local.verts[i];
             if (batch.triangular)
                 for (int c = 0; c < 3; ++c) params[i * 3 + c] = lv.bary[c];
@@ -311,7 +316,7 @@ private:
         job.degv = batch.triangular ? batch.degu : batch.degv;
         job.dim = batch.dim;
         job.params = params.data();
-        job.nparams = V;
+        job.nparams = single;
         job.normals = true;
         job.out_type = Real::F32;
         job.out.points = out.vertices.data();
@@ -322,8 +327,23 @@ private:
             job.ndegu = batch.ndegu;
             job.ndegv = batch.triangular ? batch.ndegu : batch.ndegv;
         }
-        if (batch.triangular) evaluate_triangles(job);
-        else evaluate_tensor(job);
+        if (batch.triangular) {
+            evaluate_triangles(job);
+        } else {
+            evaluate_tensor(job);
+            if (G > 0) {
+                EvalJob grid = job;
+                grid.params = nullptr;
+                grid.nparams = 0;
+                grid.grid_u = local.grid_u.data();
+                grid.grid_nu = static_cast<int>(local.grid_u.size());
+                grid.grid_v = local.grid_v.data();
+                grid.grid_nv = static_cast<int>(local.grid_v.size());
+                grid.out.points = out.vertices.data() + single * 3;
+                grid.out.normals = out.normals.data() + single * 3;
+                evaluate_tensor(grid);
+            }
+        }
         // Side vertices from the side's own curve at (k / E, (E - k) / E): the neighbour across
         // the side computes the same bits (bz_sym_dot is reversal-invariant).
         std::vector<double> curve, scratch(std::max(batch.degu, batch.degv) + 1);

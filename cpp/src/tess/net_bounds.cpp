@@ -3,10 +3,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "bernstein_poly.hpp"
 #include "bezcore/bezier_math.hpp"
+#include "bezcore/limits.hpp"
 
 namespace bezcore::tess {
 namespace {
@@ -101,9 +104,8 @@ NetPoint euclidean(const H& a) { return {{a.h[0] / a.h[3], a.h[1] / a.h[3], a.h[
 // De Casteljau at 1/2 of the curve c[0..n] (stride s) into left and right halves. Each step is
 // (a + b) / 2, symmetric in a and b, so a reversed curve gives the mirrored halves bit for bit.
 void halve(const H* c, int n, int s, H* left, H* right) {
-    std::vector<H> t;
-    t.reserve(n + 1);
-    for (int i = 0; i <= n; ++i) t.push_back(c[i * s]);
+    H t[kMaxEvalDegree + 1];
+    for (int i = 0; i <= n; ++i) t[i] = c[i * s];
     for (int r = 0; r <= n; ++r) {
         left[r * s] = t[0];
         right[(n - r) * s] = t[n - r];
@@ -197,20 +199,25 @@ SurfaceBounds triangle_quotient_bounds(const NetPoint* P, int d) {
 
 namespace {
 
-// The net (stride s, degree n, count values) cut at 1/4, 1/2, 3/4 into kPieces ordered pieces.
-std::vector<std::vector<H>> split_curve(const H* c, int n, int s) {
-    std::vector<H> whole(n + 1), l(n + 1), r(n + 1), ll(n + 1), lr(n + 1), rl(n + 1), rr(n + 1);
+// The curve (degree n, stride s) cut at 1/4, 1/2, 3/4 into kPieces ordered pieces: piece p is
+// out[p * (n + 1) .. p * (n + 1) + n].
+void split_curve(const H* c, int n, int s, H* out) {
+    H whole[kMaxEvalDegree + 1], l[kMaxEvalDegree + 1], r[kMaxEvalDegree + 1];
     for (int i = 0; i <= n; ++i) whole[i] = c[i * s];
-    halve(whole.data(), n, 1, l.data(), r.data());
-    halve(l.data(), n, 1, ll.data(), lr.data());
-    halve(r.data(), n, 1, rl.data(), rr.data());
-    return {ll, lr, rl, rr};
+    halve(whole, n, 1, l, r);
+    halve(l, n, 1, out, out + (n + 1));
+    halve(r, n, 1, out + 2 * (n + 1), out + 3 * (n + 1));
 }
 
-std::vector<NetPoint> to_points(const std::vector<H>& c) {
-    std::vector<NetPoint> e;
-    for (const H& a : c) e.push_back(euclidean(a));
+std::vector<NetPoint> to_points(const H* c, int count) {
+    std::vector<NetPoint> e(count);
+    for (int i = 0; i < count; ++i) e[i] = euclidean(c[i]);
     return e;
+}
+
+void check_degree(int n) {
+    if (n < 1 || n > kMaxEvalDegree)
+        throw std::invalid_argument("net degrees must be between 1 and " + std::to_string(kMaxEvalDegree));
 }
 
 bool positive(const NetPoint* P, int count) {
@@ -383,12 +390,14 @@ std::vector<CurvePiece> curve_pieces(const NetPoint* P, int n, bool numerators) 
         out.push_back({false, 0, std::vector<NetPoint>(P, P + n + 1)});
         return out;
     }
-    std::vector<H> h;
-    for (int i = 0; i <= n; ++i) h.push_back(homogeneous(P[i]));
+    check_degree(n);
+    std::vector<H> h(n + 1), parts(kPieces * (n + 1));
+    for (int i = 0; i <= n; ++i) h[i] = homogeneous(P[i]);
+    split_curve(h.data(), n, 1, parts.data());
     const double k2 = static_cast<double>(kPieces) * kPieces;
-    for (auto& c : split_curve(h.data(), n, 1)) {
+    for (int p = 0; p < kPieces; ++p) {
         CurvePiece piece;
-        piece.pts = to_points(c);
+        piece.pts = to_points(parts.data() + p * (n + 1), n + 1);
         CurveBounds b = curve_bounds_net(piece.pts.data(), n);
         piece.ok = b.ok;
         if (b.ok && numerators && !constant_weights(piece.pts)) {
@@ -423,28 +432,30 @@ std::vector<SurfacePiece> unbounded_piece(const NetPoint* P, int count) {
 std::vector<SurfacePiece> tensor_pieces(const NetPoint* P, int m, int n, bool numerators) {
     const int count = (m + 1) * (n + 1);
     if (!positive(P, count)) return unbounded_piece(P, count);
+    check_degree(m);
+    check_degree(n);
     std::vector<SurfacePiece> out;
-    std::vector<H> h;
-    for (int i = 0; i < count; ++i) h.push_back(homogeneous(P[i]));
-    // columns (fixed b) cut along u into kPieces nets, each then cut along v row by row
-    std::vector<std::vector<H>> strips(kPieces, std::vector<H>(count));
+    std::vector<H> h(count), parts(kPieces * (std::max(m, n) + 1));
+    for (int i = 0; i < count; ++i) h[i] = homogeneous(P[i]);
+    // columns (fixed b) cut along u into kPieces nets (strips[p * count ..]), each then cut
+    // along v row by row (cells[pv * count ..])
+    std::vector<H> strips(kPieces * count), cells(kPieces * count);
     for (int b = 0; b <= n; ++b) {
-        auto parts = split_curve(h.data() + b, m, n + 1);
+        split_curve(h.data() + b, m, n + 1, parts.data());
         for (int p = 0; p < kPieces; ++p)
-            for (int a = 0; a <= m; ++a) strips[p][a * (n + 1) + b] = parts[p][a];
+            for (int a = 0; a <= m; ++a) strips[p * count + a * (n + 1) + b] = parts[p * (m + 1) + a];
     }
     const double k2 = static_cast<double>(kPieces) * kPieces;
     out.resize(kPieces * kPieces);
     for (int pu = 0; pu < kPieces; ++pu) {
-        std::vector<std::vector<H>> cells(kPieces, std::vector<H>(count));
         for (int a = 0; a <= m; ++a) {
-            auto parts = split_curve(strips[pu].data() + a * (n + 1), n, 1);
+            split_curve(strips.data() + pu * count + a * (n + 1), n, 1, parts.data());
             for (int pv = 0; pv < kPieces; ++pv)
-                for (int b = 0; b <= n; ++b) cells[pv][a * (n + 1) + b] = parts[pv][b];
+                for (int b = 0; b <= n; ++b) cells[pv * count + a * (n + 1) + b] = parts[pv * (n + 1) + b];
         }
         for (int pv = 0; pv < kPieces; ++pv) {
             SurfacePiece& piece = out[pu * kPieces + pv];
-            piece.pts = to_points(cells[pv]);
+            piece.pts = to_points(cells.data() + pv * count, count);
             SurfaceBounds b = tensor_bounds_net(piece.pts.data(), m, n);
             if (b.ok && numerators && !constant_weights(piece.pts)) {
                 const SurfaceBounds e = numerator_bounds(piece.pts, m, n);
@@ -545,7 +556,7 @@ std::vector<SurfacePiece> triangle_pieces(const NetPoint* P, int d) {
     const double k2 = 16;  // two halvings: derivatives over 4 each time
     for (auto& n : nets) {
         SurfacePiece piece;
-        piece.pts = to_points(n);
+        piece.pts = to_points(n.data(), static_cast<int>(n.size()));
         SurfaceBounds b = triangle_bounds(piece.pts.data(), d);
         piece.b.ok = b.ok;
         piece.b.uu = k2 * b.uu;
@@ -596,7 +607,8 @@ void tensor_levels_pieces(const std::vector<SurfacePiece>& pieces, const std::ve
     struct Window {
         double uu, uv, vv, e;
     };
-    std::vector<Window> windows[kPieces + 1][kPieces + 1];
+    Window windows[kPieces + 1][kPieces + 1][kPieces * kPieces];
+    int count[kPieces + 1][kPieces + 1] = {};
     for (int wu = 1; wu <= side; ++wu)
         for (int wv = 1; wv <= side; ++wv)
             for (int i = 0; i + wu <= side; ++i)
@@ -610,14 +622,15 @@ void tensor_levels_pieces(const std::vector<SurfacePiece>& pieces, const std::ve
                             w.vv = std::max(w.vv, p.b.vv);
                             w.e = std::min(w.e, eps[a * side + b]);
                         }
-                    windows[wu][wv].push_back(w);
+                    windows[wu][wv][count[wu][wv]++] = w;
                 }
     // u = 0: the v terms alone, one piece wide in u, which every grid (u, v) that fits also
     // meets (each such window lies in one of its windows): a floor for the least v.
     auto fits = [&](long u, long v) {
         const int wu = side == 1 || u == 0 ? 1 : window(u), wv = side == 1 ? 1 : window(v);
         const double du = static_cast<double>(u), dv = static_cast<double>(v);
-        for (const Window& w : windows[wu][wv]) {
+        for (int k = 0; k < count[wu][wv]; ++k) {
+            const Window& w = windows[wu][wv][k];
             const double bound = u == 0 ? w.vv / (dv * dv) : w.uu / (du * du) + 2 * w.uv / (du * dv) + w.vv / (dv * dv);
             if (!(bound / 8 <= w.e)) return false;
         }

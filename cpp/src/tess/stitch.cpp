@@ -94,6 +94,7 @@ void stitch_tensor(const long edges[4], long nu, long nv, LocalMesh& m) {
     nu = std::max({nu, edges[0], edges[2], 1L});
     nv = std::max({nv, edges[1], edges[3], 1L});
     const long E0 = edges[0], E1 = edges[1], E2 = edges[2], E3 = edges[3];
+    m.verts.reserve(E0 + E1 + E2 + E3);
     // Corners and sides (a corner is the end of two sides; either gives the same control point).
     const int c00 = add_vertex(m, 0, 0, 0, 0, E0), c10 = add_vertex(m, 1, 0, 0, E0, E0);
     const int c01 = add_vertex(m, 0, 1, 2, 0, E2), c11 = add_vertex(m, 1, 1, 2, E2, E2);
@@ -129,10 +130,15 @@ void stitch_tensor(const long edges[4], long nu, long nv, LocalMesh& m) {
     const std::vector<long> qu = lines(nu, kThinStrip * E3 < nv, kThinStrip * E1 < nv);
     const std::vector<long> qv = lines(nv, kThinStrip * E0 < nu, kThinStrip * E2 < nu);
     const long ku = static_cast<long>(qu.size()), kv = static_cast<long>(qv.size());
+    // the grid's cells, and each strip's segments on both of its runs
+    m.verts.reserve(m.verts.size() + ku * kv);
+    m.tris.reserve(3 * (2 * (ku - 1) * (kv - 1) + E0 + E1 + E2 + E3 + 2 * (ku + kv)));
     const int first = static_cast<int>(m.verts.size());
+    m.grid_first = first;
+    for (long q : qu) m.grid_u.push_back(static_cast<double>(q) / (4 * nu));
+    for (long q : qv) m.grid_v.push_back(static_cast<double>(q) / (4 * nv));
     for (long i = 0; i < ku; ++i)
-        for (long j = 0; j < kv; ++j)
-            add_vertex(m, static_cast<double>(qu[i]) / (4 * nu), static_cast<double>(qv[j]) / (4 * nv), -1, 0, 0);
+        for (long j = 0; j < kv; ++j) add_vertex(m, m.grid_u[i], m.grid_v[j], -1, 0, 0);
     auto inner = [&](long i, long j) { return first + static_cast<int>(i * kv + j); };
     for (long i = 0; i + 1 < ku; ++i)
         for (long j = 0; j + 1 < kv; ++j) {

@@ -18,6 +18,10 @@ struct LocalVertex {
 struct LocalMesh {
     std::vector<LocalVertex> verts;
     std::vector<int> tris;  // counter-clockwise in the parameter plane
+    // Tensor patches: the inner grid, the last grid_u.size() x grid_v.size() vertices from
+    // grid_first on, row-major (u outer), at exactly these parameters (none: grid_first -1).
+    int grid_first = -1;
+    std::vector<double> grid_u, grid_v;
 };
 
 // Tensor sides: 0: v = 0 (u from 0 to 1), 1: u = 1 (v from 0 to 1), 2: v = 1 (u from 0 to 1),
