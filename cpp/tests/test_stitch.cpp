@@ -153,7 +153,9 @@ int main() {
             }
             sup = std::max(sup, std::sqrt(d2));
         }
-        CHECK(a.ok && a.second >= sup && a.second < 4 * sup);
+        // the exact numerator over the rational convex hull: within 1% here (2.760 against a
+        // sampled 2.745; the quotient bound alone gives 5.15)
+        CHECK(a.ok && a.second >= sup && a.second < 1.02 * sup);
     }
     // A weight <= 0: no bound.
     {

@@ -236,6 +236,25 @@ bool constant_weights(const std::vector<NetPoint>& pts) {
     return true;
 }
 
+// sup |N / D| for a vector numerator N (3 tensor polynomials) over a positive denominator D
+// (every Bernstein coefficient > 0) of at least N's degrees: with N raised to D's degrees,
+// N / D = sum_j (B_j D_j / D) (N_j / D_j) is a convex combination of the N_j / D_j (the rational
+// convex hull), so its norm is at most the largest |N_j| / D_j. Much tighter than max |N_j| /
+// min D_j where D varies across the piece, and it tends to the true sup as the piece shrinks.
+double ratio_bound(const Poly (&N)[3], const Poly& D) {
+    Poly ones = zero_tensor(D.a - N[0].a, D.b - N[0].b);
+    for (double& c : ones.c) c = 1;
+    Poly E[3];
+    for (int c = 0; c < 3; ++c) {
+        E[c] = zero_tensor(D.a, D.b);
+        add_product_tensor(E[c], N[c], ones, 1);  // degree elevation: the product with 1
+    }
+    double m = 0;
+    for (std::size_t j = 0; j < D.c.size(); ++j)
+        m = std::max(m, std::sqrt(E[0].c[j] * E[0].c[j] + E[1].c[j] * E[1].c[j] + E[2].c[j] * E[2].c[j]) / D.c[j]);
+    return m;
+}
+
 double max_norm(const Poly (&N)[3]) {
     double m = 0;
     for (std::size_t j = 0; j < N[0].c.size(); ++j)
@@ -247,9 +266,8 @@ double max_norm(const Poly (&N)[3]) {
 // second derivatives, S = P / w:
 //   S_uu = (w^2 P_uu - 2 w w_u P_u + (2 w_u^2 - w w_uu) P) / w^3,
 //   S_uv = (w^2 P_uv - w w_v P_u - w w_u P_v + (2 w_u w_v - w w_uv) P) / w^3,
-// each numerator bounded by its largest Bernstein coefficient and w^3 from below by its least
-// one. Unlike the quotient bound this counts nothing twice, so it tends to the true sup as the
-// piece shrinks. P is taken about the box centre (the numerators do not change: for P = w c
+// each quotient numerator / w^3 bounded by the rational convex hull (ratio_bound). Unlike the
+// quotient bound this counts nothing twice, so it tends to the true sup as the piece shrinks. P is taken about the box centre (the numerators do not change: for P = w c
 // they vanish). ok = false when w^3 has a coefficient <= 0.
 SurfaceBounds numerator_bounds(const std::vector<NetPoint>& pts, int m, int n) {
     SurfaceBounds out;
@@ -290,7 +308,7 @@ SurfaceBounds numerator_bounds(const std::vector<NetPoint>& pts, int m, int n) {
         add_product_tensor(Nuu[c], WWu, Pu, -2);
         add_product_tensor(Nuu[c], Au, P[c], 1);
     }
-    out.uu = max_norm(Nuu) / w3min;
+    out.uu = ratio_bound(Nuu, W3);
     if (n == 0) return out;
     Poly WWv = zero_tensor(2 * m, 2 * n - 1), Av = zero_tensor(2 * m, 2 * n - 2), Auv = zero_tensor(2 * m - 1, 2 * n - 1);
     add_product_tensor(WWv, W, Wv, 1);
@@ -311,8 +329,8 @@ SurfaceBounds numerator_bounds(const std::vector<NetPoint>& pts, int m, int n) {
         add_product_tensor(Nuv[c], WWu, Pv, -1);
         add_product_tensor(Nuv[c], Auv, P[c], 1);
     }
-    out.vv = max_norm(Nvv) / w3min;
-    out.uv = max_norm(Nuv) / w3min;
+    out.vv = ratio_bound(Nvv, W3);
+    out.uv = ratio_bound(Nuv, W3);
     return out;
 }
 
