@@ -8,10 +8,11 @@ tolerance 0.5 px), the triangle count of:
              parameters) is within the tolerance;
   (b)        the best uniform level per patch: for each patch the smallest level that is within
              the tolerance on that patch, measured the same way.
-The baselines are measured, not bounded, so they are the least any uniform scheme could do;
-adaptive uses a-priori bounds and is still measured with the same tool (its error column).
-Also the time of a whole frame (tessellation included, shadows and SSAO on) with adaptive and
-with (a).
+Levels are scanned from 1 up (the error is not quite monotone in the level, so a bisection
+could miss the least one). The baselines are measured, not bounded, so they are the least any
+uniform scheme could do; adaptive uses a-priori bounds and is still measured with the same tool
+(its error column). Also the time of the tessellation alone and of a whole frame (tessellation
+included, shadows and SSAO on) with adaptive and with (a), best of 5, alternating.
 
     python benchmarks/tessellation.py [--json benchmarks/results/tessellation.json] [--samples 33]
 """
@@ -38,22 +39,20 @@ def max_error(scene, mesh, cam, samples, patches=None):
     return max(e.values()) if e else 0.0
 
 
-def least_level(fits, hi=256):
-    """Smallest level in 1..hi with fits(level) (errors fall as the level rises): doubling from
-    8, then bisection."""
-    lo, top = 1, 8
-    while top < hi and not fits(top):
-        lo, top = top + 1, top * 2
-    hi = min(top, hi)
-    if not fits(hi):
-        return None
-    while lo < hi:
-        mid = (lo + hi) // 2
-        if fits(mid):
-            hi = mid
-        else:
-            lo = mid + 1
-    return lo
+def scan_levels(errors_at, keys, hi=256):
+    """Uniform levels 1, 2, ... measured in turn (errors_at(L) -> {patch: px}) until one is
+    within the tolerance on every patch of `keys`: that level, (a), and for each patch the least
+    level within it, (b). A scan, not a bisection: the measured error does not quite fall
+    steadily as the level rises. (None, ...) if no level up to `hi` fits."""
+    least = {}
+    for L in range(1, hi + 1):
+        e = errors_at(L)
+        for k in keys:
+            if k not in least and e.get(k, 0.0) <= TOL:
+                least[k] = L
+        if len(least) == len(keys) and all(e.get(k, 0.0) <= TOL for k in keys):
+            return L, least
+    return None, least
 
 
 def triangles_per_patch(scene, level):
@@ -61,15 +60,16 @@ def triangles_per_patch(scene, level):
             for b in scene.buckets for o in np.asarray(b.patch_index)}
 
 
-def frame_ms(scene, cam, level=None, repeat=3):
-    """Best-of-`repeat` time of a whole frame, its tessellation included (adaptive, or
-    uniform at `level`)."""
-    best = float("inf")
+def best_ms(fns, repeat=5):
+    """Best-of-`repeat` times (ms) of the callables, run in turn (alternating, so that a slow
+    stretch of a shared machine hits all of them alike)."""
+    best = [float("inf")] * len(fns)
     for _ in range(repeat):
-        t = time.perf_counter()
-        bezcore.render(scene, W, H, camera=cam, level=level)
-        best = min(best, time.perf_counter() - t)
-    return best * 1e3
+        for i, fn in enumerate(fns):
+            t = time.perf_counter()
+            fn()
+            best[i] = min(best[i], time.perf_counter() - t)
+    return [b * 1e3 for b in best]
 
 
 class UniformMeshes:
@@ -85,38 +85,40 @@ class UniformMeshes:
 
 
 def case(name, scene, cam, samples):
-    t = time.perf_counter()
     ad = bezcore.tessellate(scene, cam, W, H, tolerance_px=TOL)
-    ad_ms = (time.perf_counter() - t) * 1e3
-    ad_err = max_error(scene, ad, cam, samples)
     visible = {int(o) for o in np.unique(ad.patch_ids)}
+    if not visible:
+        raise SystemExit(f"{name}: the view shows no patch; nothing to compare")
+    ad_err = max_error(scene, ad, cam, samples)
     meshes = UniformMeshes(scene)
-    errors = {}  # level -> per-patch measured error of the uniform mesh
-
-    def uniform_error(L):
-        if L not in errors:
-            errors[L] = screen_error(scene, meshes(L), cam, W, H, samples=samples, patches=visible)
-        return errors[L]
-
-    uni = least_level(lambda L: max(uniform_error(L).values()) <= TOL)
-    per_patch = {o: least_level(lambda L: uniform_error(L).get(o, 0.0) <= TOL) for o in sorted(visible)}
+    uni, per_patch = scan_levels(
+        lambda L: screen_error(scene, meshes(L), cam, W, H, samples=samples, patches=visible), visible)
+    if uni is None:
+        raise SystemExit(f"{name}: no uniform level up to 256 meets {TOL} px")
     tri_a = sum(v for o, v in triangles_per_patch(scene, uni).items() if o in visible)
     tri_b = sum(triangles_per_patch(scene, L)[o] for o, L in per_patch.items())
+    # Tessellation alone (the uniform one made afresh each time), then whole frames.
+    tess_ad, tess_uni = best_ms([lambda: bezcore.tessellate(scene, cam, W, H, tolerance_px=TOL),
+                                 lambda: bezcore.tessellate(scene, level=uni)])
+    frame_ad, frame_uni = best_ms([lambda: bezcore.render(scene, W, H, camera=cam),
+                                   lambda: bezcore.render(scene, W, H, camera=cam, level=uni)])
     row = {"case": name, "adaptive_triangles": int(len(ad.triangles)), "adaptive_error_px": ad_err,
-           "adaptive_tessellate_ms": ad_ms, "patches_culled": ad.stats["patches_culled"],
+           "patches_culled": ad.stats["patches_culled"],
            "uniform_level": uni, "uniform_triangles": int(tri_a), "per_patch_best_triangles": int(tri_b),
            "ratio_vs_uniform": tri_a / len(ad.triangles), "ratio_vs_per_patch": len(ad.triangles) / tri_b,
-           "frame_ms_adaptive": frame_ms(scene, cam), "frame_ms_uniform": frame_ms(scene, cam, level=uni)}
+           "tessellate_ms_adaptive": tess_ad, "tessellate_ms_uniform": tess_uni,
+           "frame_ms_adaptive": frame_ad, "frame_ms_uniform": frame_uni}
     print(f"{name:14s} adaptive {row['adaptive_triangles']:7d} (err {ad_err:.3f} px)  (a) level {uni:3d} "
           f"{tri_a:7d} = {row['ratio_vs_uniform']:.2f}x  (b) {tri_b:7d} -> adaptive/(b) {row['ratio_vs_per_patch']:.2f}  "
-          f"frame {row['frame_ms_adaptive']:.0f} ms vs {row['frame_ms_uniform']:.0f} ms")
+          f"tessellate {tess_ad:.1f} vs {tess_uni:.1f} ms  frame {frame_ad:.1f} vs {frame_uni:.1f} ms", flush=True)
     return row
 
 
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--json", default="benchmarks/results/tessellation.json")
-    ap.add_argument("--samples", type=int, default=33)
+    ap.add_argument("--samples", type=int, default=33, help="samples per patch side for the error (the "
+                    "sets for different counts are not nested, so the levels found can differ by one)")
     args = ap.parse_args()
     rows = []
     teapot = bezcore.load(DATA / "teapot.bv")

@@ -37,7 +37,25 @@ from bezcore.bench.tess_error import screen_error
 from bezcore.evaluation import evaluate
 from bezcore.mesh import Mesh
 
-from tessellation import DATA, H, TOL, W, UniformMeshes, least_level, triangles_per_patch
+from tessellation import DATA, H, TOL, W, UniformMeshes, triangles_per_patch
+
+
+def least_level(fits, hi=256):
+    """Smallest level in 1..hi with fits(level), taking the error to fall as the level rises
+    (it does not quite: see RESULTS.md): doubling from 8, then bisection."""
+    lo, top = 1, 8
+    while top < hi and not fits(top):
+        lo, top = top + 1, top * 2
+    hi = min(top, hi)
+    if not fits(hi):
+        return None
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if fits(mid):
+            hi = mid
+        else:
+            lo = mid + 1
+    return lo
 
 
 def segment(net, a, b, axis):
