@@ -230,29 +230,10 @@ bool positive(const NetPoint* P, int count) {
 
 namespace {
 
-bool constant_weights(const std::vector<NetPoint>& pts) {
-    for (const NetPoint& q : pts)
-        if (q.w != pts[0].w) return false;
+bool constant_weights(const NetPoint* pts, int count) {
+    for (int i = 0; i < count; ++i)
+        if (pts[i].w != pts[0].w) return false;
     return true;
-}
-
-// sup |N / D| for a vector numerator N (3 tensor polynomials) over a positive denominator D
-// (every Bernstein coefficient > 0) of at least N's degrees: with N raised to D's degrees,
-// N / D = sum_j (B_j D_j / D) (N_j / D_j) is a convex combination of the N_j / D_j (the rational
-// convex hull), so its norm is at most the largest |N_j| / D_j. Much tighter than max |N_j| /
-// min D_j where D varies across the piece, and it tends to the true sup as the piece shrinks.
-double ratio_bound(const Poly (&N)[3], const Poly& D) {
-    Poly ones = zero_tensor(D.a - N[0].a, D.b - N[0].b);
-    for (double& c : ones.c) c = 1;
-    Poly E[3];
-    for (int c = 0; c < 3; ++c) {
-        E[c] = zero_tensor(D.a, D.b);
-        add_product_tensor(E[c], N[c], ones, 1);  // degree elevation: the product with 1
-    }
-    double m = 0;
-    for (std::size_t j = 0; j < D.c.size(); ++j)
-        m = std::max(m, std::sqrt(E[0].c[j] * E[0].c[j] + E[1].c[j] * E[1].c[j] + E[2].c[j] * E[2].c[j]) / D.c[j]);
-    return m;
 }
 
 double max_norm(const Poly (&N)[3]) {
@@ -262,39 +243,58 @@ double max_norm(const Poly (&N)[3]) {
     return m;
 }
 
-// Bounds of a rational net (degree (m, n); n = 0: a curve) from the exact numerators of its
-// second derivatives, S = P / w:
-//   S_uu = (w^2 P_uu - 2 w w_u P_u + (2 w_u^2 - w w_uu) P) / w^3,
+// The exact numerators of a rational net's second derivatives (degree (m, n); n = 0: a curve),
+// S = P / w:
+//   S_uu = (w^2 P_uu - 2 w w_u P_u + (2 w_u^2 - w w_uu) P) / w^3 (S_vv likewise),
 //   S_uv = (w^2 P_uv - w w_v P_u - w w_u P_v + (2 w_u w_v - w w_uv) P) / w^3,
-// each quotient numerator / w^3 bounded by the rational convex hull (ratio_bound). Unlike the
-// quotient bound this counts nothing twice, so it tends to the true sup as the piece shrinks. P is taken about the box centre (the numerators do not change: for P = w c
-// they vanish). ok = false when w^3 has a coefficient <= 0.
-SurfaceBounds numerator_bounds(const std::vector<NetPoint>& pts, int m, int n) {
-    SurfaceBounds out;
-    if (3 * m > 56 || 3 * n > 56) {  // the products' binomials are exact up to degree 56
-        out.ok = false;
-        return out;
-    }
+// each raised to the degree (3m, 3n) of w^3 and packed with it as homogeneous points
+// (N_j, (w^3)_j). With every (w^3)_j > 0, N / w^3 = sum_j (B_j (w^3)_j / w^3) (N_j / (w^3)_j) is
+// a convex combination of the N_j / (w^3)_j (the rational convex hull), so |S''| is at most
+// their largest norm (hull_ratio). Restricted to a piece by de Casteljau, the nets bound that
+// piece, in the whole net's parameters. Unlike the quotient bound this counts nothing twice,
+// and it tends to the true sup as the pieces shrink. P is taken about the box centre (the
+// numerators do not change: for P = w c they vanish).
+struct NumeratorNets {
+    bool ok = false;  // false when w^3 has a coefficient <= 0, or the degree is too high
+    int a = 0, b = 0;            // (3m, 3n)
+    std::vector<H> uu, uv, vv;   // (a + 1) (b + 1) points each, row-major; uv, vv empty for a curve
+};
+
+NumeratorNets numerator_nets(const NetPoint* pts, int m, int n) {
+    NumeratorNets out;
+    if (3 * m > 56 || 3 * n > 56) return out;  // the products' binomials are exact up to degree 56
+    const int count = (m + 1) * (n + 1);
     double lo[3], hi[3];
     for (int c = 0; c < 3; ++c) lo[c] = hi[c] = pts[0].x[c];
-    for (const NetPoint& q : pts)
+    for (int i = 0; i < count; ++i)
         for (int c = 0; c < 3; ++c) {
-            lo[c] = std::min(lo[c], q.x[c]);
-            hi[c] = std::max(hi[c], q.x[c]);
+            lo[c] = std::min(lo[c], pts[i].x[c]);
+            hi[c] = std::max(hi[c], pts[i].x[c]);
         }
     Poly W = zero_tensor(m, n), P[3] = {zero_tensor(m, n), zero_tensor(m, n), zero_tensor(m, n)};
-    for (std::size_t i = 0; i < pts.size(); ++i) {
+    for (int i = 0; i < count; ++i) {
         W.c[i] = pts[i].w;
         for (int c = 0; c < 3; ++c) P[c].c[i] = pts[i].w * (pts[i].x[c] - (lo[c] + hi[c]) / 2);
     }
     Poly W2 = zero_tensor(2 * m, 2 * n), W3 = zero_tensor(3 * m, 3 * n);
     add_product_tensor(W2, W, W, 1);
     add_product_tensor(W3, W2, W, 1);
-    const double w3min = *std::min_element(W3.c.begin(), W3.c.end());
-    if (!(w3min > 0)) {
-        out.ok = false;
-        return out;
-    }
+    if (!(*std::min_element(W3.c.begin(), W3.c.end()) > 0)) return out;
+    // N (3 components) raised to w^3's degree (the product with 1) and packed with w^3
+    auto pack = [&](const Poly (&N)[3]) {
+        Poly ones = zero_tensor(3 * m - N[0].a, 3 * n - N[0].b);
+        for (double& c : ones.c) c = 1;
+        std::vector<H> net(W3.c.size());
+        for (int c = 0; c < 3; ++c) {
+            Poly E = zero_tensor(3 * m, 3 * n);
+            add_product_tensor(E, N[c], ones, 1);
+            for (std::size_t j = 0; j < net.size(); ++j) net[j].h[c] = E.c[j];
+        }
+        for (std::size_t j = 0; j < net.size(); ++j) net[j].h[3] = W3.c[j];
+        return net;
+    };
+    out.a = 3 * m;
+    out.b = 3 * n;
     const Poly Wu = derivative_u(W), Wv = derivative_v(W);
     Poly WWu = zero_tensor(2 * m - 1, 2 * n), Au = zero_tensor(2 * m - 2, 2 * n);
     add_product_tensor(WWu, W, Wu, 1);
@@ -308,7 +308,8 @@ SurfaceBounds numerator_bounds(const std::vector<NetPoint>& pts, int m, int n) {
         add_product_tensor(Nuu[c], WWu, Pu, -2);
         add_product_tensor(Nuu[c], Au, P[c], 1);
     }
-    out.uu = ratio_bound(Nuu, W3);
+    out.uu = pack(Nuu);
+    out.ok = true;
     if (n == 0) return out;
     Poly WWv = zero_tensor(2 * m, 2 * n - 1), Av = zero_tensor(2 * m, 2 * n - 2), Auv = zero_tensor(2 * m - 1, 2 * n - 1);
     add_product_tensor(WWv, W, Wv, 1);
@@ -329,9 +330,42 @@ SurfaceBounds numerator_bounds(const std::vector<NetPoint>& pts, int m, int n) {
         add_product_tensor(Nuv[c], WWu, Pv, -1);
         add_product_tensor(Nuv[c], Auv, P[c], 1);
     }
-    out.vv = ratio_bound(Nvv, W3);
-    out.uv = ratio_bound(Nuv, W3);
+    out.vv = pack(Nvv);
+    out.uv = pack(Nuv);
     return out;
+}
+
+// max_j |N_j| / (w^3)_j of a packed numerator net (infinite if some (w^3)_j is not positive).
+double hull_ratio(const H* net, int count) {
+    double m = 0;
+    for (int j = 0; j < count; ++j) {
+        if (!(net[j].h[3] > 0)) return INFINITY;
+        const double* q = net[j].h;
+        m = std::max(m, std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]) / q[3]);
+    }
+    return m;
+}
+
+// A tensor net of degree (m, n) cut into kPieces x kPieces pieces (de Casteljau at 1/4, 1/2,
+// 3/4 along u, then along v): piece pu * kPieces + pv at [(pu * kPieces + pv) * count ..).
+std::vector<H> split_net(const H* h, int m, int n) {
+    const int count = (m + 1) * (n + 1);
+    std::vector<H> parts(kPieces * (std::max(m, n) + 1));
+    // columns (fixed b) cut along u (strips[p * count ..]), each strip's rows then along v
+    std::vector<H> strips(kPieces * count), cells(kPieces * kPieces * count);
+    for (int b = 0; b <= n; ++b) {
+        split_curve(h + b, m, n + 1, parts.data());
+        for (int p = 0; p < kPieces; ++p)
+            for (int a = 0; a <= m; ++a) strips[p * count + a * (n + 1) + b] = parts[p * (m + 1) + a];
+    }
+    for (int pu = 0; pu < kPieces; ++pu)
+        for (int a = 0; a <= m; ++a) {
+            split_curve(strips.data() + pu * count + a * (n + 1), n, 1, parts.data());
+            for (int pv = 0; pv < kPieces; ++pv)
+                for (int b = 0; b <= n; ++b)
+                    cells[(pu * kPieces + pv) * count + a * (n + 1) + b] = parts[pv * (n + 1) + b];
+        }
+    return cells;
 }
 
 // The same for a triangular net of degree d (derivatives along s and t).
@@ -412,16 +446,21 @@ std::vector<CurvePiece> curve_pieces(const NetPoint* P, int n, bool numerators) 
     std::vector<H> h(n + 1), parts(kPieces * (n + 1));
     for (int i = 0; i <= n; ++i) h[i] = homogeneous(P[i]);
     split_curve(h.data(), n, 1, parts.data());
+    NumeratorNets num;
+    if (numerators && !constant_weights(P, n + 1)) num = numerator_nets(P, n, 0);
+    std::vector<H> num_parts;
+    if (num.ok) {
+        num_parts.resize(kPieces * (num.a + 1));
+        split_curve(num.uu.data(), num.a, 1, num_parts.data());
+    }
     const double k2 = static_cast<double>(kPieces) * kPieces;
     for (int p = 0; p < kPieces; ++p) {
         CurvePiece piece;
         piece.pts = to_points(parts.data() + p * (n + 1), n + 1);
         CurveBounds b = curve_bounds_net(piece.pts.data(), n);
         piece.ok = b.ok;
-        if (b.ok && numerators && !constant_weights(piece.pts)) {
-            const SurfaceBounds e = numerator_bounds(piece.pts, n, 0);
-            if (e.ok) b.second = std::min(b.second, e.uu);
-        }
+        // the numerator nets bound C'' in the whole curve's parameter: over k2 in the piece's
+        if (b.ok && num.ok) b.second = std::min(b.second, hull_ratio(num_parts.data() + p * (num.a + 1), num.a + 1) / k2);
         piece.second = k2 * b.second;
         out.push_back(std::move(piece));
     }
@@ -452,42 +491,33 @@ std::vector<SurfacePiece> tensor_pieces(const NetPoint* P, int m, int n, bool nu
     if (!positive(P, count)) return unbounded_piece(P, count);
     check_degree(m);
     check_degree(n);
-    std::vector<SurfacePiece> out;
-    std::vector<H> h(count), parts(kPieces * (std::max(m, n) + 1));
+    std::vector<H> h(count);
     for (int i = 0; i < count; ++i) h[i] = homogeneous(P[i]);
-    // columns (fixed b) cut along u into kPieces nets (strips[p * count ..]), each then cut
-    // along v row by row (cells[pv * count ..])
-    std::vector<H> strips(kPieces * count), cells(kPieces * count);
-    for (int b = 0; b <= n; ++b) {
-        split_curve(h.data() + b, m, n + 1, parts.data());
-        for (int p = 0; p < kPieces; ++p)
-            for (int a = 0; a <= m; ++a) strips[p * count + a * (n + 1) + b] = parts[p * (m + 1) + a];
+    const std::vector<H> cells = split_net(h.data(), m, n);
+    NumeratorNets num;
+    if (numerators && !constant_weights(P, count)) num = numerator_nets(P, m, n);
+    std::vector<H> num_uu, num_uv, num_vv;
+    const int num_count = (num.a + 1) * (num.b + 1);
+    if (num.ok) {
+        num_uu = split_net(num.uu.data(), num.a, num.b);
+        num_uv = split_net(num.uv.data(), num.a, num.b);
+        num_vv = split_net(num.vv.data(), num.a, num.b);
     }
     const double k2 = static_cast<double>(kPieces) * kPieces;
-    out.resize(kPieces * kPieces);
-    for (int pu = 0; pu < kPieces; ++pu) {
-        for (int a = 0; a <= m; ++a) {
-            split_curve(strips.data() + pu * count + a * (n + 1), n, 1, parts.data());
-            for (int pv = 0; pv < kPieces; ++pv)
-                for (int b = 0; b <= n; ++b) cells[pv * count + a * (n + 1) + b] = parts[pv * (n + 1) + b];
+    std::vector<SurfacePiece> out(kPieces * kPieces);
+    for (int k = 0; k < kPieces * kPieces; ++k) {
+        SurfacePiece& piece = out[k];
+        piece.pts = to_points(cells.data() + k * count, count);
+        SurfaceBounds b = tensor_bounds_net(piece.pts.data(), m, n);
+        if (b.ok && num.ok) {  // in the whole patch's parameters: over k2 in the piece's
+            b.uu = std::min(b.uu, hull_ratio(num_uu.data() + k * num_count, num_count) / k2);
+            b.uv = std::min(b.uv, hull_ratio(num_uv.data() + k * num_count, num_count) / k2);
+            b.vv = std::min(b.vv, hull_ratio(num_vv.data() + k * num_count, num_count) / k2);
         }
-        for (int pv = 0; pv < kPieces; ++pv) {
-            SurfacePiece& piece = out[pu * kPieces + pv];
-            piece.pts = to_points(cells.data() + pv * count, count);
-            SurfaceBounds b = tensor_bounds_net(piece.pts.data(), m, n);
-            if (b.ok && numerators && !constant_weights(piece.pts)) {
-                const SurfaceBounds e = numerator_bounds(piece.pts, m, n);
-                if (e.ok) {
-                    b.uu = std::min(b.uu, e.uu);
-                    b.uv = std::min(b.uv, e.uv);
-                    b.vv = std::min(b.vv, e.vv);
-                }
-            }
-            piece.b.ok = b.ok;
-            piece.b.uu = k2 * b.uu;
-            piece.b.uv = k2 * b.uv;
-            piece.b.vv = k2 * b.vv;
-        }
+        piece.b.ok = b.ok;
+        piece.b.uu = k2 * b.uu;
+        piece.b.uv = k2 * b.uv;
+        piece.b.vv = k2 * b.vv;
     }
     return out;
 }
