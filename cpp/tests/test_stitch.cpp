@@ -3,6 +3,7 @@
 // exactly (total area), every inner edge shared by exactly two triangles and every boundary
 // edge lying on a side, the side cut into exactly its edge level's segments: no T-junctions.
 // Also the derivative bounds of net_bounds.cpp against a curve whose second derivative is known.
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <random>
@@ -33,6 +34,13 @@ static int side_of(const double* a, const double* b, bool tri) {
     for (int s = 0; s < (tri ? 3 : 4); ++s)
         if (on(s, a) && on(s, b)) return s;
     return -1;
+}
+
+// The level stitch_triangle uses for edges and n (its general case is at least 3).
+static long tri_grid(const long* edges, long n) {
+    n = std::max({n, edges[0], edges[1], edges[2], 1L});
+    if (n == 1 || (n == 2 && edges[0] == 2 && edges[1] == 2 && edges[2] == 2)) return n;
+    return std::max(n, 3L);
 }
 
 static void check_mesh(const LocalMesh& m, const long* edges, bool tri) {
@@ -100,15 +108,46 @@ int main() {
                             stitch_tensor(edges, nu, nv, m);
                             check_mesh(m, edges, false);
                         }
+    // Triangles, with thin strips (a side with kThinStrip * edge < n): besides check_mesh, every
+    // triangle on a thin side (an edge on it, or a vertex on it that is not a corner) lies within
+    // a quarter cell of it, and the output is the same twice.
+    long thin_checked = 0;
     for (long e0 = 1; e0 <= 6; ++e0)
         for (long e1 = 1; e1 <= 6; ++e1)
             for (long e2 = 1; e2 <= 6; ++e2)
-                for (long n = 1; n <= 8; ++n) {
+                for (long n = 1; n <= 13; ++n) {
                     const long edges[3] = {e0, e1, e2};
-                    LocalMesh m;
+                    LocalMesh m, again;
                     stitch_triangle(edges, n, m);
                     check_mesh(m, edges, true);
+                    stitch_triangle(edges, n, again);
+                    bool same = m.tris == again.tris && m.verts.size() == again.verts.size();
+                    for (std::size_t i = 0; same && i < m.verts.size(); ++i)
+                        same = m.verts[i].p[0] == again.verts[i].p[0] && m.verts[i].p[1] == again.verts[i].p[1];
+                    CHECK(same);
+                    const long g = tri_grid(edges, n);
+                    auto dist = [](int s, const double* p) { return s == 0 ? p[1] : s == 1 ? 1 - p[0] - p[1] : p[0]; };
+                    auto corner = [](const double* p) { return (p[0] == 0 || p[0] == 1) && (p[1] == 0 || p[1] == 1); };
+                    for (int s = 0; s < 3; ++s) {
+                        if (g < 3 || !thin_strip(edges[s], g)) continue;
+                        for (std::size_t t = 0; t < m.tris.size(); t += 3) {
+                            int on = 0;
+                            bool inner_on = false;
+                            double far = 0;
+                            for (int c = 0; c < 3; ++c) {
+                                const double* p = m.verts[m.tris[t + c]].p;
+                                const bool here = std::fabs(dist(s, p)) < 1e-12;
+                                on += here;
+                                inner_on = inner_on || (here && !corner(p));
+                                far = std::max(far, dist(s, p));
+                            }
+                            if (on < 2 && !inner_on) continue;
+                            CHECK(far <= 1.0 / (4 * g) + 1e-12);
+                            ++thin_checked;
+                        }
+                    }
                 }
+    CHECK(thin_checked > 1000);  // the thin case is reached
     // Uniform levels: as many triangles as the uniform grid (no thin strips).
     {
         const long edges[4] = {7, 7, 7, 7};

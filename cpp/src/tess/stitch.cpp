@@ -2,6 +2,8 @@
 #include "stitch.hpp"
 
 #include <algorithm>
+#include <array>
+#include <map>
 
 namespace bezcore::tess {
 namespace {
@@ -84,9 +86,6 @@ Polyline square_side(LocalMesh& m, int s, int a, int b, long E) {
     line.add(b, E);
     return line;
 }
-
-// A side whose level times this is below the grid's level along it gets a thin strip.
-constexpr long kThinStrip = 2;
 
 }  // namespace
 
@@ -207,14 +206,64 @@ void stitch_triangle(const long edges[3], long n, LocalMesh& m) {
             add_triangle(m, at(j, k), at(j + 1, k), at(j, k + 1));
             if (j + k + 1 <= n - 2) add_triangle(m, at(j + 1, k), at(j + 1, k + 1), at(j, k + 1));
         }
-    Polyline ring[3];
-    ring[0].den = ring[1].den = ring[2].den = n;
-    for (long j = 1; j <= n - 2; ++j) ring[0].add(at(j, 1), j);
-    for (long k = 1; k <= n - 2; ++k) {
-        ring[1].add(at(n - 1 - k, k), k);
-        ring[2].add(at(1, k), k);
+    // The strips, each side r in its own frame: local barycentric (x, y, z) in units of 1 / (4n),
+    // z the distance to the side, the side running from local corner x = 1 to corner y = 1 in
+    // the cyclic order U V, V W, W U (side 2 is built the other way round and reversed at the
+    // end). The lattice's outer row along the side (the ring) is z = 4. Next to a thin side (much
+    // coarser than n, kThinStrip) a row of new vertices at z = 1, the ring's moved 3/4 cell
+    // towards the side along a lattice direction, makes the strip next to the side thin, so its
+    // error is the side's chord error plus terms of its width. Between the row and the ring are
+    // quads cut by one diagonal and, at the corners, lattice triangles of legs 3/4 cell; a
+    // corner point is made once (by its coordinates), so two strips meeting there share it.
+    std::map<std::array<long, 3>, int> made;
+    auto point = [&](int r, long x, long y, long z) {
+        std::array<long, 3> g = r == 0 ? std::array<long, 3>{x, y, z} : r == 1 ? std::array<long, 3>{z, x, y}
+                                                                              : std::array<long, 3>{y, z, x};
+        if (g[0] % 4 == 0 && g[1] % 4 == 0 && g[2] % 4 == 0 && g[0] > 0 && g[1] > 0 && g[2] > 0)
+            return at(g[1] / 4, g[2] / 4);
+        auto it = made.find(g);
+        if (it != made.end()) return it->second;
+        const int i = add_lattice(m, g[0], g[1], g[2], 4 * n, -1, 0, 0);
+        made.emplace(g, i);
+        return i;
+    };
+    bool thin[3];
+    for (int r = 0; r < 3; ++r) thin[r] = thin_strip(edges[r], n);
+    for (int r = 0; r < 3; ++r) {
+        const bool prev = thin[(r + 2) % 3], next = thin[(r + 1) % 3];
+        Polyline run;  // what side r joins: the ring, or the row when r is thin
+        run.den = 4 * n;
+        // position along side r in its code direction: y (sides 0, 1) or x (side 2)
+        auto add = [&](long x, long y, long z) { run.add(point(r, x, y, z), r == 2 ? x : y); };
+        if (!thin[r]) {
+            if (prev) add(4 * n - 5, 1, 4);  // the previous side's row ends on this ring line
+            for (long k = 1; k <= n - 2; ++k) add(4 * (n - 1 - k), 4 * k, 4);
+            if (next) add(1, 4 * n - 5, 4);  // the next side's row starts on this ring line
+        } else {
+            if (prev) add(4 * n - 2, 1, 1);  // where the two rows cross
+            for (long k = 1; k <= n - 2; ++k) add(4 * (n - 1 - k) + 3, 4 * k, 1);
+            add(4, 4 * n - 5, 1);  // on the next side's ring line
+            if (next) add(1, 4 * n - 2, 1);
+            for (long k = 1; k + 1 <= n - 2; ++k) {
+                const int P0 = point(r, 4 * (n - 1 - k), 4 * k, 4), P1 = point(r, 4 * (n - 2 - k), 4 * (k + 1), 4);
+                const int R0 = point(r, 4 * (n - 1 - k) + 3, 4 * k, 1), R1 = point(r, 4 * (n - 2 - k) + 3, 4 * (k + 1), 1);
+                add_triangle(m, R0, R1, P0);
+                add_triangle(m, P0, R1, P1);
+            }
+            add_triangle(m, point(r, 4, 4 * (n - 2), 4), point(r, 7, 4 * (n - 2), 1), point(r, 4, 4 * n - 5, 1));
+            if (prev) {  // the corner between the two rows, from the ring's corner point
+                const int P = point(r, 4 * (n - 2), 4, 4), Ep = point(r, 4 * n - 5, 1, 4);
+                const int R = point(r, 4 * n - 5, 4, 1), Z = point(r, 4 * n - 2, 1, 1);
+                add_triangle(m, P, Ep, R);
+                add_triangle(m, Ep, Z, R);
+            }
+        }
+        if (r == 2) {
+            std::reverse(run.idx.begin(), run.idx.end());
+            std::reverse(run.pos.begin(), run.pos.end());
+        }
+        join(side[r], run, m);
     }
-    for (int s = 0; s < 3; ++s) join(side[s], ring[s], m);
 }
 
 }  // namespace bezcore::tess
