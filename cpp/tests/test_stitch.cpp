@@ -80,10 +80,14 @@ static void check_mesh(const LocalMesh& m, const long* edges, bool tri) {
 
 // Whether the central-difference second derivatives of S (S(a, b, c): component c at (a, b))
 // at (a, b), step h, are within the bounds b (up to the differences' own error).
+// tri: also along s - t (b.dd).
 template <class Surface>
-static bool within_bounds(const Surface& S, double a, double b0, double h, const bezcore::tess::SurfaceBounds& b) {
-    double aa = 0, bb = 0, ab = 0;
+static bool within_bounds(const Surface& S, double a, double b0, double h, const bezcore::tess::SurfaceBounds& b,
+                          bool tri = false) {
+    double aa = 0, bb = 0, ab = 0, dd = 0;
     for (int c = 0; c < 3; ++c) {
+        const double d2d = (S(a + h, b0 - h, c) - 2 * S(a, b0, c) + S(a - h, b0 + h, c)) / (h * h);
+        dd += d2d * d2d;
         const double d2a = (S(a + h, b0, c) - 2 * S(a, b0, c) + S(a - h, b0, c)) / (h * h);
         const double d2b = (S(a, b0 + h, c) - 2 * S(a, b0, c) + S(a, b0 - h, c)) / (h * h);
         const double dab = (S(a + h, b0 + h, c) - S(a + h, b0 - h, c) - S(a - h, b0 + h, c) + S(a - h, b0 - h, c)) /
@@ -93,7 +97,7 @@ static bool within_bounds(const Surface& S, double a, double b0, double h, const
         ab += dab * dab;
     }
     return std::sqrt(aa) <= b.uu * 1.001 + 1e-6 && std::sqrt(bb) <= b.vv * 1.001 + 1e-6 &&
-           std::sqrt(ab) <= b.uv * 1.001 + 1e-6;
+           std::sqrt(ab) <= b.uv * 1.001 + 1e-6 && (!tri || std::sqrt(dd) <= b.dd * 1.001 + 1e-6);
 }
 
 int main() {
@@ -108,10 +112,12 @@ int main() {
                             stitch_tensor(edges, nu, nv, m);
                             check_mesh(m, edges, false);
                         }
-    // Triangles, with thin strips (a side with kThinStrip * edge < n): besides check_mesh, every
+    // Triangles, with thin strips (a side coarser than the lattice): besides check_mesh, every
     // triangle on a thin side (an edge on it, or a vertex on it that is not a corner) lies within
     // a quarter cell of it, and the output is the same twice.
-    long thin_checked = 0;
+    long thin_checked = 0, strip_covered = 0;
+    std::mt19937 rng_b(3);
+    std::uniform_real_distribution<double> lgb(-3, 3);
     for (long e0 = 1; e0 <= 6; ++e0)
         for (long e1 = 1; e1 <= 6; ++e1)
             for (long e2 = 1; e2 <= 6; ++e2)
@@ -126,10 +132,45 @@ int main() {
                         same = m.verts[i].p[0] == again.verts[i].p[0] && m.verts[i].p[1] == again.verts[i].p[1];
                     CHECK(same);
                     const long g = tri_grid(edges, n);
+                    // Every triangle that touches no side is covered by triangle_level's bound:
+                    // a lattice-shaped cell of legs at most 1 / g (the cell bound, scaled), or one
+                    // of a thin strip's inner triangles within triangle_strip_bound / g^2.
+                    {
+                        SurfaceBounds b;
+                        b.uu = std::exp(lgb(rng_b));
+                        b.vv = std::exp(lgb(rng_b));
+                        b.uv = std::exp(lgb(rng_b));
+                        b.dd = std::exp(lgb(rng_b));
+                        bool any_thin = false;
+                        for (int s = 0; s < 3; ++s) any_thin = any_thin || (g >= 3 && thin_strip_triangle(edges[s], g));
+                        for (std::size_t t = 0; t < m.tris.size(); t += 3) {
+                            const double* q[3];
+                            bool touches = false;
+                            for (int c = 0; c < 3; ++c) {
+                                q[c] = m.verts[m.tris[t + c]].p;
+                                touches = touches || q[c][0] == 0 || q[c][1] == 0 || std::fabs(q[c][0] + q[c][1] - 1) < 1e-12;
+                            }
+                            if (touches) continue;
+                            double e[3][2];
+                            bool lattice = true;
+                            for (int c = 0; c < 3; ++c) {
+                                e[c][0] = q[(c + 1) % 3][0] - q[c][0];
+                                e[c][1] = q[(c + 1) % 3][1] - q[c][1];
+                                const bool dir = std::fabs(e[c][0]) < 1e-12 || std::fabs(e[c][1]) < 1e-12 ||
+                                                 std::fabs(e[c][0] + e[c][1]) < 1e-12;
+                                lattice = lattice && dir && std::fabs(e[c][0]) <= 1.0 / g + 1e-12 &&
+                                          std::fabs(e[c][1]) <= 1.0 / g + 1e-12;
+                            }
+                            if (lattice) continue;
+                            CHECK(any_thin);
+                            CHECK(triangle_interp_bound(b, e) <= triangle_strip_bound(b) / (double(g) * g) * (1 + 1e-9));
+                            ++strip_covered;
+                        }
+                    }
                     auto dist = [](int s, const double* p) { return s == 0 ? p[1] : s == 1 ? 1 - p[0] - p[1] : p[0]; };
                     auto corner = [](const double* p) { return (p[0] == 0 || p[0] == 1) && (p[1] == 0 || p[1] == 1); };
                     for (int s = 0; s < 3; ++s) {
-                        if (g < 3 || !thin_strip(edges[s], g)) continue;
+                        if (g < 3 || !thin_strip_triangle(edges[s], g)) continue;
                         for (std::size_t t = 0; t < m.tris.size(); t += 3) {
                             int on = 0;
                             bool inner_on = false;
@@ -148,6 +189,7 @@ int main() {
                     }
                 }
     CHECK(thin_checked > 1000);  // the thin case is reached
+    CHECK(strip_covered > 1000);
     // Uniform levels: as many triangles as the uniform grid (no thin strips).
     {
         const long edges[4] = {7, 7, 7, 7};
@@ -326,13 +368,111 @@ int main() {
                     }
                 return num / den;
             };
+            // the 16 pieces' bounds (scaled back to the whole domain), largest over the pieces
+            SurfaceBounds pb;
+            for (const SurfacePiece& p : triangle_pieces(T, 3)) {
+                pb.uu = std::max(pb.uu, p.b.uu);
+                pb.uv = std::max(pb.uv, p.b.uv);
+                pb.vv = std::max(pb.vv, p.b.vv);
+                pb.dd = std::max(pb.dd, p.b.dd);
+            }
             const double h = 1e-4;
             for (int i = 1; i < 16; ++i)
                 for (int j = 1; i + j < 16; ++j) {
-                    ok = ok && within_bounds(S, i / 16.0, j / 16.0, h, b);
+                    ok = ok && within_bounds(S, i / 16.0, j / 16.0, h, b, true);
+                    ok = ok && within_bounds(S, i / 16.0, j / 16.0, h, pb, true);
                 }
         }
         CHECK(ok);
+    }
+    // The edge-direction bound of the linear interpolant (edge_interp_bound): on random triangles
+    // of the plane, random quadratic and cubic maps to R^3, whose second derivative along an
+    // edge is affine, so its sup over the triangle is at a vertex; the error at random points
+    // stays under the bound, and comes near it somewhere (the bound is not loose by much).
+    // Also triangle_direction_bound from the exact s, t, s - t and mixed second derivatives.
+    {
+        std::mt19937 rng(17);
+        std::uniform_real_distribution<double> x(-1, 1), u01(0, 1);
+        bool ok = true, dir_ok = true;
+        double closest = 0;
+        for (int trial = 0; trial < 2000; ++trial) {
+            const bool cubic = trial % 2 == 1;
+            double C[3][10];  // f_c = sum C[c][k] s^i t^j over the monomials of degree <= 3
+            for (auto& row : C)
+                for (double& v : row) v = x(rng);
+            if (!cubic)
+                for (auto& row : C) row[6] = row[7] = row[8] = row[9] = 0;
+            if (trial % 7 == 0)  // curving along one direction only
+                for (auto& row : C) row[4] = row[5] = row[7] = row[8] = row[9] = 0;
+            // monomials 1, s, t, s^2, st, t^2, s^3, s^2 t, s t^2, t^3
+            auto f = [&](int c, double s, double t) {
+                const double* k = C[c];
+                return k[0] + k[1] * s + k[2] * t + k[3] * s * s + k[4] * s * t + k[5] * t * t + k[6] * s * s * s +
+                       k[7] * s * s * t + k[8] * s * t * t + k[9] * t * t * t;
+            };
+            auto hess = [&](int c, double s, double t, double* H) {  // f_ss, f_st, f_tt
+                const double* k = C[c];
+                H[0] = 2 * k[3] + 6 * k[6] * s + 2 * k[7] * t;
+                H[1] = k[4] + 2 * k[7] * s + 2 * k[8] * t;
+                H[2] = 2 * k[5] + 2 * k[8] * s + 6 * k[9] * t;
+            };
+            double P[3][2];
+            for (auto& p : P) p[0] = x(rng), p[1] = x(rng);
+            double M[3] = {0, 0, 0};  // along edge k = P[k+1] - P[k+2] (opposite P[k])
+            for (int k = 0; k < 3; ++k) {
+                const double ex = P[(k + 1) % 3][0] - P[(k + 2) % 3][0], ey = P[(k + 1) % 3][1] - P[(k + 2) % 3][1];
+                for (const auto& v : P) {
+                    double n2 = 0;
+                    for (int c = 0; c < 3; ++c) {
+                        double H[3];
+                        hess(c, v[0], v[1], H);
+                        const double d2 = ex * ex * H[0] + 2 * ex * ey * H[1] + ey * ey * H[2];
+                        n2 += d2 * d2;
+                    }
+                    M[k] = std::max(M[k], std::sqrt(n2));
+                }
+            }
+            const double bound = edge_interp_bound(M);
+            for (int q = 0; q < 200; ++q) {
+                double l[3] = {u01(rng), u01(rng), 0};
+                if (l[0] + l[1] > 1) l[0] = 1 - l[0], l[1] = 1 - l[1];
+                l[2] = 1 - l[0] - l[1];
+                const double ps = l[0] * P[0][0] + l[1] * P[1][0] + l[2] * P[2][0];
+                const double pt = l[0] * P[0][1] + l[1] * P[1][1] + l[2] * P[2][1];
+                double e2 = 0;
+                for (int c = 0; c < 3; ++c) {
+                    double lin = 0;
+                    for (int v = 0; v < 3; ++v) lin += l[v] * f(c, P[v][0], P[v][1]);
+                    const double d = f(c, ps, pt) - lin;
+                    e2 += d * d;
+                }
+                const double err = std::sqrt(e2);
+                ok = ok && err <= bound * (1 + 1e-9) + 1e-12;
+                if (bound > 0) closest = std::max(closest, err / bound);
+            }
+            // the direction bound, at one point, from that point's exact derivatives
+            SurfaceBounds b;
+            double n_ss = 0, n_st = 0, n_tt = 0, n_dd = 0, n_e = 0;
+            const double s0 = x(rng), t0 = x(rng), ea = x(rng), eb = x(rng);
+            for (int c = 0; c < 3; ++c) {
+                double H[3];
+                hess(c, s0, t0, H);
+                n_ss += H[0] * H[0];
+                n_st += H[1] * H[1];
+                n_tt += H[2] * H[2];
+                n_dd += (H[0] - 2 * H[1] + H[2]) * (H[0] - 2 * H[1] + H[2]);
+                const double d2 = ea * ea * H[0] + 2 * ea * eb * H[1] + eb * eb * H[2];
+                n_e += d2 * d2;
+            }
+            b.uu = std::sqrt(n_ss);
+            b.uv = std::sqrt(n_st);
+            b.vv = std::sqrt(n_tt);
+            b.dd = std::sqrt(n_dd);
+            dir_ok = dir_ok && std::sqrt(n_e) <= triangle_direction_bound(b, ea, eb) * (1 + 1e-12) + 1e-12;
+        }
+        CHECK(ok);
+        CHECK(dir_ok);
+        CHECK(closest > 0.5);
     }
     return bztest::finish("test_stitch");
 }

@@ -91,12 +91,12 @@ public:
         // the cheaper of the two serves.
         long nu = kUnboundedLevel, nv = kUnboundedLevel;
         PatchOut world_flags, screen_flags;
-        interior_levels(net, false, world_flags, &nu, &nv);
+        interior_levels(net, out.edge, false, world_flags, &nu, &nv);
         std::vector<NetPoint> screen;
         bool used_screen = false;
         if (to_screen(net, screen)) {
             long su = 0, sv = 0;
-            interior_levels(screen, true, screen_flags, &su, &sv);
+            interior_levels(screen, out.edge, true, screen_flags, &su, &sv);
             if (static_cast<double>(su) * sv < static_cast<double>(nu) * nv) {
                 nu = su;
                 nv = sv;
@@ -251,8 +251,10 @@ private:
         return clamp_level(tess::curve_level_pieces(second, eps, opt.max_level), out);
     }
 
-    // Interior levels by the bound in screen or world space (as curve_level).
-    void interior_levels(const std::vector<NetPoint>& net, bool screen, PatchOut& out, long* nu, long* nv) const {
+    // Interior levels by the bound in screen or world space (as curve_level); triangles need the
+    // edge levels (a thin strip's inner triangles are bounded too).
+    void interior_levels(const std::vector<NetPoint>& net, const long edges[4], bool screen, PatchOut& out, long* nu,
+                         long* nv) const {
         *nu = *nv = kUnboundedLevel;
         if (batch.triangular) {
             // a cell may lie in any piece: the largest piece bound and the least tolerance
@@ -263,9 +265,10 @@ private:
                 sb.uu = std::max(sb.uu, p.b.uu);
                 sb.uv = std::max(sb.uv, p.b.uv);
                 sb.vv = std::max(sb.vv, p.b.vv);
+                sb.dd = std::max(sb.dd, p.b.dd);
                 eps = std::min(eps, screen ? view.tolerance_px : tolerance(p.pts, out));
             }
-            if (sb.ok) *nu = *nv = clamp_level(tess::triangle_level(sb, eps), out);
+            if (sb.ok) *nu = *nv = clamp_level(tess::triangle_level(sb, eps, edges), out);
             else out.unbounded = true;
             return;
         }

@@ -7,6 +7,7 @@
 
 #include "bernstein_poly.hpp"
 #include "bezcore/bezier_math.hpp"
+#include "stitch.hpp"
 
 namespace bezcore::tess {
 namespace {
@@ -168,29 +169,36 @@ SurfaceBounds triangle_quotient_bounds(const NetPoint* P, int d) {
         return out;
     }
     auto at = [&](int j, int k) -> const NetPoint& { return c.q[f64::tri_index(j, k, d)]; };
-    Diff ds, dt, dss, dst, dtt;
+    // dd1, ddd: along s - t (v up, w down, u fixed): differences b(j+1, k) - b(j, k+1) and
+    // b(j+2, k) - 2 b(j+1, k+1) + b(j, k+2)
+    Diff ds, dt, dss, dst, dtt, dd1, ddd, none;
     for (int k = 0; k <= d; ++k)
         for (int j = 0; j + k <= d; ++j) {
             if (j + k + 1 <= d) {
                 first(ds, at(j + 1, k), at(j, k));
                 first(dt, at(j, k + 1), at(j, k));
+                first(dd1, at(j + 1, k), at(j, k + 1));
             }
             if (j + k + 2 <= d) {
                 second(dss, at(j, k), at(j + 1, k), at(j + 2, k));
                 second(dtt, at(j, k), at(j, k + 1), at(j, k + 2));
                 mixed(dst, at(j, k), at(j + 1, k), at(j, k + 1), at(j + 1, k + 1));
+                second(ddd, at(j + 2, k), at(j + 1, k + 1), at(j, k + 2));
             }
         }
     scale(ds, d);
     scale(dt, d);
+    scale(dd1, d);
     const double dd = static_cast<double>(d) * (d - 1);
     scale(dss, dd);
     scale(dst, dd);
     scale(dtt, dd);
+    scale(ddd, dd);
     Combined r = combine(c, ds, dt, dss, dst, dtt);
     out.uu = r.uu;
     out.uv = r.uv;
     out.vv = r.vv;
+    out.dd = combine(c, dd1, none, ddd, none, none).uu;
     return out;
 }
 
@@ -372,6 +380,13 @@ SurfaceBounds triangle_numerator_bounds(const NetPoint* pts, int d) {
     out.uu = max_norm(Nss) / w3min;
     out.vv = max_norm(Ntt) / w3min;
     out.uv = max_norm(Nst) / w3min;
+    // along s - t: S_ss - 2 S_st + S_tt, whose numerator is the same combination of the three
+    Poly Ndd[3];
+    for (int c = 0; c < 3; ++c) {
+        Ndd[c] = Nss[c];
+        for (std::size_t i = 0; i < Ndd[c].c.size(); ++i) Ndd[c].c[i] += Ntt[c].c[i] - 2 * Nst[c].c[i];
+    }
+    out.dd = max_norm(Ndd) / w3min;
     return out;
 }
 
@@ -485,6 +500,7 @@ SurfaceBounds triangle_bounds(const NetPoint* P, int d) {
             q.uu = std::min(q.uu, e.uu);
             q.uv = std::min(q.uv, e.uv);
             q.vv = std::min(q.vv, e.vv);
+            q.dd = std::min(q.dd, e.dd);
         }
     }
     return q;
@@ -551,6 +567,7 @@ std::vector<SurfacePiece> triangle_pieces(const NetPoint* P, int d) {
         piece.b.uu = k2 * b.uu;
         piece.b.uv = k2 * b.uv;
         piece.b.vv = k2 * b.vv;
+        piece.b.dd = k2 * b.dd;
         out.push_back(std::move(piece));
     }
     return out;
@@ -668,6 +685,70 @@ long level_for(double M, double k, double eps) {
 
 long curve_level(double second, double eps) { return level_for(second, 8, eps); }
 
-long triangle_level(const SurfaceBounds& b, double eps) { return level_for(std::max(b.uu, b.vv) + b.uv, 4, eps); }
+// The edge-direction bound. For x = l1 p1 + l2 p2 + l3 p3 in a triangle, write it on the segment
+// from q = (l1 p1 + l2 p2) / (1 - l3) on edge p1 p2 to p3: x = (1 - l3) q + l3 p3, and
+//   S(x) - L(x) = [S(x) - (1 - l3) S(q) - l3 S(p3)] + (1 - l3) [S(q) - (m1 S(p1) + m2 S(p2))],
+// m_i = l_i / (1 - l3). Each bracket is the error of a linear interpolant along a segment, at
+// most (1/2) a (1 - a) sup |D^2 S[d, d]| for the segment's vector d at fraction a. The first has
+// d = p3 - q = m1 e13 + m2 e23 (e_i3 = p3 - p_i), and since e13 - e23 = e21, pointwise
+// D^2 S[d, d] = m1 D^2 S[e13, e13] + m2 D^2 S[e23, e23] - m1 m2 D^2 S[e12, e12] (polarisation).
+// So, with M_ij the sup along e_ij over the triangle:
+//   |S - L| <= (1/2) [l1 l3 M13 + l2 l3 M23 + l1 l2 M12 (1 + l3) / (1 - l3)].
+// With r = 1 - l3: l1 l3 M13 + l2 l3 M23 <= r (1 - r) A, A = max(M13, M23), and
+// l1 l2 (1 + l3) / (1 - l3) <= r (2 - r) / 4; the largest of r (1 - r) A + r (2 - r) B over r,
+// B = M12 / 4, is (A + 2B)^2 / (4 (A + B)). Any vertex may play p3: the least of the three.
+// Exact for one edge (A = 0: M12 / 8, the chord bound), and for a lattice cell with equal sups
+// 0.225 M where the circumradius bound with the mixed derivative gives (1/4)(M + M_st).
+double triangle_direction_bound(const SurfaceBounds& b, double a, double c) {
+    // D^2 S[e, e] = a^2 S_ss + 2 a c S_st + c^2 S_tt = a (a + c) S_ss + c (a + c) S_tt - a c S_dd
+    const double by_dd = std::fabs(a * (a + c)) * b.uu + std::fabs(c * (a + c)) * b.vv + std::fabs(a * c) * b.dd;
+    const double by_st = a * a * b.uu + 2 * std::fabs(a * c) * b.uv + c * c * b.vv;
+    return std::min(by_dd, by_st);
+}
+
+double edge_interp_bound(const double M[3]) {
+    double best = INFINITY;
+    for (int k = 0; k < 3; ++k) {  // the vertex opposite edge k plays p3
+        const double A = std::max(M[(k + 1) % 3], M[(k + 2) % 3]), B = M[k] / 4;
+        best = std::min(best, A + B > 0 ? (A + 2 * B) * (A + 2 * B) / (8 * (A + B)) : 0.0);
+    }
+    return best;
+}
+
+double triangle_interp_bound(const SurfaceBounds& b, const double e[3][2]) {
+    double M[3];
+    for (int k = 0; k < 3; ++k) M[k] = triangle_direction_bound(b, e[k][0], e[k][1]);
+    return edge_interp_bound(M);
+}
+
+double triangle_cell_bound(const SurfaceBounds& b) {
+    // circumradius: (1/2) r^2 sup_|d|=1 |D^2 S[d, d]|, r^2 = 1/2, sup <= max(M_ss, M_tt) + M_st
+    const double circ = (std::max(b.uu, b.vv) + b.uv) / 4;
+    const double cell[3][2] = {{1, 0}, {0, 1}, {1, -1}};
+    return std::min(circ, triangle_interp_bound(b, cell));
+}
+
+double triangle_strip_bound(const SurfaceBounds& b) {
+    // stitch_triangle's quads between a thin side's row and the ring, per side (in cells): the
+    // step along the side, the 3/4-cell move to the row, and the diagonal
+    const double shapes[3][3][2] = {{{1, 0}, {0, -0.75}, {-1, 0.75}},
+                                    {{-1, 1}, {0.75, 0}, {0.25, -1}},
+                                    {{0, -1}, {-0.75, 0.75}, {0.75, 0.25}}};
+    double worst = 0;
+    for (const auto& e : shapes) worst = std::max(worst, triangle_interp_bound(b, e));
+    return worst;
+}
+
+long triangle_level(const SurfaceBounds& b, double eps, const long edges[3]) {
+    const double cell = triangle_cell_bound(b);
+    const long n = level_for(cell, 1, eps);
+    if (n == 0) return 0;
+    // the level stitch_triangle will use (at least; only the thin rule depends on it), and
+    // thinness only grows with n, so the raised level keeps every thin side thin
+    const long grid = std::max({n, edges[0], edges[1], edges[2], 3L});
+    bool thin = false;
+    for (int s = 0; s < 3; ++s) thin = thin || thin_strip_triangle(edges[s], grid);
+    return thin ? level_for(std::max(cell, triangle_strip_bound(b)), 1, eps) : n;
+}
 
 }  // namespace bezcore::tess

@@ -28,6 +28,7 @@ struct CurveBounds {
 struct SurfaceBounds {
     bool ok = true;
     double uu = 0, uv = 0, vv = 0;  // sup |S_uu|, |S_uv|, |S_vv| (triangles: s, t)
+    double dd = 0;                  // triangles only: sup |S_ss - 2 S_st + S_tt| (along s - t)
 };
 
 // Pieces per direction the bounds are taken on: each piece's own bounds (scaled back to the
@@ -69,9 +70,21 @@ long curve_level_pieces(const std::vector<double>& second, const std::vector<dou
 // cell bounded by the window of pieces it can overlap. (0, 0) when max_level does not fit.
 void tensor_levels_pieces(const std::vector<SurfacePiece>& pieces, const std::vector<double>& eps, long max_level,
                           long* nu, long* nv);
-// Level N of a triangle grid (right isosceles cells of legs 1/N in (s, t)):
-// error <= (1/2) r^2 sup|D^2 S[d, d]| with r^2 = h^2 / 2 the squared circumradius, and
-// sup|D^2 S[d, d]| <= max(M_ss, M_tt) + M_st for unit d.
-long triangle_level(const SurfaceBounds& b, double eps);
+// sup |D^2 S[e, e]| for e = (a, c) in (s, t), from the bounds along s, t, s - t (and S_st).
+double triangle_direction_bound(const SurfaceBounds& b, double a, double c);
+// A bound on the distance from S to its linear interpolant on a triangle of the (s, t) plane with
+// edge vectors e[0], e[1], e[2] (the edge-direction bound, docs/TESSELLATION.md): with M_k the
+// sup of the second derivative along e[k], min over k of (A + 2B)^2 / (8 (A + B)),
+// A = max(M_{k+1}, M_{k+2}), B = M_k / 4.
+double edge_interp_bound(const double M[3]);  // the same from the three sups themselves
+double triangle_interp_bound(const SurfaceBounds& b, const double e[3][2]);
+// Times 1 / n^2: the bound of a lattice cell of stitch_triangle at level n (legs 1 / n), the
+// smaller of the circumradius bound (1/4)(max(M_ss, M_tt) + M_st) and the edge bound.
+double triangle_cell_bound(const SurfaceBounds& b);
+// Times 1 / n^2: the largest bound of the triangles between a thin strip's row and the lattice.
+double triangle_strip_bound(const SurfaceBounds& b);
+// Level n of stitch_triangle whose triangles that touch no side are within eps (the cells, and
+// the thin strips' inner triangles when a side of `edges` is thin at that level). 0: none.
+long triangle_level(const SurfaceBounds& b, double eps, const long edges[3]);
 
 }  // namespace bezcore::tess

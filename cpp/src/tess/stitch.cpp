@@ -125,8 +125,8 @@ void stitch_tensor(const long edges[4], long nu, long nv, LocalMesh& m) {
         if (q.empty()) q.push_back(2);  // one cell: a middle line
         return q;
     };
-    const std::vector<long> qu = lines(nu, kThinStrip * E3 < nv, kThinStrip * E1 < nv);
-    const std::vector<long> qv = lines(nv, kThinStrip * E0 < nu, kThinStrip * E2 < nu);
+    const std::vector<long> qu = lines(nu, thin_strip(E3, nv), thin_strip(E1, nv));
+    const std::vector<long> qv = lines(nv, thin_strip(E0, nu), thin_strip(E2, nu));
     const long ku = static_cast<long>(qu.size()), kv = static_cast<long>(qv.size());
     const int first = static_cast<int>(m.verts.size());
     for (long i = 0; i < ku; ++i)
@@ -209,12 +209,13 @@ void stitch_triangle(const long edges[3], long n, LocalMesh& m) {
     // The strips, each side r in its own frame: local barycentric (x, y, z) in units of 1 / (4n),
     // z the distance to the side, the side running from local corner x = 1 to corner y = 1 in
     // the cyclic order U V, V W, W U (side 2 is built the other way round and reversed at the
-    // end). The lattice's outer row along the side (the ring) is z = 4. Next to a thin side (much
-    // coarser than n, kThinStrip) a row of new vertices at z = 1, the ring's moved 3/4 cell
+    // end). The lattice's outer row along the side (the ring) is z = 4. Next to a thin side
+    // (coarser than n, thin_strip_triangle) a row of new vertices at z = 1, the ring's moved 3/4 cell
     // towards the side along a lattice direction, makes the strip next to the side thin, so its
     // error is the side's chord error plus terms of its width. Between the row and the ring are
-    // quads cut by one diagonal and, at the corners, lattice triangles of legs 3/4 cell; a
-    // corner point is made once (by its coordinates), so two strips meeting there share it.
+    // quads cut by one diagonal (their shapes are triangle_strip_bound's in net_bounds.cpp)
+    // and, at the corners, lattice triangles of legs 3/4 cell; a corner point is made once (by
+    // its coordinates), so two strips meeting there share it.
     std::map<std::array<long, 3>, int> made;
     auto point = [&](int r, long x, long y, long z) {
         std::array<long, 3> g = r == 0 ? std::array<long, 3>{x, y, z} : r == 1 ? std::array<long, 3>{z, x, y}
@@ -228,7 +229,7 @@ void stitch_triangle(const long edges[3], long n, LocalMesh& m) {
         return i;
     };
     bool thin[3];
-    for (int r = 0; r < 3; ++r) thin[r] = thin_strip(edges[r], n);
+    for (int r = 0; r < 3; ++r) thin[r] = thin_strip_triangle(edges[r], n);
     for (int r = 0; r < 3; ++r) {
         const bool prev = thin[(r + 2) % 3], next = thin[(r + 1) % 3];
         Polyline run;  // what side r joins: the ring, or the row when r is thin
