@@ -1,6 +1,6 @@
 """Economy of the adaptive tessellation, measured in one run (not a test).
 
-For the teapot from near, mid and far, and cubeg2 and the torus at mid distance (1024x768,
+For the teapot from near, mid and far, and cubeg2, the torus and tri1 at mid distance (1024x768,
 tolerance 0.5 px), the triangle count of:
   adaptive   bezcore.tessellate(scene, camera, ...) (per-edge and interior levels from bounds);
   (a)        one uniform level for the whole scene: the smallest level whose measured screen
@@ -127,7 +127,7 @@ def main():
     for name, scale in (("teapot near", 0.5), ("teapot mid", 1.0), ("teapot far", 3.0)):
         c = mid.target + scale * (mid.eye - mid.target)
         rows.append(case(name, teapot, bezcore.Camera(c, mid.target, fov=mid.fov), args.samples))
-    for f in ("cubeg2", "tor"):
+    for f in ("cubeg2", "tor", "tri1"):
         s = bezcore.load(DATA / f"{f}.bv")
         rows.append(case(f"{f} mid", s, bezcore.Camera.frame(view_bounds(s), aspect=W / H), args.samples))
     out = {"machine": platform.processor() or platform.machine(), "threads": bezcore.info()["threads"],
