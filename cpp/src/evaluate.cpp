@@ -84,6 +84,7 @@ void check_job(const EvalJob& job, bool triangular) {
         if (triangular || job.grid > 0 || job.params || job.nparams > 0)
             fail("a product grid is for tensor patches, without a regular grid or parameters");
         if (job.grid_nu < 1 || job.grid_nv < 1 || !job.grid_u || !job.grid_v) fail("a product grid needs both directions");
+        if (job.method == Method::Forward) fail("method 'forward' needs a regular grid, not a product grid");
         for (int k = 0; k < job.grid_nu + job.grid_nv; ++k) {
             const double t = k < job.grid_nu ? job.grid_u[k] : job.grid_v[k - job.grid_nu];
             if (!(t >= 0 && t <= 1)) fail("product grid parameters must lie in [0, 1]");

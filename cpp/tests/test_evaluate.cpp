@@ -75,12 +75,12 @@ int main() {
     // SIMD path: polynomial bicubic and (2, 4), rational, a collapsed edge (limit normals), PN
     // normals, and the ways without a product grid kernel (another method, a huge weight ratio).
     {
-        const double us[] = {0, 1.0 / 12, 0.25, 0.3, 0.5, 0.7, 11.0 / 12, 0.999, 1};
-        const double vs[] = {0, 0.1, 1.0 / 3, 0.45, 0.8, 1};
-        const int nu = 9, nv = 6, K = nu * nv;
-        std::vector<double> uv;
-        for (int i = 0; i < nu; ++i)
-            for (int j = 0; j < nv; ++j) uv.insert(uv.end(), {us[i], vs[j]});
+        // a small grid, and one whose 70 columns cross the kernel's blocks of 32
+        std::vector<double> long_v;
+        for (int j = 0; j < 70; ++j) long_v.push_back(j == 69 ? 1.0 : std::fmod(0.37 * j, 1.0));
+        const std::vector<std::vector<double>> grid_u = {{0, 1.0 / 12, 0.25, 0.3, 0.5, 0.7, 11.0 / 12, 0.999, 1},
+                                                         {0, 0.6, 1}};
+        const std::vector<std::vector<double>> grid_v = {{0, 0.1, 1.0 / 3, 0.45, 0.8, 1}, long_v};
         struct Case {
             int m, n, dim;
             bool collapse, pn, huge;
@@ -93,54 +93,68 @@ int main() {
         int compared = 0;
         for (Isa isa : supported_isas()) {
             set_isa(isa_name(isa));
-            for (const Case& c : cases) {
-                const int npts = (c.m + 1) * (c.n + 1);
-                std::vector<double> net(2 * npts * c.dim), pn(2 * 16 * 3);
-                for (std::size_t i = 0; i < net.size(); ++i) net[i] = std::sin(0.91 * i + c.m) * 4;
-                if (c.dim == 4)
-                    for (int q = 0; q < 2 * npts; ++q) net[q * 4 + 3] = 1.5 + std::sin(1.3 * q) * (c.huge && q % npts == 0 ? 0 : 0.7);
-                if (c.huge) net[(npts - 1) * 4 + 3] = 1e5;  // a corner weight far from the others
-                if (c.collapse)  // the row a = 0 of the first patch is one point: S_v = 0 on u = 0
-                    for (int b = 1; b <= c.n; ++b)
-                        for (int k = 0; k < c.dim; ++k) net[b * c.dim + k] = net[k];
-                for (std::size_t i = 0; i < pn.size(); ++i) pn[i] = std::cos(0.7 * i);
-                std::vector<double> a(2 * K * 3 * 7), b(a.size());
-                auto run_one = [&](bool product, std::vector<double>& out) {
-                    EvalJob j;
-                    j.ctrl = net.data();
-                    j.patches = 2;
-                    j.degu = c.m;
-                    j.degv = c.n;
-                    j.dim = c.dim;
-                    j.method = c.method;
-                    j.derivatives = 2;
-                    j.normals = true;
-                    j.out_type = Real::F64;
-                    if (c.pn) {
-                        j.normal_ctrl = pn.data();
-                        j.ndegu = j.ndegv = 3;
-                    }
-                    double* o = out.data();
-                    const long step = 2L * K * 3;
-                    j.out = {o, o + step, o + 2 * step, o + 3 * step, o + 4 * step, o + 5 * step, o + 6 * step};
-                    if (product) {
-                        j.grid_u = us;
-                        j.grid_nu = nu;
-                        j.grid_v = vs;
-                        j.grid_nv = nv;
-                    } else {
-                        j.params = uv.data();
-                        j.nparams = K;
-                    }
-                    evaluate_tensor(j);
-                };
-                run_one(false, a);
-                run_one(true, b);
-                CHECK(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0);
-                ++compared;
+            for (std::size_t g = 0; g < grid_u.size(); ++g) {
+                const double* us = grid_u[g].data();
+                const double* vs = grid_v[g].data();
+                const int nu = static_cast<int>(grid_u[g].size()), nv = static_cast<int>(grid_v[g].size()), K = nu * nv;
+                std::vector<double> uv;
+                for (int i = 0; i < nu; ++i)
+                    for (int j = 0; j < nv; ++j) uv.insert(uv.end(), {us[i], vs[j]});
+                for (const Case& c : cases) {
+                    const int npts = (c.m + 1) * (c.n + 1);
+                    std::vector<double> net(2 * npts * c.dim), pn(2 * 16 * 3);
+                    for (std::size_t i = 0; i < net.size(); ++i) net[i] = std::sin(0.91 * i + c.m) * 4;
+                    if (c.dim == 4)
+                        for (int q = 0; q < 2 * npts; ++q) net[q * 4 + 3] = 1.5 + std::sin(1.3 * q) * (c.huge && q % npts == 0 ? 0 : 0.7);
+                    if (c.huge) net[(npts - 1) * 4 + 3] = 1e5;  // a corner weight far from the others
+                    if (c.collapse)  // the row a = 0 of the first patch is one point: S_v = 0 on u = 0
+                        for (int b = 1; b <= c.n; ++b)
+                            for (int k = 0; k < c.dim; ++k) net[b * c.dim + k] = net[k];
+                    for (std::size_t i = 0; i < pn.size(); ++i) pn[i] = std::cos(0.7 * i);
+                    std::vector<double> a(2 * K * 3 * 7), b(a.size());
+                    auto run_one = [&](bool product, std::vector<double>& out) {
+                        EvalJob j;
+                        j.ctrl = net.data();
+                        j.patches = 2;
+                        j.degu = c.m;
+                        j.degv = c.n;
+                        j.dim = c.dim;
+                        j.method = c.method;
+                        j.derivatives = 2;
+                        j.normals = true;
+                        j.out_type = Real::F64;
+                        if (c.pn) {
+                            j.normal_ctrl = pn.data();
+                            j.ndegu = j.ndegv = 3;
+                        }
+                        double* o = out.data();
+                        const long step = 2L * K * 3;
+                        j.out = {o, o + step, o + 2 * step, o + 3 * step, o + 4 * step, o + 5 * step, o + 6 * step};
+                        if (product) {
+                            j.grid_u = us;
+                            j.grid_nu = nu;
+                            j.grid_v = vs;
+                            j.grid_nv = nv;
+                        } else {
+                            j.params = uv.data();
+                            j.nparams = K;
+                        }
+                        evaluate_tensor(j);
+                    };
+                    run_one(false, a);
+                    run_one(true, b);
+                    CHECK(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0);
+                    ++compared;
+                }
             }
         }
-        CHECK(compared == 7 * static_cast<int>(supported_isas().size()));
+        CHECK(compared == 7 * 2 * static_cast<int>(supported_isas().size()));
+        const double* us = grid_u[0].data();
+        const double* vs = grid_v[0].data();
+        const int nu = static_cast<int>(grid_u[0].size()), nv = static_cast<int>(grid_v[0].size()), K = nu * nv;
+        std::vector<double> uv;
+        for (int i = 0; i < nu; ++i)
+            for (int j = 0; j < nv; ++j) uv.insert(uv.end(), {us[i], vs[j]});
         // Refused: a product grid on triangles, with parameters, one direction only, outside [0, 1].
         auto refused = [&](auto edit, bool triangular) {
             std::vector<double> buf(2 * K * 3);
@@ -164,6 +178,7 @@ int main() {
         CHECK(refused([&](EvalJob& j) { j.params = uv.data(), j.nparams = K; }, false));
         CHECK(refused([](EvalJob& j) { j.grid_nv = 0; }, false));
         CHECK(refused([&](EvalJob& j) { j.grid_u = outside, j.grid_nu = 2; }, false));
+        CHECK(refused([](EvalJob& j) { j.method = Method::Forward; }, false));
         CHECK(!refused([](EvalJob&) {}, false));
     }
     std::printf("SIMD paths compared: %zu\n", results.size());

@@ -88,7 +88,9 @@ public:
         }
         // Interior levels from the world-space bound and, where the hull is in front of the
         // camera, from the screen-space one: both bound the distance to the projected mesh, so
-        // the cheaper of the two serves.
+        // the cheaper of the two serves. A collapsed side's level here is 1 (its net is one
+        // point), so the triangle level counts it as thin: bounding the thin strips too is safe
+        // whatever level the side takes below.
         long nu = kUnboundedLevel, nv = kUnboundedLevel;
         PatchOut world_flags, screen_flags;
         interior_levels(net, out.edge, false, world_flags, &nu, &nv);

@@ -760,7 +760,7 @@ long curve_level(double second, double eps) { return level_for(second, 8, eps); 
 //   S(x) - L(x) = [S(x) - (1 - l3) S(q) - l3 S(p3)] + (1 - l3) [S(q) - (m1 S(p1) + m2 S(p2))],
 // m_i = l_i / (1 - l3). Each bracket is the error of a linear interpolant along a segment, at
 // most (1/2) a (1 - a) sup |D^2 S[d, d]| for the segment's vector d at fraction a. The first has
-// d = p3 - q = m1 e13 + m2 e23 (e_i3 = p3 - p_i), and since e13 - e23 = e21, pointwise
+// d = p3 - q = m1 e13 + m2 e23 (e_i3 = p3 - p_i), and since e13 - e23 = e12, pointwise
 // D^2 S[d, d] = m1 D^2 S[e13, e13] + m2 D^2 S[e23, e23] - m1 m2 D^2 S[e12, e12] (polarisation).
 // So, with M_ij the sup along e_ij over the triangle:
 //   |S - L| <= (1/2) [l1 l3 M13 + l2 l3 M23 + l1 l2 M12 (1 + l3) / (1 - l3)].

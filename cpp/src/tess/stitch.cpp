@@ -2,6 +2,7 @@
 #include "stitch.hpp"
 
 #include <algorithm>
+#include <stdexcept>
 #include <array>
 #include <map>
 
@@ -90,6 +91,7 @@ Polyline square_side(LocalMesh& m, int s, int a, int b, long E) {
 }  // namespace
 
 void stitch_tensor(const long edges[4], long nu, long nv, LocalMesh& m) {
+    if (!m.verts.empty() || !m.tris.empty()) throw std::invalid_argument("stitch_tensor fills an empty LocalMesh");
     nu = std::max({nu, edges[0], edges[2], 1L});
     nv = std::max({nv, edges[1], edges[3], 1L});
     const long E0 = edges[0], E1 = edges[1], E2 = edges[2], E3 = edges[3];
@@ -159,6 +161,7 @@ void stitch_tensor(const long edges[4], long nu, long nv, LocalMesh& m) {
 }
 
 void stitch_triangle(const long edges[3], long n, LocalMesh& m) {
+    if (!m.verts.empty() || !m.tris.empty()) throw std::invalid_argument("stitch_triangle fills an empty LocalMesh");
     const long E0 = edges[0], E1 = edges[1], E2 = edges[2];
     n = std::max({n, E0, E1, E2, 1L});
     if (n == 1) {

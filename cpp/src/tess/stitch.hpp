@@ -33,6 +33,7 @@ inline bool thin_strip(long edge, long n) { return kThinStrip * edge < n; }
 // cost under 1% more triangles.
 inline bool thin_strip_triangle(long edge, long n) { return edge < n; }
 
+// Both stitch functions fill an empty LocalMesh.
 // Tensor sides: 0: v = 0 (u from 0 to 1), 1: u = 1 (v from 0 to 1), 2: v = 1 (u from 0 to 1),
 // 3: u = 0 (v from 0 to 1). edges[s] >= 1; nu, nv >= 1, raised to at least the opposite
 // sides' levels.
