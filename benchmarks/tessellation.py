@@ -7,7 +7,9 @@ tolerance 0.5 px), the triangle count of:
              error (bezcore.bench.tess_error, dense samples against the mesh at the same
              parameters) is within the tolerance;
   (b)        the best uniform level per patch: for each patch the smallest level that is within
-             the tolerance on that patch, measured the same way.
+             the tolerance on that patch, measured the same way;
+  (a')       the uniform level the same a-priori bounds certify for the whole scene
+             (mesh.stats["uniform_level"]): what a uniform mesh needs without measuring.
 Levels are scanned from 1 up (the error is not quite monotone in the level, so a bisection
 could miss the least one). The baselines are measured, not bounded, so they are the least any
 uniform scheme could do; adaptive uses a-priori bounds and is still measured with the same tool
@@ -96,6 +98,9 @@ def case(name, scene, cam, samples):
     if uni is None:
         raise SystemExit(f"{name}: no uniform level up to 256 meets {TOL} px")
     tri_a = sum(v for o, v in triangles_per_patch(scene, uni).items() if o in visible)
+    # (a'): the uniform level the adaptive mesh's own bounds certify for every visible patch
+    cert = ad.stats["uniform_level"]
+    tri_cert = sum(v for o, v in triangles_per_patch(scene, cert).items() if o in visible) if cert else None
     tri_b = sum(triangles_per_patch(scene, L)[o] for o, L in per_patch.items())
     # Tessellation alone (the uniform one made afresh each time), then whole frames.
     tess_ad, tess_uni = best_ms([lambda: bezcore.tessellate(scene, cam, W, H, tolerance_px=TOL),
@@ -105,11 +110,13 @@ def case(name, scene, cam, samples):
     row = {"case": name, "adaptive_triangles": int(len(ad.triangles)), "adaptive_error_px": ad_err,
            "patches_culled": ad.stats["patches_culled"],
            "uniform_level": uni, "uniform_triangles": int(tri_a), "per_patch_best_triangles": int(tri_b),
+           "certified_uniform_level": cert, "certified_uniform_triangles": tri_cert,
            "ratio_vs_uniform": tri_a / len(ad.triangles), "ratio_vs_per_patch": len(ad.triangles) / tri_b,
            "tessellate_ms_adaptive": tess_ad, "tessellate_ms_uniform": tess_uni,
            "frame_ms_adaptive": frame_ad, "frame_ms_uniform": frame_uni}
     print(f"{name:14s} adaptive {row['adaptive_triangles']:7d} (err {ad_err:.3f} px)  (a) level {uni:3d} "
           f"{tri_a:7d} = {row['ratio_vs_uniform']:.2f}x  (b) {tri_b:7d} -> adaptive/(b) {row['ratio_vs_per_patch']:.2f}  "
+          f"(a') certified level {cert} {f'{tri_cert} = {tri_cert / len(ad.triangles):.2f}x' if tri_cert else 'none'}  "
           f"tessellate {tess_ad:.1f} vs {tess_uni:.1f} ms  frame {frame_ad:.1f} vs {frame_uni:.1f} ms", flush=True)
     return row
 

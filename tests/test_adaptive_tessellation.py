@@ -40,6 +40,31 @@ def test_screen_error_within_tolerance(data_dir, name, scale):
         assert worst > tol / 4, (name, scale, tol, worst)
 
 
+@pytest.mark.parametrize("name", ["teapot", "cubeg2", "tor", "tri1"])
+def test_certified_uniform_level_meets_the_tolerance(data_dir, name):
+    """stats["uniform_level"]: the least uniform level the same bounds certify. The uniform mesh
+    at that level is within the tolerance when measured (the certificate is a bound, so the
+    measured least level may be lower), and a quarter of that level is not."""
+    scene = bezcore.load(data_dir / f"{name}.bv")
+    cam = framed(scene)
+    mesh = bezcore.tessellate(scene, cam, W, H, tolerance_px=0.5)
+    level = mesh.stats["uniform_level"]
+    kept = mesh.stats["interior_levels"][:, 0] > 0
+    assert level == mesh.stats["uniform_levels"][kept].max() and np.all(mesh.stats["uniform_levels"][~kept] == 0)
+    uniform = bezcore.tessellate(scene, level=level)
+    assert max(screen_error(scene, uniform, cam, W, H, samples=21).values()) <= 0.5
+    coarse = bezcore.tessellate(scene, level=max(1, level // 4))
+    assert max(screen_error(scene, coarse, cam, W, H, samples=21).values()) > 0.5
+
+
+def test_certified_uniform_level_is_none_when_all_is_culled(data_dir):
+    scene = bezcore.load(data_dir / "teapot.bv")
+    c = framed(scene)
+    away = bezcore.Camera(c.eye, c.eye + (c.eye - c.target))
+    mesh = bezcore.tessellate(scene, away, W, H)
+    assert mesh.stats["uniform_level"] is None and not mesh.stats["uniform_levels"].any()
+
+
 def test_coarser_tolerance_and_distance_give_fewer_triangles(data_dir):
     scene = bezcore.load(data_dir / "teapot.bv")
     near, far = framed(scene, 1.0), framed(scene, 3.0)

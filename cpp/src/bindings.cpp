@@ -605,6 +605,7 @@ py::dict tessellate_adaptive_py(const py::array& ctrl, bool triangular, int degu
     d["patch"] = to_numpy(std::move(r.patch), {T});
     d["edge_levels"] = to_numpy(std::move(r.edge_levels), {P, 4});
     d["interior_levels"] = to_numpy(std::move(r.interior_levels), {P, 2});
+    d["uniform_levels"] = to_numpy(std::move(r.uniform_levels), {P});
     d["culled_frustum"] = r.culled_frustum;
     d["culled_backface"] = r.culled_backface;
     d["near_clamped"] = r.near_clamped;

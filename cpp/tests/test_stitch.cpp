@@ -267,7 +267,8 @@ int main() {
         CHECK(same >= total / 2);
     }
     // Tensor levels: the walk of tensor_levels_pieces against every (nu, nv) up to max_level,
-    // on random piece bounds and tolerances (the fewest cells, ties to the smaller larger level).
+    // on random piece bounds and tolerances (the fewest cells, ties to the smaller larger level),
+    // and its least square level against every n.
     {
         std::mt19937 rng(5);
         std::uniform_real_distribution<double> lg(-2, 3);
@@ -283,8 +284,8 @@ int main() {
                 pieces[k].b.vv = std::pow(10.0, lg(rng) + (trial % 5) - 2);
                 eps[k] = std::pow(10.0, lg(rng) / 3);
             }
-            long nu, nv;
-            tensor_levels_pieces(pieces, eps, max_level, &nu, &nv);
+            long nu, nv, square;
+            tensor_levels_pieces(pieces, eps, max_level, &nu, &nv, &square);
             // brute force: the same window rule (a segment of N >= 4 overlaps 2 pieces, else up to 4)
             auto window = [](long N) { return N >= kPieces ? 2L : std::min<long>(kPieces, (kPieces + N - 1) / N + 1); };
             auto fits = [&](long u, long v) {
@@ -311,8 +312,10 @@ int main() {
                         bu = u;
                         bv = v;
                     }
+            long bs = 0;  // the least square grid
+            for (long n = max_level; n >= 1 && fits(n, n); --n) bs = n;
             fitted += bu != 0;
-            agree += nu == bu && nv == bv;
+            agree += nu == bu && nv == bv && square == bs;
         }
         CHECK(agree == trials);
         CHECK(fitted > trials / 4 && fitted < trials);  // both outcomes exercised

@@ -84,6 +84,8 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
     # per patch ordinal (polyhedra keep zeros): the levels chosen, 0 for a culled patch
     edge_levels = np.zeros((max(ordinals, default=-1) + 1, 4), np.int32)
     interior_levels = np.zeros((len(edge_levels), 2), np.int32)
+    uniform_levels = np.zeros(len(edge_levels), np.int32)
+    kept_uniform = []  # per bucket, the uniform levels of the patches not culled
     totals = {"culled_frustum": 0, "culled_backface": 0, "near_clamped": 0, "capped": 0, "max_level": 0}
     nvert = 0
     for b in scene.buckets:
@@ -110,6 +112,8 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
         nvert += len(r["vertices"])
         edge_levels[b.patch_index] = r["edge_levels"]
         interior_levels[b.patch_index] = r["interior_levels"]
+        uniform_levels[b.patch_index] = r["uniform_levels"]
+        kept_uniform.append(r["uniform_levels"][r["interior_levels"][:, 0] > 0])
         for k in totals:
             totals[k] = max(totals[k], r[k]) if k == "max_level" else totals[k] + r[k]
     nvert = append_polyhedra(scene, nvert, np.float32, verts, norms, tris, pids, uvs)
@@ -127,8 +131,19 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
                   "tolerance_px": None if camera is None else float(tolerance_px),
                   "tolerance": None if camera is not None else tol,
                   "edge_levels": edge_levels, "interior_levels": interior_levels,
+                  "uniform_levels": uniform_levels, "uniform_level": _scene_uniform_level(kept_uniform),
                   "total_ms": (time.perf_counter() - t0) * 1e3}
     return mesh
+
+
+def _scene_uniform_level(kept):
+    """The least uniform level the bounds certify for every patch kept (tessellate(scene,
+    level=L) then stays within the tolerance on them), or None: no patch kept, or one that no
+    level up to max_level certifies."""
+    levels = np.concatenate(kept) if kept else np.zeros(0, np.int32)
+    if len(levels) == 0 or np.any(levels == 0):
+        return None
+    return int(levels.max())
 
 
 __all__ = ["tessellate_adaptive", "view_bounds", "camera_view", "MAX_LEVEL"]

@@ -52,6 +52,9 @@ struct TessResult {
     // Per patch: levels of the edges (tensor: v=0, u=1, v=1, u=0; triangles: w=0, u=0, v=0, -1)
     // and of the interior (u, v; triangles: N, N); 0 everywhere for a culled patch.
     std::vector<std::int32_t> edge_levels, interior_levels;  // P x 4, P x 2
+    // Per patch: the least level of a uniform grid (tessellate's level= mode) that the same
+    // bounds keep within the tolerance; 0 for a culled patch or where none up to max_level does.
+    std::vector<std::int32_t> uniform_levels;  // P
     long culled_frustum = 0, culled_backface = 0;
     long near_clamped = 0;  // patches whose control hull reaches the near plane (depth clamped)
     long capped = 0;        // patches where some level hit max_level

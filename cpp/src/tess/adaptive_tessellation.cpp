@@ -33,6 +33,7 @@ struct PatchOut {
     std::vector<float> vertices, normals, uv;
     std::vector<std::int32_t> triangles;
     long edge[4] = {0, 0, 0, 0}, interior[2] = {0, 0};
+    long uniform = 0;  // the least level of a uniform grid the bounds certify (0: none up to max_level)
     bool culled_frustum = false, culled_backface = false, near_clamped = false, capped = false;
     bool unbounded = false;  // a net without bounds (a weight <= 0): the fallback level
 };
@@ -93,12 +94,13 @@ public:
         // whatever level the side takes below.
         long nu = kUnboundedLevel, nv = kUnboundedLevel;
         PatchOut world_flags, screen_flags;
-        interior_levels(net, out.edge, false, world_flags, &nu, &nv);
+        long uniform_world = 0, uniform_screen = 0;
+        interior_levels(net, out.edge, false, world_flags, &nu, &nv, &uniform_world);
         std::vector<NetPoint> screen;
         bool used_screen = false;
         if (to_screen(net, screen)) {
             long su = 0, sv = 0;
-            interior_levels(screen, out.edge, true, screen_flags, &su, &sv);
+            interior_levels(screen, out.edge, true, screen_flags, &su, &sv, &uniform_screen);
             if (static_cast<double>(su) * sv < static_cast<double>(nu) * nv) {
                 nu = su;
                 nv = sv;
@@ -106,6 +108,9 @@ public:
             }
         }
         merge_flags(out, used_screen ? screen_flags : world_flags);
+        // either space's certificate serves a uniform grid (a cell's triangles are all it has)
+        out.uniform = uniform_world == 0 ? uniform_screen
+                      : uniform_screen == 0 ? uniform_world : std::min(uniform_world, uniform_screen);
         // Back faces: the surface facing away everywhere does not make every chord triangle
         // face away, but within a met tolerance the eye cannot sit between a triangle and the
         // surface; patches whose levels were capped, clamped or guessed are kept.
@@ -113,6 +118,7 @@ public:
             tess::faces_away(net.data(), batch.degu, batch.degv, batch.triangular, view.eye)) {
             out.culled_backface = true;
             for (long& e : out.edge) e = 0;
+            out.uniform = 0;
             return;
         }
         // A side collapsed to a point (the teapot's lid and bottom) takes the interior level
@@ -254,10 +260,12 @@ private:
     }
 
     // Interior levels by the bound in screen or world space (as curve_level); triangles need the
-    // edge levels (a thin strip's inner triangles are bounded too).
+    // edge levels (a thin strip's inner triangles are bounded too). `uniform`: the least level of
+    // a uniform grid within the tolerance by the same bound (0: none up to max_level).
     void interior_levels(const std::vector<NetPoint>& net, const long edges[4], bool screen, PatchOut& out, long* nu,
-                         long* nv) const {
+                         long* nv, long* uniform) const {
         *nu = *nv = kUnboundedLevel;
+        *uniform = 0;
         if (batch.triangular) {
             // a cell may lie in any piece: the largest piece bound and the least tolerance
             tess::SurfaceBounds sb;
@@ -270,8 +278,13 @@ private:
                 sb.dd = std::max(sb.dd, p.b.dd);
                 eps = std::min(eps, screen ? view.tolerance_px : tolerance(p.pts, out));
             }
-            if (sb.ok) *nu = *nv = clamp_level(tess::triangle_level(sb, eps, edges), out);
-            else out.unbounded = true;
+            if (sb.ok) {
+                *nu = *nv = clamp_level(tess::triangle_level(sb, eps, edges), out);
+                const long u = tess::triangle_uniform_level(sb, eps);
+                *uniform = u <= opt.max_level ? u : 0;
+            } else {
+                out.unbounded = true;
+            }
             return;
         }
         const std::vector<tess::SurfacePiece> pieces = tess::tensor_pieces(net.data(), batch.degu, batch.degv, batch.dim == 4);
@@ -281,7 +294,7 @@ private:
         }
         std::vector<double> eps;
         for (const tess::SurfacePiece& p : pieces) eps.push_back(screen ? view.tolerance_px : tolerance(p.pts, out));
-        tess::tensor_levels_pieces(pieces, eps, opt.max_level, nu, nv);
+        tess::tensor_levels_pieces(pieces, eps, opt.max_level, nu, nv, uniform);
         *nu = clamp_level(*nu, out);
         *nv = clamp_level(*nv, out);
     }
@@ -388,6 +401,7 @@ TessResult tessellate_adaptive(const TessBatch& batch, const TessView& view, con
     const long P = batch.patches;
     res.edge_levels.assign(P * 4, 0);
     res.interior_levels.assign(P * 2, 0);
+    res.uniform_levels.assign(P, 0);
     if (P == 0) return res;
     // The checks evaluate makes (degrees, weights), once for the batch, with patch numbers.
     EvalJob check;
@@ -438,6 +452,7 @@ TessResult tessellate_adaptive(const TessBatch& batch, const TessView& view, con
         for (int s = 0; s < 4; ++s) res.edge_levels[p * 4 + s] = static_cast<std::int32_t>(o.edge[s]);
         if (batch.triangular) res.edge_levels[p * 4 + 3] = -1;
         for (int s = 0; s < 2; ++s) res.interior_levels[p * 2 + s] = static_cast<std::int32_t>(o.interior[s]);
+        res.uniform_levels[p] = static_cast<std::int32_t>(o.uniform);
         res.culled_frustum += o.culled_frustum;
         res.culled_backface += o.culled_backface;
         res.near_clamped += o.near_clamped;

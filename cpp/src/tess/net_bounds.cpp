@@ -674,7 +674,7 @@ long curve_level_pieces(const std::vector<double>& second, const std::vector<dou
 }
 
 void tensor_levels_pieces(const std::vector<SurfacePiece>& pieces, const std::vector<double>& eps, long max_level,
-                          long* nu, long* nv) {
+                          long* nu, long* nv, long* square) {
     const int side = pieces.size() == 1 ? 1 : kPieces;
     // Each window's largest sups and least tolerance, per window shape (wu x wv pieces): the
     // shape depends on the levels only through window(), so these are made once.
@@ -720,7 +720,17 @@ void tensor_levels_pieces(const std::vector<SurfacePiece>& pieces, const std::ve
         return lo;
     };
     *nu = *nv = 0;
+    if (square) *square = 0;
     if (!fits(max_level, max_level)) return;
+    if (square) {  // fits(n, n) is monotone in n too
+        long lo = 1, hi = max_level;
+        while (lo < hi) {
+            const long mid = (lo + hi) / 2;
+            if (fits(mid, mid)) hi = mid;
+            else lo = mid + 1;
+        }
+        *square = lo;
+    }
     // fits is monotone in both levels (the bound and the windows shrink as a level rises), so
     // the least nv for each nu never grows with nu, nor falls below the floor: one walk down
     // it. Keep the pair with the fewest cells.
@@ -808,6 +818,8 @@ double triangle_strip_bound(const SurfaceBounds& b) {
     for (const auto& e : shapes) worst = std::max(worst, triangle_interp_bound(b, e));
     return worst;
 }
+
+long triangle_uniform_level(const SurfaceBounds& b, double eps) { return level_for(triangle_cell_bound(b), 1, eps); }
 
 long triangle_level(const SurfaceBounds& b, double eps, const long edges[3]) {
     const double cell = triangle_cell_bound(b);

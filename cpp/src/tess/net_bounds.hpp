@@ -68,8 +68,10 @@ long curve_level_pieces(const std::vector<double>& second, const std::vector<dou
 // Levels (Nu, Nv) with the fewest cells whose grid triangles stay within eps by the cell bound
 // (1/8)(h_u^2 M_uu + 2 h_u h_v M_uv + h_v^2 M_vv) (Filip, Magedson and Markot), h = 1 / N, each
 // cell bounded by the window of pieces it can overlap. (0, 0) when max_level does not fit.
+// `square` (if given): the least n with an n x n grid within eps by the same rule (0: none), the
+// level a uniform grid of the patch needs.
 void tensor_levels_pieces(const std::vector<SurfacePiece>& pieces, const std::vector<double>& eps, long max_level,
-                          long* nu, long* nv);
+                          long* nu, long* nv, long* square = nullptr);
 // sup |D^2 S[e, e]| for e = (a, c) in (s, t), from the bounds along s, t, s - t (and S_st).
 double triangle_direction_bound(const SurfaceBounds& b, double a, double c);
 // A bound on the distance from S to its linear interpolant on a triangle of the (s, t) plane with
@@ -86,5 +88,7 @@ double triangle_strip_bound(const SurfaceBounds& b);
 // Level n of stitch_triangle whose triangles that touch no side are within eps (the cells, and
 // the thin strips' inner triangles when a side of `edges` is thin at that level). 0: none.
 long triangle_level(const SurfaceBounds& b, double eps, const long edges[3]);
+// The level of a uniform lattice (every side at it: no thin strips) within eps. 0: none.
+long triangle_uniform_level(const SurfaceBounds& b, double eps);
 
 }  // namespace bezcore::tess
