@@ -290,7 +290,8 @@ def test_cli_tessellate_and_render_adaptive(tmp_path, capsys):
     assert d["mode"] == "adaptive" and d["tolerance_px"] == 1.0 and out.stat().st_size > 0
     scene = bezcore.load(bezcore.examples.path("teapot"))
     cam = bezcore.Camera.frame(view_bounds(scene), aspect=320 / 240)
-    assert d["triangles"] == len(bezcore.tessellate(scene, cam, 320, 240, tolerance_px=1.0).triangles)
+    mesh = bezcore.tessellate(scene, cam, 320, 240, tolerance_px=1.0)
+    assert d["triangles"] == len(mesh.triangles) and d["uniform_level"] == mesh.stats["uniform_level"] > 0
     assert main(["tessellate", "example:teapot", "-o", str(out), "--camera", "300,-300,200,0,0,60", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["mode"] == "adaptive"
     assert main(["tessellate", "example:teapot", "-o", str(out), "--camera", "1,2,3"]) != 0

@@ -96,12 +96,14 @@ def cmd_tessellate(args) -> int:
         "mode": mesh.stats.get("mode"),
     }
     if mesh.stats.get("mode") == "adaptive":
-        stats.update({k: mesh.stats[k] for k in ("patches_culled", "max_level", "tolerance_px", "tolerance")})
+        stats.update({k: mesh.stats[k] for k in ("patches_culled", "max_level", "uniform_level", "tolerance_px",
+                                                  "tolerance")})
     if args.json:
         print(json.dumps(stats, indent=2))
     else:
         print(f"wrote {args.output}: {stats['vertices']} vertices, {stats['triangles']} triangles from {len(scene)} patches"
-              + (f" (adaptive, {stats['patches_culled']} culled, levels up to {stats['max_level']})"
+              + (f" (adaptive, {stats['patches_culled']} culled, levels up to {stats['max_level']}; "
+                 f"uniform level the bounds certify: {stats['uniform_level']})"
                  if stats["mode"] == "adaptive" else ""))
         if args.stats:
             for k in ("load_ms", "evaluate_ms", "tessellate_ms", "save_ms", "total_ms"):
