@@ -265,17 +265,11 @@ NumeratorNets numerator_nets(const NetPoint* pts, int m, int n) {
     NumeratorNets out;
     if (3 * m > 56 || 3 * n > 56) return out;  // the products' binomials are exact up to degree 56
     const int count = (m + 1) * (n + 1);
-    double lo[3], hi[3];
-    for (int c = 0; c < 3; ++c) lo[c] = hi[c] = pts[0].x[c];
-    for (int i = 0; i < count; ++i)
-        for (int c = 0; c < 3; ++c) {
-            lo[c] = std::min(lo[c], pts[i].x[c]);
-            hi[c] = std::max(hi[c], pts[i].x[c]);
-        }
+    const Centred q = centre(pts, count);
     Poly W = zero_tensor(m, n), P[3] = {zero_tensor(m, n), zero_tensor(m, n), zero_tensor(m, n)};
     for (int i = 0; i < count; ++i) {
-        W.c[i] = pts[i].w;
-        for (int c = 0; c < 3; ++c) P[c].c[i] = pts[i].w * (pts[i].x[c] - (lo[c] + hi[c]) / 2);
+        W.c[i] = q.q[i].w;
+        for (int c = 0; c < 3; ++c) P[c].c[i] = q.q[i].x[c];
     }
     Poly W2 = zero_tensor(2 * m, 2 * n), W3 = zero_tensor(3 * m, 3 * n);
     add_product_tensor(W2, W, W, 1);
@@ -393,17 +387,11 @@ SurfaceBounds triangle_numerator_bounds(const NetPoint* pts, int d) {
         return out;
     }
     const int count = (d + 1) * (d + 2) / 2;
-    double lo[3], hi[3];
-    for (int c = 0; c < 3; ++c) lo[c] = hi[c] = pts[0].x[c];
-    for (int i = 0; i < count; ++i)
-        for (int c = 0; c < 3; ++c) {
-            lo[c] = std::min(lo[c], pts[i].x[c]);
-            hi[c] = std::max(hi[c], pts[i].x[c]);
-        }
+    const Centred q = centre(pts, count);
     Poly W = zero_triangle(d), P[3] = {zero_triangle(d), zero_triangle(d), zero_triangle(d)};
     for (int i = 0; i < count; ++i) {
-        W.c[i] = pts[i].w;
-        for (int c = 0; c < 3; ++c) P[c].c[i] = pts[i].w * (pts[i].x[c] - (lo[c] + hi[c]) / 2);
+        W.c[i] = q.q[i].w;
+        for (int c = 0; c < 3; ++c) P[c].c[i] = q.q[i].x[c];
     }
     Poly W2 = zero_triangle(2 * d), W3 = zero_triangle(3 * d);
     add_product_triangle(W2, W, W, 1);
