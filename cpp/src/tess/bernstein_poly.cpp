@@ -25,6 +25,18 @@ const std::vector<double>& row(int n) {
 // Multinomial d! / (i! j! k!) with i = d - j - k.
 double multinomial(int d, int j, int k) { return row(d)[j] * row(d - j)[k]; }
 
+// Scaled Bernstein coefficients: each coefficient times its basis function's constant (C(a, i)
+// C(b, j), or a! / (i! j! k!) on a triangle). In that basis a product is a plain convolution, so
+// the constants are applied once per coefficient instead of once per term.
+struct ProductScratch {
+    std::vector<double> f, g, h;
+};
+
+ProductScratch& scratch() {
+    thread_local ProductScratch s;
+    return s;
+}
+
 }  // namespace
 
 Poly zero_tensor(int a, int b) {
@@ -43,30 +55,59 @@ Poly zero_triangle(int a) {
 }
 
 void add_product_tensor(Poly& h, const Poly& f, const Poly& g, double sign) {
-    const std::vector<double>&fa = row(f.a), &ga = row(g.a), &ha = row(h.a);
-    const std::vector<double>&fb = row(f.b), &gb = row(g.b), &hb = row(h.b);
+    ProductScratch& s = scratch();
+    const int fw = f.b + 1, gw = g.b + 1, hw = h.b + 1;
+    auto scaled = [](const Poly& p, std::vector<double>& out) {
+        const std::vector<double>&ra = row(p.a), &rb = row(p.b);
+        out.resize(p.c.size());
+        for (int i = 0; i <= p.a; ++i)
+            for (int j = 0; j <= p.b; ++j) out[i * (p.b + 1) + j] = p.c[i * (p.b + 1) + j] * ra[i] * rb[j];
+    };
+    scaled(f, s.f);
+    scaled(g, s.g);
+    s.h.assign(h.c.size(), 0.0);
     for (int i = 0; i <= f.a; ++i)
-        for (int k = 0; k <= g.a; ++k) {
-            const double wu = sign * fa[i] * ga[k] / ha[i + k];
-            for (int j = 0; j <= f.b; ++j) {
-                const double fij = wu * fb[j] * f.c[i * (f.b + 1) + j];
-                double* out = &h.c[(i + k) * (h.b + 1) + j];
-                const double* gk = &g.c[k * (g.b + 1)];
-                for (int l = 0; l <= g.b; ++l) out[l] += fij * gb[l] / hb[j + l] * gk[l];
+        for (int j = 0; j <= f.b; ++j) {
+            const double fij = s.f[i * fw + j];
+            for (int k = 0; k <= g.a; ++k) {
+                double* out = &s.h[(i + k) * hw + j];
+                const double* gk = &s.g[k * gw];
+                for (int l = 0; l <= g.b; ++l) out[l] += fij * gk[l];
             }
         }
+    const std::vector<double>&ha = row(h.a), &hb = row(h.b);
+    for (int p = 0; p <= h.a; ++p)
+        for (int q = 0; q <= h.b; ++q) h.c[p * hw + q] += sign * s.h[p * hw + q] / (ha[p] * hb[q]);
 }
 
 void add_product_triangle(Poly& h, const Poly& f, const Poly& g, double sign) {
+    ProductScratch& s = scratch();
+    auto scaled = [](const Poly& p, std::vector<double>& out) {
+        out.resize(p.c.size());
+        for (int k = 0; k <= p.a; ++k)
+            for (int j = 0; j + k <= p.a; ++j) {
+                const int i = f64::tri_index(j, k, p.a);
+                out[i] = p.c[i] * multinomial(p.a, j, k);
+            }
+    };
+    scaled(f, s.f);
+    scaled(g, s.g);
+    s.h.assign(h.c.size(), 0.0);
+    // rows k of a net are contiguous in j, so each row of g adds to a run of one row of h
     for (int k1 = 0; k1 <= f.a; ++k1)
-        for (int j1 = 0; j1 + k1 <= f.a; ++j1)
-            for (int k2 = 0; k2 <= g.a; ++k2)
-                for (int j2 = 0; j2 + k2 <= g.a; ++j2) {
-                    const double wgt = multinomial(f.a, j1, k1) * multinomial(g.a, j2, k2) /
-                                       multinomial(h.a, j1 + j2, k1 + k2);
-                    h.c[f64::tri_index(j1 + j2, k1 + k2, h.a)] +=
-                        sign * wgt * f.c[f64::tri_index(j1, k1, f.a)] * g.c[f64::tri_index(j2, k2, g.a)];
-                }
+        for (int j1 = 0; j1 + k1 <= f.a; ++j1) {
+            const double fv = s.f[f64::tri_index(j1, k1, f.a)];
+            for (int k2 = 0; k2 <= g.a; ++k2) {
+                double* out = &s.h[f64::tri_index(j1, k1 + k2, h.a)];
+                const double* gk = &s.g[f64::tri_index(0, k2, g.a)];
+                for (int j2 = 0; j2 + k2 <= g.a; ++j2) out[j2] += fv * gk[j2];
+            }
+        }
+    for (int k = 0; k <= h.a; ++k)
+        for (int j = 0; j + k <= h.a; ++j) {
+            const int i = f64::tri_index(j, k, h.a);
+            h.c[i] += sign * s.h[i] / multinomial(h.a, j, k);
+        }
 }
 
 Poly derivative_u(const Poly& f) {
