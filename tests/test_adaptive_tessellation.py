@@ -341,3 +341,37 @@ def test_contradictory_modes_are_refused(data_dir):
         bezcore.tessellate(scene, level=4, tolerance=0.1)
     m = bezcore.tessellate(scene, framed(scene), W, H, tolerance_px=np.float32(0.5))
     assert m.stats["mode"] == "adaptive"
+
+
+def _bicubic_with_inner_weight(w):
+    """A curved rational bicubic, homogeneous, all weights 1 but the inner point (1, 1)."""
+    net = np.zeros((1, 4, 4, 4))
+    for i in range(4):
+        for j in range(4):
+            net[0, i, j, :3] = i, j, 0.3 * (i - 1.5) ** 2 - 0.2 * (j - 1.5) ** 2
+            net[0, i, j, 3] = 1.0
+    net[0, 1, 1] *= w if w != 0 else 1.0
+    net[0, 1, 1, 3] = w
+    return bezcore.Scene.from_patches(net)
+
+
+@pytest.mark.parametrize("w", [-0.5, -1.0])
+def test_negative_weight_net_positive_on_its_domain_is_bounded(w):
+    # The weight function stays positive (the evaluator takes it); its 4 x 4 pieces have positive
+    # weights, so the patch gets a certified level rather than the fallback, and keeps to it.
+    scene = _bicubic_with_inner_weight(w)
+    cam = bezcore.Camera((6, -7, 5), (1.5, 1.5, 0))
+    mesh = bezcore.tessellate(scene, cam, W, H, tolerance_px=0.5)
+    assert mesh.stats["unbounded"] == 0
+    err = screen_error(scene, mesh, cam, W, H, samples=65)
+    assert 0 < max(err.values()) <= 0.5
+
+
+def test_zero_weight_net_takes_the_counted_fallback():
+    scene = _bicubic_with_inner_weight(0.0)
+    cam = bezcore.Camera((6, -7, 5), (1.5, 1.5, 0))
+    mesh = bezcore.tessellate(scene, cam, W, H, tolerance_px=0.5)
+    assert mesh.stats["unbounded"] == 1
+    assert mesh.stats["interior_levels"][0].tolist() == [32, 32]
+    assert np.isfinite(mesh.vertices).all()
+    assert bezcore.tessellate(_bicubic_with_inner_weight(1.0), cam, W, H).stats["unbounded"] == 0

@@ -610,6 +610,7 @@ py::dict tessellate_adaptive_py(const py::array& ctrl, bool triangular, int degu
     d["culled_backface"] = r.culled_backface;
     d["near_clamped"] = r.near_clamped;
     d["capped"] = r.capped;
+    d["unbounded"] = r.unbounded;
     d["max_level"] = r.max_level_used;
     return d;
 }

@@ -78,6 +78,27 @@ static void check_mesh(const LocalMesh& m, const long* edges, bool tri) {
         if (v.side >= 0) CHECK(v.E == edges[v.side] && v.k >= 0 && v.k <= v.E);
 }
 
+// sup |C''| of a rational quadratic (x, y of P, weights P[i].w), sampled at 1001 points by
+// central differences in float64: the reference the curve bounds must cover.
+static double sampled_second(const bezcore::tess::NetPoint* P) {
+    auto C = [&](double s, int c) {
+        const double b0 = (1 - s) * (1 - s) * P[0].w, b1 = 2 * s * (1 - s) * P[1].w, b2 = s * s * P[2].w;
+        return (b0 * P[0].x[c] + b1 * P[1].x[c] + b2 * P[2].x[c]) / (b0 + b1 + b2);
+    };
+    double sup = 0;
+    for (int i = 0; i <= 1000; ++i) {
+        const double t = i / 1000.0, h = 1e-4;
+        if (t < h || t > 1 - h) continue;
+        double d2 = 0;
+        for (int c = 0; c < 2; ++c) {
+            const double v = (C(t + h, c) - 2 * C(t, c) + C(t - h, c)) / (h * h);
+            d2 += v * v;
+        }
+        sup = std::max(sup, std::sqrt(d2));
+    }
+    return sup;
+}
+
 // Whether the central-difference second derivatives of S (S(a, b, c): component c at (a, b))
 // at (a, b), step h, are within the bounds b (up to the differences' own error).
 // tri: also along s - t (b.dd).
@@ -219,28 +240,21 @@ int main() {
         const double w = std::sqrt(0.5);
         NetPoint P[3] = {{{1, 0, 0}, 1}, {{1, 1, 0}, w}, {{0, 1, 0}, 1}};
         CurveBounds a = curve_bounds(P, 2);
-        double sup = 0;
-        for (int i = 0; i <= 1000; ++i) {
-            const double t = i / 1000.0, h = 1e-4;
-            auto C = [&](double s, int c) {
-                const double b0 = (1 - s) * (1 - s), b1 = 2 * s * (1 - s) * w, b2 = s * s;
-                return (b0 * P[0].x[c] + b1 * P[1].x[c] + b2 * P[2].x[c]) / (b0 + b1 + b2);
-            };
-            if (t < h || t > 1 - h) continue;
-            double d2 = 0;
-            for (int c = 0; c < 2; ++c) {
-                const double v = (C(t + h, c) - 2 * C(t, c) + C(t - h, c)) / (h * h);
-                d2 += v * v;
-            }
-            sup = std::max(sup, std::sqrt(d2));
-        }
+        const double sup = sampled_second(P);
         // the exact numerator over the rational convex hull: within 1% here (2.760 against a
         // sampled 2.745; the quotient bound alone gives 5.15)
         CHECK(a.ok && a.second >= sup && a.second < 1.02 * sup);
     }
-    // A weight <= 0: no bound.
+    // A negative weight: the weight function 1 - 3t + 3t^2 stays positive and so do the weights
+    // of the pieces, which gives a bound; middle weight -1 makes it (1 - 2t)^2, zero at t = 1/2,
+    // and a zero weight has no point: no bound for either.
     {
         NetPoint P[3] = {{{1, 0, 0}, 1}, {{1, 1, 0}, -0.5}, {{0, 1, 0}, 1}};
+        const CurveBounds a = curve_bounds(P, 2);
+        CHECK(a.ok && a.second >= sampled_second(P));
+        P[1].w = -1;
+        CHECK(!curve_bounds(P, 2).ok);
+        P[1] = {{NAN, NAN, 0}, 0};  // what a homogeneous point with w = 0 becomes
         CHECK(!curve_bounds(P, 2).ok);
     }
     // Reversal: a rational curve and its reverse give the same piece bounds (in reverse

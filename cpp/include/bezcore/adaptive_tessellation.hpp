@@ -58,6 +58,7 @@ struct TessResult {
     long culled_frustum = 0, culled_backface = 0;
     long near_clamped = 0;  // patches whose control hull reaches the near plane (depth clamped)
     long capped = 0;        // patches where some level hit max_level
+    long unbounded = 0;     // patches with a net the bounds cannot take (the fallback level)
     int max_level_used = 0;
 };
 

@@ -101,7 +101,7 @@ public:
         if (to_screen(net, screen)) {
             long su = 0, sv = 0;
             interior_levels(screen, out.edge, true, screen_flags, &su, &sv, &uniform_screen);
-            if (static_cast<double>(su) * sv < static_cast<double>(nu) * nv) {
+            if (prefer(screen_flags, world_flags, static_cast<double>(su) * sv < static_cast<double>(nu) * nv)) {
                 nu = su;
                 nv = sv;
                 used_screen = true;
@@ -223,8 +223,8 @@ private:
         bool used_screen = false;
         if (to_screen(edge, screen)) {
             const long s = curve_level(screen, true, screen_flags);
-            used_screen = s < level;
-            level = std::min(level, s);
+            used_screen = prefer(screen_flags, world_flags, s < level);
+            if (used_screen) level = s;
         }
         merge_flags(out, used_screen ? screen_flags : world_flags);
         return level;
@@ -234,6 +234,13 @@ private:
         for (int c = 0; c < 3; ++c)
             if (a.x[c] != b.x[c]) return a.x[c] < b.x[c];
         return a.w < b.w;
+    }
+
+    // Whether levels found with flags `a` should replace those found with `b`: a bounded level
+    // beats the fallback whatever its size; otherwise the cheaper one (`cheaper`: a's) serves.
+    static bool prefer(const PatchOut& a, const PatchOut& b, bool cheaper) {
+        if (a.unbounded != b.unbounded) return b.unbounded;
+        return cheaper;
     }
 
     static void merge_flags(PatchOut& out, const PatchOut& f) {
@@ -457,6 +464,7 @@ TessResult tessellate_adaptive(const TessBatch& batch, const TessView& view, con
         res.culled_backface += o.culled_backface;
         res.near_clamped += o.near_clamped;
         res.capped += o.capped;
+        res.unbounded += o.unbounded;
         for (int s = 0; s < 2; ++s) res.max_level_used = std::max(res.max_level_used, static_cast<int>(o.interior[s]));
     }
     return res;

@@ -228,9 +228,14 @@ void check_degree(int n) {
         throw std::invalid_argument("net degrees must be between 1 and " + std::to_string(kMaxEvalDegree));
 }
 
-bool positive(const NetPoint* P, int count) {
+// Whether a net (homogeneous) can be bounded: every weight positive, every coordinate finite (a
+// zero weight makes its point's coordinates 0/0 upstream). A net with some weight < 0 can still
+// be positive on its domain; its pieces, nearer the weight function's values, often are, so
+// this is asked of the pieces rather than of the whole net.
+bool boundable(const H* c, int count) {
     for (int i = 0; i < count; ++i)
-        if (!(P[i].w > 0)) return false;
+        if (!(c[i].h[3] > 0) || !std::isfinite(c[i].h[0]) || !std::isfinite(c[i].h[1]) || !std::isfinite(c[i].h[2]))
+            return false;
     return true;
 }
 
@@ -450,14 +455,14 @@ SurfaceBounds triangle_numerator_bounds(const NetPoint* pts, int d) {
 
 std::vector<CurvePiece> curve_pieces(const NetPoint* P, int n, bool numerators) {
     std::vector<CurvePiece> out;
-    if (!positive(P, n + 1)) {
-        out.push_back({false, 0, std::vector<NetPoint>(P, P + n + 1)});
-        return out;
-    }
     check_degree(n);
     std::vector<H> h(n + 1), parts(kPieces * (n + 1));
     for (int i = 0; i <= n; ++i) h[i] = homogeneous(P[i]);
     split_curve(h.data(), n, 1, parts.data());
+    if (!boundable(parts.data(), kPieces * (n + 1))) {
+        out.push_back({false, 0, std::vector<NetPoint>(P, P + n + 1)});
+        return out;
+    }
     NumeratorNets num;
     if (numerators && !constant_weights(P, n + 1)) num = numerator_nets(P, n, 0);
     std::vector<H> num_parts;
@@ -489,7 +494,7 @@ CurveBounds curve_bounds(const NetPoint* P, int n) {
 }
 
 namespace {
-// A net with a weight that is not positive has no bound: one whole piece, !ok.
+// A net with a piece that is not boundable has no bound: one whole piece, !ok.
 std::vector<SurfacePiece> unbounded_piece(const NetPoint* P, int count) {
     SurfacePiece whole;
     whole.b.ok = false;
@@ -500,12 +505,12 @@ std::vector<SurfacePiece> unbounded_piece(const NetPoint* P, int count) {
 
 std::vector<SurfacePiece> tensor_pieces(const NetPoint* P, int m, int n, bool numerators) {
     const int count = (m + 1) * (n + 1);
-    if (!positive(P, count)) return unbounded_piece(P, count);
     check_degree(m);
     check_degree(n);
     std::vector<H> h(count);
     for (int i = 0; i < count; ++i) h[i] = homogeneous(P[i]);
     const std::vector<H> cells = split_net(h.data(), m, n);
+    if (!boundable(cells.data(), static_cast<int>(cells.size()))) return unbounded_piece(P, count);
     NumeratorNets num;
     if (numerators && !constant_weights(P, count)) num = numerator_nets(P, m, n);
     std::vector<H> num_uu, num_uv, num_vv;
@@ -604,7 +609,6 @@ std::vector<std::vector<H>> split_triangle(const std::vector<H>& net, int d) {
 
 std::vector<SurfacePiece> triangle_pieces(const NetPoint* P, int d) {
     const int count = (d + 1) * (d + 2) / 2;
-    if (!positive(P, count)) return unbounded_piece(P, count);
     std::vector<SurfacePiece> out;
     std::vector<std::vector<H>> nets(1);
     for (int i = 0; i < count; ++i) nets[0].push_back(homogeneous(P[i]));
@@ -614,6 +618,8 @@ std::vector<SurfacePiece> triangle_pieces(const NetPoint* P, int d) {
             for (auto& q : split_triangle(n, d)) next.push_back(q);
         nets.swap(next);
     }
+    for (const auto& n : nets)
+        if (!boundable(n.data(), count)) return unbounded_piece(P, count);
     const double k2 = 16;  // two halvings: derivatives over 4 each time
     for (auto& n : nets) {
         SurfacePiece piece;
