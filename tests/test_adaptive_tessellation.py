@@ -292,6 +292,7 @@ def test_cli_tessellate_and_render_adaptive(tmp_path, capsys):
     cam = bezcore.Camera.frame(view_bounds(scene), aspect=320 / 240)
     mesh = bezcore.tessellate(scene, cam, 320, 240, tolerance_px=1.0)
     assert d["triangles"] == len(mesh.triangles) and d["uniform_level"] == mesh.stats["uniform_level"] > 0
+    assert d["capped"] == d["unbounded"] == 0
     assert main(["tessellate", "example:teapot", "-o", str(out), "--camera", "300,-300,200,0,0,60", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["mode"] == "adaptive"
     assert main(["tessellate", "example:teapot", "-o", str(out), "--camera", "1,2,3"]) != 0
@@ -375,3 +376,15 @@ def test_zero_weight_net_takes_the_counted_fallback():
     assert mesh.stats["interior_levels"][0].tolist() == [32, 32]
     assert np.isfinite(mesh.vertices).all()
     assert bezcore.tessellate(_bicubic_with_inner_weight(1.0), cam, W, H).stats["unbounded"] == 0
+
+
+def test_cli_tessellate_says_what_is_not_certified(tmp_path, capsys):
+    from bezcore.cli import main
+
+    net = _bicubic_with_inner_weight(0.0).buckets[0].points[0].reshape(-1, 4)
+    bv = tmp_path / "zero_weight.bv"
+    bv.write_text("8 3 3\n" + "\n".join(" ".join(repr(float(x)) for x in p) for p in net) + "\n")
+    assert main(["tessellate", str(bv), "-o", str(tmp_path / "t.ply"), "--tolerance", "0.5",
+                 "--camera", "6,-7,5,1.5,1.5,0"]) == 0
+    out = capsys.readouterr().out
+    assert "not certified within the tolerance: 0 patches capped at max_level, 1 without a bound" in out
