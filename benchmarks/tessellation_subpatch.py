@@ -102,27 +102,41 @@ def quadtree(costs, k, place):
     return min(own, sum(quadtree(costs, 2 * k, (p, 2 * i + di, 2 * j + dj)) for di in (0, 1) for dj in (0, 1)))
 
 
-def grid_mesh(scene, nu, nv, ordinals):
+def grid_uv(us, vs):
+    """The parameters (K, 2) of the grid of vertices (us[i], vs[j]) at i * len(vs) + j."""
+    u, v = np.meshgrid(us, vs, indexing="ij")
+    return np.stack([u.ravel(), v.ravel()], 1)
+
+
+def grid_mesh(scene, nu, nv, ordinals, knots=None):
     """A uniform nu x nv grid on the given patches, made as tessellate(level=) makes its square
-    grids (float32 control points and vertices, uv (i / nu, j / nv), the same diagonal)."""
-    u, v = np.meshgrid(np.arange(nu + 1) / nu, np.arange(nv + 1) / nv, indexing="ij")
-    uv = np.stack([u.ravel(), v.ravel()], 1)
+    grids (float32 control points and vertices, uv (i / nu, j / nv), the same diagonal).
+    knots: None, or ordinal -> (us (nu + 1,), vs (nv + 1,)), each patch's own parameter lines
+    (a non-uniform grid of the same topology, evaluated patch by patch)."""
+    uv = grid_uv(np.arange(nu + 1) / nu, np.arange(nv + 1) / nv)
     i, j = np.meshgrid(np.arange(nu), np.arange(nv), indexing="ij")
     v00 = (i * (nv + 1) + j).ravel()
     v10, v01, v11 = v00 + nv + 1, v00 + 1, v00 + nv + 2
     local = np.stack([np.stack([v00, v10, v11], 1), np.stack([v00, v11, v01], 1)], 1).reshape(-1, 3)
-    verts, tris, pids, count = [], [], [], 0
+    verts, tris, pids, uvs, count = [], [], [], [], 0
     for b in scene.buckets:
         sel = np.nonzero(np.isin(b.patch_index, list(ordinals)))[0]
         if len(sel) == 0:
             continue
-        pts = evaluate(b.control_points(np.float32)[sel], uv=uv, dtype=np.float32).points
+        ctrl = b.control_points(np.float32)[sel]
+        if knots is None:
+            puv = [uv] * len(sel)
+            pts = evaluate(ctrl, uv=uv, dtype=np.float32).points
+        else:
+            puv = [grid_uv(*knots(int(o))) for o in np.asarray(b.patch_index)[sel]]
+            pts = np.stack([evaluate(c, uv=g, dtype=np.float32).points for c, g in zip(ctrl, puv)])
         verts.append(pts.reshape(-1, 3))
+        uvs += puv
         tris.append((local[None] + (count + len(uv) * np.arange(len(sel)))[:, None, None]).reshape(-1, 3))
         pids.append(np.repeat(b.patch_index[sel], len(local)))
         count += len(uv) * len(sel)
     return Mesh(np.concatenate(verts), None, np.concatenate(tris).astype(np.int32),
-                np.concatenate(pids).astype(np.int32), uv=np.tile(uv.astype(np.float32), (len(ordinals), 1)))
+                np.concatenate(pids).astype(np.int32), uv=np.concatenate(uvs).astype(np.float32))
 
 
 def least_pair(n):
@@ -229,6 +243,15 @@ def measure(name, scene, cam, samples, ks):
     return rows
 
 
+def mid_camera(case, scene):
+    """The benchmark's mid-distance camera: Camera.frame of the sampled bounds (for the teapot
+    rebuilt at scale 1 as the benchmark builds its three distances)."""
+    cam = bezcore.Camera.frame(view_bounds(scene), aspect=W / H)
+    if case == "teapot":
+        cam = bezcore.Camera(cam.target + 1.0 * (cam.eye - cam.target), cam.target, fov=cam.fov)
+    return cam
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--json", default="benchmarks/results/tessellation_subpatch.json")
@@ -240,12 +263,7 @@ def main():
     rows = []
     for f in args.cases.split(","):
         s = bezcore.load(DATA / f"{f}.bv")
-        # The benchmark's mid-distance cameras: Camera.frame of the sampled bounds (for the
-        # teapot rebuilt at scale 1 as the benchmark builds its three distances).
-        cam = bezcore.Camera.frame(view_bounds(s), aspect=W / H)
-        if f == "teapot":
-            cam = bezcore.Camera(cam.target + 1.0 * (cam.eye - cam.target), cam.target, fov=cam.fov)
-        rows += measure(f"{f} mid", s, cam, args.samples, ks)
+        rows += measure(f"{f} mid", s, mid_camera(f, s), args.samples, ks)
     Path(args.json).parent.mkdir(parents=True, exist_ok=True)
     Path(args.json).write_text(json.dumps({"width": W, "height": H, "tolerance_px": TOL, "samples": args.samples,
                                            "rows": rows}, indent=2))
