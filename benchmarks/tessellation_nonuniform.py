@@ -88,7 +88,7 @@ class Knots:
         uniform = np.arange(n + 1) / n
         if alpha == 0 or rho.max() <= 0:
             return uniform
-        d = np.maximum(rho ** alpha, 1e-6 * rho.max() ** alpha)  # no zero-width stretch
+        d = np.maximum(rho ** alpha, 1e-6 * rho.max() ** alpha)  # a floor: c rises strictly, interp inverts it
         c = np.concatenate([[0.0], np.cumsum((d[1:] + d[:-1]) / 2)])
         t = np.interp(uniform * c[-1], c, self.fine)
         t[0], t[-1] = 0.0, 1.0
