@@ -388,3 +388,20 @@ def test_cli_tessellate_says_what_is_not_certified(tmp_path, capsys):
                  "--camera", "6,-7,5,1.5,1.5,0"]) == 0
     out = capsys.readouterr().out
     assert "not certified within the tolerance: 0 patches capped at max_level, 1 without a bound" in out
+
+
+@pytest.mark.parametrize("name", ["teapot.bv", "cubeg2.bv", "tri1.bv", "cube.bv", "tp_poly.bv"])
+def test_view_bounds_are_the_sampled_surface_bounds(data_dir, name):
+    # the plain way: every sample point in float64, reduced together (view_bounds reduces per part)
+    from bezcore.adaptive import BOUNDS_GRID
+    from bezcore.evaluation import evaluate, evaluate_triangles
+
+    scene = bezcore.load(data_dir / name)
+    pts = [np.asarray(p.vertices, np.float64) for p in scene.polyhedra if len(p.vertices)]
+    for b in scene.buckets:
+        fn = evaluate_triangles if b.triangular else evaluate
+        pts.append(fn(b.control_points(np.float32), grid=BOUNDS_GRID, dtype=np.float32).points.reshape(-1, 3))
+    allp = np.concatenate([np.asarray(p, np.float64) for p in pts])
+    lo, hi = view_bounds(scene)
+    assert lo.dtype == hi.dtype == np.float64
+    assert lo.tobytes() == allp.min(axis=0).tobytes() and hi.tobytes() == allp.max(axis=0).tobytes()

@@ -12,6 +12,7 @@ import numpy as np
 
 from . import _core
 from .camera import Camera, bounding_sphere, mul
+from .point_bounds import point_bounds
 from .scene import Scene, triangle_degree
 
 #: Segments per edge or interior direction at most (a hull at the near plane would ask for more).
@@ -29,11 +30,11 @@ def view_bounds(scene: Scene):
     pts = [p.vertices for p in scene.polyhedra if len(p.vertices)]
     for b in scene.buckets:
         fn = evaluate_triangles if b.triangular else evaluate
-        pts.append(fn(b.control_points(np.float32), grid=BOUNDS_GRID, dtype=np.float32).points.reshape(-1, 3))
+        pts.append(fn(b.control_points(np.float32), grid=BOUNDS_GRID, dtype=np.float32).points)
     if not pts:
         raise ValueError("an empty scene has no bounds")
-    allp = np.concatenate([np.asarray(p, np.float64) for p in pts])
-    return allp.min(axis=0), allp.max(axis=0)
+    lo, hi = point_bounds(pts)
+    return lo.astype(np.float64), hi.astype(np.float64)
 
 
 def camera_view(camera: Camera, width: int, height: int, near: float, tolerance_px: float) -> dict:

@@ -5,6 +5,8 @@ import math
 
 import numpy as np
 
+from .point_bounds import point_bounds
+
 
 def _vec3(v, what):
     a = np.asarray(v, dtype=np.float64).reshape(-1)
@@ -123,7 +125,7 @@ def _bounds_of(obj):
         v = np.asarray(obj.vertices)
         if len(v) == 0:
             raise ValueError("an empty mesh has no bounds")
-        return v.min(0), v.max(0)
+        return point_bounds([v])
     lo, hi = obj
     return np.asarray(lo, np.float64), np.asarray(hi, np.float64)
 

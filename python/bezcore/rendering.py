@@ -15,6 +15,7 @@ from .frame import Frame
 from .highlight_lines import (DEFAULT_STEP_FRACTION, LINE_VIEWS, check_light_line, check_step, default_light_line,
                               line_image)
 from .lights import DirectionalLight, PointLight, default_lights
+from .point_bounds import point_bounds
 from .adaptive import tessellate_adaptive, view_bounds
 from .mesh import Mesh, tessellate
 from .scene import Scene
@@ -270,7 +271,7 @@ def _view_image(view, r, bg):
     elif view == "position":
         p = r["position"]
         if mask.any():
-            lo, hi = p[mask].min(0), p[mask].max(0)
+            lo, hi = point_bounds([p[mask]])
             g = (p - lo) / np.where(hi > lo, hi - lo, 1)
         else:
             g = np.zeros_like(p)
@@ -319,7 +320,7 @@ def _mesh_bounds(mesh):
     v = np.asarray(mesh.vertices)
     if not len(v):
         return -np.ones(3), np.ones(3)
-    lo, hi = v.min(0).astype(np.float64), v.max(0).astype(np.float64)
+    lo, hi = (b.astype(np.float64) for b in point_bounds([v]))
     if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
         raise ValueError("the mesh has NaN or infinite vertices")
     return lo, hi

@@ -10,6 +10,7 @@ import numpy as np
 
 from . import _core
 from .errors import ParseError
+from .point_bounds import point_bounds
 
 #: Defaults of the loader's explicit limits (see docs/LIMITS.md).
 DEFAULT_MAX_DEGREE = 64
@@ -215,8 +216,7 @@ class Scene:
         pts += [p.vertices for p in self.polyhedra if len(p.vertices)]
         if not pts:
             raise ValueError("an empty scene has no bounds")
-        allp = np.concatenate(pts)
-        return allp.min(axis=0), allp.max(axis=0)
+        return point_bounds(pts)
 
     def evaluate(self, grid, *, derivatives=0, normals=False, dtype=np.float32, backend="cpu", threads=None,
                  method="auto", precision=None, tol=None, curvature=False):

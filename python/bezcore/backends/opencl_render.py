@@ -26,6 +26,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import BackendError
+from ..point_bounds import point_bounds
 
 GBUFFER_FILE = "gbuffer.cl"
 SHADING_FILE = "shading.cl"
@@ -240,7 +241,7 @@ def gbuffer(mesh, camera, width, height, *, materials=None, tri_material=None, t
     _check_size(W, H)
     verts, norms, tris, pids, uv, materials, tri_material = _mesh_arrays(mesh, materials, tri_material)
     if len(verts):
-        lo, hi = verts.min(0).astype(np.float64), verts.max(0).astype(np.float64)
+        lo, hi = (b.astype(np.float64) for b in point_bounds([verts]))
     else:
         lo, hi = -np.ones(3), np.ones(3)
     center, radius = bounding_sphere(lo, hi)
