@@ -99,7 +99,7 @@ endif()
 if(BEZCORE_BUILD_FUZZERS)
   # libFuzzer needs coverage (and the sanitizers) in the code under test, not only the harness.
   target_compile_options(bezcore_core PRIVATE -fsanitize=fuzzer-no-link,address,undefined)
-  foreach(name fuzz_bv_parser fuzz_mesh_parsers)
+  foreach(name fuzz_bv_parser fuzz_mesh_parsers fuzz_tessellate)
     add_executable(${name} cpp/fuzz/${name}.cpp)
     target_link_libraries(${name} PRIVATE bezcore_core)
     target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)

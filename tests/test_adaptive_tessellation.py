@@ -376,6 +376,8 @@ def test_zero_weight_net_takes_the_counted_fallback():
     assert mesh.stats["interior_levels"][0].tolist() == [32, 32]
     assert np.isfinite(mesh.vertices).all()
     assert bezcore.tessellate(_bicubic_with_inner_weight(1.0), cam, W, H).stats["unbounded"] == 0
+    low = bezcore.tessellate(scene, cam, W, H, tolerance_px=0.5, max_level=8).stats  # the fallback keeps max_level
+    assert low["edge_levels"].max() <= 8 and low["interior_levels"][0].tolist() == [8, 8]
 
 
 def test_cli_tessellate_says_what_is_not_certified(tmp_path, capsys):

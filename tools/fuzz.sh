@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
-# Coverage-guided fuzzing of bezcore's scene parsers with libFuzzer + ASan + UBSan.
+# Coverage-guided fuzzing of bezcore's scene parsers and adaptive tessellator with libFuzzer +
+# ASan + UBSan.
 #
 #   bash tools/fuzz.sh [SECONDS]        (default 60; run from anywhere, works on the repo it sits in)
 #
 # Installs clang-14 and its libFuzzer runtime when missing (Debian: clang-14, libclang-rt-14-dev),
-# builds build/fuzz/fuzz_bv_parser and build/fuzz/fuzz_mesh_parsers with the whole core instrumented,
-# seeds the corpora (../shared/data/*.bv plus small .bv/.obj/.off seeds written here), runs both
-# fuzzers side by side for SECONDS each and prints one summary line. Exits non-zero when a fuzzer
+# builds build/fuzz/fuzz_bv_parser, build/fuzz/fuzz_mesh_parsers and build/fuzz/fuzz_tessellate
+# with the whole core instrumented, seeds the corpora (../shared/data/*.bv plus small
+# .bv/.obj/.off seeds written here; random bytes for the tessellator), runs the three fuzzers
+# side by side for SECONDS each and prints one summary line. Exits non-zero when a fuzzer
 # found a crash, sanitizer report, leak, timeout or out-of-memory (reproducer under
 # build/fuzz/artifacts/), or when the build fails. See docs/FUZZING.md.
 #
@@ -82,7 +84,10 @@ build() {
     -DBEZCORE_BUILD_FUZZERS=ON -DBEZCORE_BUILD_PYTHON=OFF -DBEZCORE_BUILD_TESTS=OFF \
     -DCMAKE_DISABLE_FIND_PACKAGE_OpenMP=ON >"$BUILD/configure.log" 2>&1 ||
     { cat "$BUILD/configure.log" >&2; log "cmake configure failed"; exit 1; }
-  if grep -q 'fuzz_mesh_parsers' CMakeLists.txt; then
+  if grep -q 'fuzz_tessellate' CMakeLists.txt; then
+    cmake --build "$BUILD" --target fuzz_bv_parser fuzz_mesh_parsers fuzz_tessellate -j "$(nproc)" >"$BUILD/build.log" 2>&1 ||
+      { tail -n 60 "$BUILD/build.log" >&2; log "build failed"; exit 1; }
+  elif grep -q 'fuzz_mesh_parsers' CMakeLists.txt; then
     cmake --build "$BUILD" --target fuzz_bv_parser fuzz_mesh_parsers -j "$(nproc)" >"$BUILD/build.log" 2>&1 ||
       { tail -n 60 "$BUILD/build.log" >&2; log "build failed"; exit 1; }
   else
@@ -102,7 +107,14 @@ build() {
 write_seeds() {
   local s="$BUILD/seeds"
   rm -rf "$s"
-  mkdir -p "$s/bv" "$s/mesh" "$BUILD/corpus/bv" "$BUILD/corpus/mesh" "$BUILD/artifacts"
+  mkdir -p "$s/bv" "$s/mesh" "$s/tess" "$BUILD/corpus/bv" "$BUILD/corpus/mesh" "$BUILD/corpus/tess" "$BUILD/artifacts"
+  # The tessellator reads its batch, view and options from the bytes (fuzz_tessellate.cpp), so
+  # any bytes make a case: a few fixed pseudo-random ones to start from.
+  local k
+  for k in 1 2 3 4 5 6 7 8; do
+    LC_ALL=C awk -v seed="$k" 'BEGIN { srand(seed); for (i = 0; i < 96 * seed; i++) printf "%c", int(rand() * 256) }' \
+      >"$s/tess/random_$k"
+  done
   local n=0 f
   for f in "$DATA"/*.bv; do
     [ -e "$f" ] || continue
@@ -138,13 +150,15 @@ write_seeds() {
 }
 
 # --- run -------------------------------------------------------------------------------------
-run_fuzzer() {  # name corpus-kind (bv | mesh)
-  local name=$1
+run_fuzzer() {  # name corpus-kind (bv | mesh | tess)
+  local name=$1 extra=()
+  # text formats get a dictionary; the tessellator's bytes are numbers, and a few KiB say all
+  if [ -f "$BUILD/$2.dict" ]; then extra+=(-dict="$BUILD/$2.dict" -max_len="$MAX_LEN"); else extra+=(-max_len=4096); fi
   ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:allocator_may_return_null=0:${ASAN_OPTIONS:-}" \
   UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:${UBSAN_OPTIONS:-}" \
   ASAN_SYMBOLIZER_PATH="$LLVM_BIN/llvm-symbolizer" \
-    "$BUILD/fuzz_$name" -max_total_time="$DURATION" -max_len="$MAX_LEN" -timeout="$TIMEOUT" \
-      -rss_limit_mb="$RSS_MB" -print_final_stats=1 -dict="$BUILD/$2.dict" \
+    "$BUILD/fuzz_$name" -max_total_time="$DURATION" -timeout="$TIMEOUT" \
+      -rss_limit_mb="$RSS_MB" -print_final_stats=1 "${extra[@]}" \
       -artifact_prefix="$BUILD/artifacts/$name-" \
       "$BUILD/corpus/$2" "$BUILD/seeds/$2" >"$BUILD/$name.log" 2>&1
 }
@@ -177,24 +191,28 @@ ensure_toolchain
 build
 write_seeds
 
-log "fuzzing parse_bv and parse_obj+parse_off for $DURATION s each (logs in $BUILD/*.log)"
-rc_bv=0 rc_mesh=0
-run_fuzzer bv_parser bv &
-pid_bv=$!
-run_fuzzer mesh_parsers mesh &
-pid_mesh=$!
-wait "$pid_bv" || rc_bv=$?
-wait "$pid_mesh" || rc_mesh=$?
-
-sum_bv=$(summarize bv_parser "$rc_bv")
-sum_mesh=$(summarize mesh_parsers "$rc_mesh")
-for pair in "bv_parser:$rc_bv" "mesh_parsers:$rc_mesh"; do
-  if [ "${pair#*:}" -ne 0 ]; then
-    echo "----- tail of $BUILD/${pair%%:*}.log -----" >&2
-    tail -n 40 "$BUILD/${pair%%:*}.log" >&2
-  fi
+log "fuzzing parse_bv, parse_obj+parse_off and tessellate_adaptive for $DURATION s each (logs in $BUILD/*.log)"
+names=(bv_parser mesh_parsers tessellate)
+kinds=(bv mesh tess)
+pids=() rcs=() sums=()
+for i in 0 1 2; do
+  run_fuzzer "${names[$i]}" "${kinds[$i]}" &
+  pids+=($!)
 done
-total=$(($(echo "$sum_bv" | sed -E 's/^[^:]+: ([0-9]+) .*/\1/') + $(echo "$sum_mesh" | sed -E 's/^[^:]+: ([0-9]+) .*/\1/')))
-if [ "$rc_bv" -eq 0 ] && [ "$rc_mesh" -eq 0 ]; then verdict=PASS; else verdict=FAIL; fi
-echo "fuzz summary ($DURATION s): $total executions; $sum_bv; $sum_mesh; $verdict"
+for i in 0 1 2; do
+  rc=0
+  wait "${pids[$i]}" || rc=$?
+  rcs+=("$rc")
+done
+total=0 verdict=PASS
+for i in 0 1 2; do
+  sums+=("$(summarize "${names[$i]}" "${rcs[$i]}")")
+  if [ "${rcs[$i]}" -ne 0 ]; then
+    verdict=FAIL
+    echo "----- tail of $BUILD/${names[$i]}.log -----" >&2
+    tail -n 40 "$BUILD/${names[$i]}.log" >&2
+  fi
+  total=$((total + $(echo "${sums[$i]}" | sed -E 's/^[^:]+: ([0-9]+) .*/\1/')))
+done
+echo "fuzz summary ($DURATION s): $total executions; ${sums[0]}; ${sums[1]}; ${sums[2]}; $verdict"
 [ "$verdict" = PASS ]

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The whole test suite: set-up, the C++ unit tests (ctest), pytest (with the OpenCL backend on
-# PoCL), and a bounded fuzzing run of the parsers. CI runs exactly this (.ci/run).
+# PoCL), and a bounded fuzzing run of the parsers and the tessellator. CI runs exactly this (.ci/run).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 

@@ -22,7 +22,8 @@ namespace {
 
 using tess::NetPoint;
 
-// Levels of a patch whose bounds do not exist (a weight <= 0): a fixed, documented fallback.
+// Levels of a patch whose bounds do not exist (a zero weight, or pieces with weights <= 0): a
+// fixed, documented fallback, lowered to max_level when that is less (fallback_level).
 constexpr long kUnboundedLevel = 32;
 // The share of the tolerance a side's chords may use. The strip triangles between a side and
 // the inner grid are not covered by the cell bound; their error is the side's chord error plus
@@ -92,7 +93,7 @@ public:
         // the cheaper of the two serves. A collapsed side's level here is 1 (its net is one
         // point), so the triangle level counts it as thin: bounding the thin strips too is safe
         // whatever level the side takes below.
-        long nu = kUnboundedLevel, nv = kUnboundedLevel;
+        long nu = fallback_level(), nv = fallback_level();
         PatchOut world_flags, screen_flags;
         long uniform_world = 0, uniform_screen = 0;
         interior_levels(net, out.edge, false, world_flags, &nu, &nv, &uniform_world);
@@ -256,7 +257,7 @@ private:
             tess::curve_pieces(e.data(), static_cast<int>(e.size()) - 1, batch.dim == 4);
         if (!pieces[0].ok) {
             out.unbounded = true;
-            return kUnboundedLevel;
+            return fallback_level();
         }
         std::vector<double> second, eps;
         for (const tess::CurvePiece& p : pieces) {
@@ -271,7 +272,7 @@ private:
     // a uniform grid within the tolerance by the same bound (0: none up to max_level).
     void interior_levels(const std::vector<NetPoint>& net, const long edges[4], bool screen, PatchOut& out, long* nu,
                          long* nv, long* uniform) const {
-        *nu = *nv = kUnboundedLevel;
+        *nu = *nv = fallback_level();
         *uniform = 0;
         if (batch.triangular) {
             // a cell may lie in any piece: the largest piece bound and the least tolerance
@@ -305,6 +306,8 @@ private:
         *nu = clamp_level(*nu, out);
         *nv = clamp_level(*nv, out);
     }
+
+    long fallback_level() const { return std::min<long>(kUnboundedLevel, opt.max_level); }
 
     long clamp_level(long level, PatchOut& out) const {
         if (level <= 0 || level > opt.max_level) {

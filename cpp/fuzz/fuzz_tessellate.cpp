@@ -1,0 +1,184 @@
+// libFuzzer harness for the adaptive tessellator (bezcore::tessellate_adaptive).
+//
+// Contract under test (cpp/include/bezcore/adaptive_tessellation.hpp): for any batch of patches
+// and any view, the tessellator returns a self-consistent mesh or throws bezcore::EvaluationError
+// (a bad patch, as evaluate refuses it) or std::invalid_argument (bad options). Everything else
+// is a bug and aborts here: another exception, a crash or sanitizer report (ASan/UBSan), a hang
+// (-timeout), or a result that breaks its own invariants (array sizes, indices in range, levels
+// within max_level, parameters in the domain, finite vertices for finite moderate input).
+//
+// The input bytes choose everything: tensor or triangular, degrees 1..7, polynomial or rational
+// (weights positive, negative, zero or tiny), control points (with occasional huge, tiny and
+// repeated values: collapsed sides, flat nets), a camera (eye, target, field of view, aspect,
+// near plane, image height, tolerance in pixels) or a world tolerance, max_level 1..48 and the
+// culling switches. Run through tools/fuzz.sh; see docs/FUZZING.md.
+#include <fuzzer/FuzzedDataProvider.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "bezcore/adaptive_tessellation.hpp"
+#include "bezcore/errors.hpp"
+
+namespace {
+
+[[noreturn]] void bug(const std::string& what) {
+    std::fprintf(stderr, "\n*** bezcore fuzz: tessellate_adaptive: %s\n", what.c_str());
+    std::abort();
+}
+
+// A coordinate: mostly in [-8, 8], sometimes one of the values that stress the bounds.
+double coordinate(FuzzedDataProvider& in, double previous) {
+    switch (in.ConsumeIntegralInRange<int>(0, 15)) {
+        case 0: return previous;  // repeated: collapsed sides, flat nets
+        case 1: return 0.0;
+        case 2: return 1e-30;
+        case 3: return 1e15;
+        case 4: return -1e15;
+        default: return -8.0 + 16.0 * in.ConsumeIntegralInRange<std::uint16_t>(0, 65535) / 65535.0;
+    }
+}
+
+double weight(FuzzedDataProvider& in) {
+    switch (in.ConsumeIntegralInRange<int>(0, 11)) {
+        case 0: return 0.0;
+        case 1: return -0.5 - 2.0 * in.ConsumeProbability<double>();
+        case 2: return 1e-12;
+        case 3: return 1e6;
+        default: return 0.05 + 4.0 * in.ConsumeProbability<double>();
+    }
+}
+
+void cross(const double* a, const double* b, double* out) {
+    out[0] = a[1] * b[2] - a[2] * b[1];
+    out[1] = a[2] * b[0] - a[0] * b[2];
+    out[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+bool normalise(double* v) {
+    const double n = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    if (!(n > 1e-12) || !std::isfinite(n)) return false;
+    for (int i = 0; i < 3; ++i) v[i] /= n;
+    return true;
+}
+
+// The view a bezcore.Camera gives (camera.py, adaptive.camera_view): look-at, reversed-z
+// infinite perspective. False for a degenerate camera (the Python class refuses those).
+bool make_view(FuzzedDataProvider& in, bezcore::TessView& view) {
+    double eye[3], target[3], up[3] = {0, 0, 1};
+    for (double& e : eye) e = -20.0 + 40.0 * in.ConsumeProbability<double>();
+    for (double& t : target) t = -5.0 + 10.0 * in.ConsumeProbability<double>();
+    if (in.ConsumeBool()) up[0] = 1, up[2] = 0;
+    const double fov = 5.0 + 115.0 * in.ConsumeProbability<double>();
+    const double aspect = 0.25 + 3.75 * in.ConsumeProbability<double>();
+    const double near = 1e-3 + in.ConsumeProbability<double>();
+    const int height = in.ConsumeIntegralInRange<int>(16, 2048);
+    double f[3] = {target[0] - eye[0], target[1] - eye[1], target[2] - eye[2]}, s[3], u[3];
+    if (!normalise(f)) return false;
+    cross(f, up, s);
+    if (!normalise(s)) return false;
+    cross(s, f, u);
+    double V[16] = {s[0], s[1], s[2], 0, u[0], u[1], u[2], 0, -f[0], -f[1], -f[2], 0, 0, 0, 0, 1};
+    for (int r = 0; r < 3; ++r) V[4 * r + 3] = -(V[4 * r] * eye[0] + V[4 * r + 1] * eye[1] + V[4 * r + 2] * eye[2]);
+    const double fy = 1.0 / std::tan(fov * M_PI / 360.0);
+    double P[16] = {0};
+    P[0] = fy / aspect;
+    P[5] = fy;
+    P[11] = near;
+    P[14] = -1.0;
+    view.has_camera = true;
+    for (int i = 0; i < 16; ++i) view.world_to_view[i] = V[i];
+    for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c) {
+            double acc = 0;
+            for (int k = 0; k < 4; ++k) acc += P[4 * r + k] * V[4 * k + c];
+            view.world_to_clip[4 * r + c] = acc;
+        }
+    view.near = near;
+    view.f_px = fy * height / 2;
+    view.tan_x = 1.0 / P[0];
+    view.tan_y = 1.0 / P[5];
+    view.tolerance_px = 0.05 + 8.0 * in.ConsumeProbability<double>();
+    for (int i = 0; i < 3; ++i) view.eye[i] = eye[i];
+    return true;
+}
+
+void check(const bezcore::TessResult& r, long patches, int max_level, bool triangular, bool finite_input) {
+    const std::size_t V = r.vertices.size() / 3, T = r.triangles.size() / 3;
+    if (r.vertices.size() % 3 || r.normals.size() != 3 * V || r.uv.size() != 2 * V || r.triangles.size() % 3 ||
+        r.patch.size() != T)
+        bug("array sizes disagree");
+    if (r.edge_levels.size() != static_cast<std::size_t>(4 * patches) ||
+        r.interior_levels.size() != static_cast<std::size_t>(2 * patches) ||
+        r.uniform_levels.size() != static_cast<std::size_t>(patches))
+        bug("per-patch arrays have the wrong length");
+    for (std::int32_t i : r.triangles)
+        if (i < 0 || static_cast<std::size_t>(i) >= V) bug("triangle index out of range");
+    for (std::int32_t p : r.patch)
+        if (p < 0 || p >= patches) bug("triangle patch out of range");
+    for (long p = 0; p < patches; ++p)
+        for (int s = 0; s < 4; ++s) {
+            const std::int32_t e = r.edge_levels[4 * p + s];
+            if (triangular && s == 3 ? e != -1 : (e < 0 || e > max_level)) bug("edge level out of range");
+        }
+    for (std::int32_t l : r.interior_levels)
+        if (l < 0 || l > max_level) bug("interior level out of range");
+    if (r.max_level_used > max_level) bug("max_level_used over max_level");
+    for (float c : r.uv)
+        if (!(c >= 0.0f && c <= 1.0f)) bug("a vertex parameter outside the domain");
+    if (finite_input)
+        for (float c : r.vertices)
+            if (!std::isfinite(c)) bug("a non-finite vertex from moderate control points");
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+    FuzzedDataProvider in(data, size);
+    bezcore::TessBatch batch;
+    batch.triangular = in.ConsumeBool();
+    batch.degu = in.ConsumeIntegralInRange<int>(1, 7);
+    batch.degv = batch.triangular ? batch.degu : in.ConsumeIntegralInRange<int>(1, 7);
+    batch.dim = !batch.triangular && in.ConsumeBool() ? 4 : 3;
+    batch.patches = in.ConsumeIntegralInRange<int>(1, 3);
+    const int npts = batch.triangular ? (batch.degu + 1) * (batch.degu + 2) / 2 : (batch.degu + 1) * (batch.degv + 1);
+    std::vector<double> ctrl(static_cast<std::size_t>(batch.patches) * npts * batch.dim);
+    bool moderate = true;  // no coordinate beyond 1e15 in size and no weight beyond 1e6
+    double previous = 0;
+    for (std::size_t i = 0; i < ctrl.size(); i += batch.dim) {
+        const double w = batch.dim == 4 ? weight(in) : 1.0;
+        for (int c = 0; c < 3; ++c) {
+            previous = coordinate(in, previous);
+            ctrl[i + c] = previous * w;  // homogeneous
+        }
+        if (batch.dim == 4) ctrl[i + 3] = w;
+    }
+    for (double c : ctrl) moderate = moderate && std::fabs(c) <= 1e15;
+    batch.ctrl = ctrl.data();
+
+    bezcore::TessView view;
+    if (in.ConsumeBool()) {
+        if (!make_view(in, view)) return 0;
+    } else {
+        view.tolerance_world = 1e-3 + 2.0 * in.ConsumeProbability<double>();
+    }
+    bezcore::TessOptions opt;
+    opt.max_level = in.ConsumeIntegralInRange<int>(1, 48);
+    opt.cull_frustum = in.ConsumeBool();
+    opt.cull_backface = in.ConsumeBool();
+    opt.threads = 1;
+    try {
+        const bezcore::TessResult r = bezcore::tessellate_adaptive(batch, view, opt);
+        check(r, batch.patches, opt.max_level, batch.triangular, moderate);
+    } catch (const bezcore::EvaluationError&) {
+    } catch (const std::invalid_argument&) {
+    } catch (const std::exception& e) {
+        bug(std::string("unexpected exception: ") + e.what());
+    }
+    return 0;
+}
