@@ -5,7 +5,9 @@
 // (a bad patch, as evaluate refuses it) or std::invalid_argument (bad options). Everything else
 // is a bug and aborts here: another exception, a crash or sanitizer report (ASan/UBSan), a hang
 // (-timeout), or a result that breaks its own invariants (array sizes, indices in range, levels
-// within max_level, parameters in the domain, finite vertices for finite moderate input).
+// within max_level, parameters in the domain, finite vertices for finite moderate input), or a
+// crack: when the bytes ask, patch 1 of a tensor batch takes patch 0's side u = 1 as its side
+// u = 0 (in either direction), and the two must then put the same vertices on it, bit for bit.
 //
 // The input bytes choose everything: tensor or triangular, degrees 1..7, polynomial or rational
 // (weights positive, negative, zero or tiny), control points (with occasional huge, tiny and
@@ -14,6 +16,8 @@
 // culling switches. Run through tools/fuzz.sh; see docs/FUZZING.md.
 #include <fuzzer/FuzzedDataProvider.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -136,6 +140,31 @@ void check(const bezcore::TessResult& r, long patches, int max_level, bool trian
             if (!std::isfinite(c)) bug("a non-finite vertex from moderate control points");
 }
 
+// The distinct vertices of patch p whose parameter `coord` (0: u) equals `value`, sorted.
+std::vector<std::array<float, 3>> side_vertices(const bezcore::TessResult& r, long p, int coord, float value) {
+    std::vector<std::array<float, 3>> out;
+    for (std::size_t t = 0; t < r.patch.size(); ++t) {
+        if (r.patch[t] != p) continue;
+        for (int k = 0; k < 3; ++k) {
+            const std::int32_t v = r.triangles[3 * t + k];
+            if (r.uv[2 * v + coord] == value)
+                out.push_back({r.vertices[3 * v], r.vertices[3 * v + 1], r.vertices[3 * v + 2]});
+        }
+    }
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+    return out;
+}
+
+// Patch 0's side u = 1 and patch 1's side u = 0 are the same control points: unless one of the
+// two is culled, they carry the same vertices (no T-junction, no crack).
+void check_shared_side(const bezcore::TessResult& r) {
+    const bool kept0 = std::any_of(r.patch.begin(), r.patch.end(), [](std::int32_t p) { return p == 0; });
+    const bool kept1 = std::any_of(r.patch.begin(), r.patch.end(), [](std::int32_t p) { return p == 1; });
+    if (!kept0 || !kept1) return;
+    if (side_vertices(r, 0, 0, 1.0f) != side_vertices(r, 1, 0, 0.0f)) bug("a shared side has different vertices");
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -158,6 +187,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         }
         if (batch.dim == 4) ctrl[i + 3] = w;
     }
+    // patch 1's side u = 0 made patch 0's side u = 1 (control rows a = degu and a = 0), maybe reversed
+    const bool shared = !batch.triangular && batch.patches >= 2 && in.ConsumeBool();
+    if (shared) {
+        const bool reversed = in.ConsumeBool();
+        const int n = batch.degv, d = batch.dim;
+        for (int b = 0; b <= n; ++b)
+            for (int c = 0; c < d; ++c)
+                ctrl[(npts + (reversed ? n - b : b)) * d + c] = ctrl[(batch.degu * (n + 1) + b) * d + c];
+    }
     for (double c : ctrl) moderate = moderate && std::fabs(c) <= 1e15;
     batch.ctrl = ctrl.data();
 
@@ -175,6 +213,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     try {
         const bezcore::TessResult r = bezcore::tessellate_adaptive(batch, view, opt);
         check(r, batch.patches, opt.max_level, batch.triangular, moderate);
+        if (shared) check_shared_side(r);
     } catch (const bezcore::EvaluationError&) {
     } catch (const std::invalid_argument&) {
     } catch (const std::exception& e) {
