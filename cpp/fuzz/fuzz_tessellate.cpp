@@ -6,8 +6,9 @@
 // is a bug and aborts here: another exception, a crash or sanitizer report (ASan/UBSan), a hang
 // (-timeout), or a result that breaks its own invariants (array sizes, indices in range, levels
 // within max_level, parameters in the domain, finite vertices for finite moderate input), or a
-// crack: when the bytes ask, patch 1 of a tensor batch takes patch 0's side u = 1 as its side
-// u = 0 (in either direction), and the two must then put the same vertices on it, bit for bit.
+// crack: when the bytes ask, patch 1 takes a side of patch 0 as one of its own (tensor: patch 0's
+// u = 1 as its u = 0; triangles: patch 0's t = 0 as its s = 0; in either direction), and the two
+// must then put the same vertices on it, bit for bit.
 //
 // The input bytes choose everything: tensor or triangular, degrees 1..7, polynomial or rational
 // (weights positive, negative, zero or tiny), control points (with occasional huge, tiny and
@@ -156,13 +157,14 @@ std::vector<std::array<float, 3>> side_vertices(const bezcore::TessResult& r, lo
     return out;
 }
 
-// Patch 0's side u = 1 and patch 1's side u = 0 are the same control points: unless one of the
-// two is culled, they carry the same vertices (no T-junction, no crack).
-void check_shared_side(const bezcore::TessResult& r) {
+// Patch 0's side u = 1 (triangles: t = 0) and patch 1's side u = 0 (triangles: s = 0) are the
+// same control points: unless one of the two is culled, they carry the same vertices.
+void check_shared_side(const bezcore::TessResult& r, bool triangular) {
     const bool kept0 = std::any_of(r.patch.begin(), r.patch.end(), [](std::int32_t p) { return p == 0; });
     const bool kept1 = std::any_of(r.patch.begin(), r.patch.end(), [](std::int32_t p) { return p == 1; });
     if (!kept0 || !kept1) return;
-    if (side_vertices(r, 0, 0, 1.0f) != side_vertices(r, 1, 0, 0.0f)) bug("a shared side has different vertices");
+    const auto first = triangular ? side_vertices(r, 0, 1, 0.0f) : side_vertices(r, 0, 0, 1.0f);
+    if (first != side_vertices(r, 1, 0, 0.0f)) bug("a shared side has different vertices");
 }
 
 }  // namespace
@@ -187,14 +189,17 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         }
         if (batch.dim == 4) ctrl[i + 3] = w;
     }
-    // patch 1's side u = 0 made patch 0's side u = 1 (control rows a = degu and a = 0), maybe reversed
-    const bool shared = !batch.triangular && batch.patches >= 2 && in.ConsumeBool();
+    // patch 1's side made patch 0's, maybe reversed: tensor rows a = 0 of patch 1 and a = degu of
+    // patch 0; triangles points (0, k) of patch 1 and (j, 0) of patch 0 (tri_index order)
+    const bool shared = batch.patches >= 2 && in.ConsumeBool();
     if (shared) {
         const bool reversed = in.ConsumeBool();
-        const int n = batch.degv, d = batch.dim;
-        for (int b = 0; b <= n; ++b)
-            for (int c = 0; c < d; ++c)
-                ctrl[(npts + (reversed ? n - b : b)) * d + c] = ctrl[(batch.degu * (n + 1) + b) * d + c];
+        const int n = batch.triangular ? batch.degu : batch.degv, d = batch.dim, m = batch.degu;
+        for (int b = 0; b <= n; ++b) {
+            const int to = batch.triangular ? b * (m + 1) - b * (b - 1) / 2 : b;  // tri_index(0, b, m)
+            const int from = batch.triangular ? (reversed ? n - b : b) : m * (n + 1) + (reversed ? n - b : b);
+            for (int c = 0; c < d; ++c) ctrl[(npts + to) * d + c] = ctrl[from * d + c];
+        }
     }
     for (double c : ctrl) moderate = moderate && std::fabs(c) <= 1e15;
     batch.ctrl = ctrl.data();
@@ -213,7 +218,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     try {
         const bezcore::TessResult r = bezcore::tessellate_adaptive(batch, view, opt);
         check(r, batch.patches, opt.max_level, batch.triangular, moderate);
-        if (shared) check_shared_side(r);
+        if (shared) check_shared_side(r, batch.triangular);
     } catch (const bezcore::EvaluationError&) {
     } catch (const std::invalid_argument&) {
     } catch (const std::exception& e) {
