@@ -407,3 +407,20 @@ def test_view_bounds_are_the_sampled_surface_bounds(data_dir, name):
     lo, hi = view_bounds(scene)
     assert lo.dtype == hi.dtype == np.float64
     assert lo.tobytes() == allp.min(axis=0).tobytes() and hi.tobytes() == allp.max(axis=0).tobytes()
+
+
+def test_levels_do_not_depend_on_the_scale_of_the_weights():
+    # Homogeneous coordinates times one constant are the same surface. The numerator bounds take
+    # w^3, which underflowed or overflowed for weights far from 1 (1e-100: a level too low, 1e300:
+    # level 1); each net's weights are now scaled by a power of two first.
+    net = np.zeros((1, 4, 4, 4))
+    for i in range(4):
+        for j in range(4):
+            net[0, i, j] = i, j, 0.3 * (i - 1.5) ** 2 - 0.2 * (j - 1.5) ** 2, 1.0
+    net[0, 1, 1] *= 3.0
+    net[0, 2, 2] /= 3.0
+    levels = set()
+    for scale in (1.0, 1e-100, 1e-106, 1e110, 1e300):
+        st = bezcore.tessellate(bezcore.Scene.from_patches(net * scale), tolerance=1e-3).stats
+        levels.add((tuple(st["edge_levels"][0]), tuple(st["interior_levels"][0]), st["triangles"]))
+    assert len(levels) == 1 and next(iter(levels))[1][0] > 100

@@ -84,23 +84,8 @@ build() {
     -DBEZCORE_BUILD_FUZZERS=ON -DBEZCORE_BUILD_PYTHON=OFF -DBEZCORE_BUILD_TESTS=OFF \
     -DCMAKE_DISABLE_FIND_PACKAGE_OpenMP=ON >"$BUILD/configure.log" 2>&1 ||
     { cat "$BUILD/configure.log" >&2; log "cmake configure failed"; exit 1; }
-  if grep -q 'fuzz_tessellate' CMakeLists.txt; then
-    cmake --build "$BUILD" --target fuzz_bv_parser fuzz_mesh_parsers fuzz_tessellate -j "$(nproc)" >"$BUILD/build.log" 2>&1 ||
-      { tail -n 60 "$BUILD/build.log" >&2; log "build failed"; exit 1; }
-  elif grep -q 'fuzz_mesh_parsers' CMakeLists.txt; then
-    cmake --build "$BUILD" --target fuzz_bv_parser fuzz_mesh_parsers -j "$(nproc)" >"$BUILD/build.log" 2>&1 ||
-      { tail -n 60 "$BUILD/build.log" >&2; log "build failed"; exit 1; }
-  else
-    # CMakeLists.txt has no target for the mesh harness yet: link it by hand against the same,
-    # instrumented core library.
-    cmake --build "$BUILD" --target fuzz_bv_parser -j "$(nproc)" >"$BUILD/build.log" 2>&1 ||
-      { tail -n 60 "$BUILD/build.log" >&2; log "build failed"; exit 1; }
-    # shellcheck disable=SC2086
-    "$CXX_BIN" -std=c++17 -O2 $SAN_FLAGS -fsanitize=fuzzer,address,undefined -Wall -Wextra \
-      -Icpp/include -Ikernels cpp/fuzz/fuzz_mesh_parsers.cpp "$BUILD/libbezcore_core.a" \
-      -o "$BUILD/fuzz_mesh_parsers" >>"$BUILD/build.log" 2>&1 ||
-      { tail -n 60 "$BUILD/build.log" >&2; log "build of fuzz_mesh_parsers failed"; exit 1; }
-  fi
+  cmake --build "$BUILD" --target fuzz_bv_parser fuzz_mesh_parsers fuzz_tessellate -j "$(nproc)" >"$BUILD/build.log" 2>&1 ||
+    { tail -n 60 "$BUILD/build.log" >&2; log "build failed"; exit 1; }
 }
 
 # --- seeds and dictionaries ------------------------------------------------------------------

@@ -11,6 +11,7 @@
 // must then put the same vertices on it, bit for bit.
 //
 // The input bytes choose everything: tensor or triangular, degrees 1..7, polynomial or rational
+// (both kinds)
 // (weights positive, negative, zero or tiny), control points (with occasional huge, tiny and
 // repeated values: collapsed sides, flat nets), a camera (eye, target, field of view, aspect,
 // near plane, image height, tolerance in pixels) or a world tolerance, max_level 1..48 and the
@@ -23,6 +24,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -141,15 +143,21 @@ void check(const bezcore::TessResult& r, long patches, int max_level, bool trian
             if (!std::isfinite(c)) bug("a non-finite vertex from moderate control points");
 }
 
-// The distinct vertices of patch p whose parameter `coord` (0: u) equals `value`, sorted.
-std::vector<std::array<float, 3>> side_vertices(const bezcore::TessResult& r, long p, int coord, float value) {
-    std::vector<std::array<float, 3>> out;
+// The distinct vertices of patch p whose parameter `coord` (0: u) equals `value`, as bit
+// patterns (so -0 is not +0, NaNs compare, and the sort is well defined), sorted.
+std::vector<std::array<std::uint32_t, 3>> side_vertices(const bezcore::TessResult& r, long p, int coord, float value) {
+    auto bits = [](float f) {
+        std::uint32_t u;
+        std::memcpy(&u, &f, sizeof u);
+        return u;
+    };
+    std::vector<std::array<std::uint32_t, 3>> out;
     for (std::size_t t = 0; t < r.patch.size(); ++t) {
         if (r.patch[t] != p) continue;
         for (int k = 0; k < 3; ++k) {
             const std::int32_t v = r.triangles[3 * t + k];
             if (r.uv[2 * v + coord] == value)
-                out.push_back({r.vertices[3 * v], r.vertices[3 * v + 1], r.vertices[3 * v + 2]});
+                out.push_back({bits(r.vertices[3 * v]), bits(r.vertices[3 * v + 1]), bits(r.vertices[3 * v + 2])});
         }
     }
     std::sort(out.begin(), out.end());
@@ -175,7 +183,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     batch.triangular = in.ConsumeBool();
     batch.degu = in.ConsumeIntegralInRange<int>(1, 7);
     batch.degv = batch.triangular ? batch.degu : in.ConsumeIntegralInRange<int>(1, 7);
-    batch.dim = !batch.triangular && in.ConsumeBool() ? 4 : 3;
+    batch.dim = in.ConsumeBool() ? 4 : 3;  // rational triangles too (no .bv kind, but the API takes them)
     batch.patches = in.ConsumeIntegralInRange<int>(1, 3);
     const int npts = batch.triangular ? (batch.degu + 1) * (batch.degu + 2) / 2 : (batch.degu + 1) * (batch.degv + 1);
     std::vector<double> ctrl(static_cast<std::size_t>(batch.patches) * npts * batch.dim);

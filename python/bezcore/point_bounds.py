@@ -10,11 +10,17 @@ import numpy as np
 
 
 def point_bounds(parts):
-    """(lo, hi) per coordinate over arrays of points (..., 3); empty parts are skipped. Raises
-    ValueError when there are no points at all. NaNs propagate, as in np.min."""
-    rows = [np.ascontiguousarray(np.reshape(p, (-1, 3)).T) for p in parts if np.size(p)]
+    """(lo, hi) per coordinate over arrays of points (..., 3), in the dtype concatenating them
+    would give; empty parts hold no points. Raises ValueError when there are no points at all
+    or a part is not made of 3-vectors. NaNs propagate, as in np.min."""
+    parts = [np.asarray(p) for p in parts]
+    for p in parts:
+        if p.ndim == 0 or p.shape[-1] != 3:
+            raise ValueError(f"points must be 3-vectors (shape (..., 3)), got shape {p.shape}")
+    rows = [np.ascontiguousarray(p.reshape(-1, 3).T) for p in parts if p.size]
     if not rows:
         raise ValueError("no points, so no bounds")
-    lo = np.min([r.min(axis=1) for r in rows], axis=0)
-    hi = np.max([r.max(axis=1) for r in rows], axis=0)
+    dtype = np.result_type(*parts)
+    lo = np.min([r.min(axis=1) for r in rows], axis=0).astype(dtype, copy=False)
+    hi = np.max([r.max(axis=1) for r in rows], axis=0).astype(dtype, copy=False)
     return lo, hi

@@ -1,6 +1,8 @@
 // Bernstein-form products and derivatives (bernstein_poly.hpp).
 #include "bernstein_poly.hpp"
 
+#include <stdexcept>
+
 #include "bezcore/bezier_math.hpp"
 #include "bezcore/eval_methods.hpp"
 
@@ -37,6 +39,12 @@ ProductScratch& scratch() {
     return s;
 }
 
+// The convolutions below write h's coefficients by the sum of indices: a product of another
+// degree would write past them.
+void check_product_degree(const Poly& h, const Poly& f, const Poly& g) {
+    if (h.a != f.a + g.a || h.b != f.b + g.b) throw std::logic_error("Bernstein product of the wrong degree");
+}
+
 }  // namespace
 
 Poly zero_tensor(int a, int b) {
@@ -55,6 +63,7 @@ Poly zero_triangle(int a) {
 }
 
 void add_product_tensor(Poly& h, const Poly& f, const Poly& g, double sign) {
+    check_product_degree(h, f, g);
     ProductScratch& s = scratch();
     const int fw = f.b + 1, gw = g.b + 1, hw = h.b + 1;
     auto scaled = [](const Poly& p, std::vector<double>& out) {
@@ -81,6 +90,7 @@ void add_product_tensor(Poly& h, const Poly& f, const Poly& g, double sign) {
 }
 
 void add_product_triangle(Poly& h, const Poly& f, const Poly& g, double sign) {
+    check_product_degree(h, f, g);
     ProductScratch& s = scratch();
     auto scaled = [](const Poly& p, std::vector<double>& out) {
         out.resize(p.c.size());

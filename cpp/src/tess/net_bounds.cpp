@@ -228,13 +228,30 @@ void check_degree(int n) {
         throw std::invalid_argument("net degrees must be between 1 and " + std::to_string(kMaxEvalDegree));
 }
 
+// The net with every weight scaled by the power of two that brings the largest |w| into
+// [0.5, 1): the same surface, and, scaling by 2^k being exact, the same bits in every bound for
+// weights in the normal range; but no overflow or underflow where the weights are far from 1
+// (the numerator bounds take w^3: with all weights 1e-100 they came out 0, a level too low).
+// Each net is scaled by its own weights only, so a shared side still gets the same arithmetic
+// from both of its patches.
+std::vector<NetPoint> unit_weights(const NetPoint* P, int count) {
+    double top = 0;
+    for (int i = 0; i < count; ++i) top = std::max(top, std::fabs(P[i].w));
+    int e = 0;
+    if (top > 0 && std::isfinite(top)) std::frexp(top, &e);
+    std::vector<NetPoint> out(P, P + count);
+    for (NetPoint& q : out) q.w = std::ldexp(q.w, -e);
+    return out;
+}
+
 // Whether a net (homogeneous) can be bounded: every weight positive, every coordinate finite (a
 // zero weight makes its point's coordinates 0/0 upstream). A net with some weight < 0 can still
 // be positive on its domain; its pieces, nearer the weight function's values, often are, so
 // this is asked of the pieces rather than of the whole net.
 bool boundable(const H* c, int count) {
     for (int i = 0; i < count; ++i)
-        if (!(c[i].h[3] > 0) || !std::isfinite(c[i].h[0]) || !std::isfinite(c[i].h[1]) || !std::isfinite(c[i].h[2]))
+        if (!(c[i].h[3] > 0) || !std::isfinite(c[i].h[3]) || !std::isfinite(c[i].h[0]) || !std::isfinite(c[i].h[1]) ||
+            !std::isfinite(c[i].h[2]))
             return false;
     return true;
 }
@@ -454,6 +471,8 @@ SurfaceBounds triangle_numerator_bounds(const NetPoint* pts, int d) {
 }  // namespace
 
 std::vector<CurvePiece> curve_pieces(const NetPoint* P, int n, bool numerators) {
+    const std::vector<NetPoint> scaled = unit_weights(P, n + 1);
+    P = scaled.data();
     std::vector<CurvePiece> out;
     check_degree(n);
     std::vector<H> h(n + 1), parts(kPieces * (n + 1));
@@ -505,6 +524,8 @@ std::vector<SurfacePiece> unbounded_piece(const NetPoint* P, int count) {
 
 std::vector<SurfacePiece> tensor_pieces(const NetPoint* P, int m, int n, bool numerators) {
     const int count = (m + 1) * (n + 1);
+    const std::vector<NetPoint> scaled = unit_weights(P, count);
+    P = scaled.data();
     check_degree(m);
     check_degree(n);
     std::vector<H> h(count);
@@ -551,6 +572,8 @@ SurfaceBounds tensor_bounds(const NetPoint* P, int m, int n) {
 }
 
 SurfaceBounds triangle_bounds(const NetPoint* P, int d) {
+    const std::vector<NetPoint> scaled = unit_weights(P, (d + 1) * (d + 2) / 2);
+    P = scaled.data();
     SurfaceBounds q = triangle_quotient_bounds(P, d);
     const int count = (d + 1) * (d + 2) / 2;
     bool varying = false;
@@ -609,6 +632,8 @@ std::vector<std::vector<H>> split_triangle(const std::vector<H>& net, int d) {
 
 std::vector<SurfacePiece> triangle_pieces(const NetPoint* P, int d) {
     const int count = (d + 1) * (d + 2) / 2;
+    const std::vector<NetPoint> scaled = unit_weights(P, count);
+    P = scaled.data();
     std::vector<SurfacePiece> out;
     std::vector<std::vector<H>> nets(1);
     for (int i = 0; i < count; ++i) nets[0].push_back(homogeneous(P[i]));
