@@ -424,3 +424,16 @@ def test_levels_do_not_depend_on_the_scale_of_the_weights():
         st = bezcore.tessellate(bezcore.Scene.from_patches(net * scale), tolerance=1e-3).stats
         levels.add((tuple(st["edge_levels"][0]), tuple(st["interior_levels"][0]), st["triangles"]))
     assert len(levels) == 1 and next(iter(levels))[1][0] > 100
+
+
+def test_coordinates_too_large_for_the_bounds_are_capped_not_coarse():
+    # At 1e200 the squares in the bounds overflow (inf - inf = NaN); a NaN bound used to be dropped
+    # by the max over pieces (level 1, silently). Now it is no bound: capped, and counted.
+    net = np.zeros((1, 4, 4, 3))
+    for i in range(4):
+        for j in range(4):
+            net[0, i, j] = i, j, 0.3 * (i - 1.5) ** 2
+    ok = bezcore.tessellate(bezcore.Scene.from_patches(net), tolerance=1e-3).stats
+    assert ok["capped"] == 0 and ok["interior_levels"][0, 0] > 1
+    huge = bezcore.tessellate(bezcore.Scene.from_patches(net * 1e200), tolerance=1e197, max_level=16).stats
+    assert huge["capped"] == 1 and huge["interior_levels"][0].tolist() == [16, 16]

@@ -244,6 +244,10 @@ std::vector<NetPoint> unit_weights(const NetPoint* P, int count) {
     return out;
 }
 
+// A bound that came out NaN (overflow inside its arithmetic, inf - inf) bounds nothing: +inf,
+// which the level search caps at max_level, where the max() over pieces would drop a NaN.
+double or_infinite(double b) { return std::isnan(b) ? INFINITY : b; }
+
 // Whether a net (homogeneous) can be bounded: every weight positive, every coordinate finite (a
 // zero weight makes its point's coordinates 0/0 upstream). A net with some weight < 0 can still
 // be positive on its domain; its pieces, nearer the weight function's values, often are, so
@@ -497,7 +501,7 @@ std::vector<CurvePiece> curve_pieces(const NetPoint* P, int n, bool numerators) 
         piece.ok = b.ok;
         // the numerator nets bound C'' in the whole curve's parameter: over k2 in the piece's
         if (b.ok && num.ok) b.second = std::min(b.second, hull_ratio(num_parts.data() + p * (num.a + 1), num.a + 1) / k2);
-        piece.second = k2 * b.second;
+        piece.second = or_infinite(k2 * b.second);
         out.push_back(std::move(piece));
     }
     return out;
@@ -553,9 +557,9 @@ std::vector<SurfacePiece> tensor_pieces(const NetPoint* P, int m, int n, bool nu
             b.vv = std::min(b.vv, hull_ratio(num_vv.data() + k * num_count, num_count) / k2);
         }
         piece.b.ok = b.ok;
-        piece.b.uu = k2 * b.uu;
-        piece.b.uv = k2 * b.uv;
-        piece.b.vv = k2 * b.vv;
+        piece.b.uu = or_infinite(k2 * b.uu);
+        piece.b.uv = or_infinite(k2 * b.uv);
+        piece.b.vv = or_infinite(k2 * b.vv);
     }
     return out;
 }
@@ -651,10 +655,10 @@ std::vector<SurfacePiece> triangle_pieces(const NetPoint* P, int d) {
         piece.pts = to_points(n.data(), static_cast<int>(n.size()));
         SurfaceBounds b = triangle_bounds(piece.pts.data(), d);
         piece.b.ok = b.ok;
-        piece.b.uu = k2 * b.uu;
-        piece.b.uv = k2 * b.uv;
-        piece.b.vv = k2 * b.vv;
-        piece.b.dd = k2 * b.dd;
+        piece.b.uu = or_infinite(k2 * b.uu);
+        piece.b.uv = or_infinite(k2 * b.uv);
+        piece.b.vv = or_infinite(k2 * b.vv);
+        piece.b.dd = or_infinite(k2 * b.dd);
         out.push_back(std::move(piece));
     }
     return out;
