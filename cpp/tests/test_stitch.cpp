@@ -172,6 +172,16 @@ int main() {
                                 touches = touches || q[c][0] == 0 || q[c][1] == 0 || std::fabs(q[c][0] + q[c][1] - 1) < 1e-12;
                             }
                             if (touches) continue;
+                            // at most one cell in s, t and s + t: triangle_windows' premise
+                            for (int axis = 0; axis < 3; ++axis) {
+                                double lo = INFINITY, hi = -INFINITY;
+                                for (int c = 0; c < 3; ++c) {
+                                    const double x = axis < 2 ? q[c][axis] : q[c][0] + q[c][1];
+                                    lo = std::min(lo, x);
+                                    hi = std::max(hi, x);
+                                }
+                                CHECK(hi - lo <= 1.0 / g + 1e-12);
+                            }
                             double e[3][2];
                             bool lattice = true;
                             for (int c = 0; c < 3; ++c) {
@@ -401,6 +411,59 @@ int main() {
                     ok = ok && within_bounds(S, i / 16.0, j / 16.0, h, b, true);
                     ok = ok && within_bounds(S, i / 16.0, j / 16.0, h, pb, true);
                 }
+            // Where each piece lies (SurfacePiece::cell): its net's corner points are the
+            // surface at the corners of its lattice triangle, and the 16 are all different.
+            const std::vector<SurfacePiece> pieces = triangle_pieces(T, 3);
+            std::vector<int> seen;
+            for (const SurfacePiece& p : pieces) {
+                const int a = p.cell[0], c0 = p.cell[1];
+                const bool up = p.cell[2] == a + c0;
+                CHECK(up || p.cell[2] == a + c0 + 1);
+                seen.push_back((a * kPieces + c0) * 2 + (up ? 0 : 1));
+                const double corners[3][2] = {{double(up ? a : a + 1), double(c0)},
+                                              {double(up ? a + 1 : a), double(c0 + 1 - up)},
+                                              {double(up ? a : a + 1), double(c0 + 1)}};
+                const int net_corner[3] = {bezcore::f64::tri_index(0, 0, 3), bezcore::f64::tri_index(3, 0, 3),
+                                           bezcore::f64::tri_index(0, 3, 3)};
+                for (int k : net_corner) {
+                    bool found = false;
+                    for (const auto& cc : corners) {
+                        double d = 0;
+                        for (int c = 0; c < 3; ++c) d = std::max(d, std::fabs(S(cc[0] / kPieces, cc[1] / kPieces, c) - p.pts[k].x[c]));
+                        found = found || d < 1e-9;
+                    }
+                    CHECK(found);
+                }
+            }
+            std::sort(seen.begin(), seen.end());
+            CHECK(std::unique(seen.begin(), seen.end()) == seen.end() && seen.size() == 16);
+            // Every lattice cell of a level n >= kPieces lies in a window (triangle_windows)
+            // whose bounds hold at points all over the cell.
+            const std::vector<TriangleWindow> windows = triangle_windows(pieces, std::vector<double>(16, 1.0));
+            for (long n : {4L, 5L, 7L, 11L}) {
+                for (long i = 0; i < n; ++i)
+                    for (long j = 0; i + j < n; ++j)
+                        for (int down = 0; down < 2; ++down) {
+                            if (down && i + j + 1 >= n) continue;
+                            const double c[3][2] = {{double(down ? i + 1 : i), double(j)},
+                                                    {double(down ? i : i + 1), double(down ? j + 1 : j)},
+                                                    {double(down ? i + 1 : i), double(j + 1)}};
+                            bool covered = false;
+                            for (std::size_t w = 1; w < windows.size() && !covered; ++w) {
+                                bool all = true;
+                                for (double l1 : {0.1, 0.45, 0.8})
+                                    for (double l2 : {0.1, 0.45}) {
+                                        if (l1 + l2 > 0.9) continue;
+                                        const double l0 = 1 - l1 - l2;
+                                        const double a = (l0 * c[0][0] + l1 * c[1][0] + l2 * c[2][0]) / n;
+                                        const double b0 = (l0 * c[0][1] + l1 * c[1][1] + l2 * c[2][1]) / n;
+                                        all = all && within_bounds(S, a, b0, h, windows[w].b, true);
+                                    }
+                                covered = all;
+                            }
+                            ok = ok && covered;
+                        }
+            }
         }
         CHECK(ok);
     }

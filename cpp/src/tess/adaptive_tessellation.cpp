@@ -275,24 +275,16 @@ private:
         *nu = *nv = fallback_level();
         *uniform = 0;
         if (batch.triangular) {
-            // a cell may lie in any piece: the largest piece bound and the least tolerance
-            tess::SurfaceBounds sb;
-            double eps = INFINITY;
-            for (const tess::SurfacePiece& p : tess::triangle_pieces(net.data(), batch.degu)) {
-                sb.ok = sb.ok && p.b.ok;
-                sb.uu = std::max(sb.uu, p.b.uu);
-                sb.uv = std::max(sb.uv, p.b.uv);
-                sb.vv = std::max(sb.vv, p.b.vv);
-                sb.dd = std::max(sb.dd, p.b.dd);
-                eps = std::min(eps, screen ? view.tolerance_px : tolerance(p.pts, out));
-            }
-            if (sb.ok) {
-                *nu = *nv = clamp_level(tess::triangle_level(sb, eps, edges), out);
-                const long u = tess::triangle_uniform_level(sb, eps);
-                *uniform = u <= opt.max_level ? u : 0;
-            } else {
+            const std::vector<tess::SurfacePiece> pieces = tess::triangle_pieces(net.data(), batch.degu);
+            if (!std::all_of(pieces.begin(), pieces.end(), [](const tess::SurfacePiece& p) { return p.b.ok; })) {
                 out.unbounded = true;
+                return;
             }
+            std::vector<double> eps;
+            for (const tess::SurfacePiece& p : pieces) eps.push_back(screen ? view.tolerance_px : tolerance(p.pts, out));
+            *nu = *nv = clamp_level(tess::triangle_level(pieces, eps, edges), out);
+            const long u = tess::triangle_uniform_level(pieces, eps);
+            *uniform = u <= opt.max_level ? u : 0;
             return;
         }
         const std::vector<tess::SurfacePiece> pieces = tess::tensor_pieces(net.data(), batch.degu, batch.degv, batch.dim == 4);

@@ -623,13 +623,38 @@ std::vector<H> sub_triangle(const std::vector<H>& net, int d, const double* a, c
     return out;
 }
 
+// The corners of the four midpoint sub-triangles, in the parent's barycentric coordinates.
+const double kSplitCorners[4][3][3] = {{{1, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}},
+                                       {{0.5, 0.5, 0}, {0, 1, 0}, {0, 0.5, 0.5}},
+                                       {{0.5, 0, 0.5}, {0, 0.5, 0.5}, {0, 0, 1}},
+                                       {{0, 0.5, 0.5}, {0.5, 0, 0.5}, {0.5, 0.5, 0}}};
+
 // The four midpoint sub-triangles, each with its local (s, t) along +-(global s, t) / 2, so
 // their second derivatives are the global ones over 4 (the centre one is turned by half a turn).
 std::vector<std::vector<H>> split_triangle(const std::vector<H>& net, int d) {
-    static const double U[3] = {1, 0, 0}, V[3] = {0, 1, 0}, W[3] = {0, 0, 1};
-    static const double UV[3] = {0.5, 0.5, 0}, VW[3] = {0, 0.5, 0.5}, UW[3] = {0.5, 0, 0.5};
-    return {sub_triangle(net, d, U, UV, UW), sub_triangle(net, d, UV, V, VW), sub_triangle(net, d, UW, VW, W),
-            sub_triangle(net, d, VW, UW, UV)};
+    std::vector<std::vector<H>> out;
+    for (const auto& c : kSplitCorners) out.push_back(sub_triangle(net, d, c[0], c[1], c[2]));
+    return out;
+}
+
+// Where a piece lies: the least v, w and v + w over its corners (barycentric (u, v, w), the
+// exponents of tri_index's (i, j, k)) on the lattice of step 1 / kPieces.
+struct PieceCorners {
+    double c[3][3];
+};
+PieceCorners sub_corners(const PieceCorners& parent, int which) {
+    PieceCorners out{};
+    for (int k = 0; k < 3; ++k)
+        for (int e = 0; e < 3; ++e)
+            for (int q = 0; q < 3; ++q) out.c[k][e] += kSplitCorners[which][k][q] * parent.c[q][e];
+    return out;
+}
+void set_lattice_cell(const PieceCorners& pc, int cell[3]) {
+    for (int a = 0; a < 3; ++a) cell[a] = kPieces;
+    for (const auto& corner : pc.c) {
+        const double coord[3] = {corner[1], corner[2], corner[1] + corner[2]};
+        for (int a = 0; a < 3; ++a) cell[a] = std::min(cell[a], static_cast<int>(std::lround(coord[a] * kPieces)));
+    }
 }
 
 }  // namespace
@@ -640,18 +665,25 @@ std::vector<SurfacePiece> triangle_pieces(const NetPoint* P, int d) {
     P = scaled.data();
     std::vector<SurfacePiece> out;
     std::vector<std::vector<H>> nets(1);
+    std::vector<PieceCorners> corners{{{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}}};
     for (int i = 0; i < count; ++i) nets[0].push_back(homogeneous(P[i]));
     for (int level = 0; level < 2; ++level) {  // 16 pieces
         std::vector<std::vector<H>> next;
-        for (auto& n : nets)
-            for (auto& q : split_triangle(n, d)) next.push_back(q);
+        std::vector<PieceCorners> next_corners;
+        for (std::size_t k = 0; k < nets.size(); ++k) {
+            for (auto& q : split_triangle(nets[k], d)) next.push_back(q);
+            for (int which = 0; which < 4; ++which) next_corners.push_back(sub_corners(corners[k], which));
+        }
         nets.swap(next);
+        corners.swap(next_corners);
     }
     for (const auto& n : nets)
         if (!boundable(n.data(), count)) return unbounded_piece(P, count);
     const double k2 = 16;  // two halvings: derivatives over 4 each time
-    for (auto& n : nets) {
+    for (std::size_t k = 0; k < nets.size(); ++k) {
+        const std::vector<H>& n = nets[k];
         SurfacePiece piece;
+        set_lattice_cell(corners[k], piece.cell);
         piece.pts = to_points(n.data(), static_cast<int>(n.size()));
         SurfaceBounds b = triangle_bounds(piece.pts.data(), d);
         piece.b.ok = b.ok;
@@ -842,18 +874,77 @@ double triangle_strip_bound(const SurfaceBounds& b) {
     return worst;
 }
 
-long triangle_uniform_level(const SurfaceBounds& b, double eps) { return level_for(triangle_cell_bound(b), 1, eps); }
+void TriangleWindow::add(const SurfacePiece& p, double e) {
+    b.ok = b.ok && p.b.ok;
+    b.uu = std::max(b.uu, p.b.uu);
+    b.uv = std::max(b.uv, p.b.uv);
+    b.vv = std::max(b.vv, p.b.vv);
+    b.dd = std::max(b.dd, p.b.dd);
+    eps = std::min(eps, e);
+}
 
-long triangle_level(const SurfaceBounds& b, double eps, const long edges[3]) {
-    const double cell = triangle_cell_bound(b);
-    const long n = level_for(cell, 1, eps);
+// A triangle of extent at most one lattice unit (1 / kPieces) in v, w and v + w has v in
+// [a, a + 2] for a = min(floor(v_min), kPieces - 2), and the same for w and v + w: it lies in
+// the window (a, b, c). That region is bounded by lattice lines, so it is the union of the
+// pieces inside it, those whose least v, w and v + w are in [a, a + 1], [b, b + 1], [c, c + 1].
+std::vector<TriangleWindow> triangle_windows(const std::vector<SurfacePiece>& pieces, const std::vector<double>& eps) {
+    std::vector<TriangleWindow> out(1);
+    for (std::size_t k = 0; k < pieces.size(); ++k) out[0].add(pieces[k], eps[k]);
+    if (pieces.size() == 1) return out;
+    for (int a = 0; a <= kPieces - 2; ++a)
+        for (int b = 0; b <= kPieces - 2; ++b)
+            for (int c = 0; c <= kPieces - 2; ++c) {
+                TriangleWindow w;
+                bool any = false;
+                for (std::size_t k = 0; k < pieces.size(); ++k) {
+                    const int* cell = pieces[k].cell;
+                    if (cell[0] >= a && cell[0] < a + 2 && cell[1] >= b && cell[1] < b + 2 && cell[2] >= c && cell[2] < c + 2) {
+                        w.add(pieces[k], eps[k]);
+                        any = true;
+                    }
+                }
+                if (any) out.push_back(w);
+            }
+    return out;
+}
+
+namespace {
+
+// The least level n whose triangles of extent at most 1 / n (cells, and with `strip` the thin
+// strips' inner triangles) are within eps: every window's own level, the windows of one piece
+// width serving from n = kPieces on. 0: none.
+long windowed_level(const std::vector<TriangleWindow>& windows, bool strip) {
+    auto level = [&](const TriangleWindow& w) {
+        const double cell = triangle_cell_bound(w.b);
+        return level_for(strip ? std::max(cell, triangle_strip_bound(w.b)) : cell, 1, w.eps);
+    };
+    const long coarse = level(windows[0]);
+    if (coarse == 0 || coarse < kPieces || windows.size() == 1) return coarse;
+    long n = kPieces;
+    for (std::size_t k = 1; k < windows.size(); ++k) {
+        const long l = level(windows[k]);
+        if (l == 0) return 0;
+        n = std::max(n, l);
+    }
+    return n;
+}
+
+}  // namespace
+
+long triangle_uniform_level(const std::vector<SurfacePiece>& pieces, const std::vector<double>& eps) {
+    return windowed_level(triangle_windows(pieces, eps), false);
+}
+
+long triangle_level(const std::vector<SurfacePiece>& pieces, const std::vector<double>& eps, const long edges[3]) {
+    const std::vector<TriangleWindow> windows = triangle_windows(pieces, eps);
+    const long n = windowed_level(windows, false);
     if (n == 0) return 0;
     // the level stitch_triangle will use (at least; only the thin rule depends on it), and
     // thinness only grows with n, so the raised level keeps every thin side thin
     const long grid = std::max({n, edges[0], edges[1], edges[2], 3L});
     bool thin = false;
     for (int s = 0; s < 3; ++s) thin = thin || thin_strip_triangle(edges[s], grid);
-    return thin ? level_for(std::max(cell, triangle_strip_bound(b)), 1, eps) : n;
+    return thin ? windowed_level(windows, true) : n;
 }
 
 }  // namespace bezcore::tess

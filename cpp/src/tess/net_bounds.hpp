@@ -8,6 +8,7 @@
 // Every formula is symmetric under reversing the net, so the two patches on a shared edge
 // compute the same bits.
 #pragma once
+#include <limits>
 #include <vector>
 
 namespace bezcore::tess {
@@ -42,6 +43,9 @@ struct CurvePiece {
 struct SurfacePiece {
     SurfaceBounds b;
     std::vector<NetPoint> pts;
+    // Triangle pieces: where the piece lies, the least v, w and v + w of its corners in units
+    // of 1 / kPieces (barycentric (u, v, w), tri_index's exponents (i, j, k)).
+    int cell[3] = {0, 0, 0};
 };
 // Curve of degree n: points P[0..n], cut into kPieces in order (one whole piece, !ok, when a
 // weight is not positive). `numerators`: also try the exact-numerator bound on pieces whose
@@ -85,10 +89,23 @@ double triangle_interp_bound(const SurfaceBounds& b, const double e[3][2]);
 double triangle_cell_bound(const SurfaceBounds& b);
 // Times 1 / n^2: the largest bound of the triangles between a thin strip's row and the lattice.
 double triangle_strip_bound(const SurfaceBounds& b);
+// The sups and least tolerance over a set of triangle pieces.
+struct TriangleWindow {
+    SurfaceBounds b;
+    double eps = std::numeric_limits<double>::infinity();
+    void add(const SurfacePiece& p, double e);
+};
+// [0]: every piece; then the windows of a triangle of extent at most 1 / kPieces in v, w and
+// v + w: the pieces with v in [a, a + 2], w in [b, b + 2] and v + w in [c, c + 2] / kPieces (at
+// most six; such a triangle lies in one of them). eps: each piece's tolerance.
+std::vector<TriangleWindow> triangle_windows(const std::vector<SurfacePiece>& pieces, const std::vector<double>& eps);
 // Level n of stitch_triangle whose triangles that touch no side are within eps (the cells, and
-// the thin strips' inner triangles when a side of `edges` is thin at that level). 0: none.
-long triangle_level(const SurfaceBounds& b, double eps, const long edges[3]);
+// the thin strips' inner triangles when a side of `edges` is thin at that level), from the
+// pieces of triangle_pieces and each piece's tolerance: those triangles span at most 1 / n in
+// each barycentric coordinate, so from n = kPieces on each is bounded by the few pieces around
+// it (a window), not by all of them. 0: none.
+long triangle_level(const std::vector<SurfacePiece>& pieces, const std::vector<double>& eps, const long edges[3]);
 // The level of a uniform lattice (every side at it: no thin strips) within eps. 0: none.
-long triangle_uniform_level(const SurfaceBounds& b, double eps);
+long triangle_uniform_level(const std::vector<SurfacePiece>& pieces, const std::vector<double>& eps);
 
 }  // namespace bezcore::tess
