@@ -7,6 +7,7 @@ import pytest
 import bezcore
 from bezcore.adaptive import view_bounds
 from bezcore.bench.tess_error import screen_error
+from bezcore.scene import weights_in_float32_range
 from test_render_raster import _inside_any
 
 W, H = 640, 480
@@ -424,6 +425,32 @@ def test_levels_do_not_depend_on_the_scale_of_the_weights():
         st = bezcore.tessellate(bezcore.Scene.from_patches(net * scale), tolerance=1e-3).stats
         levels.add((tuple(st["edge_levels"][0]), tuple(st["interior_levels"][0]), st["triangles"]))
     assert len(levels) == 1 and next(iter(levels))[1][0] > 100
+
+
+def test_weights_far_from_one_render_the_same_image():
+    # The float32 copy of the control points (view bounds, uniform meshes, rendering) read weights
+    # of 1e-100 as 0 ("the weight vanishes") and 1e300 as inf ("non-finite"). Patches with such
+    # weights are now scaled by a power of two for that copy; the float64 points keep the user's.
+    net = np.zeros((2, 4, 4, 4))
+    for i in range(4):
+        for j in range(4):
+            net[:, i, j] = i, j, 0.3 * (i - 1.5) ** 2 - 0.2 * (j - 1.5) ** 2, 1.0
+    net[0, 1, 1] *= 3.0
+    net[1, :, :, 0] += 4.0
+    net[1, 2, 1] *= 0.5
+    ref = bezcore.render(bezcore.Scene.from_patches(net), width=64, height=48)
+    assert (ref.rgb != ref.rgb[0, 0]).any()
+    for scale in (2.0 ** -340, 2.0 ** 900, 1e-100, 1e300):
+        scaled = net.copy()
+        scaled[1] *= scale  # one patch far from 1, the other not: scaled per patch
+        scene = bezcore.Scene.from_patches(scaled)
+        for level in (None, 8):
+            img = bezcore.render(scene, width=64, height=48, level=level)
+            want = ref if level is None else bezcore.render(bezcore.Scene.from_patches(net), width=64, height=48, level=8)
+            assert np.array_equal(img.rgb, want.rgb), (scale, level)
+        assert np.array_equal(scene.buckets[0].points, scaled)  # the user's values are kept
+    in_range = net * 2.0 ** 20
+    assert weights_in_float32_range(in_range) is in_range
 
 
 def test_coordinates_too_large_for_the_bounds_are_capped_not_coarse():

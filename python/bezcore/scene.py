@@ -44,6 +44,27 @@ class Group:
     line: int = 0
 
 
+#: Rational patches whose largest |weight| lies outside [2^-WEIGHT_RANGE, 2^WEIGHT_RANGE] are
+#: rescaled for their float32 copy (see weights_in_float32_range).
+WEIGHT_RANGE = 30
+
+
+def weights_in_float32_range(points: np.ndarray) -> np.ndarray:
+    """Homogeneous nets (..., 4) with each patch scaled by a power of two that brings its largest
+    |weight| into [1/2, 1), for patches whose largest |weight| is outside 2^+-WEIGHT_RANGE: the
+    same surface (homogeneous coordinates times a constant), and a float32 copy that neither
+    underflows (weights 1e-100 read as 0: "the weight vanishes") nor overflows (1e300: "non-finite").
+    Other patches keep their values, so their float32 copies and images do not change."""
+    flat = points.reshape(points.shape[0], -1, 4)
+    top = np.abs(flat[..., 3]).max(axis=1) if flat.shape[1] else np.zeros(len(flat))
+    off = (top > 0) & np.isfinite(top) & ((top > 2.0 ** WEIGHT_RANGE) | (top < 2.0 ** -WEIGHT_RANGE))
+    if not off.any():
+        return points
+    exponent = np.frexp(np.where(off, top, 1.0))[1]
+    scale = np.ldexp(1.0, np.where(off, -exponent, 0))
+    return (flat * scale[:, None, None]).reshape(points.shape)
+
+
 class PatchBucket:
     """All patches of one (kind, degree), as arrays.
 
@@ -83,7 +104,8 @@ class PatchBucket:
     @property
     def points32(self) -> np.ndarray:
         if self._points32 is None:
-            self._points32 = np.ascontiguousarray(self.points, dtype=np.float32)
+            pts = weights_in_float32_range(self.points) if self.rational else self.points
+            self._points32 = np.ascontiguousarray(pts, dtype=np.float32)
         return self._points32
 
     @property
