@@ -408,6 +408,9 @@ def test_view_bounds_are_the_sampled_surface_bounds(data_dir, name):
     lo, hi = view_bounds(scene)
     assert lo.dtype == hi.dtype == np.float64
     assert lo.tobytes() == allp.min(axis=0).tobytes() and hi.tobytes() == allp.max(axis=0).tobytes()
+    for threads in (1, 3):  # the caller's thread count (tessellate, render pass theirs) changes no bit
+        lo_t, hi_t = view_bounds(scene, threads)
+        assert lo_t.tobytes() == lo.tobytes() and hi_t.tobytes() == hi.tobytes()
 
 
 def test_levels_do_not_depend_on_the_scale_of_the_weights():

@@ -21,16 +21,17 @@ MAX_LEVEL = 256
 BOUNDS_GRID = 17
 
 
-def view_bounds(scene: Scene):
+def view_bounds(scene: Scene, threads=None):
     """Bounds (lo, hi) of the surface sampled on a 17 x 17 grid per patch (and the polyhedra's
     vertices): what render frames, lights and places the ground by. They do not depend on how
-    the scene is tessellated or culled, so culling cannot change the image."""
+    the scene is tessellated or culled, so culling cannot change the image. `threads`: as for
+    evaluate (the caller's count, so tessellate(threads=1) starts no other thread)."""
     from .evaluation import evaluate, evaluate_triangles
 
     pts = [p.vertices for p in scene.polyhedra if len(p.vertices)]
     for b in scene.buckets:
         fn = evaluate_triangles if b.triangular else evaluate
-        pts.append(fn(b.control_points(np.float32), grid=BOUNDS_GRID, dtype=np.float32).points)
+        pts.append(fn(b.control_points(np.float32), grid=BOUNDS_GRID, dtype=np.float32, threads=threads).points)
     if not pts:
         raise ValueError("an empty scene has no bounds")
     lo, hi = point_bounds(pts)
@@ -67,7 +68,7 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
         if not (isinstance(tolerance_px, numbers.Real) and math.isfinite(tolerance_px) and tolerance_px > 0):
             raise ValueError(f"tolerance_px must be a positive number, got {tolerance_px!r}")
         if near is None:
-            center, radius = bounding_sphere(*view_bounds(scene)) if len(scene) else (np.zeros(3), 1.0)
+            center, radius = bounding_sphere(*view_bounds(scene, threads)) if len(scene) else (np.zeros(3), 1.0)
             near = camera.near_for(center, radius)
         cam = camera_view(camera, int(width), int(height), near, tolerance_px)
         tol = 0.0

@@ -407,7 +407,7 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
     if src_scene is None:
         lo, hi = _mesh_bounds(given)
     elif len(src_scene.buckets) or any(len(p.vertices) for p in src_scene.polyhedra):
-        lo, hi = view_bounds(src_scene)
+        lo, hi = view_bounds(src_scene, q["threads"] or None)
     else:
         lo, hi = -np.ones(3), np.ones(3)
     scene_sphere = all_sphere = bounding_sphere(lo, hi)
