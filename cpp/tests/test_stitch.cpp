@@ -121,6 +121,113 @@ static bool within_bounds(const Surface& S, double a, double b0, double h, const
            std::sqrt(ab) <= b.uv * 1.001 + 1e-6 && (!tri || std::sqrt(dd) <= b.dd * 1.001 + 1e-6);
 }
 
+
+// Whether triangle q (parameter points, (s, t) = (v, w)) and a piece's lattice triangle overlap
+// with positive area: no separating axis among the normals of their edges (the piece's are the
+// lattice directions s, t, s + t).
+static bool overlaps(const double* const q[3], const SurfacePiece& p) {
+    const double a = p.cell[0], b = p.cell[1];
+    const bool up = p.cell[2] == p.cell[0] + p.cell[1];
+    double c[3][2] = {{a, b}, {a + 1, b}, {a, b + 1}};
+    if (!up) c[0][0] = a + 1, c[0][1] = b + 1;
+    for (auto& v : c) v[0] /= kPieces, v[1] /= kPieces;
+    std::vector<std::pair<double, double>> axes = {{1, 0}, {0, 1}, {1, 1}};
+    for (int k = 0; k < 3; ++k) axes.push_back({q[(k + 1) % 3][1] - q[k][1], q[k][0] - q[(k + 1) % 3][0]});
+    for (const auto& ax : axes) {
+        double lo0 = INFINITY, hi0 = -INFINITY, lo1 = INFINITY, hi1 = -INFINITY;
+        for (int k = 0; k < 3; ++k) {
+            const double x = ax.first * q[k][0] + ax.second * q[k][1], y = ax.first * c[k][0] + ax.second * c[k][1];
+            lo0 = std::min(lo0, x), hi0 = std::max(hi0, x), lo1 = std::min(lo1, y), hi1 = std::max(hi1, y);
+        }
+        const double scale = std::fabs(ax.first) + std::fabs(ax.second);
+        if (std::min(hi0, hi1) - std::max(lo0, lo1) <= 1e-12 * scale) return false;
+    }
+    return true;
+}
+
+// triangle_level and triangle_uniform_level against brute force: on piece sets whose bounds and
+// tolerances vary by orders of magnitude from piece to piece (the pieces' places from
+// triangle_pieces), every triangle of the stitched lattice that touches no side, bounded by the
+// largest sups and the least tolerance of the pieces it overlaps, is within that tolerance:
+// lattice cells by the cell bound, the others (thin strips) by the edge-direction bound of
+// their own edges. Also the uniform lattice at triangle_uniform_level.
+static void check_triangle_levels() {
+    NetPoint T[10];
+    for (auto& q : T) q = {{0, 0, 0}, 1};
+    std::vector<SurfacePiece> pieces = triangle_pieces(T, 3);
+    std::mt19937 rng(29);
+    std::uniform_real_distribution<double> lg(-6, 6), le(-3, 3), u01(0, 1);
+    long checked = 0, thin_levels = 0, windows_helped = 0;
+    bool ok = true;
+    for (int trial = 0; trial < 400; ++trial) {
+        std::vector<double> eps(pieces.size());
+        for (std::size_t k = 0; k < pieces.size(); ++k) {
+            SurfaceBounds& b = pieces[k].b;
+            b.ok = true;
+            b.uu = std::exp(lg(rng)), b.vv = std::exp(lg(rng)), b.uv = std::exp(lg(rng)), b.dd = std::exp(lg(rng));
+            eps[k] = std::exp(le(rng));
+        }
+        // a scale of the tolerances that puts the level between 1 and about 40
+        const double target = 1 + 39 * u01(rng);
+        const double cell_all = triangle_cell_bound(triangle_windows(pieces, eps)[0].b);
+        double least = INFINITY;
+        for (double e : eps) least = std::min(least, e);
+        for (double& e : eps) e *= cell_all / (least * target * target);
+        long edges[3];
+        for (long& e : edges) e = 1 + static_cast<long>(u01(rng) * 30);
+        const long n = triangle_level(pieces, eps, edges);
+        if (!(n >= 1)) {
+            ok = false;
+            continue;
+        }
+        const std::vector<TriangleWindow> all = triangle_windows(pieces, eps);
+        if (n < static_cast<long>(std::ceil(std::sqrt(triangle_cell_bound(all[0].b) / all[0].eps)))) ++windows_helped;
+        for (int uniform = 0; uniform < 2; ++uniform) {
+            long e3[3] = {edges[0], edges[1], edges[2]};
+            long level = n;
+            if (uniform) {
+                level = triangle_uniform_level(pieces, eps);
+                e3[0] = e3[1] = e3[2] = level;
+            }
+            LocalMesh m;
+            stitch_triangle(e3, level, m);
+            const long g = tri_grid(e3, level);
+            bool any_thin = false;
+            for (int s = 0; s < 3; ++s) any_thin = any_thin || (g >= 3 && thin_strip_triangle(e3[s], g));
+            thin_levels += any_thin;
+            for (std::size_t t = 0; t < m.tris.size(); t += 3) {
+                const double* q[3];
+                bool touches = false;
+                for (int c = 0; c < 3; ++c) {
+                    q[c] = m.verts[m.tris[t + c]].p;
+                    touches = touches || q[c][0] == 0 || q[c][1] == 0 || std::fabs(q[c][0] + q[c][1] - 1) < 1e-12;
+                }
+                if (touches) continue;
+                TriangleWindow w;
+                for (std::size_t k = 0; k < pieces.size(); ++k)
+                    if (overlaps(q, pieces[k])) w.add(pieces[k], eps[k]);
+                double e[3][2];
+                bool lattice = true;
+                for (int c = 0; c < 3; ++c) {
+                    e[c][0] = q[(c + 1) % 3][0] - q[c][0];
+                    e[c][1] = q[(c + 1) % 3][1] - q[c][1];
+                    const bool dir = std::fabs(e[c][0]) < 1e-12 || std::fabs(e[c][1]) < 1e-12 ||
+                                     std::fabs(e[c][0] + e[c][1]) < 1e-12;
+                    lattice = lattice && dir && std::fabs(e[c][0]) <= 1.0 / g + 1e-12 && std::fabs(e[c][1]) <= 1.0 / g + 1e-12;
+                }
+                // lattice-shaped, legs at most a cell: within the cell bound
+                const double bound = lattice ? triangle_cell_bound(w.b) / (double(g) * g) : triangle_interp_bound(w.b, e);
+                ok = ok && bound <= w.eps * (1 + 1e-9);
+                ++checked;
+            }
+        }
+    }
+    CHECK(ok);
+    CHECK(checked > 100000);
+    CHECK(thin_levels > 50);      // the thin strips' inner triangles are reached
+    CHECK(windows_helped > 100);  // and the windows do lower the level (else this tests nothing new)
+}
+
 int main() {
     for (long e0 = 1; e0 <= 5; ++e0)
         for (long e1 = 1; e1 <= 5; ++e1)
@@ -556,5 +663,6 @@ int main() {
         CHECK(dir_ok);
         CHECK(closest > 0.5);
     }
+    check_triangle_levels();
     return bztest::finish("test_stitch");
 }

@@ -912,8 +912,9 @@ namespace {
 
 // The least level n whose triangles of extent at most 1 / n (cells, and with `strip` the thin
 // strips' inner triangles) are within eps: every window's own level, the windows of one piece
-// width serving from n = kPieces on. 0: none.
+// width serving from n = kPieces on. 0: none (also when a piece has no bound).
 long windowed_level(const std::vector<TriangleWindow>& windows, bool strip) {
+    if (!windows[0].b.ok) return 0;
     auto level = [&](const TriangleWindow& w) {
         const double cell = triangle_cell_bound(w.b);
         return level_for(strip ? std::max(cell, triangle_strip_bound(w.b)) : cell, 1, w.eps);

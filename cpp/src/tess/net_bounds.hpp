@@ -103,7 +103,7 @@ std::vector<TriangleWindow> triangle_windows(const std::vector<SurfacePiece>& pi
 // the thin strips' inner triangles when a side of `edges` is thin at that level), from the
 // pieces of triangle_pieces and each piece's tolerance: those triangles span at most 1 / n in
 // each barycentric coordinate, so from n = kPieces on each is bounded by the few pieces around
-// it (a window), not by all of them. 0: none.
+// it (a window), not by all of them. 0: none (also when a piece is not ok).
 long triangle_level(const std::vector<SurfacePiece>& pieces, const std::vector<double>& eps, const long edges[3]);
 // The level of a uniform lattice (every side at it: no thin strips) within eps. 0: none.
 long triangle_uniform_level(const std::vector<SurfacePiece>& pieces, const std::vector<double>& eps);
