@@ -221,6 +221,29 @@ def test_out_buffers_reused_and_checked(rng):
     assert np.array_equal(bezcore.evaluate(ro, grid=8).points, bezcore.evaluate(ctrl, grid=8).points)
 
 
+def test_arrays_through_pickle_work_as_the_originals(rng):
+    # An array that came through pickle (multiprocessing sends arrays so) has its own float64
+    # dtype object, equal to NumPy's but not the same one; the bindings compared the objects and
+    # refused it ("control points must be float32 or float64").
+    import pickle
+
+    for dtype in (np.float64, np.float32):
+        ctrl = rng.standard_normal((3, 4, 4, 3)).astype(dtype)
+        normals = rng.standard_normal((3, 3, 3, 3)).astype(dtype)
+        back, back_normals = pickle.loads(pickle.dumps((ctrl, normals)))
+        assert back.dtype is not ctrl.dtype and back.dtype == ctrl.dtype
+        want = bezcore.evaluate(ctrl, grid=5, normals=True, normal_patches=normals)
+        got = bezcore.evaluate(back, grid=5, normals=True, normal_patches=back_normals)
+        assert np.array_equal(got.points, want.points) and np.array_equal(got.normals, want.normals)
+        tri = rng.standard_normal((2, 10, 3)).astype(dtype)
+        assert np.array_equal(bezcore.evaluate_triangles(pickle.loads(pickle.dumps(tri)), grid=4).points,
+                              bezcore.evaluate_triangles(tri, grid=4).points)
+    scene, again = (bezcore.Scene.from_patches(a) for a in (ctrl, pickle.loads(pickle.dumps(ctrl))))
+    cam = bezcore.Camera.frame(scene, aspect=4 / 3)
+    assert np.array_equal(bezcore.tessellate(again, cam, 64, 48).triangles, bezcore.tessellate(scene, cam, 64, 48).triangles)
+    assert np.array_equal(bezcore.render(again, width=32, height=24).rgb, bezcore.render(scene, width=32, height=24).rgb)
+
+
 def test_bad_arguments(rng):
     ctrl = rng.standard_normal((2, 4, 4, 3))
     with pytest.raises(ValueError):

@@ -126,10 +126,18 @@ py::dict parse_text(const std::string& text, const std::string& format, const st
     return scene_to_python(std::move(s));
 }
 
+// Whether two dtypes are the same type in the same byte order. Not dtype::is, which compares
+// the objects: an array that came through pickle (or multiprocessing) has its own float64 dtype
+// object, equal to NumPy's but not the same one.
+bool same_dtype(const py::dtype& a, const py::dtype& b) {
+    return py::detail::npy_api::get().PyArray_EquivTypes_(a.ptr(), b.ptr());
+}
+
 Real real_of(const py::array& a, const char* what) {
-    if (a.dtype().is(py::dtype::of<float>())) return Real::F32;
-    if (a.dtype().is(py::dtype::of<double>())) return Real::F64;
-    throw std::invalid_argument(std::string(what) + " must be float32 or float64");
+    if (same_dtype(a.dtype(), py::dtype::of<float>())) return Real::F32;
+    if (same_dtype(a.dtype(), py::dtype::of<double>())) return Real::F64;
+    throw std::invalid_argument(std::string(what) + " must be float32 or float64 (native byte order), got " +
+                                std::string(py::str(a.dtype())));
 }
 
 void require_c_contiguous(const py::array& a, const char* what) {
@@ -190,7 +198,7 @@ void evaluate(const py::array& ctrl, bool triangular, int degu, int degv, int gr
     if (!normal_ctrl.is_none()) {
         nctrl = py::array::ensure(normal_ctrl);
         require_c_contiguous(nctrl, "normal control points");
-        if (!nctrl.dtype().is(ctrl.dtype())) throw std::invalid_argument("normal patches must have the dtype of the points");
+        if (!same_dtype(nctrl.dtype(), ctrl.dtype())) throw std::invalid_argument("normal patches must have the dtype of the points");
         const long nn = triangular ? static_cast<long>(ndegu + 1) * (ndegu + 2) / 2 : static_cast<long>(ndegu + 1) * (ndegv + 1);
         if (static_cast<long>(nctrl.size()) != job.patches * nn * 3)
             throw std::invalid_argument("normal patch array does not match its degrees");
