@@ -41,6 +41,52 @@ def test_screen_error_within_tolerance(data_dir, name, scale):
         assert worst > tol / 4, (name, scale, tol, worst)
 
 
+def random_patch(rng, triangular):
+    """A wavy patch over the unit square or triangle: lattice control points moved at random."""
+    amp = rng.uniform(0.05, 0.6)
+    if triangular:
+        d = int(rng.integers(2, 6))
+        net = np.zeros(((d + 1) * (d + 2) // 2, 3))
+        for k in range(d + 1):
+            for j in range(d + 1 - k):  # BezierView order (tri_index)
+                net[k * (d + 1) - k * (k - 1) // 2 + j] = j / d + rng.normal(0, 0.08), k / d + rng.normal(0, 0.08), rng.normal(0, amp)
+        return net
+    m, n = int(rng.integers(2, 6)), int(rng.integers(2, 6))
+    a, b = np.meshgrid(np.arange(m + 1) / m, np.arange(n + 1) / n, indexing="ij")
+    return np.stack([a + rng.normal(0, 0.08, a.shape), b + rng.normal(0, 0.08, a.shape), rng.normal(0, amp, a.shape)], -1)
+
+
+@pytest.mark.parametrize("triangular", [True, False])
+def test_screen_error_within_tolerance_on_random_patches(triangular):
+    # Beyond the four scenes: random patches of degree 2 to 5 from random views, distances and
+    # tolerances. The strips along the sides are measured, not bounded; on triangular patches a
+    # whole-cell strip along a side at the lattice's level, where it met a thin side's row, went
+    # to 1.5 times the tolerance (the quartic below) until every side got a thin strip.
+    rng = np.random.default_rng(20261213 + triangular)
+    cases = [(random_patch(rng, triangular), None) for _ in range(12)]
+    if triangular:
+        quartic = np.array([
+            [0.0407, 0.0139, 0.0167], [0.3892, -0.0303, -0.0927], [0.6081, -0.0820, -0.4818], [0.8618, 0.0343, 0.2167],
+            [1.0586, 0.0800, -0.1166], [0.0020, 0.1692, 0.0759], [0.2770, 0.2223, 0.2425], [0.7452, 0.1668, 0.2951],
+            [0.8349, 0.3449, -0.2128], [0.1057, 0.5625, 0.0015], [0.2332, 0.5304, 0.3346], [0.5819, 0.6946, -0.0645],
+            [0.0616, 0.7278, 0.2924], [0.2729, 0.7146, -0.3656], [-0.0491, 1.0318, 0.5081]])
+        cases.append((quartic, (bezcore.Camera((-0.5759, 2.7714, 4.6593), (0.5048, 0.5009, 0.1712), fov=40.0), 0.25)))
+    w, h = 640, 480
+    for net, fixed in cases:
+        scene = bezcore.Scene.from_patches(net[None])
+        if fixed is None:
+            base = bezcore.Camera.frame(view_bounds(scene), azimuth=rng.uniform(-180, 180),
+                                        elevation=rng.uniform(-70, 70), aspect=w / h)
+            scale = float(rng.choice([0.5, 1.0, 2.0]))
+            cam = bezcore.Camera(base.target + scale * (base.eye - base.target), base.target, fov=base.fov)
+            tol = float(rng.choice([0.25, 0.5, 1.0]))
+        else:
+            cam, tol = fixed
+        mesh = bezcore.tessellate(scene, cam, w, h, tolerance_px=tol)
+        err = screen_error(scene, mesh, cam, w, h, samples=49)
+        assert err and max(err.values()) <= tol, (net.shape, tol, err)
+
+
 @pytest.mark.parametrize("name", ["teapot", "cubeg2", "tor", "tri1"])
 def test_certified_uniform_level_meets_the_tolerance(data_dir, name):
     """stats["uniform_level"]: the least uniform level the same bounds certify. The uniform mesh

@@ -193,7 +193,7 @@ static void check_triangle_levels() {
             stitch_triangle(e3, level, m);
             const long g = tri_grid(e3, level);
             bool any_thin = false;
-            for (int s = 0; s < 3; ++s) any_thin = any_thin || (g >= 3 && thin_strip_triangle(e3[s], g));
+            any_thin = g >= 3 && thin_strips_triangle(e3, g);
             thin_levels += any_thin;
             for (std::size_t t = 0; t < m.tris.size(); t += 3) {
                 const double* q[3];
@@ -270,7 +270,7 @@ int main() {
                         b.uv = std::exp(lgb(rng_b));
                         b.dd = std::exp(lgb(rng_b));
                         bool any_thin = false;
-                        for (int s = 0; s < 3; ++s) any_thin = any_thin || (g >= 3 && thin_strip_triangle(edges[s], g));
+                        any_thin = g >= 3 && thin_strips_triangle(edges, g);
                         for (std::size_t t = 0; t < m.tris.size(); t += 3) {
                             const double* q[3];
                             bool touches = false;
@@ -308,7 +308,7 @@ int main() {
                     auto dist = [](int s, const double* p) { return s == 0 ? p[1] : s == 1 ? 1 - p[0] - p[1] : p[0]; };
                     auto corner = [](const double* p) { return (p[0] == 0 || p[0] == 1) && (p[1] == 0 || p[1] == 1); };
                     for (int s = 0; s < 3; ++s) {
-                        if (g < 3 || !thin_strip_triangle(edges[s], g)) continue;
+                        if (g < 3 || !thin_strips_triangle(edges, g)) continue;
                         for (std::size_t t = 0; t < m.tris.size(); t += 3) {
                             int on = 0;
                             bool inner_on = false;

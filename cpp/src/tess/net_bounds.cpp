@@ -943,9 +943,7 @@ long triangle_level(const std::vector<SurfacePiece>& pieces, const std::vector<d
     // the level stitch_triangle will use (at least; only the thin rule depends on it), and
     // thinness only grows with n, so the raised level keeps every thin side thin
     const long grid = std::max({n, edges[0], edges[1], edges[2], 3L});
-    bool thin = false;
-    for (int s = 0; s < 3; ++s) thin = thin || thin_strip_triangle(edges[s], grid);
-    return thin ? windowed_level(windows, true) : n;
+    return thin_strips_triangle(edges, grid) ? windowed_level(windows, true) : n;
 }
 
 }  // namespace bezcore::tess

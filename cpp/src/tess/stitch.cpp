@@ -219,7 +219,7 @@ void stitch_triangle(const long edges[3], long n, LocalMesh& m) {
     // z the distance to the side, the side running from local corner x = 1 to corner y = 1 in
     // the cyclic order U V, V W, W U (side 2 is built the other way round and reversed at the
     // end). The lattice's outer row along the side (the ring) is z = 4. Next to a thin side
-    // (coarser than n, thin_strip_triangle) a row of new vertices at z = 1, the ring's moved 3/4 cell
+    // (thin_strips_triangle: all sides once one is coarser than n) a row of new vertices at z = 1, the ring's moved 3/4 cell
     // towards the side along a lattice direction, makes the strip next to the side thin, so its
     // error is the side's chord error plus terms of its width. Between the row and the ring are
     // quads cut by one diagonal (their shapes are triangle_strip_bound's in net_bounds.cpp)
@@ -238,7 +238,7 @@ void stitch_triangle(const long edges[3], long n, LocalMesh& m) {
         return i;
     };
     bool thin[3];
-    for (int r = 0; r < 3; ++r) thin[r] = thin_strip_triangle(edges[r], n);
+    for (int r = 0; r < 3; ++r) thin[r] = thin_strips_triangle(edges, n);
     for (int r = 0; r < 3; ++r) {
         const bool prev = thin[(r + 2) % 3], next = thin[(r + 1) % 3];
         Polyline run;  // what side r joins: the ring, or the row when r is thin

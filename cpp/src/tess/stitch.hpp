@@ -27,11 +27,14 @@ struct LocalMesh {
 // A side whose level times this is below the grid's level along it gets a thin strip.
 constexpr long kThinStrip = 2;
 inline bool thin_strip(long edge, long n) { return kThinStrip * edge < n; }
-// Triangles: a side any coarser than the lattice. With the edge-direction cell bound the lattice
-// is only a little finer than its sides, and a whole-cell strip next to a side of 1/2 to 1 times
-// the lattice's level went to 1.3 times the tolerance on tri1 (random views); thin strips there
-// cost under 1% more triangles.
-inline bool thin_strip_triangle(long edge, long n) { return edge < n; }
+// Triangles: every side, as soon as any side is coarser than the lattice. With the
+// edge-direction cell bound the lattice is only a little finer than its sides, and a whole-cell
+// strip next to a side of 1/2 to 1 times the lattice's level went to 1.3 times the tolerance on
+// tri1 (random views); a whole-cell strip along a side at the lattice's level, where it meets a
+// thin side's row at a corner, went to 1.5 times on a random quartic. Thin strips there cost
+// under 1% more triangles; a patch whose sides all have the lattice's level stays a plain
+// lattice (every triangle a cell).
+inline bool thin_strips_triangle(const long edges[3], long n) { return edges[0] < n || edges[1] < n || edges[2] < n; }
 
 // Both stitch functions fill an empty LocalMesh.
 // Tensor sides: 0: v = 0 (u from 0 to 1), 1: u = 1 (v from 0 to 1), 2: v = 1 (u from 0 to 1),
@@ -42,7 +45,7 @@ void stitch_tensor(const long edges[4], long nu, long nv, LocalMesh& out);
 // Triangle sides (BezierView order, barycentric (u, v, w), s = v, t = w): 0: w = 0 (from corner u
 // to corner v, parameter s), 1: u = 0 (from v to w, parameter t), 2: v = 0 (from u to w,
 // parameter t). n: the interior level, raised to at least every side's level (and to 3 unless
-// n = 1, or n = 2 with every side 2). A side with thin_strip_triangle(edge, n) at that level gets
+// n = 1, or n = 2 with every side 2). When thin_strips_triangle(edges, n) at that level every side gets
 // a thin strip: a row of vertices a quarter cell from it.
 void stitch_triangle(const long edges[3], long n, LocalMesh& out);
 
