@@ -6,6 +6,7 @@ import pytest
 
 import bezcore
 from bezcore.adaptive import view_bounds
+from bezcore.bench.random_patches import random_patch, random_view
 from bezcore.bench.tess_error import screen_error
 from bezcore.scene import weights_in_float32_range
 from test_render_raster import _inside_any
@@ -41,21 +42,6 @@ def test_screen_error_within_tolerance(data_dir, name, scale):
         assert worst > tol / 4, (name, scale, tol, worst)
 
 
-def random_patch(rng, triangular):
-    """A wavy patch over the unit square or triangle: lattice control points moved at random."""
-    amp = rng.uniform(0.05, 0.6)
-    if triangular:
-        d = int(rng.integers(2, 6))
-        net = np.zeros(((d + 1) * (d + 2) // 2, 3))
-        for k in range(d + 1):
-            for j in range(d + 1 - k):  # BezierView order (tri_index)
-                net[k * (d + 1) - k * (k - 1) // 2 + j] = j / d + rng.normal(0, 0.08), k / d + rng.normal(0, 0.08), rng.normal(0, amp)
-        return net
-    m, n = int(rng.integers(2, 6)), int(rng.integers(2, 6))
-    a, b = np.meshgrid(np.arange(m + 1) / m, np.arange(n + 1) / n, indexing="ij")
-    return np.stack([a + rng.normal(0, 0.08, a.shape), b + rng.normal(0, 0.08, a.shape), rng.normal(0, amp, a.shape)], -1)
-
-
 @pytest.mark.parametrize("triangular", [True, False])
 def test_screen_error_within_tolerance_on_random_patches(triangular):
     # Beyond the four scenes: random patches of degree 2 to 5 from random views, distances and
@@ -63,7 +49,7 @@ def test_screen_error_within_tolerance_on_random_patches(triangular):
     # whole-cell strip along a side at the lattice's level, where it met a thin side's row, went
     # to 1.5 times the tolerance (the quartic below) until every side got a thin strip.
     rng = np.random.default_rng(20261213 + triangular)
-    cases = [(random_patch(rng, triangular), None) for _ in range(12)]
+    cases = [(random_patch(rng, "triangle" if triangular else "tensor"), None) for _ in range(12)]
     if triangular:
         quartic = np.array([
             [0.0407, 0.0139, 0.0167], [0.3892, -0.0303, -0.0927], [0.6081, -0.0820, -0.4818], [0.8618, 0.0343, 0.2167],
@@ -75,10 +61,7 @@ def test_screen_error_within_tolerance_on_random_patches(triangular):
     for net, fixed in cases:
         scene = bezcore.Scene.from_patches(net[None])
         if fixed is None:
-            base = bezcore.Camera.frame(view_bounds(scene), azimuth=rng.uniform(-180, 180),
-                                        elevation=rng.uniform(-70, 70), aspect=w / h)
-            scale = float(rng.choice([0.5, 1.0, 2.0]))
-            cam = bezcore.Camera(base.target + scale * (base.eye - base.target), base.target, fov=base.fov)
+            cam = random_view(rng, scene, w / h)
             tol = float(rng.choice([0.25, 0.5, 1.0]))
         else:
             cam, tol = fixed
