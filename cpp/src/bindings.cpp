@@ -11,6 +11,7 @@
 #include "bezcore/errors.hpp"
 #include "bezcore/evaluate.hpp"
 #include "bezcore/eval_methods.hpp"
+#include "bezcore/limits.hpp"
 #include "bezcore/loaders.hpp"
 #include "bezcore/mesh_build.hpp"
 #include "bezcore/render/render_frame.hpp"
@@ -133,6 +134,14 @@ bool same_dtype(const py::dtype& a, const py::dtype& b) {
     return py::detail::npy_api::get().PyArray_EquivTypes_(a.ptr(), b.ptr());
 }
 
+// A thread count from Python: 0 (the default) to kMaxThreads.
+int checked_threads(int n) {
+    if (n < 0 || n > kMaxThreads)
+        throw std::invalid_argument("threads must be between 0 (the default) and " + std::to_string(kMaxThreads) +
+                                    ", got " + std::to_string(n));
+    return n;
+}
+
 Real real_of(const py::array& a, const char* what) {
     if (same_dtype(a.dtype(), py::dtype::of<float>())) return Real::F32;
     if (same_dtype(a.dtype(), py::dtype::of<double>())) return Real::F64;
@@ -193,7 +202,7 @@ void evaluate(const py::array& ctrl, bool triangular, int degu, int degv, int gr
     }
     job.derivatives = derivatives;
     job.normals = normals;
-    job.threads = threads;
+    job.threads = checked_threads(threads);
     py::array nctrl;
     if (!normal_ctrl.is_none()) {
         nctrl = py::array::ensure(normal_ctrl);
@@ -413,6 +422,7 @@ void save_mesh_py(const std::string& path, const py::array_t<float, py::array::c
 void fill(py::array_t<float, py::array::c_style>& buf, float value, int threads) {
     float* p = buf.mutable_data();
     std::size_t n = static_cast<std::size_t>(buf.size());
+    threads = checked_threads(threads);
     py::gil_scoped_release release;
     parallel_fill(p, n, value, threads);
 }
@@ -511,7 +521,7 @@ py::dict render_frame_py(const py::array& vertices, const py::array& normals, co
     job.ssao_bias = opt["ssao_bias"].cast<double>();
     job.blur_radius = opt["blur_radius"].cast<int>();
     job.ssao_half = opt["ssao_half"].cast<bool>();
-    job.threads = opt["threads"].cast<int>();
+    job.threads = checked_threads(opt["threads"].cast<int>());
 
     render::RenderResult r;
     {
@@ -597,7 +607,7 @@ py::dict tessellate_adaptive_py(const py::array& ctrl, bool triangular, int degu
     opt.max_level = max_level;
     opt.cull_frustum = cull_frustum;
     opt.cull_backface = cull_backface;
-    opt.threads = threads;
+    opt.threads = checked_threads(threads);
     TessResult r;
     {
         py::gil_scoped_release release;
@@ -628,6 +638,7 @@ py::array_t<std::int32_t> raster_coverage_py(const py::array& xy, int width, int
     if (!a || a.ndim() != 3 || a.shape(1) != 3 || a.shape(2) != 2)
         throw std::invalid_argument("triangles must be (T, 3, 2) pixel coordinates");
     const std::size_t T = static_cast<std::size_t>(a.shape(0));
+    threads = checked_threads(threads);
     std::vector<std::int32_t> c;
     {
         py::gil_scoped_release release;
@@ -668,7 +679,8 @@ PYBIND11_MODULE(_core, m) {
     m.def("check_patches", &check_patches, py::arg("ctrl"), py::arg("triangular"), py::arg("degu"), py::arg("degv"));
     m.def("info", &info);
     m.def("set_simd", &set_isa, py::arg("name"));
-    m.def("set_num_threads", &set_default_threads, py::arg("n"));
+    m.def(
+        "set_num_threads", [](int n) { set_default_threads(n <= 0 ? 0 : checked_threads(n)); }, py::arg("n"));
     m.def("triangulate_polyhedron", &triangulate, py::arg("vertices"), py::arg("face_offsets"), py::arg("face_indices"));
     m.def("save_mesh", &save_mesh_py, py::arg("path"), py::arg("vertices"), py::arg("normals"),
           py::arg("triangles"), py::arg("patch_ids"), py::arg("uv") = py::none(), py::arg("curvature") = py::none());

@@ -11,6 +11,7 @@ import time
 import numpy as np
 
 from . import _core
+from .arguments import thread_count
 from .camera import Camera, bounding_sphere, mul
 from .point_bounds import point_bounds
 from .scene import Scene, triangle_degree
@@ -57,6 +58,7 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
     from .mesh import Mesh, append_polyhedra
 
     t0 = time.perf_counter()
+    nthreads = thread_count(threads)
     if camera is not None:
         if not isinstance(camera, Camera):
             raise TypeError(f"camera must be a bezcore.Camera, got {type(camera).__name__}")
@@ -68,7 +70,7 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
         if not (isinstance(tolerance_px, numbers.Real) and math.isfinite(tolerance_px) and tolerance_px > 0):
             raise ValueError(f"tolerance_px must be a positive number, got {tolerance_px!r}")
         if near is None:
-            center, radius = bounding_sphere(*view_bounds(scene, threads)) if len(scene) else (np.zeros(3), 1.0)
+            center, radius = bounding_sphere(*view_bounds(scene, nthreads or None)) if len(scene) else (np.zeros(3), 1.0)
             near = camera.near_for(center, radius)
         cam = camera_view(camera, int(width), int(height), near, tolerance_px)
         tol = 0.0
@@ -78,7 +80,6 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
         cam, tol = None, float(tolerance)
     if not (isinstance(max_level, (int, np.integer)) and 1 <= max_level <= 4096):
         raise ValueError(f"max_level must be an integer between 1 and 4096, got {max_level!r}")
-    nthreads = 0 if threads is None else int(threads)
 
     verts, norms, tris, pids, uvs = [], [], [], [], []
     npatch = sum(b.count for b in scene.buckets)

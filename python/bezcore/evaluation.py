@@ -6,6 +6,7 @@ from typing import Optional
 import numpy as np
 
 from . import methods as _methods
+from .arguments import integer
 from .backends import resolve_backend
 from .scene import triangle_degree
 
@@ -63,7 +64,11 @@ def _prepare_ctrl(ctrl, ndim_patch: int, what: str):
         a = a[None]
     if a.ndim != ndim_patch + 1 or a.shape[-1] not in (3, 4):
         raise ValueError(f"{what} must have shape {'(P, m+1, n+1, 3|4)' if ndim_patch == 3 else '(P, (d+1)(d+2)/2, 3|4)'}, got {np.shape(ctrl)}")
-    if a.dtype not in (np.float32, np.float64):
+    if a.dtype.kind == "c":
+        raise TypeError(f"{what} must be real, got dtype {a.dtype}")
+    if a.dtype.kind == "f" and a.dtype.itemsize in (4, 8):
+        a = a.astype(a.dtype.newbyteorder("="), copy=False)  # float32 stays float32 in any byte order
+    else:
         a = a.astype(np.float64)
     a = np.ascontiguousarray(a)
     return a, single
@@ -150,11 +155,11 @@ def _run(a, single, triangular, degrees, grid, params, derivatives, normals, dty
     dt = _resolve_dtype(dtype, a)
     P = a.shape[0]
     if grid is not None:
-        grid = int(grid)
-        if grid < 1:
-            raise ValueError("grid must be at least 1")
+        grid = integer(grid, "grid", 1, 32768)
         samples = (grid * (grid + 1) // 2,) if triangular else (grid, grid)
     else:
+        if np.asarray(params).dtype.kind == "c":
+            raise TypeError(f"the parameters must be real, got dtype {np.asarray(params).dtype}")
         params = np.ascontiguousarray(params, dtype=np.float64)
         width = 3 if triangular else 2
         if params.ndim != 2 or params.shape[1] != width:

@@ -1,7 +1,10 @@
 """What this build of bezcore runs on: version, SIMD kernels, threads, OpenCL devices."""
 from __future__ import annotations
 
+import numbers
+
 from . import _core
+from .arguments import MAX_THREADS
 
 
 def info() -> dict:
@@ -19,8 +22,13 @@ def info() -> dict:
 
 
 def set_num_threads(n: int) -> None:
-    """Default thread count of the CPU backend (<= 0: OpenMP's default, OMP_NUM_THREADS)."""
-    _core.set_num_threads(int(n))
+    """Default thread count of the CPU backend (<= 0: OpenMP's default, OMP_NUM_THREADS; at most
+    arguments.MAX_THREADS)."""
+    if isinstance(n, bool) or not isinstance(n, numbers.Integral):
+        raise TypeError(f"the thread count must be an integer, got {n!r}")
+    if n > MAX_THREADS:
+        raise ValueError(f"the thread count must be at most {MAX_THREADS} (<= 0: the default), got {n}")
+    _core.set_num_threads(max(int(n), 0))
 
 
 def set_simd(name: str) -> None:

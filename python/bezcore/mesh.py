@@ -7,10 +7,23 @@ import time
 import numpy as np
 
 from . import _core
+from .arguments import integer, thread_count
 from .scene import Scene
 
 #: Segments per patch side when neither ``level`` nor a group's ``#N`` hint says otherwise.
 DEFAULT_LEVEL = 16
+
+
+def int32_indices(values, name: str) -> np.ndarray:
+    """An index array (triangles, patch ids) as contiguous int32, refused when a value does not
+    fit: a plain cast wraps 2^32 + 1 to 1, which would draw or save the wrong triangle silently."""
+    a = np.asarray(values)
+    if a.size and a.dtype.kind not in "iu":
+        raise TypeError(f"{name} must be integers, got dtype {a.dtype}")
+    if a.size and (int(a.min()) < -(2**31) or int(a.max()) > 2**31 - 1):
+        raise ValueError(f"{name} holds values beyond the int32 range (2^31 - 1): "
+                         f"{int(a.min())} to {int(a.max())}")
+    return np.ascontiguousarray(a, np.int32)
 
 
 class Mesh:
@@ -60,8 +73,8 @@ class Mesh:
             curv = self._curvature_arrays()
         _core.save_mesh(path, np.ascontiguousarray(self.vertices, dtype=np.float32),
                         None if self.normals is None else np.ascontiguousarray(self.normals, dtype=np.float32),
-                        np.ascontiguousarray(self.triangles, dtype=np.int32),
-                        None if obj else np.ascontiguousarray(self.patch_ids, dtype=np.int32),
+                        int32_indices(self.triangles, "triangles"),
+                        None if obj else int32_indices(self.patch_ids, "patch_ids"),
                         None if self.uv is None else np.ascontiguousarray(self.uv, dtype=np.float32), curv)
 
     def _curvature_arrays(self):
@@ -94,10 +107,14 @@ class Mesh:
     def weld(self):
         """A copy whose vertices with bit-identical positions are merged (normals, uv and
         curvature: the first vertex's, so on a shared patch edge the uv is the first patch's)."""
-        key = np.ascontiguousarray(self.vertices).view(np.dtype((np.void, 12))).ravel()
+        v = np.ascontiguousarray(self.vertices)
+        if v.ndim != 2 or v.shape[1] != 3:
+            raise ValueError(f"vertices must be (V, 3), got shape {v.shape}")
+        key = v.view(np.dtype((np.void, 3 * v.dtype.itemsize))).ravel()  # float32 or float64 rows
         _, first, inverse = np.unique(key, return_index=True, return_inverse=True)
         curv = None if self.curvature is None else {k: np.asarray(v)[first] for k, v in self.curvature.items()}
-        return Mesh(self.vertices[first], self.normals[first], inverse.reshape(-1).astype(np.int32)[self.triangles],
+        return Mesh(v[first], None if self.normals is None else np.asarray(self.normals)[first],
+                    inverse.reshape(-1).astype(np.int32)[int32_indices(self.triangles, "triangles")],
                     self.patch_ids, self.stats, uv=None if self.uv is None else self.uv[first], curvature=curv)
 
 
@@ -173,6 +190,11 @@ def tessellate(scene: Scene, camera=None, width=1024, height=768, *, tolerance_p
     if camera is not None and not hasattr(camera, "view_matrix"):
         raise TypeError(f"camera must be a bezcore.Camera, got {type(camera).__name__} "
                         "(for a uniform level write tessellate(scene, level=N))")
+    if not isinstance(scene, Scene):
+        raise TypeError(f"tessellate() takes a bezcore.Scene, got {type(scene).__name__}")
+    if level is not None:
+        level = integer(level, "level", 1, 4096)
+    thread_count(threads)
     if level is not None and tolerance is not None:
         raise ValueError("level= is the uniform mode and tolerance= the adaptive one; give one")
     if level is None and (camera is not None or tolerance is not None):
@@ -206,8 +228,6 @@ def append_polyhedra(scene, nvert, dtype, verts, norms, tris, pids, uvs):
 
 
 def _tessellate_uniform(scene, level, dtype, backend, threads) -> Mesh:
-    if level is not None and (int(level) < 1 or int(level) > 4096):
-        raise ValueError("level must be between 1 and 4096")
     from .evaluation import evaluate, evaluate_triangles
 
     t0 = time.perf_counter()

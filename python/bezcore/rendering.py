@@ -8,6 +8,7 @@ import time
 import numpy as np
 
 from . import _core, curvature_view, overlays
+from .arguments import integer, real, thread_count
 from .camera import Camera, bounding_sphere, mul
 from .clipping import check_planes, clip_mesh
 from .errors import BezcoreError
@@ -17,7 +18,7 @@ from .highlight_lines import (DEFAULT_STEP_FRACTION, LINE_VIEWS, check_light_lin
 from .lights import DirectionalLight, PointLight, default_lights
 from .point_bounds import point_bounds
 from .adaptive import tessellate_adaptive, view_bounds
-from .mesh import Mesh, tessellate
+from .mesh import Mesh, int32_indices, tessellate
 from .scene import Scene
 
 log = logging.getLogger("bezcore")
@@ -103,8 +104,8 @@ def mesh_arrays(mesh):
     (int32) and (u, v) per vertex (float32, zeros where the mesh has none), checked."""
     verts = np.ascontiguousarray(mesh.vertices, np.float32)
     norms = np.ascontiguousarray(mesh.normals, np.float32)
-    tris = np.ascontiguousarray(mesh.triangles, np.int32)
-    pids = np.ascontiguousarray(mesh.patch_ids, np.int32)
+    tris = int32_indices(mesh.triangles, "mesh.triangles")
+    pids = int32_indices(mesh.patch_ids, "mesh.patch_ids")
     uv = getattr(mesh, "uv", None)
     uv = np.zeros((len(verts), 2), np.float32) if uv is None else np.ascontiguousarray(uv, np.float32)
     if uv.shape != (len(verts), 2):
@@ -114,6 +115,22 @@ def mesh_arrays(mesh):
     if len(verts) and not np.all(np.isfinite(verts)):
         raise ValueError("the mesh has NaN or infinite vertices")
     return verts, norms, tris, pids, uv
+
+
+def _check_numbers(q):
+    """The numeric settings: integers in range and finite reals (NaN got through the old checks
+    and filled the AO buffer with NaN), checked once, before any work; `q` gets the checked values."""
+    q["threads"] = thread_count(q["threads"])
+    q["ssao_samples"] = integer(q["ssao_samples"], "ssao_samples", 1, 256)
+    q["blur_radius"] = integer(q["blur_radius"], "blur_radius", 0, 32)
+    for name in ("bias_constant", "bias_slope"):
+        q[name] = real(q[name], name, non_negative=True)
+    q["ssao_bias"] = real(q["ssao_bias"], "ssao_bias", non_negative=True)
+    for name in ("ssao_radius", "eye_separation"):
+        if q[name] is not None:
+            q[name] = real(q[name], name, positive=True)
+    if q["level"] is not None:
+        q["level"] = integer(q["level"], "level", 1, 4096)
 
 
 def _check_size(width, height, shadow_size, nlights):
@@ -387,8 +404,9 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
         curvature_view.check_settings(q)
         if isinstance(scene, Mesh):
             raise ValueError(f"view={view!r} needs a Scene (curvature is evaluated on its patches), not a Mesh")
-    if not (isinstance(q["pcf"], (int, np.integer)) and q["pcf"] in (1, 3, 5, 7)):
+    if not (isinstance(q["pcf"], (int, np.integer)) and not isinstance(q["pcf"], bool) and q["pcf"] in (1, 3, 5, 7)):
         raise ValueError(f"pcf must be 1, 3, 5 or 7, got {q['pcf']!r}")
+    _check_numbers(q)
     if camera is not None and not isinstance(camera, Camera):
         raise TypeError("camera must be a bezcore.Camera")
     planes = check_planes(q["clip"])  # bad planes fail before any work
@@ -502,7 +520,8 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
 def raster_coverage(triangles, width, height, threads=0):
     """How many triangles cover each pixel: (T, 3, 2) pixel coordinates (x right, y down, pixel
     centres at +0.5) through the renderer's own fixed-point rasterizer. For fill-rule tests."""
-    return _core.raster_coverage(np.ascontiguousarray(triangles, np.float64), int(width), int(height), int(threads))
+    return _core.raster_coverage(np.ascontiguousarray(triangles, np.float64), integer(width, "width", 1, MAX_SIDE),
+                                 integer(height, "height", 1, MAX_SIDE), thread_count(threads))
 
 
 __all__ = ["render", "raster_coverage", "RenderError", "QUALITY", "VIEWS", "PALETTE", "ground_plane"]

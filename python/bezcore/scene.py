@@ -192,6 +192,8 @@ class Scene:
             raise ValueError("groups must name one group per array")
         buckets, group_list, offset = [], [], 0
         for k, a in enumerate(arrays):
+            if np.asarray(a).dtype.kind == "c":
+                raise TypeError(f"array {k} must be real, got dtype {np.asarray(a).dtype}")
             a = np.array(a, dtype=np.float64, order="C")
             if not np.all(np.isfinite(a)):
                 raise ValueError(f"array {k} holds NaN or infinite control points")

@@ -14,4 +14,8 @@ struct LoadLimits {
 // Degrees the evaluators accept (private scratch arrays in the kernels are sized by it).
 constexpr int kMaxEvalDegree = 64;
 
+// Threads a call may ask for (python/bezcore/arguments.py MAX_THREADS): OpenMP ends the process
+// when it cannot make them (50,000 did), so larger counts are refused before they reach it.
+constexpr int kMaxThreads = 1024;
+
 }  // namespace bezcore

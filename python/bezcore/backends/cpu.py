@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 from .. import _core
+from ..arguments import thread_count
 
 
 class CPU:
@@ -19,7 +20,7 @@ class CPU:
             else:
                 ndeg = (normal_patches.shape[1] - 1, normal_patches.shape[2] - 1)
         _core.evaluate(ctrl, triangular, degrees[0], degrees[1], grid, params, derivatives, normals, outputs,
-                       normal_patches, ndeg[0], ndeg[1], 0 if threads is None else int(threads), method, precision)
+                       normal_patches, ndeg[0], ndeg[1], thread_count(threads), method, precision)
 
     def __repr__(self):
         return "CPU()"

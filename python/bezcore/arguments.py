@@ -1,0 +1,39 @@
+"""Checks of scalar arguments shared by the public functions: integers that are integers (not
+2.7, True or "3"), finite reals, and the thread count, with messages that name the argument."""
+from __future__ import annotations
+
+import math
+import numbers
+
+#: The most threads a call may ask for (docs/LIMITS.md). OpenMP itself fails far below the
+#: largest int (50,000 threads ended the process), so the count is checked before it gets there.
+MAX_THREADS = 1024
+
+
+def integer(value, name: str, lo: int, hi: int) -> int:
+    """`value` as an int in [lo, hi]: a Python or NumPy integer (not a bool, float or string)."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise TypeError(f"{name} must be an integer, got {value!r}")
+    if not (lo <= int(value) <= hi):
+        raise ValueError(f"{name} must be between {lo} and {hi}, got {int(value)}")
+    return int(value)
+
+
+def real(value, name: str, *, positive: bool = False, non_negative: bool = False) -> float:
+    """`value` as a finite float (a Python or NumPy real, not a bool or string)."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise TypeError(f"{name} must be a number, got {value!r}")
+    v = float(value)
+    if not math.isfinite(v) or (positive and not v > 0) or (non_negative and not v >= 0):
+        need = "a positive" if positive else "a non-negative" if non_negative else "a finite"
+        raise ValueError(f"{name} must be {need} number, got {value!r}")
+    return v
+
+
+def thread_count(threads) -> int:
+    """The `threads=` of a call: None or 0 for the default (bezcore.set_num_threads, OpenMP's),
+    else 1 to MAX_THREADS."""
+    return 0 if threads is None else integer(threads, "threads", 0, MAX_THREADS)
+
+
+__all__ = ["MAX_THREADS", "integer", "real", "thread_count"]

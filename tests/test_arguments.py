@@ -1,0 +1,113 @@
+"""Arguments that used to crash, wrap or be misread (an input-robustness probe of the API): each is
+now a clear TypeError or ValueError naming the argument, or the right answer."""
+import numpy as np
+import pytest
+
+import bezcore
+from bezcore.arguments import MAX_THREADS
+from bezcore.mesh import Mesh
+from bezcore.rendering import raster_coverage
+
+
+@pytest.fixture
+def teapot(data_dir):
+    return bezcore.load(data_dir / "teapot.bv")
+
+
+def test_thread_counts_beyond_the_limit_are_refused(teapot, rng):
+    # 10**6 threads segfaulted, 50,000 made OpenMP end the process
+    P = rng.standard_normal((2, 4, 4, 3))
+    cam = bezcore.Camera.frame(teapot, aspect=4 / 3)
+    calls = [lambda n: bezcore.evaluate(P, grid=3, threads=n),
+             lambda n: bezcore.tessellate(teapot, level=2, threads=n),
+             lambda n: bezcore.tessellate(teapot, cam, 64, 48, threads=n),
+             lambda n: bezcore.render(teapot, width=32, height=24, threads=n),
+             lambda n: raster_coverage(np.zeros((1, 3, 2)), 8, 8, threads=n),
+             bezcore.set_num_threads]
+    for call in calls:
+        for n in (MAX_THREADS + 1, 50000, 10**6, 2**31):
+            with pytest.raises(ValueError, match=str(MAX_THREADS)):
+                call(n)
+    for n in (-1,):
+        with pytest.raises(ValueError, match="threads"):
+            bezcore.evaluate(P, grid=3, threads=n)
+    # the C++ boundary checks too, whoever calls it
+    with pytest.raises(ValueError, match="threads"):
+        bezcore._core.set_num_threads(MAX_THREADS + 1)
+    # what is allowed still works, and gives the same bits
+    one = bezcore.evaluate(P, grid=3, threads=1).points
+    assert np.array_equal(bezcore.evaluate(P, grid=3, threads=np.int64(3)).points, one)
+    bezcore.set_num_threads(0)
+
+
+@pytest.mark.parametrize("bad", [2.5, True, "2", None.__class__])
+def test_non_integer_counts_are_refused(teapot, rng, bad):
+    # grid=2.7 made a 2 x 2 grid, level=2.7 level 2, threads=2.5 two threads, True counted as 1
+    P = rng.standard_normal((1, 3, 3, 3))
+    with pytest.raises(TypeError, match="grid"):
+        bezcore.evaluate(P, grid=bad)
+    with pytest.raises(TypeError, match="level"):
+        bezcore.tessellate(teapot, level=bad)
+    with pytest.raises(TypeError, match="threads"):
+        bezcore.evaluate(P, grid=3, threads=bad)
+    with pytest.raises(TypeError, match="level"):
+        bezcore.render(teapot, width=32, height=24, level=bad)
+    for name in ("ssao_samples", "blur_radius"):
+        with pytest.raises(TypeError, match=name):
+            bezcore.render(teapot, width=32, height=24, **{name: bad})
+
+
+@pytest.mark.parametrize("name", ["ssao_radius", "bias_constant", "bias_slope", "ssao_bias", "eye_separation"])
+@pytest.mark.parametrize("value", [float("nan"), float("inf"), -1.0])
+def test_render_settings_must_be_finite(teapot, name, value):
+    # ssao_radius=nan filled the AO buffer with NaN, bias_constant=nan changed the shadows
+    with pytest.raises(ValueError, match=name):
+        bezcore.render(teapot, width=32, height=24, **{name: value})
+
+
+def test_weld_float64_and_meshes_without_normals(teapot):
+    # the weld key was 12 bytes a vertex: float64 meshes failed with an IndexError
+    m32 = bezcore.tessellate(teapot, level=3)
+    m64 = bezcore.tessellate(teapot, level=3, dtype=np.float64)
+    w32, w64 = m32.weld(), m64.weld()
+    assert w64.vertices.dtype == np.float64 and len(w64.vertices) < len(m64.vertices)
+    assert len(w64.vertices) == len(w32.vertices)  # the same vertices are shared
+    assert np.array_equal(w64.vertices[w64.triangles], m64.vertices[m64.triangles])  # and nothing moved
+    bare = Mesh(m32.vertices, None, m32.triangles, m32.patch_ids).weld()
+    assert bare.normals is None and np.array_equal(bare.triangles, w32.triangles)
+
+
+def test_indices_beyond_int32_are_refused_not_wrapped(teapot, tmp_path):
+    # int64 indices + 2^32 were cast to the same int32 indices: the same image, a wrong file
+    m = bezcore.tessellate(teapot, level=2)
+    shifted = Mesh(m.vertices, m.normals, m.triangles.astype(np.int64) + 2**32, m.patch_ids, uv=m.uv)
+    with pytest.raises(ValueError, match="int32"):
+        bezcore.render(shifted, width=32, height=24)
+    with pytest.raises(ValueError, match="int32"):
+        shifted.save(tmp_path / "t.ply")
+    with pytest.raises(ValueError, match="int32"):
+        Mesh(m.vertices, m.normals, m.triangles, m.patch_ids.astype(np.int64) + 2**32).save(tmp_path / "p.ply")
+    with pytest.raises(TypeError, match="integers"):
+        Mesh(m.vertices, m.normals, m.triangles.astype(np.float64), m.patch_ids).save(tmp_path / "f.ply")
+
+
+def test_complex_and_byte_order(rng):
+    # complex input lost its imaginary part with only a warning; big-endian float32 came out float64
+    P = rng.standard_normal((2, 4, 4, 3))
+    with pytest.raises(TypeError, match="real"):
+        bezcore.evaluate(P + 1j, grid=3)
+    with pytest.raises(TypeError, match="real"):
+        bezcore.evaluate(P, uv=[[0.5 + 1j, 0.5]])
+    with pytest.raises(TypeError, match="real"):
+        bezcore.Scene.from_patches(P + 1j)
+    for dt in (">f4", ">f8"):
+        big = P.astype(dt)
+        e = bezcore.evaluate(big, grid=3)
+        native = np.dtype(dt).newbyteorder("=")
+        assert e.points.dtype == native
+        assert np.array_equal(e.points, bezcore.evaluate(P.astype(native), grid=3).points)
+
+
+def test_tessellate_takes_a_scene():
+    with pytest.raises(TypeError, match="Scene"):
+        bezcore.tessellate(np.zeros((1, 4, 4, 3)), level=3)
