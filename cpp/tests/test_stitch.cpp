@@ -122,6 +122,29 @@ static bool within_bounds(const Surface& S, double a, double b0, double h, const
 }
 
 
+// Triangle t of m: its corners' (s, t) in q, and whether it touches a side of the domain.
+static bool touches_side(const LocalMesh& m, std::size_t t, const double* q[3]) {
+    bool touches = false;
+    for (int c = 0; c < 3; ++c) {
+        q[c] = m.verts[m.tris[t + c]].p;
+        touches = touches || q[c][0] == 0 || q[c][1] == 0 || std::fabs(q[c][0] + q[c][1] - 1) < 1e-12;
+    }
+    return touches;
+}
+
+// Its edge vectors in e, and whether it is lattice-shaped with legs at most 1 / g (the cell
+// bound covers it).
+static bool lattice_shaped(const double* const q[3], long g, double e[3][2]) {
+    bool lattice = true;
+    for (int c = 0; c < 3; ++c) {
+        e[c][0] = q[(c + 1) % 3][0] - q[c][0];
+        e[c][1] = q[(c + 1) % 3][1] - q[c][1];
+        const bool dir = std::fabs(e[c][0]) < 1e-12 || std::fabs(e[c][1]) < 1e-12 || std::fabs(e[c][0] + e[c][1]) < 1e-12;
+        lattice = lattice && dir && std::fabs(e[c][0]) <= 1.0 / g + 1e-12 && std::fabs(e[c][1]) <= 1.0 / g + 1e-12;
+    }
+    return lattice;
+}
+
 // Whether triangle q (parameter points, (s, t) = (v, w)) and a piece's lattice triangle overlap
 // with positive area: no separating axis among the normals of their edges (the piece's are the
 // lattice directions s, t, s + t).
@@ -192,31 +215,16 @@ static void check_triangle_levels() {
             LocalMesh m;
             stitch_triangle(e3, level, m);
             const long g = tri_grid(e3, level);
-            bool any_thin = false;
-            any_thin = g >= 3 && thin_strips_triangle(e3, g);
+            const bool any_thin = g >= 3 && thin_strips_triangle(e3, g);
             thin_levels += any_thin;
             for (std::size_t t = 0; t < m.tris.size(); t += 3) {
                 const double* q[3];
-                bool touches = false;
-                for (int c = 0; c < 3; ++c) {
-                    q[c] = m.verts[m.tris[t + c]].p;
-                    touches = touches || q[c][0] == 0 || q[c][1] == 0 || std::fabs(q[c][0] + q[c][1] - 1) < 1e-12;
-                }
-                if (touches) continue;
+                if (touches_side(m, t, q)) continue;
                 TriangleWindow w;
                 for (std::size_t k = 0; k < pieces.size(); ++k)
                     if (overlaps(q, pieces[k])) w.add(pieces[k], eps[k]);
                 double e[3][2];
-                bool lattice = true;
-                for (int c = 0; c < 3; ++c) {
-                    e[c][0] = q[(c + 1) % 3][0] - q[c][0];
-                    e[c][1] = q[(c + 1) % 3][1] - q[c][1];
-                    const bool dir = std::fabs(e[c][0]) < 1e-12 || std::fabs(e[c][1]) < 1e-12 ||
-                                     std::fabs(e[c][0] + e[c][1]) < 1e-12;
-                    lattice = lattice && dir && std::fabs(e[c][0]) <= 1.0 / g + 1e-12 && std::fabs(e[c][1]) <= 1.0 / g + 1e-12;
-                }
-                // lattice-shaped, legs at most a cell: within the cell bound
-                const double bound = lattice ? triangle_cell_bound(w.b) / (double(g) * g) : triangle_interp_bound(w.b, e);
+                const double bound = lattice_shaped(q, g, e) ? triangle_cell_bound(w.b) / (double(g) * g) : triangle_interp_bound(w.b, e);
                 ok = ok && bound <= w.eps * (1 + 1e-9);
                 ++checked;
             }
@@ -269,16 +277,10 @@ int main() {
                         b.vv = std::exp(lgb(rng_b));
                         b.uv = std::exp(lgb(rng_b));
                         b.dd = std::exp(lgb(rng_b));
-                        bool any_thin = false;
-                        any_thin = g >= 3 && thin_strips_triangle(edges, g);
+                        const bool any_thin = g >= 3 && thin_strips_triangle(edges, g);
                         for (std::size_t t = 0; t < m.tris.size(); t += 3) {
                             const double* q[3];
-                            bool touches = false;
-                            for (int c = 0; c < 3; ++c) {
-                                q[c] = m.verts[m.tris[t + c]].p;
-                                touches = touches || q[c][0] == 0 || q[c][1] == 0 || std::fabs(q[c][0] + q[c][1] - 1) < 1e-12;
-                            }
-                            if (touches) continue;
+                            if (touches_side(m, t, q)) continue;
                             // at most one cell in s, t and s + t: triangle_windows' premise
                             for (int axis = 0; axis < 3; ++axis) {
                                 double lo = INFINITY, hi = -INFINITY;
@@ -290,16 +292,7 @@ int main() {
                                 CHECK(hi - lo <= 1.0 / g + 1e-12);
                             }
                             double e[3][2];
-                            bool lattice = true;
-                            for (int c = 0; c < 3; ++c) {
-                                e[c][0] = q[(c + 1) % 3][0] - q[c][0];
-                                e[c][1] = q[(c + 1) % 3][1] - q[c][1];
-                                const bool dir = std::fabs(e[c][0]) < 1e-12 || std::fabs(e[c][1]) < 1e-12 ||
-                                                 std::fabs(e[c][0] + e[c][1]) < 1e-12;
-                                lattice = lattice && dir && std::fabs(e[c][0]) <= 1.0 / g + 1e-12 &&
-                                          std::fabs(e[c][1]) <= 1.0 / g + 1e-12;
-                            }
-                            if (lattice) continue;
+                            if (lattice_shaped(q, g, e)) continue;
                             CHECK(any_thin);
                             CHECK(triangle_interp_bound(b, e) <= triangle_strip_bound(b) / (double(g) * g) * (1 + 1e-9));
                             ++strip_covered;
