@@ -36,8 +36,9 @@ def _locate(uv_tri, samples):
     a, b, c = uv_tri[:, 0], uv_tri[:, 1], uv_tri[:, 2]
     det = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
     det = np.where(np.abs(det) > 1e-12, det, np.nan)  # slivers (no parameter area) hold no sample
-    for k0 in range(0, K, 256):
-        s = samples[k0:k0 + 256]
+    step = max(1, min(256, 2**21 // max(len(uv_tri), 1)))  # samples x triangles per block: ~2M (16 MB an array)
+    for k0 in range(0, K, step):
+        s = samples[k0:k0 + step]
         dx = s[:, None, 0] - a[None, :, 0]
         dy = s[:, None, 1] - a[None, :, 1]
         l1 = (dx * (c[None, :, 1] - a[None, :, 1]) - dy * (c[None, :, 0] - a[None, :, 0])) / det
@@ -47,8 +48,8 @@ def _locate(uv_tri, samples):
         any_in = inside.any(1)
         t = np.argmax(inside, 1)
         rows = np.arange(len(s))
-        found[k0:k0 + 256] = np.where(any_in, t, -1)
-        weights[k0:k0 + 256] = np.stack([l0[rows, t], l1[rows, t], l2[rows, t]], 1)
+        found[k0:k0 + step] = np.where(any_in, t, -1)
+        weights[k0:k0 + step] = np.stack([l0[rows, t], l1[rows, t], l2[rows, t]], 1)
     return found, weights
 
 
