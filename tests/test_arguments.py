@@ -111,3 +111,17 @@ def test_complex_and_byte_order(rng):
 def test_tessellate_takes_a_scene():
     with pytest.raises(TypeError, match="Scene"):
         bezcore.tessellate(np.zeros((1, 4, 4, 3)), level=3)
+
+
+def test_mesh_save_names_and_camera_frame_arguments(teapot, tmp_path):
+    # a .stl name raised RuntimeError (a traceback in the CLI), bytes paths a TypeError;
+    # Camera.frame(fov=0) a ZeroDivisionError, margin=-1 put the camera on the other side silently
+    m = bezcore.tessellate(teapot, level=2)
+    with pytest.raises(ValueError, match=r"\.obj or \.ply"):
+        m.save(tmp_path / "t.stl")
+    m.save(bytes(tmp_path / "t.ply"))
+    assert (tmp_path / "t.ply").stat().st_size > 0
+    for kw, what in ((dict(fov=0), "fov"), (dict(fov=float("nan")), "fov"), (dict(margin=-1), "margin"),
+                     (dict(margin=0), "margin"), (dict(margin=float("nan")), "margin")):
+        with pytest.raises(ValueError, match=what):
+            bezcore.Camera.frame(teapot, **kw)

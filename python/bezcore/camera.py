@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+import numbers
 
 import numpy as np
 
@@ -80,6 +81,10 @@ class Camera:
         looking at the centre from `azimuth` degrees about `up` (from +x) and `elevation`
         degrees above the horizontal, far enough that the bounding sphere fits both the vertical
         and the horizontal field of view (`aspect` = width / height)."""
+        if not (isinstance(fov, numbers.Real) and 0.1 <= float(fov) <= 179.0):
+            raise ValueError(f"fov must be between 0.1 and 179 degrees, got {fov!r}")
+        if not (isinstance(margin, numbers.Real) and math.isfinite(float(margin)) and float(margin) > 0):
+            raise ValueError(f"margin must be a positive number, got {margin!r}")
         lo, hi = _bounds_of(scene)
         c, r = bounding_sphere(lo, hi)
         az, el = math.radians(float(azimuth)), math.radians(float(elevation))

@@ -62,7 +62,9 @@ class Mesh:
         properties ``u``, ``v`` and the face property ``patch_id``). ``curvature=True`` adds
         ``mesh.curvature`` as the PLY vertex properties float ``gaussian``, ``mean``, ``k1``,
         ``k2`` and uchar ``degenerate``; .ply only (OBJ has no per-vertex scalars)."""
-        path = os.fspath(path)
+        path = os.fsdecode(os.fspath(path))
+        if not path.lower().endswith((".obj", ".ply")):
+            raise ValueError(f"cannot save {path!r}: expected a .obj or .ply file name")
         obj = path.lower().endswith(".obj")
         curv = None
         if curvature:
