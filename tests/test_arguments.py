@@ -125,3 +125,15 @@ def test_mesh_save_names_and_camera_frame_arguments(teapot, tmp_path):
                      (dict(margin=0), "margin"), (dict(margin=float("nan")), "margin")):
         with pytest.raises(ValueError, match=what):
             bezcore.Camera.frame(teapot, **kw)
+
+
+def test_from_patches_shapes_and_degrees():
+    # one tensor patch without its leading axis was reported as a bad triangular patch only;
+    # degree 69 was taken and failed later, in tessellate or render
+    with pytest.raises(ValueError, match=r"P\[None\]"):
+        bezcore.Scene.from_patches(np.zeros((4, 4, 3)))
+    with pytest.raises(ValueError, match="limit of 64"):
+        bezcore.Scene.from_patches(np.zeros((1, 70, 2, 3)))
+    with pytest.raises(ValueError, match="limit of 64"):
+        bezcore.Scene.from_patches(np.zeros((1, 66 * 67 // 2, 3)))
+    assert bezcore.Scene.from_patches(np.zeros((1, 65, 2, 3))).buckets[0].degree == (64, 1)

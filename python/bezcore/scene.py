@@ -204,10 +204,16 @@ class Scene:
                 kind = PatchKind.RATIONAL if a.shape[-1] == 4 else (PatchKind.TENSOR if m == n else PatchKind.TENSOR_GENERAL)
                 degree = (m, n)
             elif a.ndim == 3 and a.shape[-1] == 3:
-                degree = triangle_degree(a.shape[1])
+                try:
+                    degree = triangle_degree(a.shape[1])
+                except ValueError as e:
+                    raise ValueError(f"array {k} of shape {a.shape} is read as triangular patches: {e} "
+                                     "(one tensor-product patch of shape (m+1, n+1, 3) is passed as P[None])") from None
                 kind = PatchKind.TRIANGLE
             else:
                 raise ValueError(f"array {k} has shape {a.shape}: expected (P, m+1, n+1, 3|4) or (P, (d+1)(d+2)/2, 3)")
+            if max(np.atleast_1d(degree)) > DEFAULT_MAX_DEGREE:
+                raise ValueError(f"array {k}: degree {degree} is over the limit of {DEFAULT_MAX_DEGREE} (docs/LIMITS.md)")
             gid = -1
             if groups is not None:
                 g = groups[k]
