@@ -114,7 +114,7 @@ class Mesh:
             raise ValueError(f"vertices must be (V, 3), got shape {v.shape}")
         key = v.view(np.dtype((np.void, 3 * v.dtype.itemsize))).ravel()  # float32 or float64 rows
         _, first, inverse = np.unique(key, return_index=True, return_inverse=True)
-        curv = None if self.curvature is None else {k: np.asarray(v)[first] for k, v in self.curvature.items()}
+        curv = None if self.curvature is None else {k: np.asarray(vals)[first] for k, vals in self.curvature.items()}
         return Mesh(v[first], None if self.normals is None else np.asarray(self.normals)[first],
                     inverse.reshape(-1).astype(np.int32)[int32_indices(self.triangles, "triangles")],
                     self.patch_ids, self.stats, uv=None if self.uv is None else self.uv[first], curvature=curv)
