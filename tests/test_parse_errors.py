@@ -51,9 +51,15 @@ def test_degree_limit_is_configurable():
 
 
 def test_memory_budget():
-    # a count far beyond what the file holds is refused before any allocation
+    # a count far beyond what the file holds is refused before any allocation, at the count
     e = parse_error("1\n2000000000 1\n0 0 0\n")
-    assert (e.line, e.column) == (3, 1) and "memory budget" in e.expected
+    assert (e.line, e.column) == (2, 1) and "memory budget" in e.expected and "vertices" in e.expected
+    e = parse_error("1\n3 2000000000\n0 0 0\n")
+    assert (e.line, e.column) == (2, 3) and "memory budget" in e.expected and "faces" in e.expected
+    e = parse_error("1\n3 1\n0 0 0 1 0 0 0 1 0\n2000000000 0 1 2\n")
+    assert (e.line, e.column) == (4, 1) and "memory budget" in e.expected
+    e = parse_error("OFF\n2000000000 1 0\n", format="off")
+    assert (e.line, e.column) == (2, 1) and "memory budget" in e.expected
     e = parse_error("1\n2000 1\n0 0 0\n")  # within budget: fails where the file ends
     assert (e.line, e.column) == (4, 1) and "coordinate x of vertex of patch 1, 1" in e.expected
     e = parse_error(PATCH * 3, max_values=20)

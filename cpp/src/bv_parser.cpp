@@ -92,15 +92,14 @@ private:
         return static_cast<int>(in_.read_int(what, 1, limits_.max_degree));
     }
 
-    // Guard memory before reading a declared count: the scene's budget of numbers. (A count
-    // the file cannot fill fails where the file ends; reservations are capped by what the rest
-    // of the file could hold, so a huge count in a small file allocates nothing big.)
-    void reserve_values(std::int64_t count, const std::string& what) {
-        Token here = in_.peek();
+    // Guard memory before reading a declared count: the scene's budget of numbers, reported at
+    // the count's token `at` (patches: the next token, their counts come from the degrees). (A
+    // count the file cannot fill fails where the file ends; reservations are capped by what the
+    // rest of the file could hold, so a huge count in a small file allocates nothing big.)
+    void reserve_values(std::int64_t count, const std::string& what, const Token& at) {
         values_ += count;
         if (values_ > limits_.max_values)
-            in_.fail(here, what + " within the memory budget of " +
-                               std::to_string(limits_.max_values) + " numbers");
+            in_.fail(at, what + " within the memory budget of " + std::to_string(limits_.max_values) + " numbers");
     }
 
     void read_numbers(std::vector<double>& out, long count, int dim, const std::string& what,
@@ -153,7 +152,7 @@ private:
         long nnrm = 0;
         if (kind == PatchKind::PNTriangle) nnrm = static_cast<long>(ndu + 1) * (ndu + 2) / 2;
         if (kind == PatchKind::PNQuad) nnrm = static_cast<long>(ndu + 1) * (ndv + 1);
-        reserve_values(npts * dim + nnrm * 3, "control points of " + where);
+        reserve_values(npts * dim + nnrm * 3, "control points of " + where, in_.peek());
 
         std::vector<double> pts, nrm;
         pts.reserve(capped(npts * dim));
@@ -171,19 +170,22 @@ private:
 
     void read_polyhedron(const std::string& where) {
         const std::int64_t kMax = 1LL << 31;
+        const Token at_nv = in_.peek();
         std::int64_t nv = in_.read_int("vertex count of " + where, 0, kMax - 1);
+        const Token at_nf = in_.peek();
         std::int64_t nf = in_.read_int("face count of " + where, 0, kMax - 1);
-        reserve_values(nv * 3, "vertices of " + where);
+        reserve_values(nv * 3, "vertices of " + where, at_nv);
+        reserve_values(nf * 4, "faces of " + where, at_nf);
         Polyhedron p;
         p.vertices.reserve(capped(nv * 3));
         read_numbers(p.vertices, nv, 3, "vertex of " + where + ",", 3);
-        reserve_values(nf * 4, "faces of " + where);
         p.face_offsets.reserve(capped(nf + 1));
         p.face_offsets.push_back(0);
         for (std::int64_t f = 0; f < nf; ++f) {
             std::string face = "face " + std::to_string(f) + " of " + where;
+            const Token at_n = in_.peek();
             std::int64_t n = in_.read_int("vertex count of " + face + " (at least 3)", 3, kMax - 1);
-            reserve_values(n, "vertex indices of " + face);
+            reserve_values(n, "vertex indices of " + face, at_n);
             for (std::int64_t i = 0; i < n; ++i) {
                 if (nv == 0) in_.fail(in_.peek(), "no face: " + where + " has no vertices");
                 p.face_indices.push_back(static_cast<std::int32_t>(

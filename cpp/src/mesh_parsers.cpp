@@ -111,12 +111,13 @@ SceneData parse_off(std::string_view text, const std::string& path, const LoadLi
     Token head = in.next();
     if (head.text != "OFF") in.fail(head, "the header 'OFF'");
     const std::int64_t kMax = (1LL << 31) - 1;
+    const Token at_counts = in.peek();
     std::int64_t nv = in.read_int("vertex count", 0, kMax);
     std::int64_t nf = in.read_int("face count", 0, kMax);
     in.read_int("edge count", 0, kMax * 4);
     std::int64_t values = nv * 3 + nf * 4;  // 3 indices and an offset per face; larger faces add below
     if (values > limits.max_values)
-        in.fail(in.peek(), "counts within the memory budget of " + std::to_string(limits.max_values) + " numbers");
+        in.fail(at_counts, "counts within the memory budget of " + std::to_string(limits.max_values) + " numbers");
     Polyhedron p;
     // capped by what the rest of the file could hold: a huge count in a small file fails where
     // the file ends, without a big allocation first
@@ -128,10 +129,11 @@ SceneData parse_off(std::string_view text, const std::string& path, const LoadLi
     p.face_offsets.push_back(0);
     for (std::int64_t f = 0; f < nf; ++f) {
         std::string face = "face " + std::to_string(f);
+        const Token at_n = in.peek();
         std::int64_t n = in.read_int("vertex count of " + face + " (at least 3)", 3, kMax);
         values += n - 3;
         if (values > limits.max_values)
-            in.fail(in.peek(), "faces within the memory budget of " + std::to_string(limits.max_values) + " numbers");
+            in.fail(at_n, "faces within the memory budget of " + std::to_string(limits.max_values) + " numbers");
         for (std::int64_t i = 0; i < n; ++i) {
             if (nv == 0) in.fail(in.peek(), "vertices before faces");
             p.face_indices.push_back(static_cast<std::int32_t>(in.read_int("vertex index of " + face, 0, nv - 1)));
