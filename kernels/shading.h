@@ -82,11 +82,15 @@ BZ_SFN int bz_shadow_coords(const bz_shadow_spec* spec, int pcf, double bias_con
     double q[4];
     bz_mat4_apply(spec->view_to_clip, p[0], p[1], p[2], q);
     const int S = spec->size;
-    const int inside = !spec->perspective || q[3] > 0; /* behind the light: outside its frustum */
     const double iw = spec->perspective ? 1.0 / q[3] : 1.0;
     const double u = (q[0] * iw * 0.5 + 0.5) * S, v = (0.5 - q[1] * iw * 0.5) * S;
-    *ci = inside ? (int)floor(u) : 0;
-    *cj = inside ? (int)floor(v) : 0;
+    /* behind the light: outside its frustum; NaN (a degenerate frustum): no lookup either */
+    const int inside = (!spec->perspective || q[3] > 0) && u == u && v == v;
+    /* Far-off texels are clamped to just past the map before the int conversion, so that
+     * neither it nor ci +- r can overflow; every tap stays outside the map as before. */
+    const double far_off = S + pcf + 1.0;
+    *ci = inside ? (int)floor(u < -far_off ? -far_off : (u > far_off ? far_off : u)) : 0;
+    *cj = inside ? (int)floor(v < -far_off ? -far_off : (v > far_off ? far_off : v)) : 0;
     const int r = pcf / 2;
     /* Slope-scaled bias: across r + 1 texels a surface at angle theta to the light changes
      * depth by up to (r + 1) texels x tan(theta); the constant term covers rounding. */
