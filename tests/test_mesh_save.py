@@ -90,6 +90,38 @@ def test_curvature_errors(tmp_path, rng):
         short.save(tmp_path / "s.ply", curvature=True)
 
 
+@pytest.mark.parametrize("suffix", [".obj", ".ply"])
+def test_values_a_file_cannot_hold_are_refused_and_nothing_is_written(tmp_path, rng, suffix):
+    """NaN, infinities (float64 beyond float32's range becomes one) and wrong shapes name the
+    array and the row; a degenerate flag other than 0/1 is not wrapped into a byte."""
+    m = curved_mesh(rng)
+    path = tmp_path / f"m{suffix}"
+    cases = []
+    v = m.vertices.copy()
+    v[7, 1] = np.nan
+    cases.append((Mesh(v, m.normals, m.triangles, m.patch_ids, uv=m.uv), "vertices row 7"))
+    big = m.vertices.astype(np.float64)
+    big[3] = 1e300
+    cases.append((Mesh(big, m.normals, m.triangles, m.patch_ids, uv=m.uv), "vertices row 3"))
+    n = m.normals.copy()
+    n[11] = np.inf
+    cases.append((Mesh(m.vertices, n, m.triangles, m.patch_ids, uv=m.uv), "normals row 11"))
+    cases.append((Mesh(m.vertices, m.normals[:-1], m.triangles, m.patch_ids, uv=m.uv), "normals has 39 rows"))
+    cases.append((Mesh(m.vertices, m.normals, m.triangles, m.patch_ids, uv=m.uv[:, :1]), r"uv must be \(V, 2\)"))
+    cases.append((Mesh(m.vertices[:, :2], m.normals, m.triangles, m.patch_ids, uv=m.uv), r"vertices must be \(V, 3\)"))
+    for mesh, message in cases:
+        with pytest.raises(ValueError, match=message):
+            mesh.save(path)
+        assert not path.exists()
+    if suffix == ".ply":
+        for key, value, message in (("degenerate", 256, "only True/False"), ("k1", np.nan, r"k1'\] row 0")):
+            c = curved_mesh(rng)
+            c.curvature[key] = np.full(len(c.vertices), value)
+            with pytest.raises(ValueError, match=message):
+                c.save(path, curvature=True)
+            assert not path.exists()
+
+
 def test_weld_carries_curvature_from_the_first_vertex():
     v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]], np.float32)
     n = np.tile(np.array([0, 0, 1], np.float32), (6, 1))

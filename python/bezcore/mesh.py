@@ -26,6 +26,27 @@ def int32_indices(values, name: str) -> np.ndarray:
     return np.ascontiguousarray(a, np.int32)
 
 
+def _finite_rows(values, width, name, count=None):
+    """values as C-contiguous float32 for a file: shape (count, width) (or (count,) when width is
+    None), every entry finite after the cast. A NaN or an infinity (a float64 beyond float32's
+    range becomes one) is refused with its row, not written where readers would choke on it."""
+    a = np.asarray(values)
+    if a.dtype.kind not in "biuf":
+        raise TypeError(f"{name} must be real numbers, got dtype {a.dtype}")
+    shape = "(V,)" if width is None else f"(V, {width})"
+    if (a.ndim != 1) if width is None else (a.ndim != 2 or a.shape[1] != width):
+        raise ValueError(f"{name} must be {shape}, got shape {a.shape}")
+    if count is not None and len(a) != count:
+        raise ValueError(f"{name} has {len(a)} rows for {count} vertices")
+    with np.errstate(over="ignore", invalid="ignore"):
+        out = np.ascontiguousarray(a, np.float32)
+    bad = ~np.isfinite(out.reshape(len(out), -1)).all(1)
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise ValueError(f"{name} row {i} is {a[i].tolist()!r}: not finite in float32, so not written")
+    return out
+
+
 class Mesh:
     """Triangles with per-vertex normals: ``vertices`` (V, 3) float32, ``normals`` (V, 3),
     ``triangles`` (T, 3) int32 (counter-clockwise about the normal), ``patch_ids`` (T,) the
@@ -73,11 +94,12 @@ class Mesh:
             if self.curvature is None:
                 raise ValueError("this mesh has no curvature: set mesh.curvature = bezcore.mesh_curvature(scene, mesh)")
             curv = self._curvature_arrays()
-        _core.save_mesh(path, np.ascontiguousarray(self.vertices, dtype=np.float32),
-                        None if self.normals is None else np.ascontiguousarray(self.normals, dtype=np.float32),
-                        int32_indices(self.triangles, "triangles"),
-                        None if obj else int32_indices(self.patch_ids, "patch_ids"),
-                        None if self.uv is None else np.ascontiguousarray(self.uv, dtype=np.float32), curv)
+        vertices = _finite_rows(self.vertices, 3, "vertices")
+        n = len(vertices)
+        normals = None if self.normals is None else _finite_rows(self.normals, 3, "normals", n)
+        uv = None if self.uv is None else _finite_rows(self.uv, 2, "uv", n)
+        _core.save_mesh(path, vertices, normals, int32_indices(self.triangles, "triangles"),
+                        None if obj else int32_indices(self.patch_ids, "patch_ids"), uv, curv)
 
     def _curvature_arrays(self):
         missing = [k for k in self.CURVATURE_KEYS if k not in self.curvature]
@@ -88,7 +110,13 @@ class Mesh:
             a = np.asarray(self.curvature[k]).reshape(-1)
             if len(a) != len(self.vertices):
                 raise ValueError(f"mesh.curvature[{k!r}] has {len(a)} values for {len(self.vertices)} vertices")
-            out[k] = np.ascontiguousarray(a, np.uint8 if k == "degenerate" else np.float32)
+            if k == "degenerate":
+                if not np.all((a == 0) | (a == 1)):
+                    raise ValueError("mesh.curvature['degenerate'] must hold only True/False (0/1); "
+                                     f"it holds {a[(a != 0) & (a != 1)][0].item()!r}")
+                out[k] = np.ascontiguousarray(a, np.uint8)
+            else:
+                out[k] = _finite_rows(a, None, f"mesh.curvature[{k!r}]")
         return out
 
     def flipped(self):
