@@ -133,6 +133,31 @@ def _check_numbers(q):
         q["level"] = integer(q["level"], "level", 1, 4096)
 
 
+#: Rendering works in float32 (like the GPU it mirrors): coordinates of the scene and the camera
+#: must lie within 2^120 (about 1.3e36) in magnitude, and a scene must be at least 2^-120 (about
+#: 7.5e-37) across. Within these the image does not depend on the scale (powers of two give the
+#: same bits); past the upper one view-space values overflow, below the lower one the float32
+#: coordinates lose their precision (docs/LIMITS.md).
+MAX_COORDINATE = 2.0**120
+MIN_EXTENT = 2.0**-120
+
+
+def _check_scale(lo, hi, camera):
+    """Refuses a scene or camera whose float32 image would be garbage (see MAX_COORDINATE)."""
+    big = max(float(np.max(np.abs(lo))), float(np.max(np.abs(hi))))
+    if not big <= MAX_COORDINATE:
+        raise RenderError(f"the scene reaches coordinates of {big:.3g}; rendering (float32) takes at most "
+                          f"{MAX_COORDINATE:.3g} (2^120): scale the scene down")
+    size = float(np.max(np.asarray(hi, np.float64) - np.asarray(lo, np.float64)))
+    if 0 < size < MIN_EXTENT:
+        raise RenderError(f"the scene is {size:.3g} across; rendering (float32) needs at least {MIN_EXTENT:.3g} "
+                          "(2^-120): scale the scene up")
+    eye = max(float(np.max(np.abs(camera.eye))), float(np.max(np.abs(camera.target))))
+    if not eye <= MAX_COORDINATE:
+        raise RenderError(f"the camera is at coordinates of {eye:.3g}; rendering (float32) takes at most "
+                          f"{MAX_COORDINATE:.3g} (2^120), Camera.frame included: scale the scene down")
+
+
 def _check_size(width, height, shadow_size, nlights):
     for name, v in (("width", width), ("height", height), ("shadow_size", shadow_size)):
         if not isinstance(v, (int, np.integer)) or isinstance(v, bool):
@@ -434,6 +459,7 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
         all_sphere = bounding_sphere(np.minimum(lo, gv.min(0)), np.maximum(hi, gv.max(0)))
     if camera is None:
         camera = Camera.frame((lo, hi), aspect=width / height)
+    _check_scale(lo, hi, camera)
     if light_list is None:
         light_list = default_lights(camera)
 

@@ -9,7 +9,7 @@ from typing import Optional
 import numpy as np
 
 from . import _core
-from .errors import ParseError
+from .errors import EvaluationError, ParseError
 from .point_bounds import point_bounds
 
 #: Defaults of the loader's explicit limits (see docs/LIMITS.md).
@@ -105,7 +105,7 @@ class PatchBucket:
     def points32(self) -> np.ndarray:
         if self._points32 is None:
             pts = weights_in_float32_range(self.points) if self.rational else self.points
-            self._points32 = np.ascontiguousarray(pts, dtype=np.float32)
+            self._points32 = self._as_float32(pts, "control point")
         return self._points32
 
     @property
@@ -113,8 +113,22 @@ class PatchBucket:
         if self.normals is None:
             return None
         if self._normals32 is None:
-            self._normals32 = np.ascontiguousarray(self.normals, dtype=np.float32)
+            self._normals32 = self._as_float32(self.normals, "normal control point")
         return self._normals32
+
+    def _as_float32(self, values, what):
+        """The float32 copy that tessellation and rendering use; a finite float64 value beyond
+        float32's range (about 3.4e38) is refused by patch, not turned into an infinity."""
+        with np.errstate(over="ignore"):
+            out = np.ascontiguousarray(values, dtype=np.float32)
+        finite = np.isfinite(out).reshape(len(out), -1).all(1)
+        if not finite.all():
+            i = int(np.argmin(finite))
+            big = float(np.abs(np.asarray(values[i], np.float64)).max())
+            raise EvaluationError(f"patch {int(self.patch_index[i])}: a {what} coordinate of {big:.3g} is beyond "
+                                  "float32's range (3.4e38), which tessellation and rendering use; evaluate it "
+                                  "in float64 (evaluate(..., dtype=np.float64)) or scale the scene down")
+        return out
 
     def control_points(self, dtype=np.float64) -> np.ndarray:
         """The control points in float64 (no copy) or float32 (cached copy)."""
