@@ -1,0 +1,68 @@
+"""Evaluation at any floating-point scale: patches whose coordinates are far from 1 are evaluated
+scaled by a power of two, and the results scaled back.
+
+Normals and curvature multiply coordinates together (|S_u x S_v|^2 is the fourth power of the
+size, curvature's terms the sixth), so in float64 normals came out zero beyond about 1e77 and
+wrong below 1e-100, and curvature read 0 without its degenerate flag near 1e150. A power of two
+commutes with every rounding step as long as nothing overflows or underflows, so a patch scaled
+into range and back gives the bits an unbounded exponent would: the same normals, points and
+derivatives times 2^e, curvature times 2^-e (Gaussian 2^-2e). Patches whose coordinates lie
+within 2^+-RANGE are left alone, so their results do not change by a bit."""
+from __future__ import annotations
+
+import numpy as np
+
+#: Coordinates up to 2^RANGE in magnitude (and down to 2^-RANGE) are evaluated as given: the
+#: sixth power of 2^64 is still far inside float64's range (2^1023).
+RANGE = 64
+
+
+def scale_into_range(ctrl):
+    """ctrl (P, ..., 3|4) -> (the same array or a scaled copy, exponents (P,) int or None). Each
+    patch whose largest |coordinate| lies outside 2^+-RANGE gets its coordinates multiplied by
+    2^-e (e the exponent of that largest one); a rational patch (x w, y w, z w, w) first has
+    all four columns brought to a largest |weight| in [1/2, 1) (the same surface), and e is then
+    taken from its x w, y w, z w. Other patches keep their values; None when none is off."""
+    flat = ctrl.reshape(ctrl.shape[0], -1, ctrl.shape[-1])
+    if flat.shape[1] == 0 or flat.shape[0] == 0:
+        return ctrl, None
+    rational = ctrl.shape[-1] == 4
+    xyz = flat.reshape(len(flat), -1) if not rational else flat[..., :3].reshape(len(flat), -1)
+    if np.all(_in_range(np.abs(xyz).max(axis=1))):  # the common case, checked first
+        if not rational or np.all(_in_range(np.abs(flat[..., 3]).max(axis=1))):
+            return ctrl, None
+    weight_exp = np.zeros(len(flat), np.int64)
+    if rational:
+        top_w = np.abs(flat[..., 3]).max(axis=1)
+        off_w = (top_w > 0) & np.isfinite(top_w) & ((top_w > 2.0**RANGE) | (top_w < 2.0**-RANGE))
+        weight_exp = np.where(off_w, np.frexp(np.where(off_w, top_w, 1.0))[1], 0)
+    top = np.ldexp(np.abs(flat[..., :3]).max(axis=(1, 2)).astype(np.float64), -weight_exp)
+    off = (top > 0) & np.isfinite(top) & ((top > 2.0**RANGE) | (top < 2.0**-RANGE))
+    if not off.any() and not weight_exp.any():
+        return ctrl, None
+    exponent = np.where(off, np.frexp(np.where(off, top, 1.0))[1], 0)
+    scaled = np.array(flat, copy=True)
+    scaled = np.ldexp(scaled, -weight_exp[:, None, None].astype(np.int32)).astype(ctrl.dtype)
+    scaled[..., :3] = np.ldexp(scaled[..., :3], -exponent[:, None, None].astype(np.int32))
+    return np.ascontiguousarray(scaled.reshape(ctrl.shape)), (exponent if off.any() else None)
+
+
+def _in_range(top):
+    return (top == 0) | ~np.isfinite(top) | ((top <= 2.0**RANGE) & (top >= 2.0**-RANGE))
+
+
+#: How each output scales with the coordinates: points and derivatives as they do, normals and
+#: the degenerate flag not at all, curvature inversely (Gaussian curvature as the square).
+POWER = {"points": 1, "du": 1, "dv": 1, "duu": 1, "duv": 1, "dvv": 1, "mean": -1, "k1": -1, "k2": -1, "gaussian": -2}
+
+
+def restore_scale(outputs, exponent):
+    """Scales the arrays of `outputs` (name -> (P, ...) array, changed in place) back by
+    2^(POWER[name] * exponent) per patch."""
+    for name, array in outputs.items():
+        power = POWER.get(name, 0)
+        if power == 0:
+            continue
+        e = (power * exponent).reshape((-1,) + (1,) * (array.ndim - 1)).astype(np.int32)
+        with np.errstate(over="ignore"):
+            array[...] = np.ldexp(array, e)  # a value past the output's range is an infinity, as its true size
