@@ -221,6 +221,32 @@ def test_out_buffers_reused_and_checked(rng):
     assert np.array_equal(bezcore.evaluate(ro, grid=8).points, bezcore.evaluate(ctrl, grid=8).points)
 
 
+def test_out_buffers_of_a_single_patch_are_reused(rng):
+    """A single patch's results have no patch axis, and out= takes them back as they are (it
+    asked for a (1, N, N, 3) shape before, so an Evaluation could not be reused)."""
+    quad = rng.standard_normal((4, 4, 3))
+    first = bezcore.evaluate(quad, grid=6, derivatives=1, normals=True)
+    again = bezcore.evaluate(quad * 2, grid=6, derivatives=1, normals=True, out=first)
+    assert again.points is first.points and again.du is first.du
+    np.testing.assert_array_equal(again.points, bezcore.evaluate(quad * 2, grid=6).points)
+    with pytest.raises(ValueError, match=r"shape \(7, 7, 3\)"):
+        bezcore.evaluate(quad, grid=7, out=first)
+    tri = rng.standard_normal((10, 3))
+    t1 = bezcore.evaluate_triangles(tri, grid=5, normals=True)
+    t2 = bezcore.evaluate_triangles(tri + 1, grid=5, normals=True, out=t1)
+    assert t2.points is t1.points
+    np.testing.assert_array_equal(t2.points, bezcore.evaluate_triangles(tri + 1, grid=5).points)
+
+
+def test_out_buffers_that_overlap_are_refused(rng):
+    ctrl = rng.standard_normal((2, 4, 4, 3))
+    ev = bezcore.evaluate(ctrl, grid=4, normals=True)
+    with pytest.raises(ValueError, match=r"out\['normals'\] overlaps out\['points'\]"):
+        bezcore.evaluate(ctrl, grid=4, normals=True, out={"points": ev.points, "normals": ev.points})
+    with pytest.raises(ValueError, match="overlaps the control points"):
+        bezcore.evaluate(ctrl, grid=2, out={"points": ctrl[:, :2, :2]})  # would read what it wrote
+
+
 def test_arrays_through_pickle_work_as_the_originals(rng):
     # An array that came through pickle (multiprocessing sends arrays so) has its own float64
     # dtype object, equal to NumPy's but not the same one; the bindings compared the objects and

@@ -75,20 +75,28 @@ def _prepare_ctrl(ctrl, ndim_patch: int, what: str):
     return a, single
 
 
-def _outputs(names, shape, dtype, out):
-    """Fresh arrays, or the caller's `out` buffers (an Evaluation or a dict), checked in C++."""
+def _outputs(names, shape, dtype, out, single=False, inputs=()):
+    """Fresh arrays, or the caller's `out` buffers (an Evaluation or a dict), checked in C++.
+    For a single patch (`single`) the caller's arrays have no patch axis, as that call's results
+    have; they are written through (1, ...) views. Buffers may overlap neither each other nor
+    `inputs` (the control points): the evaluation would read what it had just written."""
     if out is None:
         return {n: np.empty(shape, dtype=dtype) for n in names}
     given = out.arrays() if isinstance(out, Evaluation) else dict(out)
     missing = [n for n in names if n not in given]
     if missing:
         raise ValueError(f"out= lacks {missing}")
+    want = tuple(shape[1:]) if single else tuple(shape)
     result = {}
     for n in names:
         a = given[n]
-        if not isinstance(a, np.ndarray) or a.shape != tuple(shape) or a.dtype != dtype:
-            raise ValueError(f"out['{n}'] must be an array of shape {tuple(shape)} and dtype {np.dtype(dtype).name}")
-        result[n] = a
+        if not isinstance(a, np.ndarray) or a.shape != want or a.dtype != dtype:
+            raise ValueError(f"out['{n}'] must be an array of shape {want} and dtype {np.dtype(dtype).name}")
+        for other, b in list(result.items()) + [("the control points", x) for x in inputs]:
+            if np.may_share_memory(a, b):
+                name = other if other == "the control points" else f"out['{other}']"
+                raise ValueError(f"out['{n}'] overlaps {name}: every output needs its own memory")
+        result[n] = a[None] if single else a
     return result
 
 
@@ -174,7 +182,7 @@ def _run(a, single, triangular, degrees, grid, params, derivatives, normals, dty
         if single and npatch.ndim == a.ndim - 1:
             npatch = npatch[None]
     shape = (P,) + samples + (3,)
-    outs = _outputs(_wanted(derivatives, normals), shape, dt, out)
+    outs = _outputs(_wanted(derivatives, normals), shape, dt, out, single, inputs=(a,))
     be = resolve_backend(backend)
     _methods.check_request(method, precision, triangular, grid is not None, derivatives > 0 or normals)
     available = be.available_methods(triangular) if hasattr(be, "available_methods") else None
@@ -197,7 +205,9 @@ def _run(a, single, triangular, degrees, grid, params, derivatives, normals, dty
     if exponent is not None:
         restore_scale(outs, exponent)
     if single:
-        outs = {k: v[0] for k, v in outs.items()}
+        # the caller's own arrays where out= gave them, else the patch's slice
+        mine = (out.arrays() if isinstance(out, Evaluation) else dict(out)) if out is not None else {}
+        outs = {k: mine[k] if k in mine and k in OUTPUT_NAMES else v[0] for k, v in outs.items()}
     ev = Evaluation(**outs)
     ev.method, ev.precision = meth, prec
     return ev
