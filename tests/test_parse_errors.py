@@ -44,6 +44,23 @@ def test_bad_bv(text, line, column, expected):
     assert expected in e.expected, str(e)
 
 
+def test_columns_count_characters_and_the_found_text_keeps_utf8(tmp_path):
+    """A name with an accented letter (two bytes in UTF-8) before the error moves the column by
+    one character, not two; the found token shows well-formed UTF-8 as it is and stray bytes
+    (Latin-1 in a UTF-8 message) as '?'."""
+    e = parse_error("group 2 B\u00e9zier #x\n" + PATCH)
+    assert (e.line, e.column) == (1, 16), str(e)
+    e = parse_error("4 1\n0 0 0\n1 0 \u00e9t\u00e9\n")
+    assert (e.line, e.column) == (3, 5) and e.found == "'\u00e9t\u00e9'", str(e)
+    f = tmp_path / "latin1.bv"
+    f.write_bytes(b"4 1\n0 0 0\n1 0 \xe9t\xe9\n")
+    with pytest.raises(ParseError) as info:
+        bezcore.load(f)
+    assert info.value.found == "'?t?'" and info.value.column == 5
+    e = parse_error("4 1\n0 0 0\n1 0 " + "\u00fc" * 50 + "\n")
+    assert e.found == "'" + "\u00fc" * 40 + "...'"
+
+
 def test_degree_limit_is_configurable():
     e = parse_error("4 6\n", max_degree=5)
     assert "in [1, 5]" in e.expected

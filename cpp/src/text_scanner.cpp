@@ -11,6 +11,32 @@ static bool is_space(char c) {
     return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v';
 }
 
+// Columns count characters, not bytes: a UTF-8 continuation byte (10xxxxxx) adds none, so a
+// "# Bezier" comment with an accented e does not push every later column one to the right.
+static bool starts_character(char c) {
+    return (static_cast<unsigned char>(c) & 0xC0) != 0x80;
+}
+
+static long characters(std::string_view text) {
+    long n = 0;
+    for (char c : text) n += starts_character(c) ? 1 : 0;
+    return n;
+}
+
+// Length of the well-formed UTF-8 sequence of 2 to 4 bytes at s[i] (no overlong forms, no
+// surrogates, at most U+10FFFF), or 0.
+static std::size_t utf8_sequence(std::string_view s, std::size_t i) {
+    const unsigned char c = static_cast<unsigned char>(s[i]);
+    std::size_t n = c >= 0xC2 && c <= 0xDF ? 2 : (c >= 0xE0 && c <= 0xEF ? 3 : (c >= 0xF0 && c <= 0xF4 ? 4 : 0));
+    if (n == 0 || i + n > s.size()) return 0;
+    for (std::size_t k = 1; k < n; ++k)
+        if ((static_cast<unsigned char>(s[i + k]) & 0xC0) != 0x80) return 0;
+    const unsigned char d = static_cast<unsigned char>(s[i + 1]);
+    if ((c == 0xE0 && d < 0xA0) || (c == 0xED && d > 0x9F) || (c == 0xF0 && d < 0x90) || (c == 0xF4 && d > 0x8F))
+        return 0;
+    return n;
+}
+
 void TextScanner::skip_space() {
     while (pos_ < text_.size() && is_space(text_[pos_])) {
         if (text_[pos_] == '\n') {
@@ -30,8 +56,8 @@ Token TextScanner::next() {
     t.column = column_;
     std::size_t start = pos_;
     while (pos_ < text_.size() && !is_space(text_[pos_])) ++pos_;
-    column_ += static_cast<long>(pos_ - start);
     t.text = text_.substr(start, pos_ - start);
+    column_ += characters(t.text);
     return t;
 }
 
@@ -57,17 +83,31 @@ Token TextScanner::rest_of_line() {
     while (pos_ < text_.size() && text_[pos_] != '\n') ++pos_;
     std::size_t end = pos_;
     while (end > start && is_space(text_[end - 1])) --end;
-    column_ += static_cast<long>(pos_ - start);
+    column_ += characters(text_.substr(start, pos_ - start));
     t.text = text_.substr(start, end - start);
     return t;
 }
 
+// The found text for a message: its first 40 characters, well-formed UTF-8 kept as it is,
+// control characters and stray bytes as '?' (the message must stay valid UTF-8 for Python).
 static std::string shown(std::string_view text) {
     if (text.empty()) return "end of file";
-    std::string s(text.substr(0, 40));
-    for (char& c : s)
-        if (static_cast<unsigned char>(c) < 32 || static_cast<unsigned char>(c) > 126) c = '?';
-    return "'" + s + (text.size() > 40 ? "...'" : "'");
+    std::string s;
+    std::size_t i = 0;
+    int count = 0;
+    for (; i < text.size() && count < 40; ++count) {
+        const unsigned char c = static_cast<unsigned char>(text[i]);
+        if (c >= 32 && c <= 126) {
+            s += text[i++];
+        } else if (std::size_t n = c >= 0x80 ? utf8_sequence(text, i) : 0) {
+            s.append(text.substr(i, n));
+            i += n;
+        } else {
+            s += '?';
+            ++i;
+        }
+    }
+    return "'" + s + (i < text.size() ? "...'" : "'");
 }
 
 void TextScanner::fail(const Token& at, const std::string& expected) const {
