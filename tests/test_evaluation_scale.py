@@ -91,3 +91,16 @@ def test_opencl_takes_the_same_scaling(data_dir):
         gpu = fn(scaled(ctrl, 400), normals=True, dtype=np.float64, backend="opencl", **params)
         assert np.abs(gpu.normals - cpu.normals).max() < 1e-12, name
         np.testing.assert_allclose(gpu.points, cpu.points, rtol=1e-13, atol=0)
+
+
+def test_no_patches_and_float32_outputs(data_dir):
+    """Zero patches still evaluate (the range check once reshaped an empty array), and float32
+    outputs of a scaled patch are the float64 ones rounded (within float32's normal range)."""
+    assert bezcore.evaluate(np.zeros((0, 4, 4, 3)), grid=4).points.shape == (0, 4, 4, 3)
+    assert bezcore.evaluate_triangles(np.zeros((0, 10, 3)), grid=3).points.shape == (0, 6, 3)
+    assert bezcore.evaluate(np.zeros((0, 4, 4, 4)), grid=2, normals=True).normals.shape == (0, 2, 2, 3)
+    _, ctrl, fn, params = nets(data_dir)[0]
+    big = scaled(ctrl, 90)
+    f64 = fn(big, normals=True, dtype=np.float64, **params)
+    f32 = fn(big.astype(np.float32), normals=True, dtype=np.float32, precision="float64", **params)
+    np.testing.assert_array_equal(f32.points, f64.points.astype(np.float32))

@@ -7,7 +7,12 @@ wrong below 1e-100, and curvature read 0 without its degenerate flag near 1e150.
 commutes with every rounding step as long as nothing overflows or underflows, so a patch scaled
 into range and back gives the bits an unbounded exponent would: the same normals, points and
 derivatives times 2^e, curvature times 2^-e (Gaussian 2^-2e). Patches whose coordinates lie
-within 2^+-RANGE are left alone, so their results do not change by a bit."""
+within 2^+-RANGE are left alone, so their results do not change by a bit.
+
+Two limits of one power of two per patch: a coordinate more than about 2^1000 below the patch's
+largest one underflows to 0 once the patch is scaled down (a patch 2^100 wide with z = 1e-300);
+and float32 outputs in float32's subnormal range (below about 1.2e-38) are rounded twice, so
+they can be one unit (2^-149) off."""
 from __future__ import annotations
 
 import numpy as np
@@ -15,6 +20,7 @@ import numpy as np
 #: Coordinates up to 2^RANGE in magnitude (and down to 2^-RANGE) are evaluated as given: the
 #: sixth power of 2^64 is still far inside float64's range (2^1023).
 RANGE = 64
+HI, LO = 2.0**RANGE, 2.0**-RANGE
 
 
 def scale_into_range(ctrl):
@@ -23,21 +29,28 @@ def scale_into_range(ctrl):
     2^-e (e the exponent of that largest one); a rational patch (x w, y w, z w, w) first has
     all four columns brought to a largest |weight| in [1/2, 1) (the same surface), and e is then
     taken from its x w, y w, z w. Other patches keep their values; None when none is off."""
-    flat = ctrl.reshape(ctrl.shape[0], -1, ctrl.shape[-1])
-    if flat.shape[1] == 0 or flat.shape[0] == 0:
+    if ctrl.size == 0:
         return ctrl, None
+    P = ctrl.shape[0]
     rational = ctrl.shape[-1] == 4
-    xyz = flat.reshape(len(flat), -1) if not rational else flat[..., :3].reshape(len(flat), -1)
-    if np.all(_in_range(np.abs(xyz).max(axis=1))):  # the common case, checked first
-        if not rational or np.all(_in_range(np.abs(flat[..., 3]).max(axis=1))):
-            return ctrl, None
+    # The common case first, in one pass: every patch's largest |value| (weights included) in
+    # range, and for a rational net its largest |weight| and |x w, y w, z w| in range too.
+    peak = np.abs(ctrl.reshape(P, -1)).max(axis=1)
+    if peak.max() <= HI and peak.min() >= LO and not rational:
+        return ctrl, None
+    flat = ctrl.reshape(P, -1, ctrl.shape[-1])
+    if rational and np.all(_in_range(np.abs(flat[..., 3]).max(axis=1))) and \
+            np.all(_in_range(np.abs(flat[..., :3]).max(axis=(1, 2)))):
+        return ctrl, None
+    if not rational and np.all(_in_range(peak)):
+        return ctrl, None
     weight_exp = np.zeros(len(flat), np.int64)
     if rational:
         top_w = np.abs(flat[..., 3]).max(axis=1)
-        off_w = (top_w > 0) & np.isfinite(top_w) & ((top_w > 2.0**RANGE) | (top_w < 2.0**-RANGE))
+        off_w = ~_in_range(top_w)
         weight_exp = np.where(off_w, np.frexp(np.where(off_w, top_w, 1.0))[1], 0)
     top = np.ldexp(np.abs(flat[..., :3]).max(axis=(1, 2)).astype(np.float64), -weight_exp)
-    off = (top > 0) & np.isfinite(top) & ((top > 2.0**RANGE) | (top < 2.0**-RANGE))
+    off = ~_in_range(top)
     if not off.any() and not weight_exp.any():
         return ctrl, None
     exponent = np.where(off, np.frexp(np.where(off, top, 1.0))[1], 0)
@@ -48,7 +61,8 @@ def scale_into_range(ctrl):
 
 
 def _in_range(top):
-    return (top == 0) | ~np.isfinite(top) | ((top <= 2.0**RANGE) & (top >= 2.0**-RANGE))
+    """Zero, non-finite (refused later, by the evaluator) or within 2^+-RANGE: left alone."""
+    return (top == 0) | ~np.isfinite(top) | ((top <= HI) & (top >= LO))
 
 
 #: How each output scales with the coordinates: points and derivatives as they do, normals and
