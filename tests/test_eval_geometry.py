@@ -231,6 +231,10 @@ def test_out_buffers_of_a_single_patch_are_reused(rng):
     np.testing.assert_array_equal(again.points, bezcore.evaluate(quad * 2, grid=6).points)
     with pytest.raises(ValueError, match=r"shape \(7, 7, 3\)"):
         bezcore.evaluate(quad, grid=7, out=first)
+    old_shape = {"points": np.empty((1, 6, 6, 3))}  # the shape the message once asked for: still taken
+    got = bezcore.evaluate(quad, grid=6, out=old_shape)
+    assert got.points.shape == (6, 6, 3) and np.shares_memory(got.points, old_shape["points"])
+    np.testing.assert_array_equal(old_shape["points"][0], bezcore.evaluate(quad, grid=6).points)
     tri = rng.standard_normal((10, 3))
     t1 = bezcore.evaluate_triangles(tri, grid=5, normals=True)
     t2 = bezcore.evaluate_triangles(tri + 1, grid=5, normals=True, out=t1)

@@ -90,6 +90,8 @@ def _outputs(names, shape, dtype, out, single=False, inputs=()):
     result = {}
     for n in names:
         a = given[n]
+        if single and isinstance(a, np.ndarray) and a.shape == tuple(shape):
+            a = a[0]  # (1, ...) buffers, as this call's results had before, are taken too
         if not isinstance(a, np.ndarray) or a.shape != want or a.dtype != dtype:
             raise ValueError(f"out['{n}'] must be an array of shape {want} and dtype {np.dtype(dtype).name}")
         for other, b in list(result.items()) + [("the control points", x) for x in inputs]:
@@ -207,7 +209,8 @@ def _run(a, single, triangular, degrees, grid, params, derivatives, normals, dty
     if single:
         # the caller's own arrays where out= gave them, else the patch's slice
         mine = (out.arrays() if isinstance(out, Evaluation) else dict(out)) if out is not None else {}
-        outs = {k: mine[k] if k in mine and k in OUTPUT_NAMES else v[0] for k, v in outs.items()}
+        outs = {k: mine[k] if k in mine and k in OUTPUT_NAMES and mine[k].ndim == v.ndim - 1 else v[0]
+                for k, v in outs.items()}
     ev = Evaluation(**outs)
     ev.method, ev.precision = meth, prec
     return ev
