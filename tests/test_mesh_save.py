@@ -122,6 +122,16 @@ def test_values_a_file_cannot_hold_are_refused_and_nothing_is_written(tmp_path, 
             assert not path.exists()
 
 
+@pytest.mark.parametrize("suffix", [".obj", ".ply"])
+def test_an_empty_mesh_is_saved(tmp_path, suffix):
+    m = Mesh(np.zeros((0, 3), np.float32), np.zeros((0, 3), np.float32), np.zeros((0, 3), np.int32),
+             np.zeros(0, np.int32), uv=np.zeros((0, 2), np.float32))
+    m.save(tmp_path / f"e{suffix}")
+    if suffix == ".ply":
+        ply = read_ply(tmp_path / "e.ply")
+        assert len(ply["vertex"]) == 0 and len(ply["face"]) == 0
+
+
 def test_weld_carries_curvature_from_the_first_vertex():
     v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]], np.float32)
     n = np.tile(np.array([0, 0, 1], np.float32), (6, 1))

@@ -40,7 +40,7 @@ def _finite_rows(values, width, name, count=None):
         raise ValueError(f"{name} has {len(a)} rows for {count} vertices")
     with np.errstate(over="ignore", invalid="ignore"):
         out = np.ascontiguousarray(a, np.float32)
-    bad = ~np.isfinite(out.reshape(len(out), -1)).all(1)
+    bad = ~np.isfinite(out).all(axis=tuple(range(1, out.ndim)))  # per row (an empty mesh has none)
     if bad.any():
         i = int(np.argmax(bad))
         raise ValueError(f"{name} row {i} is {a[i].tolist()!r}: not finite in float32, so not written")
