@@ -47,6 +47,8 @@ def test_opencl_renders_the_extreme_scales_as_the_cpu(teapot, k):
     (2.0**112, "camera is at coordinates"),                  # the scene fits, Camera.frame's eye does not
     (1e-42, "scene is .* across; .* scale the scene up"),     # crashed before
     (2.0**-129, "scene is 3.78e-37 across"),
+    (1e-50, "scene is 2.61e-48 across"),  # all zeros in float32: told by the float64 control points
+    (1e-300, "scene is 2.61e-298 across"),
 ])
 def test_scales_past_the_limits_are_refused(teapot, factor, message):
     with pytest.raises(bezcore.RenderError, match=message):
@@ -62,6 +64,8 @@ def test_a_mesh_and_a_camera_are_checked_too(teapot):
     with pytest.raises(bezcore.RenderError, match="camera is at"):
         bezcore.render(teapot, W, H, camera=far)
     assert MIN_EXTENT == 1 / MAX_COORDINATE
+    with pytest.raises(bezcore.RenderError, match="point light is at"):
+        bezcore.render(teapot, W, H, lights=[bezcore.PointLight((2 * MAX_COORDINATE, 0.0, 0.0))])
 
 
 def test_float32_overflow_names_the_patch_not_a_non_finite_point(teapot):

@@ -142,13 +142,35 @@ MAX_COORDINATE = 2.0**120
 MIN_EXTENT = 2.0**-120
 
 
-def _check_scale(lo, hi, camera):
-    """Refuses a scene or camera whose float32 image would be garbage (see MAX_COORDINATE)."""
+def _control_extent(scene):
+    """The largest side of the float64 control points' box (rational nets in Euclidean
+    coordinates): what the float32 bounds cannot show once the scene rounds to zero there."""
+    size = 0.0
+    for b in scene.buckets:
+        p = b.points.reshape(-1, b.points.shape[-1])
+        if p.shape[1] == 4:
+            with np.errstate(divide="ignore", invalid="ignore"):
+                p = p[:, :3] / p[:, 3:]
+            p = p[np.all(np.isfinite(p), axis=1)]
+        if len(p):
+            size = max(size, float(np.max(p.max(axis=0) - p.min(axis=0))))
+    for poly in scene.polyhedra:
+        v = np.asarray(poly.vertices, np.float64).reshape(-1, 3)
+        if len(v):
+            size = max(size, float(np.max(v.max(axis=0) - v.min(axis=0))))
+    return size
+
+
+def _check_scale(lo, hi, camera, scene=None, lights=()):
+    """Refuses a scene, camera or point light whose float32 image would be garbage (see
+    MAX_COORDINATE). `scene`: the Scene rendered, if any (its float64 extent is checked too)."""
     big = max(float(np.max(np.abs(lo))), float(np.max(np.abs(hi))))
     if not big <= MAX_COORDINATE:
         raise RenderError(f"the scene reaches coordinates of {big:.3g}; rendering (float32) takes at most "
                           f"{MAX_COORDINATE:.3g} (2^120): scale the scene down")
     size = float(np.max(np.asarray(hi, np.float64) - np.asarray(lo, np.float64)))
+    if size == 0 and scene is not None:
+        size = _control_extent(scene)  # float32 bounds of 0 (everything under 1e-45) hide a tiny scene
     if 0 < size < MIN_EXTENT:
         raise RenderError(f"the scene is {size:.3g} across; rendering (float32) needs at least {MIN_EXTENT:.3g} "
                           "(2^-120): scale the scene up")
@@ -156,6 +178,12 @@ def _check_scale(lo, hi, camera):
     if not eye <= MAX_COORDINATE:
         raise RenderError(f"the camera is at coordinates of {eye:.3g}; rendering (float32) takes at most "
                           f"{MAX_COORDINATE:.3g} (2^120), Camera.frame included: scale the scene down")
+    for light in lights:
+        if isinstance(light, PointLight):
+            far = float(np.max(np.abs(np.asarray(light.position, np.float64))))
+            if not far <= MAX_COORDINATE:
+                raise RenderError(f"a point light is at coordinates of {far:.3g}; rendering (float32) takes at most "
+                                  f"{MAX_COORDINATE:.3g} (2^120)")
 
 
 def _check_size(width, height, shadow_size, nlights):
@@ -459,9 +487,9 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
         all_sphere = bounding_sphere(np.minimum(lo, gv.min(0)), np.maximum(hi, gv.max(0)))
     if camera is None:
         camera = Camera.frame((lo, hi), aspect=width / height)
-    _check_scale(lo, hi, camera)
     if light_list is None:
         light_list = default_lights(camera)
+    _check_scale(lo, hi, camera, src_scene, light_list)
 
     t0 = time.perf_counter()
     if given is not None:
