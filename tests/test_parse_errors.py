@@ -59,6 +59,15 @@ def test_columns_count_characters_and_the_found_text_keeps_utf8(tmp_path):
     assert info.value.found == "'?t?'" and info.value.column == 5
     e = parse_error("4 1\n0 0 0\n1 0 " + "\u00fc" * 50 + "\n")
     assert e.found == "'" + "\u00fc" * 40 + "...'"
+    # each stray byte (Latin-1 copyright, degree, plus-minus; an overlong NUL) is one column and
+    # one '?'; a C1 control (U+0085, a line break to Python) shows as '?'
+    for raw, column, found in ((b"group 2 \xa9\xb0\xb1 #x\n", 13, "'#x'"), (b"group 2 \xe0\x80\x80 #x\n", 13, "'#x'"),
+                               (b"4 1\n0 0 \xa9\xb0\n", 5, "'??'"), (b"4 1\n0 0 a\xc2\x85b\n", 5, "'a?b'")):
+        f.write_bytes(raw + PATCH.encode())
+        with pytest.raises(ParseError) as info:
+            bezcore.load(f)
+        assert (info.value.column, info.value.found) == (column, found), (raw, str(info.value))
+        assert len(str(info.value).splitlines()) == 1
 
 
 def test_degree_limit_is_configurable():

@@ -11,18 +11,6 @@ static bool is_space(char c) {
     return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v';
 }
 
-// Columns count characters, not bytes: a UTF-8 continuation byte (10xxxxxx) adds none, so a
-// "# Bezier" comment with an accented e does not push every later column one to the right.
-static bool starts_character(char c) {
-    return (static_cast<unsigned char>(c) & 0xC0) != 0x80;
-}
-
-static long characters(std::string_view text) {
-    long n = 0;
-    for (char c : text) n += starts_character(c) ? 1 : 0;
-    return n;
-}
-
 // Length of the well-formed UTF-8 sequence of 2 to 4 bytes at s[i] (no overlong forms, no
 // surrogates, at most U+10FFFF), or 0.
 static std::size_t utf8_sequence(std::string_view s, std::size_t i) {
@@ -34,6 +22,21 @@ static std::size_t utf8_sequence(std::string_view s, std::size_t i) {
     const unsigned char d = static_cast<unsigned char>(s[i + 1]);
     if ((c == 0xE0 && d < 0xA0) || (c == 0xED && d > 0x9F) || (c == 0xF0 && d < 0x90) || (c == 0xF4 && d > 0x8F))
         return 0;
+    return n;
+}
+
+// Bytes of the character at s[i]: a well-formed UTF-8 sequence, else one byte (ASCII, or a
+// stray byte such as Latin-1, which counts and shows as one character of its own).
+static std::size_t character_bytes(std::string_view s, std::size_t i) {
+    const std::size_t n = static_cast<unsigned char>(s[i]) >= 0x80 ? utf8_sequence(s, i) : 0;
+    return n ? n : 1;
+}
+
+// Columns count characters, not bytes, so a "Bezier" name with an accented e does not push
+// every later column one to the right.
+static long characters(std::string_view text) {
+    long n = 0;
+    for (std::size_t i = 0; i < text.size(); i += character_bytes(text, i)) ++n;
     return n;
 }
 
@@ -89,23 +92,22 @@ Token TextScanner::rest_of_line() {
 }
 
 // The found text for a message: its first 40 characters, well-formed UTF-8 kept as it is,
-// control characters and stray bytes as '?' (the message must stay valid UTF-8 for Python).
+// control characters (C0, DEL, C1) and stray bytes as '?' (the message must stay valid UTF-8
+// for Python, and on one line).
 static std::string shown(std::string_view text) {
     if (text.empty()) return "end of file";
     std::string s;
     std::size_t i = 0;
-    int count = 0;
-    for (; i < text.size() && count < 40; ++count) {
+    for (int count = 0; i < text.size() && count < 40; ++count) {
+        const std::size_t n = character_bytes(text, i);
         const unsigned char c = static_cast<unsigned char>(text[i]);
-        if (c >= 32 && c <= 126) {
-            s += text[i++];
-        } else if (std::size_t n = c >= 0x80 ? utf8_sequence(text, i) : 0) {
-            s.append(text.substr(i, n));
-            i += n;
-        } else {
+        const bool control = n == 1 ? (c < 32 || c > 126)  // ASCII controls, DEL, stray bytes
+                                    : (c == 0xC2 && static_cast<unsigned char>(text[i + 1]) < 0xA0);  // C1
+        if (control)
             s += '?';
-            ++i;
-        }
+        else
+            s.append(text.substr(i, n));
+        i += n;
     }
     return "'" + s + (i < text.size() ? "...'" : "'");
 }
