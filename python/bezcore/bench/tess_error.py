@@ -27,23 +27,29 @@ def project(points, camera, width, height):
     return np.stack([x, y], 1), depth
 
 
+def barycentric(uv_tri, samples):
+    """Barycentric weights (l0, l1, l2), each (K, T), of samples (K, 2) in the parameter
+    triangles (T, 3, 2); NaN for slivers (no parameter area), which hold no sample."""
+    a, b, c = uv_tri[:, 0], uv_tri[:, 1], uv_tri[:, 2]
+    det = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+    det = np.where(np.abs(det) > 1e-12, det, np.nan)
+    dx = samples[:, None, 0] - a[None, :, 0]
+    dy = samples[:, None, 1] - a[None, :, 1]
+    l1 = (dx * (c[None, :, 1] - a[None, :, 1]) - dy * (c[None, :, 0] - a[None, :, 0])) / det
+    l2 = ((b[None, :, 0] - a[None, :, 0]) * dy - (b[None, :, 1] - a[None, :, 1]) * dx) / det
+    return 1 - l1 - l2, l1, l2
+
+
 def _locate(uv_tri, samples):
     """For each sample (K, 2), the index of a parameter triangle (T, 3, 2) containing it and its
     barycentric weights (K, 3); -1 where none does (outside the patch's covered domain)."""
     K = len(samples)
     found = np.full(K, -1)
     weights = np.zeros((K, 3))
-    a, b, c = uv_tri[:, 0], uv_tri[:, 1], uv_tri[:, 2]
-    det = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
-    det = np.where(np.abs(det) > 1e-12, det, np.nan)  # slivers (no parameter area) hold no sample
     step = max(1, min(256, 2**21 // max(len(uv_tri), 1)))  # samples x triangles per block: ~2M (16 MB an array)
     for k0 in range(0, K, step):
         s = samples[k0:k0 + step]
-        dx = s[:, None, 0] - a[None, :, 0]
-        dy = s[:, None, 1] - a[None, :, 1]
-        l1 = (dx * (c[None, :, 1] - a[None, :, 1]) - dy * (c[None, :, 0] - a[None, :, 0])) / det
-        l2 = ((b[None, :, 0] - a[None, :, 0]) * dy - (b[None, :, 1] - a[None, :, 1]) * dx) / det
-        l0 = 1 - l1 - l2
+        l0, l1, l2 = barycentric(uv_tri, s)
         inside = (l0 >= -1e-9) & (l1 >= -1e-9) & (l2 >= -1e-9)
         any_in = inside.any(1)
         t = np.argmax(inside, 1)
@@ -106,4 +112,4 @@ def screen_error(scene, mesh, camera, width, height, samples=33, patches=None):
     return out
 
 
-__all__ = ["screen_error", "project", "sample_parameters"]
+__all__ = ["screen_error", "project", "sample_parameters", "barycentric"]
