@@ -4,6 +4,8 @@ the same image bit for bit from 2^-128 to 2^111 (near both limits: the teapot is
 rendering.MAX_COORDINATE or under MIN_EXTENT is refused with a RenderError that says which and
 what to do. Before, 1e36 gave a silently different image and 1e-42 crashed in the shadow
 lookup; 1e38 was reported as "a non-finite control point"."""
+import warnings
+
 import numpy as np
 import pytest
 
@@ -64,6 +66,10 @@ def test_a_mesh_and_a_camera_are_checked_too(teapot):
     with pytest.raises(bezcore.RenderError, match="camera is at"):
         bezcore.render(teapot, W, H, camera=far)
     assert MIN_EXTENT == 1 / MAX_COORDINATE
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # refused before any norm of 1e300 overflows (a RuntimeWarning)
+        with pytest.raises(bezcore.RenderError, match="camera is at coordinates of 1e\\+300"):
+            bezcore.render(teapot, W, H, camera=bezcore.Camera((1e300, 0.0, 0.0), (0.0, 0.0, 0.0)))
     with pytest.raises(bezcore.RenderError, match="point light is at"):
         bezcore.render(teapot, W, H, lights=[bezcore.PointLight((2 * MAX_COORDINATE, 0.0, 0.0))])
 

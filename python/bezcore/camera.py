@@ -59,9 +59,9 @@ class Camera:
         self.eye = _vec3(eye, "eye")
         self.target = _vec3(target, "target")
         self.up = _vec3(up, "up")
-        if np.linalg.norm(self.target - self.eye) == 0:
+        if np.array_equal(self.target, self.eye):  # compared, not normed: a norm of 1e300 warns of overflow
             raise ValueError("eye and target must differ")
-        if np.linalg.norm(self.up) == 0:
+        if not np.any(self.up):
             raise ValueError("up must not be zero")
         self.fov = float(fov)
         if not (0.1 <= self.fov <= 179.0):

@@ -487,9 +487,9 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
         all_sphere = bounding_sphere(np.minimum(lo, gv.min(0)), np.maximum(hi, gv.max(0)))
     if camera is None:
         camera = Camera.frame((lo, hi), aspect=width / height)
+    _check_scale(lo, hi, camera, src_scene, light_list or ())  # before anything derives from the camera
     if light_list is None:
         light_list = default_lights(camera)
-    _check_scale(lo, hi, camera, src_scene, light_list)
 
     t0 = time.perf_counter()
     if given is not None:
