@@ -106,6 +106,9 @@ def test_complex_and_byte_order(rng):
         native = np.dtype(dt).newbyteorder("=")
         assert e.points.dtype == native
         assert np.array_equal(e.points, bezcore.evaluate(P.astype(native), grid=3).points)
+    # an out= buffer in the other byte order is refused, and the message says that is why
+    with pytest.raises(ValueError, match="native byte order; got shape .* float64, big-endian"):
+        bezcore.evaluate(P, grid=3, out={"points": np.empty((2, 3, 3, 3), ">f8")})
 
 
 def test_tessellate_takes_a_scene():

@@ -93,7 +93,11 @@ def _outputs(names, shape, dtype, out, single=False, inputs=()):
         if single and isinstance(a, np.ndarray) and a.shape == tuple(shape):
             a = a[0]  # (1, ...) buffers, as this call's results had before, are taken too
         if not isinstance(a, np.ndarray) or a.shape != want or a.dtype != dtype:
-            raise ValueError(f"out['{n}'] must be an array of shape {want} and dtype {np.dtype(dtype).name}")
+            order = {">": "big-endian", "<": "little-endian"}.get(a.dtype.str[0], "no byte order") \
+                if isinstance(a, np.ndarray) else ""
+            got = f"shape {a.shape} and dtype {a.dtype.name}, {order}" if isinstance(a, np.ndarray) else type(a).__name__
+            raise ValueError(f"out['{n}'] must be an array of shape {want} and dtype {np.dtype(dtype).name} "
+                             f"in native byte order; got {got}")
         for other, b in list(result.items()) + [("the control points", x) for x in inputs]:
             if np.may_share_memory(a, b):
                 name = other if other == "the control points" else f"out['{other}']"
