@@ -137,3 +137,36 @@ def test_obj_and_off(tmp_path):
     other = tmp_path / "tri.txt"
     other.write_text(off.read_text())
     assert bezcore.load(other, format="off").polyhedra[0].face_count == 1
+
+
+def test_byte_order_mark_and_off_comments(tmp_path):
+    """A UTF-8 byte order mark (Windows editors write one) is skipped by every reader: before, it
+    glued itself to the first token, so a .bv or OFF file failed at 1:1 and an OBJ file silently
+    lost its first vertex (an unknown keyword), every face index then pointing one vertex on.
+    OFF's '#' comments (Geomview's format has them) are read as space."""
+    bom = b"\xef\xbb\xbf"
+    obj = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 3\n"
+    plain, marked = tmp_path / "plain.obj", tmp_path / "marked.obj"
+    plain.write_bytes(obj)
+    marked.write_bytes(bom + obj)
+    a, b = bezcore.load(plain), bezcore.load(marked)
+    np.testing.assert_array_equal(b.polyhedra[0].vertices, a.polyhedra[0].vertices)
+    assert b.polyhedra[0].faces[1].tolist() == [1, 3, 2]
+    bv = tmp_path / "marked.bv"
+    bv.write_bytes(bom + b"4 1\n0 0 0\n1 0 0\n0 1 0\n1 1 1\n")
+    assert len(bezcore.load(bv)) == 1
+    off = tmp_path / "commented.off"
+    off.write_bytes(bom + b"# made by hand\nOFF # header\n# counts next\n3 1 0\n0 0 0 # the origin\n1 0 0\n0 1 0\n"
+                    b"3 0 1 2 # a face\n")
+    s = bezcore.load(off)
+    np.testing.assert_array_equal(s.polyhedra[0].vertices, [[0, 0, 0], [1, 0, 0], [0, 1, 0]])
+    assert s.polyhedra[0].faces[0].tolist() == [0, 1, 2]
+    bad = tmp_path / "bad.off"
+    bad.write_bytes(b"OFF\n# c\n3 1 0\n0 0 x\n")
+    with pytest.raises(bezcore.ParseError) as info:
+        bezcore.load(bad)
+    assert (info.value.line, info.value.column) == (4, 5)
+    coff = tmp_path / "c.off"
+    coff.write_bytes(b"COFF\n3 1 0\n")
+    with pytest.raises(bezcore.ParseError, match="COFF, NOFF and the other variants are not read"):
+        bezcore.load(coff)

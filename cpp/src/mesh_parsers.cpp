@@ -107,9 +107,9 @@ SceneData parse_obj(std::string_view text, const std::string& path, const LoadLi
 
 SceneData parse_off(std::string_view text, const std::string& path, const LoadLimits& limits) {
     check_size(text, path, limits);
-    TextScanner in(text, path);
+    TextScanner in(text, path, /*comments=*/true);
     Token head = in.next();
-    if (head.text != "OFF") in.fail(head, "the header 'OFF'");
+    if (head.text != "OFF") in.fail(head, "the header 'OFF' (COFF, NOFF and the other variants are not read)");
     const std::int64_t kMax = (1LL << 31) - 1;
     const Token at_counts = in.peek();
     std::int64_t nv = in.read_int("vertex count", 0, kMax);

@@ -41,7 +41,14 @@ static long characters(std::string_view text) {
 }
 
 void TextScanner::skip_space() {
-    while (pos_ < text_.size() && is_space(text_[pos_])) {
+    while (pos_ < text_.size()) {
+        if (comments_ && text_[pos_] == '#') {  // to the end of the line (the newline stays)
+            const std::size_t start = pos_;
+            while (pos_ < text_.size() && text_[pos_] != '\n') ++pos_;
+            column_ += characters(text_.substr(start, pos_ - start));
+            continue;
+        }
+        if (!is_space(text_[pos_])) break;
         if (text_[pos_] == '\n') {
             ++line_;
             column_ = 1;

@@ -15,7 +15,12 @@ struct Token {
 
 class TextScanner {
 public:
-    TextScanner(std::string_view text, std::string path) : text_(text), path_(std::move(path)) {}
+    // A UTF-8 byte order mark at the start (Windows editors write one) is skipped. `comments`:
+    // '#' to the end of the line counts as space (OFF's comments; .bv and OBJ handle '#' themselves).
+    TextScanner(std::string_view text, std::string path, bool comments = false)
+        : text_(text), path_(std::move(path)), comments_(comments) {
+        if (text_.substr(0, 3) == "\xEF\xBB\xBF") pos_ = 3;
+    }
 
     // Next token; an empty token at the end of the input.
     Token next();
@@ -37,6 +42,7 @@ private:
     void skip_space();
     std::string_view text_;
     std::string path_;
+    bool comments_ = false;
     std::size_t pos_ = 0;
     long line_ = 1, column_ = 1;
 };
