@@ -143,3 +143,24 @@ def test_cli_render(tmp_path, capsys):
     assert len(d["frames"]) == 2 and (tmp_path / "s_0000.png").is_file() and (tmp_path / "s_0001.png").is_file()
     assert main(["render", "example:tor", "-o", str(tmp_path / "x.png"), "--size", "0x10"]) == 2
     assert "error" in capsys.readouterr().err
+
+
+def test_a_mesh_without_normals_renders_flat(teapot):
+    """normals=None (a mesh read from elsewhere, or made by hand) is rendered as polyhedra are:
+    each triangle flat with its own geometric normal. Before, it failed with "normals has the
+    wrong shape or type". The image equals the one of the same triangles given their normals."""
+    m = bezcore.tessellate(teapot, level=5)
+    bare = bezcore.Mesh(m.vertices, None, m.triangles, m.patch_ids, uv=m.uv)
+    corners = m.vertices[m.triangles].astype(np.float64)
+    n = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    length = np.linalg.norm(n, axis=1, keepdims=True)
+    n = np.where(length > 0, n / np.maximum(length, 1e-300), [0.0, 0.0, 1.0])  # the teapot's collapsed edges
+    flat = bezcore.Mesh(corners.reshape(-1, 3).astype(np.float32), np.repeat(n, 3, axis=0).astype(np.float32),
+                        np.arange(3 * len(m.triangles), dtype=np.int32).reshape(-1, 3), m.patch_ids,
+                        uv=m.uv[m.triangles].reshape(-1, 2))
+    a, b = bezcore.render(bare, 96, 72), bezcore.render(flat, 96, 72)
+    np.testing.assert_array_equal(a.rgb, b.rgb)
+    np.testing.assert_array_equal(a.normal, b.normal)
+    smooth = bezcore.render(m, 96, 72)
+    assert (a.patch_id >= 0).sum() == (smooth.patch_id >= 0).sum() > 500
+    assert np.abs(a.rgb.astype(int) - smooth.rgb).max() > 10  # faceted, not the smooth normals

@@ -48,7 +48,8 @@ def _finite_rows(values, width, name, count=None):
 
 
 class Mesh:
-    """Triangles with per-vertex normals: ``vertices`` (V, 3) float32, ``normals`` (V, 3),
+    """Triangles with per-vertex normals: ``vertices`` (V, 3) float32, ``normals`` (V, 3) (or
+    None: rendered flat, each triangle with its geometric normal, as polyhedra are),
     ``triangles`` (T, 3) int32 (counter-clockwise about the normal), ``patch_ids`` (T,) the
     file ordinal of each triangle's patch, ``uv`` (V, 2) float32 the patch parameters of each
     vertex (or None), and ``stats``. Vertices are per patch; shared patch edges carry

@@ -103,7 +103,6 @@ def mesh_arrays(mesh):
     """The arrays both backends render from: vertices, normals (float32), triangles, patch ids
     (int32) and (u, v) per vertex (float32, zeros where the mesh has none), checked."""
     verts = np.ascontiguousarray(mesh.vertices, np.float32)
-    norms = np.ascontiguousarray(mesh.normals, np.float32)
     tris = int32_indices(mesh.triangles, "mesh.triangles")
     pids = int32_indices(mesh.patch_ids, "mesh.patch_ids")
     uv = getattr(mesh, "uv", None)
@@ -114,7 +113,25 @@ def mesh_arrays(mesh):
         raise ValueError("mesh.uv has NaN or infinite values")
     if len(verts) and not np.all(np.isfinite(verts)):
         raise ValueError("the mesh has NaN or infinite vertices")
+    if mesh.normals is None:
+        return _flat(verts, tris, pids, uv)
+    norms = np.ascontiguousarray(mesh.normals, np.float32)
     return verts, norms, tris, pids, uv
+
+
+def _flat(verts, tris, pids, uv):
+    """A mesh without normals, rendered flat as polyhedra are: every triangle its own three
+    vertices with its geometric normal ((0, 0, 1) where it has no area)."""
+    if tris.size and (tris.min() < 0 or tris.max() >= len(verts)):
+        raise ValueError(f"mesh.triangles index vertices outside 0..{len(verts) - 1}")
+    corners = verts[tris].astype(np.float64)  # (T, 3, 3)
+    n = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    length = np.linalg.norm(n, axis=1, keepdims=True)
+    n = np.where(length > 0, n / np.where(length > 0, length, 1), [0.0, 0.0, 1.0])
+    count = 3 * len(tris)
+    return (np.ascontiguousarray(corners.reshape(-1, 3), np.float32),
+            np.ascontiguousarray(np.repeat(n, 3, axis=0), np.float32),
+            np.arange(count, dtype=np.int32).reshape(-1, 3), pids, np.ascontiguousarray(uv[tris].reshape(-1, 2)))
 
 
 def _check_numbers(q):
