@@ -104,3 +104,23 @@ def test_no_patches_and_float32_outputs(data_dir):
     f64 = fn(big, normals=True, dtype=np.float64, **params)
     f32 = fn(big.astype(np.float32), normals=True, dtype=np.float32, precision="float64", **params)
     np.testing.assert_array_equal(f32.points, f64.points.astype(np.float32))
+
+
+def test_mesh_curvature_of_a_tiny_scene_is_infinite_without_a_warning(data_dir):
+    """mesh_curvature returns float32: a Gaussian curvature past its range (the teapot scaled by
+    2^-120: about 1e68) is an infinity of the right sign, with no overflow warning; the mean
+    curvature (about 1e34) still fits and is the scaled one, to float32 rounding."""
+    import warnings
+
+    s = bezcore.load(data_dir / "teapot.bv")
+    m = bezcore.tessellate(s, level=4)
+    ref = bezcore.mesh_curvature(s, m)
+    tiny = bezcore.Scene.from_patches(scaled(s.buckets[0].control_points(np.float64), -120))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        c = bezcore.mesh_curvature(tiny, bezcore.tessellate(tiny, level=4))
+    big = np.abs(ref["gaussian"].astype(np.float64)) * 2.0**240 > np.finfo(np.float32).max
+    assert big.any() and np.all(np.isinf(c["gaussian"][big]))
+    assert np.all(np.sign(c["gaussian"][big]) == np.sign(ref["gaussian"][big]))
+    ok = ~ref["degenerate"]
+    np.testing.assert_allclose(c["mean"][ok], ref["mean"][ok].astype(np.float64) * 2.0**120, rtol=1e-5)

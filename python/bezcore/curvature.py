@@ -347,7 +347,8 @@ def mesh_curvature(scene, mesh, *, backend="cpu", threads=None) -> dict:
     out = {}
     for name in NAMES:
         a = np.zeros(V, np.float32)
-        a[used] = res[name]
+        with np.errstate(over="ignore"):  # past float32 (a scene 2^-120 across): an infinity, as its size
+            a[used] = res[name]
         out[name] = a
     deg = np.zeros(V, bool)
     deg[used] = res["degenerate"]
