@@ -84,3 +84,10 @@ def test_float32_overflow_names_the_patch_not_a_non_finite_point(teapot):
         bezcore.render(s, W, H)
     pts = bezcore.evaluate(s.buckets[0].control_points(np.float64)[:1], grid=3, dtype=np.float64).points
     assert np.isfinite(pts).all() and np.abs(pts).max() > 1e39
+
+
+def test_an_empty_bucket_has_an_empty_float32_copy(teapot):
+    from bezcore.scene import PatchBucket
+
+    b = teapot.buckets[0]
+    assert PatchBucket(b.kind, b.degree, b.points[:0]).points32.shape == (0, 4, 4, 3)

@@ -121,7 +121,7 @@ class PatchBucket:
         float32's range (about 3.4e38) is refused by patch, not turned into an infinity."""
         with np.errstate(over="ignore"):
             out = np.ascontiguousarray(values, dtype=np.float32)
-        finite = np.isfinite(out).reshape(len(out), -1).all(1)
+        finite = np.isfinite(out).all(axis=tuple(range(1, out.ndim)))  # per patch (none in an empty bucket)
         if not finite.all():
             i = int(np.argmin(finite))
             big = float(np.abs(np.asarray(values[i], np.float64)).max())
