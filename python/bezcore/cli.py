@@ -315,7 +315,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.set_defaults(func=cmd_tessellate)
     s = sub.add_parser("render", help="render a shaded image (.png): shadows, SSAO, any buffer")
     s.add_argument("scene", help="a .bv/.obj/.off file, or example:teapot")
-    s.add_argument("-o", "--output", required=True, help="image file (.png); with --frames, numbered")
+    s.add_argument("-o", "--output", required=True, help="image file: .png, or any format Pillow infers from the suffix (.jpg, .tif, ...); with --frames, numbered")
     s.add_argument("--size", type=_size, default=(1024, 768), help="WxH pixels (default 1024x768)")
     s.add_argument("--view", default="composite",
                    choices=["composite", "albedo", "normal", "depth", "position", "ao", "shadow", "shadow_map", "uv",
