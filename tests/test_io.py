@@ -170,3 +170,53 @@ def test_byte_order_mark_and_off_comments(tmp_path):
     coff.write_bytes(b"COFF\n3 1 0\n")
     with pytest.raises(bezcore.ParseError, match="COFF, NOFF and the other variants are not read"):
         bezcore.load(coff)
+
+
+TRIANGLE_OBJ = "v 0 0 0\nv 1 0 0\nv 0 1 0\n"
+
+
+@pytest.mark.parametrize("text, line, column, expected", [
+    # a mistyped keyword was read past, so its vertex vanished and every later index shifted
+    (TRIANGLE_OBJ + "vv 1 1 0\nf 1 2 3\n", 4, 1, "an OBJ statement: v, f, g, o"),
+    (TRIANGLE_OBJ + "F 1 2 3\n", 4, 1, "an OBJ statement"),
+    # free-form geometry is OBJ's own Bezier surfaces: refused by name, not dropped
+    (TRIANGLE_OBJ + "f 1 2 3\ncstype bezier\ndeg 3 3\n", 5, 1, "free-form curves and surfaces are not read"),
+    (TRIANGLE_OBJ + "call other.obj\n", 4, 1, "not followed"),
+    (TRIANGLE_OBJ + "f 1/x 2 3\n", 4, 3, "a face corner i, i/t, i//n or i/t/n"),
+    (TRIANGLE_OBJ + "f 1/1/ 2 3\n", 4, 3, "a face corner"),
+    (TRIANGLE_OBJ + "f 1/0 2 3\n", 4, 3, "a face corner"),
+    (TRIANGLE_OBJ + "f 1 2\n", 4, 6, "at least 3 vertices"),
+    ("v 0 0 0 x\n", 1, 9, "a vertex's w or colour"),
+    ("v 0 0 0 1 2 3 4 5\n", 1, 17, "at most 4 numbers"),
+])
+def test_obj_statements_refused(text, line, column, expected):
+    with pytest.raises(bezcore.ParseError) as info:
+        bezcore.loads(text, format="obj", path="m.obj")
+    assert (info.value.line, info.value.column) == (line, column), str(info.value)
+    assert expected in info.value.expected
+
+
+def test_obj_statements_read_past_and_corner_forms():
+    """What a polygon mesh from Blender, MeshLab or 3ds Max holds besides v and f (texture
+    coordinates, normals, smoothing groups, materials, lines, trailing comments, vertex colours)
+    is read past; the four corner forms give the same face."""
+    text = ("mtllib m.mtl\no thing\nv 0 0 0 0.5 0.5 0.5\nv 1 0 0 1\nv 0 1 0 # apex\nvt 0 0\nvt 1 0\nvn 0 0 1\n"
+            "usemtl red\ns 1\nf 1/1 2//1 3/2/1 # corners\nl 1 2\np 3\nf -3 -2 -1\n")
+    s = bezcore.loads(text, format="obj", path="m.obj")
+    np.testing.assert_array_equal(s.polyhedra[0].vertices, [[0, 0, 0], [1, 0, 0], [0, 1, 0]])
+    assert [f.tolist() for f in s.polyhedra[0].faces] == [[0, 1, 2], [0, 1, 2]]
+
+
+def test_off_counts_first_colours_and_extra_faces():
+    """Geomview's OFF: the keyword is optional and a face may end in a colour of up to four
+    numbers. A face past the header's count was dropped without a word; it is an error now."""
+    s = bezcore.loads("3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2 0.5 0.5 0.5 1\n", format="off", path="m.off")
+    assert s.polyhedra[0].faces[0].tolist() == [0, 1, 2]
+    body = "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2"
+    for tail, (line, column), expected in (
+            ("\n3 2 1 0\n", (7, 1), "the end of the file after the 1 faces the header counts"),
+            (" red\n", (6, 9), "a face's colour"),
+            (" 1 2 3 4 5\n", (6, 17), "at most 4 numbers")):
+        with pytest.raises(bezcore.ParseError) as info:
+            bezcore.loads(body + tail, format="off", path="m.off")
+        assert (info.value.line, info.value.column) == (line, column) and expected in info.value.expected

@@ -121,9 +121,13 @@ def test_bad_obj_and_off():
     with pytest.raises(ParseError) as info:
         bezcore.loads("OFF\n3 1 0\n0 0 0\n1 0 0\n", format="off", path="m.off")
     assert info.value.line == 5 and "coordinate x of vertex 2" in info.value.expected
+    # Geomview's keyword is optional: a file may start with its counts, then needs its vertices
     with pytest.raises(ParseError) as info:
         bezcore.loads("3 1 0\n", format="off", path="m.off")
-    assert (info.value.line, info.value.column) == (1, 1) and "OFF" in info.value.expected
+    assert info.value.line == 2 and "coordinate x of vertex 0" in info.value.expected
+    with pytest.raises(ParseError) as info:
+        bezcore.loads("OF 3 1 0\n", format="off", path="m.off")
+    assert (info.value.line, info.value.column) == (1, 1) and "'OFF' or the counts" in info.value.expected
 
 
 def test_no_partial_scene():

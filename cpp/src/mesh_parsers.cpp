@@ -1,4 +1,5 @@
-// Polygon-mesh readers: Wavefront .obj (v / f, with g and o starting groups) and .off.
+// Polygon-mesh readers: Wavefront .obj (v / f, with g and o starting groups; other polygon
+// statements read past, free-form geometry and unknown statements refused) and Geomview .off.
 // Each file becomes one polyhedron per group, like BezierView's kind 1.
 #include <algorithm>
 
@@ -16,9 +17,27 @@ void check_size(std::string_view text, const std::string& path, const LoadLimits
                          std::to_string(text.size()) + " bytes");
 }
 
-// Parses one OBJ face corner "i", "i/t", "i//n" or "i/t/n" into a 0-based vertex index.
+// One signed, nonzero OBJ reference ("3", "-1").
+bool obj_reference(std::string_view s) {
+    if (!s.empty() && s[0] == '-') s.remove_prefix(1);
+    return !s.empty() && s.size() <= 12 && s.find_first_not_of("0123456789") == std::string_view::npos &&
+           s.find_first_not_of('0') != std::string_view::npos;
+}
+
+// Parses one OBJ face corner "i", "i/t", "i//n" or "i/t/n" into a 0-based vertex index. The
+// texture and normal references are not used, but checked, so that a mistyped corner is an
+// error rather than a different face.
 std::int32_t obj_index(TextScanner& in, const Token& t, std::int64_t nverts) {
-    std::string_view s = t.text.substr(0, t.text.find('/'));
+    const std::size_t slash = t.text.find('/');
+    std::string_view s = t.text.substr(0, slash);
+    if (slash != std::string_view::npos) {
+        std::string_view refs = t.text.substr(slash + 1);  // "t", "t/n" or "/n"
+        const std::size_t second = refs.find('/');
+        const bool ok = second == std::string_view::npos
+                            ? obj_reference(refs)
+                            : (second == 0 || obj_reference(refs.substr(0, second))) && obj_reference(refs.substr(second + 1));
+        if (!ok) in.fail(t, "a face corner i, i/t, i//n or i/t/n (nonzero integers)");
+    }
     std::int64_t v = 0;
     bool neg = !s.empty() && s[0] == '-';
     if (neg) s.remove_prefix(1);
@@ -32,6 +51,36 @@ std::int32_t obj_index(TextScanner& in, const Token& t, std::int64_t nverts) {
     if (v == 0 || idx < 0 || idx >= nverts)
         in.fail(t, "a vertex index within the " + std::to_string(nverts) + " vertices defined so far");
     return static_cast<std::int32_t>(idx);
+}
+
+// Numbers to the end of the line (or a '#' comment), at most `most` of them: what may follow the
+// data bezcore reads (an OBJ vertex's w or colour, an OFF face's colour), checked, not kept.
+void skip_numbers(TextScanner& in, int most, const std::string& what) {
+    for (int n = 0;; ++n) {
+        Token t = in.next_on_line();
+        if (t.at_end()) return;
+        if (t.text[0] == '#') {
+            in.rest_of_line();
+            return;
+        }
+        if (n == most) in.fail(t, "the end of the line (at most " + std::to_string(most) + " numbers of " + what + ")");
+        in.to_double(t, what + " or the end of the line");
+    }
+}
+
+// OBJ statements that carry nothing a surface mesh uses (texture coordinates, normals, smoothing,
+// materials, display attributes; lines and points, which are not surfaces): read past.
+bool obj_skipped(std::string_view k) {
+    static const char* const names[] = {"vt", "vn", "s", "usemtl", "mtllib", "l", "p", "mg", "lod", "bevel",
+                                        "c_interp", "d_interp", "shadow_obj", "trace_obj", "maplib", "usemap"};
+    return std::find(std::begin(names), std::end(names), k) != std::end(names);
+}
+
+// OBJ's free-form geometry (curves and surfaces) and its includes: known, but not read.
+bool obj_free_form(std::string_view k) {
+    static const char* const names[] = {"vp", "cstype", "deg", "bmat", "step", "curv", "curv2", "surf", "parm", "trim",
+                                        "hole", "scrv", "sp", "end", "con", "ctech", "stech"};
+    return std::find(std::begin(names), std::end(names), k) != std::end(names);
 }
 
 }  // namespace
@@ -69,23 +118,18 @@ SceneData parse_obj(std::string_view text, const std::string& path, const LoadLi
         } else if (t.text == "v") {
             for (int c = 0; c < 3; ++c)
                 verts.push_back(in.read_double(std::string("vertex coordinate ") + "xyz"[c]));
-            Token w = in.rest_of_line();  // an optional w (or vertex colour) is ignored
-            (void)w;
+            skip_numbers(in, 4, "a vertex's w or colour");
             values += 3;
         } else if (t.text == "f") {
-            Token rest = in.rest_of_line();
-            TextScanner corners(rest.text, path);
             int n = 0;
-            for (;;) {
-                Token c = corners.next();
-                if (c.at_end()) break;
-                c.line = rest.line;
-                c.column += rest.column - 1;
+            Token c = in.next_on_line();
+            for (; !c.at_end() && c.text[0] != '#'; c = in.next_on_line()) {
                 current.face_indices.push_back(obj_index(in, c, static_cast<std::int64_t>(verts.size() / 3)));
                 ++n;
                 ++values;
             }
-            if (n < 3) in.fail(rest, "a face with at least 3 vertices");
+            if (n < 3) in.fail(c, "a face with at least 3 vertices");
+            if (!c.at_end()) in.rest_of_line();  // a comment
             current.face_offsets.push_back(static_cast<std::int32_t>(current.face_indices.size()));
         } else if (t.text == "g" || t.text == "o") {
             flush(t);
@@ -94,8 +138,16 @@ SceneData parse_obj(std::string_view text, const std::string& path, const LoadLi
             g.name = std::string(in.rest_of_line().text);
             scene.groups.push_back(g);
             current.group = static_cast<std::int32_t>(scene.groups.size()) - 1;
+        } else if (obj_skipped(t.text)) {
+            in.rest_of_line();
+        } else if (obj_free_form(t.text)) {
+            in.fail(t, "an OBJ polygon statement (OBJ free-form curves and surfaces are not read: write "
+                       "the patches as a .bv file)");
+        } else if (t.text == "call" || t.text == "csh") {
+            in.fail(t, "an OBJ statement of this file (call and csh, other files and commands, are not followed)");
         } else {
-            in.rest_of_line();  // vt, vn, s, usemtl, mtllib, l, p: carry nothing bezcore uses
+            in.fail(t, "an OBJ statement: v, f, g, o, a '#' comment, or one of vt, vn, s, usemtl, mtllib, l, p "
+                       "(read past)");
         }
         if (values > limits.max_values)
             in.fail(t, "a mesh within the memory budget of " + std::to_string(limits.max_values) + " numbers");
@@ -108,8 +160,14 @@ SceneData parse_obj(std::string_view text, const std::string& path, const LoadLi
 SceneData parse_off(std::string_view text, const std::string& path, const LoadLimits& limits) {
     check_size(text, path, limits);
     TextScanner in(text, path, /*comments=*/true);
-    Token head = in.next();
-    if (head.text != "OFF") in.fail(head, "the header 'OFF' (COFF, NOFF and the other variants are not read)");
+    // The keyword is optional in Geomview's format: a file may start with its counts.
+    Token head = in.peek();
+    const bool counts_first = !head.at_end() && head.text.find_first_not_of("0123456789") == std::string_view::npos;
+    if (!counts_first) {
+        in.next();
+        if (head.text != "OFF")
+            in.fail(head, "the header 'OFF' or the counts (COFF, NOFF and the other variants are not read)");
+    }
     const std::int64_t kMax = (1LL << 31) - 1;
     const Token at_counts = in.peek();
     std::int64_t nv = in.read_int("vertex count", 0, kMax);
@@ -138,10 +196,13 @@ SceneData parse_off(std::string_view text, const std::string& path, const LoadLi
             if (nv == 0) in.fail(in.peek(), "vertices before faces");
             p.face_indices.push_back(static_cast<std::int32_t>(in.read_int("vertex index of " + face, 0, nv - 1)));
         }
-        Token colour = in.rest_of_line();  // optional per-face colour is ignored
-        (void)colour;
+        skip_numbers(in, 4, "a face's colour");
         p.face_offsets.push_back(static_cast<std::int32_t>(p.face_indices.size()));
     }
+    // More faces than the header counts would otherwise be dropped without a word.
+    Token after = in.next();
+    if (!after.at_end())
+        in.fail(after, "the end of the file after the " + std::to_string(nf) + " faces the header counts");
     SceneData scene;
     scene.source = path;
     scene.polyhedra.push_back(std::move(p));

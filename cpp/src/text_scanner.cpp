@@ -40,12 +40,23 @@ static long characters(std::string_view text) {
     return n;
 }
 
+void TextScanner::skip_comment() {  // to the end of the line; the newline stays
+    const std::size_t start = pos_;
+    while (pos_ < text_.size() && text_[pos_] != '\n') ++pos_;
+    column_ += characters(text_.substr(start, pos_ - start));
+}
+
+void TextScanner::skip_line_space() {  // up to the newline, which stays
+    while (pos_ < text_.size() && text_[pos_] != '\n' && is_space(text_[pos_])) {
+        ++pos_;
+        ++column_;
+    }
+}
+
 void TextScanner::skip_space() {
     while (pos_ < text_.size()) {
-        if (comments_ && text_[pos_] == '#') {  // to the end of the line (the newline stays)
-            const std::size_t start = pos_;
-            while (pos_ < text_.size() && text_[pos_] != '\n') ++pos_;
-            column_ += characters(text_.substr(start, pos_ - start));
+        if (comments_ && text_[pos_] == '#') {
+            skip_comment();
             continue;
         }
         if (!is_space(text_[pos_])) break;
@@ -71,6 +82,19 @@ Token TextScanner::next() {
     return t;
 }
 
+Token TextScanner::next_on_line() {
+    skip_line_space();
+    if (comments_ && pos_ < text_.size() && text_[pos_] == '#') skip_comment();
+    if (pos_ >= text_.size() || text_[pos_] == '\n') {
+        Token t;
+        t.line = line_;
+        t.column = column_;
+        t.line_end = pos_ < text_.size();
+        return t;
+    }
+    return next();
+}
+
 Token TextScanner::peek() {
     std::size_t pos = pos_;
     long line = line_, column = column_;
@@ -82,10 +106,7 @@ Token TextScanner::peek() {
 }
 
 Token TextScanner::rest_of_line() {
-    while (pos_ < text_.size() && text_[pos_] != '\n' && is_space(text_[pos_])) {
-        ++pos_;
-        ++column_;
-    }
+    skip_line_space();
     Token t;
     t.line = line_;
     t.column = column_;
@@ -101,8 +122,8 @@ Token TextScanner::rest_of_line() {
 // The found text for a message: its first 40 characters, well-formed UTF-8 kept as it is,
 // control characters (C0, DEL, C1) and stray bytes as '?' (the message must stay valid UTF-8
 // for Python, and on one line).
-static std::string shown(std::string_view text) {
-    if (text.empty()) return "end of file";
+static std::string shown(std::string_view text, bool line_end) {
+    if (text.empty()) return line_end ? "end of line" : "end of file";
     std::string s;
     std::size_t i = 0;
     for (int count = 0; i < text.size() && count < 40; ++count) {
@@ -120,7 +141,7 @@ static std::string shown(std::string_view text) {
 }
 
 void TextScanner::fail(const Token& at, const std::string& expected) const {
-    throw ParseError(path_, at.line, at.column, expected, shown(at.text));
+    throw ParseError(path_, at.line, at.column, expected, shown(at.text, at.line_end));
 }
 
 std::int64_t TextScanner::read_int(const std::string& what, std::int64_t lo, std::int64_t hi) {
@@ -136,8 +157,9 @@ std::int64_t TextScanner::read_int(const std::string& what, std::int64_t lo, std
     return value;
 }
 
-double TextScanner::read_double(const std::string& what) {
-    Token t = next();
+double TextScanner::read_double(const std::string& what) { return to_double(next(), what); }
+
+double TextScanner::to_double(const Token& t, const std::string& what) const {
     if (t.at_end()) fail(t, what);
     std::string_view s = t.text;
     if (s.size() > 1 && s[0] == '+') s.remove_prefix(1);

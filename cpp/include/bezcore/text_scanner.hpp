@@ -10,6 +10,7 @@ namespace bezcore {
 struct Token {
     std::string_view text;  // empty at end of input
     long line = 0, column = 0;
+    bool line_end = false;  // empty because the line ended (next_on_line), not the input
     bool at_end() const { return text.empty(); }
 };
 
@@ -24,6 +25,9 @@ public:
 
     // Next token; an empty token at the end of the input.
     Token next();
+    // Next token on the current line; an empty one (line_end set) where the line ends, and
+    // the newline stays for next(). With `comments`, a '#' ends the line too.
+    Token next_on_line();
     // Peek without consuming.
     Token peek();
     // The rest of the current line after the last token (without the newline), consumed.
@@ -34,12 +38,15 @@ public:
     // Typed reads that throw ParseError naming `what` on failure.
     std::int64_t read_int(const std::string& what, std::int64_t lo, std::int64_t hi);
     double read_double(const std::string& what);
+    double to_double(const Token& t, const std::string& what) const;
 
     [[noreturn]] void fail(const Token& at, const std::string& expected) const;
     const std::string& path() const { return path_; }
 
 private:
     void skip_space();
+    void skip_comment();
+    void skip_line_space();
     std::string_view text_;
     std::string path_;
     bool comments_ = false;
