@@ -115,6 +115,92 @@ inline void normal_at(double* e, const PatchFrame& fr, double du, double dv, boo
 }
 
 // ---------------------------------------------------------------------------------------
+// The end of a tensor kernel for one block of cw points: from the homogeneous blocks H (S, S_u,
+// S_v, S_uu, S_uv, S_vv; DIM components of kChunk lanes) to the Euclidean ones, the normals
+// (the degenerate and PN rules per point) and the stores, at output index base + jj.
+// params(jj, q) gives the point's (s_u, r_u, s_v, r_v). False where the weight vanishes.
+template <typename OutT, int DIM, int NEED, typename Params>
+[[gnu::always_inline]] inline bool finish_chunk(const EvalJob& job, const PatchFrame& fr, const double* C, Scratch& s, double* H, int cw,
+                  Params params, long base) {
+    const int m = job.degu, n = job.degv;
+    const bool normals = job.normals;
+    const long pn_npts = job.normal_ctrl ? static_cast<long>(job.ndegu + 1) * (job.ndegv + 1) : 0;
+    const int blocks = NEED >= 2 ? 6 : (NEED >= 1 ? 3 : 1);
+    double* E = H;  // polynomial: already Euclidean
+    double* NR = s.row.data() + 18 * kChunk;
+    if (DIM != 3) {
+        E = s.row.data();
+        int bad = 0;
+        for (int jj = 0; jj < cw; ++jj) {
+            double h[6 * DIM], e[18] = {};
+            for (int q = 0; q < blocks * DIM; ++q) h[q] = H[q * kChunk + jj];
+            bad |= project<DIM>(h, NEED, fr.wtiny, e) ? 0 : 1;
+            for (int q = 0; q < 3 * blocks; ++q) E[q * kChunk + jj] = e[q];
+        }
+        if (bad) return false;
+    }
+    int degenerate = 0;
+    if (normals && !pn_npts) {
+        const double t2 = fr.tiny * fr.tiny;
+        const double *sux = E + 3 * kChunk, *suy = E + 4 * kChunk, *suz = E + 5 * kChunk;
+        const double *svx = E + 6 * kChunk, *svy = E + 7 * kChunk, *svz = E + 8 * kChunk;
+#pragma omp simd reduction(| : degenerate)
+        for (int jj = 0; jj < cw; ++jj) {
+            const double su[3] = {sux[jj], suy[jj], suz[jj]}, sv[3] = {svx[jj], svy[jj], svz[jj]};
+            double nc[3];
+            f64::cross(su, sv, nc);
+            const double len2 = f64::dot3(nc, nc);
+            const bool ok = len2 > t2;
+            const double inv = 1.0 / std::sqrt(ok ? len2 : 1.0);
+            NR[jj] = ok ? nc[0] * inv : 0.0;
+            NR[kChunk + jj] = ok ? nc[1] * inv : 0.0;
+            NR[2 * kChunk + jj] = ok ? nc[2] * inv : 0.0;
+            degenerate |= ok ? 0 : 1;
+        }
+        // Degenerate points (a collapsed edge): limit normal from second derivatives.
+        for (int jj = 0; degenerate && jj < cw; ++jj) {
+            if (NR[jj] != 0.0 || NR[kChunk + jj] != 0.0 || NR[2 * kChunk + jj] != 0.0) continue;
+            double q[4], hh[6 * DIM], e[18], nn[3];
+            double sc[f64_scratch_max];
+            params(jj, q);
+            f64::tensor_eval(m, n, DIM, C, q[0], q[1], q[2], q[3], 2, sc, hh);
+            project<DIM>(hh, 2, fr.wtiny, e);
+            normal_at(e, fr, 0.5 - q[0], 0.5 - q[2], true, [](double*) {}, nn);
+            for (int k = 0; k < 3; ++k) NR[k * kChunk + jj] = nn[k];
+        }
+    }
+    if (normals && pn_npts) {
+        for (int jj = 0; jj < cw; ++jj) {
+            double q[4], sc[f64_scratch_max], nn[3];
+            params(jj, q);
+            f64::tensor_eval(job.ndegu, job.ndegv, 3, s.nctrl.data(), q[0], q[1], q[2], q[3], 0, sc, nn);
+            if (!f64::pn_normal(nn)) {  // a zero PN normal: the surface normal instead
+                double hh[6 * DIM], e[18];
+                f64::tensor_eval(m, n, DIM, C, q[0], q[1], q[2], q[3], 2, sc, hh);
+                project<DIM>(hh, 2, fr.wtiny, e);
+                normal_at(e, fr, 0.5 - q[0], 0.5 - q[2], true, [](double*) {}, nn);
+            }
+            for (int k = 0; k < 3; ++k) NR[k * kChunk + jj] = nn[k];
+        }
+    }
+    // Write the block interleaved (x, y, z per point).
+    const EvalOutputs& o = job.out;
+    void* outs[7] = {o.points, o.du, o.dv, o.duu, o.duv, o.dvv, o.normals};
+    const double* srcs[7] = {E, E + 3 * kChunk, E + 6 * kChunk, E + 9 * kChunk, E + 12 * kChunk, E + 15 * kChunk, NR};
+    for (int q = 0; q < 7; ++q) {
+        if (!outs[q]) continue;
+        OutT* dst = static_cast<OutT*>(outs[q]) + base * 3;
+        const double* src = srcs[q];
+        for (int jj = 0; jj < cw; ++jj) {
+            dst[jj * 3 + 0] = static_cast<OutT>(src[jj]);
+            dst[jj * 3 + 1] = static_cast<OutT>(src[kChunk + jj]);
+            dst[jj * 3 + 2] = static_cast<OutT>(src[2 * kChunk + jj]);
+        }
+    }
+    return true;
+}
+
+// ---------------------------------------------------------------------------------------
 // Tensor-product patches on a grid (uniform or product; plan.bu, plan.bv): separable, SIMD
 // across the columns of a block.
 template <typename OutT, int DIM, int MC, int NC, int NEED>
@@ -126,7 +212,6 @@ void tensor_grid_patch(EvalPlan& plan, long p, Scratch& s) {
     const double *us = plan.bu.s.data(), *ur = plan.bu.r.data(), *vs = plan.bv.s.data(), *vr = plan.bv.r.data();
     const long per = static_cast<long>(Nu) * Nv;
     const long npts = static_cast<long>(m + 1) * (n + 1);
-    const bool normals = job.normals;
     const bool second_rows = NEED >= 2;  // R2 rows feed S_vv (degenerate normals re-evaluate)
     double* C = s.ctrl.data();
     load_ctrl(job.ctrl, job.ctrl_type, p * npts * DIM, npts * DIM, C);
@@ -135,10 +220,6 @@ void tensor_grid_patch(EvalPlan& plan, long p, Scratch& s) {
     double* R0 = s.r0.data();
     double* R1 = s.r1.data();
     double* R2 = s.r2.data();
-    // SoA row buffers of kChunk lanes: E holds the Euclidean blocks (S, S_u, S_v, S_uu, S_uv,
-    // S_vv; 3 components each), NR the normals.
-    double* E = s.row.data();
-    double* NR = s.row.data() + 18 * kChunk;
     const long pn_npts = job.normal_ctrl ? static_cast<long>(job.ndegu + 1) * (job.ndegv + 1) : 0;
     if (pn_npts) load_ctrl(job.normal_ctrl, job.ctrl_type, p * pn_npts * 3, pn_npts * 3, s.nctrl.data());
 
@@ -162,7 +243,6 @@ void tensor_grid_patch(EvalPlan& plan, long p, Scratch& s) {
             const double* bu1 = plan.bu.point[1].data() + static_cast<long>(i) * (m + 1);
             const double* bu2 = plan.bu.point[2].data() + static_cast<long>(i) * (m + 1);
             const long rs = DIM * kChunk;  // stride between rows a of R
-            int degenerate = 0;
             if constexpr (MC >= 0 && DIM == 3) {
                 // Fixed degree: one fused SIMD loop over the lanes (measured: fusing the normals
                 // in as well stops GCC 12 vectorizing it, so they stay a loop of their own).
@@ -198,97 +278,60 @@ void tensor_grid_patch(EvalPlan& plan, long p, Scratch& s) {
                     }
                 }
             }
-            const int blocks = NEED >= 2 ? 6 : (NEED >= 1 ? 3 : 1);
-            if (DIM == 3) {
-                E = H;  // already Euclidean
-            } else {
-                E = s.row.data();
-                int bad = 0;
-                for (int jj = 0; jj < cw; ++jj) {
-                    double h[6 * DIM], e[18] = {};
-                    for (int q = 0; q < blocks * DIM; ++q) h[q] = H[q * kChunk + jj];
-                    bad |= project<DIM>(h, NEED, fr.wtiny, e) ? 0 : 1;
-                    for (int q = 0; q < 3 * blocks; ++q) E[q * kChunk + jj] = e[q];
-                }
-                if (bad) {
-                    long expected = -1;
-                    plan.bad_weight.compare_exchange_strong(expected, p);
-                    return;
-                }
-            }
-            if (normals && !pn_npts) {
-                const double t2 = fr.tiny * fr.tiny;
-                const double *sux = E + 3 * kChunk, *suy = E + 4 * kChunk, *suz = E + 5 * kChunk;
-                const double *svx = E + 6 * kChunk, *svy = E + 7 * kChunk, *svz = E + 8 * kChunk;
-#pragma omp simd reduction(| : degenerate)
-                for (int jj = 0; jj < cw; ++jj) {
-                    const double su[3] = {sux[jj], suy[jj], suz[jj]}, sv[3] = {svx[jj], svy[jj], svz[jj]};
-                    double nc[3];
-                    f64::cross(su, sv, nc);
-                    const double len2 = f64::dot3(nc, nc);
-                    const bool ok = len2 > t2;
-                    const double inv = 1.0 / std::sqrt(ok ? len2 : 1.0);
-                    NR[jj] = ok ? nc[0] * inv : 0.0;
-                    NR[kChunk + jj] = ok ? nc[1] * inv : 0.0;
-                    NR[2 * kChunk + jj] = ok ? nc[2] * inv : 0.0;
-                    degenerate |= ok ? 0 : 1;
-                }
-            }
-            if (normals && !pn_npts) {
-                // Degenerate points (a collapsed edge): limit normal from second derivatives.
-                const double u = us[i];
-                for (int jj = 0; degenerate && jj < cw; ++jj) {
-                    if (NR[jj] != 0.0 || NR[kChunk + jj] != 0.0 || NR[2 * kChunk + jj] != 0.0) continue;
-                    double hh[6 * DIM], e[18], nn[3];
-                    double sc[f64_scratch_max];
-                    const int j = j0 + jj;
-                    f64::tensor_eval(m, n, DIM, C, us[i], ur[i], vs[j], vr[j], 2, sc, hh);
-                    project<DIM>(hh, 2, fr.wtiny, e);
-                    normal_at(e, fr, 0.5 - u, 0.5 - vs[j], true, [](double*) {}, nn);
-                    for (int k = 0; k < 3; ++k) NR[k * kChunk + jj] = nn[k];
-                }
-            }
-            if (normals && pn_npts) {
-                for (int jj = 0; jj < cw; ++jj) {
-                    double sc[f64_scratch_max], nn[3];
-                    const int j = j0 + jj;
-                    const double su = us[i], ru = ur[i], sv = vs[j], rv = vr[j];
-                    f64::tensor_eval(job.ndegu, job.ndegv, 3, s.nctrl.data(), su, ru, sv, rv, 0, sc, nn);
-                    if (!f64::pn_normal(nn)) {  // a zero PN normal: the surface normal instead
-                        double hh[6 * DIM], e[18];
-                        f64::tensor_eval(m, n, DIM, C, su, ru, sv, rv, 2, sc, hh);
-                        project<DIM>(hh, 2, fr.wtiny, e);
-                        normal_at(e, fr, 0.5 - su, 0.5 - sv, true, [](double*) {}, nn);
-                    }
-                    for (int k = 0; k < 3; ++k) NR[k * kChunk + jj] = nn[k];
-                }
-            }
-            // Write the row interleaved (x, y, z per point).
-            const long base = p * per + static_cast<long>(i) * Nv + j0;
-            const EvalOutputs& o = job.out;
-            void* outs[7] = {o.points, o.du, o.dv, o.duu, o.duv, o.dvv, o.normals};
-            const double* srcs[7] = {E, E + 3 * kChunk, E + 6 * kChunk, E + 9 * kChunk,
-                                     E + 12 * kChunk, E + 15 * kChunk, NR};
-            for (int q = 0; q < 7; ++q) {
-                if (!outs[q]) continue;
-                OutT* dst = static_cast<OutT*>(outs[q]) + base * 3;
-                const double* src = srcs[q];
-                for (int jj = 0; jj < cw; ++jj) {
-                    dst[jj * 3 + 0] = static_cast<OutT>(src[jj]);
-                    dst[jj * 3 + 1] = static_cast<OutT>(src[kChunk + jj]);
-                    dst[jj * 3 + 2] = static_cast<OutT>(src[2 * kChunk + jj]);
-                }
+            const double u = us[i], r = ur[i];
+            const auto params = [&](int jj, double* q) {
+                q[0] = u;
+                q[1] = r;
+                q[2] = vs[j0 + jj];
+                q[3] = vr[j0 + jj];
+            };
+            if (!finish_chunk<OutT, DIM, NEED>(job, fr, C, s, H, cw, params, p * per + static_cast<long>(i) * Nv + j0)) {
+                long expected = -1;
+                plan.bad_weight.compare_exchange_strong(expected, p);
+                return;
             }
         }
     }
 }
 
 // ---------------------------------------------------------------------------------------
-// Tensor-product patches at arbitrary (u, v): one point at a time through f64::tensor_eval.
-template <typename OutT, int DIM>
-void tensor_params_patch(EvalPlan& plan, long p, Scratch& s) {
+// Tensor-product patches at arbitrary (u, v), in blocks of kPointBlock points: the block's Bernstein
+// values are made once (per thread) and serve every patch of the range, and each chunk of
+// kChunk points is contracted SIMD across its points, with f64::tensor_eval's steps lane by
+// lane (the bits of that scalar evaluation, which OpenCL runs).
+
+// Bernstein values of degree n (and derivatives up to `need`) at the K parameters s of a block:
+// lane[d][b * K + k], the layout of GridBasis::lane, made by f64::bernstein point by point with
+// r = 1 - s (as tensor_eval's callers pass it). N: the degree when fixed at compile time, so
+// that the recurrence unrolls.
+struct PointBasis {
+    int N = 0;
+    double s[kPointBlock], r[kPointBlock];
+    std::vector<double> lane[3];
+};
+
+template <int NC>
+void fill_point_basis(int n_rt, int need, const double* params, int stride, int K, PointBasis& out) {
+    const int n = NC >= 0 ? NC : n_rt;
+    out.N = K;
+    for (int d = 0; d <= need; ++d) out.lane[d].resize(static_cast<std::size_t>(n + 1) * K);
+    double b[3][kMaxEvalDegree + 1];
+    for (int k = 0; k < K; ++k) {
+        const double sk = params[static_cast<long>(k) * stride];
+        out.s[k] = sk;
+        out.r[k] = 1.0 - sk;
+        f64::bernstein(n, sk, out.r[k], need, b[0], b[1], b[2]);
+        for (int d = 0; d <= need; ++d)
+            for (int i = 0; i <= n; ++i) out.lane[d][static_cast<std::size_t>(i) * K + k] = b[d][i];
+    }
+}
+
+template <typename OutT, int DIM, int MC, int NC, int NEED>
+void tensor_points_patch(EvalPlan& plan, long p, Scratch& s, const PointBasis& bu, const PointBasis& bv, long k0) {
     const EvalJob& job = *plan.job;
-    const int m = job.degu, n = job.degv;
+    const int m = MC >= 0 ? MC : job.degu;
+    const int n = NC >= 0 ? NC : job.degv;
+    const int K = bu.N;
     const long npts = static_cast<long>(m + 1) * (n + 1);
     double* C = s.ctrl.data();
     load_ctrl(job.ctrl, job.ctrl_type, p * npts * DIM, npts * DIM, C);
@@ -296,40 +339,58 @@ void tensor_params_patch(EvalPlan& plan, long p, Scratch& s) {
     const PatchFrame fr = patch_frame(C, npts, DIM, corners);
     const long pn_npts = job.normal_ctrl ? static_cast<long>(job.ndegu + 1) * (job.ndegv + 1) : 0;
     if (pn_npts) load_ctrl(job.normal_ctrl, job.ctrl_type, p * pn_npts * 3, pn_npts * 3, s.nctrl.data());
-    const int need = plan.need;
-    const EvalOutputs& o = job.out;
-    double sc[f64_scratch_max];
-    for (long k = 0; k < job.nparams; ++k) {
-        const double u = job.params[2 * k], v = job.params[2 * k + 1];
-        double h[6 * DIM], e[18], nn[3];
-        f64::tensor_eval(m, n, DIM, C, u, 1.0 - u, v, 1.0 - v, need, sc, h);
-        if (!project<DIM>(h, need, fr.wtiny, e)) {
+    double* R[3] = {s.r0.data(), s.r1.data(), s.r2.data()};
+    double* H = s.tmp.data();
+    const long rs = DIM * kChunk;  // stride between rows a of R
+    for (int j0 = 0; j0 < K; j0 += kChunk) {
+        const int cw = std::min(kChunk, K - j0);
+        // Stage 1 (bern_tensor_rows): each control row with the chunk's v basis. Stage 2
+        // (bern_tensor_cols): the rows with the u basis, into the blocks S, S_u, S_v, S_uu,
+        // S_uv, S_vv; block q takes the rows R[kRows[q]] and the u basis kU[q].
+        static constexpr int kRows[6] = {0, 0, 1, 0, 1, 2}, kU[6] = {0, 1, 0, 2, 1, 0};
+        constexpr int blocks = NEED >= 2 ? 6 : (NEED >= 1 ? 3 : 1);
+        if constexpr (NC >= 0) {
+            // A fixed v degree: one fused SIMD loop per stage, f64::sym_dot per lane (the steps
+            // lanes_sym_dot takes in passes over the lanes).
+            const double* bvd[3] = {bv.lane[0].data() + j0, bv.lane[NEED >= 1].data() + j0, bv.lane[NEED >= 2 ? 2 : 0].data() + j0};
+            const double* bud[3] = {bu.lane[0].data() + j0, bu.lane[NEED >= 1].data() + j0, bu.lane[NEED >= 2 ? 2 : 0].data() + j0};
+#pragma omp simd
+            for (int jj = 0; jj < cw; ++jj) {
+                for (int a = 0; a <= m; ++a)
+                    for (int c = 0; c < DIM; ++c)
+                        for (int d = 0; d <= NEED; ++d)
+                            R[d][(a * DIM + c) * kChunk + jj] =
+                                f64::sym_dot(NC, C + static_cast<long>(a) * (NC + 1) * DIM + c, DIM, bvd[d] + jj, K);
+            }
+#pragma omp simd
+            for (int jj = 0; jj < cw; ++jj) {
+                for (int q = 0; q < blocks; ++q)
+                    for (int c = 0; c < DIM; ++c)
+                        H[(q * DIM + c) * kChunk + jj] = f64::sym_dot(m, R[kRows[q]] + c * kChunk + jj, rs, bud[kU[q]] + jj, K);
+            }
+        } else {
+            for (int a = 0; a <= m; ++a)
+                for (int c = 0; c < DIM; ++c) {
+                    const double* row = C + static_cast<long>(a) * (n + 1) * DIM + c;
+                    for (int d = 0; d <= NEED; ++d)
+                        lanes_sym_dot<false, true, NC>(n, row, DIM, bv.lane[d].data() + j0, K, cw, R[d] + (a * DIM + c) * kChunk);
+                }
+            for (int q = 0; q < blocks; ++q)
+                for (int c = 0; c < DIM; ++c)
+                    lanes_sym_dot<true, true, MC>(m, R[kRows[q]] + c * kChunk, rs, bu.lane[kU[q]].data() + j0, K, cw,
+                                                  H + (q * DIM + c) * kChunk);
+        }
+        const auto params = [&](int jj, double* q) {
+            q[0] = bu.s[j0 + jj];
+            q[1] = bu.r[j0 + jj];
+            q[2] = bv.s[j0 + jj];
+            q[3] = bv.r[j0 + jj];
+        };
+        if (!finish_chunk<OutT, DIM, NEED>(job, fr, C, s, H, cw, params, p * job.nparams + k0 + j0)) {
             long expected = -1;
             plan.bad_weight.compare_exchange_strong(expected, p);
             return;
         }
-        const long idx = p * job.nparams + k;
-        if (o.points) store3<OutT>(o.points, idx, e);
-        if (o.du) store3<OutT>(o.du, idx, e + 3);
-        if (o.dv) store3<OutT>(o.dv, idx, e + 6);
-        if (o.duu) store3<OutT>(o.duu, idx, e + 9);
-        if (o.duv) store3<OutT>(o.duv, idx, e + 12);
-        if (o.dvv) store3<OutT>(o.dvv, idx, e + 15);
-        if (!o.normals) continue;
-        if (pn_npts) {
-            f64::tensor_eval(job.ndegu, job.ndegv, 3, s.nctrl.data(), u, 1.0 - u, v, 1.0 - v, 0, sc, nn);
-            if (f64::pn_normal(nn)) {
-                store3<OutT>(o.normals, idx, nn);
-                continue;
-            }
-        }
-        auto second = [&](double* ee) {
-            double hh[6 * DIM];
-            f64::tensor_eval(m, n, DIM, C, u, 1.0 - u, v, 1.0 - v, 2, sc, hh);
-            project<DIM>(hh, 2, fr.wtiny, ee);
-        };
-        normal_at(e, fr, 0.5 - u, 0.5 - v, need >= 2, second, nn);
-        store3<OutT>(o.normals, idx, nn);
     }
 }
 
@@ -440,10 +501,39 @@ void tensor_grid_range(EvalPlan& plan, long p0, long p1) {
     }
 }
 
+template <typename OutT, int DIM, int MC, int NC>
+void tensor_points_range(EvalPlan& plan, long p0, long p1, long b0, long b1) {
+    const EvalJob& job = *plan.job;
+    Scratch s = make_scratch(job);
+    PointBasis bu, bv;
+    const long k1 = std::min(job.nparams, b1 * kPointBlock);
+    for (long k0 = b0 * kPointBlock; k0 < k1 && plan.bad_weight.load(std::memory_order_relaxed) < 0; k0 += kPointBlock) {
+        const int K = static_cast<int>(std::min<long>(kPointBlock, k1 - k0));
+        fill_point_basis<MC>(job.degu, plan.need, job.params + 2 * k0, 2, K, bu);
+        fill_point_basis<NC>(job.degv, plan.need, job.params + 2 * k0 + 1, 2, K, bv);
+        for (long p = p0; p < p1 && plan.bad_weight.load(std::memory_order_relaxed) < 0; ++p) {
+            switch (plan.need) {
+                case 0: tensor_points_patch<OutT, DIM, MC, NC, 0>(plan, p, s, bu, bv, k0); break;
+                case 1: tensor_points_patch<OutT, DIM, MC, NC, 1>(plan, p, s, bu, bv, k0); break;
+                default: tensor_points_patch<OutT, DIM, MC, NC, 2>(plan, p, s, bu, bv, k0); break;
+            }
+        }
+    }
+}
+
 template <typename OutT, int DIM, typename Fn>
 void per_patch_range(EvalPlan& plan, long p0, long p1, Fn fn) {
     Scratch s = make_scratch(*plan.job);
     for (long p = p0; p < p1 && plan.bad_weight.load(std::memory_order_relaxed) < 0; ++p) fn(plan, p, s);
+}
+
+// Degrees fixed at compile time unroll the contraction, at 2 to 4 times the rate of the loops
+// over run-time degrees (benchmarks/eval_points.py); each such instantiation costs compile time,
+// so only the bicubic gets one.
+template <typename OutT, int DIM>
+void tensor_points_degrees(EvalPlan& plan, long p0, long p1, long b0, long b1) {
+    if (DIM == 3 && plan.job->degu == 3 && plan.job->degv == 3) return tensor_points_range<OutT, 3, 3, 3>(plan, p0, p1, b0, b1);
+    return tensor_points_range<OutT, DIM, -1, -1>(plan, p0, p1, b0, b1);
 }
 
 template <typename OutT>
@@ -454,8 +544,10 @@ void tensor_range_typed(EvalPlan& plan, long p0, long p1) {
         if (job.degu == 3 && job.degv == 3) return tensor_grid_range<OutT, 3, 3, 3>(plan, p0, p1);
         return tensor_grid_range<OutT, 3, -1, -1>(plan, p0, p1);
     }
-    if (job.dim == 4) return per_patch_range<OutT, 4>(plan, p0, p1, tensor_params_patch<OutT, 4>);
-    return per_patch_range<OutT, 3>(plan, p0, p1, tensor_params_patch<OutT, 3>);
+    // scattered points: every block (tensor_points splits them between threads where it helps)
+    const long blocks = (job.nparams + kPointBlock - 1) / kPointBlock;
+    if (job.dim == 4) return tensor_points_degrees<OutT, 4>(plan, p0, p1, 0, blocks);
+    return tensor_points_degrees<OutT, 3>(plan, p0, p1, 0, blocks);
 }
 
 template <typename OutT>
@@ -469,6 +561,14 @@ void triangle_range_typed(EvalPlan& plan, long p0, long p1) {
 void tensor_range(EvalPlan& plan, long p0, long p1) {
     if (plan.job->out_type == Real::F32) tensor_range_typed<float>(plan, p0, p1);
     else tensor_range_typed<double>(plan, p0, p1);
+}
+
+void tensor_points(EvalPlan& plan, long p0, long p1, long b0, long b1) {
+    const bool f32 = plan.job->out_type == Real::F32, dim4 = plan.job->dim == 4;
+    if (f32 && dim4) tensor_points_degrees<float, 4>(plan, p0, p1, b0, b1);
+    else if (f32) tensor_points_degrees<float, 3>(plan, p0, p1, b0, b1);
+    else if (dim4) tensor_points_degrees<double, 4>(plan, p0, p1, b0, b1);
+    else tensor_points_degrees<double, 3>(plan, p0, p1, b0, b1);
 }
 
 void triangle_range(EvalPlan& plan, long p0, long p1) {

@@ -32,11 +32,16 @@ struct EvalPlan {
 };
 
 using KernelFn = void (*)(EvalPlan& plan, long p0, long p1);
+// Tensor patches at scattered points: patches [p0, p1) at the points of blocks [b0, b1) of
+// kPointBlock points each.
+constexpr int kPointBlock = 512;
+using PointsFn = void (*)(EvalPlan& plan, long p0, long p1, long b0, long b1);
 
 #define BEZCORE_DECLARE_ISA(ns)                                  \
     namespace ns {                                               \
     void tensor_range(EvalPlan& plan, long p0, long p1);         \
     void triangle_range(EvalPlan& plan, long p0, long p1);       \
+    void tensor_points(EvalPlan& plan, long p0, long p1, long b0, long b1); \
     }
 BEZCORE_DECLARE_ISA(isa_scalar)
 BEZCORE_DECLARE_ISA(isa_avx2)

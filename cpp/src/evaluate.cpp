@@ -186,15 +186,22 @@ void run(const EvalJob& job, bool triangular) {
         plan.bv.build(job.degv, job.grid_v, job.grid_nv);
     }
     KernelFn fn = nullptr;
+    PointsFn points = nullptr;
     switch (active_isa()) {
 #ifdef BEZCORE_X86_KERNELS
-        case Isa::AVX512: fn = triangular ? isa_avx512::triangle_range : isa_avx512::tensor_range; break;
-        case Isa::AVX2: fn = triangular ? isa_avx2::triangle_range : isa_avx2::tensor_range; break;
+        case Isa::AVX512: fn = triangular ? isa_avx512::triangle_range : isa_avx512::tensor_range; points = isa_avx512::tensor_points; break;
+        case Isa::AVX2: fn = triangular ? isa_avx2::triangle_range : isa_avx2::tensor_range; points = isa_avx2::tensor_points; break;
 #endif
-        default: fn = triangular ? isa_scalar::triangle_range : isa_scalar::tensor_range; break;
+        default: fn = triangular ? isa_scalar::triangle_range : isa_scalar::tensor_range; points = isa_scalar::tensor_points; break;
     }
     const int threads = job.threads > 0 ? job.threads : default_threads();
-    for_patch_blocks(job.patches, threads, [&](long p0, long p1) { fn(plan, p0, p1); });
+    const long blocks = (job.nparams + kPointBlock - 1) / kPointBlock;
+    if (!triangular && job.grid == 0 && job.grid_nu == 0 && job.patches < threads && blocks > 1) {
+        // Scattered points on fewer patches than threads: the threads share out the points.
+        for_patch_blocks(blocks, threads, [&](long b0, long b1) { points(plan, 0, job.patches, b0, b1); });
+    } else {
+        for_patch_blocks(job.patches, threads, [&](long p0, long p1) { fn(plan, p0, p1); });
+    }
     long bad = plan.bad_weight.load();
     if (bad >= 0)
         throw EvaluationError("patch " + std::to_string(bad) +

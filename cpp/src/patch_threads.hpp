@@ -1,4 +1,5 @@
-// Internal: runs fn(p0, p1) over contiguous, equal blocks of patches, one per thread. The split
+// Internal: runs fn(p0, p1) over contiguous, equal ranges of patches (or of other independent
+// units, such as blocks of points), one per thread. The split
 // is static, so where each patch is computed never depends on timing (results are identical
 // for any thread count since patches are independent).
 #pragma once
