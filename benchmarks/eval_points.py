@@ -9,6 +9,8 @@ norms for the normals and a division for rational nets. Every patch takes the sa
   S2  one bicubic patch at 262,144 random (u, v): points and unit normals
   S3  256 random biquintic patches at 1,089 random (u, v): points
   S4  the torus (8 rational patches of degree (2, 3)) at 16,384 random (u, v): points
+  S5  256 random cubic triangles at 1,089 random barycentric points: points; points and normals
+      (`evaluate_triangles(ctrl, bary=...)`; NumPy: the triangle's Bernstein basis per point)
 
 bezcore writes float32 (float64 arithmetic rounded once); rows at 1 thread and at the default
 thread count; best of --repeat. The ratio is bezcore's 1-thread rate over NumPy's (NumPy's
@@ -22,7 +24,7 @@ import argparse
 import json
 import os
 import platform
-from math import comb
+from math import comb, factorial
 from pathlib import Path
 
 import numpy as np
@@ -71,22 +73,69 @@ class NumpyPoints:
         return points, n
 
 
-def case(name, ctrl, uv, normals, repeat):
+PEER = "NumPy (basis rows + matmul, float64)"
+
+
+def triangle_basis(d, bary):
+    """(K, (d+1)(d+2)/2) Bernstein values of degree d in BezierView order (rows k of w, columns j
+    of v; i = d - j - k goes with u)."""
+    u, v, w = bary.T
+    cols = [factorial(d) // (factorial(d - j - k) * factorial(j) * factorial(k)) * u ** (d - j - k) * v**j * w**k
+            for k in range(d + 1) for j in range(d + 1 - k)]
+    return np.stack(cols, 1)
+
+
+class NumpyTriangles:
+    """Triangles at barycentric points: basis rows and matmul; S_v, S_w from the degree d - 1
+    basis and the control-point differences (float64)."""
+
+    def __init__(self, ctrl, bary, normals):
+        self.P, self.normals = ctrl, normals
+        n = ctrl.shape[1]
+        d = int(round((np.sqrt(8 * n + 1) - 3) / 2))
+        self.B = triangle_basis(d, bary)
+        if normals:
+            low = triangle_basis(d - 1, bary)
+            index = {(j, k): k * (d + 1) - k * (k - 1) // 2 + j for k in range(d + 1) for j in range(d + 1 - k)}
+            Dv, Dw = np.zeros((len(bary), n)), np.zeros((len(bary), n))
+            for k in range(d):
+                for j in range(d - k):
+                    col = low[:, k * d - k * (k - 1) // 2 + j] * d
+                    Dv[:, index[(j + 1, k)]] += col
+                    Dv[:, index[(j, k)]] -= col
+                    Dw[:, index[(j, k + 1)]] += col
+                    Dw[:, index[(j, k)]] -= col
+            self.Dv, self.Dw = Dv, Dw
+
+    def run(self):
+        points = np.matmul(self.B, self.P)
+        if not self.normals:
+            return points, None
+        n = np.cross(np.matmul(self.Dv, self.P), np.matmul(self.Dw, self.P))
+        n /= np.linalg.norm(n, axis=-1, keepdims=True)
+        return points, n
+
+
+def case(name, ctrl, uv, normals, repeat, triangular=False):
     K = len(uv)
     points = ctrl.shape[0] * K
     rows = {}
+    def ours(**kw):
+        if triangular:
+            return bezcore.evaluate_triangles(ctrl, bary=uv, normals=normals, **kw)
+        return bezcore.evaluate(ctrl, uv=uv, normals=normals, **kw)
+
     for label, threads in (("1 thread", 1), ("default threads", None)):
-        rows[f"bezcore, {label}"] = points / best_of(
-            lambda: bezcore.evaluate(ctrl, uv=uv, normals=normals, dtype=np.float32, threads=threads), repeat)
-    peer = NumpyPoints(ctrl, uv, normals)
-    rows["NumPy (tensor basis rows + matmul, float64)"] = points / best_of(peer.run, repeat)
-    ours = bezcore.evaluate(ctrl, uv=uv, normals=normals, dtype=np.float64)
+        rows[f"bezcore, {label}"] = points / best_of(lambda: ours(dtype=np.float32, threads=threads), repeat)
+    peer = (NumpyTriangles if triangular else NumpyPoints)(ctrl, uv, normals)
+    rows[PEER] = points / best_of(peer.run, repeat)
+    ours = ours(dtype=np.float64)
     p, n = peer.run()
     diff = float(np.abs(ours.points - p).max())
     if normals:
         diff = max(diff, float(np.abs(ours.normals - n).max()))
     row = {"case": name, "points": points, "normals": normals, "rates_per_s": rows,
-           "ratio_bezcore_1_thread_vs_numpy": rows["bezcore, 1 thread"] / rows["NumPy (tensor basis rows + matmul, float64)"],
+           "ratio_bezcore_1_thread_vs_numpy": rows["bezcore, 1 thread"] / rows[PEER],
            "max_abs_diff_vs_numpy": diff}
     print(f"{name:34s} " + "  ".join(f"{k}: {v / 1e6:7.1f} M/s" for k, v in rows.items()) +
           f"  ratio {row['ratio_bezcore_1_thread_vs_numpy']:.2f}x  max diff {diff:.1e}", flush=True)
@@ -110,6 +159,11 @@ def main():
         case("S3 256 biquintic x 1,089: points", rng.standard_normal((256, 6, 6, 3)), uv, False, args.repeat),
         case("S4 torus (rational) x 16,384: points", torus_ctrl, rng.random((16384, 2)), False, args.repeat),
     ]
+    bary = rng.random((1089, 3))
+    bary /= bary.sum(axis=1, keepdims=True)
+    cubic_triangles = rng.standard_normal((256, 10, 3))
+    rows += [case("S5 256 cubic triangles x 1,089: points", cubic_triangles, bary, False, args.repeat, True),
+             case("S5 the same: + normals", cubic_triangles, bary, True, args.repeat, True)]
     out = {"machine": {"cpu": platform.processor() or platform.machine(), "cores": os.cpu_count(),
                        "load_average": os.getloadavg(), "bezcore": bezcore.info()},
            "numpy": np.__version__, "repeat": args.repeat, "cases": rows}

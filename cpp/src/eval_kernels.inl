@@ -20,8 +20,49 @@ constexpr int kChunk = 32;  // grid columns per SIMD block
 constexpr int f64_scratch_max = 6 * (kMaxEvalDegree + 1) + 3 * (kMaxEvalDegree + 1) * 4;
 constexpr int tri_scratch_max = (kMaxEvalDegree + 1) * (kMaxEvalDegree + 2) / 2;
 
+// Eight points side by side: the shared math instantiated on it (as the OpenCL kernels do on
+// double8) runs every operation lane by lane, so each lane gets the scalar function's bits,
+// and the compiler makes the lane loops SIMD.
+constexpr int kLanes = 8;
+struct alignas(64) Lanes {
+    double v[kLanes];
+    Lanes() = default;
+    Lanes(double x) {  // NOLINT: implicit, as the scalar constants in the shared math need
+        for (int l = 0; l < kLanes; ++l) v[l] = x;
+    }
+};
+#define BEZCORE_LANES_OP(op)                                                   \
+    inline Lanes operator op(const Lanes& a, const Lanes& b) {                 \
+        Lanes r;                                                               \
+        for (int l = 0; l < kLanes; ++l) r.v[l] = a.v[l] op b.v[l];            \
+        return r;                                                              \
+    }
+BEZCORE_LANES_OP(+)
+BEZCORE_LANES_OP(-)
+BEZCORE_LANES_OP(*)
+BEZCORE_LANES_OP(/)
+#undef BEZCORE_LANES_OP
+inline Lanes lanes_sqrt(const Lanes& a) {
+    Lanes r;
+    for (int l = 0; l < kLanes; ++l) r.v[l] = std::sqrt(a.v[l]);
+    return r;
+}
+namespace f64x8 {
+#define BZ_LANES kLanes
+#define BZ_REAL Lanes
+#define BZ_NS(name) name
+#undef BZ_SQRT
+#define BZ_SQRT lanes_sqrt
+#include "bezier_math.h"
+#undef BZ_SQRT
+#undef BZ_NS
+#undef BZ_REAL
+#undef BZ_LANES
+}  // namespace f64x8
+
 struct Scratch {
     std::vector<double> ctrl, nctrl, r0, r1, r2, row, tmp;
+    std::vector<Lanes> lanes;  // triangles: the control points broadcast, then tri_eval's scratch
 };
 
 // f64::sym_dot applied across `cw` SIMD lanes: dst[jj] = sym_dot(n, c_jj, B_jj) where the
@@ -421,30 +462,73 @@ void triangle_patch(EvalPlan& plan, long p, Scratch& s) {
     const long count = N > 0 ? static_cast<long>(N) * (N + 1) / 2 : job.nparams;
     const EvalOutputs& o = job.out;
     double T[tri_scratch_max], cs[kMaxEvalDegree + 1];
-    long k = 0;
-    for (int a = 0; N > 0 ? a < N : k < count; ++a) {
-        for (int b = 0; N > 0 ? b < N - a : b < 1; ++b, ++k) {
-            double u, v, w;
-            int on_edge = -1;
-            double es = 0, er = 0;
-            if (N > 0) {
-                u = N > 1 ? static_cast<double>(N - 1 - a - b) / (N - 1) : 1.0;
-                v = N > 1 ? grid_s(b, N) : 0.0;
-                w = N > 1 ? grid_s(a, N) : 0.0;
-                if (N > 1) {
-                    if (a == 0) { on_edge = 0; es = grid_s(b, N); er = grid_r(b, N); }
-                    else if (b == 0) { on_edge = 1; es = grid_s(a, N); er = grid_r(a, N); }
-                    else if (a + b == N - 1) { on_edge = 2; es = grid_s(a, N); er = grid_r(a, N); }
-                }
-            } else {
-                u = job.params[3 * k];
-                v = job.params[3 * k + 1];
-                w = job.params[3 * k + 2];
-            }
-            double h[6 * DIM], e[18], nn[3];
-            f64::tri_eval(d, DIM, C, u, v, w, need, T, h);
-            if (on_edge >= 0) f64::curve_eval(d, DIM, edge[on_edge], DIM, es, er, cs, h);
-            if (!project<DIM>(h, need, fr.wtiny, e)) {
+    // The control points broadcast to all lanes, then tri_eval's scratch.
+    if (s.lanes.size() < static_cast<std::size_t>(npts * (DIM + 1))) s.lanes.resize(npts * (DIM + 1));  // once per thread
+    Lanes* PV = s.lanes.data();
+    Lanes* TV = PV + npts * DIM;
+    for (long i = 0; i < npts * DIM; ++i) PV[i] = Lanes(C[i]);
+    // The points in order: grid rows a (w = a/(N-1)), b along each (v = b/(N-1)); or the params.
+    int a = 0, b = 0;
+    struct Point {
+        double u, v, w, es, er;
+        int on_edge;
+    };
+    const auto next_point = [&](long k) {
+        Point q{0, 0, 0, 0, 0, -1};
+        if (N == 0) {
+            q.u = job.params[3 * k];
+            q.v = job.params[3 * k + 1];
+            q.w = job.params[3 * k + 2];
+            return q;
+        }
+        q.u = N > 1 ? static_cast<double>(N - 1 - a - b) / (N - 1) : 1.0;
+        q.v = N > 1 ? grid_s(b, N) : 0.0;
+        q.w = N > 1 ? grid_s(a, N) : 0.0;
+        if (N > 1) {
+            if (a == 0) { q.on_edge = 0; q.es = grid_s(b, N); q.er = grid_r(b, N); }
+            else if (b == 0) { q.on_edge = 1; q.es = grid_s(a, N); q.er = grid_r(a, N); }
+            else if (a + b == N - 1) { q.on_edge = 2; q.es = grid_s(a, N); q.er = grid_r(a, N); }
+        }
+        if (++b >= N - a) {
+            b = 0;
+            ++a;
+        }
+        return q;
+    };
+    for (long k0 = 0; k0 < count; k0 += kLanes) {
+        const int cw = static_cast<int>(std::min<long>(kLanes, count - k0));
+        Point pt[kLanes];
+        Lanes U, V, W;
+        for (int l = 0; l < kLanes; ++l) {
+            pt[l] = l < cw ? next_point(k0 + l) : pt[0];  // spare lanes repeat the first point
+            U.v[l] = pt[l].u;
+            V.v[l] = pt[l].v;
+            W.v[l] = pt[l].w;
+        }
+        Lanes hv[6 * DIM];
+        f64x8::tri_eval(d, DIM, PV, U, V, W, need, TV, hv);
+        // Polynomial points' unit normals, in lanes: normal_at's regular case step by step
+        // (cross, dot, 1 / sqrt, scale); degenerate lanes take normal_at below.
+        Lanes nl[3];
+        bool regular[kLanes] = {};
+        if (DIM == 3 && o.normals && !pn_npts) {
+            Lanes c[3];
+            f64x8::cross(hv + 3, hv + 6, c);
+            const Lanes len2 = f64x8::dot3(c, c);
+            const Lanes inv = Lanes(1.0) / lanes_sqrt(len2);
+            for (int q = 0; q < 3; ++q) nl[q] = c[q] * inv;
+            for (int l = 0; l < kLanes; ++l) regular[l] = len2.v[l] > fr.tiny * fr.tiny;
+        }
+        for (int l = 0; l < cw; ++l) {
+            const double u = pt[l].u, v = pt[l].v, w = pt[l].w;
+            const long k = k0 + l;
+            double h[6 * DIM], ebuf[18], nn[3];
+            for (int q = 0; q < (need >= 2 ? 6 : (need >= 1 ? 3 : 1)) * DIM; ++q) h[q] = hv[q].v[l];
+            if (pt[l].on_edge >= 0) f64::curve_eval(d, DIM, edge[pt[l].on_edge], DIM, pt[l].es, pt[l].er, cs, h);
+            // A polynomial point is already Euclidean (project's copy, a rep movs for a few values,
+            // was most of this loop's time).
+            double* e = DIM == 3 ? h : ebuf;
+            if (DIM != 3 && !project<DIM>(h, need, fr.wtiny, e)) {
                 long expected = -1;
                 plan.bad_weight.compare_exchange_strong(expected, p);
                 return;
@@ -457,6 +541,11 @@ void triangle_patch(EvalPlan& plan, long p, Scratch& s) {
             if (o.duv) store3<OutT>(o.duv, idx, e + 12);
             if (o.dvv) store3<OutT>(o.dvv, idx, e + 15);
             if (!o.normals) continue;
+            if (regular[l]) {
+                for (int q = 0; q < 3; ++q) nn[q] = nl[q].v[l];
+                store3<OutT>(o.normals, idx, nn);
+                continue;
+            }
             if (pn_npts) {
                 f64::tri_eval(job.ndegu, 3, s.nctrl.data(), u, v, w, 0, T, nn);
                 if (f64::pn_normal(nn)) {

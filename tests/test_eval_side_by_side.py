@@ -1,0 +1,162 @@
+"""Points evaluated side by side. Tensor patches at scattered (u, v): the CPU kernels make the
+Bernstein values of 512 points at a time, contract 32 points per SIMD chunk and, on fewer patches
+than threads, share the blocks out between the threads. Triangular patches (grids and
+barycentric points): eight points at a time through the shared math instantiated on lanes. None
+of that may change a bit: each point must come out as it does alone (one point, one chunk),
+whatever the thread count, and as the OpenCL kernels (one point per work-item through the same
+shared functions) compute it."""
+import numpy as np
+import pytest
+
+import bezcore
+from bezcore.backends import opencl as ocl
+
+# 1,300 points: two whole blocks and a partial one whose last chunk is partial too (276 = 8*32 + 20)
+K = 1300
+
+# (m, n, rational): the bicubic has its own fixed-degree kernel, the others the general one
+CASES = [(3, 3, False), (2, 5, False), (3, 3, True), (1, 4, True)]
+
+
+def patches(rng, P, m, n, rational):
+    pts = rng.uniform(-2.0, 2.0, size=(P, m + 1, n + 1, 3))
+    pts[0, 0, :, :] = pts[0, 0, :1, :]  # patch 0 has a collapsed edge (u = 0): degenerate normals there
+    if not rational:
+        return pts
+    w = rng.uniform(0.5, 2.0, size=(P, m + 1, n + 1, 1))
+    return np.concatenate([pts * w, w], axis=-1)
+
+
+def points(rng):
+    uv = rng.uniform(0.0, 1.0, size=(K, 2))
+    uv[:40, 0] = 0.0  # on the collapsed edge
+    uv[40:44] = [[0, 0], [1, 1], [0, 1], [1, 0]]
+    return uv
+
+
+def assert_same(a, b):
+    arrays = a.arrays()
+    assert arrays.keys() == b.arrays().keys()
+    for name, x in arrays.items():
+        np.testing.assert_array_equal(x, b.arrays()[name], err_msg=name)
+
+
+@pytest.mark.parametrize("m,n,rational", CASES, ids=lambda c: str(c))
+@pytest.mark.parametrize("dtype", [np.float32, np.float64], ids=["f32", "f64"])
+def test_blocks_give_each_point_its_own_bits(rng, m, n, rational, dtype):
+    ctrl = patches(rng, 3, m, n, rational)
+    uv = points(rng)
+    kw = dict(derivatives=2, normals=True, dtype=dtype)
+    whole = bezcore.evaluate(ctrl, uv=uv, threads=1, **kw)
+    assert np.all(np.isfinite(whole.normals))
+    # the collapsed edge really is degenerate, so the limit-normal rule ran there
+    assert np.abs(whole.dv[0, :40]).max() < 1e-12 * np.abs(whole.dv).max()
+    sample = np.r_[0:50, 500:530, 1020:1040, K - 30:K]  # block and chunk boundaries, the corners, the edge
+    for k in sample:
+        alone = bezcore.evaluate(ctrl, uv=uv[k:k + 1], **kw)
+        for name, x in whole.arrays().items():
+            np.testing.assert_array_equal(x[:, k:k + 1], alone.arrays()[name], err_msg=f"{name} at point {k}")
+
+
+@pytest.mark.parametrize("P", [1, 2, 3])
+def test_threads_sharing_the_blocks_of_few_patches_change_nothing(rng, P):
+    ctrl = patches(rng, P, 3, 3, False)
+    uv = points(rng)
+    kw = dict(derivatives=1, normals=True)
+    one = bezcore.evaluate(ctrl, uv=uv, threads=1, **kw)
+    for threads in (2, 3, 8):
+        assert_same(one, bezcore.evaluate(ctrl, uv=uv, threads=threads, **kw))
+
+
+def test_pn_normal_patches_in_blocks(rng):
+    ctrl = patches(rng, 2, 3, 3, False)
+    normals = rng.standard_normal((2, 3, 3, 3))
+    normals[1, 1, 1] = 0.0
+    uv = points(rng)
+    whole = bezcore.evaluate(ctrl, uv=uv, normals=True, normal_patches=normals, threads=2)
+    for k in (0, 511, 512, K - 1):
+        alone = bezcore.evaluate(ctrl, uv=uv[k:k + 1], normals=True, normal_patches=normals)
+        np.testing.assert_array_equal(whole.normals[:, k:k + 1], alone.normals)
+
+
+@pytest.mark.skipif(not ocl.opencl_devices(), reason=f"no OpenCL device ({ocl.INSTALL_HINT})")
+@pytest.mark.parametrize("m,n,rational", CASES, ids=lambda c: str(c))
+def test_blocks_match_opencl_bit_for_bit(rng, m, n, rational):
+    device = ocl.OpenCL()
+    if not device.fp64:
+        pytest.skip("the device computes in float32")
+    ctrl = patches(rng, 2, m, n, rational)
+    uv = points(rng)
+    kw = dict(derivatives=2, normals=True, dtype=np.float64)
+    assert_same(bezcore.evaluate(ctrl, uv=uv, **kw), bezcore.evaluate(ctrl, uv=uv, backend=device, **kw))
+
+
+# ---------------------------------------------------------------------------------------------
+# Triangular patches, eight points side by side
+
+def triangles(rng, P, d, rational):
+    n = (d + 1) * (d + 2) // 2
+    pts = rng.uniform(-2.0, 2.0, size=(P, n, 3))
+    pts[0, 1] = pts[0, 0]  # patch 0: corner u = 1 collapsed onto its two neighbours
+    pts[0, d + 1] = pts[0, 0]
+    if not rational:
+        return pts
+    w = rng.uniform(0.5, 2.0, size=(P, n, 1))
+    return np.concatenate([pts * w, w], axis=-1)
+
+
+def barycentric(rng, count):
+    b = rng.uniform(0.0, 1.0, size=(count, 3))
+    b /= b.sum(axis=1, keepdims=True)
+    b[:3] = np.eye(3)  # the corners, the collapsed one first
+    return b
+
+
+@pytest.mark.parametrize("d,rational", [(3, False), (2, True), (5, False)], ids=lambda c: str(c))
+@pytest.mark.parametrize("dtype", [np.float32, np.float64], ids=["f32", "f64"])
+def test_triangle_lanes_give_each_point_its_own_bits(rng, d, rational, dtype):
+    ctrl = triangles(rng, 2, d, rational)
+    bary = barycentric(rng, 45)  # five chunks of eight and a partial one
+    kw = dict(derivatives=2, normals=True, dtype=dtype)
+    whole = bezcore.evaluate_triangles(ctrl, bary=bary, **kw)
+    assert np.all(np.isfinite(whole.normals))
+    # the collapsed corner is degenerate, so the limit-normal rule ran there
+    assert np.abs(whole.du[0, 0]).max() < 1e-12 * np.abs(whole.du).max()
+    for k in range(len(bary)):
+        alone = bezcore.evaluate_triangles(ctrl, bary=bary[k:k + 1], **kw)
+        for name, x in whole.arrays().items():
+            np.testing.assert_array_equal(x[:, k:k + 1], alone.arrays()[name], err_msg=f"{name} at point {k}")
+
+
+@pytest.mark.parametrize("grid", [2, 5, 13])
+def test_triangle_grid_lanes_match_the_same_points_given(rng, grid):
+    """A grid's points in lanes, its boundary points from the side's own curve (what keeps shared
+    edges bit-identical), against the same parameters given as points one at a time: the
+    interior must agree bit for bit, the boundary within rounding (a different sum)."""
+    ctrl = triangles(rng, 2, 3, False)
+    ev = bezcore.evaluate_triangles(ctrl, grid=grid, derivatives=1, normals=True)
+    k = 0
+    for a in range(grid):
+        for b in range(grid - a):
+            u, v, w = (grid - 1 - a - b) / (grid - 1), b / (grid - 1), a / (grid - 1)  # as the kernel makes them
+            alone = bezcore.evaluate_triangles(ctrl, bary=np.array([[u, v, w]]), derivatives=1, normals=True)
+            boundary = a == 0 or b == 0 or a + b == grid - 1
+            if boundary:
+                np.testing.assert_allclose(ev.points[:, k], alone.points[:, 0], atol=1e-6)
+            else:
+                np.testing.assert_array_equal(ev.points[:, k], alone.points[:, 0])
+                np.testing.assert_array_equal(ev.normals[:, k], alone.normals[:, 0])
+            k += 1
+
+
+@pytest.mark.skipif(not ocl.opencl_devices(), reason=f"no OpenCL device ({ocl.INSTALL_HINT})")
+@pytest.mark.parametrize("d,rational", [(3, False), (2, True)], ids=lambda c: str(c))
+def test_triangle_lanes_match_opencl_bit_for_bit(rng, d, rational):
+    device = ocl.OpenCL()
+    if not device.fp64:
+        pytest.skip("the device computes in float32")
+    ctrl = triangles(rng, 3, d, rational)
+    kw = dict(derivatives=2, normals=True, dtype=np.float64)
+    for sampling in (dict(bary=barycentric(rng, 45)), dict(grid=11)):
+        assert_same(bezcore.evaluate_triangles(ctrl, **kw, **sampling),
+                    bezcore.evaluate_triangles(ctrl, backend=device, **kw, **sampling))
