@@ -294,6 +294,53 @@ BZ_FN void BZ_NS(tensor_eval)(int m, int n, int dim, const BZ_REAL* P, BZ_REAL s
     BZ_NS(bern_tensor_cols)(m, dim, R0, R1, R2, Bu0, Bu1, Bu2, nderiv, out);
 }
 
+/* The three sums of bz_tri_eval, each with its basis given (T from bz_tri_bernstein, of degree
+ * d, d - 1 and d - 2 in turn), so that points whose bases are made once for many patches get the
+ * same bits. Each adds into `out` (zeroed first by the caller) and scales the derivatives. */
+BZ_FN void BZ_NS(tri_sum_points)(int d, int dim, const BZ_REAL* P, const BZ_REAL* T, BZ_REAL* out) {
+    for (int k = 0; k <= d; ++k)
+        for (int j = 0; j <= d - k; ++j) {
+            int idx = BZ_NS(tri_index)(j, k, d);
+            for (int c = 0; c < dim; ++c) out[c] = out[c] + T[idx] * P[idx * dim + c];
+        }
+}
+
+BZ_FN void BZ_NS(tri_sum_first)(int d, int dim, const BZ_REAL* P, const BZ_REAL* T, BZ_REAL* out) {
+    int e = d - 1;
+    for (int k = 0; k <= e; ++k)
+        for (int j = 0; j <= e - k; ++j) {
+            BZ_REAL b = T[BZ_NS(tri_index)(j, k, e)];
+            const BZ_REAL* pi = P + BZ_NS(tri_index)(j, k, d) * dim;
+            const BZ_REAL* pj = P + BZ_NS(tri_index)(j + 1, k, d) * dim;
+            const BZ_REAL* pk = P + BZ_NS(tri_index)(j, k + 1, d) * dim;
+            for (int c = 0; c < dim; ++c) {
+                out[dim + c] = out[dim + c] + b * (pj[c] - pi[c]);
+                out[2 * dim + c] = out[2 * dim + c] + b * (pk[c] - pi[c]);
+            }
+        }
+    for (int c = 0; c < 2 * dim; ++c) out[dim + c] = (BZ_REAL)d * out[dim + c];
+}
+
+BZ_FN void BZ_NS(tri_sum_second)(int d, int dim, const BZ_REAL* P, const BZ_REAL* T, BZ_REAL* out) {
+    int e = d - 2;
+    for (int k = 0; k <= e; ++k)
+        for (int j = 0; j <= e - k; ++j) {
+            BZ_REAL b = T[BZ_NS(tri_index)(j, k, e)];
+            const BZ_REAL* pii = P + BZ_NS(tri_index)(j, k, d) * dim;
+            const BZ_REAL* pij = P + BZ_NS(tri_index)(j + 1, k, d) * dim;
+            const BZ_REAL* pik = P + BZ_NS(tri_index)(j, k + 1, d) * dim;
+            const BZ_REAL* pjj = P + BZ_NS(tri_index)(j + 2, k, d) * dim;
+            const BZ_REAL* pjk = P + BZ_NS(tri_index)(j + 1, k + 1, d) * dim;
+            const BZ_REAL* pkk = P + BZ_NS(tri_index)(j, k + 2, d) * dim;
+            for (int c = 0; c < dim; ++c) {
+                out[3 * dim + c] = out[3 * dim + c] + b * ((pjj[c] - pij[c]) - (pij[c] - pii[c]));
+                out[4 * dim + c] = out[4 * dim + c] + b * ((pjk[c] - pij[c]) - (pik[c] - pii[c]));
+                out[5 * dim + c] = out[5 * dim + c] + b * ((pkk[c] - pik[c]) - (pik[c] - pii[c]));
+            }
+        }
+    for (int c = 0; c < 3 * dim; ++c) out[3 * dim + c] = (BZ_REAL)(d * (d - 1)) * out[3 * dim + c];
+}
+
 /* Point and partial derivatives of a triangular patch of degree d (BezierView order, dim
  * components) at barycentric (u, v, w). The parameters are s = v and t = w (u = 1 - s - t):
  * `out` receives S, then S_s, S_t (nderiv >= 1), then S_ss, S_st, S_tt (nderiv >= 2), each dim
@@ -302,46 +349,14 @@ BZ_FN void BZ_NS(tri_eval)(int d, int dim, const BZ_REAL* P, BZ_REAL u, BZ_REAL 
                            int nderiv, BZ_REAL* T, BZ_REAL* out) {
     for (int q = 0; q < (nderiv >= 2 ? 6 : (nderiv >= 1 ? 3 : 1)) * dim; ++q) out[q] = (BZ_REAL)0;
     BZ_NS(tri_bernstein)(d, u, v, w, T);
-    for (int k = 0; k <= d; ++k)
-        for (int j = 0; j <= d - k; ++j) {
-            int idx = BZ_NS(tri_index)(j, k, d);
-            for (int c = 0; c < dim; ++c) out[c] = out[c] + T[idx] * P[idx * dim + c];
-        }
+    BZ_NS(tri_sum_points)(d, dim, P, T, out);
     if (nderiv >= 1) {
-        int e = d - 1;
-        BZ_NS(tri_bernstein)(e, u, v, w, T);
-        for (int k = 0; k <= e; ++k)
-            for (int j = 0; j <= e - k; ++j) {
-                BZ_REAL b = T[BZ_NS(tri_index)(j, k, e)];
-                const BZ_REAL* pi = P + BZ_NS(tri_index)(j, k, d) * dim;
-                const BZ_REAL* pj = P + BZ_NS(tri_index)(j + 1, k, d) * dim;
-                const BZ_REAL* pk = P + BZ_NS(tri_index)(j, k + 1, d) * dim;
-                for (int c = 0; c < dim; ++c) {
-                    out[dim + c] = out[dim + c] + b * (pj[c] - pi[c]);
-                    out[2 * dim + c] = out[2 * dim + c] + b * (pk[c] - pi[c]);
-                }
-            }
-        for (int c = 0; c < 2 * dim; ++c) out[dim + c] = (BZ_REAL)d * out[dim + c];
+        BZ_NS(tri_bernstein)(d - 1, u, v, w, T);
+        BZ_NS(tri_sum_first)(d, dim, P, T, out);
     }
     if (nderiv >= 2 && d >= 2) {
-        int e = d - 2;
-        BZ_NS(tri_bernstein)(e, u, v, w, T);
-        for (int k = 0; k <= e; ++k)
-            for (int j = 0; j <= e - k; ++j) {
-                BZ_REAL b = T[BZ_NS(tri_index)(j, k, e)];
-                const BZ_REAL* pii = P + BZ_NS(tri_index)(j, k, d) * dim;
-                const BZ_REAL* pij = P + BZ_NS(tri_index)(j + 1, k, d) * dim;
-                const BZ_REAL* pik = P + BZ_NS(tri_index)(j, k + 1, d) * dim;
-                const BZ_REAL* pjj = P + BZ_NS(tri_index)(j + 2, k, d) * dim;
-                const BZ_REAL* pjk = P + BZ_NS(tri_index)(j + 1, k + 1, d) * dim;
-                const BZ_REAL* pkk = P + BZ_NS(tri_index)(j, k + 2, d) * dim;
-                for (int c = 0; c < dim; ++c) {
-                    out[3 * dim + c] = out[3 * dim + c] + b * ((pjj[c] - pij[c]) - (pij[c] - pii[c]));
-                    out[4 * dim + c] = out[4 * dim + c] + b * ((pjk[c] - pij[c]) - (pik[c] - pii[c]));
-                    out[5 * dim + c] = out[5 * dim + c] + b * ((pkk[c] - pik[c]) - (pik[c] - pii[c]));
-                }
-            }
-        for (int c = 0; c < 3 * dim; ++c) out[3 * dim + c] = (BZ_REAL)(d * (d - 1)) * out[3 * dim + c];
+        BZ_NS(tri_bernstein)(d - 2, u, v, w, T);
+        BZ_NS(tri_sum_second)(d, dim, P, T, out);
     }
 }
 

@@ -160,3 +160,28 @@ def test_triangle_lanes_match_opencl_bit_for_bit(rng, d, rational):
     for sampling in (dict(bary=barycentric(rng, 45)), dict(grid=11)):
         assert_same(bezcore.evaluate_triangles(ctrl, **kw, **sampling),
                     bezcore.evaluate_triangles(ctrl, backend=device, **kw, **sampling))
+
+
+def test_triangle_blocks_at_a_high_degree(rng):
+    """At degree 24 a block holds 128 points (its bases kept near 1 MiB): 300 points and a grid of
+    325 span three blocks, carried across from one block to the next; each point as alone."""
+    ctrl = triangles(rng, 2, 24, False)
+    bary = barycentric(rng, 300)
+    whole = bezcore.evaluate_triangles(ctrl, bary=bary, derivatives=2, normals=True)
+    for k in (0, 1, 2, 127, 128, 129, 255, 256, 299):
+        alone = bezcore.evaluate_triangles(ctrl, bary=bary[k:k + 1], derivatives=2, normals=True)
+        for name, x in whole.arrays().items():
+            np.testing.assert_array_equal(x[:, k:k + 1], alone.arrays()[name], err_msg=f"{name} at point {k}")
+    grid = bezcore.evaluate_triangles(ctrl, grid=25, normals=True)
+    assert_same(grid, bezcore.evaluate_triangles(ctrl, grid=25, normals=True, threads=1))
+    k, checked = 0, 0
+    for a in range(25):
+        for b in range(25 - a):
+            if a and b and a + b < 24 and k in (26, 140, 200, 300):  # interior points of blocks 1 to 3
+                checked += 1
+                u, v, w = (24 - a - b) / 24, b / 24, a / 24
+                alone = bezcore.evaluate_triangles(ctrl, bary=np.array([[u, v, w]]), normals=True)
+                np.testing.assert_array_equal(grid.points[:, k], alone.points[:, 0])
+                np.testing.assert_array_equal(grid.normals[:, k], alone.normals[:, 0])
+            k += 1
+    assert checked == 4

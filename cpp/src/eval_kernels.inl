@@ -436,9 +436,75 @@ void tensor_points_patch(EvalPlan& plan, long p, Scratch& s, const PointBasis& b
 }
 
 // ---------------------------------------------------------------------------------------
-// Triangular patches, on the BezierView-ordered grid or at barycentric points.
+// Triangular patches, on the BezierView-ordered grid or at barycentric points: blocks of points
+// whose bases (degrees d, d - 1, d - 2, in lanes of kLanes points) are made once per thread and
+// serve every patch of the range; tri_eval's sums per chunk of kLanes points, in lanes.
+
+struct TriPoint {
+    double u, v, w, es, er;  // es, er: the side curve's parameter on a grid's boundary
+    int on_edge;              // the side (0: w = 0, 1: v = 0, 2: u = 0) or -1
+};
+
+struct TriangleBlock {
+    int K = 0, n0 = 0, n1 = 0, n2 = 0;  // points; basis sizes of degrees d, d - 1, d - 2 (as needed)
+    std::vector<TriPoint> pts;
+    std::vector<Lanes> basis;  // per chunk of kLanes points: n0 + n1 + n2 values
+    int a = 0, b = 0;          // the next grid point: row a (w = a/(N-1)), b along it (v = b/(N-1))
+};
+
+// The next K points (from k0) and their bases. Grid points come in order, so `blk` carries the
+// grid position from one block to the next (k0 = 0 restarts it).
+void fill_triangle_block(const EvalJob& job, int need, long k0, int K, TriangleBlock& blk) {
+    const int d = job.degu, N = job.grid;
+    const auto tri = [](int e) { return e >= 0 ? (e + 1) * (e + 2) / 2 : 0; };
+    blk.K = K;
+    blk.n0 = tri(d);
+    blk.n1 = need >= 1 ? tri(d - 1) : 0;
+    blk.n2 = need >= 2 && d >= 2 ? tri(d - 2) : 0;
+    blk.pts.resize(K);
+    const int chunks = (K + kLanes - 1) / kLanes, stride = blk.n0 + blk.n1 + blk.n2;
+    blk.basis.resize(static_cast<std::size_t>(chunks) * stride);
+    if (k0 == 0) blk.a = blk.b = 0;
+    for (int k = 0; k < K; ++k) {
+        TriPoint& q = blk.pts[k];
+        q = TriPoint{0, 0, 0, 0, 0, -1};
+        if (N == 0) {
+            q.u = job.params[3 * (k0 + k)];
+            q.v = job.params[3 * (k0 + k) + 1];
+            q.w = job.params[3 * (k0 + k) + 2];
+            continue;
+        }
+        const int a = blk.a, b = blk.b;
+        q.u = N > 1 ? static_cast<double>(N - 1 - a - b) / (N - 1) : 1.0;
+        q.v = N > 1 ? grid_s(b, N) : 0.0;
+        q.w = N > 1 ? grid_s(a, N) : 0.0;
+        if (N > 1) {
+            if (a == 0) { q.on_edge = 0; q.es = grid_s(b, N); q.er = grid_r(b, N); }
+            else if (b == 0) { q.on_edge = 1; q.es = grid_s(a, N); q.er = grid_r(a, N); }
+            else if (a + b == N - 1) { q.on_edge = 2; q.es = grid_s(a, N); q.er = grid_r(a, N); }
+        }
+        if (++blk.b >= N - a) {
+            blk.b = 0;
+            ++blk.a;
+        }
+    }
+    for (int c = 0; c < chunks; ++c) {
+        Lanes U, V, W;
+        for (int l = 0; l < kLanes; ++l) {
+            const TriPoint& q = blk.pts[std::min(c * kLanes + l, K - 1)];  // spare lanes repeat the last point
+            U.v[l] = q.u;
+            V.v[l] = q.v;
+            W.v[l] = q.w;
+        }
+        Lanes* T = blk.basis.data() + static_cast<std::size_t>(c) * stride;
+        f64x8::tri_bernstein(d, U, V, W, T);
+        if (blk.n1) f64x8::tri_bernstein(d - 1, U, V, W, T + blk.n0);
+        if (blk.n2) f64x8::tri_bernstein(d - 2, U, V, W, T + blk.n0 + blk.n1);
+    }
+}
+
 template <typename OutT, int DIM>
-void triangle_patch(EvalPlan& plan, long p, Scratch& s) {
+void triangle_patch(EvalPlan& plan, long p, Scratch& s, const TriangleBlock& blk, long k0) {
     const EvalJob& job = *plan.job;
     const int d = job.degu;
     const long npts = static_cast<long>(d + 1) * (d + 2) / 2;
@@ -458,55 +524,23 @@ void triangle_patch(EvalPlan& plan, long p, Scratch& s) {
             edge[2][t * DIM + c] = C[f64::tri_index(d - t, t, d) * DIM + c];
         }
     const int need = plan.need;
-    const int N = job.grid;
-    const long count = N > 0 ? static_cast<long>(N) * (N + 1) / 2 : job.nparams;
+    const long count = job.grid > 0 ? static_cast<long>(job.grid) * (job.grid + 1) / 2 : job.nparams;
     const EvalOutputs& o = job.out;
     double T[tri_scratch_max], cs[kMaxEvalDegree + 1];
-    // The control points broadcast to all lanes, then tri_eval's scratch.
-    if (s.lanes.size() < static_cast<std::size_t>(npts * (DIM + 1))) s.lanes.resize(npts * (DIM + 1));  // once per thread
+    // The control points broadcast to all lanes.
+    if (s.lanes.size() < static_cast<std::size_t>(npts * DIM)) s.lanes.resize(npts * DIM);  // once per thread
     Lanes* PV = s.lanes.data();
-    Lanes* TV = PV + npts * DIM;
     for (long i = 0; i < npts * DIM; ++i) PV[i] = Lanes(C[i]);
-    // The points in order: grid rows a (w = a/(N-1)), b along each (v = b/(N-1)); or the params.
-    int a = 0, b = 0;
-    struct Point {
-        double u, v, w, es, er;
-        int on_edge;
-    };
-    const auto next_point = [&](long k) {
-        Point q{0, 0, 0, 0, 0, -1};
-        if (N == 0) {
-            q.u = job.params[3 * k];
-            q.v = job.params[3 * k + 1];
-            q.w = job.params[3 * k + 2];
-            return q;
-        }
-        q.u = N > 1 ? static_cast<double>(N - 1 - a - b) / (N - 1) : 1.0;
-        q.v = N > 1 ? grid_s(b, N) : 0.0;
-        q.w = N > 1 ? grid_s(a, N) : 0.0;
-        if (N > 1) {
-            if (a == 0) { q.on_edge = 0; q.es = grid_s(b, N); q.er = grid_r(b, N); }
-            else if (b == 0) { q.on_edge = 1; q.es = grid_s(a, N); q.er = grid_r(a, N); }
-            else if (a + b == N - 1) { q.on_edge = 2; q.es = grid_s(a, N); q.er = grid_r(a, N); }
-        }
-        if (++b >= N - a) {
-            b = 0;
-            ++a;
-        }
-        return q;
-    };
-    for (long k0 = 0; k0 < count; k0 += kLanes) {
-        const int cw = static_cast<int>(std::min<long>(kLanes, count - k0));
-        Point pt[kLanes];
-        Lanes U, V, W;
-        for (int l = 0; l < kLanes; ++l) {
-            pt[l] = l < cw ? next_point(k0 + l) : pt[0];  // spare lanes repeat the first point
-            U.v[l] = pt[l].u;
-            V.v[l] = pt[l].v;
-            W.v[l] = pt[l].w;
-        }
+    const int stride = blk.n0 + blk.n1 + blk.n2;
+    const int blocks = need >= 2 ? 6 : (need >= 1 ? 3 : 1);
+    for (int j0 = 0; j0 < blk.K; j0 += kLanes) {
+        const int cw = std::min(kLanes, blk.K - j0);
+        const Lanes* TB = blk.basis.data() + static_cast<std::size_t>(j0 / kLanes) * stride;
         Lanes hv[6 * DIM];
-        f64x8::tri_eval(d, DIM, PV, U, V, W, need, TV, hv);
+        for (int q = 0; q < blocks * DIM; ++q) hv[q] = Lanes(0.0);  // tri_eval's steps, bases given
+        f64x8::tri_sum_points(d, DIM, PV, TB, hv);
+        if (blk.n1) f64x8::tri_sum_first(d, DIM, PV, TB + blk.n0, hv);
+        if (blk.n2) f64x8::tri_sum_second(d, DIM, PV, TB + blk.n0 + blk.n1, hv);
         // Polynomial points' unit normals, in lanes: normal_at's regular case step by step
         // (cross, dot, 1 / sqrt, scale); degenerate lanes take normal_at below.
         Lanes nl[3];
@@ -520,11 +554,11 @@ void triangle_patch(EvalPlan& plan, long p, Scratch& s) {
             for (int l = 0; l < kLanes; ++l) regular[l] = len2.v[l] > fr.tiny * fr.tiny;
         }
         for (int l = 0; l < cw; ++l) {
-            const double u = pt[l].u, v = pt[l].v, w = pt[l].w;
-            const long k = k0 + l;
+            const TriPoint& pt = blk.pts[j0 + l];
+            const double u = pt.u, v = pt.v, w = pt.w;
             double h[6 * DIM], ebuf[18], nn[3];
-            for (int q = 0; q < (need >= 2 ? 6 : (need >= 1 ? 3 : 1)) * DIM; ++q) h[q] = hv[q].v[l];
-            if (pt[l].on_edge >= 0) f64::curve_eval(d, DIM, edge[pt[l].on_edge], DIM, pt[l].es, pt[l].er, cs, h);
+            for (int q = 0; q < blocks * DIM; ++q) h[q] = hv[q].v[l];
+            if (pt.on_edge >= 0) f64::curve_eval(d, DIM, edge[pt.on_edge], DIM, pt.es, pt.er, cs, h);
             // A polynomial point is already Euclidean (project's copy, a rep movs for a few values,
             // was most of this loop's time).
             double* e = DIM == 3 ? h : ebuf;
@@ -533,7 +567,7 @@ void triangle_patch(EvalPlan& plan, long p, Scratch& s) {
                 plan.bad_weight.compare_exchange_strong(expected, p);
                 return;
             }
-            const long idx = p * count + k;
+            const long idx = p * count + k0 + j0 + l;
             if (o.points) store3<OutT>(o.points, idx, e);
             if (o.du) store3<OutT>(o.du, idx, e + 3);
             if (o.dv) store3<OutT>(o.dv, idx, e + 6);
@@ -562,6 +596,27 @@ void triangle_patch(EvalPlan& plan, long p, Scratch& s) {
             normal_at(e, fr, 1.0 / 3.0 - v, 1.0 / 3.0 - w, need >= 2, second, nn);
             store3<OutT>(o.normals, idx, nn);
         }
+    }
+}
+
+Scratch make_scratch(const EvalJob& job);
+
+// Blocks of points outer, patches inner: each block's bases serve every patch of the range. A
+// block holds at most 512 points and about 1 MiB of bases (fewer points at high degrees).
+template <typename OutT, int DIM>
+void triangle_points_range(EvalPlan& plan, long p0, long p1) {
+    const EvalJob& job = *plan.job;
+    const int d = job.degu;
+    const long count = job.grid > 0 ? static_cast<long>(job.grid) * (job.grid + 1) / 2 : job.nparams;
+    const long per_chunk = static_cast<long>(sizeof(Lanes)) * 3 * (d + 1) * (d + 2) / 2;
+    const long chunks = std::max<long>(1, std::min<long>(kPointBlock / kLanes, (1L << 20) / per_chunk));
+    const long block = chunks * kLanes;
+    Scratch s = make_scratch(job);
+    TriangleBlock blk;
+    for (long k0 = 0; k0 < count && plan.bad_weight.load(std::memory_order_relaxed) < 0; k0 += block) {
+        fill_triangle_block(job, plan.need, k0, static_cast<int>(std::min(block, count - k0)), blk);
+        for (long p = p0; p < p1 && plan.bad_weight.load(std::memory_order_relaxed) < 0; ++p)
+            triangle_patch<OutT, DIM>(plan, p, s, blk, k0);
     }
 }
 
@@ -610,12 +665,6 @@ void tensor_points_range(EvalPlan& plan, long p0, long p1, long b0, long b1) {
     }
 }
 
-template <typename OutT, int DIM, typename Fn>
-void per_patch_range(EvalPlan& plan, long p0, long p1, Fn fn) {
-    Scratch s = make_scratch(*plan.job);
-    for (long p = p0; p < p1 && plan.bad_weight.load(std::memory_order_relaxed) < 0; ++p) fn(plan, p, s);
-}
-
 // Degrees fixed at compile time unroll the contraction, at 2 to 4 times the rate of the loops
 // over run-time degrees (benchmarks/eval_points.py); each such instantiation costs compile time,
 // so only the bicubic gets one.
@@ -641,8 +690,8 @@ void tensor_range_typed(EvalPlan& plan, long p0, long p1) {
 
 template <typename OutT>
 void triangle_range_typed(EvalPlan& plan, long p0, long p1) {
-    if (plan.job->dim == 4) return per_patch_range<OutT, 4>(plan, p0, p1, triangle_patch<OutT, 4>);
-    return per_patch_range<OutT, 3>(plan, p0, p1, triangle_patch<OutT, 3>);
+    if (plan.job->dim == 4) return triangle_points_range<OutT, 4>(plan, p0, p1);
+    return triangle_points_range<OutT, 3>(plan, p0, p1);
 }
 
 }  // namespace
