@@ -185,3 +185,19 @@ def test_triangle_blocks_at_a_high_degree(rng):
                 np.testing.assert_array_equal(grid.normals[:, k], alone.normals[:, 0])
             k += 1
     assert checked == 4
+
+
+def test_a_vanishing_weight_names_the_lowest_patch_for_any_thread_count():
+    """Points outside the domain can meet a zero of the weight: w(u) = 1 - u/2 vanishes at u = 2
+    (patch 0, at a point of the second block), w(u) = 1 - u/3 at u = 3 (patch 1, in the first).
+    Blocks run through every patch in turn, so the first zero found was patch 1's; the error
+    names the lowest patch with one, whatever the thread count."""
+    def net(w1):
+        return np.array([[[i * w, j * w, 0.3 * w, w] for j in range(2)] for i, w in ((0, 1.0), (1, w1))])
+
+    ctrl = np.stack([net(0.5), net(2.0 / 3.0)])
+    uv = np.random.default_rng(0).uniform(0.0, 1.0, size=(K, 2))
+    uv[600], uv[5] = [2.0, 0.5], [3.0, 0.5]
+    for threads in (1, 2, 3):
+        with pytest.raises(bezcore.EvaluationError, match="^patch 0: the rational weight vanishes"):
+            bezcore.evaluate(ctrl, uv=uv, derivatives=1, threads=threads)

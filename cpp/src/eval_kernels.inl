@@ -8,13 +8,25 @@
 #include <cstring>
 #include <vector>
 
-#include "bezcore/bezier_math.hpp"
 #include "bezcore/limits.hpp"
 #include "eval_plan.hpp"
 
 namespace bezcore {
 namespace BEZCORE_ISA_NS {
 namespace {
+
+// This instruction set's own copy of the shared math, with internal linkage. The inline
+// functions of bezcore::f64 (bezier_math.hpp) are one copy for the whole program, the one the
+// linker happens to keep: one built with this file's AVX-512 flags would then run on a CPU
+// without AVX-512.
+namespace f64 {
+using std::sqrt;
+#define BZ_REAL double
+#define BZ_NS(name) name
+#include "bezier_math.h"
+#undef BZ_NS
+#undef BZ_REAL
+}  // namespace f64
 
 constexpr int kChunk = 32;  // grid columns per SIMD block
 constexpr int f64_scratch_max = 6 * (kMaxEvalDegree + 1) + 3 * (kMaxEvalDegree + 1) * 4;
@@ -327,8 +339,7 @@ void tensor_grid_patch(EvalPlan& plan, long p, Scratch& s) {
                 q[3] = vr[j0 + jj];
             };
             if (!finish_chunk<OutT, DIM, NEED>(job, fr, C, s, H, cw, params, p * per + static_cast<long>(i) * Nv + j0)) {
-                long expected = -1;
-                plan.bad_weight.compare_exchange_strong(expected, p);
+                report_bad_weight(plan.bad_weight, p);
                 return;
             }
         }
@@ -428,8 +439,7 @@ void tensor_points_patch(EvalPlan& plan, long p, Scratch& s, const PointBasis& b
             q[3] = bv.r[j0 + jj];
         };
         if (!finish_chunk<OutT, DIM, NEED>(job, fr, C, s, H, cw, params, p * job.nparams + k0 + j0)) {
-            long expected = -1;
-            plan.bad_weight.compare_exchange_strong(expected, p);
+            report_bad_weight(plan.bad_weight, p);
             return;
         }
     }
@@ -563,8 +573,7 @@ void triangle_patch(EvalPlan& plan, long p, Scratch& s, const TriangleBlock& blk
             // was most of this loop's time).
             double* e = DIM == 3 ? h : ebuf;
             if (DIM != 3 && !project<DIM>(h, need, fr.wtiny, e)) {
-                long expected = -1;
-                plan.bad_weight.compare_exchange_strong(expected, p);
+                report_bad_weight(plan.bad_weight, p);
                 return;
             }
             const long idx = p * count + k0 + j0 + l;
@@ -613,9 +622,9 @@ void triangle_points_range(EvalPlan& plan, long p0, long p1) {
     const long block = chunks * kLanes;
     Scratch s = make_scratch(job);
     TriangleBlock blk;
-    for (long k0 = 0; k0 < count && plan.bad_weight.load(std::memory_order_relaxed) < 0; k0 += block) {
+    for (long k0 = 0; k0 < count && still_needed(plan.bad_weight, p0); k0 += block) {
         fill_triangle_block(job, plan.need, k0, static_cast<int>(std::min(block, count - k0)), blk);
-        for (long p = p0; p < p1 && plan.bad_weight.load(std::memory_order_relaxed) < 0; ++p)
+        for (long p = p0; p < p1 && still_needed(plan.bad_weight, p); ++p)
             triangle_patch<OutT, DIM>(plan, p, s, blk, k0);
     }
 }
@@ -636,7 +645,7 @@ Scratch make_scratch(const EvalJob& job) {
 template <typename OutT, int DIM, int MC, int NC>
 void tensor_grid_range(EvalPlan& plan, long p0, long p1) {
     Scratch s = make_scratch(*plan.job);
-    for (long p = p0; p < p1 && plan.bad_weight.load(std::memory_order_relaxed) < 0; ++p) {
+    for (long p = p0; p < p1 && still_needed(plan.bad_weight, p); ++p) {
         switch (plan.need) {
             case 0: tensor_grid_patch<OutT, DIM, MC, NC, 0>(plan, p, s); break;
             case 1: tensor_grid_patch<OutT, DIM, MC, NC, 1>(plan, p, s); break;
@@ -651,11 +660,11 @@ void tensor_points_range(EvalPlan& plan, long p0, long p1, long b0, long b1) {
     Scratch s = make_scratch(job);
     PointBasis bu, bv;
     const long k1 = std::min(job.nparams, b1 * kPointBlock);
-    for (long k0 = b0 * kPointBlock; k0 < k1 && plan.bad_weight.load(std::memory_order_relaxed) < 0; k0 += kPointBlock) {
+    for (long k0 = b0 * kPointBlock; k0 < k1 && still_needed(plan.bad_weight, p0); k0 += kPointBlock) {
         const int K = static_cast<int>(std::min<long>(kPointBlock, k1 - k0));
         fill_point_basis<MC>(job.degu, plan.need, job.params + 2 * k0, 2, K, bu);
         fill_point_basis<NC>(job.degv, plan.need, job.params + 2 * k0 + 1, 2, K, bv);
-        for (long p = p0; p < p1 && plan.bad_weight.load(std::memory_order_relaxed) < 0; ++p) {
+        for (long p = p0; p < p1 && still_needed(plan.bad_weight, p); ++p) {
             switch (plan.need) {
                 case 0: tensor_points_patch<OutT, DIM, MC, NC, 0>(plan, p, s, bu, bv, k0); break;
                 case 1: tensor_points_patch<OutT, DIM, MC, NC, 1>(plan, p, s, bu, bv, k0); break;

@@ -376,8 +376,7 @@ void tensor_patch(const Ctx& x, long p, PatchData<T>& d) {
         if (cached) cols_at(job, d, d.grid_rows.data() + (k % job.grid) * B5, su, ru, need, h);
         else tensor_point(job, d, su, ru, sv, rv, need, h);
         if (!ops::project(dim, need, d.wtiny, h, e)) {
-            long expected = -1;
-            x.bad->compare_exchange_strong(expected, p);
+            report_bad_weight(*x.bad, p);
             return;
         }
         if (d.sf.active && need > 0) {
@@ -432,8 +431,7 @@ void tensor_forward_patch(const Ctx& x, long p, PatchData<T>& d) {
         for (int j = 0; j < N; ++j) {
             T e[18];
             if (!ops::project(dim, 0, d.wtiny, row.data() + j * dim, e)) {
-                long expected = -1;
-                x.bad->compare_exchange_strong(expected, p);
+                report_bad_weight(*x.bad, p);
                 return;
             }
             store_all<T, OutT>(job, p * x.per + static_cast<long>(i) * N + j, e);
@@ -486,8 +484,7 @@ void triangle_patch(const Ctx& x, long p, PatchData<T>& d) {
                 for (int c = 0; c < dim; ++c) h[c] = pt[c];
             }
             if (!ops::project(dim, need, d.wtiny, h, e)) {
-                long expected = -1;
-                x.bad->compare_exchange_strong(expected, p);
+                report_bad_weight(*x.bad, p);
                 return;
             }
             if (d.tsf.active && need > 0) {
@@ -537,8 +534,7 @@ void triangle_forward_patch(const Ctx& x, long p, PatchData<T>& d) {
         for (int b = 0; b < N - a; ++b, ++k) {
             T e[18];
             if (!ops::project(dim, 0, d.wtiny, row.data() + b * dim, e)) {
-                long expected = -1;
-                x.bad->compare_exchange_strong(expected, p);
+                report_bad_weight(*x.bad, p);
                 return;
             }
             store_all<T, OutT>(job, p * x.per + k, e);
@@ -559,7 +555,7 @@ void run_range(const Ctx& x, long p0, long p1) {
                                             static_cast<std::size_t>(f64::tensor_scratch(job.ndegu, job.ndegv, 3))}) + 8);
     d.rows.resize(5 * static_cast<std::size_t>(m + 1) * 4 + 8);
     d.scratch2.resize(std::max<std::size_t>(static_cast<std::size_t>(f64::comp_tensor_scratch(m, n, 4)), 2 * tri * 4) + 8);
-    for (long p = p0; p < p1 && x.bad->load() < 0; ++p) {
+    for (long p = p0; p < p1 && still_needed(*x.bad, p); ++p) {
         if (x.triangular && job.method == Method::Forward) triangle_forward_patch<T, OutT>(x, p, d);
         else if (x.triangular) triangle_patch<T, OutT>(x, p, d);
         else if (job.method == Method::Forward) tensor_forward_patch<T, OutT>(x, p, d);

@@ -28,8 +28,23 @@ struct EvalPlan {
     const EvalJob* job = nullptr;
     int need = 0;            // derivative order the kernels compute: max(derivatives, normals ? 1 : 0)
     GridBasis bu, bv;        // tensor grids
-    std::atomic<long> bad_weight{-1};  // a patch whose weight vanished at a sample point
+    std::atomic<long> bad_weight{-1};  // the lowest patch whose weight vanished at a sample point
 };
+
+// Records patch p as one whose weight vanished: the lowest such patch wins, so the error names
+// the same patch whatever the thread count and the order of the blocks.
+inline void report_bad_weight(std::atomic<long>& bad, long p) {
+    long cur = bad.load();
+    while ((cur < 0 || p < cur) && !bad.compare_exchange_weak(cur, p)) {
+    }
+}
+
+// Whether patch p still needs evaluating: no error yet, or one on a later patch (which a bad
+// weight on p would replace).
+inline bool still_needed(const std::atomic<long>& bad, long p) {
+    const long b = bad.load(std::memory_order_relaxed);
+    return b < 0 || p < b;
+}
 
 using KernelFn = void (*)(EvalPlan& plan, long p0, long p1);
 // Tensor patches at scattered points: patches [p0, p1) at the points of blocks [b0, b1) of
