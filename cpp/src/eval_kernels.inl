@@ -1,8 +1,9 @@
 // Evaluation kernels, compiled once per instruction set: eval_isa_<name>.cpp defines
 // BEZCORE_ISA_NS and includes this file under its own compiler flags. All math comes from
-// kernels/bezier_math.h (namespace f64); this file only arranges it for SIMD lanes and writes
-// the results. Every lane performs the scalar operation sequence, so results are identical
-// across instruction sets.
+// kernels/bezier_math.h, instantiated here for doubles (f64) and for eight doubles side by side
+// (f64x8); this file only arranges it for SIMD lanes and writes the results: tensor grids,
+// tensor patches at given (u, v), triangular patches. Every lane performs the scalar operation
+// sequence, so results are identical across instruction sets and with OpenCL.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
