@@ -94,6 +94,9 @@ if(BEZCORE_BUILD_TESTS)
     target_compile_definitions(${name} PRIVATE BEZCORE_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../shared/data")
     add_test(NAME ${name} COMMAND ${name})
   endforeach()
+  add_test(NAME isa_objects_self_contained
+           COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} "-DOBJECTS=$<TARGET_OBJECTS:bezcore_core>"
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_isa_objects.cmake)
 endif()
 
 if(BEZCORE_BUILD_FUZZERS)

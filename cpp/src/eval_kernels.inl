@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <new>
 #include <vector>
 
 #include "bezcore/limits.hpp"
@@ -28,6 +29,27 @@ using std::sqrt;
 #undef BZ_NS
 #undef BZ_REAL
 }  // namespace f64
+
+// The buffers' code must have internal linkage too: std::vector<double>'s members are weak
+// symbols shared with the rest of the program, and the copy the linker keeps could be this
+// file's. An allocator of this namespace makes every Buffer member this file's own.
+template <class T>
+struct LocalAllocator {
+    using value_type = T;
+    LocalAllocator() = default;
+    template <class U>
+    LocalAllocator(const LocalAllocator<U>&) {}  // NOLINT: rebinding, as containers need
+    T* allocate(std::size_t n) {
+        return static_cast<T*>(::operator new(n * sizeof(T), std::align_val_t(alignof(T))));
+    }
+    void deallocate(T* p, std::size_t) { ::operator delete(p, std::align_val_t(alignof(T))); }
+};
+template <class T, class U>
+bool operator==(const LocalAllocator<T>&, const LocalAllocator<U>&) { return true; }
+template <class T, class U>
+bool operator!=(const LocalAllocator<T>&, const LocalAllocator<U>&) { return false; }
+template <class T>
+using Buffer = std::vector<T, LocalAllocator<T>>;
 
 constexpr int kChunk = 32;  // grid columns per SIMD block
 constexpr int f64_scratch_max = 6 * (kMaxEvalDegree + 1) + 3 * (kMaxEvalDegree + 1) * 4;
@@ -74,8 +96,8 @@ namespace f64x8 {
 }  // namespace f64x8
 
 struct Scratch {
-    std::vector<double> ctrl, nctrl, r0, r1, r2, row, tmp;
-    std::vector<Lanes> lanes;  // triangles: the control points broadcast, then tri_eval's scratch
+    Buffer<double> ctrl, nctrl, r0, r1, r2, row, tmp;
+    Buffer<Lanes> lanes;  // triangles: the control points broadcast, then tri_eval's scratch
 };
 
 // f64::sym_dot applied across `cw` SIMD lanes: dst[jj] = sym_dot(n, c_jj, B_jj) where the
@@ -360,7 +382,7 @@ void tensor_grid_patch(EvalPlan& plan, long p, Scratch& s) {
 struct PointBasis {
     int N = 0;
     double s[kPointBlock], r[kPointBlock];
-    std::vector<double> lane[3];
+    Buffer<double> lane[3];
 };
 
 template <int NC>
@@ -458,8 +480,8 @@ struct TriPoint {
 
 struct TriangleBlock {
     int K = 0, n0 = 0, n1 = 0, n2 = 0;  // points; basis sizes of degrees d, d - 1, d - 2 (as needed)
-    std::vector<TriPoint> pts;
-    std::vector<Lanes> basis;  // per chunk of kLanes points: n0 + n1 + n2 values
+    Buffer<TriPoint> pts;
+    Buffer<Lanes> basis;  // per chunk of kLanes points: n0 + n1 + n2 values
     int a = 0, b = 0;          // the next grid point: row a (w = a/(N-1)), b along it (v = b/(N-1))
 };
 

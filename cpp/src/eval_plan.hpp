@@ -33,11 +33,7 @@ struct EvalPlan {
 
 // Records patch p as one whose weight vanished: the lowest such patch wins, so the error names
 // the same patch whatever the thread count and the order of the blocks.
-inline void report_bad_weight(std::atomic<long>& bad, long p) {
-    long cur = bad.load();
-    while ((cur < 0 || p < cur) && !bad.compare_exchange_weak(cur, p)) {
-    }
-}
+void report_bad_weight(std::atomic<long>& bad, long p);  // out of line (evaluate.cpp)
 
 // Whether patch p still needs evaluating: no error yet, or one on a later patch (which a bad
 // weight on p would replace).

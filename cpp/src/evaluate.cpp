@@ -24,6 +24,14 @@ namespace bezcore {
 double grid_s(int j, int N) { return N > 1 ? static_cast<double>(j) / (N - 1) : 0.0; }
 double grid_r(int j, int N) { return N > 1 ? static_cast<double>(N - 1 - j) / (N - 1) : 1.0; }
 
+// Out of line on purpose: the per-ISA kernel files call it, and an inline copy compiled with
+// their flags could be the one the linker keeps for every caller.
+void report_bad_weight(std::atomic<long>& bad, long p) {
+    long cur = bad.load();
+    while ((cur < 0 || p < cur) && !bad.compare_exchange_weak(cur, p)) {
+    }
+}
+
 void GridBasis::build(int degree, int samples) {
     n = degree;
     N = samples;

@@ -1,0 +1,30 @@
+# ctest check: the per-instruction-set kernel objects define no weak functions. A weak function
+# (an inline function or template member the object did not inline) is one copy for the whole
+# program, chosen by the linker; a copy built with AVX-512 flags would then run on CPUs without
+# AVX-512. Run as: cmake -DNM=<nm> -DOBJECTS=<a;b;...> -P check_isa_objects.cmake
+set(found "")
+set(checked 0)
+foreach(obj IN LISTS OBJECTS)
+  if(NOT obj MATCHES "eval_isa_")
+    continue()
+  endif()
+  math(EXPR checked "${checked} + 1")
+  execute_process(COMMAND "${NM}" -C --defined-only "${obj}" OUTPUT_VARIABLE symbols RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "${NM} failed on ${obj}")
+  endif()
+  string(REPLACE "\n" ";" lines "${symbols}")
+  foreach(line IN LISTS lines)
+    if(line MATCHES "^[0-9a-fA-F]+ W (.*)$")
+      string(APPEND found "\n  ${obj}: ${CMAKE_MATCH_1}")
+    endif()
+  endforeach()
+endforeach()
+if(checked EQUAL 0)
+  message(FATAL_ERROR "no eval_isa_* object among: ${OBJECTS}")
+endif()
+if(found)
+  message(FATAL_ERROR "weak functions in the per-ISA kernel objects (give them internal linkage, "
+                      "or define them out of line in a generic file):${found}")
+endif()
+message(STATUS "${checked} per-ISA kernel objects: no weak functions")
