@@ -14,8 +14,11 @@ from bezcore.backends import opencl as ocl
 # 1,300 points: two whole blocks and a partial one whose last chunk is partial too (276 = 8*32 + 20)
 K = 1300
 
-# (m, n, rational): the bicubic has its own fixed-degree kernel, the others the general one
-CASES = [(3, 3, False), (2, 5, False), (3, 3, True), (1, 4, True)]
+# (m, n, rational): the bicubic has its own kernel with both degrees fixed; up to degree 5 each
+# stage has its degree fixed (equal degrees join the rows into one SIMD loop); past 5 a stage
+# loops over its degree at run time, in one direction (6, 2), (2, 7) or both (7, 6)
+CASES = [(3, 3, False), (2, 5, False), (3, 3, True), (1, 4, True), (5, 5, False), (6, 2, False), (2, 7, True),
+         (7, 6, False)]
 
 
 def patches(rng, P, m, n, rational):

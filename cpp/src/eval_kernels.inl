@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstring>
 #include <new>
+#include <type_traits>
 #include <vector>
 
 #include "bezcore/limits.hpp"
@@ -377,8 +378,7 @@ void tensor_grid_patch(EvalPlan& plan, long p, Scratch& s) {
 
 // Bernstein values of degree n (and derivatives up to `need`) at the K parameters s of a block:
 // lane[d][b * K + k], the layout of GridBasis::lane, made by f64::bernstein point by point with
-// r = 1 - s (as tensor_eval's callers pass it). N: the degree when fixed at compile time, so
-// that the recurrence unrolls.
+// r = 1 - s (as tensor_eval's callers pass it).
 struct PointBasis {
     int N = 0;
     double s[kPointBlock], r[kPointBlock];
@@ -387,7 +387,7 @@ struct PointBasis {
 
 template <int NC>
 void fill_point_basis(int n_rt, int need, const double* params, int stride, int K, PointBasis& out) {
-    const int n = NC >= 0 ? NC : n_rt;
+    const int n = NC >= 0 ? NC : n_rt;  // fixed: the recurrence unrolls
     out.N = K;
     for (int d = 0; d <= need; ++d) out.lane[d].resize(static_cast<std::size_t>(n + 1) * K);
     double b[3][kMaxEvalDegree + 1];
@@ -401,11 +401,79 @@ void fill_point_basis(int n_rt, int need, const double* params, int stride, int 
     }
 }
 
-template <typename OutT, int DIM, int MC, int NC, int NEED>
+// Degrees up to kFixedPointDegree run each stage's sums unrolled at compile time, about twice
+// the rate of loops over a run-time degree (benchmarks/eval_points.py). Each stage is fixed in
+// its own direction's degree alone, so the instantiations grow with the degrees, not with the
+// pairs of them (which cost minutes of compile time).
+constexpr int kFixedPointDegree = 5;
+
+// call(std::integral_constant<int, n>) for n in 1..kFixedPointDegree, else with -1 (run time).
+template <int D = 1, typename Call>
+inline void with_point_degree(int n, Call&& call) {
+    if constexpr (D > kFixedPointDegree) {
+        call(std::integral_constant<int, -1>{});
+    } else {
+        if (n == D) call(std::integral_constant<int, D>{});
+        else with_point_degree<D + 1>(n, call);
+    }
+}
+
+// Stage 1 (bern_tensor_rows) on one chunk of cw points: each of the m + 1 control rows with the
+// v basis (bv[d]: the chunk's values of derivative d), into R[d][(a * DIM + c) * kChunk + jj].
+// MC: the u degree when it is fixed too (equal degrees), so that the rows join the SIMD loop.
+template <int DIM, int NEED, int NC, int MC = -1>
+void points_rows(int m, int n_rt, const double* C, const double* const bv[3], int K, int cw, double* const R[3]) {
+    const int n = NC >= 0 ? NC : n_rt;
+    if constexpr (MC >= 0 && NC >= 0) {
+#pragma omp simd
+        for (int jj = 0; jj < cw; ++jj)
+            for (int a = 0; a <= MC; ++a)
+                for (int c = 0; c < DIM; ++c)
+                    for (int d = 0; d <= NEED; ++d)
+                        R[d][(a * DIM + c) * kChunk + jj] = f64::sym_dot(NC, C + (a * (NC + 1)) * DIM + c, DIM, bv[d] + jj, K);
+        return;
+    }
+    for (int a = 0; a <= m; ++a) {
+        const double* row = C + static_cast<long>(a) * (n + 1) * DIM;
+        double* at[3] = {R[0] + a * DIM * kChunk, R[1] + a * DIM * kChunk, R[2] + a * DIM * kChunk};
+        if constexpr (NC >= 0) {
+#pragma omp simd
+            for (int jj = 0; jj < cw; ++jj)
+                for (int c = 0; c < DIM; ++c)
+                    for (int d = 0; d <= NEED; ++d) at[d][c * kChunk + jj] = f64::sym_dot(NC, row + c, DIM, bv[d] + jj, K);
+        } else {
+            for (int c = 0; c < DIM; ++c)
+                for (int d = 0; d <= NEED; ++d) lanes_sym_dot<false, true, -1>(n, row + c, DIM, bv[d], K, cw, at[d] + c * kChunk);
+        }
+    }
+}
+
+// Stage 2 (bern_tensor_cols): the rows with the u basis, into the blocks S, S_u, S_v, S_uu,
+// S_uv, S_vv of H; block q takes the rows R[kRows[q]] and the u basis bu[kU[q]].
+template <int DIM, int NEED, int MC>
+void points_cols(int m_rt, const double* const R[3], const double* const bu[3], int K, int cw, double* H) {
+    static constexpr int kRows[6] = {0, 0, 1, 0, 1, 2}, kU[6] = {0, 1, 0, 2, 1, 0};
+    constexpr int blocks = NEED >= 2 ? 6 : (NEED >= 1 ? 3 : 1);
+    constexpr long rs = DIM * kChunk;  // stride between rows a of R
+    if constexpr (MC >= 0) {
+#pragma omp simd
+        for (int jj = 0; jj < cw; ++jj)
+            for (int q = 0; q < blocks; ++q)
+                for (int c = 0; c < DIM; ++c)
+                    H[(q * DIM + c) * kChunk + jj] = f64::sym_dot(MC, R[kRows[q]] + c * kChunk + jj, rs, bu[kU[q]] + jj, K);
+    } else {
+        for (int q = 0; q < blocks; ++q)
+            for (int c = 0; c < DIM; ++c)
+                lanes_sym_dot<true, true, -1>(m_rt, R[kRows[q]] + c * kChunk, rs, bu[kU[q]], K, cw, H + (q * DIM + c) * kChunk);
+    }
+}
+
+// MC, NC: both degrees fixed at compile time (the bicubic), which also unrolls the loads and the
+// frame: 15% more than the stages' own fixed degrees give.
+template <typename OutT, int DIM, int NEED, int MC = -1, int NC = -1>
 void tensor_points_patch(EvalPlan& plan, long p, Scratch& s, const PointBasis& bu, const PointBasis& bv, long k0) {
     const EvalJob& job = *plan.job;
-    const int m = MC >= 0 ? MC : job.degu;
-    const int n = NC >= 0 ? NC : job.degv;
+    const int m = MC >= 0 ? MC : job.degu, n = NC >= 0 ? NC : job.degv;
     const int K = bu.N;
     const long npts = static_cast<long>(m + 1) * (n + 1);
     double* C = s.ctrl.data();
@@ -414,47 +482,19 @@ void tensor_points_patch(EvalPlan& plan, long p, Scratch& s, const PointBasis& b
     const PatchFrame fr = patch_frame(C, npts, DIM, corners);
     const long pn_npts = job.normal_ctrl ? static_cast<long>(job.ndegu + 1) * (job.ndegv + 1) : 0;
     if (pn_npts) load_ctrl(job.normal_ctrl, job.ctrl_type, p * pn_npts * 3, pn_npts * 3, s.nctrl.data());
-    double* R[3] = {s.r0.data(), s.r1.data(), s.r2.data()};
+    double* const R[3] = {s.r0.data(), s.r1.data(), s.r2.data()};
     double* H = s.tmp.data();
-    const long rs = DIM * kChunk;  // stride between rows a of R
     for (int j0 = 0; j0 < K; j0 += kChunk) {
         const int cw = std::min(kChunk, K - j0);
-        // Stage 1 (bern_tensor_rows): each control row with the chunk's v basis. Stage 2
-        // (bern_tensor_cols): the rows with the u basis, into the blocks S, S_u, S_v, S_uu,
-        // S_uv, S_vv; block q takes the rows R[kRows[q]] and the u basis kU[q].
-        static constexpr int kRows[6] = {0, 0, 1, 0, 1, 2}, kU[6] = {0, 1, 0, 2, 1, 0};
-        constexpr int blocks = NEED >= 2 ? 6 : (NEED >= 1 ? 3 : 1);
-        if constexpr (NC >= 0) {
-            // A fixed v degree: one fused SIMD loop per stage, f64::sym_dot per lane (the steps
-            // lanes_sym_dot takes in passes over the lanes).
-            const double* bvd[3] = {bv.lane[0].data() + j0, bv.lane[NEED >= 1].data() + j0, bv.lane[NEED >= 2 ? 2 : 0].data() + j0};
-            const double* bud[3] = {bu.lane[0].data() + j0, bu.lane[NEED >= 1].data() + j0, bu.lane[NEED >= 2 ? 2 : 0].data() + j0};
-#pragma omp simd
-            for (int jj = 0; jj < cw; ++jj) {
-                for (int a = 0; a <= m; ++a)
-                    for (int c = 0; c < DIM; ++c)
-                        for (int d = 0; d <= NEED; ++d)
-                            R[d][(a * DIM + c) * kChunk + jj] =
-                                f64::sym_dot(NC, C + static_cast<long>(a) * (NC + 1) * DIM + c, DIM, bvd[d] + jj, K);
-            }
-#pragma omp simd
-            for (int jj = 0; jj < cw; ++jj) {
-                for (int q = 0; q < blocks; ++q)
-                    for (int c = 0; c < DIM; ++c)
-                        H[(q * DIM + c) * kChunk + jj] = f64::sym_dot(m, R[kRows[q]] + c * kChunk + jj, rs, bud[kU[q]] + jj, K);
-            }
-        } else {
-            for (int a = 0; a <= m; ++a)
-                for (int c = 0; c < DIM; ++c) {
-                    const double* row = C + static_cast<long>(a) * (n + 1) * DIM + c;
-                    for (int d = 0; d <= NEED; ++d)
-                        lanes_sym_dot<false, true, NC>(n, row, DIM, bv.lane[d].data() + j0, K, cw, R[d] + (a * DIM + c) * kChunk);
-                }
-            for (int q = 0; q < blocks; ++q)
-                for (int c = 0; c < DIM; ++c)
-                    lanes_sym_dot<true, true, MC>(m, R[kRows[q]] + c * kChunk, rs, bu.lane[kU[q]].data() + j0, K, cw,
-                                                  H + (q * DIM + c) * kChunk);
-        }
+        // Derivatives past NEED are never read: their pointers alias the values' (valid memory).
+        const double* const bvd[3] = {bv.lane[0].data() + j0, bv.lane[NEED >= 1].data() + j0, bv.lane[NEED >= 2 ? 2 : 0].data() + j0};
+        const double* const bud[3] = {bu.lane[0].data() + j0, bu.lane[NEED >= 1].data() + j0, bu.lane[NEED >= 2 ? 2 : 0].data() + j0};
+        with_point_degree(n, [&](auto nc) {
+            constexpr int V = decltype(nc)::value;
+            if (m == V) points_rows<DIM, NEED, V, V>(m, n, C, bvd, K, cw, R);
+            else points_rows<DIM, NEED, V>(m, n, C, bvd, K, cw, R);
+        });
+        with_point_degree(m, [&](auto mc) { points_cols<DIM, NEED, decltype(mc)::value>(m, R, bud, K, cw, H); });
         const auto params = [&](int jj, double* q) {
             q[0] = bu.s[j0 + jj];
             q[1] = bu.r[j0 + jj];
@@ -677,7 +717,7 @@ void tensor_grid_range(EvalPlan& plan, long p0, long p1) {
     }
 }
 
-template <typename OutT, int DIM, int MC, int NC>
+template <typename OutT, int DIM, int MC = -1, int NC = -1>
 void tensor_points_range(EvalPlan& plan, long p0, long p1, long b0, long b1) {
     const EvalJob& job = *plan.job;
     Scratch s = make_scratch(job);
@@ -685,25 +725,24 @@ void tensor_points_range(EvalPlan& plan, long p0, long p1, long b0, long b1) {
     const long k1 = std::min(job.nparams, b1 * kPointBlock);
     for (long k0 = b0 * kPointBlock; k0 < k1 && still_needed(plan.bad_weight, p0); k0 += kPointBlock) {
         const int K = static_cast<int>(std::min<long>(kPointBlock, k1 - k0));
-        fill_point_basis<MC>(job.degu, plan.need, job.params + 2 * k0, 2, K, bu);
-        fill_point_basis<NC>(job.degv, plan.need, job.params + 2 * k0 + 1, 2, K, bv);
+        with_point_degree(job.degu, [&](auto mc) { fill_point_basis<decltype(mc)::value>(job.degu, plan.need, job.params + 2 * k0, 2, K, bu); });
+        with_point_degree(job.degv, [&](auto nc) { fill_point_basis<decltype(nc)::value>(job.degv, plan.need, job.params + 2 * k0 + 1, 2, K, bv); });
         for (long p = p0; p < p1 && still_needed(plan.bad_weight, p); ++p) {
             switch (plan.need) {
-                case 0: tensor_points_patch<OutT, DIM, MC, NC, 0>(plan, p, s, bu, bv, k0); break;
-                case 1: tensor_points_patch<OutT, DIM, MC, NC, 1>(plan, p, s, bu, bv, k0); break;
-                default: tensor_points_patch<OutT, DIM, MC, NC, 2>(plan, p, s, bu, bv, k0); break;
+                case 0: tensor_points_patch<OutT, DIM, 0, MC, NC>(plan, p, s, bu, bv, k0); break;
+                case 1: tensor_points_patch<OutT, DIM, 1, MC, NC>(plan, p, s, bu, bv, k0); break;
+                default: tensor_points_patch<OutT, DIM, 2, MC, NC>(plan, p, s, bu, bv, k0); break;
             }
         }
     }
 }
 
-// Degrees fixed at compile time unroll the contraction, at 2 to 4 times the rate of the loops
-// over run-time degrees (benchmarks/eval_points.py); each such instantiation costs compile time,
-// so only the bicubic gets one.
-template <typename OutT, int DIM>
-void tensor_points_degrees(EvalPlan& plan, long p0, long p1, long b0, long b1) {
-    if (DIM == 3 && plan.job->degu == 3 && plan.job->degv == 3) return tensor_points_range<OutT, 3, 3, 3>(plan, p0, p1, b0, b1);
-    return tensor_points_range<OutT, DIM, -1, -1>(plan, p0, p1, b0, b1);
+template <typename OutT>
+void tensor_points_typed(EvalPlan& plan, long p0, long p1, long b0, long b1) {
+    const EvalJob& job = *plan.job;
+    if (job.dim == 4) return tensor_points_range<OutT, 4>(plan, p0, p1, b0, b1);
+    if (job.degu == 3 && job.degv == 3) return tensor_points_range<OutT, 3, 3, 3>(plan, p0, p1, b0, b1);
+    return tensor_points_range<OutT, 3>(plan, p0, p1, b0, b1);
 }
 
 template <typename OutT>
@@ -716,8 +755,7 @@ void tensor_range_typed(EvalPlan& plan, long p0, long p1) {
     }
     // scattered points: every block (tensor_points splits them between threads where it helps)
     const long blocks = (job.nparams + kPointBlock - 1) / kPointBlock;
-    if (job.dim == 4) return tensor_points_degrees<OutT, 4>(plan, p0, p1, 0, blocks);
-    return tensor_points_degrees<OutT, 3>(plan, p0, p1, 0, blocks);
+    return tensor_points_typed<OutT>(plan, p0, p1, 0, blocks);
 }
 
 template <typename OutT>
@@ -734,11 +772,8 @@ void tensor_range(EvalPlan& plan, long p0, long p1) {
 }
 
 void tensor_points(EvalPlan& plan, long p0, long p1, long b0, long b1) {
-    const bool f32 = plan.job->out_type == Real::F32, dim4 = plan.job->dim == 4;
-    if (f32 && dim4) tensor_points_degrees<float, 4>(plan, p0, p1, b0, b1);
-    else if (f32) tensor_points_degrees<float, 3>(plan, p0, p1, b0, b1);
-    else if (dim4) tensor_points_degrees<double, 4>(plan, p0, p1, b0, b1);
-    else tensor_points_degrees<double, 3>(plan, p0, p1, b0, b1);
+    if (plan.job->out_type == Real::F32) tensor_points_typed<float>(plan, p0, p1, b0, b1);
+    else tensor_points_typed<double>(plan, p0, p1, b0, b1);
 }
 
 void triangle_range(EvalPlan& plan, long p0, long p1) {
