@@ -153,16 +153,18 @@ def test_triangle_grid_lanes_match_the_same_points_given(rng, grid):
 
 
 @pytest.mark.skipif(not ocl.opencl_devices(), reason=f"no OpenCL device ({ocl.INSTALL_HINT})")
-@pytest.mark.parametrize("d,rational", [(3, False), (2, True)], ids=lambda c: str(c))
+# degrees 1 to 5 have their sums unrolled at compile time, 7 loops over the degree; polynomial
+# chunks whose lanes are all inside with regular normals are stored straight from the lanes
+@pytest.mark.parametrize("d,rational", [(3, False), (2, True), (1, False), (4, False), (7, False)], ids=lambda c: str(c))
 def test_triangle_lanes_match_opencl_bit_for_bit(rng, d, rational):
     device = ocl.OpenCL()
     if not device.fp64:
         pytest.skip("the device computes in float32")
     ctrl = triangles(rng, 3, d, rational)
-    kw = dict(derivatives=2, normals=True, dtype=np.float64)
-    for sampling in (dict(bary=barycentric(rng, 45)), dict(grid=11)):
-        assert_same(bezcore.evaluate_triangles(ctrl, **kw, **sampling),
-                    bezcore.evaluate_triangles(ctrl, backend=device, **kw, **sampling))
+    for kw in (dict(derivatives=2, normals=True), dict(derivatives=0, normals=False), dict(derivatives=1)):
+        for sampling in (dict(bary=barycentric(rng, 45)), dict(grid=11)):
+            assert_same(bezcore.evaluate_triangles(ctrl, dtype=np.float64, **kw, **sampling),
+                        bezcore.evaluate_triangles(ctrl, backend=device, dtype=np.float64, **kw, **sampling))
 
 
 def test_triangle_blocks_at_a_high_degree(rng):

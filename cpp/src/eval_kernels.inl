@@ -576,6 +576,30 @@ void fill_triangle_block(const EvalJob& job, int need, long k0, int K, TriangleB
     }
 }
 
+// Lanes 0..cw-1 of three Lanes (x, y, z) to out[index..index + cw), a coordinate at a time.
+template <typename OutT>
+inline void store3_lanes(void* base, long index, const Lanes* v, int cw) {
+    OutT* o = static_cast<OutT*>(base) + index * 3;
+    for (int c = 0; c < 3; ++c)
+        for (int l = 0; l < cw; ++l) o[l * 3 + c] = static_cast<OutT>(v[c].v[l]);
+}
+
+// tri_eval's three sums on one chunk of lanes, its bases given (TB), into hv (zeroed here).
+// D: the degree when fixed at compile time (1 to kFixedPointDegree), so the sums unroll and
+// their accumulators stay in registers.
+template <int DIM, int D>
+inline void triangle_sums(int d_rt, const Lanes* PV, const Lanes* TB, const TriangleBlock& blk, int blocks, Lanes* hv) {
+    const int d = D >= 0 ? D : d_rt;
+    // Sums into a local array, which nothing else can point to: its lanes stay in registers
+    // instead of going back to memory after every term (hv could alias PV and TB).
+    Lanes acc[6 * DIM];
+    for (int q = 0; q < blocks * DIM; ++q) acc[q] = Lanes(0.0);
+    f64x8::tri_sum_points(d, DIM, PV, TB, acc);
+    if (blk.n1) f64x8::tri_sum_first(d, DIM, PV, TB + blk.n0, acc);
+    if (blk.n2) f64x8::tri_sum_second(d, DIM, PV, TB + blk.n0 + blk.n1, acc);
+    for (int q = 0; q < blocks * DIM; ++q) hv[q] = acc[q];
+}
+
 template <typename OutT, int DIM>
 void triangle_patch(EvalPlan& plan, long p, Scratch& s, const TriangleBlock& blk, long k0) {
     const EvalJob& job = *plan.job;
@@ -610,10 +634,7 @@ void triangle_patch(EvalPlan& plan, long p, Scratch& s, const TriangleBlock& blk
         const int cw = std::min(kLanes, blk.K - j0);
         const Lanes* TB = blk.basis.data() + static_cast<std::size_t>(j0 / kLanes) * stride;
         Lanes hv[6 * DIM];
-        for (int q = 0; q < blocks * DIM; ++q) hv[q] = Lanes(0.0);  // tri_eval's steps, bases given
-        f64x8::tri_sum_points(d, DIM, PV, TB, hv);
-        if (blk.n1) f64x8::tri_sum_first(d, DIM, PV, TB + blk.n0, hv);
-        if (blk.n2) f64x8::tri_sum_second(d, DIM, PV, TB + blk.n0 + blk.n1, hv);
+        with_point_degree(d, [&](auto dc) { triangle_sums<DIM, decltype(dc)::value>(d, PV, TB, blk, blocks, hv); });
         // Polynomial points' unit normals, in lanes: normal_at's regular case step by step
         // (cross, dot, 1 / sqrt, scale); degenerate lanes take normal_at below.
         Lanes nl[3];
@@ -625,6 +646,18 @@ void triangle_patch(EvalPlan& plan, long p, Scratch& s, const TriangleBlock& blk
             const Lanes inv = Lanes(1.0) / lanes_sqrt(len2);
             for (int q = 0; q < 3; ++q) nl[q] = c[q] * inv;
             for (int l = 0; l < kLanes; ++l) regular[l] = len2.v[l] > fr.tiny * fr.tiny;
+        }
+        bool plain = DIM == 3;  // every lane inside the patch with a regular normal (or none asked)
+        for (int l = 0; l < cw && plain; ++l) plain = blk.pts[j0 + l].on_edge < 0 && (!o.normals || regular[l]);
+        if (plain) {
+            // Stored straight from the lanes, one coordinate at a time: the per-point path copies
+            // the values into h, whose reads (two at a time) then wait on store forwarding.
+            const long idx = p * count + k0 + j0;
+            Lanes* const from[7] = {hv, hv + 3, hv + 6, hv + 9, hv + 12, hv + 15, nl};
+            void* const to[7] = {o.points, o.du, o.dv, o.duu, o.duv, o.dvv, o.normals};
+            for (int q = 0; q < 7; ++q)
+                if (to[q]) store3_lanes<OutT>(to[q], idx, from[q], cw);
+            continue;
         }
         for (int l = 0; l < cw; ++l) {
             const TriPoint& pt = blk.pts[j0 + l];
