@@ -1,6 +1,7 @@
 """Points evaluated side by side. Tensor patches at scattered (u, v): the CPU kernels make the
 Bernstein values of 512 points at a time, contract 32 points per SIMD chunk and, on fewer patches
-than threads, share the blocks out between the threads. Triangular patches (grids and
+than threads, share the blocks out between the threads (tensor grids on fewer patches than
+threads: their chunks of 32 columns). Triangular patches (grids and
 barycentric points): eight points at a time through the shared math instantiated on lanes. None
 of that may change a bit: each point must come out as it does alone (one point, one chunk),
 whatever the thread count, and as the OpenCL kernels (one point per work-item through the same
@@ -69,6 +70,24 @@ def test_threads_sharing_the_blocks_of_few_patches_change_nothing(rng, P):
     one = bezcore.evaluate(ctrl, uv=uv, threads=1, **kw)
     for threads in (2, 3, 8):
         assert_same(one, bezcore.evaluate(ctrl, uv=uv, threads=threads, **kw))
+
+
+@pytest.mark.parametrize("P", [1, 2, 3])
+@pytest.mark.parametrize("m,n,rational", [(3, 3, False), (2, 5, False), (3, 3, True)], ids=lambda c: str(c))
+def test_threads_sharing_the_grid_columns_of_few_patches_change_nothing(rng, P, m, n, rational):
+    """Fewer patches than threads: the threads share out each grid's chunks of 32 columns."""
+    ctrl = patches(rng, P, m, n, rational)
+    for grid in (33, 70, 100):  # 2, 3 and 4 column chunks, the last one partial
+        kw = dict(grid=grid, derivatives=2, normals=True)
+        one = bezcore.evaluate(ctrl, threads=1, **kw)
+        assert np.all(np.isfinite(one.normals))
+        for threads in (2, 3, 8):
+            assert_same(one, bezcore.evaluate(ctrl, threads=threads, **kw))
+        # and each patch as it comes alone, its own job on one thread
+        for p in range(P):
+            alone = bezcore.evaluate(ctrl[p:p + 1], threads=1, **kw)
+            for name, x in one.arrays().items():
+                np.testing.assert_array_equal(x[p:p + 1], alone.arrays()[name], err_msg=f"{name} of patch {p}")
 
 
 def test_pn_normal_patches_in_blocks(rng):

@@ -52,7 +52,6 @@ bool operator!=(const LocalAllocator<T>&, const LocalAllocator<U>&) { return fal
 template <class T>
 using Buffer = std::vector<T, LocalAllocator<T>>;
 
-constexpr int kChunk = 32;  // grid columns per SIMD block
 constexpr int f64_scratch_max = 6 * (kMaxEvalDegree + 1) + 3 * (kMaxEvalDegree + 1) * 4;
 constexpr int tri_scratch_max = (kMaxEvalDegree + 1) * (kMaxEvalDegree + 2) / 2;
 
@@ -281,7 +280,7 @@ template <typename OutT, int DIM, int NEED, typename Params>
 // Tensor-product patches on a grid (uniform or product; plan.bu, plan.bv): separable, SIMD
 // across the columns of a block.
 template <typename OutT, int DIM, int MC, int NC, int NEED>
-void tensor_grid_patch(EvalPlan& plan, long p, Scratch& s) {
+void tensor_grid_patch(EvalPlan& plan, long p, Scratch& s, long c0, long c1) {  // column chunks [c0, c1)
     const EvalJob& job = *plan.job;
     const int m = MC >= 0 ? MC : job.degu;
     const int n = NC >= 0 ? NC : job.degv;
@@ -300,7 +299,7 @@ void tensor_grid_patch(EvalPlan& plan, long p, Scratch& s) {
     const long pn_npts = job.normal_ctrl ? static_cast<long>(job.ndegu + 1) * (job.ndegv + 1) : 0;
     if (pn_npts) load_ctrl(job.normal_ctrl, job.ctrl_type, p * pn_npts * 3, pn_npts * 3, s.nctrl.data());
 
-    for (int j0 = 0; j0 < Nv; j0 += kChunk) {
+    for (int j0 = static_cast<int>(c0) * kChunk; j0 < Nv && j0 < c1 * kChunk; j0 += kChunk) {
         const int cw = std::min(kChunk, Nv - j0);
         // Stage 1: contract each control row with the v basis, for the block's columns.
         for (int a = 0; a <= m; ++a) {
@@ -739,14 +738,18 @@ Scratch make_scratch(const EvalJob& job) {
 }
 
 template <typename OutT, int DIM, int MC, int NC>
-void tensor_grid_range(EvalPlan& plan, long p0, long p1) {
+void tensor_grid_range(EvalPlan& plan, long u0, long u1) {  // units: see eval_plan.hpp
     Scratch s = make_scratch(*plan.job);
-    for (long p = p0; p < p1 && still_needed(plan.bad_weight, p); ++p) {
+    const long chunks = grid_column_chunks(plan);
+    for (long u = u0; u < u1;) {
+        const long p = u / chunks, c0 = u % chunks, c1 = std::min(chunks, c0 + (u1 - u));
+        if (!still_needed(plan.bad_weight, p)) break;
         switch (plan.need) {
-            case 0: tensor_grid_patch<OutT, DIM, MC, NC, 0>(plan, p, s); break;
-            case 1: tensor_grid_patch<OutT, DIM, MC, NC, 1>(plan, p, s); break;
-            default: tensor_grid_patch<OutT, DIM, MC, NC, 2>(plan, p, s); break;
+            case 0: tensor_grid_patch<OutT, DIM, MC, NC, 0>(plan, p, s, c0, c1); break;
+            case 1: tensor_grid_patch<OutT, DIM, MC, NC, 1>(plan, p, s, c0, c1); break;
+            default: tensor_grid_patch<OutT, DIM, MC, NC, 2>(plan, p, s, c0, c1); break;
         }
+        u += c1 - c0;
     }
 }
 
@@ -771,6 +774,14 @@ void tensor_points_range(EvalPlan& plan, long p0, long p1, long b0, long b1) {
 }
 
 template <typename OutT>
+void tensor_grid_typed(EvalPlan& plan, long u0, long u1) {
+    const EvalJob& job = *plan.job;
+    if (job.dim == 4) return tensor_grid_range<OutT, 4, -1, -1>(plan, u0, u1);
+    if (job.degu == 3 && job.degv == 3) return tensor_grid_range<OutT, 3, 3, 3>(plan, u0, u1);
+    return tensor_grid_range<OutT, 3, -1, -1>(plan, u0, u1);
+}
+
+template <typename OutT>
 void tensor_points_typed(EvalPlan& plan, long p0, long p1, long b0, long b1) {
     const EvalJob& job = *plan.job;
     if (job.dim == 4) return tensor_points_range<OutT, 4>(plan, p0, p1, b0, b1);
@@ -782,9 +793,7 @@ template <typename OutT>
 void tensor_range_typed(EvalPlan& plan, long p0, long p1) {
     const EvalJob& job = *plan.job;
     if (plan.bu.N > 0) {  // a uniform or product grid
-        if (job.dim == 4) return tensor_grid_range<OutT, 4, -1, -1>(plan, p0, p1);
-        if (job.degu == 3 && job.degv == 3) return tensor_grid_range<OutT, 3, 3, 3>(plan, p0, p1);
-        return tensor_grid_range<OutT, 3, -1, -1>(plan, p0, p1);
+        return tensor_grid_typed<OutT>(plan, p0 * grid_column_chunks(plan), p1 * grid_column_chunks(plan));
     }
     // scattered points: every block (tensor_points splits them between threads where it helps)
     const long blocks = (job.nparams + kPointBlock - 1) / kPointBlock;
@@ -802,6 +811,11 @@ void triangle_range_typed(EvalPlan& plan, long p0, long p1) {
 void tensor_range(EvalPlan& plan, long p0, long p1) {
     if (plan.job->out_type == Real::F32) tensor_range_typed<float>(plan, p0, p1);
     else tensor_range_typed<double>(plan, p0, p1);
+}
+
+void tensor_grid_units(EvalPlan& plan, long u0, long u1) {
+    if (plan.job->out_type == Real::F32) tensor_grid_typed<float>(plan, u0, u1);
+    else tensor_grid_typed<double>(plan, u0, u1);
 }
 
 void tensor_points(EvalPlan& plan, long p0, long p1, long b0, long b1) {

@@ -42,6 +42,12 @@ inline bool still_needed(const std::atomic<long>& bad, long p) {
     return b < 0 || p < b;
 }
 
+constexpr int kChunk = 32;  // grid columns (or scattered points) per SIMD chunk
+
+// Tensor grids split finer than by patches (when there are fewer patches than threads): unit
+// u = p * grid_column_chunks + c is patch p's c-th chunk of kChunk grid columns.
+inline long grid_column_chunks(const EvalPlan& plan) { return (plan.bv.N + kChunk - 1) / kChunk; }
+
 using KernelFn = void (*)(EvalPlan& plan, long p0, long p1);
 // Tensor patches at scattered points: patches [p0, p1) at the points of blocks [b0, b1) of
 // kPointBlock points each.
@@ -53,6 +59,7 @@ using PointsFn = void (*)(EvalPlan& plan, long p0, long p1, long b0, long b1);
     void tensor_range(EvalPlan& plan, long p0, long p1);         \
     void triangle_range(EvalPlan& plan, long p0, long p1);       \
     void tensor_points(EvalPlan& plan, long p0, long p1, long b0, long b1); \
+    void tensor_grid_units(EvalPlan& plan, long u0, long u1);    \
     }
 BEZCORE_DECLARE_ISA(isa_scalar)
 BEZCORE_DECLARE_ISA(isa_avx2)

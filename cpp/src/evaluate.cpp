@@ -193,20 +193,24 @@ void run(const EvalJob& job, bool triangular) {
         plan.bu.build(job.degu, job.grid_u, job.grid_nu);
         plan.bv.build(job.degv, job.grid_v, job.grid_nv);
     }
-    KernelFn fn = nullptr;
+    KernelFn fn = nullptr, grid_units = nullptr;
     PointsFn points = nullptr;
     switch (active_isa()) {
 #ifdef BEZCORE_X86_KERNELS
-        case Isa::AVX512: fn = triangular ? isa_avx512::triangle_range : isa_avx512::tensor_range; points = isa_avx512::tensor_points; break;
-        case Isa::AVX2: fn = triangular ? isa_avx2::triangle_range : isa_avx2::tensor_range; points = isa_avx2::tensor_points; break;
+        case Isa::AVX512: fn = triangular ? isa_avx512::triangle_range : isa_avx512::tensor_range; points = isa_avx512::tensor_points; grid_units = isa_avx512::tensor_grid_units; break;
+        case Isa::AVX2: fn = triangular ? isa_avx2::triangle_range : isa_avx2::tensor_range; points = isa_avx2::tensor_points; grid_units = isa_avx2::tensor_grid_units; break;
 #endif
-        default: fn = triangular ? isa_scalar::triangle_range : isa_scalar::tensor_range; points = isa_scalar::tensor_points; break;
+        default: fn = triangular ? isa_scalar::triangle_range : isa_scalar::tensor_range; points = isa_scalar::tensor_points; grid_units = isa_scalar::tensor_grid_units; break;
     }
     const int threads = job.threads > 0 ? job.threads : default_threads();
     const long blocks = (job.nparams + kPointBlock - 1) / kPointBlock;
+    const long grid_units_total = !triangular && plan.bu.N > 0 ? job.patches * grid_column_chunks(plan) : 0;
     if (!triangular && job.grid == 0 && job.grid_nu == 0 && job.patches < threads && blocks > 1) {
         // Scattered points on fewer patches than threads: the threads share out the points.
         for_patch_blocks(blocks, threads, [&](long b0, long b1) { points(plan, 0, job.patches, b0, b1); });
+    } else if (job.patches < threads && grid_units_total > job.patches) {
+        // A tensor grid on fewer patches than threads: the threads share out its column chunks.
+        for_patch_blocks(grid_units_total, threads, [&](long u0, long u1) { grid_units(plan, u0, u1); });
     } else {
         for_patch_blocks(job.patches, threads, [&](long p0, long p1) { fn(plan, p0, p1); });
     }
