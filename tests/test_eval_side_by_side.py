@@ -186,6 +186,20 @@ def test_triangle_lanes_match_opencl_bit_for_bit(rng, d, rational):
                         bezcore.evaluate_triangles(ctrl, backend=device, dtype=np.float64, **kw, **sampling))
 
 
+@pytest.mark.parametrize("P", [1, 2])
+@pytest.mark.parametrize("d", [3, 24])  # blocks of 512 points, and of 128 at degree 24
+def test_triangle_threads_sharing_the_blocks_of_few_patches_change_nothing(rng, P, d):
+    """Fewer triangles than threads: the threads share out the blocks of points, a grid's too
+    (each range of blocks starts at its own grid row and column)."""
+    ctrl = triangles(rng, P, d, False)
+    for sampling in (dict(grid=50), dict(bary=barycentric(rng, 1300))):
+        kw = dict(derivatives=2, normals=True, **sampling)
+        one = bezcore.evaluate_triangles(ctrl, threads=1, **kw)
+        assert np.all(np.isfinite(one.normals))
+        for threads in (2, 3, 8):
+            assert_same(one, bezcore.evaluate_triangles(ctrl, threads=threads, **kw))
+
+
 def test_triangle_blocks_at_a_high_degree(rng):
     """At degree 24 a block holds 128 points (its bases kept near 1 MiB): 300 points and a grid of
     325 span three blocks, carried across from one block to the next; each point as alone."""

@@ -58,7 +58,6 @@ constexpr int tri_scratch_max = (kMaxEvalDegree + 1) * (kMaxEvalDegree + 2) / 2;
 // Eight points side by side: the shared math instantiated on it (as the OpenCL kernels do on
 // double8) runs every operation lane by lane, so each lane gets the scalar function's bits,
 // and the compiler makes the lane loops SIMD.
-constexpr int kLanes = 8;
 struct alignas(64) Lanes {
     double v[kLanes];
     Lanes() = default;
@@ -524,8 +523,19 @@ struct TriangleBlock {
     int a = 0, b = 0;          // the next grid point: row a (w = a/(N-1)), b along it (v = b/(N-1))
 };
 
+// The grid position (row a, b along it) of the k-th point of a triangle grid of N points a side:
+// where a range of blocks starts.
+void start_grid_position(int N, long k, TriangleBlock& blk) {
+    blk.a = blk.b = 0;
+    for (long row = N; N > 0 && k >= row && row > 0; --row) {
+        k -= row;
+        ++blk.a;
+    }
+    blk.b = static_cast<int>(k);
+}
+
 // The next K points (from k0) and their bases. Grid points come in order, so `blk` carries the
-// grid position from one block to the next (k0 = 0 restarts it).
+// grid position from one block to the next (start_grid_position sets it for the first).
 void fill_triangle_block(const EvalJob& job, int need, long k0, int K, TriangleBlock& blk) {
     const int d = job.degu, N = job.grid;
     const auto tri = [](int e) { return e >= 0 ? (e + 1) * (e + 2) / 2 : 0; };
@@ -536,7 +546,6 @@ void fill_triangle_block(const EvalJob& job, int need, long k0, int K, TriangleB
     blk.pts.resize(K);
     const int chunks = (K + kLanes - 1) / kLanes, stride = blk.n0 + blk.n1 + blk.n2;
     blk.basis.resize(static_cast<std::size_t>(chunks) * stride);
-    if (k0 == 0) blk.a = blk.b = 0;
     for (int k = 0; k < K; ++k) {
         TriPoint& q = blk.pts[k];
         q = TriPoint{0, 0, 0, 0, 0, -1};
@@ -705,20 +714,20 @@ void triangle_patch(EvalPlan& plan, long p, Scratch& s, const TriangleBlock& blk
 
 Scratch make_scratch(const EvalJob& job);
 
-// Blocks of points outer, patches inner: each block's bases serve every patch of the range. A
-// block holds at most 512 points and about 1 MiB of bases (fewer points at high degrees).
+// Blocks of points outer, patches inner: each block's bases serve every patch of the range.
+// Blocks [b0, b1) of triangle_block_points(d) points (eval_plan.hpp).
 template <typename OutT, int DIM>
-void triangle_points_range(EvalPlan& plan, long p0, long p1) {
+void triangle_points_range(EvalPlan& plan, long p0, long p1, long b0, long b1) {
     const EvalJob& job = *plan.job;
-    const int d = job.degu;
     const long count = job.grid > 0 ? static_cast<long>(job.grid) * (job.grid + 1) / 2 : job.nparams;
-    const long per_chunk = static_cast<long>(sizeof(Lanes)) * 3 * (d + 1) * (d + 2) / 2;
-    const long chunks = std::max<long>(1, std::min<long>(kPointBlock / kLanes, (1L << 20) / per_chunk));
-    const long block = chunks * kLanes;
+    const long block = triangle_block_points(job.degu);
+    static_assert(sizeof(Lanes) == 8 * kLanes, "triangle_block_points counts 8 bytes a lane");
     Scratch s = make_scratch(job);
     TriangleBlock blk;
-    for (long k0 = 0; k0 < count && still_needed(plan.bad_weight, p0); k0 += block) {
-        fill_triangle_block(job, plan.need, k0, static_cast<int>(std::min(block, count - k0)), blk);
+    const long k1 = std::min(count, b1 * block);
+    for (long k0 = b0 * block; k0 < k1 && still_needed(plan.bad_weight, p0); k0 += block) {
+        if (k0 == b0 * block) start_grid_position(job.grid, k0, blk);
+        fill_triangle_block(job, plan.need, k0, static_cast<int>(std::min(block, k1 - k0)), blk);
         for (long p = p0; p < p1 && still_needed(plan.bad_weight, p); ++p)
             triangle_patch<OutT, DIM>(plan, p, s, blk, k0);
     }
@@ -801,9 +810,9 @@ void tensor_range_typed(EvalPlan& plan, long p0, long p1) {
 }
 
 template <typename OutT>
-void triangle_range_typed(EvalPlan& plan, long p0, long p1) {
-    if (plan.job->dim == 4) return triangle_points_range<OutT, 4>(plan, p0, p1);
-    return triangle_points_range<OutT, 3>(plan, p0, p1);
+void triangle_typed(EvalPlan& plan, long p0, long p1, long b0, long b1) {
+    if (plan.job->dim == 4) return triangle_points_range<OutT, 4>(plan, p0, p1, b0, b1);
+    return triangle_points_range<OutT, 3>(plan, p0, p1, b0, b1);
 }
 
 }  // namespace
@@ -824,8 +833,12 @@ void tensor_points(EvalPlan& plan, long p0, long p1, long b0, long b1) {
 }
 
 void triangle_range(EvalPlan& plan, long p0, long p1) {
-    if (plan.job->out_type == Real::F32) triangle_range_typed<float>(plan, p0, p1);
-    else triangle_range_typed<double>(plan, p0, p1);
+    triangle_points(plan, p0, p1, 0, triangle_blocks(*plan.job));
+}
+
+void triangle_points(EvalPlan& plan, long p0, long p1, long b0, long b1) {
+    if (plan.job->out_type == Real::F32) triangle_typed<float>(plan, p0, p1, b0, b1);
+    else triangle_typed<double>(plan, p0, p1, b0, b1);
 }
 
 }  // namespace BEZCORE_ISA_NS

@@ -1,6 +1,7 @@
 // Internal: what the evaluation dispatcher prepares once per call and hands to the per-ISA
 // kernels (eval_kernels.inl), which each evaluate a range of patches.
 #pragma once
+#include <algorithm>
 #include <atomic>
 #include <vector>
 
@@ -54,12 +55,28 @@ using KernelFn = void (*)(EvalPlan& plan, long p0, long p1);
 constexpr int kPointBlock = 512;
 using PointsFn = void (*)(EvalPlan& plan, long p0, long p1, long b0, long b1);
 
+// Triangular patches, grids and points alike, go in blocks of points whose bases (degrees d,
+// d - 1 and d - 2, kLanes doubles a value) stay near 1 MiB: kPointBlock points, fewer at high
+// degrees.
+constexpr int kLanes = 8;  // points side by side in the triangle kernels
+inline long triangle_block_points(int d) {
+    const long per_chunk = 8L * kLanes * 3 * (d + 1) * (d + 2) / 2;
+    const long chunks = std::max<long>(1, std::min<long>(kPointBlock / kLanes, (1L << 20) / per_chunk));
+    return chunks * kLanes;
+}
+inline long triangle_blocks(const EvalJob& job) {
+    const long count = job.grid > 0 ? static_cast<long>(job.grid) * (job.grid + 1) / 2 : job.nparams;
+    const long block = triangle_block_points(job.degu);
+    return (count + block - 1) / block;
+}
+
 #define BEZCORE_DECLARE_ISA(ns)                                  \
     namespace ns {                                               \
     void tensor_range(EvalPlan& plan, long p0, long p1);         \
     void triangle_range(EvalPlan& plan, long p0, long p1);       \
     void tensor_points(EvalPlan& plan, long p0, long p1, long b0, long b1); \
     void tensor_grid_units(EvalPlan& plan, long u0, long u1);    \
+    void triangle_points(EvalPlan& plan, long p0, long p1, long b0, long b1); \
     }
 BEZCORE_DECLARE_ISA(isa_scalar)
 BEZCORE_DECLARE_ISA(isa_avx2)

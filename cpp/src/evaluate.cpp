@@ -197,16 +197,18 @@ void run(const EvalJob& job, bool triangular) {
     PointsFn points = nullptr;
     switch (active_isa()) {
 #ifdef BEZCORE_X86_KERNELS
-        case Isa::AVX512: fn = triangular ? isa_avx512::triangle_range : isa_avx512::tensor_range; points = isa_avx512::tensor_points; grid_units = isa_avx512::tensor_grid_units; break;
-        case Isa::AVX2: fn = triangular ? isa_avx2::triangle_range : isa_avx2::tensor_range; points = isa_avx2::tensor_points; grid_units = isa_avx2::tensor_grid_units; break;
+        case Isa::AVX512: fn = triangular ? isa_avx512::triangle_range : isa_avx512::tensor_range; points = triangular ? isa_avx512::triangle_points : isa_avx512::tensor_points; grid_units = isa_avx512::tensor_grid_units; break;
+        case Isa::AVX2: fn = triangular ? isa_avx2::triangle_range : isa_avx2::tensor_range; points = triangular ? isa_avx2::triangle_points : isa_avx2::tensor_points; grid_units = isa_avx2::tensor_grid_units; break;
 #endif
-        default: fn = triangular ? isa_scalar::triangle_range : isa_scalar::tensor_range; points = isa_scalar::tensor_points; grid_units = isa_scalar::tensor_grid_units; break;
+        default: fn = triangular ? isa_scalar::triangle_range : isa_scalar::tensor_range; points = triangular ? isa_scalar::triangle_points : isa_scalar::tensor_points; grid_units = isa_scalar::tensor_grid_units; break;
     }
     const int threads = job.threads > 0 ? job.threads : default_threads();
-    const long blocks = (job.nparams + kPointBlock - 1) / kPointBlock;
+    const bool tensor_points = !triangular && job.grid == 0 && job.grid_nu == 0;
+    const long blocks = triangular ? triangle_blocks(job) : tensor_points ? (job.nparams + kPointBlock - 1) / kPointBlock : 0;
     const long grid_units_total = !triangular && plan.bu.N > 0 ? job.patches * grid_column_chunks(plan) : 0;
-    if (!triangular && job.grid == 0 && job.grid_nu == 0 && job.patches < threads && blocks > 1) {
-        // Scattered points on fewer patches than threads: the threads share out the points.
+    if (job.patches < threads && blocks > 1) {
+        // Points (or a triangle grid's points) on fewer patches than threads: the threads share
+        // out their blocks.
         for_patch_blocks(blocks, threads, [&](long b0, long b1) { points(plan, 0, job.patches, b0, b1); });
     } else if (job.patches < threads && grid_units_total > job.patches) {
         // A tensor grid on fewer patches than threads: the threads share out its column chunks.
