@@ -262,37 +262,49 @@ def _tessellate_uniform(scene, level, dtype, backend, threads) -> Mesh:
     from .evaluation import evaluate, evaluate_triangles
 
     t0 = time.perf_counter()
-    verts, norms, tris, pids, uvs = [], [], [], [], []
-    nvert = 0
-    eval_s = 0.0
+    # The pieces first (a bucket's patches of one level), so that the mesh's arrays are made
+    # once, at their size, and each evaluation writes into its own rows of them: building parts
+    # and concatenating them cost ten times the evaluation on large scenes.
+    pieces, nvert, ntri = [], 0, 0
     for b in scene.buckets:
         levels = _levels(scene, b, level)
         for lv in np.unique(levels):
             sel = np.nonzero(levels == lv)[0]
             N = int(lv) + 1
-            ctrl = b.control_points(np.float32)[sel]
-            ncp = None if b.normals is None else b.normals32[sel]
-            te = time.perf_counter()
-            fn = evaluate_triangles if b.triangular else evaluate
-            ev = fn(ctrl, grid=N, normals=True, dtype=dtype, backend=backend, threads=threads, normal_patches=ncp)
-            eval_s += time.perf_counter() - te
-            per = ev.points.shape[1] * (ev.points.shape[2] if not b.triangular else 1)
+            per = N * (N + 1) // 2 if b.triangular else N * N
             local = triangle_grid_triangles(N) if b.triangular else grid_triangles(N)
-            offsets = nvert + per * np.arange(len(sel), dtype=np.int64)
-            tris.append((local[None, :, :] + offsets[:, None, None]).reshape(-1, 3))
-            pids.append(np.repeat(b.patch_index[sel], len(local)))
-            verts.append(ev.points.reshape(-1, 3))
-            norms.append(ev.normals.reshape(-1, 3))
-            uvs.append(np.tile(triangle_grid_uv(N) if b.triangular else grid_uv(N), (len(sel), 1)))
+            pieces.append((b, sel, N, per, local, nvert, ntri))  # ... and its first vertex and triangle
             nvert += per * len(sel)
-    nvert = append_polyhedra(scene, nvert, dtype, verts, norms, tris, pids, uvs)
-    if nvert > np.iinfo(np.int32).max:
+            ntri += len(local) * len(sel)
+    poly_verts, poly_norms, poly_tris, poly_pids, poly_uvs = [], [], [], [], []
+    total = append_polyhedra(scene, nvert, dtype, poly_verts, poly_norms, poly_tris, poly_pids, poly_uvs)
+    if total > np.iinfo(np.int32).max:
         raise ValueError("the mesh would have more than 2^31 vertices; lower the level")
-    if not verts:
-        return Mesh(np.zeros((0, 3), dtype), np.zeros((0, 3), dtype), np.zeros((0, 3), np.int32), np.zeros(0, np.int32),
-                    {"triangles": 0, "vertices": 0}, uv=np.zeros((0, 2), np.float32))
-    mesh = Mesh(np.concatenate(verts), np.concatenate(norms), np.concatenate(tris).astype(np.int32),
-                np.concatenate(pids).astype(np.int32), uv=np.concatenate(uvs))
+    ntotal = ntri + sum(len(t) for t in poly_tris)
+    vertices, normals = np.empty((total, 3), dtype), np.empty((total, 3), dtype)
+    uv = np.empty((total, 2), np.float32)
+    triangles, patch_ids = np.empty((ntotal, 3), np.int32), np.empty(ntotal, np.int32)
+    eval_s = 0.0
+    for b, sel, N, per, local, v0, f0 in pieces:
+        v1, f1 = v0 + per * len(sel), f0 + len(local) * len(sel)
+        shape = (len(sel), per) if b.triangular else (len(sel), N, N)
+        ctrl = b.control_points(np.float32)[sel]
+        ncp = None if b.normals is None else b.normals32[sel]
+        te = time.perf_counter()
+        fn = evaluate_triangles if b.triangular else evaluate
+        fn(ctrl, grid=N, normals=True, dtype=dtype, backend=backend, threads=threads, normal_patches=ncp,
+           out={"points": vertices[v0:v1].reshape(shape + (3,)), "normals": normals[v0:v1].reshape(shape + (3,))})
+        eval_s += time.perf_counter() - te
+        offsets = (v0 + per * np.arange(len(sel), dtype=np.int64)).astype(np.int32)  # total fits in int32
+        np.add(local[None, :, :], offsets[:, None, None], out=triangles[f0:f1].reshape(len(sel), len(local), 3))
+        patch_ids[f0:f1].reshape(len(sel), len(local))[:] = b.patch_index[sel][:, None]
+        uv[v0:v1].reshape(len(sel), per, 2)[:] = (triangle_grid_uv(N) if b.triangular else grid_uv(N))[None]
+    v, t = nvert, ntri
+    for pv, pn, pt, pp, pu in zip(poly_verts, poly_norms, poly_tris, poly_pids, poly_uvs):
+        vertices[v:v + len(pv)], normals[v:v + len(pv)], uv[v:v + len(pv)] = pv, pn, pu
+        triangles[t:t + len(pt)], patch_ids[t:t + len(pt)] = pt, pp
+        v, t = v + len(pv), t + len(pt)
+    mesh = Mesh(vertices, normals, triangles, patch_ids, uv=uv)
     mesh.stats = {"vertices": int(len(mesh.vertices)), "triangles": int(len(mesh.triangles)),
                   "evaluate_ms": eval_s * 1e3, "total_ms": (time.perf_counter() - t0) * 1e3,
                   "level": None if level is None else int(level), "mode": "uniform"}
