@@ -24,17 +24,24 @@ MAX_GROUP_COLOR = 1 << 30
 MAX_SUBDIVISION_DIGITS = 7
 
 
-def _num(x) -> str:
-    v = float(x)
-    if not np.isfinite(v):
-        raise ValueError(f"cannot write a non-finite number ({v}) to a .bv file")
-    if v == int(v) and abs(v) < 1e15:
-        return repr(int(v)) if not (v == 0 and np.signbit(v)) else "-0.0"
-    return repr(v)
+def _row_texts(points) -> list:
+    """One text line per point (the last axis). Integral values under 1e15 as integers ("-0.0"
+    keeps its sign), the rest as repr. Checked and classified as whole arrays: per value, the
+    checks cost ten times the formatting (a 96,000-patch scene took 6 s)."""
+    a = np.asarray(points, dtype=np.float64)
+    a = a.reshape(-1, a.shape[-1])
+    bad = ~np.isfinite(a)
+    if bad.any():
+        raise ValueError(f"cannot write a non-finite number ({a[bad][0]}) to a .bv file")
+    integral = (a == np.trunc(a)) & (np.abs(a) < 1e15) & ~((a == 0) & np.signbit(a))
+    width = a.shape[1]
+    values, whole = a.ravel().tolist(), integral.ravel().tolist()
+    texts = [repr(int(v)) if w else repr(v) for v, w in zip(values, whole)]
+    return [" ".join(texts[i:i + width]) for i in range(0, len(texts), width)]
 
 
 def _rows(points) -> str:
-    return "\n".join(" ".join(_num(c) for c in row) for row in np.asarray(points).reshape(-1, np.shape(points)[-1]))
+    return "\n".join(_row_texts(points))
 
 
 def _group_name(name: str) -> str:
@@ -59,27 +66,32 @@ def _group_line(g) -> str:
     return line
 
 
-def _patch_text(bucket, k) -> str:
+def _patch_head(bucket) -> str:
     kind = bucket.kind
     if kind in (PatchKind.TRIANGLE,):
-        head = f"{int(kind)} {bucket.degree}"
-    elif kind == PatchKind.PN_TRIANGLE:
-        head = f"{int(kind)} {bucket.degree} {bucket.normal_degree}"
-    elif kind == PatchKind.TENSOR:
+        return f"{int(kind)} {bucket.degree}"
+    if kind == PatchKind.PN_TRIANGLE:
+        return f"{int(kind)} {bucket.degree} {bucket.normal_degree}"
+    if kind == PatchKind.TENSOR:
         m, n = bucket.degree
         if m != n:
             raise ValueError(f"a kind-4 bucket must have equal degrees, got {bucket.degree}")
-        head = f"{int(kind)} {m}"
-    elif kind == PatchKind.PN_QUAD:
+        return f"{int(kind)} {m}"
+    if kind == PatchKind.PN_QUAD:
         (m, n), (nm, nn) = bucket.degree, bucket.normal_degree
-        head = f"{int(kind)} {m} {n} {nm} {nn}"
-    else:  # TENSOR_GENERAL, RATIONAL
-        m, n = bucket.degree
-        head = f"{int(kind)} {m} {n}"
-    body = _rows(bucket.points[k])
-    if bucket.normals is not None:
-        body += "\n" + _rows(bucket.normals[k])
-    return head + "\n" + body
+        return f"{int(kind)} {m} {n} {nm} {nn}"
+    m, n = bucket.degree  # TENSOR_GENERAL, RATIONAL
+    return f"{int(kind)} {m} {n}"
+
+
+def _bucket_texts(bucket) -> list:
+    """Every patch of a bucket as text, its numbers formatted for the whole bucket at once."""
+    head = _patch_head(bucket)
+    parts = [np.asarray(bucket.points)] + ([np.asarray(bucket.normals)] if bucket.normals is not None else [])
+    lines = [_row_texts(a) for a in parts]
+    per = [len(rows) // max(bucket.count, 1) for rows in lines]
+    return ["\n".join([head] + [ln for rows, n in zip(lines, per) for ln in rows[k * n:(k + 1) * n]])
+            for k in range(bucket.count)]
 
 
 def _polyhedron_text(p) -> str:
@@ -93,12 +105,13 @@ def _polyhedron_text(p) -> str:
 
 def scene_to_bv(scene) -> str:
     """The scene as .bv text (see the module docstring)."""
-    items = []  # (patch_index, order, group, writer)
+    items = []  # (patch_index, order, group, text)
     for b in scene.buckets:
+        texts = _bucket_texts(b)
         for k in range(b.count):
-            items.append((int(b.patch_index[k]), len(items), int(b.group[k]), lambda b=b, k=k: _patch_text(b, k)))
+            items.append((int(b.patch_index[k]), len(items), int(b.group[k]), texts[k]))
     for p in scene.polyhedra:
-        items.append((p.patch_index, len(items), int(p.group), lambda p=p: _polyhedron_text(p)))
+        items.append((p.patch_index, len(items), int(p.group), _polyhedron_text(p)))
     if not items:
         raise ValueError("an empty scene cannot be written as .bv (the format needs at least one patch)")
     items.sort(key=lambda t: (t[0], t[1]))
@@ -119,7 +132,7 @@ def scene_to_bv(scene) -> str:
                 log.warning("group %r written twice: its patches are not contiguous", groups[g].name)
                 out.append(_group_line(groups[g]))
             current = g
-        out.append(text())
+        out.append(text)
     out += [_group_line(groups[j]) for j in range(declared, len(groups))]
     return "\n".join(out) + "\n"
 
