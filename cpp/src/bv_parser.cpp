@@ -106,8 +106,8 @@ private:
                       int read_dim) {
         for (long i = 0; i < count; ++i)
             for (int c = 0; c < read_dim; ++c)
-                out.push_back(in_.read_double(std::string("coordinate ") + "xyzw"[c] + " of " +
-                                              what + " " + std::to_string(i)));
+                out.push_back(in_.read_double_described(
+                    [&] { return std::string("coordinate ") + "xyzw"[c] + " of " + what + " " + std::to_string(i); }));
         (void)dim;
     }
 

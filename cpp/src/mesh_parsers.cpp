@@ -55,7 +55,7 @@ std::int32_t obj_index(TextScanner& in, const Token& t, std::int64_t nverts) {
 
 // Numbers to the end of the line (or a '#' comment), at most `most` of them: what may follow the
 // data bezcore reads (an OBJ vertex's w or colour, an OFF face's colour), checked, not kept.
-void skip_numbers(TextScanner& in, int most, const std::string& what) {
+void skip_numbers(TextScanner& in, int most, const char* what) {  // called per line: no strings built
     for (int n = 0;; ++n) {
         Token t = in.next_on_line();
         if (t.at_end()) return;
@@ -64,7 +64,9 @@ void skip_numbers(TextScanner& in, int most, const std::string& what) {
             return;
         }
         if (n == most) in.fail(t, "the end of the line (at most " + std::to_string(most) + " numbers of " + what + ")");
-        in.to_double(t, what + " or the end of the line");
+        double value = 0;
+        if (const char* problem = in.number_problem(t, value))
+            in.fail(t, std::string(what) + " or the end of the line" + problem);
     }
 }
 
@@ -117,7 +119,7 @@ SceneData parse_obj(std::string_view text, const std::string& path, const LoadLi
             in.rest_of_line();
         } else if (t.text == "v") {
             for (int c = 0; c < 3; ++c)
-                verts.push_back(in.read_double(std::string("vertex coordinate ") + "xyz"[c]));
+                verts.push_back(in.read_double_described([&] { return std::string("vertex coordinate ") + "xyz"[c]; }));
             skip_numbers(in, 4, "a vertex's w or colour");
             values += 3;
         } else if (t.text == "f") {
@@ -182,7 +184,8 @@ SceneData parse_off(std::string_view text, const std::string& path, const LoadLi
     p.vertices.reserve(static_cast<std::size_t>(std::min<std::int64_t>(nv * 3, in.bytes_left() / 2 + 1)));
     for (std::int64_t i = 0; i < nv; ++i) {
         for (int c = 0; c < 3; ++c)
-            p.vertices.push_back(in.read_double(std::string("coordinate ") + "xyz"[c] + " of vertex " + std::to_string(i)));
+            p.vertices.push_back(
+                in.read_double_described([&] { return std::string("coordinate ") + "xyz"[c] + " of vertex " + std::to_string(i); }));
     }
     p.face_offsets.push_back(0);
     for (std::int64_t f = 0; f < nf; ++f) {

@@ -159,15 +159,20 @@ std::int64_t TextScanner::read_int(const std::string& what, std::int64_t lo, std
 
 double TextScanner::read_double(const std::string& what) { return to_double(next(), what); }
 
-double TextScanner::to_double(const Token& t, const std::string& what) const {
-    if (t.at_end()) fail(t, what);
+const char* TextScanner::number_problem(const Token& t, double& value) const {
+    if (t.at_end()) return "";
     std::string_view s = t.text;
     if (s.size() > 1 && s[0] == '+') s.remove_prefix(1);
-    double value = 0;
     auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), value);
-    if (ec == std::errc::result_out_of_range) fail(t, what + " (a number within float64 range)");
-    if (ec != std::errc() || ptr != s.data() + s.size()) fail(t, what + " (a number)");
-    if (!std::isfinite(value)) fail(t, what + " (a finite number)");
+    if (ec == std::errc::result_out_of_range) return " (a number within float64 range)";
+    if (ec != std::errc() || ptr != s.data() + s.size()) return " (a number)";
+    if (!std::isfinite(value)) return " (a finite number)";
+    return nullptr;
+}
+
+double TextScanner::to_double(const Token& t, const std::string& what) const {
+    double value = 0;
+    if (const char* problem = number_problem(t, value)) fail(t, what + problem);
     return value;
 }
 

@@ -39,6 +39,18 @@ public:
     std::int64_t read_int(const std::string& what, std::int64_t lo, std::int64_t hi);
     double read_double(const std::string& what);
     double to_double(const Token& t, const std::string& what) const;
+    // The same read, with `describe()` (-> std::string) called only on failure: building the
+    // description for every number was a third of the time of reading a large file.
+    template <typename Describe>
+    double read_double_described(Describe describe) {
+        const Token t = next();
+        double value = 0;
+        if (const char* problem = number_problem(t, value)) fail(t, describe() + problem);
+        return value;
+    }
+    // Parses t as a finite float64 into value: nullptr, or what a message adds after the
+    // expected thing's description ("" at the end of the input).
+    const char* number_problem(const Token& t, double& value) const;
 
     [[noreturn]] void fail(const Token& at, const std::string& expected) const;
     const std::string& path() const { return path_; }
