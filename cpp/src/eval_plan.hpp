@@ -36,9 +36,13 @@ struct EvalPlan {
 // the same patch whatever the thread count and the order of the blocks.
 void report_bad_weight(std::atomic<long>& bad, long p);  // out of line (evaluate.cpp)
 
+// The helpers below are `static`: each file, the per-instruction-set kernel files included, has
+// its own copy, so a copy built with AVX-512 flags never serves another file (an inline function
+// would be one copy for the whole program where the compiler does not inline it: -O0, -Os).
+
 // Whether patch p still needs evaluating: no error yet, or one on a later patch (which a bad
 // weight on p would replace).
-inline bool still_needed(const std::atomic<long>& bad, long p) {
+static inline bool still_needed(const std::atomic<long>& bad, long p) {
     const long b = bad.load(std::memory_order_relaxed);
     return b < 0 || p < b;
 }
@@ -47,7 +51,7 @@ constexpr int kChunk = 32;  // grid columns (or scattered points) per SIMD chunk
 
 // Tensor grids split finer than by patches (when there are fewer patches than threads): unit
 // u = p * grid_column_chunks + c is patch p's c-th chunk of kChunk grid columns.
-inline long grid_column_chunks(const EvalPlan& plan) { return (plan.bv.N + kChunk - 1) / kChunk; }
+static inline long grid_column_chunks(const EvalPlan& plan) { return (plan.bv.N + kChunk - 1) / kChunk; }
 
 using KernelFn = void (*)(EvalPlan& plan, long p0, long p1);
 // Tensor patches at scattered points: patches [p0, p1) at the points of blocks [b0, b1) of
@@ -59,12 +63,12 @@ using PointsFn = void (*)(EvalPlan& plan, long p0, long p1, long b0, long b1);
 // d - 1 and d - 2, kLanes doubles a value) stay near 1 MiB: kPointBlock points, fewer at high
 // degrees.
 constexpr int kLanes = 8;  // points side by side in the triangle kernels
-inline long triangle_block_points(int d) {
+static inline long triangle_block_points(int d) {
     const long per_chunk = 8L * kLanes * 3 * (d + 1) * (d + 2) / 2;
     const long chunks = std::max<long>(1, std::min<long>(kPointBlock / kLanes, (1L << 20) / per_chunk));
     return chunks * kLanes;
 }
-inline long triangle_blocks(const EvalJob& job) {
+static inline long triangle_blocks(const EvalJob& job) {
     const long count = job.grid > 0 ? static_cast<long>(job.grid) * (job.grid + 1) / 2 : job.nparams;
     const long block = triangle_block_points(job.degu);
     return (count + block - 1) / block;

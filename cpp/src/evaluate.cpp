@@ -206,9 +206,9 @@ void run(const EvalJob& job, bool triangular) {
     const bool tensor_points = !triangular && job.grid == 0 && job.grid_nu == 0;
     const long blocks = triangular ? triangle_blocks(job) : tensor_points ? (job.nparams + kPointBlock - 1) / kPointBlock : 0;
     const long grid_units_total = !triangular && plan.bu.N > 0 ? job.patches * grid_column_chunks(plan) : 0;
-    if (job.patches < threads && blocks > 1) {
-        // Points (or a triangle grid's points) on fewer patches than threads: the threads share
-        // out their blocks.
+    if (job.patches < threads && blocks > job.patches) {
+        // Points (or a triangle grid's points) on fewer patches than threads, in more blocks
+        // than patches: the threads share out the blocks.
         for_patch_blocks(blocks, threads, [&](long b0, long b1) { points(plan, 0, job.patches, b0, b1); });
     } else if (job.patches < threads && grid_units_total > job.patches) {
         // A tensor grid on fewer patches than threads: the threads share out its column chunks.
