@@ -398,9 +398,72 @@ def test_negative_weight_net_positive_on_its_domain_is_bounded(w):
     assert 0 < max(err.values()) <= 0.5
 
 
-def test_zero_weight_net_takes_the_counted_fallback():
-    scene = _bicubic_with_inner_weight(0.0)
-    cam = bezcore.Camera((6, -7, 5), (1.5, 1.5, 0))
+def _half_cylinders(z_cuts=(0.0, 1.0, 2.0)):
+    """A closed circle of radius 1 about the z axis made of two semicircles, each with its middle
+    point at infinity (weights 1, 0, 1), swept along z between the cuts: rational (2, 1) patches.
+    The upper rows run the other way round in u and v (same orientation), so the shared seams
+    at the inner cuts meet reversed."""
+    nets = []
+    for k in range(len(z_cuts) - 1):
+        for half in (1.0, -1.0):
+            net = np.zeros((3, 2, 4))
+            for j, z in enumerate(z_cuts[k:k + 2]):
+                net[0, j] = [half, 0, z, 1]
+                net[1, j] = [0, half, 0, 0]
+                net[2, j] = [-half, 0, z, 1]
+            if k % 2:
+                net = net[::-1, ::-1]
+            nets.append(net)
+    return bezcore.Scene.from_patches(np.array(nets))
+
+
+def test_zero_weight_nets_are_bounded_and_watertight(rng):
+    # A point at infinity has no Euclidean point to bound; the net of one degree more describes
+    # the same surface with positive weights, so the patches get certified levels, keep to
+    # them, and the seams where both neighbours raise the same side close.
+    scene = _half_cylinders()
+    for _ in range(6):
+        cam = random_view(rng, scene, W / H)
+        tol = float(rng.choice([0.25, 0.5, 1.0]))
+        mesh = bezcore.tessellate(scene, cam, W, H, tolerance_px=tol, cull=False)
+        assert mesh.stats["unbounded"] == 0 and mesh.stats["capped"] == 0
+        worst = max(screen_error(scene, mesh, cam, W, H, samples=49).values())
+        assert tol / 4 < worst <= tol, (tol, worst)
+        # the v direction is straight: one segment along the axis per patch, not the fallback's 32
+        assert np.all(mesh.stats["interior_levels"][:, 1] == 1)
+        counts = welded_edge_uses(mesh)
+        assert counts.max() == 2
+        t = mesh.weld()
+        e = np.sort(np.concatenate([t.triangles[:, [0, 1]], t.triangles[:, [1, 2]], t.triangles[:, [2, 0]]]), axis=1)
+        edges, uses = np.unique(e, axis=0, return_counts=True)
+        z = t.vertices[edges[uses == 1]][..., 2]  # open edges: only the two end circles
+        assert np.all((np.abs(z) < 1e-6) | (np.abs(z - 2) < 1e-6))
+    # random rational patches with an inner point at infinity (1 px: their meshes are large)
+    for _ in range(4):
+        net = random_patch(rng, "rational")
+        i, j = int(rng.integers(1, net.shape[0] - 1)), int(rng.integers(0, net.shape[1]))
+        net[i, j] = [*rng.normal(0, 0.1, 2), rng.normal(0, 0.2), 0.0]
+        one = bezcore.Scene.from_patches(net[None])
+        cam = random_view(rng, one, W / H)
+        mesh = bezcore.tessellate(one, cam, W, H, tolerance_px=1.0)
+        assert mesh.stats["unbounded"] == 0
+        assert max(screen_error(one, mesh, cam, W, H, samples=33).values()) <= 1.0
+
+
+def _zero_run_net():
+    """A rational (10, 1) net whose weights in u are 1, 0 x 9, 1: the weight function (1 - u)^10 +
+    u^10 is positive, but four raisings of the degree leave a zero."""
+    net = np.zeros((1, 11, 2, 4))
+    for i in range(11):
+        for j in range(2):
+            w = 1.0 if i in (0, 10) else 0.0
+            net[0, i, j] = [i / 10 * w, j * w, 0.1 * (i % 3) * w if w else 0.05 * (i % 3), w]
+    return bezcore.Scene.from_patches(net)
+
+
+def test_zero_weights_elevation_cannot_clear_take_the_counted_fallback():
+    scene = _zero_run_net()
+    cam = bezcore.Camera((0.5, -3, 2), (0.5, 0.5, 0))
     mesh = bezcore.tessellate(scene, cam, W, H, tolerance_px=0.5)
     assert mesh.stats["unbounded"] == 1
     assert mesh.stats["interior_levels"][0].tolist() == [32, 32]
@@ -413,11 +476,11 @@ def test_zero_weight_net_takes_the_counted_fallback():
 def test_cli_tessellate_says_what_is_not_certified(tmp_path, capsys):
     from bezcore.cli import main
 
-    net = _bicubic_with_inner_weight(0.0).buckets[0].points[0].reshape(-1, 4)
+    net = _zero_run_net().buckets[0].points[0].reshape(-1, 4)
     bv = tmp_path / "zero_weight.bv"
-    bv.write_text("8 3 3\n" + "\n".join(" ".join(repr(float(x)) for x in p) for p in net) + "\n")
+    bv.write_text("8 10 1\n" + "\n".join(" ".join(repr(float(x)) for x in p) for p in net) + "\n")
     assert main(["tessellate", str(bv), "-o", str(tmp_path / "t.ply"), "--tolerance", "0.5",
-                 "--camera", "6,-7,5,1.5,1.5,0"]) == 0
+                 "--camera", "0.5,-3,2,0.5,0.5,0"]) == 0
     out = capsys.readouterr().out
     assert "not certified within the tolerance: 0 patches capped at max_level, 1 without a bound" in out
 

@@ -125,6 +125,9 @@ write_seeds() {
   # each copying every vertex, and an OFF face larger than the 3-index allowance per face.
   { printf 'v 0 0 0\n%.0s' $(seq 300); printf 'g\nf 1 2 3\n%.0s' $(seq 10); } >"$s/mesh/regress_obj_copies.obj"
   { printf 'OFF 1 1 0\n0 0 0\n1100 '; printf '0 %.0s' $(seq 1100); printf '\n'; } >"$s/mesh/regress_off_bigface.off"
+  # The tessellator's: a net whose zero weights outlast the raisings of its degree, bounded with
+  # the raised degrees on the file's smaller net (a heap overflow; kept as found).
+  cp cpp/fuzz/regress/tess_*.bin "$s/tess/"
 
   printf '%s\n' '"group"' '"Group"' '" #"' '"#"' '"\x0a"' '" "' '"-"' '"+"' '"."' '"e-"' '"E+"' \
     '"inf"' '"nan"' '"1e308"' '"1e309"' '"1"' '"3"' '"4"' '"5"' '"8"' '"9"' '"10"' '"64"' '"65"' \

@@ -16,10 +16,12 @@
 #include "net_bounds.hpp"
 #include "patch_cull.hpp"
 #include "stitch.hpp"
+#include "zero_weights.hpp"
 
 namespace bezcore {
 namespace {
 
+using tess::HomogeneousPoint;
 using tess::NetPoint;
 
 // Levels of a patch whose bounds do not exist (a zero weight, or pieces with weights <= 0): a
@@ -69,22 +71,37 @@ public:
 
     void run(long p, PatchOut& out) const {
         const double* ctrl = batch.ctrl + static_cast<long>(p) * npts * batch.dim;
-        std::vector<NetPoint> net(npts);
+        std::vector<NetPoint> file_net(npts);
         for (int i = 0; i < npts; ++i) {
             const double w = batch.dim == 4 ? ctrl[i * 4 + 3] : 1.0;
-            for (int c = 0; c < 3; ++c) net[i].x[c] = ctrl[i * batch.dim + c] / w;
-            net[i].w = w;
+            for (int c = 0; c < 3; ++c) file_net[i].x[c] = ctrl[i * batch.dim + c] / w;
+            file_net[i].w = w;
         }
-        normalise_weight_sign(net);
-        if (view.has_camera && opt.cull_frustum && tess::outside_frustum(net.data(), npts, view.world_to_clip)) {
+        normalise_weight_sign(file_net);
+        // The net the interior is bounded on: the file's, or with a zero weight the same
+        // surface at a higher degree (zero_weights.hpp), of degree (m, n).
+        int m = batch.degu, n = batch.degv;
+        std::vector<NetPoint> net = file_net;
+        if (batch.dim == 4 && !batch.triangular) {
+            std::vector<HomogeneousPoint> h = homogeneous(ctrl, npts);
+            int hm = m, hn = n;
+            // when the zeros stay, the file's net (with its 0/0 points) takes the fallback
+            if (tess::has_zero_weight(h) && tess::elevate_past_zero_weights(h, hm, hn)) {
+                net = euclidean(h);
+                normalise_weight_sign(net);
+                m = hm;
+                n = hn;
+            }
+        }
+        if (view.has_camera && opt.cull_frustum &&
+            tess::outside_frustum(net.data(), static_cast<int>(net.size()), view.world_to_clip)) {
             out.culled_frustum = true;
             return;
         }
         const int nsides = batch.triangular ? 3 : 4;
         bool collapsed[4] = {false, false, false, false};
         for (int s = 0; s < nsides; ++s) {
-            std::vector<NetPoint> edge;
-            for (int i : sides[s]) edge.push_back(net[i]);
+            const std::vector<NetPoint> edge = side_net(ctrl, file_net, s);
             collapsed[s] = is_point(edge);
             out.edge[s] = edge_level(edge, out);
         }
@@ -96,12 +113,12 @@ public:
         long nu = fallback_level(), nv = fallback_level();
         PatchOut world_flags, screen_flags;
         long uniform_world = 0, uniform_screen = 0;
-        interior_levels(net, out.edge, false, world_flags, &nu, &nv, &uniform_world);
+        interior_levels(net, m, n, out.edge, false, world_flags, &nu, &nv, &uniform_world);
         std::vector<NetPoint> screen;
         bool used_screen = false;
         if (to_screen(net, screen)) {
             long su = 0, sv = 0;
-            interior_levels(screen, out.edge, true, screen_flags, &su, &sv, &uniform_screen);
+            interior_levels(screen, m, n, out.edge, true, screen_flags, &su, &sv, &uniform_screen);
             if (prefer(screen_flags, world_flags, static_cast<double>(su) * sv < static_cast<double>(nu) * nv)) {
                 nu = su;
                 nv = sv;
@@ -116,7 +133,7 @@ public:
         // face away, but within a met tolerance the eye cannot sit between a triangle and the
         // surface; patches whose levels were capped, clamped or guessed are kept.
         if (view.has_camera && opt.cull_backface && !out.capped && !out.near_clamped && !out.unbounded &&
-            tess::faces_away(net.data(), batch.degu, batch.degv, batch.triangular, view.eye)) {
+            tess::faces_away(net.data(), m, n, batch.triangular, view.eye)) {
             out.culled_backface = true;
             for (long& e : out.edge) e = 0;
             out.uniform = 0;
@@ -145,6 +162,45 @@ private:
     const TessOptions& opt;
     int npts = 0, nnpts = 0;
     std::vector<std::vector<int>> sides;
+
+    // The control points of side s, for its level: the file's (Euclidean, weight sign as the
+    // whole net's), or, when the side has a zero weight, the same curve at a higher degree,
+    // made from the side's homogeneous points in their canonical direction so that the patch
+    // across the side makes the same net (the fallback's NaN points when that fails).
+    std::vector<NetPoint> side_net(const double* ctrl, const std::vector<NetPoint>& file_net, int s) const {
+        std::vector<NetPoint> edge;
+        for (int i : sides[s]) edge.push_back(file_net[i]);
+        if (batch.dim != 4 || batch.triangular) return edge;
+        std::vector<HomogeneousPoint> h;
+        for (int i : sides[s]) h.push_back(homogeneous(ctrl + i * 4, 1)[0]);
+        if (!tess::has_zero_weight(h)) return edge;
+        std::vector<HomogeneousPoint> rev(h.rbegin(), h.rend());
+        auto less = [](const HomogeneousPoint& a, const HomogeneousPoint& b) {
+            return std::lexicographical_compare(a.h, a.h + 4, b.h, b.h + 4);
+        };
+        if (std::lexicographical_compare(rev.begin(), rev.end(), h.begin(), h.end(), less)) h.swap(rev);
+        int m = static_cast<int>(h.size()) - 1, n = 0;
+        if (!tess::elevate_past_zero_weights(h, m, n)) return edge;
+        edge = euclidean(h);
+        normalise_weight_sign(edge);
+        return edge;
+    }
+
+    static std::vector<HomogeneousPoint> homogeneous(const double* ctrl, int count) {
+        std::vector<HomogeneousPoint> h(count);
+        for (int i = 0; i < count; ++i)
+            for (int c = 0; c < 4; ++c) h[i].h[c] = ctrl[i * 4 + c];
+        return h;
+    }
+
+    static std::vector<NetPoint> euclidean(const std::vector<HomogeneousPoint>& h) {
+        std::vector<NetPoint> net(h.size());
+        for (std::size_t i = 0; i < h.size(); ++i) {
+            for (int c = 0; c < 3; ++c) net[i].x[c] = h[i].h[c] / h[i].h[3];
+            net[i].w = h[i].h[3];
+        }
+        return net;
+    }
 
     // Every point of the side is the same point (bit for bit).
     static bool is_point(const std::vector<NetPoint>& e) {
@@ -270,12 +326,12 @@ private:
     // Interior levels by the bound in screen or world space (as curve_level); triangles need the
     // edge levels (a thin strip's inner triangles are bounded too). `uniform`: the least level of
     // a uniform grid within the tolerance by the same bound (0: none up to max_level).
-    void interior_levels(const std::vector<NetPoint>& net, const long edges[4], bool screen, PatchOut& out, long* nu,
-                         long* nv, long* uniform) const {
+    void interior_levels(const std::vector<NetPoint>& net, int m, int n, const long edges[4], bool screen, PatchOut& out,
+                         long* nu, long* nv, long* uniform) const {
         *nu = *nv = fallback_level();
         *uniform = 0;
         if (batch.triangular) {
-            const std::vector<tess::SurfacePiece> pieces = tess::triangle_pieces(net.data(), batch.degu);
+            const std::vector<tess::SurfacePiece> pieces = tess::triangle_pieces(net.data(), m);
             if (!std::all_of(pieces.begin(), pieces.end(), [](const tess::SurfacePiece& p) { return p.b.ok; })) {
                 out.unbounded = true;
                 return;
@@ -287,7 +343,7 @@ private:
             *uniform = u <= opt.max_level ? u : 0;
             return;
         }
-        const std::vector<tess::SurfacePiece> pieces = tess::tensor_pieces(net.data(), batch.degu, batch.degv, batch.dim == 4);
+        const std::vector<tess::SurfacePiece> pieces = tess::tensor_pieces(net.data(), m, n, batch.dim == 4);
         if (!pieces[0].b.ok) {
             out.unbounded = true;
             return;
