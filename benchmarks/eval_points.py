@@ -11,6 +11,8 @@ norms for the normals and a division for rational nets. Every patch takes the sa
   S4  the torus (8 rational patches of degree (2, 3)) at 16,384 random (u, v): points
   S5  256 random cubic triangles at 1,089 random barycentric points: points; points and normals
       (`evaluate_triangles(ctrl, bary=...)`; NumPy: the triangle's Bernstein basis per point)
+  S6  256 random triangles of degree 6 (past the kernels' fixed degrees) at the same points:
+      points
 
 bezcore writes float32 (float64 arithmetic rounded once); rows at 1 thread and at the default
 thread count; best of --repeat. The ratio is bezcore's 1-thread rate over NumPy's (NumPy's
@@ -163,7 +165,9 @@ def main():
     bary /= bary.sum(axis=1, keepdims=True)
     cubic_triangles = rng.standard_normal((256, 10, 3))
     rows += [case("S5 256 cubic triangles x 1,089: points", cubic_triangles, bary, False, args.repeat, True),
-             case("S5 the same: + normals", cubic_triangles, bary, True, args.repeat, True)]
+             case("S5 the same: + normals", cubic_triangles, bary, True, args.repeat, True),
+             case("S6 256 sextic triangles x 1,089: points", rng.standard_normal((256, 28, 3)), bary, False,
+                  args.repeat, True)]
     out = {"machine": {"cpu": platform.processor() or platform.machine(), "cores": os.cpu_count(),
                        "load_average": os.getloadavg(), "bezcore": bezcore.info()},
            "numpy": np.__version__, "repeat": args.repeat, "cases": rows}

@@ -608,6 +608,16 @@ inline void triangle_sums(int d_rt, const Lanes* PV, const Lanes* TB, const Tria
     for (int q = 0; q < blocks * DIM; ++q) hv[q] = acc[q];
 }
 
+// The sums at a degree known only at run time, flattened so that the shared sums see DIM as a
+// constant: called out of line with a run-time dimension, GCC vectorised the AVX2 sums across
+// the three coordinates instead of the lanes (degree 6 at half the scalar build's speed).
+// Fixed degrees keep triangle_sums as it is (flattened, one cubic grid of 1024 went 12% slower).
+template <int DIM>
+[[gnu::flatten]] void triangle_sums_any_degree(int d, const Lanes* PV, const Lanes* TB, const TriangleBlock& blk,
+                                               int blocks, Lanes* hv) {
+    triangle_sums<DIM, -1>(d, PV, TB, blk, blocks, hv);
+}
+
 template <typename OutT, int DIM>
 void triangle_patch(EvalPlan& plan, long p, Scratch& s, const TriangleBlock& blk, long k0) {
     const EvalJob& job = *plan.job;
@@ -642,7 +652,11 @@ void triangle_patch(EvalPlan& plan, long p, Scratch& s, const TriangleBlock& blk
         const int cw = std::min(kLanes, blk.K - j0);
         const Lanes* TB = blk.basis.data() + static_cast<std::size_t>(j0 / kLanes) * stride;
         Lanes hv[6 * DIM];
-        with_point_degree(d, [&](auto dc) { triangle_sums<DIM, decltype(dc)::value>(d, PV, TB, blk, blocks, hv); });
+        with_point_degree(d, [&](auto dc) {
+            constexpr int D = decltype(dc)::value;
+            if constexpr (D < 0) triangle_sums_any_degree<DIM>(d, PV, TB, blk, blocks, hv);
+            else triangle_sums<DIM, D>(d, PV, TB, blk, blocks, hv);
+        });
         // Polynomial points' unit normals, in lanes: normal_at's regular case step by step
         // (cross, dot, 1 / sqrt, scale); degenerate lanes take normal_at below.
         Lanes nl[3];
