@@ -108,6 +108,46 @@ def test_bounds(data_dir):
     assert np.allclose(lo, [-3, -3, -2], atol=1e-4) and np.allclose(hi, [3, 3, 2], atol=1e-4)
 
 
+def test_bounds_hold_rational_patches_with_weights_not_all_positive(rng):
+    # The evaluator takes inner weights <= 0 while the weight function stays positive; the
+    # surface can then leave the box of the Euclidean control points (16 of 200 random bicubics
+    # with one inner weight in -2.5 to -0.1 did before), so bounds() takes the
+    # control points of positive-weight pieces. Checked against dense float64 samples.
+    from bezcore.evaluation import evaluate
+
+    def bicubic(inner_weight, inner_point):
+        net = np.concatenate([rng.normal(0, 1, (4, 4, 3)), np.ones((4, 4, 1))], -1)
+        w = rng.uniform(0.5, 2, (4, 4))
+        w[1, 2] = inner_weight
+        net[..., :3] *= w[..., None]
+        net[..., 3] = w
+        if inner_point is not None:
+            net[1, 2, :3] = inner_point  # with weight 0: a direction, a point at infinity
+        return net
+
+    left_before = 0
+    for k in range(80):
+        net = bicubic(-rng.uniform(0.1, 2.5), None) if k % 2 else bicubic(0.0, rng.normal(0, 3, 3))
+        try:
+            p = evaluate(net, grid=65, dtype=np.float64).points.reshape(-1, 3)
+        except bezcore.EvaluationError:
+            continue  # a weight function that vanishes: nothing to bound
+        lo, hi = bezcore.Scene.from_patches(net[None]).bounds()
+        assert np.all(p >= lo - 1e-12 * np.abs(lo)) and np.all(p <= hi + 1e-12 * np.abs(hi)), k
+        euclid = net[..., :3].reshape(-1, 3) / np.where(net[..., 3:] == 0, 1, net[..., 3:]).reshape(-1, 1)
+        left_before += bool(np.any(p < euclid.min(0)) or np.any(p > euclid.max(0)))
+    assert left_before > 0  # the case the pieces are for does occur among these nets
+    # a weight function that changes sign is refused, as by the evaluator
+    sign_change = bicubic(1.0, None)
+    sign_change[..., 3] = np.linspace(-1, 1, 4)[:, None]
+    with pytest.raises(bezcore.EvaluationError, match="changes sign"):
+        bezcore.Scene.from_patches(sign_change[None]).bounds()
+    # all-negative weights are the same surface as positive ones
+    net = bicubic(1.0, None)
+    lo, hi = bezcore.Scene.from_patches(net[None]).bounds()
+    assert np.allclose(bezcore.Scene.from_patches(-net[None]).bounds(), (lo, hi), rtol=0, atol=1e-15)
+
+
 def test_from_patches(rng):
     a = rng.standard_normal((2, 3, 4, 3))
     t = rng.standard_normal((1, 10, 3))

@@ -11,6 +11,7 @@ import numpy as np
 from . import _core
 from .errors import EvaluationError, ParseError
 from .point_bounds import point_bounds
+from .positive_pieces import hull_points
 
 #: Defaults of the loader's explicit limits (see docs/LIMITS.md).
 DEFAULT_MAX_DEGREE = 64
@@ -249,13 +250,24 @@ class Scene:
 
     def bounds(self):
         """Axis-aligned bounds (lo, hi) of the control points (projected for rational
-        patches) and polyhedron vertices: the surface lies inside them."""
+        patches) and polyhedron vertices: the surface lies inside them. A rational tensor
+        patch with a weight <= 0 (which the evaluator takes while its weight function stays
+        positive) counts the control points of pieces with positive weights instead
+        (positive_pieces.py), since its surface can leave the box of its own; EvaluationError
+        when its weight vanishes or changes sign on the domain."""
         pts = []
         for b in self.buckets:
             p = b.points.reshape(-1, b.points.shape[-1])
             if b.rational:
                 w = p[:, 3:4]
                 p = p[:, :3] / np.where(w == 0, 1, w)
+                if not b.triangular:
+                    flat = b.points.reshape(len(b), -1, 4)
+                    mixed = ~(np.all(flat[..., 3] > 0, axis=1) | np.all(flat[..., 3] < 0, axis=1))
+                    if mixed.any():
+                        keep = np.repeat(~mixed, flat.shape[1])
+                        p = np.concatenate([p[keep]] + [hull_points(b.points[k], int(b.patch_index[k]))
+                                                        for k in np.nonzero(mixed)[0]])
             pts.append(p[:, :3])
         pts += [p.vertices for p in self.polyhedra if len(p.vertices)]
         if not pts:
