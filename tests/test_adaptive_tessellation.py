@@ -450,6 +450,41 @@ def test_zero_weight_nets_are_bounded_and_watertight(rng):
         assert max(screen_error(one, mesh, cam, W, H, samples=33).values()) <= 1.0
 
 
+def _arc_sweep(sign=1.0):
+    """A semicircle in v (weights 1, 0, 1: its middle point at infinity) swept along a bent
+    quadratic in u, times `sign` (-1: the same surface, every weight negated or zero), and a
+    strip of weights `sign` beside it, from its side v = 0 (the strip's v = 1) out to y = 2."""
+    sweep = np.zeros((3, 3, 4))
+    for i in range(3):
+        x, z = i / 2, 0.3 * (i - 1) ** 2
+        sweep[i, 0] = [x, 1, z, 1]
+        sweep[i, 1] = [0, 0, 1, 0]
+        sweep[i, 2] = [x, -1, z, 1]
+    strip = np.zeros((3, 2, 4))
+    strip[:, 1] = sweep[:, 0]
+    strip[:, 0] = sweep[:, 0] + [0, 1, 0, 0]
+    return bezcore.Scene.from_patches(sign * sweep[None], sign * strip[None])
+
+
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_zero_weights_inside_the_columns_and_negated_nets_are_bounded(sign):
+    # zeros on every row's middle column take a raise in v (in u they never clear), and a net
+    # whose weights are all <= 0 is the same surface as its negative: its sides agree with a
+    # neighbour whose weights are all negative (a crack before: levels 32 against 1)
+    scene = _arc_sweep(sign)
+    cam = bezcore.Camera((2.5, -3, 2.5), (0.3, 0, 0.3))
+    mesh = bezcore.tessellate(scene, cam, W, H, tolerance_px=0.5, cull=False)
+    assert mesh.stats["unbounded"] == 0 and mesh.stats["capped"] == 0
+    assert max(screen_error(scene, mesh, cam, W, H, samples=49).values()) <= 0.5
+    levels = mesh.stats["edge_levels"]
+    assert levels[0][0] == levels[1][2]  # the sweep's v = 0 is the strip's v = 1
+    assert welded_edge_uses(mesh).max() == 2
+    if sign < 0:
+        same = bezcore.tessellate(_arc_sweep(1.0), cam, W, H, tolerance_px=0.5, cull=False)
+        assert np.array_equal(levels, same.stats["edge_levels"])
+        assert np.array_equal(mesh.stats["interior_levels"], same.stats["interior_levels"])
+
+
 def _zero_run_net():
     """A rational (10, 1) net whose weights in u are 1, 0 x 9, 1: the weight function (1 - u)^10 +
     u^10 is positive, but four raisings of the degree leave a zero."""

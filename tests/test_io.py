@@ -142,10 +142,15 @@ def test_bounds_hold_rational_patches_with_weights_not_all_positive(rng):
     sign_change[..., 3] = np.linspace(-1, 1, 4)[:, None]
     with pytest.raises(bezcore.EvaluationError, match="changes sign"):
         bezcore.Scene.from_patches(sign_change[None]).bounds()
-    # all-negative weights are the same surface as positive ones
-    net = bicubic(1.0, None)
-    lo, hi = bezcore.Scene.from_patches(net[None]).bounds()
-    assert np.allclose(bezcore.Scene.from_patches(-net[None]).bounds(), (lo, hi), rtol=0, atol=1e-15)
+    # a weight function negative on the domain is the same surface as its negative, also with
+    # a zero or positive inner weight (its pieces have negative weights: not a sign change)
+    for inner in (0.0, -0.2):
+        net = bicubic(inner, rng.normal(0, 1, 3) if inner == 0 else None)
+        p = evaluate(net, grid=65, dtype=np.float64).points.reshape(-1, 3)
+        lo, hi = bezcore.Scene.from_patches(net[None]).bounds()
+        nlo, nhi = bezcore.Scene.from_patches(-net[None]).bounds()
+        assert np.array_equal(lo, nlo) and np.array_equal(hi, nhi)
+        assert np.all(p >= lo - 1e-12 * np.abs(lo)) and np.all(p <= hi + 1e-12 * np.abs(hi))
 
 
 def test_from_patches(rng):

@@ -86,8 +86,8 @@ int main() {
             CHECK(same_surface(file, deg, 0, c, m, 0, rng));
         }
     }
-    // Tensor nets: a zero inside the rows is elevated in u only; zeros on the first row (off
-    // the corners) in v; both give the same surface with positive weights.
+    // Tensor nets: a zero inside the columns is raised in v, one inside the rows on the first
+    // or last column in u; both give the same surface with positive weights.
     {
         std::uniform_real_distribution<double> x(-2, 2), w(0.5, 2);
         for (int trial = 0; trial < 12; ++trial) {
@@ -100,9 +100,38 @@ int main() {
             const std::vector<HomogeneousPoint> file = net;
             int m = m0, n = n0;
             CHECK(elevate_past_zero_weights(net, m, n) && all_positive(net));
-            CHECK(inside ? (m == m0 + 1 && n == n0) : (m == m0 && n == n0 + 1));
+            const int j = trial % (n0 + 1);  // where the inner-row zero is: inside the columns, v alone
+            const bool inner_column = j > 0 && j < n0;
+            CHECK(inside && !inner_column ? (m == m0 + 1 && n == n0) : (m == m0 && n == n0 + 1));
             CHECK(static_cast<int>(net.size()) == (m + 1) * (n + 1));
             CHECK(same_surface(file, m0, n0, net, m, n, rng));
+        }
+    }
+    // Zeros inside the columns on every row (a semicircle in v swept along a quadratic in u)
+    // and the product of two semicircles: raising in u cannot clear them, in v (and both) does.
+    {
+        const double arc[3] = {1, 0, 1};
+        for (int product = 0; product < 2; ++product) {
+            std::vector<HomogeneousPoint> net(9);
+            std::uniform_real_distribution<double> x(-2, 2);
+            for (int i = 0; i < 3; ++i)
+                for (int j = 0; j < 3; ++j) {
+                    const double w = arc[j] * (product ? arc[i] : 1.0);
+                    net[i * 3 + j] = {{x(rng), x(rng), x(rng), w}};
+                    if (w != 0)
+                        for (int k = 0; k < 3; ++k) net[i * 3 + j].h[k] *= w;
+                }
+            const std::vector<HomogeneousPoint> file = net;
+            int m = 2, n = 2;
+            CHECK(elevate_past_zero_weights(net, m, n) && all_positive(net));
+            CHECK(product ? (m == 3 && n == 3) : (m == 2 && n == 3));
+            CHECK(same_surface(file, 2, 2, net, m, n, rng));
+            // the corners are the file's, bit for bit
+            bool corners = true;
+            const int fc[4] = {0, 2, 6, 8}, ec[4] = {0, n, m * (n + 1), m * (n + 1) + n};
+            for (int c = 0; c < 4; ++c)
+                for (int k = 0; k < 4; ++k) corners = corners && net[ec[c]].h[k] == file[fc[c]].h[k];
+            CHECK(corners);
         }
     }
     // A zero corner (the weight vanishes on the domain) stays zero: reported, not hidden.

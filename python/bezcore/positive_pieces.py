@@ -13,8 +13,8 @@ import numpy as np
 
 from .errors import EvaluationError
 
-#: Halvings in each direction at most: the evaluator's own test subdivides 6 levels, one
-#: direction a level, so nets it takes have positive pieces by then.
+#: Halvings in each direction at most: the evaluator's own test halves both directions 6 times
+#: (v, then u, as here), so nets it takes have pieces of one sign by then.
 MAX_DEPTH = 6
 
 
@@ -36,9 +36,10 @@ def hull_points(net, patch=0):
     pieces with positive weights that halving it gives. EvaluationError when the weight
     function vanishes or changes sign on the domain (as the evaluator says)."""
     net = np.asarray(net, np.float64)
-    w = net[..., 3]
-    if np.all(w < 0):
-        net = -net  # the same surface
+    if net[0, 0, 3] < 0:
+        # a weight function negative on the domain: the same surface as its negative (one that
+        # changes sign is refused below; a corner's weight tells the sign of any other)
+        net = -net
     done, todo = [], net[None]
     for depth in range(MAX_DEPTH + 1):
         positive = np.all(todo[..., 3] > 0, axis=(1, 2))
@@ -49,6 +50,6 @@ def hull_points(net, patch=0):
         # still a zero or negative weight after the last halving, or a piece of the other sign
         if depth == MAX_DEPTH or np.any(np.all(todo[..., 3] < 0, axis=(1, 2))):
             raise EvaluationError(f"patch {patch}: the rational weight vanishes or changes sign inside the domain")
-        todo = np.concatenate([h for half in _halves(todo, 1) for h in _halves(half, 2)])
+        todo = np.concatenate([h for half in _halves(todo, 2) for h in _halves(half, 1)])
     pieces = np.concatenate(done).reshape(-1, 4)
     return pieces[:, :3] / pieces[:, 3:]

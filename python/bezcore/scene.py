@@ -251,8 +251,8 @@ class Scene:
     def bounds(self):
         """Axis-aligned bounds (lo, hi) of the control points (projected for rational
         patches) and polyhedron vertices: the surface lies inside them. A rational tensor
-        patch with a weight <= 0 (which the evaluator takes while its weight function stays
-        positive) counts the control points of pieces with positive weights instead
+        patch with weights of both signs or zero (which the evaluator takes while its weight
+        function keeps one sign) counts the control points of pieces with positive weights instead
         (positive_pieces.py), since its surface can leave the box of its own; EvaluationError
         when its weight vanishes or changes sign on the domain."""
         pts = []

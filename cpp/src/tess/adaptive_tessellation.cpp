@@ -210,9 +210,12 @@ private:
         return true;
     }
 
-    // All-negative weights describe the same surface as their negatives.
+    // A weight function negative on the domain describes the same surface as its negative.
+    // Evaluation refuses one that vanishes or changes sign there, so a corner's weight (the
+    // first point, a corner of the patch and of each side) tells its sign, in every net made
+    // from the patch alike.
     static void normalise_weight_sign(std::vector<NetPoint>& net) {
-        if (std::all_of(net.begin(), net.end(), [](const NetPoint& q) { return q.w < 0; }))
+        if (!net.empty() && net[0].w < 0)
             for (NetPoint& q : net) q.w = -q.w;
     }
 

@@ -15,14 +15,14 @@ std::vector<HomogeneousPoint> elevate_u(const std::vector<HomogeneousPoint>& net
     const int cols = n + 1;
     std::vector<HomogeneousPoint> out(static_cast<std::size_t>(m + 2) * cols);
     const double d = m + 1;
-    for (int i = 0; i <= m + 1; ++i)
+    for (int j = 0; j < cols; ++j) {  // the end points stay the same, bit for bit
+        out[j] = net[j];
+        out[(m + 1) * cols + j] = net[m * cols + j];
+    }
+    for (int i = 1; i <= m; ++i)
         for (int j = 0; j < cols; ++j)
-            for (int k = 0; k < 4; ++k) {
-                // the weights i and m + 1 - i are exact, and a + b == b + a: reversal-symmetric
-                const double before = i > 0 ? i * net[(i - 1) * cols + j].h[k] : 0.0;
-                const double here = i <= m ? (m + 1 - i) * net[i * cols + j].h[k] : 0.0;
-                out[i * cols + j].h[k] = (before + here) / d;
-            }
+            for (int k = 0; k < 4; ++k)  // the weights i and m + 1 - i are exact, and a + b == b + a: reversal-symmetric
+                out[i * cols + j].h[k] = (i * net[(i - 1) * cols + j].h[k] + (m + 1 - i) * net[i * cols + j].h[k]) / d;
     return out;
 }
 
@@ -39,30 +39,32 @@ std::vector<HomogeneousPoint> elevate_v(const std::vector<HomogeneousPoint>& net
 }
 
 namespace {
-// Whether some zero weight lies off the first and last rows (0 < i < m), where raising the
-// degree in u averages it with the rows beside it.
-bool zero_inside_rows(const std::vector<HomogeneousPoint>& net, int m, int n) {
-    for (int i = 1; i < m; ++i)
-        for (int j = 0; j <= n; ++j)
-            if (net[i * (n + 1) + j].h[3] == 0) return true;
-    return false;
+// Where raising the degree helps: in v for a zero off the first and last columns (0 < j < n),
+// averaged there with the columns beside it; in u for one off the first and last rows on the
+// first or last column (a zero off both is cleared by v alone).
+void zero_sides(const std::vector<HomogeneousPoint>& net, int m, int n, bool* in_u, bool* in_v) {
+    *in_u = *in_v = false;
+    for (int i = 0; i <= m; ++i)
+        for (int j = 0; j <= n; ++j) {
+            if (net[i * (n + 1) + j].h[3] != 0) continue;
+            const bool inner_column = j > 0 && j < n;
+            *in_v = *in_v || inner_column;
+            *in_u = *in_u || (i > 0 && i < m && !inner_column);
+        }
 }
 }  // namespace
 
 bool elevate_past_zero_weights(std::vector<HomogeneousPoint>& net, int& m, int& n) {
     for (int step = 0; step < kMaxZeroWeightElevations && has_zero_weight(net); ++step) {
-        // u where that can help (always for a curve), else v: the zeros are in the first or
-        // last row, so inside the columns (a zero corner makes the weight vanish on the domain,
-        // which evaluation refuses)
-        if (n == 0 || zero_inside_rows(net, m, n)) {
-            if (m + 1 > kMaxEvalDegree) break;
-            net = elevate_u(net, m, n);
-            ++m;
-        } else {
-            if (n + 1 > kMaxEvalDegree) break;
-            net = elevate_v(net, m, n);
-            ++n;
-        }
+        // (neither: the zeros are corners, where the weight vanishes on the domain, which
+        // evaluation refuses)
+        bool in_u, in_v;
+        zero_sides(net, m, n, &in_u, &in_v);
+        if (!in_u && !in_v) break;
+        if (in_u && m + 1 > kMaxEvalDegree) break;
+        if (in_v && n + 1 > kMaxEvalDegree) break;
+        if (in_u) net = elevate_u(net, m++, n);
+        if (in_v) net = elevate_v(net, m, n++);
     }
     return !has_zero_weight(net);
 }

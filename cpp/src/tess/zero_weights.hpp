@@ -12,23 +12,24 @@ struct HomogeneousPoint {
     double h[4];
 };
 
-// Raises the degree at most this many times in all; a net that still has a zero weight
-// keeps the fallback level (docs/TESSELLATION.md).
+// Steps of raising at most; a net that still has a zero weight keeps the fallback level
+// (docs/TESSELLATION.md).
 constexpr int kMaxZeroWeightElevations = 4;
 
 bool has_zero_weight(const std::vector<HomogeneousPoint>& net);
 
 // The same surface of degree (m + 1, n): row-major net, u outer (rows of n + 1 points); a curve
-// is the case n = 0. Point i of a column is (i P[i-1] + (m + 1 - i) P[i]) / (m + 1), symmetric
-// under reversing the column, so a curve and its reverse give mirrored nets bit for bit.
+// is the case n = 0. Inner point i of a column is (i P[i-1] + (m + 1 - i) P[i]) / (m + 1), the
+// ends are copied, so a curve and its reverse give mirrored nets bit for bit.
 std::vector<HomogeneousPoint> elevate_u(const std::vector<HomogeneousPoint>& net, int m, int n);
 // The same surface of degree (m, n + 1).
 std::vector<HomogeneousPoint> elevate_v(const std::vector<HomogeneousPoint>& net, int m, int n);
 
-// Raises the degree of a net with a zero weight (in u while a zero lies off the first and last
-// rows, else in v; curves, n = 0, in u) until none is zero, at most kMaxZeroWeightElevations
-// times and to kMaxEvalDegree; true when none is left (false: net, m and n are raised as far
-// as they went). A net without zero weights is left as it is.
+// Raises the degree of a net with a zero weight (each step in v if a zero lies off the first
+// and last columns, and in u if one lies off the first and last rows on the first or last
+// column; curves, n = 0, in u) until none is zero, at most kMaxZeroWeightElevations steps and to kMaxEvalDegree; true when
+// none is left (false: net, m and n are raised as far as they went). A net without zero
+// weights is left as it is.
 bool elevate_past_zero_weights(std::vector<HomogeneousPoint>& net, int& m, int& n);
 
 }  // namespace bezcore::tess
