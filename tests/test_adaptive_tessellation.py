@@ -485,6 +485,23 @@ def test_zero_weights_inside_the_columns_and_negated_nets_are_bounded(sign):
         assert np.array_equal(mesh.stats["interior_levels"], same.stats["interior_levels"])
 
 
+@pytest.mark.xfail(strict=True, reason="known: the strip next to a straight side is a quarter of a cell wide, and "
+                                       "with one cell across (nu = 1) that is a quarter of the patch; its fan "
+                                       "triangles span the side's one segment (1.25 px at any tolerance). Open.")
+def test_ruled_patch_between_a_straight_side_and_a_curve_keeps_the_tolerance():
+    # A planar ruled patch, degree (1, 2), between a straight side (u = 0, level 1) and a
+    # parabola (u = 1): S_vv grows from 0 at the straight side, which the side's own level
+    # cannot see; the grid gets 1 x 92 cells and the strip by the straight side a quarter of
+    # the patch's width. Found while testing the zero-weight nets (tenth session).
+    net = np.array([[[-0.5, 1, 0.3], [-0.5, 0, 0.3], [-0.5, -1, 0.3]],
+                    [[0.0, 1, 0.3], [-0.5, 0, 0.3], [0.0, -1, 0.3]]])
+    scene = bezcore.Scene.from_patches(net[None])
+    cam = bezcore.Camera((2.5, -3, 2.5), (0.3, 0, 0.3))
+    for tol in (0.5, 2.0):
+        mesh = bezcore.tessellate(scene, cam, W, H, tolerance_px=tol)
+        assert max(screen_error(scene, mesh, cam, W, H, samples=65).values()) <= tol, tol
+
+
 def _zero_run_net():
     """A rational (10, 1) net whose weights in u are 1, 0 x 9, 1: the weight function (1 - u)^10 +
     u^10 is positive, but four raisings of the degree leave a zero."""
