@@ -485,21 +485,46 @@ def test_zero_weights_inside_the_columns_and_negated_nets_are_bounded(sign):
         assert np.array_equal(mesh.stats["interior_levels"], same.stats["interior_levels"])
 
 
-@pytest.mark.xfail(strict=True, reason="known: the strip next to a straight side is a quarter of a cell wide, and "
-                                       "with one cell across (nu = 1) that is a quarter of the patch; its fan "
-                                       "triangles span the side's one segment (1.25 px at any tolerance). Open.")
 def test_ruled_patch_between_a_straight_side_and_a_curve_keeps_the_tolerance():
     # A planar ruled patch, degree (1, 2), between a straight side (u = 0, level 1) and a
     # parabola (u = 1): S_vv grows from 0 at the straight side, which the side's own level
-    # cannot see; the grid gets 1 x 92 cells and the strip by the straight side a quarter of
-    # the patch's width. Found while testing the zero-weight nets (tenth session).
+    # cannot see. The grid gets 1 x 92 cells; a strip a quarter cell wide (a quarter of the
+    # patch) measured 1.25 px at every tolerance, 2.37 px with the parabola lifted, until the
+    # thin line came nearer the side (thin_widths). Found while testing zero weights.
     net = np.array([[[-0.5, 1, 0.3], [-0.5, 0, 0.3], [-0.5, -1, 0.3]],
                     [[0.0, 1, 0.3], [-0.5, 0, 0.3], [0.0, -1, 0.3]]])
-    scene = bezcore.Scene.from_patches(net[None])
+    lifted = net.copy()
+    lifted[1, 1, 2] = 0.8
     cam = bezcore.Camera((2.5, -3, 2.5), (0.3, 0, 0.3))
-    for tol in (0.5, 2.0):
-        mesh = bezcore.tessellate(scene, cam, W, H, tolerance_px=tol)
-        assert max(screen_error(scene, mesh, cam, W, H, samples=65).values()) <= tol, tol
+    for n, tolerances in ((net, (0.25, 0.5, 2.0)), (lifted, (0.5, 2.0))):  # lifted at 0.25: the xfail below
+        scene = bezcore.Scene.from_patches(n[None])
+        for tol in tolerances:
+            mesh = bezcore.tessellate(scene, cam, W, H, tolerance_px=tol)
+            worst = max(screen_error(scene, mesh, cam, W, H, samples=65).values())
+            assert tol / 4 < worst <= tol, (tol, worst)
+
+
+@pytest.mark.xfail(strict=True, reason="known, open: the thin line's distance comes from a model of the curvature's "
+                                       "growth across the strip (linear), which a patch quadratic across breaks")
+def test_ruled_patch_quadratic_across_keeps_the_tolerance():
+    # Of 200 random ruled patches with a straight side (degrees 1 to 2 across, 2 to 4 along;
+    # random views, 0.25 to 1 px) 5 went over, up to 1.26 times, against 115 up to 17 times
+    # before the thin line came nearer; this is the worst, quadratic across (docs/TESSELLATION.md).
+    # The test fails (as expected) while either case is over.
+    net = np.array([[[0.188361, -0.417532, 1.296988], [0.22051, 0.115326, 0.380804]],
+                    [[-1.158519, -1.260211, 0.54206], [0.33184, -0.437567, 0.808401]],
+                    [[-2.505398, -2.102891, -0.212867], [-0.810501, -0.774904, -0.414343]]])
+    cam = bezcore.Camera((-3.151182, 2.902365, 4.550487), (-1.137935, -0.993782, 0.441323))
+    scene = bezcore.Scene.from_patches(net[None])
+    mesh = bezcore.tessellate(scene, cam, W, H, tolerance_px=0.25)
+    quadratic = max(screen_error(scene, mesh, cam, W, H, samples=49).values())
+    # and the lifted ruled patch of the test above at 0.25 px: 0.353 px
+    lifted = np.array([[[-0.5, 1, 0.3], [-0.5, 0, 0.3], [-0.5, -1, 0.3]],
+                       [[0.0, 1, 0.3], [-0.5, 0, 0.8], [0.0, -1, 0.3]]])
+    cam = bezcore.Camera((2.5, -3, 2.5), (0.3, 0, 0.3))
+    scene = bezcore.Scene.from_patches(lifted[None])
+    mesh = bezcore.tessellate(scene, cam, W, H, tolerance_px=0.25)
+    assert quadratic <= 0.25 and max(screen_error(scene, mesh, cam, W, H, samples=65).values()) <= 0.25
 
 
 def _zero_run_net():

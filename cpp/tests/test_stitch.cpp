@@ -247,6 +247,19 @@ int main() {
                             LocalMesh m;
                             stitch_tensor(edges, nu, nv, m);
                             check_mesh(m, edges, false);
+                            // thin lines moved nearer their sides: the same topology, still
+                            // tiling the domain, each thin line at its width
+                            const double thin[4] = {1e-3, 0.01, 2e-4, 0.03};
+                            LocalMesh t;
+                            stitch_tensor(edges, nu, nv, t, thin);
+                            check_mesh(t, edges, false);
+                            CHECK(t.tris == m.tris && t.grid_u.size() == m.grid_u.size());
+                            const long NU = std::max({nu, e0, e2}), NV = std::max({nv, e1, e3});
+                            if (t.grid_first < 0) continue;  // one row of cells: no grid, no thin lines
+                            if (thin_strip(e3, NV)) CHECK(t.grid_u.front() == thin[3]);
+                            if (thin_strip(e1, NV)) CHECK(t.grid_u.back() == 1 - thin[1]);
+                            if (thin_strip(e0, NU)) CHECK(t.grid_v.front() == thin[0]);
+                            if (thin_strip(e2, NU)) CHECK(t.grid_v.back() == 1 - thin[2]);
                         }
     // Triangles, with thin strips (a side coarser than the lattice): besides check_mesh, every
     // triangle on a thin side (an edge on it, or a vertex on it that is not a corner) lies within

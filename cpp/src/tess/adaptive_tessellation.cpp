@@ -113,16 +113,18 @@ public:
         long nu = fallback_level(), nv = fallback_level();
         PatchOut world_flags, screen_flags;
         long uniform_world = 0, uniform_screen = 0;
-        interior_levels(net, m, n, out.edge, false, world_flags, &nu, &nv, &uniform_world);
+        double thin[4] = {0, 0, 0, 0}, screen_thin[4] = {0, 0, 0, 0};
+        interior_levels(net, m, n, out.edge, false, world_flags, &nu, &nv, &uniform_world, thin);
         std::vector<NetPoint> screen;
         bool used_screen = false;
         if (to_screen(net, screen)) {
             long su = 0, sv = 0;
-            interior_levels(screen, m, n, out.edge, true, screen_flags, &su, &sv, &uniform_screen);
+            interior_levels(screen, m, n, out.edge, true, screen_flags, &su, &sv, &uniform_screen, screen_thin);
             if (prefer(screen_flags, world_flags, static_cast<double>(su) * sv < static_cast<double>(nu) * nv)) {
                 nu = su;
                 nv = sv;
                 used_screen = true;
+                std::copy(screen_thin, screen_thin + 4, thin);
             }
         }
         merge_flags(out, used_screen ? screen_flags : world_flags);
@@ -149,7 +151,7 @@ public:
             tess::stitch_triangle(out.edge, nu, local);
             out.interior[0] = out.interior[1] = std::max({nu, out.edge[0], out.edge[1], out.edge[2]});
         } else {
-            tess::stitch_tensor(out.edge, nu, nv, local);
+            tess::stitch_tensor(out.edge, nu, nv, local, thin);
             out.interior[0] = std::max({nu, out.edge[0], out.edge[2]});
             out.interior[1] = std::max({nv, out.edge[1], out.edge[3]});
         }
@@ -330,7 +332,7 @@ private:
     // edge levels (a thin strip's inner triangles are bounded too). `uniform`: the least level of
     // a uniform grid within the tolerance by the same bound (0: none up to max_level).
     void interior_levels(const std::vector<NetPoint>& net, int m, int n, const long edges[4], bool screen, PatchOut& out,
-                         long* nu, long* nv, long* uniform) const {
+                         long* nu, long* nv, long* uniform, double thin[4]) const {
         *nu = *nv = fallback_level();
         *uniform = 0;
         if (batch.triangular) {
@@ -356,6 +358,32 @@ private:
         tess::tensor_levels_pieces(pieces, eps, opt.max_level, nu, nv, uniform);
         *nu = clamp_level(*nu, out);
         *nv = clamp_level(*nv, out);
+        thin_widths(pieces, eps, edges, thin);
+    }
+
+    // How near its side each thin strip's line must lie (stitch_tensor's thin_width). A side's
+    // level sees only the side's own curvature along it; inside the strip that curvature grows
+    // (to the pieces' sup M along the side over the first quarter), so a strip triangle over
+    // one side segment, 1 / E, is off by about (1/8) (1 / E)^2 (M_side + 4 w M). The side keeps
+    // half the tolerance in reserve: w = eps E^2 / M spends it. A model (the growth taken as
+    // linear across the quarter), not a bound: the strip triangles stay measured. Without it a
+    // ruled patch with a straight side, one cell across, kept a strip a quarter of the patch
+    // wide and measured 1.25 px at any tolerance.
+    static void thin_widths(const std::vector<tess::SurfacePiece>& pieces, const std::vector<double>& eps,
+                            const long edges[4], double thin[4]) {
+        const int K = tess::kPieces;
+        for (int s = 0; s < 4; ++s) {
+            double M = 0, e = INFINITY;
+            for (int k = 0; k < K; ++k) {
+                // side 0: v = 0 (pv 0), 2: v = 1 (pv K - 1), along u; 3: u = 0 (pu 0), 1: u = 1, along v
+                const int pu = s == 3 ? 0 : s == 1 ? K - 1 : k, pv = s == 0 ? 0 : s == 2 ? K - 1 : k;
+                const tess::SurfacePiece& p = pieces[pu * K + pv];
+                M = std::max(M, s % 2 == 0 ? p.b.uu : p.b.vv);
+                e = std::min(e, eps[pu * K + pv]);
+            }
+            const double E = static_cast<double>(edges[s]);
+            thin[s] = M > 0 && std::isfinite(M) ? e * E * E / M : 0;
+        }
     }
 
     long fallback_level() const { return std::min<long>(kUnboundedLevel, opt.max_level); }

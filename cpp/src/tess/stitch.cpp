@@ -2,6 +2,7 @@
 #include "stitch.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 #include <array>
 #include <map>
@@ -90,7 +91,7 @@ Polyline square_side(LocalMesh& m, int s, int a, int b, long E) {
 
 }  // namespace
 
-void stitch_tensor(const long edges[4], long nu, long nv, LocalMesh& m) {
+void stitch_tensor(const long edges[4], long nu, long nv, LocalMesh& m, const double* thin_width) {
     if (!m.verts.empty() || !m.tris.empty()) throw std::invalid_argument("stitch_tensor fills an empty LocalMesh");
     nu = std::max({nu, edges[0], edges[2], 1L});
     nv = std::max({nv, edges[1], edges[3], 1L});
@@ -138,6 +139,17 @@ void stitch_tensor(const long edges[4], long nu, long nv, LocalMesh& m) {
     m.grid_first = first;
     for (long q : qu) m.grid_u.push_back(static_cast<double>(q) / (4 * nu));
     for (long q : qv) m.grid_v.push_back(static_cast<double>(q) / (4 * nv));
+    // A thin line nearer its side than the quarter cell where the caller asks (the rings keep
+    // its quarter-cell position for the joins: only the order along them matters there).
+    if (thin_width) {
+        auto nearer = [](double& line, double side, double width) {
+            if (width > 0 && width < std::fabs(line - side)) line = side == 0 ? width : 1 - width;
+        };
+        if (thin_strip(E3, nv)) nearer(m.grid_u.front(), 0, thin_width[3]);
+        if (thin_strip(E1, nv)) nearer(m.grid_u.back(), 1, thin_width[1]);
+        if (thin_strip(E0, nu)) nearer(m.grid_v.front(), 0, thin_width[0]);
+        if (thin_strip(E2, nu)) nearer(m.grid_v.back(), 1, thin_width[2]);
+    }
     for (long i = 0; i < ku; ++i)
         for (long j = 0; j < kv; ++j) add_vertex(m, m.grid_u[i], m.grid_v[j], -1, 0, 0);
     auto inner = [&](long i, long j) { return first + static_cast<int>(i * kv + j); };

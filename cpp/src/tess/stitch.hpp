@@ -40,7 +40,9 @@ inline bool thin_strips_triangle(const long edges[3], long n) { return edges[0] 
 // Tensor sides: 0: v = 0 (u from 0 to 1), 1: u = 1 (v from 0 to 1), 2: v = 1 (u from 0 to 1),
 // 3: u = 0 (v from 0 to 1). edges[s] >= 1; nu, nv >= 1, raised to at least the opposite
 // sides' levels.
-void stitch_tensor(const long edges[4], long nu, long nv, LocalMesh& out);
+// thin_width (optional): per side, the largest distance its thin line may keep from it (a
+// fraction of the domain; <= 0: none), where the quarter cell would be farther.
+void stitch_tensor(const long edges[4], long nu, long nv, LocalMesh& out, const double* thin_width = nullptr);
 
 // Triangle sides (BezierView order, barycentric (u, v, w), s = v, t = w): 0: w = 0 (from corner u
 // to corner v, parameter s), 1: u = 0 (from v to w, parameter t), 2: v = 0 (from u to w,
