@@ -507,10 +507,10 @@ def test_ruled_patch_between_a_straight_side_and_a_curve_keeps_the_tolerance():
 @pytest.mark.xfail(strict=True, reason="known, open: the thin line's distance comes from a model of the curvature's "
                                        "growth across the strip (linear), which a patch quadratic across breaks")
 def test_ruled_patch_quadratic_across_keeps_the_tolerance():
-    # Of 200 random ruled patches with a straight side (degrees 1 to 2 across, 2 to 4 along;
-    # random views, 0.25 to 1 px) 5 went over, up to 1.26 times, against 115 up to 17 times
-    # before the thin line came nearer; this is the worst, quadratic across (docs/TESSELLATION.md).
-    # The test fails (as expected) while either case is over.
+    # Of 200 random patches with a straight side (benchmarks/tessellation_random_patches.py
+    # --kinds ruled --cases 200 --seed 5) 6 go over, up to 1.6 times, against 110 up to 14
+    # times before the thin line came nearer (docs/TESSELLATION.md); this one, quadratic across,
+    # came from a one-off sample. The test fails (as expected) while either case is over.
     net = np.array([[[0.188361, -0.417532, 1.296988], [0.22051, 0.115326, 0.380804]],
                     [[-1.158519, -1.260211, 0.54206], [0.33184, -0.437567, 0.808401]],
                     [[-2.505398, -2.102891, -0.212867], [-0.810501, -0.774904, -0.414343]]])
