@@ -31,6 +31,10 @@ constexpr long kUnboundedLevel = 32;
 // the inner grid are not covered by the cell bound; their error is the side's chord error plus
 // terms that shrink with the strip's width, so the sides keep half the tolerance in reserve.
 constexpr double kSideShare = 0.5;
+// The nearest a thin line comes to its side (thin_widths), as a fraction of the domain: its
+// vertices' parameters stay apart from the side's in float32 (Mesh.uv; 1 - w rounded to 1 below
+// about 3e-8, and the fuzzer's shared-side check took such a line for the side).
+constexpr double kMinThinWidth = 1.0 / 65536;
 
 struct PatchOut {
     std::vector<float> vertices, normals, uv;
@@ -382,7 +386,7 @@ private:
                 e = std::min(e, eps[pu * K + pv]);
             }
             const double E = static_cast<double>(edges[s]);
-            thin[s] = M > 0 && std::isfinite(M) ? e * E * E / M : 0;
+            thin[s] = M > 0 && std::isfinite(M) ? std::max(e * E * E / M, kMinThinWidth) : 0;
         }
     }
 
