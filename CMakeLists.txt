@@ -47,6 +47,7 @@ add_library(bezcore_core STATIC
   cpp/src/tess/bernstein_poly.cpp
   cpp/src/tess/net_bounds.cpp
   cpp/src/tess/stitch.cpp
+  cpp/src/tess/strip_bound.cpp
   cpp/src/tess/patch_cull.cpp
   cpp/src/tess/zero_weights.cpp
   cpp/src/tess/adaptive_tessellation.cpp

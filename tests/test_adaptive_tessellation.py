@@ -6,7 +6,7 @@ import pytest
 
 import bezcore
 from bezcore.adaptive import view_bounds
-from bezcore.bench.random_patches import random_patch, random_view
+from bezcore.bench.random_patches import random_patch, random_view, ruled_patch
 from bezcore.bench.tess_error import screen_error
 from bezcore.scene import weights_in_float32_range
 from test_render_raster import _inside_any
@@ -34,6 +34,7 @@ def test_screen_error_within_tolerance(data_dir, name, scale):
     cam = framed(scene, scale)
     for tol in (0.5, 2.0):
         mesh = bezcore.tessellate(scene, cam, W, H, tolerance_px=tol)
+        assert mesh.stats["strips_uncertified"] == 0  # every tensor strip is within by its bound
         err = screen_error(scene, mesh, cam, W, H, samples=21)
         assert err, "nothing measured"
         worst = max(err.values())
@@ -45,7 +46,7 @@ def test_screen_error_within_tolerance(data_dir, name, scale):
 @pytest.mark.parametrize("triangular", [True, False])
 def test_screen_error_within_tolerance_on_random_patches(triangular):
     # Beyond the four scenes: random patches of degree 2 to 5 from random views, distances and
-    # tolerances. The strips along the sides are measured, not bounded; on triangular patches a
+    # tolerances. The strips of triangular patches are measured, not bounded; on them a
     # whole-cell strip along a side at the lattice's level, where it met a thin side's row, went
     # to 1.5 times the tolerance (the quartic below) until every side got a thin strip.
     rng = np.random.default_rng(20261213 + triangular)
@@ -489,42 +490,56 @@ def test_ruled_patch_between_a_straight_side_and_a_curve_keeps_the_tolerance():
     # A planar ruled patch, degree (1, 2), between a straight side (u = 0, level 1) and a
     # parabola (u = 1): S_vv grows from 0 at the straight side, which the side's own level
     # cannot see. The grid gets 1 x 92 cells; a strip a quarter cell wide (a quarter of the
-    # patch) measured 1.25 px at every tolerance, 2.37 px with the parabola lifted, until the
-    # thin line came nearer the side (thin_widths). Found while testing zero weights.
+    # patch) measured 1.25 px at every tolerance, 2.37 px with the parabola lifted, until thin
+    # lines came nearer the side; a width from a model of that growth still left the lifted
+    # one at 0.353 px for 0.25. The strips' own bound (stitch_certified) holds both.
     net = np.array([[[-0.5, 1, 0.3], [-0.5, 0, 0.3], [-0.5, -1, 0.3]],
                     [[0.0, 1, 0.3], [-0.5, 0, 0.3], [0.0, -1, 0.3]]])
     lifted = net.copy()
     lifted[1, 1, 2] = 0.8
     cam = bezcore.Camera((2.5, -3, 2.5), (0.3, 0, 0.3))
-    for n, tolerances in ((net, (0.25, 0.5, 2.0)), (lifted, (0.5, 2.0))):  # lifted at 0.25: the xfail below
+    for n in (net, lifted):
         scene = bezcore.Scene.from_patches(n[None])
-        for tol in tolerances:
+        for tol in (0.25, 0.5, 2.0):
             mesh = bezcore.tessellate(scene, cam, W, H, tolerance_px=tol)
+            assert mesh.stats["strips_uncertified"] == 0
             worst = max(screen_error(scene, mesh, cam, W, H, samples=65).values())
             assert tol / 4 < worst <= tol, (tol, worst)
 
 
-@pytest.mark.xfail(strict=True, reason="known, open: the thin line's distance comes from a model of the curvature's "
-                                       "growth across the strip (linear), which a patch quadratic across breaks")
 def test_ruled_patch_quadratic_across_keeps_the_tolerance():
-    # Of 200 random patches with a straight side (benchmarks/tessellation_random_patches.py
-    # --kinds ruled --cases 200 --seed 5) 6 go over, up to 1.6 times, against 110 up to 14
-    # times before the thin line came nearer (docs/TESSELLATION.md); this one, quadratic across,
-    # came from a one-off sample. The test fails (as expected) while either case is over.
+    # From a one-off sample of patches with a straight side: quadratic across, 1.26 times the
+    # tolerance with the model's width (the growth of the curvature across taken as linear).
     net = np.array([[[0.188361, -0.417532, 1.296988], [0.22051, 0.115326, 0.380804]],
                     [[-1.158519, -1.260211, 0.54206], [0.33184, -0.437567, 0.808401]],
                     [[-2.505398, -2.102891, -0.212867], [-0.810501, -0.774904, -0.414343]]])
     cam = bezcore.Camera((-3.151182, 2.902365, 4.550487), (-1.137935, -0.993782, 0.441323))
     scene = bezcore.Scene.from_patches(net[None])
     mesh = bezcore.tessellate(scene, cam, W, H, tolerance_px=0.25)
-    quadratic = max(screen_error(scene, mesh, cam, W, H, samples=49).values())
-    # and the lifted ruled patch of the test above at 0.25 px: 0.353 px
-    lifted = np.array([[[-0.5, 1, 0.3], [-0.5, 0, 0.3], [-0.5, -1, 0.3]],
-                       [[0.0, 1, 0.3], [-0.5, 0, 0.8], [0.0, -1, 0.3]]])
-    cam = bezcore.Camera((2.5, -3, 2.5), (0.3, 0, 0.3))
-    scene = bezcore.Scene.from_patches(lifted[None])
-    mesh = bezcore.tessellate(scene, cam, W, H, tolerance_px=0.25)
-    assert quadratic <= 0.25 and max(screen_error(scene, mesh, cam, W, H, samples=65).values()) <= 0.25
+    assert mesh.stats["strips_uncertified"] == 0
+    assert max(screen_error(scene, mesh, cam, W, H, samples=49).values()) <= 0.25
+
+
+def test_random_ruled_patches_keep_the_tolerance():
+    # Patches with one straight side (level 1) whose curvature grows away from it: before the
+    # strips had their own bound, 110 of 200 such tensors went over the tolerance (up to 14
+    # times), and 6 of 200 with a modelled width (benchmarks/tessellation_random_patches.py
+    # --kinds ruled). Here a sample of them, each from a random view; with the modelled width
+    # one of these went to 1.5 times.
+    rng = np.random.default_rng(12)
+    checked = 0
+    for _ in range(12):
+        net = ruled_patch(rng)
+        scene = bezcore.Scene.from_patches(net[None])
+        cam = random_view(rng, scene, W / H)
+        tol = float(rng.choice([0.25, 0.5, 1.0]))
+        mesh = bezcore.tessellate(scene, cam, W, H, tolerance_px=tol)
+        if mesh.stats["capped"] or mesh.stats["near_clamped"] or mesh.stats["patches_culled"]:
+            continue
+        assert mesh.stats["strips_uncertified"] == 0
+        assert max(screen_error(scene, mesh, cam, W, H, samples=33).values()) <= tol
+        checked += 1
+    assert checked >= 9
 
 
 def _zero_run_net():

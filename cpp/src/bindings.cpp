@@ -629,6 +629,7 @@ py::dict tessellate_adaptive_py(const py::array& ctrl, bool triangular, int degu
     d["near_clamped"] = r.near_clamped;
     d["capped"] = r.capped;
     d["unbounded"] = r.unbounded;
+    d["strips_uncertified"] = r.strips_uncertified;
     d["max_level"] = r.max_level_used;
     return d;
 }

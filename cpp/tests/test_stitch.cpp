@@ -13,6 +13,7 @@
 #include "../src/tess/net_bounds.hpp"
 #include "bezcore/bezier_math.hpp"
 #include "../src/tess/stitch.hpp"
+#include "../src/tess/strip_bound.hpp"
 #include "check.hpp"
 
 using namespace bezcore::tess;
@@ -78,6 +79,37 @@ static void check_mesh(const LocalMesh& m, const long* edges, bool tri) {
         if (v.side >= 0) CHECK(v.E == edges[v.side] && v.k >= 0 && v.k <= v.E);
 }
 
+// The strip ranges of a tensor stitch: together with the grid's cells they are every triangle,
+// and each strip triangle has a vertex on its side and one off it, no farther across than the
+// strip's line (the grid's outer row).
+static void check_strips(const LocalMesh& m) {
+    const long T = static_cast<long>(m.tris.size() / 3);
+    if (m.grid_first < 0) {
+        for (int s = 0; s < 4; ++s) CHECK(m.strip_begin[s] == m.strip_end[s]);
+        return;
+    }
+    long strips = 0;
+    for (int s = 0; s < 4; ++s) {
+        CHECK(m.strip_begin[s] <= m.strip_end[s]);
+        strips += m.strip_end[s] - m.strip_begin[s];
+        const int across = s % 2 == 0 ? 1 : 0;
+        const double side = s == 0 || s == 3 ? 0.0 : 1.0;
+        const double line = s == 0 ? m.grid_v.front() : s == 2 ? m.grid_v.back() : s == 3 ? m.grid_u.front() : m.grid_u.back();
+        for (int t = m.strip_begin[s]; t < m.strip_end[s]; ++t) {
+            bool on = false, off = false, within = true;
+            for (int k = 0; k < 3; ++k) {
+                const double c = m.verts[m.tris[3 * t + k]].p[across];
+                on = on || c == side;
+                off = off || c == line;
+                within = within && std::fabs(c - side) <= std::fabs(line - side);
+            }
+            CHECK(on && off && within);
+        }
+    }
+    const long cells = 2 * (static_cast<long>(m.grid_u.size()) - 1) * (static_cast<long>(m.grid_v.size()) - 1);
+    CHECK(strips + cells == T);
+}
+
 // sup |C''| of a rational quadratic (x, y of P, weights P[i].w), sampled at 1001 points by
 // central differences in float64: the reference the curve bounds must cover.
 static double sampled_second(const bezcore::tess::NetPoint* P) {
@@ -121,6 +153,19 @@ static bool within_bounds(const Surface& S, double a, double b0, double h, const
            std::sqrt(ab) <= b.uv * 1.001 + 1e-6 && (!tri || std::sqrt(dd) <= b.dd * 1.001 + 1e-6);
 }
 
+
+// Component c of the rational bicubic with net T (row-major T[a * 4 + d]) at (u, v), in float64.
+static double bicubic(const NetPoint* T, double u, double v, int c) {
+    const double bu[4] = {(1 - u) * (1 - u) * (1 - u), 3 * u * (1 - u) * (1 - u), 3 * u * u * (1 - u), u * u * u};
+    const double bv[4] = {(1 - v) * (1 - v) * (1 - v), 3 * v * (1 - v) * (1 - v), 3 * v * v * (1 - v), v * v * v};
+    double num = 0, den = 0;
+    for (int a = 0; a < 4; ++a)
+        for (int d = 0; d < 4; ++d) {
+            num += bu[a] * bv[d] * T[a * 4 + d].w * T[a * 4 + d].x[c];
+            den += bu[a] * bv[d] * T[a * 4 + d].w;
+        }
+    return num / den;
+}
 
 // Triangle t of m: its corners' (s, t) in q, and whether it touches a side of the domain.
 static bool touches_side(const LocalMesh& m, std::size_t t, const double* q[3]) {
@@ -247,12 +292,16 @@ int main() {
                             LocalMesh m;
                             stitch_tensor(edges, nu, nv, m);
                             check_mesh(m, edges, false);
+                            check_strips(m);
                             // thin lines moved nearer their sides: the same topology, still
                             // tiling the domain, each thin line at its width
                             const double thin[4] = {1e-3, 0.01, 2e-4, 0.03};
+                            StripLines lines = default_strip_lines(edges, nu, nv);
+                            for (int s = 0; s < 4; ++s) lines.width[s] = thin[s];
                             LocalMesh t;
-                            stitch_tensor(edges, nu, nv, t, thin);
+                            stitch_tensor(edges, nu, nv, t, &lines);
                             check_mesh(t, edges, false);
+                            check_strips(t);
                             CHECK(t.tris == m.tris && t.grid_u.size() == m.grid_u.size());
                             const long NU = std::max({nu, e0, e2}), NV = std::max({nv, e1, e3});
                             if (t.grid_first < 0) continue;  // one row of cells: no grid, no thin lines
@@ -260,6 +309,19 @@ int main() {
                             if (thin_strip(e1, NV)) CHECK(t.grid_u.back() == 1 - thin[1]);
                             if (thin_strip(e0, NU)) CHECK(t.grid_v.front() == thin[0]);
                             if (thin_strip(e2, NU)) CHECK(t.grid_v.back() == 1 - thin[2]);
+                            // a thin line beside every side, asked for: still a tiling, with
+                            // a grid line beside each side (one cell across has no middle line)
+                            StripLines all = lines;
+                            for (bool& b : all.thin) b = true;
+                            LocalMesh f;
+                            stitch_tensor(edges, nu, nv, f, &all);
+                            check_mesh(f, edges, false);
+                            check_strips(f);
+                            if (f.grid_first < 0) continue;
+                            CHECK(f.grid_u.front() == thin[3] && f.grid_u.back() == 1 - thin[1]);
+                            CHECK(f.grid_v.front() == thin[0] && f.grid_v.back() == 1 - thin[2]);
+                            CHECK(static_cast<long>(f.grid_u.size()) == NU + 1);
+                            CHECK(static_cast<long>(f.grid_v.size()) == NV + 1);
                         }
     // Triangles, with thin strips (a side coarser than the lattice): besides check_mesh, every
     // triangle on a thin side (an edge on it, or a vertex on it that is not a corner) lies within
@@ -467,18 +529,7 @@ int main() {
             NetPoint T[16];
             for (auto& q : T) q = {{x(rng), x(rng), x(rng)}, w(rng)};
             const SurfaceBounds b = tensor_bounds(T, 3, 3);
-            auto S = [&](double u, double v, int c) {
-                double num = 0, den = 0;
-                const double bu[4] = {(1 - u) * (1 - u) * (1 - u), 3 * u * (1 - u) * (1 - u), 3 * u * u * (1 - u), u * u * u};
-                const double bv[4] = {(1 - v) * (1 - v) * (1 - v), 3 * v * (1 - v) * (1 - v), 3 * v * v * (1 - v), v * v * v};
-                for (int a = 0; a < 4; ++a)
-                    for (int d = 0; d < 4; ++d) {
-                        const NetPoint& q = T[a * 4 + d];
-                        num += bu[a] * bv[d] * q.w * q.x[c];
-                        den += bu[a] * bv[d] * q.w;
-                    }
-                return num / den;
-            };
+            auto S = [&](double u, double v, int c) { return bicubic(T, u, v, c); };
             const double h = 1e-4;
             for (int i = 1; i < 20; ++i)
                 for (int j = 1; j < 20; ++j) {
@@ -486,6 +537,112 @@ int main() {
                 }
         }
         CHECK(ok);
+    }
+    // Strip bounds hold: the same sampled derivatives inside each piece of a strip beside each
+    // side, at several depths, with and without the numerator bound; and near the side (a tiny
+    // depth) a polynomial strip's bound along the side tends to the side's own curve bound,
+    // which the strip certification relies on.
+    {
+        std::mt19937 rng(17);
+        std::uniform_real_distribution<double> x(-1, 1), w(0.3, 2.5);
+        bool ok = true, limit = true;
+        for (int trial = 0; trial < 24; ++trial) {
+            const bool rational = trial % 2 == 0;
+            NetPoint T[16];
+            for (auto& q : T) q = {{x(rng), x(rng), x(rng)}, rational ? w(rng) : 1.0};
+            auto S = [&](double u, double v, int c) { return bicubic(T, u, v, c); };
+            const TensorNetBounds nb(T, 3, 3, rational && trial % 4 == 0);
+            for (int side = 0; side < 4; ++side)
+                for (double depth : {0.6, 0.1, 0.01}) {
+                    const std::vector<SurfacePiece> pieces = nb.strip(side, depth);
+                    CHECK(pieces.size() == static_cast<std::size_t>(kPieces));
+                    if (pieces.size() != static_cast<std::size_t>(kPieces)) continue;
+                    for (int k = 0; k < kPieces; ++k)
+                        for (int i = 1; i < 8; ++i)
+                            for (int j = 1; j < 8; ++j) {
+                                const double along = (k + i / 8.0) / kPieces, across = depth * j / 8.0;
+                                const double near = side == 0 || side == 3 ? across : 1 - across;
+                                const double u = side % 2 == 0 ? along : near, v = side % 2 == 0 ? near : along;
+                                ok = ok && within_bounds(S, u, v, std::min(1e-4, depth / 16), pieces[k].b);
+                            }
+                }
+            if (rational) continue;
+            std::vector<NetPoint> row;  // side 0 (v = 0), along u
+            for (int a = 0; a < 4; ++a) row.push_back(T[a * 4]);
+            const std::vector<CurvePiece> curve = curve_pieces(row.data(), 3, false);
+            const std::vector<SurfacePiece> thin = nb.strip(0, 1e-7);
+            for (int k = 0; k < kPieces; ++k) limit = limit && thin[k].b.uu <= curve[k].second * (1 + 1e-5) + 1e-9;
+        }
+        CHECK(ok);
+        CHECK(limit);
+    }
+    // The strip triangles' bound covers their error: on random polynomial bicubics, stitched at
+    // random levels with thin lines at random widths, the least tolerance strip_certified
+    // accepts for a strip is at least the largest distance, sampled inside its triangles,
+    // between the surface and the triangles' linear interpolant; and not loose without limit.
+    {
+        std::mt19937 rng(19);
+        std::uniform_real_distribution<double> x(-1, 1), unit(0, 1);
+        std::uniform_int_distribution<long> level(1, 7);
+        bool covered = true;
+        double tightest = 0;
+        long strips_seen = 0;
+        for (int trial = 0; trial < 60; ++trial) {
+            NetPoint T[16];
+            for (auto& q : T) q = {{x(rng), x(rng), x(rng)}, 1.0};
+            auto S = [&](double u, double v, double* out) {
+                for (int c = 0; c < 3; ++c) out[c] = bicubic(T, u, v, c);
+            };
+            const long edges[4] = {level(rng), level(rng), level(rng), level(rng)};
+            const long nu = level(rng) + 2, nv = level(rng) + 2;
+            StripLines lines = default_strip_lines(edges, nu, nv);
+            for (int s = 0; s < 4; ++s) {
+                lines.thin[s] = lines.thin[s] || unit(rng) < 0.3;
+                lines.width[s] *= std::pow(2.0, -static_cast<int>(unit(rng) * 6));
+            }
+            LocalMesh m;
+            stitch_tensor(edges, nu, nv, m, &lines);
+            if (m.grid_first < 0) continue;
+            const TensorNetBounds nb(T, 3, 3, false);
+            for (int s = 0; s < 4; ++s) {
+                const std::vector<SurfacePiece> pieces = nb.strip(s, strip_depth(m, s));
+                double lo = 1e-12, hi = 1e6;  // the least tolerance accepted, by bisection
+                if (!strip_certified(m, s, pieces, std::vector<double>(kPieces, hi))) {
+                    covered = false;
+                    continue;
+                }
+                for (int it = 0; it < 60; ++it) {
+                    const double mid = std::sqrt(lo * hi);
+                    (strip_certified(m, s, pieces, std::vector<double>(kPieces, mid)) ? hi : lo) = mid;
+                }
+                double worst = 0;
+                for (int t = m.strip_begin[s]; t < m.strip_end[s]; ++t) {
+                    double P[3][3];
+                    const double* q[3];
+                    for (int c = 0; c < 3; ++c) {
+                        q[c] = m.verts[m.tris[3 * t + c]].p;
+                        S(q[c][0], q[c][1], P[c]);
+                    }
+                    for (int i = 0; i <= 12; ++i)
+                        for (int j = 0; i + j <= 12; ++j) {
+                            const double l[3] = {i / 12.0, j / 12.0, (12 - i - j) / 12.0};
+                            double at[3], lin[3], d2 = 0;
+                            S(l[0] * q[0][0] + l[1] * q[1][0] + l[2] * q[2][0], l[0] * q[0][1] + l[1] * q[1][1] + l[2] * q[2][1], at);
+                            for (int c = 0; c < 3; ++c) {
+                                lin[c] = l[0] * P[0][c] + l[1] * P[1][c] + l[2] * P[2][c];
+                                d2 += (at[c] - lin[c]) * (at[c] - lin[c]);
+                            }
+                            worst = std::max(worst, std::sqrt(d2));
+                        }
+                }
+                covered = covered && worst <= hi * (1 + 1e-9);
+                tightest = std::max(tightest, worst / hi);
+                ++strips_seen;
+            }
+        }
+        CHECK(covered);
+        CHECK(strips_seen > 100);
+        CHECK(tightest > 0.3);  // the bound is not vacuous
     }
     // The same for rational cubic triangles (derivatives along s = v and t = w, u = 1 - s - t).
     {

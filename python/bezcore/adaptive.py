@@ -90,7 +90,7 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
     uniform_levels = np.zeros(len(edge_levels), np.int32)
     kept_uniform = []  # per bucket, the uniform levels of the patches not culled
     totals = {"culled_frustum": 0, "culled_backface": 0, "near_clamped": 0, "capped": 0, "unbounded": 0,
-              "max_level": 0}
+              "strips_uncertified": 0, "max_level": 0}
     nvert = 0
     for b in scene.buckets:
         pts = b.control_points(np.float64)

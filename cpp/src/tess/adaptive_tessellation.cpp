@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <stdexcept>
 #include <string>
 
@@ -16,6 +17,7 @@
 #include "net_bounds.hpp"
 #include "patch_cull.hpp"
 #include "stitch.hpp"
+#include "strip_bound.hpp"
 #include "zero_weights.hpp"
 
 namespace bezcore {
@@ -28,13 +30,19 @@ using tess::NetPoint;
 // fixed, documented fallback, lowered to max_level when that is less (fallback_level).
 constexpr long kUnboundedLevel = 32;
 // The share of the tolerance a side's chords may use. The strip triangles between a side and
-// the inner grid are not covered by the cell bound; their error is the side's chord error plus
-// terms that shrink with the strip's width, so the sides keep half the tolerance in reserve.
+// the inner grid have their own bound (stitch_certified), which near the side tends to the
+// side's chord error: the other half is what lets a thin enough strip pass.
 constexpr double kSideShare = 0.5;
-// The nearest a thin line comes to its side (thin_widths), as a fraction of the domain: its
+// The nearest a thin line comes to its side (stitch_certified), as a fraction of the domain: its
 // vertices' parameters stay apart from the side's in float32 (Mesh.uv; 1 - w rounded to 1 below
 // about 3e-8, and the fuzzer's shared-side check took such a line for the side).
 constexpr double kMinThinWidth = 1.0 / 65536;
+
+// A tensor patch's pieces (tensor_pieces) and their tolerances, in world or screen space.
+struct PieceBounds {
+    std::vector<tess::SurfacePiece> pieces;
+    std::vector<double> eps;
+};
 
 struct PatchOut {
     std::vector<float> vertices, normals, uv;
@@ -43,6 +51,7 @@ struct PatchOut {
     long uniform = 0;  // the least level of a uniform grid the bounds certify (0: none up to max_level)
     bool culled_frustum = false, culled_backface = false, near_clamped = false, capped = false;
     bool unbounded = false;  // a net without bounds (a weight <= 0): the fallback level
+    bool strips_uncertified = false;  // a strip the bound does not certify at the least width
 };
 
 // Index lists of the control points on each side, in the side's own direction (stitch.hpp).
@@ -117,18 +126,23 @@ public:
         long nu = fallback_level(), nv = fallback_level();
         PatchOut world_flags, screen_flags;
         long uniform_world = 0, uniform_screen = 0;
-        double thin[4] = {0, 0, 0, 0}, screen_thin[4] = {0, 0, 0, 0};
-        interior_levels(net, m, n, out.edge, false, world_flags, &nu, &nv, &uniform_world, thin);
+        // tensor nets made ready for bounds once: the interior's and the strips' (stitch_certified)
+        std::unique_ptr<tess::TensorNetBounds> world_bounds, screen_bounds;
+        if (!batch.triangular) world_bounds = std::make_unique<tess::TensorNetBounds>(net.data(), m, n, batch.dim == 4);
+        PieceBounds world_pieces, screen_pieces;
+        interior_levels(net, world_bounds.get(), m, out.edge, false, world_flags, &nu, &nv, &uniform_world, &world_pieces);
         std::vector<NetPoint> screen;
         bool used_screen = false;
         if (to_screen(net, screen)) {
             long su = 0, sv = 0;
-            interior_levels(screen, m, n, out.edge, true, screen_flags, &su, &sv, &uniform_screen, screen_thin);
+            if (!batch.triangular)
+                screen_bounds = std::make_unique<tess::TensorNetBounds>(screen.data(), m, n, batch.dim == 4);
+            interior_levels(screen, screen_bounds.get(), m, out.edge, true, screen_flags, &su, &sv, &uniform_screen,
+                            &screen_pieces);
             if (prefer(screen_flags, world_flags, static_cast<double>(su) * sv < static_cast<double>(nu) * nv)) {
                 nu = su;
                 nv = sv;
                 used_screen = true;
-                std::copy(screen_thin, screen_thin + 4, thin);
             }
         }
         merge_flags(out, used_screen ? screen_flags : world_flags);
@@ -155,7 +169,7 @@ public:
             tess::stitch_triangle(out.edge, nu, local);
             out.interior[0] = out.interior[1] = std::max({nu, out.edge[0], out.edge[1], out.edge[2]});
         } else {
-            tess::stitch_tensor(out.edge, nu, nv, local, thin);
+            stitch_certified(world_pieces, screen_pieces, *world_bounds, screen_bounds.get(), nu, nv, out, local);
             out.interior[0] = std::max({nu, out.edge[0], out.edge[2]});
             out.interior[1] = std::max({nv, out.edge[1], out.edge[3]});
         }
@@ -335,8 +349,9 @@ private:
     // Interior levels by the bound in screen or world space (as curve_level); triangles need the
     // edge levels (a thin strip's inner triangles are bounded too). `uniform`: the least level of
     // a uniform grid within the tolerance by the same bound (0: none up to max_level).
-    void interior_levels(const std::vector<NetPoint>& net, int m, int n, const long edges[4], bool screen, PatchOut& out,
-                         long* nu, long* nv, long* uniform, double thin[4]) const {
+    void interior_levels(const std::vector<NetPoint>& net, const tess::TensorNetBounds* tensor, int m,
+                         const long edges[4], bool screen, PatchOut& out, long* nu, long* nv, long* uniform,
+                         PieceBounds* kept) const {
         *nu = *nv = fallback_level();
         *uniform = 0;
         if (batch.triangular) {
@@ -352,7 +367,7 @@ private:
             *uniform = u <= opt.max_level ? u : 0;
             return;
         }
-        const std::vector<tess::SurfacePiece> pieces = tess::tensor_pieces(net.data(), m, n, batch.dim == 4);
+        const std::vector<tess::SurfacePiece> pieces = tensor->pieces();
         if (!pieces[0].b.ok) {
             out.unbounded = true;
             return;
@@ -362,32 +377,87 @@ private:
         tess::tensor_levels_pieces(pieces, eps, opt.max_level, nu, nv, uniform);
         *nu = clamp_level(*nu, out);
         *nv = clamp_level(*nv, out);
-        thin_widths(pieces, eps, edges, thin);
+        kept->pieces = pieces;
+        kept->eps = eps;
     }
 
-    // How near its side each thin strip's line must lie (stitch_tensor's thin_width). A side's
-    // level sees only the side's own curvature along it; inside the strip that curvature grows
-    // (to the pieces' sup M along the side over the first quarter), so a strip triangle over
-    // one side segment, 1 / E, is off by about (1/8) (1 / E)^2 (M_side + 4 w M). The side keeps
-    // half the tolerance in reserve: w = eps E^2 / M spends it. A model (the growth taken as
-    // linear across the quarter), not a bound: the strip triangles stay measured. Without it a
-    // ruled patch with a straight side, one cell across, kept a strip a quarter of the patch
-    // wide and measured 1.25 px at any tolerance.
-    static void thin_widths(const std::vector<tess::SurfacePiece>& pieces, const std::vector<double>& eps,
-                            const long edges[4], double thin[4]) {
-        const int K = tess::kPieces;
-        for (int s = 0; s < 4; ++s) {
-            double M = 0, e = INFINITY;
-            for (int k = 0; k < K; ++k) {
-                // side 0: v = 0 (pv 0), 2: v = 1 (pv K - 1), along u; 3: u = 0 (pu 0), 1: u = 1, along v
-                const int pu = s == 3 ? 0 : s == 1 ? K - 1 : k, pv = s == 0 ? 0 : s == 2 ? K - 1 : k;
-                const tess::SurfacePiece& p = pieces[pu * K + pv];
-                M = std::max(M, s % 2 == 0 ? p.b.uu : p.b.vv);
-                e = std::min(e, eps[pu * K + pv]);
+    // Stitches a tensor patch whose strip triangles are within the tolerance by their own bound
+    // (strip_bound.hpp), in world or screen space, whichever certifies them. A strip that fails
+    // gets a thin line where it had none, or its line halves its distance from the side, down
+    // to kMinThinWidth: the side's own level keeps its chords within half the tolerance, and
+    // near the side the strip's sups tend to the side's, so a thin enough strip passes. Each
+    // change moves the neighbouring strips' corner triangles, so every strip is checked again.
+    // A patch already uncertified (capped, clamped at the near plane, without bounds) keeps the
+    // default lines; one whose strip fails even at the least width counts in strips_uncertified.
+    void stitch_certified(const PieceBounds& world_pieces, const PieceBounds& screen_pieces,
+                          const tess::TensorNetBounds& world, const tess::TensorNetBounds* screen, long nu, long nv,
+                          PatchOut& out, tess::LocalMesh& local) const {
+        tess::StripLines lines = tess::default_strip_lines(out.edge, nu, nv);
+        tess::stitch_tensor(out.edge, nu, nv, local, &lines);
+        if (local.grid_first < 0 || out.capped || out.near_clamped || out.unbounded) return;
+        // The bounds in order of cost: the interior's pieces along the side, which hold a strip
+        // no deeper than a piece, then the strip's own; each in world space, then on screen.
+        auto row_certified = [&](const PieceBounds& pb, int s) {
+            if (pb.pieces.size() != static_cast<std::size_t>(tess::kPieces * tess::kPieces)) return false;
+            std::vector<tess::SurfacePiece> row;
+            std::vector<double> eps;
+            for (int k = 0; k < tess::kPieces; ++k) {
+                row.push_back(pb.pieces[side_piece(s, k)]);
+                eps.push_back(pb.eps[side_piece(s, k)]);
             }
-            const double E = static_cast<double>(edges[s]);
-            thin[s] = M > 0 && std::isfinite(M) ? std::max(e * E * E / M, kMinThinWidth) : 0;
+            return tess::strip_certified(local, s, row, eps);
+        };
+        // per space and side: the strip's own pieces and tolerances, kept while its depth stays
+        struct Strip {
+            double depth = -1;
+            std::vector<tess::SurfacePiece> pieces;
+            std::vector<double> eps;
+        };
+        Strip strips[2][4];
+        auto strip_certified = [&](int space, int s, double d) {
+            Strip& st = strips[space][s];
+            if (st.depth != d) {
+                st.depth = d;
+                st.pieces = (space == 0 ? world : *screen).strip(s, d);
+                st.eps.assign(st.pieces.size(), view.tolerance_px);
+                if (space == 0) {
+                    PatchOut scratch;
+                    for (std::size_t k = 0; k < st.pieces.size(); ++k) st.eps[k] = tolerance(st.pieces[k].pts, scratch);
+                    if (scratch.near_clamped) st.pieces.clear();
+                }
+            }
+            return tess::strip_certified(local, s, st.pieces, st.eps);
+        };
+        for (;;) {
+            bool changed = false;
+            for (int s = 0; s < 4; ++s) {
+                const double d = tess::strip_depth(local, s);
+                const bool within = (d <= 1.0 / tess::kPieces && (row_certified(world_pieces, s) ||
+                                                                   (screen && row_certified(screen_pieces, s)))) ||
+                                    strip_certified(0, s, d) || (screen && strip_certified(1, s, d));
+                if (within) continue;
+                if (!lines.thin[s]) {
+                    lines.thin[s] = true;
+                } else if (lines.width[s] > kMinThinWidth) {
+                    lines.width[s] = std::max(std::min(lines.width[s], d) / 2, kMinThinWidth);
+                } else {
+                    out.strips_uncertified = true;
+                    continue;
+                }
+                changed = true;
+            }
+            if (!changed) return;
+            local = tess::LocalMesh();
+            tess::stitch_tensor(out.edge, nu, nv, local, &lines);
         }
+    }
+
+    // The index of the k-th of the tensor pieces along side s (kPieces x kPieces, pu * kPieces +
+    // pv): side 0 v = 0 (pv 0), 2 v = 1, along u; 3 u = 0 (pu 0), 1 u = 1, along v.
+    static int side_piece(int s, int k) {
+        const int K = tess::kPieces;
+        const int pu = s == 3 ? 0 : s == 1 ? K - 1 : k, pv = s == 0 ? 0 : s == 2 ? K - 1 : k;
+        return pu * K + pv;
     }
 
     long fallback_level() const { return std::min<long>(kUnboundedLevel, opt.max_level); }
@@ -551,6 +621,7 @@ TessResult tessellate_adaptive(const TessBatch& batch, const TessView& view, con
         res.near_clamped += o.near_clamped;
         res.capped += o.capped;
         res.unbounded += o.unbounded;
+        res.strips_uncertified += o.strips_uncertified;
         for (int s = 0; s < 2; ++s) res.max_level_used = std::max(res.max_level_used, static_cast<int>(o.interior[s]));
     }
     return res;

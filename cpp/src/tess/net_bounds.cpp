@@ -527,23 +527,105 @@ std::vector<SurfacePiece> unbounded_piece(const NetPoint* P, int count) {
 }  // namespace
 
 std::vector<SurfacePiece> tensor_pieces(const NetPoint* P, int m, int n, bool numerators) {
+    return TensorNetBounds(P, m, n, numerators).pieces();
+}
+
+SurfaceBounds tensor_bounds(const NetPoint* P, int m, int n) {
+    SurfaceBounds out;
+    for (const SurfacePiece& c : tensor_pieces(P, m, n, true)) {
+        out.ok = out.ok && c.b.ok;
+        out.uu = std::max(out.uu, c.b.uu);
+        out.uv = std::max(out.uv, c.b.uv);
+        out.vv = std::max(out.vv, c.b.vv);
+    }
+    return out;
+}
+
+namespace {
+
+// De Casteljau at t of the curve c[0..n] (stride s), in place: its part on [0, t] (`low`) or
+// on [t, 1].
+void cut_curve(H* c, int n, int s, double t, bool low) {
+    H tmp[kMaxEvalDegree + 1], part[kMaxEvalDegree + 1];
+    for (int i = 0; i <= n; ++i) tmp[i] = c[i * s];
+    for (int r = 0; r <= n; ++r) {
+        if (low) part[r] = tmp[0];
+        else part[n - r] = tmp[n - r];
+        for (int i = 0; i + r < n; ++i)
+            for (int k = 0; k < 4; ++k) tmp[i].h[k] = (1 - t) * tmp[i].h[k] + t * tmp[i + 1].h[k];
+    }
+    for (int i = 0; i <= n; ++i) c[i * s] = part[i];
+}
+
+std::vector<H> unpack(const std::vector<double>& flat) {
+    std::vector<H> h(flat.size() / 4);
+    for (std::size_t i = 0; i < h.size(); ++i)
+        for (int k = 0; k < 4; ++k) h[i].h[k] = flat[4 * i + k];
+    return h;
+}
+
+void pack(const std::vector<H>& h, std::vector<double>& flat) {
+    flat.clear();
+    for (const H& q : h) flat.insert(flat.end(), q.h, q.h + 4);
+}
+
+// The region of the net h (degree (m, n)) within `depth` of side `side`, cut into kPieces
+// along the side: piece k at [k * count ..).
+std::vector<H> strip_net(std::vector<H> h, int m, int n, int side, double depth) {
     const int count = (m + 1) * (n + 1);
-    const std::vector<NetPoint> scaled = unit_weights(P, count);
-    P = scaled.data();
+    const bool low = side == 0 || side == 3, along_u = side % 2 == 0;
+    const double t = low ? depth : 1 - depth;
+    if (along_u)  // across v: each row of fixed a
+        for (int a = 0; a <= m; ++a) cut_curve(h.data() + a * (n + 1), n, 1, t, low);
+    else
+        for (int b = 0; b <= n; ++b) cut_curve(h.data() + b, m, n + 1, t, low);
+    std::vector<H> out(kPieces * count), parts(kPieces * (std::max(m, n) + 1));
+    if (along_u)
+        for (int b = 0; b <= n; ++b) {
+            split_curve(h.data() + b, m, n + 1, parts.data());
+            for (int p = 0; p < kPieces; ++p)
+                for (int a = 0; a <= m; ++a) out[p * count + a * (n + 1) + b] = parts[p * (m + 1) + a];
+        }
+    else
+        for (int a = 0; a <= m; ++a) {
+            split_curve(h.data() + a * (n + 1), n, 1, parts.data());
+            for (int p = 0; p < kPieces; ++p)
+                for (int b = 0; b <= n; ++b) out[p * count + a * (n + 1) + b] = parts[p * (n + 1) + b];
+        }
+    return out;
+}
+
+}  // namespace
+
+TensorNetBounds::TensorNetBounds(const NetPoint* P, int m, int n, bool numerators) : m_(m), n_(n) {
     check_degree(m);
     check_degree(n);
+    const int count = (m + 1) * (n + 1);
+    scaled_ = unit_weights(P, count);
     std::vector<H> h(count);
-    for (int i = 0; i < count; ++i) h[i] = homogeneous(P[i]);
-    const std::vector<H> cells = split_net(h.data(), m, n);
-    if (!boundable(cells.data(), static_cast<int>(cells.size()))) return unbounded_piece(P, count);
-    NumeratorNets num;
-    if (numerators && !constant_weights(P, count)) num = numerator_nets(P, m, n);
+    for (int i = 0; i < count; ++i) h[i] = homogeneous(scaled_[i]);
+    pack(h, net_);
+    if (!numerators || constant_weights(scaled_.data(), count)) return;
+    const NumeratorNets num = numerator_nets(scaled_.data(), m, n);
+    if (!num.ok) return;
+    a_ = num.a;
+    b_ = num.b;
+    pack(num.uu, uu_);
+    pack(num.uv, uv_);
+    pack(num.vv, vv_);
+}
+
+std::vector<SurfacePiece> TensorNetBounds::pieces() const {
+    const int m = m_, n = n_, count = (m + 1) * (n + 1);
+    const std::vector<H> cells = split_net(unpack(net_).data(), m, n);
+    if (!boundable(cells.data(), static_cast<int>(cells.size()))) return unbounded_piece(scaled_.data(), count);
+    const bool num = a_ > 0;
+    const int num_count = (a_ + 1) * (b_ + 1);
     std::vector<H> num_uu, num_uv, num_vv;
-    const int num_count = (num.a + 1) * (num.b + 1);
-    if (num.ok) {
-        num_uu = split_net(num.uu.data(), num.a, num.b);
-        num_uv = split_net(num.uv.data(), num.a, num.b);
-        num_vv = split_net(num.vv.data(), num.a, num.b);
+    if (num) {
+        num_uu = split_net(unpack(uu_).data(), a_, b_);
+        num_uv = split_net(unpack(uv_).data(), a_, b_);
+        num_vv = split_net(unpack(vv_).data(), a_, b_);
     }
     const double k2 = static_cast<double>(kPieces) * kPieces;
     std::vector<SurfacePiece> out(kPieces * kPieces);
@@ -551,7 +633,7 @@ std::vector<SurfacePiece> tensor_pieces(const NetPoint* P, int m, int n, bool nu
         SurfacePiece& piece = out[k];
         piece.pts = to_points(cells.data() + k * count, count);
         SurfaceBounds b = tensor_bounds_net(piece.pts.data(), m, n);
-        if (b.ok && num.ok) {  // in the whole patch's parameters: over k2 in the piece's
+        if (b.ok && num) {  // in the whole patch's parameters: over k2 in the piece's
             b.uu = std::min(b.uu, hull_ratio(num_uu.data() + k * num_count, num_count) / k2);
             b.uv = std::min(b.uv, hull_ratio(num_uv.data() + k * num_count, num_count) / k2);
             b.vv = std::min(b.vv, hull_ratio(num_vv.data() + k * num_count, num_count) / k2);
@@ -564,13 +646,38 @@ std::vector<SurfacePiece> tensor_pieces(const NetPoint* P, int m, int n, bool nu
     return out;
 }
 
-SurfaceBounds tensor_bounds(const NetPoint* P, int m, int n) {
-    SurfaceBounds out;
-    for (const SurfacePiece& c : tensor_pieces(P, m, n, true)) {
-        out.ok = out.ok && c.b.ok;
-        out.uu = std::max(out.uu, c.b.uu);
-        out.uv = std::max(out.uv, c.b.uv);
-        out.vv = std::max(out.vv, c.b.vv);
+std::vector<SurfacePiece> TensorNetBounds::strip(int side, double depth) const {
+    if (side < 0 || side > 3 || !(depth > 0 && depth <= 1))
+        throw std::invalid_argument("a strip needs a side 0..3 and a depth in (0, 1]");
+    const int count = (m_ + 1) * (n_ + 1);
+    const std::vector<H> cells = strip_net(unpack(net_), m_, n_, side, depth);
+    if (!boundable(cells.data(), static_cast<int>(cells.size()))) return {};
+    const bool num = a_ > 0;
+    const int num_count = (a_ + 1) * (b_ + 1);
+    std::vector<H> nuu, nuv, nvv;
+    if (num) {
+        nuu = strip_net(unpack(uu_), a_, b_, side, depth);
+        nuv = strip_net(unpack(uv_), a_, b_, side, depth);
+        nvv = strip_net(unpack(vv_), a_, b_, side, depth);
+    }
+    // from a piece's parameters to the patch's: kPieces along the side, 1 / depth across
+    const double along = kPieces, across = 1 / depth;
+    const double fu = side % 2 == 0 ? along : across, fv = side % 2 == 0 ? across : along;
+    std::vector<SurfacePiece> out(kPieces);
+    for (int k = 0; k < kPieces; ++k) {
+        SurfacePiece& piece = out[k];
+        piece.pts = to_points(cells.data() + k * count, count);
+        const SurfaceBounds b = tensor_bounds_net(piece.pts.data(), m_, n_);
+        double uu = fu * fu * b.uu, uv = fu * fv * b.uv, vv = fv * fv * b.vv;
+        if (b.ok && num) {  // the numerator nets are in the patch's parameters already
+            uu = std::min(uu, hull_ratio(nuu.data() + k * num_count, num_count));
+            uv = std::min(uv, hull_ratio(nuv.data() + k * num_count, num_count));
+            vv = std::min(vv, hull_ratio(nvv.data() + k * num_count, num_count));
+        }
+        piece.b.ok = b.ok;
+        piece.b.uu = or_infinite(uu);
+        piece.b.uv = or_infinite(uv);
+        piece.b.vv = or_infinite(vv);
     }
     return out;
 }

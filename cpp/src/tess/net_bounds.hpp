@@ -56,7 +56,23 @@ CurveBounds curve_bounds(const NetPoint* P, int n);  // the largest over the pie
 // index pu * kPieces + pv (one whole piece, !ok, when a weight is not positive).
 std::vector<SurfacePiece> tensor_pieces(const NetPoint* P, int m, int n, bool numerators);
 SurfaceBounds tensor_bounds(const NetPoint* P, int m, int n);
-// Triangular patch of degree d in BezierView order (tri_index), on the whole net.
+// A tensor net made ready for bounds once (homogeneous, its weights scaled, and with
+// `numerators` the numerator nets of a rational one): its kPieces x kPieces pieces (as
+// tensor_pieces), and its strips beside the sides (stitch.hpp's numbering) for the bound of
+// the strip triangles: strip(side, depth) is the region within `depth` (0 < depth <= 1) of the
+// side, cut into kPieces along it (piece k at [k, k + 1] / kPieces), each piece's bounds in the
+// whole patch's parameters and its control points; empty when a piece cannot be bounded.
+class TensorNetBounds {
+public:
+    TensorNetBounds(const NetPoint* P, int m, int n, bool numerators);
+    std::vector<SurfacePiece> pieces() const;
+    std::vector<SurfacePiece> strip(int side, double depth) const;
+
+private:
+    std::vector<NetPoint> scaled_;            // the net, weights scaled (unit_weights)
+    std::vector<double> net_, uu_, uv_, vv_;  // homogeneous points, 4 doubles each
+    int m_, n_, a_ = 0, b_ = 0;               // (a, b): the numerators' degrees, 0 when none
+};// Triangular patch of degree d in BezierView order (tri_index), on the whole net.
 SurfaceBounds triangle_bounds(const NetPoint* P, int d);
 // The same on 16 sub-triangles (midpoint splits twice, by blossoming), scaled back to the whole
 // domain: any grid cell lies in the union of pieces, so the largest piece bound serves.

@@ -91,8 +91,21 @@ Polyline square_side(LocalMesh& m, int s, int a, int b, long E) {
 
 }  // namespace
 
-void stitch_tensor(const long edges[4], long nu, long nv, LocalMesh& m, const double* thin_width) {
+StripLines default_strip_lines(const long edges[4], long nu, long nv) {
+    nu = std::max({nu, edges[0], edges[2], 1L});
+    nv = std::max({nv, edges[1], edges[3], 1L});
+    StripLines lines;
+    for (int s = 0; s < 4; ++s) {
+        const long across = s % 2 == 0 ? nv : nu, along = s % 2 == 0 ? nu : nv;
+        lines.thin[s] = thin_strip(edges[s], along);
+        lines.width[s] = 1.0 / (4 * across);
+    }
+    return lines;
+}
+
+void stitch_tensor(const long edges[4], long nu, long nv, LocalMesh& m, const StripLines* given) {
     if (!m.verts.empty() || !m.tris.empty()) throw std::invalid_argument("stitch_tensor fills an empty LocalMesh");
+    const StripLines lines = given ? *given : default_strip_lines(edges, nu, nv);
     nu = std::max({nu, edges[0], edges[2], 1L});
     nv = std::max({nv, edges[1], edges[3], 1L});
     const long E0 = edges[0], E1 = edges[1], E2 = edges[2], E3 = edges[3];
@@ -121,7 +134,7 @@ void stitch_tensor(const long edges[4], long nu, long nv, LocalMesh& m, const do
     // cells only shrink the grid's. Positions are in units of 1 / (4 n).
     // Only a side coarser than the grid along it needs the thin strip (a side as fine as the
     // grid makes a strip of cell-like triangles).
-    auto lines = [](long n, bool thin_lo, bool thin_hi) {
+    auto grid_lines = [](long n, bool thin_lo, bool thin_hi) {
         std::vector<long> q;
         if (thin_lo) q.push_back(1);
         for (long i = 1; i < n; ++i) q.push_back(4 * i);
@@ -129,8 +142,8 @@ void stitch_tensor(const long edges[4], long nu, long nv, LocalMesh& m, const do
         if (q.empty()) q.push_back(2);  // one cell: a middle line
         return q;
     };
-    const std::vector<long> qu = lines(nu, thin_strip(E3, nv), thin_strip(E1, nv));
-    const std::vector<long> qv = lines(nv, thin_strip(E0, nu), thin_strip(E2, nu));
+    const std::vector<long> qu = grid_lines(nu, lines.thin[3], lines.thin[1]);
+    const std::vector<long> qv = grid_lines(nv, lines.thin[0], lines.thin[2]);
     const long ku = static_cast<long>(qu.size()), kv = static_cast<long>(qv.size());
     // the grid's cells, and each strip's segments on both of its runs
     m.verts.reserve(m.verts.size() + ku * kv);
@@ -141,15 +154,13 @@ void stitch_tensor(const long edges[4], long nu, long nv, LocalMesh& m, const do
     for (long q : qv) m.grid_v.push_back(static_cast<double>(q) / (4 * nv));
     // A thin line nearer its side than the quarter cell where the caller asks (the rings keep
     // its quarter-cell position for the joins: only the order along them matters there).
-    if (thin_width) {
-        auto nearer = [](double& line, double side, double width) {
-            if (width > 0 && width < std::fabs(line - side)) line = side == 0 ? width : 1 - width;
-        };
-        if (thin_strip(E3, nv)) nearer(m.grid_u.front(), 0, thin_width[3]);
-        if (thin_strip(E1, nv)) nearer(m.grid_u.back(), 1, thin_width[1]);
-        if (thin_strip(E0, nu)) nearer(m.grid_v.front(), 0, thin_width[0]);
-        if (thin_strip(E2, nu)) nearer(m.grid_v.back(), 1, thin_width[2]);
-    }
+    auto nearer = [](double& line, double side, double width) {
+        if (width > 0 && width < std::fabs(line - side)) line = side == 0 ? width : 1 - width;
+    };
+    if (lines.thin[3]) nearer(m.grid_u.front(), 0, lines.width[3]);
+    if (lines.thin[1]) nearer(m.grid_u.back(), 1, lines.width[1]);
+    if (lines.thin[0]) nearer(m.grid_v.front(), 0, lines.width[0]);
+    if (lines.thin[2]) nearer(m.grid_v.back(), 1, lines.width[2]);
     for (long i = 0; i < ku; ++i)
         for (long j = 0; j < kv; ++j) add_vertex(m, m.grid_u[i], m.grid_v[j], -1, 0, 0);
     auto inner = [&](long i, long j) { return first + static_cast<int>(i * kv + j); };
@@ -169,7 +180,11 @@ void stitch_tensor(const long edges[4], long nu, long nv, LocalMesh& m, const do
         ring[1].add(inner(ku - 1, j), qv[j]);
         ring[3].add(inner(0, j), qv[j]);
     }
-    for (int s = 0; s < 4; ++s) join(side[s], ring[s], m);
+    for (int s = 0; s < 4; ++s) {
+        m.strip_begin[s] = static_cast<int>(m.tris.size() / 3);
+        join(side[s], ring[s], m);
+        m.strip_end[s] = static_cast<int>(m.tris.size() / 3);
+    }
 }
 
 void stitch_triangle(const long edges[3], long n, LocalMesh& m) {

@@ -22,6 +22,10 @@ struct LocalMesh {
     // grid_first on, row-major (u outer), at exactly these parameters (none: grid_first -1).
     int grid_first = -1;
     std::vector<double> grid_u, grid_v;
+    // Tensor patches: the triangles of side s's strip (join of the side to the grid's outer
+    // row), tris[3 * strip_begin[s] .. 3 * strip_end[s]); none for one row of cells, whose
+    // triangles are the grid's own.
+    int strip_begin[4] = {0, 0, 0, 0}, strip_end[4] = {0, 0, 0, 0};
 };
 
 // A side whose level times this is below the grid's level along it gets a thin strip.
@@ -40,9 +44,18 @@ inline bool thin_strips_triangle(const long edges[3], long n) { return edges[0] 
 // Tensor sides: 0: v = 0 (u from 0 to 1), 1: u = 1 (v from 0 to 1), 2: v = 1 (u from 0 to 1),
 // 3: u = 0 (v from 0 to 1). edges[s] >= 1; nu, nv >= 1, raised to at least the opposite
 // sides' levels.
-// thin_width (optional): per side, the largest distance its thin line may keep from it (a
-// fraction of the domain; <= 0: none), where the quarter cell would be farther.
-void stitch_tensor(const long edges[4], long nu, long nv, LocalMesh& out, const double* thin_width = nullptr);
+// Per tensor side: whether a thin line runs beside it, and how far from it (a fraction of the
+// domain; at most, and by default, a quarter cell of the grid across it).
+struct StripLines {
+    bool thin[4] = {false, false, false, false};
+    double width[4] = {0, 0, 0, 0};
+};
+// The default: a thin line a quarter cell from each side much coarser than the grid along it
+// (thin_strip), with nu, nv raised as stitch_tensor raises them.
+StripLines default_strip_lines(const long edges[4], long nu, long nv);
+// lines (optional; default_strip_lines when null): where the thin lines run. A side may get
+// one the default would not give it (a strip the bounds cannot certify otherwise).
+void stitch_tensor(const long edges[4], long nu, long nv, LocalMesh& out, const StripLines* lines = nullptr);
 
 // Triangle sides (BezierView order, barycentric (u, v, w), s = v, t = w): 0: w = 0 (from corner u
 // to corner v, parameter s), 1: u = 0 (from v to w, parameter t), 2: v = 0 (from u to w,

@@ -1,0 +1,94 @@
+// The strip triangles' bound (strip_bound.hpp).
+//
+// For a triangle T with vertices x_i and a point x = sum l_i x_i of it, Taylor's theorem with
+// d_i = x_i - x gives S(x_i) = S(x) + DS(x) d_i + R_i, |R_i| <= (1/2) sup_T |D^2 S[d_i, d_i]|,
+// and sum l_i d_i = 0, so the linear interpolant is off by at most
+// (1/2) sum l_i (M_aa a_i^2 + 2 M_ac |a_i c_i| + M_cc c_i^2) (a_i, c_i: d_i along and across).
+// With 2 |a_i c_i| <= t a_i^2 + c_i^2 / t for any t > 0 that is at most (1/2) sum l_i q(d_i)
+// for the quadratic form q(d) = A a^2 + C c^2, A = M_aa + t M_ac, C = M_cc + M_ac / t. The
+// largest sum l_i q(x_i - x) over the triangle is the squared radius R^2 of its least enclosing
+// circle in q's metric (the dual of the least enclosing ball): half the longest side where the
+// triangle is right or obtuse there, the circumradius otherwise. So the bound is
+// min over t of R_t^2 / 2. At t = c / a (a, c the triangle's extents) R^2 is at most a quarter
+// of the box's diagonal, (a^2 A + c^2 C) / 4, which makes the cell bound's form
+// (1/8)(a^2 M_aa + 2 a c M_ac + c^2 M_cc); a fan triangle flat in the metric does better, at
+// half its base.
+#include "strip_bound.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace bezcore::tess {
+
+namespace {
+
+// R^2 / 2 of the least circle around the triangle p[0..2] in the metric A a^2 + C c^2.
+double circle_bound(const double* const p[3], int along, double A, double C) {
+    double e2[3];  // squared sides, e2[k] opposite vertex k
+    for (int k = 0; k < 3; ++k) {
+        const double* x = p[(k + 1) % 3];
+        const double* y = p[(k + 2) % 3];
+        const double da = x[along] - y[along], dc = x[1 - along] - y[1 - along];
+        e2[k] = A * da * da + C * dc * dc;
+    }
+    const int k = static_cast<int>(std::max_element(e2, e2 + 3) - e2);
+    const double rest = e2[(k + 1) % 3] + e2[(k + 2) % 3];
+    if (e2[k] >= rest) return e2[k] / 8;  // right or obtuse: the longest side is a diameter
+    // circumradius: R^2 = e0 e1 e2 / (16 area^2), 16 area^2 = 2 sum e_i e_j - sum e_i^2 (Heron)
+    const double heron = 2 * (e2[0] * e2[1] + e2[1] * e2[2] + e2[2] * e2[0]) - (e2[0] * e2[0] + e2[1] * e2[1] + e2[2] * e2[2]);
+    return e2[0] * e2[1] * e2[2] / heron / 2;
+}
+
+}  // namespace
+
+double strip_depth(const LocalMesh& m, int side) {
+    switch (side) {
+        case 0: return m.grid_v.front();
+        case 2: return 1 - m.grid_v.back();
+        case 3: return m.grid_u.front();
+        default: return 1 - m.grid_u.back();
+    }
+}
+
+bool strip_certified(const LocalMesh& m, int side, const std::vector<SurfacePiece>& pieces, const std::vector<double>& eps) {
+    if (pieces.size() != static_cast<std::size_t>(kPieces) || eps.size() != pieces.size()) return false;
+    for (const SurfacePiece& p : pieces)
+        if (!p.b.ok) return false;
+    const int along = side % 2 == 0 ? 0 : 1, across = 1 - along;
+    for (int t = m.strip_begin[side]; t < m.strip_end[side]; ++t) {
+        const double* p[3] = {m.verts[m.tris[3 * t]].p, m.verts[m.tris[3 * t + 1]].p, m.verts[m.tris[3 * t + 2]].p};
+        double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
+        for (int k = 0; k < 3; ++k)
+            for (int c = 0; c < 2; ++c) {
+                lo[c] = std::min(lo[c], p[k][c]);
+                hi[c] = std::max(hi[c], p[k][c]);
+            }
+        const double a = hi[along] - lo[along], c = hi[across] - lo[across];
+        // the pieces the triangle's extent along the side overlaps
+        const int k0 = std::clamp(static_cast<int>(std::floor(lo[along] * kPieces)), 0, kPieces - 1);
+        const int k1 = std::clamp(static_cast<int>(std::ceil(hi[along] * kPieces)) - 1, k0, kPieces - 1);
+        double Maa = 0, Mac = 0, Mcc = 0, e = INFINITY;
+        for (int k = k0; k <= k1; ++k) {
+            const SurfaceBounds& b = pieces[k].b;
+            Maa = std::max(Maa, along == 0 ? b.uu : b.vv);
+            Mcc = std::max(Mcc, along == 0 ? b.vv : b.uu);
+            Mac = std::max(Mac, b.uv);
+            e = std::min(e, eps[k]);
+        }
+        if ((a * a * Maa + 2 * a * c * Mac + c * c * Mcc) / 8 <= e) continue;  // the box, t = c / a
+        bool within = false;
+        if (Mac > 0) {
+            for (double f : {1.0, 0.5, 2.0, 0.25, 4.0})
+                if (!within) {
+                    const double t = f * c / a;
+                    within = circle_bound(p, along, Maa + t * Mac, Mcc + Mac / t) <= e;
+                }
+        } else {
+            within = circle_bound(p, along, Maa, Mcc) <= e;
+        }
+        if (!within) return false;  // also for NaN bounds
+    }
+    return true;
+}
+
+}  // namespace bezcore::tess
