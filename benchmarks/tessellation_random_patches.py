@@ -5,7 +5,8 @@ Random wavy patches of degree 2 to 5 (bezcore.bench.random_patches: tensor, rati
 triangular; and on request "ruled" and "ruled_triangle", patches with one straight side), one per case, each from a random view at 640x480 with a tolerance of 0.25, 0.5 or
 1 px, measured with 49 samples per side (bezcore.bench.tess_error.screen_error). Prints the worst
 cases per kind as a fraction of the tolerance, apart from patches capped at max_level (not
-certified: `mesh.stats["capped"]`), and how many went over.
+certified: `mesh.stats["capped"]`), how many went over, and how many have a tensor strip its
+bound does not certify (`mesh.stats["strips_uncertified"]`).
 
     PYTHONPATH=python python benchmarks/tessellation_random_patches.py [--cases 80] [--seed 5]
         [--kinds triangle,tensor,rational,ruled,ruled_triangle]
@@ -31,7 +32,7 @@ def main():
     args = ap.parse_args()
     for kind in args.kinds.split(","):
         rng = np.random.default_rng(args.seed)
-        rows, capped = [], []
+        rows, capped, uncertified = [], [], 0
         for case in range(args.cases):
             net = random_patch(rng, kind)
             scene = bezcore.Scene.from_patches(net[None])
@@ -43,9 +44,11 @@ def main():
             frac = max(screen_error(scene, mesh, cam, W, H, samples=49).values()) / tol
             row = (frac, case, net.shape, tol, mesh.stats["triangles"])
             (capped if mesh.stats["capped"] else rows).append(row)
+            uncertified += mesh.stats["strips_uncertified"] > 0
         rows.sort(reverse=True)
         print(f"{kind}: {len(rows)} certified cases, worst {rows[0][0]:.3f} of the tolerance, "
-              f"{sum(r[0] > 1 for r in rows)} over" if rows else f"{kind}: no certified case")
+              f"{sum(r[0] > 1 for r in rows)} over; {uncertified} with a strip its bound does not certify"
+              if rows else f"{kind}: no certified case")
         for r in rows[:3]:
             print(f"  {r[0]:.3f}: case {r[1]}, net {r[2]}, tolerance {r[3]} px, {r[4]} triangles")
         if capped:

@@ -542,6 +542,33 @@ def test_random_ruled_patches_keep_the_tolerance():
     assert checked >= 9
 
 
+def test_strips_beside_sides_on_screen_when_the_net_reaches_behind_the_near_plane():
+    # One control point of this random quartic-by-cubic lies behind the near plane, so the
+    # patch's interior takes world-space bounds; its sides' control points are all in front and
+    # take their levels on screen, where world space cannot match them at any strip width: its
+    # strips stayed uncertified until each strip piece was bounded on screen on its own.
+    net = np.array([
+        [[-0.010041, -0.002472, 0.207256], [0.049004, 0.370363, 0.113939], [-0.158214, 0.715174, -0.85348],
+         [0.044759, 0.925347, 0.004141]],
+        [[0.379944, -0.044735, -0.144044], [0.240717, 0.322708, -0.373387], [0.206495, 0.642155, 1.114693],
+         [0.233328, 0.977338, 0.085176]],
+        [[0.597221, 0.064863, -0.206472], [0.482196, 0.426576, 0.957605], [0.432896, 0.514898, -0.019007],
+         [0.359526, 1.105869, -0.076631]],
+        [[0.862542, 0.013349, -1.106021], [0.864007, 0.35877, 0.328599], [0.748431, 0.692989, 0.549079],
+         [0.91681, 1.074876, 1.050317]],
+        [[0.96574, 0.055701, -0.559505], [1.057026, 0.207825, 0.57305], [0.891288, 0.736327, 0.770631],
+         [0.916059, 0.90757, 0.396531]]])
+    scene = bezcore.Scene.from_patches(net[None])
+    cam = bezcore.Camera((1.221875, 1.265956, 2.78443), (0.473398, 0.51693, -0.064195), fov=40.0)
+    lo, hi = view_bounds(scene)
+    near = cam.near_for((lo + hi) / 2, np.linalg.norm(hi - lo) / 2)
+    depth = (net.reshape(-1, 3) - cam.eye) @ ((cam.target - cam.eye) / np.linalg.norm(cam.target - cam.eye))
+    assert depth.min() < near < np.sort(depth)[1]  # the premise: one point behind the near plane
+    mesh = bezcore.tessellate(scene, cam, W, H, tolerance_px=0.25)
+    assert mesh.stats["strips_uncertified"] == 0 and mesh.stats["near_clamped"] == 0
+    assert max(screen_error(scene, mesh, cam, W, H, samples=33).values()) <= 0.25
+
+
 def _zero_run_net():
     """A rational (10, 1) net whose weights in u are 1, 0 x 9, 1: the weight function (1 - u)^10 +
     u^10 is positive, but four raisings of the degree leave a zero."""

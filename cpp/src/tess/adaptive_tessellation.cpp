@@ -169,7 +169,8 @@ public:
             tess::stitch_triangle(out.edge, nu, local);
             out.interior[0] = out.interior[1] = std::max({nu, out.edge[0], out.edge[1], out.edge[2]});
         } else {
-            stitch_certified(world_pieces, screen_pieces, *world_bounds, screen_bounds.get(), nu, nv, out, local);
+            stitch_certified(world_pieces, screen_pieces, *world_bounds, screen_bounds.get(), m, n, nu, nv, out,
+                             local);
             out.interior[0] = std::max({nu, out.edge[0], out.edge[2]});
             out.interior[1] = std::max({nv, out.edge[1], out.edge[3]});
         }
@@ -382,16 +383,17 @@ private:
     }
 
     // Stitches a tensor patch whose strip triangles are within the tolerance by their own bound
-    // (strip_bound.hpp), in world or screen space, whichever certifies them. A strip that fails
-    // gets a thin line where it had none, or its line halves its distance from the side, down
-    // to kMinThinWidth: the side's own level keeps its chords within half the tolerance, and
-    // near the side the strip's sups tend to the side's, so a thin enough strip passes. Each
+    // (strip_bound.hpp), in world or screen space, whichever certifies them (`screen`: null when
+    // the net reaches behind the near plane). A strip that fails gets a thin line where it had
+    // none, or its line halves its distance from the side, down to kMinThinWidth: the side's own
+    // level keeps its chords within half the tolerance, in one of the two spaces, and near the
+    // side the strip's sups tend to the side's, so a thin enough strip passes. Each
     // change moves the neighbouring strips' corner triangles, so every strip is checked again.
     // A patch already uncertified (capped, clamped at the near plane, without bounds) keeps the
     // default lines; one whose strip fails even at the least width counts in strips_uncertified.
     void stitch_certified(const PieceBounds& world_pieces, const PieceBounds& screen_pieces,
-                          const tess::TensorNetBounds& world, const tess::TensorNetBounds* screen, long nu, long nv,
-                          PatchOut& out, tess::LocalMesh& local) const {
+                          const tess::TensorNetBounds& world, const tess::TensorNetBounds* screen, int m, int n,
+                          long nu, long nv, PatchOut& out, tess::LocalMesh& local) const {
         tess::StripLines lines = tess::default_strip_lines(out.edge, nu, nv);
         tess::stitch_tensor(out.edge, nu, nv, local, &lines);
         if (local.grid_first < 0 || out.capped || out.near_clamped || out.unbounded) return;
@@ -418,12 +420,24 @@ private:
             Strip& st = strips[space][s];
             if (st.depth != d) {
                 st.depth = d;
-                st.pieces = (space == 0 ? world : *screen).strip(s, d);
+                st.pieces = space == 0 || !screen ? world.strip(s, d) : screen->strip(s, d);
                 st.eps.assign(st.pieces.size(), view.tolerance_px);
                 if (space == 0) {
                     PatchOut scratch;
                     for (std::size_t k = 0; k < st.pieces.size(); ++k) st.eps[k] = tolerance(st.pieces[k].pts, scratch);
                     if (scratch.near_clamped) st.pieces.clear();
+                } else if (!screen) {
+                    // the patch's net reaches behind the near plane, a strip's may not: its
+                    // pieces on screen one by one (a side whose control points are all in front
+                    // takes its level on screen, which world space may not match)
+                    std::vector<NetPoint> projected;
+                    for (tess::SurfacePiece& p : st.pieces) {
+                        if (!to_screen(p.pts, projected)) {
+                            st.pieces.clear();
+                            break;
+                        }
+                        p.b = tess::strip_piece_bounds(projected.data(), m, n, batch.dim == 4, s, d);
+                    }
                 }
             }
             return tess::strip_certified(local, s, st.pieces, st.eps);
@@ -434,7 +448,7 @@ private:
                 const double d = tess::strip_depth(local, s);
                 const bool within = (d <= 1.0 / tess::kPieces && (row_certified(world_pieces, s) ||
                                                                    (screen && row_certified(screen_pieces, s)))) ||
-                                    strip_certified(0, s, d) || (screen && strip_certified(1, s, d));
+                                    strip_certified(0, s, d) || (view.has_camera && strip_certified(1, s, d));
                 if (within) continue;
                 if (!lines.thin[s]) {
                     lines.thin[s] = true;

@@ -682,6 +682,22 @@ std::vector<SurfacePiece> TensorNetBounds::strip(int side, double depth) const {
     return out;
 }
 
+SurfaceBounds strip_piece_bounds(const NetPoint* P, int m, int n, bool numerators, int side, double depth) {
+    SurfaceBounds out;
+    for (const SurfacePiece& c : TensorNetBounds(P, m, n, numerators).pieces()) {
+        out.ok = out.ok && c.b.ok;
+        out.uu = std::max(out.uu, c.b.uu);
+        out.uv = std::max(out.uv, c.b.uv);
+        out.vv = std::max(out.vv, c.b.vv);
+    }
+    const double along = kPieces, across = 1 / depth;  // as TensorNetBounds::strip
+    const double fu = side % 2 == 0 ? along : across, fv = side % 2 == 0 ? across : along;
+    out.uu = or_infinite(fu * fu * out.uu);
+    out.uv = or_infinite(fu * fv * out.uv);
+    out.vv = or_infinite(fv * fv * out.vv);
+    return out;
+}
+
 SurfaceBounds triangle_bounds(const NetPoint* P, int d) {
     const std::vector<NetPoint> scaled = unit_weights(P, (d + 1) * (d + 2) / 2);
     P = scaled.data();

@@ -72,7 +72,12 @@ private:
     std::vector<NetPoint> scaled_;            // the net, weights scaled (unit_weights)
     std::vector<double> net_, uu_, uv_, vv_;  // homogeneous points, 4 doubles each
     int m_, n_, a_ = 0, b_ = 0;               // (a, b): the numerators' degrees, 0 when none
-};// Triangular patch of degree d in BezierView order (tri_index), on the whole net.
+};// The bounds, in the whole patch's parameters, of one piece of a strip beside `side` of
+// `depth` given by its control points (TensorNetBounds::strip's, or those mapped by a
+// projective map, as onto the screen: the map's image of a piece is the piece of its image):
+// the net's own bounds on its pieces, scaled from the piece's parameters.
+SurfaceBounds strip_piece_bounds(const NetPoint* P, int m, int n, bool numerators, int side, double depth);
+// Triangular patch of degree d in BezierView order (tri_index), on the whole net.
 SurfaceBounds triangle_bounds(const NetPoint* P, int d);
 // The same on 16 sub-triangles (midpoint splits twice, by blossoming), scaled back to the whole
 // domain: any grid cell lies in the union of pieces, so the largest piece bound serves.
