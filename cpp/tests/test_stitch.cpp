@@ -644,6 +644,50 @@ int main() {
         CHECK(strips_seen > 100);
         CHECK(tightest > 0.3);  // the bound is not vacuous
     }
+    // A needle in the metric: S = (u, v, v^2 / 2 + delta u v) has S_uu = 0, |S_uv| = delta and
+    // |S_vv| = 1, so a strip triangle beside v = 0 is all but degenerate in the circle bound's
+    // metric for a tiny delta (rounding noise in a strip of a patch straight along its side).
+    // Heron's form of the circumradius cancelled there and accepted half the true error (found
+    // in review); the least tolerance accepted must stay at least the sampled error.
+    {
+        bool covered = true;
+        for (long nv : {2, 3, 5}) {
+            for (double delta = 1e-19; delta < 1e-12; delta *= 1.3) {
+                const long edges[4] = {1, 1, 1, 1};
+                LocalMesh m;
+                stitch_tensor(edges, 1, nv, m);
+                std::vector<SurfacePiece> pieces(kPieces);
+                for (SurfacePiece& p : pieces) {
+                    p.b.uu = 0;
+                    p.b.uv = delta;
+                    p.b.vv = 1;
+                }
+                double lo = 1e-14, hi = 1e3;
+                for (int it = 0; it < 100; ++it) {
+                    const double mid = std::sqrt(lo * hi);
+                    (strip_certified(m, 0, pieces, std::vector<double>(kPieces, mid)) ? hi : lo) = mid;
+                }
+                double err = 0;
+                for (int t = m.strip_begin[0]; t < m.strip_end[0]; ++t) {
+                    const double* q[3];
+                    double z[3];
+                    for (int c = 0; c < 3; ++c) {
+                        q[c] = m.verts[m.tris[3 * t + c]].p;
+                        z[c] = q[c][1] * q[c][1] / 2 + delta * q[c][0] * q[c][1];
+                    }
+                    for (int i = 0; i <= 40; ++i)
+                        for (int j = 0; i + j <= 40; ++j) {
+                            const double l[3] = {i / 40.0, j / 40.0, (40 - i - j) / 40.0};
+                            const double u = l[0] * q[0][0] + l[1] * q[1][0] + l[2] * q[2][0];
+                            const double v = l[0] * q[0][1] + l[1] * q[1][1] + l[2] * q[2][1];
+                            err = std::max(err, std::fabs(v * v / 2 + delta * u * v - (l[0] * z[0] + l[1] * z[1] + l[2] * z[2])));
+                        }
+                }
+                covered = covered && err > 0 && hi >= err * (1 - 1e-9);
+            }
+        }
+        CHECK(covered);
+    }
     // The same for rational cubic triangles (derivatives along s = v and t = w, u = 1 - s - t).
     {
         std::mt19937 rng(13);

@@ -443,7 +443,9 @@ private:
             return tess::strip_certified(local, s, st.pieces, st.eps);
         };
         for (;;) {
+            // the last round checks every strip of the final stitch: its verdict stands
             bool changed = false;
+            out.strips_uncertified = false;
             for (int s = 0; s < 4; ++s) {
                 const double d = tess::strip_depth(local, s);
                 const bool within = (d <= 1.0 / tess::kPieces && (row_certified(world_pieces, s) ||

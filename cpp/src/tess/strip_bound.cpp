@@ -10,7 +10,7 @@
 // circle in q's metric (the dual of the least enclosing ball): half the longest side where the
 // triangle is right or obtuse there, the circumradius otherwise. So the bound is
 // min over t of R_t^2 / 2. At t = c / a (a, c the triangle's extents) R^2 is at most a quarter
-// of the box's diagonal, (a^2 A + c^2 C) / 4, which makes the cell bound's form
+// of the box's squared diagonal, (a^2 A + c^2 C) / 4, which makes the cell bound's form
 // (1/8)(a^2 M_aa + 2 a c M_ac + c^2 M_cc); a fan triangle flat in the metric does better, at
 // half its base.
 #include "strip_bound.hpp"
@@ -34,9 +34,15 @@ double circle_bound(const double* const p[3], int along, double A, double C) {
     const int k = static_cast<int>(std::max_element(e2, e2 + 3) - e2);
     const double rest = e2[(k + 1) % 3] + e2[(k + 2) % 3];
     if (e2[k] >= rest) return e2[k] / 8;  // right or obtuse: the longest side is a diameter
-    // circumradius: R^2 = e0 e1 e2 / (16 area^2), 16 area^2 = 2 sum e_i e_j - sum e_i^2 (Heron)
-    const double heron = 2 * (e2[0] * e2[1] + e2[1] * e2[2] + e2[2] * e2[0]) - (e2[0] * e2[0] + e2[1] * e2[1] + e2[2] * e2[2]);
-    return e2[0] * e2[1] * e2[2] / heron / 2;
+    // circumradius: R^2 = e0 e1 e2 / (16 area^2), the metric's area sqrt(A C) times the
+    // parameter plane's (Heron's form of the squared sides cancels on triangles that are
+    // needles in the metric and came out up to 2x low, found in review); never under half the
+    // longest side
+    const double cross = (p[1][along] - p[0][along]) * (p[2][1 - along] - p[0][1 - along]) -
+                         (p[1][1 - along] - p[0][1 - along]) * (p[2][along] - p[0][along]);
+    const double area16 = 4 * A * C * cross * cross;
+    if (!(area16 > 0)) return INFINITY;
+    return std::max(e2[k] / 8, e2[0] * e2[1] * e2[2] / area16 / 2);
 }
 
 }  // namespace
