@@ -72,7 +72,8 @@ private:
     std::vector<NetPoint> scaled_;            // the net, weights scaled (unit_weights)
     std::vector<double> net_, uu_, uv_, vv_;  // homogeneous points, 4 doubles each
     int m_, n_, a_ = 0, b_ = 0;               // (a, b): the numerators' degrees, 0 when none
-};// The bounds, in the whole patch's parameters, of one piece of a strip beside `side` of
+};
+// The bounds, in the whole patch's parameters, of one piece of a strip beside `side` of
 // `depth` given by its control points (TensorNetBounds::strip's, or those mapped by a
 // projective map, as onto the screen: the map's image of a piece is the piece of its image):
 // the net's own bounds on its pieces, scaled from the piece's parameters.

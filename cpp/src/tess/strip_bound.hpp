@@ -1,6 +1,6 @@
 // Internal: the bound of a tensor stitch's strip triangles (stitch.hpp), the triangles between a
 // side and the inner grid that the grid's cell bound does not cover (docs/TESSELLATION.md,
-// "Strips").
+// "Strips of tensor patches").
 #pragma once
 #include <vector>
 
