@@ -34,7 +34,7 @@ def test_screen_error_within_tolerance(data_dir, name, scale):
     cam = framed(scene, scale)
     for tol in (0.5, 2.0):
         mesh = bezcore.tessellate(scene, cam, W, H, tolerance_px=tol)
-        assert mesh.stats["strips_uncertified"] == 0  # every tensor strip is within by its bound
+        assert mesh.stats["strips_uncertified"] == 0  # every strip is within by its bound
         err = screen_error(scene, mesh, cam, W, H, samples=21)
         assert err, "nothing measured"
         worst = max(err.values())
@@ -46,9 +46,9 @@ def test_screen_error_within_tolerance(data_dir, name, scale):
 @pytest.mark.parametrize("triangular", [True, False])
 def test_screen_error_within_tolerance_on_random_patches(triangular):
     # Beyond the four scenes: random patches of degree 2 to 5 from random views, distances and
-    # tolerances. The strips of triangular patches are measured, not bounded; on them a
-    # whole-cell strip along a side at the lattice's level, where it met a thin side's row, went
-    # to 1.5 times the tolerance (the quartic below) until every side got a thin strip.
+    # tolerances. Before the strips of triangular patches were bounded, a whole-cell strip along
+    # a side at the lattice's level, where it met a thin side's row, went to 1.5 times the
+    # tolerance (the quartic below) until every side got a thin strip.
     rng = np.random.default_rng(20261213 + triangular)
     cases = [(random_patch(rng, "triangle" if triangular else "tensor"), None) for _ in range(12)]
     if triangular:
@@ -67,6 +67,7 @@ def test_screen_error_within_tolerance_on_random_patches(triangular):
         else:
             cam, tol = fixed
         mesh = bezcore.tessellate(scene, cam, w, h, tolerance_px=tol)
+        assert mesh.stats["strips_uncertified"] == 0
         err = screen_error(scene, mesh, cam, w, h, samples=49)
         assert err and max(err.values()) <= tol, (net.shape, tol, err)
 
@@ -530,6 +531,28 @@ def test_random_ruled_patches_keep_the_tolerance():
     checked = 0
     for _ in range(12):
         net = ruled_patch(rng)
+        scene = bezcore.Scene.from_patches(net[None])
+        cam = random_view(rng, scene, W / H)
+        tol = float(rng.choice([0.25, 0.5, 1.0]))
+        mesh = bezcore.tessellate(scene, cam, W, H, tolerance_px=tol)
+        if mesh.stats["capped"] or mesh.stats["near_clamped"] or mesh.stats["patches_culled"]:
+            continue
+        assert mesh.stats["strips_uncertified"] == 0
+        assert max(screen_error(scene, mesh, cam, W, H, samples=33).values()) <= tol
+        checked += 1
+    assert checked >= 9
+
+
+def test_random_ruled_triangles_keep_the_tolerance():
+    # Triangles with one straight side (level 1) whose curvature grows away from it: with the
+    # thin rows a quarter cell from each side, unbounded, 36 of 200 such triangles went over the
+    # tolerance, up to 2.3 times (benchmarks/tessellation_random_patches.py --kinds
+    # ruled_triangle), and one of these 12 went to 2.12 times. The strips' own bound
+    # (stitch_triangle_certified) puts near rows beside the sides it does not certify.
+    rng = np.random.default_rng(12)
+    checked = 0
+    for _ in range(12):
+        net = ruled_patch(rng, triangular=True)
         scene = bezcore.Scene.from_patches(net[None])
         cam = random_view(rng, scene, W / H)
         tol = float(rng.choice([0.25, 0.5, 1.0]))

@@ -37,11 +37,21 @@ static int side_of(const double* a, const double* b, bool tri) {
     return -1;
 }
 
-// The level stitch_triangle uses for edges and n (its general case is at least 3).
-static long tri_grid(const long* edges, long n) {
-    n = std::max({n, edges[0], edges[1], edges[2], 1L});
-    if (n == 1 || (n == 2 && edges[0] == 2 && edges[1] == 2 && edges[2] == 2)) return n;
-    return std::max(n, 3L);
+// Point of the rational triangular patch T of degree d (BezierView order) at (s, t) = (v, w),
+// in float64: the reference the triangle bounds must cover.
+static void triangle_point(const NetPoint* T, int d, double s, double t, double* out) {
+    const double u = 1 - s - t;
+    double num[3] = {0, 0, 0}, den = 0;
+    for (int k = 0; k <= d; ++k)
+        for (int j = 0; j + k <= d; ++j) {
+            const int i = d - j - k;
+            const double B = std::tgamma(d + 1.0) / (std::tgamma(i + 1.0) * std::tgamma(j + 1.0) * std::tgamma(k + 1.0)) *
+                             std::pow(u, i) * std::pow(s, j) * std::pow(t, k);
+            const NetPoint& q = T[bezcore::f64::tri_index(j, k, d)];
+            for (int c = 0; c < 3; ++c) num[c] += B * q.w * q.x[c];
+            den += B * q.w;
+        }
+    for (int c = 0; c < 3; ++c) out[c] = num[c] / den;
 }
 
 static void check_mesh(const LocalMesh& m, const long* edges, bool tri) {
@@ -259,7 +269,7 @@ static void check_triangle_levels() {
             }
             LocalMesh m;
             stitch_triangle(e3, level, m);
-            const long g = tri_grid(e3, level);
+            const long g = triangle_grid(e3, level);
             const bool any_thin = g >= 3 && thin_strips_triangle(e3, g);
             thin_levels += any_thin;
             for (std::size_t t = 0; t < m.tris.size(); t += 3) {
@@ -279,6 +289,263 @@ static void check_triangle_levels() {
     CHECK(checked > 100000);
     CHECK(thin_levels > 50);      // the thin strips' inner triangles are reached
     CHECK(windows_helped > 100);  // and the windows do lower the level (else this tests nothing new)
+}
+
+// The parameter points of the triangles of m outside [skip[r].first, skip[r].second) for each
+// side r, each triangle's corners sorted: what two stitches must share.
+static std::vector<std::vector<std::pair<double, double>>> triangles_outside(
+    const LocalMesh& m, const std::vector<std::pair<int, int>>& skip) {
+    std::vector<std::vector<std::pair<double, double>>> out;
+    for (int t = 0; t < static_cast<int>(m.tris.size() / 3); ++t) {
+        bool skipped = false;
+        for (const auto& r : skip) skipped = skipped || (t >= r.first && t < r.second);
+        if (skipped) continue;
+        std::vector<std::pair<double, double>> c;
+        for (int k = 0; k < 3; ++k) c.push_back({m.verts[m.tris[3 * t + k]].p[0], m.verts[m.tris[3 * t + k]].p[1]});
+        std::sort(c.begin(), c.end());
+        out.push_back(c);
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+}
+
+// Triangles with near rows (stitch_triangle's near_rows): still a tiling without T-junctions;
+// each side's strip (the join of the side to its nearest row) reaches exactly the near row's
+// distance, has a vertex on its side in every triangle and holds every triangle that touches the
+// side, with the triangles between the near row and the thin row, which stay within the thin
+// row's quarter cell; every other triangle is the stitch's without near rows.
+static void check_near_rows() {
+    long seen = 0;
+    for (long e0 = 1; e0 <= 6; ++e0)
+        for (long e1 = 1; e1 <= 6; ++e1)
+            for (long e2 = 1; e2 <= 6; ++e2)
+                for (long n = 1; n <= 13; n += 2) {
+                    const long edges[3] = {e0, e1, e2};
+                    const long g = triangle_grid(edges, n);
+                    if (g < 3 || !thin_strips_triangle(edges, g)) continue;
+                    const double row = 1.0 / (4 * g);
+                    const double near[3] = {row / 2, row / 64, 0.3 * row};
+                    LocalMesh plain, m;
+                    stitch_triangle(edges, n, plain);
+                    stitch_triangle(edges, n, m, near);
+                    check_mesh(m, edges, true);
+                    std::vector<std::pair<int, int>> skip_plain, skip_near;
+                    for (int r = 0; r < 3; ++r) {
+                        const int D = kTriangleSide[r][2];
+                        CHECK(plain.tri_depth[r] == row && plain.near_begin[r] == plain.near_end[r]);
+                        CHECK(m.tri_depth[r] == near[r] && m.strip_end[r] == m.near_begin[r]);
+                        CHECK(m.strip_begin[r] < m.strip_end[r] && m.near_begin[r] < m.near_end[r]);
+                        skip_plain.push_back({plain.strip_begin[r], plain.strip_end[r]});
+                        skip_near.push_back({m.strip_begin[r], m.near_end[r]});
+                        for (int t = m.strip_begin[r]; t < m.near_end[r]; ++t) {
+                            const bool fan = t < m.strip_end[r];
+                            bool on = false, reach = false;
+                            for (int k = 0; k < 3; ++k) {
+                                const double d = m.verts[m.tris[3 * t + k]].bary[D];
+                                on = on || d == 0;
+                                reach = reach || d == (fan ? near[r] : row);
+                                CHECK(d <= (fan ? near[r] : row));
+                            }
+                            CHECK(reach && (on || !fan));
+                        }
+                    }
+                    CHECK(triangles_outside(m, skip_near) == triangles_outside(plain, skip_plain));
+                    for (int t = 0; t < static_cast<int>(m.tris.size() / 3); ++t) {
+                        bool in_strip = false;
+                        for (const auto& r : skip_near) in_strip = in_strip || (t >= r.first && t < r.second);
+                        const double* q[3];
+                        if (!in_strip) CHECK(!touches_side(m, 3 * t, q));
+                    }
+                    ++seen;
+                }
+    CHECK(seen > 300);
+}
+
+// Triangle strips (triangle_strip): on random rational cubic triangles, beside each side at
+// several depths, every piece's net has the surface at the piece's corners (documented there:
+// the trapezoid p0 p1 q1 q0 at k / kPieces along the side as p0 p1 q0 and q1 q0 p1), and the
+// sampled second derivatives along vectors of the patch's (s, t) inside the piece stay under
+// triangle_direction_bound of the piece's bounds and map (within the differences' error).
+// Near the side (a tiny depth) a polynomial strip's bound along the side tends to the side's
+// own curve bound, which the certification of thin strips relies on.
+static void check_triangle_strip_bounds() {
+    std::mt19937 rng(23);
+    std::uniform_real_distribution<double> x(-1, 1), w(0.3, 2.5);
+    bool corners_ok = true, ok = true, limit = true;
+    long sampled = 0;
+    for (int trial = 0; trial < 24; ++trial) {
+        const bool rational = trial % 2 == 0;
+        NetPoint T[10];
+        for (auto& q : T) q = {{x(rng), x(rng), x(rng)}, rational ? w(rng) : 1.0};
+        for (int side = 0; side < 3; ++side) {
+            const int A = kTriangleSide[side][0], B = kTriangleSide[side][1], D = kTriangleSide[side][2];
+            for (double depth : {0.6, 0.1, 0.01}) {
+                const std::vector<TriangleStripPiece> pieces = triangle_strip(T, 3, side, depth);
+                CHECK(pieces.size() == 2 * static_cast<std::size_t>(kPieces));
+                if (pieces.size() != 2 * static_cast<std::size_t>(kPieces)) continue;
+                for (std::size_t k = 0; k < pieces.size(); ++k) {
+                    const TriangleStripPiece& p = pieces[k];
+                    const double t0 = static_cast<double>(k / 2) / kPieces, t1 = t0 + 1.0 / kPieces;
+                    CHECK(p.lo == t0 && p.hi == t1);
+                    auto at = [&](double t, double z, double* st) {  // (s, t) of position t, distance z
+                        double b[3];
+                        b[A] = (1 - z) * (1 - t);
+                        b[B] = (1 - z) * t;
+                        b[D] = z;
+                        st[0] = b[1];
+                        st[1] = b[2];
+                    };
+                    double c[3][2];
+                    if (k % 2 == 0) at(t0, 0, c[0]), at(t1, 0, c[1]), at(t0, depth, c[2]);
+                    else at(t1, depth, c[0]), at(t0, depth, c[1]), at(t1, 0, c[2]);
+                    const int net_corner[3] = {bezcore::f64::tri_index(0, 0, 3), bezcore::f64::tri_index(3, 0, 3),
+                                               bezcore::f64::tri_index(0, 3, 3)};
+                    for (int v = 0; v < 3; ++v) {
+                        double S[3];
+                        triangle_point(T, 3, c[v][0], c[v][1], S);
+                        for (int e = 0; e < 3; ++e) corners_ok = corners_ok && std::fabs(S[e] - p.piece.pts[net_corner[v]].x[e]) < 1e-9;
+                    }
+                    // vectors along s, t, s - t, along the side and across it, and two others
+                    const double dirs[7][2] = {{1, 0}, {0, 1}, {1, -1}, {c[1][0] - c[0][0], c[1][1] - c[0][1]},
+                                               {c[2][0] - c[0][0], c[2][1] - c[0][1]}, {0.3, 0.8}, {-0.7, 0.2}};
+                    const double h = std::min(1e-4, depth / 64);
+                    for (double l1 : {0.2, 0.45, 0.7})
+                        for (double l2 : {0.15, 0.4}) {
+                            if (l1 + l2 > 0.9) continue;
+                            const double l0 = 1 - l1 - l2;
+                            const double ps = l0 * c[0][0] + l1 * c[1][0] + l2 * c[2][0];
+                            const double pt = l0 * c[0][1] + l1 * c[1][1] + l2 * c[2][1];
+                            for (const auto& e : dirs) {
+                                const double len = std::hypot(e[0], e[1]);
+                                const double a = e[0] / len, b = e[1] / len;
+                                double Sp[3], S0[3], Sm[3], d2 = 0;
+                                triangle_point(T, 3, ps + h * a, pt + h * b, Sp);
+                                triangle_point(T, 3, ps, pt, S0);
+                                triangle_point(T, 3, ps - h * a, pt - h * b, Sm);
+                                for (int q = 0; q < 3; ++q) {
+                                    const double v = (Sp[q] - 2 * S0[q] + Sm[q]) / (h * h);
+                                    d2 += v * v;
+                                }
+                                const double la = p.to_local[0][0] * a + p.to_local[0][1] * b;
+                                const double lc = p.to_local[1][0] * a + p.to_local[1][1] * b;
+                                ok = ok && p.piece.b.ok && std::sqrt(d2) <= triangle_direction_bound(p.piece.b, la, lc) * 1.001 + 1e-5;
+                                ++sampled;
+                            }
+                        }
+                }
+            }
+            if (rational) continue;
+            std::vector<NetPoint> curve;  // side r in its own direction (kTriangleSide)
+            for (int k = 0; k <= 3; ++k) {
+                int ijk[3] = {0, 0, 0};
+                ijk[A] = 3 - k;
+                ijk[B] = k;
+                curve.push_back(T[bezcore::f64::tri_index(ijk[1], ijk[2], 3)]);
+            }
+            const std::vector<CurvePiece> cp = curve_pieces(curve.data(), 3, false);
+            const std::vector<TriangleStripPiece> thin = triangle_strip(T, 3, side, 1e-7);
+            double along[2] = {0, 0};  // the side's own vector, corner A to corner B, in (s, t)
+            along[0] = (B == 1) - (A == 1);
+            along[1] = (B == 2) - (A == 2);
+            for (std::size_t k = 0; k < thin.size(); ++k) {
+                const TriangleStripPiece& p = thin[k];
+                const double la = p.to_local[0][0] * along[0] + p.to_local[0][1] * along[1];
+                const double lc = p.to_local[1][0] * along[0] + p.to_local[1][1] * along[1];
+                const double bound = triangle_direction_bound(p.piece.b, la, lc), side_bound = cp[k / 2].second;
+                limit = limit && bound <= side_bound * (1 + 1e-5) + 1e-9 && bound >= side_bound * (1 - 1e-5) - 1e-9;
+                // a fan triangle's edge, from the side to the strip's far line, a fiftieth of
+                // the side along: its bound tends to the side's over that length (found when a
+                // piece's axes were a diagonal of the trapezoid, where it stayed about
+                // kPieces / 50 times the side's along the whole edge, and fans never passed)
+                const double corner_st[3][2] = {{0, 0}, {1, 0}, {0, 1}};
+                const double mid = (p.lo + p.hi) / 2, a50 = 1.0 / 50;
+                double e[2];
+                for (int c = 0; c < 2; ++c)
+                    e[c] = a50 * along[c] + 1e-7 * (corner_st[D][c] - ((1 - mid) * corner_st[A][c] + mid * corner_st[B][c]));
+                const double ea = p.to_local[0][0] * e[0] + p.to_local[0][1] * e[1];
+                const double ec = p.to_local[1][0] * e[0] + p.to_local[1][1] * e[1];
+                limit = limit && triangle_direction_bound(p.piece.b, ea, ec) <= a50 * a50 * side_bound * 1.01 + 1e-9;
+            }
+        }
+    }
+    CHECK(corners_ok);
+    CHECK(ok);
+    CHECK(limit);
+    CHECK(sampled > 10000);
+}
+
+// The triangle strips' bound covers their error: on random polynomial and rational cubic
+// triangles, stitched at random levels with near rows at random distances, the least tolerance
+// triangles_certified accepts for each side's strip (by the strip's pieces, and by the
+// interior's pieces) is at least the largest distance, sampled inside its triangles, between
+// the surface and the triangles' linear interpolant; and not loose without limit.
+static void check_triangle_strip_coverage() {
+    std::mt19937 rng(31);
+    std::uniform_real_distribution<double> x(-1, 1), w(0.3, 2.5), unit(0, 1);
+    std::uniform_int_distribution<long> level(1, 9);
+    bool covered = true;
+    double tightest[2] = {0, 0};
+    long strips_seen = 0;
+    for (int trial = 0; trial < 60; ++trial) {
+        const bool rational = trial % 3 == 0;
+        NetPoint T[10];
+        for (auto& q : T) q = {{x(rng), x(rng), x(rng)}, rational ? w(rng) : 1.0};
+        const long edges[3] = {level(rng), level(rng), level(rng)};
+        const long n = level(rng) + 3;
+        const long g = triangle_grid(edges, n);
+        if (!thin_strips_triangle(edges, g)) continue;
+        double near[3];
+        for (double& d : near) d = unit(rng) < 0.3 ? 0 : std::pow(2.0, -1 - static_cast<int>(unit(rng) * 8)) / (4 * g);
+        LocalMesh m;
+        stitch_triangle(edges, n, m, near);
+        const std::vector<SurfacePiece> interior = triangle_pieces(T, 3);
+        for (int r = 0; r < 3; ++r)
+            for (int by = 0; by < 2; ++by) {
+                const std::vector<TriangleStripPiece> pieces = triangle_strip(T, 3, r, m.tri_depth[r]);
+                auto accepts = [&](double e) {
+                    return by == 0 ? triangles_certified(m, m.strip_begin[r], m.strip_end[r], r, m.tri_depth[r], pieces,
+                                                         std::vector<double>(pieces.size(), e))
+                                   : triangles_certified(m, m.strip_begin[r], m.strip_end[r], interior,
+                                                         std::vector<double>(interior.size(), e));
+                };
+                double lo = 1e-12, hi = 1e6;  // the least tolerance accepted, by bisection
+                if (!accepts(hi)) {
+                    covered = false;
+                    continue;
+                }
+                for (int it = 0; it < 60; ++it) {
+                    const double mid = std::sqrt(lo * hi);
+                    (accepts(mid) ? hi : lo) = mid;
+                }
+                double worst = 0;
+                for (int t = m.strip_begin[r]; t < m.strip_end[r]; ++t) {
+                    double P[3][3];
+                    const double* q[3];
+                    for (int c = 0; c < 3; ++c) {
+                        q[c] = m.verts[m.tris[3 * t + c]].p;
+                        triangle_point(T, 3, q[c][0], q[c][1], P[c]);
+                    }
+                    for (int i = 0; i <= 12; ++i)
+                        for (int j = 0; i + j <= 12; ++j) {
+                            const double l[3] = {i / 12.0, j / 12.0, (12 - i - j) / 12.0};
+                            double at[3], d2 = 0;
+                            triangle_point(T, 3, l[0] * q[0][0] + l[1] * q[1][0] + l[2] * q[2][0],
+                                           l[0] * q[0][1] + l[1] * q[1][1] + l[2] * q[2][1], at);
+                            for (int c = 0; c < 3; ++c) {
+                                const double lin = l[0] * P[0][c] + l[1] * P[1][c] + l[2] * P[2][c];
+                                d2 += (at[c] - lin) * (at[c] - lin);
+                            }
+                            worst = std::max(worst, std::sqrt(d2));
+                        }
+                }
+                covered = covered && worst <= hi * (1 + 1e-9);
+                tightest[by] = std::max(tightest[by], worst / hi);
+                ++strips_seen;
+            }
+    }
+    CHECK(covered);
+    CHECK(strips_seen > 100);
+    CHECK(tightest[0] > 0.3 && tightest[1] > 0.1);  // neither bound is vacuous
 }
 
 int main() {
@@ -342,7 +609,7 @@ int main() {
                     for (std::size_t i = 0; same && i < m.verts.size(); ++i)
                         same = m.verts[i].p[0] == again.verts[i].p[0] && m.verts[i].p[1] == again.verts[i].p[1];
                     CHECK(same);
-                    const long g = tri_grid(edges, n);
+                    const long g = triangle_grid(edges, n);
                     // Every triangle that touches no side is covered by triangle_level's bound:
                     // a lattice-shaped cell of legs at most 1 / g (the cell bound, scaled), or one
                     // of a thin strip's inner triangles within triangle_strip_bound / g^2.
@@ -396,6 +663,7 @@ int main() {
                 }
     CHECK(thin_checked > 1000);  // the thin case is reached
     CHECK(strip_covered > 1000);
+    check_near_rows();
     // Uniform levels: as many triangles as the uniform grid (no thin strips).
     {
         const long edges[4] = {7, 7, 7, 7};
@@ -871,5 +1139,7 @@ int main() {
         CHECK(closest > 0.5);
     }
     check_triangle_levels();
+    check_triangle_strip_bounds();
+    check_triangle_strip_coverage();
     return bztest::finish("test_stitch");
 }

@@ -166,7 +166,7 @@ public:
             if (collapsed[s]) out.edge[s] = batch.triangular ? nu : ((s == 0 || s == 2) ? nu : nv);
         tess::LocalMesh local;
         if (batch.triangular) {
-            tess::stitch_triangle(out.edge, nu, local);
+            stitch_triangle_certified(world_pieces, screen_pieces, net, m, nu, out, local);
             out.interior[0] = out.interior[1] = std::max({nu, out.edge[0], out.edge[1], out.edge[2]});
         } else {
             stitch_certified(world_pieces, screen_pieces, *world_bounds, screen_bounds.get(), m, n, nu, nv, out,
@@ -366,6 +366,8 @@ private:
             *nu = *nv = clamp_level(tess::triangle_level(pieces, eps, edges), out);
             const long u = tess::triangle_uniform_level(pieces, eps);
             *uniform = u <= opt.max_level ? u : 0;
+            kept->pieces = pieces;
+            kept->eps = eps;
             return;
         }
         const std::vector<tess::SurfacePiece> pieces = tensor->pieces();
@@ -465,6 +467,94 @@ private:
             if (!changed) return;
             local = tess::LocalMesh();
             tess::stitch_tensor(out.edge, nu, nv, local, &lines);
+        }
+    }
+
+    // A triangular patch's strip beside one side at one depth (triangle_strip), in world space
+    // with each piece's tolerance, and on screen (made when first asked for): kept while the
+    // depth stays.
+    struct TriangleStrip {
+        double depth = -1;
+        std::vector<tess::TriangleStripPiece> world, screen;
+        std::vector<double> world_eps, screen_eps;
+        bool screen_made = false;
+    };
+
+    // Whether the triangles [begin, end) of side r's strip are within the tolerance by the
+    // strip's bound at `depth`, in world space or on screen. Each piece is projected on its
+    // own, so a strip in front of the near plane is bounded on screen where the patch's net is
+    // not (as strip_piece_bounds does for tensors).
+    bool triangle_strip_holds(TriangleStrip& st, const std::vector<NetPoint>& net, int d, int r, double depth,
+                              const tess::LocalMesh& local, int begin, int end) const {
+        if (st.depth != depth) {
+            st = TriangleStrip();
+            st.depth = depth;
+            st.world = tess::triangle_strip(net.data(), d, r, depth);
+            PatchOut scratch;
+            for (const tess::TriangleStripPiece& p : st.world) st.world_eps.push_back(tolerance(p.piece.pts, scratch));
+            if (scratch.near_clamped) st.world_eps.clear();
+        }
+        if (tess::triangles_certified(local, begin, end, r, depth, st.world, st.world_eps)) return true;
+        if (!view.has_camera || st.world.empty()) return false;
+        if (!st.screen_made) {
+            st.screen_made = true;
+            std::vector<NetPoint> projected;
+            for (const tess::TriangleStripPiece& p : st.world) {
+                if (!to_screen(p.piece.pts, projected)) {
+                    st.screen.clear();
+                    break;
+                }
+                tess::TriangleStripPiece q = p;
+                q.piece.b = tess::triangle_bounds(projected.data(), d);
+                st.screen.push_back(std::move(q));
+            }
+            st.screen_eps.assign(st.screen.size(), view.tolerance_px);
+        }
+        return tess::triangles_certified(local, begin, end, r, depth, st.screen, st.screen_eps);
+    }
+
+    // Stitches a triangular patch whose strip triangles are within the tolerance by their own
+    // bound (strip_bound.hpp), as stitch_certified does for tensors. The bounds in order of
+    // cost: the interior's pieces that hold each triangle, then the strip's own pieces; each in
+    // world space, then on screen. A side whose strip fails gets a near row at half its thin
+    // row's distance (stitch_triangle), then at half that, down to kMinThinWidth; the triangles
+    // between the near row and the thin row are checked too (by the strip at the thin row's
+    // depth). A near row changes only its own side's triangles.
+    void stitch_triangle_certified(const PieceBounds& world_pieces, const PieceBounds& screen_pieces,
+                                   const std::vector<NetPoint>& net, int d, long n, PatchOut& out,
+                                   tess::LocalMesh& local) const {
+        tess::stitch_triangle(out.edge, n, local);
+        const long grid = tess::triangle_grid(out.edge, n);
+        if (grid < 3 || !tess::thin_strips_triangle(out.edge, grid) || out.capped || out.near_clamped || out.unbounded)
+            return;
+        const double row = 1.0 / (4 * grid);
+        TriangleStrip fan[3], ladder[3];
+        auto holds = [&](TriangleStrip& st, int r, double depth, int begin, int end) {
+            return begin == end || tess::triangles_certified(local, begin, end, world_pieces.pieces, world_pieces.eps) ||
+                   tess::triangles_certified(local, begin, end, screen_pieces.pieces, screen_pieces.eps) ||
+                   triangle_strip_holds(st, net, d, r, depth, local, begin, end);
+        };
+        double near[3] = {0, 0, 0};
+        for (;;) {
+            bool changed = false;
+            out.strips_uncertified = false;
+            for (int r = 0; r < 3; ++r) {
+                if (holds(fan[r], r, local.tri_depth[r], local.strip_begin[r], local.strip_end[r]) &&
+                    holds(ladder[r], r, row, local.near_begin[r], local.near_end[r]))
+                    continue;
+                if (near[r] == 0) {
+                    near[r] = std::max(row / 2, kMinThinWidth);
+                } else if (near[r] > kMinThinWidth) {
+                    near[r] = std::max(near[r] / 2, kMinThinWidth);
+                } else {
+                    out.strips_uncertified = true;
+                    continue;
+                }
+                changed = true;
+            }
+            if (!changed) return;
+            local = tess::LocalMesh();
+            tess::stitch_triangle(out.edge, n, local, near);
         }
     }
 

@@ -819,6 +819,53 @@ std::vector<SurfacePiece> triangle_pieces(const NetPoint* P, int d) {
     return out;
 }
 
+std::vector<TriangleStripPiece> triangle_strip(const NetPoint* P, int d, int side, double depth) {
+    const int count = (d + 1) * (d + 2) / 2;
+    const std::vector<NetPoint> scaled = unit_weights(P, count);
+    std::vector<H> net;
+    for (int i = 0; i < count; ++i) net.push_back(homogeneous(scaled[i]));
+    const int A = kTriangleSide[side][0], B = kTriangleSide[side][1], D = kTriangleSide[side][2];
+    // the point at position t along the side and distance z from it, barycentric
+    auto at = [&](double t, double z, double* bary) {
+        bary[A] = (1 - z) * (1 - t);
+        bary[B] = (1 - z) * t;
+        bary[D] = z;
+    };
+    std::vector<TriangleStripPiece> out;
+    for (int k = 0; k < kPieces; ++k) {
+        const double t0 = static_cast<double>(k) / kPieces, t1 = static_cast<double>(k + 1) / kPieces;
+        double p0[3], p1[3], q0[3], q1[3];
+        at(t0, 0, p0);
+        at(t1, 0, p1);
+        at(t0, depth, q0);
+        at(t1, depth, q1);
+        // each with one edge along the side (its s) and one on a ray (its t): a vector along the
+        // side or across it keeps its size in the piece's parameters (a piece whose axes were
+        // a side and a diagonal of the trapezoid bounded a short vector across the thin strip
+        // by the sup along the diagonal, and fans never converged to the side's own bound)
+        const double* corners[2][3] = {{p0, p1, q0}, {q1, q0, p1}};
+        for (const auto& c : corners) {
+            const std::vector<H> sub = sub_triangle(net, d, c[0], c[1], c[2]);
+            if (!boundable(sub.data(), count)) return {};
+            TriangleStripPiece piece;
+            piece.piece.pts = to_points(sub.data(), count);
+            piece.piece.b = triangle_bounds(piece.piece.pts.data(), d);
+            // (s, t) = (v, w): the local axes are the edges a -> b and a -> c
+            const double J[2][2] = {{c[1][1] - c[0][1], c[2][1] - c[0][1]}, {c[1][2] - c[0][2], c[2][2] - c[0][2]}};
+            const double det = J[0][0] * J[1][1] - J[0][1] * J[1][0];
+            piece.piece.b.ok = piece.piece.b.ok && det != 0;
+            piece.to_local[0][0] = J[1][1] / det;
+            piece.to_local[0][1] = -J[0][1] / det;
+            piece.to_local[1][0] = -J[1][0] / det;
+            piece.to_local[1][1] = J[0][0] / det;
+            piece.lo = t0;
+            piece.hi = t1;
+            out.push_back(std::move(piece));
+        }
+    }
+    return out;
+}
+
 namespace {
 // How many consecutive pieces (of kPieces) one of N equal segments can overlap.
 int window(long N) {

@@ -84,6 +84,22 @@ SurfaceBounds triangle_bounds(const NetPoint* P, int d);
 // domain: any grid cell lies in the union of pieces, so the largest piece bound serves.
 std::vector<SurfacePiece> triangle_pieces(const NetPoint* P, int d);
 
+// One piece of a triangular patch's strip beside a side (triangle_strip): its net and its
+// bounds in its own (s, t) (the corners a, b, c of sub_triangle: s towards b, t towards c), the
+// map of an (s, t) vector of the whole patch into its own parameters, and the range of
+// positions along the side it covers (kTriangleSide's position, from the side's first corner).
+struct TriangleStripPiece {
+    SurfacePiece piece;
+    double to_local[2][2];
+    double lo = 0, hi = 1;
+};
+// The strip of a triangular patch of degree d (BezierView order) within `depth` of side r
+// (stitch.hpp's numbering; 0 < depth < 1, in the barycentric coordinate that vanishes on the
+// side): cut by the rays from the opposite corner at k / kPieces along the side into kPieces
+// trapezoids, each as two sub-triangles (2 kPieces pieces, in order along the side). Empty when
+// a piece cannot be bounded (a weight not positive).
+std::vector<TriangleStripPiece> triangle_strip(const NetPoint* P, int d, int side, double depth);
+
 // Segments that keep the chords of a curve with sup |C''| = second within eps (Wang):
 // ceil(sqrt(second / (8 eps))), at least 1. Returns 0 when no finite level exists.
 long curve_level(double second, double eps);

@@ -89,6 +89,28 @@ Polyline square_side(LocalMesh& m, int s, int a, int b, long E) {
     return line;
 }
 
+// Side r's near row at distance `near` (stitch_triangle): each vertex of the thin row `row`
+// (lattice points of step 1 / (4 n), in the side's direction) moved towards the side on the ray
+// from the opposite corner, its position along the side kept; the runs' positions carry over,
+// as only their order matters to join.
+Polyline near_row(LocalMesh& m, int r, const Polyline& row, double near, long n) {
+    const int A = kTriangleSide[r][0], B = kTriangleSide[r][1], D = kTriangleSide[r][2];
+    Polyline out;
+    out.den = row.den;
+    for (std::size_t i = 0; i < row.idx.size(); ++i) {
+        const double* b = m.verts[row.idx[i]].bary;
+        const long x = std::lround(b[A] * 4 * n), y = std::lround(b[B] * 4 * n);
+        double q[3];
+        q[A] = (1 - near) * (static_cast<double>(x) / static_cast<double>(x + y));
+        q[B] = (1 - near) * (static_cast<double>(y) / static_cast<double>(x + y));
+        q[D] = near;
+        const int v = add_vertex(m, q[1], q[2], -1, 0, 0);
+        for (int c = 0; c < 3; ++c) m.verts[v].bary[c] = q[c];
+        out.add(v, row.pos[i]);
+    }
+    return out;
+}
+
 }  // namespace
 
 StripLines default_strip_lines(const long edges[4], long nu, long nv) {
@@ -187,7 +209,7 @@ void stitch_tensor(const long edges[4], long nu, long nv, LocalMesh& m, const St
     }
 }
 
-void stitch_triangle(const long edges[3], long n, LocalMesh& m) {
+void stitch_triangle(const long edges[3], long n, LocalMesh& m, const double* near_rows) {
     if (!m.verts.empty() || !m.tris.empty()) throw std::invalid_argument("stitch_triangle fills an empty LocalMesh");
     const long E0 = edges[0], E1 = edges[1], E2 = edges[2];
     n = std::max({n, E0, E1, E2, 1L});
@@ -299,7 +321,25 @@ void stitch_triangle(const long edges[3], long n, LocalMesh& m) {
             std::reverse(run.idx.begin(), run.idx.end());
             std::reverse(run.pos.begin(), run.pos.end());
         }
-        join(side[r], run, m);
+        const double near = thin[r] && near_rows ? near_rows[r] : 0;
+        m.strip_begin[r] = static_cast<int>(m.tris.size() / 3);
+        if (near > 0) {
+            const Polyline row = near_row(m, r, run, near, n);
+            join(side[r], row, m);
+            m.strip_end[r] = m.near_begin[r] = static_cast<int>(m.tris.size() / 3);
+            // the ladder between the two rows, and at each end the triangle between the side's
+            // corner and the two rows' ends (the neighbouring strip joins its side to the
+            // row's end)
+            join(row, run, m);
+            add_triangle(m, side[r].idx.front(), row.idx.front(), run.idx.front());
+            add_triangle(m, side[r].idx.back(), row.idx.back(), run.idx.back());
+            m.near_end[r] = static_cast<int>(m.tris.size() / 3);
+            m.tri_depth[r] = near;
+        } else {
+            join(side[r], run, m);
+            m.strip_end[r] = m.near_begin[r] = m.near_end[r] = static_cast<int>(m.tris.size() / 3);
+            m.tri_depth[r] = thin[r] ? 1.0 / (4 * n) : 1.0 / n;
+        }
     }
 }
 

@@ -4,6 +4,7 @@
 // a side is k/E of the way along it, so a neighbour with the same edge level puts its vertices
 // on the same parameters of the shared curve.
 #pragma once
+#include <algorithm>
 #include <vector>
 
 namespace bezcore::tess {
@@ -26,7 +27,19 @@ struct LocalMesh {
     // row), tris[3 * strip_begin[s] .. 3 * strip_end[s]); none for one row of cells, whose
     // triangles are the grid's own.
     int strip_begin[4] = {0, 0, 0, 0}, strip_end[4] = {0, 0, 0, 0};
+    // Triangular patches with thin strips: side r's strip (as above: the join of the side to
+    // the row nearest it) reaches tri_depth[r] across it (barycentric); with a near row (see
+    // stitch_triangle) tris[3 * near_begin[r] .. 3 * near_end[r]) are the triangles between the
+    // near row and the lattice's row, within 1 / (4 n) of the side.
+    double tri_depth[3] = {0, 0, 0};
+    int near_begin[3] = {0, 0, 0}, near_end[3] = {0, 0, 0};
 };
+
+// Triangle side r (below) in barycentric terms: it runs from corner kTriangleSide[r][0] to
+// corner kTriangleSide[r][1] (its own direction; a point's position along it is
+// b[1] / (b[0] + b[1]) of those two coordinates), and coordinate kTriangleSide[r][2], its
+// distance from the side, vanishes on it.
+constexpr int kTriangleSide[3][3] = {{0, 1, 2}, {1, 2, 0}, {0, 2, 1}};
 
 // A side whose level times this is below the grid's level along it gets a thin strip.
 constexpr long kThinStrip = 2;
@@ -39,6 +52,14 @@ inline bool thin_strip(long edge, long n) { return kThinStrip * edge < n; }
 // under 1% more triangles; a patch whose sides all have the lattice's level stays a plain
 // lattice (every triangle a cell).
 inline bool thin_strips_triangle(const long edges[3], long n) { return edges[0] < n || edges[1] < n || edges[2] < n; }
+
+// The lattice level stitch_triangle uses for edges and n: n raised to every side's level, and
+// to 3 unless it is 1, or 2 with every side 2 (those two are plain lattices).
+inline long triangle_grid(const long edges[3], long n) {
+    n = std::max({n, edges[0], edges[1], edges[2], 1L});
+    if (n == 1 || (n == 2 && edges[0] == 2 && edges[1] == 2 && edges[2] == 2)) return n;
+    return std::max(n, 3L);
+}
 
 // Both stitch functions fill an empty LocalMesh.
 // Tensor sides: 0: v = 0 (u from 0 to 1), 1: u = 1 (v from 0 to 1), 2: v = 1 (u from 0 to 1),
@@ -61,7 +82,10 @@ void stitch_tensor(const long edges[4], long nu, long nv, LocalMesh& out, const 
 // to corner v, parameter s), 1: u = 0 (from v to w, parameter t), 2: v = 0 (from u to w,
 // parameter t). n: the interior level, raised to at least every side's level (and to 3 unless
 // n = 1, or n = 2 with every side 2). When thin_strips_triangle(edges, n) at that level every side gets
-// a thin strip: a row of vertices a quarter cell from it.
-void stitch_triangle(const long edges[3], long n, LocalMesh& out);
+// a thin strip: a row of vertices a quarter cell from it. near_rows (optional): near_rows[r] > 0
+// (below 1 / (4 n)) puts a near row between side r's thin row and the side, at that distance:
+// the row's vertices moved towards the side on the rays from the opposite corner, so the
+// strip that joins the side is thinner (its bound may then hold where the row's did not).
+void stitch_triangle(const long edges[3], long n, LocalMesh& out, const double* near_rows = nullptr);
 
 }  // namespace bezcore::tess

@@ -45,7 +45,94 @@ double circle_bound(const double* const p[3], int along, double A, double C) {
     return std::max(e2[k] / 8, e2[0] * e2[1] * e2[2] / area16 / 2);
 }
 
+// A region holding a triangle: its sups in its own parameters, the map of (s, t) vectors into
+// them (null: the patch's own), and its tolerance.
+struct Holding {
+    const SurfaceBounds* b;
+    const double (*to_local)[2];
+    double eps;
+};
+
+// The edge-direction bound of triangle q with the largest sups along each of its edges over the
+// regions holding it, against their least tolerance.
+bool within_holding(const double* const q[3], const std::vector<Holding>& holding) {
+    if (holding.empty()) return false;
+    double M[3] = {0, 0, 0}, e = INFINITY;
+    for (const Holding& h : holding) {
+        if (!h.b->ok) return false;
+        e = std::min(e, h.eps);
+        for (int k = 0; k < 3; ++k) {
+            double a = q[(k + 2) % 3][0] - q[(k + 1) % 3][0], c = q[(k + 2) % 3][1] - q[(k + 1) % 3][1];
+            if (h.to_local) {
+                const double la = h.to_local[0][0] * a + h.to_local[0][1] * c;
+                c = h.to_local[1][0] * a + h.to_local[1][1] * c;
+                a = la;
+            }
+            M[k] = std::max(M[k], triangle_direction_bound(*h.b, a, c));
+        }
+    }
+    return edge_interp_bound(M) <= e;  // false for NaN
+}
+
+// Slack on the ranges that pick the regions (the parameters' rounding): a region picked for
+// nothing only makes the bound larger.
+constexpr double kRangeSlack = 1e-12;
+
+const double* corner(const LocalMesh& m, int t, int k) { return m.verts[m.tris[3 * t + k]].p; }
+
 }  // namespace
+
+bool triangles_certified(const LocalMesh& m, int begin, int end, const std::vector<SurfacePiece>& pieces,
+                         const std::vector<double>& eps) {
+    if (pieces.size() != eps.size()) return false;
+    std::vector<Holding> holding;
+    for (int t = begin; t < end; ++t) {
+        const double* q[3] = {corner(m, t, 0), corner(m, t, 1), corner(m, t, 2)};
+        double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+        for (const double* p : q) {
+            const double x[3] = {p[0], p[1], p[0] + p[1]};  // s = v, t = w, v + w
+            for (int a = 0; a < 3; ++a) {
+                lo[a] = std::min(lo[a], x[a]);
+                hi[a] = std::max(hi[a], x[a]);
+            }
+        }
+        holding.clear();
+        for (std::size_t k = 0; k < pieces.size(); ++k) {
+            bool meets = true;
+            for (int a = 0; a < 3; ++a) {
+                const double plo = static_cast<double>(pieces[k].cell[a]) / kPieces, phi = plo + 1.0 / kPieces;
+                meets = meets && plo <= hi[a] + kRangeSlack && phi >= lo[a] - kRangeSlack;
+            }
+            if (meets) holding.push_back({&pieces[k].b, nullptr, eps[k]});
+        }
+        if (!within_holding(q, holding)) return false;
+    }
+    return true;
+}
+
+bool triangles_certified(const LocalMesh& m, int begin, int end, int side, double depth,
+                         const std::vector<TriangleStripPiece>& pieces, const std::vector<double>& eps) {
+    if (pieces.empty() || pieces.size() != eps.size()) return false;
+    const int A = kTriangleSide[side][0], B = kTriangleSide[side][1], D = kTriangleSide[side][2];
+    std::vector<Holding> holding;
+    for (int t = begin; t < end; ++t) {
+        double lo = INFINITY, hi = -INFINITY;
+        for (int k = 0; k < 3; ++k) {
+            const double* b = m.verts[m.tris[3 * t + k]].bary;
+            if (!(b[D] <= depth)) return false;
+            const double along = b[B] / (b[A] + b[B]);
+            lo = std::min(lo, along);
+            hi = std::max(hi, along);
+        }
+        holding.clear();
+        for (std::size_t k = 0; k < pieces.size(); ++k)
+            if (pieces[k].lo <= hi + kRangeSlack && pieces[k].hi >= lo - kRangeSlack)
+                holding.push_back({&pieces[k].piece.b, pieces[k].to_local, eps[k]});
+        const double* q[3] = {corner(m, t, 0), corner(m, t, 1), corner(m, t, 2)};
+        if (!within_holding(q, holding)) return false;
+    }
+    return true;
+}
 
 double strip_depth(const LocalMesh& m, int side) {
     switch (side) {

@@ -1,6 +1,6 @@
-// Internal: the bound of a tensor stitch's strip triangles (stitch.hpp), the triangles between a
-// side and the inner grid that the grid's cell bound does not cover (docs/TESSELLATION.md,
-// "Strips of tensor patches").
+// Internal: the bound of a stitch's strip triangles (stitch.hpp), the triangles between a side
+// and the inner grid or lattice that the cell bound does not cover (docs/TESSELLATION.md,
+// "Strips of tensor patches", "Strips of triangular patches").
 #pragma once
 #include <vector>
 
@@ -20,5 +20,16 @@ double strip_depth(const LocalMesh& m, int side);
 // the strip pieces it overlaps (TensorNetBounds::strip(side, strip_depth(m, side)), or pieces
 // that hold them), the tolerance their least eps. False when a piece is not bounded.
 bool strip_certified(const LocalMesh& m, int side, const std::vector<SurfacePiece>& pieces, const std::vector<double>& eps);
+
+// Triangular patches: whether each triangle of tris[3 * begin .. 3 * end) is within the
+// tolerance by the edge-direction bound (triangle_interp_bound) with the largest sups and least
+// tolerance of the pieces that hold it: of triangle_pieces, those whose ranges of s, t and
+// s + t meet the triangle's; or of triangle_strip(side, depth), those whose range along the
+// side meets the triangle's (false for a triangle reaching farther than depth from the side).
+// False when a piece it needs is not bounded.
+bool triangles_certified(const LocalMesh& m, int begin, int end, const std::vector<SurfacePiece>& pieces,
+                         const std::vector<double>& eps);
+bool triangles_certified(const LocalMesh& m, int begin, int end, int side, double depth,
+                         const std::vector<TriangleStripPiece>& pieces, const std::vector<double>& eps);
 
 }  // namespace bezcore::tess
