@@ -615,7 +615,7 @@ def test_zero_weights_elevation_cannot_clear_take_the_counted_fallback():
     assert low["edge_levels"].max() <= 8 and low["interior_levels"][0].tolist() == [8, 8]
 
 
-def test_cli_tessellate_says_what_is_not_certified(tmp_path, capsys):
+def test_cli_tessellate_says_what_is_not_certified(tmp_path, capsys, data_dir):
     from bezcore.cli import main
 
     net = _zero_run_net().buckets[0].points[0].reshape(-1, 4)
@@ -624,7 +624,14 @@ def test_cli_tessellate_says_what_is_not_certified(tmp_path, capsys):
     assert main(["tessellate", str(bv), "-o", str(tmp_path / "t.ply"), "--tolerance", "0.5",
                  "--camera", "0.5,-3,2,0.5,0.5,0"]) == 0
     out = capsys.readouterr().out
-    assert "not certified within the tolerance: 0 patches capped at max_level, 1 without a bound" in out
+    assert ("not certified within the tolerance: 0 patches capped at max_level, 0 reaching the near plane, "
+            "1 without a bound, 0 with a strip") in out
+    # from inside the teapot some patches' hulls reach the near plane (their depth is clamped,
+    # so their level is not certified either)
+    assert main(["tessellate", str(data_dir / "teapot.bv"), "-o", str(tmp_path / "t.ply"), "--tolerance", "0.5",
+                 "--camera", "0,0,30,0,100,30"]) == 0
+    out = capsys.readouterr().out
+    assert "not certified within the tolerance" in out and " 0 reaching the near plane" not in out
 
 
 @pytest.mark.parametrize("name", ["teapot.bv", "cubeg2.bv", "tri1.bv", "cube.bv", "tp_poly.bv"])

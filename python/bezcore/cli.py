@@ -97,7 +97,8 @@ def cmd_tessellate(args) -> int:
     }
     if mesh.stats.get("mode") == "adaptive":
         stats.update({k: mesh.stats[k] for k in ("patches_culled", "max_level", "uniform_level", "tolerance_px",
-                                                  "tolerance", "capped", "unbounded", "strips_uncertified")})
+                                                  "tolerance", "capped", "near_clamped", "unbounded",
+                                                  "strips_uncertified")})
     if args.json:
         print(json.dumps(stats, indent=2))
     else:
@@ -105,10 +106,11 @@ def cmd_tessellate(args) -> int:
               + (f" (adaptive, {stats['patches_culled']} culled, levels up to {stats['max_level']}; "
                  f"uniform level the bounds certify: {stats['uniform_level']})"
                  if stats["mode"] == "adaptive" else ""))
-        if stats["mode"] == "adaptive" and stats["capped"] + stats["unbounded"] + stats["strips_uncertified"]:
+        uncertified = ("capped", "near_clamped", "unbounded", "strips_uncertified")
+        if stats["mode"] == "adaptive" and sum(stats[k] for k in uncertified):
             print(f"  not certified within the tolerance: {stats['capped']} patches capped at max_level, "
-                  f"{stats['unbounded']} without a bound, {stats['strips_uncertified']} with a strip its bound "
-                  f"does not certify (docs/LIMITS.md)")
+                  f"{stats['near_clamped']} reaching the near plane, {stats['unbounded']} without a bound, "
+                  f"{stats['strips_uncertified']} with a strip its bound does not certify (docs/LIMITS.md)")
         if args.stats:
             for k in ("load_ms", "evaluate_ms", "tessellate_ms", "save_ms", "total_ms"):
                 if k == "evaluate_ms" and stats["mode"] == "adaptive":
