@@ -521,38 +521,20 @@ def test_ruled_patch_quadratic_across_keeps_the_tolerance():
     assert max(screen_error(scene, mesh, cam, W, H, samples=49).values()) <= 0.25
 
 
-def test_random_ruled_patches_keep_the_tolerance():
+@pytest.mark.parametrize("triangular", [False, True])
+def test_random_ruled_patches_keep_the_tolerance(triangular):
     # Patches with one straight side (level 1) whose curvature grows away from it: before the
     # strips had their own bound, 110 of 200 such tensors went over the tolerance (up to 14
     # times), and 6 of 200 with a modelled width (benchmarks/tessellation_random_patches.py
-    # --kinds ruled). Here a sample of them, each from a random view; with the modelled width
-    # one of these went to 1.5 times.
+    # --kinds ruled); with the thin rows a quarter cell from each side, 36 of 200 such
+    # triangles, up to 2.3 times (--kinds ruled_triangle). Here a sample of each, each from a
+    # random view: with the modelled width one of these tensors went to 1.5 times, with the
+    # quarter-cell rows one of these triangles to 2.12 times (stitch_triangle_certified now
+    # puts near rows beside the sides whose strip its bound does not certify).
     rng = np.random.default_rng(12)
     checked = 0
     for _ in range(12):
-        net = ruled_patch(rng)
-        scene = bezcore.Scene.from_patches(net[None])
-        cam = random_view(rng, scene, W / H)
-        tol = float(rng.choice([0.25, 0.5, 1.0]))
-        mesh = bezcore.tessellate(scene, cam, W, H, tolerance_px=tol)
-        if mesh.stats["capped"] or mesh.stats["near_clamped"] or mesh.stats["patches_culled"]:
-            continue
-        assert mesh.stats["strips_uncertified"] == 0
-        assert max(screen_error(scene, mesh, cam, W, H, samples=33).values()) <= tol
-        checked += 1
-    assert checked >= 9
-
-
-def test_random_ruled_triangles_keep_the_tolerance():
-    # Triangles with one straight side (level 1) whose curvature grows away from it: with the
-    # thin rows a quarter cell from each side, unbounded, 36 of 200 such triangles went over the
-    # tolerance, up to 2.3 times (benchmarks/tessellation_random_patches.py --kinds
-    # ruled_triangle), and one of these 12 went to 2.12 times. The strips' own bound
-    # (stitch_triangle_certified) puts near rows beside the sides it does not certify.
-    rng = np.random.default_rng(12)
-    checked = 0
-    for _ in range(12):
-        net = ruled_patch(rng, triangular=True)
+        net = ruled_patch(rng, triangular)
         scene = bezcore.Scene.from_patches(net[None])
         cam = random_view(rng, scene, W / H)
         tol = float(rng.choice([0.25, 0.5, 1.0]))

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <map>
 #include <random>
+#include <stdexcept>
 #include <utility>
 #include <vector>
 
@@ -324,7 +325,7 @@ static void check_near_rows() {
                     const long g = triangle_grid(edges, n);
                     if (g < 3 || !thin_strips_triangle(edges, g)) continue;
                     const double row = 1.0 / (4 * g);
-                    const double near[3] = {row / 2, row / 64, 0.3 * row};
+                    const double near[3] = {row / 2, 1.0 / 65536, 0.3 * row};  // the least width the driver uses
                     LocalMesh plain, m;
                     stitch_triangle(edges, n, plain);
                     stitch_triangle(edges, n, m, near);
@@ -359,6 +360,17 @@ static void check_near_rows() {
                     ++seen;
                 }
     CHECK(seen > 300);
+    // a near row no nearer its side than the thin row would overlap the ladder: refused
+    const long edges[3] = {1, 2, 3};
+    const double bad[3] = {0, 1.0 / (4 * 9), 0};
+    bool refused = false;
+    try {
+        LocalMesh m;
+        stitch_triangle(edges, 9, m, bad);
+    } catch (const std::invalid_argument&) {
+        refused = true;
+    }
+    CHECK(refused);
 }
 
 // Triangle strips (triangle_strip): on random rational cubic triangles, beside each side at
@@ -476,8 +488,8 @@ static void check_triangle_strip_bounds() {
 
 // The triangle strips' bound covers their error: on random polynomial and rational cubic
 // triangles, stitched at random levels with near rows at random distances, the least tolerance
-// triangles_certified accepts for each side's strip (by the strip's pieces, and by the
-// interior's pieces) is at least the largest distance, sampled inside its triangles, between
+// triangles_ratio accepts for each side's strip and for the triangles between its near row
+// and thin row (by the strip's pieces, and by the interior's pieces) is at least the largest distance, sampled inside its triangles, between
 // the surface and the triangles' linear interpolant; and not loose without limit.
 static void check_triangle_strip_coverage() {
     std::mt19937 rng(31);
@@ -485,7 +497,7 @@ static void check_triangle_strip_coverage() {
     std::uniform_int_distribution<long> level(1, 9);
     bool covered = true;
     double tightest[2] = {0, 0};
-    long strips_seen = 0;
+    long strips_seen = 0, ladders_seen = 0;
     for (int trial = 0; trial < 60; ++trial) {
         const bool rational = trial % 3 == 0;
         NetPoint T[10];
@@ -499,26 +511,28 @@ static void check_triangle_strip_coverage() {
         LocalMesh m;
         stitch_triangle(edges, n, m, near);
         const std::vector<SurfacePiece> interior = triangle_pieces(T, 3);
-        for (int r = 0; r < 3; ++r)
+        // each side's fan, and the ladder and end triangles between its near row and thin row
+        // (by the strip at the thin row's depth)
+        for (int r = 0; r < 6; ++r)
             for (int by = 0; by < 2; ++by) {
-                const std::vector<TriangleStripPiece> pieces = triangle_strip(T, 3, r, m.tri_depth[r]);
-                auto accepts = [&](double e) {
-                    return by == 0 ? triangles_certified(m, m.strip_begin[r], m.strip_end[r], r, m.tri_depth[r], pieces,
-                                                         std::vector<double>(pieces.size(), e))
-                                   : triangles_certified(m, m.strip_begin[r], m.strip_end[r], interior,
-                                                         std::vector<double>(interior.size(), e));
+                const bool fan = r < 3;
+                const int side = r % 3, begin = fan ? m.strip_begin[side] : m.near_begin[side];
+                const int end = fan ? m.strip_end[side] : m.near_end[side];
+                if (begin == end) continue;
+                const double depth = fan ? m.tri_depth[side] : 1.0 / (4 * g);
+                const std::vector<TriangleStripPiece> pieces = triangle_strip(T, 3, side, depth);
+                // the least tolerance accepted: the ratio at a tolerance of 1 (and it is accepted)
+                auto ratio = [&](double e) {
+                    return by == 0 ? triangles_ratio(m, begin, end, side, depth, pieces, std::vector<double>(pieces.size(), e))
+                                   : triangles_ratio(m, begin, end, interior, std::vector<double>(interior.size(), e));
                 };
-                double lo = 1e-12, hi = 1e6;  // the least tolerance accepted, by bisection
-                if (!accepts(hi)) {
+                const double hi = ratio(1.0);
+                if (!(hi < INFINITY) || !(ratio(hi * (1 + 1e-12)) <= 1) || !(ratio(hi * (1 - 1e-6)) > 1)) {
                     covered = false;
                     continue;
                 }
-                for (int it = 0; it < 60; ++it) {
-                    const double mid = std::sqrt(lo * hi);
-                    (accepts(mid) ? hi : lo) = mid;
-                }
                 double worst = 0;
-                for (int t = m.strip_begin[r]; t < m.strip_end[r]; ++t) {
+                for (int t = begin; t < end; ++t) {
                     double P[3][3];
                     const double* q[3];
                     for (int c = 0; c < 3; ++c) {
@@ -541,10 +555,12 @@ static void check_triangle_strip_coverage() {
                 covered = covered && worst <= hi * (1 + 1e-9);
                 tightest[by] = std::max(tightest[by], worst / hi);
                 ++strips_seen;
+                ladders_seen += !fan;
             }
     }
     CHECK(covered);
     CHECK(strips_seen > 100);
+    CHECK(ladders_seen > 50);
     CHECK(tightest[0] > 0.3 && tightest[1] > 0.1);  // neither bound is vacuous
 }
 

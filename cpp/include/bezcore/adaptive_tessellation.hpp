@@ -59,7 +59,7 @@ struct TessResult {
     long near_clamped = 0;  // patches whose control hull reaches the near plane (depth clamped)
     long capped = 0;        // patches where some level hit max_level
     long unbounded = 0;     // patches with a net the bounds cannot take (the fallback level)
-    long strips_uncertified = 0;  // patches with a strip its bound does not certify (measured)
+    long strips_uncertified = 0;  // patches with a strip its bound does not certify at the least width
     int max_level_used = 0;
 };
 

@@ -8,6 +8,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "../patch_threads.hpp"
 #include "bezcore/bezier_math.hpp"
@@ -480,11 +481,11 @@ private:
         bool screen_made = false;
     };
 
-    // Whether the triangles [begin, end) of side r's strip are within the tolerance by the
-    // strip's bound at `depth`, in world space or on screen. Each piece is projected on its
-    // own, so a strip in front of the near plane is bounded on screen where the patch's net is
-    // not (as strip_piece_bounds does for tensors).
-    bool triangle_strip_holds(TriangleStrip& st, const std::vector<NetPoint>& net, int d, int r, double depth,
+    // The ratio of bound to tolerance (triangles_ratio) of the triangles [begin, end) of side
+    // r's strip by the strip's bound at `depth`, in world space, or on screen where that is
+    // over 1. Each piece is projected on its own, so a strip in front of the near plane is
+    // bounded on screen where the patch's net is not (as strip_piece_bounds does for tensors).
+    double triangle_strip_ratio(TriangleStrip& st, const std::vector<NetPoint>& net, int d, int r, double depth,
                               const tess::LocalMesh& local, int begin, int end) const {
         if (st.depth != depth) {
             st = TriangleStrip();
@@ -494,8 +495,8 @@ private:
             for (const tess::TriangleStripPiece& p : st.world) st.world_eps.push_back(tolerance(p.piece.pts, scratch));
             if (scratch.near_clamped) st.world_eps.clear();
         }
-        if (tess::triangles_certified(local, begin, end, r, depth, st.world, st.world_eps)) return true;
-        if (!view.has_camera || st.world.empty()) return false;
+        const double world = tess::triangles_ratio(local, begin, end, r, depth, st.world, st.world_eps);
+        if (world <= 1 || !view.has_camera || st.world.empty()) return world;
         if (!st.screen_made) {
             st.screen_made = true;
             std::vector<NetPoint> projected;
@@ -510,16 +511,17 @@ private:
             }
             st.screen_eps.assign(st.screen.size(), view.tolerance_px);
         }
-        return tess::triangles_certified(local, begin, end, r, depth, st.screen, st.screen_eps);
+        return std::min(world, tess::triangles_ratio(local, begin, end, r, depth, st.screen, st.screen_eps));
     }
 
     // Stitches a triangular patch whose strip triangles are within the tolerance by their own
     // bound (strip_bound.hpp), as stitch_certified does for tensors. The bounds in order of
     // cost: the interior's pieces that hold each triangle, then the strip's own pieces; each in
-    // world space, then on screen. A side whose strip fails gets a near row at half its thin
-    // row's distance (stitch_triangle), then at half that, down to kMinThinWidth; the triangles
-    // between the near row and the thin row are checked too (by the strip at the thin row's
-    // depth). A near row changes only its own side's triangles.
+    // world space, then on screen. A side whose strip fails gets a near row between its thin
+    // row and the side (stitch_triangle), then one nearer, down to kMinThinWidth
+    // (next_near_row); the triangles between the near row and the thin row are checked too (by
+    // the strip at the thin row's depth: a near row only widens them, so where they fail the
+    // side stays uncertified). A near row changes only its own side's triangles.
     void stitch_triangle_certified(const PieceBounds& world_pieces, const PieceBounds& screen_pieces,
                                    const std::vector<NetPoint>& net, int d, long n, PatchOut& out,
                                    tess::LocalMesh& local) const {
@@ -529,23 +531,29 @@ private:
             return;
         const double row = 1.0 / (4 * grid);
         TriangleStrip fan[3], ladder[3];
-        auto holds = [&](TriangleStrip& st, int r, double depth, int begin, int end) {
-            return begin == end || tess::triangles_certified(local, begin, end, world_pieces.pieces, world_pieces.eps) ||
-                   tess::triangles_certified(local, begin, end, screen_pieces.pieces, screen_pieces.eps) ||
-                   triangle_strip_holds(st, net, d, r, depth, local, begin, end);
+        // the least ratio of bound to tolerance over the bounds, in order of cost, stopping at
+        // the first that certifies
+        auto ratio = [&](TriangleStrip& st, int r, double depth, int begin, int end) {
+            if (begin == end) return 0.0;
+            double best = tess::triangles_ratio(local, begin, end, world_pieces.pieces, world_pieces.eps);
+            if (best > 1) best = std::min(best, tess::triangles_ratio(local, begin, end, screen_pieces.pieces, screen_pieces.eps));
+            if (best > 1) best = std::min(best, triangle_strip_ratio(st, net, d, r, depth, local, begin, end));
+            return best;
         };
         double near[3] = {0, 0, 0};
         for (;;) {
             bool changed = false;
             out.strips_uncertified = false;
             for (int r = 0; r < 3; ++r) {
-                if (holds(fan[r], r, local.tri_depth[r], local.strip_begin[r], local.strip_end[r]) &&
-                    holds(ladder[r], r, row, local.near_begin[r], local.near_end[r]))
+                if (!(ratio(ladder[r], r, row, local.near_begin[r], local.near_end[r]) <= 1)) {
+                    out.strips_uncertified = true;
                     continue;
-                if (near[r] == 0) {
-                    near[r] = std::max(row / 2, kMinThinWidth);
-                } else if (near[r] > kMinThinWidth) {
-                    near[r] = std::max(near[r] / 2, kMinThinWidth);
+                }
+                const double fan_ratio = ratio(fan[r], r, local.tri_depth[r], local.strip_begin[r], local.strip_end[r]);
+                if (fan_ratio <= 1) continue;
+                if (near[r] == 0) ladder[r] = std::exchange(fan[r], TriangleStrip());  // the thin row's depth
+                if (near[r] == 0 || near[r] > kMinThinWidth) {
+                    near[r] = next_near_row(local.tri_depth[r], fan_ratio);
                 } else {
                     out.strips_uncertified = true;
                     continue;
@@ -556,6 +564,20 @@ private:
             local = tess::LocalMesh();
             tess::stitch_triangle(out.edge, n, local, near);
         }
+    }
+
+    // The next near row's distance from its side, after a strip of width `width` whose fan
+    // triangles' bound came out `fan_ratio` times the tolerance. Near the side the fan's bound
+    // tends to the side's chord bound, which the side's level keeps within kSideShare of the
+    // tolerance (times 1.125 for the edge-direction bound of a fan triangle); taking the rest
+    // as growing linearly with the width gives the width where the bound would meet half the
+    // remaining margin. At least halving (where the model is off), at most 1/256 of the width
+    // in one step, and no nearer than kMinThinWidth. The widths only move the near row's
+    // vertices: the triangle count is the same at every width.
+    static double next_near_row(double width, double fan_ratio) {
+        constexpr double limit = 1.125 * kSideShare + 0.0375;  // 0.6: a little above the chords' share
+        const double f = std::isfinite(fan_ratio) && fan_ratio > limit ? 0.5 * (1 - limit) / (fan_ratio - limit) : 0.5;
+        return std::max(width * std::clamp(f, 1.0 / 256, 0.5), kMinThinWidth);
     }
 
     // The index of the k-th of the tensor pieces along side s (kPieces x kPieces, pu * kPieces +

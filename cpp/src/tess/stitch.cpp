@@ -90,13 +90,13 @@ Polyline square_side(LocalMesh& m, int s, int a, int b, long E) {
 }
 
 // Side r's near row at distance `near` (stitch_triangle): each vertex of the thin row `row`
-// (lattice points of step 1 / (4 n), in the side's direction) moved towards the side on the ray
-// from the opposite corner, its position along the side kept; the runs' positions carry over,
-// as only their order matters to join.
+// (lattice points of step 1 / (4 n) at distance 1 / (4 n), in the side's direction) moved
+// towards the side on the ray from the opposite corner. Its position along the side is kept,
+// b_B / (b_A + b_B) = pos / (4 n - 1) exactly (the thin row's pos / (4 n) only orders it).
 Polyline near_row(LocalMesh& m, int r, const Polyline& row, double near, long n) {
     const int A = kTriangleSide[r][0], B = kTriangleSide[r][1], D = kTriangleSide[r][2];
     Polyline out;
-    out.den = row.den;
+    out.den = 4 * n - 1;
     for (std::size_t i = 0; i < row.idx.size(); ++i) {
         const double* b = m.verts[row.idx[i]].bary;
         const long x = std::lround(b[A] * 4 * n), y = std::lround(b[B] * 4 * n);
@@ -322,14 +322,18 @@ void stitch_triangle(const long edges[3], long n, LocalMesh& m, const double* ne
             std::reverse(run.pos.begin(), run.pos.end());
         }
         const double near = thin[r] && near_rows ? near_rows[r] : 0;
+        if (near > 0 && !(near < 1.0 / (4 * n)))
+            throw std::invalid_argument("stitch_triangle: a near row must be nearer its side than the thin row");
         m.strip_begin[r] = static_cast<int>(m.tris.size() / 3);
         if (near > 0) {
-            const Polyline row = near_row(m, r, run, near, n);
+            Polyline row = near_row(m, r, run, near, n);
             join(side[r], row, m);
             m.strip_end[r] = m.near_begin[r] = static_cast<int>(m.tris.size() / 3);
-            // the ladder between the two rows, and at each end the triangle between the side's
-            // corner and the two rows' ends (the neighbouring strip joins its side to the
-            // row's end)
+            // the ladder between the two rows (each vertex paired with the one it was moved
+            // from), and at each end the triangle between the side's corner and the two rows'
+            // ends (the neighbouring strip joins its side to the row's end)
+            row.pos = run.pos;
+            row.den = run.den;
             join(row, run, m);
             add_triangle(m, side[r].idx.front(), row.idx.front(), run.idx.front());
             add_triangle(m, side[r].idx.back(), row.idx.back(), run.idx.back());

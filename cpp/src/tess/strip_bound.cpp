@@ -54,12 +54,12 @@ struct Holding {
 };
 
 // The edge-direction bound of triangle q with the largest sups along each of its edges over the
-// regions holding it, against their least tolerance.
-bool within_holding(const double* const q[3], const std::vector<Holding>& holding) {
-    if (holding.empty()) return false;
+// regions holding it, over their least tolerance (infinity where a region has no bound).
+double holding_ratio(const double* const q[3], const std::vector<Holding>& holding) {
+    if (holding.empty()) return INFINITY;
     double M[3] = {0, 0, 0}, e = INFINITY;
     for (const Holding& h : holding) {
-        if (!h.b->ok) return false;
+        if (!h.b->ok) return INFINITY;
         e = std::min(e, h.eps);
         for (int k = 0; k < 3; ++k) {
             double a = q[(k + 2) % 3][0] - q[(k + 1) % 3][0], c = q[(k + 2) % 3][1] - q[(k + 1) % 3][1];
@@ -71,7 +71,8 @@ bool within_holding(const double* const q[3], const std::vector<Holding>& holdin
             M[k] = std::max(M[k], triangle_direction_bound(*h.b, a, c));
         }
     }
-    return edge_interp_bound(M) <= e;  // false for NaN
+    const double ratio = edge_interp_bound(M) / e;
+    return ratio >= 0 ? ratio : INFINITY;  // NaN: no bound
 }
 
 // Slack on the ranges that pick the regions (the parameters' rounding): a region picked for
@@ -82,9 +83,10 @@ const double* corner(const LocalMesh& m, int t, int k) { return m.verts[m.tris[3
 
 }  // namespace
 
-bool triangles_certified(const LocalMesh& m, int begin, int end, const std::vector<SurfacePiece>& pieces,
-                         const std::vector<double>& eps) {
-    if (pieces.size() != eps.size()) return false;
+double triangles_ratio(const LocalMesh& m, int begin, int end, const std::vector<SurfacePiece>& pieces,
+                       const std::vector<double>& eps) {
+    if (pieces.size() != eps.size()) return INFINITY;
+    double worst = 0;
     std::vector<Holding> holding;
     for (int t = begin; t < end; ++t) {
         const double* q[3] = {corner(m, t, 0), corner(m, t, 1), corner(m, t, 2)};
@@ -105,21 +107,22 @@ bool triangles_certified(const LocalMesh& m, int begin, int end, const std::vect
             }
             if (meets) holding.push_back({&pieces[k].b, nullptr, eps[k]});
         }
-        if (!within_holding(q, holding)) return false;
+        worst = std::max(worst, holding_ratio(q, holding));
     }
-    return true;
+    return worst;
 }
 
-bool triangles_certified(const LocalMesh& m, int begin, int end, int side, double depth,
-                         const std::vector<TriangleStripPiece>& pieces, const std::vector<double>& eps) {
-    if (pieces.empty() || pieces.size() != eps.size()) return false;
+double triangles_ratio(const LocalMesh& m, int begin, int end, int side, double depth,
+                       const std::vector<TriangleStripPiece>& pieces, const std::vector<double>& eps) {
+    if (pieces.empty() || pieces.size() != eps.size()) return INFINITY;
+    double worst = 0;
     const int A = kTriangleSide[side][0], B = kTriangleSide[side][1], D = kTriangleSide[side][2];
     std::vector<Holding> holding;
     for (int t = begin; t < end; ++t) {
         double lo = INFINITY, hi = -INFINITY;
         for (int k = 0; k < 3; ++k) {
             const double* b = m.verts[m.tris[3 * t + k]].bary;
-            if (!(b[D] <= depth)) return false;
+            if (!(b[D] <= depth)) return INFINITY;
             const double along = b[B] / (b[A] + b[B]);
             lo = std::min(lo, along);
             hi = std::max(hi, along);
@@ -129,9 +132,9 @@ bool triangles_certified(const LocalMesh& m, int begin, int end, int side, doubl
             if (pieces[k].lo <= hi + kRangeSlack && pieces[k].hi >= lo - kRangeSlack)
                 holding.push_back({&pieces[k].piece.b, pieces[k].to_local, eps[k]});
         const double* q[3] = {corner(m, t, 0), corner(m, t, 1), corner(m, t, 2)};
-        if (!within_holding(q, holding)) return false;
+        worst = std::max(worst, holding_ratio(q, holding));
     }
-    return true;
+    return worst;
 }
 
 double strip_depth(const LocalMesh& m, int side) {

@@ -21,15 +21,15 @@ double strip_depth(const LocalMesh& m, int side);
 // that hold them), the tolerance their least eps. False when a piece is not bounded.
 bool strip_certified(const LocalMesh& m, int side, const std::vector<SurfacePiece>& pieces, const std::vector<double>& eps);
 
-// Triangular patches: whether each triangle of tris[3 * begin .. 3 * end) is within the
-// tolerance by the edge-direction bound (triangle_interp_bound) with the largest sups and least
-// tolerance of the pieces that hold it: of triangle_pieces, those whose ranges of s, t and
-// s + t meet the triangle's; or of triangle_strip(side, depth), those whose range along the
-// side meets the triangle's (false for a triangle reaching farther than depth from the side).
-// False when a piece it needs is not bounded.
-bool triangles_certified(const LocalMesh& m, int begin, int end, const std::vector<SurfacePiece>& pieces,
-                         const std::vector<double>& eps);
-bool triangles_certified(const LocalMesh& m, int begin, int end, int side, double depth,
-                         const std::vector<TriangleStripPiece>& pieces, const std::vector<double>& eps);
+// Triangular patches: the largest ratio, over the triangles of tris[3 * begin .. 3 * end), of
+// the edge-direction bound (triangle_interp_bound) to the tolerance, with the largest sups and
+// least tolerance of the pieces that hold each triangle: of triangle_pieces, those whose ranges
+// of s, t and s + t meet the triangle's; or of triangle_strip(side, depth), those whose range
+// along the side meets the triangle's. Infinity for a triangle reaching farther than depth from
+// the side or needing a piece without a bound; 0 for none. At most 1: within the tolerance.
+double triangles_ratio(const LocalMesh& m, int begin, int end, const std::vector<SurfacePiece>& pieces,
+                       const std::vector<double>& eps);
+double triangles_ratio(const LocalMesh& m, int begin, int end, int side, double depth,
+                       const std::vector<TriangleStripPiece>& pieces, const std::vector<double>& eps);
 
 }  // namespace bezcore::tess
