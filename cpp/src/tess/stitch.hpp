@@ -35,10 +35,10 @@ struct LocalMesh {
     int near_begin[3] = {0, 0, 0}, near_end[3] = {0, 0, 0};
 };
 
-// Triangle side r (below) in barycentric terms: it runs from corner kTriangleSide[r][0] to
-// corner kTriangleSide[r][1] (its own direction; a point's position along it is
-// b[1] / (b[0] + b[1]) of those two coordinates), and coordinate kTriangleSide[r][2], its
-// distance from the side, vanishes on it.
+// Triangle side r (below) in barycentric terms b: it runs from corner A = kTriangleSide[r][0]
+// to corner B = kTriangleSide[r][1] (its own direction; a point's position along it is
+// b[B] / (b[A] + b[B]), constant on the rays from the opposite corner), and b[D],
+// D = kTriangleSide[r][2], the distance from the side, vanishes on it.
 constexpr int kTriangleSide[3][3] = {{0, 1, 2}, {1, 2, 0}, {0, 2, 1}};
 
 // A side whose level times this is below the grid's level along it gets a thin strip.
