@@ -547,6 +547,21 @@ def test_random_ruled_patches_keep_the_tolerance(triangular):
     assert checked >= 9
 
 
+def test_triangle_pieces_on_screen_when_the_net_reaches_behind_the_near_plane(data_dir):
+    # tri1's cubics have a centre control point far off the surface. From Camera.frame the
+    # one of patch 2 lies nearer the eye than the near plane, which is set from the surface,
+    # so its net had no screen projection and took the world-space bound: level 41 here,
+    # where a uniform level of 18 measures within 0.5 px on screen. Its 16 pieces are all in
+    # front, and each is now projected and bounded on its own.
+    scene = bezcore.load(data_dir / "tri1.bv")
+    cam = bezcore.Camera.frame(view_bounds(scene), aspect=W / H)
+    mesh = bezcore.tessellate(scene, cam, W, H, tolerance_px=0.5)
+    levels = mesh.stats["interior_levels"][:, 0]
+    assert levels[2] <= 30 and levels[2] < levels[0], levels
+    assert mesh.stats["near_clamped"] == 0 and mesh.stats["strips_uncertified"] == 0
+    assert max(screen_error(scene, mesh, cam, W, H, samples=33).values()) <= 0.5
+
+
 def test_strips_beside_sides_on_screen_when_the_net_reaches_behind_the_near_plane():
     # One control point of this random quartic-by-cubic lies behind the near plane, so the
     # patch's interior takes world-space bounds; its sides' control points are all in front and

@@ -373,6 +373,48 @@ static void check_near_rows() {
     CHECK(refused);
 }
 
+// A piece of a triangular net mapped by a projective map is the piece of the mapped net (what
+// the driver relies on when it projects each piece on its own because the whole net reaches
+// behind the near plane): triangle_piece_bounds of each mapped piece of triangle_pieces equals,
+// up to rounding, the bound of the same piece of triangle_pieces of the mapped net.
+static void check_projected_triangle_pieces() {
+    std::mt19937 rng(37);
+    std::uniform_real_distribution<double> x(-1, 1), w(0.3, 2.5), small(-0.2, 0.2);
+    bool ok = true;
+    for (int trial = 0; trial < 40; ++trial) {
+        const bool rational = trial % 2 == 0;
+        NetPoint T[15];
+        for (auto& q : T) q = {{x(rng), x(rng), x(rng)}, rational ? w(rng) : 1.0};
+        double M[3][4], c[4];  // x' = (M [x; 1]) / (c . [x; 1]), c . [x; 1] > 0 on the net
+        for (int r = 0; r < 3; ++r)
+            for (int k = 0; k < 4; ++k) M[r][k] = (r == k ? 1.0 : 0.0) + small(rng);
+        for (int k = 0; k < 3; ++k) c[k] = small(rng);
+        c[3] = 2;
+        auto map = [&](const NetPoint* P, int count) {
+            std::vector<NetPoint> out(count);
+            for (int i = 0; i < count; ++i) {
+                const double den = c[0] * P[i].x[0] + c[1] * P[i].x[1] + c[2] * P[i].x[2] + c[3];
+                for (int r = 0; r < 3; ++r)
+                    out[i].x[r] = (M[r][0] * P[i].x[0] + M[r][1] * P[i].x[1] + M[r][2] * P[i].x[2] + M[r][3]) / den;
+                out[i].w = P[i].w * den;
+            }
+            return out;
+        };
+        const int d = 3 + trial % 2, count = (d + 1) * (d + 2) / 2;
+        const std::vector<SurfacePiece> pieces = triangle_pieces(T, d);
+        const std::vector<NetPoint> mapped = map(T, count);
+        const std::vector<SurfacePiece> of_mapped = triangle_pieces(mapped.data(), d);
+        ok = ok && pieces.size() == 16 && of_mapped.size() == 16;
+        for (std::size_t k = 0; ok && k < pieces.size(); ++k) {
+            const std::vector<NetPoint> piece = map(pieces[k].pts.data(), count);
+            const SurfaceBounds a = triangle_piece_bounds(piece.data(), d), b = of_mapped[k].b;
+            auto close = [](double p, double q) { return std::fabs(p - q) <= 1e-9 * std::max(std::fabs(p), std::fabs(q)) + 1e-12; };
+            ok = ok && a.ok && b.ok && close(a.uu, b.uu) && close(a.uv, b.uv) && close(a.vv, b.vv) && close(a.dd, b.dd);
+        }
+    }
+    CHECK(ok);
+}
+
 // Triangle strips (triangle_strip): on random rational cubic triangles, beside each side at
 // several depths, every piece's net has the surface at the piece's corners (documented there:
 // the trapezoid p0 p1 q1 q0 at k / kPieces along the side as p0 p1 q0 and q1 q0 p1), and the
@@ -1156,6 +1198,7 @@ int main() {
     }
     check_triangle_levels();
     check_triangle_strip_bounds();
+    check_projected_triangle_pieces();
     check_triangle_strip_coverage();
     return bztest::finish("test_stitch");
 }

@@ -133,18 +133,26 @@ public:
         PieceBounds world_pieces, screen_pieces;
         interior_levels(net, world_bounds.get(), m, out.edge, false, world_flags, &nu, &nv, &uniform_world, &world_pieces);
         std::vector<NetPoint> screen;
-        bool used_screen = false;
+        bool used_screen = false, on_screen = false;
+        long su = 0, sv = 0;
         if (to_screen(net, screen)) {
-            long su = 0, sv = 0;
             if (!batch.triangular)
                 screen_bounds = std::make_unique<tess::TensorNetBounds>(screen.data(), m, n, batch.dim == 4);
             interior_levels(screen, screen_bounds.get(), m, out.edge, true, screen_flags, &su, &sv, &uniform_screen,
                             &screen_pieces);
-            if (prefer(screen_flags, world_flags, static_cast<double>(su) * sv < static_cast<double>(nu) * nv)) {
-                nu = su;
-                nv = sv;
-                used_screen = true;
-            }
+            on_screen = true;
+        } else if (batch.triangular && project_pieces(world_pieces.pieces, m, screen_pieces.pieces)) {
+            // The net reaches behind the near plane (a control point far off the surface, as on
+            // tri1 at Camera.frame, where world space took 52 for a measured 22), its pieces may
+            // not: each projected on its own, as the strips' pieces are.
+            triangle_interior_levels(screen_pieces.pieces, out.edge, true, screen_flags, &su, &sv, &uniform_screen,
+                                     &screen_pieces);
+            on_screen = true;
+        }
+        if (on_screen && prefer(screen_flags, world_flags, static_cast<double>(su) * sv < static_cast<double>(nu) * nv)) {
+            nu = su;
+            nv = sv;
+            used_screen = true;
         }
         merge_flags(out, used_screen ? screen_flags : world_flags);
         // either space's certificate serves a uniform grid (a cell's triangles are all it has)
@@ -357,18 +365,7 @@ private:
         *nu = *nv = fallback_level();
         *uniform = 0;
         if (batch.triangular) {
-            const std::vector<tess::SurfacePiece> pieces = tess::triangle_pieces(net.data(), m);
-            if (!std::all_of(pieces.begin(), pieces.end(), [](const tess::SurfacePiece& p) { return p.b.ok; })) {
-                out.unbounded = true;
-                return;
-            }
-            std::vector<double> eps;
-            for (const tess::SurfacePiece& p : pieces) eps.push_back(screen ? view.tolerance_px : tolerance(p.pts, out));
-            *nu = *nv = clamp_level(tess::triangle_level(pieces, eps, edges), out);
-            const long u = tess::triangle_uniform_level(pieces, eps);
-            *uniform = u <= opt.max_level ? u : 0;
-            kept->pieces = pieces;
-            kept->eps = eps;
+            triangle_interior_levels(tess::triangle_pieces(net.data(), m), edges, screen, out, nu, nv, uniform, kept);
             return;
         }
         const std::vector<tess::SurfacePiece> pieces = tensor->pieces();
@@ -383,6 +380,47 @@ private:
         *nv = clamp_level(*nv, out);
         kept->pieces = pieces;
         kept->eps = eps;
+    }
+
+    // A triangular patch's level from its pieces (triangle_pieces, or their images on screen):
+    // as interior_levels.
+    void triangle_interior_levels(const std::vector<tess::SurfacePiece>& pieces, const long edges[4], bool screen,
+                                  PatchOut& out, long* nu, long* nv, long* uniform, PieceBounds* kept) const {
+        *nu = *nv = fallback_level();
+        *uniform = 0;
+        if (!std::all_of(pieces.begin(), pieces.end(), [](const tess::SurfacePiece& p) { return p.b.ok; })) {
+            out.unbounded = true;
+            return;
+        }
+        std::vector<double> eps;
+        for (const tess::SurfacePiece& p : pieces) eps.push_back(screen ? view.tolerance_px : tolerance(p.pts, out));
+        *nu = *nv = clamp_level(tess::triangle_level(pieces, eps, edges), out);
+        const long u = tess::triangle_uniform_level(pieces, eps);
+        *uniform = u <= opt.max_level ? u : 0;
+        kept->pieces = pieces;  // (may be kept->pieces itself: a self-assignment)
+        kept->eps = eps;
+    }
+
+    // The pieces of a triangular patch (triangle_pieces) on screen, each projected on its own
+    // and bounded there (triangle_piece_bounds). False when a piece's net is not in front of
+    // the near plane (or there are no pieces).
+    bool project_pieces(const std::vector<tess::SurfacePiece>& world, int d,
+                        std::vector<tess::SurfacePiece>& screen) const {
+        screen.clear();
+        if (world.empty() || !world[0].b.ok) return false;
+        std::vector<NetPoint> projected;
+        for (const tess::SurfacePiece& p : world) {
+            if (!to_screen(p.pts, projected)) {
+                screen.clear();
+                return false;
+            }
+            tess::SurfacePiece q;
+            q.b = tess::triangle_piece_bounds(projected.data(), d);
+            q.pts = projected;
+            std::copy(p.cell, p.cell + 3, q.cell);
+            screen.push_back(std::move(q));
+        }
+        return true;
     }
 
     // Stitches a tensor patch whose strip triangles are within the tolerance by their own bound

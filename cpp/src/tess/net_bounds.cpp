@@ -819,20 +819,26 @@ std::vector<SurfacePiece> triangle_pieces(const NetPoint* P, int d) {
     }
     for (const auto& n : nets)
         if (!boundable(n.data(), count)) return unbounded_piece(P, count);
-    const double k2 = 16;  // two halvings: derivatives over 4 each time
     for (std::size_t k = 0; k < nets.size(); ++k) {
         const std::vector<H>& n = nets[k];
         SurfacePiece piece;
         set_lattice_cell(corners[k], piece.cell);
         piece.pts = to_points(n.data(), static_cast<int>(n.size()));
-        SurfaceBounds b = triangle_bounds(piece.pts.data(), d);
-        piece.b.ok = b.ok;
-        piece.b.uu = or_infinite(k2 * b.uu);
-        piece.b.uv = or_infinite(k2 * b.uv);
-        piece.b.vv = or_infinite(k2 * b.vv);
-        piece.b.dd = or_infinite(k2 * b.dd);
+        piece.b = triangle_piece_bounds(piece.pts.data(), d);
         out.push_back(std::move(piece));
     }
+    return out;
+}
+
+SurfaceBounds triangle_piece_bounds(const NetPoint* P, int d) {
+    const double k2 = 16;  // two halvings: derivatives over 4 each time
+    const SurfaceBounds b = triangle_bounds(P, d);
+    SurfaceBounds out;
+    out.ok = b.ok;
+    out.uu = or_infinite(k2 * b.uu);
+    out.uv = or_infinite(k2 * b.uv);
+    out.vv = or_infinite(k2 * b.vv);
+    out.dd = or_infinite(k2 * b.dd);
     return out;
 }
 

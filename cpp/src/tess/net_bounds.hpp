@@ -83,6 +83,10 @@ SurfaceBounds triangle_bounds(const NetPoint* P, int d);
 // The same on 16 sub-triangles (midpoint splits twice, by blossoming), scaled back to the whole
 // domain: any grid cell lies in the union of pieces, so the largest piece bound serves.
 std::vector<SurfacePiece> triangle_pieces(const NetPoint* P, int d);
+// The bounds of one of those pieces from its control points (its net's bounds scaled to the
+// whole patch's parameters), or of their image by a projective map (as onto the screen: the
+// map's image of a piece is the piece of the map's image).
+SurfaceBounds triangle_piece_bounds(const NetPoint* P, int d);
 
 // One piece of a triangular patch's strip beside a side (triangle_strip): its net and its
 // bounds in its own (s, t) (the corners a, b, c of sub_triangle: s towards b, t towards c), the
