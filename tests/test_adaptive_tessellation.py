@@ -562,11 +562,12 @@ def test_triangle_pieces_on_screen_when_the_net_reaches_behind_the_near_plane(da
     assert max(screen_error(scene, mesh, cam, W, H, samples=33).values()) <= 0.5
 
 
-def test_strips_beside_sides_on_screen_when_the_net_reaches_behind_the_near_plane():
+def test_pieces_on_screen_when_the_net_reaches_behind_the_near_plane():
     # One control point of this random quartic-by-cubic lies behind the near plane, so the
-    # patch's interior takes world-space bounds; its sides' control points are all in front and
+    # patch's net has no screen projection; its sides' control points are all in front and
     # take their levels on screen, where world space cannot match them at any strip width: its
-    # strips stayed uncertified until each strip piece was bounded on screen on its own.
+    # strips stayed uncertified until each strip piece was bounded on screen on its own, and
+    # its interior took the world-space bound until each interior piece was too.
     net = np.array([
         [[-0.010041, -0.002472, 0.207256], [0.049004, 0.370363, 0.113939], [-0.158214, 0.715174, -0.85348],
          [0.044759, 0.925347, 0.004141]],
@@ -587,6 +588,10 @@ def test_strips_beside_sides_on_screen_when_the_net_reaches_behind_the_near_plan
     mesh = bezcore.tessellate(scene, cam, W, H, tolerance_px=0.25)
     assert mesh.stats["strips_uncertified"] == 0 and mesh.stats["near_clamped"] == 0
     assert max(screen_error(scene, mesh, cam, W, H, samples=33).values()) <= 0.25
+    # The interior too: its 16 pieces are in front and each is bounded on screen on its own,
+    # 83 x 47 cells, where the world-space bound took 105 x 88 (18,847 triangles, now 7,993).
+    nu, nv = mesh.stats["interior_levels"][0]
+    assert nu * nv < 0.5 * 105 * 88, (nu, nv)
 
 
 def _zero_run_net():

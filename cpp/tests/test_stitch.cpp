@@ -415,6 +415,51 @@ static void check_projected_triangle_pieces() {
     CHECK(ok);
 }
 
+// The same for tensor pieces: tensor_piece_bounds of each piece of TensorNetBounds::pieces mapped
+// by a projective map bounds the sampled second derivatives of the mapped surface inside that
+// piece (the mapped piece is the piece of the mapped patch), with and without numerators.
+static void check_projected_tensor_pieces() {
+    std::mt19937 rng(41);
+    std::uniform_real_distribution<double> x(-1, 1), w(0.3, 2.5), small(-0.2, 0.2);
+    bool ok = true;
+    long sampled = 0;
+    for (int trial = 0; trial < 16; ++trial) {
+        const bool rational = trial % 2 == 0;
+        NetPoint T[16];
+        for (auto& q : T) q = {{x(rng), x(rng), x(rng)}, rational ? w(rng) : 1.0};
+        double M[3][4], c[4];
+        for (int r = 0; r < 3; ++r)
+            for (int k = 0; k < 4; ++k) M[r][k] = (r == k ? 1.0 : 0.0) + small(rng);
+        for (int k = 0; k < 3; ++k) c[k] = small(rng);
+        c[3] = 2;
+        auto map_point = [&](const double* p, double* out) {
+            const double den = c[0] * p[0] + c[1] * p[1] + c[2] * p[2] + c[3];
+            for (int r = 0; r < 3; ++r) out[r] = (M[r][0] * p[0] + M[r][1] * p[1] + M[r][2] * p[2] + M[r][3]) / den;
+            return den;
+        };
+        auto S = [&](double u, double v, int comp) {  // the mapped surface
+            double p[3], q[3];
+            for (int k = 0; k < 3; ++k) p[k] = bicubic(T, u, v, k);
+            map_point(p, q);
+            return q[comp];
+        };
+        const std::vector<SurfacePiece> pieces = TensorNetBounds(T, 3, 3, rational).pieces();
+        for (int k = 0; k < kPieces * kPieces; ++k) {
+            std::vector<NetPoint> mapped(16);
+            for (int i = 0; i < 16; ++i) mapped[i].w = pieces[k].pts[i].w * map_point(pieces[k].pts[i].x, mapped[i].x);
+            const SurfaceBounds b = tensor_piece_bounds(mapped.data(), 3, 3, rational && trial % 4 == 0);
+            const int pu = k / kPieces, pv = k % kPieces;
+            for (int i = 1; i < 5; ++i)
+                for (int j = 1; j < 5; ++j) {
+                    ok = ok && b.ok && within_bounds(S, (pu + i / 5.0) / kPieces, (pv + j / 5.0) / kPieces, 1e-4, b);
+                    ++sampled;
+                }
+        }
+    }
+    CHECK(ok);
+    CHECK(sampled > 4000);
+}
+
 // Triangle strips (triangle_strip): on random rational cubic triangles, beside each side at
 // several depths, every piece's net has the surface at the piece's corners (documented there:
 // the trapezoid p0 p1 q1 q0 at k / kPieces along the side as p0 p1 q0 and q1 q0 p1), and the
@@ -1199,6 +1244,7 @@ int main() {
     check_triangle_levels();
     check_triangle_strip_bounds();
     check_projected_triangle_pieces();
+    check_projected_tensor_pieces();
     check_triangle_strip_coverage();
     return bztest::finish("test_stitch");
 }

@@ -141,12 +141,16 @@ public:
             interior_levels(screen, screen_bounds.get(), m, out.edge, true, screen_flags, &su, &sv, &uniform_screen,
                             &screen_pieces);
             on_screen = true;
-        } else if (batch.triangular && project_pieces(world_pieces.pieces, m, screen_pieces.pieces)) {
+        } else if (project_pieces(world_pieces.pieces, m, n, screen_pieces.pieces)) {
             // The net reaches behind the near plane (a control point far off the surface, as on
             // tri1 at Camera.frame, where world space took 52 for a measured 22), its pieces may
             // not: each projected on its own, as the strips' pieces are.
-            triangle_interior_levels(screen_pieces.pieces, out.edge, true, screen_flags, &su, &sv, &uniform_screen,
-                                     &screen_pieces);
+            if (batch.triangular)
+                triangle_interior_levels(screen_pieces.pieces, out.edge, true, screen_flags, &su, &sv, &uniform_screen,
+                                         &screen_pieces);
+            else
+                tensor_interior_levels(screen_pieces.pieces, true, screen_flags, &su, &sv, &uniform_screen,
+                                       &screen_pieces);
             on_screen = true;
         }
         if (on_screen && prefer(screen_flags, world_flags, static_cast<double>(su) * sv < static_cast<double>(nu) * nv)) {
@@ -368,7 +372,15 @@ private:
             triangle_interior_levels(tess::triangle_pieces(net.data(), m), edges, screen, out, nu, nv, uniform, kept);
             return;
         }
-        const std::vector<tess::SurfacePiece> pieces = tensor->pieces();
+        tensor_interior_levels(tensor->pieces(), screen, out, nu, nv, uniform, kept);
+    }
+
+    // A tensor patch's levels from its pieces (TensorNetBounds::pieces, or their images on
+    // screen): as interior_levels.
+    void tensor_interior_levels(const std::vector<tess::SurfacePiece>& pieces, bool screen, PatchOut& out, long* nu,
+                                long* nv, long* uniform, PieceBounds* kept) const {
+        *nu = *nv = fallback_level();
+        *uniform = 0;
         if (!pieces[0].b.ok) {
             out.unbounded = true;
             return;
@@ -378,7 +390,7 @@ private:
         tess::tensor_levels_pieces(pieces, eps, opt.max_level, nu, nv, uniform);
         *nu = clamp_level(*nu, out);
         *nv = clamp_level(*nv, out);
-        kept->pieces = pieces;
+        kept->pieces = pieces;  // (may be kept->pieces itself: a self-assignment)
         kept->eps = eps;
     }
 
@@ -401,13 +413,14 @@ private:
         kept->eps = eps;
     }
 
-    // The pieces of a triangular patch (triangle_pieces) on screen, each projected on its own
-    // and bounded there (triangle_piece_bounds). False when a piece's net is not in front of
-    // the near plane (or there are no pieces).
-    bool project_pieces(const std::vector<tess::SurfacePiece>& world, int d,
+    // A patch's pieces (triangle_pieces, TensorNetBounds::pieces; of degree m, or (m, n)) on
+    // screen, each projected on its own and bounded there (triangle_piece_bounds,
+    // tensor_piece_bounds). False when a piece's net is not in front of the near plane (or
+    // there are no pieces with bounds).
+    bool project_pieces(const std::vector<tess::SurfacePiece>& world, int m, int n,
                         std::vector<tess::SurfacePiece>& screen) const {
         screen.clear();
-        if (world.empty() || !world[0].b.ok) return false;
+        if (!view.has_camera || world.empty() || !world[0].b.ok) return false;
         std::vector<NetPoint> projected;
         for (const tess::SurfacePiece& p : world) {
             if (!to_screen(p.pts, projected)) {
@@ -415,7 +428,8 @@ private:
                 return false;
             }
             tess::SurfacePiece q;
-            q.b = tess::triangle_piece_bounds(projected.data(), d);
+            q.b = batch.triangular ? tess::triangle_piece_bounds(projected.data(), m)
+                                   : tess::tensor_piece_bounds(projected.data(), m, n, batch.dim == 4);
             q.pts = projected;
             std::copy(p.cell, p.cell + 3, q.cell);
             screen.push_back(std::move(q));

@@ -682,7 +682,10 @@ std::vector<SurfacePiece> TensorNetBounds::strip(int side, double depth) const {
     return out;
 }
 
-SurfaceBounds strip_piece_bounds(const NetPoint* P, int m, int n, bool numerators, int side, double depth) {
+namespace {
+// The bounds of a net's own pieces, the largest of them, scaled by fu and fv from the net's
+// parameters to a patch's of which it is a piece.
+SurfaceBounds scaled_piece_bounds(const NetPoint* P, int m, int n, bool numerators, double fu, double fv) {
     SurfaceBounds out;
     for (const SurfacePiece& c : TensorNetBounds(P, m, n, numerators).pieces()) {
         out.ok = out.ok && c.b.ok;
@@ -690,12 +693,20 @@ SurfaceBounds strip_piece_bounds(const NetPoint* P, int m, int n, bool numerator
         out.uv = std::max(out.uv, c.b.uv);
         out.vv = std::max(out.vv, c.b.vv);
     }
-    const double along = kPieces, across = 1 / depth;  // as TensorNetBounds::strip
-    const double fu = side % 2 == 0 ? along : across, fv = side % 2 == 0 ? across : along;
     out.uu = or_infinite(fu * fu * out.uu);
     out.uv = or_infinite(fu * fv * out.uv);
     out.vv = or_infinite(fv * fv * out.vv);
     return out;
+}
+}  // namespace
+
+SurfaceBounds strip_piece_bounds(const NetPoint* P, int m, int n, bool numerators, int side, double depth) {
+    const double along = kPieces, across = 1 / depth;  // as TensorNetBounds::strip
+    return scaled_piece_bounds(P, m, n, numerators, side % 2 == 0 ? along : across, side % 2 == 0 ? across : along);
+}
+
+SurfaceBounds tensor_piece_bounds(const NetPoint* P, int m, int n, bool numerators) {
+    return scaled_piece_bounds(P, m, n, numerators, kPieces, kPieces);
 }
 
 SurfaceBounds triangle_bounds(const NetPoint* P, int d) {

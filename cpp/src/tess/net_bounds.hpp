@@ -78,6 +78,8 @@ private:
 // projective map, as onto the screen: the map's image of a piece is the piece of its image):
 // the net's own bounds on its pieces, scaled from the piece's parameters.
 SurfaceBounds strip_piece_bounds(const NetPoint* P, int m, int n, bool numerators, int side, double depth);
+// The same for one of TensorNetBounds::pieces (a kPieces-th of the patch each way).
+SurfaceBounds tensor_piece_bounds(const NetPoint* P, int m, int n, bool numerators);
 // Triangular patch of degree d in BezierView order (tri_index), on the whole net.
 SurfaceBounds triangle_bounds(const NetPoint* P, int d);
 // The same on 16 sub-triangles (midpoint splits twice, by blossoming), scaled back to the whole
