@@ -508,14 +508,11 @@ private:
                                     strip_certified(0, s, d) || (view.has_camera && strip_certified(1, s, d));
                 if (within) continue;
                 if (!lines.thin[s]) {
-                    lines.thin[s] = true;
-                } else if (lines.width[s] > kMinThinWidth) {
-                    lines.width[s] = std::max(std::min(lines.width[s], d) / 2, kMinThinWidth);
+                    lines.thin[s] = changed = true;
                 } else {
-                    out.strips_uncertified = true;
-                    continue;
+                    const double next = std::max(std::min(lines.width[s], d) / 2, kMinThinWidth);
+                    changed = move_line(lines.width[s], next, out) || changed;
                 }
-                changed = true;
             }
             if (!changed) return;
             local = tess::LocalMesh();
@@ -604,18 +601,24 @@ private:
                 const double fan_ratio = ratio(fan[r], r, local.tri_depth[r], local.strip_begin[r], local.strip_end[r]);
                 if (fan_ratio <= 1) continue;
                 if (near[r] == 0) ladder[r] = std::exchange(fan[r], TriangleStrip());  // the thin row's depth
-                if (near[r] == 0 || near[r] > kMinThinWidth) {
-                    near[r] = next_near_row(local.tri_depth[r], fan_ratio);
-                } else {
-                    out.strips_uncertified = true;
-                    continue;
-                }
-                changed = true;
+                changed = move_line(near[r], next_near_row(local.tri_depth[r], fan_ratio), out) || changed;
             }
             if (!changed) return;
             local = tess::LocalMesh();
             tess::stitch_triangle(out.edge, n, local, near);
         }
+    }
+
+    // A strip's line (a tensor's thin line, a triangle's near row; 0: none yet) moved to `next`,
+    // nearer its side, unless it is at kMinThinWidth already: then the patch counts in
+    // strips_uncertified. Whether it moved (the patch is stitched again).
+    static bool move_line(double& width, double next, PatchOut& out) {
+        if (width > 0 && width <= kMinThinWidth) {
+            out.strips_uncertified = true;
+            return false;
+        }
+        width = next;
+        return true;
     }
 
     // The next near row's distance from its side, after a strip of width `width` whose fan
