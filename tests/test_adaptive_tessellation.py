@@ -239,13 +239,18 @@ def test_adaptive_render_matches_a_fine_uniform_render(data_dir):
     assert a.stats["triangles"] < ref.stats["triangles"] / 10
 
 
-def test_deterministic_across_threads(data_dir):
-    scene = bezcore.load(data_dir / "teapot.bv")
+@pytest.mark.parametrize("name", ["teapot", "cubeg2"])
+def test_deterministic_across_threads(data_dir, name):
+    # patches go to whichever thread is free, so the order they are done in varies: the mesh may not
+    scene = bezcore.load(data_dir / f"{name}.bv")
     c = framed(scene)
     a = bezcore.tessellate(scene, c, W, H, threads=1)
-    b = bezcore.tessellate(scene, c, W, H, threads=2)
-    for name in ("vertices", "normals", "triangles", "patch_ids", "uv"):
-        assert getattr(a, name).tobytes() == getattr(b, name).tobytes(), name
+    for threads in (2, 3):
+        b = bezcore.tessellate(scene, c, W, H, threads=threads)
+        for key in ("vertices", "normals", "triangles", "patch_ids", "uv"):
+            assert getattr(a, key).tobytes() == getattr(b, key).tobytes(), (key, threads)
+        for key in ("edge_levels", "interior_levels", "uniform_levels"):
+            assert np.array_equal(a.stats[key], b.stats[key]), (key, threads)
 
 
 @pytest.mark.parametrize("name", ["teapot", "tri1", "tor"])

@@ -1,7 +1,7 @@
-// Internal: runs fn(p0, p1) over contiguous, equal ranges of patches (or of other independent
-// units, such as blocks of points), one per thread. The split
-// is static, so where each patch is computed never depends on timing (results are identical
-// for any thread count since patches are independent).
+// Internal: runs patches (or other independent units, such as blocks of points) on threads.
+// for_patch_blocks gives each thread one contiguous, equal range, a static split, so where each
+// patch is computed never depends on timing; for_each_patch hands out patches one at a time.
+// Either way results are identical for any thread count, since patches are independent.
 #pragma once
 
 #ifdef _OPENMP
@@ -26,6 +26,19 @@ void for_patch_blocks(long patches, int threads, Fn fn) {
         const long p0 = patches * t / T, p1 = patches * (t + 1) / T;
         if (p1 > p0) fn(p0, p1);
     }
+}
+
+// Runs fn(p) for every patch, each thread taking the next patch when it is done with one: for
+// work whose cost varies from patch to patch (adaptive tessellation) and whose results go to
+// each patch's own slot, so that which thread computes a patch cannot change them.
+template <typename Fn>
+void for_each_patch(long patches, int threads, Fn fn) {
+    if (threads <= 1 || patches <= 1) {
+        for (long p = 0; p < patches; ++p) fn(p);
+        return;
+    }
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+    for (long p = 0; p < patches; ++p) fn(p);
 }
 
 }  // namespace bezcore

@@ -18,6 +18,7 @@ from .scene import Scene, triangle_degree
 
 #: Segments per edge or interior direction at most (a hull at the near plane would ask for more).
 MAX_LEVEL = 256
+_INT32_MAX = np.iinfo(np.int32).max
 #: Samples per patch side for view_bounds: the grid of the uniform default level (16 segments).
 BOUNDS_GRID = 17
 
@@ -108,10 +109,12 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
         r = _core.tessellate_adaptive(np.ascontiguousarray(pts), bool(b.triangular), int(degu), int(degv), nctrl,
                                       int(ndu), int(ndv), cam, tol, int(max_level), bool(cull),
                                       bool(cull and not two_sided), nthreads)
+        if nvert + len(r["vertices"]) > _INT32_MAX:
+            raise ValueError("the mesh would have more than 2^31 vertices; raise the tolerance")
         verts.append(r["vertices"])
         norms.append(r["normals"])
         uvs.append(r["uv"])
-        tris.append(r["triangles"].astype(np.int64) + nvert)
+        tris.append(r["triangles"] + np.int32(nvert))  # int32: the sum fits (checked above)
         pids.append(np.asarray(b.patch_index, np.int32)[r["patch"]])
         nvert += len(r["vertices"])
         edge_levels[b.patch_index] = r["edge_levels"]
@@ -121,11 +124,11 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
         for k in totals:
             totals[k] = max(totals[k], r[k]) if k == "max_level" else totals[k] + r[k]
     nvert = append_polyhedra(scene, nvert, np.float32, verts, norms, tris, pids, uvs)
-    if nvert > np.iinfo(np.int32).max:
+    if nvert > _INT32_MAX:
         raise ValueError("the mesh would have more than 2^31 vertices; raise the tolerance")
     if verts:
-        mesh = Mesh(np.concatenate(verts), np.concatenate(norms), np.concatenate(tris).astype(np.int32),
-                    np.concatenate(pids).astype(np.int32), uv=np.concatenate(uvs))
+        mesh = Mesh(_joined(verts), _joined(norms), _joined(tris).astype(np.int32, copy=False),
+                    _joined(pids), uv=_joined(uvs))
     else:
         mesh = Mesh(np.zeros((0, 3), np.float32), np.zeros((0, 3), np.float32), np.zeros((0, 3), np.int32),
                     np.zeros(0, np.int32), uv=np.zeros((0, 2), np.float32))
@@ -138,6 +141,11 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
                   "uniform_levels": uniform_levels, "uniform_level": _scene_uniform_level(kept_uniform),
                   "total_ms": (time.perf_counter() - t0) * 1e3}
     return mesh
+
+
+def _joined(parts):
+    """The parts end to end; a single part as it is (the core's arrays are the caller's own)."""
+    return parts[0] if len(parts) == 1 else np.concatenate(parts)
 
 
 def _scene_uniform_level(kept):

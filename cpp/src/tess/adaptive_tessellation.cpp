@@ -1,6 +1,6 @@
 // The adaptive tessellation driver (adaptive_tessellation.hpp): per patch, cull, choose levels,
-// stitch the topology, evaluate; patches run on threads in static blocks and are gathered in
-// patch order, so the mesh does not depend on the thread count.
+// stitch the topology, evaluate; patches run on threads, each thread taking the next patch, and
+// are gathered in patch order, so the mesh does not depend on the thread count.
 #include "bezcore/adaptive_tessellation.hpp"
 
 #include <algorithm>
@@ -377,7 +377,7 @@ private:
 
     // A tensor patch's levels from its pieces (TensorNetBounds::pieces, or their images on
     // screen): as interior_levels.
-    void tensor_interior_levels(const std::vector<tess::SurfacePiece>& pieces, bool screen, PatchOut& out, long* nu,
+    void tensor_interior_levels(std::vector<tess::SurfacePiece> pieces, bool screen, PatchOut& out, long* nu,
                                 long* nv, long* uniform, PieceBounds* kept) const {
         *nu = *nv = fallback_level();
         *uniform = 0;
@@ -390,13 +390,13 @@ private:
         tess::tensor_levels_pieces(pieces, eps, opt.max_level, nu, nv, uniform);
         *nu = clamp_level(*nu, out);
         *nv = clamp_level(*nv, out);
-        kept->pieces = pieces;  // (may be kept->pieces itself: a self-assignment)
-        kept->eps = eps;
+        kept->pieces = std::move(pieces);  // a copy of kept->pieces when called with it
+        kept->eps = std::move(eps);
     }
 
     // A triangular patch's level from its pieces (triangle_pieces, or their images on screen):
     // as interior_levels.
-    void triangle_interior_levels(const std::vector<tess::SurfacePiece>& pieces, const long edges[4], bool screen,
+    void triangle_interior_levels(std::vector<tess::SurfacePiece> pieces, const long edges[4], bool screen,
                                   PatchOut& out, long* nu, long* nv, long* uniform, PieceBounds* kept) const {
         *nu = *nv = fallback_level();
         *uniform = 0;
@@ -409,8 +409,8 @@ private:
         *nu = *nv = clamp_level(tess::triangle_level(pieces, eps, edges), out);
         const long u = tess::triangle_uniform_level(pieces, eps);
         *uniform = u <= opt.max_level ? u : 0;
-        kept->pieces = pieces;  // (may be kept->pieces itself: a self-assignment)
-        kept->eps = eps;
+        kept->pieces = std::move(pieces);  // a copy of kept->pieces when called with it
+        kept->eps = std::move(eps);
     }
 
     // A patch's pieces (triangle_pieces, TensorNetBounds::pieces; of degree m, or (m, n)) on
@@ -764,13 +764,12 @@ TessResult tessellate_adaptive(const TessBatch& batch, const TessView& view, con
     std::vector<PatchOut> outs(P);
     std::vector<std::string> errors(P);
     const int threads = opt.threads > 0 ? opt.threads : default_threads();
-    for_patch_blocks(P, threads, [&](long p0, long p1) {
-        for (long p = p0; p < p1; ++p) {
-            try {
-                t.run(p, outs[p]);
-            } catch (const std::exception& e) {
-                errors[p] = e.what();
-            }
+    // patches differ in cost (their levels, strips and bounds), so each thread takes the next one
+    for_each_patch(P, threads, [&](long p) {
+        try {
+            t.run(p, outs[p]);
+        } catch (const std::exception& e) {
+            errors[p] = e.what();
         }
     });
     for (long p = 0; p < P; ++p)
