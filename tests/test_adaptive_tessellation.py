@@ -97,6 +97,26 @@ def test_certified_uniform_level_is_none_when_all_is_culled(data_dir):
     assert mesh.stats["uniform_level"] is None and not mesh.stats["uniform_levels"].any()
 
 
+def test_no_certified_uniform_level_where_depths_are_clamped_to_the_near_plane():
+    """A near plane through the patch clamps its pieces' depths (stats["near_clamped"]): its
+    levels are not certified, and neither is a uniform level from the same bounds."""
+    rng = np.random.default_rng(3)
+    clamped = 0
+    for _ in range(6):
+        net = random_patch(rng, "tensor")
+        scene = bezcore.Scene.from_patches(net[None])
+        cam = random_view(rng, scene, W / H)
+        depth = (net.reshape(-1, 3) - cam.eye) @ ((cam.target - cam.eye) / np.linalg.norm(cam.target - cam.eye))
+        near = depth.min() + 0.1 * (depth.max() - depth.min())
+        stats = bezcore.tessellate(scene, bezcore.Camera(cam.eye, cam.target, fov=cam.fov, near=near), W, H).stats
+        if stats["near_clamped"]:
+            clamped += 1
+            assert stats["uniform_levels"][0] == 0 and stats["uniform_level"] is None
+        free = bezcore.tessellate(scene, cam, W, H).stats  # the default near plane, in front of it
+        assert free["near_clamped"] == 0 and free["uniform_level"] > 0
+    assert clamped >= 3
+
+
 def test_coarser_tolerance_and_distance_give_fewer_triangles(data_dir):
     scene = bezcore.load(data_dir / "teapot.bv")
     near, far = framed(scene, 1.0), framed(scene, 3.0)

@@ -460,6 +460,37 @@ static void check_projected_tensor_pieces() {
     CHECK(sampled > 4000);
 }
 
+// A net without bounds (a weight not positive) has infinite sups besides !ok, whichever way it
+// is bounded, so that a caller missing the flag finds no level instead of taking it for flat;
+// one such piece among bounded ones leaves the tensor levels none.
+static void check_no_bounds() {
+    NetPoint T[16];
+    for (int i = 0; i < 16; ++i) T[i] = {{i / 4 / 3.0, i % 4 / 3.0, 0.1 * (i % 3)}, 1.0};
+    T[0].w = -0.5;  // a corner: the pieces there have it too (an inner one may split away)
+    auto infinite = [](const SurfaceBounds& b) {
+        return !b.ok && std::isinf(b.uu) && std::isinf(b.uv) && std::isinf(b.vv);
+    };
+    CHECK(infinite(tensor_piece_bounds(T, 3, 3, true)));
+    CHECK(infinite(tensor_bounds(T, 3, 3)));
+    const std::vector<SurfacePiece> whole = tensor_pieces(T, 3, 3, true);
+    CHECK(whole.size() == 1 && infinite(whole[0].b));
+    NetPoint tri[10];
+    for (int i = 0; i < 10; ++i) tri[i] = {{0.1 * i, 0.05 * i * i, 0.0}, i == 4 ? 0.0 : 1.0};
+    CHECK(infinite(triangle_piece_bounds(tri, 3)));
+    const std::vector<CurvePiece> curve = curve_pieces(T, 3, true);  // the row with that corner
+    CHECK(curve.size() == 1 && !curve[0].ok && std::isinf(curve[0].second));
+    T[0].w = 1.0;
+    std::vector<SurfacePiece> pieces = tensor_pieces(T, 3, 3, false);
+    const std::vector<double> eps(pieces.size(), 1e-3);
+    long nu = 0, nv = 0, square = 0;
+    tensor_levels_pieces(pieces, eps, 256, &nu, &nv, &square);
+    CHECK(nu > 0 && nv > 0 && square > 0);
+    pieces[6].pts[3].w = 0;
+    pieces[6].b = tensor_piece_bounds(pieces[6].pts.data(), 3, 3, false);
+    tensor_levels_pieces(pieces, eps, 256, &nu, &nv, &square);
+    CHECK(nu == 0 && nv == 0 && square == 0);
+}
+
 // Triangle strips (triangle_strip): on random rational cubic triangles, beside each side at
 // several depths, every piece's net has the surface at the piece's corners (documented there:
 // the trapezoid p0 p1 q1 q0 at k / kPieces along the side as p0 p1 q0 and q1 q0 p1), and the
@@ -1245,6 +1276,7 @@ int main() {
     check_triangle_strip_bounds();
     check_projected_triangle_pieces();
     check_projected_tensor_pieces();
+    check_no_bounds();
     check_triangle_strip_coverage();
     return bztest::finish("test_stitch");
 }

@@ -159,7 +159,9 @@ public:
             used_screen = true;
         }
         merge_flags(out, used_screen ? screen_flags : world_flags);
-        // either space's certificate serves a uniform grid (a cell's triangles are all it has)
+        // either space's certificate serves a uniform grid (a cell's triangles are all it has);
+        // one from depths clamped to the near plane certifies nothing, as for the levels
+        if (world_flags.near_clamped) uniform_world = 0;
         out.uniform = uniform_world == 0 ? uniform_screen
                       : uniform_screen == 0 ? uniform_world : std::min(uniform_world, uniform_screen);
         // Back faces: the surface facing away everywhere does not make every chord triangle
@@ -381,7 +383,8 @@ private:
                                 long* nv, long* uniform, PieceBounds* kept) const {
         *nu = *nv = fallback_level();
         *uniform = 0;
-        if (!pieces[0].b.ok) {
+        // every piece: those projected one by one (project_pieces) are bounded each on its own
+        if (!std::all_of(pieces.begin(), pieces.end(), [](const tess::SurfacePiece& p) { return p.b.ok; })) {
             out.unbounded = true;
             return;
         }

@@ -17,6 +17,15 @@ namespace {
 
 double norm3(const double* a) { return std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]); }
 
+// The bounds of a net that has none (a weight not positive): infinite sups besides `ok`, so
+// that no caller can take such a net for a flat one.
+SurfaceBounds no_bounds() {
+    SurfaceBounds b;
+    b.ok = false;
+    b.uu = b.uv = b.vv = b.dd = INFINITY;
+    return b;
+}
+
 // Q_i = w_i (X_i - c) with c the centre of the net's box; R = max |X_i - c|; w_min.
 struct Centred {
     std::vector<NetPoint> q;  // Q in x, w in w
@@ -122,6 +131,7 @@ CurveBounds curve_bounds_net(const NetPoint* P, int n) {
     Centred c = centre(P, n + 1);
     if (!c.ok) {
         out.ok = false;
+        out.second = INFINITY;
         return out;
     }
     Diff d1, d2, none;
@@ -136,10 +146,7 @@ CurveBounds curve_bounds_net(const NetPoint* P, int n) {
 SurfaceBounds tensor_bounds_net(const NetPoint* P, int m, int n) {
     SurfaceBounds out;
     Centred c = centre(P, (m + 1) * (n + 1));
-    if (!c.ok) {
-        out.ok = false;
-        return out;
-    }
+    if (!c.ok) return no_bounds();
     auto at = [&](int a, int b) -> const NetPoint& { return c.q[a * (n + 1) + b]; };
     Diff du, dv, duu, duv, dvv;
     for (int a = 0; a <= m; ++a)
@@ -166,10 +173,7 @@ SurfaceBounds tensor_bounds_net(const NetPoint* P, int m, int n) {
 SurfaceBounds triangle_quotient_bounds(const NetPoint* P, int d) {
     SurfaceBounds out;
     Centred c = centre(P, (d + 1) * (d + 2) / 2);
-    if (!c.ok) {
-        out.ok = false;
-        return out;
-    }
+    if (!c.ok) return no_bounds();
     auto at = [&](int j, int k) -> const NetPoint& { return c.q[f64::tri_index(j, k, d)]; };
     // dd1, ddd: along s - t (v up, w down, u fixed): differences b(j+1, k) - b(j, k+1) and
     // b(j+2, k) - 2 b(j+1, k+1) + b(j, k+2)
@@ -483,7 +487,7 @@ std::vector<CurvePiece> curve_pieces(const NetPoint* P, int n, bool numerators) 
     for (int i = 0; i <= n; ++i) h[i] = homogeneous(P[i]);
     split_curve(h.data(), n, 1, parts.data());
     if (!boundable(parts.data(), kPieces * (n + 1))) {
-        out.push_back({false, 0, std::vector<NetPoint>(P, P + n + 1)});
+        out.push_back({false, INFINITY, std::vector<NetPoint>(P, P + n + 1)});
         return out;
     }
     NumeratorNets num;
@@ -520,7 +524,7 @@ namespace {
 // A net with a piece that is not boundable has no bound: one whole piece, !ok.
 std::vector<SurfacePiece> unbounded_piece(const NetPoint* P, int count) {
     SurfacePiece whole;
-    whole.b.ok = false;
+    whole.b = no_bounds();
     whole.pts.assign(P, P + count);
     return {whole};
 }

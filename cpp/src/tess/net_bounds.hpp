@@ -20,8 +20,10 @@ struct NetPoint {
 };
 
 // Bounds over the whole parameter domain. Curve and tensor nets are cut into 4 (x 4) pieces (de
-// Casteljau at 1/2, twice per direction) and the pieces' bounds combined: much tighter. `ok` is false when some weight is not positive (the
-// convex-hull argument behind the bounds needs positive weights).
+// Casteljau at 1/2, twice per direction) and the pieces' bounds combined: much tighter. `ok` is
+// false when some weight is not positive (the convex-hull argument behind the bounds needs
+// positive weights); the sups are infinite then, so that a net without bounds is never taken
+// for a flat one.
 struct CurveBounds {
     bool ok = true;
     double second = 0;  // sup |C''|
