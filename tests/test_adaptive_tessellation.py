@@ -273,6 +273,20 @@ def test_deterministic_across_threads(data_dir, name):
             assert np.array_equal(a.stats[key], b.stats[key]), (key, threads)
 
 
+@pytest.mark.parametrize("name", ["teapot", "tri1"])
+def test_screen_error_keeps_up_with_a_fine_mesh(data_dir, name):
+    """The measure the tests and benchmarks rest on: with each triangle's own points it finds at
+    least what 97 x 97 jittered samples find on a mesh of 24 x 24 cells, from 5 x 5 jittered
+    ones; those alone fall short of it."""
+    scene = bezcore.load(data_dir / f"{name}.bv")
+    cam = framed(scene)
+    mesh = bezcore.tessellate(scene, level=24)
+    with_points = max(screen_error(scene, mesh, cam, W, H, samples=5).values())
+    dense = max(screen_error(scene, mesh, cam, W, H, samples=97, triangle_points=False).values())
+    sparse = max(screen_error(scene, mesh, cam, W, H, samples=5, triangle_points=False).values())
+    assert with_points >= 0.98 * dense and sparse < 0.9 * dense, (with_points, dense, sparse)
+
+
 @pytest.mark.parametrize("name", ["teapot", "tri1", "tor"])
 def test_world_tolerance_mode(data_dir, name):
     scene = bezcore.load(data_dir / f"{name}.bv")
@@ -280,23 +294,9 @@ def test_world_tolerance_mode(data_dir, name):
     tol = 2e-3 * float(np.linalg.norm(hi - lo))
     m = bezcore.tessellate(scene, tolerance=tol)
     assert m.stats["mode"] == "adaptive" and m.stats["tolerance"] == tol
-    from bezcore.bench.tess_error import _locate, sample_parameters
+    from bezcore.bench.tess_error import world_error
 
-    tensor_uv, tri_uv = sample_parameters(17)
-    worst = 0.0
-    for b in scene.buckets:
-        for local, ordinal in enumerate(b.patch_index):
-            tri = m.triangles[m.patch_ids == ordinal]
-            if b.triangular:
-                ps = tri_uv
-                S = bezcore.evaluate_triangles(b.points[local], bary=ps, dtype=np.float64).points
-            else:
-                ps = tensor_uv
-                S = bezcore.evaluate(b.points[local], uv=ps, dtype=np.float64).points
-            t, w = _locate(m.uv[tri].astype(np.float64), ps)
-            ok = t >= 0
-            L = np.einsum("kj,kjc->kc", w[ok], m.vertices[tri[t[ok]]].astype(np.float64))
-            worst = max(worst, float(np.linalg.norm(S[ok] - L, axis=1).max()))
+    worst = max(world_error(scene, m, samples=17).values())
     assert tol / 8 < worst <= tol, (worst, tol)
 
 

@@ -1,5 +1,6 @@
 """How far a tessellation is from its surface on screen, measured (not bounded): dense samples
-of each patch against the mesh triangle that holds the same parameters, on screen.
+of each patch (jittered over the domain, and a few points of every triangle) against the mesh
+triangle that holds the same parameters, on screen.
 
 The triangle is found by locating (u, v) among the patch's triangles in the parameter plane
 (Mesh.uv), with barycentric weights l. Two points of the projected triangle stand in for the
@@ -77,12 +78,18 @@ def sample_parameters(samples, seed=20261213):
     return tensor_uv, np.concatenate([inner, tri_sides])
 
 
-def screen_error(scene, mesh, camera, width, height, samples=33, patches=None):
-    """Largest screen distance (pixels) between surface samples and the mesh at the same
-    parameters, per patch ordinal: a dict {ordinal: max px}. Samples behind the near plane or off
-    screen are ignored; `patches` limits the ordinals measured. Culled patches are skipped."""
+#: Barycentric points of every mesh triangle that screen_error samples besides the jittered
+#: ones: the edge midpoints and the centroid, where a linear interpolant's error peaks on a
+#: quadratic surface (the midpoint of the edge along which it curves most, or the centroid),
+#: so that the samples keep up with the mesh however fine it is.
+TRIANGLE_POINTS = np.array([[0.5, 0.5, 0.0], [0.0, 0.5, 0.5], [0.5, 0.0, 0.5], [1 / 3, 1 / 3, 1 / 3]])
+
+
+def _patch_samples(scene, mesh, samples, patches, triangle_points):
+    """Per patch of the mesh: (ordinal, S, L, V, w): the surface at the samples (K, 3) float64,
+    the mesh point at the same parameters (K, 3), the vertices of its triangle (K, 3, 3) and
+    their weights (K, 3). See screen_error for the samples."""
     tensor_uv, tri_uv = sample_parameters(samples)
-    out = {}
     for b in scene.buckets:
         for local, ordinal in enumerate(np.asarray(b.patch_index)):
             if patches is not None and int(ordinal) not in patches:
@@ -92,24 +99,52 @@ def screen_error(scene, mesh, camera, width, height, samples=33, patches=None):
                 continue
             tri = mesh.triangles[sel]
             uvt = mesh.uv[tri].astype(np.float64)
-            ps = tri_uv if b.triangular else tensor_uv
+            t, w = _locate(uvt, tri_uv if b.triangular else tensor_uv)
+            ok = t >= 0
+            t, w = t[ok], w[ok]
+            ps = (tri_uv if b.triangular else tensor_uv)[ok]
+            if triangle_points:  # each triangle's own points: their triangle and weights are known
+                k = len(TRIANGLE_POINTS)
+                t = np.concatenate([t, np.repeat(np.arange(len(tri)), k)])
+                wt = np.tile(TRIANGLE_POINTS, (len(tri), 1))
+                w = np.concatenate([w, wt])
+                ps = np.concatenate([ps, np.einsum("kj,kjc->kc", wt, np.repeat(uvt, k, axis=0))])
             ctrl = b.control_points(np.float64)[local]
             if b.triangular:
                 S = evaluate_triangles(ctrl, bary=ps, dtype=np.float64).points
             else:
                 S = evaluate(ctrl, uv=ps, dtype=np.float64).points
-            t, w = _locate(uvt, ps)
-            ok = t >= 0
-            L = np.einsum("kj,kjc->kc", w[ok], mesh.vertices[tri[t[ok]]].astype(np.float64))
-            ps_px, d1 = project(S[ok], camera, width, height)
-            pl_px, d2 = project(L, camera, width, height)
-            vk_px, d3 = project(mesh.vertices[tri[t[ok]]].reshape(-1, 3), camera, width, height)
-            l2d = np.einsum("kj,kjc->kc", w[ok], vk_px.reshape(-1, 3, 2))
-            front = (d1 > 0) & (d2 > 0) & np.all(d3.reshape(-1, 3) > 0, axis=1)
-            on = front & (ps_px[:, 0] >= 0) & (ps_px[:, 0] <= width) & (ps_px[:, 1] >= 0) & (ps_px[:, 1] <= height)
-            err = np.minimum(np.linalg.norm(ps_px - pl_px, axis=1), np.linalg.norm(ps_px - l2d, axis=1))[on]
-            out[int(ordinal)] = float(err.max()) if len(err) else 0.0
+            V = mesh.vertices[tri[t]].astype(np.float64)
+            yield int(ordinal), S, np.einsum("kj,kjc->kc", w, V), V, w
+
+
+def screen_error(scene, mesh, camera, width, height, samples=33, patches=None, triangle_points=True):
+    """Largest screen distance (pixels) between surface samples and the mesh at the same
+    parameters, per patch ordinal: a dict {ordinal: max px}. The samples: `samples` x `samples`
+    jittered ones over the domain (sample_parameters) and, with `triangle_points`, the
+    TRIANGLE_POINTS of every triangle of the patch (jittered samples alone fall short of the
+    error once the mesh has more cells than samples: a bicubic-by-quintic at level 128 measured
+    0.80 of the tolerance with 49 per side and 1.88 with 385). Samples behind the near plane or
+    off screen are ignored; `patches` limits the ordinals measured. Culled patches are skipped."""
+    out = {}
+    for ordinal, S, L, V, w in _patch_samples(scene, mesh, samples, patches, triangle_points):
+        ps_px, d1 = project(S, camera, width, height)
+        pl_px, d2 = project(L, camera, width, height)
+        vk_px, d3 = project(V.reshape(-1, 3), camera, width, height)
+        l2d = np.einsum("kj,kjc->kc", w, vk_px.reshape(-1, 3, 2))
+        front = (d1 > 0) & (d2 > 0) & np.all(d3.reshape(-1, 3) > 0, axis=1)
+        on = front & (ps_px[:, 0] >= 0) & (ps_px[:, 0] <= width) & (ps_px[:, 1] >= 0) & (ps_px[:, 1] <= height)
+        err = np.minimum(np.linalg.norm(ps_px - pl_px, axis=1), np.linalg.norm(ps_px - l2d, axis=1))[on]
+        out[ordinal] = float(err.max()) if len(err) else 0.0
     return out
 
 
-__all__ = ["screen_error", "project", "sample_parameters", "barycentric"]
+def world_error(scene, mesh, samples=33, patches=None, triangle_points=True):
+    """Largest distance (scene units) between surface samples and the mesh at the same
+    parameters, per patch ordinal, with screen_error's samples: what tessellate(tolerance=)
+    bounds."""
+    return {ordinal: float(np.linalg.norm(S - L, axis=1).max()) if len(S) else 0.0
+            for ordinal, S, L, _, _ in _patch_samples(scene, mesh, samples, patches, triangle_points)}
+
+
+__all__ = ["screen_error", "world_error", "project", "sample_parameters", "barycentric", "TRIANGLE_POINTS"]
