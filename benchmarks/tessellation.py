@@ -4,8 +4,8 @@ For the teapot from near, mid and far, and cubeg2, the torus and tri1 at mid dis
 tolerance 0.5 px), the triangle count of:
   adaptive   bezcore.tessellate(scene, camera, ...) (per-edge and interior levels from bounds);
   (a)        one uniform level for the whole scene: the smallest level whose measured screen
-             error (bezcore.bench.tess_error, dense samples against the mesh at the same
-             parameters) is within the tolerance;
+             error (bezcore.bench.tess_error: jittered samples and each triangle's edge midpoints
+             and centroid, against the mesh at the same parameters) is within the tolerance;
   (b)        the best uniform level per patch: for each patch the smallest level that is within
              the tolerance on that patch, measured the same way;
   (a')       the uniform level the same a-priori bounds certify for the whole scene
@@ -138,7 +138,8 @@ def main():
         s = bezcore.load(DATA / f"{f}.bv")
         rows.append(case(f"{f} mid", s, bezcore.Camera.frame(view_bounds(s), aspect=W / H), args.samples))
     out = {"machine": platform.processor() or platform.machine(), "threads": bezcore.info()["threads"],
-           "width": W, "height": H, "tolerance_px": TOL, "samples": args.samples, "rows": rows}
+           "width": W, "height": H, "tolerance_px": TOL, "samples": args.samples,
+           "triangle_points": True, "rows": rows}
     Path(args.json).parent.mkdir(parents=True, exist_ok=True)
     Path(args.json).write_text(json.dumps(out, indent=2))
 

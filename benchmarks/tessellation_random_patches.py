@@ -2,11 +2,13 @@
 measurement, not a test: tests/test_adaptive_tessellation.py keeps a few such cases).
 
 Random wavy patches of degree 2 to 5 (bezcore.bench.random_patches: tensor, rational tensor,
-triangular; and on request "ruled" and "ruled_triangle", patches with one straight side), one per case, each from a random view at 640x480 with a tolerance of 0.25, 0.5 or
-1 px, measured with 49 samples per side (bezcore.bench.tess_error.screen_error). Prints the worst
-cases per kind as a fraction of the tolerance, apart from patches capped at max_level (not
-certified: `mesh.stats["capped"]`), how many went over, and how many have a tensor strip its
-bound does not certify (`mesh.stats["strips_uncertified"]`).
+triangular; and on request "ruled" and "ruled_triangle", patches with one straight side), one
+per case, each from a random view at 640x480 with a tolerance of 0.25, 0.5 or 1 px, measured
+with 49 samples per side and every triangle's edge midpoints and centroid
+(bezcore.bench.tess_error.screen_error). Prints the worst cases per kind as a fraction of the
+tolerance, apart from patches capped at max_level (not certified: `mesh.stats["capped"]`), how
+many went over, and how many have a strip its bound does not certify
+(`mesh.stats["strips_uncertified"]`).
 
     PYTHONPATH=python python benchmarks/tessellation_random_patches.py [--cases 80] [--seed 5]
         [--kinds triangle,tensor,rational,ruled,ruled_triangle]

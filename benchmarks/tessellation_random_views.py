@@ -3,8 +3,8 @@ test: tests/test_adaptive_tessellation.py checks fixed views).
 
 For each scene, random azimuths, elevations and distances about Camera.frame, at 640x480 and
 tolerances 0.25 and 1 px: the largest measured error (bezcore.bench.tess_error.screen_error,
-25 samples per patch side) as a fraction of the tolerance. Prints the worst views and how many
-went over.
+25 samples per patch side and every triangle's edge midpoints and centroid) as a fraction of
+the tolerance. Prints the worst views and how many went over.
 
     PYTHONPATH=python python benchmarks/tessellation_random_views.py [--scenes teapot,cubeg2,tor,tri1]
         [--views 16] [--seed 1]
