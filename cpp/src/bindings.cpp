@@ -422,7 +422,7 @@ void save_mesh_py(const std::string& path, const py::array_t<float, py::array::c
 void fill(py::array_t<float, py::array::c_style>& buf, float value, int threads) {
     float* p = buf.mutable_data();
     std::size_t n = static_cast<std::size_t>(buf.size());
-    threads = checked_threads(threads);
+    threads = usable_threads(checked_threads(threads));
     py::gil_scoped_release release;
     parallel_fill(p, n, value, threads);
 }

@@ -1,11 +1,15 @@
 #include "bezcore/cpu_features.hpp"
 
+#include <atomic>
 #include <cstdlib>
 #include <mutex>
 #include <stdexcept>
 
 #ifdef _OPENMP
 #include <omp.h>
+#endif
+#if defined(__unix__) || defined(__APPLE__)
+#include <pthread.h>
 #endif
 
 namespace bezcore {
@@ -14,6 +18,14 @@ std::mutex g_mutex;
 bool g_isa_forced = false;
 Isa g_isa = Isa::Scalar;
 int g_threads = 0;
+// Whether a parallel region with more than one thread has been asked for, and whether this
+// process is a fork of one where it had: GNU OpenMP's thread pool does not survive fork(), and a
+// parallel region in the child waits for the parent's threads forever (multiprocessing's
+// default start method on Linux forks).
+std::atomic<bool> g_threads_started{false}, g_forked_after_threads{false};
+#if defined(__unix__) || defined(__APPLE__)
+const int g_atfork = pthread_atfork(nullptr, nullptr, [] { g_forked_after_threads = g_threads_started.load(); });
+#endif
 
 bool cpu_has(Isa isa) {
 #if defined(__x86_64__) && defined(BEZCORE_X86_KERNELS)
@@ -85,6 +97,7 @@ void set_isa(const std::string& name) {
 }
 
 int default_threads() {
+    if (g_forked_after_threads) return 1;
     std::lock_guard<std::mutex> lock(g_mutex);
     if (g_threads > 0) return g_threads;
 #ifdef _OPENMP
@@ -92,6 +105,13 @@ int default_threads() {
 #else
     return 1;
 #endif
+}
+
+int usable_threads(int requested) {
+    if (g_forked_after_threads) return 1;
+    const int n = requested > 0 ? requested : default_threads();
+    if (n > 1) g_threads_started = true;
+    return n;
 }
 
 void set_default_threads(int n) {

@@ -180,7 +180,7 @@ void run(const EvalJob& job, bool triangular) {
     }
     if (job.method != Method::Bernstein || job.precision != Real::F64 || huge_weight_ratio(job, triangular)) {
         // Every other method and precision: per point in eval_methods.cpp.
-        evaluate_with_method(job, triangular, job.threads > 0 ? job.threads : default_threads());
+        evaluate_with_method(job, triangular, usable_threads(job.threads));
         return;
     }
     EvalPlan plan;
@@ -202,7 +202,7 @@ void run(const EvalJob& job, bool triangular) {
 #endif
         default: fn = triangular ? isa_scalar::triangle_range : isa_scalar::tensor_range; points = triangular ? isa_scalar::triangle_points : isa_scalar::tensor_points; grid_units = isa_scalar::tensor_grid_units; break;
     }
-    const int threads = job.threads > 0 ? job.threads : default_threads();
+    const int threads = usable_threads(job.threads);
     const bool tensor_points = !triangular && job.grid == 0 && job.grid_nu == 0;
     const long blocks = triangular ? triangle_blocks(job) : tensor_points ? (job.nparams + kPointBlock - 1) / kPointBlock : 0;
     const long grid_units_total = !triangular && plan.bu.N > 0 ? job.patches * grid_column_chunks(plan) : 0;

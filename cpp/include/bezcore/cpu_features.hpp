@@ -17,5 +17,9 @@ void set_isa(const std::string& name);  // "" or "auto" goes back to the default
 
 int default_threads();
 void set_default_threads(int n);  // <= 0: back to OpenMP's default
+// The threads a parallel region may use: `requested`, or default_threads() when it is <= 0.
+// Every parallel region takes its count from here: in a process forked from one that had run
+// threads it is 1, since OpenMP's threads do not survive fork() (the child would hang).
+int usable_threads(int requested);
 
 }  // namespace bezcore

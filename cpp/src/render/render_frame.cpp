@@ -44,7 +44,7 @@ void check_job(const RenderJob& job) {
 
 RenderResult render_frame(const RenderJob& job) {
     check_job(job);
-    const int threads = job.threads > 0 ? job.threads : default_threads();
+    const int threads = usable_threads(job.threads);
     RenderResult out;
     out.width = job.width;
     out.height = job.height;
@@ -102,7 +102,7 @@ std::vector<std::int32_t> raster_coverage(const double* xy, std::size_t ntriangl
         throw std::invalid_argument("image size must be between 1 and " + std::to_string(kMaxImageSide) + " a side");
     const auto tris = setup_screen_triangles(xy, ntriangles, width, height);
     std::vector<std::int32_t> count(static_cast<std::size_t>(width) * height, 0);
-    threads = threads > 0 ? threads : default_threads();
+    threads = usable_threads(threads);
     const TileBins bins = bin_triangles(tris, width, height, threads);
     std::int32_t* c = count.data();
     auto add = [c, width](const ScreenTriangle&, int x, int y, bz_i64, bz_i64, bz_i64) {

@@ -24,7 +24,7 @@ void setup_one(const double* p0, const double* p1, const double* p2, int tri, co
 
 ScreenTriangles setup_triangles(const float* vertices, std::size_t nvertices, const std::int32_t* triangles,
                                             std::size_t ntriangles, const Mat4& mvp, const SetupOptions& opt) {
-    const int threads = opt.threads > 0 ? opt.threads : default_threads();
+    const int threads = usable_threads(opt.threads);
     // Per vertex, once: clip space, whether it is inside the clip volume and, if so, its screen
     // position (kernels/raster_setup.h: bz_vertex_screen), for the unclipped fast path below.
     // Unfilled and pooled: the loop writes clip and inside everywhere, screen where it is read.

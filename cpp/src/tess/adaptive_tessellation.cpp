@@ -766,7 +766,7 @@ TessResult tessellate_adaptive(const TessBatch& batch, const TessView& view, con
     Tessellator t(batch, view, opt);
     std::vector<PatchOut> outs(P);
     std::vector<std::string> errors(P);
-    const int threads = opt.threads > 0 ? opt.threads : default_threads();
+    const int threads = usable_threads(opt.threads);
     // patches differ in cost (their levels, strips and bounds), so each thread takes the next one
     for_each_patch(P, threads, [&](long p) {
         try {
