@@ -1,6 +1,8 @@
 """Adaptive tessellation (issue 6): the screen-error bound holds when measured, the closed torus
 stays watertight at mixed levels from 30 views, culling drops only what the image cannot show,
 and an adaptive render matches a very fine uniform one."""
+import json
+
 import numpy as np
 import pytest
 
@@ -329,10 +331,61 @@ def test_near_plane_clamp_and_cap_are_reported(data_dir):
     scene = bezcore.load(data_dir / "teapot.bv")
     lo, hi = view_bounds(scene)
     inside = bezcore.Camera((lo + hi) / 2, (lo + hi) / 2 + np.array([1.0, 0, 0]))
-    m = bezcore.tessellate(scene, inside, 160, 120, max_level=24)
+    # every part held to the tolerance (off_view="coarse" leaves the clamped pieces, all off
+    # the view, out: test_parts_off_the_view_stay_coarse)
+    m = bezcore.tessellate(scene, inside, 160, 120, max_level=24, off_view="exact")
     assert m.stats["near_clamped"] > 0
     assert m.stats["max_level"] <= 24
     assert m.stats["capped"] > 0
+
+
+@pytest.mark.parametrize("name", ["teapot", "tor"])
+def test_parts_off_the_view_stay_coarse(data_dir, name):
+    """From inside the scene, pieces of patches reach the eye: held to the tolerance (off_view=
+    "exact") they cap their patches at max_level. off_view="coarse" (the default with cull)
+    holds only what the view can show: far fewer triangles, every patch certified, the measured
+    error (every sample whose surface or mesh point is on screen) within the tolerance, the
+    closed torus still closed, and the image as the exact mesh gives it."""
+    scene = bezcore.load(data_dir / f"{name}.bv")
+    lo, hi = view_bounds(scene)
+    cam = bezcore.Camera((lo + hi) / 2, (lo + hi) / 2 + np.array([1.0, 0, 0]))
+    w, h = 160, 120
+    exact = bezcore.tessellate(scene, cam, w, h, cull=False, off_view="exact")
+    follows = bezcore.tessellate(scene, cam, w, h, cull=False)
+    assert follows.stats["off_view"] == "exact" and exact.stats["off_view"] == "exact"  # follows cull
+    coarse = bezcore.tessellate(scene, cam, w, h, cull=False, off_view="coarse")
+    assert exact.stats["capped"] > 0
+    assert coarse.stats["capped"] == 0 and coarse.stats["near_clamped"] == 0
+    assert coarse.stats["uniform_level"] is not None
+    assert len(coarse.triangles) < len(exact.triangles) / 10
+    err = screen_error(scene, coarse, cam, w, h, samples=17)
+    assert 0 < max(err.values()) <= 0.5, err
+    if name == "tor":  # no crack: no edge on one triangle only (off the view, whole half tubes at
+        # one segment each make the same quad twice, so a few edges have four)
+        uses = welded_edge_uses(coarse)
+        assert np.all(uses % 2 == 0) and np.mean(uses == 2) > 0.99
+        assert np.all(welded_edge_uses(exact) == 2)
+    default = bezcore.tessellate(scene, cam, w, h)
+    assert default.stats["off_view"] == "coarse" and len(default.triangles) <= len(coarse.triangles)
+    kw = dict(camera=cam, shadows=False, ssao=False)
+    a, b = bezcore.render(coarse, w, h, **kw), bezcore.render(exact, w, h, **kw)
+    assert np.array_equal(a.patch_id >= 0, b.patch_id >= 0)
+    mse = np.mean((a.rgb.astype(np.float64) - b.rgb.astype(np.float64)) ** 2)
+    assert mse == 0 or 10 * np.log10(255.0 ** 2 / mse) >= 50
+    for kw in (dict(camera=cam), dict(level=4), dict(tolerance=0.1)):
+        with pytest.raises(ValueError, match="off_view"):
+            bezcore.tessellate(scene, off_view="none", **kw)
+
+
+def test_render_keeps_parts_off_the_view_exact_for_shadows_and_stereo(data_dir):
+    """Shadow maps and the other eye of an anaglyph see what the centre view does not: render
+    holds every part to the tolerance then, and otherwise (culling or not) only the view."""
+    scene = bezcore.load(data_dir / "teapot.bv")
+    c = bezcore.Camera((250, -150, 120), (120, 0, 50), fov=20)
+    mode = lambda **kw: bezcore.render(scene, 96, 72, camera=c, ssao=False, **kw).stats["tessellation"]["off_view"]
+    assert mode() == "exact"  # the default lights cast shadows
+    assert mode(shadows=False) == "coarse" and mode(shadows=False, cull=False) == "coarse"
+    assert mode(shadows=False, anaglyph=True) == "exact"
 
 
 def test_cli_tessellate_and_render_adaptive(tmp_path, capsys):
@@ -654,11 +707,17 @@ def test_cli_tessellate_says_what_is_not_certified(tmp_path, capsys, data_dir):
     assert ("not certified within the tolerance: 0 patches capped at max_level, 0 reaching the near plane, "
             "1 without a bound, 0 with a strip") in out
     # from inside the teapot some patches' hulls reach the near plane (their depth is clamped,
-    # so their level is not certified either)
-    assert main(["tessellate", str(data_dir / "teapot.bv"), "-o", str(tmp_path / "t.ply"), "--tolerance", "0.5",
-                 "--camera", "0,0,30,0,100,30"]) == 0
+    # so their level is not certified either), where every part is held to the tolerance ...
+    teapot = ["tessellate", str(data_dir / "teapot.bv"), "-o", str(tmp_path / "t.ply"), "--tolerance", "0.5",
+              "--camera", "0,0,30,0,100,30"]
+    assert main(teapot + ["--off-view", "exact"]) == 0
     out = capsys.readouterr().out
     assert "not certified within the tolerance" in out and " 0 reaching the near plane" not in out
+    # ... but those pieces all lie off the view: by default they need no level, and all is certified
+    assert main(teapot + ["--json"]) == 0
+    stats = json.loads(capsys.readouterr().out)
+    assert stats["off_view"] == "coarse" and stats["near_clamped"] == 0 and stats["capped"] == 0
+    assert stats["uniform_level"] is not None
 
 
 @pytest.mark.parametrize("name", ["teapot.bv", "cubeg2.bv", "tri1.bv", "cube.bv", "tp_poly.bv"])

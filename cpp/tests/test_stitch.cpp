@@ -236,7 +236,7 @@ static void check_triangle_levels() {
     std::vector<SurfacePiece> pieces = triangle_pieces(T, 3);
     std::mt19937 rng(29);
     std::uniform_real_distribution<double> lg(-6, 6), le(-3, 3), u01(0, 1);
-    long checked = 0, thin_levels = 0, windows_helped = 0;
+    long checked = 0, thin_levels = 0, windows_helped = 0, off_view = 0, clamped_checked = 0;
     bool ok = true;
     for (int trial = 0; trial < 400; ++trial) {
         std::vector<double> eps(pieces.size());
@@ -245,6 +245,9 @@ static void check_triangle_levels() {
             b.ok = true;
             b.uu = std::exp(lg(rng)), b.vv = std::exp(lg(rng)), b.uv = std::exp(lg(rng)), b.dd = std::exp(lg(rng));
             eps[k] = std::exp(le(rng));
+            // every fourth trial: some pieces off the view (planes 0 and 1), a few clamped
+            pieces[k].view.outside = trial % 4 == 3 ? static_cast<unsigned>(rng() % 4) : 0;
+            pieces[k].view.clamped = trial % 4 == 3 && rng() % 6 == 0;
         }
         // a scale of the tolerances that puts the level between 1 and about 40
         const double target = 1 + 39 * u01(rng);
@@ -254,18 +257,19 @@ static void check_triangle_levels() {
         for (double& e : eps) e *= cell_all / (least * target * target);
         long edges[3];
         for (long& e : edges) e = 1 + static_cast<long>(u01(rng) * 30);
-        const long n = triangle_level(pieces, eps, edges);
+        bool clamped = false, clamped_uniform = false;
+        const long n = triangle_level(pieces, eps, edges, &clamped);
         if (!(n >= 1)) {
             ok = false;
             continue;
         }
         const std::vector<TriangleWindow> all = triangle_windows(pieces, eps);
-        if (n < static_cast<long>(std::ceil(std::sqrt(triangle_cell_bound(all[0].b) / all[0].eps)))) ++windows_helped;
+        if (n < static_cast<long>(std::ceil(std::sqrt(triangle_cell_bound(all[0].b) / all[0].tol.eps())))) ++windows_helped;
         for (int uniform = 0; uniform < 2; ++uniform) {
             long e3[3] = {edges[0], edges[1], edges[2]};
             long level = n;
             if (uniform) {
-                level = triangle_uniform_level(pieces, eps);
+                level = triangle_uniform_level(pieces, eps, &clamped_uniform);
                 e3[0] = e3[1] = e3[2] = level;
             }
             LocalMesh m;
@@ -277,11 +281,28 @@ static void check_triangle_levels() {
                 const double* q[3];
                 if (touches_side(m, t, q)) continue;
                 TriangleWindow w;
+                unsigned shared = 3;  // the planes all the pieces it overlaps lie outside of
+                double least = INFINITY;
+                bool any_clamped = false;
                 for (std::size_t k = 0; k < pieces.size(); ++k)
-                    if (overlaps(q, pieces[k])) w.add(pieces[k], eps[k]);
+                    if (overlaps(q, pieces[k])) {
+                        w.add(pieces[k], eps[k]);
+                        shared &= pieces[k].view.outside;
+                        least = std::min(least, eps[k]);
+                        any_clamped = any_clamped || pieces[k].view.clamped;
+                    }
+                if (shared) {
+                    ++off_view;
+                    continue;
+                }
+                // a clamped piece's tolerance in use is reported
+                if (any_clamped) {
+                    ok = ok && (uniform ? clamped_uniform : clamped);
+                    ++clamped_checked;
+                }
                 double e[3][2];
                 const double bound = lattice_shaped(q, g, e) ? triangle_cell_bound(w.b) / (double(g) * g) : triangle_interp_bound(w.b, e);
-                ok = ok && bound <= w.eps * (1 + 1e-9);
+                ok = ok && bound <= least * (1 + 1e-9);
                 ++checked;
             }
         }
@@ -290,6 +311,8 @@ static void check_triangle_levels() {
     CHECK(checked > 100000);
     CHECK(thin_levels > 50);      // the thin strips' inner triangles are reached
     CHECK(windows_helped > 100);  // and the windows do lower the level (else this tests nothing new)
+    CHECK(off_view > 1000);       // triangles off the view (pieces sharing a plane) were skipped
+    CHECK(clamped_checked > 1000);
 }
 
 // The parameter points of the triangles of m outside [skip[r].first, skip[r].second) for each
@@ -874,7 +897,7 @@ int main() {
         std::mt19937 rng(5);
         std::uniform_real_distribution<double> lg(-2, 3);
         const long max_level = 48;
-        int agree = 0, fitted = 0;
+        int agree = 0, fitted = 0, clamped_seen = 0, lowered = 0;
         const int trials = 300;
         for (int trial = 0; trial < trials; ++trial) {
             std::vector<SurfacePiece> pieces(kPieces * kPieces);
@@ -884,15 +907,28 @@ int main() {
                 pieces[k].b.uv = trial % 3 == 0 ? 0 : std::pow(10.0, lg(rng));
                 pieces[k].b.vv = std::pow(10.0, lg(rng) + (trial % 5) - 2);
                 eps[k] = std::pow(10.0, lg(rng) / 3);
+                // every other trial: the first rows of pieces outside plane 0 (some also plane
+                // 1), others outside plane 1 now and then, some clamped
+                if (trial % 2 == 1) {
+                    const bool in_cut = static_cast<long>(k) / kPieces < static_cast<long>(trial / 2 % kPieces);
+                    pieces[k].view.outside = in_cut ? 1u | (rng() % 2) << 1 : (rng() % 4 == 0 ? 2u : 0u);
+                    pieces[k].view.clamped = rng() % 8 == 0;
+                }
             }
             long nu, nv, square;
-            tensor_levels_pieces(pieces, eps, max_level, &nu, &nv, &square);
+            bool clamped = false, clamped_square = false;
+            tensor_levels_pieces(pieces, eps, max_level, &nu, &nv, &square, &clamped, &clamped_square);
             // brute force: the same window rule (a segment of N >= 4 overlaps 2 pieces, else up to 4)
             auto window = [](long N) { return N >= kPieces ? 2L : std::min<long>(kPieces, (kPieces + N - 1) / N + 1); };
-            auto fits = [&](long u, long v) {
+            // a window whose pieces share a plane they lie outside of needs nothing; `clamped`
+            // notes a window that does need its tolerance and holds a clamped piece
+            auto fits = [&](long u, long v, bool* clamped_window = nullptr) {
+                bool all = true;  // with clamped_window, every window is looked at
                 for (long i = 0; i + window(u) <= kPieces; ++i)
                     for (long j = 0; j + window(v) <= kPieces; ++j) {
                         double uu = 0, uv = 0, vv = 0, e = INFINITY;
+                        unsigned shared = 3;
+                        bool any_clamped = false;
                         for (long a = i; a < i + window(u); ++a)
                             for (long b = j; b < j + window(v); ++b) {
                                 const SurfaceBounds& q = pieces[a * kPieces + b].b;
@@ -900,11 +936,18 @@ int main() {
                                 uv = std::max(uv, q.uv);
                                 vv = std::max(vv, q.vv);
                                 e = std::min(e, eps[a * kPieces + b]);
+                                shared &= pieces[a * kPieces + b].view.outside;
+                                any_clamped = any_clamped || pieces[a * kPieces + b].view.clamped;
                             }
+                        if (shared) continue;
+                        if (clamped_window && any_clamped) *clamped_window = true;
                         const double du = static_cast<double>(u), dv = static_cast<double>(v);
-                        if (!((uu / (du * du) + 2 * uv / (du * dv) + vv / (dv * dv)) / 8 <= e)) return false;
+                        if (!((uu / (du * du) + 2 * uv / (du * dv) + vv / (dv * dv)) / 8 <= e)) {
+                            if (!clamped_window) return false;
+                            all = false;
+                        }
                     }
-                return true;
+                return all;
             };
             long bu = 0, bv = 0;
             for (long u = 1; u <= max_level; ++u)
@@ -915,11 +958,76 @@ int main() {
                     }
             long bs = 0;  // the least square grid
             for (long n = max_level; n >= 1 && fits(n, n); --n) bs = n;
+            bool bc = false, bcs = false;  // at the levels found, or at the cap when none fits
+            fits(bu ? bu : max_level, bu ? bv : max_level, &bc);
+            fits(bs ? bs : max_level, bs ? bs : max_level, &bcs);
             fitted += bu != 0;
-            agree += nu == bu && nv == bv && square == bs;
+            agree += nu == bu && nv == bv && square == bs && clamped == bc && clamped_square == bcs;
+            clamped_seen += bc;
+            if (trial % 2 == 1) {  // the views lowered the levels: the same pieces held to every tolerance
+                std::vector<SurfacePiece> held = pieces;
+                for (SurfacePiece& q : held) q.view = PieceView();
+                long hu, hv, hs;
+                tensor_levels_pieces(held, eps, max_level, &hu, &hv, &hs);
+                lowered += bu != 0 && (hu == 0 || hu * hv > nu * nv);
+            }
         }
         CHECK(agree == trials);
         CHECK(fitted > trials / 4 && fitted < trials);  // both outcomes exercised
+        CHECK(clamped_seen > 0 && clamped_seen < trials / 2);
+        CHECK(lowered > trials / 10);
+    }
+    // Curve levels with pieces off the view, against every N: windows of pieces that share a
+    // plane they lie outside of need nothing.
+    {
+        std::mt19937 rng(6);
+        std::uniform_real_distribution<double> lg(-2, 3);
+        int agree = 0, lowered = 0;
+        const int trials = 400;
+        const long max_level = 64;
+        for (int trial = 0; trial < trials; ++trial) {
+            std::vector<CurvePiece> pieces(kPieces);
+            std::vector<double> eps(kPieces), second(kPieces);
+            for (int k = 0; k < kPieces; ++k) {
+                pieces[k].second = second[k] = std::pow(10.0, lg(rng));
+                eps[k] = std::pow(10.0, lg(rng) / 3);
+                pieces[k].view.outside = static_cast<unsigned>(rng() % 4);
+                pieces[k].view.clamped = rng() % 6 == 0;
+            }
+            auto window = [](long N) { return N >= kPieces ? 2L : std::min<long>(kPieces, (kPieces + N - 1) / N + 1); };
+            auto fits = [&](long N, bool* clamped_window) {
+                bool all = true;  // with clamped_window, every window is looked at
+                for (long i = 0; i + window(N) <= kPieces; ++i) {
+                    double M = 0, e = INFINITY;
+                    unsigned shared = 3;
+                    bool any_clamped = false;
+                    for (long j = i; j < i + window(N); ++j) {
+                        M = std::max(M, second[j]);
+                        e = std::min(e, eps[j]);
+                        shared &= pieces[j].view.outside;
+                        any_clamped = any_clamped || pieces[j].view.clamped;
+                    }
+                    if (shared) continue;
+                    if (clamped_window && any_clamped) *clamped_window = true;
+                    if (!(M / (8.0 * N * N) <= e)) {
+                        if (!clamped_window) return false;
+                        all = false;
+                    }
+                }
+                return all;
+            };
+            long best = 0;
+            for (long N = max_level; N >= 1 && fits(N, nullptr); --N) best = N;
+            bool bc = false;  // at the level found, or at the cap when none fits
+            fits(best ? best : max_level, &bc);
+            bool clamped = false;
+            const long level = curve_level_pieces(pieces, eps, max_level, &clamped);
+            agree += level == best && clamped == bc;
+            const long held = curve_level_pieces(second, eps, max_level);
+            lowered += best != 0 && (held == 0 || held > best);
+        }
+        CHECK(agree == trials);
+        CHECK(lowered > trials / 10);
     }
     // Bounds hold: sampled second derivatives of random rational bicubic nets and rational
     // cubic triangles stay under the bounds (central differences, a small allowance).
@@ -986,7 +1094,7 @@ int main() {
         std::mt19937 rng(19);
         std::uniform_real_distribution<double> x(-1, 1), unit(0, 1);
         std::uniform_int_distribution<long> level(1, 7);
-        bool covered = true;
+        bool covered = true, views_ok = true;
         double tightest = 0;
         long strips_seen = 0;
         for (int trial = 0; trial < 60; ++trial) {
@@ -1040,9 +1148,22 @@ int main() {
                 covered = covered && worst <= hi * (1 + 1e-9);
                 tightest = std::max(tightest, worst / hi);
                 ++strips_seen;
+                // views: pieces all outside one plane need nothing; a clamped piece in use fails
+                // however loose the tolerance, unless it too lies off the view with the rest
+                if (m.strip_end[s] > m.strip_begin[s]) {
+                    std::vector<SurfacePiece> off = pieces;
+                    for (SurfacePiece& q : off) q.view.outside = 1;
+                    views_ok = views_ok && strip_certified(m, s, off, std::vector<double>(kPieces, 1e-300));
+                    for (SurfacePiece& q : off) q.view.clamped = true;
+                    views_ok = views_ok && strip_certified(m, s, off, std::vector<double>(kPieces, 1e-300));
+                    std::vector<SurfacePiece> one = pieces;
+                    one[static_cast<std::size_t>(trial) % kPieces].view.clamped = true;
+                    views_ok = views_ok && !strip_certified(m, s, one, std::vector<double>(kPieces, 1e300));
+                }
             }
         }
         CHECK(covered);
+        CHECK(views_ok);
         CHECK(strips_seen > 100);
         CHECK(tightest > 0.3);  // the bound is not vacuous
     }

@@ -53,7 +53,7 @@ def camera_view(camera: Camera, width: int, height: int, near: float, tolerance_
 
 
 def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, tolerance_px=0.5, tolerance=None,
-                        cull=True, two_sided=True, max_level=MAX_LEVEL, threads=None, near=None):
+                        cull=True, two_sided=True, off_view=None, max_level=MAX_LEVEL, threads=None, near=None):
     """Adaptive tessellation of `scene` for `camera` at `width` x `height` within `tolerance_px`
     pixels, or (camera None) within `tolerance` scene units. See bezcore.tessellate."""
     from .mesh import Mesh, append_polyhedra
@@ -79,6 +79,10 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
         if not (isinstance(tolerance, numbers.Real) and math.isfinite(tolerance) and tolerance > 0):
             raise ValueError(f"tolerance must be a positive number of scene units, got {tolerance!r}")
         cam, tol = None, float(tolerance)
+    if off_view is None:
+        off_view = "coarse" if cull else "exact"
+    if off_view not in ("coarse", "exact"):
+        raise ValueError(f"off_view must be 'coarse' or 'exact', got {off_view!r}")
     if not (isinstance(max_level, (int, np.integer)) and 1 <= max_level <= 4096):
         raise ValueError(f"max_level must be an integer between 1 and 4096, got {max_level!r}")
 
@@ -108,7 +112,8 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
                 ndu, ndv = nctrl.shape[1] - 1, nctrl.shape[2] - 1
         r = _core.tessellate_adaptive(np.ascontiguousarray(pts), bool(b.triangular), int(degu), int(degv), nctrl,
                                       int(ndu), int(ndv), cam, tol, int(max_level), bool(cull),
-                                      bool(cull and not two_sided), nthreads)
+                                      bool(cull and not two_sided), camera is not None and off_view == "coarse",
+                                      nthreads)
         if nvert + len(r["vertices"]) > _INT32_MAX:
             raise ValueError("the mesh would have more than 2^31 vertices; raise the tolerance")
         verts.append(r["vertices"])
@@ -137,6 +142,7 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
                   **{k: int(v) for k, v in totals.items()},
                   "tolerance_px": None if camera is None else float(tolerance_px),
                   "tolerance": None if camera is not None else tol,
+                  "off_view": off_view if camera is not None else None,
                   "edge_levels": edge_levels, "interior_levels": interior_levels,
                   "uniform_levels": uniform_levels, "uniform_level": _scene_uniform_level(kept_uniform),
                   "total_ms": (time.perf_counter() - t0) * 1e3}

@@ -80,7 +80,8 @@ def cmd_tessellate(args) -> int:
     if view_given:
         width, height = args.size
         mesh = tessellate(scene, _camera(args, scene, width, height), width, height,
-                          tolerance_px=0.5 if args.tolerance is None else args.tolerance, cull=not args.no_cull)
+                          tolerance_px=0.5 if args.tolerance is None else args.tolerance, cull=not args.no_cull,
+                          off_view=args.off_view)
     elif args.world_tolerance is not None:
         mesh = tessellate(scene, tolerance=args.world_tolerance)
     else:
@@ -97,7 +98,7 @@ def cmd_tessellate(args) -> int:
     }
     if mesh.stats.get("mode") == "adaptive":
         stats.update({k: mesh.stats[k] for k in ("patches_culled", "max_level", "uniform_level", "tolerance_px",
-                                                  "tolerance", "capped", "near_clamped", "unbounded",
+                                                  "tolerance", "off_view", "capped", "near_clamped", "unbounded",
                                                   "strips_uncertified")})
     if args.json:
         print(json.dumps(stats, indent=2))
@@ -309,6 +310,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--elevation", type=float, default=None)
     s.add_argument("--size", type=_size, default=(1024, 768), help="the view's WxH pixels (default 1024x768)")
     s.add_argument("--no-cull", action="store_true", help="keep patches off-screen")
+    s.add_argument("--off-view", choices=["coarse", "exact"], default=None,
+                   help="parts of patches outside the view: as coarse as the joins allow, or held to the "
+                        "tolerance too (default: coarse, exact with --no-cull)")
     s.add_argument("--world-tolerance", type=float, default=None, metavar="U",
                    help="adaptive without a view: at most U scene units from the surface")
     s.add_argument("--format", choices=["bv", "obj", "off"])

@@ -202,7 +202,8 @@ def _levels(scene: Scene, bucket, level):
 
 
 def tessellate(scene: Scene, camera=None, width=1024, height=768, *, tolerance_px=0.5, tolerance=None, level=None,
-               cull=True, two_sided=True, max_level=None, dtype=np.float32, backend="cpu", threads=None) -> Mesh:
+               cull=True, two_sided=True, off_view=None, max_level=None, dtype=np.float32, backend="cpu",
+               threads=None) -> Mesh:
     """Triangles for a scene.
 
     Adaptive (with ``camera``, a :class:`bezcore.Camera`, viewing a ``width`` x ``height`` image):
@@ -210,7 +211,12 @@ def tessellate(scene: Scene, camera=None, width=1024, height=768, *, tolerance_p
     net needs, so the mesh stays within ``tolerance_px`` pixels of the surface on screen, and
     shared edges get the same vertices on both sides (no cracks). ``cull`` drops patches whose
     control points all lie outside one frustum plane and, with ``two_sided=False``, patches
-    that face away from the camera everywhere. ``max_level`` caps the segments per edge or
+    that face away from the camera everywhere. ``off_view="coarse"`` (the default with ``cull``)
+    holds only what the view can show to the tolerance: where pieces of a patch lie outside one
+    frustum plane together (beside the image, or nearer than the near plane), its triangles
+    there stay as coarse as the crack-free joins allow, and lie outside that plane too;
+    ``"exact"`` (the default without ``cull``) holds every part of every patch kept to it, as a
+    mesh for other views or a shadow map needs. ``max_level`` caps the segments per edge or
     direction (default 256). Without a camera, ``tolerance=`` (scene units) gives the same
     adaptive mesh for a world-space tolerance. ``mesh.stats`` says how many patches were culled,
     the largest level, and each patch's levels. docs/TESSELLATION.md has the bounds.
@@ -225,6 +231,8 @@ def tessellate(scene: Scene, camera=None, width=1024, height=768, *, tolerance_p
         raise TypeError(f"tessellate() takes a bezcore.Scene, got {type(scene).__name__}")
     if level is not None:
         level = integer(level, "level", 1, 4096)
+    if off_view not in (None, "coarse", "exact"):
+        raise ValueError(f"off_view must be 'coarse' or 'exact', got {off_view!r}")
     thread_count(threads)
     if level is not None and tolerance is not None:
         raise ValueError("level= is the uniform mode and tolerance= the adaptive one; give one")
@@ -236,8 +244,8 @@ def tessellate(scene: Scene, camera=None, width=1024, height=768, *, tolerance_p
         from .adaptive import MAX_LEVEL, tessellate_adaptive
 
         return tessellate_adaptive(scene, camera, width, height, tolerance_px=tolerance_px, tolerance=tolerance,
-                                   cull=cull, two_sided=two_sided, max_level=MAX_LEVEL if max_level is None else max_level,
-                                   threads=threads)
+                                   cull=cull, two_sided=two_sided, off_view=off_view,
+                                   max_level=MAX_LEVEL if max_level is None else max_level, threads=threads)
     return _tessellate_uniform(scene, level, dtype, backend, threads)
 
 

@@ -518,8 +518,11 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
         # eye of an anaglyph sees beyond the centre camera, not back faces that a flip turns or
         # whose wireframe would show.
         casts = shadows and any(getattr(L, "shadows", False) for L in light_list)
+        # Parts off the view may be coarse under the same conditions, whether or not patches
+        # are culled, so culling leaves the image as it is.
         mesh = tessellate_adaptive(scene, camera, width, height, tolerance_px=q["tolerance_px"],
                                    cull=bool(q["cull"]) and not casts and not anaglyph,
+                                   off_view="exact" if casts or anaglyph else "coarse",
                                    two_sided=bool(q["two_sided"]) or bool(q["flip_normals"]) or bool(q["wireframe"]),
                                    near=camera.near_for(*all_sphere), threads=q["threads"] or None)
     full_mesh = mesh  # before flip and cut: its stats go into Frame.stats

@@ -31,6 +31,10 @@ struct TessOptions {
     int max_level = 256;          // segments per edge / interior direction at most
     bool cull_frustum = true;     // patches outside one frustum plane give no triangles
     bool cull_backface = false;   // patches facing away everywhere give no triangles
+    // Only what the view can show is held to the tolerance: where a patch's pieces lie outside
+    // one frustum plane together, its triangles there stay as coarse as the joins allow (they
+    // lie outside that plane too). Off for meshes that serve other views (shadow maps).
+    bool coarse_off_view = false;
     int threads = 0;              // 0: the current default
 };
 

@@ -306,6 +306,24 @@ private:
         return view.tolerance_px * zmin / (view.f_px * std::sqrt(1 + a * a + b * b));
     }
 
+    // A piece's tolerance (screen: in pixels, its points on screen; else in world units, as
+    // tolerance()), and what the view makes of it: the frustum planes its hull lies outside of
+    // (with coarse_off_view), and whether its depth was clamped to the near plane.
+    double piece_tolerance(const std::vector<NetPoint>& pts, bool screen, tess::PieceView& v) const {
+        v = tess::PieceView();
+        const bool off_view = opt.coarse_off_view && view.has_camera;
+        const int count = static_cast<int>(pts.size());
+        if (screen) {
+            if (off_view) v.outside = tess::outside_screen(pts.data(), count, view.f_px * view.tan_x, view.f_px * view.tan_y);
+            return view.tolerance_px;
+        }
+        PatchOut scratch;
+        const double eps = tolerance(pts, scratch);
+        v.clamped = scratch.near_clamped;
+        if (off_view) v.outside = tess::outside_planes(pts.data(), count, view.world_to_clip);
+        return eps;
+    }
+
     // The level of one side, from its own control points only (so both patches on it agree):
     // each quarter of the curve bounded with the depth of its own hull.
     long edge_level(std::vector<NetPoint> edge, PatchOut& out) const {
@@ -348,18 +366,18 @@ private:
     // The level a curve needs by its bound: in screen space (`screen`: the net from to_screen,
     // the tolerance in pixels) or in world space (the tolerance from each piece's depth).
     long curve_level(const std::vector<NetPoint>& e, bool screen, PatchOut& out) const {
-        const std::vector<tess::CurvePiece> pieces =
+        std::vector<tess::CurvePiece> pieces =
             tess::curve_pieces(e.data(), static_cast<int>(e.size()) - 1, batch.dim == 4);
         if (!pieces[0].ok) {
             out.unbounded = true;
             return fallback_level();
         }
-        std::vector<double> second, eps;
-        for (const tess::CurvePiece& p : pieces) {
-            second.push_back(p.second);
-            eps.push_back(kSideShare * (screen ? view.tolerance_px : tolerance(p.pts, out)));
-        }
-        return clamp_level(tess::curve_level_pieces(second, eps, opt.max_level), out);
+        std::vector<double> eps;
+        for (tess::CurvePiece& p : pieces) eps.push_back(kSideShare * piece_tolerance(p.pts, screen, p.view));
+        bool clamped = false;
+        const long level = tess::curve_level_pieces(pieces, eps, opt.max_level, &clamped);
+        out.near_clamped = out.near_clamped || clamped;
+        return clamp_level(level, out);
     }
 
     // Interior levels by the bound in screen or world space (as curve_level); triangles need the
@@ -389,8 +407,11 @@ private:
             return;
         }
         std::vector<double> eps;
-        for (const tess::SurfacePiece& p : pieces) eps.push_back(screen ? view.tolerance_px : tolerance(p.pts, out));
-        tess::tensor_levels_pieces(pieces, eps, opt.max_level, nu, nv, uniform);
+        for (tess::SurfacePiece& p : pieces) eps.push_back(piece_tolerance(p.pts, screen, p.view));
+        bool clamped = false, clamped_uniform = false;
+        tess::tensor_levels_pieces(pieces, eps, opt.max_level, nu, nv, uniform, &clamped, &clamped_uniform);
+        out.near_clamped = out.near_clamped || clamped;
+        if (clamped_uniform) *uniform = 0;  // a clamped depth certifies no uniform grid either
         *nu = clamp_level(*nu, out);
         *nv = clamp_level(*nv, out);
         kept->pieces = std::move(pieces);  // a copy of kept->pieces when called with it
@@ -408,10 +429,12 @@ private:
             return;
         }
         std::vector<double> eps;
-        for (const tess::SurfacePiece& p : pieces) eps.push_back(screen ? view.tolerance_px : tolerance(p.pts, out));
-        *nu = *nv = clamp_level(tess::triangle_level(pieces, eps, edges), out);
-        const long u = tess::triangle_uniform_level(pieces, eps);
-        *uniform = u <= opt.max_level ? u : 0;
+        for (tess::SurfacePiece& p : pieces) eps.push_back(piece_tolerance(p.pts, screen, p.view));
+        bool clamped = false, clamped_uniform = false;
+        *nu = *nv = clamp_level(tess::triangle_level(pieces, eps, edges, &clamped), out);
+        const long u = tess::triangle_uniform_level(pieces, eps, &clamped_uniform);
+        out.near_clamped = out.near_clamped || clamped;
+        *uniform = u <= opt.max_level && !clamped_uniform ? u : 0;
         kept->pieces = std::move(pieces);  // a copy of kept->pieces when called with it
         kept->eps = std::move(eps);
     }
@@ -481,9 +504,10 @@ private:
                 st.pieces = space == 0 || !screen ? world.strip(s, d) : screen->strip(s, d);
                 st.eps.assign(st.pieces.size(), view.tolerance_px);
                 if (space == 0) {
-                    PatchOut scratch;
-                    for (std::size_t k = 0; k < st.pieces.size(); ++k) st.eps[k] = tolerance(st.pieces[k].pts, scratch);
-                    if (scratch.near_clamped) st.pieces.clear();
+                    // a piece whose depth is clamped certifies nothing, unless off the view
+                    // (strip_certified)
+                    for (std::size_t k = 0; k < st.pieces.size(); ++k)
+                        st.eps[k] = piece_tolerance(st.pieces[k].pts, false, st.pieces[k].view);
                 } else if (!screen) {
                     // the patch's net reaches behind the near plane, a strip's may not: its
                     // pieces on screen one by one (a side whose control points are all in front
@@ -495,7 +519,10 @@ private:
                             break;
                         }
                         p.b = tess::strip_piece_bounds(projected.data(), m, n, batch.dim == 4, s, d);
+                        piece_tolerance(projected, true, p.view);
                     }
+                } else {
+                    for (tess::SurfacePiece& p : st.pieces) piece_tolerance(p.pts, true, p.view);
                 }
             }
             return tess::strip_certified(local, s, st.pieces, st.eps);
@@ -543,9 +570,9 @@ private:
             st = TriangleStrip();
             st.depth = depth;
             st.world = tess::triangle_strip(net.data(), d, r, depth);
-            PatchOut scratch;
-            for (const tess::TriangleStripPiece& p : st.world) st.world_eps.push_back(tolerance(p.piece.pts, scratch));
-            if (scratch.near_clamped) st.world_eps.clear();
+            // a piece whose depth is clamped certifies nothing, unless off the view (triangles_ratio)
+            for (tess::TriangleStripPiece& p : st.world)
+                st.world_eps.push_back(piece_tolerance(p.piece.pts, false, p.piece.view));
         }
         const double world = tess::triangles_ratio(local, begin, end, r, depth, st.world, st.world_eps);
         if (world <= 1 || !view.has_camera || st.world.empty()) return world;
@@ -559,6 +586,7 @@ private:
                 }
                 tess::TriangleStripPiece q = p;
                 q.piece.b = tess::triangle_bounds(projected.data(), d);
+                piece_tolerance(projected, true, q.piece.view);
                 st.screen.push_back(std::move(q));
             }
             st.screen_eps.assign(st.screen.size(), view.tolerance_px);

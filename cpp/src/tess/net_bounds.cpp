@@ -487,7 +487,7 @@ std::vector<CurvePiece> curve_pieces(const NetPoint* P, int n, bool numerators) 
     for (int i = 0; i <= n; ++i) h[i] = homogeneous(P[i]);
     split_curve(h.data(), n, 1, parts.data());
     if (!boundable(parts.data(), kPieces * (n + 1))) {
-        out.push_back({false, INFINITY, std::vector<NetPoint>(P, P + n + 1)});
+        out.push_back({false, INFINITY, std::vector<NetPoint>(P, P + n + 1), {}});
         return out;
     }
     NumeratorNets num;
@@ -912,37 +912,70 @@ int window(long N) {
 }
 }  // namespace
 
-long curve_level_pieces(const std::vector<double>& second, const std::vector<double>& eps, long max_level) {
+namespace {
+// views: each piece's (null: none off the view, none clamped).
+long curve_level_windows(const std::vector<double>& second, const std::vector<double>& eps,
+                         const std::vector<PieceView>* views, long max_level, bool* clamped) {
     const int P = static_cast<int>(second.size());
-    auto fits = [&](long N) {
+    // fits(N), and with `clamped` whether a window it must meet holds a clamped piece (then
+    // every window is looked at)
+    auto fits = [&](long N, bool* clamped_window) {
         const int w = P == 1 ? 1 : window(N);
+        bool all = true;
         for (int i = 0; i + w <= P; ++i) {
-            double M = 0, e = INFINITY;
+            double M = 0;
+            WindowTolerance tol;
             for (int j = i; j < i + w; ++j) {
                 M = std::max(M, second[j]);
-                e = std::min(e, eps[j]);
+                tol.add(views ? (*views)[j] : PieceView(), eps[j]);
             }
-            if (!(M / (8.0 * static_cast<double>(N) * N) <= e)) return false;
+            if (clamped_window && tol.clamped_in_use()) *clamped_window = true;
+            if (!(M / (8.0 * static_cast<double>(N) * N) <= tol.eps())) {
+                if (!clamped_window) return false;
+                all = false;
+            }
         }
-        return true;
+        return all;
     };
-    if (!fits(max_level)) return 0;
+    if (clamped) *clamped = false;
+    if (!fits(max_level, nullptr)) {
+        if (clamped) fits(max_level, clamped);  // every window is in use at the cap
+        return 0;
+    }
     long lo = 1, hi = max_level;  // fits is monotone in N (the bound and the windows shrink)
     while (lo < hi) {
         const long mid = (lo + hi) / 2;
-        if (fits(mid)) hi = mid;
+        if (fits(mid, nullptr)) hi = mid;
         else lo = mid + 1;
     }
+    if (clamped) fits(lo, clamped);
     return lo;
+}
+}  // namespace
+
+long curve_level_pieces(const std::vector<double>& second, const std::vector<double>& eps, long max_level) {
+    return curve_level_windows(second, eps, nullptr, max_level, nullptr);
+}
+
+long curve_level_pieces(const std::vector<CurvePiece>& pieces, const std::vector<double>& eps, long max_level,
+                        bool* clamped) {
+    std::vector<double> second;
+    std::vector<PieceView> views;
+    for (const CurvePiece& p : pieces) {
+        second.push_back(p.second);
+        views.push_back(p.view);
+    }
+    return curve_level_windows(second, eps, &views, max_level, clamped);
 }
 
 void tensor_levels_pieces(const std::vector<SurfacePiece>& pieces, const std::vector<double>& eps, long max_level,
-                          long* nu, long* nv, long* square) {
+                          long* nu, long* nv, long* square, bool* clamped, bool* clamped_square) {
     const int side = pieces.size() == 1 ? 1 : kPieces;
     // Each window's largest sups and least tolerance, per window shape (wu x wv pieces): the
     // shape depends on the levels only through window(), so these are made once.
     struct Window {
         double uu, uv, vv, e;
+        bool clamped;  // a clamped piece's tolerance in use (WindowTolerance)
     };
     Window windows[kPieces + 1][kPieces + 1][kPieces * kPieces];
     int count[kPieces + 1][kPieces + 1] = {};
@@ -950,15 +983,18 @@ void tensor_levels_pieces(const std::vector<SurfacePiece>& pieces, const std::ve
         for (int wv = 1; wv <= side; ++wv)
             for (int i = 0; i + wu <= side; ++i)
                 for (int j = 0; j + wv <= side; ++j) {
-                    Window w{0, 0, 0, INFINITY};
+                    Window w{0, 0, 0, INFINITY, false};
+                    WindowTolerance tol;
                     for (int a = i; a < i + wu; ++a)
                         for (int b = j; b < j + wv; ++b) {
                             const SurfacePiece& p = pieces[a * side + b];
                             w.uu = std::max(w.uu, p.b.uu);
                             w.uv = std::max(w.uv, p.b.uv);
                             w.vv = std::max(w.vv, p.b.vv);
-                            w.e = std::min(w.e, eps[a * side + b]);
+                            tol.add(p.view, eps[a * side + b]);
                         }
+                    w.e = tol.eps();
+                    w.clamped = tol.clamped_in_use();
                     windows[wu][wv][count[wu][wv]++] = w;
                 }
     // u = 0: the v terms alone, one piece wide in u, which every grid (u, v) that fits also
@@ -982,9 +1018,22 @@ void tensor_levels_pieces(const std::vector<SurfacePiece>& pieces, const std::ve
         }
         return lo;
     };
+    // whether the windows that levels (u, v) must meet hold a clamped piece's tolerance
+    auto clamped_windows = [&](long u, long v) {
+        const int wu = side == 1 ? 1 : window(u), wv = side == 1 ? 1 : window(v);
+        for (int k = 0; k < count[wu][wv]; ++k)
+            if (windows[wu][wv][k].clamped) return true;
+        return false;
+    };
     *nu = *nv = 0;
     if (square) *square = 0;
-    if (!fits(max_level, max_level)) return;
+    if (clamped) *clamped = false;
+    if (clamped_square) *clamped_square = false;
+    if (!fits(max_level, max_level)) {  // every window is in use at the cap
+        if (clamped) *clamped = clamped_windows(max_level, max_level);
+        if (clamped_square) *clamped_square = clamped_windows(max_level, max_level);
+        return;
+    }
     if (square) {  // fits(n, n) is monotone in n too
         long lo = 1, hi = max_level;
         while (lo < hi) {
@@ -1013,6 +1062,8 @@ void tensor_levels_pieces(const std::vector<SurfacePiece>& pieces, const std::ve
     }
     *nu = best_u;
     *nv = best_v;
+    if (clamped) *clamped = clamped_windows(best_u, best_v);
+    if (clamped_square && square) *clamped_square = clamped_windows(*square, *square);
 }
 
 namespace {
@@ -1088,7 +1139,7 @@ void TriangleWindow::add(const SurfacePiece& p, double e) {
     b.uv = std::max(b.uv, p.b.uv);
     b.vv = std::max(b.vv, p.b.vv);
     b.dd = std::max(b.dd, p.b.dd);
-    eps = std::min(eps, e);
+    tol.add(p.view, e);
 }
 
 // A triangle of extent at most one lattice unit (1 / kPieces) in v, w and v + w has v in
@@ -1121,15 +1172,21 @@ namespace {
 // The least level n whose triangles of extent at most 1 / n (cells, and with `strip` the thin
 // strips' inner triangles) are within eps: every window's own level, the windows of one piece
 // width serving from n = kPieces on. 0: none (also when a piece has no bound).
-long windowed_level(const std::vector<TriangleWindow>& windows, bool strip) {
+// `clamped`: set when a window the level must meet holds a clamped piece's tolerance.
+long windowed_level(const std::vector<TriangleWindow>& windows, bool strip, bool* clamped) {
     if (!windows[0].b.ok) return 0;
     auto level = [&](const TriangleWindow& w) {
         const double cell = triangle_cell_bound(w.b);
-        return level_for(strip ? std::max(cell, triangle_strip_bound(w.b)) : cell, 1, w.eps);
+        return level_for(strip ? std::max(cell, triangle_strip_bound(w.b)) : cell, 1, w.tol.eps());
     };
     const long coarse = level(windows[0]);
-    if (coarse == 0 || coarse < kPieces || windows.size() == 1) return coarse;
+    if (coarse == 0 || coarse < kPieces || windows.size() == 1) {
+        if (clamped && windows[0].tol.clamped_in_use()) *clamped = true;
+        return coarse;
+    }
     long n = kPieces;
+    for (std::size_t k = 1; k < windows.size(); ++k)
+        if (clamped && windows[k].tol.clamped_in_use()) *clamped = true;
     for (std::size_t k = 1; k < windows.size(); ++k) {
         const long l = level(windows[k]);
         if (l == 0) return 0;
@@ -1140,18 +1197,21 @@ long windowed_level(const std::vector<TriangleWindow>& windows, bool strip) {
 
 }  // namespace
 
-long triangle_uniform_level(const std::vector<SurfacePiece>& pieces, const std::vector<double>& eps) {
-    return windowed_level(triangle_windows(pieces, eps), false);
+long triangle_uniform_level(const std::vector<SurfacePiece>& pieces, const std::vector<double>& eps, bool* clamped) {
+    if (clamped) *clamped = false;
+    return windowed_level(triangle_windows(pieces, eps), false, clamped);
 }
 
-long triangle_level(const std::vector<SurfacePiece>& pieces, const std::vector<double>& eps, const long edges[3]) {
+long triangle_level(const std::vector<SurfacePiece>& pieces, const std::vector<double>& eps, const long edges[3],
+                    bool* clamped) {
+    if (clamped) *clamped = false;
     const std::vector<TriangleWindow> windows = triangle_windows(pieces, eps);
-    const long n = windowed_level(windows, false);
+    const long n = windowed_level(windows, false, clamped);
     if (n == 0) return 0;
     // the level stitch_triangle will use (at least; only the thin rule depends on it), and
     // thinness only grows with n, so the raised level keeps every thin side thin
     const long grid = std::max({n, edges[0], edges[1], edges[2], 3L});
-    return thin_strips_triangle(edges, grid) ? windowed_level(windows, true) : n;
+    return thin_strips_triangle(edges, grid) ? windowed_level(windows, true, clamped) : n;
 }
 
 }  // namespace bezcore::tess

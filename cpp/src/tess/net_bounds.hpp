@@ -37,10 +37,19 @@ struct SurfaceBounds {
 // Pieces per direction the bounds are taken on: each piece's own bounds (scaled back to the
 // whole domain) and its own control points, for the depth the screen tolerance needs there.
 constexpr int kPieces = 4;
+// What the view makes of a piece, set by the tessellator (the bounds leave both clear):
+// `outside`, the frustum planes whose outer side holds the piece's whole hull (bit p as
+// outside_planes, patch_cull.hpp; 0 where the parts off the view are held to the tolerance
+// too), and `clamped`, whether its depth was clamped to the near plane for its tolerance.
+struct PieceView {
+    unsigned outside = 0;
+    bool clamped = false;
+};
 struct CurvePiece {
     bool ok = true;
     double second = 0;  // sup |C''| over the piece, in the whole curve's parameter
     std::vector<NetPoint> pts;
+    PieceView view;
 };
 struct SurfacePiece {
     SurfaceBounds b;
@@ -48,6 +57,24 @@ struct SurfacePiece {
     // Triangle pieces: where the piece lies, the least v, w and v + w of its corners in units
     // of 1 / kPieces (barycentric (u, v, w), tri_index's exponents (i, j, k)).
     int cell[3] = {0, 0, 0};
+    PieceView view;
+};
+// The tolerance of a set of pieces (a window, or the pieces holding a triangle): every mesh
+// vertex there is a surface point of one of them, so where they all lie outside one frustum
+// plane, so do the triangles, and nothing there reaches the image: no tolerance (infinity).
+// Otherwise their least tolerance, which certifies nothing where a piece's was clamped.
+struct WindowTolerance {
+    unsigned outside = ~0u;
+    bool clamped = false;
+    double least = std::numeric_limits<double>::infinity();
+    void add(const PieceView& v, double eps) {
+        outside &= v.outside;
+        clamped = clamped || v.clamped;
+        least = eps < least ? eps : least;
+    }
+    bool off_view() const { return outside != 0 && outside != ~0u; }  // ~0u: no piece added
+    double eps() const { return off_view() ? std::numeric_limits<double>::infinity() : least; }
+    bool clamped_in_use() const { return clamped && !off_view(); }
 };
 // Curve of degree n: points P[0..n], cut into kPieces in order (one whole piece, !ok, when a
 // weight is not positive). `numerators`: also try the exact-numerator bound on pieces whose
@@ -115,13 +142,21 @@ long curve_level(double second, double eps);
 // lies in a window of consecutive pieces (2 when N >= kPieces), bounded by the window's largest
 // sup |C''| and smallest eps: M / (8 N^2) <= eps (Wang). 0 when even max_level does not fit.
 long curve_level_pieces(const std::vector<double>& second, const std::vector<double>& eps, long max_level);
+// The same with each piece's view (windows off the view need no level); `clamped`: whether a
+// window that the level must meet holds a clamped piece.
+long curve_level_pieces(const std::vector<CurvePiece>& pieces, const std::vector<double>& eps, long max_level,
+                        bool* clamped);
 // Levels (Nu, Nv) with the fewest cells whose grid triangles stay within eps by the cell bound
 // (1/8)(h_u^2 M_uu + 2 h_u h_v M_uv + h_v^2 M_vv) (Filip, Magedson and Markot), h = 1 / N, each
 // cell bounded by the window of pieces it can overlap. (0, 0) when max_level does not fit.
 // `square` (if given): the least n with an n x n grid within eps by the same rule (0: none), the
 // level a uniform grid of the patch needs.
+// Windows off the view (WindowTolerance) need no level; `clamped` (if given): whether a window
+// that the levels found must meet holds a clamped piece (all windows when none fits);
+// `clamped_square` the same for the square level.
 void tensor_levels_pieces(const std::vector<SurfacePiece>& pieces, const std::vector<double>& eps, long max_level,
-                          long* nu, long* nv, long* square = nullptr);
+                          long* nu, long* nv, long* square = nullptr, bool* clamped = nullptr,
+                          bool* clamped_square = nullptr);
 // sup |D^2 S[e, e]| for e = (a, c) in (s, t), from the bounds along s, t, s - t (and S_st).
 double triangle_direction_bound(const SurfaceBounds& b, double a, double c);
 // A bound on the distance from S to its linear interpolant on a triangle of the (s, t) plane with
@@ -138,7 +173,7 @@ double triangle_strip_bound(const SurfaceBounds& b);
 // The sups and least tolerance over a set of triangle pieces.
 struct TriangleWindow {
     SurfaceBounds b;
-    double eps = std::numeric_limits<double>::infinity();
+    WindowTolerance tol;
     void add(const SurfacePiece& p, double e);
 };
 // [0]: every piece; then the windows of a triangle of extent at most 1 / kPieces in v, w and
@@ -150,8 +185,12 @@ std::vector<TriangleWindow> triangle_windows(const std::vector<SurfacePiece>& pi
 // pieces of triangle_pieces and each piece's tolerance: those triangles span at most 1 / n in
 // each barycentric coordinate, so from n = kPieces on each is bounded by the few pieces around
 // it (a window), not by all of them. 0: none (also when a piece is not ok).
-long triangle_level(const std::vector<SurfacePiece>& pieces, const std::vector<double>& eps, const long edges[3]);
+// Windows off the view (WindowTolerance) need no level; `clamped` (if given): whether a window
+// that the level must meet holds a clamped piece.
+long triangle_level(const std::vector<SurfacePiece>& pieces, const std::vector<double>& eps, const long edges[3],
+                    bool* clamped = nullptr);
 // The level of a uniform lattice (every side at it: no thin strips) within eps. 0: none.
-long triangle_uniform_level(const std::vector<SurfacePiece>& pieces, const std::vector<double>& eps);
+long triangle_uniform_level(const std::vector<SurfacePiece>& pieces, const std::vector<double>& eps,
+                            bool* clamped = nullptr);
 
 }  // namespace bezcore::tess

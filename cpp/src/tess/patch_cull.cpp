@@ -19,19 +19,33 @@ bool positive_weights(const NetPoint* P, int count) {
 
 }  // namespace
 
-bool outside_frustum(const NetPoint* P, int count, const double* M) {
-    if (!positive_weights(P, count)) return false;
+unsigned outside_planes(const NetPoint* P, int count, const double* M) {
+    if (count < 1 || !positive_weights(P, count)) return 0;
     // planes in clip space: w + x, w - x, w + y, w - y, w - z (all >= 0 inside)
-    bool out[5] = {true, true, true, true, true};
+    unsigned out = 0x1f;
     for (int i = 0; i < count; ++i) {
         double c[4];
         for (int r = 0; r < 4; ++r)
             c[r] = M[4 * r] * P[i].x[0] + M[4 * r + 1] * P[i].x[1] + M[4 * r + 2] * P[i].x[2] + M[4 * r + 3];
         const double L[5] = {c[3] + c[0], c[3] - c[0], c[3] + c[1], c[3] - c[1], c[3] - c[2]};
-        for (int p = 0; p < 5; ++p) out[p] = out[p] && L[p] < 0;
+        for (int p = 0; p < 5; ++p)
+            if (!(L[p] < 0)) out &= ~(1u << p);
     }
-    return std::any_of(out, out + 5, [](bool b) { return b; });
+    return out;
 }
+
+unsigned outside_screen(const NetPoint* P, int count, double half_w, double half_h) {
+    if (count < 1 || !positive_weights(P, count)) return 0;
+    unsigned out = 0xf;
+    for (int i = 0; i < count; ++i) {
+        const double L[4] = {half_w + P[i].x[0], half_w - P[i].x[0], half_h + P[i].x[1], half_h - P[i].x[1]};
+        for (int p = 0; p < 4; ++p)
+            if (!(L[p] < 0)) out &= ~(1u << p);
+    }
+    return out;
+}
+
+bool outside_frustum(const NetPoint* P, int count, const double* M) { return outside_planes(P, count, M) != 0; }
 
 bool faces_away(const NetPoint* P, int m, int n, bool triangular, const double* eye) {
     if (m > 10 || (!triangular && n > 10) || m < 1 || (!triangular && n < 1)) return false;

@@ -5,9 +5,16 @@
 
 namespace bezcore::tess {
 
-// True when every control point lies strictly outside one plane of the view frustum (left,
-// right, bottom, top, near; reversed z has no far plane): the convex hull, and so the patch,
-// is then off-screen. world_to_clip: row-major 4x4.
+// The planes of the view frustum (bit 0 left, 1 right, 2 bottom, 3 top, 4 near; reversed z has
+// no far plane) that every control point lies strictly outside of: the convex hull, and so the
+// patch or piece, is then outside each of them. 0 when none (or a weight is not positive).
+// world_to_clip: row-major 4x4.
+unsigned outside_planes(const NetPoint* P, int count, const double* world_to_clip);
+// The same for a net on screen (the tessellator's to_screen: x, y in pixels from the centre,
+// weights w W > 0, every point in front of the near plane): the side planes at x = -+half_w,
+// y = -+half_h, the same bits.
+unsigned outside_screen(const NetPoint* P, int count, double half_w, double half_h);
+// The patch is off-screen: outside_planes is not 0.
 bool outside_frustum(const NetPoint* P, int count, const double* world_to_clip);
 
 // True when the patch faces away from `eye` everywhere: every Bernstein coefficient of

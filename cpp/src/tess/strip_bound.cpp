@@ -46,21 +46,27 @@ double circle_bound(const double* const p[3], int along, double A, double C) {
 }
 
 // A region holding a triangle: its sups in its own parameters, the map of (s, t) vectors into
-// them (null: the patch's own), and its tolerance.
+// them (null: the patch's own), its view and its tolerance.
 struct Holding {
     const SurfaceBounds* b;
     const double (*to_local)[2];
+    const PieceView* view;
     double eps;
 };
 
 // The edge-direction bound of triangle q with the largest sups along each of its edges over the
-// regions holding it, over their least tolerance (infinity where a region has no bound).
+// regions holding it, over their least tolerance (infinity where a region has no bound, or
+// where a clamped one's tolerance would be in use; 0 where they lie off the view together).
 double holding_ratio(const double* const q[3], const std::vector<Holding>& holding) {
     if (holding.empty()) return INFINITY;
-    double M[3] = {0, 0, 0}, e = INFINITY;
+    WindowTolerance tol;
+    for (const Holding& h : holding) tol.add(*h.view, h.eps);
+    if (tol.off_view()) return 0;
+    if (tol.clamped) return INFINITY;
+    double M[3] = {0, 0, 0};
+    const double e = tol.eps();
     for (const Holding& h : holding) {
         if (!h.b->ok) return INFINITY;
-        e = std::min(e, h.eps);
         for (int k = 0; k < 3; ++k) {
             double a = q[(k + 2) % 3][0] - q[(k + 1) % 3][0], c = q[(k + 2) % 3][1] - q[(k + 1) % 3][1];
             if (h.to_local) {
@@ -105,7 +111,7 @@ double triangles_ratio(const LocalMesh& m, int begin, int end, const std::vector
                 const double plo = static_cast<double>(pieces[k].cell[a]) / kPieces, phi = plo + 1.0 / kPieces;
                 meets = meets && plo <= hi[a] + kRangeSlack && phi >= lo[a] - kRangeSlack;
             }
-            if (meets) holding.push_back({&pieces[k].b, nullptr, eps[k]});
+            if (meets) holding.push_back({&pieces[k].b, nullptr, &pieces[k].view, eps[k]});
         }
         worst = std::max(worst, holding_ratio(q, holding));
     }
@@ -130,7 +136,7 @@ double triangles_ratio(const LocalMesh& m, int begin, int end, int side, double 
         holding.clear();
         for (std::size_t k = 0; k < pieces.size(); ++k)
             if (pieces[k].lo <= hi + kRangeSlack && pieces[k].hi >= lo - kRangeSlack)
-                holding.push_back({&pieces[k].piece.b, pieces[k].to_local, eps[k]});
+                holding.push_back({&pieces[k].piece.b, pieces[k].to_local, &pieces[k].piece.view, eps[k]});
         const double* q[3] = {corner(m, t, 0), corner(m, t, 1), corner(m, t, 2)};
         worst = std::max(worst, holding_ratio(q, holding));
     }
@@ -163,14 +169,18 @@ bool strip_certified(const LocalMesh& m, int side, const std::vector<SurfacePiec
         // the pieces the triangle's extent along the side overlaps
         const int k0 = std::clamp(static_cast<int>(std::floor(lo[along] * kPieces)), 0, kPieces - 1);
         const int k1 = std::clamp(static_cast<int>(std::ceil(hi[along] * kPieces)) - 1, k0, kPieces - 1);
-        double Maa = 0, Mac = 0, Mcc = 0, e = INFINITY;
+        double Maa = 0, Mac = 0, Mcc = 0;
+        WindowTolerance tol;
         for (int k = k0; k <= k1; ++k) {
             const SurfaceBounds& b = pieces[k].b;
             Maa = std::max(Maa, along == 0 ? b.uu : b.vv);
             Mcc = std::max(Mcc, along == 0 ? b.vv : b.uu);
             Mac = std::max(Mac, b.uv);
-            e = std::min(e, eps[k]);
+            tol.add(pieces[k].view, eps[k]);
         }
+        if (tol.off_view()) continue;   // its vertices lie on pieces outside one frustum plane
+        if (tol.clamped) return false;  // a depth clamped to the near plane certifies nothing
+        const double e = tol.eps();
         if ((a * a * Maa + 2 * a * c * Mac + c * c * Mcc) / 8 <= e) continue;  // the box, t = c / a
         bool within = false;
         if (Mac > 0) {

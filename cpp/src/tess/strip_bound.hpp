@@ -18,7 +18,9 @@ double strip_depth(const LocalMesh& m, int side);
 // (M_aa + t M_ac) a^2 + (M_cc + M_ac / t) c^2 (a, c along and across the side), at most the box
 // bound (1/8)(a^2 M_aa + 2 a c M_ac + c^2 M_cc) of its extents. The M are the largest sups of
 // the strip pieces it overlaps (TensorNetBounds::strip(side, strip_depth(m, side)), or pieces
-// that hold them), the tolerance their least eps. False when a piece is not bounded.
+// that hold them), the tolerance their least eps. A triangle whose pieces all lie outside one
+// frustum plane (PieceView) passes; one whose pieces include a clamped one otherwise fails.
+// False when a piece is not bounded.
 bool strip_certified(const LocalMesh& m, int side, const std::vector<SurfacePiece>& pieces, const std::vector<double>& eps);
 
 // Triangular patches: the largest ratio, over the triangles of tris[3 * begin .. 3 * end), of
@@ -26,7 +28,8 @@ bool strip_certified(const LocalMesh& m, int side, const std::vector<SurfacePiec
 // least tolerance of the pieces that hold each triangle: of triangle_pieces, those whose ranges
 // of s, t and s + t meet the triangle's; or of triangle_strip(side, depth), those whose range
 // along the side meets the triangle's. Infinity for a triangle reaching farther than depth from
-// the side or needing a piece without a bound; 0 for none. At most 1: within the tolerance.
+// the side or needing a piece without a bound (or a clamped one, unless its pieces all lie
+// outside one frustum plane: then it counts 0); 0 for none. At most 1: within the tolerance.
 double triangles_ratio(const LocalMesh& m, int begin, int end, const std::vector<SurfacePiece>& pieces,
                        const std::vector<double>& eps);
 double triangles_ratio(const LocalMesh& m, int begin, int end, int side, double depth,

@@ -118,23 +118,38 @@ def _patch_samples(scene, mesh, samples, patches, triangle_points):
             yield int(ordinal), S, np.einsum("kj,kjc->kc", w, V), V, w
 
 
-def screen_error(scene, mesh, camera, width, height, samples=33, patches=None, triangle_points=True):
+def _on_screen(px, depth, width, height, near):
+    return (px[:, 0] >= 0) & (px[:, 0] <= width) & (px[:, 1] >= 0) & (px[:, 1] <= height) & (depth >= near)
+
+
+def screen_error(scene, mesh, camera, width, height, samples=33, patches=None, triangle_points=True, near=None):
     """Largest screen distance (pixels) between surface samples and the mesh at the same
     parameters, per patch ordinal: a dict {ordinal: max px}. The samples: `samples` x `samples`
     jittered ones over the domain (sample_parameters) and, with `triangle_points`, the
     TRIANGLE_POINTS of every triangle of the patch (jittered samples alone fall short of the
     error once the mesh has more cells than samples: a bicubic-by-quintic at level 128 measured
-    0.80 of the tolerance with 49 per side and 1.88 with 385). Samples behind the near plane or
-    off screen are ignored; `patches` limits the ordinals measured. Culled patches are skipped."""
+    0.80 of the tolerance with 49 per side and 1.88 with 385). A sample counts where its surface
+    point or its mesh point is on screen: inside the image and no nearer than the near plane
+    (`near`; default tessellate's, from the scene's sampled bounds), all of them in front of the
+    eye. What lies off the view on both sides does not show, so a mesh may be coarse there
+    (tessellate's off_view="coarse"). `patches` limits the ordinals measured. Culled patches are
+    skipped."""
+    if near is None:
+        from ..adaptive import view_bounds
+        from ..camera import bounding_sphere
+
+        near = camera.near_for(*bounding_sphere(*view_bounds(scene)))
     out = {}
     for ordinal, S, L, V, w in _patch_samples(scene, mesh, samples, patches, triangle_points):
-        ps_px, d1 = project(S, camera, width, height)
-        pl_px, d2 = project(L, camera, width, height)
-        vk_px, d3 = project(V.reshape(-1, 3), camera, width, height)
-        l2d = np.einsum("kj,kjc->kc", w, vk_px.reshape(-1, 3, 2))
-        front = (d1 > 0) & (d2 > 0) & np.all(d3.reshape(-1, 3) > 0, axis=1)
-        on = front & (ps_px[:, 0] >= 0) & (ps_px[:, 0] <= width) & (ps_px[:, 1] >= 0) & (ps_px[:, 1] <= height)
-        err = np.minimum(np.linalg.norm(ps_px - pl_px, axis=1), np.linalg.norm(ps_px - l2d, axis=1))[on]
+        with np.errstate(divide="ignore", invalid="ignore"):  # points at the eye's depth: not counted
+            ps_px, d1 = project(S, camera, width, height)
+            pl_px, d2 = project(L, camera, width, height)
+            vk_px, d3 = project(V.reshape(-1, 3), camera, width, height)
+            l2d = np.einsum("kj,kjc->kc", w, vk_px.reshape(-1, 3, 2))
+            front = (d1 > 0) & (d2 > 0) & np.all(d3.reshape(-1, 3) > 0, axis=1)
+            on = front & (_on_screen(ps_px, d1, width, height, near) | _on_screen(pl_px, d2, width, height, near) |
+                          _on_screen(l2d, d3.reshape(-1, 3).max(axis=1), width, height, near))
+            err = np.minimum(np.linalg.norm(ps_px - pl_px, axis=1), np.linalg.norm(ps_px - l2d, axis=1))[on]
         out[ordinal] = float(err.max()) if len(err) else 0.0
     return out
 
