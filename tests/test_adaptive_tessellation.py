@@ -433,6 +433,18 @@ def test_reversed_and_transposed_neighbours_stay_watertight(data_dir, rng):
         cam = bezcore.Camera.frame(view_bounds(mixed), azimuth=az, elevation=35, aspect=W / H)
         m = bezcore.tessellate(mixed, cam, W, H, tolerance_px=0.7, cull=False)
         assert np.all(welded_edge_uses(m) == 2)
+    # close by and from inside, with the parts off the view coarse: still no crack (an edge on
+    # one triangle only), though coarse half tubes may make the same quad twice
+    lo, hi = view_bounds(mixed)
+    coarse = 0
+    for k in range(8):
+        base = bezcore.Camera.frame((lo, hi), azimuth=float(rng.uniform(0, 360)), elevation=float(rng.uniform(-80, 80)))
+        target = lo + rng.uniform(0.2, 0.8, 3) * (hi - lo)
+        cam = bezcore.Camera(target + [0.05, 0.15, 0.3][k % 3] * (base.eye - base.target), target, fov=base.fov)
+        m = bezcore.tessellate(mixed, cam, 160, 120, cull=False, off_view="coarse")
+        assert np.all(welded_edge_uses(m) % 2 == 0)
+        coarse += int((m.stats["interior_levels"] == 1).any())
+    assert coarse >= 4  # the views did leave patches coarse
 
 
 def test_wireframe_keeps_back_faces(data_dir):
