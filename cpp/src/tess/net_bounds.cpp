@@ -10,6 +10,7 @@
 #include "bernstein_poly.hpp"
 #include "bezcore/bezier_math.hpp"
 #include "bezcore/limits.hpp"
+#include "net_split.hpp"
 #include "stitch.hpp"
 
 namespace bezcore::tess {
@@ -111,17 +112,12 @@ struct H {
 H homogeneous(const NetPoint& q) { return {{q.w * q.x[0], q.w * q.x[1], q.w * q.x[2], q.w}}; }
 NetPoint euclidean(const H& a) { return {{a.h[0] / a.h[3], a.h[1] / a.h[3], a.h[2] / a.h[3]}, a.h[3]}; }
 
-// De Casteljau at 1/2 of the curve c[0..n] (stride s) into left and right halves. Each step is
-// (a + b) / 2, symmetric in a and b, so a reversed curve gives the mirrored halves bit for bit.
+// De Casteljau at 1/2 of the curve c[0..n] (stride s) into left and right halves: the one
+// midpoint split (net_split.hpp), so a reversed curve gives the mirrored halves bit for bit.
+static_assert(sizeof(H) == 4 * sizeof(double), "H is four doubles");
 void halve(const H* c, int n, int s, H* left, H* right) {
-    H t[kMaxEvalDegree + 1];
-    for (int i = 0; i <= n; ++i) t[i] = c[i * s];
-    for (int r = 0; r <= n; ++r) {
-        left[r * s] = t[0];
-        right[(n - r) * s] = t[n - r];
-        for (int i = 0; i + r < n; ++i)
-            for (int k = 0; k < 4; ++k) t[i].h[k] = (t[i].h[k] + t[i + 1].h[k]) * 0.5;
-    }
+    halve_curve(reinterpret_cast<const double*>(c), n, 4L * s, 4, reinterpret_cast<double*>(left),
+                reinterpret_cast<double*>(right));
 }
 
 }  // namespace

@@ -1,0 +1,71 @@
+// Bezier nets cut at parameter 1/2 (net_split.hpp).
+#include "net_split.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "bezcore/limits.hpp"
+
+namespace bezcore::tess {
+
+void halve_curve(const double* c, int n, long stride, int dim, double* left, double* right) {
+    double t[(kMaxEvalDegree + 1) * 4];
+    for (int i = 0; i <= n; ++i)
+        for (int e = 0; e < dim; ++e) t[i * 4 + e] = c[i * stride + e];
+    for (int r = 0; r <= n; ++r) {
+        for (int e = 0; e < dim; ++e) {
+            left[r * stride + e] = t[e];
+            right[(n - r) * stride + e] = t[(n - r) * 4 + e];
+        }
+        for (int i = 0; i + r < n; ++i)
+            for (int e = 0; e < dim; ++e) t[i * 4 + e] = (t[i * 4 + e] + t[(i + 1) * 4 + e]) * 0.5;
+    }
+}
+
+namespace {
+
+// One net of degree (m, n) into its four halves, out[(a * 2 + b) * count * dim ..] for the half
+// a along u and b along v: every column cut along u, then every row of each half along v.
+void quarter(const double* net, int m, int n, int dim, double* out) {
+    const long count = static_cast<long>(m + 1) * (n + 1), row = static_cast<long>(n + 1) * dim;
+    std::vector<double> halves(2 * count * dim);
+    for (int b = 0; b <= n; ++b)
+        halve_curve(net + b * dim, m, row, dim, halves.data() + b * dim, halves.data() + count * dim + b * dim);
+    for (int a = 0; a < 2; ++a)
+        for (int i = 0; i <= m; ++i) {
+            const double* src = halves.data() + a * count * dim + i * row;
+            halve_curve(src, n, dim, dim, out + (a * 2) * count * dim + i * row, out + (a * 2 + 1) * count * dim + i * row);
+        }
+}
+
+}  // namespace
+
+std::vector<double> split_tensor_nets(const double* ctrl, long P, int m, int n, int dim, int k) {
+    if (k < 1 || k > 64 || (k & (k - 1)) != 0) throw std::invalid_argument("split must be a power of two from 1 to 64");
+    if (m < 1 || n < 1 || m > kMaxEvalDegree || n > kMaxEvalDegree || dim < 1 || dim > 4)
+        throw std::invalid_argument("split_tensor_nets: bad degrees or dimension");
+    const long size = static_cast<long>(m + 1) * (n + 1) * dim;
+    // nets[(i * side + j) * size ..]: the side x side sub-patches of one patch so far
+    std::vector<double> out(P * k * k * size), nets, next;
+    for (long p = 0; p < P; ++p) {
+        nets.assign(ctrl + p * size, ctrl + (p + 1) * size);
+        for (int side = 1; side < k; side *= 2) {
+            next.assign(nets.size() * 4, 0.0);
+            std::vector<double> four(4 * size);
+            for (int i = 0; i < side; ++i)
+                for (int j = 0; j < side; ++j) {
+                    quarter(nets.data() + (i * side + j) * size, m, n, dim, four.data());
+                    for (int a = 0; a < 2; ++a)
+                        for (int b = 0; b < 2; ++b) {
+                            const long to = ((2 * i + a) * (2 * side) + (2 * j + b)) * size;
+                            std::copy(four.begin() + (a * 2 + b) * size, four.begin() + (a * 2 + b + 1) * size, next.begin() + to);
+                        }
+                }
+            nets.swap(next);
+        }
+        std::copy(nets.begin(), nets.end(), out.begin() + p * k * k * size);
+    }
+    return out;
+}
+
+}  // namespace bezcore::tess
