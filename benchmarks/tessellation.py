@@ -62,6 +62,14 @@ def triangles_per_patch(scene, level):
             for b in scene.buckets for o in np.asarray(b.patch_index)}
 
 
+def save_rows(path, width, height, rows):
+    """The rows of a tessellation benchmark as JSON at `path`, with the machine and the view."""
+    out = {"machine": platform.processor() or platform.machine(), "threads": bezcore.info()["threads"],
+           "width": width, "height": height, "tolerance_px": TOL, "rows": rows}
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    Path(path).write_text(json.dumps(out, indent=2))
+
+
 def best_ms(fns, repeat=5):
     """Best-of-`repeat` times (ms) of the callables, run in turn (alternating, so that a slow
     stretch of a shared machine hits all of them alike)."""

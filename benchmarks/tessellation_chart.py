@@ -29,11 +29,11 @@ def measure(samples):
     cam = bezcore.Camera.frame(view_bounds(scene), aspect=W / H)
     rows = []
     for tol in TOLERANCES:
-        mesh = bezcore.tessellate(scene, cam, W, H, tolerance_px=tol)
+        mesh = bezcore.tessellate(scene, cam, W, H, tolerance_px=tol, split=1)
         err = screen_error(scene, mesh, cam, W, H, samples=samples)
         rows.append({"tolerance_px": tol, "adaptive_triangles": int(len(mesh.triangles)),
                      "adaptive_error_px": max(err.values())})
-    visible = {int(o) for o in np.unique(bezcore.tessellate(scene, cam, W, H, tolerance_px=min(TOLERANCES)).patch_ids)}
+    visible = {int(o) for o in np.unique(bezcore.tessellate(scene, cam, W, H, tolerance_px=min(TOLERANCES), split=1).patch_ids)}
     meshes = UniformMeshes(scene)
     # Levels scanned from 1 until one meets the finest tolerance everywhere; every coarser
     # tolerance's (a) and (b) come from the same per-patch errors.

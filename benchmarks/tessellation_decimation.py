@@ -375,7 +375,7 @@ def main():
     t0 = time.time()
     scene = bezcore.load(DATA / f"{args.case}.bv")
     cam = mid_camera(args.case, scene)
-    ad = bezcore.tessellate(scene, cam, W, H, tolerance_px=TOL)
+    ad = bezcore.tessellate(scene, cam, W, H, tolerance_px=TOL, split=1)
     visible = sorted(int(o) for o in np.unique(ad.patch_ids))
     meshes = UniformMeshes(scene)
     uni, _ = scan_levels(lambda L: screen_error(scene, meshes(L), cam, W, H, samples=33, patches=set(visible)),

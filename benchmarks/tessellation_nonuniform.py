@@ -150,7 +150,7 @@ def least_grids(name, scene, cam, pieces, samples, alphas, knots):
 
 
 def measure(name, scene, cam, samples, alphas, verify_samples, fine):
-    visible = {int(o) for o in np.unique(bezcore.tessellate(scene, cam, W, H, tolerance_px=TOL).patch_ids)}
+    visible = {int(o) for o in np.unique(bezcore.tessellate(scene, cam, W, H, tolerance_px=TOL, split=1).patch_ids)}
     t0 = time.perf_counter()
     knots = Knots(scene, cam, visible, fine)
     per_alpha, rows, uni = least_grids(name, scene, cam, visible, samples, alphas, knots)
@@ -197,7 +197,7 @@ def quadtree_measure(name, scene, cam, samples, alphas, fine, ks):
     exact subdivision, samples in each piece's own parameters), then the best quadtree of the
     pieces (tessellation_subpatch.quadtree), with uniform nu x nv pieces (alpha 0) and with the
     best alpha per piece."""
-    visible = {int(o) for o in np.unique(bezcore.tessellate(scene, cam, W, H, tolerance_px=TOL).patch_ids)}
+    visible = {int(o) for o in np.unique(bezcore.tessellate(scene, cam, W, H, tolerance_px=TOL, split=1).patch_ids)}
     t0 = time.perf_counter()
     costs, rows = {"uniform": {}, "best": {}}, []
     for k in ks:

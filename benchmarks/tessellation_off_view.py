@@ -15,9 +15,6 @@ times, both modes alternating.
 from __future__ import annotations
 
 import argparse
-import json
-import platform
-from pathlib import Path
 
 import numpy as np
 
@@ -25,7 +22,7 @@ import bezcore
 from bezcore.adaptive import view_bounds
 from bezcore.bench.tess_error import project, screen_error
 
-from tessellation import DATA, best_ms
+from tessellation import DATA, best_ms, save_rows
 
 SCENES = ("teapot", "cubeg2", "tor", "tri1", "hex", "tp_poly")
 
@@ -64,9 +61,9 @@ def main():
     for name in SCENES:
         scene = bezcore.load(DATA / f"{name}.bv")
         for view, cam in views(scene):
-            meshes = {m: bezcore.tessellate(scene, cam, w, h, off_view=m) for m in ("exact", "coarse")}
-            t_exact, t_coarse = best_ms([lambda: bezcore.tessellate(scene, cam, w, h, off_view="exact"),
-                                         lambda: bezcore.tessellate(scene, cam, w, h, off_view="coarse")], repeat=3)
+            meshes = {m: bezcore.tessellate(scene, cam, w, h, off_view=m, split=1) for m in ("exact", "coarse")}
+            t_exact, t_coarse = best_ms([lambda: bezcore.tessellate(scene, cam, w, h, off_view="exact", split=1),
+                                         lambda: bezcore.tessellate(scene, cam, w, h, off_view="coarse", split=1)], repeat=3)
             err = screen_error(scene, meshes["coarse"], cam, w, h, samples=25)
             row = {"scene": name, "view": view, "error_px_coarse": max(err.values()) if err else 0.0,
                    "off_image_share_coarse": off_image_share(meshes["coarse"], cam, w, h),
@@ -83,10 +80,7 @@ def main():
                   f"{row['off_image_share_coarse']:.0%} off, error {row['error_px_coarse']:.3f} px)  "
                   f"{row['triangles_exact'] / max(row['triangles_coarse'], 1):.2f}x  "
                   f"{t_exact:.1f} / {t_coarse:.1f} ms", flush=True)
-    out = {"machine": platform.processor() or platform.machine(), "threads": bezcore.info()["threads"],
-           "width": w, "height": h, "tolerance_px": 0.5, "rows": rows}
-    Path(args.json).parent.mkdir(parents=True, exist_ok=True)
-    Path(args.json).write_text(json.dumps(out, indent=2))
+    save_rows(args.json, w, h, rows)
 
 
 if __name__ == "__main__":

@@ -40,7 +40,7 @@ def main():
             scene = bezcore.Scene.from_patches(net[None])
             cam = random_view(rng, scene, W / H)
             tol = float(rng.choice([0.25, 0.5, 1.0]))
-            mesh = bezcore.tessellate(scene, cam, W, H, tolerance_px=tol)
+            mesh = bezcore.tessellate(scene, cam, W, H, tolerance_px=tol, split=1)
             if mesh.stats["triangles"] == 0:
                 continue
             frac = max(screen_error(scene, mesh, cam, W, H, samples=49).values()) / tol

@@ -41,7 +41,7 @@ def main():
             scale = float(rng.choice([0.4, 0.7, 1.5, 4.0]))
             cam = bezcore.Camera(base.target + scale * (base.eye - base.target), base.target, fov=base.fov)
             for tol in (0.25, 1.0):
-                mesh = bezcore.tessellate(scene, cam, W, H, tolerance_px=tol)
+                mesh = bezcore.tessellate(scene, cam, W, H, tolerance_px=tol, split=1)
                 err = screen_error(scene, mesh, cam, W, H, samples=25)
                 rows.append((max(err.values(), default=0.0) / tol, name, round(az), round(el), scale, tol,
                              len(mesh.triangles)))

@@ -187,7 +187,7 @@ def run_batched(searches, fits_many):
 
 def measure(name, scene, cam, samples, ks):
     # The benchmark's (a) for the whole scene, at k = 1, on the patches the adaptive mesh keeps.
-    visible = {int(o) for o in np.unique(bezcore.tessellate(scene, cam, W, H, tolerance_px=TOL).patch_ids)}
+    visible = {int(o) for o in np.unique(bezcore.tessellate(scene, cam, W, H, tolerance_px=TOL, split=1).patch_ids)}
     meshes = UniformMeshes(scene)
     uni = least_level(lambda L: max(screen_error(scene, meshes(L), cam, W, H, samples=samples,
                                                  patches=visible).values()) <= TOL)

@@ -27,7 +27,7 @@ def main():
             best = float("inf")
             for _ in range(15):
                 t = time.perf_counter()
-                mesh = bezcore.tessellate(scene, cam, 1024, 768, tolerance_px=0.5, threads=threads)
+                mesh = bezcore.tessellate(scene, cam, 1024, 768, tolerance_px=0.5, split=1, threads=threads)
                 best = min(best, time.perf_counter() - t)
             rows.append(f"{name} {threads}t {best * 1e3:.2f} ms {len(mesh.triangles)} triangles")
     print(f"{bezcore.__file__}: " + " | ".join(rows))

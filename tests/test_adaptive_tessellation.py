@@ -350,10 +350,11 @@ def test_parts_off_the_view_stay_coarse(data_dir, name):
     lo, hi = view_bounds(scene)
     cam = bezcore.Camera((lo + hi) / 2, (lo + hi) / 2 + np.array([1.0, 0, 0]))
     w, h = 160, 120
-    exact = bezcore.tessellate(scene, cam, w, h, cull=False, off_view="exact")
-    follows = bezcore.tessellate(scene, cam, w, h, cull=False)
+    # one grid per patch (split=1): what off_view alone does (sub-patches: test_sub_patches_*)
+    exact = bezcore.tessellate(scene, cam, w, h, cull=False, off_view="exact", split=1)
+    follows = bezcore.tessellate(scene, cam, w, h, cull=False, split=1)
     assert follows.stats["off_view"] == "exact" and exact.stats["off_view"] == "exact"  # follows cull
-    coarse = bezcore.tessellate(scene, cam, w, h, cull=False, off_view="coarse")
+    coarse = bezcore.tessellate(scene, cam, w, h, cull=False, off_view="coarse", split=1)
     assert exact.stats["capped"] > 0
     assert coarse.stats["capped"] == 0 and coarse.stats["near_clamped"] == 0
     assert coarse.stats["uniform_level"] is not None
@@ -722,9 +723,13 @@ def test_cli_tessellate_says_what_is_not_certified(tmp_path, capsys, data_dir):
     # so their level is not certified either), where every part is held to the tolerance ...
     teapot = ["tessellate", str(data_dir / "teapot.bv"), "-o", str(tmp_path / "t.ply"), "--tolerance", "0.5",
               "--camera", "0,0,30,0,100,30"]
-    assert main(teapot + ["--off-view", "exact"]) == 0
+    assert main(teapot + ["--off-view", "exact", "--split", "1"]) == 0
     out = capsys.readouterr().out
     assert "not certified within the tolerance" in out and " 0 reaching the near plane" not in out
+    # (cut into sub-patches, as split="auto" does here, the part at the near plane is culled)
+    assert main(teapot + ["--off-view", "exact", "--json"]) == 0
+    stats = json.loads(capsys.readouterr().out)
+    assert stats["split"] > 1 and stats["near_clamped"] == 0 and stats["capped"] == 0
     # ... but those pieces all lie off the view: by default they need no level, and all is certified
     assert main(teapot + ["--json"]) == 0
     stats = json.loads(capsys.readouterr().out)
@@ -762,11 +767,13 @@ def test_levels_do_not_depend_on_the_scale_of_the_weights():
             net[0, i, j] = i, j, 0.3 * (i - 1.5) ** 2 - 0.2 * (j - 1.5) ** 2, 1.0
     net[0, 1, 1] *= 3.0
     net[0, 2, 2] /= 3.0
-    levels = set()
-    for scale in (1.0, 1e-100, 1e-106, 1e110, 1e300):
-        st = bezcore.tessellate(bezcore.Scene.from_patches(net * scale), tolerance=1e-3).stats
-        levels.add((tuple(st["edge_levels"][0]), tuple(st["interior_levels"][0]), st["triangles"]))
-    assert len(levels) == 1 and next(iter(levels))[1][0] > 100
+    for split in (1, "auto"):  # one grid (a level over 100), and sub-patches (halved nets, then scaled)
+        levels = set()
+        for scale in (1.0, 1e-100, 1e-106, 1e110, 1e300):
+            st = bezcore.tessellate(bezcore.Scene.from_patches(net * scale), tolerance=1e-3, split=split).stats
+            levels.add((tuple(st["edge_levels"][0]), tuple(st["interior_levels"][0]), st["triangles"], st["split"]))
+        assert len(levels) == 1
+        assert next(iter(levels))[1][0] > 100 if split == 1 else next(iter(levels))[3] > 1
 
 
 def test_weights_far_from_one_render_the_same_image():

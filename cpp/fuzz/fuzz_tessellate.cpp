@@ -115,7 +115,8 @@ bool make_view(FuzzedDataProvider& in, bezcore::TessView& view) {
     return true;
 }
 
-void check(const bezcore::TessResult& r, long patches, int max_level, bool triangular, bool finite_input) {
+// split: sub-patches per side (a patch side's level is the sum of its split sub-patch sides').
+void check(const bezcore::TessResult& r, long patches, int max_level, int split, bool triangular, bool finite_input) {
     const std::size_t V = r.vertices.size() / 3, T = r.triangles.size() / 3;
     if (r.vertices.size() % 3 || r.normals.size() != 3 * V || r.uv.size() != 2 * V || r.triangles.size() % 3 ||
         r.patch.size() != T)
@@ -131,7 +132,7 @@ void check(const bezcore::TessResult& r, long patches, int max_level, bool trian
     for (long p = 0; p < patches; ++p)
         for (int s = 0; s < 4; ++s) {
             const std::int32_t e = r.edge_levels[4 * p + s];
-            if (triangular && s == 3 ? e != -1 : (e < 0 || e > max_level)) bug("edge level out of range");
+            if (triangular && s == 3 ? e != -1 : (e < 0 || e > split * max_level)) bug("edge level out of range");
         }
     for (std::int32_t l : r.interior_levels)
         if (l < 0 || l > max_level) bug("interior level out of range");
@@ -223,9 +224,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     opt.cull_frustum = in.ConsumeBool();
     opt.cull_backface = in.ConsumeBool();
     opt.threads = 1;
+    // last, so that inputs from before split= read as before (an input used up reads as 1)
+    opt.split = batch.triangular ? 1 : 1 << in.ConsumeIntegralInRange<int>(0, 2);
     try {
         const bezcore::TessResult r = bezcore::tessellate_adaptive(batch, view, opt);
-        check(r, batch.patches, opt.max_level, batch.triangular, moderate);
+        check(r, batch.patches, opt.max_level, opt.split, batch.triangular, moderate);
         if (shared) check_shared_side(r, batch.triangular);
     } catch (const bezcore::EvaluationError&) {
     } catch (const std::invalid_argument&) {

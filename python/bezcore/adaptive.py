@@ -19,6 +19,11 @@ from .scene import Scene, triangle_degree
 #: Segments per edge or interior direction at most (a hull at the near plane would ask for more).
 MAX_LEVEL = 256
 _INT32_MAX = np.iinfo(np.int32).max
+#: split="auto": patches are cut into 2 x 2 (then 4 x 4, ...) sub-patches while some grid has at
+#: least this many segments, as long as the triangle count falls (docs/TESSELLATION.md, "Sub-patches").
+AUTO_SPLIT_LEVEL = 64
+#: split="auto" cuts a patch into at most this many sub-patches per side.
+AUTO_SPLIT_MAX = 8
 #: Samples per patch side for view_bounds: the grid of the uniform default level (16 segments).
 BOUNDS_GRID = 17
 
@@ -53,7 +58,8 @@ def camera_view(camera: Camera, width: int, height: int, near: float, tolerance_
 
 
 def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, tolerance_px=0.5, tolerance=None,
-                        cull=True, two_sided=True, off_view=None, max_level=MAX_LEVEL, threads=None, near=None):
+                        cull=True, two_sided=True, off_view=None, max_level=MAX_LEVEL, split="auto", threads=None,
+                        near=None):
     """Adaptive tessellation of `scene` for `camera` at `width` x `height` within `tolerance_px`
     pixels, or (camera None) within `tolerance` scene units. See bezcore.tessellate."""
     from .mesh import Mesh, append_polyhedra
@@ -86,8 +92,69 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
     if not (isinstance(max_level, (int, np.integer)) and 1 <= max_level <= 4096):
         raise ValueError(f"max_level must be an integer between 1 and 4096, got {max_level!r}")
 
-    verts, norms, tris, pids, uvs = [], [], [], [], []
+    if split != "auto" and not (isinstance(split, (int, np.integer)) and not isinstance(split, bool)
+                                and 1 <= split <= 64 and split & (split - 1) == 0):
+        raise ValueError(f"split must be 'auto' or a power of two from 1 to 64, got {split!r}")
+    tensor_only = not any(b.triangular for b in scene.buckets)
+    if split != "auto" and split > 1 and not tensor_only:
+        raise ValueError("split applies to tensor-product patches and this scene has triangular ones "
+                         "(cutting only some patches would open cracks); use split=1 or 'auto'")
+    coarse = cam is not None and off_view == "coarse"
+
+    def run(k, culling):
+        return _buckets(scene, cam, tol, max_level, culling, culling and not two_sided, coarse, k, nthreads)
+
+    if split == "auto":
+        # With the parts off the view coarse, the choice is made with culling on: what lies off
+        # the view costs next to nothing either way, and render's image must not depend on
+        # culling. Held exact everywhere, the parts off the view cost in full, so they count.
+        choose_culled = cull or coarse
+        k, parts = 1, run(1, choose_culled)
+        tried = {1: parts["triangles"]}
+        # (not while a patch is capped in a mesh kept whole and exact: it reaches the near plane,
+        # its sub-patches there are capped again, none culled, so cutting multiplies triangles)
+        while (tensor_only and k < AUTO_SPLIT_MAX and parts["totals"]["max_level"] >= AUTO_SPLIT_LEVEL
+               and (choose_culled or parts["totals"]["capped"] == 0)):
+            finer = run(2 * k, choose_culled)
+            tried[2 * k] = finer["triangles"]
+            if finer["triangles"] >= parts["triangles"]:
+                break
+            k, parts = 2 * k, finer
+        if choose_culled and not cull:
+            parts = run(k, False)
+    else:
+        k, tried = int(split), None
+        parts = run(k, cull)
+    verts, norms, tris, pids, uvs = parts["verts"], parts["norms"], parts["tris"], parts["pids"], parts["uvs"]
+    edge_levels, interior_levels, uniform_levels = parts["edge_levels"], parts["interior_levels"], parts["uniform_levels"]
+    kept_uniform, totals, nvert = parts["kept_uniform"], parts["totals"], parts["nvert"]
     npatch = sum(b.count for b in scene.buckets)
+    nvert = append_polyhedra(scene, nvert, np.float32, verts, norms, tris, pids, uvs)
+    if nvert > _INT32_MAX:
+        raise ValueError("the mesh would have more than 2^31 vertices; raise the tolerance")
+    if verts:
+        mesh = Mesh(_joined(verts), _joined(norms), _joined(tris).astype(np.int32, copy=False),
+                    _joined(pids), uv=_joined(uvs))
+    else:
+        mesh = Mesh(np.zeros((0, 3), np.float32), np.zeros((0, 3), np.float32), np.zeros((0, 3), np.int32),
+                    np.zeros(0, np.int32), uv=np.zeros((0, 2), np.float32))
+    mesh.stats = {"mode": "adaptive", "vertices": int(len(mesh.vertices)), "triangles": int(len(mesh.triangles)),
+                  "patches": int(npatch), "patches_culled": int(totals["culled_frustum"] + totals["culled_backface"]),
+                  **{k: int(v) for k, v in totals.items()},
+                  "tolerance_px": None if camera is None else float(tolerance_px),
+                  "tolerance": None if camera is not None else tol,
+                  "off_view": off_view if camera is not None else None,
+                  "split": k, "split_tried": tried,
+                  "edge_levels": edge_levels, "interior_levels": interior_levels,
+                  "uniform_levels": uniform_levels, "uniform_level": _scene_uniform_level(kept_uniform),
+                  "total_ms": (time.perf_counter() - t0) * 1e3}
+    return mesh
+
+
+def _buckets(scene, cam, tol, max_level, cull_frustum, cull_backface, coarse_off_view, split, nthreads):
+    """Every bucket of `scene` through the core with these options: the mesh parts, per-patch
+    levels and the summed counts (tessellate_adaptive puts them together)."""
+    verts, norms, tris, pids, uvs = [], [], [], [], []
     ordinals = [int(np.max(b.patch_index)) for b in scene.buckets if b.count] + [p.patch_index for p in scene.polyhedra]
     # per patch ordinal (polyhedra keep zeros): the levels chosen, 0 for a culled patch
     edge_levels = np.zeros((max(ordinals, default=-1) + 1, 4), np.int32)
@@ -111,8 +178,8 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
             else:
                 ndu, ndv = nctrl.shape[1] - 1, nctrl.shape[2] - 1
         r = _core.tessellate_adaptive(np.ascontiguousarray(pts), bool(b.triangular), int(degu), int(degv), nctrl,
-                                      int(ndu), int(ndv), cam, tol, int(max_level), bool(cull),
-                                      bool(cull and not two_sided), camera is not None and off_view == "coarse",
+                                      int(ndu), int(ndv), cam, tol, int(max_level), bool(cull_frustum),
+                                      bool(cull_backface), bool(coarse_off_view), int(split if not b.triangular else 1),
                                       nthreads)
         if nvert + len(r["vertices"]) > _INT32_MAX:
             raise ValueError("the mesh would have more than 2^31 vertices; raise the tolerance")
@@ -128,25 +195,9 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
         kept_uniform.append(r["uniform_levels"][r["interior_levels"][:, 0] > 0])
         for k in totals:
             totals[k] = max(totals[k], r[k]) if k == "max_level" else totals[k] + r[k]
-    nvert = append_polyhedra(scene, nvert, np.float32, verts, norms, tris, pids, uvs)
-    if nvert > _INT32_MAX:
-        raise ValueError("the mesh would have more than 2^31 vertices; raise the tolerance")
-    if verts:
-        mesh = Mesh(_joined(verts), _joined(norms), _joined(tris).astype(np.int32, copy=False),
-                    _joined(pids), uv=_joined(uvs))
-    else:
-        mesh = Mesh(np.zeros((0, 3), np.float32), np.zeros((0, 3), np.float32), np.zeros((0, 3), np.int32),
-                    np.zeros(0, np.int32), uv=np.zeros((0, 2), np.float32))
-    mesh.stats = {"mode": "adaptive", "vertices": int(len(mesh.vertices)), "triangles": int(len(mesh.triangles)),
-                  "patches": int(npatch), "patches_culled": int(totals["culled_frustum"] + totals["culled_backface"]),
-                  **{k: int(v) for k, v in totals.items()},
-                  "tolerance_px": None if camera is None else float(tolerance_px),
-                  "tolerance": None if camera is not None else tol,
-                  "off_view": off_view if camera is not None else None,
-                  "edge_levels": edge_levels, "interior_levels": interior_levels,
-                  "uniform_levels": uniform_levels, "uniform_level": _scene_uniform_level(kept_uniform),
-                  "total_ms": (time.perf_counter() - t0) * 1e3}
-    return mesh
+    return {"verts": verts, "norms": norms, "tris": tris, "pids": pids, "uvs": uvs, "edge_levels": edge_levels,
+            "interior_levels": interior_levels, "uniform_levels": uniform_levels, "kept_uniform": kept_uniform,
+            "totals": totals, "nvert": nvert, "triangles": int(sum(len(t) for t in tris))}
 
 
 def _joined(parts):

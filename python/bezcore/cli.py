@@ -81,9 +81,9 @@ def cmd_tessellate(args) -> int:
         width, height = args.size
         mesh = tessellate(scene, _camera(args, scene, width, height), width, height,
                           tolerance_px=0.5 if args.tolerance is None else args.tolerance, cull=not args.no_cull,
-                          off_view=args.off_view)
+                          off_view=args.off_view, split=args.split)
     elif args.world_tolerance is not None:
-        mesh = tessellate(scene, tolerance=args.world_tolerance)
+        mesh = tessellate(scene, tolerance=args.world_tolerance, split=args.split)
     else:
         mesh = tessellate(scene, level=args.level)
     t2 = time.perf_counter()
@@ -98,7 +98,7 @@ def cmd_tessellate(args) -> int:
     }
     if mesh.stats.get("mode") == "adaptive":
         stats.update({k: mesh.stats[k] for k in ("patches_culled", "max_level", "uniform_level", "tolerance_px",
-                                                  "tolerance", "off_view", "capped", "near_clamped", "unbounded",
+                                                  "tolerance", "off_view", "split", "capped", "near_clamped", "unbounded",
                                                   "strips_uncertified")})
     if args.json:
         print(json.dumps(stats, indent=2))
@@ -150,6 +150,18 @@ def _size(text):
     return w, h
 
 
+def _split(text):
+    if text == "auto":
+        return text
+    try:
+        k = int(text)
+    except ValueError:
+        k = 0
+    if not (1 <= k <= 64 and k & (k - 1) == 0):
+        raise argparse.ArgumentTypeError(f"--split wants auto or a power of two from 1 to 64; got {text!r}")
+    return k
+
+
 def _range(text):
     try:
         lo, hi = (float(v) for v in text.split(","))
@@ -185,7 +197,7 @@ def cmd_render(args) -> int:
     # a uniform level: one mesh for every frame; otherwise each frame is tessellated for its view
     mesh = tessellate(scene, level=args.level) if args.level is not None else None
     quality = {"ground": args.ground, "shadow_size": args.shadow_size, "pcf": args.pcf, "mesh": mesh,
-               "tolerance_px": args.tolerance}
+               "tolerance_px": args.tolerance, "split": args.split}
     if args.ssao_samples:
         quality["ssao_samples"] = args.ssao_samples
     quality.update(curvature_range=args.curvature_range, curvature_style=args.curvature_style, legend=not args.no_legend)
@@ -313,6 +325,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--off-view", choices=["coarse", "exact"], default=None,
                    help="parts of patches outside the view: as coarse as the joins allow, or held to the "
                         "tolerance too (default: coarse, exact with --no-cull)")
+    s.add_argument("--split", type=_split, default="auto", metavar="K",
+                   help="adaptive: cut every tensor-product patch into KxK sub-patches (K a power of two), "
+                        "or auto (default): while some grid has 64 segments or more and triangles fall")
     s.add_argument("--world-tolerance", type=float, default=None, metavar="U",
                    help="adaptive without a view: at most U scene units from the surface")
     s.add_argument("--format", choices=["bv", "obj", "off"])
@@ -345,6 +360,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--level", type=int, default=None, help="uniform tessellation level (default: adaptive for the view)")
     s.add_argument("--tolerance", type=float, default=0.5, metavar="PX",
                    help="adaptive tessellation: at most PX pixels from the surface (default 0.5)")
+    s.add_argument("--split", type=_split, default=1, metavar="K",
+                   help="adaptive: cut every tensor-product patch into KxK sub-patches (K a power of two, "
+                        "default 1), or auto: while some grid has 64 segments or more and triangles fall")
     s.add_argument("--camera", type=_numbers, default=None, metavar="EX,EY,EZ,TX,TY,TZ[,FOV]",
                    help="eye, target (and vertical field of view); default: framed from --azimuth/--elevation")
     s.add_argument("--shadow-size", type=int, default=2048)

@@ -202,8 +202,8 @@ def _levels(scene: Scene, bucket, level):
 
 
 def tessellate(scene: Scene, camera=None, width=1024, height=768, *, tolerance_px=0.5, tolerance=None, level=None,
-               cull=True, two_sided=True, off_view=None, max_level=None, dtype=np.float32, backend="cpu",
-               threads=None) -> Mesh:
+               cull=True, two_sided=True, off_view=None, max_level=None, split="auto", dtype=np.float32,
+               backend="cpu", threads=None) -> Mesh:
     """Triangles for a scene.
 
     Adaptive (with ``camera``, a :class:`bezcore.Camera`, viewing a ``width`` x ``height`` image):
@@ -217,7 +217,11 @@ def tessellate(scene: Scene, camera=None, width=1024, height=768, *, tolerance_p
     there stay as coarse as the crack-free joins allow, and lie outside that plane too;
     ``"exact"`` (the default without ``cull``) holds every part of every patch kept to it, as a
     mesh for other views or a shadow map needs. ``max_level`` caps the segments per edge or
-    direction (default 256). Without a camera, ``tolerance=`` (scene units) gives the same
+    direction (default 256). ``split=k`` (a power of two) cuts every tensor-product patch into
+    k x k sub-patches, each with levels of its own, so that the levels follow the view within a
+    patch; ``"auto"`` (the default) cuts them in two each way, and again, while some grid has at
+    least 64 segments and the triangle count falls (``mesh.stats["split"]`` says which; scenes
+    with triangular patches stay at 1). Without a camera, ``tolerance=`` (scene units) gives the same
     adaptive mesh for a world-space tolerance. ``mesh.stats`` says how many patches were culled,
     the largest level, and each patch's levels. docs/TESSELLATION.md has the bounds.
 
@@ -233,6 +237,8 @@ def tessellate(scene: Scene, camera=None, width=1024, height=768, *, tolerance_p
         level = integer(level, "level", 1, 4096)
     if off_view not in (None, "coarse", "exact"):
         raise ValueError(f"off_view must be 'coarse' or 'exact', got {off_view!r}")
+    if level is not None and not (isinstance(split, str) and split == "auto") and split != 1:
+        raise ValueError("split= applies to the adaptive mode; level= cuts every patch side into level segments")
     thread_count(threads)
     if level is not None and tolerance is not None:
         raise ValueError("level= is the uniform mode and tolerance= the adaptive one; give one")
@@ -245,7 +251,8 @@ def tessellate(scene: Scene, camera=None, width=1024, height=768, *, tolerance_p
 
         return tessellate_adaptive(scene, camera, width, height, tolerance_px=tolerance_px, tolerance=tolerance,
                                    cull=cull, two_sided=two_sided, off_view=off_view,
-                                   max_level=MAX_LEVEL if max_level is None else max_level, threads=threads)
+                                   max_level=MAX_LEVEL if max_level is None else max_level, split=split,
+                                   threads=threads)
     return _tessellate_uniform(scene, level, dtype, backend, threads)
 
 

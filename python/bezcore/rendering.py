@@ -49,6 +49,8 @@ QUALITY = {
     "level": None,           # uniform tessellation level (None: adaptive for the view)
     "tolerance_px": 0.5,     # adaptive tessellation: screen error at most this many pixels
     "cull": True,            # adaptive: drop patches off-screen (and facing away, one-sided) when no shadows
+    "split": 1,              # adaptive: sub-patches per patch side (a power of two) or "auto" (bezcore.tessellate);
+                             # 1: the frames measured no faster with them (RESULTS, "Sub-patches")
     "mesh": None,            # a tessellation of the scene to reuse (turntables)
     "shadow_size": 2048,     # shadow map texels a side
     "pcf": 3,                # PCF kernel width: 1, 3, 5 or 7
@@ -432,8 +434,9 @@ def _analysis(lo, hi, src_scene, camera, q):
 def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True, shadows=True, view="composite",
            anaglyph=False, backend="cpu", **quality) -> Frame:
     """Renders a Scene or a Mesh to a :class:`Frame`. A Scene is tessellated adaptively for the
-    view (within ``tolerance_px`` pixels, default 0.5; see :func:`bezcore.tessellate`), or
-    uniformly with ``level=N``; ``Frame.stats["tessellation"]`` says what was made.
+    view (within ``tolerance_px`` pixels, default 0.5; see :func:`bezcore.tessellate`; one grid
+    per patch unless ``split=`` says otherwise, as frames measured no faster with sub-patches),
+    or uniformly with ``level=N``; ``Frame.stats["tessellation"]`` says what was made.
 
     ``camera``: a :class:`Camera` (default: ``Camera.frame(scene)``). ``lights``: a list of
     :class:`DirectionalLight` / :class:`PointLight` (default: a shadowed key light and a fill).
@@ -524,7 +527,7 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
                                    cull=bool(q["cull"]) and not casts and not anaglyph,
                                    off_view="exact" if casts or anaglyph else "coarse",
                                    two_sided=bool(q["two_sided"]) or bool(q["flip_normals"]) or bool(q["wireframe"]),
-                                   near=camera.near_for(*all_sphere), threads=q["threads"] or None)
+                                   split=q["split"], near=camera.near_for(*all_sphere), threads=q["threads"] or None)
     full_mesh = mesh  # before flip and cut: its stats go into Frame.stats
     if q["flip_normals"]:
         mesh = mesh.flipped()

@@ -35,6 +35,11 @@ struct TessOptions {
     // one frustum plane together, its triangles there stay as coarse as the joins allow (they
     // lie outside that plane too). Off for meshes that serve other views (shadow maps).
     bool coarse_off_view = false;
+    // Tensor-product patches each cut into split x split sub-patches (a power of two, 1 to 64;
+    // de Casteljau at 1/2, net_split.hpp), each tessellated as a patch of its own: levels then
+    // follow the view within a patch. Crack-free only when every patch that shares a side is
+    // cut alike (the caller gives one split to every bucket). The result stays per patch.
+    int split = 1;
     int threads = 0;              // 0: the current default
 };
 
@@ -50,21 +55,26 @@ struct TessBatch {
 };
 
 struct TessResult {
-    std::vector<float> vertices, normals, uv;  // V x 3, V x 3, V x 2 (tensor (u, v); triangles (s, t))
+    std::vector<float> vertices, normals, uv;  // V x 3, V x 3, V x 2 (tensor (u, v); triangles (s, t)) of the patch
     std::vector<std::int32_t> triangles;       // T x 3, counter-clockwise about S_u x S_v
     std::vector<std::int32_t> patch;           // T: the patch's index in the batch
     // Per patch: levels of the edges (tensor: v=0, u=1, v=1, u=0; triangles: w=0, u=0, v=0, -1)
-    // and of the interior (u, v; triangles: N, N); 0 everywhere for a culled patch.
+    // and of the interior (u, v; triangles: N, N); 0 everywhere for a culled patch. With split:
+    // an edge's level is its segments (the sum over the sub-patch sides along it, culled ones
+    // 0), the interior's the finest sub-patch grid's (the largest over the sub-patches).
     std::vector<std::int32_t> edge_levels, interior_levels;  // P x 4, P x 2
     // Per patch: the least level of a uniform grid (tessellate's level= mode) that the same
     // bounds keep within the tolerance; 0 for a culled patch or where none up to max_level does.
+    // With split: split times the largest over the sub-patches not culled (a grid of that level
+    // holds a certified grid in each of them; not always the least), 0 where one of them has
+    // none or where that is above 4096 (the uniform mode's limit).
     std::vector<std::int32_t> uniform_levels;  // P
-    long culled_frustum = 0, culled_backface = 0;
+    long culled_frustum = 0, culled_backface = 0;  // patches (with split: every sub-patch culled; back-facing when all were)
     long near_clamped = 0;  // patches whose control hull reaches the near plane (depth clamped)
     long capped = 0;        // patches where some level hit max_level
     long unbounded = 0;     // patches with a net the bounds cannot take (the fallback level)
     long strips_uncertified = 0;  // patches with a strip its bound does not certify at the least width
-    int max_level_used = 0;
+    int max_level_used = 0;  // the finest grid's level (with split: of a sub-patch)
 };
 
 // Throws EvaluationError for bad patches (as evaluate does) and std::invalid_argument for bad

@@ -16,6 +16,7 @@
 #include "bezcore/errors.hpp"
 #include "bezcore/evaluate.hpp"
 #include "net_bounds.hpp"
+#include "net_split.hpp"
 #include "patch_cull.hpp"
 #include "stitch.hpp"
 #include "strip_bound.hpp"
@@ -38,6 +39,8 @@ constexpr double kSideShare = 0.5;
 // vertices' parameters stay apart from the side's in float32 (Mesh.uv; 1 - w rounded to 1 below
 // about 3e-8, and the fuzzer's shared-side check took such a line for the side).
 constexpr double kMinThinWidth = 1.0 / 65536;
+// The finest uniform level a split patch reports (tessellate's level= takes at most this).
+constexpr long kMaxUniformLevel = 4096;
 
 // A tensor patch's pieces (tensor_pieces) and their tolerances, in world or screen space.
 struct PieceBounds {
@@ -755,42 +758,29 @@ private:
             for (int c = 0; c < 3; ++c)
                 out.vertices[i * 3 + c] = static_cast<float>(batch.dim == 4 ? h[c] / h[3] : h[c]);
         }
+        // Mesh.uv in the parameters of the patch the file gave: sub-patch (i, j) of a split
+        // covers [i, i + 1] / k x [j, j + 1] / k of it (split_tensor_nets' order).
+        const long k = batch.triangular ? 1 : opt.split, sub = p % (k * k);
+        const double offset[2] = {static_cast<double>(sub / k), static_cast<double>(sub % k)};
         out.uv.resize(V * 2);
         for (long i = 0; i < V; ++i)
-            for (int c = 0; c < 2; ++c) out.uv[i * 2 + c] = static_cast<float>(local.verts[i].p[c]);
+            for (int c = 0; c < 2; ++c)
+                out.uv[i * 2 + c] = static_cast<float>(k == 1 ? local.verts[i].p[c] : (offset[c] + local.verts[i].p[c]) / k);
         out.triangles.assign(local.tris.begin(), local.tris.end());
     }
 };
 
-}  // namespace
-
-TessResult tessellate_adaptive(const TessBatch& batch, const TessView& view, const TessOptions& opt) {
-    if (opt.max_level < 1 || opt.max_level > 4096) throw std::invalid_argument("max_level must be between 1 and 4096");
-    if (view.has_camera) {
-        if (!(view.tolerance_px > 0) || !std::isfinite(view.tolerance_px))
-            throw std::invalid_argument("tolerance_px must be a positive number");
-        if (!(view.near > 0) || !(view.f_px > 0) || !(view.tan_x > 0) || !(view.tan_y > 0))
-            throw std::invalid_argument("bad camera: near, f_px and the half-angle tangents must be positive");
-    } else if (!(view.tolerance_world > 0) || !std::isfinite(view.tolerance_world)) {
-        throw std::invalid_argument("tolerance must be a positive number");
-    }
+// The patches of `batch` tessellated one by one (on threads), gathered in patch order. Errors
+// name patch p / per (per sub-patches to a patch of the caller's). flags (optional): per
+// patch, culled 1 (frustum) or 2 (back-facing), near_clamped 4, capped 8, unbounded 16,
+// strips_uncertified 32.
+TessResult tessellate_patches(const TessBatch& batch, const TessView& view, const TessOptions& opt, long per,
+                              std::vector<unsigned char>* flags = nullptr) {
     TessResult res;
     const long P = batch.patches;
     res.edge_levels.assign(P * 4, 0);
     res.interior_levels.assign(P * 2, 0);
     res.uniform_levels.assign(P, 0);
-    if (P == 0) return res;
-    // The checks evaluate makes (degrees, weights), once for the batch, with patch numbers.
-    EvalJob check;
-    check.ctrl = batch.ctrl;
-    check.ctrl_type = Real::F64;
-    check.patches = P;
-    check.degu = batch.degu;
-    check.degv = batch.triangular ? batch.degu : batch.degv;
-    check.dim = batch.dim;
-    check.grid = 2;
-    check_evaluation(check, batch.triangular);
-
     Tessellator t(batch, view, opt);
     std::vector<PatchOut> outs(P);
     std::vector<std::string> errors(P);
@@ -803,8 +793,8 @@ TessResult tessellate_adaptive(const TessBatch& batch, const TessView& view, con
             errors[p] = e.what();
         }
     });
-    for (long p = 0; p < P; ++p)
-        if (!errors[p].empty()) throw EvaluationError("patch " + std::to_string(p) + ": " + errors[p]);
+    for (long p = 0; p < P; ++p)  // numbered as the caller's patches
+        if (!errors[p].empty()) throw EvaluationError("patch " + std::to_string(p / per) + ": " + errors[p]);
 
     long nv = 0, nt = 0;
     for (const PatchOut& o : outs) {
@@ -835,8 +825,105 @@ TessResult tessellate_adaptive(const TessBatch& batch, const TessView& view, con
         res.capped += o.capped;
         res.unbounded += o.unbounded;
         res.strips_uncertified += o.strips_uncertified;
+        if (flags)
+            flags->push_back(static_cast<unsigned char>(o.culled_frustum | o.culled_backface << 1 | o.near_clamped << 2 |
+                                                        o.capped << 3 | o.unbounded << 4 | o.strips_uncertified << 5));
         for (int s = 0; s < 2; ++s) res.max_level_used = std::max(res.max_level_used, static_cast<int>(o.interior[s]));
     }
+    return res;
+}
+
+// The sub-patches' results of a split batch (k x k sub-patches per patch, split_tensor_nets'
+// order) as the patches' own: triangles numbered by patch, levels and flags per patch
+// (TessResult's comments say how). `flags` holds each sub-patch's culled, near_clamped,
+// capped, unbounded and strips_uncertified bits.
+void gather_split(TessResult& res, long P, long k, const std::vector<unsigned char>& flags) {
+    const long kk = k * k;
+    for (std::int32_t& p : res.patch) p = static_cast<std::int32_t>(p / kk);
+    std::vector<std::int32_t> edge(P * 4, 0), interior(P * 2, 0), uniform(P, 0);
+    res.culled_frustum = res.culled_backface = res.near_clamped = res.capped = res.unbounded = res.strips_uncertified = 0;
+    for (long p = 0; p < P; ++p) {
+        bool all_culled = true, all_backface = true, uniform_ok = true;
+        unsigned char any = 0;
+        std::int32_t finest_uniform = 0;
+        for (long sub = 0; sub < kk; ++sub) {
+            const long q = p * kk + sub, i = sub / k, j = sub % k;
+            const unsigned char f = flags[q];
+            any |= f;
+            all_culled = all_culled && (f & 3);
+            all_backface = all_backface && (f & 2);
+            // sides v = 0 (j = 0), u = 1 (i = k - 1), v = 1 (j = k - 1), u = 0 (i = 0)
+            const bool on[4] = {j == 0, i == k - 1, j == k - 1, i == 0};
+            for (int s = 0; s < 4; ++s)
+                if (on[s]) edge[p * 4 + s] += res.edge_levels[q * 4 + s];
+            for (int s = 0; s < 2; ++s) interior[p * 2 + s] = std::max(interior[p * 2 + s], res.interior_levels[q * 2 + s]);
+            if (!(f & 3)) {
+                finest_uniform = std::max(finest_uniform, res.uniform_levels[q]);
+                uniform_ok = uniform_ok && res.uniform_levels[q] > 0;
+            }
+        }
+        if (all_culled) {
+            (all_backface ? res.culled_backface : res.culled_frustum) += 1;
+            for (int s = 0; s < 4; ++s) edge[p * 4 + s] = 0;
+        } else if (uniform_ok && finest_uniform * k <= kMaxUniformLevel) {
+            uniform[p] = static_cast<std::int32_t>(finest_uniform * k);
+        }
+        res.near_clamped += (any & 4) != 0;
+        res.capped += (any & 8) != 0;
+        res.unbounded += (any & 16) != 0;
+        res.strips_uncertified += (any & 32) != 0;
+    }
+    res.edge_levels.swap(edge);
+    res.interior_levels.swap(interior);
+    res.uniform_levels.swap(uniform);
+}
+
+}  // namespace
+
+TessResult tessellate_adaptive(const TessBatch& batch, const TessView& view, const TessOptions& opt) {
+    if (opt.max_level < 1 || opt.max_level > 4096) throw std::invalid_argument("max_level must be between 1 and 4096");
+    if (opt.split < 1 || opt.split > 64 || (opt.split & (opt.split - 1)) != 0)
+        throw std::invalid_argument("split must be a power of two from 1 to 64");
+    if (opt.split > 1 && batch.triangular)
+        throw std::invalid_argument("split applies to tensor-product patches; give triangular patches split 1");
+    if (view.has_camera) {
+        if (!(view.tolerance_px > 0) || !std::isfinite(view.tolerance_px))
+            throw std::invalid_argument("tolerance_px must be a positive number");
+        if (!(view.near > 0) || !(view.f_px > 0) || !(view.tan_x > 0) || !(view.tan_y > 0))
+            throw std::invalid_argument("bad camera: near, f_px and the half-angle tangents must be positive");
+    } else if (!(view.tolerance_world > 0) || !std::isfinite(view.tolerance_world)) {
+        throw std::invalid_argument("tolerance must be a positive number");
+    }
+    const long P = batch.patches;
+    if (P == 0) {
+        TessResult res;
+        return res;
+    }
+    // The checks evaluate makes (degrees, weights), once for the batch, with patch numbers.
+    EvalJob check;
+    check.ctrl = batch.ctrl;
+    check.ctrl_type = Real::F64;
+    check.patches = P;
+    check.degu = batch.degu;
+    check.degv = batch.triangular ? batch.degu : batch.degv;
+    check.dim = batch.dim;
+    check.grid = 2;
+    check_evaluation(check, batch.triangular);
+    if (opt.split == 1) return tessellate_patches(batch, view, opt, 1);
+
+    const long k = opt.split, kk = k * k;
+    const std::vector<double> ctrl = tess::split_tensor_nets(batch.ctrl, P, batch.degu, batch.degv, batch.dim, opt.split);
+    std::vector<double> normal_ctrl;
+    TessBatch sub = batch;
+    sub.ctrl = ctrl.data();
+    sub.patches = P * kk;
+    if (batch.normal_ctrl) {
+        normal_ctrl = tess::split_tensor_nets(batch.normal_ctrl, P, batch.ndegu, batch.ndegv, 3, opt.split);
+        sub.normal_ctrl = normal_ctrl.data();
+    }
+    std::vector<unsigned char> flags;
+    TessResult res = tessellate_patches(sub, view, opt, kk, &flags);
+    gather_split(res, P, k, flags);
     return res;
 }
 

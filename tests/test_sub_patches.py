@@ -1,0 +1,164 @@
+"""Sub-patches (tessellate's split=): every tensor-product patch cut into k x k sub-patches by
+de Casteljau at 1/2, each with levels of its own. The mesh stays within the tolerance, its
+vertices lie on the patch at their (u, v), shared sides stay crack-free (the torus closed, also
+with neighbours reversed and transposed), and split="auto" cuts only where a grid is fine and
+the count falls, leaving ordinary views as they were, bit for bit."""
+import numpy as np
+import pytest
+
+import bezcore
+from bezcore.adaptive import AUTO_SPLIT_LEVEL, view_bounds
+from bezcore.bench.tess_error import screen_error, world_error
+from bezcore.evaluation import evaluate
+from test_adaptive_tessellation import framed, welded_edge_uses
+from test_render_raster import _inside_any
+
+W, H = 640, 480
+
+
+@pytest.mark.parametrize("name", ["teapot", "cubeg2", "tor"])
+@pytest.mark.parametrize("split", [2, 4])
+def test_sub_patches_keep_the_tolerance(data_dir, name, split):
+    scene = bezcore.load(data_dir / f"{name}.bv")
+    for scale in (0.6, 1.0):
+        cam = framed(scene, scale)
+        m = bezcore.tessellate(scene, cam, W, H, split=split)
+        assert m.stats["split"] == split and m.stats["capped"] == 0
+        worst = max(screen_error(scene, m, cam, W, H, samples=17).values())
+        assert 0.1 < worst <= 0.5, (scale, worst)
+    lo, hi = view_bounds(scene)
+    tol = 2e-3 * float(np.linalg.norm(hi - lo))
+    m = bezcore.tessellate(scene, tolerance=tol, split=split)
+    assert 0 < max(world_error(scene, m, samples=17).values()) <= tol
+
+
+def test_sub_patch_vertices_lie_on_their_patch_at_their_parameters(data_dir):
+    """Mesh.uv is in the parameters of the file's patch: each vertex is that patch's point there
+    (float64 evaluation of the whole patch, independent of the split)."""
+    scene = bezcore.load(data_dir / "tor.bv")  # rational
+    m = bezcore.tessellate(scene, framed(scene, 0.5), W, H, split=4)
+    b = scene.buckets[0]
+    radius = float(np.linalg.norm(np.subtract(*view_bounds(scene))))
+    for p, net in zip(b.patch_index, b.points):
+        verts = np.unique(m.triangles[m.patch_ids == p])
+        ref = evaluate(net[None], uv=m.uv[verts].astype(np.float64), dtype=np.float64).points.reshape(-1, 3)
+        assert np.max(np.abs(ref - m.vertices[verts])) < 1e-6 * radius
+        # every side of the patch is cut into its edge level's segments (summed over the sub-patches)
+        uv = m.uv[verts]
+        for s, (axis, at) in enumerate(((1, 0.0), (0, 1.0), (1, 1.0), (0, 0.0))):
+            on = uv[uv[:, axis] == at][:, 1 - axis]
+            assert len(np.unique(on)) == m.stats["edge_levels"][p, s] + 1
+
+
+@pytest.mark.parametrize("split", [2, 4])
+def test_sub_patches_of_the_torus_stay_watertight(data_dir, rng, split):
+    scene = bezcore.load(data_dir / "tor.bv")
+    w, h = 72, 56
+    for _ in range(8):
+        cam = bezcore.Camera.frame(view_bounds(scene), azimuth=rng.uniform(0, 360), elevation=rng.uniform(-89, 89),
+                                   aspect=w / h, margin=rng.uniform(0.6, 1.2))
+        mesh = bezcore.tessellate(scene, cam, w, h, tolerance_px=float(rng.uniform(0.3, 3.0)), cull=False,
+                                  split=split)
+        assert np.all(welded_edge_uses(mesh) == 2)
+        f = bezcore.render(mesh, w, h, camera=cam, ssao=False, shadows=False, view="albedo", two_sided=False)
+        inside = _inside_any(mesh, cam, w, h)
+        assert inside.sum() > 100 and not (inside & (f.patch_id < 0)).any()
+
+
+def test_sub_patches_of_reversed_and_transposed_neighbours_stay_watertight(data_dir, rng):
+    """Neighbours holding their shared side the other way round (reversed, or u and v swapped)
+    cut it into the same halves: still closed after welding by exact position."""
+    b = bezcore.load(data_dir / "tor.bv").buckets[0]
+    text = ""
+    for p in b.points:
+        q = p[::-1] if rng.random() < 0.5 else p
+        q = np.ascontiguousarray(q.transpose(1, 0, 2) if rng.random() < 0.5 else q)
+        text += f"8\n{q.shape[0] - 1} {q.shape[1] - 1}\n" + "\n".join(
+            " ".join(repr(float(c)) for c in r) for r in q.reshape(-1, 4)) + "\n"
+    mixed = bezcore.loads(text)
+    for split in (2, 4, 8):
+        for az in (10.0, 250.0):
+            cam = bezcore.Camera.frame(view_bounds(mixed), azimuth=az, elevation=35, aspect=W / H)
+            m = bezcore.tessellate(mixed, cam, W, H, tolerance_px=0.7, cull=False, split=split)
+            assert np.all(welded_edge_uses(m) == 2), (split, az)
+    # from inside, with the parts off the view coarse: no crack (an edge on one triangle only)
+    lo, hi = view_bounds(mixed)
+    cam = bezcore.Camera((lo + hi) / 2, (lo + hi) / 2 + np.array([1.0, 0.2, 0]))
+    m = bezcore.tessellate(mixed, cam, 160, 120, cull=False, off_view="coarse")
+    assert m.stats["split"] > 1 and np.all(welded_edge_uses(m) % 2 == 0)
+
+
+def test_auto_split_leaves_ordinary_views_and_cuts_close_ones(data_dir):
+    scene = bezcore.load(data_dir / "teapot.bv")
+    cam = framed(scene)
+    auto, one = bezcore.tessellate(scene, cam, W, H), bezcore.tessellate(scene, cam, W, H, split=1)
+    assert auto.stats["split"] == 1 and auto.stats["split_tried"] == {1: len(one.triangles)}
+    assert one.stats["max_level"] < AUTO_SPLIT_LEVEL
+    for key in ("vertices", "normals", "triangles", "patch_ids", "uv"):
+        assert getattr(auto, key).tobytes() == getattr(one, key).tobytes()
+    close = framed(scene, 0.25)
+    auto, one = bezcore.tessellate(scene, close, W, H), bezcore.tessellate(scene, close, W, H, split=1)
+    k = auto.stats["split"]
+    assert one.stats["max_level"] >= AUTO_SPLIT_LEVEL and k > 1
+    tried = auto.stats["split_tried"]
+    assert tried[1] == len(one.triangles) and tried[k] == len(auto.triangles) == min(tried.values())
+    assert len(auto.triangles) < 0.7 * len(one.triangles)
+    assert max(screen_error(scene, auto, close, W, H, samples=17).values()) <= 0.5
+    same = bezcore.tessellate(scene, close, W, H, split=k)
+    assert same.triangles.tobytes() == auto.triangles.tobytes()
+
+
+def test_auto_split_counts_what_a_whole_exact_mesh_holds(data_dir):
+    """Kept whole and exact (as render keeps a mesh for shadows), the parts off the view count
+    in full: a patch at the near plane stays capped in every sub-patch there, so "auto" does
+    not cut; with culling, the same view is cut and the capped parts are culled."""
+    scene = bezcore.load(data_dir / "teapot.bv")
+    cam = framed(scene, 0.1, w=160, h=120)
+    whole = dict(cull=False, off_view="exact")
+    auto = bezcore.tessellate(scene, cam, 160, 120, **whole)
+    assert auto.stats["capped"] > 0 and auto.stats["max_level"] >= AUTO_SPLIT_LEVEL
+    assert auto.stats["split"] == 1 and auto.stats["split_tried"] == {1: len(auto.triangles)}
+    assert len(bezcore.tessellate(scene, cam, 160, 120, split=2, **whole).triangles) > len(auto.triangles)
+    culled = bezcore.tessellate(scene, cam, 160, 120, off_view="exact")
+    assert culled.stats["split"] > 1 and culled.stats["capped"] == 0 and len(culled.triangles) < len(auto.triangles) / 10
+
+
+def test_split_with_triangular_patches_and_bad_values_is_refused(data_dir):
+    tri = bezcore.load(data_dir / "tri1.bv")
+    cam = framed(tri, 0.25)
+    m = bezcore.tessellate(tri, cam, W, H)
+    assert m.stats["split"] == 1 and m.stats["split_tried"] == {1: len(m.triangles)}
+    with pytest.raises(ValueError, match="triangular"):
+        bezcore.tessellate(tri, cam, W, H, split=2)
+    teapot = bezcore.load(data_dir / "teapot.bv")
+    for bad in (0, 3, 128, True, "2", 2.0, None):
+        with pytest.raises(ValueError, match="split"):
+            bezcore.tessellate(teapot, framed(teapot), W, H, split=bad)
+    with pytest.raises(ValueError, match="split"):
+        bezcore.tessellate(teapot, level=8, split=2)
+
+
+def test_culling_keeps_the_image_where_auto_cuts_patches(data_dir):
+    """render(split="auto") chooses with culling on whether or not it culls: the same image."""
+    scene = bezcore.load(data_dir / "teapot.bv")
+    c = framed(scene, 0.15, w=320, h=240)  # close by: most patches off the image, some grids fine
+    kw = dict(camera=c, shadows=False, ssao=True, split="auto")
+    a = bezcore.render(scene, 320, 240, cull=True, **kw)
+    b = bezcore.render(scene, 320, 240, cull=False, **kw)
+    ta, tb = a.stats["tessellation"], b.stats["tessellation"]
+    assert ta["split"] == tb["split"] > 1 and ta["culled_frustum"] > 0 and tb["culled_frustum"] == 0
+    assert a.rgb.tobytes() == b.rgb.tobytes()
+
+
+def test_sub_patches_are_deterministic_across_threads_and_certify_their_uniform_level(data_dir):
+    scene = bezcore.load(data_dir / "cubeg2.bv")
+    c = framed(scene, 0.5)
+    a = bezcore.tessellate(scene, c, W, H, split=4, threads=1)
+    for threads in (2, 3):
+        b = bezcore.tessellate(scene, c, W, H, split=4, threads=threads)
+        for key in ("vertices", "normals", "triangles", "patch_ids", "uv"):
+            assert getattr(a, key).tobytes() == getattr(b, key).tobytes(), (key, threads)
+    level = a.stats["uniform_level"]
+    assert level is not None and level % 4 == 0
+    uniform = bezcore.tessellate(scene, level=level)
+    assert max(screen_error(scene, uniform, c, W, H, samples=9).values()) <= 0.5
