@@ -134,8 +134,33 @@ def test_split_with_triangular_patches_and_bad_values_is_refused(data_dir):
     for bad in (0, 3, 128, True, "2", 2.0, None):
         with pytest.raises(ValueError, match="split"):
             bezcore.tessellate(teapot, framed(teapot), W, H, split=bad)
+    # outside the adaptive mode split= means nothing: refused, not ignored
     with pytest.raises(ValueError, match="split"):
         bezcore.tessellate(teapot, level=8, split=2)
+    with pytest.raises(ValueError, match="split"):
+        bezcore.tessellate(teapot, split=4)  # no camera, no tolerance: uniform
+    assert bezcore.tessellate(teapot, level=8, split=1).stats["mode"] == "uniform"
+    with pytest.raises(ValueError, match="split"):
+        bezcore.render(teapot, 64, 48, level=4, split=2)
+    with pytest.raises(ValueError, match="split"):
+        bezcore.render(bezcore.tessellate(teapot, level=4), 64, 48, split="auto")
+
+
+def test_cli_split(tmp_path, capsys, data_dir):
+    import json
+
+    from bezcore.cli import main
+
+    bv, out = str(data_dir / "teapot.bv"), str(tmp_path / "t.ply")
+    view = ["--tolerance", "0.5", "--camera", "150,-60,90,90,0,60"]
+    assert main(["tessellate", bv, "-o", out, *view, "--split", "2", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["split"] == 2
+    assert main(["tessellate", bv, "-o", out, "--level", "4", "--split", "4"]) == 2
+    assert "split" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        main(["tessellate", bv, "-o", out, *view, "--split", "3"])
+    assert "power of two" in capsys.readouterr().err
+    assert main(["render", bv, "-o", str(tmp_path / "r.png"), "--size", "64x48", "--split", "auto"]) == 0
 
 
 def test_culling_keeps_the_image_where_auto_cuts_patches(data_dir):

@@ -145,8 +145,11 @@ void check(const bezcore::TessResult& r, long patches, int max_level, int split,
 }
 
 // The distinct vertices of patch p whose parameter `coord` (0: u) equals `value`, as bit
-// patterns (so -0 is not +0, NaNs compare, and the sort is well defined), sorted.
-std::vector<std::array<std::uint32_t, 3>> side_vertices(const bezcore::TessResult& r, long p, int coord, float value) {
+// patterns (so -0 is not +0, NaNs compare, and the sort is well defined), sorted. With piece
+// >= 0 (tensor patches cut into k sub-patches a side), only those of triangles whose centroid's
+// other parameter lies in [piece, piece + 1) / k: one sub-patch's side.
+std::vector<std::array<std::uint32_t, 3>> side_vertices(const bezcore::TessResult& r, long p, int coord, float value,
+                                                        int k = 1, int piece = -1) {
     auto bits = [](float f) {
         std::uint32_t u;
         std::memcpy(&u, &f, sizeof u);
@@ -155,8 +158,13 @@ std::vector<std::array<std::uint32_t, 3>> side_vertices(const bezcore::TessResul
     std::vector<std::array<std::uint32_t, 3>> out;
     for (std::size_t t = 0; t < r.patch.size(); ++t) {
         if (r.patch[t] != p) continue;
-        for (int k = 0; k < 3; ++k) {
-            const std::int32_t v = r.triangles[3 * t + k];
+        if (piece >= 0) {
+            double c = 0;
+            for (int q = 0; q < 3; ++q) c += r.uv[2 * r.triangles[3 * t + q] + (1 - coord)] / 3.0;
+            if (!(c * k >= piece && c * k < piece + 1)) continue;
+        }
+        for (int q = 0; q < 3; ++q) {
+            const std::int32_t v = r.triangles[3 * t + q];
             if (r.uv[2 * v + coord] == value)
                 out.push_back({bits(r.vertices[3 * v]), bits(r.vertices[3 * v + 1]), bits(r.vertices[3 * v + 2])});
         }
@@ -167,13 +175,24 @@ std::vector<std::array<std::uint32_t, 3>> side_vertices(const bezcore::TessResul
 }
 
 // Patch 0's side u = 1 (triangles: t = 0) and patch 1's side u = 0 (triangles: s = 0) are the
-// same control points: unless one of the two is culled, they carry the same vertices.
-void check_shared_side(const bezcore::TessResult& r, bool triangular) {
+// same control points: unless one of the two is culled, they carry the same vertices. Cut into
+// split sub-patches a side, with culling on, culling may keep a sub-patch beside the side in one patch and not
+// in the other (their nets differ), so then each pair of sub-patch sides kept in both is
+// compared (the side's piece j is patch 1's piece split - 1 - j when it was copied reversed).
+void check_shared_side(const bezcore::TessResult& r, bool triangular, int split, bool reversed, bool culling) {
     const bool kept0 = std::any_of(r.patch.begin(), r.patch.end(), [](std::int32_t p) { return p == 0; });
     const bool kept1 = std::any_of(r.patch.begin(), r.patch.end(), [](std::int32_t p) { return p == 1; });
     if (!kept0 || !kept1) return;
-    const auto first = triangular ? side_vertices(r, 0, 1, 0.0f) : side_vertices(r, 0, 0, 1.0f);
-    if (first != side_vertices(r, 1, 0, 0.0f)) bug("a shared side has different vertices");
+    if (split == 1 || !culling) {
+        const auto first = triangular ? side_vertices(r, 0, 1, 0.0f) : side_vertices(r, 0, 0, 1.0f);
+        if (first != side_vertices(r, 1, 0, 0.0f)) bug("a shared side has different vertices");
+        return;
+    }
+    for (int j = 0; j < split; ++j) {
+        const auto first = side_vertices(r, 0, 0, 1.0f, split, j);
+        const auto second = side_vertices(r, 1, 0, 0.0f, split, reversed ? split - 1 - j : j);
+        if (!first.empty() && !second.empty() && first != second) bug("a shared sub-patch side has different vertices");
+    }
 }
 
 }  // namespace
@@ -201,8 +220,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     // patch 1's side made patch 0's, maybe reversed: tensor rows a = 0 of patch 1 and a = degu of
     // patch 0; triangles points (0, k) of patch 1 and (j, 0) of patch 0 (tri_index order)
     const bool shared = batch.patches >= 2 && in.ConsumeBool();
+    bool reversed = false;
     if (shared) {
-        const bool reversed = in.ConsumeBool();
+        reversed = in.ConsumeBool();
         const int n = batch.triangular ? batch.degu : batch.degv, d = batch.dim, m = batch.degu;
         for (int b = 0; b <= n; ++b) {
             const int to = batch.triangular ? b * (m + 1) - b * (b - 1) / 2 : b;  // tri_index(0, b, m)
@@ -229,7 +249,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     try {
         const bezcore::TessResult r = bezcore::tessellate_adaptive(batch, view, opt);
         check(r, batch.patches, opt.max_level, opt.split, batch.triangular, moderate);
-        if (shared) check_shared_side(r, batch.triangular);
+        if (shared) check_shared_side(r, batch.triangular, opt.split, reversed, opt.cull_frustum || opt.cull_backface);
     } catch (const bezcore::EvaluationError&) {
     } catch (const std::invalid_argument&) {
     } catch (const std::exception& e) {

@@ -84,8 +84,8 @@ def cmd_tessellate(args) -> int:
                           off_view=args.off_view, split=args.split)
     elif args.world_tolerance is not None:
         mesh = tessellate(scene, tolerance=args.world_tolerance, split=args.split)
-    else:
-        mesh = tessellate(scene, level=args.level)
+    else:  # uniform: a --split other than auto or 1 is refused
+        mesh = tessellate(scene, level=args.level, split=args.split)
     t2 = time.perf_counter()
     mesh.save(args.output)
     t3 = time.perf_counter()

@@ -217,7 +217,7 @@ def tessellate(scene: Scene, camera=None, width=1024, height=768, *, tolerance_p
     there stay as coarse as the crack-free joins allow, and lie outside that plane too;
     ``"exact"`` (the default without ``cull``) holds every part of every patch kept to it, as a
     mesh for other views or a shadow map needs. ``max_level`` caps the segments per edge or
-    direction (default 256). ``split=k`` (a power of two) cuts every tensor-product patch into
+    direction (default 256; of each sub-patch with ``split``). ``split=k`` (a power of two) cuts every tensor-product patch into
     k x k sub-patches, each with levels of its own, so that the levels follow the view within a
     patch; ``"auto"`` (the default) cuts them in two each way, and again, while some grid has at
     least 64 segments and the triangle count falls (``mesh.stats["split"]`` says which; scenes
@@ -237,12 +237,15 @@ def tessellate(scene: Scene, camera=None, width=1024, height=768, *, tolerance_p
         level = integer(level, "level", 1, 4096)
     if off_view not in (None, "coarse", "exact"):
         raise ValueError(f"off_view must be 'coarse' or 'exact', got {off_view!r}")
-    if level is not None and not (isinstance(split, str) and split == "auto") and split != 1:
-        raise ValueError("split= applies to the adaptive mode; level= cuts every patch side into level segments")
+    adaptive = level is None and (camera is not None or tolerance is not None)
+    if not adaptive and not (isinstance(split, str) and split == "auto") and not (
+            isinstance(split, (int, np.integer)) and not isinstance(split, bool) and split == 1):
+        raise ValueError("split= applies to the adaptive mode (a camera or a tolerance); the uniform mode cuts "
+                         f"every patch side into its level's segments (got split={split!r})")
     thread_count(threads)
     if level is not None and tolerance is not None:
         raise ValueError("level= is the uniform mode and tolerance= the adaptive one; give one")
-    if level is None and (camera is not None or tolerance is not None):
+    if adaptive:
         if backend not in ("cpu", "auto"):
             raise ValueError("adaptive tessellation runs on the CPU backend; use backend='cpu' (or level=N)")
         if np.dtype(dtype) != np.float32:

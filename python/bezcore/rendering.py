@@ -480,6 +480,10 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
     if not (isinstance(q["pcf"], (int, np.integer)) and not isinstance(q["pcf"], bool) and q["pcf"] in (1, 3, 5, 7)):
         raise ValueError(f"pcf must be 1, 3, 5 or 7, got {q['pcf']!r}")
     _check_numbers(q)
+    if (isinstance(scene, Mesh) or q["mesh"] is not None or q["level"] is not None) and not (
+            isinstance(q["split"], (int, np.integer)) and not isinstance(q["split"], bool) and q["split"] == 1):
+        raise ValueError("split= applies where render tessellates adaptively, not with level= or a given mesh "
+                         f"(got split={q['split']!r})")
     if camera is not None and not isinstance(camera, Camera):
         raise TypeError("camera must be a bezcore.Camera")
     planes = check_planes(q["clip"])  # bad planes fail before any work
