@@ -132,6 +132,18 @@ def test_an_empty_mesh_is_saved(tmp_path, suffix):
         assert len(ply["vertex"]) == 0 and len(ply["face"]) == 0
 
 
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_weld_takes_minus_and_plus_zero_as_one_point(dtype):
+    # two triangles on the edge (0, 0, 0)-(1, 0, 0), one with -0 where the other has +0 (a
+    # homogeneous net and its negation evaluate so): one edge after welding, the bits kept
+    v = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [-0.0, -0.0, 0], [1, -0.0, 0], [0, -1, 0]], dtype)
+    m = Mesh(v, None, np.array([[0, 1, 2], [4, 3, 5]], np.int32), np.zeros(2, np.int32)).weld()
+    a, b = m.triangles
+    assert len(m.vertices) == 4 and len(set(a) & set(b)) == 2
+    shared = m.vertices[sorted(set(a) & set(b))]
+    assert sorted(shared.tolist()) == [[0, 0, 0], [1, 0, 0]] and not np.signbit(shared).any()  # the first's bits
+
+
 def test_weld_carries_curvature_from_the_first_vertex():
     v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]], np.float32)
     n = np.tile(np.array([0, 0, 1], np.float32), (6, 1))

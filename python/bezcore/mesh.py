@@ -136,12 +136,14 @@ class Mesh:
                     curvature=curv)
 
     def weld(self):
-        """A copy whose vertices with bit-identical positions are merged (normals, uv and
-        curvature: the first vertex's, so on a shared patch edge the uv is the first patch's)."""
+        """A copy whose vertices with bit-identical positions are merged, -0 and +0 taken as one
+        (normals, uv and curvature: the first vertex's, so on a shared patch edge the uv is the
+        first patch's)."""
         v = np.ascontiguousarray(self.vertices)
         if v.ndim != 2 or v.shape[1] != 3:
             raise ValueError(f"vertices must be (V, 3), got shape {v.shape}")
-        key = v.view(np.dtype((np.void, 3 * v.dtype.itemsize))).ravel()  # float32 or float64 rows
+        same = v + v.dtype.type(0)  # -0 + 0 is +0: the same point (a net and its negation give either)
+        key = same.view(np.dtype((np.void, 3 * v.dtype.itemsize))).ravel()  # float32 or float64 rows
         _, first, inverse = np.unique(key, return_index=True, return_inverse=True)
         curv = None if self.curvature is None else {k: np.asarray(vals)[first] for k, vals in self.curvature.items()}
         return Mesh(v[first], None if self.normals is None else np.asarray(self.normals)[first],
