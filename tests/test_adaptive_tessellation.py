@@ -378,13 +378,14 @@ def test_parts_off_the_view_stay_coarse(data_dir, name):
             bezcore.tessellate(scene, off_view="none", **kw)
 
 
-def test_render_keeps_parts_off_the_view_exact_for_shadows_and_stereo(data_dir):
+def test_render_holds_parts_off_the_view_for_shadows_and_stereo(data_dir):
     """Shadow maps and the other eye of an anaglyph see what the centre view does not: render
-    holds every part to the tolerance then, and otherwise (culling or not) only the view."""
+    holds the parts off the view to shadow-map texels then (test_off_view_tolerance), or to the
+    view's tolerance for stereo, and otherwise (culling or not) only the view."""
     scene = bezcore.load(data_dir / "teapot.bv")
     c = bezcore.Camera((250, -150, 120), (120, 0, 50), fov=20)
     mode = lambda **kw: bezcore.render(scene, 96, 72, camera=c, ssao=False, **kw).stats["tessellation"]["off_view"]
-    assert mode() == "exact"  # the default lights cast shadows
+    assert isinstance(mode(), float) and mode() > 0  # the default lights cast shadows
     assert mode(shadows=False) == "coarse" and mode(shadows=False, cull=False) == "coarse"
     assert mode(shadows=False, anaglyph=True) == "exact"
 

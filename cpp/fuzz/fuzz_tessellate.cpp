@@ -246,6 +246,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     opt.threads = 1;
     // last, so that inputs from before split= read as before (an input used up reads as 1)
     opt.split = batch.triangular ? 1 : 1 << in.ConsumeIntegralInRange<int>(0, 2);
+    // after split, for the same reason (an input used up reads as exact): parts off the view
+    // exact, coarse, or held to a world tolerance
+    const int off_view = in.ConsumeIntegralInRange<int>(0, 2);
+    opt.coarse_off_view = off_view > 0;
+    if (off_view == 2) opt.off_view_tolerance = 1e-4 + in.ConsumeProbability<double>();
     try {
         const bezcore::TessResult r = bezcore::tessellate_adaptive(batch, view, opt);
         check(r, batch.patches, opt.max_level, opt.split, batch.triangular, moderate);

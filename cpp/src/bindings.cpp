@@ -560,7 +560,7 @@ py::dict render_frame_py(const py::array& vertices, const py::array& normals, co
 py::dict tessellate_adaptive_py(const py::array& ctrl, bool triangular, int degu, int degv,
                                 const py::object& normal_ctrl, int ndegu, int ndegv, const py::object& camera,
                                 double tolerance, int max_level, bool cull_frustum, bool cull_backface,
-                                bool coarse_off_view, int split, int threads) {
+                                bool coarse_off_view, double off_view_tolerance, int split, int threads) {
     auto c = py::array_t<double, py::array::c_style>::ensure(ctrl);
     if (!c) throw std::invalid_argument("control points must be a float64 array");
     EvalJob shape = job_for(c, triangular, degu, degv);
@@ -609,6 +609,8 @@ py::dict tessellate_adaptive_py(const py::array& ctrl, bool triangular, int degu
     opt.cull_frustum = cull_frustum;
     opt.cull_backface = cull_backface;
     opt.coarse_off_view = coarse_off_view;
+    if (!(off_view_tolerance > 0)) throw std::invalid_argument("off_view_tolerance must be positive (inf: none)");
+    opt.off_view_tolerance = off_view_tolerance;
     opt.split = split;
     opt.threads = checked_threads(threads);
     TessResult r;
@@ -699,7 +701,7 @@ PYBIND11_MODULE(_core, m) {
     m.def("tessellate_adaptive", &tessellate_adaptive_py, py::arg("ctrl"), py::arg("triangular"), py::arg("degu"),
           py::arg("degv"), py::arg("normal_ctrl"), py::arg("ndegu"), py::arg("ndegv"), py::arg("camera"),
           py::arg("tolerance"), py::arg("max_level"), py::arg("cull_frustum"), py::arg("cull_backface"),
-          py::arg("coarse_off_view"), py::arg("split"), py::arg("threads"));
+          py::arg("coarse_off_view"), py::arg("off_view_tolerance"), py::arg("split"), py::arg("threads"));
     m.def("raster_coverage", &raster_coverage_py, py::arg("triangles"), py::arg("width"), py::arg("height"),
           py::arg("threads"));
 }

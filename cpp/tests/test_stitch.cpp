@@ -229,14 +229,16 @@ static bool overlaps(const double* const q[3], const SurfacePiece& p) {
 // triangle_pieces), every triangle of the stitched lattice that touches no side, bounded by the
 // largest sups and the least tolerance of the pieces it overlaps, is within that tolerance:
 // lattice cells by the cell bound, the others (thin strips) by the edge-direction bound of
-// their own edges. Also the uniform lattice at triangle_uniform_level.
+// their own edges. Also the uniform lattice at triangle_uniform_level. A triangle whose pieces
+// all lie outside one frustum plane is skipped, or, where they have off-view tolerances, held
+// to the least of those.
 static void check_triangle_levels() {
     NetPoint T[10];
     for (auto& q : T) q = {{0, 0, 0}, 1};
     std::vector<SurfacePiece> pieces = triangle_pieces(T, 3);
     std::mt19937 rng(29);
     std::uniform_real_distribution<double> lg(-6, 6), le(-3, 3), u01(0, 1);
-    long checked = 0, thin_levels = 0, windows_helped = 0, off_view = 0, clamped_checked = 0;
+    long checked = 0, thin_levels = 0, windows_helped = 0, off_view = 0, off_view_held = 0, clamped_checked = 0;
     bool ok = true;
     for (int trial = 0; trial < 400; ++trial) {
         std::vector<double> eps(pieces.size());
@@ -255,6 +257,13 @@ static void check_triangle_levels() {
         double least = INFINITY;
         for (double e : eps) least = std::min(least, e);
         for (double& e : eps) e *= cell_all / (least * target * target);
+        // every eighth trial the pieces off the view are held to tolerances of their own, never
+        // below their tolerance on the view (tessellate's off_view=U: max(eps, U)), else to none;
+        // every sixteenth all of them lie off the view (outside plane 0), so those set the level
+        for (std::size_t k = 0; k < pieces.size(); ++k) {
+            if (trial % 16 == 15) pieces[k].view.outside |= 1;
+            pieces[k].view.off_eps = trial % 8 == 7 && pieces[k].view.outside ? eps[k] * (1 + u01(rng)) : INFINITY;
+        }
         long edges[3];
         for (long& e : edges) e = 1 + static_cast<long>(u01(rng) * 30);
         bool clamped = false, clamped_uniform = false;
@@ -282,18 +291,24 @@ static void check_triangle_levels() {
                 if (touches_side(m, t, q)) continue;
                 TriangleWindow w;
                 unsigned shared = 3;  // the planes all the pieces it overlaps lie outside of
-                double least = INFINITY;
+                double least = INFINITY, off_least = INFINITY;
                 bool any_clamped = false;
                 for (std::size_t k = 0; k < pieces.size(); ++k)
                     if (overlaps(q, pieces[k])) {
                         w.add(pieces[k], eps[k]);
                         shared &= pieces[k].view.outside;
                         least = std::min(least, eps[k]);
+                        off_least = std::min(off_least, pieces[k].view.off_eps);
                         any_clamped = any_clamped || pieces[k].view.clamped;
                     }
-                if (shared) {
+                if (shared && off_least == INFINITY) {
                     ++off_view;
                     continue;
+                }
+                if (shared) {  // held to the least off-view tolerance of its pieces, clamped or not
+                    least = off_least;
+                    any_clamped = false;
+                    ++off_view_held;
                 }
                 // a clamped piece's tolerance in use is reported
                 if (any_clamped) {
@@ -312,6 +327,7 @@ static void check_triangle_levels() {
     CHECK(thin_levels > 50);      // the thin strips' inner triangles are reached
     CHECK(windows_helped > 100);  // and the windows do lower the level (else this tests nothing new)
     CHECK(off_view > 1000);       // triangles off the view (pieces sharing a plane) were skipped
+    CHECK(off_view_held > 1000);  // or held to their off-view tolerance
     CHECK(clamped_checked > 1000);
 }
 

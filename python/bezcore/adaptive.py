@@ -85,10 +85,7 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
         if not (isinstance(tolerance, numbers.Real) and math.isfinite(tolerance) and tolerance > 0):
             raise ValueError(f"tolerance must be a positive number of scene units, got {tolerance!r}")
         cam, tol = None, float(tolerance)
-    if off_view is None:
-        off_view = "coarse" if cull else "exact"
-    if off_view not in ("coarse", "exact"):
-        raise ValueError(f"off_view must be 'coarse' or 'exact', got {off_view!r}")
+    off_view = checked_off_view(off_view, cull)
     if not (isinstance(max_level, (int, np.integer)) and 1 <= max_level <= 4096):
         raise ValueError(f"max_level must be an integer between 1 and 4096, got {max_level!r}")
 
@@ -99,19 +96,21 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
     if split != "auto" and split > 1 and not tensor_only:
         raise ValueError("split applies to tensor-product patches and this scene has triangular ones "
                          "(cutting only some patches would open cracks); use split=1 or 'auto'")
-    coarse = cam is not None and off_view == "coarse"
+    coarse = cam is not None and off_view != "exact"
+    off_tolerance = float(off_view) if coarse and off_view != "coarse" else math.inf
 
     def run(k, culling):
-        return _buckets(scene, cam, tol, max_level, culling, culling and not two_sided, coarse, k, nthreads)
+        return _buckets(scene, cam, tol, max_level, culling, culling and not two_sided, coarse, off_tolerance, k,
+                        nthreads)
 
     if split == "auto":
         # With the parts off the view coarse, the choice is made with culling on: what lies off
         # the view costs next to nothing either way, and render's image must not depend on
-        # culling. Held exact everywhere, the parts off the view cost in full, so they count.
-        choose_culled = cull or coarse
+        # culling. Held to a tolerance, the parts off the view cost in full, so they count.
+        choose_culled = cull or (coarse and off_view == "coarse")
         k, parts = 1, run(1, choose_culled)
         tried = {1: parts["triangles"]}
-        # (not while a patch is capped in a mesh kept whole and exact: it reaches the near plane,
+        # (not while a patch is capped in a mesh kept whole and held to a tolerance: it reaches the near plane,
         # its sub-patches there are capped again, none culled, so cutting multiplies triangles)
         while (tensor_only and k < AUTO_SPLIT_MAX and parts["totals"]["max_level"] >= AUTO_SPLIT_LEVEL
                and (choose_culled or parts["totals"]["capped"] == 0)):
@@ -151,7 +150,22 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
     return mesh
 
 
-def _buckets(scene, cam, tol, max_level, cull_frustum, cull_backface, coarse_off_view, split, nthreads):
+def checked_off_view(off_view, cull=True):
+    """`off_view` as tessellate takes it: "coarse", "exact", or a positive number of scene
+    units (None: coarse with `cull`, else exact)."""
+    if off_view is None:
+        return "coarse" if cull else "exact"
+    if isinstance(off_view, str):
+        if off_view in ("coarse", "exact"):
+            return off_view
+    elif isinstance(off_view, numbers.Real) and not isinstance(off_view, bool):
+        if math.isfinite(off_view) and off_view > 0:
+            return float(off_view)
+    raise ValueError(f"off_view must be 'coarse', 'exact' or a positive number of scene units, got {off_view!r}")
+
+
+def _buckets(scene, cam, tol, max_level, cull_frustum, cull_backface, coarse_off_view, off_tolerance, split,
+             nthreads):
     """Every bucket of `scene` through the core with these options: the mesh parts, per-patch
     levels and the summed counts (tessellate_adaptive puts them together)."""
     verts, norms, tris, pids, uvs = [], [], [], [], []
@@ -179,7 +193,8 @@ def _buckets(scene, cam, tol, max_level, cull_frustum, cull_backface, coarse_off
                 ndu, ndv = nctrl.shape[1] - 1, nctrl.shape[2] - 1
         r = _core.tessellate_adaptive(np.ascontiguousarray(pts), bool(b.triangular), int(degu), int(degv), nctrl,
                                       int(ndu), int(ndv), cam, tol, int(max_level), bool(cull_frustum),
-                                      bool(cull_backface), bool(coarse_off_view), int(split if not b.triangular else 1),
+                                      bool(cull_backface), bool(coarse_off_view), float(off_tolerance),
+                                      int(split if not b.triangular else 1),
                                       nthreads)
         if nvert + len(r["vertices"]) > _INT32_MAX:
             raise ValueError("the mesh would have more than 2^31 vertices; raise the tolerance")
@@ -215,4 +230,4 @@ def _scene_uniform_level(kept):
     return int(levels.max())
 
 
-__all__ = ["tessellate_adaptive", "view_bounds", "camera_view", "MAX_LEVEL"]
+__all__ = ["tessellate_adaptive", "view_bounds", "camera_view", "checked_off_view", "MAX_LEVEL"]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 import time
 
@@ -162,6 +163,19 @@ def _split(text):
     return k
 
 
+def _off_view(text):
+    if text in ("coarse", "exact"):
+        return text
+    try:
+        u = float(text)
+    except ValueError:
+        u = math.nan
+    if not (math.isfinite(u) and u > 0):
+        raise argparse.ArgumentTypeError(f"--off-view wants coarse, exact or a positive number of scene units; "
+                                         f"got {text!r}")
+    return u
+
+
 def _range(text):
     try:
         lo, hi = (float(v) for v in text.split(","))
@@ -197,7 +211,7 @@ def cmd_render(args) -> int:
     # a uniform level: one mesh for every frame; otherwise each frame is tessellated for its view
     mesh = tessellate(scene, level=args.level) if args.level is not None else None
     quality = {"ground": args.ground, "shadow_size": args.shadow_size, "pcf": args.pcf, "mesh": mesh,
-               "tolerance_px": args.tolerance, "split": args.split}
+               "tolerance_px": args.tolerance, "split": args.split, "off_view": args.off_view}
     if args.ssao_samples:
         quality["ssao_samples"] = args.ssao_samples
     quality.update(curvature_range=args.curvature_range, curvature_style=args.curvature_style, legend=not args.no_legend)
@@ -322,9 +336,10 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--elevation", type=float, default=None)
     s.add_argument("--size", type=_size, default=(1024, 768), help="the view's WxH pixels (default 1024x768)")
     s.add_argument("--no-cull", action="store_true", help="keep patches off-screen")
-    s.add_argument("--off-view", choices=["coarse", "exact"], default=None,
-                   help="parts of patches outside the view: as coarse as the joins allow, or held to the "
-                        "tolerance too (default: coarse, exact with --no-cull)")
+    s.add_argument("--off-view", type=_off_view, default=None, metavar="coarse|exact|U",
+                   help="parts of patches outside the view: as coarse as the joins allow, held to the "
+                        "tolerance too, or to the tolerance or U scene units, whichever is coarser "
+                        "(default: coarse, exact with --no-cull)")
     s.add_argument("--split", type=_split, default="auto", metavar="K",
                    help="adaptive: cut every tensor-product patch into KxK sub-patches (K a power of two), "
                         "or auto (default): while some grid has 64 segments or more and triangles fall")
@@ -363,6 +378,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--split", type=_split, default=1, metavar="K",
                    help="adaptive: cut every tensor-product patch into KxK sub-patches (K a power of two, "
                         "default 1), or auto: while some grid has 64 segments or more and triangles fall")
+    s.add_argument("--off-view", type=_off_view, default=None, metavar="coarse|exact|U",
+                   help="adaptive: parts of patches outside the view (default: coarse, or with shadows the "
+                        "tolerance in shadow-map texels, exact for --anaglyph; tessellate --off-view)")
     s.add_argument("--camera", type=_numbers, default=None, metavar="EX,EY,EZ,TX,TY,TZ[,FOV]",
                    help="eye, target (and vertical field of view); default: framed from --azimuth/--elevation")
     s.add_argument("--shadow-size", type=int, default=2048)

@@ -47,6 +47,10 @@ class DirectionalLight:
         proj[3, 3] = 1.0
         return mul(proj, view), 2.0 * radius / size, 1.0 / (3.0 * radius)
 
+    def finest_texel(self, center, radius, size):
+        """The world width of a shadow-map texel (the same everywhere: orthographic)."""
+        return 2.0 * radius / size
+
 
 class PointLight:
     """Light from ``position`` in all directions, without distance falloff; casts shadows
@@ -63,19 +67,32 @@ class PointLight:
     def shadow_frame(self, center, radius, size):
         """World -> light clip (perspective, reversed z: clip z = near / distance), the near
         plane and tan of the half field of view; None when the light is inside the sphere."""
-        d = float(np.linalg.norm(center - self.position))
-        if d <= 1.001 * radius:
+        frustum = self._frustum(center, radius, size)
+        if frustum is None:
             logging.getLogger("bezcore").warning("point light at %s is inside the scene's bounds: no shadows",
                                                  self.position.tolist())
             return None
-        half = math.asin(radius / d)
-        tan_half = math.tan(half) * (1 + 2.0 / size)  # a texel of margin on every side
-        near = 0.99 * (d - radius)
+        near, tan_half = frustum
         view = look_at(self.position, center, np.array([0.0, 0.0, 1.0]))
         proj = np.zeros((4, 4))
         proj[0, 0] = proj[1, 1] = 1.0 / tan_half
         proj[2, 3], proj[3, 2] = near, -1.0
         return mul(proj, view), near, tan_half
+
+    def finest_texel(self, center, radius, size):
+        """The least world width of a shadow-map texel over the sphere (at its near side), or
+        None: no shadow map."""
+        frustum = self._frustum(center, radius, size)
+        return None if frustum is None else 2.0 * frustum[1] * frustum[0] / size
+
+    def _frustum(self, center, radius, size):
+        """The shadow frustum's near plane and tan of the half field of view around the
+        sphere; None when the light is inside it."""
+        d = float(np.linalg.norm(center - self.position))
+        if d <= 1.001 * radius:
+            return None
+        tan_half = math.tan(math.asin(radius / d)) * (1 + 2.0 / size)  # a texel of margin on every side
+        return 0.99 * (d - radius), tan_half
 
 
 def default_lights(camera):

@@ -218,7 +218,10 @@ def tessellate(scene: Scene, camera=None, width=1024, height=768, *, tolerance_p
     frustum plane together (beside the image, or nearer than the near plane), its triangles
     there stay as coarse as the crack-free joins allow, and lie outside that plane too;
     ``"exact"`` (the default without ``cull``) holds every part of every patch kept to it, as a
-    mesh for other views or a shadow map needs. ``max_level`` caps the segments per edge or
+    mesh for other views needs; a number U holds the parts off the view to the tolerance as if
+    they were on it, or to U scene units, whichever is coarser (U where their depth was clamped
+    to the near plane, as beside or behind the eye), as a shadow map needs (``render`` gives U
+    = ``tolerance_px`` shadow-map texels). ``max_level`` caps the segments per edge or
     direction (default 256; of each sub-patch with ``split``). ``split=k`` (a power of two) cuts every tensor-product patch into
     k x k sub-patches, each with levels of its own, so that the levels follow the view within a
     patch; ``"auto"`` (the default) cuts them in two each way, and again, while some grid has at
@@ -237,8 +240,9 @@ def tessellate(scene: Scene, camera=None, width=1024, height=768, *, tolerance_p
         raise TypeError(f"tessellate() takes a bezcore.Scene, got {type(scene).__name__}")
     if level is not None:
         level = integer(level, "level", 1, 4096)
-    if off_view not in (None, "coarse", "exact"):
-        raise ValueError(f"off_view must be 'coarse' or 'exact', got {off_view!r}")
+    from .adaptive import checked_off_view
+
+    checked_off_view(off_view)
     adaptive = level is None and (camera is not None or tolerance is not None)
     if not adaptive and not (isinstance(split, str) and split == "auto") and not (
             isinstance(split, (int, np.integer)) and not isinstance(split, bool) and split == 1):

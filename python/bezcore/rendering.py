@@ -17,7 +17,7 @@ from .highlight_lines import (DEFAULT_STEP_FRACTION, LINE_VIEWS, check_light_lin
                               line_image)
 from .lights import DirectionalLight, PointLight, default_lights
 from .point_bounds import point_bounds
-from .adaptive import tessellate_adaptive, view_bounds
+from .adaptive import checked_off_view, tessellate_adaptive, view_bounds
 from .mesh import Mesh, int32_indices, tessellate
 from .scene import Scene
 
@@ -51,6 +51,8 @@ QUALITY = {
     "cull": True,            # adaptive: drop patches off-screen (and facing away, one-sided) when no shadows
     "split": 1,              # adaptive: sub-patches per patch side (a power of two) or "auto" (bezcore.tessellate);
                              # 1: the frames measured no faster with them (RESULTS, "Sub-patches")
+    "off_view": None,        # adaptive: parts off the view, as bezcore.tessellate's off_view; None: coarse, or
+                             # tolerance_px shadow-map texels where lights cast shadows, or exact for an anaglyph
     "mesh": None,            # a tessellation of the scene to reuse (turntables)
     "shadow_size": 2048,     # shadow map texels a side
     "pcf": 3,                # PCF kernel width: 1, 3, 5 or 7
@@ -436,7 +438,10 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
     """Renders a Scene or a Mesh to a :class:`Frame`. A Scene is tessellated adaptively for the
     view (within ``tolerance_px`` pixels, default 0.5; see :func:`bezcore.tessellate`; one grid
     per patch unless ``split=`` says otherwise, as frames measured no faster with sub-patches),
-    or uniformly with ``level=N``; ``Frame.stats["tessellation"]`` says what was made.
+    or uniformly with ``level=N``; ``Frame.stats["tessellation"]`` says what was made. Parts
+    off the view are as coarse as the joins allow, or, where lights cast shadows, within
+    ``tolerance_px`` texels of the finest shadow map (or the view's tolerance, whichever is
+    coarser: ``off_view`` of :func:`bezcore.tessellate`); with ``anaglyph``, within the view's.
 
     ``camera``: a :class:`Camera` (default: ``Camera.frame(scene)``). ``lights``: a list of
     :class:`DirectionalLight` / :class:`PointLight` (default: a shadowed key light and a fill).
@@ -484,12 +489,19 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
             isinstance(q["split"], (int, np.integer)) and not isinstance(q["split"], bool) and q["split"] == 1):
         raise ValueError("split= applies where render tessellates adaptively, not with level= or a given mesh "
                          f"(got split={q['split']!r})")
+    if q["off_view"] is not None:
+        if isinstance(scene, Mesh) or q["mesh"] is not None or q["level"] is not None:
+            raise ValueError("off_view= applies where render tessellates adaptively, not with level= or a given mesh")
+        checked_off_view(q["off_view"])
     if camera is not None and not isinstance(camera, Camera):
         raise TypeError("camera must be a bezcore.Camera")
     planes = check_planes(q["clip"])  # bad planes fail before any work
     check_step(q["highlight_step"] if q["highlight_step"] is not None else 1.0, q["highlight_width"])
     light_list = None if lights is None else list(lights)
-    n_shadow = 1 if light_list is None else sum(1 for L in light_list if getattr(L, "shadows", False))
+    for L in light_list or ():
+        if not isinstance(L, (DirectionalLight, PointLight)):
+            raise TypeError(f"lights must be DirectionalLight or PointLight, got {type(L).__name__}")
+    n_shadow = 1 if light_list is None else sum(1 for L in light_list if L.shadows)
     _check_size(width, height, q["shadow_size"], n_shadow if shadows else 0)
 
     if not isinstance(scene, (Mesh, Scene)):
@@ -524,12 +536,23 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
         # Culling may drop only what cannot reach the image: not shadow casters, not what one
         # eye of an anaglyph sees beyond the centre camera, not back faces that a flip turns or
         # whose wireframe would show.
-        casts = shadows and any(getattr(L, "shadows", False) for L in light_list)
+        texels = [L.finest_texel(*all_sphere, q["shadow_size"]) for L in light_list if shadows and L.shadows]
+        texels = [t for t in texels if t is not None]
+        casts = bool(texels)
         # Parts off the view may be coarse under the same conditions, whether or not patches
-        # are culled, so culling leaves the image as it is.
+        # are culled, so culling leaves the image as it is. Where they cast shadows they are
+        # held to the tolerance in shadow-map texels: finer, no map can show it.
+        if q["off_view"] is not None:
+            off_view = q["off_view"]
+        elif anaglyph:
+            off_view = "exact"
+        elif casts:
+            off_view = q["tolerance_px"] * min(texels)
+        else:
+            off_view = "coarse"
         mesh = tessellate_adaptive(scene, camera, width, height, tolerance_px=q["tolerance_px"],
                                    cull=bool(q["cull"]) and not casts and not anaglyph,
-                                   off_view="exact" if casts or anaglyph else "coarse",
+                                   off_view=off_view,
                                    two_sided=bool(q["two_sided"]) or bool(q["flip_normals"]) or bool(q["wireframe"]),
                                    split=q["split"], near=camera.near_for(*all_sphere), threads=q["threads"] or None)
     full_mesh = mesh  # before flip and cut: its stats go into Frame.stats

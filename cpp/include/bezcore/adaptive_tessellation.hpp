@@ -4,6 +4,7 @@
 // back-facing, when asked). docs/TESSELLATION.md has the bounds and the stitching rule.
 #pragma once
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 namespace bezcore {
@@ -35,6 +36,9 @@ struct TessOptions {
     // one frustum plane together, its triangles there stay as coarse as the joins allow (they
     // lie outside that plane too). Off for meshes that serve other views (shadow maps).
     bool coarse_off_view = false;
+    // With coarse_off_view, what those triangles are held to: world units (a camera view's
+    // parts off the view that cast shadows: the shadow map's texels). Infinity: nothing.
+    double off_view_tolerance = std::numeric_limits<double>::infinity();
     // Tensor-product patches each cut into split x split sub-patches (a power of two, 1 to 64;
     // de Casteljau at 1/2, net_split.hpp), each tessellated as a patch of its own: levels then
     // follow the view within a patch. Crack-free only when every patch that shares a side is

@@ -311,19 +311,30 @@ private:
 
     // A piece's tolerance (screen: in pixels, its points on screen; else in world units, as
     // tolerance()), and what the view makes of it: the frustum planes its hull lies outside of
-    // (with coarse_off_view), and whether its depth was clamped to the near plane.
-    double piece_tolerance(const std::vector<NetPoint>& pts, bool screen, tess::PieceView& v) const {
+    // (with coarse_off_view), and whether its depth was clamped to the near plane. `share`: the
+    // part of the tolerance given to it (kSideShare for sides), off the view too.
+    double piece_tolerance(const std::vector<NetPoint>& pts, bool screen, tess::PieceView& v, double share = 1) const {
         v = tess::PieceView();
         const bool off_view = opt.coarse_off_view && view.has_camera;
         const int count = static_cast<int>(pts.size());
         if (screen) {
-            if (off_view) v.outside = tess::outside_screen(pts.data(), count, view.f_px * view.tan_x, view.f_px * view.tan_y);
-            return view.tolerance_px;
+            // with an off-view tolerance (in world units) a piece off the screen keeps the
+            // camera's, which is the coarser one there or not: within it is within one of them
+            if (off_view && !(opt.off_view_tolerance < INFINITY))
+                v.outside = tess::outside_screen(pts.data(), count, view.f_px * view.tan_x, view.f_px * view.tan_y);
+            return share * view.tolerance_px;
         }
         PatchOut scratch;
-        const double eps = tolerance(pts, scratch);
+        const double eps = share * tolerance(pts, scratch);
         v.clamped = scratch.near_clamped;
-        if (off_view) v.outside = tess::outside_planes(pts.data(), count, view.world_to_clip);
+        if (off_view) {
+            v.outside = tess::outside_planes(pts.data(), count, view.world_to_clip);
+            // Off the view: the camera's tolerance as if it were on it, or the off-view one,
+            // whichever is coarser (within the larger is within one of them); the off-view one
+            // where the depth was clamped (the camera's certifies nothing there)
+            const double off = share * opt.off_view_tolerance;
+            if (v.outside) v.off_eps = v.clamped ? off : std::max(eps, off);
+        }
         return eps;
     }
 
@@ -376,7 +387,7 @@ private:
             return fallback_level();
         }
         std::vector<double> eps;
-        for (tess::CurvePiece& p : pieces) eps.push_back(kSideShare * piece_tolerance(p.pts, screen, p.view));
+        for (tess::CurvePiece& p : pieces) eps.push_back(piece_tolerance(p.pts, screen, p.view, kSideShare));
         bool clamped = false;
         const long level = tess::curve_level_pieces(pieces, eps, opt.max_level, &clamped);
         out.near_clamped = out.near_clamped || clamped;

@@ -44,6 +44,11 @@ constexpr int kPieces = 4;
 struct PieceView {
     unsigned outside = 0;
     bool clamped = false;
+    // the tolerance the piece is held to as it lies off the view (outside != 0; world units;
+    // infinity: none, as coarse as the joins allow). Never below its tolerance on the view, so
+    // a window that mixes pieces on and off the view, held to their least tolerance, holds
+    // each to at most this.
+    double off_eps = std::numeric_limits<double>::infinity();
 };
 struct CurvePiece {
     bool ok = true;
@@ -61,20 +66,25 @@ struct SurfacePiece {
 };
 // The tolerance of a set of pieces (a window, or the pieces holding a triangle): every mesh
 // vertex there is a surface point of one of them, so where they all lie outside one frustum
-// plane, so do the triangles, and nothing there reaches the image: no tolerance (infinity).
-// Otherwise their least tolerance, which certifies nothing where a piece's was clamped.
+// plane, so do the triangles, and nothing there reaches the image: their least off-view
+// tolerance (infinity: none). Otherwise their least tolerance, which certifies nothing where a
+// piece's was clamped.
 struct WindowTolerance {
     unsigned outside = ~0u;
     bool clamped = false;
     double least = std::numeric_limits<double>::infinity();
+    double off_least = std::numeric_limits<double>::infinity();
     void add(const PieceView& v, double eps) {
         outside &= v.outside;
         clamped = clamped || v.clamped;
         least = eps < least ? eps : least;
+        off_least = v.off_eps < off_least ? v.off_eps : off_least;
     }
     bool off_view() const { return outside != 0 && outside != ~0u; }  // ~0u: no piece added
-    double eps() const { return off_view() ? std::numeric_limits<double>::infinity() : least; }
+    double eps() const { return off_view() ? off_least : least; }
     bool clamped_in_use() const { return clamped && !off_view(); }
+    // off the view with no tolerance: no level needed at all
+    bool free() const { return off_view() && !(off_least < std::numeric_limits<double>::infinity()); }
 };
 // Curve of degree n: points P[0..n], cut into kPieces in order (one whole piece, !ok, when a
 // weight is not positive). `numerators`: also try the exact-numerator bound on pieces whose

@@ -56,13 +56,14 @@ struct Holding {
 
 // The edge-direction bound of triangle q with the largest sups along each of its edges over the
 // regions holding it, over their least tolerance (infinity where a region has no bound, or
-// where a clamped one's tolerance would be in use; 0 where they lie off the view together).
+// where a clamped one's tolerance would be in use; 0 where they lie off the view together with no
+// tolerance there).
 double holding_ratio(const double* const q[3], const std::vector<Holding>& holding) {
     if (holding.empty()) return INFINITY;
     WindowTolerance tol;
     for (const Holding& h : holding) tol.add(*h.view, h.eps);
-    if (tol.off_view()) return 0;
-    if (tol.clamped) return INFINITY;
+    if (tol.free()) return 0;
+    if (tol.clamped_in_use()) return INFINITY;
     double M[3] = {0, 0, 0};
     const double e = tol.eps();
     for (const Holding& h : holding) {
@@ -178,8 +179,8 @@ bool strip_certified(const LocalMesh& m, int side, const std::vector<SurfacePiec
             Mac = std::max(Mac, b.uv);
             tol.add(pieces[k].view, eps[k]);
         }
-        if (tol.off_view()) continue;   // its vertices lie on pieces outside one frustum plane
-        if (tol.clamped) return false;  // a depth clamped to the near plane certifies nothing
+        if (tol.free()) continue;                // its vertices lie on pieces outside one frustum plane
+        if (tol.clamped_in_use()) return false;  // a depth clamped to the near plane certifies nothing
         const double e = tol.eps();
         if ((a * a * Maa + 2 * a * c * Mac + c * c * Mcc) / 8 <= e) continue;  // the box, t = c / a
         bool within = false;

@@ -141,16 +141,52 @@ def screen_error(scene, mesh, camera, width, height, samples=33, patches=None, t
         near = camera.near_for(*bounding_sphere(*view_bounds(scene)))
     out = {}
     for ordinal, S, L, V, w in _patch_samples(scene, mesh, samples, patches, triangle_points):
-        with np.errstate(divide="ignore", invalid="ignore"):  # points at the eye's depth: not counted
-            ps_px, d1 = project(S, camera, width, height)
-            pl_px, d2 = project(L, camera, width, height)
-            vk_px, d3 = project(V.reshape(-1, 3), camera, width, height)
-            l2d = np.einsum("kj,kjc->kc", w, vk_px.reshape(-1, 3, 2))
-            front = (d1 > 0) & (d2 > 0) & np.all(d3.reshape(-1, 3) > 0, axis=1)
-            on = front & (_on_screen(ps_px, d1, width, height, near) | _on_screen(pl_px, d2, width, height, near) |
-                          _on_screen(l2d, d3.reshape(-1, 3).max(axis=1), width, height, near))
-            err = np.minimum(np.linalg.norm(ps_px - pl_px, axis=1), np.linalg.norm(ps_px - l2d, axis=1))[on]
-        out[ordinal] = float(err.max()) if len(err) else 0.0
+        err, on, _, _ = _on_screen_error(S, L, V, w, camera, width, height, near)
+        out[ordinal] = float(err[on].max()) if on.any() else 0.0
+    return out
+
+
+def _on_screen_error(S, L, V, w, camera, width, height, near):
+    """Per sample: the screen distance (pixels; NaN or inf where a point is not in front of
+    the eye), whether screen_error counts it, whether all its points are in front of the eye,
+    and the surface point's depth."""
+    with np.errstate(divide="ignore", invalid="ignore"):  # points at the eye's depth: not counted
+        ps_px, d1 = project(S, camera, width, height)
+        pl_px, d2 = project(L, camera, width, height)
+        vk_px, d3 = project(V.reshape(-1, 3), camera, width, height)
+        l2d = np.einsum("kj,kjc->kc", w, vk_px.reshape(-1, 3, 2))
+        front = (d1 > 0) & (d2 > 0) & np.all(d3.reshape(-1, 3) > 0, axis=1)
+        on = front & (_on_screen(ps_px, d1, width, height, near) | _on_screen(pl_px, d2, width, height, near) |
+                      _on_screen(l2d, d3.reshape(-1, 3).max(axis=1), width, height, near))
+        err = np.minimum(np.linalg.norm(ps_px - pl_px, axis=1), np.linalg.norm(ps_px - l2d, axis=1))
+    return err, on, front, d1
+
+
+def off_view_error(scene, mesh, camera, width, height, tolerance_px, off_tolerance, samples=33, patches=None,
+                   near=None):
+    """What tessellate(off_view=U) holds the parts off the view to, measured: per patch ordinal,
+    the largest over the samples screen_error leaves out (off the view) of the least of three
+    ratios, any of them at most 1 meeting it: the world distance over U; the world distance over
+    the world tolerance of the view at the surface point's depth z (tolerance_px z / f_px, f_px
+    the focal length in pixels), which a hull no nearer than z meets (tessellate's world
+    bound); and the screen distance over tolerance_px (its screen bound). Behind the eye only
+    the first counts. 0 for a patch with no sample off the view."""
+    if near is None:
+        from ..adaptive import view_bounds
+        from ..camera import bounding_sphere
+
+        near = camera.near_for(*bounding_sphere(*view_bounds(scene)))
+    f_px = camera.projection(width / height, 1.0)[1, 1] * height / 2
+    out = {}
+    for ordinal, S, L, V, w in _patch_samples(scene, mesh, samples, patches, True):
+        err_px, on, front, depth = _on_screen_error(S, L, V, w, camera, width, height, near)
+        world = np.linalg.norm(S - L, axis=1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = world / off_tolerance
+            ratio = np.where(front & (depth > 0), np.minimum(ratio, world / (tolerance_px * depth / f_px)), ratio)
+            ratio = np.where(front, np.minimum(ratio, err_px / tolerance_px), ratio)
+        off = ratio[~on]
+        out[ordinal] = float(off.max()) if len(off) else 0.0
     return out
 
 
@@ -162,4 +198,4 @@ def world_error(scene, mesh, samples=33, patches=None, triangle_points=True):
             for ordinal, S, L, _, _ in _patch_samples(scene, mesh, samples, patches, triangle_points)}
 
 
-__all__ = ["screen_error", "world_error", "project", "sample_parameters", "barycentric", "TRIANGLE_POINTS"]
+__all__ = ["screen_error", "world_error", "off_view_error", "project", "sample_parameters", "barycentric", "TRIANGLE_POINTS"]
