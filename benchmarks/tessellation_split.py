@@ -39,49 +39,61 @@ def views(scene, aspect):
     yield "inside, +x", bezcore.Camera(c, c + np.array([1.0, 0, 0]), fov=mid.fov)
 
 
-def main():
+def view_cases(json_default):
+    """The command line (--size, --cases, --json) and the cases it names: the JSON path, the
+    image size and (scene name, scene, view name, camera) for each scene's views."""
     ap = argparse.ArgumentParser()
     ap.add_argument("--size", default="1024x768")
     ap.add_argument("--cases", default=",".join(SCENES))
-    ap.add_argument("--json", default="benchmarks/results/tessellation_split.json")
+    ap.add_argument("--json", default=json_default)
     args = ap.parse_args()
     w, h = (int(v) for v in args.size.split("x"))
+
+    def cases():
+        for name in args.cases.split(","):
+            scene = bezcore.load(DATA / f"{name}.bv")
+            for view, cam in views(scene, w / h):
+                yield name, scene, view, cam
+
+    return args.json, w, h, cases()
+
+
+def main():
+    path, w, h, cases = view_cases("benchmarks/results/tessellation_split.json")
     rows = []
-    for name in args.cases.split(","):
-        scene = bezcore.load(DATA / f"{name}.bv")
-        for view, cam in views(scene, w / h):
-            row = {"scene": name, "view": view}
-            for k in SPLITS + ("auto",):
-                mesh = bezcore.tessellate(scene, cam, w, h, split=k)
-                err = screen_error(scene, mesh, cam, w, h, samples=17)
-                row[f"triangles_{k}"] = int(len(mesh.triangles))
-                row[f"error_px_{k}"] = max(err.values()) if err else 0.0
-                row[f"uncertified_{k}"] = int(mesh.stats["capped"] + mesh.stats["near_clamped"]
-                                              + mesh.stats["strips_uncertified"])
-                if k == "auto":
-                    row["auto_split"] = mesh.stats["split"]
-                    row["auto_tried"] = {str(a): b for a, b in mesh.stats["split_tried"].items()}
-            row["tessellate_ms_1"], row["tessellate_ms_auto"] = best_ms(
-                [lambda: bezcore.tessellate(scene, cam, w, h, split=1), lambda: bezcore.tessellate(scene, cam, w, h)],
-                repeat=3)
-            for label, kw in (("", {}), ("_no_shadows", {"shadows": False})):
-                frames = {k: bezcore.render(scene, w, h, camera=cam, split=k, **kw) for k in (1, "auto")}
-                for k, f in frames.items():
-                    row[f"frame{label}_triangles_{k}"] = int(f.stats["tessellation"]["triangles"])
-                row[f"frame{label}_split_auto"] = frames["auto"].stats["tessellation"]["split"]
-                row[f"frame{label}_ms_1"], row[f"frame{label}_ms_auto"] = best_ms(
-                    [lambda: bezcore.render(scene, w, h, camera=cam, split=1, **kw),
-                     lambda: bezcore.render(scene, w, h, camera=cam, split="auto", **kw)], repeat=3)
-            rows.append(row)
-            counts = "  ".join(f"{k}: {row[f'triangles_{k}']:7d} ({row[f'error_px_{k}']:.2f})" for k in SPLITS)
-            print(f"{name:8s} {view:11s} {counts}  auto {row['auto_split']}: {row['triangles_auto']:7d}  "
-                  f"{row['triangles_1'] / max(row['triangles_auto'], 1):5.2f}x  tessellate "
-                  f"{row['tessellate_ms_1']:.1f} / {row['tessellate_ms_auto']:.1f} ms  frame (auto {row['frame_split_auto']}) "
-                  f"{row['frame_ms_1']:.1f} / {row['frame_ms_auto']:.1f} ms  no shadows (auto "
-                  f"{row['frame_no_shadows_split_auto']}: {row['frame_no_shadows_triangles_1']} -> "
-                  f"{row['frame_no_shadows_triangles_auto']}) {row['frame_no_shadows_ms_1']:.1f} / "
-                  f"{row['frame_no_shadows_ms_auto']:.1f} ms", flush=True)
-    save_rows(args.json, w, h, rows)
+    for name, scene, view, cam in cases:
+        row = {"scene": name, "view": view}
+        for k in SPLITS + ("auto",):
+            mesh = bezcore.tessellate(scene, cam, w, h, split=k)
+            err = screen_error(scene, mesh, cam, w, h, samples=17)
+            row[f"triangles_{k}"] = int(len(mesh.triangles))
+            row[f"error_px_{k}"] = max(err.values()) if err else 0.0
+            row[f"uncertified_{k}"] = int(mesh.stats["capped"] + mesh.stats["near_clamped"]
+                                          + mesh.stats["strips_uncertified"])
+            if k == "auto":
+                row["auto_split"] = mesh.stats["split"]
+                row["auto_tried"] = {str(a): b for a, b in mesh.stats["split_tried"].items()}
+        row["tessellate_ms_1"], row["tessellate_ms_auto"] = best_ms(
+            [lambda: bezcore.tessellate(scene, cam, w, h, split=1), lambda: bezcore.tessellate(scene, cam, w, h)],
+            repeat=3)
+        for label, kw in (("", {}), ("_no_shadows", {"shadows": False})):
+            frames = {k: bezcore.render(scene, w, h, camera=cam, split=k, **kw) for k in (1, "auto")}
+            for k, f in frames.items():
+                row[f"frame{label}_triangles_{k}"] = int(f.stats["tessellation"]["triangles"])
+            row[f"frame{label}_split_auto"] = frames["auto"].stats["tessellation"]["split"]
+            row[f"frame{label}_ms_1"], row[f"frame{label}_ms_auto"] = best_ms(
+                [lambda: bezcore.render(scene, w, h, camera=cam, split=1, **kw),
+                 lambda: bezcore.render(scene, w, h, camera=cam, split="auto", **kw)], repeat=3)
+        rows.append(row)
+        counts = "  ".join(f"{k}: {row[f'triangles_{k}']:7d} ({row[f'error_px_{k}']:.2f})" for k in SPLITS)
+        print(f"{name:8s} {view:11s} {counts}  auto {row['auto_split']}: {row['triangles_auto']:7d}  "
+              f"{row['triangles_1'] / max(row['triangles_auto'], 1):5.2f}x  tessellate "
+              f"{row['tessellate_ms_1']:.1f} / {row['tessellate_ms_auto']:.1f} ms  frame (auto {row['frame_split_auto']}) "
+              f"{row['frame_ms_1']:.1f} / {row['frame_ms_auto']:.1f} ms  no shadows (auto "
+              f"{row['frame_no_shadows_split_auto']}: {row['frame_no_shadows_triangles_1']} -> "
+              f"{row['frame_no_shadows_triangles_auto']}) {row['frame_no_shadows_ms_1']:.1f} / "
+              f"{row['frame_no_shadows_ms_auto']:.1f} ms", flush=True)
+    save_rows(path, w, h, rows)
 
 
 if __name__ == "__main__":
