@@ -62,6 +62,8 @@ def test_an_off_view_tolerance_holds_no_side_finer_than_exact(data_dir):
         if cam is views[0] or exact.stats["near_clamped"] == 0:
             assert np.array_equal(exact.vertices, same.vertices) and np.array_equal(exact.triangles, same.triangles)
         held = bezcore.tessellate(scene, cam, W, H, off_view=1e-2, **kw)
+        if cam is views[0]:
+            assert np.array_equal(exact.vertices, held.vertices) and np.array_equal(exact.triangles, held.triangles)
         if exact.stats["near_clamped"] == 0:
             assert np.all(held.stats["edge_levels"] <= exact.stats["edge_levels"])
             assert len(held.triangles) <= len(exact.triangles)
@@ -102,6 +104,9 @@ def test_render_holds_shadow_casters_off_the_view_to_shadow_map_texels(data_dir)
         bezcore.render(scene, W, H, camera=cam, off_view="some")
     with pytest.raises(ValueError, match="off_view"):
         bezcore.render(scene, W, H, camera=cam, off_view="exact", level=4)
+    for bad in (None, "0.5", True):  # checked before the shadow-map tolerance is made of it
+        with pytest.raises(ValueError, match="tolerance_px"):
+            bezcore.render(scene, W, H, camera=cam, tolerance_px=bad)
 
 
 def test_render_off_view_follows_the_lights(data_dir):

@@ -609,7 +609,6 @@ py::dict tessellate_adaptive_py(const py::array& ctrl, bool triangular, int degu
     opt.cull_frustum = cull_frustum;
     opt.cull_backface = cull_backface;
     opt.coarse_off_view = coarse_off_view;
-    if (!(off_view_tolerance > 0)) throw std::invalid_argument("off_view_tolerance must be positive (inf: none)");
     opt.off_view_tolerance = off_view_tolerance;
     opt.split = split;
     opt.threads = checked_threads(threads);

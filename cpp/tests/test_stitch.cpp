@@ -914,6 +914,7 @@ int main() {
         std::uniform_real_distribution<double> lg(-2, 3);
         const long max_level = 48;
         int agree = 0, fitted = 0, clamped_seen = 0, lowered = 0;
+        long held_off_view = 0;
         const int trials = 300;
         for (int trial = 0; trial < trials; ++trial) {
             std::vector<SurfacePiece> pieces(kPieces * kPieces);
@@ -929,6 +930,10 @@ int main() {
                     const bool in_cut = static_cast<long>(k) / kPieces < static_cast<long>(trial / 2 % kPieces);
                     pieces[k].view.outside = in_cut ? 1u | (rng() % 2) << 1 : (rng() % 4 == 0 ? 2u : 0u);
                     pieces[k].view.clamped = rng() % 8 == 0;
+                    // every fourth: those off the view held to tolerances of their own, never
+                    // below their tolerance on the view (off_view=U)
+                    if (trial % 4 == 3 && pieces[k].view.outside)
+                        pieces[k].view.off_eps = eps[k] * (1 + static_cast<double>(rng() % 1000) / 1000);
                 }
             }
             long nu, nv, square;
@@ -942,7 +947,7 @@ int main() {
                 bool all = true;  // with clamped_window, every window is looked at
                 for (long i = 0; i + window(u) <= kPieces; ++i)
                     for (long j = 0; j + window(v) <= kPieces; ++j) {
-                        double uu = 0, uv = 0, vv = 0, e = INFINITY;
+                        double uu = 0, uv = 0, vv = 0, e = INFINITY, off = INFINITY;
                         unsigned shared = 3;
                         bool any_clamped = false;
                         for (long a = i; a < i + window(u); ++a)
@@ -952,10 +957,16 @@ int main() {
                                 uv = std::max(uv, q.uv);
                                 vv = std::max(vv, q.vv);
                                 e = std::min(e, eps[a * kPieces + b]);
+                                off = std::min(off, pieces[a * kPieces + b].view.off_eps);
                                 shared &= pieces[a * kPieces + b].view.outside;
                                 any_clamped = any_clamped || pieces[a * kPieces + b].view.clamped;
                             }
-                        if (shared) continue;
+                        if (shared && off == INFINITY) continue;
+                        if (shared) {  // held to its pieces' least off-view tolerance, clamped or not
+                            e = off;
+                            any_clamped = false;
+                            ++held_off_view;
+                        }
                         if (clamped_window && any_clamped) *clamped_window = true;
                         const double du = static_cast<double>(u), dv = static_cast<double>(v);
                         if (!((uu / (du * du) + 2 * uv / (du * dv) + vv / (dv * dv)) / 8 <= e)) {
@@ -992,13 +1003,15 @@ int main() {
         CHECK(fitted > trials / 4 && fitted < trials);  // both outcomes exercised
         CHECK(clamped_seen > 0 && clamped_seen < trials / 2);
         CHECK(lowered > trials / 10);
+        CHECK(held_off_view > 1000);
     }
     // Curve levels with pieces off the view, against every N: windows of pieces that share a
-    // plane they lie outside of need nothing.
+    // plane they lie outside of need nothing, or their least off-view tolerance.
     {
         std::mt19937 rng(6);
         std::uniform_real_distribution<double> lg(-2, 3);
         int agree = 0, lowered = 0;
+        long held_off_view = 0;
         const int trials = 400;
         const long max_level = 64;
         for (int trial = 0; trial < trials; ++trial) {
@@ -1009,21 +1022,31 @@ int main() {
                 eps[k] = std::pow(10.0, lg(rng) / 3);
                 pieces[k].view.outside = static_cast<unsigned>(rng() % 4);
                 pieces[k].view.clamped = rng() % 6 == 0;
+                // every other trial with off-view tolerances (off_view=U), one of them all off the view
+                if (trial % 4 == 3) pieces[k].view.outside |= 1;
+                if (trial % 2 == 1 && pieces[k].view.outside)
+                    pieces[k].view.off_eps = eps[k] * (1 + static_cast<double>(rng() % 1000) / 1000);
             }
             auto window = [](long N) { return N >= kPieces ? 2L : std::min<long>(kPieces, (kPieces + N - 1) / N + 1); };
             auto fits = [&](long N, bool* clamped_window) {
                 bool all = true;  // with clamped_window, every window is looked at
                 for (long i = 0; i + window(N) <= kPieces; ++i) {
-                    double M = 0, e = INFINITY;
+                    double M = 0, e = INFINITY, off = INFINITY;
                     unsigned shared = 3;
                     bool any_clamped = false;
                     for (long j = i; j < i + window(N); ++j) {
                         M = std::max(M, second[j]);
                         e = std::min(e, eps[j]);
+                        off = std::min(off, pieces[j].view.off_eps);
                         shared &= pieces[j].view.outside;
                         any_clamped = any_clamped || pieces[j].view.clamped;
                     }
-                    if (shared) continue;
+                    if (shared && off == INFINITY) continue;
+                    if (shared) {
+                        e = off;
+                        any_clamped = false;
+                        ++held_off_view;
+                    }
                     if (clamped_window && any_clamped) *clamped_window = true;
                     if (!(M / (8.0 * N * N) <= e)) {
                         if (!clamped_window) return false;
@@ -1044,6 +1067,7 @@ int main() {
         }
         CHECK(agree == trials);
         CHECK(lowered > trials / 10);
+        CHECK(held_off_view > 1000);
     }
     // Bounds hold: sampled second derivatives of random rational bicubic nets and rational
     // cubic triangles stay under the bounds (central differences, a small allowance).

@@ -74,8 +74,7 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
                 raise ValueError(f"{name} must be an integer between 1 and 16384, got {v!r}")
         if tolerance is not None:
             raise ValueError("give a camera (with tolerance_px) or a world tolerance=, not both")
-        if not (isinstance(tolerance_px, numbers.Real) and math.isfinite(tolerance_px) and tolerance_px > 0):
-            raise ValueError(f"tolerance_px must be a positive number, got {tolerance_px!r}")
+        checked_tolerance_px(tolerance_px)
         if near is None:
             center, radius = bounding_sphere(*view_bounds(scene, nthreads or None)) if len(scene) else (np.zeros(3), 1.0)
             near = camera.near_for(center, radius)
@@ -148,6 +147,14 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
                   "uniform_levels": uniform_levels, "uniform_level": _scene_uniform_level(kept_uniform),
                   "total_ms": (time.perf_counter() - t0) * 1e3}
     return mesh
+
+
+def checked_tolerance_px(tolerance_px):
+    """`tolerance_px` as a float, or ValueError: a positive finite number (not a bool)."""
+    if isinstance(tolerance_px, bool) or not (isinstance(tolerance_px, numbers.Real) and math.isfinite(tolerance_px)
+                                              and tolerance_px > 0):
+        raise ValueError(f"tolerance_px must be a positive number, got {tolerance_px!r}")
+    return float(tolerance_px)
 
 
 def checked_off_view(off_view, cull=True):
@@ -230,4 +237,4 @@ def _scene_uniform_level(kept):
     return int(levels.max())
 
 
-__all__ = ["tessellate_adaptive", "view_bounds", "camera_view", "checked_off_view", "MAX_LEVEL"]
+__all__ = ["tessellate_adaptive", "view_bounds", "camera_view", "checked_off_view", "checked_tolerance_px", "MAX_LEVEL"]

@@ -220,8 +220,8 @@ def tessellate(scene: Scene, camera=None, width=1024, height=768, *, tolerance_p
     ``"exact"`` (the default without ``cull``) holds every part of every patch kept to it, as a
     mesh for other views needs; a number U holds the parts off the view to the tolerance as if
     they were on it, or to U scene units, whichever is coarser (U where their depth was clamped
-    to the near plane, as beside or behind the eye), as a shadow map needs (``render`` gives U
-    = ``tolerance_px`` shadow-map texels). ``max_level`` caps the segments per edge or
+    to the near plane, as beside or behind the eye), as a shadow map needs, with ``cull=False``
+    (``render`` gives U = ``tolerance_px`` shadow-map texels). ``max_level`` caps the segments per edge or
     direction (default 256; of each sub-patch with ``split``). ``split=k`` (a power of two) cuts every tensor-product patch into
     k x k sub-patches, each with levels of its own, so that the levels follow the view within a
     patch; ``"auto"`` (the default) cuts them in two each way, and again, while some grid has at

@@ -17,7 +17,7 @@ from .highlight_lines import (DEFAULT_STEP_FRACTION, LINE_VIEWS, check_light_lin
                               line_image)
 from .lights import DirectionalLight, PointLight, default_lights
 from .point_bounds import point_bounds
-from .adaptive import checked_off_view, tessellate_adaptive, view_bounds
+from .adaptive import checked_off_view, checked_tolerance_px, tessellate_adaptive, view_bounds
 from .mesh import Mesh, int32_indices, tessellate
 from .scene import Scene
 
@@ -441,7 +441,8 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
     or uniformly with ``level=N``; ``Frame.stats["tessellation"]`` says what was made. Parts
     off the view are as coarse as the joins allow, or, where lights cast shadows, within
     ``tolerance_px`` texels of the finest shadow map (or the view's tolerance, whichever is
-    coarser: ``off_view`` of :func:`bezcore.tessellate`); with ``anaglyph``, within the view's.
+    coarser: ``off_view`` of :func:`bezcore.tessellate`); with ``anaglyph``, within the view's;
+    ``off_view=`` (a quality setting) chooses instead.
 
     ``camera``: a :class:`Camera` (default: ``Camera.frame(scene)``). ``lights``: a list of
     :class:`DirectionalLight` / :class:`PointLight` (default: a shadowed key light and a fill).
@@ -547,7 +548,7 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
         elif anaglyph:
             off_view = "exact"
         elif casts:
-            off_view = q["tolerance_px"] * min(texels)
+            off_view = checked_tolerance_px(q["tolerance_px"]) * min(texels)
         else:
             off_view = "coarse"
         mesh = tessellate_adaptive(scene, camera, width, height, tolerance_px=q["tolerance_px"],

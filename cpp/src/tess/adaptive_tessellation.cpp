@@ -325,14 +325,16 @@ private:
             return share * view.tolerance_px;
         }
         PatchOut scratch;
-        const double eps = share * tolerance(pts, scratch);
+        double eps = share * tolerance(pts, scratch);
         v.clamped = scratch.near_clamped;
         if (off_view) {
             v.outside = tess::outside_planes(pts.data(), count, view.world_to_clip);
             // Off the view: the camera's tolerance as if it were on it, or the off-view one,
             // whichever is coarser (within the larger is within one of them); the off-view one
-            // where the depth was clamped (the camera's certifies nothing there)
+            // where the depth was clamped (the camera's certifies nothing there), and no more
+            // than that on the view too, so that off_eps is never below eps (PieceView)
             const double off = share * opt.off_view_tolerance;
+            if (v.outside && v.clamped) eps = std::min(eps, off);
             if (v.outside) v.off_eps = v.clamped ? off : std::max(eps, off);
         }
         return eps;
@@ -897,6 +899,8 @@ TessResult tessellate_adaptive(const TessBatch& batch, const TessView& view, con
         throw std::invalid_argument("split must be a power of two from 1 to 64");
     if (opt.split > 1 && batch.triangular)
         throw std::invalid_argument("split applies to tensor-product patches; give triangular patches split 1");
+    if (!(opt.off_view_tolerance > 0))  // (infinity: none)
+        throw std::invalid_argument("off_view_tolerance must be positive");
     if (view.has_camera) {
         if (!(view.tolerance_px > 0) || !std::isfinite(view.tolerance_px))
             throw std::invalid_argument("tolerance_px must be a positive number");

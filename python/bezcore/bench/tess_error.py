@@ -167,24 +167,31 @@ def off_view_error(scene, mesh, camera, width, height, tolerance_px, off_toleran
     """What tessellate(off_view=U) holds the parts off the view to, measured: per patch ordinal,
     the largest over the samples screen_error leaves out (off the view) of the least of three
     ratios, any of them at most 1 meeting it: the world distance over U; the world distance over
-    the world tolerance of the view at the surface point's depth z (tolerance_px z / f_px, f_px
-    the focal length in pixels), which a hull no nearer than z meets (tessellate's world
-    bound); and the screen distance over tolerance_px (its screen bound). Behind the eye only
-    the first counts. 0 for a patch with no sample off the view."""
+    the world tolerance of the view at the surface point, tolerance_px z / (f_px sqrt(1 + a^2 +
+    b^2)) (z its depth, (a, b) its direction (x/z, y/z) held to the frustum's tangents, f_px
+    the focal length in pixels), which bounds tessellate's world tolerance of any hull holding
+    it; and the screen distance over tolerance_px (its screen bound, which counts no error along
+    the line of sight). Behind the eye only the first counts. 0 for a patch with no sample off
+    the view."""
     if near is None:
         from ..adaptive import view_bounds
         from ..camera import bounding_sphere
 
         near = camera.near_for(*bounding_sphere(*view_bounds(scene)))
-    f_px = camera.projection(width / height, 1.0)[1, 1] * height / 2
+    proj = camera.projection(width / height, 1.0)
+    f_px, tan_x, tan_y = proj[1, 1] * height / 2, 1 / proj[0, 0], 1 / proj[1, 1]
+    view = camera.view_matrix()
     out = {}
     for ordinal, S, L, V, w in _patch_samples(scene, mesh, samples, patches, True):
         err_px, on, front, depth = _on_screen_error(S, L, V, w, camera, width, height, near)
         world = np.linalg.norm(S - L, axis=1)
+        p = mul(view[:3, :3], S.T).T + view[:3, 3]
         with np.errstate(divide="ignore", invalid="ignore"):
+            a = np.minimum(np.abs(p[:, 0] / depth), tan_x)
+            b = np.minimum(np.abs(p[:, 1] / depth), tan_y)
+            view_world = tolerance_px * depth / (f_px * np.sqrt(1 + a * a + b * b))
             ratio = world / off_tolerance
-            ratio = np.where(front & (depth > 0), np.minimum(ratio, world / (tolerance_px * depth / f_px)), ratio)
-            ratio = np.where(front, np.minimum(ratio, err_px / tolerance_px), ratio)
+            ratio = np.where(front, np.minimum(ratio, np.minimum(world / view_world, err_px / tolerance_px)), ratio)
         off = ratio[~on]
         out[ordinal] = float(off.max()) if len(off) else 0.0
     return out
