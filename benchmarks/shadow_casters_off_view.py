@@ -9,10 +9,12 @@ grid per patch): the triangles and patches capped of both meshes, the best of 3 
 each (alternating), and how far the images differ (PSNR, and the share of pixels that differ).
 The held mesh is measured too (bezcore.bench.tess_error, 9 jittered samples per side and the
 triangle points): on the view (screen_error, pixels) and off it (off_view_error: at most 1
-meets the rule).
+meets the rule). With --anaglyph the frames are red-cyan stereo, each eye with its own mesh
+("exact" too: each eye's, so twice the triangles of the one exact mesh both eyes shared
+before; the counts are both eyes' together) and the errors are not measured.
 
     PYTHONPATH=python python benchmarks/shadow_casters_off_view.py [--size 1024x768] [--cases teapot,tor]
-        [--json benchmarks/results/shadow_casters_off_view.json]
+        [--anaglyph] [--json benchmarks/results/shadow_casters_off_view.json]
 """
 from __future__ import annotations
 
@@ -32,36 +34,42 @@ def psnr(a, b):
 
 
 def main():
-    path, w, h, cases = view_cases("benchmarks/results/shadow_casters_off_view.json")
+    args, w, h, cases = view_cases("benchmarks/results/shadow_casters_off_view.json",
+                                   [("--anaglyph", "red-cyan stereo frames (one mesh per eye; errors not measured)")])
+    kw = {"anaglyph": True} if args.anaglyph else {}
     rows = []
     for name, scene, view, cam in cases:
-        frames = {m: bezcore.render(scene, w, h, camera=cam, off_view=m) for m in ("exact", None)}
+        frames = {m: bezcore.render(scene, w, h, camera=cam, off_view=m, **kw) for m in ("exact", None)}
         held = frames[None].stats["tessellation"]
         U = held["off_view"]
         row = {"scene": name, "view": view, "off_view": U}
         for label, f in (("exact", frames["exact"]), ("held", frames[None])):
-            t = f.stats["tessellation"]
-            row[f"triangles_{label}"] = int(t["triangles"])
-            row[f"capped_{label}"] = int(t["capped"])
+            eyes = f.stats.get("tessellation_eyes", [f.stats["tessellation"]])
+            row[f"triangles_{label}"] = int(sum(t["triangles"] for t in eyes))
+            row[f"capped_{label}"] = int(sum(t["capped"] for t in eyes))
             row[f"tessellate_ms_{label}"] = float(f.stats["ms"]["tessellate"])
         row["psnr_db"] = psnr(frames["exact"].rgb, frames[None].rgb)
         row["pixels_differ"] = float(np.mean(np.any(frames["exact"].rgb != frames[None].rgb, axis=-1)))
-        mesh = bezcore.tessellate(scene, cam, w, h, cull=False, off_view=U, split=1)
-        assert len(mesh.triangles) == row["triangles_held"]  # render's mesh
-        on = screen_error(scene, mesh, cam, w, h, samples=9)
-        off = off_view_error(scene, mesh, cam, w, h, TOL, U, samples=9)
-        row["error_px_on_view"] = max(on.values()) if on else 0.0
-        row["off_view_ratio"] = max(off.values()) if off else 0.0
+        row["error_px_on_view"] = row["off_view_ratio"] = None
+        if not args.anaglyph:
+            mesh = bezcore.tessellate(scene, cam, w, h, cull=False, off_view=U, split=1)
+            assert len(mesh.triangles) == row["triangles_held"]  # render's mesh
+            on = screen_error(scene, mesh, cam, w, h, samples=9)
+            off = off_view_error(scene, mesh, cam, w, h, TOL, U, samples=9)
+            row["error_px_on_view"] = max(on.values()) if on else 0.0
+            row["off_view_ratio"] = max(off.values()) if off else 0.0
         row["frame_ms_exact"], row["frame_ms_held"] = best_ms(
-            [lambda: bezcore.render(scene, w, h, camera=cam, off_view="exact"),
-             lambda: bezcore.render(scene, w, h, camera=cam)], repeat=3)
+            [lambda: bezcore.render(scene, w, h, camera=cam, off_view="exact", **kw),
+             lambda: bezcore.render(scene, w, h, camera=cam, **kw)], repeat=3)
         rows.append(row)
+        errors = "" if args.anaglyph else (f"  error on view {row['error_px_on_view']:.2f} px, "
+                                           f"off {row['off_view_ratio']:.2f}")
         print(f"{name:8s} {view:11s} U {U:.3g}  triangles {row['triangles_exact']:9d} (capped "
               f"{row['capped_exact']}) -> {row['triangles_held']:8d} (capped {row['capped_held']})  "
               f"{row['triangles_exact'] / max(row['triangles_held'], 1):6.2f}x  frame {row['frame_ms_exact']:.0f}"
-              f" -> {row['frame_ms_held']:.0f} ms  PSNR {row['psnr_db'] or float('inf'):.1f} dB, {row['pixels_differ']:.3%} differ"
-              f"  error on view {row['error_px_on_view']:.2f} px, off {row['off_view_ratio']:.2f}", flush=True)
-    save_rows(path, w, h, rows)
+              f" -> {row['frame_ms_held']:.0f} ms  PSNR {row['psnr_db'] or float('inf'):.1f} dB, "
+              f"{row['pixels_differ']:.3%} differ{errors}", flush=True)
+    save_rows(args.json, w, h, rows)
 
 
 if __name__ == "__main__":

@@ -39,13 +39,16 @@ def views(scene, aspect):
     yield "inside, +x", bezcore.Camera(c, c + np.array([1.0, 0, 0]), fov=mid.fov)
 
 
-def view_cases(json_default):
-    """The command line (--size, --cases, --json) and the cases it names: the JSON path, the
-    image size and (scene name, scene, view name, camera) for each scene's views."""
+def view_cases(json_default, flags=()):
+    """The command line (--size, --cases, --json and the on/off `flags`, (name, help) pairs)
+    and the cases it names: the parsed arguments, the image size and (scene name, scene, view
+    name, camera) for each scene's views."""
     ap = argparse.ArgumentParser()
     ap.add_argument("--size", default="1024x768")
     ap.add_argument("--cases", default=",".join(SCENES))
     ap.add_argument("--json", default=json_default)
+    for name, text in flags:
+        ap.add_argument(name, action="store_true", help=text)
     args = ap.parse_args()
     w, h = (int(v) for v in args.size.split("x"))
 
@@ -55,11 +58,11 @@ def view_cases(json_default):
             for view, cam in views(scene, w / h):
                 yield name, scene, view, cam
 
-    return args.json, w, h, cases()
+    return args, w, h, cases()
 
 
 def main():
-    path, w, h, cases = view_cases("benchmarks/results/tessellation_split.json")
+    args, w, h, cases = view_cases("benchmarks/results/tessellation_split.json")
     rows = []
     for name, scene, view, cam in cases:
         row = {"scene": name, "view": view}
@@ -93,7 +96,7 @@ def main():
               f"{row['frame_no_shadows_split_auto']}: {row['frame_no_shadows_triangles_1']} -> "
               f"{row['frame_no_shadows_triangles_auto']}) {row['frame_no_shadows_ms_1']:.1f} / "
               f"{row['frame_no_shadows_ms_auto']:.1f} ms", flush=True)
-    save_rows(path, w, h, rows)
+    save_rows(args.json, w, h, rows)
 
 
 if __name__ == "__main__":

@@ -379,15 +379,15 @@ def test_parts_off_the_view_stay_coarse(data_dir, name):
 
 
 def test_render_holds_parts_off_the_view_for_shadows_and_stereo(data_dir):
-    """Shadow maps and the other eye of an anaglyph see what the centre view does not: render
-    holds the parts off the view to shadow-map texels then (test_off_view_tolerance), or to the
-    view's tolerance for stereo, and otherwise (culling or not) only the view."""
+    """Shadow maps see what the view does not: render holds the parts off the view to
+    shadow-map texels then (test_off_view_tolerance), and otherwise (culling or not) only the
+    view; each eye of an anaglyph has its own mesh, held the same way."""
     scene = bezcore.load(data_dir / "teapot.bv")
     c = bezcore.Camera((250, -150, 120), (120, 0, 50), fov=20)
     mode = lambda **kw: bezcore.render(scene, 96, 72, camera=c, ssao=False, **kw).stats["tessellation"]["off_view"]
     assert isinstance(mode(), float) and mode() > 0  # the default lights cast shadows
     assert mode(shadows=False) == "coarse" and mode(shadows=False, cull=False) == "coarse"
-    assert mode(shadows=False, anaglyph=True) == "exact"
+    assert mode(shadows=False, anaglyph=True) == "coarse"
 
 
 def test_cli_tessellate_and_render_adaptive(tmp_path, capsys):

@@ -124,5 +124,30 @@ def test_render_off_view_follows_the_lights(data_dir):
     inside_light = [bezcore.PointLight((lo + hi) / 2)]
     stats = bezcore.render(scene, W, H, camera=cam, ssao=False, lights=inside_light).stats["tessellation"]
     assert stats["off_view"] == "coarse" and stats["patches_culled"] > 0
-    stats = bezcore.render(scene, W, H, camera=cam, ssao=False, anaglyph=True).stats["tessellation"]
-    assert stats["off_view"] == "exact"
+
+
+def test_each_eye_of_an_anaglyph_has_its_own_mesh(data_dir):
+    """An anaglyph tessellates once per eye, for that eye: from inside the teapot each mesh is
+    within the tolerance for its eye, a fraction of the exact mesh, and the image as the exact
+    meshes give it."""
+    scene = bezcore.load(data_dir / "teapot.bv")
+    cam = inside(scene)
+    held = bezcore.render(scene, W, H, camera=cam, anaglyph=True, shadow_size=512)
+    exact = bezcore.render(scene, W, H, camera=cam, anaglyph=True, shadow_size=512, off_view="exact")
+    eyes_held, eyes_exact = held.stats["tessellation_eyes"], exact.stats["tessellation_eyes"]
+    assert held.stats["tessellation"] == eyes_held[0] and len(eyes_held) == 2
+    assert held.stats["triangles_eyes"] == [s["triangles"] for s in eyes_held]
+    for h, e in zip(eyes_held, eyes_exact):
+        assert h["capped"] == 0 < e["capped"] and h["triangles"] < e["triangles"] / 10
+    mse = np.mean((held.rgb.astype(np.float64) - exact.rgb.astype(np.float64)) ** 2)
+    assert 0 < mse and 10 * np.log10(255.0 ** 2 / mse) >= 40
+    # each eye's mesh, made again as render makes it, is within the tolerance for that eye
+    dist = float(np.linalg.norm(cam.target - cam.eye))
+    right = cam.view_matrix()[0, :3]
+    sphere = bounding_sphere(*view_bounds(scene))
+    for sign, stats in zip((-1, 1), eyes_held):
+        eye = bezcore.Camera(cam.eye + sign * 0.02 * dist * right, cam.target, cam.up, cam.fov, cam.near, cam.far)
+        m = bezcore.tessellate(scene, eye, W, H, cull=False, off_view=stats["off_view"], split=1)
+        assert len(m.triangles) == stats["triangles"]
+        near = eye.near_for(*sphere)
+        assert 0 < max(screen_error(scene, m, eye, W, H, samples=9, near=near).values()) <= 0.5

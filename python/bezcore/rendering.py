@@ -417,6 +417,21 @@ def _mesh_bounds(mesh):
     return lo, hi
 
 
+def _frame_arrays(mesh, src_scene, q, radius, ground):
+    """What the passes take of a mesh: its arrays (and the ground plane's, `ground` = its
+    vertices, normals and triangles, or None), each triangle's material, the scene's radius."""
+    verts, norms, tris, pids, uv = mesh_arrays(mesh)
+    if ground is not None:
+        gv, gn, gt = ground
+        tris = np.concatenate([tris, gt + len(verts)])
+        verts, norms = np.concatenate([verts, gv]), np.concatenate([norms, gn])
+        uv = np.concatenate([uv, np.array([[0, 0], [1, 0], [1, 1], [0, 1]], np.float32)])
+        pids = np.concatenate([pids, np.full(len(gt), GROUND_PATCH_ID, np.int32)])
+    mats, tri_mat = _materials(src_scene, Mesh(verts, norms, tris, pids), q)
+    return {"vertices": verts, "normals": norms, "triangles": tris, "patch_ids": pids, "tri_material": tri_mat,
+            "materials": mats, "radius": radius, "uv": uv}
+
+
 def _analysis(lo, hi, src_scene, camera, q):
     """Highlight-line settings (defaults from the frame's bounds, before any cut) and overlay segments."""
     center, radius = bounding_sphere(lo, hi)
@@ -441,8 +456,9 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
     or uniformly with ``level=N``; ``Frame.stats["tessellation"]`` says what was made. Parts
     off the view are as coarse as the joins allow, or, where lights cast shadows, within
     ``tolerance_px`` texels of the finest shadow map (or the view's tolerance, whichever is
-    coarser: ``off_view`` of :func:`bezcore.tessellate`); with ``anaglyph``, within the view's;
-    ``off_view=`` (a quality setting) chooses instead.
+    coarser: ``off_view`` of :func:`bezcore.tessellate`); ``off_view=`` (a quality setting)
+    chooses instead. Each eye of an ``anaglyph`` gets its own mesh, made for that eye
+    (``stats["tessellation_eyes"]``; ``stats["tessellation"]`` is the left eye's).
 
     ``camera``: a :class:`Camera` (default: ``Camera.frame(scene)``). ``lights``: a list of
     :class:`DirectionalLight` / :class:`PointLight` (default: a shadowed key light and a fill).
@@ -528,15 +544,22 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
     if light_list is None:
         light_list = default_lights(camera)
 
+    eyes = [camera]
+    if anaglyph:
+        dist = float(np.linalg.norm(camera.target - camera.eye))
+        sep = q["eye_separation"] if q["eye_separation"] is not None else 0.04 * dist
+        right = camera.view_matrix()[0, :3]
+        eyes = [Camera(camera.eye + s * 0.5 * sep * right, camera.target, camera.up, camera.fov, camera.near, camera.far)
+                for s in (-1, 1)]
+
     t0 = time.perf_counter()
     if given is not None:
-        mesh = given
+        meshes = [given]
     elif q["level"] is not None:
-        mesh = tessellate(scene, level=q["level"])
+        meshes = [tessellate(scene, level=q["level"])]
     else:
-        # Culling may drop only what cannot reach the image: not shadow casters, not what one
-        # eye of an anaglyph sees beyond the centre camera, not back faces that a flip turns or
-        # whose wireframe would show.
+        # Culling may drop only what cannot reach the image: not shadow casters, not back faces
+        # that a flip turns or whose wireframe would show.
         texels = [L.finest_texel(*all_sphere, q["shadow_size"]) for L in light_list if shadows and L.shadows]
         texels = [t for t in texels if t is not None]
         casts = bool(texels)
@@ -545,50 +568,39 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
         # held to the tolerance in shadow-map texels: finer, no map can show it.
         if q["off_view"] is not None:
             off_view = q["off_view"]
-        elif anaglyph:
-            off_view = "exact"
         elif casts:
             off_view = checked_tolerance_px(q["tolerance_px"]) * min(texels)
         else:
             off_view = "coarse"
-        mesh = tessellate_adaptive(scene, camera, width, height, tolerance_px=q["tolerance_px"],
-                                   cull=bool(q["cull"]) and not casts and not anaglyph,
-                                   off_view=off_view,
-                                   two_sided=bool(q["two_sided"]) or bool(q["flip_normals"]) or bool(q["wireframe"]),
-                                   split=q["split"], near=camera.near_for(*all_sphere), threads=q["threads"] or None)
-    full_mesh = mesh  # before flip and cut: its stats go into Frame.stats
+        # each eye of an anaglyph its own mesh: what one eye sees beside the other's view is
+        # held to its tolerance, and what neither sees may be coarse
+        meshes = [tessellate_adaptive(scene, eye, width, height, tolerance_px=q["tolerance_px"],
+                                      cull=bool(q["cull"]) and not casts, off_view=off_view,
+                                      two_sided=bool(q["two_sided"]) or bool(q["flip_normals"]) or bool(q["wireframe"]),
+                                      split=q["split"], near=eye.near_for(*all_sphere), threads=q["threads"] or None)
+                  for eye in eyes]
+    full_meshes = meshes  # before flip and cut: their stats go into Frame.stats
     if q["flip_normals"]:
-        mesh = mesh.flipped()
+        meshes = [m.flipped() for m in meshes]
     ms["tessellate"] = (time.perf_counter() - t0) * 1e3
     if len(planes):
         t0 = time.perf_counter()
-        mesh = clip_mesh(mesh, planes)
+        meshes = [clip_mesh(m, planes) for m in meshes]
         ms["clip"] = (time.perf_counter() - t0) * 1e3
 
-    verts, norms, tris, pids, uv = mesh_arrays(mesh)
-    if q["ground"]:
-        tris = np.concatenate([tris, gt + len(verts)])
-        verts, norms = np.concatenate([verts, gv]), np.concatenate([norms, gn])
-        uv = np.concatenate([uv, np.array([[0, 0], [1, 0], [1, 1], [0, 1]], np.float32)])
-        pids = np.concatenate([pids, np.full(len(gt), GROUND_PATCH_ID, np.int32)])
-    mats, tri_mat = _materials(src_scene, Mesh(verts, norms, tris, pids), q)
-    arrays = {"vertices": verts, "normals": norms, "triangles": tris, "patch_ids": pids, "tri_material": tri_mat,
-              "materials": mats, "radius": scene_sphere[1], "uv": uv}
-
     analysis = _analysis(lo, hi, src_scene, camera, q)
+    per_mesh = [_frame_arrays(m, src_scene, q, scene_sphere[1], (gv, gn, gt) if q["ground"] else None)
+                for m in meshes]
+    analyses = [analysis]
     if q["wireframe"]:
-        analysis["segments"].append((overlays.wireframe_segments(mesh), overlays.WIREFRAME_RGB))
+        analyses = [{**analysis, "segments": analysis["segments"] + [(overlays.wireframe_segments(m),
+                                                                        overlays.WIREFRAME_RGB)]} for m in meshes]
+    # one mesh for both eyes, or each its own
+    per_eye = [k if len(meshes) > 1 else 0 for k in range(len(eyes))]
 
-    eyes = [camera]
-    if anaglyph:
-        dist = float(np.linalg.norm(camera.target - camera.eye))
-        sep = q["eye_separation"] if q["eye_separation"] is not None else 0.04 * dist
-        right = camera.view_matrix()[0, :3]
-        eyes = [Camera(camera.eye + s * 0.5 * sep * right, camera.target, camera.up, camera.fov, camera.near, camera.far)
-                for s in (-1, 1)]
     results = []
-    for cam in eyes:
-        results.append(_render_eye(arrays, cam, width, height, light_list, shadows, ssao, q, all_sphere, frame_fn))
+    for cam, k in zip(eyes, per_eye):
+        results.append(_render_eye(per_mesh[k], cam, width, height, light_list, shadows, ssao, q, all_sphere, frame_fn))
     r, bg = results[0]
     for res, _ in results:
         for name, t in res["timings"]:
@@ -600,8 +612,8 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
                                                                          bg, q)
     else:
         bases = [None] * len(results)
-    images = [_eye_image(view, res, bg, cam, width, height, all_sphere, analysis, base)
-              for (res, _), cam, base in zip(results, eyes, bases)]
+    images = [_eye_image(view, res, bg, cam, width, height, all_sphere, analyses[k if len(analyses) > 1 else 0], base)
+              for (res, _), cam, base, k in zip(results, eyes, bases, per_eye)]
     rgb = np.concatenate([images[0][..., :1], images[1][..., 1:]], axis=2) if anaglyph else images[0]
     ms["view"] = (time.perf_counter() - t0) * 1e3
 
@@ -609,12 +621,16 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
     buffers = {"depth": r["depth"], "position": r["position"], "normal": r["normal"], "albedo": r["albedo"], "ao": ao,
                "shadow": r["shadow"], "patch_id": r["patch_id"], "uv": r["uv"],
                "shadow_map": r["shadow_maps"][0] if r["shadow_maps"] else None}
-    stats = {"ms": ms, "total_ms": (time.perf_counter() - t_start) * 1e3, "triangles": int(len(tris)),
-             "tessellation": {k: v for k, v in full_mesh.stats.items() if not isinstance(v, np.ndarray)},
+    tess_stats = [{k: v for k, v in m.stats.items() if not isinstance(v, np.ndarray)} for m in full_meshes]
+    stats = {"ms": ms, "total_ms": (time.perf_counter() - t_start) * 1e3,
+             "triangles": int(len(per_mesh[0]["triangles"])), "tessellation": tess_stats[0],
              "raster_triangles": int(sum(res["raster_triangles"] for res, _ in results)),
              "pixels": int(width) * int(height), "covered_pixels": int(r["covered_pixels"]),
              "width": int(width), "height": int(height), "view": view, "anaglyph": bool(anaglyph),
              "lights": len(light_list), "shadow_size": int(q["shadow_size"]) if shadows else 0}
+    if len(full_meshes) > 1:  # an anaglyph's eyes, left and right ("tessellation" is the left's)
+        stats["tessellation_eyes"] = tess_stats
+        stats["triangles_eyes"] = [int(len(a["triangles"])) for a in per_mesh]
     if view in curvature_view.CURVATURE_VIEWS:
         buffers.update(curvature_buffers)
         stats["curvature"] = curvature_stats
