@@ -9,9 +9,9 @@ grid per patch): the triangles and patches capped of both meshes, the best of 3 
 each (alternating), and how far the images differ (PSNR, and the share of pixels that differ).
 The held mesh is measured too (bezcore.bench.tess_error, 9 jittered samples per side and the
 triangle points): on the view (screen_error, pixels) and off it (off_view_error: at most 1
-meets the rule). With --anaglyph the frames are red-cyan stereo, each eye with its own mesh
-("exact" too: each eye's, so twice the triangles of the one exact mesh both eyes shared
-before; the counts are both eyes' together) and the errors are not measured.
+meets the rule). With --anaglyph the frames are red-cyan stereo: "exact" is render as it was,
+one exact mesh of the centre view for both eyes (made in the timed call, passed as mesh=),
+against a mesh per eye (counts: both eyes' together); the errors are not measured.
 
     PYTHONPATH=python python benchmarks/shadow_casters_off_view.py [--size 1024x768] [--cases teapot,tor]
         [--anaglyph] [--json benchmarks/results/shadow_casters_off_view.json]
@@ -39,14 +39,21 @@ def main():
     kw = {"anaglyph": True} if args.anaglyph else {}
     rows = []
     for name, scene, view, cam in cases:
-        frames = {m: bezcore.render(scene, w, h, camera=cam, off_view=m, **kw) for m in ("exact", None)}
+        def before():
+            """render as it was: with --anaglyph, one exact mesh of the centre view for both eyes"""
+            if not args.anaglyph:
+                return bezcore.render(scene, w, h, camera=cam, off_view="exact")
+            shared = bezcore.tessellate(scene, cam, w, h, cull=False, off_view="exact", split=1)
+            return bezcore.render(scene, w, h, camera=cam, mesh=shared, **kw)
+
+        frames = {"exact": before(), None: bezcore.render(scene, w, h, camera=cam, **kw)}
         held = frames[None].stats["tessellation"]
         U = held["off_view"]
         row = {"scene": name, "view": view, "off_view": U}
         for label, f in (("exact", frames["exact"]), ("held", frames[None])):
-            eyes = f.stats.get("tessellation_eyes", [f.stats["tessellation"]])
+            eyes = f.stats.get("tessellation_eyes", [f.stats["tessellation"]])  # a given mesh: its own stats
             row[f"triangles_{label}"] = int(sum(t["triangles"] for t in eyes))
-            row[f"capped_{label}"] = int(sum(t["capped"] for t in eyes))
+            row[f"capped_{label}"] = int(sum(t.get("capped", 0) for t in eyes))
             row[f"tessellate_ms_{label}"] = float(f.stats["ms"]["tessellate"])
         row["psnr_db"] = psnr(frames["exact"].rgb, frames[None].rgb)
         row["pixels_differ"] = float(np.mean(np.any(frames["exact"].rgb != frames[None].rgb, axis=-1)))
@@ -59,8 +66,7 @@ def main():
             row["error_px_on_view"] = max(on.values()) if on else 0.0
             row["off_view_ratio"] = max(off.values()) if off else 0.0
         row["frame_ms_exact"], row["frame_ms_held"] = best_ms(
-            [lambda: bezcore.render(scene, w, h, camera=cam, off_view="exact", **kw),
-             lambda: bezcore.render(scene, w, h, camera=cam, **kw)], repeat=3)
+            [before, lambda: bezcore.render(scene, w, h, camera=cam, **kw)], repeat=3)
         rows.append(row)
         errors = "" if args.anaglyph else (f"  error on view {row['error_px_on_view']:.2f} px, "
                                            f"off {row['off_view_ratio']:.2f}")
