@@ -52,7 +52,7 @@ QUALITY = {
     "split": 1,              # adaptive: sub-patches per patch side (a power of two) or "auto" (bezcore.tessellate);
                              # 1: the frames measured no faster with them (RESULTS, "Sub-patches")
     "off_view": None,        # adaptive: parts off the view, as bezcore.tessellate's off_view; None: coarse, or
-                             # tolerance_px shadow-map texels where lights cast shadows, or exact for an anaglyph
+                             # tolerance_px shadow-map texels where lights cast shadows (an anaglyph: per eye)
     "mesh": None,            # a tessellation of the scene to reuse (turntables)
     "shadow_size": 2048,     # shadow map texels a side
     "pcf": 3,                # PCF kernel width: 1, 3, 5 or 7
