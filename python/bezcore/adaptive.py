@@ -109,8 +109,9 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
         choose_culled = cull or (coarse and off_view == "coarse")
         k, parts = 1, run(1, choose_culled)
         tried = {1: parts["triangles"]}
-        # (not while a patch is capped in a mesh kept whole and held to a tolerance: it reaches the near plane,
-        # its sub-patches there are capped again, none culled, so cutting multiplies triangles)
+        # (not while a patch is capped in a mesh kept whole and held to a tolerance: it reaches
+        # the near plane, its sub-patches there are capped again, none culled, so cutting
+        # multiplies triangles)
         while (tensor_only and k < AUTO_SPLIT_MAX and parts["totals"]["max_level"] >= AUTO_SPLIT_LEVEL
                and (choose_culled or parts["totals"]["capped"] == 0)):
             finer = run(2 * k, choose_culled)

@@ -45,7 +45,7 @@ class DirectionalLight:
         proj[2, 2] = 1.0 / (3.0 * radius)
         proj[2, 3] = 4.0 / 3.0
         proj[3, 3] = 1.0
-        return mul(proj, view), 2.0 * radius / size, 1.0 / (3.0 * radius)
+        return mul(proj, view), self.finest_texel(center, radius, size), 1.0 / (3.0 * radius)
 
     def finest_texel(self, center, radius, size):
         """The world width of a shadow-map texel (the same everywhere: orthographic)."""

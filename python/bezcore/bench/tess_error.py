@@ -205,4 +205,5 @@ def world_error(scene, mesh, samples=33, patches=None, triangle_points=True):
             for ordinal, S, L, _, _ in _patch_samples(scene, mesh, samples, patches, triangle_points)}
 
 
-__all__ = ["screen_error", "world_error", "off_view_error", "project", "sample_parameters", "barycentric", "TRIANGLE_POINTS"]
+__all__ = ["screen_error", "world_error", "off_view_error", "project", "sample_parameters", "barycentric",
+           "TRIANGLE_POINTS"]
