@@ -14,7 +14,8 @@ Levels are scanned from 1 up (the error is not quite monotone in the level, so a
 could miss the least one). The baselines are measured, not bounded, so they are the least any
 uniform scheme could do; adaptive uses a-priori bounds and is still measured with the same tool
 (its error column). Also the time of the tessellation alone and of a whole frame (tessellation
-included, shadows and SSAO on) with adaptive and with (a), best of 5, alternating.
+included, shadows and SSAO on) with adaptive and with (a), best of 5, alternating; the frame's
+adaptive mesh is render's own (one grid per patch, split=1, where tessellate's default may cut).
 
     python benchmarks/tessellation.py [--json benchmarks/results/tessellation.json] [--samples 33]
 """

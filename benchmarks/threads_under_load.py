@@ -33,7 +33,7 @@ for threads in (1, 0):
     t = []
     for _ in range(40):
         t0 = time.perf_counter()
-        bezcore.tessellate(scene, cam, 1024, 768, threads=threads or None)
+        bezcore.tessellate(scene, cam, 1024, 768, split=1, threads=threads or None)  # the mesh measured
         t.append(time.perf_counter() - t0)
     out[f"tessellate {{threads or 'all'}} threads"] = sorted(t)[len(t) // 2] * 1e3
     t = []

@@ -122,7 +122,8 @@ def test_no_certified_uniform_level_where_depths_are_clamped_to_the_near_plane()
 def test_coarser_tolerance_and_distance_give_fewer_triangles(data_dir):
     scene = bezcore.load(data_dir / "teapot.bv")
     near, far = framed(scene, 1.0), framed(scene, 3.0)
-    n = {k: len(bezcore.tessellate(scene, c, W, H, tolerance_px=t).triangles)
+    # (one grid per patch: "auto" would cut the near view's patches, which are finer)
+    n = {k: len(bezcore.tessellate(scene, c, W, H, tolerance_px=t, split=1).triangles)
          for k, c, t in (("near", near, 0.5), ("far", far, 0.5), ("coarse", near, 2.0))}
     assert n["far"] < n["near"] / 3 and n["coarse"] < n["near"] / 2.5
 
@@ -332,8 +333,9 @@ def test_near_plane_clamp_and_cap_are_reported(data_dir):
     lo, hi = view_bounds(scene)
     inside = bezcore.Camera((lo + hi) / 2, (lo + hi) / 2 + np.array([1.0, 0, 0]))
     # every part held to the tolerance (off_view="coarse" leaves the clamped pieces, all off
-    # the view, out: test_parts_off_the_view_stay_coarse)
-    m = bezcore.tessellate(scene, inside, 160, 120, max_level=24, off_view="exact")
+    # the view, out: test_parts_off_the_view_stay_coarse; one grid per patch, since "auto"
+    # would cut the patches and cull the sub-patches at the near plane)
+    m = bezcore.tessellate(scene, inside, 160, 120, max_level=24, off_view="exact", split=1)
     assert m.stats["near_clamped"] > 0
     assert m.stats["max_level"] <= 24
     assert m.stats["capped"] > 0

@@ -1,13 +1,13 @@
 """Sub-patches (tessellate's split=): every tensor-product patch cut into k x k sub-patches by
 de Casteljau at 1/2, each with levels of its own. The mesh stays within the tolerance, its
 vertices lie on the patch at their (u, v), shared sides stay crack-free (the torus closed, also
-with neighbours reversed and transposed), and split="auto" cuts only where a grid is fine and
-the count falls, leaving ordinary views as they were, bit for bit."""
+with neighbours reversed and transposed), and split="auto" cuts only while the sub-patches
+average fine grids and the count falls, leaving far views as they were, bit for bit."""
 import numpy as np
 import pytest
 
 import bezcore
-from bezcore.adaptive import AUTO_SPLIT_LEVEL, view_bounds
+from bezcore.adaptive import AUTO_SPLIT_MAX, AUTO_SPLIT_TRIANGLES, view_bounds
 from bezcore.bench.tess_error import screen_error, world_error
 from bezcore.evaluation import evaluate
 from test_adaptive_tessellation import framed, welded_edge_uses
@@ -88,24 +88,51 @@ def test_sub_patches_of_reversed_and_transposed_neighbours_stay_watertight(data_
     assert m.stats["split"] > 1 and np.all(welded_edge_uses(m) % 2 == 0)
 
 
-def test_auto_split_leaves_ordinary_views_and_cuts_close_ones(data_dir):
+def fine_on_average(mesh):
+    """Whether the mesh's sub-patches not culled average AUTO_SPLIT_TRIANGLES or more (the
+    scenes here have no polyhedra: every triangle is a patch's)."""
+    return len(mesh.triangles) >= AUTO_SPLIT_TRIANGLES * mesh.stats["sub_patches_kept"]
+
+
+def test_sub_patches_kept_are_those_with_triangles(data_dir):
+    """stats["sub_patches_kept"] (what "auto" averages over) counts the sub-patches not culled:
+    every one of them, without culling; from close by, the (patch, sub-square) pairs that hold
+    a triangle's centre (in the file's patch parameters)."""
     scene = bezcore.load(data_dir / "teapot.bv")
-    cam = framed(scene)
-    auto, one = bezcore.tessellate(scene, cam, W, H), bezcore.tessellate(scene, cam, W, H, split=1)
+    for k in (1, 2, 4):
+        whole = bezcore.tessellate(scene, framed(scene), W, H, split=k, cull=False)
+        assert whole.stats["sub_patches_kept"] == 32 * k * k
+        m = bezcore.tessellate(scene, framed(scene, 0.25), W, H, split=k)
+        centre = m.uv[m.triangles].astype(np.float64).mean(axis=1)
+        cell = np.minimum(np.floor(centre * k), k - 1).astype(np.int64)
+        held = {(int(p), int(a), int(b)) for p, (a, b) in zip(m.patch_ids, cell)}
+        assert m.stats["sub_patches_kept"] == len(held) < 32 * k * k
+
+
+def test_auto_split_leaves_far_views_and_cuts_close_ones(data_dir):
+    scene = bezcore.load(data_dir / "teapot.bv")
+    far = framed(scene, 3.0)
+    auto, one = bezcore.tessellate(scene, far, W, H), bezcore.tessellate(scene, far, W, H, split=1)
+    assert one.stats["sub_patches_kept"] == 32 and not fine_on_average(one)
     assert auto.stats["split"] == 1 and auto.stats["split_tried"] == {1: len(one.triangles)}
-    assert one.stats["max_level"] < AUTO_SPLIT_LEVEL
     for key in ("vertices", "normals", "triangles", "patch_ids", "uv"):
         assert getattr(auto, key).tobytes() == getattr(one, key).tobytes()
-    close = framed(scene, 0.25)
-    auto, one = bezcore.tessellate(scene, close, W, H), bezcore.tessellate(scene, close, W, H, split=1)
-    k = auto.stats["split"]
-    assert one.stats["max_level"] >= AUTO_SPLIT_LEVEL and k > 1
-    tried = auto.stats["split_tried"]
-    assert tried[1] == len(one.triangles) and tried[k] == len(auto.triangles) == min(tried.values())
-    assert len(auto.triangles) < 0.7 * len(one.triangles)
-    assert max(screen_error(scene, auto, close, W, H, samples=17).values()) <= 0.5
-    same = bezcore.tessellate(scene, close, W, H, split=k)
-    assert same.triangles.tobytes() == auto.triangles.tobytes()
+    for scale in (1.0, 0.25):
+        close = framed(scene, scale)
+        auto = bezcore.tessellate(scene, close, W, H)
+        k, tried = auto.stats["split"], auto.stats["split_tried"]
+        assert k > 1 and tried[k] == len(auto.triangles) == min(tried.values())
+        # each k tried was cut further because its sub-patches averaged fine grids, and the
+        # last one tried stopped the doubling: at the limit, coarse on average, or no fewer
+        meshes = {j: bezcore.tessellate(scene, close, W, H, split=j) for j in tried}
+        assert all(len(meshes[j].triangles) == n for j, n in tried.items())
+        assert all(fine_on_average(meshes[j]) for j in tried if j < max(tried))
+        last = max(tried)
+        assert (last == AUTO_SPLIT_MAX or not fine_on_average(meshes[last])
+                or tried[last] >= tried[last // 2])
+        assert meshes[k].triangles.tobytes() == auto.triangles.tobytes()
+        assert len(auto.triangles) < 0.85 * tried[1]
+        assert max(screen_error(scene, auto, close, W, H, samples=17).values()) <= 0.5
 
 
 def test_auto_split_counts_what_a_whole_exact_mesh_holds(data_dir):
@@ -116,7 +143,7 @@ def test_auto_split_counts_what_a_whole_exact_mesh_holds(data_dir):
     cam = framed(scene, 0.1, w=160, h=120)
     whole = dict(cull=False, off_view="exact")
     auto = bezcore.tessellate(scene, cam, 160, 120, **whole)
-    assert auto.stats["capped"] > 0 and auto.stats["max_level"] >= AUTO_SPLIT_LEVEL
+    assert auto.stats["capped"] > 0 and fine_on_average(auto)
     assert auto.stats["split"] == 1 and auto.stats["split_tried"] == {1: len(auto.triangles)}
     assert len(bezcore.tessellate(scene, cam, 160, 120, split=2, **whole).triangles) > len(auto.triangles)
     culled = bezcore.tessellate(scene, cam, 160, 120, off_view="exact")

@@ -635,6 +635,7 @@ py::dict tessellate_adaptive_py(const py::array& ctrl, bool triangular, int degu
     d["unbounded"] = r.unbounded;
     d["strips_uncertified"] = r.strips_uncertified;
     d["max_level"] = r.max_level_used;
+    d["sub_patches_kept"] = r.kept;
     return d;
 }
 

@@ -19,9 +19,10 @@ from .scene import Scene, triangle_degree
 #: Segments per edge or interior direction at most (a hull at the near plane would ask for more).
 MAX_LEVEL = 256
 _INT32_MAX = np.iinfo(np.int32).max
-#: split="auto": patches are cut into 2 x 2 (then 4 x 4, ...) sub-patches while some grid has at
-#: least this many segments, as long as the triangle count falls (docs/TESSELLATION.md, "Sub-patches").
-AUTO_SPLIT_LEVEL = 64
+#: split="auto": patches are cut into 2 x 2 (then 4 x 4, ...) sub-patches while those not culled
+#: average at least this many triangles (an 8 x 8 grid's), as long as the triangle count falls
+#: (docs/TESSELLATION.md, "Sub-patches": coarser grids gained little and cost several times the time).
+AUTO_SPLIT_TRIANGLES = 128
 #: split="auto" cuts a patch into at most this many sub-patches per side.
 AUTO_SPLIT_MAX = 8
 #: Samples per patch side for view_bounds: the grid of the uniform default level (16 segments).
@@ -112,7 +113,8 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
         # (not while a patch is capped in a mesh kept whole and held to a tolerance: it reaches
         # the near plane, its sub-patches there are capped again, none culled, so cutting
         # multiplies triangles)
-        while (tensor_only and k < AUTO_SPLIT_MAX and parts["totals"]["max_level"] >= AUTO_SPLIT_LEVEL
+        while (tensor_only and k < AUTO_SPLIT_MAX
+               and parts["triangles"] >= AUTO_SPLIT_TRIANGLES * max(1, parts["totals"]["sub_patches_kept"])
                and (choose_culled or parts["totals"]["capped"] == 0)):
             finer = run(2 * k, choose_culled)
             tried[2 * k] = finer["triangles"]
@@ -184,7 +186,7 @@ def _buckets(scene, cam, tol, max_level, cull_frustum, cull_backface, coarse_off
     uniform_levels = np.zeros(len(edge_levels), np.int32)
     kept_uniform = []  # per bucket, the uniform levels of the patches not culled
     totals = {"culled_frustum": 0, "culled_backface": 0, "near_clamped": 0, "capped": 0, "unbounded": 0,
-              "strips_uncertified": 0, "max_level": 0}
+              "strips_uncertified": 0, "max_level": 0, "sub_patches_kept": 0}
     nvert = 0
     for b in scene.buckets:
         pts = b.control_points(np.float64)

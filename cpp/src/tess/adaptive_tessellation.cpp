@@ -834,6 +834,7 @@ TessResult tessellate_patches(const TessBatch& batch, const TessView& view, cons
         res.uniform_levels[p] = static_cast<std::int32_t>(o.uniform);
         res.culled_frustum += o.culled_frustum;
         res.culled_backface += o.culled_backface;
+        res.kept += !(o.culled_frustum || o.culled_backface);
         res.near_clamped += o.near_clamped;
         res.capped += o.capped;
         res.unbounded += o.unbounded;
