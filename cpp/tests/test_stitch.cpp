@@ -1134,9 +1134,9 @@ int main() {
         std::mt19937 rng(19);
         std::uniform_real_distribution<double> x(-1, 1), unit(0, 1);
         std::uniform_int_distribution<long> level(1, 7);
-        bool covered = true, views_ok = true;
+        bool covered = true, views_ok = true, off_covered = true;
         double tightest = 0;
-        long strips_seen = 0;
+        long strips_seen = 0, off_seen = 0;
         for (int trial = 0; trial < 60; ++trial) {
             NetPoint T[16];
             for (auto& q : T) q = {{x(rng), x(rng), x(rng)}, 1.0};
@@ -1199,11 +1199,32 @@ int main() {
                     std::vector<SurfacePiece> one = pieces;
                     one[static_cast<std::size_t>(trial) % kPieces].view.clamped = true;
                     views_ok = views_ok && !strip_certified(m, s, one, std::vector<double>(kPieces, 1e300));
+                    // held to an off-view tolerance (off_view=U), clamped or not, with the view's
+                    // far below it: the least one accepted is the bound's own, as on the view,
+                    // so it covers the sampled error too
+                    for (SurfacePiece& q : off) q.view.clamped = trial % 2 == 1;
+                    const auto accepts = [&](double u) {
+                        for (SurfacePiece& q : off) q.view.off_eps = u;
+                        return strip_certified(m, s, off, std::vector<double>(kPieces, 1e-300));
+                    };
+                    double olo = 1e-12, ohi = 1e6;
+                    if (!accepts(ohi)) {
+                        off_covered = false;
+                    } else {
+                        for (int it = 0; it < 60; ++it) {
+                            const double mid = std::sqrt(olo * ohi);
+                            (accepts(mid) ? ohi : olo) = mid;
+                        }
+                        off_covered = off_covered && worst <= ohi * (1 + 1e-9) && std::fabs(ohi / hi - 1) < 1e-9;
+                        ++off_seen;
+                    }
                 }
             }
         }
         CHECK(covered);
         CHECK(views_ok);
+        CHECK(off_covered);
+        CHECK(off_seen > 100);
         CHECK(strips_seen > 100);
         CHECK(tightest > 0.3);  // the bound is not vacuous
     }
