@@ -10,7 +10,7 @@ import bezcore
 from bezcore.adaptive import AUTO_SPLIT_MAX, AUTO_SPLIT_TRIANGLES, view_bounds
 from bezcore.bench.tess_error import screen_error, world_error
 from bezcore.evaluation import evaluate
-from test_adaptive_tessellation import framed, welded_edge_uses
+from test_adaptive_tessellation import _half_cylinders, framed, welded_edge_uses
 from test_render_raster import _inside_any
 
 W, H = 640, 480
@@ -90,12 +90,14 @@ def test_sub_patches_of_reversed_and_transposed_neighbours_stay_watertight(data_
 
 def fine_on_average(mesh):
     """Whether the mesh's sub-patches not culled average AUTO_SPLIT_TRIANGLES or more (the
-    scenes here have no polyhedra: every triangle is a patch's)."""
+    scenes here have no polyhedra: every triangle is a patch's; the meshes culled, so the
+    count is the one "auto" chose on)."""
     return len(mesh.triangles) >= AUTO_SPLIT_TRIANGLES * mesh.stats["sub_patches_kept"]
 
 
 def test_sub_patches_kept_are_those_with_triangles(data_dir):
-    """stats["sub_patches_kept"] (what "auto" averages over) counts the sub-patches not culled:
+    """stats["sub_patches_kept"] (what "auto" averages over, on culled meshes) counts the
+    sub-patches not culled:
     every one of them, without culling; from close by, the (patch, sub-square) pairs that hold
     a triangle's centre (in the file's patch parameters)."""
     scene = bezcore.load(data_dir / "teapot.bv")
@@ -117,7 +119,9 @@ def test_auto_split_leaves_far_views_and_cuts_close_ones(data_dir):
     assert auto.stats["split"] == 1 and auto.stats["split_tried"] == {1: len(one.triangles)}
     for key in ("vertices", "normals", "triangles", "patch_ids", "uv"):
         assert getattr(auto, key).tobytes() == getattr(one, key).tobytes()
-    for scale in (1.0, 0.25):
+    # (from 0.15x most sub-patches are culled: over all of them k = 2 would average 83
+    # triangles, over those kept 463, so "auto" goes on to k = 4)
+    for scale in (1.0, 0.25, 0.15):
         close = framed(scene, scale)
         auto = bezcore.tessellate(scene, close, W, H)
         k, tried = auto.stats["split"], auto.stats["split_tried"]
@@ -133,6 +137,18 @@ def test_auto_split_leaves_far_views_and_cuts_close_ones(data_dir):
         assert meshes[k].triangles.tobytes() == auto.triangles.tobytes()
         assert len(auto.triangles) < 0.85 * tried[1]
         assert max(screen_error(scene, auto, close, W, H, samples=17).values()) <= 0.5
+
+
+def test_auto_split_keeps_the_coarser_k_where_a_cut_adds_triangles():
+    """Four half cylinders (rational, straight along z) at 1024 x 768: one grid each averages
+    over 128 triangles, so "auto" tries k = 2, which has more; it keeps k = 1, bit for bit."""
+    scene = _half_cylinders()
+    cam = bezcore.Camera.frame(view_bounds(scene), aspect=1024 / 768)
+    auto, one = bezcore.tessellate(scene, cam, 1024, 768), bezcore.tessellate(scene, cam, 1024, 768, split=1)
+    tried = auto.stats["split_tried"]
+    assert fine_on_average(one) and sorted(tried) == [1, 2] and tried[2] > tried[1] == len(one.triangles)
+    assert auto.stats["split"] == 1 and auto.triangles.tobytes() == one.triangles.tobytes()
+    assert auto.vertices.tobytes() == one.vertices.tobytes()
 
 
 def test_auto_split_counts_what_a_whole_exact_mesh_holds(data_dir):
