@@ -656,6 +656,23 @@ def test_triangle_pieces_on_screen_when_the_net_reaches_behind_the_near_plane(da
     assert max(screen_error(scene, mesh, cam, W, H, samples=33).values()) <= 0.5
 
 
+def test_triangle_with_every_side_at_the_lattice_level_stays_within_the_tolerance():
+    """A quarter of one of tri1's patches (cut at the midpoints twice) from half Camera.frame's
+    distance: its three sides and its lattice all take level 12. The stitch then joined each
+    side to the lattice's outer row, which cut each corner's two cells along the long diagonal,
+    and the tessellator checks no strips where no side is coarser than the lattice: 0.58 px for
+    0.5, reported certified. It is now the plain lattice, every triangle a cell."""
+    net = np.array([[-2.25, -4.5, -4.5], [-3.25, -4.0, -5.0], [-4.0, -3.25, -5.0], [-4.5, -2.25, -4.5],
+                    [-3.25, -5.0, -4.0], [-4.375, -4.375, -4.375], [-5.0, -3.25, -4.0], [-4.0, -5.0, -3.25],
+                    [-5.0, -4.0, -3.25], [-4.5, -4.5, -2.25]])
+    scene = bezcore.Scene.from_patches(net[None])
+    cam = bezcore.Camera((7.228783406459218, -12.520620136898186, 6.741674123151421), (0.0, 0.0, 0.0), fov=40.0)
+    mesh = bezcore.tessellate(scene, cam, 1024, 768)
+    assert list(mesh.stats["edge_levels"][0, :3]) == [12, 12, 12] and mesh.stats["interior_levels"][0, 0] == 12
+    assert mesh.stats["strips_uncertified"] == 0 and len(mesh.triangles) == 144
+    assert max(screen_error(scene, mesh, cam, 1024, 768, samples=17).values()) <= 0.5
+
+
 def test_pieces_on_screen_when_the_net_reaches_behind_the_near_plane():
     # One control point of this random quartic-by-cubic lies behind the near plane, so the
     # patch's net has no screen projection; its sides' control points are all in front and

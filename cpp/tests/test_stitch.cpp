@@ -766,7 +766,7 @@ int main() {
     // Triangles, with thin strips (a side coarser than the lattice): besides check_mesh, every
     // triangle on a thin side (an edge on it, or a vertex on it that is not a corner) lies within
     // a quarter cell of it, and the output is the same twice.
-    long thin_checked = 0, strip_covered = 0;
+    long thin_checked = 0, strip_covered = 0, plain_checked = 0;
     std::mt19937 rng_b(3);
     std::uniform_real_distribution<double> lgb(-3, 3);
     for (long e0 = 1; e0 <= 6; ++e0)
@@ -783,6 +783,21 @@ int main() {
                         same = m.verts[i].p[0] == again.verts[i].p[0] && m.verts[i].p[1] == again.verts[i].p[1];
                     CHECK(same);
                     const long g = triangle_grid(edges, n);
+                    // every side at the lattice's level: the plain lattice, each edge of each
+                    // triangle one lattice step (s, t or s - t), none a corner cell's long diagonal
+                    if (e0 == g && e1 == g && e2 == g) {
+                        bool cells = m.tris.size() == static_cast<std::size_t>(3 * g * g);
+                        for (std::size_t t = 0; t < m.tris.size(); ++t) {
+                            const double* a = m.verts[m.tris[t]].p;
+                            const double* b = m.verts[m.tris[t - t % 3 + (t + 1) % 3]].p;
+                            const double ds = (b[0] - a[0]) * g, dt = (b[1] - a[1]) * g;
+                            const long is = std::lround(ds), it = std::lround(dt);
+                            cells = cells && std::fabs(ds - is) < 1e-9 && std::fabs(dt - it) < 1e-9 &&
+                                    ((std::labs(is) + std::labs(it) == 1) || (is == -it && std::labs(is) == 1));
+                        }
+                        CHECK(cells);
+                        ++plain_checked;
+                    }
                     // Every triangle that touches no side is covered by triangle_level's bound:
                     // a lattice-shaped cell of legs at most 1 / g (the cell bound, scaled), or one
                     // of a thin strip's inner triangles within triangle_strip_bound / g^2.
@@ -835,6 +850,7 @@ int main() {
                     }
                 }
     CHECK(thin_checked > 1000);  // the thin case is reached
+    CHECK(plain_checked >= 15);  // and the plain lattices
     CHECK(strip_covered > 1000);
     check_near_rows();
     // Uniform levels: as many triangles as the uniform grid (no thin strips).

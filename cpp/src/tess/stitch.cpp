@@ -219,22 +219,34 @@ void stitch_triangle(const long edges[3], long n, LocalMesh& m, const double* ne
         add_triangle(m, u, v, w);
         return;
     }
-    if (n == 2 && E0 == 2 && E1 == 2 && E2 == 2) {  // the uniform level-2 grid
-        int idx[3][3];
-        for (long k = 0; k <= 2; ++k)
-            for (long j = 0; j + k <= 2; ++j) {
-                const long i = 2 - j - k;
+    if (E0 == n && E1 == n && E2 == n) {
+        // Every side at the lattice's level: the plain lattice, every triangle a cell. (The
+        // strips below, joined to the ring, would cut each corner's two cells along the long
+        // diagonal instead, a triangle the cell bound does not hold: 0.58 px for 0.5 on a
+        // quarter of a tri1 patch, whose strips the tessellator leaves unchecked here.)
+        std::vector<int> idx((n + 1) * (n + 1), -1);
+        auto at = [&](long j, long k) -> int& { return idx[j * (n + 1) + k]; };
+        for (long k = 0; k <= n; ++k)
+            for (long j = 0; j + k <= n; ++j) {
+                const long i = n - j - k;
                 int side = -1;
                 long kk = 0;
-                if (k == 0) { side = 0; kk = j; }
-                else if (j == 0) { side = 2; kk = k; }
-                else if (i == 0) { side = 1; kk = k; }
-                idx[j][k] = add_lattice(m, i, j, k, 2, side, kk, 2);
+                if (k == 0) {
+                    side = 0;
+                    kk = j;
+                } else if (j == 0) {
+                    side = 2;
+                    kk = k;
+                } else if (i == 0) {
+                    side = 1;
+                    kk = k;
+                }
+                at(j, k) = add_lattice(m, i, j, k, n, side, kk, n);
             }
-        add_triangle(m, idx[0][0], idx[1][0], idx[0][1]);
-        add_triangle(m, idx[1][0], idx[2][0], idx[1][1]);
-        add_triangle(m, idx[0][1], idx[1][1], idx[0][2]);
-        add_triangle(m, idx[1][0], idx[1][1], idx[0][1]);
+        for (long k = 0; k < n; ++k)
+            for (long j = 0; j + k < n; ++j) add_triangle(m, at(j, k), at(j + 1, k), at(j, k + 1));
+        for (long k = 0; k + 1 < n; ++k)
+            for (long j = 0; j + k + 1 < n; ++j) add_triangle(m, at(j + 1, k), at(j + 1, k + 1), at(j, k + 1));
         return;
     }
     n = std::max(n, 3L);

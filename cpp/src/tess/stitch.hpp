@@ -81,7 +81,8 @@ void stitch_tensor(const long edges[4], long nu, long nv, LocalMesh& out, const 
 // Triangle sides (BezierView order, barycentric (u, v, w), s = v, t = w): 0: w = 0 (from corner u
 // to corner v, parameter s), 1: u = 0 (from v to w, parameter t), 2: v = 0 (from u to w,
 // parameter t). n: the interior level, raised to at least every side's level (and to 3 unless
-// n = 1, or n = 2 with every side 2). When thin_strips_triangle(edges, n) at that level every side gets
+// n = 1, or n = 2 with every side 2). Where every side has that level it is the plain lattice,
+// every triangle a cell. When thin_strips_triangle(edges, n) at that level every side gets
 // a thin strip: a row of vertices a quarter cell from it. near_rows (optional): near_rows[r] > 0
 // (below 1 / (4 n)) puts a near row between side r's thin row and the side, at that distance:
 // the row's vertices moved towards the side on the rays from the opposite corner, so the
