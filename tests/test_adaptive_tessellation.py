@@ -2,12 +2,13 @@
 stays watertight at mixed levels from 30 views, culling drops only what the image cannot show,
 and an adaptive render matches a very fine uniform one."""
 import json
+import math
 
 import numpy as np
 import pytest
 
 import bezcore
-from bezcore.adaptive import view_bounds
+from bezcore.adaptive import _buckets, view_bounds
 from bezcore.bench.random_patches import random_patch, random_view, ruled_patch
 from bezcore.bench.tess_error import screen_error
 from bezcore.scene import weights_in_float32_range
@@ -831,5 +832,9 @@ def test_coordinates_too_large_for_the_bounds_are_capped_not_coarse():
             net[0, i, j] = i, j, 0.3 * (i - 1.5) ** 2
     ok = bezcore.tessellate(bezcore.Scene.from_patches(net), tolerance=1e-3).stats
     assert ok["capped"] == 0 and ok["interior_levels"][0, 0] > 1
-    huge = bezcore.tessellate(bezcore.Scene.from_patches(net * 1e200), tolerance=1e197, max_level=16).stats
-    assert huge["capped"] == 1 and huge["interior_levels"][0].tolist() == [16, 16]
+    # (the core's own levels: tessellate refuses a scene beyond float32's range, as its mesh is float32)
+    far = bezcore.Scene.from_patches(net * 1e200)
+    with pytest.raises(bezcore.EvaluationError, match="float32"):
+        bezcore.tessellate(far, tolerance=1e197, max_level=16)
+    huge = _buckets(far, None, 1e197, 16, True, False, False, math.inf, 1, 1)
+    assert huge["totals"]["capped"] == 1 and huge["interior_levels"][0].tolist() == [16, 16]

@@ -58,7 +58,8 @@ def test_an_off_view_tolerance_holds_no_side_finer_than_exact(data_dir):
     for cam in views:
         kw = dict(cull=False, split=1)
         exact = bezcore.tessellate(scene, cam, W, H, off_view="exact", **kw)
-        same = bezcore.tessellate(scene, cam, W, H, off_view=1e-9, **kw)
+        with pytest.warns(bezcore.PrecisionWarning):  # 1e-9 is far below the float32 vertices' rounding
+            same = bezcore.tessellate(scene, cam, W, H, off_view=1e-9, **kw)
         if cam is views[0] or exact.stats["near_clamped"] == 0:
             assert np.array_equal(exact.vertices, same.vertices) and np.array_equal(exact.triangles, same.triangles)
         held = bezcore.tessellate(scene, cam, W, H, off_view=1e-2, **kw)

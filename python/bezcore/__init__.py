@@ -7,7 +7,7 @@
 import logging as _logging
 
 from . import examples
-from .errors import BackendError, BezcoreError, EvaluationError, ParseError
+from .errors import BackendError, BezcoreError, EvaluationError, ParseError, PrecisionWarning
 from .evaluation import Evaluation, evaluate, evaluate_triangles
 from .info import info, set_num_threads, set_simd
 from .mesh import Mesh, tessellate
@@ -39,7 +39,7 @@ def __getattr__(name):
 
 
 __all__ = [
-    "BackendError", "BezcoreError", "EvaluationError", "ParseError", "Evaluation", "evaluate",
+    "BackendError", "BezcoreError", "EvaluationError", "ParseError", "PrecisionWarning", "Evaluation", "evaluate",
     "evaluate_triangles", "info", "set_num_threads", "set_simd", "Mesh", "tessellate", "Group",
     "PatchBucket", "PatchKind", "Polyhedron", "Scene", "load", "loads", "opencl_devices", "examples",
     "render", "Camera", "Frame", "DirectionalLight", "PointLight", "RenderError", "mesh_curvature",

@@ -7,12 +7,15 @@ from __future__ import annotations
 import math
 import numbers
 import time
+import warnings
 
 import numpy as np
 
 from . import _core
 from .arguments import thread_count
 from .camera import Camera, bounding_sphere, mul
+from .errors import PrecisionWarning
+from .float32_rounding import WARN_SHARE, screen_rounding, world_rounding
 from .point_bounds import point_bounds
 from .scene import Scene, triangle_degree
 
@@ -60,9 +63,11 @@ def camera_view(camera: Camera, width: int, height: int, near: float, tolerance_
 
 def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, tolerance_px=0.5, tolerance=None,
                         cull=True, two_sided=True, off_view=None, max_level=MAX_LEVEL, split="auto", threads=None,
-                        near=None):
+                        near=None, warn_rounding=True):
     """Adaptive tessellation of `scene` for `camera` at `width` x `height` within `tolerance_px`
-    pixels, or (camera None) within `tolerance` scene units. See bezcore.tessellate."""
+    pixels, or (camera None) within `tolerance` scene units. See bezcore.tessellate.
+    `warn_rounding`: a PrecisionWarning where the float32 vertices may move by a share of the
+    tolerance (_rounding)."""
     from .mesh import Mesh, append_polyhedra
 
     t0 = time.perf_counter()
@@ -85,6 +90,8 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
         if not (isinstance(tolerance, numbers.Real) and math.isfinite(tolerance) and tolerance > 0):
             raise ValueError(f"tolerance must be a positive number of scene units, got {tolerance!r}")
         cam, tol = None, float(tolerance)
+        for b in scene.buckets:  # the mesh is float32: an EvaluationError beyond its range, as
+            b.control_points(np.float32)  # view_bounds raises with a camera (it evaluates that copy)
     off_view = checked_off_view(off_view, cull)
     if not (isinstance(max_level, (int, np.integer)) and 1 <= max_level <= 4096):
         raise ValueError(f"max_level must be an integer between 1 and 4096, got {max_level!r}")
@@ -148,8 +155,35 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
                   "split": k, "split_tried": tried,
                   "edge_levels": edge_levels, "interior_levels": interior_levels,
                   "uniform_levels": uniform_levels, "uniform_level": _scene_uniform_level(kept_uniform),
+                  **_rounding(mesh, cam, tol, off_tolerance, warn_rounding),
                   "total_ms": (time.perf_counter() - t0) * 1e3}
     return mesh
+
+
+def _rounding(mesh, cam, tol, off_tolerance, warn):
+    """The stats of the float32 rounding of the mesh's vertices (float32_rounding.py): in scene
+    units, and (with a camera) in pixels; a PrecisionWarning where it reaches WARN_SHARE of a
+    tolerance the mesh is held to (the bounds certify the float64 vertices, not their float32
+    copies)."""
+    world = world_rounding(mesh)
+    px = None
+    if cam is not None:
+        # (the steepest ray at the near plane bounds every triangle's; per triangle only if needed)
+        sec = math.sqrt(1 + cam["tan_x"] ** 2 + cam["tan_y"] ** 2)
+        px = world * cam["f_px"] * sec / cam["near"]
+        if px >= WARN_SHARE * cam["tolerance_px"]:
+            px = screen_rounding(mesh, cam)
+    over = []
+    if px is not None and px >= WARN_SHARE * cam["tolerance_px"]:
+        over.append(f"{px:.3g} px against tolerance_px={cam['tolerance_px']:g}")
+    limit = tol if cam is None else off_tolerance  # scene units: the world tolerance, off_view=U
+    if math.isfinite(limit) and limit > 0 and world >= WARN_SHARE * limit:
+        over.append(f"{world:.3g} scene units against {limit:g}")
+    if over and warn:
+        warnings.warn("float32 vertices: rounding can move the mesh by up to " + " and ".join(over)
+                      + ", beyond the error its bounds certify (docs/LIMITS.md); move the scene nearer the origin "
+                      "or raise the tolerance", PrecisionWarning, stacklevel=4)
+    return {"float32_rounding": world, "float32_rounding_px": px}
 
 
 def checked_tolerance_px(tolerance_px):

@@ -23,3 +23,8 @@ class EvaluationError(BezcoreError, ValueError):
 
 class BackendError(BezcoreError, RuntimeError):
     """A compute backend that is missing or failed (e.g. no OpenCL platform)."""
+
+
+class PrecisionWarning(UserWarning):
+    """A result that is less exact than asked for, for a reason the input cannot change by
+    itself (e.g. float32 vertices far from the origin moving by a share of the tolerance)."""

@@ -577,7 +577,8 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
         meshes = [tessellate_adaptive(scene, eye, width, height, tolerance_px=q["tolerance_px"],
                                       cull=bool(q["cull"]) and not casts, off_view=off_view,
                                       two_sided=bool(q["two_sided"]) or bool(q["flip_normals"]) or bool(q["wireframe"]),
-                                      split=q["split"], near=eye.near_for(*all_sphere), threads=q["threads"] or None)
+                                      split=q["split"], near=eye.near_for(*all_sphere), threads=q["threads"] or None,
+                                      warn_rounding=False)  # (an image is rasterized in float32 anyway)
                   for eye in eyes]
     full_meshes = meshes  # before flip and cut: their stats go into Frame.stats
     if q["flip_normals"]:
