@@ -325,8 +325,8 @@ def test_bad_arguments(data_dir):
         bezcore.tessellate(scene, c, W, H, max_level=0)
     with pytest.raises(ValueError, match="tolerance"):
         bezcore.tessellate(scene, tolerance=-1)
-    with pytest.raises(ValueError, match="float32"):
-        bezcore.tessellate(scene, c, W, H, dtype=np.float64)
+    with pytest.raises(ValueError, match="float32 or float64"):
+        bezcore.tessellate(scene, c, W, H, dtype=np.float16)
 
 
 def test_near_plane_clamp_and_cap_are_reported(data_dir):

@@ -560,7 +560,8 @@ py::dict render_frame_py(const py::array& vertices, const py::array& normals, co
 py::dict tessellate_adaptive_py(const py::array& ctrl, bool triangular, int degu, int degv,
                                 const py::object& normal_ctrl, int ndegu, int ndegv, const py::object& camera,
                                 double tolerance, int max_level, bool cull_frustum, bool cull_backface,
-                                bool coarse_off_view, double off_view_tolerance, int split, int threads) {
+                                bool coarse_off_view, double off_view_tolerance, int split, int threads,
+                                bool float64) {
     auto c = py::array_t<double, py::array::c_style>::ensure(ctrl);
     if (!c) throw std::invalid_argument("control points must be a float64 array");
     EvalJob shape = job_for(c, triangular, degu, degv);
@@ -620,8 +621,13 @@ py::dict tessellate_adaptive_py(const py::array& ctrl, bool triangular, int degu
     const py::ssize_t V = static_cast<py::ssize_t>(r.vertices.size() / 3), T = static_cast<py::ssize_t>(r.patch.size());
     const py::ssize_t P = static_cast<py::ssize_t>(batch.patches);
     py::dict d;
-    d["vertices"] = to_numpy(std::move(r.vertices), {V, 3});
-    d["normals"] = to_numpy(std::move(r.normals), {V, 3});
+    if (float64) {
+        d["vertices"] = to_numpy(std::move(r.vertices), {V, 3});
+        d["normals"] = to_numpy(std::move(r.normals), {V, 3});
+    } else {
+        d["vertices"] = to_numpy(std::vector<float>(r.vertices.begin(), r.vertices.end()), {V, 3});
+        d["normals"] = to_numpy(std::vector<float>(r.normals.begin(), r.normals.end()), {V, 3});
+    }
     d["uv"] = to_numpy(std::move(r.uv), {V, 2});
     d["triangles"] = to_numpy(std::move(r.triangles), {T, 3});
     d["patch"] = to_numpy(std::move(r.patch), {T});
@@ -701,7 +707,8 @@ PYBIND11_MODULE(_core, m) {
     m.def("tessellate_adaptive", &tessellate_adaptive_py, py::arg("ctrl"), py::arg("triangular"), py::arg("degu"),
           py::arg("degv"), py::arg("normal_ctrl"), py::arg("ndegu"), py::arg("ndegv"), py::arg("camera"),
           py::arg("tolerance"), py::arg("max_level"), py::arg("cull_frustum"), py::arg("cull_backface"),
-          py::arg("coarse_off_view"), py::arg("off_view_tolerance"), py::arg("split"), py::arg("threads"));
+          py::arg("coarse_off_view"), py::arg("off_view_tolerance"), py::arg("split"), py::arg("threads"),
+          py::arg("float64") = false);
     m.def("raster_coverage", &raster_coverage_py, py::arg("triangles"), py::arg("width"), py::arg("height"),
           py::arg("threads"));
 }

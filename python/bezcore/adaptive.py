@@ -15,7 +15,7 @@ from . import _core
 from .arguments import thread_count
 from .camera import Camera, bounding_sphere, mul
 from .errors import PrecisionWarning
-from .float32_rounding import WARN_SHARE, screen_rounding, world_rounding
+from .vertex_rounding import WARN_SHARE, screen_rounding, world_rounding
 from .point_bounds import point_bounds
 from .scene import Scene, triangle_degree
 
@@ -63,15 +63,19 @@ def camera_view(camera: Camera, width: int, height: int, near: float, tolerance_
 
 def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, tolerance_px=0.5, tolerance=None,
                         cull=True, two_sided=True, off_view=None, max_level=MAX_LEVEL, split="auto", threads=None,
-                        near=None, warn_rounding=True):
+                        near=None, warn_rounding=True, dtype=np.float32):
     """Adaptive tessellation of `scene` for `camera` at `width` x `height` within `tolerance_px`
-    pixels, or (camera None) within `tolerance` scene units. See bezcore.tessellate.
+    pixels, or (camera None) within `tolerance` scene units, vertices and normals of `dtype`
+    (float32 or float64). See bezcore.tessellate.
     `warn_rounding`: a PrecisionWarning where the float32 vertices may move by a share of the
     tolerance (_rounding)."""
     from .mesh import Mesh, append_polyhedra
 
     t0 = time.perf_counter()
     nthreads = thread_count(threads)
+    dtype = np.dtype(dtype)
+    if dtype not in (np.float32, np.float64):
+        raise ValueError(f"dtype must be float32 or float64, got {dtype}")
     if camera is not None:
         if not isinstance(camera, Camera):
             raise TypeError(f"camera must be a bezcore.Camera, got {type(camera).__name__}")
@@ -108,7 +112,7 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
 
     def run(k, culling):
         return _buckets(scene, cam, tol, max_level, culling, culling and not two_sided, coarse, off_tolerance, k,
-                        nthreads)
+                        nthreads, dtype == np.float64)
 
     if split == "auto":
         # With the parts off the view coarse, the choice is made with culling on: what lies off
@@ -137,14 +141,14 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
     edge_levels, interior_levels, uniform_levels = parts["edge_levels"], parts["interior_levels"], parts["uniform_levels"]
     kept_uniform, totals, nvert = parts["kept_uniform"], parts["totals"], parts["nvert"]
     npatch = sum(b.count for b in scene.buckets)
-    nvert = append_polyhedra(scene, nvert, np.float32, verts, norms, tris, pids, uvs)
+    nvert = append_polyhedra(scene, nvert, dtype, verts, norms, tris, pids, uvs)
     if nvert > _INT32_MAX:
         raise ValueError("the mesh would have more than 2^31 vertices; raise the tolerance")
     if verts:
         mesh = Mesh(_joined(verts), _joined(norms), _joined(tris).astype(np.int32, copy=False),
                     _joined(pids), uv=_joined(uvs))
     else:
-        mesh = Mesh(np.zeros((0, 3), np.float32), np.zeros((0, 3), np.float32), np.zeros((0, 3), np.int32),
+        mesh = Mesh(np.zeros((0, 3), dtype), np.zeros((0, 3), dtype), np.zeros((0, 3), np.int32),
                     np.zeros(0, np.int32), uv=np.zeros((0, 2), np.float32))
     mesh.stats = {"mode": "adaptive", "vertices": int(len(mesh.vertices)), "triangles": int(len(mesh.triangles)),
                   "patches": int(npatch), "patches_culled": int(totals["culled_frustum"] + totals["culled_backface"]),
@@ -161,10 +165,10 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
 
 
 def _rounding(mesh, cam, tol, off_tolerance, warn):
-    """The stats of the float32 rounding of the mesh's vertices (float32_rounding.py): in scene
+    """The stats of the rounding of the mesh's stored vertices (vertex_rounding.py): in scene
     units, and (with a camera) in pixels; a PrecisionWarning where it reaches WARN_SHARE of a
-    tolerance the mesh is held to (the bounds certify the float64 vertices, not their float32
-    copies)."""
+    tolerance the mesh is held to (the bounds certify the vertices as evaluated, in float64,
+    not their float32 copies)."""
     world = world_rounding(mesh)
     px = None
     if cam is not None:
@@ -180,10 +184,10 @@ def _rounding(mesh, cam, tol, off_tolerance, warn):
     if math.isfinite(limit) and limit > 0 and world >= WARN_SHARE * limit:
         over.append(f"{world:.3g} scene units against {limit:g}")
     if over and warn:
-        warnings.warn("float32 vertices: rounding can move the mesh by up to " + " and ".join(over)
-                      + ", beyond the error its bounds certify (docs/LIMITS.md); move the scene nearer the origin "
-                      "or raise the tolerance", PrecisionWarning, stacklevel=4)
-    return {"float32_rounding": world, "float32_rounding_px": px}
+        warnings.warn(f"{mesh.vertices.dtype} vertices: rounding can move the mesh by up to " + " and ".join(over)
+                      + ", beyond the error its bounds certify (docs/LIMITS.md); ask for dtype=np.float64, move the "
+                      "scene nearer the origin or raise the tolerance", PrecisionWarning, stacklevel=4)
+    return {"vertex_rounding": world, "vertex_rounding_px": px}
 
 
 def checked_tolerance_px(tolerance_px):
@@ -209,7 +213,7 @@ def checked_off_view(off_view, cull=True):
 
 
 def _buckets(scene, cam, tol, max_level, cull_frustum, cull_backface, coarse_off_view, off_tolerance, split,
-             nthreads):
+             nthreads, float64=False):
     """Every bucket of `scene` through the core with these options: the mesh parts, per-patch
     levels and the summed counts (tessellate_adaptive puts them together)."""
     verts, norms, tris, pids, uvs = [], [], [], [], []
@@ -239,7 +243,7 @@ def _buckets(scene, cam, tol, max_level, cull_frustum, cull_backface, coarse_off
                                       int(ndu), int(ndv), cam, tol, int(max_level), bool(cull_frustum),
                                       bool(cull_backface), bool(coarse_off_view), float(off_tolerance),
                                       int(split if not b.triangular else 1),
-                                      nthreads)
+                                      nthreads, bool(float64))
         if nvert + len(r["vertices"]) > _INT32_MAX:
             raise ValueError("the mesh would have more than 2^31 vertices; raise the tolerance")
         verts.append(r["vertices"])

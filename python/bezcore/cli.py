@@ -100,7 +100,7 @@ def cmd_tessellate(args) -> int:
     if mesh.stats.get("mode") == "adaptive":
         stats.update({k: mesh.stats[k] for k in ("patches_culled", "max_level", "uniform_level", "tolerance_px",
                                                   "tolerance", "off_view", "split", "capped", "near_clamped", "unbounded",
-                                                  "strips_uncertified", "float32_rounding", "float32_rounding_px")})
+                                                  "strips_uncertified", "vertex_rounding", "vertex_rounding_px")})
     if args.json:
         print(json.dumps(stats, indent=2))
     else:

@@ -229,7 +229,11 @@ def tessellate(scene: Scene, camera=None, width=1024, height=768, *, tolerance_p
     up to 8 x 8 (``mesh.stats["split"]`` says which; scenes with triangular patches stay at 1).
     Without a camera, ``tolerance=`` (scene units) gives the same adaptive mesh for a
     world-space tolerance. ``mesh.stats`` says how many patches were culled,
-    the largest level, and each patch's levels. docs/TESSELLATION.md has the bounds.
+    the largest level, and each patch's levels. docs/TESSELLATION.md has the bounds. The bounds
+    hold for the vertices as evaluated (float64); ``dtype`` (float32, the default, or float64)
+    is how they are stored, and ``mesh.stats["vertex_rounding"]`` (and ``["vertex_rounding_px"]``)
+    how far that may move them: in float32 far from the origin a share of the tolerance, with a
+    ``PrecisionWarning`` from 1% of it on (docs/LIMITS.md).
 
     Uniform (``level=N``, with or without a camera, or no camera and no tolerance): every patch side cut into N segments
     (default: each group's ``#N`` hint as 2^N segments, else 16). Polyhedra are fan-triangulated
@@ -255,14 +259,12 @@ def tessellate(scene: Scene, camera=None, width=1024, height=768, *, tolerance_p
     if adaptive:
         if backend not in ("cpu", "auto"):
             raise ValueError("adaptive tessellation runs on the CPU backend; use backend='cpu' (or level=N)")
-        if np.dtype(dtype) != np.float32:
-            raise ValueError("adaptive tessellation produces float32 vertices; use dtype=np.float32 (or level=N)")
         from .adaptive import MAX_LEVEL, tessellate_adaptive
 
         return tessellate_adaptive(scene, camera, width, height, tolerance_px=tolerance_px, tolerance=tolerance,
                                    cull=cull, two_sided=two_sided, off_view=off_view,
                                    max_level=MAX_LEVEL if max_level is None else max_level, split=split,
-                                   threads=threads)
+                                   threads=threads, dtype=dtype)
     return _tessellate_uniform(scene, level, dtype, backend, threads)
 
 

@@ -59,7 +59,10 @@ struct TessBatch {
 };
 
 struct TessResult {
-    std::vector<float> vertices, normals, uv;  // V x 3, V x 3, V x 2 (tensor (u, v); triangles (s, t)) of the patch
+    // V x 3 and V x 3 in float64 (tessellate casts them to float32 unless asked for float64: the
+    // same bits as evaluating into float32), V x 2 (tensor (u, v); triangles (s, t)) of the patch
+    std::vector<double> vertices, normals;
+    std::vector<float> uv;
     std::vector<std::int32_t> triangles;       // T x 3, counter-clockwise about S_u x S_v
     std::vector<std::int32_t> patch;           // T: the patch's index in the batch
     // Per patch: levels of the edges (tensor: v=0, u=1, v=1, u=0; triangles: w=0, u=0, v=0, -1)

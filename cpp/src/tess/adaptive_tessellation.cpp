@@ -49,7 +49,8 @@ struct PieceBounds {
 };
 
 struct PatchOut {
-    std::vector<float> vertices, normals, uv;
+    std::vector<double> vertices, normals;  // float64: the caller casts them (TessResult)
+    std::vector<float> uv;
     std::vector<std::int32_t> triangles;
     long edge[4] = {0, 0, 0, 0}, interior[2] = {0, 0};
     long uniform = 0;  // the least level of a uniform grid the bounds certify (0: none up to max_level)
@@ -729,7 +730,7 @@ private:
         job.params = params.data();
         job.nparams = single;
         job.normals = true;
-        job.out_type = Real::F32;
+        job.out_type = Real::F64;  // (cast to float32 later, the same bits as evaluating into it)
         job.out.points = out.vertices.data();
         job.out.normals = out.normals.data();
         job.threads = 1;
@@ -769,7 +770,7 @@ private:
             const double s = static_cast<double>(lv.k) / lv.E, r = static_cast<double>(lv.E - lv.k) / lv.E;
             f64::curve_eval(static_cast<int>(idx.size()) - 1, batch.dim, curve.data(), batch.dim, s, r, scratch.data(), h);
             for (int c = 0; c < 3; ++c)
-                out.vertices[i * 3 + c] = static_cast<float>(batch.dim == 4 ? h[c] / h[3] : h[c]);
+                out.vertices[i * 3 + c] = batch.dim == 4 ? h[c] / h[3] : h[c];
         }
         // Mesh.uv in the parameters of the patch the file gave: sub-patch (i, j) of a split
         // covers [i, i + 1] / k x [j, j + 1] / k of it (split_tensor_nets' order).

@@ -1,7 +1,8 @@
-"""The float32 copy of an adaptive mesh: its rounding is measured and reported, and warned of
-where it reaches a share of the tolerance (the bounds certify the vertices as evaluated, in
+"""The stored vertices of an adaptive mesh: their rounding is measured and reported, and warned
+of where it reaches a share of the tolerance (the bounds certify the vertices as evaluated, in
 float64). Far from the origin a patch's float32 vertices move by more than a fine tolerance:
-the measured error then exceeds the tolerance, by no more than the reported rounding."""
+the measured error then exceeds the tolerance, by no more than the reported rounding; in
+float64 (dtype=) the same mesh keeps the tolerance, and cast to float32 it is the float32 one."""
 import warnings
 
 import numpy as np
@@ -10,7 +11,7 @@ import pytest
 import bezcore
 from bezcore.adaptive import view_bounds
 from bezcore.bench.tess_error import screen_error, world_error
-from bezcore.float32_rounding import VERTEX_ROUNDING, WARN_SHARE
+from bezcore.vertex_rounding import VERTEX_ROUNDING, WARN_SHARE
 
 W, H = 640, 480
 
@@ -27,14 +28,14 @@ def test_far_from_the_origin_the_rounding_is_reported_and_warned_of(data_dir):
     with pytest.warns(bezcore.PrecisionWarning, match="float32"):
         m = bezcore.tessellate(far, tolerance=tol)
     assert m.stats["capped"] + m.stats["near_clamped"] + m.stats["unbounded"] + m.stats["strips_uncertified"] == 0
-    rounding = m.stats["float32_rounding"]
+    rounding = m.stats["vertex_rounding"]
     assert rounding == pytest.approx(VERTEX_ROUNDING * np.abs(m.vertices).max(), rel=1e-6) and rounding > tol
     err = max(world_error(far, m, samples=17).values())
     assert tol < err <= tol + rounding  # over the tolerance, within the rounding reported
     with warnings.catch_warnings():
         warnings.simplefilter("error", bezcore.PrecisionWarning)
         m0 = bezcore.tessellate(near, tolerance=tol)
-    assert m0.stats["float32_rounding"] < WARN_SHARE * tol and m0.stats["float32_rounding_px"] is None
+    assert m0.stats["vertex_rounding"] < WARN_SHARE * tol and m0.stats["vertex_rounding_px"] is None
     assert max(world_error(near, m0, samples=17).values()) <= tol
 
 
@@ -43,14 +44,14 @@ def test_on_screen_the_rounding_is_in_pixels(data_dir):
     cam = bezcore.Camera.frame(view_bounds(far), azimuth=30, elevation=40, aspect=W / H)
     with pytest.warns(bezcore.PrecisionWarning, match="px"):
         m = bezcore.tessellate(far, cam, W, H)
-    px = m.stats["float32_rounding_px"]
+    px = m.stats["vertex_rounding_px"]
     assert px >= WARN_SHARE * 0.5
     assert max(screen_error(far, m, cam, W, H, samples=17).values()) <= 0.5 + px
     # render makes the same mesh and does not warn: its image is rasterized in float32 anyway
     with warnings.catch_warnings():
         warnings.simplefilter("error", bezcore.PrecisionWarning)
         f = bezcore.render(far, W, H, camera=cam, shadows=False, ssao=False)
-    assert f.stats["tessellation"]["float32_rounding_px"] == pytest.approx(px, rel=1e-6)
+    assert f.stats["tessellation"]["vertex_rounding_px"] == pytest.approx(px, rel=1e-6)
 
 
 def test_the_shared_scenes_are_far_below_the_warning(data_dir):
@@ -63,4 +64,28 @@ def test_the_shared_scenes_are_far_below_the_warning(data_dir):
             with warnings.catch_warnings():
                 warnings.simplefilter("error", bezcore.PrecisionWarning)
                 m = bezcore.tessellate(scene, cam, W, H)
-            assert 0 < m.stats["float32_rounding_px"] < 0.1 * WARN_SHARE * 0.5
+            assert 0 < m.stats["vertex_rounding_px"] < 0.1 * WARN_SHARE * 0.5
+
+
+def test_float64_vertices_keep_the_tolerance_far_from_the_origin(data_dir):
+    far = one_patch(data_dir, 1e5)
+    cam = bezcore.Camera.frame(view_bounds(far), azimuth=30, elevation=40, aspect=W / H)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", bezcore.PrecisionWarning)
+        m = bezcore.tessellate(far, tolerance=2e-3, dtype=np.float64)
+        on_screen = bezcore.tessellate(far, cam, W, H, dtype=np.float64)
+    assert m.vertices.dtype == m.normals.dtype == np.float64 and m.stats["vertex_rounding"] < 1e-10
+    assert max(world_error(far, m, samples=17).values()) <= 2e-3
+    assert max(screen_error(far, on_screen, cam, W, H, samples=17).values()) <= 0.5
+    # the same mesh as float32 gives, bit for bit, once cast (the core evaluates in float64 either way)
+    tor = bezcore.load(data_dir / "tor.bv")
+    tor_cam = bezcore.Camera.frame(view_bounds(tor), aspect=W / H)
+    for scene, kw in ((far, dict(tolerance=2e-3)), (bezcore.load(data_dir / "tri1.bv"), dict(tolerance=0.05)),
+                      (tor, dict(camera=tor_cam, width=W, height=H, split=2))):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", bezcore.PrecisionWarning)
+            a, b = bezcore.tessellate(scene, **kw), bezcore.tessellate(scene, **kw, dtype=np.float64)
+        assert a.vertices.dtype == np.float32 and b.vertices.dtype == np.float64
+        assert a.vertices.tobytes() == b.vertices.astype(np.float32).tobytes()
+        assert a.normals.tobytes() == b.normals.astype(np.float32).tobytes()
+        assert a.triangles.tobytes() == b.triangles.tobytes() and a.uv.tobytes() == b.uv.tobytes()

@@ -1,30 +1,33 @@
-"""How far storing an adaptive mesh's vertices in float32 can move it, on top of the error its
-bounds certify (those hold for the vertices as evaluated, in float64).
+"""How far storing an adaptive mesh's vertices (float32 by default, or float64) can move it,
+on top of the error its bounds certify (those hold for the vertices as evaluated, in float64).
 
 Rounding to nearest moves each coordinate by at most half a unit in the last place, at most
-2^-24 of its magnitude, so a vertex moves by at most sqrt(3) 2^-24 of its largest |coordinate|,
-and any point of a triangle by at most the most any of its vertices moved. Far from the origin
-that is not small: at 1e5 scene units it is 0.01, where a tolerance of 1e-3 asks for ten times
-less (docs/LIMITS.md)."""
+2^-24 (float32) or 2^-53 (float64) of its magnitude, so a vertex moves by at most sqrt(3) times
+that of its largest |coordinate|, and any point of a triangle by at most the most any of its
+vertices moved. In float32 far from the origin that is not small: at 1e5 scene units it is
+0.01, where a tolerance of 1e-3 asks for ten times less (docs/LIMITS.md).
+"""
 from __future__ import annotations
 
 import math
 
 import numpy as np
 
-#: Per vertex: at most this times its largest |coordinate|.
+#: Per float32 vertex: at most this times its largest |coordinate| (float64: 2^-53 for 2^-24).
 VERTEX_ROUNDING = math.sqrt(3.0) * 2.0 ** -24
 #: tessellate warns where the rounding reaches this share of the tolerance.
 WARN_SHARE = 0.01
 
 
 def vertex_rounding(vertices) -> np.ndarray:
-    """Per vertex (float32, (V, 3)): how far from its float64 value it can lie."""
+    """Per vertex ((V, 3), float32 or float64): how far from its value as evaluated it can lie
+    (half a unit in the last place per coordinate: 2^-24 or 2^-53 of its magnitude)."""
+    half = np.finfo(np.asarray(vertices).dtype).eps / 2
     v = np.asarray(vertices, np.float64)
     if len(v) == 0:
         return np.zeros(0)
-    # (the float32 magnitude is within a relative 2^-24 of the float64 one it came from)
-    return VERTEX_ROUNDING * (1 + 2.0 ** -23) * np.max(np.abs(v), axis=1)
+    # (the stored magnitude is within a relative `half` of the one it came from)
+    return math.sqrt(3.0) * half * (1 + 2 * half) * np.max(np.abs(v), axis=1)
 
 
 def world_rounding(mesh) -> float:
