@@ -140,8 +140,8 @@ void check(const bezcore::TessResult& r, long patches, int max_level, int split,
     for (float c : r.uv)
         if (!(c >= 0.0f && c <= 1.0f)) bug("a vertex parameter outside the domain");
     if (finite_input)
-        for (double c : r.vertices)  // (as the float32 mesh holds them)
-            if (!std::isfinite(static_cast<float>(c))) bug("a non-finite vertex from moderate control points");
+        for (float c : r.vertices.f32)
+            if (!std::isfinite(c)) bug("a non-finite vertex from moderate control points");
 }
 
 // The distinct vertices of patch p whose parameter `coord` (0: u) equals `value`, as bit
@@ -150,8 +150,7 @@ void check(const bezcore::TessResult& r, long patches, int max_level, int split,
 // other parameter lies in [piece, piece + 1) / k: one sub-patch's side.
 std::vector<std::array<std::uint32_t, 3>> side_vertices(const bezcore::TessResult& r, long p, int coord, float value,
                                                         int k = 1, int piece = -1) {
-    auto bits = [](double d) {  // of the float32 mesh's vertex
-        const float f = static_cast<float>(d);
+    auto bits = [](float f) {
         std::uint32_t u;
         std::memcpy(&u, &f, sizeof u);
         return u;
@@ -167,7 +166,7 @@ std::vector<std::array<std::uint32_t, 3>> side_vertices(const bezcore::TessResul
         for (int q = 0; q < 3; ++q) {
             const std::int32_t v = r.triangles[3 * t + q];
             if (r.uv[2 * v + coord] == value)
-                out.push_back({bits(r.vertices[3 * v]), bits(r.vertices[3 * v + 1]), bits(r.vertices[3 * v + 2])});
+                out.push_back({bits(r.vertices.f32[3 * v]), bits(r.vertices.f32[3 * v + 1]), bits(r.vertices.f32[3 * v + 2])});
         }
     }
     std::sort(out.begin(), out.end());

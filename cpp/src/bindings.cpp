@@ -612,6 +612,7 @@ py::dict tessellate_adaptive_py(const py::array& ctrl, bool triangular, int degu
     opt.coarse_off_view = coarse_off_view;
     opt.off_view_tolerance = off_view_tolerance;
     opt.split = split;
+    opt.float64 = float64;
     opt.threads = checked_threads(threads);
     TessResult r;
     {
@@ -621,12 +622,12 @@ py::dict tessellate_adaptive_py(const py::array& ctrl, bool triangular, int degu
     const py::ssize_t V = static_cast<py::ssize_t>(r.vertices.size() / 3), T = static_cast<py::ssize_t>(r.patch.size());
     const py::ssize_t P = static_cast<py::ssize_t>(batch.patches);
     py::dict d;
-    if (float64) {
-        d["vertices"] = to_numpy(std::move(r.vertices), {V, 3});
-        d["normals"] = to_numpy(std::move(r.normals), {V, 3});
+    if (float64) {  // (an empty batch's arrays are empty in both precisions)
+        d["vertices"] = to_numpy(std::move(r.vertices.f64), {V, 3});
+        d["normals"] = to_numpy(std::move(r.normals.f64), {V, 3});
     } else {
-        d["vertices"] = to_numpy(std::vector<float>(r.vertices.begin(), r.vertices.end()), {V, 3});
-        d["normals"] = to_numpy(std::vector<float>(r.normals.begin(), r.normals.end()), {V, 3});
+        d["vertices"] = to_numpy(std::move(r.vertices.f32), {V, 3});
+        d["normals"] = to_numpy(std::move(r.normals.f32), {V, 3});
     }
     d["uv"] = to_numpy(std::move(r.uv), {V, 2});
     d["triangles"] = to_numpy(std::move(r.triangles), {T, 3});

@@ -170,13 +170,7 @@ def _rounding(mesh, cam, tol, off_tolerance, warn):
     tolerance the mesh is held to (the bounds certify the vertices as evaluated, in float64,
     not their float32 copies)."""
     world = world_rounding(mesh)
-    px = None
-    if cam is not None:
-        # (the steepest ray at the near plane bounds every triangle's; per triangle only if needed)
-        sec = math.sqrt(1 + cam["tan_x"] ** 2 + cam["tan_y"] ** 2)
-        px = world * cam["f_px"] * sec / cam["near"]
-        if px >= WARN_SHARE * cam["tolerance_px"]:
-            px = screen_rounding(mesh, cam)
+    px = None if cam is None else screen_rounding(mesh, cam, world, enough=WARN_SHARE * cam["tolerance_px"])
     over = []
     if px is not None and px >= WARN_SHARE * cam["tolerance_px"]:
         over.append(f"{px:.3g} px against tolerance_px={cam['tolerance_px']:g}")
@@ -187,7 +181,7 @@ def _rounding(mesh, cam, tol, off_tolerance, warn):
         warnings.warn(f"{mesh.vertices.dtype} vertices: rounding can move the mesh by up to " + " and ".join(over)
                       + ", beyond the error its bounds certify (docs/LIMITS.md); ask for dtype=np.float64, move the "
                       "scene nearer the origin or raise the tolerance", PrecisionWarning, stacklevel=4)
-    return {"vertex_rounding": world, "vertex_rounding_px": px}
+    return {"vertex_rounding": float(world), "vertex_rounding_px": None if px is None else float(px)}
 
 
 def checked_tolerance_px(tolerance_px):

@@ -19,45 +19,68 @@ VERTEX_ROUNDING = math.sqrt(3.0) * 2.0 ** -24
 WARN_SHARE = 0.01
 
 
+def _factor(vertices) -> float:
+    """Per vertex of this array's dtype: at most this times its largest |coordinate| (half a
+    unit in the last place per coordinate, sqrt(3) for three; the stored magnitude is within a
+    relative `half` of the one it came from)."""
+    half = float(np.finfo(np.asarray(vertices).dtype).eps) / 2
+    return math.sqrt(3.0) * half * (1 + 2 * half)
+
+
 def vertex_rounding(vertices) -> np.ndarray:
-    """Per vertex ((V, 3), float32 or float64): how far from its value as evaluated it can lie
-    (half a unit in the last place per coordinate: 2^-24 or 2^-53 of its magnitude)."""
-    half = np.finfo(np.asarray(vertices).dtype).eps / 2
-    v = np.asarray(vertices, np.float64)
-    if len(v) == 0:
+    """Per vertex ((V, 3), float32 or float64): how far from its value as evaluated it can lie."""
+    a = np.abs(np.asarray(vertices))
+    if len(a) == 0:
         return np.zeros(0)
-    # (the stored magnitude is within a relative `half` of the one it came from)
-    return math.sqrt(3.0) * half * (1 + 2 * half) * np.max(np.abs(v), axis=1)
+    # (column by column: NumPy's reduction along rows of 3 is many times slower)
+    return _factor(vertices) * np.maximum(np.maximum(a[:, 0], a[:, 1]), a[:, 2]).astype(np.float64)
 
 
 def world_rounding(mesh) -> float:
     """The most the rounding moves any point of the mesh (scene units)."""
-    r = vertex_rounding(mesh.vertices)
-    return float(r.max()) if len(r) else 0.0
+    v = np.asarray(mesh.vertices)
+    return _factor(v) * float(np.abs(v).max()) if len(v) else 0.0
 
 
-def screen_rounding(mesh, view: dict) -> float:
-    """The most the rounding moves the projection of a point of the mesh on the image
-    (pixels): over the triangles wholly beyond the near plane and not wholly outside one side
-    of the view, their vertices' largest rounding times f_px sqrt(1 + tan_x^2 + tan_y^2) (the
-    steepest ray of the view) over their least depth (`view`: adaptive.camera_view's numbers).
-    A triangle reaching the near plane belongs to a patch whose depth was clamped there, which
-    no bound certifies (stats["near_clamped"])."""
+def screen_rounding(mesh, view: dict, world: float, enough=0.0) -> float:
+    """The most the rounding moves the projection of a point of the mesh on the image (pixels):
+    over the triangles wholly beyond the near plane and not wholly outside one side of the
+    view, their vertices' largest rounding times f_px sqrt(1 + tan_x^2 + tan_y^2) (the
+    steepest ray of the view) over their least depth (`view`: adaptive.camera_view's numbers;
+    `world`: world_rounding's). A triangle reaching the near plane belongs to a patch whose
+    depth was clamped there, which no bound certifies (stats["near_clamped"]). An upper bound:
+    the near plane's where that is at most `enough`; else each triangle that could reach more
+    one by one, and the others by their nearest vertex."""
     if len(mesh.triangles) == 0:
         return 0.0
-    r = vertex_rounding(mesh.vertices)
-    h = np.c_[np.asarray(mesh.vertices, np.float64), np.ones(len(mesh.vertices))] @ view["world_to_view"].T
-    depth = -h[:, 2]  # the camera looks down -z
+    scale = view["f_px"] * math.sqrt(1 + view["tan_x"] ** 2 + view["tan_y"] ** 2)
+    bound = world * scale / view["near"]  # every counted point lies beyond the near plane
+    if bound <= enough:
+        return bound
+    m = view["world_to_view"]
+    v = np.asarray(mesh.vertices)
+    depth = -(v @ m[2, :3] + m[2, 3])  # the camera looks down -z
+    close = world * scale / enough if enough > 0 else math.inf
+    near_one = depth < close
+    rest = depth[~near_one & (depth >= view["near"])]
+    bound = world * scale / float(rest.min()) if len(rest) else 0.0
     tri = mesh.triangles
-    d = depth[tri]
-    seen = d.min(axis=1) >= view["near"]
+    tri = tri[near_one[tri[:, 0]] | near_one[tri[:, 1]] | near_one[tri[:, 2]]]
+    if len(tri) == 0:
+        return bound
+    ids, local = np.unique(tri, return_inverse=True)
+    local = local.reshape(tri.shape)
+    h = np.asarray(v[ids], np.float64) @ m[:3, :3].T + m[:3, 3]
+    d, r = -h[:, 2], vertex_rounding(v[ids])
+    t0, t1, t2 = local[:, 0], local[:, 1], local[:, 2]
+    least = np.minimum(np.minimum(d[t0], d[t1]), d[t2])
+    seen = least >= view["near"]
     for axis, tan in ((0, view["tan_x"]), (1, view["tan_y"])):
-        c = h[:, axis][tri]
-        seen &= ~np.all(c > tan * d, axis=1) & ~np.all(c < -tan * d, axis=1)
-    if not seen.any():
-        return 0.0
-    sec = math.sqrt(1 + view["tan_x"] ** 2 + view["tan_y"] ** 2)
-    return float(np.max(r[tri[seen]].max(axis=1) * view["f_px"] * sec / d[seen].min(axis=1)))
-
+        for out in (h[:, axis] > tan * d, h[:, axis] < -tan * d):
+            seen &= ~(out[t0] & out[t1] & out[t2])
+    if seen.any():
+        most = np.maximum(np.maximum(r[t0], r[t1]), r[t2])
+        bound = max(bound, float(np.max(most[seen] / least[seen]) * scale))
+    return bound
 
 __all__ = ["vertex_rounding", "world_rounding", "screen_rounding", "VERTEX_ROUNDING", "WARN_SHARE"]

@@ -45,6 +45,28 @@ struct TessOptions {
     // cut alike (the caller gives one split to every bucket). The result stays per patch.
     int split = 1;
     int threads = 0;              // 0: the current default
+    // Vertices and normals evaluated into float64 (TessResult's .f64) instead of float32 (the
+    // same doubles, rounded: the float32 mesh is the float64 one cast, bit for bit).
+    bool float64 = false;
+};
+
+// V x 3 numbers (vertex positions or normals) in float32, or in float64 where `wide`.
+struct Vec3Array {
+    bool wide = false;
+    std::vector<float> f32;
+    std::vector<double> f64;
+    std::size_t size() const { return wide ? f64.size() : f32.size(); }
+    void resize(std::size_t n) { wide ? f64.resize(n) : f32.resize(n); }
+    void reserve(std::size_t n) { wide ? f64.reserve(n) : f32.reserve(n); }
+    void* at(std::size_t i) { return wide ? static_cast<void*>(f64.data() + i) : static_cast<void*>(f32.data() + i); }
+    void set(std::size_t i, double v) {
+        if (wide) f64[i] = v;
+        else f32[i] = static_cast<float>(v);
+    }
+    void append(const Vec3Array& o) {
+        if (wide) f64.insert(f64.end(), o.f64.begin(), o.f64.end());
+        else f32.insert(f32.end(), o.f32.begin(), o.f32.end());
+    }
 };
 
 // One bucket of patches, control points in float64 (P x points x dim, dim 4 = homogeneous).
@@ -59,10 +81,8 @@ struct TessBatch {
 };
 
 struct TessResult {
-    // V x 3 and V x 3 in float64 (tessellate casts them to float32 unless asked for float64: the
-    // same bits as evaluating into float32), V x 2 (tensor (u, v); triangles (s, t)) of the patch
-    std::vector<double> vertices, normals;
-    std::vector<float> uv;
+    Vec3Array vertices, normals;  // V x 3 each (TessOptions::float64 says which precision)
+    std::vector<float> uv;        // V x 2 (tensor (u, v); triangles (s, t)) of the patch
     std::vector<std::int32_t> triangles;       // T x 3, counter-clockwise about S_u x S_v
     std::vector<std::int32_t> patch;           // T: the patch's index in the batch
     // Per patch: levels of the edges (tensor: v=0, u=1, v=1, u=0; triangles: w=0, u=0, v=0, -1)

@@ -49,7 +49,7 @@ struct PieceBounds {
 };
 
 struct PatchOut {
-    std::vector<double> vertices, normals;  // float64: the caller casts them (TessResult)
+    Vec3Array vertices, normals;  // in TessOptions::float64's precision
     std::vector<float> uv;
     std::vector<std::int32_t> triangles;
     long edge[4] = {0, 0, 0, 0}, interior[2] = {0, 0};
@@ -718,6 +718,7 @@ private:
                 params[i * 2 + 1] = lv.p[1];
             }
         }
+        out.vertices.wide = out.normals.wide = opt.float64;
         out.vertices.resize(V * 3);
         out.normals.resize(V * 3);
         EvalJob job;
@@ -730,9 +731,9 @@ private:
         job.params = params.data();
         job.nparams = single;
         job.normals = true;
-        job.out_type = Real::F64;  // (cast to float32 later, the same bits as evaluating into it)
-        job.out.points = out.vertices.data();
-        job.out.normals = out.normals.data();
+        job.out_type = opt.float64 ? Real::F64 : Real::F32;
+        job.out.points = out.vertices.at(0);
+        job.out.normals = out.normals.at(0);
         job.threads = 1;
         if (batch.normal_ctrl) {
             job.normal_ctrl = batch.normal_ctrl + p * nnpts * 3;
@@ -751,8 +752,8 @@ private:
                 grid.grid_nu = static_cast<int>(local.grid_u.size());
                 grid.grid_v = local.grid_v.data();
                 grid.grid_nv = static_cast<int>(local.grid_v.size());
-                grid.out.points = out.vertices.data() + single * 3;
-                grid.out.normals = out.normals.data() + single * 3;
+                grid.out.points = out.vertices.at(single * 3);
+                grid.out.normals = out.normals.at(single * 3);
                 evaluate_tensor(grid);
             }
         }
@@ -770,7 +771,7 @@ private:
             const double s = static_cast<double>(lv.k) / lv.E, r = static_cast<double>(lv.E - lv.k) / lv.E;
             f64::curve_eval(static_cast<int>(idx.size()) - 1, batch.dim, curve.data(), batch.dim, s, r, scratch.data(), h);
             for (int c = 0; c < 3; ++c)
-                out.vertices[i * 3 + c] = batch.dim == 4 ? h[c] / h[3] : h[c];
+                out.vertices.set(i * 3 + c, batch.dim == 4 ? h[c] / h[3] : h[c]);
         }
         // Mesh.uv in the parameters of the patch the file gave: sub-patch (i, j) of a split
         // covers [i, i + 1] / k x [j, j + 1] / k of it (split_tensor_nets' order).
@@ -816,6 +817,7 @@ TessResult tessellate_patches(const TessBatch& batch, const TessView& view, cons
         nt += static_cast<long>(o.triangles.size() / 3);
     }
     if (nv > INT32_MAX) throw std::length_error("the mesh would have more than 2^31 vertices; raise the tolerance");
+    res.vertices.wide = res.normals.wide = opt.float64;
     res.vertices.reserve(nv * 3);
     res.normals.reserve(nv * 3);
     res.uv.reserve(nv * 2);
@@ -824,8 +826,8 @@ TessResult tessellate_patches(const TessBatch& batch, const TessView& view, cons
     for (long p = 0; p < P; ++p) {
         const PatchOut& o = outs[p];
         const std::int32_t base = static_cast<std::int32_t>(res.vertices.size() / 3);
-        res.vertices.insert(res.vertices.end(), o.vertices.begin(), o.vertices.end());
-        res.normals.insert(res.normals.end(), o.normals.begin(), o.normals.end());
+        res.vertices.append(o.vertices);
+        res.normals.append(o.normals);
         res.uv.insert(res.uv.end(), o.uv.begin(), o.uv.end());
         for (std::int32_t i : o.triangles) res.triangles.push_back(base + i);
         res.patch.insert(res.patch.end(), o.triangles.size() / 3, static_cast<std::int32_t>(p));
