@@ -47,11 +47,13 @@ def test_on_screen_the_rounding_is_in_pixels(data_dir):
     px = m.stats["vertex_rounding_px"]
     assert px >= WARN_SHARE * 0.5
     assert max(screen_error(far, m, cam, W, H, samples=17).values()) <= 0.5 + px
-    # render makes the same mesh and does not warn: its image is rasterized in float32 anyway
+    # render makes the same mesh and neither warns nor measures on screen: its image is
+    # rasterized in float32 anyway
     with warnings.catch_warnings():
         warnings.simplefilter("error", bezcore.PrecisionWarning)
         f = bezcore.render(far, W, H, camera=cam, shadows=False, ssao=False)
-    assert f.stats["tessellation"]["vertex_rounding_px"] == pytest.approx(px, rel=1e-6)
+    t = f.stats["tessellation"]
+    assert t["vertex_rounding_px"] is None and t["vertex_rounding"] == m.stats["vertex_rounding"]
 
 
 def test_the_shared_scenes_are_far_below_the_warning(data_dir):
@@ -64,7 +66,7 @@ def test_the_shared_scenes_are_far_below_the_warning(data_dir):
             with warnings.catch_warnings():
                 warnings.simplefilter("error", bezcore.PrecisionWarning)
                 m = bezcore.tessellate(scene, cam, W, H)
-            assert 0 < m.stats["vertex_rounding_px"] < 0.1 * WARN_SHARE * 0.5
+            assert 0 < m.stats["vertex_rounding_px"] < 0.1 * WARN_SHARE * 0.5, (name, scale)
 
 
 def test_float64_vertices_keep_the_tolerance_far_from_the_origin(data_dir):
@@ -89,3 +91,58 @@ def test_float64_vertices_keep_the_tolerance_far_from_the_origin(data_dir):
         assert a.vertices.tobytes() == b.vertices.astype(np.float32).tobytes()
         assert a.normals.tobytes() == b.normals.astype(np.float32).tobytes()
         assert a.triangles.tobytes() == b.triangles.tobytes() and a.uv.tobytes() == b.uv.tobytes()
+
+
+def test_the_screen_bound_covers_triangles_that_run_far_off_the_image():
+    """A long flat patch 3e5 units from the origin, the eye just above it (a helper's review
+    case): its few triangles reach hundreds of image widths to the sides, where the float32
+    rounding moves each projected corner by r |p| / z^2, not by the steepest ray's r sec / z.
+    Read as the screen-space interpolant of the projected corners, points on the image moved
+    by 313 px, where the measure had said 8; it now takes each corner's own slope."""
+    off = np.array([300000.0123457, 300000.0234567, 0.0345678])
+    g = np.linspace(0, 1, 4)
+    net = np.zeros((1, 4, 4, 3))
+    for i in range(4):
+        for j in range(4):
+            net[0, i, j] = [-2000.0 + 4000.0 * g[i], (3.0 + 0.01 * g[i]) * (1 - g[j]) + 3000.0 * g[j], 0.0]
+    scene = bezcore.Scene.from_patches(net + off)
+    cam = bezcore.Camera(off + [0, 0, 1.0], off + [0, 100, 0.0], fov=40, near=0.5)
+    kw = dict(cull=False, split=1)
+    with pytest.warns(bezcore.PrecisionWarning):
+        m32 = bezcore.tessellate(scene, cam, W, H, **kw)
+    m64 = bezcore.tessellate(scene, cam, W, H, dtype=np.float64, **kw)
+    assert m32.triangles.tobytes() == m64.triangles.tobytes() and m32.stats["near_clamped"] == 0
+    view = bezcore.adaptive.camera_view(cam, W, H, 0.5, 0.5)
+    m, f = view["world_to_view"], view["f_px"]
+
+    def projected(points):
+        h = np.asarray(points, np.float64) @ m[:3, :3].T + m[:3, 3]
+        return f * h[:, :2] / -h[:, 2:], -h[:, 2]
+
+    exact, depth = projected(m64.vertices)
+    moved = np.linalg.norm(projected(m32.vertices)[0] - exact, axis=1)
+    worst = 0.0
+    for t in m64.triangles:  # the most a point of each triangle's screen interpolant on the image moves
+        lam = np.array([(a, b, 40 - a - b) for a in range(41) for b in range(41 - a)]) / 40.0
+        on = np.all(np.abs(lam @ exact[t]) <= [W / 2, H / 2], axis=1)
+        if depth[t].min() >= 0.5 and on.any():
+            worst = max(worst, float(np.max(lam[on] @ moved[t])))
+    assert worst > 100 and worst <= m32.stats["vertex_rounding_px"]
+
+
+def test_polyhedra_keep_their_precision_and_their_range(data_dir):
+    """In a float64 mesh a polyhedron's corners are its own float64 vertices (the core's
+    triangulation rounds them to float32); beyond float32's range a float32 mesh refuses one,
+    in both modes, and a float64 mesh holds it."""
+    scene = bezcore.load(data_dir / "tp_poly.bv")
+    poly = scene.polyhedra[0]
+    far = bezcore.Scene(polyhedra=[bezcore.Polyhedron(poly.vertices + 3e5 + 0.0123456789, poly.face_offsets,
+                                                      poly.face_indices)])
+    m = bezcore.tessellate(far, tolerance=1e-3, dtype=np.float64)
+    assert np.array_equal(m.vertices, (poly.vertices + 3e5 + 0.0123456789)[poly.face_indices])
+    huge = bezcore.Scene(polyhedra=[bezcore.Polyhedron(poly.vertices * 1e39, poly.face_offsets, poly.face_indices)])
+    for kw in (dict(tolerance=1.0), dict(level=2)):
+        with pytest.raises(bezcore.EvaluationError, match="polyhedron"):
+            bezcore.tessellate(huge, **kw)
+    assert np.array_equal(bezcore.tessellate(huge, level=2, dtype=np.float64).vertices,
+                          (poly.vertices * 1e39)[poly.face_indices])

@@ -67,8 +67,8 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
     """Adaptive tessellation of `scene` for `camera` at `width` x `height` within `tolerance_px`
     pixels, or (camera None) within `tolerance` scene units, vertices and normals of `dtype`
     (float32 or float64). See bezcore.tessellate.
-    `warn_rounding`: a PrecisionWarning where the float32 vertices may move by a share of the
-    tolerance (_rounding)."""
+    `warn_rounding`: a PrecisionWarning where the stored vertices may move by a share of the
+    tolerance (_rounding); False (render) measures the rounding in scene units only."""
     from .mesh import Mesh, append_polyhedra
 
     t0 = time.perf_counter()
@@ -166,11 +166,13 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
 
 def _rounding(mesh, cam, tol, off_tolerance, warn):
     """The stats of the rounding of the mesh's stored vertices (vertex_rounding.py): in scene
-    units, and (with a camera) in pixels; a PrecisionWarning where it reaches WARN_SHARE of a
+    units, and (with a camera, and `warn`) in pixels; a PrecisionWarning where it reaches WARN_SHARE of a
     tolerance the mesh is held to (the bounds certify the vertices as evaluated, in float64,
     not their float32 copies)."""
     world = world_rounding(mesh)
-    px = None if cam is None else screen_rounding(mesh, cam, world, enough=WARN_SHARE * cam["tolerance_px"])
+    # (render asks for no warning, and so for no measure on screen: its image is rasterized in
+    # float32 anyway)
+    px = None if cam is None or not warn else screen_rounding(mesh, cam, world, enough=WARN_SHARE * cam["tolerance_px"])
     over = []
     if px is not None and px >= WARN_SHARE * cam["tolerance_px"]:
         over.append(f"{px:.3g} px against tolerance_px={cam['tolerance_px']:g}")
@@ -178,9 +180,10 @@ def _rounding(mesh, cam, tol, off_tolerance, warn):
     if math.isfinite(limit) and limit > 0 and world >= WARN_SHARE * limit:
         over.append(f"{world:.3g} scene units against {limit:g}")
     if over and warn:
+        wider = "ask for dtype=np.float64, " if mesh.vertices.dtype == np.float32 else ""
         warnings.warn(f"{mesh.vertices.dtype} vertices: rounding can move the mesh by up to " + " and ".join(over)
-                      + ", beyond the error its bounds certify (docs/LIMITS.md); ask for dtype=np.float64, move the "
-                      "scene nearer the origin or raise the tolerance", PrecisionWarning, stacklevel=4)
+                      + f", beyond the error its bounds certify (docs/LIMITS.md); {wider}move the scene nearer the "
+                      "origin or raise the tolerance", PrecisionWarning, stacklevel=4)  # (tessellate's caller)
     return {"vertex_rounding": float(world), "vertex_rounding_px": None if px is None else float(px)}
 
 

@@ -48,7 +48,8 @@ def _finite_rows(values, width, name, count=None):
 
 
 class Mesh:
-    """Triangles with per-vertex normals: ``vertices`` (V, 3) float32, ``normals`` (V, 3) (or
+    """Triangles with per-vertex normals: ``vertices`` (V, 3) float32 (or float64, as
+    ``tessellate(..., dtype=)`` asked), ``normals`` (V, 3) (or
     None: rendered flat, each triangle with its geometric normal, as polyhedra are),
     ``triangles`` (T, 3) int32 (counter-clockwise about the normal), ``patch_ids`` (T,) the
     file ordinal of each triangle's patch, ``uv`` (V, 2) float32 the patch parameters of each
@@ -233,7 +234,7 @@ def tessellate(scene: Scene, camera=None, width=1024, height=768, *, tolerance_p
     hold for the vertices as evaluated (float64); ``dtype`` (float32, the default, or float64)
     is how they are stored, and ``mesh.stats["vertex_rounding"]`` (and ``["vertex_rounding_px"]``)
     how far that may move them: in float32 far from the origin a share of the tolerance, with a
-    ``PrecisionWarning`` from 1% of it on (docs/LIMITS.md).
+    ``PrecisionWarning`` from 5% of it on (docs/LIMITS.md).
 
     Uniform (``level=N``, with or without a camera, or no camera and no tolerance): every patch side cut into N segments
     (default: each group's ``#N`` hint as 2^N segments, else 16). Polyhedra are fan-triangulated
@@ -271,14 +272,22 @@ def tessellate(scene: Scene, camera=None, width=1024, height=768, *, tolerance_p
 def append_polyhedra(scene, nvert, dtype, verts, norms, tris, pids, uvs):
     """Appends every polyhedron of the scene, fan-triangulated with flat normals and (u, v) =
     (0, 0), to the part lists (vertex indices offset by `nvert`); returns the new vertex count.
-    Both tessellation modes make polyhedra this way."""
+    Both tessellation modes make polyhedra this way. The core's corners are each face's
+    vertices in order, in float32; float64 takes them from the polyhedron's own values."""
+    from .errors import EvaluationError
+
     for p in scene.polyhedra:
         if p.face_count == 0:
             continue
+        big = float(np.max(np.abs(p.vertices))) if len(p.vertices) else 0.0
+        if np.dtype(dtype) == np.float32 and big > float(np.finfo(np.float32).max):
+            raise EvaluationError(f"polyhedron {p.patch_index}: a vertex coordinate of {big:.3g} is beyond float32's "
+                                  "range (3.4e38), which tessellation and rendering use; scale the scene down")
         m = _core.triangulate_polyhedron(p.vertices, p.face_offsets, p.face_indices)
         tris.append(m["triangles"].astype(np.int64) + nvert)
         pids.append(np.full(len(m["triangles"]), p.patch_index, dtype=np.int32))
-        verts.append(m["vertices"].astype(dtype))
+        corners = np.asarray(p.vertices, np.float64)[np.asarray(p.face_indices)]
+        verts.append(corners if np.dtype(dtype) == np.float64 else m["vertices"].astype(dtype))
         norms.append(m["normals"].astype(dtype))
         uvs.append(np.zeros((len(m["vertices"]), 2), np.float32))
         nvert += len(m["vertices"])

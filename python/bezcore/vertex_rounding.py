@@ -16,7 +16,7 @@ import numpy as np
 #: Per float32 vertex: at most this times its largest |coordinate| (float64: 2^-53 for 2^-24).
 VERTEX_ROUNDING = math.sqrt(3.0) * 2.0 ** -24
 #: tessellate warns where the rounding reaches this share of the tolerance.
-WARN_SHARE = 0.01
+WARN_SHARE = 0.05
 
 
 def _factor(vertices) -> float:
@@ -43,44 +43,61 @@ def world_rounding(mesh) -> float:
 
 
 def screen_rounding(mesh, view: dict, world: float, enough=0.0) -> float:
-    """The most the rounding moves the projection of a point of the mesh on the image (pixels):
-    over the triangles wholly beyond the near plane and not wholly outside one side of the
-    view, their vertices' largest rounding times f_px sqrt(1 + tan_x^2 + tan_y^2) (the
-    steepest ray of the view) over their least depth (`view`: adaptive.camera_view's numbers;
-    `world`: world_rounding's). A triangle reaching the near plane belongs to a patch whose
-    depth was clamped there, which no bound certifies (stats["near_clamped"]). An upper bound:
-    the near plane's where that is at most `enough`; else each triangle that could reach more
-    one by one, and the others by their nearest vertex."""
-    if len(mesh.triangles) == 0:
+    """The most the rounding moves a point of the mesh on the image (pixels), over the triangles
+    wholly beyond the near plane and not wholly outside one side of the view (`view`:
+    adaptive.camera_view's numbers; `world`: world_rounding's). A world displacement of length
+    r at view position p (depth z) moves its projection by at most f_px r |p| / (z (z - r)):
+    the projection's derivative has norm sqrt(1 + (x/z)^2 + (y/z)^2) / z = |p| / z^2. So a
+    triangle's points move by at most f_px R max(sec, |p_i| / z_i) / (z - R), R its vertices'
+    largest rounding, z their least depth, sec the steepest ray on the image (a point of the
+    world triangle on screen) and |p_i| / z_i its vertices' own (the screen-space interpolant of
+    the projected vertices, which the bounds on screen hold to the tolerance). A triangle
+    reaching the near plane belongs to a patch whose depth was clamped there, which no bound
+    certifies, or lies off the view (stats["near_clamped"], "Parts off the view"). An upper
+    bound: the near plane's where that is at most `enough`; else each triangle that could
+    reach more one by one, and the others by their nearest vertex."""
+    if len(mesh.triangles) == 0 or world == 0:
         return 0.0
-    scale = view["f_px"] * math.sqrt(1 + view["tan_x"] ** 2 + view["tan_y"] ** 2)
-    bound = world * scale / view["near"]  # every counted point lies beyond the near plane
-    if bound <= enough:
-        return bound
-    m = view["world_to_view"]
+    f, near = view["f_px"], view["near"]
+    sec = math.sqrt(1 + view["tan_x"] ** 2 + view["tan_y"] ** 2)
     v = np.asarray(mesh.vertices)
-    depth = -(v @ m[2, :3] + m[2, 3])  # the camera looks down -z
-    close = world * scale / enough if enough > 0 else math.inf
-    near_one = depth < close
-    rest = depth[~near_one & (depth >= view["near"])]
-    bound = world * scale / float(rest.min()) if len(rest) else 0.0
+    # every vertex lies within `reach` of the eye, so |p| / z <= reach / near beyond the near plane
+    reach = math.sqrt(3.0) * float(np.abs(v).max()) + float(np.linalg.norm(view["eye"]))
+
+    def bound(most, steep, least):  # triangles' bound from their largest rounding, |p| / z, least depth
+        return f * most * np.maximum(steep, sec) / (least - most) if np.all(least > most) else math.inf
+
+    coarse = bound(world, reach / near, near)
+    if coarse <= enough:
+        return float(coarse)
+    m = view["world_to_view"]
+    h = np.asarray(v, np.float64) @ m[:3, :3].T + m[:3, 3]
+    d = -h[:, 2]  # the camera looks down -z
+    slope = np.sqrt(h[:, 0] ** 2 + h[:, 1] ** 2 + d ** 2) / np.maximum(d, near)  # |p| / z beyond the near plane
+    # A triangle of vertices all deeper than `close` and no steeper than `steep_cap` stays within
+    # an eighth of `enough`: those together, by their nearest and steepest vertex (a figure well
+    # under `enough`, not one at it), the others one by one.
+    steep_cap = 4 * sec
+    close = world + 8 * f * world * steep_cap / enough if enough > 0 else math.inf
+    odd = (d < close) | (slope > steep_cap)
+    calm = ~odd & (d >= near)
+    total = float(bound(world, slope[calm].max(), d[calm].min())) if calm.any() else 0.0
     tri = mesh.triangles
-    tri = tri[near_one[tri[:, 0]] | near_one[tri[:, 1]] | near_one[tri[:, 2]]]
+    tri = tri[odd[tri[:, 0]] | odd[tri[:, 1]] | odd[tri[:, 2]]]
     if len(tri) == 0:
-        return bound
-    ids, local = np.unique(tri, return_inverse=True)
-    local = local.reshape(tri.shape)
-    h = np.asarray(v[ids], np.float64) @ m[:3, :3].T + m[:3, 3]
-    d, r = -h[:, 2], vertex_rounding(v[ids])
-    t0, t1, t2 = local[:, 0], local[:, 1], local[:, 2]
+        return total
+    t0, t1, t2 = tri[:, 0], tri[:, 1], tri[:, 2]
     least = np.minimum(np.minimum(d[t0], d[t1]), d[t2])
-    seen = least >= view["near"]
+    seen = least >= near
     for axis, tan in ((0, view["tan_x"]), (1, view["tan_y"])):
         for out in (h[:, axis] > tan * d, h[:, axis] < -tan * d):
             seen &= ~(out[t0] & out[t1] & out[t2])
-    if seen.any():
-        most = np.maximum(np.maximum(r[t0], r[t1]), r[t2])
-        bound = max(bound, float(np.max(most[seen] / least[seen]) * scale))
-    return bound
+    if not seen.any():
+        return total
+    t0, t1, t2, least = t0[seen], t1[seen], t2[seen], least[seen]
+    rv = vertex_rounding(v)
+    most = np.maximum(np.maximum(rv[t0], rv[t1]), rv[t2])
+    steep = np.maximum(np.maximum(slope[t0], slope[t1]), slope[t2])
+    return max(total, float(np.max(bound(most, steep, least))))
 
 __all__ = ["vertex_rounding", "world_rounding", "screen_rounding", "VERTEX_ROUNDING", "WARN_SHARE"]
