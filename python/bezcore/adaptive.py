@@ -94,8 +94,8 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
         if not (isinstance(tolerance, numbers.Real) and math.isfinite(tolerance) and tolerance > 0):
             raise ValueError(f"tolerance must be a positive number of scene units, got {tolerance!r}")
         cam, tol = None, float(tolerance)
-        for b in scene.buckets:  # the mesh is float32: an EvaluationError beyond its range, as
-            b.control_points(np.float32)  # view_bounds raises with a camera (it evaluates that copy)
+        for b in scene.buckets:  # an EvaluationError beyond float32's range, as view_bounds
+            b.control_points(np.float32)  # raises with a camera (it evaluates that copy)
     off_view = checked_off_view(off_view, cull)
     if not (isinstance(max_level, (int, np.integer)) and 1 <= max_level <= 4096):
         raise ValueError(f"max_level must be an integer between 1 and 4096, got {max_level!r}")
