@@ -153,7 +153,7 @@ public:
                 triangle_interior_levels(screen_pieces.pieces, out.edge, true, screen_flags, &su, &sv, &uniform_screen,
                                          &screen_pieces);
             else
-                tensor_interior_levels(screen_pieces.pieces, true, screen_flags, &su, &sv, &uniform_screen,
+                tensor_interior_levels(screen_pieces.pieces, out.edge, true, screen_flags, &su, &sv, &uniform_screen,
                                        &screen_pieces);
             on_screen = true;
         }
@@ -409,13 +409,13 @@ private:
             triangle_interior_levels(tess::triangle_pieces(net.data(), m), edges, screen, out, nu, nv, uniform, kept);
             return;
         }
-        tensor_interior_levels(tensor->pieces(), screen, out, nu, nv, uniform, kept);
+        tensor_interior_levels(tensor->pieces(), edges, screen, out, nu, nv, uniform, kept);
     }
 
     // A tensor patch's levels from its pieces (TensorNetBounds::pieces, or their images on
     // screen): as interior_levels.
-    void tensor_interior_levels(std::vector<tess::SurfacePiece> pieces, bool screen, PatchOut& out, long* nu,
-                                long* nv, long* uniform, PieceBounds* kept) const {
+    void tensor_interior_levels(std::vector<tess::SurfacePiece> pieces, const long edges[4], bool screen,
+                                PatchOut& out, long* nu, long* nv, long* uniform, PieceBounds* kept) const {
         *nu = *nv = fallback_level();
         *uniform = 0;
         // every piece: those projected one by one (project_pieces) are bounded each on its own
@@ -426,7 +426,7 @@ private:
         std::vector<double> eps;
         for (tess::SurfacePiece& p : pieces) eps.push_back(piece_tolerance(p.pts, screen, p.view));
         bool clamped = false, clamped_uniform = false;
-        tess::tensor_levels_pieces(pieces, eps, opt.max_level, nu, nv, uniform, &clamped, &clamped_uniform);
+        tess::tensor_levels_pieces(pieces, eps, opt.max_level, nu, nv, uniform, &clamped, &clamped_uniform, edges);
         out.near_clamped = out.near_clamped || clamped;
         if (clamped_uniform) *uniform = 0;  // a clamped depth certifies no uniform grid either
         *nu = clamp_level(*nu, out);

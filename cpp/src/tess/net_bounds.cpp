@@ -139,31 +139,101 @@ CurveBounds curve_bounds_net(const NetPoint* P, int n) {
     return out;
 }
 
-SurfaceBounds tensor_bounds_net(const NetPoint* P, int m, int n) {
-    SurfaceBounds out;
-    Centred c = centre(P, (m + 1) * (n + 1));
-    if (!c.ok) return no_bounds();
-    auto at = [&](int a, int b) -> const NetPoint& { return c.q[a * (n + 1) + b]; };
+namespace {
+// A tensor net about its box centre (Q = w (X - c)) and the largest differences of Q and w,
+// times their degree factors: what the quotient bounds are made of.
+struct TensorDiffs {
+    Centred c;
     Diff du, dv, duu, duv, dvv;
+};
+TensorDiffs tensor_diffs(const NetPoint* P, int m, int n) {
+    TensorDiffs d{centre(P, (m + 1) * (n + 1)), {}, {}, {}, {}, {}};
+    if (!d.c.ok) return d;
+    auto at = [&](int a, int b) -> const NetPoint& { return d.c.q[a * (n + 1) + b]; };
     for (int a = 0; a <= m; ++a)
         for (int b = 0; b <= n; ++b) {
-            if (a < m) first(du, at(a + 1, b), at(a, b));
-            if (b < n) first(dv, at(a, b + 1), at(a, b));
-            if (a + 2 <= m) second(duu, at(a, b), at(a + 1, b), at(a + 2, b));
-            if (b + 2 <= n) second(dvv, at(a, b), at(a, b + 1), at(a, b + 2));
-            if (a < m && b < n) mixed(duv, at(a, b), at(a + 1, b), at(a, b + 1), at(a + 1, b + 1));
+            if (a < m) first(d.du, at(a + 1, b), at(a, b));
+            if (b < n) first(d.dv, at(a, b + 1), at(a, b));
+            if (a + 2 <= m) second(d.duu, at(a, b), at(a + 1, b), at(a + 2, b));
+            if (b + 2 <= n) second(d.dvv, at(a, b), at(a, b + 1), at(a, b + 2));
+            if (a < m && b < n) mixed(d.duv, at(a, b), at(a + 1, b), at(a, b + 1), at(a + 1, b + 1));
         }
-    scale(du, m);
-    scale(dv, n);
-    scale(duu, static_cast<double>(m) * (m - 1));
-    scale(dvv, static_cast<double>(n) * (n - 1));
-    scale(duv, static_cast<double>(m) * n);
-    Combined r = combine(c, du, dv, duu, duv, dvv);
+    scale(d.du, m);
+    scale(d.dv, n);
+    scale(d.duu, static_cast<double>(m) * (m - 1));
+    scale(d.dvv, static_cast<double>(n) * (n - 1));
+    scale(d.duv, static_cast<double>(m) * n);
+    return d;
+}
+
+}  // namespace
+
+SurfaceBounds tensor_bounds_net(const NetPoint* P, int m, int n) {
+    SurfaceBounds out;
+    const TensorDiffs d = tensor_diffs(P, m, n);
+    if (!d.c.ok) return no_bounds();
+    Combined r = combine(d.c, d.du, d.dv, d.duu, d.duv, d.dvv);
     out.uu = r.uu;
     out.uv = r.uv;
     out.vv = r.vv;
     return out;
 }
+
+namespace {
+// The diagonal bound of one tensor piece from its net (its own parameters), the quotient rule's
+// part: Q's three second-derivative nets raised to degree (m, n). Raising a net of degree p by
+// r takes coefficient i to sum_j c_j C(p, j) C(r, i - j) / C(p + r, i) (r is 1 or 2 here).
+DiagonalSecond diagonal_second(const NetPoint* P, int m, int n) {
+    DiagonalSecond out;
+    const TensorDiffs d = tensor_diffs(P, m, n);
+    const Combined r = combine(d.c, d.du, d.dv, d.duu, d.duv, d.dvv);
+    out.wu = d.du.w;
+    out.wv = d.dv.w;
+    out.wuu = d.duu.w;
+    out.wuv = d.duv.w;
+    out.wvv = d.dvv.w;
+    out.fu = r.fu;
+    out.fv = r.fv;
+    out.R = d.c.R;
+    out.wmin = d.c.wmin;
+    auto Q = [&](int a, int b) { return d.c.q[a * (n + 1) + b].x; };
+    // the weight of source index j (degree p) in raised index i (degree p + rise, rise 1 or 2):
+    // C(p, j) C(rise, i - j) / C(p + rise, i) in closed form
+    auto raised = [](int p, int rise, int j, int i) {
+        const double a = i, P = p;
+        if (rise == 1) return i == j ? (P + 1 - a) / (P + 1) : i == j + 1 ? a / (P + 1) : 0.0;
+        const double den = (P + 2) * (P + 1);
+        return i == j ? (P + 2 - a) * (P + 1 - a) / den
+               : i == j + 1 ? 2 * a * (P + 2 - a) / den
+               : i == j + 2 ? a * (a - 1) / den
+                            : 0.0;
+    };
+    out.q.assign(static_cast<std::size_t>((m + 1) * (n + 1) * 9), 0.0);
+    const double fuu = static_cast<double>(m) * (m - 1), fuv = static_cast<double>(m) * n,
+                 fvv = static_cast<double>(n) * (n - 1);
+    for (int a = 0; a <= m; ++a)
+        for (int b = 0; b <= n; ++b) {
+            double* c = &out.q[(a * (n + 1) + b) * 9];
+            for (int i = std::max(0, a - 2); m >= 2 && i <= std::min(a, m - 2); ++i) {  // Q_uu, raised by 2 in u
+                const double w = fuu * raised(m - 2, 2, i, a);
+                const double *q0 = Q(i, b), *q1 = Q(i + 1, b), *q2 = Q(i + 2, b);
+                for (int k = 0; k < 3; ++k) c[k] += w * ((q2[k] + q0[k]) - 2 * q1[k]);
+            }
+            for (int i = std::max(0, a - 1); i <= std::min(a, m - 1); ++i)  // Q_uv, by 1 in u and v
+                for (int j = std::max(0, b - 1); j <= std::min(b, n - 1); ++j) {
+                    const double w = fuv * raised(m - 1, 1, i, a) * raised(n - 1, 1, j, b);
+                    const double *q00 = Q(i, j), *q10 = Q(i + 1, j), *q01 = Q(i, j + 1), *q11 = Q(i + 1, j + 1);
+                    for (int k = 0; k < 3; ++k) c[3 + k] += w * ((q11[k] + q00[k]) - (q10[k] + q01[k]));
+                }
+            for (int j = std::max(0, b - 2); n >= 2 && j <= std::min(b, n - 2); ++j) {  // Q_vv, by 2 in v
+                const double w = fvv * raised(n - 2, 2, j, b);
+                const double *q0 = Q(a, j), *q1 = Q(a, j + 1), *q2 = Q(a, j + 2);
+                for (int k = 0; k < 3; ++k) c[6 + k] += w * ((q2[k] + q0[k]) - 2 * q1[k]);
+            }
+        }
+    return out;
+}
+}  // namespace
 
 // The quotient bound of a triangular net, on the whole net.
 SurfaceBounds triangle_quotient_bounds(const NetPoint* P, int d) {
@@ -597,6 +667,36 @@ std::vector<H> strip_net(std::vector<H> h, int m, int n, int side, double depth)
 
 }  // namespace
 
+namespace {
+// Piece k's diagonal bound: the quotient rule's from its net (a patch's (a, c) is the piece's
+// (su a, sv c)) and, with numerator nets, theirs (all three over the same w^3: the same
+// de Casteljau steps on the same (w^3)_j, so the same bits; a piece where they are not, or where
+// some (w^3)_j is not positive, keeps the quotient rule alone).
+std::shared_ptr<const DiagonalSecond> diagonal_piece(const NetPoint* pts, int m, int n, double su, double sv, bool num,
+                                                    const std::vector<H>& uu, const std::vector<H>& uv,
+                                                    const std::vector<H>& vv, int k, int num_count) {
+    auto d = std::make_shared<DiagonalSecond>(diagonal_second(pts, m, n));
+    d->su = su;
+    d->sv = sv;
+    if (!num) return d;
+    d->num.resize(static_cast<std::size_t>(num_count) * 10);
+    for (int j = 0; j < num_count; ++j) {
+        const H &a = uu[k * num_count + j], &b = uv[k * num_count + j], &c = vv[k * num_count + j];
+        if (!(a.h[3] > 0) || a.h[3] != b.h[3] || a.h[3] != c.h[3]) {
+            d->num.clear();
+            break;
+        }
+        for (int e = 0; e < 3; ++e) {
+            d->num[j * 10 + e] = a.h[e];
+            d->num[j * 10 + 3 + e] = b.h[e];
+            d->num[j * 10 + 6 + e] = c.h[e];
+        }
+        d->num[j * 10 + 9] = a.h[3];
+    }
+    return d;
+}
+}  // namespace
+
 TensorNetBounds::TensorNetBounds(const NetPoint* P, int m, int n, bool numerators) : m_(m), n_(n) {
     check_degree(m);
     check_degree(n);
@@ -642,8 +742,45 @@ std::vector<SurfacePiece> TensorNetBounds::pieces() const {
         piece.b.uu = or_infinite(k2 * b.uu);
         piece.b.uv = or_infinite(k2 * b.uv);
         piece.b.vv = or_infinite(k2 * b.vv);
+        if (b.ok) piece.diagonal = diagonal_piece(piece.pts.data(), m, n, kPieces, kPieces, num, num_uu, num_uv, num_vv, k, num_count);
     }
     return out;
+}
+
+double DiagonalSecond::along(double a, double c) const {
+    // in the piece's parameters for the quotient rule's part
+    const double pa = su * a, pc = sv * c, xa = pa * pa, xm = 2 * pa * pc, xc = pc * pc;
+    double top = 0;  // the largest |Q_dd| coefficient, squared
+    for (std::size_t j = 0; j < q.size(); j += 9) {
+        double s2 = 0;
+        for (int k = 0; k < 3; ++k) {
+            const double v = xa * q[j + k] + xm * q[j + 3 + k] + xc * q[j + 6 + k];
+            s2 += v * v;
+        }
+        top = std::max(top, s2);
+    }
+    const double ra = std::fabs(pa), rc = std::fabs(pc);
+    const double fd = ra * fu + rc * fv, wd = ra * wu + rc * wv, wdd = xa * wuu + 2 * ra * rc * wuv + xc * wvv;
+    double bound = (std::sqrt(top) + 2 * wd * fd + wdd * R) / wmin;
+    if (!num.empty()) {
+        const double na = a * a, nm = 2 * a * c, nc = c * c;
+        double ratio = 0;  // the numerators' largest |N_dd,j| / (w^3)_j, squared
+        for (std::size_t j = 0; j < num.size(); j += 10) {
+            double s2 = 0;
+            for (int k = 0; k < 3; ++k) {
+                const double v = na * num[j + k] + nm * num[j + 3 + k] + nc * num[j + 6 + k];
+                s2 += v * v;
+            }
+            ratio = std::max(ratio, s2 / (num[j + 9] * num[j + 9]));
+        }
+        bound = std::min(bound, std::sqrt(ratio));
+    }
+    return or_infinite(bound);
+}
+
+double tensor_direction_bound(const SurfacePiece& p, double a, double c) {
+    const double sum = a * a * p.b.uu + 2 * std::fabs(a * c) * p.b.uv + c * c * p.b.vv;
+    return p.diagonal ? std::min(sum, p.diagonal->along(a, c)) : sum;
 }
 
 std::vector<SurfacePiece> TensorNetBounds::strip(int side, double depth) const {
@@ -678,6 +815,7 @@ std::vector<SurfacePiece> TensorNetBounds::strip(int side, double depth) const {
         piece.b.uu = or_infinite(uu);
         piece.b.uv = or_infinite(uv);
         piece.b.vv = or_infinite(vv);
+        if (b.ok) piece.diagonal = diagonal_piece(piece.pts.data(), m_, n_, fu, fv, num, nuu, nuv, nvv, k, num_count);
     }
     return out;
 }
@@ -964,8 +1102,13 @@ long curve_level_pieces(const std::vector<CurvePiece>& pieces, const std::vector
     return curve_level_windows(second, eps, &views, max_level, clamped);
 }
 
+double tensor_cell_bound(double Mu, double Mv, double Md, double Muv, bool thin) {
+    const double M[3] = {Mu, Mv, thin ? Md + (Mu + Mv) / 4 : Md};
+    return std::min((Mu + 2 * Muv + Mv) / 8, edge_interp_bound(M));
+}
+
 void tensor_levels_pieces(const std::vector<SurfacePiece>& pieces, const std::vector<double>& eps, long max_level,
-                          long* nu, long* nv, long* square, bool* clamped, bool* clamped_square) {
+                          long* nu, long* nv, long* square, bool* clamped, bool* clamped_square, const long* edges) {
     const int side = pieces.size() == 1 ? 1 : kPieces;
     // Each window's largest sups and least tolerance, per window shape (wu x wv pieces): the
     // shape depends on the levels only through window(), so these are made once.
@@ -1054,6 +1197,92 @@ void tensor_levels_pieces(const std::vector<SurfacePiece>& pieces, const std::ve
         if (u * v < best_u * best_v || (u * v == best_u * best_v && std::max(u, v) < std::max(best_u, best_v))) {
             best_u = u;
             best_v = v;
+        }
+    }
+    if (edges) {
+        // The grid stitch_tensor makes, and grids of at least 2 x 2 with fewer cells that the
+        // edge-direction bound certifies (tensor_levels_pieces in net_bounds.hpp). That bound is
+        // not monotone in the levels (the diagonal turns with nu / nv), so each candidate is
+        // checked as it is; the sups along u and v alone are a monotone floor under both
+        // bounds (each is at least max(M_u, M_v) / 8), which sets where each nv search starts.
+        const long eu = std::max({edges[0], edges[2], 1L}), ev = std::max({edges[1], edges[3], 1L});
+        best_u = std::max(best_u, eu);
+        best_v = std::max(best_v, ev);
+        const bool diagonals = side == kPieces && std::all_of(pieces.begin(), pieces.end(), [](const SurfacePiece& p) {
+            return p.diagonal != nullptr;
+        });
+        auto floor_fits = [&](long u, long v) {
+            const int wu = window(u), wv = window(v);
+            const double du = static_cast<double>(u), dv = static_cast<double>(v);
+            for (int k = 0; k < count[wu][wv]; ++k) {
+                const Window& w = windows[wu][wv][k];
+                if (!(std::max(w.uu / (du * du), w.vv / (dv * dv)) / 8 <= w.e)) return false;
+            }
+            return true;
+        };
+        std::vector<double> g(pieces.size());
+        auto diagonal_fits = [&](long u, long v) {
+            const double du = static_cast<double>(u), dv = static_cast<double>(v);
+            std::fill(g.begin(), g.end(), -1.0);  // each piece's sup along the diagonal, when asked
+            auto within = [&](int wu, int wv, int i, int j, bool thin) {
+                const Window& w = windows[wu][wv][i * (side - wv + 1) + j];
+                const double Mu = w.uu / (du * du), Mv = w.vv / (dv * dv), Muv = w.uv / (du * dv);
+                if ((Mu + 2 * Muv + Mv) / 8 <= w.e) return true;  // the sum bound serves
+                double G = 0;
+                for (int a = i; a < i + wu; ++a)
+                    for (int b = j; b < j + wv; ++b) {
+                        double& gk = g[a * side + b];
+                        if (gk < 0) gk = pieces[a * side + b].diagonal->along(1 / du, 1 / dv);
+                        G = std::max(G, gk);
+                    }
+                return tensor_cell_bound(Mu, Mv, G, Muv, thin) <= w.e;
+            };
+            const int wu = window(u), wv = window(v);
+            for (int i = 0; i + wu <= side; ++i)
+                for (int j = 0; j + wv <= side; ++j)
+                    if (!within(wu, wv, i, j, false)) return false;
+            // the cells beside the sides (thinner beside a thin line) lie within 1 / nu of u = 0
+            // or 1: in the first or last ceil(kPieces / nu) pieces
+            const int bu = static_cast<int>((kPieces + u - 1) / u), bv = static_cast<int>((kPieces + v - 1) / v);
+            for (int j = 0; j + wv <= side; ++j)
+                if (!within(bu, wv, 0, j, true) || !within(bu, wv, side - bu, j, true)) return false;
+            for (int i = 0; i + wu <= side; ++i)
+                if (!within(wu, bv, i, 0, true) || !within(wu, bv, i, side - bv, true)) return false;
+            return true;
+        };
+        // The candidates: nu from a quarter to four times the sum bound's (in steps of at most
+        // 1/16 of it, so levels in the hundreds cost a few dozen), and for each the least nv
+        // that fits found by bisection between the floor's least nv and the most that would
+        // still save cells. Every grid taken is checked; only its being the fewest cells
+        // relies on the bound being close to monotone there.
+        long cells = best_u * best_v;
+        const long u0 = std::max(eu, 2L), v0 = std::max(ev, 2L);
+        const long u_last = std::min(max_level, 4 * best_u);
+        long lo = 0;  // the floor's least v for u: it never grows with u (a walk down, as above)
+        for (long u = std::max(u0, best_u / 4); diagonals && u <= u_last && u * v0 < cells; u += std::max(1L, u / 16)) {
+            if (lo == 0) {
+                if (!floor_fits(u, max_level)) continue;
+                long hi = max_level;
+                lo = v0;
+                while (lo < hi) {
+                    const long mid = (lo + hi) / 2;
+                    if (floor_fits(u, mid)) hi = mid;
+                    else lo = mid + 1;
+                }
+            } else {
+                while (lo > v0 && floor_fits(u, lo - 1)) --lo;
+            }
+            long top = std::min(max_level, (cells - 1) / u);  // the most v with fewer cells
+            if (lo > top || !diagonal_fits(u, top)) continue;
+            long a = lo;
+            while (a < top) {
+                const long mid = (a + top) / 2;
+                if (diagonal_fits(u, mid)) top = mid;
+                else a = mid + 1;
+            }
+            best_u = u;
+            best_v = top;
+            cells = u * top;
         }
     }
     *nu = best_u;

@@ -9,6 +9,7 @@
 // compute the same bits.
 #pragma once
 #include <limits>
+#include <memory>
 #include <vector>
 
 namespace bezcore::tess {
@@ -56,14 +57,39 @@ struct CurvePiece {
     std::vector<NetPoint> pts;
     PieceView view;
 };
+// The second derivative along any (a, c) of the (u, v) plane, a^2 S_uu + 2 a c S_uv + c^2 S_vv,
+// over one tensor piece: a grid cell of 1/nu x 1/nv has its diagonal along (1/nu, 1/nv). The sum of the three sups (the cell bound of Filip, Magedson and Markot)
+// takes the three as if they pointed one way; this bounds their combination coefficient by
+// coefficient (the convex hull, the three nets raised to one degree), which is where the sum
+// loses: S_uu and S_vv across each other, or S_uv against them.
+struct DiagonalSecond {
+    // The quotient rule on f = Q / w, as the piece's other bounds: D^2 f[d, d] = (Q_dd - 2 w_d f_d
+    // - w_dd f) / w. q: Q_uu, Q_uv, Q_vv's coefficients at degree (m, n), 9 doubles each; the
+    // weights' derivative sups (degree factors in), f's first-derivative sups, R and w_min.
+    std::vector<double> q;
+    double wu = 0, wv = 0, wuu = 0, wuv = 0, wvv = 0, fu = 0, fv = 0, R = 0, wmin = 1;
+    double su = 1, sv = 1;  // a patch's (a, c) is the piece's (su a, sv c)
+    // Where the net has them, the exact numerators over w^3 (numerator_nets, in the patch's
+    // parameters): N_uu, N_uv, N_vv and (w^3)_j, 10 doubles a coefficient.
+    std::vector<double> num;
+    // sup |D^2 S[(a, c), (a, c)]| over the piece, (a, c) in the patch's parameters
+    double along(double a, double c) const;
+};
+
 struct SurfacePiece {
     SurfaceBounds b;
+    // tensor pieces of TensorNetBounds::pieces: the bound along any diagonal (null: none, and
+    // the cell bound keeps to the sum of the sups)
+    std::shared_ptr<const DiagonalSecond> diagonal;
     std::vector<NetPoint> pts;
     // Triangle pieces: where the piece lies, the least v, w and v + w of its corners in units
     // of 1 / kPieces (barycentric (u, v, w), tri_index's exponents (i, j, k)).
     int cell[3] = {0, 0, 0};
     PieceView view;
 };
+// sup |D^2 S[(a, c), (a, c)]| over a tensor piece: the smaller of the sum of its sups and, where
+// it has one, its diagonal bound.
+double tensor_direction_bound(const SurfacePiece& p, double a, double c);
 // The tolerance of a set of pieces (a window, or the pieces holding a triangle): every mesh
 // vertex there is a surface point of one of them, so where they all lie outside one frustum
 // plane, so do the triangles, and nothing there reaches the image: their least off-view
@@ -159,6 +185,14 @@ long curve_level_pieces(const std::vector<CurvePiece>& pieces, const std::vector
 // Levels (Nu, Nv) with the fewest cells whose grid triangles stay within eps by the cell bound
 // (1/8)(h_u^2 M_uu + 2 h_u h_v M_uv + h_v^2 M_vv) (Filip, Magedson and Markot), h = 1 / N, each
 // cell bounded by the window of pieces it can overlap. (0, 0) when max_level does not fit.
+// `edges` (if given: the four side levels): the grid stitch_tensor makes is at least the sides'
+// levels, max(Nu, E0, E2) x max(Nv, E1, E3); the levels returned are then those of that grid,
+// and where the pieces have diagonal bounds, a grid of at least 2 x 2 may be certified instead
+// by the edge-direction bound of its triangles (edge_interp_bound with the sups along u, v and
+// the cell's diagonal), the smaller of the two bounds per window. The cells beside a side can
+// be thinner (stitch_tensor's thin lines: at least 3/4 of a cell), so the windows there take
+// the diagonal's sup loosened to cover any such cell (tensor_cell_bound). Without `edges`, or
+// without diagonal bounds, the sum bound alone, as before.
 // `square` (if given): the least n with an n x n grid within eps by the same rule (0: none), the
 // level a uniform grid of the patch needs.
 // Windows off the view (WindowTolerance) need no level; `clamped` (if given): whether a window
@@ -166,7 +200,15 @@ long curve_level_pieces(const std::vector<CurvePiece>& pieces, const std::vector
 // `clamped_square` the same for the square level.
 void tensor_levels_pieces(const std::vector<SurfacePiece>& pieces, const std::vector<double>& eps, long max_level,
                           long* nu, long* nv, long* square = nullptr, bool* clamped = nullptr,
-                          bool* clamped_square = nullptr);
+                          bool* clamped_square = nullptr, const long* edges = nullptr);
+// The bound of a grid cell's two triangles (diagonal from (i, j) to (i + 1, j + 1), as
+// stitch_tensor and the uniform grids cut them), times nothing: the sups over the cell along u
+// (M_u = h_u^2 sup |S_uu|), along v, along the diagonal (M_d = sup |D^2 S[(h_u, h_v)]|) and the
+// mixed one (M_uv = h_u h_v sup |S_uv|); the smaller of the sum bound (M_u + 2 M_uv + M_v) / 8 and
+// the edge-direction bound. `thin`: for any cell of a x b cells' size, a, b in [3/4, 1] (the
+// cells beside thin lines): there D^2 S[(a h_u, b h_v)] = a b D + a (a - b) S_uu h_u^2 +
+// b (b - a) S_vv h_v^2 pointwise, so M_d + (M_u + M_v) / 4 bounds its diagonal's sup.
+double tensor_cell_bound(double Mu, double Mv, double Md, double Muv, bool thin);
 // sup |D^2 S[e, e]| for e = (a, c) in (s, t), from the bounds along s, t, s - t (and S_st).
 double triangle_direction_bound(const SurfaceBounds& b, double a, double c);
 // A bound on the distance from S to its linear interpolant on a triangle of the (s, t) plane with

@@ -193,6 +193,18 @@ bool strip_certified(const LocalMesh& m, int side, const std::vector<SurfacePiec
         } else {
             within = circle_bound(p, along, Maa, Mcc) <= e;
         }
+        if (!within) {
+            // the edge-direction bound, with each edge's sup along it (tensor_direction_bound:
+            // the diagonal bounds, where the pieces have them, see what the sums do not)
+            double M[3] = {0, 0, 0};
+            for (int e2 = 0; e2 < 3; ++e2) {
+                const double* x = p[(e2 + 1) % 3];
+                const double* y = p[(e2 + 2) % 3];
+                for (int k = k0; k <= k1; ++k)
+                    M[e2] = std::max(M[e2], tensor_direction_bound(pieces[k], x[0] - y[0], x[1] - y[1]));
+            }
+            within = edge_interp_bound(M) <= e;
+        }
         if (!within) return false;  // also for NaN bounds
     }
     return true;
