@@ -536,6 +536,7 @@ private:
                             break;
                         }
                         p.b = tess::strip_piece_bounds(projected.data(), m, n, batch.dim == 4, s, d);
+                        p.diagonal = nullptr;  // the world net's: no bound on screen
                         piece_tolerance(projected, true, p.view);
                     }
                 } else {

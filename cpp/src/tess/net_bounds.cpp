@@ -742,7 +742,9 @@ std::vector<SurfacePiece> TensorNetBounds::pieces() const {
         piece.b.uu = or_infinite(k2 * b.uu);
         piece.b.uv = or_infinite(k2 * b.uv);
         piece.b.vv = or_infinite(k2 * b.vv);
-        if (b.ok) piece.diagonal = diagonal_piece(piece.pts.data(), m, n, kPieces, kPieces, num, num_uu, num_uv, num_vv, k, num_count);
+        if (b.ok)
+            piece.diagonal =
+                diagonal_piece(piece.pts.data(), m, n, kPieces, kPieces, num, num_uu, num_uv, num_vv, k, num_count);
     }
     return out;
 }
@@ -1242,7 +1244,8 @@ void tensor_levels_pieces(const std::vector<SurfacePiece>& pieces, const std::ve
                 for (int j = 0; j + wv <= side; ++j)
                     if (!within(wu, wv, i, j, false)) return false;
             // the cells beside the sides (thinner beside a thin line) lie within 1 / nu of u = 0
-            // or 1: in the first or last ceil(kPieces / nu) pieces
+            // or 1: in the first or last ceil(kPieces / nu) pieces. Checked beside every side:
+            // stitch_certified may add a thin line anywhere after the levels are chosen.
             const int bu = static_cast<int>((kPieces + u - 1) / u), bv = static_cast<int>((kPieces + v - 1) / v);
             for (int j = 0; j + wv <= side; ++j)
                 if (!within(bu, wv, 0, j, true) || !within(bu, wv, side - bu, j, true)) return false;

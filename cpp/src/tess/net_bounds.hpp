@@ -58,8 +58,9 @@ struct CurvePiece {
     PieceView view;
 };
 // The second derivative along any (a, c) of the (u, v) plane, a^2 S_uu + 2 a c S_uv + c^2 S_vv,
-// over one tensor piece: a grid cell of 1/nu x 1/nv has its diagonal along (1/nu, 1/nv). The sum of the three sups (the cell bound of Filip, Magedson and Markot)
-// takes the three as if they pointed one way; this bounds their combination coefficient by
+// over one tensor piece: a grid cell of 1/nu x 1/nv has its diagonal along (1/nu, 1/nv). The
+// sum of the three sups (the cell bound of Filip, Magedson and Markot) takes the three as if
+// they pointed one way; this bounds their combination coefficient by
 // coefficient (the convex hull, the three nets raised to one degree), which is where the sum
 // loses: S_uu and S_vv across each other, or S_uv against them.
 struct DiagonalSecond {
