@@ -60,9 +60,9 @@ struct CurvePiece {
 // The second derivative along any (a, c) of the (u, v) plane, a^2 S_uu + 2 a c S_uv + c^2 S_vv,
 // over one tensor piece: a grid cell of 1/nu x 1/nv has its diagonal along (1/nu, 1/nv). The
 // sum of the three sups (the cell bound of Filip, Magedson and Markot) takes the three as if
-// they pointed one way; this bounds their combination coefficient by
-// coefficient (the convex hull, the three nets raised to one degree), which is where the sum
-// loses: S_uu and S_vv across each other, or S_uv against them.
+// they pointed one way; this bounds their combination coefficient by coefficient (the convex
+// hull, the three nets raised to one degree), which is where the sum loses: S_uu and S_vv
+// across each other, or S_uv against them.
 struct DiagonalSecond {
     // The quotient rule on f = Q / w, as the piece's other bounds: D^2 f[d, d] = (Q_dd - 2 w_d f_d
     // - w_dd f) / w. q: Q_uu, Q_uv, Q_vv's coefficients at degree (m, n), 9 doubles each; the
@@ -194,8 +194,9 @@ long curve_level_pieces(const std::vector<CurvePiece>& pieces, const std::vector
 // be thinner (stitch_tensor's thin lines: at least 3/4 of a cell), so the windows there take
 // the diagonal's sup loosened to cover any such cell (tensor_cell_bound). Without `edges`, or
 // without diagonal bounds, the sum bound alone, as before.
-// `square` (if given): the least n with an n x n grid within eps by the same rule (0: none), the
-// level a uniform grid of the patch needs.
+// `square` (if given): the least n with an n x n grid within eps by the sum bound alone (0:
+// none; monotone in n, so every level above it holds too), the level a uniform grid of the
+// patch needs.
 // Windows off the view (WindowTolerance) need no level; `clamped` (if given): whether a window
 // that the levels found must meet holds a clamped piece (all windows when none fits);
 // `clamped_square` the same for the square level.
@@ -203,7 +204,7 @@ void tensor_levels_pieces(const std::vector<SurfacePiece>& pieces, const std::ve
                           long* nu, long* nv, long* square = nullptr, bool* clamped = nullptr,
                           bool* clamped_square = nullptr, const long* edges = nullptr);
 // The bound of a grid cell's two triangles (diagonal from (i, j) to (i + 1, j + 1), as
-// stitch_tensor and the uniform grids cut them), times nothing: the sups over the cell along u
+// stitch_tensor and the uniform grids cut them), from the sups over the cell along u
 // (M_u = h_u^2 sup |S_uu|), along v, along the diagonal (M_d = sup |D^2 S[(h_u, h_v)]|) and the
 // mixed one (M_uv = h_u h_v sup |S_uv|); the smaller of the sum bound (M_u + 2 M_uv + M_v) / 8 and
 // the edge-direction bound. `thin`: for any cell of a x b cells' size, a, b in [3/4, 1] (the
