@@ -119,7 +119,8 @@ int main() {
 
     // 2. The grids: every inner-grid triangle of the levels found with the diagonal bounds stays
     // within the tolerance, sampled (barycentric 1/10 steps) against the surface, with the thin
-    // lines of stitch_tensor at random widths; and the diagonal bounds do save cells on some.
+    // lines of stitch_tensor at random widths and tolerances that vary from piece to piece; and
+    // the diagonal bounds do save cells on some.
     {
         std::mt19937 rng(32);
         std::uniform_real_distribution<double> unit(0, 1);
@@ -132,8 +133,12 @@ int main() {
             const bool rational = trial % 3 == 2;
             const std::vector<NetPoint> P = random_net(rng, m, n, rational);
             const std::vector<SurfacePiece> pieces = TensorNetBounds(P.data(), m, n, rational).pieces();
+            // one tolerance for every piece, or (every other trial) each piece its own, up to 10x
+            // apart (as the view's depths make them)
             const double eps = std::pow(10.0, -1 - 2 * unit(rng));
-            const std::vector<double> tol(pieces.size(), eps);
+            std::vector<double> tol(pieces.size(), eps);
+            if (trial % 2 == 1)
+                for (double& e : tol) e = eps * std::pow(10.0, unit(rng));
             const long edges[4] = {level(rng), level(rng), level(rng), level(rng)};
             long nu = 0, nv = 0;
             tensor_levels_pieces(pieces, tol, 256, &nu, &nv, nullptr, nullptr, nullptr, edges);
@@ -161,6 +166,20 @@ int main() {
                 if (v[0] < mesh.grid_first || v[1] < mesh.grid_first || v[2] < mesh.grid_first) continue;
                 double X[3][3];
                 for (int c = 0; c < 3; ++c) surface(P, m, n, mesh.verts[v[c]].p[0], mesh.verts[v[c]].p[1], X[c]);
+                // the least tolerance of the pieces its parameter box meets: its window's least is
+                // at most that, and the bound holds the triangle to the window's
+                double lo[2] = {1, 1}, hi[2] = {0, 0};
+                for (int c = 0; c < 3; ++c)
+                    for (int k = 0; k < 2; ++k) {
+                        lo[k] = std::min(lo[k], mesh.verts[v[c]].p[k]);
+                        hi[k] = std::max(hi[k], mesh.verts[v[c]].p[k]);
+                    }
+                double e = INFINITY;
+                for (int pu = 0; pu < kPieces; ++pu)
+                    for (int pv = 0; pv < kPieces; ++pv)
+                        if (hi[0] >= static_cast<double>(pu) / kPieces && lo[0] <= static_cast<double>(pu + 1) / kPieces &&
+                            hi[1] >= static_cast<double>(pv) / kPieces && lo[1] <= static_cast<double>(pv + 1) / kPieces)
+                            e = std::min(e, tol[pu * kPieces + pv]);
                 for (int i = 0; i <= 10; ++i)
                     for (int j = 0; i + j <= 10; ++j) {
                         const double l[3] = {i / 10.0, j / 10.0, (10 - i - j) / 10.0};
@@ -175,8 +194,8 @@ int main() {
                             const double lin = l[0] * X[0][c] + l[1] * X[1][c] + l[2] * X[2][c];
                             d2 += (S[c] - lin) * (S[c] - lin);
                         }
-                        within = within && std::sqrt(d2) <= eps * (1 + 1e-9);
-                        tightest = std::max(tightest, std::sqrt(d2) / eps);
+                        within = within && std::sqrt(d2) <= e * (1 + 1e-9);
+                        tightest = std::max(tightest, std::sqrt(d2) / e);
                     }
             }
         }
