@@ -12,6 +12,7 @@
 #include "../src/tess/stitch.hpp"
 #include "bezcore/adaptive_tessellation.hpp"
 #include "check.hpp"
+#include "random_strip_lines.hpp"
 
 using namespace bezcore::tess;
 
@@ -151,11 +152,7 @@ int main() {
             effective = effective && nu >= std::max(edges[0], edges[2]) && nv >= std::max(edges[1], edges[3]) &&
                         pu >= std::max(edges[0], edges[2]) && pv >= std::max(edges[1], edges[3]) && nu * nv <= pu * pv;
             fewer += nu * nv < pu * pv;
-            StripLines lines = default_strip_lines(edges, nu, nv);
-            for (int s = 0; s < 4; ++s) {
-                lines.thin[s] = lines.thin[s] || unit(rng) < 0.5;
-                lines.width[s] *= std::pow(2.0, -static_cast<int>(unit(rng) * 6));
-            }
+            const StripLines lines = random_strip_lines(edges, nu, nv, rng, 0.5);
             LocalMesh mesh;
             stitch_tensor(edges, nu, nv, mesh, &lines);
             if (mesh.grid_first < 0) continue;

@@ -16,6 +16,7 @@
 #include "../src/tess/stitch.hpp"
 #include "../src/tess/strip_bound.hpp"
 #include "check.hpp"
+#include "random_strip_lines.hpp"
 
 using namespace bezcore::tess;
 
@@ -1161,11 +1162,7 @@ int main() {
             };
             const long edges[4] = {level(rng), level(rng), level(rng), level(rng)};
             const long nu = level(rng) + 2, nv = level(rng) + 2;
-            StripLines lines = default_strip_lines(edges, nu, nv);
-            for (int s = 0; s < 4; ++s) {
-                lines.thin[s] = lines.thin[s] || unit(rng) < 0.3;
-                lines.width[s] *= std::pow(2.0, -static_cast<int>(unit(rng) * 6));
-            }
+            const StripLines lines = random_strip_lines(edges, nu, nv, rng, 0.3);
             LocalMesh m;
             stitch_tensor(edges, nu, nv, m, &lines);
             if (m.grid_first < 0) continue;
