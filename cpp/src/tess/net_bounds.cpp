@@ -166,11 +166,9 @@ TensorDiffs tensor_diffs(const NetPoint* P, int m, int n) {
     return d;
 }
 
-}  // namespace
-
-SurfaceBounds tensor_bounds_net(const NetPoint* P, int m, int n) {
+// The quotient bounds of a tensor net's second derivatives from its differences.
+SurfaceBounds diff_bounds(const TensorDiffs& d) {
     SurfaceBounds out;
-    const TensorDiffs d = tensor_diffs(P, m, n);
     if (!d.c.ok) return no_bounds();
     Combined r = combine(d.c, d.du, d.dv, d.duu, d.duv, d.dvv);
     out.uu = r.uu;
@@ -179,13 +177,12 @@ SurfaceBounds tensor_bounds_net(const NetPoint* P, int m, int n) {
     return out;
 }
 
-namespace {
 // The diagonal bound of one tensor piece from its net (its own parameters), the quotient rule's
 // part: Q's three second-derivative nets raised to degree (m, n). Raising a net of degree p by
 // r takes coefficient i to sum_j c_j C(p, j) C(r, i - j) / C(p + r, i) (r is 1 or 2 here).
-DiagonalSecond diagonal_second(const NetPoint* P, int m, int n) {
+// `d`: the piece's differences (tensor_diffs), which its other bounds take too.
+DiagonalSecond diagonal_second(const TensorDiffs& d, int m, int n) {
     DiagonalSecond out;
-    const TensorDiffs d = tensor_diffs(P, m, n);
     const Combined r = combine(d.c, d.du, d.dv, d.duu, d.duv, d.dvv);
     out.wu = d.du.w;
     out.wv = d.dv.w;
@@ -672,10 +669,10 @@ namespace {
 // (su a, sv c)) and, with numerator nets, theirs (all three over the same w^3: the same
 // de Casteljau steps on the same (w^3)_j, so the same bits; a piece where they are not, or where
 // some (w^3)_j is not positive, keeps the quotient rule alone).
-std::shared_ptr<const DiagonalSecond> diagonal_piece(const NetPoint* pts, int m, int n, double su, double sv, bool num,
-                                                    const std::vector<H>& uu, const std::vector<H>& uv,
+std::shared_ptr<const DiagonalSecond> diagonal_piece(const TensorDiffs& diffs, int m, int n, double su, double sv,
+                                                    bool num, const std::vector<H>& uu, const std::vector<H>& uv,
                                                     const std::vector<H>& vv, int k, int num_count) {
-    auto d = std::make_shared<DiagonalSecond>(diagonal_second(pts, m, n));
+    auto d = std::make_shared<DiagonalSecond>(diagonal_second(diffs, m, n));
     d->su = su;
     d->sv = sv;
     if (!num) return d;
@@ -732,7 +729,8 @@ std::vector<SurfacePiece> TensorNetBounds::pieces() const {
     for (int k = 0; k < kPieces * kPieces; ++k) {
         SurfacePiece& piece = out[k];
         piece.pts = to_points(cells.data() + k * count, count);
-        SurfaceBounds b = tensor_bounds_net(piece.pts.data(), m, n);
+        const TensorDiffs diffs = tensor_diffs(piece.pts.data(), m, n);
+        SurfaceBounds b = diff_bounds(diffs);
         if (b.ok && num) {  // in the whole patch's parameters: over k2 in the piece's
             b.uu = std::min(b.uu, hull_ratio(num_uu.data() + k * num_count, num_count) / k2);
             b.uv = std::min(b.uv, hull_ratio(num_uv.data() + k * num_count, num_count) / k2);
@@ -744,7 +742,7 @@ std::vector<SurfacePiece> TensorNetBounds::pieces() const {
         piece.b.vv = or_infinite(k2 * b.vv);
         if (b.ok)
             piece.diagonal =
-                diagonal_piece(piece.pts.data(), m, n, kPieces, kPieces, num, num_uu, num_uv, num_vv, k, num_count);
+                diagonal_piece(diffs, m, n, kPieces, kPieces, num, num_uu, num_uv, num_vv, k, num_count);
     }
     return out;
 }
@@ -806,7 +804,8 @@ std::vector<SurfacePiece> TensorNetBounds::strip(int side, double depth) const {
     for (int k = 0; k < kPieces; ++k) {
         SurfacePiece& piece = out[k];
         piece.pts = to_points(cells.data() + k * count, count);
-        const SurfaceBounds b = tensor_bounds_net(piece.pts.data(), m_, n_);
+        const TensorDiffs diffs = tensor_diffs(piece.pts.data(), m_, n_);
+        const SurfaceBounds b = diff_bounds(diffs);
         double uu = fu * fu * b.uu, uv = fu * fv * b.uv, vv = fv * fv * b.vv;
         if (b.ok && num) {  // the numerator nets are in the patch's parameters already
             uu = std::min(uu, hull_ratio(nuu.data() + k * num_count, num_count));
@@ -817,7 +816,7 @@ std::vector<SurfacePiece> TensorNetBounds::strip(int side, double depth) const {
         piece.b.uu = or_infinite(uu);
         piece.b.uv = or_infinite(uv);
         piece.b.vv = or_infinite(vv);
-        if (b.ok) piece.diagonal = diagonal_piece(piece.pts.data(), m_, n_, fu, fv, num, nuu, nuv, nvv, k, num_count);
+        if (b.ok) piece.diagonal = diagonal_piece(diffs, m_, n_, fu, fv, num, nuu, nuv, nvv, k, num_count);
     }
     return out;
 }

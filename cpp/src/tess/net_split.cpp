@@ -8,17 +8,32 @@
 
 namespace bezcore::tess {
 
-void halve_curve(const double* c, int n, long stride, int dim, double* left, double* right) {
-    double t[(kMaxEvalDegree + 1) * 4];
+namespace {
+// The steps of halve_curve with the dimension known to the compiler (the bounds' homogeneous
+// points, 4, take nearly all of them): the same operations in the same order, so the same bits.
+template <int Dim>
+void halve_fixed(const double* c, int n, long stride, double* left, double* right) {
+    double t[(kMaxEvalDegree + 1) * Dim];
     for (int i = 0; i <= n; ++i)
-        for (int e = 0; e < dim; ++e) t[i * 4 + e] = c[i * stride + e];
+        for (int e = 0; e < Dim; ++e) t[i * Dim + e] = c[i * stride + e];
     for (int r = 0; r <= n; ++r) {
-        for (int e = 0; e < dim; ++e) {
+        for (int e = 0; e < Dim; ++e) {
             left[r * stride + e] = t[e];
-            right[(n - r) * stride + e] = t[(n - r) * 4 + e];
+            right[(n - r) * stride + e] = t[(n - r) * Dim + e];
         }
         for (int i = 0; i + r < n; ++i)
-            for (int e = 0; e < dim; ++e) t[i * 4 + e] = (t[i * 4 + e] + t[(i + 1) * 4 + e]) * 0.5;
+            for (int e = 0; e < Dim; ++e) t[i * Dim + e] = (t[i * Dim + e] + t[(i + 1) * Dim + e]) * 0.5;
+    }
+}
+}  // namespace
+
+void halve_curve(const double* c, int n, long stride, int dim, double* left, double* right) {
+    switch (dim) {
+        case 1: return halve_fixed<1>(c, n, stride, left, right);
+        case 2: return halve_fixed<2>(c, n, stride, left, right);
+        case 3: return halve_fixed<3>(c, n, stride, left, right);
+        case 4: return halve_fixed<4>(c, n, stride, left, right);
+        default: throw std::invalid_argument("halve_curve takes points of 1 to 4 coordinates");
     }
 }
 
