@@ -84,7 +84,14 @@ def test_coverage_is_thread_independent(rng):
     assert np.array_equal(a, b)
 
 
-def _inside_any(mesh, camera, w, h, margin=1e-3):
+#: How far inside a projected triangle a pixel centre must be for _inside_any: one fixed-point
+#: step of the rasterizer (kernels/raster.h, BZ_SUBPIXEL_BITS = 8). Snapping a vertex to 1/256 px
+#: moves it by up to 1/512 px a coordinate, so an edge by up to sqrt(2)/512 px: a centre nearer
+#: than that may fall on either side (a sliver at the torus's silhouette, 0.0014 px inside, did).
+SNAP_MARGIN_PX = 2.0 ** -8
+
+
+def _inside_any(mesh, camera, w, h, margin=SNAP_MARGIN_PX):
     """Pixel centres strictly inside (by `margin` pixels) some projected triangle: float64, NumPy,
     independent of the rasterizer. For a closed surface these are inside the silhouette."""
     view = camera.view_matrix()
