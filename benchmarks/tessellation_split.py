@@ -3,7 +3,7 @@ with levels of its own, against one grid per patch (split=1). A measurement, not
 (tests/test_sub_patches.py checks the tolerance, watertightness and the "auto" rule).
 
 For each scene and view (Camera.frame's, from 1, 0.5, 0.25 and 0.1 of its distance, and from the
-centre of the sampled bounds along +x): the triangles at split 1, 2, 4 and 8 and with "auto"
+centre of the sampled bounds along +x): the triangles at split 1, 2, 4, 8 and 16 and with "auto"
 (the default: which k it took, and the counts it tried); the measured screen error of each mesh
 (bezcore.bench.tess_error.screen_error, 17 jittered samples per side and every triangle's edge
 midpoints and centroid); the best of 3 tessellate times for 1 and "auto", and of 3 whole frames,
@@ -27,7 +27,7 @@ from bezcore.bench.tess_error import screen_error
 from tessellation import DATA, best_ms, save_rows
 
 SCENES = ("teapot", "tor", "cubeg2", "hex", "tp_poly")
-SPLITS = (1, 2, 4, 8)
+SPLITS = (1, 2, 4, 8, 16)
 
 
 def views(scene, aspect):
@@ -70,6 +70,7 @@ def main():
             mesh = bezcore.tessellate(scene, cam, w, h, split=k)
             err = screen_error(scene, mesh, cam, w, h, samples=17)
             row[f"triangles_{k}"] = int(len(mesh.triangles))
+            row[f"sub_patches_kept_{k}"] = int(mesh.stats["sub_patches_kept"])  # what "auto" averages over
             row[f"error_px_{k}"] = max(err.values()) if err else 0.0
             row[f"uncertified_{k}"] = int(mesh.stats["capped"] + mesh.stats["near_clamped"]
                                           + mesh.stats["strips_uncertified"])

@@ -50,7 +50,7 @@ def test_sub_patch_vertices_lie_on_their_patch_at_their_parameters(data_dir):
             assert len(np.unique(on)) == m.stats["edge_levels"][p, s] + 1
 
 
-@pytest.mark.parametrize("split", [2, 4])
+@pytest.mark.parametrize("split", [2, 4, 16])  # ("auto" goes up to 64 where sub-patches stay fine)
 def test_sub_patches_of_the_torus_stay_watertight(data_dir, rng, split):
     scene = bezcore.load(data_dir / "tor.bv")
     w, h = 72, 56
@@ -76,7 +76,7 @@ def test_sub_patches_of_reversed_and_transposed_neighbours_stay_watertight(data_
         text += f"8\n{q.shape[0] - 1} {q.shape[1] - 1}\n" + "\n".join(
             " ".join(repr(float(c)) for c in r) for r in q.reshape(-1, 4)) + "\n"
     mixed = bezcore.loads(text)
-    for split in (2, 4, 8):
+    for split in (2, 4, 8, 16):
         for az in (10.0, 250.0):
             cam = bezcore.Camera.frame(view_bounds(mixed), azimuth=az, elevation=35, aspect=W / H)
             m = bezcore.tessellate(mixed, cam, W, H, tolerance_px=0.7, cull=False, split=split)
@@ -113,7 +113,7 @@ def test_sub_patches_kept_are_those_with_triangles(data_dir):
 
 def test_auto_split_leaves_far_views_and_cuts_close_ones(data_dir):
     scene = bezcore.load(data_dir / "teapot.bv")
-    far = framed(scene, 3.0)
+    far = framed(scene, 4.0)  # (32 grids of 61 triangles on average; from 3x they average 82)
     auto, one = bezcore.tessellate(scene, far, W, H), bezcore.tessellate(scene, far, W, H, split=1)
     assert one.stats["sub_patches_kept"] == 32 and not fine_on_average(one)
     assert auto.stats["split"] == 1 and auto.stats["split_tried"] == {1: len(one.triangles)}
@@ -141,7 +141,7 @@ def test_auto_split_leaves_far_views_and_cuts_close_ones(data_dir):
 
 def test_auto_split_keeps_the_coarser_k_where_a_cut_adds_triangles():
     """Four half cylinders (rational, straight along z) at 1024 x 768: one grid each averages
-    over 128 triangles, so "auto" tries k = 2, which has more; it keeps k = 1, bit for bit."""
+    over AUTO_SPLIT_TRIANGLES, so "auto" tries k = 2, which has more; it keeps k = 1, bit for bit."""
     scene = _half_cylinders()
     cam = bezcore.Camera.frame(view_bounds(scene), aspect=1024 / 768)
     auto, one = bezcore.tessellate(scene, cam, 1024, 768), bezcore.tessellate(scene, cam, 1024, 768, split=1)

@@ -23,11 +23,12 @@ from .scene import Scene, triangle_degree
 MAX_LEVEL = 256
 _INT32_MAX = np.iinfo(np.int32).max
 #: split="auto": patches are cut into 2 x 2 (then 4 x 4, ...) sub-patches while those not culled
-#: average at least this many triangles (an 8 x 8 grid's), as long as the triangle count falls
-#: (docs/TESSELLATION.md, "Sub-patches": coarser grids gained little and cost several times the time).
-AUTO_SPLIT_TRIANGLES = 128
-#: split="auto" cuts a patch into at most this many sub-patches per side.
-AUTO_SPLIT_MAX = 8
+#: average at least this many triangles (32 grid cells), as long as the triangle count falls
+#: (docs/TESSELLATION.md, "Sub-patches": every cut from such sub-patches measured there saved
+#: triangles; from coarser ones some added up to a quarter more, for several times the time).
+AUTO_SPLIT_TRIANGLES = 64
+#: split="auto" cuts a patch into at most this many sub-patches per side (split='s own limit).
+AUTO_SPLIT_MAX = 64
 #: Samples per patch side for view_bounds: the grid of the uniform default level (16 segments).
 BOUNDS_GRID = 17
 

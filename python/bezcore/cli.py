@@ -342,7 +342,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "(default: coarse, exact with --no-cull)")
     s.add_argument("--split", type=_split, default="auto", metavar="K",
                    help="adaptive: cut every tensor-product patch into KxK sub-patches (K a power of two), "
-                        "or auto (default): K doubled up to 8 while the sub-patches average 128 triangles or more "
+                        "or auto (default): K doubled up to 64 while the sub-patches average 64 triangles or more "
                         "and the count falls")
     s.add_argument("--world-tolerance", type=float, default=None, metavar="U",
                    help="adaptive without a view: at most U scene units from the surface")
@@ -378,7 +378,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="adaptive tessellation: at most PX pixels from the surface (default 0.5)")
     s.add_argument("--split", type=_split, default=1, metavar="K",
                    help="adaptive: cut every tensor-product patch into KxK sub-patches (K a power of two, "
-                        "default 1), or auto: K doubled up to 8 while the sub-patches average 128 triangles or more "
+                        "default 1), or auto: K doubled up to 64 while the sub-patches average 64 triangles or more "
                         "and the count falls")
     s.add_argument("--off-view", type=_off_view, default=None, metavar="coarse|exact|U",
                    help="adaptive: parts of patches outside the view (default: coarse, or with shadows the "

@@ -226,8 +226,8 @@ def tessellate(scene: Scene, camera=None, width=1024, height=768, *, tolerance_p
     direction (default 256; of each sub-patch with ``split``). ``split=k`` (a power of two) cuts every tensor-product patch into
     k x k sub-patches, each with levels of its own, so that the levels follow the view within a
     patch; ``"auto"`` (the default) cuts them in two each way, and again, while the sub-patches
-    not culled average at least 128 triangles (an 8 x 8 grid's) and the triangle count falls,
-    up to 8 x 8 (``mesh.stats["split"]`` says which; scenes with triangular patches stay at 1).
+    not culled average at least 64 triangles (32 grid cells) and the triangle count falls,
+    up to 64 x 64 (``mesh.stats["split"]`` says which; scenes with triangular patches stay at 1).
     Without a camera, ``tolerance=`` (scene units) gives the same adaptive mesh for a
     world-space tolerance. ``mesh.stats`` says how many patches were culled,
     the largest level, and each patch's levels. docs/TESSELLATION.md has the bounds. The bounds
