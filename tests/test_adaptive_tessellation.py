@@ -120,6 +120,30 @@ def test_no_certified_uniform_level_where_depths_are_clamped_to_the_near_plane()
     assert clamped >= 3
 
 
+def test_tight_bounds_give_fewer_triangles_within_the_tolerance(data_dir):
+    """Polynomial patches on screen are rational (the depths are the weights): tight_bounds (the
+    default) bounds them by the quotient rule's exact numerators too, as rational patches always
+    are. Fewer triangles, still within the tolerance and certified; rational patches (the
+    torus) give the same bits either way; render keeps the quotient bound alone."""
+    for name, fewer in (("hex", 0.9), ("teapot", 0.95), ("tor", None)):
+        scene = bezcore.load(data_dir / f"{name}.bv")
+        cam = framed(scene)
+        tight = bezcore.tessellate(scene, cam, W, H, split=1)
+        loose = bezcore.tessellate(scene, cam, W, H, split=1, tight_bounds=False)
+        if fewer is None:
+            assert tight.triangles.tobytes() == loose.triangles.tobytes()
+            assert tight.vertices.tobytes() == loose.vertices.tobytes()
+        else:
+            assert len(tight.triangles) < fewer * len(loose.triangles), name
+        for m in (tight, loose):
+            assert m.stats["capped"] == m.stats["near_clamped"] == m.stats["strips_uncertified"] == 0
+            assert max(screen_error(scene, m, cam, W, H, samples=17).values()) <= 0.5
+        frame = bezcore.render(scene, W, H, camera=cam, shadows=False, ssao=False)
+        assert frame.stats["tessellation"]["triangles"] == len(loose.triangles)
+    with pytest.raises(TypeError, match="tight_bounds"):
+        bezcore.tessellate(scene, cam, W, H, tight_bounds=1)
+
+
 def test_coarser_tolerance_and_distance_give_fewer_triangles(data_dir):
     scene = bezcore.load(data_dir / "teapot.bv")
     near, far = framed(scene, 1.0), framed(scene, 3.0)
@@ -408,6 +432,10 @@ def test_cli_tessellate_and_render_adaptive(tmp_path, capsys):
     mesh = bezcore.tessellate(scene, cam, 320, 240, tolerance_px=1.0)
     assert d["triangles"] == len(mesh.triangles) and d["uniform_level"] == mesh.stats["uniform_level"] > 0
     assert d["capped"] == d["unbounded"] == 0
+    assert main(["tessellate", "example:teapot", "-o", str(out), "--tolerance", "1.0", "--size", "320x240",
+                 "--no-tight-bounds", "--json"]) == 0
+    loose = bezcore.tessellate(scene, cam, 320, 240, tolerance_px=1.0, tight_bounds=False)
+    assert json.loads(capsys.readouterr().out)["triangles"] == len(loose.triangles) != len(mesh.triangles)
     assert main(["tessellate", "example:teapot", "-o", str(out), "--camera", "300,-300,200,0,0,60", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["mode"] == "adaptive"
     assert main(["tessellate", "example:teapot", "-o", str(out), "--camera", "1,2,3"]) != 0
@@ -662,13 +690,15 @@ def test_triangle_with_every_side_at_the_lattice_level_stays_within_the_toleranc
     distance: its three sides and its lattice all take level 12. The stitch then joined each
     side to the lattice's outer row, which cut each corner's two cells along the long diagonal,
     and the tessellator checks no strips where no side is coarser than the lattice: 0.58 px for
-    0.5, reported certified. It is now the plain lattice, every triangle a cell."""
+    0.5, reported certified. It is now the plain lattice, every triangle a cell. (The levels are
+    those of the quotient bound on screen, tight_bounds=False: the numerator bound gives the
+    sides 11.)"""
     net = np.array([[-2.25, -4.5, -4.5], [-3.25, -4.0, -5.0], [-4.0, -3.25, -5.0], [-4.5, -2.25, -4.5],
                     [-3.25, -5.0, -4.0], [-4.375, -4.375, -4.375], [-5.0, -3.25, -4.0], [-4.0, -5.0, -3.25],
                     [-5.0, -4.0, -3.25], [-4.5, -4.5, -2.25]])
     scene = bezcore.Scene.from_patches(net[None])
     cam = bezcore.Camera((7.228783406459218, -12.520620136898186, 6.741674123151421), (0.0, 0.0, 0.0), fov=40.0)
-    mesh = bezcore.tessellate(scene, cam, 1024, 768)
+    mesh = bezcore.tessellate(scene, cam, 1024, 768, tight_bounds=False)
     assert list(mesh.stats["edge_levels"][0, :3]) == [12, 12, 12] and mesh.stats["interior_levels"][0, 0] == 12
     assert mesh.stats["strips_uncertified"] == 0 and len(mesh.triangles) == 144
     assert max(screen_error(scene, mesh, cam, 1024, 768, samples=17).values()) <= 0.5

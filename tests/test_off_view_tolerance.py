@@ -142,13 +142,14 @@ def test_each_eye_of_an_anaglyph_has_its_own_mesh(data_dir):
         assert h["capped"] == 0 < e["capped"] and h["triangles"] < e["triangles"] / 10
     mse = np.mean((held.rgb.astype(np.float64) - exact.rgb.astype(np.float64)) ** 2)
     assert 0 < mse and 10 * np.log10(255.0 ** 2 / mse) >= 40
-    # each eye's mesh, made again as render makes it, is within the tolerance for that eye
+    # each eye's mesh, made again as render makes it (one grid per patch, the quotient bound on
+    # screen), is within the tolerance for that eye
     dist = float(np.linalg.norm(cam.target - cam.eye))
     right = cam.view_matrix()[0, :3]
     sphere = bounding_sphere(*view_bounds(scene))
     for sign, stats in zip((-1, 1), eyes_held):
         eye = bezcore.Camera(cam.eye + sign * 0.02 * dist * right, cam.target, cam.up, cam.fov, cam.near, cam.far)
-        m = bezcore.tessellate(scene, eye, W, H, cull=False, off_view=stats["off_view"], split=1)
+        m = bezcore.tessellate(scene, eye, W, H, cull=False, off_view=stats["off_view"], split=1, tight_bounds=False)
         assert len(m.triangles) == stats["triangles"]
         near = eye.near_for(*sphere)
         assert 0 < max(screen_error(scene, m, eye, W, H, samples=9, near=near).values()) <= 0.5

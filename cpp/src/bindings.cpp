@@ -561,7 +561,7 @@ py::dict tessellate_adaptive_py(const py::array& ctrl, bool triangular, int degu
                                 const py::object& normal_ctrl, int ndegu, int ndegv, const py::object& camera,
                                 double tolerance, int max_level, bool cull_frustum, bool cull_backface,
                                 bool coarse_off_view, double off_view_tolerance, int split, int threads,
-                                bool float64) {
+                                bool float64, bool screen_numerators) {
     auto c = py::array_t<double, py::array::c_style>::ensure(ctrl);
     if (!c) throw std::invalid_argument("control points must be a float64 array");
     EvalJob shape = job_for(c, triangular, degu, degv);
@@ -613,6 +613,7 @@ py::dict tessellate_adaptive_py(const py::array& ctrl, bool triangular, int degu
     opt.off_view_tolerance = off_view_tolerance;
     opt.split = split;
     opt.float64 = float64;
+    opt.screen_numerators = screen_numerators;
     opt.threads = checked_threads(threads);
     TessResult r;
     {
@@ -709,7 +710,7 @@ PYBIND11_MODULE(_core, m) {
           py::arg("degv"), py::arg("normal_ctrl"), py::arg("ndegu"), py::arg("ndegv"), py::arg("camera"),
           py::arg("tolerance"), py::arg("max_level"), py::arg("cull_frustum"), py::arg("cull_backface"),
           py::arg("coarse_off_view"), py::arg("off_view_tolerance"), py::arg("split"), py::arg("threads"),
-          py::arg("float64") = false);
+          py::arg("float64") = false, py::arg("screen_numerators") = false);
     m.def("raster_coverage", &raster_coverage_py, py::arg("triangles"), py::arg("width"), py::arg("height"),
           py::arg("threads"));
 }

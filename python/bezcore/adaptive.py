@@ -64,12 +64,14 @@ def camera_view(camera: Camera, width: int, height: int, near: float, tolerance_
 
 def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, tolerance_px=0.5, tolerance=None,
                         cull=True, two_sided=True, off_view=None, max_level=MAX_LEVEL, split="auto", threads=None,
-                        near=None, warn_rounding=True, dtype=np.float32):
+                        near=None, warn_rounding=True, dtype=np.float32, tight_bounds=True):
     """Adaptive tessellation of `scene` for `camera` at `width` x `height` within `tolerance_px`
     pixels, or (camera None) within `tolerance` scene units, vertices and normals of `dtype`
     (float32 or float64). See bezcore.tessellate.
     `warn_rounding`: a PrecisionWarning where the stored vertices may move by a share of the
-    tolerance (_rounding); False (render) measures the rounding in scene units only."""
+    tolerance (_rounding); False (render) measures the rounding in scene units only.
+    `tight_bounds`: polynomial nets on screen bounded by the quotient rule's exact numerators
+    too (fewer triangles, about twice the time; False: the quotient bound alone, render's)."""
     from .mesh import Mesh, append_polyhedra
 
     t0 = time.perf_counter()
@@ -98,6 +100,8 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
         for b in scene.buckets:  # an EvaluationError beyond float32's range, as view_bounds
             b.control_points(np.float32)  # raises with a camera (it evaluates that copy)
     off_view = checked_off_view(off_view, cull)
+    if not isinstance(tight_bounds, (bool, np.bool_)):
+        raise TypeError(f"tight_bounds must be True or False, got {tight_bounds!r}")
     if not (isinstance(max_level, (int, np.integer)) and 1 <= max_level <= 4096):
         raise ValueError(f"max_level must be an integer between 1 and 4096, got {max_level!r}")
 
@@ -113,7 +117,7 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
 
     def run(k, culling):
         return _buckets(scene, cam, tol, max_level, culling, culling and not two_sided, coarse, off_tolerance, k,
-                        nthreads, dtype == np.float64)
+                        nthreads, dtype == np.float64, bool(tight_bounds))
 
     if split == "auto":
         # With the parts off the view coarse, the choice is made with culling on: what lies off
@@ -211,7 +215,7 @@ def checked_off_view(off_view, cull=True):
 
 
 def _buckets(scene, cam, tol, max_level, cull_frustum, cull_backface, coarse_off_view, off_tolerance, split,
-             nthreads, float64=False):
+             nthreads, float64=False, screen_numerators=False):
     """Every bucket of `scene` through the core with these options: the mesh parts, per-patch
     levels and the summed counts (tessellate_adaptive puts them together)."""
     verts, norms, tris, pids, uvs = [], [], [], [], []
@@ -241,7 +245,7 @@ def _buckets(scene, cam, tol, max_level, cull_frustum, cull_backface, coarse_off
                                       int(ndu), int(ndv), cam, tol, int(max_level), bool(cull_frustum),
                                       bool(cull_backface), bool(coarse_off_view), float(off_tolerance),
                                       int(split if not b.triangular else 1),
-                                      nthreads, bool(float64))
+                                      nthreads, bool(float64), bool(screen_numerators))
         if nvert + len(r["vertices"]) > _INT32_MAX:
             raise ValueError("the mesh would have more than 2^31 vertices; raise the tolerance")
         verts.append(r["vertices"])

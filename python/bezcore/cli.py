@@ -82,7 +82,7 @@ def cmd_tessellate(args) -> int:
         width, height = args.size
         mesh = tessellate(scene, _camera(args, scene, width, height), width, height,
                           tolerance_px=0.5 if args.tolerance is None else args.tolerance, cull=not args.no_cull,
-                          off_view=args.off_view, split=args.split)
+                          off_view=args.off_view, split=args.split, tight_bounds=args.tight_bounds)
     elif args.world_tolerance is not None:
         mesh = tessellate(scene, tolerance=args.world_tolerance, split=args.split)
     else:  # uniform: a --split other than auto or 1 is refused
@@ -211,7 +211,8 @@ def cmd_render(args) -> int:
     # a uniform level: one mesh for every frame; otherwise each frame is tessellated for its view
     mesh = tessellate(scene, level=args.level) if args.level is not None else None
     quality = {"ground": args.ground, "shadow_size": args.shadow_size, "pcf": args.pcf, "mesh": mesh,
-               "tolerance_px": args.tolerance, "split": args.split, "off_view": args.off_view}
+               "tolerance_px": args.tolerance, "split": args.split, "off_view": args.off_view,
+               "tight_bounds": args.tight_bounds}
     if args.ssao_samples:
         quality["ssao_samples"] = args.ssao_samples
     quality.update(curvature_range=args.curvature_range, curvature_style=args.curvature_style, legend=not args.no_legend)
@@ -344,6 +345,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="adaptive: cut every tensor-product patch into KxK sub-patches (K a power of two), "
                         "or auto (default): K doubled up to 64 while the sub-patches average 64 triangles or more "
                         "and the count falls")
+    s.add_argument("--tight-bounds", action=argparse.BooleanOptionalAction, default=True,
+                   help="adaptive with a view: bound polynomial patches on screen by the exact numerators too "
+                        "(default on: fewer triangles for about twice the time)")
     s.add_argument("--world-tolerance", type=float, default=None, metavar="U",
                    help="adaptive without a view: at most U scene units from the surface")
     s.add_argument("--format", choices=["bv", "obj", "off"])
@@ -380,6 +384,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="adaptive: cut every tensor-product patch into KxK sub-patches (K a power of two, "
                         "default 1), or auto: K doubled up to 64 while the sub-patches average 64 triangles or more "
                         "and the count falls")
+    s.add_argument("--tight-bounds", action=argparse.BooleanOptionalAction, default=False,
+                   help="adaptive: bound polynomial patches on screen by the exact numerators too (fewer "
+                        "triangles, up to twice the tessellation time; default off)")
     s.add_argument("--off-view", type=_off_view, default=None, metavar="coarse|exact|U",
                    help="adaptive: parts of patches outside the view (default: coarse, or with shadows the "
                         "tolerance in shadow-map texels, exact for --anaglyph; tessellate --off-view)")

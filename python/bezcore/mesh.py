@@ -206,7 +206,7 @@ def _levels(scene: Scene, bucket, level):
 
 def tessellate(scene: Scene, camera=None, width=1024, height=768, *, tolerance_px=0.5, tolerance=None, level=None,
                cull=True, two_sided=True, off_view=None, max_level=None, split="auto", dtype=np.float32,
-               backend="cpu", threads=None) -> Mesh:
+               backend="cpu", threads=None, tight_bounds=True) -> Mesh:
     """Triangles for a scene.
 
     Adaptive (with ``camera``, a :class:`bezcore.Camera`, viewing a ``width`` x ``height`` image):
@@ -228,6 +228,10 @@ def tessellate(scene: Scene, camera=None, width=1024, height=768, *, tolerance_p
     patch; ``"auto"`` (the default) cuts them in two each way, and again, while the sub-patches
     not culled average at least 64 triangles (32 grid cells) and the triangle count falls,
     up to 64 x 64 (``mesh.stats["split"]`` says which; scenes with triangular patches stay at 1).
+    ``tight_bounds`` (default True) bounds the polynomial patches on screen, which are rational
+    there, by the quotient rule's exact numerators too, as rational patches always are: fewer
+    triangles (a median 6.5% fewer over the benchmark views) for about twice the time; ``render``
+    keeps False (its frames measured no faster with them). The uniform mode ignores it.
     Without a camera, ``tolerance=`` (scene units) gives the same adaptive mesh for a
     world-space tolerance. ``mesh.stats`` says how many patches were culled,
     the largest level, and each patch's levels. docs/TESSELLATION.md has the bounds. The bounds
@@ -265,7 +269,7 @@ def tessellate(scene: Scene, camera=None, width=1024, height=768, *, tolerance_p
         return tessellate_adaptive(scene, camera, width, height, tolerance_px=tolerance_px, tolerance=tolerance,
                                    cull=cull, two_sided=two_sided, off_view=off_view,
                                    max_level=MAX_LEVEL if max_level is None else max_level, split=split,
-                                   threads=threads, dtype=dtype)
+                                   threads=threads, dtype=dtype, tight_bounds=tight_bounds)
     return _tessellate_uniform(scene, level, dtype, backend, threads)
 
 

@@ -51,6 +51,8 @@ QUALITY = {
     "cull": True,            # adaptive: drop patches off-screen (and facing away, one-sided) when no shadows
     "split": 1,              # adaptive: sub-patches per patch side (a power of two) or "auto" (bezcore.tessellate);
                              # 1: the frames measured no faster with them (RESULTS, "Sub-patches")
+    "tight_bounds": False,   # adaptive: bezcore.tessellate's tight_bounds (numerator bounds on screen); False:
+                             # fewer triangles made no frame faster, for about twice the tessellation time
     "off_view": None,        # adaptive: parts off the view, as bezcore.tessellate's off_view; None: coarse, or
                              # tolerance_px shadow-map texels where lights cast shadows (an anaglyph: per eye)
     "mesh": None,            # a tessellation of the scene to reuse (turntables)
@@ -578,6 +580,7 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
                                       cull=bool(q["cull"]) and not casts, off_view=off_view,
                                       two_sided=bool(q["two_sided"]) or bool(q["flip_normals"]) or bool(q["wireframe"]),
                                       split=q["split"], near=eye.near_for(*all_sphere), threads=q["threads"] or None,
+                                      tight_bounds=q["tight_bounds"],
                                       warn_rounding=False)  # (an image is rasterized in float32 anyway)
                   for eye in eyes]
     full_meshes = meshes  # before flip and cut: their stats go into Frame.stats

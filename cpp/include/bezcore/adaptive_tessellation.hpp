@@ -44,6 +44,10 @@ struct TessOptions {
     // follow the view within a patch. Crack-free only when every patch that shares a side is
     // cut alike (the caller gives one split to every bucket). The result stays per patch.
     int split = 1;
+    // Polynomial nets on screen are rational (the depths are the weights): bound them by the
+    // exact numerators of the quotient rule too, as rational nets always are (fewer triangles,
+    // about twice the tessellation time; docs/TESSELLATION.md, "In screen space").
+    bool screen_numerators = false;
     int threads = 0;              // 0: the current default
     // Vertices and normals evaluated into float64 (TessResult's .f64) instead of float32 (the
     // same doubles, rounded: the float32 mesh is the float64 one cast, bit for bit).

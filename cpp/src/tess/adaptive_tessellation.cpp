@@ -141,7 +141,7 @@ public:
         long su = 0, sv = 0;
         if (to_screen(net, screen)) {
             if (!batch.triangular)
-                screen_bounds = std::make_unique<tess::TensorNetBounds>(screen.data(), m, n, batch.dim == 4);
+                screen_bounds = std::make_unique<tess::TensorNetBounds>(screen.data(), m, n, screen_numerators());
             interior_levels(screen, screen_bounds.get(), m, out.edge, true, screen_flags, &su, &sv, &uniform_screen,
                             &screen_pieces);
             on_screen = true;
@@ -361,6 +361,10 @@ private:
         return level;
     }
 
+    // Whether nets on screen take the numerator bounds: rational ones always (as in world
+    // space), polynomial ones (rational on screen) with TessOptions::screen_numerators.
+    bool screen_numerators() const { return batch.dim == 4 || opt.screen_numerators; }
+
     static bool less(const NetPoint& a, const NetPoint& b) {
         for (int c = 0; c < 3; ++c)
             if (a.x[c] != b.x[c]) return a.x[c] < b.x[c];
@@ -384,7 +388,7 @@ private:
     // the tolerance in pixels) or in world space (the tolerance from each piece's depth).
     long curve_level(const std::vector<NetPoint>& e, bool screen, PatchOut& out) const {
         std::vector<tess::CurvePiece> pieces =
-            tess::curve_pieces(e.data(), static_cast<int>(e.size()) - 1, batch.dim == 4);
+            tess::curve_pieces(e.data(), static_cast<int>(e.size()) - 1, screen ? screen_numerators() : batch.dim == 4);
         if (!pieces[0].ok) {
             out.unbounded = true;
             return fallback_level();
@@ -472,7 +476,7 @@ private:
             }
             tess::SurfacePiece q;
             q.b = batch.triangular ? tess::triangle_piece_bounds(projected.data(), m)
-                                   : tess::tensor_piece_bounds(projected.data(), m, n, batch.dim == 4);
+                                   : tess::tensor_piece_bounds(projected.data(), m, n, screen_numerators());
             q.pts = projected;
             std::copy(p.cell, p.cell + 3, q.cell);
             screen.push_back(std::move(q));
@@ -535,7 +539,7 @@ private:
                             st.pieces.clear();
                             break;
                         }
-                        p.b = tess::strip_piece_bounds(projected.data(), m, n, batch.dim == 4, s, d);
+                        p.b = tess::strip_piece_bounds(projected.data(), m, n, screen_numerators(), s, d);
                         p.diagonal = nullptr;  // the world net's: no bound on screen
                         piece_tolerance(projected, true, p.view);
                     }

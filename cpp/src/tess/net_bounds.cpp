@@ -364,6 +364,10 @@ NumeratorNets numerator_nets(const NetPoint* pts, int m, int n) {
         W.c[i] = q.q[i].w;
         for (int c = 0; c < 3; ++c) P[c].c[i] = q.q[i].x[c];
     }
+    // A coordinate that is zero at every control point (the third, on screen) has a zero
+    // numerator: its products are skipped (the same zeros).
+    bool used[3];
+    for (int c = 0; c < 3; ++c) used[c] = std::any_of(P[c].c.begin(), P[c].c.end(), [](double v) { return v != 0; });
     Poly W2 = zero_tensor(2 * m, 2 * n), W3 = zero_tensor(3 * m, 3 * n);
     add_product_tensor(W2, W, W, 1);
     add_product_tensor(W3, W2, W, 1);
@@ -375,7 +379,7 @@ NumeratorNets numerator_nets(const NetPoint* pts, int m, int n) {
         std::vector<H> net(W3.c.size());
         for (int c = 0; c < 3; ++c) {
             Poly E = zero_tensor(3 * m, 3 * n);
-            add_product_tensor(E, N[c], ones, 1);
+            if (used[c]) add_product_tensor(E, N[c], ones, 1);
             for (std::size_t j = 0; j < net.size(); ++j) net[j].h[c] = E.c[j];
         }
         for (std::size_t j = 0; j < net.size(); ++j) net[j].h[3] = W3.c[j];
@@ -391,6 +395,7 @@ NumeratorNets numerator_nets(const NetPoint* pts, int m, int n) {
     Poly Nuu[3];
     for (int c = 0; c < 3; ++c) {
         Nuu[c] = zero_tensor(3 * m - 2, 3 * n);
+        if (!used[c]) continue;
         const Poly Pu = derivative_u(P[c]);
         if (m >= 2) add_product_tensor(Nuu[c], W2, derivative_u(Pu), 1);
         add_product_tensor(Nuu[c], WWu, Pu, -2);
@@ -407,12 +412,13 @@ NumeratorNets numerator_nets(const NetPoint* pts, int m, int n) {
     add_product_tensor(Auv, W, derivative_v(Wu), -1);
     Poly Nvv[3], Nuv[3];
     for (int c = 0; c < 3; ++c) {
-        const Poly Pu = derivative_u(P[c]), Pv = derivative_v(P[c]);
         Nvv[c] = zero_tensor(3 * m, 3 * n - 2);
+        Nuv[c] = zero_tensor(3 * m - 1, 3 * n - 1);
+        if (!used[c]) continue;
+        const Poly Pu = derivative_u(P[c]), Pv = derivative_v(P[c]);
         if (n >= 2) add_product_tensor(Nvv[c], W2, derivative_v(Pv), 1);
         add_product_tensor(Nvv[c], WWv, Pv, -2);
         add_product_tensor(Nvv[c], Av, P[c], 1);
-        Nuv[c] = zero_tensor(3 * m - 1, 3 * n - 1);
         add_product_tensor(Nuv[c], W2, derivative_v(Pu), 1);
         add_product_tensor(Nuv[c], WWv, Pu, -1);
         add_product_tensor(Nuv[c], WWu, Pv, -1);
