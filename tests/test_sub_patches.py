@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import bezcore
-from bezcore.adaptive import AUTO_SPLIT_MAX, AUTO_SPLIT_TRIANGLES, view_bounds
+from bezcore.adaptive import AUTO_SPLIT_MAX, AUTO_SPLIT_SUB_PATCHES, AUTO_SPLIT_TRIANGLES, view_bounds
 from bezcore.bench.tess_error import screen_error, world_error
 from bezcore.evaluation import evaluate
 from test_adaptive_tessellation import _half_cylinders, framed, welded_edge_uses
@@ -95,6 +95,27 @@ def fine_on_average(mesh):
     return len(mesh.triangles) >= AUTO_SPLIT_TRIANGLES * mesh.stats["sub_patches_kept"]
 
 
+def test_closed_polynomial_surface_stays_watertight_with_tight_bounds(data_dir, rng):
+    """hex.bv is closed and polynomial: its sides' levels on screen come from the numerator
+    bound (tight_bounds, tessellate's default), which both patches on a side run alike, with
+    neighbours reversed or transposed too, at one grid per patch, with sub-patches and "auto"."""
+    b = bezcore.load(data_dir / "hex.bv").buckets[0]
+    text = ""
+    for p in b.points:
+        q = p[::-1] if rng.random() < 0.5 else p
+        q = np.ascontiguousarray(q.transpose(1, 0, 2) if rng.random() < 0.5 else q)
+        text += f"5\n{q.shape[0] - 1} {q.shape[1] - 1}\n" + "\n".join(
+            " ".join(repr(float(c)) for c in r) for r in q.reshape(-1, 3)) + "\n"
+    mixed = bezcore.loads(text)
+    for _ in range(4):
+        cam = bezcore.Camera.frame(view_bounds(mixed), azimuth=rng.uniform(0, 360), elevation=rng.uniform(-89, 89),
+                                   aspect=W / H, margin=rng.uniform(0.6, 1.2))
+        for split in (1, 4, "auto"):
+            m = bezcore.tessellate(mixed, cam, W, H, tolerance_px=float(rng.uniform(0.25, 1.0)), cull=False,
+                                   split=split)
+            assert np.all(welded_edge_uses(m) == 2), split
+
+
 def test_sub_patches_kept_are_those_with_triangles(data_dir):
     """stats["sub_patches_kept"] (what "auto" averages over, on culled meshes) counts the
     sub-patches not culled:
@@ -132,11 +153,30 @@ def test_auto_split_leaves_far_views_and_cuts_close_ones(data_dir):
         assert all(len(meshes[j].triangles) == n for j, n in tried.items())
         assert all(fine_on_average(meshes[j]) for j in tried if j < max(tried))
         last = max(tried)
-        assert (last == AUTO_SPLIT_MAX or not fine_on_average(meshes[last])
-                or tried[last] >= tried[last // 2])
+        assert (last == AUTO_SPLIT_MAX or 32 * (2 * last) ** 2 > AUTO_SPLIT_SUB_PATCHES
+                or not fine_on_average(meshes[last]) or tried[last] >= tried[last // 2])
         assert meshes[k].triangles.tobytes() == auto.triangles.tobytes()
         assert len(auto.triangles) < 0.85 * tried[1]
         assert max(screen_error(scene, auto, close, W, H, samples=17).values()) <= 0.5
+
+
+def test_auto_split_tries_no_k_beyond_its_sub_patch_budget(data_dir, monkeypatch):
+    """Every sub-patch is cut and tested for culling, kept or not, so "auto" tries no k whose
+    sub-patches over the scene would pass AUTO_SPLIT_SUB_PATCHES. From inside the teapot its
+    sub-patches are fine on average at k = 4, so "auto" tries 8; with the budget at 4 x 4 per
+    patch it stops at 4, with the same count there."""
+    import bezcore.adaptive
+
+    teapot = bezcore.load(data_dir / "teapot.bv")
+    lo, hi = view_bounds(teapot)
+    c = (lo + hi) / 2
+    cam = bezcore.Camera(c, c + np.array([1.0, 0, 0]), fov=bezcore.Camera.frame((lo, hi), aspect=4 / 3).fov)
+    free = bezcore.tessellate(teapot, cam, 1024, 768).stats["split_tried"]
+    assert 8 in free and fine_on_average(bezcore.tessellate(teapot, cam, 1024, 768, split=4))
+    assert 32 * 16 ** 2 <= AUTO_SPLIT_SUB_PATCHES  # (the budget would let it try 16 too)
+    monkeypatch.setattr(bezcore.adaptive, "AUTO_SPLIT_SUB_PATCHES", 32 * 4 ** 2)
+    held = bezcore.tessellate(teapot, cam, 1024, 768)
+    assert held.stats["split"] == 4 and held.stats["split_tried"] == {j: free[j] for j in (1, 2, 4)}
 
 
 def test_auto_split_keeps_the_coarser_k_where_a_cut_adds_triangles():

@@ -251,6 +251,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const int off_view = in.ConsumeIntegralInRange<int>(0, 2);
     opt.coarse_off_view = off_view > 0;
     if (off_view == 2) opt.off_view_tolerance = 1e-4 + in.ConsumeProbability<double>();
+    // after the off-view fields, for the same reason (an input used up reads as false):
+    // polynomial nets on screen with the numerator bounds too (tessellate's tight_bounds)
+    opt.screen_numerators = in.ConsumeBool();
     try {
         const bezcore::TessResult r = bezcore::tessellate_adaptive(batch, view, opt);
         check(r, batch.patches, opt.max_level, opt.split, batch.triangular, moderate);

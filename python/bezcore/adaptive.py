@@ -29,6 +29,10 @@ _INT32_MAX = np.iinfo(np.int32).max
 AUTO_SPLIT_TRIANGLES = 64
 #: split="auto" cuts a patch into at most this many sub-patches per side (split='s own limit).
 AUTO_SPLIT_MAX = 64
+#: ... and tries no k that makes more sub-patches than this over the scene's tensor patches:
+#: each is cut and tested for culling even where few are kept (the teapot's 32 patches at k = 32
+#: make 32,768; at k = 64, 131,072 took 1.8 to 3.9 s from close by).
+AUTO_SPLIT_SUB_PATCHES = 1 << 15
 #: Samples per patch side for view_bounds: the grid of the uniform default level (16 segments).
 BOUNDS_GRID = 17
 
@@ -71,7 +75,9 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
     `warn_rounding`: a PrecisionWarning where the stored vertices may move by a share of the
     tolerance (_rounding); False (render) measures the rounding in scene units only.
     `tight_bounds`: polynomial nets on screen bounded by the quotient rule's exact numerators
-    too (fewer triangles, about twice the time; False: the quotient bound alone, render's)."""
+    too (fewer triangles, about twice the time; False: the quotient bound alone, render's; the
+    interiors and strips of triangular patches take the numerators either way, so for them it
+    changes the sides only)."""
     from .mesh import Mesh, append_polyhedra
 
     t0 = time.perf_counter()
@@ -129,7 +135,8 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
         # (not while a patch is capped in a mesh kept whole and held to a tolerance: it reaches
         # the near plane, its sub-patches there are capped again, none culled, so cutting
         # multiplies triangles)
-        while (tensor_only and k < AUTO_SPLIT_MAX
+        tensor_patches = sum(b.count for b in scene.buckets)
+        while (tensor_only and k < AUTO_SPLIT_MAX and tensor_patches * (2 * k) ** 2 <= AUTO_SPLIT_SUB_PATCHES
                and parts["triangles"] >= AUTO_SPLIT_TRIANGLES * max(1, parts["totals"]["sub_patches_kept"])
                and (choose_culled or parts["totals"]["capped"] == 0)):
             finer = run(2 * k, choose_culled)
