@@ -142,6 +142,8 @@ def test_tight_bounds_give_fewer_triangles_within_the_tolerance(data_dir):
         assert frame.stats["tessellation"]["triangles"] == len(loose.triangles)
     with pytest.raises(TypeError, match="tight_bounds"):
         bezcore.tessellate(scene, cam, W, H, tight_bounds=1)
+    with pytest.raises(ValueError, match="tight_bounds= applies where render tessellates adaptively"):
+        bezcore.render(scene, 64, 48, camera=cam, level=4, tight_bounds=True)
 
 
 def test_coarser_tolerance_and_distance_give_fewer_triangles(data_dir):

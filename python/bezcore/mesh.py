@@ -232,7 +232,8 @@ def tessellate(scene: Scene, camera=None, width=1024, height=768, *, tolerance_p
     there, by the quotient rule's exact numerators too, as rational patches always are: fewer
     triangles (a median 6.5% fewer over the benchmark views) for about twice the time; ``render``
     keeps False (its frames measured no faster with them). Triangular patches' interiors take
-    the numerator bound either way (for them it changes the sides). The uniform mode ignores it.
+    the numerator bound either way (for them it changes the sides). The uniform mode ignores it
+    (``render`` refuses True with ``level=`` or a given mesh).
     Without a camera, ``tolerance=`` (scene units) gives the same adaptive mesh for a
     world-space tolerance. ``mesh.stats`` says how many patches were culled,
     the largest level, and each patch's levels. docs/TESSELLATION.md has the bounds. The bounds

@@ -508,6 +508,8 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
             isinstance(q["split"], (int, np.integer)) and not isinstance(q["split"], bool) and q["split"] == 1):
         raise ValueError("split= applies where render tessellates adaptively, not with level= or a given mesh "
                          f"(got split={q['split']!r})")
+    if q["tight_bounds"] is not False and (isinstance(scene, Mesh) or q["mesh"] is not None or q["level"] is not None):
+        raise ValueError("tight_bounds= applies where render tessellates adaptively, not with level= or a given mesh")
     if q["off_view"] is not None:
         if isinstance(scene, Mesh) or q["mesh"] is not None or q["level"] is not None:
             raise ValueError("off_view= applies where render tessellates adaptively, not with level= or a given mesh")
