@@ -65,17 +65,24 @@ def test_sub_patches_of_the_torus_stay_watertight(data_dir, rng, split):
         assert inside.sum() > 100 and not (inside & (f.patch_id < 0)).any()
 
 
+def reoriented(bucket, rng):
+    """The tensor patches of `bucket` as a scene read from .bv text, each at random reversed
+    (rows in the other order) and transposed (u and v swapped): neighbours then hold their
+    shared sides the other way round. Kind 8 (rational) for homogeneous points, else 5."""
+    text = ""
+    for p in bucket.points:
+        q = p[::-1] if rng.random() < 0.5 else p
+        q = np.ascontiguousarray(q.transpose(1, 0, 2) if rng.random() < 0.5 else q)
+        kind, dim = (8, 4) if q.shape[-1] == 4 else (5, 3)
+        text += f"{kind}\n{q.shape[0] - 1} {q.shape[1] - 1}\n" + "\n".join(
+            " ".join(repr(float(c)) for c in r) for r in q.reshape(-1, dim)) + "\n"
+    return bezcore.loads(text)
+
+
 def test_sub_patches_of_reversed_and_transposed_neighbours_stay_watertight(data_dir, rng):
     """Neighbours holding their shared side the other way round (reversed, or u and v swapped)
     cut it into the same halves: still closed after welding by exact position."""
-    b = bezcore.load(data_dir / "tor.bv").buckets[0]
-    text = ""
-    for p in b.points:
-        q = p[::-1] if rng.random() < 0.5 else p
-        q = np.ascontiguousarray(q.transpose(1, 0, 2) if rng.random() < 0.5 else q)
-        text += f"8\n{q.shape[0] - 1} {q.shape[1] - 1}\n" + "\n".join(
-            " ".join(repr(float(c)) for c in r) for r in q.reshape(-1, 4)) + "\n"
-    mixed = bezcore.loads(text)
+    mixed = reoriented(bezcore.load(data_dir / "tor.bv").buckets[0], rng)
     for split in (2, 4, 8, 16):
         for az in (10.0, 250.0):
             cam = bezcore.Camera.frame(view_bounds(mixed), azimuth=az, elevation=35, aspect=W / H)
@@ -99,14 +106,7 @@ def test_closed_polynomial_surface_stays_watertight_with_tight_bounds(data_dir, 
     """hex.bv is closed and polynomial: its sides' levels on screen come from the numerator
     bound (tight_bounds, tessellate's default), which both patches on a side run alike, with
     neighbours reversed or transposed too, at one grid per patch, with sub-patches and "auto"."""
-    b = bezcore.load(data_dir / "hex.bv").buckets[0]
-    text = ""
-    for p in b.points:
-        q = p[::-1] if rng.random() < 0.5 else p
-        q = np.ascontiguousarray(q.transpose(1, 0, 2) if rng.random() < 0.5 else q)
-        text += f"5\n{q.shape[0] - 1} {q.shape[1] - 1}\n" + "\n".join(
-            " ".join(repr(float(c)) for c in r) for r in q.reshape(-1, 3)) + "\n"
-    mixed = bezcore.loads(text)
+    mixed = reoriented(bezcore.load(data_dir / "hex.bv").buckets[0], rng)
     for _ in range(4):
         cam = bezcore.Camera.frame(view_bounds(mixed), azimuth=rng.uniform(0, 360), elevation=rng.uniform(-89, 89),
                                    aspect=W / H, margin=rng.uniform(0.6, 1.2))
