@@ -65,12 +65,12 @@ def test_sub_patches_of_the_torus_stay_watertight(data_dir, rng, split):
         assert inside.sum() > 100 and not (inside & (f.patch_id < 0)).any()
 
 
-def reoriented(bucket, rng):
-    """The tensor patches of `bucket` as a scene read from .bv text, each at random reversed
-    (rows in the other order) and transposed (u and v swapped): neighbours then hold their
-    shared sides the other way round. Kind 8 (rational) for homogeneous points, else 5."""
+def reoriented(patches, rng):
+    """The tensor patches (control-point arrays) as a scene read from .bv text, each at random
+    reversed (rows in the other order) and transposed (u and v swapped): neighbours then hold
+    their shared sides the other way round. Kind 8 (rational) for homogeneous points, else 5."""
     text = ""
-    for p in bucket.points:
+    for p in patches:
         q = p[::-1] if rng.random() < 0.5 else p
         q = np.ascontiguousarray(q.transpose(1, 0, 2) if rng.random() < 0.5 else q)
         kind, dim = (8, 4) if q.shape[-1] == 4 else (5, 3)
@@ -82,7 +82,7 @@ def reoriented(bucket, rng):
 def test_sub_patches_of_reversed_and_transposed_neighbours_stay_watertight(data_dir, rng):
     """Neighbours holding their shared side the other way round (reversed, or u and v swapped)
     cut it into the same halves: still closed after welding by exact position."""
-    mixed = reoriented(bezcore.load(data_dir / "tor.bv").buckets[0], rng)
+    mixed = reoriented(bezcore.load(data_dir / "tor.bv").buckets[0].points, rng)
     for split in (2, 4, 8, 16):
         for az in (10.0, 250.0):
             cam = bezcore.Camera.frame(view_bounds(mixed), azimuth=az, elevation=35, aspect=W / H)
@@ -106,7 +106,7 @@ def test_closed_polynomial_surface_stays_watertight_with_tight_bounds(data_dir, 
     """hex.bv is closed and polynomial: its sides' levels on screen come from the numerator
     bound (tight_bounds, tessellate's default), which both patches on a side run alike, with
     neighbours reversed or transposed too, at one grid per patch, with sub-patches and "auto"."""
-    mixed = reoriented(bezcore.load(data_dir / "hex.bv").buckets[0], rng)
+    mixed = reoriented(bezcore.load(data_dir / "hex.bv").buckets[0].points, rng)
     for _ in range(4):
         cam = bezcore.Camera.frame(view_bounds(mixed), azimuth=rng.uniform(0, 360), elevation=rng.uniform(-89, 89),
                                    aspect=W / H, margin=rng.uniform(0.6, 1.2))
@@ -114,6 +114,39 @@ def test_closed_polynomial_surface_stays_watertight_with_tight_bounds(data_dir, 
             m = bezcore.tessellate(mixed, cam, W, H, tolerance_px=float(rng.uniform(0.25, 1.0)), cull=False,
                                    split=split)
             assert np.all(welded_edge_uses(m) == 2), split
+
+
+def test_polynomial_and_rational_patches_share_sides_without_cracks(data_dir, rng):
+    """hex.bv's patches, about half made rational: weights that vary inside each and stay one
+    value along its sides (1, 2 or 0.5, so that x w / w is x exactly), so that every side is
+    still the polynomial curve the neighbour has. A rational side of one weight takes its level
+    and its vertices as a polynomial side does: still closed after welding, with render's
+    options (tight_bounds off) as with tessellate's, with sub-patches and neighbours
+    reoriented, and no background shows through when rasterized."""
+    patches = []
+    for p in bezcore.load(data_dir / "hex.bv").buckets[0].points:
+        if rng.random() < 0.5:
+            w = np.full(p.shape[:2], float(rng.choice([1.0, 2.0, 0.5])))
+            w[1:-1, 1:-1] *= rng.uniform(0.5, 2.0, (p.shape[0] - 2, p.shape[1] - 2))
+            p = np.concatenate([p * w[..., None], w[..., None]], axis=-1)
+        patches.append(p)
+    mixed = reoriented(patches, rng)
+    assert {b.points.shape[-1] for b in mixed.buckets} == {3, 4}
+    for _ in range(3):
+        cam = bezcore.Camera.frame(view_bounds(mixed), azimuth=rng.uniform(0, 360), elevation=rng.uniform(-89, 89),
+                                   aspect=W / H, margin=rng.uniform(0.6, 1.2))
+        for tight in (False, True):
+            for split in (1, 4, "auto"):
+                m = bezcore.tessellate(mixed, cam, W, H, tolerance_px=float(rng.uniform(0.25, 1.0)), cull=False,
+                                       split=split, tight_bounds=tight)
+                assert np.all(welded_edge_uses(m) == 2), (tight, split)
+    # rasterized, render's mesh (one grid per patch, the quotient bound alone) shows no background
+    # (reoriented patches face either way: both sides drawn; a small image, as _inside_any is slow)
+    w, h = 96, 72
+    mesh = bezcore.tessellate(mixed, cam, w, h, cull=False, split=1, tight_bounds=False)
+    f = bezcore.render(mesh, w, h, camera=cam, ssao=False, shadows=False, view="albedo", two_sided=True)
+    inside = _inside_any(mesh, cam, w, h)
+    assert inside.sum() > 100 and not (inside & (f.patch_id < 0)).any()
 
 
 def test_sub_patches_kept_are_those_with_triangles(data_dir):

@@ -121,7 +121,7 @@ public:
         for (int s = 0; s < nsides; ++s) {
             const std::vector<NetPoint> edge = side_net(ctrl, file_net, s);
             collapsed[s] = is_point(edge);
-            out.edge[s] = edge_level(edge, out);
+            out.edge[s] = edge_level(edge, polynomial_side(ctrl, s), out);
         }
         // Interior levels from the world-space bound and, where the hull is in front of the
         // camera, from the screen-space one: both bound the distance to the projected mesh, so
@@ -207,10 +207,15 @@ private:
     // whole net's), or, when the side has a zero weight, the same curve at a higher degree,
     // made from the side's homogeneous points in their canonical direction so that the patch
     // across the side makes the same net (the fallback's NaN points when that fails).
+    // A side of one weight throughout (polynomial_side) as the polynomial curve it is: weights 1.
     std::vector<NetPoint> side_net(const double* ctrl, const std::vector<NetPoint>& file_net, int s) const {
         std::vector<NetPoint> edge;
         for (int i : sides[s]) edge.push_back(file_net[i]);
         if (batch.dim != 4 || batch.triangular) return edge;
+        if (polynomial_side(ctrl, s)) {
+            for (NetPoint& q : edge) q.w = 1;
+            return edge;
+        }
         std::vector<HomogeneousPoint> h;
         for (int i : sides[s]) h.push_back(homogeneous(ctrl + i * 4, 1)[0]);
         if (!tess::has_zero_weight(h)) return edge;
@@ -224,6 +229,21 @@ private:
         edge = euclidean(h);
         normalise_weight_sign(edge);
         return edge;
+    }
+
+    // Whether side s is a polynomial curve: always in a polynomial batch, and in a rational one
+    // when the side's weights are all one nonzero value (they cancel). Such a side takes its
+    // level and its vertices as a polynomial patch's side of the same points would, from its
+    // Euclidean points (the homogeneous ones over their weight), so that a polynomial patch
+    // across it gets the same bits: the same points where the division is exact (weight 1, or a
+    // power of two; docs/TESSELLATION.md, "Topology without cracks").
+    bool polynomial_side(const double* ctrl, int s) const {
+        if (batch.dim != 4) return true;
+        const double w0 = ctrl[sides[s][0] * 4 + 3];
+        if (!(w0 != 0) || !std::isfinite(w0)) return false;
+        for (int i : sides[s])
+            if (ctrl[i * 4 + 3] != w0) return false;
+        return true;
     }
 
     static std::vector<HomogeneousPoint> homogeneous(const double* ctrl, int count) {
@@ -343,17 +363,18 @@ private:
 
     // The level of one side, from its own control points only (so both patches on it agree):
     // each quarter of the curve bounded with the depth of its own hull.
-    long edge_level(std::vector<NetPoint> edge, PatchOut& out) const {
+    // `polynomial`: the side is a polynomial curve (polynomial_side; its weights are 1 here).
+    long edge_level(std::vector<NetPoint> edge, bool polynomial, PatchOut& out) const {
         // The side in one canonical direction (the lexicographically smaller of it and its
         // reverse), so the patches on both sides of it run the same arithmetic.
         std::vector<NetPoint> rev(edge.rbegin(), edge.rend());
         if (std::lexicographical_compare(rev.begin(), rev.end(), edge.begin(), edge.end(), less)) edge.swap(rev);
         PatchOut world_flags, screen_flags;
-        long level = curve_level(edge, false, world_flags);
+        long level = curve_level(edge, false, !polynomial, world_flags);
         std::vector<NetPoint> screen;
         bool used_screen = false;
         if (to_screen(edge, screen)) {
-            const long s = curve_level(screen, true, screen_flags);
+            const long s = curve_level(screen, true, !polynomial || opt.screen_numerators, screen_flags);
             used_screen = prefer(screen_flags, world_flags, s < level);
             if (used_screen) level = s;
         }
@@ -385,10 +406,10 @@ private:
     }
 
     // The level a curve needs by its bound: in screen space (`screen`: the net from to_screen,
-    // the tolerance in pixels) or in world space (the tolerance from each piece's depth).
-    long curve_level(const std::vector<NetPoint>& e, bool screen, PatchOut& out) const {
-        std::vector<tess::CurvePiece> pieces =
-            tess::curve_pieces(e.data(), static_cast<int>(e.size()) - 1, screen ? screen_numerators() : batch.dim == 4);
+    // the tolerance in pixels) or in world space (the tolerance from each piece's depth);
+    // `numerators`: with the exact-numerator bound too (curve_pieces).
+    long curve_level(const std::vector<NetPoint>& e, bool screen, bool numerators, PatchOut& out) const {
+        std::vector<tess::CurvePiece> pieces = tess::curve_pieces(e.data(), static_cast<int>(e.size()) - 1, numerators);
         if (!pieces[0].ok) {
             out.unbounded = true;
             return fallback_level();
@@ -763,20 +784,29 @@ private:
             }
         }
         // Side vertices from the side's own curve at (k / E, (E - k) / E): the neighbour across
-        // the side computes the same bits (bz_sym_dot is reversal-invariant).
-        std::vector<double> curve, scratch(std::max(batch.degu, batch.degv) + 1);
+        // the side computes the same bits (bz_sym_dot is reversal-invariant). A side of one
+        // weight is the polynomial curve of its Euclidean points (polynomial_side).
+        const int nsides = batch.triangular ? 3 : 4;
+        std::vector<double> curves[4];
+        int curve_dim[4] = {0, 0, 0, 0};
+        for (int s = 0; s < nsides; ++s) {
+            const std::vector<int>& idx = sides[s];
+            const bool euclidean = batch.dim == 4 && polynomial_side(ctrl, s);
+            curve_dim[s] = euclidean ? 3 : batch.dim;
+            for (int i : idx)
+                for (int c = 0; c < curve_dim[s]; ++c)
+                    curves[s].push_back(euclidean ? ctrl[i * 4 + c] / ctrl[i * 4 + 3] : ctrl[i * batch.dim + c]);
+        }
+        std::vector<double> scratch(std::max(batch.degu, batch.degv) + 1);
         for (long i = 0; i < V; ++i) {
             const tess::LocalVertex& lv = local.verts[i];
             if (lv.side < 0) continue;
-            const std::vector<int>& idx = sides[lv.side];
-            curve.resize(idx.size() * batch.dim);
-            for (std::size_t j = 0; j < idx.size(); ++j)
-                for (int c = 0; c < batch.dim; ++c) curve[j * batch.dim + c] = ctrl[idx[j] * batch.dim + c];
+            const int dim = curve_dim[lv.side];
             double h[4];
             const double s = static_cast<double>(lv.k) / lv.E, r = static_cast<double>(lv.E - lv.k) / lv.E;
-            f64::curve_eval(static_cast<int>(idx.size()) - 1, batch.dim, curve.data(), batch.dim, s, r, scratch.data(), h);
-            for (int c = 0; c < 3; ++c)
-                out.vertices.set(i * 3 + c, batch.dim == 4 ? h[c] / h[3] : h[c]);
+            f64::curve_eval(static_cast<int>(sides[lv.side].size()) - 1, dim, curves[lv.side].data(), dim, s, r,
+                            scratch.data(), h);
+            for (int c = 0; c < 3; ++c) out.vertices.set(i * 3 + c, dim == 4 ? h[c] / h[3] : h[c]);
         }
         // Mesh.uv in the parameters of the patch the file gave: sub-patch (i, j) of a split
         // covers [i, i + 1] / k x [j, j + 1] / k of it (split_tensor_nets' order).
