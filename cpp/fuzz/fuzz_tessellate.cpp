@@ -8,7 +8,9 @@
 // within max_level, parameters in the domain, finite vertices for finite moderate input), or a
 // crack: when the bytes ask, patch 1 takes a side of patch 0 as one of its own (tensor: patch 0's
 // u = 1 as its u = 0; triangles: patch 0's t = 0 as its s = 0; in either direction), and the two
-// must then put the same vertices on it, bit for bit.
+// must then put the same vertices on it, bit for bit; and, rational, when the bytes ask, that
+// side gets one weight and patch 1 is tessellated as a polynomial patch too (its Euclidean
+// points), which must put the same vertices on it as the rational patch 1.
 //
 // The input bytes choose everything: tensor or triangular, degrees 1..7, polynomial or rational
 // (both kinds)
@@ -195,6 +197,25 @@ void check_shared_side(const bezcore::TessResult& r, bool triangular, int split,
     }
 }
 
+// Patch 1 of the rational result r and patch 0 of rp (the same patch, polynomial) on their side
+// u = 0 (triangles: s = 0), of one weight in r: unless either is culled, the same vertices (per
+// sub-patch side kept in both, with sub-patches and culling, as check_shared_side).
+void check_same_side(const bezcore::TessResult& r, const bezcore::TessResult& rp, int split, bool culling) {
+    const bool kept = std::any_of(r.patch.begin(), r.patch.end(), [](std::int32_t p) { return p == 1; });
+    const bool kept_poly = !rp.patch.empty();
+    if (!kept || !kept_poly) return;
+    if (split == 1 || !culling) {
+        if (side_vertices(r, 1, 0, 0.0f) != side_vertices(rp, 0, 0, 0.0f))
+            bug("a rational side of one weight and the polynomial side of its points have different vertices");
+        return;
+    }
+    for (int j = 0; j < split; ++j) {
+        const auto a = side_vertices(r, 1, 0, 0.0f, split, j), b = side_vertices(rp, 0, 0, 0.0f, split, j);
+        if (!a.empty() && !b.empty() && a != b)
+            bug("a rational sub-patch side of one weight and the polynomial one have different vertices");
+    }
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -221,16 +242,21 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     // patch 0; triangles points (0, k) of patch 1 and (j, 0) of patch 0 (tri_index order)
     const bool shared = batch.patches >= 2 && in.ConsumeBool();
     bool reversed = false;
+    const int side_n = batch.triangular ? batch.degu : batch.degv, m = batch.degu, d = batch.dim;
+    // point b of patch 1's side and the point of patch 0 it copies (indices within each patch)
+    auto side_pair = [&](int b) {
+        const int to = batch.triangular ? b * (m + 1) - b * (b - 1) / 2 : b;  // tri_index(0, b, m)
+        const int from =
+            batch.triangular ? (reversed ? side_n - b : b) : m * (side_n + 1) + (reversed ? side_n - b : b);
+        return std::array<int, 2>{to, from};
+    };
     if (shared) {
         reversed = in.ConsumeBool();
-        const int n = batch.triangular ? batch.degu : batch.degv, d = batch.dim, m = batch.degu;
-        for (int b = 0; b <= n; ++b) {
-            const int to = batch.triangular ? b * (m + 1) - b * (b - 1) / 2 : b;  // tri_index(0, b, m)
-            const int from = batch.triangular ? (reversed ? n - b : b) : m * (n + 1) + (reversed ? n - b : b);
+        for (int b = 0; b <= side_n; ++b) {
+            const auto [to, from] = side_pair(b);
             for (int c = 0; c < d; ++c) ctrl[(npts + to) * d + c] = ctrl[from * d + c];
         }
     }
-    for (double c : ctrl) moderate = moderate && std::fabs(c) <= 1e15;
     batch.ctrl = ctrl.data();
 
     bezcore::TessView view;
@@ -254,10 +280,41 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     // after the off-view fields, for the same reason (an input used up reads as false):
     // polynomial nets on screen with the numerator bounds too (tessellate's tight_bounds)
     opt.screen_numerators = in.ConsumeBool();
+    // after that (an input used up reads as not mixed): a rational shared side of one weight (1,
+    // 2 or 1/2, so that its Euclidean points are exact) against patch 1 as a polynomial patch of
+    // its Euclidean points, in a batch of its own: a polynomial neighbour across that side
+    const bool mixed = shared && batch.dim == 4 && in.ConsumeBool();
+    bezcore::TessBatch poly = batch;
+    std::vector<double> poly_ctrl;
+    bool poly_moderate = true;
+    if (mixed) {
+        const double wc = std::ldexp(1.0, in.ConsumeIntegralInRange<int>(-1, 1));
+        for (int b = 0; b <= side_n; ++b) {
+            const auto [to, from] = side_pair(b);
+            double* q = &ctrl[from * 4];
+            for (int c = 0; c < 3; ++c) q[c] = q[c] / q[3] * wc;
+            q[3] = wc;
+            std::copy(q, q + 4, &ctrl[(npts + to) * 4]);
+        }
+        poly.dim = 3;
+        poly.patches = 1;
+        for (int i = 0; i < npts; ++i)
+            for (int c = 0; c < 3; ++c) {
+                poly_ctrl.push_back(ctrl[(npts + i) * 4 + c] / ctrl[(npts + i) * 4 + 3]);
+                poly_moderate = poly_moderate && std::fabs(poly_ctrl.back()) <= 1e15;
+            }
+        poly.ctrl = poly_ctrl.data();
+    }
+    for (double c : ctrl) moderate = moderate && std::fabs(c) <= 1e15;
     try {
         const bezcore::TessResult r = bezcore::tessellate_adaptive(batch, view, opt);
         check(r, batch.patches, opt.max_level, opt.split, batch.triangular, moderate);
         if (shared) check_shared_side(r, batch.triangular, opt.split, reversed, opt.cull_frustum || opt.cull_backface);
+        if (mixed) {
+            const bezcore::TessResult rp = bezcore::tessellate_adaptive(poly, view, opt);
+            check(rp, 1, opt.max_level, opt.split, batch.triangular, poly_moderate);
+            check_same_side(r, rp, opt.split, opt.cull_frustum || opt.cull_backface);
+        }
     } catch (const bezcore::EvaluationError&) {
     } catch (const std::invalid_argument&) {
     } catch (const std::exception& e) {

@@ -211,11 +211,12 @@ private:
     std::vector<NetPoint> side_net(const double* ctrl, const std::vector<NetPoint>& file_net, int s) const {
         std::vector<NetPoint> edge;
         for (int i : sides[s]) edge.push_back(file_net[i]);
-        if (batch.dim != 4 || batch.triangular) return edge;
+        if (batch.dim != 4) return edge;
         if (polynomial_side(ctrl, s)) {
             for (NetPoint& q : edge) q.w = 1;
             return edge;
         }
+        if (batch.triangular) return edge;
         std::vector<HomogeneousPoint> h;
         for (int i : sides[s]) h.push_back(homogeneous(ctrl + i * 4, 1)[0]);
         if (!tess::has_zero_weight(h)) return edge;
