@@ -8,6 +8,8 @@ import pytest
 
 import bezcore
 from bezcore.cli import main
+from test_adaptive_tessellation import welded_edge_uses
+from test_sub_patches import half_rational_hex
 
 
 def test_tessellate_teapot(data_dir, tmp_path):
@@ -38,6 +40,25 @@ def test_welded_torus_is_closed(data_dir):
     edges = np.sort(np.concatenate([m.triangles[:, [0, 1]], m.triangles[:, [1, 2]], m.triangles[:, [2, 0]]]), 1)
     _, counts = np.unique(edges, axis=0, return_counts=True)
     assert (counts == 2).all()
+
+
+@pytest.mark.parametrize("backend", ["cpu", "opencl"])
+def test_uniform_grids_close_between_polynomial_and_rational_patches(data_dir, rng, backend):
+    """A rational grid's rows along a side of one weight come from the polynomial net of its
+    Euclidean points, as the polynomial neighbour's do: closed after welding in float64 too
+    (dividing by the rational grid's weight sum left up to 384 edges open at 30 of these levels)."""
+    if backend == "opencl" and not bezcore.opencl_devices():
+        pytest.skip("no OpenCL device")
+    mixed = half_rational_hex(data_dir, rng)
+    for level in (5, 7, 14, 19, 31):
+        for dtype in (np.float32, np.float64):
+            m = bezcore.tessellate(mixed, level=level, dtype=dtype, backend=backend)
+            assert np.all(welded_edge_uses(m) == 2), (level, dtype)
+    # the rows replaced lie on the rational surface: its own evaluation there, to rounding
+    b = next(b for b in mixed.buckets if b.points.shape[-1] == 4)
+    m = bezcore.tessellate(bezcore.Scene.from_patches(b.points), level=9, dtype=np.float64, backend=backend)
+    ref = bezcore.evaluate(b.control_points(np.float32).astype(np.float64), grid=10, dtype=np.float64)
+    assert np.max(np.abs(m.vertices - ref.points.reshape(-1, 3))) < 1e-12
 
 
 def test_mixed_scene_and_group_hints(data_dir):

@@ -116,13 +116,10 @@ def test_closed_polynomial_surface_stays_watertight_with_tight_bounds(data_dir, 
             assert np.all(welded_edge_uses(m) == 2), split
 
 
-def test_polynomial_and_rational_patches_share_sides_without_cracks(data_dir, rng):
-    """hex.bv's patches, about half made rational: weights that vary inside each and stay one
-    value along its sides (1, 2 or 0.5, so that x w / w is x exactly), so that every side is
-    still the polynomial curve the neighbour has. A rational side of one weight takes its level
-    and its vertices as a polynomial side does: still closed after welding, with render's
-    options (tight_bounds off) as with tessellate's, with sub-patches and neighbours
-    reoriented, and no background shows through when rasterized."""
+def half_rational_hex(data_dir, rng):
+    """hex.bv (closed, polynomial) with about half its patches made rational: weights that vary
+    inside each and stay one value along its sides (1, 2 or 0.5, so that x w / w is x exactly),
+    so that every side is still the polynomial curve the neighbour has; neighbours reoriented."""
     patches = []
     for p in bezcore.load(data_dir / "hex.bv").buckets[0].points:
         if rng.random() < 0.5:
@@ -132,6 +129,15 @@ def test_polynomial_and_rational_patches_share_sides_without_cracks(data_dir, rn
         patches.append(p)
     mixed = reoriented(patches, rng)
     assert {b.points.shape[-1] for b in mixed.buckets} == {3, 4}
+    return mixed
+
+
+def test_polynomial_and_rational_patches_share_sides_without_cracks(data_dir, rng):
+    """A rational side of one weight takes its level and its vertices as a polynomial side
+    does (half_rational_hex): still closed after welding, with render's options (tight_bounds
+    off) as with tessellate's, with sub-patches, and no background shows through when
+    rasterized."""
+    mixed = half_rational_hex(data_dir, rng)
     for _ in range(3):
         cam = bezcore.Camera.frame(view_bounds(mixed), azimuth=rng.uniform(0, 360), elevation=rng.uniform(-89, 89),
                                    aspect=W / H, margin=rng.uniform(0.6, 1.2))

@@ -336,6 +336,8 @@ def _tessellate_uniform(scene, level, dtype, backend, threads) -> Mesh:
         fn = evaluate_triangles if b.triangular else evaluate
         fn(ctrl, grid=N, normals=True, dtype=dtype, backend=backend, threads=threads, normal_patches=ncp,
            out={"points": vertices[v0:v1].reshape(shape + (3,)), "normals": normals[v0:v1].reshape(shape + (3,))})
+        if not b.triangular and ctrl.shape[-1] == 4:
+            _polynomial_sides(ctrl, N, dtype, backend, threads, vertices[v0:v1].reshape(shape + (3,)))
         eval_s += time.perf_counter() - te
         offsets = (v0 + per * np.arange(len(sel), dtype=np.int64)).astype(np.int32)  # total fits in int32
         np.add(local[None, :, :], offsets[:, None, None], out=triangles[f0:f1].reshape(len(sel), len(local), 3))
@@ -351,6 +353,32 @@ def _tessellate_uniform(scene, level, dtype, backend, threads) -> Mesh:
                   "evaluate_ms": eval_s * 1e3, "total_ms": (time.perf_counter() - t0) * 1e3,
                   "level": None if level is None else int(level), "mode": "uniform"}
     return mesh
+
+
+def _polynomial_sides(ctrl, N, dtype, backend, threads, points):
+    """The rows of rational grids (`points`, (P, N, N, 3), of the homogeneous nets `ctrl`) along
+    sides whose weights are all one value, evaluated again from the polynomial net of the
+    Euclidean points: such a side is that polynomial curve, and a polynomial patch across it
+    evaluates it with the same arithmetic, so the two agree bit for bit where x w / w is x
+    (weights 1 or powers of two), as in the adaptive mode (docs/LIMITS.md). The rational grid
+    divides by a weight sum that is 1 only to rounding. Nets whose Euclidean points are not all
+    finite (a zero weight inside) keep their rows; normals keep the rational surface's."""
+    from .evaluation import evaluate
+
+    w = ctrl[..., 3]
+    # (weights along the side, where its row is in the grid)
+    sides = ((w[:, 0, :], np.s_[:, 0, :]), (w[:, -1, :], np.s_[:, -1, :]),
+             (w[:, :, 0], np.s_[:, :, 0]), (w[:, :, -1], np.s_[:, :, -1]))
+    one = [np.all(ws == ws[:, :1], axis=1) & (ws[:, 0] != 0) for ws, _ in sides]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        euclid = ctrl[..., :3] / ctrl[..., 3:]
+    sel = np.nonzero(np.any(one, axis=0) & np.all(np.isfinite(euclid), axis=(1, 2, 3)))[0]
+    if len(sel) == 0:
+        return
+    poly = evaluate(euclid[sel], grid=N, dtype=dtype, backend=backend, threads=threads).points
+    for (_, rows), o in zip(sides, one):
+        keep = o[sel]
+        points[(sel[keep],) + rows[1:]] = poly[(np.nonzero(keep)[0],) + rows[1:]]
 
 
 __all__ = ["Mesh", "tessellate", "grid_triangles", "triangle_grid_triangles", "grid_uv", "triangle_grid_uv",
