@@ -213,6 +213,27 @@ def test_shared_edge_between_flat_and_curved_patches_has_no_t_junction(groups):
     assert counts.size
 
 
+def test_sides_collapsed_to_a_point_are_that_point_in_float64(data_dir):
+    """The teapot's lid and bottom patches have a side collapsed to one point. Such a side takes
+    the interior level, which the patches around the point need not share, and its curve summed
+    at two levels differed in the last bits (78 of 366 such vertices were not the point): every
+    vertex on it is the point itself, bit for bit, so the patches meet at one vertex."""
+    scene = bezcore.load(data_dir / "teapot.bv")
+    b = scene.buckets[0]
+    on_points = 0
+    for scale in (1.0, 0.5, 0.25):
+        for split in (1, 2, "auto"):
+            m = bezcore.tessellate(scene, framed(scene, scale), W, H, split=split, dtype=np.float64, cull=False)
+            for p, net in zip(b.patch_index, b.points):
+                for axis, at, side in ((0, 0.0, net[0]), (0, 1.0, net[-1]), (1, 0.0, net[:, 0]), (1, 1.0, net[:, -1])):
+                    if np.all(side == side[0]):
+                        v = np.unique(m.triangles[m.patch_ids == p])
+                        on = v[m.uv[v, axis] == at]
+                        on_points += len(on)
+                        assert np.array_equal(m.vertices[on], np.broadcast_to(side[0], (len(on), 3))), (p, scale, split)
+    assert on_points > 100
+
+
 def test_triangular_and_tensor_patches_share_vertices_bit_for_bit():
     # a bilinear-ish bicubic quad and a cubic triangle sharing its edge y = 0 (x from 0 to 1)
     edge = [(k / 3, 0.0, 0.3 * np.sin(np.pi * k / 3)) for k in range(4)]

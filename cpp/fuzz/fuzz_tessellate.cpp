@@ -142,22 +142,29 @@ void check(const bezcore::TessResult& r, long patches, int max_level, int split,
     for (float c : r.uv)
         if (!(c >= 0.0f && c <= 1.0f)) bug("a vertex parameter outside the domain");
     if (finite_input)
-        for (float c : r.vertices.f32)
-            if (!std::isfinite(c)) bug("a non-finite vertex from moderate control points");
+        for (std::size_t i = 0; i < r.vertices.size(); ++i)
+            if (!std::isfinite(r.vertices.wide ? r.vertices.f64[i] : r.vertices.f32[i]))
+                bug("a non-finite vertex from moderate control points");
 }
 
 // The distinct vertices of patch p whose parameter `coord` (0: u) equals `value`, as bit
-// patterns (so -0 is not +0, NaNs compare, and the sort is well defined), sorted. With piece
+// patterns of the result's float32 or float64 (so -0 is not +0, NaNs compare, and the sort is
+// well defined), sorted. With piece
 // >= 0 (tensor patches cut into k sub-patches a side), only those of triangles whose centroid's
 // other parameter lies in [piece, piece + 1) / k: one sub-patch's side.
-std::vector<std::array<std::uint32_t, 3>> side_vertices(const bezcore::TessResult& r, long p, int coord, float value,
+std::vector<std::array<std::uint64_t, 3>> side_vertices(const bezcore::TessResult& r, long p, int coord, float value,
                                                         int k = 1, int piece = -1) {
-    auto bits = [](float f) {
+    auto bits = [&](std::size_t i) -> std::uint64_t {
+        if (r.vertices.wide) {
+            std::uint64_t u;
+            std::memcpy(&u, &r.vertices.f64[i], sizeof u);
+            return u;
+        }
         std::uint32_t u;
-        std::memcpy(&u, &f, sizeof u);
+        std::memcpy(&u, &r.vertices.f32[i], sizeof u);
         return u;
     };
-    std::vector<std::array<std::uint32_t, 3>> out;
+    std::vector<std::array<std::uint64_t, 3>> out;
     for (std::size_t t = 0; t < r.patch.size(); ++t) {
         if (r.patch[t] != p) continue;
         if (piece >= 0) {
@@ -168,7 +175,7 @@ std::vector<std::array<std::uint32_t, 3>> side_vertices(const bezcore::TessResul
         for (int q = 0; q < 3; ++q) {
             const std::int32_t v = r.triangles[3 * t + q];
             if (r.uv[2 * v + coord] == value)
-                out.push_back({bits(r.vertices.f32[3 * v]), bits(r.vertices.f32[3 * v + 1]), bits(r.vertices.f32[3 * v + 2])});
+                out.push_back({bits(3 * v), bits(3 * v + 1), bits(3 * v + 2)});
         }
     }
     std::sort(out.begin(), out.end());
@@ -230,10 +237,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::vector<double> ctrl(static_cast<std::size_t>(batch.patches) * npts * batch.dim);
     bool moderate = true;  // no coordinate beyond 1e15 in size and no weight beyond 1e6
     double previous = 0;
-    for (std::size_t i = 0; i < ctrl.size(); i += batch.dim) {
+    // the Euclidean coordinates drawn, 3 a point (the polynomial copy of a mixed case takes them)
+    std::vector<double> euclid(static_cast<std::size_t>(batch.patches) * npts * 3);
+    for (std::size_t i = 0, e = 0; i < ctrl.size(); i += batch.dim, e += 3) {
         const double w = batch.dim == 4 ? weight(in) : 1.0;
         for (int c = 0; c < 3; ++c) {
             previous = coordinate(in, previous);
+            euclid[e + c] = previous;
             ctrl[i + c] = previous * w;  // homogeneous
         }
         if (batch.dim == 4) ctrl[i + 3] = w;
@@ -255,6 +265,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         for (int b = 0; b <= side_n; ++b) {
             const auto [to, from] = side_pair(b);
             for (int c = 0; c < d; ++c) ctrl[(npts + to) * d + c] = ctrl[from * d + c];
+            for (int c = 0; c < 3; ++c) euclid[(npts + to) * 3 + c] = euclid[from * 3 + c];
         }
     }
     batch.ctrl = ctrl.data();
@@ -280,31 +291,30 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     // after the off-view fields, for the same reason (an input used up reads as false):
     // polynomial nets on screen with the numerator bounds too (tessellate's tight_bounds)
     opt.screen_numerators = in.ConsumeBool();
-    // after that (an input used up reads as not mixed): a rational shared side of one weight (1,
-    // 2 or 1/2, so that its Euclidean points are exact) against patch 1 as a polynomial patch of
-    // its Euclidean points, in a batch of its own: a polynomial neighbour across that side
+    // after that (an input used up reads as not mixed): a rational shared side of one weight
+    // (+-1, 2 or 1/2, the sign of patch 0's first weight, so that x w / w is x) against patch 1
+    // as a polynomial patch of its Euclidean points drawn, in a batch of its own: a polynomial
+    // neighbour across that side
     const bool mixed = shared && batch.dim == 4 && in.ConsumeBool();
     bezcore::TessBatch poly = batch;
     std::vector<double> poly_ctrl;
     bool poly_moderate = true;
     if (mixed) {
-        const double wc = std::ldexp(1.0, in.ConsumeIntegralInRange<int>(-1, 1));
+        const double wc = std::copysign(std::ldexp(1.0, in.ConsumeIntegralInRange<int>(-1, 1)), ctrl[3]);
         for (int b = 0; b <= side_n; ++b) {
             const auto [to, from] = side_pair(b);
-            double* q = &ctrl[from * 4];
-            for (int c = 0; c < 3; ++c) q[c] = q[c] / q[3] * wc;
-            q[3] = wc;
-            std::copy(q, q + 4, &ctrl[(npts + to) * 4]);
+            for (int c = 0; c < 3; ++c) ctrl[from * 4 + c] = euclid[from * 3 + c] * wc;
+            ctrl[from * 4 + 3] = wc;
+            std::copy(&ctrl[from * 4], &ctrl[from * 4] + 4, &ctrl[(npts + to) * 4]);
         }
         poly.dim = 3;
         poly.patches = 1;
-        for (int i = 0; i < npts; ++i)
-            for (int c = 0; c < 3; ++c) {
-                poly_ctrl.push_back(ctrl[(npts + i) * 4 + c] / ctrl[(npts + i) * 4 + 3]);
-                poly_moderate = poly_moderate && std::fabs(poly_ctrl.back()) <= 1e15;
-            }
+        poly_ctrl.assign(euclid.begin() + npts * 3, euclid.begin() + 2 * npts * 3);
+        for (double c : poly_ctrl) poly_moderate = poly_moderate && std::fabs(c) <= 1e15;
         poly.ctrl = poly_ctrl.data();
     }
+    // last (an input used up reads as float32): vertices in float64, compared in float64
+    opt.float64 = in.ConsumeBool();
     for (double c : ctrl) moderate = moderate && std::fabs(c) <= 1e15;
     try {
         const bezcore::TessResult r = bezcore::tessellate_adaptive(batch, view, opt);

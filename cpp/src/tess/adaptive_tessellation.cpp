@@ -264,6 +264,19 @@ private:
     }
 
     // Every point of the side is the same point (bit for bit).
+    // Side s's Euclidean control points (as the file's net: ctrl over its weight).
+    std::vector<NetPoint> side_points(const double* ctrl, int s) const {
+        std::vector<NetPoint> e;
+        for (int i : sides[s]) {
+            const double w = batch.dim == 4 ? ctrl[i * 4 + 3] : 1.0;
+            NetPoint q{};
+            for (int c = 0; c < 3; ++c) q.x[c] = ctrl[i * batch.dim + c] / w;
+            q.w = w;
+            e.push_back(q);
+        }
+        return e;
+    }
+
     static bool is_point(const std::vector<NetPoint>& e) {
         for (const NetPoint& q : e)
             for (int c = 0; c < 3; ++c)
@@ -786,10 +799,14 @@ private:
         }
         // Side vertices from the side's own curve at (k / E, (E - k) / E): the neighbour across
         // the side computes the same bits (bz_sym_dot is reversal-invariant). A side of one
-        // weight is the polynomial curve of its Euclidean points (polynomial_side).
+        // weight is the polynomial curve of its Euclidean points (polynomial_side). A side
+        // collapsed to one point is that point: its level is the interior's, which the patches
+        // on it need not share, and the curve's sum at two levels can differ in the last bits.
         const int nsides = batch.triangular ? 3 : 4;
         std::vector<double> curves[4];
         int curve_dim[4] = {0, 0, 0, 0};
+        bool point[4] = {false, false, false, false};
+        NetPoint at[4] = {};  // a collapsed side's point
         for (int s = 0; s < nsides; ++s) {
             const std::vector<int>& idx = sides[s];
             const bool euclidean = batch.dim == 4 && polynomial_side(ctrl, s);
@@ -797,11 +814,18 @@ private:
             for (int i : idx)
                 for (int c = 0; c < curve_dim[s]; ++c)
                     curves[s].push_back(euclidean ? ctrl[i * 4 + c] / ctrl[i * 4 + 3] : ctrl[i * batch.dim + c]);
+            const std::vector<NetPoint> pts = side_points(ctrl, s);
+            point[s] = is_point(pts);
+            at[s] = pts[0];
         }
         std::vector<double> scratch(std::max(batch.degu, batch.degv) + 1);
         for (long i = 0; i < V; ++i) {
             const tess::LocalVertex& lv = local.verts[i];
             if (lv.side < 0) continue;
+            if (point[lv.side]) {
+                for (int c = 0; c < 3; ++c) out.vertices.set(i * 3 + c, at[lv.side].x[c]);
+                continue;
+            }
             const int dim = curve_dim[lv.side];
             double h[4];
             const double s = static_cast<double>(lv.k) / lv.E, r = static_cast<double>(lv.E - lv.k) / lv.E;
