@@ -155,6 +155,50 @@ def test_polynomial_and_rational_patches_share_sides_without_cracks(data_dir, rn
     assert inside.sum() > 100 and not (inside & (f.patch_id < 0)).any()
 
 
+def test_sub_patches_of_a_rational_side_of_weight_3_match_a_polynomial_neighbour(rng):
+    """A rational side of one weight that is not a power of two (3), whose Euclidean points x w / w
+    are the polynomial neighbour's points exactly: its sub-patch sides are cut from the Euclidean net
+    (halving x w and dividing gave other last bits at split 2 and 4), and the sub-patch corners
+    on it are its points, so the two sides carry the same float64 vertices at every split (a
+    review's case)."""
+    m = 3
+    grid = np.stack(np.meshgrid(np.arange(m + 1) / m, np.arange(m + 1) / m, indexing="ij"), -1)
+    for _ in range(6):
+        a = np.concatenate([grid, 0.3 * np.sin(grid.sum(-1, keepdims=True))], -1) + rng.uniform(-0.05, 0.05, (4, 4, 3))
+        b = np.concatenate([grid + [1, 0], 0.3 * np.cos(grid.prod(-1, keepdims=True))], -1) + rng.uniform(-0.05, 0.05, (4, 4, 3))
+        w = np.full((m + 1, m + 1), 3.0)
+        w[1:-1, 1:-1] *= rng.uniform(0.5, 2.0, (m - 1, m - 1))
+        r = np.concatenate([b * w[..., None], w[..., None]], -1)
+        r[0, :, :3] = a[m] * 3.0
+        a[m] = r[0, :, :3] / 3.0  # the neighbour's side: the rational side's Euclidean points
+        scene = bezcore.Scene.from_patches(a[None], r[None])
+        cam = bezcore.Camera.frame(view_bounds(scene), azimuth=rng.uniform(0, 360), elevation=rng.uniform(-60, 60),
+                                   aspect=W / H)
+        for split in (1, 2, 4):
+            mesh = bezcore.tessellate(scene, cam, W, H, cull=False, split=split, tight_bounds=False, dtype=np.float64)
+            side = []
+            for p, at in ((0, 1.0), (1, 0.0)):
+                v = np.unique(mesh.triangles[mesh.patch_ids == p])
+                side.append(np.unique(mesh.vertices[v[mesh.uv[v, 0] == at]], axis=0))
+            assert len(side[0]) > m and np.array_equal(side[0], side[1]), split
+
+
+def test_sub_patch_sides_of_one_weight_inside_a_patch_stay_on_the_surface(rng):
+    """Weights that vary along u only make every sub-patch side across v one weight, inside the
+    patch too: those inside take their points from the rational net's halves (the Euclidean
+    net's halves are another curve there), so every vertex is the surface's point at its (u, v)."""
+    net = np.stack(np.meshgrid(np.arange(4) / 3, np.arange(4) / 3, indexing="ij"), -1)
+    net = np.concatenate([net, rng.uniform(-0.3, 0.3, (4, 4, 1))], -1)
+    w = np.array([1.0, 0.3, 2.5, 1.0])[:, None] * np.ones((1, 4))
+    rational = np.concatenate([net * w[..., None], w[..., None]], -1)
+    scene = bezcore.Scene.from_patches(rational[None])
+    cam = bezcore.Camera.frame(view_bounds(scene), aspect=W / H)
+    for split in (2, 4):
+        m = bezcore.tessellate(scene, cam, W, H, cull=False, split=split, dtype=np.float64)
+        ref = evaluate(rational[None], uv=m.uv.astype(np.float64), dtype=np.float64).points.reshape(-1, 3)
+        assert np.max(np.abs(ref - m.vertices)) < 1e-6, split
+
+
 def test_sub_patches_kept_are_those_with_triangles(data_dir):
     """stats["sub_patches_kept"] (what "auto" averages over, on culled meshes) counts the
     sub-patches not culled:

@@ -292,18 +292,22 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     // polynomial nets on screen with the numerator bounds too (tessellate's tight_bounds)
     opt.screen_numerators = in.ConsumeBool();
     // after that (an input used up reads as not mixed): a rational shared side of one weight
-    // (+-1, 2 or 1/2, the sign of patch 0's first weight, so that x w / w is x) against patch 1
-    // as a polynomial patch of its Euclidean points drawn, in a batch of its own: a polynomial
-    // neighbour across that side
+    // (1, 2, 1/2, 3 or 0.1, signed as patch 0's first weight) against patch 1 as a polynomial
+    // patch of its Euclidean points (those drawn, the side's made x w / w), in a batch of its
+    // own: a polynomial neighbour across that side
     const bool mixed = shared && batch.dim == 4 && in.ConsumeBool();
     bezcore::TessBatch poly = batch;
     std::vector<double> poly_ctrl;
     bool poly_moderate = true;
     if (mixed) {
-        const double wc = std::copysign(std::ldexp(1.0, in.ConsumeIntegralInRange<int>(-1, 1)), ctrl[3]);
+        const double weights[5] = {1.0, 2.0, 0.5, 3.0, 0.1};
+        const double wc = std::copysign(weights[in.ConsumeIntegralInRange<int>(0, 4)], ctrl[3]);
         for (int b = 0; b <= side_n; ++b) {
             const auto [to, from] = side_pair(b);
-            for (int c = 0; c < 3; ++c) ctrl[from * 4 + c] = euclid[from * 3 + c] * wc;
+            for (int c = 0; c < 3; ++c) {
+                ctrl[from * 4 + c] = euclid[from * 3 + c] * wc;
+                euclid[from * 3 + c] = euclid[(npts + to) * 3 + c] = ctrl[from * 4 + c] / wc;
+            }
             ctrl[from * 4 + 3] = wc;
             std::copy(&ctrl[from * 4], &ctrl[from * 4] + 4, &ctrl[(npts + to) * 4]);
         }

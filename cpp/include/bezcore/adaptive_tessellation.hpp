@@ -82,6 +82,11 @@ struct TessBatch {
     bool triangular = false;
     const double* normal_ctrl = nullptr;  // PN kinds: the normal patches (dim 3)
     int ndegu = 0, ndegv = 0;
+    // Rational sub-patches of split only (set by tessellate_adaptive; null otherwise): the
+    // sub-patches of the Euclidean nets (ctrl over its weight, 3 doubles a point), cut alike.
+    // A sub-patch side of one weight on a side of its patch takes its points from them, so
+    // that they are the halves of that side's own points, as a polynomial neighbour's are.
+    const double* euclidean = nullptr;
 };
 
 struct TessResult {

@@ -119,7 +119,7 @@ public:
         const int nsides = batch.triangular ? 3 : 4;
         bool collapsed[4] = {false, false, false, false};
         for (int s = 0; s < nsides; ++s) {
-            const std::vector<NetPoint> edge = side_net(ctrl, file_net, s);
+            const std::vector<NetPoint> edge = side_net(p, ctrl, file_net, s);
             collapsed[s] = is_point(edge);
             out.edge[s] = edge_level(edge, polynomial_side(ctrl, s), out);
         }
@@ -207,15 +207,13 @@ private:
     // whole net's), or, when the side has a zero weight, the same curve at a higher degree,
     // made from the side's homogeneous points in their canonical direction so that the patch
     // across the side makes the same net (the fallback's NaN points when that fails).
-    // A side of one weight throughout (polynomial_side) as the polynomial curve it is: weights 1.
-    std::vector<NetPoint> side_net(const double* ctrl, const std::vector<NetPoint>& file_net, int s) const {
+    // A side of one weight throughout (polynomial_side) as the polynomial curve it is
+    // (side_points, weights 1).
+    std::vector<NetPoint> side_net(long p, const double* ctrl, const std::vector<NetPoint>& file_net, int s) const {
         std::vector<NetPoint> edge;
         for (int i : sides[s]) edge.push_back(file_net[i]);
         if (batch.dim != 4) return edge;
-        if (polynomial_side(ctrl, s)) {
-            for (NetPoint& q : edge) q.w = 1;
-            return edge;
-        }
+        if (polynomial_side(ctrl, s)) return side_points(p, ctrl, s);
         if (batch.triangular) return edge;
         std::vector<HomogeneousPoint> h;
         for (int i : sides[s]) h.push_back(homogeneous(ctrl + i * 4, 1)[0]);
@@ -263,21 +261,35 @@ private:
         return net;
     }
 
-    // Every point of the side is the same point (bit for bit).
-    // Side s's Euclidean control points (as the file's net: ctrl over its weight).
-    std::vector<NetPoint> side_points(const double* ctrl, int s) const {
+    // Side s of patch p (control points ctrl) as Euclidean points of weight 1: ctrl over its
+    // weight, or, for a sub-patch side of one weight on a side of the patch it was cut from,
+    // TessBatch::euclidean's: the halves of that side's own points (on the sides between
+    // sub-patches, or of weights that vary, the Euclidean net's halves are not the surface's).
+    std::vector<NetPoint> side_points(long p, const double* ctrl, int s) const {
         std::vector<NetPoint> e;
+        const bool halves = batch.dim == 4 && batch.euclidean && opt.split > 1 && on_patch_side(p, s) &&
+                            polynomial_side(ctrl, s);
+        const double* euclid = halves ? batch.euclidean + p * npts * 3 : nullptr;
         for (int i : sides[s]) {
-            const double w = batch.dim == 4 ? ctrl[i * 4 + 3] : 1.0;
             NetPoint q{};
-            for (int c = 0; c < 3; ++c) q.x[c] = ctrl[i * batch.dim + c] / w;
-            q.w = w;
+            for (int c = 0; c < 3; ++c)
+                q.x[c] = euclid ? euclid[i * 3 + c] : batch.dim == 4 ? ctrl[i * 4 + c] / ctrl[i * 4 + 3] : ctrl[i * 3 + c];
+            q.w = 1;
             e.push_back(q);
         }
         return e;
     }
 
+    // Whether side s of sub-patch p (split_tensor_nets' order) lies on a side of its patch.
+    bool on_patch_side(long p, int s) const {
+        const long k = opt.split, sub = p % (k * k), i = sub / k, j = sub % k;
+        return s == 0 ? j == 0 : s == 1 ? i == k - 1 : s == 2 ? j == k - 1 : i == 0;
+    }
+
+    // Every point of the side is the same finite point (bit for bit).
     static bool is_point(const std::vector<NetPoint>& e) {
+        for (int c = 0; c < 3; ++c)
+            if (!std::isfinite(e[0].x[c])) return false;
         for (const NetPoint& q : e)
             for (int c = 0; c < 3; ++c)
                 if (q.x[c] != e[0].x[c]) return false;
@@ -808,22 +820,43 @@ private:
         bool point[4] = {false, false, false, false};
         NetPoint at[4] = {};  // a collapsed side's point
         for (int s = 0; s < nsides; ++s) {
-            const std::vector<int>& idx = sides[s];
+            const std::vector<NetPoint> pts = side_points(p, ctrl, s);
             const bool euclidean = batch.dim == 4 && polynomial_side(ctrl, s);
             curve_dim[s] = euclidean ? 3 : batch.dim;
-            for (int i : idx)
+            for (std::size_t j = 0; j < pts.size(); ++j)
                 for (int c = 0; c < curve_dim[s]; ++c)
-                    curves[s].push_back(euclidean ? ctrl[i * 4 + c] / ctrl[i * 4 + 3] : ctrl[i * batch.dim + c]);
-            const std::vector<NetPoint> pts = side_points(ctrl, s);
+                    curves[s].push_back(euclidean ? pts[j].x[c] : ctrl[sides[s][j] * batch.dim + c]);
             point[s] = is_point(pts);
             at[s] = pts[0];
         }
+        // A corner on a patch's side of one weight is that side's end point, whichever side the
+        // stitch made it on: the crossing side's curve (of weights that vary) would divide by
+        // its weight there, and with split the sub-patch corners along such a side are then
+        // the neighbour's across it (polynomial or not), which has that side but not the
+        // crossing one. Sides between sub-patches are not shared, so they do not count.
+        auto corner_point = [&](const tess::LocalVertex& lv, NetPoint& q) {
+            if (lv.k != 0 && lv.k != lv.E) return false;
+            const int corner = lv.k == 0 ? sides[lv.side].front() : sides[lv.side].back();
+            for (int s = 0; s < nsides; ++s) {
+                if (curve_dim[s] != 3 || !on_patch_side(p, s)) continue;
+                const std::vector<int>& idx = sides[s];
+                if (idx.front() == corner || idx.back() == corner) {
+                    const int j = idx.front() == corner ? 0 : static_cast<int>(idx.size()) - 1;
+                    for (int c = 0; c < 3; ++c) q.x[c] = curves[s][j * 3 + c];
+                    return true;
+                }
+            }
+            return false;
+        };
         std::vector<double> scratch(std::max(batch.degu, batch.degv) + 1);
         for (long i = 0; i < V; ++i) {
             const tess::LocalVertex& lv = local.verts[i];
             if (lv.side < 0) continue;
-            if (point[lv.side]) {
-                for (int c = 0; c < 3; ++c) out.vertices.set(i * 3 + c, at[lv.side].x[c]);
+            NetPoint q;
+            if (point[lv.side] || corner_point(lv, q)) {
+                const NetPoint& v = point[lv.side] ? at[lv.side] : q;
+                // (+ 0: a -0 coordinate as +0, as the curve's sums give it)
+                for (int c = 0; c < 3; ++c) out.vertices.set(i * 3 + c, v.x[c] + 0.0);
                 continue;
             }
             const int dim = curve_dim[lv.side];
@@ -992,10 +1025,19 @@ TessResult tessellate_adaptive(const TessBatch& batch, const TessView& view, con
 
     const long k = opt.split, kk = k * k;
     const std::vector<double> ctrl = tess::split_tensor_nets(batch.ctrl, P, batch.degu, batch.degv, batch.dim, opt.split);
-    std::vector<double> normal_ctrl;
+    std::vector<double> normal_ctrl, euclidean;
     TessBatch sub = batch;
     sub.ctrl = ctrl.data();
     sub.patches = P * kk;
+    if (batch.dim == 4) {  // the Euclidean nets cut alike (TessBatch::euclidean)
+        const long npts = static_cast<long>(batch.degu + 1) * (batch.degv + 1);
+        std::vector<double> whole(static_cast<std::size_t>(P * npts * 3));
+        for (long i = 0; i < P * npts; ++i)
+            for (int c = 0; c < 3; ++c)
+                whole[i * 3 + c] = batch.ctrl[i * 4 + c] / batch.ctrl[i * 4 + 3];
+        euclidean = tess::split_tensor_nets(whole.data(), P, batch.degu, batch.degv, 3, opt.split);
+        sub.euclidean = euclidean.data();
+    }
     if (batch.normal_ctrl) {
         normal_ctrl = tess::split_tensor_nets(batch.normal_ctrl, P, batch.ndegu, batch.ndegv, 3, opt.split);
         sub.normal_ctrl = normal_ctrl.data();
