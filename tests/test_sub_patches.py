@@ -199,6 +199,26 @@ def test_sub_patch_sides_of_one_weight_inside_a_patch_stay_on_the_surface(rng):
         assert np.max(np.abs(ref - m.vertices)) < 1e-6, split
 
 
+def test_a_rational_side_collapsed_to_a_point_is_that_point_in_every_sub_patch(rng):
+    """A rational side collapsed to one point, its weights varying along it: the sub-patch
+    sides on it, whose homogeneous halves divided need not be equal, and the sub-patch corners
+    on it are the point itself, bit for bit (a review's case: 2 of 4 and 6 of 8 were not)."""
+    net = np.stack(np.meshgrid(np.arange(4) / 3, np.arange(4) / 3, indexing="ij"), -1)
+    net = np.concatenate([net, rng.uniform(-0.3, 0.3, (4, 4, 1))], -1)
+    net[0] = [0.1, 0.7, 0.3]
+    w = rng.uniform(0.5, 3.0, (4, 4))
+    rational = np.concatenate([net * w[..., None], w[..., None]], -1)
+    apex = rational[0, :, :3] / rational[0, :, 3:]
+    assert np.all(apex == apex[0])  # (the side is one point as read)
+    scene = bezcore.Scene.from_patches(rational[None])
+    cam = bezcore.Camera.frame(view_bounds(scene), aspect=W / H)
+    for split in (1, 2, 4):
+        m = bezcore.tessellate(scene, cam, W, H, cull=False, split=split, dtype=np.float64)
+        v = np.unique(m.triangles)
+        on = v[m.uv[v, 0] == 0.0]
+        assert len(on) > split and np.array_equal(m.vertices[on], np.broadcast_to(apex[0], (len(on), 3))), split
+
+
 def test_sub_patches_kept_are_those_with_triangles(data_dir):
     """stats["sub_patches_kept"] (what "auto" averages over, on culled meshes) counts the
     sub-patches not culled:

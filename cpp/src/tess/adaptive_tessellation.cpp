@@ -828,9 +828,21 @@ private:
                     curves[s].push_back(euclidean ? pts[j].x[c] : ctrl[sides[s][j] * batch.dim + c]);
             point[s] = is_point(pts);
             at[s] = pts[0];
+            // a patch side collapsed to a point is that point in every sub-patch side on it,
+            // whatever its weights (their homogeneous halves, divided, need not be equal)
+            if (!point[s] && batch.dim == 4 && batch.euclidean && opt.split > 1 && on_patch_side(p, s)) {
+                std::vector<NetPoint> halves;
+                for (int i : sides[s]) {
+                    NetPoint q{};
+                    for (int c = 0; c < 3; ++c) q.x[c] = batch.euclidean[(p * npts + i) * 3 + c];
+                    halves.push_back(q);
+                }
+                point[s] = is_point(halves);
+                at[s] = halves[0];
+            }
         }
-        // A corner on a patch's side of one weight is that side's end point, whichever side the
-        // stitch made it on: the crossing side's curve (of weights that vary) would divide by
+        // A corner on a patch's side of one weight (or collapsed to a point) is that side's end
+        // point, whichever side the stitch made it on: the crossing side's curve (of weights that vary) would divide by
         // its weight there, and with split the sub-patch corners along such a side are then
         // the neighbour's across it (polynomial or not), which has that side but not the
         // crossing one. Sides between sub-patches are not shared, so they do not count.
@@ -838,11 +850,11 @@ private:
             if (lv.k != 0 && lv.k != lv.E) return false;
             const int corner = lv.k == 0 ? sides[lv.side].front() : sides[lv.side].back();
             for (int s = 0; s < nsides; ++s) {
-                if (curve_dim[s] != 3 || !on_patch_side(p, s)) continue;
+                if (!(curve_dim[s] == 3 || point[s]) || !on_patch_side(p, s)) continue;
                 const std::vector<int>& idx = sides[s];
                 if (idx.front() == corner || idx.back() == corner) {
                     const int j = idx.front() == corner ? 0 : static_cast<int>(idx.size()) - 1;
-                    for (int c = 0; c < 3; ++c) q.x[c] = curves[s][j * 3 + c];
+                    for (int c = 0; c < 3; ++c) q.x[c] = point[s] ? at[s].x[c] : curves[s][j * 3 + c];
                     return true;
                 }
             }
@@ -864,7 +876,8 @@ private:
             const double s = static_cast<double>(lv.k) / lv.E, r = static_cast<double>(lv.E - lv.k) / lv.E;
             f64::curve_eval(static_cast<int>(sides[lv.side].size()) - 1, dim, curves[lv.side].data(), dim, s, r,
                             scratch.data(), h);
-            for (int c = 0; c < 3; ++c) out.vertices.set(i * 3 + c, dim == 4 ? h[c] / h[3] : h[c]);
+            // (+ 0 after the division too: a negative weight turns a +0 sum into -0)
+            for (int c = 0; c < 3; ++c) out.vertices.set(i * 3 + c, dim == 4 ? h[c] / h[3] + 0.0 : h[c]);
         }
         // Mesh.uv in the parameters of the patch the file gave: sub-patch (i, j) of a split
         // covers [i, i + 1] / k x [j, j + 1] / k of it (split_tensor_nets' order).
