@@ -273,7 +273,9 @@ private:
         for (int i : sides[s]) {
             NetPoint q{};
             for (int c = 0; c < 3; ++c)
-                q.x[c] = euclid ? euclid[i * 3 + c] : batch.dim == 4 ? ctrl[i * 4 + c] / ctrl[i * 4 + 3] : ctrl[i * 3 + c];
+                q.x[c] = euclid               ? euclid[i * 3 + c]
+                         : batch.dim == 4 ? ctrl[i * 4 + c] / ctrl[i * 4 + 3]
+                                          : ctrl[i * 3 + c];
             q.w = 1;
             e.push_back(q);
         }
@@ -842,10 +844,11 @@ private:
             }
         }
         // A corner on a patch's side of one weight (or collapsed to a point) is that side's end
-        // point, whichever side the stitch made it on: the crossing side's curve (of weights that vary) would divide by
-        // its weight there, and with split the sub-patch corners along such a side are then
-        // the neighbour's across it (polynomial or not), which has that side but not the
-        // crossing one. Sides between sub-patches are not shared, so they do not count.
+        // point, whichever side the stitch made it on: the crossing side's curve (of weights
+        // that vary) would divide by its weight there, and with split the sub-patch corners
+        // along such a side are then the neighbour's across it (polynomial or not), which has
+        // that side but not the crossing one. Sides between sub-patches are not shared, so
+        // they do not count.
         auto corner_point = [&](const tess::LocalVertex& lv, NetPoint& q) {
             if (lv.k != 0 && lv.k != lv.E) return false;
             const int corner = lv.k == 0 ? sides[lv.side].front() : sides[lv.side].back();
