@@ -291,6 +291,59 @@ def test_backface_culling_one_sided_keeps_the_image(data_dir):
     assert a.rgb.tobytes() == b.rgb.tobytes()
 
 
+def _facing(points, uv, eye):
+    """(S - E) . (S_u x S_v) of a polynomial tensor patch (m+1, n+1, 3) at parameters uv (K, 2),
+    in float64 from the Bernstein basis (no bezcore code): positive where the surface faces away."""
+    m, n = points.shape[0] - 1, points.shape[1] - 1
+
+    def basis(t, d):  # B_i^d(t) and its derivative, (K, d + 1) each
+        i = np.arange(d + 1)
+        c = np.array([math.comb(d, k) for k in i], float)
+        b = c * t[:, None] ** i * (1 - t[:, None]) ** (d - i)
+        lower = np.zeros((len(t), d + 2))
+        if d > 0:
+            j = np.arange(d)
+            lower[:, 1:-1] = np.array([math.comb(d - 1, k) for k in j]) * t[:, None] ** j * (1 - t[:, None]) ** (d - 1 - j)
+        return b, d * (lower[:, :-1] - lower[:, 1:])
+
+    bu, du = basis(uv[:, 0], m)
+    bv, dv = basis(uv[:, 1], n)
+    S = np.einsum("ki,kj,ijc->kc", bu, bv, points)
+    Su = np.einsum("ki,kj,ijc->kc", du, bv, points)
+    Sv = np.einsum("ki,kj,ijc->kc", bu, dv, points)
+    return np.einsum("kc,kc->k", S - eye, np.cross(Su, Sv))
+
+
+@pytest.mark.parametrize("split", [1, 2])
+def test_back_faces_within_patches_are_dropped_and_the_image_kept(data_dir, split):
+    scene = bezcore.load(data_dir / "teapot.bv")
+    (bucket,) = scene.buckets
+    rows = {int(o): i for i, o in enumerate(bucket.patch_index)}
+    for azimuth, elevation in ((-60, 25), (30, -20), (150, 60)):
+        cam = framed(scene, 1.0, azimuth=azimuth, elevation=elevation)
+        one = bezcore.tessellate(scene, cam, W, H, two_sided=False, split=split, dtype=np.float64)
+        two = bezcore.tessellate(scene, cam, W, H, two_sided=True, split=split, dtype=np.float64)
+        # the same levels: the one-sided mesh is the two-sided one less what faces away
+        key = lambda m: {m.vertices[t].tobytes(): (int(p), t) for t, p in zip(m.triangles, m.patch_ids)}
+        kept, every = key(one), key(two)
+        assert set(kept) <= set(every)
+        whole = set(np.unique(two.patch_ids)) - set(np.unique(one.patch_ids))  # culled whole
+        dropped = [v for k, v in every.items() if k not in kept and v[0] not in whole]
+        assert len(dropped) > 0.05 * len(two.triangles), (len(dropped), len(two.triangles))
+        # every dropped triangle's parameter triangle faces away, sampled in float64
+        g = np.linspace(0, 1, 6)
+        bary = np.array([(a, b, 1 - a - b) for a in g for b in g if a + b <= 1 + 1e-12])
+        for patch, t in dropped:
+            uv = bary @ two.uv[t].astype(np.float64)
+            assert (_facing(bucket.points[rows[patch]], uv, np.asarray(cam.eye, float)) > 0).all(), patch
+        # and the image is the one without any culling (render's default: one grid per patch)
+        kw = dict(camera=cam, shadows=False, ssao=True, two_sided=False, split=split)
+        a = bezcore.render(scene, 160, 120, cull=True, **kw)
+        b = bezcore.render(scene, 160, 120, cull=False, **kw)
+        assert a.stats["triangles"] < b.stats["triangles"]
+        assert a.rgb.tobytes() == b.rgb.tobytes()
+
+
 def test_shadow_casters_off_screen_are_kept(data_dir):
     scene = bezcore.load(data_dir / "teapot.bv")
     c = bezcore.Camera((250, -150, 120), (120, 0, 50), fov=20)

@@ -178,6 +178,12 @@ public:
             out.uniform = 0;
             return;
         }
+        // Back faces within a tensor patch: where the test above holds piece by piece
+        // (back_facing_pieces), the triangles over those pieces go, on the same terms.
+        bool back[tess::kPieces * tess::kPieces];
+        const bool drop_back = !batch.triangular && view.has_camera && opt.cull_backface && !out.capped &&
+                               !out.near_clamped && !out.unbounded &&
+                               tess::back_facing_pieces(net.data(), m, n, view.eye, back);
         // A side collapsed to a point (the teapot's lid and bottom) takes the interior level
         // along it: its vertices all coincide, so no neighbour can see a T-junction, and the
         // cells next to it stay grid cells, which the cell bound covers (a fan would not be).
@@ -194,6 +200,7 @@ public:
             out.interior[1] = std::max({nv, out.edge[1], out.edge[3]});
         }
         evaluate_patch(p, ctrl, local, out);
+        if (drop_back) drop_back_faces(local, back, out);
     }
 
 private:
@@ -753,6 +760,59 @@ private:
             return opt.max_level;
         }
         return level;
+    }
+
+    // Drops the triangles of `out` whose box in the parameter plane lies in pieces that all face
+    // away (back_facing_pieces: the surface over them does), then the vertices no triangle
+    // uses; the others keep their bits. A patch left without triangles counts as culled.
+    static void drop_back_faces(const tess::LocalMesh& local, const bool* back, PatchOut& out) {
+        constexpr int K = tess::kPieces;
+        auto first = [](double x) { return std::clamp(static_cast<int>(std::floor(x * K)), 0, K - 1); };
+        auto last = [](double x) { return std::clamp(static_cast<int>(std::ceil(x * K)) - 1, 0, K - 1); };
+        std::vector<std::int32_t> kept;
+        for (std::size_t t = 0; t < out.triangles.size(); t += 3) {
+            double lo[2] = {1, 1}, hi[2] = {0, 0};
+            for (int c = 0; c < 3; ++c)
+                for (int d = 0; d < 2; ++d) {
+                    lo[d] = std::min(lo[d], local.verts[out.triangles[t + c]].p[d]);
+                    hi[d] = std::max(hi[d], local.verts[out.triangles[t + c]].p[d]);
+                }
+            // the closed pieces that cover the box (a side of it on a border between two
+            // pieces needs only the one the box lies in)
+            const int u0 = first(lo[0]), u1 = std::max(u0, last(hi[0]));
+            const int v0 = first(lo[1]), v1 = std::max(v0, last(hi[1]));
+            bool away = true;
+            for (int pu = u0; pu <= u1 && away; ++pu)
+                for (int pv = v0; pv <= v1 && away; ++pv) away = back[pu * K + pv];
+            if (!away) kept.insert(kept.end(), out.triangles.begin() + t, out.triangles.begin() + t + 3);
+        }
+        if (kept.size() == out.triangles.size()) return;
+        // the vertices some kept triangle uses, renumbered in their order
+        const std::size_t V = out.uv.size() / 2;
+        std::vector<std::int32_t> index(V, -1);
+        for (std::int32_t i : kept) index[i] = 0;
+        std::int32_t next = 0;
+        for (std::int32_t& i : index)
+            if (i == 0) i = next++;
+        for (std::int32_t& i : kept) i = index[i];
+        auto compact = [&](auto& data, std::size_t stride) {
+            for (std::size_t v = 0; v < V; ++v)
+                if (index[v] >= 0)
+                    for (std::size_t c = 0; c < stride; ++c) data[index[v] * stride + c] = data[v * stride + c];
+            data.resize(static_cast<std::size_t>(next) * stride);
+        };
+        for (Vec3Array* a : {&out.vertices, &out.normals}) {
+            if (a->wide) compact(a->f64, 3);
+            else compact(a->f32, 3);
+        }
+        compact(out.uv, 2);
+        out.triangles.swap(kept);
+        if (out.triangles.empty()) {  // as the whole patch's test would have culled it
+            out.culled_backface = true;
+            for (long& e : out.edge) e = 0;
+            out.interior[0] = out.interior[1] = 0;
+            out.uniform = 0;
+        }
     }
 
     void evaluate_patch(long p, const double* ctrl, const tess::LocalMesh& local, PatchOut& out) const {

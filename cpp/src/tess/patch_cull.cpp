@@ -47,7 +47,10 @@ unsigned outside_screen(const NetPoint* P, int count, double half_w, double half
 
 bool outside_frustum(const NetPoint* P, int count, const double* M) { return outside_planes(P, count, M) != 0; }
 
-bool faces_away(const NetPoint* P, int m, int n, bool triangular, const double* eye) {
+namespace {
+
+// D = G . (G_u x G_v) in Bernstein form (faces_away); false where no verdict is drawn from it.
+bool facing_form(const NetPoint* P, int m, int n, bool triangular, const double* eye, Poly& D) {
     if (m > 10 || (!triangular && n > 10) || m < 1 || (!triangular && n < 1)) return false;
     const int count = triangular ? (m + 1) * (m + 2) / 2 : (m + 1) * (n + 1);
     if (!positive_weights(P, count)) return false;
@@ -95,15 +98,77 @@ bool faces_away(const NetPoint* P, int m, int n, bool triangular, const double* 
         add(N[c], Gu[c1], Gv[c2], 1.0);
         add(N[c], Gu[c2], Gv[c1], -1.0);
     }
-    Poly D = triangular ? zero(3 * m - 2, 0) : zero(3 * m - 1, 3 * n - 1);
+    D = triangular ? zero(3 * m - 2, 0) : zero(3 * m - 1, 3 * n - 1);
     for (int c = 0; c < 3; ++c) add(D, G[c], N[c], 1.0);
-    // Positive with a relative margin, so rounding in the products cannot flip a verdict.
-    double scale = 0, lowest = D.c[0];
-    for (double v : D.c) {
-        scale = std::max(scale, std::fabs(v));
-        lowest = std::min(lowest, v);
+    return true;
+}
+
+// The largest |coefficient| of D: the scale of the margin (0 where it is not finite).
+double facing_scale(const Poly& D) {
+    double scale = 0;
+    for (double v : D.c) scale = std::max(scale, std::fabs(v));
+    return std::isfinite(scale) ? scale : 0;
+}
+
+// Every coefficient of c[0..count) above margin (> 0): positive, with room for rounding.
+bool above(const double* c, int count, double margin) {
+    for (int i = 0; i < count; ++i)
+        if (!(c[i] > margin)) return false;
+    return margin > 0;
+}
+
+// A Bernstein polynomial of degree d (coefficients c[0], c[stride], ...) on [0, 1/2] and on
+// [1/2, 1] (de Casteljau at 1/2): `lo` takes the first, c keeps the second.
+void halves(double* c, double* lo, int d, int stride) {
+    for (int r = 0; r <= d; ++r) {
+        lo[r * stride] = c[0];
+        for (int i = 0; i + r < d; ++i) c[i * stride] = 0.5 * (c[i * stride] + c[(i + 1) * stride]);
     }
-    return scale > 0 && std::isfinite(scale) && lowest > 1e-9 * scale;
+}
+
+}  // namespace
+
+bool faces_away(const NetPoint* P, int m, int n, bool triangular, const double* eye) {
+    Poly D;
+    if (!facing_form(P, m, n, triangular, eye, D)) return false;
+    // Positive with a relative margin, so rounding in the products cannot flip a verdict.
+    return above(D.c.data(), static_cast<int>(D.c.size()), 1e-9 * facing_scale(D));
+}
+
+bool back_facing_pieces(const NetPoint* P, int m, int n, const double* eye, bool back[kPieces * kPieces]) {
+    static_assert(kPieces == 4, "pieces by halving twice each way");
+    std::fill(back, back + kPieces * kPieces, false);
+    Poly D;
+    if (!facing_form(P, m, n, false, eye, D)) return false;
+    const int a = D.a, b = D.b, count = (a + 1) * (b + 1);
+    // the whole patch's margin: a piece's coefficients are means of the patch's
+    const double margin = 1e-9 * facing_scale(D);
+    if (!(*std::max_element(D.c.begin(), D.c.end()) > margin)) return false;  // no piece can pass
+    // quarters in u (rows of the row-major a x b net), then each cut into quarters in v
+    std::vector<double> u[kPieces], v[kPieces];
+    auto split = [&](std::vector<double>& c, std::vector<double>& lo, std::vector<double>& hi, bool along_u) {
+        hi = c;
+        lo.resize(count);
+        if (along_u)
+            for (int j = 0; j <= b; ++j) halves(hi.data() + j, lo.data() + j, a, b + 1);
+        else
+            for (int i = 0; i <= a; ++i) halves(hi.data() + i * (b + 1), lo.data() + i * (b + 1), b, 1);
+    };
+    std::vector<double> left, right;
+    split(D.c, left, right, true);
+    split(left, u[0], u[1], true);
+    split(right, u[2], u[3], true);
+    bool any = false;
+    for (int pu = 0; pu < kPieces; ++pu) {
+        split(u[pu], left, right, false);
+        split(left, v[0], v[1], false);
+        split(right, v[2], v[3], false);
+        for (int pv = 0; pv < kPieces; ++pv) {
+            back[pu * kPieces + pv] = above(v[pv].data(), count, margin);
+            any = any || back[pu * kPieces + pv];
+        }
+    }
+    return any;
 }
 
 }  // namespace bezcore::tess

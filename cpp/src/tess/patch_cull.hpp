@@ -23,4 +23,10 @@ bool outside_frustum(const NetPoint* P, int count, const double* world_to_clip);
 // triangles degree d (n ignored). Degrees above 10 are never culled (the product has degree 3m-1).
 bool faces_away(const NetPoint* P, int m, int n, bool triangular, const double* eye);
 
+// The same per piece of a tensor patch (kPieces x kPieces, index pu * kPieces + pv over
+// [pu, pu + 1] / kPieces x [pv, pv + 1] / kPieces, as tensor_pieces): back[k] when D's
+// coefficients on piece k (de Casteljau) are all positive, with the whole patch's margin, so
+// the surface over that piece faces away. False (and every back[k] false) when none does.
+bool back_facing_pieces(const NetPoint* P, int m, int n, const double* eye, bool back[kPieces * kPieces]);
+
 }  // namespace bezcore::tess
