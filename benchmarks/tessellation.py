@@ -1,7 +1,8 @@
 """Economy of the adaptive tessellation, measured in one run (not a test).
 
-For the teapot from near, mid and far, and cubeg2, the torus and tri1 at mid distance (1024x768,
-tolerance 0.5 px), the triangle count of:
+For the teapot from near, mid and far (and at mid distance one-sided, two_sided=False: back faces
+culled), and cubeg2, the torus and tri1 at mid distance (1024x768, tolerance 0.5 px), the
+triangle count of:
   adaptive   bezcore.tessellate(scene, camera, ...) (per-edge and interior levels from bounds);
   (a)        one uniform level for the whole scene: the smallest level whose measured screen
              error (bezcore.bench.tess_error: jittered samples and each triangle's edge midpoints
@@ -95,8 +96,8 @@ class UniformMeshes:
         return self.cache[level]
 
 
-def case(name, scene, cam, samples):
-    ad = bezcore.tessellate(scene, cam, W, H, tolerance_px=TOL)
+def case(name, scene, cam, samples, two_sided=True):
+    ad = bezcore.tessellate(scene, cam, W, H, tolerance_px=TOL, two_sided=two_sided)
     visible = {int(o) for o in np.unique(ad.patch_ids)}
     if not visible:
         raise SystemExit(f"{name}: the view shows no patch; nothing to compare")
@@ -112,11 +113,11 @@ def case(name, scene, cam, samples):
     tri_cert = sum(v for o, v in triangles_per_patch(scene, cert).items() if o in visible) if cert else None
     tri_b = sum(triangles_per_patch(scene, L)[o] for o, L in per_patch.items())
     # Tessellation alone (the uniform one made afresh each time), then whole frames.
-    tess_ad, tess_uni = best_ms([lambda: bezcore.tessellate(scene, cam, W, H, tolerance_px=TOL),
+    tess_ad, tess_uni = best_ms([lambda: bezcore.tessellate(scene, cam, W, H, tolerance_px=TOL, two_sided=two_sided),
                                  lambda: bezcore.tessellate(scene, level=uni)])
-    frame_ad, frame_uni = best_ms([lambda: bezcore.render(scene, W, H, camera=cam),
-                                   lambda: bezcore.render(scene, W, H, camera=cam, level=uni)])
-    row = {"case": name, "adaptive_triangles": int(len(ad.triangles)), "adaptive_error_px": ad_err,
+    frame_ad, frame_uni = best_ms([lambda: bezcore.render(scene, W, H, camera=cam, two_sided=two_sided),
+                                   lambda: bezcore.render(scene, W, H, camera=cam, level=uni, two_sided=two_sided)])
+    row = {"case": name, "two_sided": two_sided, "adaptive_triangles": int(len(ad.triangles)), "adaptive_error_px": ad_err,
            "patches_culled": ad.stats["patches_culled"],
            "uniform_level": uni, "uniform_triangles": int(tri_a), "per_patch_best_triangles": int(tri_b),
            "certified_uniform_level": cert, "certified_uniform_triangles": tri_cert,
@@ -143,6 +144,9 @@ def main():
     for name, scale in (("teapot near", 0.5), ("teapot mid", 1.0), ("teapot far", 3.0)):
         c = mid.target + scale * (mid.eye - mid.target)
         rows.append(case(name, teapot, bezcore.Camera(c, mid.target, fov=mid.fov), args.samples))
+    # one-sided: back faces culled (whole patches, and within patches the parts facing away);
+    # (a) and (b) count the patches the adaptive mesh keeps, as in every row
+    rows.append(case("teapot mid, one-sided", teapot, mid, args.samples, two_sided=False))
     for f in ("cubeg2", "tor", "tri1"):
         s = bezcore.load(DATA / f"{f}.bv")
         rows.append(case(f"{f} mid", s, bezcore.Camera.frame(view_bounds(s), aspect=W / H), args.samples))
