@@ -3,6 +3,7 @@ stays watertight at mixed levels from 30 views, culling drops only what the imag
 and an adaptive render matches a very fine uniform one."""
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -327,21 +328,47 @@ def test_back_faces_within_patches_are_dropped_and_the_image_kept(data_dir, spli
         key = lambda m: {m.vertices[t].tobytes(): (int(p), t) for t, p in zip(m.triangles, m.patch_ids)}
         kept, every = key(one), key(two)
         assert set(kept) <= set(every)
-        whole = set(np.unique(two.patch_ids)) - set(np.unique(one.patch_ids))  # culled whole
-        dropped = [v for k, v in every.items() if k not in kept and v[0] not in whole]
+
+        def sub_patch(m, t, p):  # (patch, i, j): the sub-patch holding triangle t
+            i, j = np.minimum((m.uv[t].astype(np.float64).mean(0) * split).astype(int), split - 1)
+            return p, int(i), int(j)
+
+        # (sub-)patches culled whole, by the test on the whole net or left with no triangle
+        whole = {sub_patch(two, t, p) for p, t in every.values()} - {sub_patch(one, t, p) for p, t in kept.values()}
+        dropped = [(p, t) for k, (p, t) in every.items() if k not in kept and sub_patch(two, t, p) not in whole]
         assert len(dropped) > 0.05 * len(two.triangles), (len(dropped), len(two.triangles))
-        # every dropped triangle's parameter triangle faces away, sampled in float64
+        assert one.stats["back_faces_dropped"] == len(dropped)
+        # every dropped triangle's parameter triangle faces away, sampled in float64, and so
+        # does the triangle itself (an image without culling would draw one facing the eye)
         g = np.linspace(0, 1, 6)
         bary = np.array([(a, b, 1 - a - b) for a in g for b in g if a + b <= 1 + 1e-12])
+        eye = np.asarray(cam.eye, float)
         for patch, t in dropped:
             uv = bary @ two.uv[t].astype(np.float64)
-            assert (_facing(bucket.points[rows[patch]], uv, np.asarray(cam.eye, float)) > 0).all(), patch
+            assert (_facing(bucket.points[rows[patch]], uv, eye) > 0).all(), patch
+            a, b, c = two.vertices[t]
+            assert np.linalg.det(np.stack([a - eye, b - eye, c - eye])) > 0, patch
         # and the image is the one without any culling (render's default: one grid per patch)
         kw = dict(camera=cam, shadows=False, ssao=True, two_sided=False, split=split)
         a = bezcore.render(scene, 160, 120, cull=True, **kw)
         b = bezcore.render(scene, 160, 120, cull=False, **kw)
         assert a.stats["triangles"] < b.stats["triangles"]
         assert a.rgb.tobytes() == b.rgb.tobytes()
+
+
+def test_one_sided_culling_keeps_the_image_of_an_open_surface():
+    # Random bicubic and rational patches curled about y (a review's case): open sheets whose
+    # back faces show beside their silhouettes. A chord triangle of a part facing away can face
+    # the eye itself (a sliver along a thin line); without culling the rasterizer draws it, so
+    # only triangles that face away on screen too may be dropped (75 pixels differed before).
+    scene = bezcore.load(Path(__file__).parent / "data" / "open_curled_patches.bv")
+    cam = bezcore.Camera([3.9525065025184505, -2.2759031150224636, 2.6577148947134535],
+                         [-0.016134187579154968, 0.5490349158644676, 0.11428996920585632], fov=40.0)
+    kw = dict(camera=cam, shadows=False, ssao=True, two_sided=False, split=4)
+    a = bezcore.render(scene, 320, 240, cull=True, **kw)
+    b = bezcore.render(scene, 320, 240, cull=False, **kw)
+    assert a.stats["tessellation"]["back_faces_dropped"] > 0
+    assert a.rgb.tobytes() == b.rgb.tobytes()
 
 
 def test_shadow_casters_off_screen_are_kept(data_dir):

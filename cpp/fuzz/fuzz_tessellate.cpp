@@ -29,7 +29,6 @@
 #include <cstring>
 #include <stdexcept>
 #include <string>
-#include <utility>
 #include <vector>
 
 #include "bezcore/adaptive_tessellation.hpp"
@@ -184,61 +183,15 @@ std::vector<std::array<std::uint64_t, 3>> side_vertices(const bezcore::TessResul
     return out;
 }
 
-// The vertices of tensor patch p on its side u = `value`, each with its v (1 - v when `flip`)
-// and its bits (as side_vertices), sorted.
-std::vector<std::pair<double, std::array<std::uint64_t, 3>>> side_by_position(const bezcore::TessResult& r, long p,
-                                                                                float value, bool flip) {
-    std::vector<std::pair<double, std::array<std::uint64_t, 3>>> out;
-    for (std::size_t t = 0; t < r.patch.size(); ++t) {
-        if (r.patch[t] != p) continue;
-        for (int q = 0; q < 3; ++q) {
-            const std::int32_t v = r.triangles[3 * t + q];
-            if (r.uv[2 * v] != value) continue;
-            std::array<std::uint64_t, 3> b{};
-            for (int c = 0; c < 3; ++c) {
-                if (r.vertices.wide) std::memcpy(&b[c], &r.vertices.f64[3 * v + c], sizeof(double));
-                else {
-                    std::uint32_t u;
-                    std::memcpy(&u, &r.vertices.f32[3 * v + c], sizeof u);
-                    b[c] = u;
-                }
-            }
-            const double pos = r.uv[2 * v + 1];
-            out.push_back({flip ? 1.0 - pos : pos, b});
-        }
-    }
-    std::sort(out.begin(), out.end());
-    out.erase(std::unique(out.begin(), out.end()), out.end());
-    return out;
-}
-
-// Back faces dropped within patches (tensor patches with back-face culling and a camera): a
-// side's vertices may be in one patch and not in the other. Where both hold a vertex at one
-// position along the side (float32 parameters: within 1e-5; side vertices lie at least
-// 1 / (4 * 48) apart), every pair there has the same bits.
-bool agree_where_both(const std::vector<std::pair<double, std::array<std::uint64_t, 3>>>& a,
-                      const std::vector<std::pair<double, std::array<std::uint64_t, 3>>>& b) {
-    for (const auto& x : a)
-        for (const auto& y : b)
-            if (std::fabs(x.first - y.first) < 1e-5 && x.second != y.second) return false;
-    return true;
-}
-
 // Patch 0's side u = 1 (triangles: t = 0) and patch 1's side u = 0 (triangles: s = 0) are the
 // same control points: unless one of the two is culled, they carry the same vertices. Cut into
 // split sub-patches a side, with culling on, culling may keep a sub-patch beside the side in one patch and not
 // in the other (their nets differ), so then each pair of sub-patch sides kept in both is
 // compared (the side's piece j is patch 1's piece split - 1 - j when it was copied reversed).
-void check_shared_side(const bezcore::TessResult& r, bool triangular, int split, bool reversed, bool culling,
-                       bool back_faces) {
+void check_shared_side(const bezcore::TessResult& r, bool triangular, int split, bool reversed, bool culling) {
     const bool kept0 = std::any_of(r.patch.begin(), r.patch.end(), [](std::int32_t p) { return p == 0; });
     const bool kept1 = std::any_of(r.patch.begin(), r.patch.end(), [](std::int32_t p) { return p == 1; });
     if (!kept0 || !kept1) return;
-    if (back_faces && !triangular) {
-        if (!agree_where_both(side_by_position(r, 0, 1.0f, false), side_by_position(r, 1, 0.0f, reversed)))
-            bug("a shared side has different vertices where both patches keep it");
-        return;
-    }
     if (split == 1 || !culling) {
         const auto first = triangular ? side_vertices(r, 0, 1, 0.0f) : side_vertices(r, 0, 0, 1.0f);
         if (first != side_vertices(r, 1, 0, 0.0f)) bug("a shared side has different vertices");
@@ -254,16 +207,10 @@ void check_shared_side(const bezcore::TessResult& r, bool triangular, int split,
 // Patch 1 of the rational result r and patch 0 of rp (the same patch, polynomial) on their side
 // u = 0 (triangles: s = 0), of one weight in r: unless either is culled, the same vertices (per
 // sub-patch side kept in both, with sub-patches and culling, as check_shared_side).
-void check_same_side(const bezcore::TessResult& r, const bezcore::TessResult& rp, int split, bool culling,
-                     bool back_faces) {
+void check_same_side(const bezcore::TessResult& r, const bezcore::TessResult& rp, int split, bool culling) {
     const bool kept = std::any_of(r.patch.begin(), r.patch.end(), [](std::int32_t p) { return p == 1; });
     const bool kept_poly = !rp.patch.empty();
     if (!kept || !kept_poly) return;
-    if (back_faces) {
-        if (!agree_where_both(side_by_position(r, 1, 0.0f, false), side_by_position(rp, 0, 0.0f, false)))
-            bug("a rational side of one weight and the polynomial side of its points differ where both keep it");
-        return;
-    }
     if (split == 1 || !culling) {
         if (side_vertices(r, 1, 0, 0.0f) != side_vertices(rp, 0, 0, 0.0f))
             bug("a rational side of one weight and the polynomial side of its points have different vertices");
@@ -274,6 +221,33 @@ void check_same_side(const bezcore::TessResult& r, const bezcore::TessResult& rp
         if (!a.empty() && !b.empty() && a != b)
             bug("a rational sub-patch side of one weight and the polynomial one have different vertices");
     }
+}
+
+// Back faces dropped within tensor patches (back-face culling and a camera): the mesh `all`
+// of the same input without back-face culling has the same levels, so every triangle of r is
+// one of its triangles (the same patch, the same vertex bits in the same order).
+void check_subset(const bezcore::TessResult& r, const bezcore::TessResult& all) {
+    auto key = [](const bezcore::TessResult& m, std::size_t t) {
+        std::array<std::uint64_t, 10> k{};
+        k[0] = static_cast<std::uint64_t>(m.patch[t]);
+        for (int q = 0; q < 3; ++q)
+            for (int c = 0; c < 3; ++c) {
+                const std::size_t i = 3 * static_cast<std::size_t>(m.triangles[3 * t + q]) + c;
+                if (m.vertices.wide) std::memcpy(&k[1 + 3 * q + c], &m.vertices.f64[i], sizeof(double));
+                else {
+                    std::uint32_t u;
+                    std::memcpy(&u, &m.vertices.f32[i], sizeof u);
+                    k[1 + 3 * q + c] = u;
+                }
+            }
+        return k;
+    };
+    std::vector<std::array<std::uint64_t, 10>> every;
+    for (std::size_t t = 0; t < all.patch.size(); ++t) every.push_back(key(all, t));
+    std::sort(every.begin(), every.end());
+    for (std::size_t t = 0; t < r.patch.size(); ++t)
+        if (!std::binary_search(every.begin(), every.end(), key(r, t)))
+            bug("a triangle kept with back faces culled is not one of the mesh without that culling");
 }
 
 }  // namespace
@@ -376,15 +350,31 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     try {
         const bezcore::TessResult r = bezcore::tessellate_adaptive(batch, view, opt);
         check(r, batch.patches, opt.max_level, opt.split, batch.triangular, moderate);
-        // back faces dropped within patches (tensor patches seen by a camera)
+        // Tensor patches seen one-sided drop back faces within them, so a side may keep
+        // vertices in one patch only: the sides are compared on the mesh without back-face
+        // culling, which r must be a part of (check_subset).
         const bool back_faces = opt.cull_backface && view.has_camera && !batch.triangular;
-        if (shared)
-            check_shared_side(r, batch.triangular, opt.split, reversed, opt.cull_frustum || opt.cull_backface,
-                              back_faces);
+        bezcore::TessOptions all_opt = opt;
+        all_opt.cull_backface = !back_faces && opt.cull_backface;
+        const bool culling = all_opt.cull_frustum || all_opt.cull_backface;
+        bezcore::TessResult all;
+        if (back_faces) {
+            all = bezcore::tessellate_adaptive(batch, view, all_opt);
+            check(all, batch.patches, opt.max_level, opt.split, batch.triangular, moderate);
+            check_subset(r, all);
+        }
+        const bezcore::TessResult& sides = back_faces ? all : r;
+        if (shared) check_shared_side(sides, batch.triangular, opt.split, reversed, culling);
         if (mixed) {
             const bezcore::TessResult rp = bezcore::tessellate_adaptive(poly, view, opt);
             check(rp, 1, opt.max_level, opt.split, batch.triangular, poly_moderate);
-            check_same_side(r, rp, opt.split, opt.cull_frustum || opt.cull_backface, back_faces);
+            bezcore::TessResult rp_all;
+            if (back_faces) {
+                rp_all = bezcore::tessellate_adaptive(poly, view, all_opt);
+                check(rp_all, 1, opt.max_level, opt.split, batch.triangular, poly_moderate);
+                check_subset(rp, rp_all);
+            }
+            check_same_side(sides, back_faces ? rp_all : rp, opt.split, culling);
         }
     } catch (const bezcore::EvaluationError&) {
     } catch (const std::invalid_argument&) {

@@ -644,6 +644,7 @@ py::dict tessellate_adaptive_py(const py::array& ctrl, bool triangular, int degu
     d["strips_uncertified"] = r.strips_uncertified;
     d["max_level"] = r.max_level_used;
     d["sub_patches_kept"] = r.kept;
+    d["back_faces_dropped"] = r.back_faces_dropped;
     return d;
 }
 

@@ -134,10 +134,12 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
         tried = {1: parts["triangles"]}
         # (not while a patch is capped in a mesh kept whole and held to a tolerance: it reaches
         # the near plane, its sub-patches there are capped again, none culled, so cutting
-        # multiplies triangles)
+        # multiplies triangles). Triangles dropped as facing away count: the grids they were cut
+        # from are as fine, and the rule is about the sub-patches' size.
         tensor_patches = sum(b.count for b in scene.buckets)
         while (tensor_only and k < AUTO_SPLIT_MAX and tensor_patches * (2 * k) ** 2 <= AUTO_SPLIT_SUB_PATCHES
-               and parts["triangles"] >= AUTO_SPLIT_TRIANGLES * max(1, parts["totals"]["sub_patches_kept"])
+               and (parts["triangles"] + parts["totals"]["back_faces_dropped"])
+               >= AUTO_SPLIT_TRIANGLES * max(1, parts["totals"]["sub_patches_kept"])
                and (choose_culled or parts["totals"]["capped"] == 0)):
             finer = run(2 * k, choose_culled)
             tried[2 * k] = finer["triangles"]
@@ -233,7 +235,7 @@ def _buckets(scene, cam, tol, max_level, cull_frustum, cull_backface, coarse_off
     uniform_levels = np.zeros(len(edge_levels), np.int32)
     kept_uniform = []  # per bucket, the uniform levels of the patches not culled
     totals = {"culled_frustum": 0, "culled_backface": 0, "near_clamped": 0, "capped": 0, "unbounded": 0,
-              "strips_uncertified": 0, "max_level": 0, "sub_patches_kept": 0}
+              "strips_uncertified": 0, "max_level": 0, "sub_patches_kept": 0, "back_faces_dropped": 0}
     nvert = 0
     for b in scene.buckets:
         pts = b.control_points(np.float64)

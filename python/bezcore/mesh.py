@@ -215,8 +215,9 @@ def tessellate(scene: Scene, camera=None, width=1024, height=768, *, tolerance_p
     shared edges get the same vertices on both sides (no cracks). ``cull`` drops patches whose
     control points all lie outside one frustum plane and, with ``two_sided=False``, patches
     that face away from the camera everywhere, and within tensor-product patches the triangles
-    over the parts (a 4 x 4th of the patch, or sub-patch) that do (the mesh is then open along
-    where the surface turns away). ``off_view="coarse"`` (the default with ``cull``)
+    over the parts (a 4 x 4th of the patch, or sub-patch) that do, where they face away on
+    screen too (the mesh is then open where the surface turns away;
+    ``mesh.stats["back_faces_dropped"]``). ``off_view="coarse"`` (the default with ``cull``)
     holds only what the view can show to the tolerance: where pieces of a patch lie outside one
     frustum plane together (beside the image, or nearer than the near plane), its triangles
     there stay as coarse as the crack-free joins allow, and lie outside that plane too;

@@ -112,6 +112,7 @@ struct TessResult {
     long strips_uncertified = 0;  // patches with a strip its bound does not certify at the least width
     int max_level_used = 0;  // the finest grid's level (with split: of a sub-patch)
     long kept = 0;           // patches not culled (with split: sub-patches)
+    long back_faces_dropped = 0;  // triangles dropped as facing away within the patches kept (cull_backface)
 };
 
 // Throws EvaluationError for bad patches (as evaluate does) and std::invalid_argument for bad

@@ -57,6 +57,7 @@ struct PatchOut {
     bool culled_frustum = false, culled_backface = false, near_clamped = false, capped = false;
     bool unbounded = false;  // a net without bounds (a weight <= 0): the fallback level
     bool strips_uncertified = false;  // a strip the bound does not certify at the least width
+    long back_dropped = 0;            // triangles dropped as facing away (drop_back_faces)
 };
 
 // Index lists of the control points on each side, in the side's own direction (stitch.hpp).
@@ -763,9 +764,10 @@ private:
     }
 
     // Drops the triangles of `out` whose box in the parameter plane lies in pieces that all face
-    // away (back_facing_pieces: the surface over them does), then the vertices no triangle
-    // uses; the others keep their bits. A patch left without triangles counts as culled.
-    static void drop_back_faces(const tess::LocalMesh& local, const bool* back, PatchOut& out) {
+    // away (back_facing_pieces: the surface over them does) and that face away on screen
+    // themselves, then the vertices no triangle uses; the others keep their bits. A patch left
+    // without triangles counts as culled.
+    void drop_back_faces(const tess::LocalMesh& local, const bool* back, PatchOut& out) const {
         constexpr int K = tess::kPieces;
         auto first = [](double x) { return std::clamp(static_cast<int>(std::floor(x * K)), 0, K - 1); };
         auto last = [](double x) { return std::clamp(static_cast<int>(std::ceil(x * K)) - 1, 0, K - 1); };
@@ -784,8 +786,10 @@ private:
             bool away = true;
             for (int pu = u0; pu <= u1 && away; ++pu)
                 for (int pv = v0; pv <= v1 && away; ++pv) away = back[pu * K + pv];
-            if (!away) kept.insert(kept.end(), out.triangles.begin() + t, out.triangles.begin() + t + 3);
+            if (!away || !winds_away(out, &out.triangles[t]))
+                kept.insert(kept.end(), out.triangles.begin() + t, out.triangles.begin() + t + 3);
         }
+        out.back_dropped = static_cast<long>((out.triangles.size() - kept.size()) / 3);
         if (kept.size() == out.triangles.size()) return;
         // the vertices some kept triangle uses, renumbered in their order
         const std::size_t V = out.uv.size() / 2;
@@ -809,10 +813,40 @@ private:
         out.triangles.swap(kept);
         if (out.triangles.empty()) {  // as the whole patch's test would have culled it
             out.culled_backface = true;
+            out.strips_uncertified = false;
+            out.back_dropped = 0;  // (counted for the patches kept)
             for (long& e : out.edge) e = 0;
             out.interior[0] = out.interior[1] = 0;
             out.uniform = 0;
         }
+    }
+
+    // Whether triangle tri of `out` (its stored vertices, as the rasterizer gets them) faces
+    // away on screen by more than the rasterizer's rounding could turn: a surface facing away
+    // can still have a chord triangle facing the eye (a sliver along a thin line), which an
+    // image without culling would draw. In view space P = z (x/z, y/z, -1), so with X = f x/z,
+    // Y = f y/z in pixels (y up), det[A - E, B - E, C - E] = -(z_a z_b z_c / f^2) cross(b - a,
+    // c - a): the triangle faces away where cross < 0. Snapping to 1/256 pixel moves each
+    // vertex by under 1/256 and twice the area by under that times the perimeter; 1/128 covers
+    // it and float32's projection too. False for a vertex not beyond the near plane.
+    bool winds_away(const PatchOut& out, const std::int32_t* tri) const {
+        const double* V = view.world_to_view;
+        double X[3], Y[3];
+        for (int c = 0; c < 3; ++c) {
+            double q[3];
+            for (int d = 0; d < 3; ++d)
+                q[d] = out.vertices.wide ? out.vertices.f64[tri[c] * 3 + d] : out.vertices.f32[tri[c] * 3 + d];
+            const double x = V[0] * q[0] + V[1] * q[1] + V[2] * q[2] + V[3];
+            const double y = V[4] * q[0] + V[5] * q[1] + V[6] * q[2] + V[7];
+            const double z = -(V[8] * q[0] + V[9] * q[1] + V[10] * q[2] + V[11]);
+            if (!(z >= view.near && z > 0)) return false;
+            X[c] = view.f_px * x / z;
+            Y[c] = view.f_px * y / z;
+        }
+        const double cross = (X[1] - X[0]) * (Y[2] - Y[0]) - (Y[1] - Y[0]) * (X[2] - X[0]);
+        const double perimeter = std::hypot(X[1] - X[0], Y[1] - Y[0]) + std::hypot(X[2] - X[1], Y[2] - Y[1]) +
+                                 std::hypot(X[0] - X[2], Y[0] - Y[2]);
+        return cross < -(perimeter / 128 + 1.0 / 4096);
     }
 
     void evaluate_patch(long p, const double* ctrl, const tess::LocalMesh& local, PatchOut& out) const {
@@ -1011,6 +1045,7 @@ TessResult tessellate_patches(const TessBatch& batch, const TessView& view, cons
         res.capped += o.capped;
         res.unbounded += o.unbounded;
         res.strips_uncertified += o.strips_uncertified;
+        res.back_faces_dropped += o.back_dropped;
         if (flags)
             flags->push_back(static_cast<unsigned char>(o.culled_frustum | o.culled_backface << 1 | o.near_clamped << 2 |
                                                         o.capped << 3 | o.unbounded << 4 | o.strips_uncertified << 5));
