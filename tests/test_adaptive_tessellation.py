@@ -11,7 +11,7 @@ import pytest
 import bezcore
 from bezcore.adaptive import _buckets, view_bounds
 from bezcore.bench.random_patches import random_patch, random_view, ruled_patch
-from bezcore.bench.tess_error import screen_error
+from bezcore.bench.tess_error import project, screen_error
 from bezcore.scene import weights_in_float32_range
 from test_render_raster import _inside_any
 
@@ -369,6 +369,35 @@ def test_one_sided_culling_keeps_the_image_of_an_open_surface():
     b = bezcore.render(scene, 320, 240, cull=False, **kw)
     assert a.stats["tessellation"]["back_faces_dropped"] > 0
     assert a.rgb.tobytes() == b.rgb.tobytes()
+
+
+def test_float64_meshes_drop_only_triangles_facing_away_in_float32_too():
+    # Far from the origin float32 rounding moves vertices by a good part of a pixel; render
+    # rasterizes float32 copies of a float64 mesh, so a dropped triangle must face away there
+    # too, beyond the rasterizer's snapping (twice its area past perimeter / 128 px; a review
+    # found 34 pixels changed where only the float64 vertices were checked).
+    scene = bezcore.load(Path(__file__).parent / "data" / "open_curled_patches.bv")
+    shift = np.array([3e4, 2e4, 0.0])
+    for b in scene.buckets:
+        b.points[..., :3] += shift * (b.points[..., 3:4] if b.points.shape[-1] == 4 else 1.0)
+    cam = bezcore.Camera(np.array([3.9525065025184505, -2.2759031150224636, 2.6577148947134535]) + shift,
+                         np.array([-0.016134187579154968, 0.5490349158644676, 0.11428996920585632]) + shift, fov=40.0)
+    w, h = 320, 240
+    with pytest.warns(bezcore.PrecisionWarning):  # (float32 would move the mesh that far)
+        bezcore.tessellate(scene, cam, w, h, two_sided=False, split=1)
+    one = bezcore.tessellate(scene, cam, w, h, two_sided=False, split=1, dtype=np.float64)
+    every = bezcore.tessellate(scene, cam, w, h, two_sided=False, split=1, cull=False, dtype=np.float64)
+    kept = {one.vertices[t].tobytes() for t in one.triangles}
+    dropped = [t for t, p in zip(every.triangles, every.patch_ids)
+               if p in one.patch_ids and every.vertices[t].tobytes() not in kept]  # (not patches culled whole)
+    assert len(dropped) == one.stats["back_faces_dropped"] > 100
+    for copy in (np.float64, np.float32):
+        px, _ = project(every.vertices[np.array(dropped).ravel()].astype(copy), cam, w, h)
+        p = px.reshape(-1, 3, 2)  # pixels, y down: a triangle facing away has a positive area there
+        e1, e2 = p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]
+        area2 = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
+        perimeter = sum(np.linalg.norm(p[:, (k + 1) % 3] - p[:, k], axis=1) for k in range(3))
+        assert (area2 > perimeter / 128).all(), (copy, int((area2 <= perimeter / 128).sum()))
 
 
 def test_shadow_casters_off_screen_are_kept(data_dir):

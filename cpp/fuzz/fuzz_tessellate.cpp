@@ -223,31 +223,65 @@ void check_same_side(const bezcore::TessResult& r, const bezcore::TessResult& rp
     }
 }
 
+// A triangle of m as its patch and its corners' bits (float32 or float64), in corner order.
+std::array<std::uint64_t, 10> triangle_key(const bezcore::TessResult& m, std::size_t t) {
+    std::array<std::uint64_t, 10> k{};
+    k[0] = static_cast<std::uint64_t>(m.patch[t]);
+    for (int q = 0; q < 3; ++q)
+        for (int c = 0; c < 3; ++c) {
+            const std::size_t i = 3 * static_cast<std::size_t>(m.triangles[3 * t + q]) + c;
+            if (m.vertices.wide) std::memcpy(&k[1 + 3 * q + c], &m.vertices.f64[i], sizeof(double));
+            else {
+                std::uint32_t u;
+                std::memcpy(&u, &m.vertices.f32[i], sizeof u);
+                k[1 + 3 * q + c] = u;
+            }
+        }
+    return k;
+}
+
+// The sub-patch (patch, i, j) of split k holding triangle t (by its parameters' centroid).
+std::array<long, 3> sub_patch(const bezcore::TessResult& m, std::size_t t, int k) {
+    double c[2] = {0, 0};
+    for (int q = 0; q < 3; ++q)
+        for (int d = 0; d < 2; ++d) c[d] += m.uv[2 * m.triangles[3 * t + q] + d] / 3.0;
+    auto cell = [&](double x) { return std::min<long>(k - 1, static_cast<long>(x * k)); };
+    return {m.patch[t], cell(c[0]), cell(c[1])};
+}
+
 // Back faces dropped within tensor patches (back-face culling and a camera): the mesh `all`
 // of the same input without back-face culling has the same levels, so every triangle of r is
-// one of its triangles (the same patch, the same vertex bits in the same order).
-void check_subset(const bezcore::TessResult& r, const bezcore::TessResult& all) {
-    auto key = [](const bezcore::TessResult& m, std::size_t t) {
-        std::array<std::uint64_t, 10> k{};
-        k[0] = static_cast<std::uint64_t>(m.patch[t]);
+// one of its triangles (the same patch, the same vertex bits in the same order), and every
+// triangle of `all` that r lacks, in a sub-patch r keeps, faces away from the eye:
+// det[A - E, B - E, C - E] > 0 (the tessellator asks for that with a margin, on screen).
+void check_subset(const bezcore::TessResult& r, const bezcore::TessResult& all, const bezcore::TessView& view,
+                  int split) {
+    std::vector<std::array<std::uint64_t, 10>> every, kept;
+    for (std::size_t t = 0; t < all.patch.size(); ++t) every.push_back(triangle_key(all, t));
+    for (std::size_t t = 0; t < r.patch.size(); ++t) kept.push_back(triangle_key(r, t));
+    std::sort(every.begin(), every.end());
+    std::sort(kept.begin(), kept.end());
+    for (const auto& k : kept)
+        if (!std::binary_search(every.begin(), every.end(), k))
+            bug("a triangle kept with back faces culled is not one of the mesh without that culling");
+    std::vector<std::array<long, 3>> subs;
+    for (std::size_t t = 0; t < r.patch.size(); ++t) subs.push_back(sub_patch(r, t, split));
+    std::sort(subs.begin(), subs.end());
+    for (std::size_t t = 0; t < all.patch.size(); ++t) {
+        if (std::binary_search(kept.begin(), kept.end(), triangle_key(all, t)) ||
+            !std::binary_search(subs.begin(), subs.end(), sub_patch(all, t, split)))
+            continue;  // kept, or in a sub-patch culled whole
+        double P[3][3];
         for (int q = 0; q < 3; ++q)
             for (int c = 0; c < 3; ++c) {
-                const std::size_t i = 3 * static_cast<std::size_t>(m.triangles[3 * t + q]) + c;
-                if (m.vertices.wide) std::memcpy(&k[1 + 3 * q + c], &m.vertices.f64[i], sizeof(double));
-                else {
-                    std::uint32_t u;
-                    std::memcpy(&u, &m.vertices.f32[i], sizeof u);
-                    k[1 + 3 * q + c] = u;
-                }
+                const std::size_t i = 3 * static_cast<std::size_t>(all.triangles[3 * t + q]) + c;
+                P[q][c] = (all.vertices.wide ? all.vertices.f64[i] : all.vertices.f32[i]) - view.eye[c];
             }
-        return k;
-    };
-    std::vector<std::array<std::uint64_t, 10>> every;
-    for (std::size_t t = 0; t < all.patch.size(); ++t) every.push_back(key(all, t));
-    std::sort(every.begin(), every.end());
-    for (std::size_t t = 0; t < r.patch.size(); ++t)
-        if (!std::binary_search(every.begin(), every.end(), key(r, t)))
-            bug("a triangle kept with back faces culled is not one of the mesh without that culling");
+        const double det = P[0][0] * (P[1][1] * P[2][2] - P[1][2] * P[2][1]) -
+                           P[0][1] * (P[1][0] * P[2][2] - P[1][2] * P[2][0]) +
+                           P[0][2] * (P[1][0] * P[2][1] - P[1][1] * P[2][0]);
+        if (!(det > 0)) bug("a triangle dropped as a back face faces the eye");
+    }
 }
 
 }  // namespace
@@ -361,7 +395,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         if (back_faces) {
             all = bezcore::tessellate_adaptive(batch, view, all_opt);
             check(all, batch.patches, opt.max_level, opt.split, batch.triangular, moderate);
-            check_subset(r, all);
+            check_subset(r, all, view, opt.split);
         }
         const bezcore::TessResult& sides = back_faces ? all : r;
         if (shared) check_shared_side(sides, batch.triangular, opt.split, reversed, culling);
@@ -372,7 +406,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             if (back_faces) {
                 rp_all = bezcore::tessellate_adaptive(poly, view, all_opt);
                 check(rp_all, 1, opt.max_level, opt.split, batch.triangular, poly_moderate);
-                check_subset(rp, rp_all);
+                check_subset(rp, rp_all, view, opt.split);
             }
             check_same_side(sides, back_faces ? rp_all : rp, opt.split, culling);
         }

@@ -821,32 +821,43 @@ private:
         }
     }
 
-    // Whether triangle tri of `out` (its stored vertices, as the rasterizer gets them) faces
-    // away on screen by more than the rasterizer's rounding could turn: a surface facing away
-    // can still have a chord triangle facing the eye (a sliver along a thin line), which an
-    // image without culling would draw. In view space P = z (x/z, y/z, -1), so with X = f x/z,
-    // Y = f y/z in pixels (y up), det[A - E, B - E, C - E] = -(z_a z_b z_c / f^2) cross(b - a,
-    // c - a): the triangle faces away where cross < 0. Snapping to 1/256 pixel moves each
-    // vertex by under 1/256 and twice the area by under that times the perimeter; 1/128 covers
-    // it and float32's projection too. False for a vertex not beyond the near plane.
+    // Whether triangle tri of `out` faces away on screen by more than the rasterizer's rounding
+    // could turn: a surface facing away can still have a chord triangle facing the eye (a
+    // sliver along a thin line), which an image without culling would draw. In view space
+    // P = z (x/z, y/z, -1), so with X = f x/z, Y = f y/z in pixels (y up), det[A - E, B - E,
+    // C - E] = -(z_a z_b z_c / f^2) cross(b - a, c - a): the triangle faces away where cross < 0.
+    // Snapping to 1/256 pixel moves each vertex by at most sqrt(2)/512 and twice the area by
+    // about that times the perimeter: perimeter / 128 + 1/4096 covers it, and float32's
+    // projection too. Taken on the stored vertices and, for float64 ones, on their float32
+    // copies as well (render rasterizes those). False for a vertex not beyond the near plane
+    // or beyond 16 times the image's half-width (the rasterizer's guard band, at 32, clips such
+    // triangles into pieces, which can be thin).
     bool winds_away(const PatchOut& out, const std::int32_t* tri) const {
-        const double* V = view.world_to_view;
-        double X[3], Y[3];
-        for (int c = 0; c < 3; ++c) {
-            double q[3];
-            for (int d = 0; d < 3; ++d)
-                q[d] = out.vertices.wide ? out.vertices.f64[tri[c] * 3 + d] : out.vertices.f32[tri[c] * 3 + d];
-            const double x = V[0] * q[0] + V[1] * q[1] + V[2] * q[2] + V[3];
-            const double y = V[4] * q[0] + V[5] * q[1] + V[6] * q[2] + V[7];
-            const double z = -(V[8] * q[0] + V[9] * q[1] + V[10] * q[2] + V[11]);
-            if (!(z >= view.near && z > 0)) return false;
-            X[c] = view.f_px * x / z;
-            Y[c] = view.f_px * y / z;
+        for (int copy = 0; copy < (out.vertices.wide ? 2 : 1); ++copy) {
+            const double* V = view.world_to_view;
+            double X[3], Y[3];
+            for (int c = 0; c < 3; ++c) {
+                double q[3];
+                for (int d = 0; d < 3; ++d) {
+                    const std::size_t i = static_cast<std::size_t>(tri[c]) * 3 + d;
+                    q[d] = !out.vertices.wide ? out.vertices.f32[i]
+                           : copy == 0        ? out.vertices.f64[i]
+                                              : static_cast<double>(static_cast<float>(out.vertices.f64[i]));
+                }
+                const double x = V[0] * q[0] + V[1] * q[1] + V[2] * q[2] + V[3];
+                const double y = V[4] * q[0] + V[5] * q[1] + V[6] * q[2] + V[7];
+                const double z = -(V[8] * q[0] + V[9] * q[1] + V[10] * q[2] + V[11]);
+                if (!(z >= view.near && z > 0)) return false;
+                if (!(std::fabs(x) <= 16 * view.tan_x * z && std::fabs(y) <= 16 * view.tan_y * z)) return false;
+                X[c] = view.f_px * x / z;
+                Y[c] = view.f_px * y / z;
+            }
+            const double cross = (X[1] - X[0]) * (Y[2] - Y[0]) - (Y[1] - Y[0]) * (X[2] - X[0]);
+            const double perimeter = std::hypot(X[1] - X[0], Y[1] - Y[0]) + std::hypot(X[2] - X[1], Y[2] - Y[1]) +
+                                     std::hypot(X[0] - X[2], Y[0] - Y[2]);
+            if (!(cross < -(perimeter / 128 + 1.0 / 4096))) return false;
         }
-        const double cross = (X[1] - X[0]) * (Y[2] - Y[0]) - (Y[1] - Y[0]) * (X[2] - X[0]);
-        const double perimeter = std::hypot(X[1] - X[0], Y[1] - Y[0]) + std::hypot(X[2] - X[1], Y[2] - Y[1]) +
-                                 std::hypot(X[0] - X[2], Y[0] - Y[2]);
-        return cross < -(perimeter / 128 + 1.0 / 4096);
+        return true;
     }
 
     void evaluate_patch(long p, const double* ctrl, const tess::LocalMesh& local, PatchOut& out) const {
