@@ -26,4 +26,19 @@ fi
 
 [ -x .venv/bin/python ] || python3 -m venv .venv
 .venv/bin/python -m pip install -q --disable-pip-version-check ".[opencl,plot,test]"
+
+# PyPI's PoCL (3.0, LLVM 14) compiles no kernel on a CPU its LLVM does not know (AMD Zen 5:
+# "unknown target CPU 'generic'"). Where no OpenCL device compiles one, the distribution's PoCL
+# (pocl-opencl-icd) goes beside it, and bezcore takes the first device that compiles.
+probe='import pyopencl as cl; from bezcore.backends.opencl import _default_device; print(_default_device(cl).name)'
+if ! .venv/bin/python -c "$probe" >/dev/null 2>&1 && command -v apt-get >/dev/null; then
+  if ! dpkg -s pocl-opencl-icd >/dev/null 2>&1; then
+    echo "setup: PyPI's PoCL cannot compile on this CPU; installing the distribution's (pocl-opencl-icd)"
+    SUDO=""
+    [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+    $SUDO apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends pocl-opencl-icd >/dev/null
+  fi
+fi
+echo "setup: OpenCL device: $(.venv/bin/python -c "$probe" 2>&1 | tail -1)"
 echo "setup: bezcore installed in .venv ($(.venv/bin/python -c 'import bezcore; print(bezcore.__version__)'))"

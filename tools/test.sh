@@ -14,7 +14,7 @@ ctest --test-dir build/ctest --output-on-failure
 echo "== OpenCL"
 # CI has PoCL from the opencl extra: the OpenCL tests must run there, not skip.
 if [ "${CI:-}" = "true" ] || [ "${BEZCORE_REQUIRE_OPENCL:-0}" = "1" ]; then
-  .venv/bin/python -c "import bezcore, sys; d = bezcore.opencl_devices(); print('OpenCL devices:', [x.name for x in d]); sys.exit(0 if d else 1)"
+  .venv/bin/python -c "import bezcore, pyopencl as cl; from bezcore.backends.opencl import _default_device; print('OpenCL devices:', [x.name for x in bezcore.opencl_devices()], '- compiling on:', _default_device(cl).name)"
 fi
 
 echo "== pytest"

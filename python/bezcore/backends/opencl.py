@@ -117,7 +117,43 @@ def _default_device(cl):
     devices = opencl_devices()
     if not devices:
         raise BackendError(f"no OpenCL platform or device found: {INSTALL_HINT}, or install your GPU vendor's OpenCL driver")
-    return devices[0]
+    # the first that compiles: PoCL 3.0 (PyPI's) cannot on a CPU its LLVM does not know (AMD
+    # Zen 5: "unknown target CPU 'generic'"), and another PoCL beside it may
+    failures = []
+    for device in devices:
+        error = _build_error(cl, device)
+        if error is None:
+            return device
+        failures.append(f"{device.name} ({device.platform.version}): {error}")
+    raise BackendError("no OpenCL device can compile a kernel: " + "; ".join(failures)
+                       + ". On Debian/Ubuntu, tools/setup.sh installs the distribution's PoCL (pocl-opencl-icd) "
+                       "where PyPI's cannot compile")
+
+
+_build_errors = {}
+
+
+def _build_error(cl, device):
+    """None where `device` compiles and runs a one-line kernel, else the last line of why not
+    (once per device and process)."""
+    key = device.int_ptr
+    if key not in _build_errors:
+        try:
+            ctx = cl.Context([device])
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                prg = cl.Program(ctx, "__kernel void probe(__global int* a) { a[0] = 7; }").build()
+            queue = cl.CommandQueue(ctx)
+            out = np.zeros(1, np.int32)
+            buf = cl.Buffer(ctx, cl.mem_flags.WRITE_ONLY, out.nbytes)
+            prg.probe(queue, (1,), None, buf)
+            cl.enqueue_copy(queue, out, buf)
+            _build_errors[key] = None if out[0] == 7 else "the probe kernel wrote the wrong value"
+        except Exception as e:
+            lines = [x.strip() for x in str(e).splitlines() if x.strip()]
+            found = [x for x in lines if "error" in x.lower()]
+            _build_errors[key] = (found or lines or [type(e).__name__])[-1]
+    return _build_errors[key]
 
 
 def _auto_strategy(cl, device) -> str:

@@ -1,0 +1,36 @@
+"""The OpenCL backend's default device is the first, in opencl_devices()'s order, that compiles a
+kernel: PyPI's PoCL 3.0 compiles none on a CPU its LLVM does not know (AMD Zen 5), and another
+PoCL beside it may. Fake devices, so this runs without OpenCL."""
+import types
+
+import pytest
+
+from bezcore.backends import opencl
+from bezcore.errors import BackendError
+
+
+def fake(name, version):
+    return types.SimpleNamespace(name=name, int_ptr=id(name), platform=types.SimpleNamespace(version=version))
+
+
+def test_default_device_skips_devices_that_cannot_compile(monkeypatch):
+    broken, working = fake("pthread-AMD EPYC", "PoCL 3.0-rc2"), fake("pthread-skylake-avx512-AMD EPYC", "PoCL 3.1")
+    monkeypatch.delenv("PYOPENCL_CTX", raising=False)
+    monkeypatch.setattr(opencl, "opencl_devices", lambda: [broken, working])
+    errors = {broken.int_ptr: "error: unknown target CPU 'generic'", working.int_ptr: None}
+    monkeypatch.setattr(opencl, "_build_error", lambda cl, d: errors[d.int_ptr])
+    assert opencl._default_device(None) is working
+    errors[working.int_ptr] = "error: something else"
+    with pytest.raises(BackendError, match=r"no OpenCL device can compile a kernel: pthread-AMD EPYC \(PoCL 3.0-rc2\): "
+                                           r"error: unknown target CPU 'generic'; pthread-skylake"):
+        opencl._default_device(None)
+
+
+def test_the_probe_reports_a_build_failure_in_one_line():
+    cl = pytest.importorskip("pyopencl")
+    devices = opencl.opencl_devices()
+    if not devices:
+        pytest.skip("no OpenCL device")
+    results = [opencl._build_error(cl, d) for d in devices]
+    assert any(r is None for r in results), results  # tools/setup.sh sees to one that compiles
+    assert all(r is None or "\n" not in r for r in results)
