@@ -51,6 +51,8 @@ add_library(bezcore_core STATIC
   cpp/src/tess/strip_bound.cpp
   cpp/src/tess/patch_cull.cpp
   cpp/src/tess/zero_weights.cpp
+  cpp/src/tess/patch_sides.cpp
+  cpp/src/tess/joined_sides.cpp
   cpp/src/tess/adaptive_tessellation.cpp
 )
 target_include_directories(bezcore_core PUBLIC cpp/include kernels)
@@ -90,7 +92,7 @@ endif()
 
 if(BEZCORE_BUILD_TESTS)
   enable_testing()
-  foreach(name test_bernstein test_decasteljau test_parser test_evaluate test_eval_methods test_raster test_stitch test_diagonal_bound test_net_split test_zero_weights test_triangle_setup test_shadow_lookup)
+  foreach(name test_bernstein test_decasteljau test_parser test_evaluate test_eval_methods test_raster test_stitch test_diagonal_bound test_net_split test_zero_weights test_triangle_setup test_shadow_lookup test_joined_sides)
     add_executable(${name} cpp/tests/${name}.cpp)
     target_link_libraries(${name} PRIVATE bezcore_core)
     target_compile_options(${name} PRIVATE -Wall -Wextra -ffp-contract=off)

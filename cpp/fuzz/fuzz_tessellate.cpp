@@ -33,6 +33,7 @@
 
 #include "bezcore/adaptive_tessellation.hpp"
 #include "bezcore/errors.hpp"
+#include "bezcore/joined_sides.hpp"
 
 namespace {
 
@@ -204,22 +205,25 @@ void check_shared_side(const bezcore::TessResult& r, bool triangular, int split,
     }
 }
 
-// Patch 1 of the rational result r and patch 0 of rp (the same patch, polynomial) on their side
-// u = 0 (triangles: s = 0), of one weight in r: unless either is culled, the same vertices (per
-// sub-patch side kept in both, with sub-patches and culling, as check_shared_side).
-void check_same_side(const bezcore::TessResult& r, const bezcore::TessResult& rp, int split, bool culling) {
+// Patch 1 of the result r and patch 0 of rp on their side u = 0 (triangles: s = 0), the same
+// curve as other control points (`what`: a rational side of one weight and the polynomial side
+// of its points, or a side raised in degree and joined to patch 1's): unless either is culled,
+// the same vertices (per sub-patch side kept in both, with sub-patches and culling, as
+// check_shared_side).
+void check_same_side(const bezcore::TessResult& r, const bezcore::TessResult& rp, int split, bool culling,
+                     const std::string& what) {
     const bool kept = std::any_of(r.patch.begin(), r.patch.end(), [](std::int32_t p) { return p == 1; });
     const bool kept_poly = !rp.patch.empty();
     if (!kept || !kept_poly) return;
     if (split == 1 || !culling) {
         if (side_vertices(r, 1, 0, 0.0f) != side_vertices(rp, 0, 0, 0.0f))
-            bug("a rational side of one weight and the polynomial side of its points have different vertices");
+            bug(what + " have different vertices");
         return;
     }
     for (int j = 0; j < split; ++j) {
         const auto a = side_vertices(r, 1, 0, 0.0f, split, j), b = side_vertices(rp, 0, 0, 0.0f, split, j);
         if (!a.empty() && !b.empty() && a != b)
-            bug("a rational sub-patch side of one weight and the polynomial one have different vertices");
+            bug(what + " have different vertices on a sub-patch side");
     }
 }
 
@@ -381,6 +385,41 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     // last (an input used up reads as float32): vertices in float64, compared in float64
     opt.float64 = in.ConsumeBool();
     for (double c : ctrl) moderate = moderate && std::fabs(c) <= 1e15;
+    // after that (an input used up reads as not raised): patch 1 of a polynomial tensor batch
+    // with a shared side raised by one degree in v, in a batch of its own, so that its side u = 0
+    // is patch 0's side raised (other points, in float64): join_sides must join it to patch
+    // 0's, and then the two carry the same vertices
+    const bool raised = shared && !mixed && !batch.triangular && batch.dim == 3 && batch.degv < 7 && in.ConsumeBool();
+    bezcore::TessBatch high = batch;
+    std::vector<double> high_ctrl;
+    std::vector<bezcore::JoinedSides> joins;
+    if (raised) {
+        const int n = batch.degv;
+        high.patches = 1;
+        high.degv = n + 1;
+        high_ctrl.resize(static_cast<std::size_t>(m + 1) * (n + 2) * 3);
+        const double* net = ctrl.data() + npts * 3;
+        for (int a = 0; a <= m; ++a)
+            for (int b = 0; b <= n + 1; ++b)
+                for (int c = 0; c < 3; ++c) {
+                    const double t = static_cast<double>(b) / (n + 1);
+                    const double lo = b > 0 ? net[(a * (n + 1) + b - 1) * 3 + c] : 0.0;
+                    const double hi = b <= n ? net[(a * (n + 1) + b) * 3 + c] : 0.0;
+                    high_ctrl[(a * (n + 2) + b) * 3 + c] = b == 0 ? hi : b == n + 1 ? lo : t * lo + (1 - t) * hi;
+                }
+        high.ctrl = high_ctrl.data();
+        double scale = 0;
+        for (double c : high_ctrl) scale = std::max(scale, std::fabs(c));
+        bezcore::JoinReport report;
+        if (std::isfinite(scale)) joins = bezcore::join_sides({batch, high}, 1e-9 * scale, &report);
+        if (joins.size() == 2 && !joins[0].degree.empty()) bug("join_sides joined a side of the lower degree");
+        if (joins.size() == 2 && !joins[1].degree.empty()) {
+            high.side_degree = joins[1].degree.data();
+            high.side_curves = joins[1].points.data();
+            high.side_curve_max = joins[1].max_degree;
+            if (high.side_degree[3] != n) bug("join_sides did not give the raised side patch 0's curve");
+        }
+    }
     try {
         const bezcore::TessResult r = bezcore::tessellate_adaptive(batch, view, opt);
         check(r, batch.patches, opt.max_level, opt.split, batch.triangular, moderate);
@@ -408,7 +447,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                 check(rp_all, 1, opt.max_level, opt.split, batch.triangular, poly_moderate);
                 check_subset(rp, rp_all, view, opt.split);
             }
-            check_same_side(sides, back_faces ? rp_all : rp, opt.split, culling);
+            check_same_side(sides, back_faces ? rp_all : rp, opt.split, culling,
+                            "a rational side of one weight and the polynomial side of its points");
+        }
+        if (raised && high.side_degree) {
+            bool big = false;
+            for (double c : high_ctrl) big = big || std::fabs(c) > 1e15;
+            const bezcore::TessResult rh = bezcore::tessellate_adaptive(high, view, back_faces ? all_opt : opt);
+            check(rh, 1, opt.max_level, opt.split, false, !big);
+            check_same_side(sides, rh, opt.split, culling, "a side and its raised copy, joined,");
         }
     } catch (const bezcore::EvaluationError&) {
     } catch (const std::invalid_argument&) {

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "bezcore/adaptive_tessellation.hpp"
+#include "bezcore/joined_sides.hpp"
 #include "bezcore/cpu_features.hpp"
 #include "bezcore/errors.hpp"
 #include "bezcore/evaluate.hpp"
@@ -555,23 +556,42 @@ py::dict render_frame_py(const py::array& vertices, const py::array& normals, co
     return out;
 }
 
+// A bucket's control points and degrees (checked by job_for) as the tessellator's batch.
+void batch_shape(TessBatch& b, const py::array_t<double, py::array::c_style>& c, const EvalJob& shape, bool triangular,
+                 int degu, int degv) {
+    b.ctrl = c.data();
+    b.patches = shape.patches;
+    b.degu = degu;
+    b.degv = triangular ? degu : degv;
+    b.dim = shape.dim;
+    b.triangular = triangular;
+}
+
 // One bucket tessellated adaptively. `camera`: None (world tolerance) or a dict with
 // world_to_view, world_to_clip (4x4), near, f_px, tan_x, tan_y, tolerance_px, eye.
 py::dict tessellate_adaptive_py(const py::array& ctrl, bool triangular, int degu, int degv,
                                 const py::object& normal_ctrl, int ndegu, int ndegv, const py::object& camera,
                                 double tolerance, int max_level, bool cull_frustum, bool cull_backface,
                                 bool coarse_off_view, double off_view_tolerance, int split, int threads,
-                                bool float64, bool screen_numerators) {
+                                bool float64, bool screen_numerators, const py::object& side_degree,
+                                const py::object& side_curves) {
     auto c = py::array_t<double, py::array::c_style>::ensure(ctrl);
     if (!c) throw std::invalid_argument("control points must be a float64 array");
     EvalJob shape = job_for(c, triangular, degu, degv);
     TessBatch batch;
-    batch.ctrl = c.data();
-    batch.patches = shape.patches;
-    batch.degu = degu;
-    batch.degv = triangular ? degu : degv;
-    batch.dim = shape.dim;
-    batch.triangular = triangular;
+    py::array_t<std::int32_t, py::array::c_style> sd;
+    py::array_t<double, py::array::c_style> sc;
+    if (!side_degree.is_none()) {  // join_sides' arrays for this bucket
+        sd = py::array_t<std::int32_t, py::array::c_style>::ensure(side_degree);
+        sc = py::array_t<double, py::array::c_style>::ensure(side_curves);
+        if (!sd || !sc || sd.ndim() != 2 || sd.shape(0) != shape.patches || sd.shape(1) != 4 || sc.ndim() != 4 ||
+            sc.shape(0) != shape.patches || sc.shape(1) != 4 || sc.shape(2) < 2 || sc.shape(3) != 3)
+            throw std::invalid_argument("joined sides must be (P, 4) int32 degrees and (P, 4, D + 1, 3) float64 curves");
+        batch.side_degree = sd.data();
+        batch.side_curves = sc.data();
+        batch.side_curve_max = static_cast<int>(sc.shape(2)) - 1;
+    }
+    batch_shape(batch, c, shape, triangular, degu, degv);
     py::array_t<double, py::array::c_style> nc;
     if (!normal_ctrl.is_none()) {
         nc = py::array_t<double, py::array::c_style>::ensure(normal_ctrl);
@@ -648,6 +668,49 @@ py::dict tessellate_adaptive_py(const py::array& ctrl, bool triangular, int degu
     return d;
 }
 
+// join_sides over the buckets (ctrl, triangular, degu, degv) of a scene: per bucket None or
+// (degrees (P, 4) int32, curves (P, 4, D + 1, 3) float64) for tessellate_adaptive; the joins,
+// (J, 7) int64 rows (bucket, patch, side, the curve's bucket, patch and side, opposite); the
+// widest gap.
+py::tuple join_sides_py(const py::list& buckets, double tolerance) {
+    std::vector<py::array_t<double, py::array::c_style>> keep;
+    std::vector<TessBatch> batches;
+    for (const py::handle& item : buckets) {
+        const py::tuple t = item.cast<py::tuple>();
+        auto c = py::array_t<double, py::array::c_style>::ensure(t[0]);
+        if (!c) throw std::invalid_argument("control points must be a float64 array");
+        const bool triangular = t[1].cast<bool>();
+        const int degu = t[2].cast<int>(), degv = t[3].cast<int>();
+        TessBatch b;
+        batch_shape(b, c, job_for(c, triangular, degu, degv), triangular, degu, degv);
+        batches.push_back(b);
+        keep.push_back(std::move(c));
+    }
+    JoinReport report;
+    std::vector<JoinedSides> joined;
+    {
+        py::gil_scoped_release release;
+        joined = join_sides(batches, tolerance, &report);
+    }
+    py::list out;
+    for (std::size_t i = 0; i < joined.size(); ++i) {
+        if (joined[i].degree.empty()) {
+            out.append(py::none());
+            continue;
+        }
+        const py::ssize_t P = batches[i].patches, D = joined[i].max_degree;
+        out.append(py::make_tuple(to_numpy(std::move(joined[i].degree), {P, 4}),
+                                  to_numpy(std::move(joined[i].points), {P, 4, D + 1, 3})));
+    }
+    std::vector<std::int64_t> rows;
+    for (const SideJoin& j : report.joins)
+        for (std::int64_t x : {std::int64_t(j.batch), std::int64_t(j.patch), std::int64_t(j.side), std::int64_t(j.curve_batch),
+                               std::int64_t(j.curve_patch), std::int64_t(j.curve_side), std::int64_t(j.opposite)})
+            rows.push_back(x);
+    const py::ssize_t J = static_cast<py::ssize_t>(report.joins.size());
+    return py::make_tuple(out, to_numpy(std::move(rows), {J, 7}), report.gap);
+}
+
 py::array_t<std::int32_t> raster_coverage_py(const py::array& xy, int width, int height, int threads) {
     auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(xy);
     if (!a || a.ndim() != 3 || a.shape(1) != 3 || a.shape(2) != 2)
@@ -711,7 +774,9 @@ PYBIND11_MODULE(_core, m) {
           py::arg("degv"), py::arg("normal_ctrl"), py::arg("ndegu"), py::arg("ndegv"), py::arg("camera"),
           py::arg("tolerance"), py::arg("max_level"), py::arg("cull_frustum"), py::arg("cull_backface"),
           py::arg("coarse_off_view"), py::arg("off_view_tolerance"), py::arg("split"), py::arg("threads"),
-          py::arg("float64") = false, py::arg("screen_numerators") = false);
+          py::arg("float64") = false, py::arg("screen_numerators") = false, py::arg("side_degree") = py::none(),
+          py::arg("side_curves") = py::none());
+    m.def("join_sides", &join_sides_py, py::arg("buckets"), py::arg("tolerance"));
     m.def("raster_coverage", &raster_coverage_py, py::arg("triangles"), py::arg("width"), py::arg("height"),
           py::arg("threads"));
 }

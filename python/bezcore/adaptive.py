@@ -33,6 +33,13 @@ AUTO_SPLIT_MAX = 64
 #: each is cut and tested for culling even where few are kept (the teapot's 32 patches at k = 32
 #: make 32,768; at k = 64, 131,072 took 1.8 to 3.9 s from close by).
 AUTO_SPLIT_SUB_PATCHES = 1 << 15
+#: Sides with the same end points whose control points (at one degree) lie within this fraction
+#: of the scene's bounding-box diagonal of each other are tessellated as one curve (join_sides):
+#: a degree-elevated copy of a side, or one written with fewer digits (cubeg2.bv's 48 sides
+#: between its cubic and quintic patches are 7e-7 apart, 2e-6 of its diagonal).
+JOIN_TOLERANCE = 1e-5
+#: ... at most this (beyond it, sides that are not one curve could be taken for one).
+JOIN_TOLERANCE_MAX = 1e-3
 #: Samples per patch side for view_bounds: the grid of the uniform default level (16 segments).
 BOUNDS_GRID = 17
 
@@ -68,7 +75,8 @@ def camera_view(camera: Camera, width: int, height: int, near: float, tolerance_
 
 def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, tolerance_px=0.5, tolerance=None,
                         cull=True, two_sided=True, off_view=None, max_level=MAX_LEVEL, split="auto", threads=None,
-                        near=None, warn_rounding=True, dtype=np.float32, tight_bounds=True):
+                        near=None, warn_rounding=True, dtype=np.float32, tight_bounds=True,
+                        join_tolerance=JOIN_TOLERANCE):
     """Adaptive tessellation of `scene` for `camera` at `width` x `height` within `tolerance_px`
     pixels, or (camera None) within `tolerance` scene units, vertices and normals of `dtype`
     (float32 or float64). See bezcore.tessellate.
@@ -77,7 +85,9 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
     `tight_bounds`: polynomial nets on screen bounded by the quotient rule's exact numerators
     too (fewer triangles, about twice the time; False: the quotient bound alone, render's; the
     interiors and strips of triangular patches take the numerators either way, so for them it
-    changes the sides only)."""
+    changes the sides only).
+    `join_tolerance`: sides shared with other control points are joined within this fraction of
+    the scene's diagonal (join_sides)."""
     from .mesh import Mesh, append_polyhedra
 
     t0 = time.perf_counter()
@@ -120,10 +130,11 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
                          "(cutting only some patches would open cracks); use split=1 or 'auto'")
     coarse = cam is not None and off_view != "exact"
     off_tolerance = float(off_view) if coarse and off_view != "coarse" else math.inf
+    joins = join_sides(scene, join_tolerance)
 
     def run(k, culling):
         return _buckets(scene, cam, tol, max_level, culling, culling and not two_sided, coarse, off_tolerance, k,
-                        nthreads, dtype == np.float64, bool(tight_bounds))
+                        nthreads, dtype == np.float64, bool(tight_bounds), joins["buckets"])
 
     if split == "auto":
         # With the parts off the view coarse, the choice is made with culling on: what lies off
@@ -171,6 +182,7 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
                   "tolerance": None if camera is not None else tol,
                   "off_view": off_view if camera is not None else None,
                   "split": k, "split_tried": tried,
+                  "sides_joined": joins["joined"], "join_gap": joins["gap"],
                   "edge_levels": edge_levels, "interior_levels": interior_levels,
                   "uniform_levels": uniform_levels, "uniform_level": _scene_uniform_level(kept_uniform),
                   **_rounding(mesh, cam, tol, off_tolerance, warn_rounding),
@@ -223,10 +235,37 @@ def checked_off_view(off_view, cull=True):
     raise ValueError(f"off_view must be 'coarse', 'exact' or a positive number of scene units, got {off_view!r}")
 
 
+def join_sides(scene: Scene, join_tolerance=JOIN_TOLERANCE) -> dict:
+    """The sides of `scene`'s patches that share their end points with another's and lie within
+    `join_tolerance` times the scene's bounding-box diagonal of it, its degree raised, joined to
+    one curve, the lowest degree's (the core's join_sides; docs/TESSELLATION.md, "Joined
+    sides"): {"buckets": per bucket None or the core's (degrees, curves), "joined": the sides
+    that take another's curve, "gap": the widest distance between such a side's control points
+    and the curve's, in scene units, "joins": (J, 7) rows (bucket, patch in it, side; the same of
+    the side whose curve it takes; 1 where the two run in opposite directions)}. 0 joins only
+    sides that are exact degree raisings."""
+    if isinstance(join_tolerance, bool) or not (isinstance(join_tolerance, numbers.Real)
+                                                and 0 <= join_tolerance <= JOIN_TOLERANCE_MAX):
+        raise ValueError(f"join_tolerance must be a number from 0 to {JOIN_TOLERANCE_MAX:g} (a fraction of the "
+                         f"scene's diagonal), got {join_tolerance!r}")
+    parts = []
+    for b in scene.buckets:
+        pts = b.control_points(np.float64)
+        degu, degv = ((triangle_degree(pts.shape[1]),) * 2 if b.triangular else (pts.shape[1] - 1, pts.shape[2] - 1))
+        parts.append((np.ascontiguousarray(pts), bool(b.triangular), int(degu), int(degv)))
+    if not parts:
+        return {"buckets": [], "joined": 0, "gap": 0.0, "joins": np.zeros((0, 7), np.int64)}
+    lo, hi = scene.bounds()
+    diagonal = float(np.linalg.norm(np.asarray(hi, np.float64) - np.asarray(lo, np.float64)))
+    buckets, joins, gap = _core.join_sides(parts, float(join_tolerance) * diagonal if math.isfinite(diagonal) else 0.0)
+    return {"buckets": buckets, "joined": len(joins), "gap": float(gap), "joins": joins}
+
+
 def _buckets(scene, cam, tol, max_level, cull_frustum, cull_backface, coarse_off_view, off_tolerance, split,
-             nthreads, float64=False, screen_numerators=False):
+             nthreads, float64=False, screen_numerators=False, joins=None):
     """Every bucket of `scene` through the core with these options: the mesh parts, per-patch
-    levels and the summed counts (tessellate_adaptive puts them together)."""
+    levels and the summed counts (tessellate_adaptive puts them together); `joins`: join_sides'
+    per bucket."""
     verts, norms, tris, pids, uvs = [], [], [], [], []
     ordinals = [int(np.max(b.patch_index)) for b in scene.buckets if b.count] + [p.patch_index for p in scene.polyhedra]
     # per patch ordinal (polyhedra keep zeros): the levels chosen, 0 for a culled patch
@@ -237,8 +276,9 @@ def _buckets(scene, cam, tol, max_level, cull_frustum, cull_backface, coarse_off
     totals = {"culled_frustum": 0, "culled_backface": 0, "near_clamped": 0, "capped": 0, "unbounded": 0,
               "strips_uncertified": 0, "max_level": 0, "sub_patches_kept": 0, "back_faces_dropped": 0}
     nvert = 0
-    for b in scene.buckets:
+    for bi, b in enumerate(scene.buckets):
         pts = b.control_points(np.float64)
+        side_degree, side_curves = joins[bi] if joins and joins[bi] is not None else (None, None)
         if b.triangular:
             degu = degv = triangle_degree(pts.shape[1])
         else:
@@ -254,7 +294,7 @@ def _buckets(scene, cam, tol, max_level, cull_frustum, cull_backface, coarse_off
                                       int(ndu), int(ndv), cam, tol, int(max_level), bool(cull_frustum),
                                       bool(cull_backface), bool(coarse_off_view), float(off_tolerance),
                                       int(split if not b.triangular else 1),
-                                      nthreads, bool(float64), bool(screen_numerators))
+                                      nthreads, bool(float64), bool(screen_numerators), side_degree, side_curves)
         if nvert + len(r["vertices"]) > _INT32_MAX:
             raise ValueError("the mesh would have more than 2^31 vertices; raise the tolerance")
         verts.append(r["vertices"])
@@ -289,4 +329,4 @@ def _scene_uniform_level(kept):
     return int(levels.max())
 
 
-__all__ = ["tessellate_adaptive", "view_bounds", "camera_view", "checked_off_view", "checked_tolerance_px", "MAX_LEVEL"]
+__all__ = ["tessellate_adaptive", "join_sides", "JOIN_TOLERANCE", "view_bounds", "camera_view", "checked_off_view", "checked_tolerance_px", "MAX_LEVEL"]

@@ -206,7 +206,7 @@ def _levels(scene: Scene, bucket, level):
 
 def tessellate(scene: Scene, camera=None, width=1024, height=768, *, tolerance_px=0.5, tolerance=None, level=None,
                cull=True, two_sided=True, off_view=None, max_level=None, split="auto", dtype=np.float32,
-               backend="cpu", threads=None, tight_bounds=True) -> Mesh:
+               backend="cpu", threads=None, tight_bounds=True, join_tolerance=1e-5) -> Mesh:
     """Triangles for a scene.
 
     Adaptive (with ``camera``, a :class:`bezcore.Camera`, viewing a ``width`` x ``height`` image):
@@ -237,6 +237,15 @@ def tessellate(scene: Scene, camera=None, width=1024, height=768, *, tolerance_p
     keeps False (its frames measured no faster with them). Triangular patches' interiors take
     the numerator bound either way (for them it changes the sides). The uniform mode ignores it
     (``render`` refuses True with ``level=`` or a given mesh).
+    Sides that two patches share with other control points (a degree-elevated copy of the
+    side, or one written with fewer digits) are tessellated as one curve, the lower degree's,
+    where they have the same end points and their control points, at one degree, lie within
+    ``join_tolerance`` (default 1e-5, at most 1e-3; 0 for exact raisings only) times the scene's
+    bounding-box diagonal of each other: both patches then take its level and vertices, so no
+    crack opens there (``mesh.stats["sides_joined"]`` counts such sides, ``["join_gap"]`` is
+    the widest distance between a side's control points and its curve's, in scene units). The
+    uniform mode gives such a side the grid row of the side whose curve it takes, where both
+    patches have one level.
     Without a camera, ``tolerance=`` (scene units) gives the same adaptive mesh for a
     world-space tolerance. ``mesh.stats`` says how many patches were culled,
     the largest level, and each patch's levels. docs/TESSELLATION.md has the bounds. The bounds
@@ -274,8 +283,9 @@ def tessellate(scene: Scene, camera=None, width=1024, height=768, *, tolerance_p
         return tessellate_adaptive(scene, camera, width, height, tolerance_px=tolerance_px, tolerance=tolerance,
                                    cull=cull, two_sided=two_sided, off_view=off_view,
                                    max_level=MAX_LEVEL if max_level is None else max_level, split=split,
-                                   threads=threads, dtype=dtype, tight_bounds=tight_bounds)
-    return _tessellate_uniform(scene, level, dtype, backend, threads)
+                                   threads=threads, dtype=dtype, tight_bounds=tight_bounds,
+                                   join_tolerance=join_tolerance)
+    return _tessellate_uniform(scene, level, dtype, backend, threads, join_tolerance)
 
 
 def append_polyhedra(scene, nvert, dtype, verts, norms, tris, pids, uvs):
@@ -303,22 +313,27 @@ def append_polyhedra(scene, nvert, dtype, verts, norms, tris, pids, uvs):
     return nvert
 
 
-def _tessellate_uniform(scene, level, dtype, backend, threads) -> Mesh:
+def _tessellate_uniform(scene, level, dtype, backend, threads, join_tolerance=1e-5) -> Mesh:
+    from .adaptive import join_sides
     from .evaluation import evaluate, evaluate_triangles
 
     t0 = time.perf_counter()
+    joins = join_sides(scene, join_tolerance)  # (checks join_tolerance before any work)
     # The pieces first (a bucket's patches of one level), so that the mesh's arrays are made
     # once, at their size, and each evaluation writes into its own rows of them: building parts
     # and concatenating them cost ten times the evaluation on large scenes.
     pieces, nvert, ntri = [], 0, 0
+    starts = []  # per bucket, per patch: its first vertex and its grid's N
     for b in scene.buckets:
         levels = _levels(scene, b, level)
+        starts.append((np.zeros(b.count, np.int64), levels + 1))
         for lv in np.unique(levels):
             sel = np.nonzero(levels == lv)[0]
             N = int(lv) + 1
             per = N * (N + 1) // 2 if b.triangular else N * N
             local = triangle_grid_triangles(N) if b.triangular else grid_triangles(N)
             pieces.append((b, sel, N, per, local, nvert, ntri))  # ... and its first vertex and triangle
+            starts[-1][0][sel] = nvert + per * np.arange(len(sel))
             nvert += per * len(sel)
             ntri += len(local) * len(sel)
     poly_verts, poly_norms, poly_tris, poly_pids, poly_uvs = [], [], [], [], []
@@ -346,6 +361,7 @@ def _tessellate_uniform(scene, level, dtype, backend, threads) -> Mesh:
         np.add(local[None, :, :], offsets[:, None, None], out=triangles[f0:f1].reshape(len(sel), len(local), 3))
         patch_ids[f0:f1].reshape(len(sel), len(local))[:] = b.patch_index[sel][:, None]
         uv[v0:v1].reshape(len(sel), per, 2)[:] = (triangle_grid_uv(N) if b.triangular else grid_uv(N))[None]
+    joined = _join_grid_rows(scene, joins["joins"], starts, vertices)
     v, t = nvert, ntri
     for pv, pn, pt, pp, pu in zip(poly_verts, poly_norms, poly_tris, poly_pids, poly_uvs):
         vertices[v:v + len(pv)], normals[v:v + len(pv)], uv[v:v + len(pv)] = pv, pn, pu
@@ -354,8 +370,38 @@ def _tessellate_uniform(scene, level, dtype, backend, threads) -> Mesh:
     mesh = Mesh(vertices, normals, triangles, patch_ids, uv=uv)
     mesh.stats = {"vertices": int(len(mesh.vertices)), "triangles": int(len(mesh.triangles)),
                   "evaluate_ms": eval_s * 1e3, "total_ms": (time.perf_counter() - t0) * 1e3,
-                  "level": None if level is None else int(level), "mode": "uniform"}
+                  "level": None if level is None else int(level), "mode": "uniform",
+                  "sides_joined": joined, "join_gap": joins["gap"] if joined else 0.0}
     return mesh
+
+
+def _grid_side(triangular, N, side):
+    """The indices, within a patch's grid of N points a side, of its vertices on `side` (the
+    core's side order: tensor 0 v = 0, 1 u = 1, 2 v = 1, 3 u = 0; triangles 0 w = 0, 1 u = 0,
+    2 v = 0), in the side's own direction."""
+    t = np.arange(N)
+    if triangular:  # row a, entry b at a * N - a (a - 1) / 2 + b (triangle_grid_uv's order)
+        a, b = ((0 * t, t), (t, N - 1 - t), (t, 0 * t))[side]
+        return a * N - a * (a - 1) // 2 + b
+    i, j = ((t, 0 * t), (N - 1 + 0 * t, t), (t, N - 1 + 0 * t), (0 * t, t))[side]
+    return i * N + j
+
+
+def _join_grid_rows(scene, joins, starts, vertices):
+    """The uniform mode's joined sides (adaptive.join_sides): a side that takes another's curve
+    takes that side's grid row, bit for bit, where both have the same level (with other levels
+    the two meet at other points anyway). The rows' normals stay each patch's. Returns how many
+    sides took a row."""
+    count = 0
+    for bucket, patch, side, cbucket, cpatch, cside, opposite in np.asarray(joins, np.int64).reshape(-1, 7):
+        first, n = starts[bucket][0][patch], int(starts[bucket][1][patch])
+        cfirst, cn = starts[cbucket][0][cpatch], int(starts[cbucket][1][cpatch])
+        if n != cn:
+            continue
+        src = cfirst + _grid_side(scene.buckets[cbucket].triangular, n, cside)
+        vertices[first + _grid_side(scene.buckets[bucket].triangular, n, side)] = vertices[src[::-1] if opposite else src]
+        count += 1
+    return count
 
 
 def _polynomial_sides(ctrl, N, dtype, backend, threads, points):

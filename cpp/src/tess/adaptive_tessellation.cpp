@@ -15,9 +15,11 @@
 #include "bezcore/cpu_features.hpp"
 #include "bezcore/errors.hpp"
 #include "bezcore/evaluate.hpp"
+#include "bezcore/limits.hpp"
 #include "net_bounds.hpp"
 #include "net_split.hpp"
 #include "patch_cull.hpp"
+#include "patch_sides.hpp"
 #include "stitch.hpp"
 #include "strip_bound.hpp"
 #include "zero_weights.hpp"
@@ -60,32 +62,12 @@ struct PatchOut {
     long back_dropped = 0;            // triangles dropped as facing away (drop_back_faces)
 };
 
-// Index lists of the control points on each side, in the side's own direction (stitch.hpp).
-std::vector<int> side_indices(const TessBatch& b, int side) {
-    std::vector<int> idx;
-    if (b.triangular) {
-        const int d = b.degu;
-        for (int k = 0; k <= d; ++k) {
-            if (side == 0) idx.push_back(f64::tri_index(k, 0, d));
-            else if (side == 1) idx.push_back(f64::tri_index(d - k, k, d));
-            else idx.push_back(f64::tri_index(0, k, d));
-        }
-        return idx;
-    }
-    const int m = b.degu, n = b.degv;
-    if (side == 0 || side == 2)
-        for (int a = 0; a <= m; ++a) idx.push_back(a * (n + 1) + (side == 0 ? 0 : n));
-    else
-        for (int c = 0; c <= n; ++c) idx.push_back((side == 3 ? 0 : m) * (n + 1) + c);
-    return idx;
-}
-
 class Tessellator {
 public:
     Tessellator(const TessBatch& b, const TessView& v, const TessOptions& o) : batch(b), view(v), opt(o) {
         npts = b.triangular ? (b.degu + 1) * (b.degu + 2) / 2 : (b.degu + 1) * (b.degv + 1);
         nnpts = b.triangular ? (b.ndegu + 1) * (b.ndegu + 2) / 2 : (b.ndegu + 1) * (b.ndegv + 1);
-        for (int s = 0; s < (b.triangular ? 3 : 4); ++s) sides.push_back(side_indices(b, s));
+        for (int s = 0; s < (b.triangular ? 3 : 4); ++s) sides.push_back(tess::side_indices(b, s));
     }
 
     void run(long p, PatchOut& out) const {
@@ -122,7 +104,7 @@ public:
         for (int s = 0; s < nsides; ++s) {
             const std::vector<NetPoint> edge = side_net(p, ctrl, file_net, s);
             collapsed[s] = is_point(edge);
-            out.edge[s] = edge_level(edge, polynomial_side(ctrl, s), out);
+            out.edge[s] = edge_level(edge, polynomial_side(p, ctrl, s), out);
         }
         // Interior levels from the world-space bound and, where the hull is in front of the
         // camera, from the screen-space one: both bound the distance to the projected mesh, so
@@ -215,13 +197,14 @@ private:
     // whole net's), or, when the side has a zero weight, the same curve at a higher degree,
     // made from the side's homogeneous points in their canonical direction so that the patch
     // across the side makes the same net (the fallback's NaN points when that fails).
-    // A side of one weight throughout (polynomial_side) as the polynomial curve it is
-    // (side_points, weights 1).
+    // A side of one weight throughout, or joined to another patch's curve (polynomial_side),
+    // as the polynomial curve it is (side_points, weights 1).
     std::vector<NetPoint> side_net(long p, const double* ctrl, const std::vector<NetPoint>& file_net, int s) const {
+        if (joined(p, s)) return side_points(p, ctrl, s);
         std::vector<NetPoint> edge;
         for (int i : sides[s]) edge.push_back(file_net[i]);
         if (batch.dim != 4) return edge;
-        if (polynomial_side(ctrl, s)) return side_points(p, ctrl, s);
+        if (polynomial_side(p, ctrl, s)) return side_points(p, ctrl, s);
         if (batch.triangular) return edge;
         std::vector<HomogeneousPoint> h;
         for (int i : sides[s]) h.push_back(homogeneous(ctrl + i * 4, 1)[0]);
@@ -243,9 +226,10 @@ private:
     // level and its vertices as a polynomial patch's side of the same points would, from its
     // Euclidean points (the homogeneous ones over their weight), so that a polynomial patch
     // across it gets the same bits: the same points where the division is exact (weight 1, or a
-    // power of two; docs/TESSELLATION.md, "Topology without cracks").
-    bool polynomial_side(const double* ctrl, int s) const {
-        if (batch.dim != 4) return true;
+    // power of two; docs/TESSELLATION.md, "Topology without cracks"). A joined side is the
+    // polynomial curve it was joined to.
+    bool polynomial_side(long p, const double* ctrl, int s) const {
+        if (batch.dim != 4 || joined(p, s)) return true;
         const double w0 = ctrl[sides[s][0] * 4 + 3];
         if (!(w0 != 0) || !std::isfinite(w0)) return false;
         for (int i : sides[s])
@@ -275,8 +259,18 @@ private:
     // sub-patches, or of weights that vary, the Euclidean net's halves are not the surface's).
     std::vector<NetPoint> side_points(long p, const double* ctrl, int s) const {
         std::vector<NetPoint> e;
+        if (joined(p, s)) {
+            const double* c = batch.side_curves + (p * 4 + s) * (batch.side_curve_max + 1) * 3;
+            for (int i = 0; i <= batch.side_degree[p * 4 + s]; ++i) {
+                NetPoint q{};
+                for (int k = 0; k < 3; ++k) q.x[k] = c[i * 3 + k];
+                q.w = 1;
+                e.push_back(q);
+            }
+            return e;
+        }
         const bool halves = batch.dim == 4 && batch.euclidean && opt.split > 1 && on_patch_side(p, s) &&
-                            polynomial_side(ctrl, s);
+                            polynomial_side(p, ctrl, s);
         const double* euclid = halves ? batch.euclidean + p * npts * 3 : nullptr;
         for (int i : sides[s]) {
             NetPoint q{};
@@ -289,6 +283,9 @@ private:
         }
         return e;
     }
+
+    // Whether side s of patch p takes another patch's curve (TessBatch::side_degree).
+    bool joined(long p, int s) const { return batch.side_degree && batch.side_degree[p * 4 + s] >= 0; }
 
     // Whether side s of sub-patch p (split_tensor_nets' order) lies on a side of its patch.
     bool on_patch_side(long p, int s) const {
@@ -923,13 +920,14 @@ private:
         // on it need not share, and the curve's sum at two levels can differ in the last bits.
         const int nsides = batch.triangular ? 3 : 4;
         std::vector<double> curves[4];
-        int curve_dim[4] = {0, 0, 0, 0};
+        int curve_dim[4] = {0, 0, 0, 0}, curve_degree[4] = {0, 0, 0, 0};
         bool point[4] = {false, false, false, false};
         NetPoint at[4] = {};  // a collapsed side's point
         for (int s = 0; s < nsides; ++s) {
             const std::vector<NetPoint> pts = side_points(p, ctrl, s);
-            const bool euclidean = batch.dim == 4 && polynomial_side(ctrl, s);
+            const bool euclidean = (batch.dim == 4 && polynomial_side(p, ctrl, s)) || joined(p, s);
             curve_dim[s] = euclidean ? 3 : batch.dim;
+            curve_degree[s] = static_cast<int>(pts.size()) - 1;
             for (std::size_t j = 0; j < pts.size(); ++j)
                 for (int c = 0; c < curve_dim[s]; ++c)
                     curves[s].push_back(euclidean ? pts[j].x[c] : ctrl[sides[s][j] * batch.dim + c]);
@@ -937,7 +935,7 @@ private:
             at[s] = pts[0];
             // a patch side collapsed to a point is that point in every sub-patch side on it,
             // whatever its weights (their homogeneous halves, divided, need not be equal)
-            if (!point[s] && batch.dim == 4 && batch.euclidean && opt.split > 1 && on_patch_side(p, s)) {
+            if (!point[s] && !joined(p, s) && batch.dim == 4 && batch.euclidean && opt.split > 1 && on_patch_side(p, s)) {
                 std::vector<NetPoint> halves;
                 for (int i : sides[s]) {
                     NetPoint q{};
@@ -961,14 +959,14 @@ private:
                 if (!(curve_dim[s] == 3 || point[s]) || !on_patch_side(p, s)) continue;
                 const std::vector<int>& idx = sides[s];
                 if (idx.front() == corner || idx.back() == corner) {
-                    const int j = idx.front() == corner ? 0 : static_cast<int>(idx.size()) - 1;
+                    const int j = idx.front() == corner ? 0 : curve_degree[s];
                     for (int c = 0; c < 3; ++c) q.x[c] = point[s] ? at[s].x[c] : curves[s][j * 3 + c];
                     return true;
                 }
             }
             return false;
         };
-        std::vector<double> scratch(std::max(batch.degu, batch.degv) + 1);
+        std::vector<double> scratch(std::max({batch.degu, batch.degv, batch.side_curve_max}) + 1);
         for (long i = 0; i < V; ++i) {
             const tess::LocalVertex& lv = local.verts[i];
             if (lv.side < 0) continue;
@@ -982,7 +980,7 @@ private:
             const int dim = curve_dim[lv.side];
             double h[4];
             const double s = static_cast<double>(lv.k) / lv.E, r = static_cast<double>(lv.E - lv.k) / lv.E;
-            f64::curve_eval(static_cast<int>(sides[lv.side].size()) - 1, dim, curves[lv.side].data(), dim, s, r,
+            f64::curve_eval(curve_degree[lv.side], dim, curves[lv.side].data(), dim, s, r,
                             scratch.data(), h);
             // (+ 0 after the division too: a negative weight turns a +0 sum into -0)
             for (int c = 0; c < 3; ++c) out.vertices.set(i * 3 + c, dim == 4 ? h[c] / h[3] + 0.0 : h[c]);
@@ -1110,6 +1108,40 @@ void gather_split(TessResult& res, long P, long k, const std::vector<unsigned ch
     res.uniform_levels.swap(uniform);
 }
 
+// The joined sides' curves of the batch's patches (TessBatch::side_degree) cut as
+// split_tensor_nets cuts the nets (k x k): a sub-patch side on a joined side of its patch takes
+// that curve's piece along it, halves of halves, which is the piece the patch across makes of
+// its own side, bit for bit (net_split.hpp).
+void split_joined_sides(const TessBatch& batch, long k, std::vector<std::int32_t>& degree, std::vector<double>& curves) {
+    const long P = batch.patches, kk = k * k, stride = (batch.side_curve_max + 1) * 3;
+    degree.assign(P * kk * 4, -1);
+    curves.assign(P * kk * 4 * stride, 0.0);
+    std::vector<double> pieces, next;
+    for (long p = 0; p < P; ++p)
+        for (int s = 0; s < 4; ++s) {
+            const int n = batch.side_degree[p * 4 + s];
+            if (n < 0) continue;
+            const long size = (n + 1) * 3;
+            const double* c = batch.side_curves + (p * 4 + s) * stride;
+            pieces.assign(c, c + size);
+            for (long count = 1; count < k; count *= 2) {
+                next.assign(2 * count * size, 0.0);
+                for (long i = 0; i < count; ++i)
+                    tess::halve_curve(pieces.data() + i * size, n, 3, 3, next.data() + 2 * i * size,
+                                      next.data() + (2 * i + 1) * size);
+                pieces.swap(next);
+            }
+            // piece t along side s: sides 0 (v = 0) and 2 (v = 1) run along u, 1 (u = 1) and 3 (u = 0) along v
+            for (long t = 0; t < k; ++t) {
+                const long i = s == 0 || s == 2 ? t : s == 1 ? k - 1 : 0;
+                const long j = s == 1 || s == 3 ? t : s == 0 ? 0 : k - 1;
+                const long q = (p * kk + i * k + j) * 4 + s;
+                degree[q] = n;
+                std::copy(pieces.begin() + t * size, pieces.begin() + (t + 1) * size, curves.begin() + q * stride);
+            }
+        }
+}
+
 }  // namespace
 
 TessResult tessellate_adaptive(const TessBatch& batch, const TessView& view, const TessOptions& opt) {
@@ -1129,6 +1161,14 @@ TessResult tessellate_adaptive(const TessBatch& batch, const TessView& view, con
         throw std::invalid_argument("tolerance must be a positive number");
     }
     const long P = batch.patches;
+    if (batch.side_degree) {
+        if (batch.side_curve_max < 1 || batch.side_curve_max > kMaxEvalDegree || !batch.side_curves)
+            throw std::invalid_argument("joined sides: bad curve degree or no curves");
+        for (long i = 0; i < P * 4; ++i)
+            if (batch.side_degree[i] < -1 || batch.side_degree[i] == 0 || batch.side_degree[i] > batch.side_curve_max ||
+                (batch.triangular && i % 4 == 3 && batch.side_degree[i] != -1))
+                throw std::invalid_argument("joined sides: a side's curve degree is out of range");
+    }
     if (P == 0) {
         TessResult res;
         return res;
@@ -1159,6 +1199,13 @@ TessResult tessellate_adaptive(const TessBatch& batch, const TessView& view, con
                 whole[i * 3 + c] = batch.ctrl[i * 4 + c] / batch.ctrl[i * 4 + 3];
         euclidean = tess::split_tensor_nets(whole.data(), P, batch.degu, batch.degv, 3, opt.split);
         sub.euclidean = euclidean.data();
+    }
+    std::vector<std::int32_t> side_degree;
+    std::vector<double> side_curves;
+    if (batch.side_degree) {
+        split_joined_sides(batch, k, side_degree, side_curves);
+        sub.side_degree = side_degree.data();
+        sub.side_curves = side_curves.data();
     }
     if (batch.normal_ctrl) {
         normal_ctrl = tess::split_tensor_nets(batch.normal_ctrl, P, batch.ndegu, batch.ndegv, 3, opt.split);

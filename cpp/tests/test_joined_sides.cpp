@@ -1,0 +1,95 @@
+// join_sides (cpp/src/tess/joined_sides.cpp): a side shared as a degree-raised copy takes the
+// lower degree's curve, in its own direction; sides further apart than the tolerance, sides
+// whose end points differ and rational sides whose weights vary are left alone.
+#include <cmath>
+#include <stdexcept>
+#include <vector>
+
+#include "bezcore/joined_sides.hpp"
+#include "check.hpp"
+
+using namespace bezcore;
+
+// A bicubic on y >= 0 whose side v = 0 (its row b = 0) is `side` (4 points), and a patch of degree
+// (degree, 3) on y <= 0 whose side v = 0 is `high` (degree + 1 points); both polynomial.
+static std::vector<double> net(const std::vector<double>& side, int degree, double down) {
+    std::vector<double> out;
+    for (int a = 0; a <= degree; ++a)
+        for (int b = 0; b <= 3; ++b) {
+            out.push_back(side[a * 3]);
+            out.push_back(side[a * 3 + 1] + down * b);
+            out.push_back(side[a * 3 + 2] + 0.1 * b * b);
+        }
+    return out;
+}
+
+static TessBatch batch(const std::vector<double>& ctrl, int degu, int degv, int dim = 3) {
+    TessBatch b;
+    b.ctrl = ctrl.data();
+    b.patches = 1;
+    b.degu = degu;
+    b.degv = degv;
+    b.dim = dim;
+    return b;
+}
+
+int main() {
+    const std::vector<double> cubic = {0, 0, 0.1, 0.3, 0, 0.4, 0.7, 0, -0.2, 1, 0, 0};
+    // the cubic raised to degree 4 exactly where the arithmetic is: (i/4) p_{i-1} + (1 - i/4) p_i
+    std::vector<double> quartic(15);
+    for (int c = 0; c < 3; ++c) {
+        quartic[c] = cubic[c];
+        quartic[12 + c] = cubic[9 + c];
+        for (int i = 1; i <= 3; ++i) quartic[i * 3 + c] = (i / 4.0) * cubic[(i - 1) * 3 + c] + (1 - i / 4.0) * cubic[i * 3 + c];
+    }
+    quartic[5] += 3e-9;  // rounded apart, as data written with few digits is
+    const std::vector<double> low = net(cubic, 3, 0.3), high = net(quartic, 4, -0.3);
+
+    JoinReport report;
+    std::vector<JoinedSides> j = join_sides({batch(low, 3, 3), batch(high, 4, 3)}, 1e-8, &report);
+    CHECK(j.size() == 2 && j[0].degree.empty() && j[0].joined == 0);
+    CHECK(j[1].joined == 1 && j[1].max_degree == 3 && report.joins.size() == 1);
+    CHECK(j[1].degree[0] == 3 && j[1].degree[1] == -1 && j[1].degree[2] == -1 && j[1].degree[3] == -1);
+    for (int i = 0; i < 12; ++i) CHECK(j[1].points[i] == cubic[i]);  // side 0, in its own direction
+    CHECK(std::fabs(report.gap - 3e-9) < 1e-15);
+    CHECK(report.joins[0].batch == 1 && report.joins[0].side == 0 && report.joins[0].curve_batch == 0 &&
+          report.joins[0].curve_side == 0 && !report.joins[0].opposite);
+
+    // the raised patch held the other way along the side: the curve comes reversed
+    std::vector<double> flipped;
+    for (int a = 4; a >= 0; --a) flipped.insert(flipped.end(), high.begin() + a * 12, high.begin() + (a + 1) * 12);
+    j = join_sides({batch(low, 3, 3), batch(flipped, 4, 3)}, 1e-8, &report);
+    CHECK(j[1].joined == 1 && report.joins.size() == 1 && report.joins[0].opposite);
+    for (int i = 0; i < 4; ++i)
+        for (int c = 0; c < 3; ++c) CHECK(j[1].points[i * 3 + c] == cubic[(3 - i) * 3 + c]);
+
+    // beyond the tolerance, or with an end point moved, each keeps its own
+    j = join_sides({batch(low, 3, 3), batch(high, 4, 3)}, 1e-9, &report);
+    CHECK(j[1].degree.empty() && report.joins.empty());
+    std::vector<double> moved = high;
+    moved[0] += 1e-12;
+    j = join_sides({batch(low, 3, 3), batch(moved, 4, 3)}, 1e-3, &report);
+    CHECK(j[1].degree.empty() && report.joins.empty());
+
+    // a rational copy: weight 2 along the side joins (its Euclidean points are the curve), a
+    // weight that varies along it does not
+    for (int vary = 0; vary < 2; ++vary) {
+        std::vector<double> h;
+        for (std::size_t i = 0; i < high.size(); i += 3) {
+            const long a = static_cast<long>(i / 12), b = static_cast<long>(i / 3 % 4);
+            const double w = b == 0 ? (vary && a == 2 ? 3.0 : 2.0) : 1.5;
+            for (int c = 0; c < 3; ++c) h.push_back(high[i + c] * w);
+            h.push_back(w);
+        }
+        j = join_sides({batch(low, 3, 3), batch(h, 4, 3, 4)}, 1e-8, &report);
+        CHECK(vary ? j[1].degree.empty() : j[1].joined == 1);
+    }
+    bool threw = false;
+    try {
+        join_sides({batch(low, 3, 3)}, -1, &report);
+    } catch (const std::invalid_argument&) {
+        threw = true;
+    }
+    CHECK(threw);
+    return bztest::finish("test_joined_sides");
+}

@@ -1,0 +1,198 @@
+"""Sides that two patches share with other control points (a degree-elevated copy, or points
+rounded apart) are joined to one curve, so that the mesh does not crack there: cubeg2.bv's cubic
+and quintic patches, and built pairs whose gap is known exactly (fractions.Fraction)."""
+from fractions import Fraction
+
+import numpy as np
+import pytest
+
+import bezcore
+from bezcore.adaptive import join_sides, view_bounds
+from bezcore.bench.tess_error import screen_error
+from test_adaptive_tessellation import welded_edge_uses
+from test_render_raster import _inside_any
+
+W, H = 320, 240
+
+
+def raised_exactly(points, degree):
+    """The curve `points` (float rows) raised to `degree` in exact rational arithmetic."""
+    p = [[Fraction(float(c)) for c in row] for row in points]
+    while len(p) - 1 < degree:
+        n = len(p) - 1
+        p = [p[0]] + [[Fraction(i, n + 1) * a + (1 - Fraction(i, n + 1)) * b for a, b in zip(p[i - 1], p[i])]
+                      for i in range(1, n + 1)] + [p[-1]]
+    return p
+
+
+def exact_gap(lower, higher):
+    """The largest distance between the control points of `lower`, raised exactly, and `higher`."""
+    r = raised_exactly(lower, len(higher) - 1)
+    return max(float(sum((a - Fraction(float(b))) ** 2 for a, b in zip(x, y))) ** 0.5 for x, y in zip(r, higher))
+
+
+def side_pair(rng, noise, lower="tensor", rational=False):
+    """A patch of degree 3 (or a quadratic triangle) on y >= 0 and a tensor patch on y <= 0
+    whose side on y = 0 is the first one's side raised to degree 5 (3 for the triangle),
+    exactly, then moved by up to `noise` in x and z off its end points: the control points
+    of both, the raised side's, and that side's exact gap. Every side point has y = 0 and
+    no other does, so the vertices with y == 0 are the two patches' vertices on the side.
+    `rational`: the second patch homogeneous, weight 2 along the side and varying inside."""
+    if lower == "triangle":
+        side = np.array([[0.0, 0.0, 0.1], [0.5, 0.0, 0.35], [1.0, 0.0, -0.05]])
+        first = np.array([*side, [0.25, 0.5, 0.2], [0.75, 0.5, 0.1], [0.5, 1.0, 0.0]])[None]
+        high = 3
+    else:
+        first = np.zeros((4, 4, 3))
+        for i in range(4):
+            for j in range(4):
+                first[i, j] = (i / 3, j / 3, rng.uniform(-0.3, 0.3))
+        side = first[:, 0]
+        first = first[None]
+        high = 5
+    raised = np.array([[float(c) for c in row] for row in raised_exactly(side, high)])
+    raised[1:-1, [0, 2]] += rng.uniform(-noise, noise, (high - 1, 2))
+    second = np.zeros((high + 1, 4, 3))
+    for j in range(4):
+        second[:, j] = raised + (0, -j / 3, 0)
+        if j:
+            second[:, j, 2] += rng.uniform(-0.2, 0.2, high + 1)
+    if rational:
+        w = np.full(second.shape[:2], 2.0)
+        w[:, 1:] *= rng.uniform(0.5, 1.5, (high + 1, 3))
+        second = np.concatenate([second * w[..., None], w[..., None]], axis=-1)
+    return first, second[None], exact_gap(side, raised)
+
+
+def on_side(mesh, patch):
+    """The vertices (as bytes) of `patch` with y == 0: its vertices on the shared side."""
+    used = np.unique(mesh.triangles[mesh.patch_ids == patch])
+    v = mesh.vertices[used]
+    return {r.tobytes() for r in v[v[:, 1] == 0]}
+
+
+def side_closed(mesh):
+    """After welding, every edge between two vertices on the side y = 0 has a triangle on
+    each side of it."""
+    welded = mesh.weld()
+    t = welded.triangles
+    e = np.sort(np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]]), axis=1)
+    on = welded.vertices[:, 1] == 0
+    e = e[on[e[:, 0]] & on[e[:, 1]]]
+    _, counts = np.unique(e, axis=0, return_counts=True)
+    return len(counts) >= 3 and bool(np.all(counts == 2))
+
+
+def pair_camera():
+    return bezcore.Camera((0.6, -1.5, 2.2), (0.5, 0.0, 0.0), fov=50)
+
+
+@pytest.mark.parametrize("lower", ["tensor", "triangle"])
+@pytest.mark.parametrize("rational", [False, True])
+def test_a_raised_side_takes_the_lower_degree_curve(rng, lower, rational):
+    first, second, gap = side_pair(rng, 1e-7, lower, rational)
+    scene = bezcore.Scene.from_patches(first, second)
+    for dtype in (np.float32, np.float64):
+        mesh = bezcore.tessellate(scene, pair_camera(), W, H, tolerance_px=0.5, dtype=dtype)
+        assert mesh.stats["sides_joined"] == 1
+        assert mesh.stats["join_gap"] == pytest.approx(gap, rel=1e-9, abs=1e-15)
+        a, b = on_side(mesh, 0), on_side(mesh, 1)
+        assert len(a) >= 4 and a == b and side_closed(mesh)
+        err = screen_error(scene, mesh, pair_camera(), W, H, samples=21)
+        assert max(err.values()) <= 0.5
+        # without the join the two sides are other curves: other bits
+        apart = bezcore.tessellate(scene, pair_camera(), W, H, tolerance_px=0.5, dtype=dtype, join_tolerance=0)
+        assert apart.stats["sides_joined"] == 0
+        assert on_side(apart, 0) != on_side(apart, 1) and not side_closed(apart)
+
+
+@pytest.mark.parametrize("split", [1, 2, 8, "auto"])
+def test_joined_sides_hold_for_reoriented_neighbours_and_sub_patches(rng, split):
+    """The second patch held the other way along the side, or u and v swapped: its side's
+    curve is given in its own direction, and with split cut as the first patch cuts its own."""
+    first, second, _ = side_pair(rng, 1e-7)
+    for shape in (lambda q: q, lambda q: q[:, ::-1], lambda q: q.transpose(0, 2, 1, 3), lambda q: q[:, :, ::-1]):
+        scene = bezcore.Scene.from_patches(first, np.ascontiguousarray(shape(second)))
+        for tol in (0.3, 1.0):
+            mesh = bezcore.tessellate(scene, pair_camera(), W, H, tolerance_px=tol, split=split)
+            assert mesh.stats["sides_joined"] == 1
+            assert on_side(mesh, 0) == on_side(mesh, 1) and side_closed(mesh)
+            assert max(screen_error(scene, mesh, pair_camera(), W, H, samples=21).values()) <= tol
+
+
+def test_sides_beyond_the_join_tolerance_stay_their_own():
+    """Points 1e-3 apart on a scene of diagonal about 2.4 are other curves at the default
+    (1e-5 of the diagonal) and one within 1e-3; end points that differ are never joined."""
+    rng = np.random.default_rng(5)
+    first, second, gap = side_pair(rng, 1e-3)
+    scene = bezcore.Scene.from_patches(first, second)
+    lo, hi = scene.bounds()
+    diagonal = float(np.linalg.norm(hi - lo))
+    assert 1e-5 * diagonal < gap < 1e-3 * diagonal
+    assert join_sides(scene)["joined"] == 0
+    wide = join_sides(scene, 1e-3)
+    assert wide["joined"] == 1 and wide["gap"] == pytest.approx(gap, rel=1e-9)
+    moved = second.copy()
+    moved[0, -1, 0, 0] += 1e-9  # an end point: the sides no longer meet there
+    assert join_sides(bezcore.Scene.from_patches(first, moved), 1e-3)["joined"] == 0
+    for bad in (-1e-6, 2e-3, float("nan"), True, "1e-5"):
+        with pytest.raises(ValueError, match="join_tolerance"):
+            join_sides(scene, bad)
+    cam = pair_camera()
+    with pytest.raises(ValueError, match="join_tolerance"):
+        bezcore.tessellate(scene, cam, W, H, join_tolerance=1.0)
+
+
+def test_cubeg2_cubic_and_quintic_patches_meet_without_cracks(data_dir, rng):
+    """cubeg2.bv's 48 sides between its cubic and quintic patches are the cubic sides raised to
+    degree 5 and written with 6 decimals (7e-7 to 8e-7 apart). Joined, the surface is closed
+    after welding from random views, at every split, in both precisions, and no background
+    shows inside its silhouette; without the join it is open."""
+    scene = bezcore.load(data_dir / "cubeg2.bv")
+    joins = join_sides(scene)
+    assert joins["joined"] == 48 and 5e-7 < joins["gap"] < 1e-6
+    w, h = 96, 72
+    for _ in range(3):
+        cam = bezcore.Camera.frame(view_bounds(scene), azimuth=rng.uniform(0, 360), elevation=rng.uniform(-89, 89),
+                                   aspect=w / h, margin=rng.uniform(0.7, 1.1))
+        tol = float(rng.uniform(0.25, 1.0))
+        for split, dtype in ((1, np.float32), (2, np.float64), ("auto", np.float32)):
+            mesh = bezcore.tessellate(scene, cam, w, h, tolerance_px=tol, cull=False, split=split, dtype=dtype)
+            assert np.all(welded_edge_uses(mesh) == 2), (split, np.bincount(welded_edge_uses(mesh)))
+        f = bezcore.render(mesh, w, h, camera=cam, ssao=False, shadows=False, view="albedo", two_sided=False)
+        inside = _inside_any(mesh, cam, w, h)
+        assert inside.sum() > 100 and not (inside & (f.patch_id < 0)).any()
+        apart = bezcore.tessellate(scene, cam, w, h, tolerance_px=tol, cull=False, join_tolerance=0)
+        assert np.any(welded_edge_uses(apart) == 1)
+
+
+@pytest.mark.parametrize("backend", ["cpu", "opencl"])
+@pytest.mark.parametrize("lower", ["tensor", "triangle"])
+def test_uniform_grids_take_the_joined_sides_rows(rng, backend, lower):
+    """level=N: a joined side takes the row of the side whose curve it took, in its own
+    direction (the second patch held either way, or transposed), on either backend, so the
+    grids meet bit for bit; cubeg2 closes at every level."""
+    if backend == "opencl" and not bezcore.opencl_devices():
+        pytest.skip("no OpenCL device")
+    first, second, _ = side_pair(rng, 1e-7, lower)
+    for shape in (lambda q: q, lambda q: q[:, ::-1], lambda q: q.transpose(0, 2, 1, 3), lambda q: q[:, :, ::-1]):
+        scene = bezcore.Scene.from_patches(first, np.ascontiguousarray(shape(second)))
+        for level in (1, 4, 7):
+            for dtype in (np.float32, np.float64):
+                mesh = bezcore.tessellate(scene, level=level, backend=backend, dtype=dtype)
+                assert mesh.stats["sides_joined"] == 1
+                assert len(on_side(mesh, 0)) == level + 1 and on_side(mesh, 0) == on_side(mesh, 1)
+                assert side_closed(mesh) or level == 1  # (level 1: one edge on the side)
+                # each vertex where it was, within the gap (1e-7) and float32's rounding
+                own = bezcore.tessellate(scene, level=level, backend=backend, dtype=dtype, join_tolerance=0)
+                assert np.abs(mesh.vertices.astype(float) - own.vertices).max() < 1e-6
+        apart = bezcore.tessellate(scene, level=7, backend=backend, join_tolerance=0)
+        assert apart.stats["sides_joined"] == 0 and on_side(apart, 0) != on_side(apart, 1)
+
+
+def test_uniform_cubeg2_closes_at_every_level(data_dir):
+    scene = bezcore.load(data_dir / "cubeg2.bv")
+    for level in (1, 3, 8, 16):
+        mesh = bezcore.tessellate(scene, level=level)
+        assert mesh.stats["sides_joined"] == 48 and np.all(welded_edge_uses(mesh) == 2), level
+    assert np.any(welded_edge_uses(bezcore.tessellate(scene, level=8, join_tolerance=0)) == 1)
