@@ -5,9 +5,11 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
+# (installed, not just known to dpkg: a removed package keeps a "config-files" status)
+installed() { dpkg-query -W -f='${Status}' "$1" 2>/dev/null | grep -q ' installed$'; }
 missing=()
 for pkg in libglm-dev g++ python3-venv; do
-  dpkg -s "$pkg" >/dev/null 2>&1 || missing+=("$pkg")
+  installed "$pkg" || missing+=("$pkg")
 done
 if ((${#missing[@]})); then
   # python3-venv is only needed where the interpreter lacks venv (Debian's python3)
@@ -32,7 +34,7 @@ fi
 # (pocl-opencl-icd) goes beside it, and bezcore takes the first device that compiles.
 probe='import pyopencl as cl; from bezcore.backends.opencl import _default_device; print(_default_device(cl).name)'
 if ! .venv/bin/python -c "$probe" >/dev/null 2>&1 && command -v apt-get >/dev/null; then
-  if ! dpkg -s pocl-opencl-icd >/dev/null 2>&1; then
+  if ! installed pocl-opencl-icd; then
     echo "setup: PyPI's PoCL cannot compile on this CPU; installing the distribution's (pocl-opencl-icd)"
     SUDO=""
     [ "$(id -u)" -eq 0 ] || SUDO="sudo"

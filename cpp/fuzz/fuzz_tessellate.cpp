@@ -393,6 +393,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     bezcore::TessBatch high = batch;
     std::vector<double> high_ctrl;
     std::vector<bezcore::JoinedSides> joins;
+    bool compare_raised = false;  // the raised side joined to the shared side's curve
     if (raised) {
         const int n = batch.degv;
         high.patches = 1;
@@ -412,13 +413,23 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         for (double c : high_ctrl) scale = std::max(scale, std::fabs(c));
         bezcore::JoinReport report;
         if (std::isfinite(scale)) joins = bezcore::join_sides({batch, high}, 1e-9 * scale, &report);
-        if (joins.size() == 2 && !joins[0].degree.empty()) bug("join_sides joined a side of the lower degree");
         if (joins.size() == 2 && !joins[1].degree.empty()) {
             high.side_degree = joins[1].degree.data();
             high.side_curves = joins[1].points.data();
             high.side_curve_max = joins[1].max_degree;
-            if (high.side_degree[3] != n) bug("join_sides did not give the raised side patch 0's curve");
         }
+        // A side whose end points coincide (collapsed, or a loop) is not joined; one joined to
+        // a third side within the tolerance (repeated points), or with batch 0's own sides
+        // joined (r did not take them), is not compared.
+        const double* s0 = high_ctrl.data();
+        const double* s1 = high_ctrl.data() + (n + 1) * 3;
+        const bool ends_differ = s0[0] != s1[0] || s0[1] != s1[1] || s0[2] != s1[2];
+        const bezcore::SideJoin* join = nullptr;
+        for (const bezcore::SideJoin& j : report.joins)
+            if (j.batch == 1 && j.patch == 0 && j.side == 3) join = &j;
+        if (std::isfinite(scale) && ends_differ && !join) bug("join_sides did not join a side raised in degree");
+        compare_raised = join && joins[0].degree.empty() && join->curve_batch == 0 &&
+                         ((join->curve_patch == 0 && join->curve_side == 1) || (join->curve_patch == 1 && join->curve_side == 3));
     }
     try {
         const bezcore::TessResult r = bezcore::tessellate_adaptive(batch, view, opt);
@@ -450,7 +461,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             check_same_side(sides, back_faces ? rp_all : rp, opt.split, culling,
                             "a rational side of one weight and the polynomial side of its points");
         }
-        if (raised && high.side_degree) {
+        if (compare_raised) {
             bool big = false;
             for (double c : high_ctrl) big = big || std::fabs(c) > 1e15;
             const bezcore::TessResult rh = bezcore::tessellate_adaptive(high, view, back_faces ? all_opt : opt);
