@@ -71,13 +71,13 @@ def on_side(mesh, patch):
     return {r.tobytes() for r in v[v[:, 1] == 0]}
 
 
-def side_closed(mesh):
-    """After welding, every edge between two vertices on the side y = 0 has a triangle on
-    each side of it."""
+def side_closed(mesh, on_side=lambda v: v[:, 1] == 0):
+    """After welding, every edge between two vertices on the side (`on_side` of the welded
+    vertices: y = 0) has a triangle on each side of it."""
     welded = mesh.weld()
     t = welded.triangles
     e = np.sort(np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]]), axis=1)
-    on = welded.vertices[:, 1] == 0
+    on = on_side(welded.vertices)
     e = e[on[e[:, 0]] & on[e[:, 1]]]
     _, counts = np.unique(e, axis=0, return_counts=True)
     return len(counts) >= 3 and bool(np.all(counts == 2))
@@ -120,22 +120,27 @@ def test_joined_sides_hold_for_reoriented_neighbours_and_sub_patches(rng, split)
             assert max(screen_error(scene, mesh, pair_camera(), W, H, samples=21).values()) <= tol
 
 
+def curve_size(points):
+    """The diagonal of the box of a curve's control points: what the join tolerance scales."""
+    return float(np.linalg.norm(points.max(axis=0) - points.min(axis=0)))
+
+
 def test_sides_beyond_the_join_tolerance_stay_their_own():
-    """Points 1e-3 apart on a scene of diagonal about 2.4 are other curves at the default
-    (1e-5 of the diagonal) and one within 1e-3; end points that differ are never joined."""
+    """Points about 1e-3 apart on a side of size about 1 are other curves at the default (1e-4
+    of the curve's size) and one within 1e-2; end points that differ are never joined."""
     rng = np.random.default_rng(5)
     first, second, gap = side_pair(rng, 1e-3)
+    size = curve_size(first[0][:, 0])
     scene = bezcore.Scene.from_patches(first, second)
-    lo, hi = scene.bounds()
-    diagonal = float(np.linalg.norm(hi - lo))
-    assert 1e-5 * diagonal < gap < 1e-3 * diagonal
+    assert 1e-4 * size < gap < 1e-2 * size
     assert join_sides(scene)["joined"] == 0
-    wide = join_sides(scene, 1e-3)
+    wide = join_sides(scene, 1e-2)
     assert wide["joined"] == 1 and wide["gap"] == pytest.approx(gap, rel=1e-9)
+    assert wide["gap_ratio"] == pytest.approx(gap / size, rel=1e-9)
     moved = second.copy()
     moved[0, -1, 0, 0] += 1e-9  # an end point: the sides no longer meet there
-    assert join_sides(bezcore.Scene.from_patches(first, moved), 1e-3)["joined"] == 0
-    for bad in (-1e-6, 2e-3, float("nan"), True, "1e-5"):
+    assert join_sides(bezcore.Scene.from_patches(first, moved), 1e-2)["joined"] == 0
+    for bad in (-1e-6, 2e-2, float("nan"), True, "1e-5"):
         with pytest.raises(ValueError, match="join_tolerance"):
             join_sides(scene, bad)
     cam = pair_camera()
@@ -145,12 +150,13 @@ def test_sides_beyond_the_join_tolerance_stay_their_own():
 
 def test_cubeg2_cubic_and_quintic_patches_meet_without_cracks(data_dir, rng):
     """cubeg2.bv's 48 sides between its cubic and quintic patches are the cubic sides raised to
-    degree 5 and written with 6 decimals (7e-7 to 8e-7 apart). Joined, the surface is closed
+    degree 5 and written with 6 decimals (up to 8.2e-7 apart, 9.5e-6 of the cubic side's size,
+    within the default 1e-4). Joined, the surface is closed
     after welding from random views, at every split, in both precisions, and no background
     shows inside its silhouette; without the join it is open."""
     scene = bezcore.load(data_dir / "cubeg2.bv")
     joins = join_sides(scene)
-    assert joins["joined"] == 48 and 5e-7 < joins["gap"] < 1e-6
+    assert joins["joined"] == 48 and 5e-7 < joins["gap"] < 1e-6 and 5e-6 < joins["gap_ratio"] < 1e-5
     w, h = 96, 72
     for _ in range(3):
         cam = bezcore.Camera.frame(view_bounds(scene), azimuth=rng.uniform(0, 360), elevation=rng.uniform(-89, 89),
@@ -196,3 +202,94 @@ def test_uniform_cubeg2_closes_at_every_level(data_dir):
         mesh = bezcore.tessellate(scene, level=level)
         assert mesh.stats["sides_joined"] == 48 and np.all(welded_edge_uses(mesh) == 2), level
     assert np.any(welded_edge_uses(bezcore.tessellate(scene, level=8, join_tolerance=0)) == 1)
+
+
+def tri_index(j, k, d):
+    return k * (d + 1) - k * (k - 1) // 2 + j
+
+
+def turned_triangle(points, turn):
+    """A triangular patch (BezierView order) with its corners renumbered, the same surface:
+    its side 0 becomes side 1 (turn 1, the same direction) or side 2 (turn 2, reversed)."""
+    d = int(round((np.sqrt(8 * len(points) + 1) - 3) / 2))
+    out = np.empty_like(points)
+    for k in range(d + 1):
+        for j in range(d + 1 - k):
+            i = d - j - k
+            ni, nj, nk = (k, i, j) if turn == 1 else (j, k, i)
+            out[tri_index(nj, nk, d)] = points[tri_index(j, k, d)]
+    return out
+
+
+@pytest.mark.parametrize("turn", [0, 1, 2])
+@pytest.mark.parametrize("lower", ["tensor", "triangle"])
+def test_joined_sides_on_every_side_in_both_modes(rng, turn, lower):
+    """The lower degree's patch holds the side as any of its sides (a triangle turned; a tensor
+    patch reversed, so that both patches run the side from its larger end point), in the
+    adaptive mode and in the uniform one: closed, and every vertex within the gap of where it
+    was."""
+    first, second, _ = side_pair(rng, 1e-7, lower)
+    if turn:
+        first = (turned_triangle(first[0], turn) if lower == "triangle" else first[:, ::-1] if turn == 1
+                 else first[:, ::-1].transpose(0, 2, 1, 3))[None] if lower == "triangle" else \
+            np.ascontiguousarray(first[:, ::-1] if turn == 1 else first[:, ::-1].transpose(0, 2, 1, 3))
+    for shape in (lambda q: q, lambda q: q[:, ::-1]):
+        scene = bezcore.Scene.from_patches(np.ascontiguousarray(first), np.ascontiguousarray(shape(second)))
+        mesh = bezcore.tessellate(scene, pair_camera(), W, H, tolerance_px=0.5, split=1)
+        assert mesh.stats["sides_joined"] == 1 and on_side(mesh, 0) == on_side(mesh, 1) and side_closed(mesh)
+        assert max(screen_error(scene, mesh, pair_camera(), W, H, samples=21).values()) <= 0.5
+        for level in (3, 6):
+            grid = bezcore.tessellate(scene, level=level)
+            own = bezcore.tessellate(scene, level=level, join_tolerance=0)
+            assert grid.stats["sides_joined"] == 1 and on_side(grid, 0) == on_side(grid, 1) and side_closed(grid)
+            assert np.abs(grid.vertices.astype(float) - own.vertices).max() < 1e-6
+
+
+def test_a_rational_patch_joined_on_one_side_keeps_its_other_neighbour():
+    """A rational patch P joined along one side (weight 3 there) shares a corner with a
+    rational neighbour R across its other side (weights that vary, the same points). In the
+    uniform mode the corner stays P's own, so the side P shares with R stays closed (a
+    review's case: copying the whole row, corners too, opened it). Weight 3 also shows the
+    documented limit: P's corners, (3 x) / 3 in float32, can miss the polynomial neighbour's x,
+    so the joined side is closed but for the edges at its ends."""
+    rng = np.random.default_rng(1)  # (a case where the float32 corner misses, checked below)
+    first, second, _ = side_pair(rng, 1e-7)
+    q = second[0]
+    w = np.full(q.shape[:2], 3.0)
+    w[:, 1:] = rng.uniform(1.5, 4.5, (q.shape[0], 3))
+    w[0, 1:] = [3.3, 2.7, 1.9]  # P's side u = 0 of weights that vary
+    p = np.concatenate([q * w[..., None], w[..., None]], -1)
+    r = np.stack([p[0]] * q.shape[0])  # R's side u = 1 is P's side u = 0, bit for bit
+    for i in range(q.shape[0]):
+        r[i, :, 0] = -(q.shape[0] - 1 - i) / (q.shape[0] - 1) * 0.7 * r[i, :, 3]
+        r[i, 1:, 2] += 0.01 * i
+    r[-1] = p[0]
+    scene = bezcore.Scene.from_patches(first, np.stack([p, r]))
+    for level in (4, 7):
+        mesh = bezcore.tessellate(scene, level=level)
+        assert mesh.stats["sides_joined"] == 1
+        assert side_closed(mesh, lambda v: (v[:, 0] == 0) & (v[:, 1] <= 0)), level  # the side P shares with R
+        a, b = on_side(mesh, 0), on_side(mesh, 1) - on_side(mesh, 2)  # (R's side v = 0 lies on y = 0 too)
+        assert len(a ^ b) > 0 and len(a - b) <= 2 and len(b - a) <= 2, level  # only the corners differ
+
+
+def test_which_sides_join_depends_on_the_sides_alone(rng):
+    """The tolerance is a share of each curve's own size: a large patch far off changes
+    nothing; an empty bucket joins nothing and tessellates to nothing; many curves between the
+    same two end points (a sphere's gores) are compared by their points at 1/2 and not joined."""
+    first, second, gap = side_pair(rng, 1e-7)
+    alone = join_sides(bezcore.Scene.from_patches(first, second))
+    big = first * 1000 + 5000
+    beside = join_sides(bezcore.Scene.from_patches(first, second, big))
+    assert alone["joined"] == beside["joined"] == 1 and alone["gap"] == beside["gap"] == pytest.approx(gap, rel=1e-9)
+    empty = bezcore.Scene.from_patches(np.zeros((0, 4, 4, 3)))
+    assert join_sides(empty)["joined"] == 0
+    assert len(bezcore.tessellate(empty, pair_camera(), W, H).triangles) == 0
+    assert len(bezcore.tessellate(empty, level=4).triangles) == 0
+    gores = []
+    for g in range(400):  # (each meridian's angle from one integer, so neighbours share its bits)
+        ring = [(np.cos(t), np.sin(t)) for t in 2 * np.pi * (np.arange(3 * g, 3 * g + 4) % 1200) / 1200]
+        gores.append([[(0.0, 0.0, 1.0) if i == 0 else (0.0, 0.0, -1.0) if i == 3 else
+                       (np.sin(np.pi * i / 3) * x, np.sin(np.pi * i / 3) * y, np.cos(np.pi * i / 3)) for (x, y) in ring]
+                      for i in range(4)])
+    assert join_sides(bezcore.Scene.from_patches(np.array(gores)))["joined"] == 0

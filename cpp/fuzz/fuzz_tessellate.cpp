@@ -412,11 +412,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         double scale = 0;
         for (double c : high_ctrl) scale = std::max(scale, std::fabs(c));
         bezcore::JoinReport report;
-        if (std::isfinite(scale)) joins = bezcore::join_sides({batch, high}, 1e-9 * scale, &report);
+        if (std::isfinite(scale)) joins = bezcore::join_sides({batch, high}, 1e-6, &report);
         if (joins.size() == 2 && !joins[1].degree.empty()) {
-            high.side_degree = joins[1].degree.data();
-            high.side_curves = joins[1].points.data();
-            high.side_curve_max = joins[1].max_degree;
+            high.side_curve = joins[1].curve.data();
+            high.curve_degree = joins[1].degree.data();
+            high.curve_points = joins[1].points.data();
+            high.curves = static_cast<long>(joins[1].degree.size());
+            high.curve_max_degree = joins[1].max_degree;
         }
         // A side whose end points coincide (collapsed, or a loop) is not joined; one joined to
         // a third side within the tolerance (repeated points), or with batch 0's own sides
@@ -424,10 +426,20 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         const double* s0 = high_ctrl.data();
         const double* s1 = high_ctrl.data() + (n + 1) * 3;
         const bool ends_differ = s0[0] != s1[0] || s0[1] != s1[1] || s0[2] != s1[2];
+        // (the raising's rounding, about 1e-16 of the coordinates, must be well within the
+        // tolerance, 1e-6 of the side's size, for the join to be asked for)
+        double lo[3], hi[3];
+        for (int c = 0; c < 3; ++c) lo[c] = hi[c] = net[c];
+        for (int b = 0; b <= n; ++b)
+            for (int c = 0; c < 3; ++c) {
+                lo[c] = std::min(lo[c], net[b * 3 + c]);
+                hi[c] = std::max(hi[c], net[b * 3 + c]);
+            }
+        const bool sizeable = std::hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]) > 1e-6 * scale;
         const bezcore::SideJoin* join = nullptr;
         for (const bezcore::SideJoin& j : report.joins)
             if (j.batch == 1 && j.patch == 0 && j.side == 3) join = &j;
-        if (std::isfinite(scale) && ends_differ && !join) bug("join_sides did not join a side raised in degree");
+        if (std::isfinite(scale) && ends_differ && sizeable && !join) bug("join_sides did not join a side raised in degree");
         compare_raised = join && joins[0].degree.empty() && join->curve_batch == 0 &&
                          ((join->curve_patch == 0 && join->curve_side == 1) || (join->curve_patch == 1 && join->curve_side == 3));
     }

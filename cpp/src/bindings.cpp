@@ -573,23 +573,29 @@ py::dict tessellate_adaptive_py(const py::array& ctrl, bool triangular, int degu
                                 const py::object& normal_ctrl, int ndegu, int ndegv, const py::object& camera,
                                 double tolerance, int max_level, bool cull_frustum, bool cull_backface,
                                 bool coarse_off_view, double off_view_tolerance, int split, int threads,
-                                bool float64, bool screen_numerators, const py::object& side_degree,
-                                const py::object& side_curves) {
+                                bool float64, bool screen_numerators, const py::object& joined) {
     auto c = py::array_t<double, py::array::c_style>::ensure(ctrl);
     if (!c) throw std::invalid_argument("control points must be a float64 array");
     EvalJob shape = job_for(c, triangular, degu, degv);
     TessBatch batch;
-    py::array_t<std::int32_t, py::array::c_style> sd;
-    py::array_t<double, py::array::c_style> sc;
-    if (!side_degree.is_none()) {  // join_sides' arrays for this bucket
-        sd = py::array_t<std::int32_t, py::array::c_style>::ensure(side_degree);
-        sc = py::array_t<double, py::array::c_style>::ensure(side_curves);
-        if (!sd || !sc || sd.ndim() != 2 || sd.shape(0) != shape.patches || sd.shape(1) != 4 || sc.ndim() != 4 ||
-            sc.shape(0) != shape.patches || sc.shape(1) != 4 || sc.shape(2) < 2 || sc.shape(3) != 3)
-            throw std::invalid_argument("joined sides must be (P, 4) int32 degrees and (P, 4, D + 1, 3) float64 curves");
-        batch.side_degree = sd.data();
-        batch.side_curves = sc.data();
-        batch.side_curve_max = static_cast<int>(sc.shape(2)) - 1;
+    py::array_t<std::int32_t, py::array::c_style> side_curve, degree;
+    py::array_t<double, py::array::c_style> points;
+    if (!joined.is_none()) {  // join_sides' (side curve, degrees, points) for this bucket
+        const py::tuple t = joined.cast<py::tuple>();
+        if (t.size() != 3) throw std::invalid_argument("joined sides must be (side curves, degrees, points)");
+        side_curve = py::array_t<std::int32_t, py::array::c_style>::ensure(t[0]);
+        degree = py::array_t<std::int32_t, py::array::c_style>::ensure(t[1]);
+        points = py::array_t<double, py::array::c_style>::ensure(t[2]);
+        if (!side_curve || !degree || !points || side_curve.ndim() != 2 || side_curve.shape(0) != shape.patches ||
+            side_curve.shape(1) != 4 || degree.ndim() != 1 || points.ndim() != 3 || points.shape(0) != degree.shape(0) ||
+            points.shape(1) < 2 || points.shape(2) != 3)
+            throw std::invalid_argument("joined sides must be (P, 4) int32 curve indices, (J,) int32 degrees and "
+                                        "(J, D + 1, 3) float64 points");
+        batch.side_curve = side_curve.data();
+        batch.curve_degree = degree.data();
+        batch.curve_points = points.data();
+        batch.curves = static_cast<long>(degree.shape(0));
+        batch.curve_max_degree = static_cast<int>(points.shape(1)) - 1;
     }
     batch_shape(batch, c, shape, triangular, degu, degv);
     py::array_t<double, py::array::c_style> nc;
@@ -669,9 +675,9 @@ py::dict tessellate_adaptive_py(const py::array& ctrl, bool triangular, int degu
 }
 
 // join_sides over the buckets (ctrl, triangular, degu, degv) of a scene: per bucket None or
-// (degrees (P, 4) int32, curves (P, 4, D + 1, 3) float64) for tessellate_adaptive; the joins,
-// (J, 7) int64 rows (bucket, patch, side, the curve's bucket, patch and side, opposite); the
-// widest gap.
+// (side curves (P, 4) int32, degrees (J,) int32, points (J, D + 1, 3) float64) for
+// tessellate_adaptive; the joins, (J, 7) int64 rows (bucket, patch, side, the curve's bucket,
+// patch and side, opposite); the widest gap, in scene units and over the curve's size.
 py::tuple join_sides_py(const py::list& buckets, double tolerance) {
     std::vector<py::array_t<double, py::array::c_style>> keep;
     std::vector<TessBatch> batches;
@@ -699,8 +705,9 @@ py::tuple join_sides_py(const py::list& buckets, double tolerance) {
             continue;
         }
         const py::ssize_t P = batches[i].patches, D = joined[i].max_degree;
-        out.append(py::make_tuple(to_numpy(std::move(joined[i].degree), {P, 4}),
-                                  to_numpy(std::move(joined[i].points), {P, 4, D + 1, 3})));
+        const py::ssize_t J = static_cast<py::ssize_t>(joined[i].degree.size());
+        out.append(py::make_tuple(to_numpy(std::move(joined[i].curve), {P, 4}), to_numpy(std::move(joined[i].degree), {J}),
+                                  to_numpy(std::move(joined[i].points), {J, D + 1, 3})));
     }
     std::vector<std::int64_t> rows;
     for (const SideJoin& j : report.joins)
@@ -708,7 +715,7 @@ py::tuple join_sides_py(const py::list& buckets, double tolerance) {
                                std::int64_t(j.curve_patch), std::int64_t(j.curve_side), std::int64_t(j.opposite)})
             rows.push_back(x);
     const py::ssize_t J = static_cast<py::ssize_t>(report.joins.size());
-    return py::make_tuple(out, to_numpy(std::move(rows), {J, 7}), report.gap);
+    return py::make_tuple(out, to_numpy(std::move(rows), {J, 7}), report.gap, report.gap_ratio);
 }
 
 py::array_t<std::int32_t> raster_coverage_py(const py::array& xy, int width, int height, int threads) {
@@ -774,8 +781,7 @@ PYBIND11_MODULE(_core, m) {
           py::arg("degv"), py::arg("normal_ctrl"), py::arg("ndegu"), py::arg("ndegv"), py::arg("camera"),
           py::arg("tolerance"), py::arg("max_level"), py::arg("cull_frustum"), py::arg("cull_backface"),
           py::arg("coarse_off_view"), py::arg("off_view_tolerance"), py::arg("split"), py::arg("threads"),
-          py::arg("float64") = false, py::arg("screen_numerators") = false, py::arg("side_degree") = py::none(),
-          py::arg("side_curves") = py::none());
+          py::arg("float64") = false, py::arg("screen_numerators") = false, py::arg("joined") = py::none());
     m.def("join_sides", &join_sides_py, py::arg("buckets"), py::arg("tolerance"));
     m.def("raster_coverage", &raster_coverage_py, py::arg("triangles"), py::arg("width"), py::arg("height"),
           py::arg("threads"));

@@ -47,11 +47,13 @@ int main() {
 
     JoinReport report;
     std::vector<JoinedSides> j = join_sides({batch(low, 3, 3), batch(high, 4, 3)}, 1e-8, &report);
-    CHECK(j.size() == 2 && j[0].degree.empty() && j[0].joined == 0);
-    CHECK(j[1].joined == 1 && j[1].max_degree == 3 && report.joins.size() == 1);
-    CHECK(j[1].degree[0] == 3 && j[1].degree[1] == -1 && j[1].degree[2] == -1 && j[1].degree[3] == -1);
+    CHECK(j.size() == 2 && j[0].curve.empty() && j[0].degree.empty());
+    CHECK(j[1].degree.size() == 1 && j[1].max_degree == 3 && report.joins.size() == 1);
+    CHECK(j[1].curve.size() == 4 && j[1].curve[0] == 0 && j[1].curve[1] == -1 && j[1].curve[2] == -1 &&
+          j[1].curve[3] == -1 && j[1].degree[0] == 3);
     for (int i = 0; i < 12; ++i) CHECK(j[1].points[i] == cubic[i]);  // side 0, in its own direction
-    CHECK(std::fabs(report.gap - 3e-9) < 1e-15);
+    // the tolerance is a share of the curve's size: the cubic's box has the diagonal hypot(1, 0.6)
+    CHECK(std::fabs(report.gap - 3e-9) < 1e-15 && std::fabs(report.gap_ratio - report.gap / std::hypot(1.0, 0.6)) < 1e-18);
     CHECK(report.joins[0].batch == 1 && report.joins[0].side == 0 && report.joins[0].curve_batch == 0 &&
           report.joins[0].curve_side == 0 && !report.joins[0].opposite);
 
@@ -59,12 +61,12 @@ int main() {
     std::vector<double> flipped;
     for (int a = 4; a >= 0; --a) flipped.insert(flipped.end(), high.begin() + a * 12, high.begin() + (a + 1) * 12);
     j = join_sides({batch(low, 3, 3), batch(flipped, 4, 3)}, 1e-8, &report);
-    CHECK(j[1].joined == 1 && report.joins.size() == 1 && report.joins[0].opposite);
+    CHECK(j[1].degree.size() == 1 && report.joins.size() == 1 && report.joins[0].opposite);
     for (int i = 0; i < 4; ++i)
         for (int c = 0; c < 3; ++c) CHECK(j[1].points[i * 3 + c] == cubic[(3 - i) * 3 + c]);
 
-    // beyond the tolerance, or with an end point moved, each keeps its own
-    j = join_sides({batch(low, 3, 3), batch(high, 4, 3)}, 1e-9, &report);
+    // beyond the tolerance (3e-9 is 2.6e-9 of the size), or with an end point moved, each keeps its own
+    j = join_sides({batch(low, 3, 3), batch(high, 4, 3)}, 2e-9, &report);
     CHECK(j[1].degree.empty() && report.joins.empty());
     std::vector<double> moved = high;
     moved[0] += 1e-12;
@@ -82,7 +84,7 @@ int main() {
             h.push_back(w);
         }
         j = join_sides({batch(low, 3, 3), batch(h, 4, 3, 4)}, 1e-8, &report);
-        CHECK(vary ? j[1].degree.empty() : j[1].joined == 1);
+        CHECK(vary ? j[1].degree.empty() : j[1].degree.size() == 1);
     }
     bool threw = false;
     try {

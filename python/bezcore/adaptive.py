@@ -34,12 +34,12 @@ AUTO_SPLIT_MAX = 64
 #: make 32,768; at k = 64, 131,072 took 1.8 to 3.9 s from close by).
 AUTO_SPLIT_SUB_PATCHES = 1 << 15
 #: Sides with the same end points whose control points (at one degree) lie within this fraction
-#: of the scene's bounding-box diagonal of each other are tessellated as one curve (join_sides):
+#: of the lower degree's curve's size of each other are tessellated as one curve (join_sides):
 #: a degree-elevated copy of a side, or one written with fewer digits (cubeg2.bv's 48 sides
-#: between its cubic and quintic patches are 7e-7 apart, 2e-6 of its diagonal).
-JOIN_TOLERANCE = 1e-5
+#: between its cubic and quintic patches are up to 8.2e-7 apart, 9.5e-6 of their size).
+JOIN_TOLERANCE = 1e-4
 #: ... at most this (beyond it, sides that are not one curve could be taken for one).
-JOIN_TOLERANCE_MAX = 1e-3
+JOIN_TOLERANCE_MAX = 1e-2
 #: Samples per patch side for view_bounds: the grid of the uniform default level (16 segments).
 BOUNDS_GRID = 17
 
@@ -87,7 +87,7 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
     interiors and strips of triangular patches take the numerators either way, so for them it
     changes the sides only).
     `join_tolerance`: sides shared with other control points are joined within this fraction of
-    the scene's diagonal (join_sides)."""
+    the curve's size (join_sides)."""
     from .mesh import Mesh, append_polyhedra
 
     t0 = time.perf_counter()
@@ -182,7 +182,7 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
                   "tolerance": None if camera is not None else tol,
                   "off_view": off_view if camera is not None else None,
                   "split": k, "split_tried": tried,
-                  "sides_joined": joins["joined"], "join_gap": joins["gap"],
+                  "sides_joined": joins["joined"], "join_gap": joins["gap"], "join_gap_ratio": joins["gap_ratio"],
                   "edge_levels": edge_levels, "interior_levels": interior_levels,
                   "uniform_levels": uniform_levels, "uniform_level": _scene_uniform_level(kept_uniform),
                   **_rounding(mesh, cam, tol, off_tolerance, warn_rounding),
@@ -237,28 +237,25 @@ def checked_off_view(off_view, cull=True):
 
 def join_sides(scene: Scene, join_tolerance=JOIN_TOLERANCE) -> dict:
     """The sides of `scene`'s patches that share their end points with another's and lie within
-    `join_tolerance` times the scene's bounding-box diagonal of it, its degree raised, joined to
-    one curve, the lowest degree's (the core's join_sides; docs/TESSELLATION.md, "Joined
-    sides"): {"buckets": per bucket None or the core's (degrees, curves), "joined": the sides
-    that take another's curve, "gap": the widest distance between such a side's control points
-    and the curve's, in scene units, "joins": (J, 7) rows (bucket, patch in it, side; the same of
-    the side whose curve it takes; 1 where the two run in opposite directions)}. 0 joins only
-    sides that are exact degree raisings."""
+    `join_tolerance` times the size of its curve (the diagonal of its control points' box) of
+    it, its degree raised, joined to one curve, the lowest degree's (the core's join_sides;
+    docs/TESSELLATION.md, "Joined sides"): {"buckets": per bucket None or the core's (side curves, degrees, points), "joined":
+    the sides that take another's curve, "gap": the widest distance between such a side's
+    control points and the curve's, in scene units, "gap_ratio": the widest over the curve's
+    size, "joins": (J, 7) rows (bucket, patch in it, side; the same of the side whose curve it
+    takes; 1 where the two run in opposite directions)}. 0 joins only sides that are exact
+    degree raisings."""
     if isinstance(join_tolerance, bool) or not (isinstance(join_tolerance, numbers.Real)
                                                 and 0 <= join_tolerance <= JOIN_TOLERANCE_MAX):
-        raise ValueError(f"join_tolerance must be a number from 0 to {JOIN_TOLERANCE_MAX:g} (a fraction of the "
-                         f"scene's diagonal), got {join_tolerance!r}")
+        raise ValueError(f"join_tolerance must be a number from 0 to {JOIN_TOLERANCE_MAX:g} (a fraction of a "
+                         f"side's size), got {join_tolerance!r}")
     parts = []
     for b in scene.buckets:
         pts = b.control_points(np.float64)
         degu, degv = ((triangle_degree(pts.shape[1]),) * 2 if b.triangular else (pts.shape[1] - 1, pts.shape[2] - 1))
         parts.append((np.ascontiguousarray(pts), bool(b.triangular), int(degu), int(degv)))
-    if not parts:
-        return {"buckets": [], "joined": 0, "gap": 0.0, "joins": np.zeros((0, 7), np.int64)}
-    lo, hi = scene.bounds()
-    diagonal = float(np.linalg.norm(np.asarray(hi, np.float64) - np.asarray(lo, np.float64)))
-    buckets, joins, gap = _core.join_sides(parts, float(join_tolerance) * diagonal if math.isfinite(diagonal) else 0.0)
-    return {"buckets": buckets, "joined": len(joins), "gap": float(gap), "joins": joins}
+    buckets, joins, gap, ratio = _core.join_sides(parts, float(join_tolerance))
+    return {"buckets": buckets, "joined": len(joins), "gap": float(gap), "gap_ratio": float(ratio), "joins": joins}
 
 
 def _buckets(scene, cam, tol, max_level, cull_frustum, cull_backface, coarse_off_view, off_tolerance, split,
@@ -278,7 +275,6 @@ def _buckets(scene, cam, tol, max_level, cull_frustum, cull_backface, coarse_off
     nvert = 0
     for bi, b in enumerate(scene.buckets):
         pts = b.control_points(np.float64)
-        side_degree, side_curves = joins[bi] if joins and joins[bi] is not None else (None, None)
         if b.triangular:
             degu = degv = triangle_degree(pts.shape[1])
         else:
@@ -294,7 +290,7 @@ def _buckets(scene, cam, tol, max_level, cull_frustum, cull_backface, coarse_off
                                       int(ndu), int(ndv), cam, tol, int(max_level), bool(cull_frustum),
                                       bool(cull_backface), bool(coarse_off_view), float(off_tolerance),
                                       int(split if not b.triangular else 1),
-                                      nthreads, bool(float64), bool(screen_numerators), side_degree, side_curves)
+                                      nthreads, bool(float64), bool(screen_numerators), joins[bi] if joins else None)
         if nvert + len(r["vertices"]) > _INT32_MAX:
             raise ValueError("the mesh would have more than 2^31 vertices; raise the tolerance")
         verts.append(r["vertices"])

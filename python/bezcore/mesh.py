@@ -206,7 +206,7 @@ def _levels(scene: Scene, bucket, level):
 
 def tessellate(scene: Scene, camera=None, width=1024, height=768, *, tolerance_px=0.5, tolerance=None, level=None,
                cull=True, two_sided=True, off_view=None, max_level=None, split="auto", dtype=np.float32,
-               backend="cpu", threads=None, tight_bounds=True, join_tolerance=1e-5) -> Mesh:
+               backend="cpu", threads=None, tight_bounds=True, join_tolerance=1e-4) -> Mesh:
     """Triangles for a scene.
 
     Adaptive (with ``camera``, a :class:`bezcore.Camera`, viewing a ``width`` x ``height`` image):
@@ -240,12 +240,13 @@ def tessellate(scene: Scene, camera=None, width=1024, height=768, *, tolerance_p
     Sides that two patches share with other control points (a degree-elevated copy of the
     side, or one written with fewer digits) are tessellated as one curve, the lower degree's,
     where they have the same end points and their control points, at one degree, lie within
-    ``join_tolerance`` (default 1e-5, at most 1e-3; 0 for exact raisings only) times the scene's
-    bounding-box diagonal of each other: both patches then take its level and vertices, so no
-    crack opens there (``mesh.stats["sides_joined"]`` counts such sides, ``["join_gap"]`` is
-    the widest distance between a side's control points and its curve's, in scene units). The
-    uniform mode gives such a side the grid row of the side whose curve it takes, where both
-    patches have one level.
+    ``join_tolerance`` (default 1e-4, at most 1e-2; 0 for exact raisings only) times that curve's
+    size (the diagonal of its control points' box) of each other: both patches then take its
+    level and vertices, so no crack opens there. ``mesh.stats["sides_joined"]`` counts such
+    sides; ``["join_gap"]`` is the widest distance between a side's control points and its
+    curve's, in scene units, and ``["join_gap_ratio"]`` the widest over the curve's size. The
+    uniform mode gives such a side the grid row (but its corners) of the side whose curve it
+    takes, where both patches have one level.
     Without a camera, ``tolerance=`` (scene units) gives the same adaptive mesh for a
     world-space tolerance. ``mesh.stats`` says how many patches were culled,
     the largest level, and each patch's levels. docs/TESSELLATION.md has the bounds. The bounds
@@ -313,7 +314,7 @@ def append_polyhedra(scene, nvert, dtype, verts, norms, tris, pids, uvs):
     return nvert
 
 
-def _tessellate_uniform(scene, level, dtype, backend, threads, join_tolerance=1e-5) -> Mesh:
+def _tessellate_uniform(scene, level, dtype, backend, threads, join_tolerance=1e-4) -> Mesh:
     from .adaptive import join_sides
     from .evaluation import evaluate, evaluate_triangles
 
@@ -371,7 +372,8 @@ def _tessellate_uniform(scene, level, dtype, backend, threads, join_tolerance=1e
     mesh.stats = {"vertices": int(len(mesh.vertices)), "triangles": int(len(mesh.triangles)),
                   "evaluate_ms": eval_s * 1e3, "total_ms": (time.perf_counter() - t0) * 1e3,
                   "level": None if level is None else int(level), "mode": "uniform",
-                  "sides_joined": joined, "join_gap": joins["gap"] if joined else 0.0}
+                  "sides_joined": joined, "join_gap": joins["gap"] if joined else 0.0,
+                  "join_gap_ratio": joins["gap_ratio"] if joined else 0.0}
     return mesh
 
 
@@ -389,9 +391,9 @@ def _grid_side(triangular, N, side):
 
 def _join_grid_rows(scene, joins, starts, vertices):
     """The uniform mode's joined sides (adaptive.join_sides): a side that takes another's curve
-    takes that side's grid row, bit for bit, where both have the same level (with other levels
-    the two meet at other points anyway). The rows' normals stay each patch's. Returns how many
-    sides took a row."""
+    takes that side's grid row but its corners, bit for bit, where both have the same level
+    (with other levels the two meet at other points anyway). The rows' normals stay each
+    patch's. Returns how many sides took a row."""
     count = 0
     for bucket, patch, side, cbucket, cpatch, cside, opposite in np.asarray(joins, np.int64).reshape(-1, 7):
         first, n = starts[bucket][0][patch], int(starts[bucket][1][patch])
@@ -399,7 +401,10 @@ def _join_grid_rows(scene, joins, starts, vertices):
         if n != cn:
             continue
         src = cfirst + _grid_side(scene.buckets[cbucket].triangular, n, cside)
-        vertices[first + _grid_side(scene.buckets[bucket].triangular, n, side)] = vertices[src[::-1] if opposite else src]
+        # (the corners stay the patch's own: the same end points, and a rational patch's corner
+        # is shared with its other side's neighbour too, which keeps its own)
+        dst = first + _grid_side(scene.buckets[bucket].triangular, n, side)
+        vertices[dst[1:-1]] = vertices[(src[::-1] if opposite else src)[1:-1]]
         count += 1
     return count
 

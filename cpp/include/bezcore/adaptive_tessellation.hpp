@@ -88,13 +88,15 @@ struct TessBatch {
     // that they are the halves of that side's own points, as a polynomial neighbour's are.
     const double* euclidean = nullptr;
     // Sides joined to another patch's curve (joined_sides.hpp; null: every side its own): per
-    // patch and side (4 a patch), the degree of the polynomial curve the side takes instead of
-    // its own, -1 for its own; that curve's points at side_curves + (p * 4 + s) *
-    // (side_curve_max + 1) * 3, in the side's direction, its end points the side's. Given for
-    // whole patches: with split, tessellate_adaptive cuts them as the nets are cut.
-    const std::int32_t* side_degree = nullptr;
-    const double* side_curves = nullptr;
-    int side_curve_max = 0;
+    // patch and side (4 a patch), the index of the polynomial curve the side takes instead of
+    // its own, -1 for its own; curve j has degree curve_degree[j] and its points at
+    // curve_points + j * (curve_max_degree + 1) * 3, in the side's direction, its end points the
+    // side's. Given for whole patches: with split, tessellate_adaptive cuts them as the nets are.
+    const std::int32_t* side_curve = nullptr;
+    const std::int32_t* curve_degree = nullptr;
+    const double* curve_points = nullptr;
+    long curves = 0;
+    int curve_max_degree = 0;
 };
 
 struct TessResult {

@@ -10,12 +10,12 @@
 
 namespace bezcore {
 
-// For one batch: the curves its sides take instead of their own (TessBatch::side_degree).
+// For one batch: the curves its sides take instead of their own (TessBatch::side_curve).
 struct JoinedSides {
-    std::vector<std::int32_t> degree;  // P x 4: the curve's degree, -1 for the side's own
-    std::vector<double> points;        // P x 4 x (max_degree + 1) x 3, in the side's direction
+    std::vector<std::int32_t> curve;   // P x 4: the side's curve in the lists below, -1 for its own
+    std::vector<std::int32_t> degree;  // J: each curve's degree
+    std::vector<double> points;        // J x (max_degree + 1) x 3, each in its side's direction
     int max_degree = 0;
-    long joined = 0;  // sides of this batch that take another patch's curve
 };
 
 // One side joined to another's curve: batch, patch and side of each, and whether the two run
@@ -28,15 +28,17 @@ struct SideJoin {
 
 struct JoinReport {
     std::vector<SideJoin> joins;  // every side that takes another patch's curve
-    double gap = 0;  // the largest distance between such a side's control points and the curve's, at one degree
+    double gap = 0;        // the largest distance between such a side's control points and the curve's, at one degree
+    double gap_ratio = 0;  // the largest such distance over the curve's size
 };
 
 // Sides of every batch compared with each other: polynomial ones (a rational side of one weight
-// throughout as the polynomial curve of its Euclidean points), not collapsed to a point, with
-// two different end points. Sides with the same two end points (the same values) whose control
-// points, the lower degree raised to the higher, lie within `tolerance` (scene units, >= 0) of
-// each other are one curve: the lowest degree's (the first in batch, patch and side order among
-// equals). Where the sides' points are already the same, nothing changes.
+// throughout as the polynomial curve of its Euclidean points), with finite points and two
+// different end points. Sides with the same two end points (the same values) whose control
+// points, the lower degree raised, lie within `tolerance` (>= 0) times the size of the lower
+// degree's curve (the diagonal of its control points' box) of each other are one curve: the
+// lowest degree's (the first in batch, patch and side order among equals). Where the sides'
+// points are already the same, nothing changes.
 std::vector<JoinedSides> join_sides(const std::vector<TessBatch>& batches, double tolerance, JoinReport* report);
 
 }  // namespace bezcore

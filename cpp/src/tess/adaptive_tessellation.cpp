@@ -260,8 +260,9 @@ private:
     std::vector<NetPoint> side_points(long p, const double* ctrl, int s) const {
         std::vector<NetPoint> e;
         if (joined(p, s)) {
-            const double* c = batch.side_curves + (p * 4 + s) * (batch.side_curve_max + 1) * 3;
-            for (int i = 0; i <= batch.side_degree[p * 4 + s]; ++i) {
+            const long j = batch.side_curve[p * 4 + s];
+            const double* c = batch.curve_points + j * (batch.curve_max_degree + 1) * 3;
+            for (int i = 0; i <= batch.curve_degree[j]; ++i) {
                 NetPoint q{};
                 for (int k = 0; k < 3; ++k) q.x[k] = c[i * 3 + k];
                 q.w = 1;
@@ -284,8 +285,8 @@ private:
         return e;
     }
 
-    // Whether side s of patch p takes another patch's curve (TessBatch::side_degree).
-    bool joined(long p, int s) const { return batch.side_degree && batch.side_degree[p * 4 + s] >= 0; }
+    // Whether side s of patch p takes another patch's curve (TessBatch::side_curve).
+    bool joined(long p, int s) const { return batch.side_curve && batch.side_curve[p * 4 + s] >= 0; }
 
     // Whether side s of sub-patch p (split_tensor_nets' order) lies on a side of its patch.
     bool on_patch_side(long p, int s) const {
@@ -966,7 +967,7 @@ private:
             }
             return false;
         };
-        std::vector<double> scratch(std::max({batch.degu, batch.degv, batch.side_curve_max}) + 1);
+        std::vector<double> scratch(std::max({batch.degu, batch.degv, batch.curve_max_degree}) + 1);
         for (long i = 0; i < V; ++i) {
             const tess::LocalVertex& lv = local.verts[i];
             if (lv.side < 0) continue;
@@ -1108,21 +1109,27 @@ void gather_split(TessResult& res, long P, long k, const std::vector<unsigned ch
     res.uniform_levels.swap(uniform);
 }
 
-// The joined sides' curves of the batch's patches (TessBatch::side_degree) cut as
+// The joined sides' curves of the batch's patches (TessBatch::side_curve) cut as
 // split_tensor_nets cuts the nets (k x k): a sub-patch side on a joined side of its patch takes
 // that curve's piece along it, halves of halves, which is the piece the patch across makes of
 // its own side, bit for bit (net_split.hpp).
-void split_joined_sides(const TessBatch& batch, long k, std::vector<std::int32_t>& degree, std::vector<double>& curves) {
-    const long P = batch.patches, kk = k * k, stride = (batch.side_curve_max + 1) * 3;
-    degree.assign(P * kk * 4, -1);
-    curves.assign(P * kk * 4 * stride, 0.0);
+struct SplitCurves {
+    std::vector<std::int32_t> side_curve, degree;
+    std::vector<double> points;
+};
+
+SplitCurves split_joined_sides(const TessBatch& batch, long k) {
+    const long P = batch.patches, kk = k * k, stride = (batch.curve_max_degree + 1) * 3;
+    SplitCurves out;
+    out.side_curve.assign(P * kk * 4, -1);
     std::vector<double> pieces, next;
     for (long p = 0; p < P; ++p)
         for (int s = 0; s < 4; ++s) {
-            const int n = batch.side_degree[p * 4 + s];
-            if (n < 0) continue;
+            const long j = batch.side_curve[p * 4 + s];
+            if (j < 0) continue;
+            const int n = batch.curve_degree[j];
             const long size = (n + 1) * 3;
-            const double* c = batch.side_curves + (p * 4 + s) * stride;
+            const double* c = batch.curve_points + j * stride;
             pieces.assign(c, c + size);
             for (long count = 1; count < k; count *= 2) {
                 next.assign(2 * count * size, 0.0);
@@ -1134,12 +1141,15 @@ void split_joined_sides(const TessBatch& batch, long k, std::vector<std::int32_t
             // piece t along side s: sides 0 (v = 0) and 2 (v = 1) run along u, 1 (u = 1) and 3 (u = 0) along v
             for (long t = 0; t < k; ++t) {
                 const long i = s == 0 || s == 2 ? t : s == 1 ? k - 1 : 0;
-                const long j = s == 1 || s == 3 ? t : s == 0 ? 0 : k - 1;
-                const long q = (p * kk + i * k + j) * 4 + s;
-                degree[q] = n;
-                std::copy(pieces.begin() + t * size, pieces.begin() + (t + 1) * size, curves.begin() + q * stride);
+                const long jj = s == 1 || s == 3 ? t : s == 0 ? 0 : k - 1;
+                out.side_curve[(p * kk + i * k + jj) * 4 + s] = static_cast<std::int32_t>(out.degree.size());
+                out.degree.push_back(n);
+                const std::size_t at = out.points.size();
+                out.points.resize(at + stride, 0.0);
+                std::copy(pieces.begin() + t * size, pieces.begin() + (t + 1) * size, out.points.begin() + at);
             }
         }
+    return out;
 }
 
 }  // namespace
@@ -1161,13 +1171,17 @@ TessResult tessellate_adaptive(const TessBatch& batch, const TessView& view, con
         throw std::invalid_argument("tolerance must be a positive number");
     }
     const long P = batch.patches;
-    if (batch.side_degree) {
-        if (batch.side_curve_max < 1 || batch.side_curve_max > kMaxEvalDegree || !batch.side_curves)
+    if (batch.side_curve) {
+        if (batch.curve_max_degree < 1 || batch.curve_max_degree > kMaxEvalDegree || !batch.curve_degree ||
+            !batch.curve_points)
             throw std::invalid_argument("joined sides: bad curve degree or no curves");
+        for (long j = 0; j < batch.curves; ++j)
+            if (batch.curve_degree[j] < 1 || batch.curve_degree[j] > batch.curve_max_degree)
+                throw std::invalid_argument("joined sides: a curve's degree is out of range");
         for (long i = 0; i < P * 4; ++i)
-            if (batch.side_degree[i] < -1 || batch.side_degree[i] == 0 || batch.side_degree[i] > batch.side_curve_max ||
-                (batch.triangular && i % 4 == 3 && batch.side_degree[i] != -1))
-                throw std::invalid_argument("joined sides: a side's curve degree is out of range");
+            if (batch.side_curve[i] < -1 || batch.side_curve[i] >= batch.curves ||
+                (batch.triangular && i % 4 == 3 && batch.side_curve[i] != -1))
+                throw std::invalid_argument("joined sides: a side's curve index is out of range");
     }
     if (P == 0) {
         TessResult res;
@@ -1200,12 +1214,13 @@ TessResult tessellate_adaptive(const TessBatch& batch, const TessView& view, con
         euclidean = tess::split_tensor_nets(whole.data(), P, batch.degu, batch.degv, 3, opt.split);
         sub.euclidean = euclidean.data();
     }
-    std::vector<std::int32_t> side_degree;
-    std::vector<double> side_curves;
-    if (batch.side_degree) {
-        split_joined_sides(batch, k, side_degree, side_curves);
-        sub.side_degree = side_degree.data();
-        sub.side_curves = side_curves.data();
+    SplitCurves curves;
+    if (batch.side_curve) {
+        curves = split_joined_sides(batch, k);
+        sub.side_curve = curves.side_curve.data();
+        sub.curve_degree = curves.degree.data();
+        sub.curve_points = curves.points.data();
+        sub.curves = static_cast<long>(curves.degree.size());
     }
     if (batch.normal_ctrl) {
         normal_ctrl = tess::split_tensor_nets(batch.normal_ctrl, P, batch.ndegu, batch.ndegv, 3, opt.split);

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <stdexcept>
 
 #include "patch_sides.hpp"
@@ -16,6 +17,8 @@ struct Side {
     int side = 0;
     bool reversed = false;    // pts run from the side's last control point to its first
     std::vector<double> pts;  // Euclidean, (degree + 1) x 3, the smaller end point first
+    double extent = 0;        // the diagonal of the points' box: the curve's size
+    double mid_x = 0;         // x of the curve at 1/2, for the window search
     int degree() const { return static_cast<int>(pts.size() / 3) - 1; }
 };
 
@@ -48,29 +51,47 @@ bool side_points(const TessBatch& b, const std::vector<int>& idx, long p, std::v
     return !point_equal(out.data(), out.data() + out.size() - 3);
 }
 
-// The curve `pts` raised to degree `to` (float64; the comparison's only, never a vertex).
-std::vector<double> raised(std::vector<double> pts, int to) {
-    for (int n = static_cast<int>(pts.size() / 3) - 1; n < to; ++n) {
-        std::vector<double> q((n + 2) * 3);
+// The curve's size and x at 1/2 (de Casteljau), for the window search.
+void measure(Side& s) {
+    double lo[3], hi[3];
+    for (int c = 0; c < 3; ++c) lo[c] = hi[c] = s.pts[c];
+    for (std::size_t i = 0; i < s.pts.size(); i += 3)
         for (int c = 0; c < 3; ++c) {
-            q[c] = pts[c];
-            q[(n + 1) * 3 + c] = pts[n * 3 + c];
+            lo[c] = std::min(lo[c], s.pts[i + c]);
+            hi[c] = std::max(hi[c], s.pts[i + c]);
+        }
+    s.extent = std::hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]);
+    std::vector<double> x;
+    for (std::size_t i = 0; i < s.pts.size(); i += 3) x.push_back(s.pts[i]);
+    for (std::size_t r = 1; r < x.size(); ++r)
+        for (std::size_t i = 0; i + r < x.size(); ++i) x[i] = 0.5 * (x[i] + x[i + 1]);
+    s.mid_x = x[0];
+}
+
+// `pts` raised to degree `to` into `out` (float64; the comparison's only, never a vertex).
+void raise(const std::vector<double>& pts, int to, std::vector<double>& out, std::vector<double>& scratch) {
+    out = pts;
+    for (int n = static_cast<int>(pts.size() / 3) - 1; n < to; ++n) {
+        scratch.assign((n + 2) * 3, 0.0);
+        for (int c = 0; c < 3; ++c) {
+            scratch[c] = out[c];
+            scratch[(n + 1) * 3 + c] = out[n * 3 + c];
         }
         for (int i = 1; i <= n; ++i) {
             const double a = static_cast<double>(i) / (n + 1);
-            for (int c = 0; c < 3; ++c) q[i * 3 + c] = a * pts[(i - 1) * 3 + c] + (1 - a) * pts[i * 3 + c];
+            for (int c = 0; c < 3; ++c) scratch[i * 3 + c] = a * out[(i - 1) * 3 + c] + (1 - a) * out[i * 3 + c];
         }
-        pts.swap(q);
+        out.swap(scratch);
     }
-    return pts;
 }
 
 // The largest distance between the control points of `lower` (raised) and `higher`.
-double gap(const Side& lower, const Side& higher) {
-    const std::vector<double> r = raised(lower.pts, higher.degree());
+double gap(const Side& lower, const Side& higher, std::vector<double>& raised, std::vector<double>& scratch) {
+    raise(lower.pts, higher.degree(), raised, scratch);
     double g = 0;
-    for (std::size_t i = 0; i < r.size(); i += 3)
-        g = std::max(g, std::hypot(r[i] - higher.pts[i], r[i + 1] - higher.pts[i + 1], r[i + 2] - higher.pts[i + 2]));
+    for (std::size_t i = 0; i < raised.size(); i += 3)
+        g = std::max(g, std::hypot(raised[i] - higher.pts[i], raised[i + 1] - higher.pts[i + 1],
+                                   raised[i + 2] - higher.pts[i + 2]));
     return g;
 }
 
@@ -82,6 +103,7 @@ std::vector<JoinedSides> join_sides(const std::vector<TessBatch>& batches, doubl
     std::vector<double> pts;
     for (std::size_t bi = 0; bi < batches.size(); ++bi) {
         const TessBatch& b = batches[bi];
+        if (b.patches <= 0) continue;
         for (int s = 0; s < (b.triangular ? 3 : 4); ++s) {
             const std::vector<int> idx = tess::side_indices(b, s);
             for (long p = 0; p < b.patches; ++p) {
@@ -95,6 +117,7 @@ std::vector<JoinedSides> join_sides(const std::vector<TessBatch>& batches, doubl
                 if (side.reversed)
                     for (std::size_t i = 0, j = pts.size() - 3; i < pts.size(); i += 3, j -= 3)
                         std::copy(pts.begin() + j, pts.begin() + j + 3, side.pts.begin() + i);
+                measure(side);
                 sides.push_back(std::move(side));
             }
         }
@@ -112,49 +135,63 @@ std::vector<JoinedSides> join_sides(const std::vector<TessBatch>& batches, doubl
         if (a.batch != b.batch) return a.batch < b.batch;
         return a.patch != b.patch ? a.patch < b.patch : a.side < b.side;
     });
-    // each side's curve: the first side of its group, in that order, within the tolerance
+    // Each side's curve: the first side of its group, in that order, within the tolerance. Two
+    // curves that close have their points at 1/2 within the gap too, so only the curves whose
+    // x there lies within the group's widest tolerance are compared (many curves between two
+    // points, as the gores of a sphere, would otherwise compare each with each).
     std::vector<std::pair<const Side*, const Side*>> joins;  // (side, the curve it takes)
-    double widest = 0;
+    double widest = 0, widest_ratio = 0;
+    std::vector<double> raised, scratch;
     for (std::size_t g = 0; g < sides.size();) {
         std::size_t end = g + 1;
         while (end < sides.size() && !ends_less(sides[g], sides[end])) ++end;
-        std::vector<const Side*> curves;
-        for (std::size_t i = g; i < end; ++i) {
-            const Side* taken = nullptr;
-            for (const Side* c : curves) {
-                const double d = gap(*c, sides[i]);
-                if (d <= tolerance) {
-                    taken = c;
-                    if (c->pts != sides[i].pts) {
-                        joins.emplace_back(&sides[i], c);
-                        widest = std::max(widest, d);
+        if (end - g >= 2) {
+            double window = 0, scale = 0;
+            for (std::size_t i = g; i < end; ++i) {
+                window = std::max(window, tolerance * sides[i].extent);
+                for (double x : sides[i].pts) scale = std::max(scale, std::fabs(x));
+            }
+            window += 1e-9 * scale;  // (rounding of the points at 1/2)
+            std::multimap<double, std::size_t> curves;  // x at 1/2 -> index of a curve
+            for (std::size_t i = g; i < end; ++i) {
+                const Side& s = sides[i];
+                std::size_t taken = end;
+                double taken_gap = 0;
+                for (auto it = curves.lower_bound(s.mid_x - window); it != curves.end() && it->first <= s.mid_x + window;
+                     ++it) {
+                    if (it->second > taken) continue;  // the first in order wins
+                    const Side& c = sides[it->second];
+                    const double d = gap(c, s, raised, scratch);
+                    if (d <= tolerance * c.extent) {
+                        taken = it->second;
+                        taken_gap = d;
                     }
-                    break;
+                }
+                if (taken == end) {
+                    curves.emplace(s.mid_x, i);
+                } else if (sides[taken].pts != s.pts) {
+                    joins.emplace_back(&s, &sides[taken]);
+                    widest = std::max(widest, taken_gap);
+                    if (sides[taken].extent > 0) widest_ratio = std::max(widest_ratio, taken_gap / sides[taken].extent);
                 }
             }
-            if (!taken) curves.push_back(&sides[i]);
         }
         g = end;
     }
     std::vector<JoinedSides> out(batches.size());
-    for (const auto& j : joins) out[j.first->batch].max_degree = std::max(out[j.first->batch].max_degree, j.second->degree());
-    for (std::size_t bi = 0; bi < batches.size(); ++bi) {
-        bool any = false;
-        for (const auto& j : joins) any = any || j.first->batch == static_cast<int>(bi);
-        if (!any) continue;
-        out[bi].degree.assign(batches[bi].patches * 4, -1);
-        out[bi].points.assign(batches[bi].patches * 4 * (out[bi].max_degree + 1) * 3, 0.0);
-    }
+    for (const auto& [side, curve] : joins) out[side->batch].max_degree = std::max(out[side->batch].max_degree, curve->degree());
     for (const auto& [side, curve] : joins) {
         JoinedSides& o = out[side->batch];
-        const long at = side->patch * 4 + side->side;
+        if (o.curve.empty()) o.curve.assign(batches[side->batch].patches * 4, -1);
+        o.curve[side->patch * 4 + side->side] = static_cast<std::int32_t>(o.degree.size());
         const int n = curve->degree();
-        o.degree[at] = n;
+        o.degree.push_back(n);
+        const std::size_t at = o.points.size();
+        o.points.resize(at + (o.max_degree + 1) * 3, 0.0);
         for (int i = 0; i <= n; ++i) {
             const int from = side->reversed ? n - i : i;  // back to the side's own direction
-            for (int c = 0; c < 3; ++c) o.points[(at * (o.max_degree + 1) + i) * 3 + c] = curve->pts[from * 3 + c];
+            for (int c = 0; c < 3; ++c) o.points[at + i * 3 + c] = curve->pts[from * 3 + c];
         }
-        ++o.joined;
     }
     if (report) {
         report->joins.clear();
@@ -162,6 +199,7 @@ std::vector<JoinedSides> join_sides(const std::vector<TessBatch>& batches, doubl
             report->joins.push_back({side->batch, side->side, curve->batch, curve->side, side->patch, curve->patch,
                                      side->reversed != curve->reversed});
         report->gap = widest;
+        report->gap_ratio = widest_ratio;
     }
     return out;
 }
