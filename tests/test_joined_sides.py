@@ -1,6 +1,7 @@
 """Sides that two patches share with other control points (a degree-elevated copy, or points
 rounded apart) are joined to one curve, so that the mesh does not crack there: cubeg2.bv's cubic
 and quintic patches, and built pairs whose gap is known exactly (fractions.Fraction)."""
+import json
 from fractions import Fraction
 
 import numpy as np
@@ -293,3 +294,16 @@ def test_which_sides_join_depends_on_the_sides_alone(rng):
                        (np.sin(np.pi * i / 3) * x, np.sin(np.pi * i / 3) * y, np.cos(np.pi * i / 3)) for (x, y) in ring]
                       for i in range(4)])
     assert join_sides(bezcore.Scene.from_patches(np.array(gores)))["joined"] == 0
+
+
+def test_cli_tessellate_reports_and_takes_the_join_tolerance(tmp_path, capsys, data_dir):
+    from bezcore.cli import main
+
+    out = str(tmp_path / "c.obj")
+    assert main(["tessellate", str(data_dir / "cubeg2.bv"), "-o", out, "--level", "4", "--json"]) == 0
+    stats = json.loads(capsys.readouterr().out)
+    assert stats["sides_joined"] == 48 and 5e-7 < stats["join_gap"] < 1e-6
+    assert main(["tessellate", str(data_dir / "cubeg2.bv"), "-o", out, "--tolerance", "0.5", "--join-tolerance", "0"]) == 0
+    assert "joined" not in capsys.readouterr().out
+    assert main(["tessellate", str(data_dir / "cubeg2.bv"), "-o", out, "--tolerance", "0.5"]) == 0
+    assert "48 sides shared as other control points joined" in capsys.readouterr().out

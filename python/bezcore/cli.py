@@ -82,11 +82,12 @@ def cmd_tessellate(args) -> int:
         width, height = args.size
         mesh = tessellate(scene, _camera(args, scene, width, height), width, height,
                           tolerance_px=0.5 if args.tolerance is None else args.tolerance, cull=not args.no_cull,
-                          off_view=args.off_view, split=args.split, tight_bounds=args.tight_bounds)
+                          off_view=args.off_view, split=args.split, tight_bounds=args.tight_bounds,
+                          join_tolerance=args.join_tolerance)
     elif args.world_tolerance is not None:
-        mesh = tessellate(scene, tolerance=args.world_tolerance, split=args.split)
+        mesh = tessellate(scene, tolerance=args.world_tolerance, split=args.split, join_tolerance=args.join_tolerance)
     else:  # uniform: a --split other than auto or 1 is refused
-        mesh = tessellate(scene, level=args.level, split=args.split)
+        mesh = tessellate(scene, level=args.level, split=args.split, join_tolerance=args.join_tolerance)
     t2 = time.perf_counter()
     mesh.save(args.output)
     t3 = time.perf_counter()
@@ -95,7 +96,8 @@ def cmd_tessellate(args) -> int:
         "vertices": mesh.stats["vertices"], "triangles": mesh.stats["triangles"],
         "load_ms": (t1 - t0) * 1e3, "evaluate_ms": mesh.stats.get("evaluate_ms", 0.0),
         "tessellate_ms": (t2 - t1) * 1e3, "save_ms": (t3 - t2) * 1e3, "total_ms": (t3 - t0) * 1e3,
-        "mode": mesh.stats.get("mode"),
+        "mode": mesh.stats.get("mode"), "sides_joined": mesh.stats.get("sides_joined", 0),
+        "join_gap": mesh.stats.get("join_gap", 0.0),
     }
     if mesh.stats.get("mode") == "adaptive":
         stats.update({k: mesh.stats[k] for k in ("patches_culled", "max_level", "uniform_level", "tolerance_px",
@@ -108,6 +110,9 @@ def cmd_tessellate(args) -> int:
               + (f" (adaptive, {stats['patches_culled']} culled, levels up to {stats['max_level']}; "
                  f"uniform level the bounds certify: {stats['uniform_level']})"
                  if stats["mode"] == "adaptive" else ""))
+        if stats["sides_joined"]:
+            print(f"  {stats['sides_joined']} sides shared as other control points joined to one curve "
+                  f"(at most {stats['join_gap']:.3g} scene units apart)")
         uncertified = ("capped", "near_clamped", "unbounded", "strips_uncertified")
         if stats["mode"] == "adaptive" and sum(stats[k] for k in uncertified):
             print(f"  not certified within the tolerance: {stats['capped']} patches capped at max_level, "
@@ -350,6 +355,9 @@ def build_parser() -> argparse.ArgumentParser:
                         "(default on: fewer triangles for about twice the time)")
     s.add_argument("--world-tolerance", type=float, default=None, metavar="U",
                    help="adaptive without a view: at most U scene units from the surface")
+    s.add_argument("--join-tolerance", type=float, default=1e-4, metavar="R",
+                   help="sides shared as other control points (a degree-raised copy, fewer digits) are one curve "
+                        "where they lie within R times its size (default 1e-4, at most 1e-2; 0: exact raisings only)")
     s.add_argument("--format", choices=["bv", "obj", "off"])
     s.add_argument("--threads", type=int, default=0)
     s.add_argument("--stats", action="store_true", help="print timings")
