@@ -112,7 +112,8 @@ def test_joined_sides_hold_for_reoriented_neighbours_and_sub_patches(rng, split)
     """The second patch held the other way along the side, or u and v swapped: its side's
     curve is given in its own direction, and with split cut as the first patch cuts its own."""
     first, second, _ = side_pair(rng, 1e-7)
-    for shape in (lambda q: q, lambda q: q[:, ::-1], lambda q: q.transpose(0, 2, 1, 3), lambda q: q[:, :, ::-1]):
+    for shape in (lambda q: q, lambda q: q[:, ::-1], lambda q: q.transpose(0, 2, 1, 3), lambda q: q[:, :, ::-1],
+                  lambda q: q.transpose(0, 2, 1, 3)[:, ::-1]):  # (the side as side 0, 0 reversed, 3, 2 and 1)
         scene = bezcore.Scene.from_patches(first, np.ascontiguousarray(shape(second)))
         for tol in (0.3, 1.0):
             mesh = bezcore.tessellate(scene, pair_camera(), W, H, tolerance_px=tol, split=split)
@@ -182,7 +183,8 @@ def test_uniform_grids_take_the_joined_sides_rows(rng, backend, lower):
     if backend == "opencl" and not bezcore.opencl_devices():
         pytest.skip("no OpenCL device")
     first, second, _ = side_pair(rng, 1e-7, lower)
-    for shape in (lambda q: q, lambda q: q[:, ::-1], lambda q: q.transpose(0, 2, 1, 3), lambda q: q[:, :, ::-1]):
+    for shape in (lambda q: q, lambda q: q[:, ::-1], lambda q: q.transpose(0, 2, 1, 3), lambda q: q[:, :, ::-1],
+                  lambda q: q.transpose(0, 2, 1, 3)[:, ::-1]):
         scene = bezcore.Scene.from_patches(first, np.ascontiguousarray(shape(second)))
         for level in (1, 4, 7):
             for dtype in (np.float32, np.float64):
@@ -294,6 +296,12 @@ def test_which_sides_join_depends_on_the_sides_alone(rng):
                        (np.sin(np.pi * i / 3) * x, np.sin(np.pi * i / 3) * y, np.cos(np.pi * i / 3)) for (x, y) in ring]
                       for i in range(4)])
     assert join_sides(bezcore.Scene.from_patches(np.array(gores)))["joined"] == 0
+    # the same about the x axis: the points at 1/2 all have x = 0 (a search along x alone
+    # compared each with each), and one meridian rounded apart from its neighbour's still joins
+    about_x = np.array(gores)[..., [2, 0, 1]]
+    about_x[5, 1:3, 0, 1] += 1e-9
+    joins = join_sides(bezcore.Scene.from_patches(about_x))
+    assert joins["joined"] == 1 and joins["gap"] == pytest.approx(1e-9, rel=1e-3)
 
 
 def test_cli_tessellate_reports_and_takes_the_join_tolerance(tmp_path, capsys, data_dir):

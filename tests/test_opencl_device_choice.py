@@ -34,3 +34,15 @@ def test_the_probe_reports_a_build_failure_in_one_line():
     results = [opencl._build_error(cl, d) for d in devices]
     assert any(r is None for r in results), results  # tools/setup.sh sees to one that compiles
     assert all(r is None or "\n" not in r for r in results)
+
+
+def test_a_device_pyopencl_ctx_selects_must_compile(monkeypatch):
+    broken = fake("pthread-AMD EPYC", "PoCL 3.0-rc2")
+    cl = types.SimpleNamespace(create_some_context=lambda interactive: types.SimpleNamespace(devices=[broken]))
+    monkeypatch.setenv("PYOPENCL_CTX", "1")
+    monkeypatch.setattr(opencl, "_build_error", lambda cl, d: "error: unknown target CPU 'generic'")
+    with pytest.raises(BackendError, match=r"PYOPENCL_CTX='1' selects pthread-AMD EPYC \(PoCL 3.0-rc2\), which cannot "
+                                           r"compile a kernel: error: unknown target CPU 'generic'"):
+        opencl._default_device(cl)
+    monkeypatch.setattr(opencl, "_build_error", lambda cl, d: None)
+    assert opencl._default_device(cl) is broken

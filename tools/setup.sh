@@ -31,15 +31,21 @@ fi
 
 # PyPI's PoCL (3.0, LLVM 14) compiles no kernel on a CPU its LLVM does not know (AMD Zen 5:
 # "unknown target CPU 'generic'"). Where no OpenCL device compiles one, the distribution's PoCL
-# (pocl-opencl-icd) goes beside it, and bezcore takes the first device that compiles.
+# (pocl-opencl-icd) goes beside it, and bezcore takes the first device that compiles. Best
+# effort: without apt-get or the rights to use it, setup goes on (the CPU backend needs none).
 probe='import pyopencl as cl; from bezcore.backends.opencl import _default_device; print(_default_device(cl).name)'
-if ! .venv/bin/python -c "$probe" >/dev/null 2>&1 && command -v apt-get >/dev/null; then
-  if ! installed pocl-opencl-icd; then
-    echo "setup: PyPI's PoCL cannot compile on this CPU; installing the distribution's (pocl-opencl-icd)"
-    SUDO=""
-    [ "$(id -u)" -eq 0 ] || SUDO="sudo"
-    $SUDO apt-get update -qq
-    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends pocl-opencl-icd >/dev/null
+if ! .venv/bin/python -c "$probe" >/dev/null 2>&1 && command -v apt-get >/dev/null && ! installed pocl-opencl-icd; then
+  SUDO=""
+  if [ "$(id -u)" -ne 0 ]; then
+    if command -v sudo >/dev/null && sudo -n true 2>/dev/null; then SUDO="sudo"; else SUDO="none"; fi
+  fi
+  why=$(.venv/bin/python -c "$probe" 2>&1 | tail -1 || true)
+  if [ "$SUDO" = "none" ]; then
+    echo "setup: no OpenCL device compiles a kernel ($why); install pocl-opencl-icd as root for the OpenCL backend"
+  else
+    echo "setup: no OpenCL device compiles a kernel ($why); installing the distribution's PoCL (pocl-opencl-icd)"
+    { $SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends \
+        pocl-opencl-icd >/dev/null; } || echo "setup: could not install pocl-opencl-icd; the OpenCL backend may not work"
   fi
 fi
 echo "setup: OpenCL device: $(.venv/bin/python -c "$probe" 2>&1 | tail -1)"

@@ -33,7 +33,8 @@ struct JoinReport {
 };
 
 // Sides of every batch compared with each other: polynomial ones (a rational side of one weight
-// throughout as the polynomial curve of its Euclidean points), with finite points and two
+// throughout as the polynomial curve of its Euclidean points), with finite points (and a
+// finite size and point at 1/2: not within a factor of two of the largest double) and two
 // different end points. Sides with the same two end points (the same values) whose control
 // points, the lower degree raised, lie within `tolerance` (>= 0) times the size of the lower
 // degree's curve (the diagonal of its control points' box) of each other are one curve: the

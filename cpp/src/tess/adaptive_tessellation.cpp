@@ -1178,10 +1178,26 @@ TessResult tessellate_adaptive(const TessBatch& batch, const TessView& view, con
         for (long j = 0; j < batch.curves; ++j)
             if (batch.curve_degree[j] < 1 || batch.curve_degree[j] > batch.curve_max_degree)
                 throw std::invalid_argument("joined sides: a curve's degree is out of range");
-        for (long i = 0; i < P * 4; ++i)
-            if (batch.side_curve[i] < -1 || batch.side_curve[i] >= batch.curves ||
-                (batch.triangular && i % 4 == 3 && batch.side_curve[i] != -1))
+        const long npts = batch.triangular ? static_cast<long>(batch.degu + 1) * (batch.degu + 2) / 2
+                                           : static_cast<long>(batch.degu + 1) * (batch.degv + 1);
+        for (long i = 0; i < P * 4; ++i) {
+            const long j = batch.side_curve[i];
+            if (j < -1 || j >= batch.curves || (batch.triangular && i % 4 == 3 && j != -1))
                 throw std::invalid_argument("joined sides: a side's curve index is out of range");
+            if (j < 0) continue;
+            // finite points, and the side's own end points (Euclidean) at its ends
+            const int n = batch.curve_degree[j];
+            const double* c = batch.curve_points + j * (batch.curve_max_degree + 1) * 3;
+            for (int k = 0; k < (n + 1) * 3; ++k)
+                if (!std::isfinite(c[k])) throw std::invalid_argument("joined sides: a curve point is not finite");
+            const std::vector<int> idx = tess::side_indices(batch, static_cast<int>(i % 4));
+            for (int end = 0; end < 2; ++end) {
+                const double* q = batch.ctrl + ((i / 4) * npts + (end ? idx.back() : idx.front())) * batch.dim;
+                for (int k = 0; k < 3; ++k)
+                    if (c[(end ? n : 0) * 3 + k] != (batch.dim == 4 ? q[k] / q[3] : q[k]))
+                        throw std::invalid_argument("joined sides: a curve's end points are not its side's");
+            }
+        }
     }
     if (P == 0) {
         TessResult res;

@@ -2,7 +2,10 @@
 #include "bezcore/joined_sides.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <map>
 #include <stdexcept>
 
@@ -18,7 +21,7 @@ struct Side {
     bool reversed = false;    // pts run from the side's last control point to its first
     std::vector<double> pts;  // Euclidean, (degree + 1) x 3, the smaller end point first
     double extent = 0;        // the diagonal of the points' box: the curve's size
-    double mid_x = 0;         // x of the curve at 1/2, for the window search
+    double mid[3] = {0, 0, 0};  // the curve at 1/2, for the grid search
     int degree() const { return static_cast<int>(pts.size() / 3) - 1; }
 };
 
@@ -51,8 +54,10 @@ bool side_points(const TessBatch& b, const std::vector<int>& idx, long p, std::v
     return !point_equal(out.data(), out.data() + out.size() - 3);
 }
 
-// The curve's size and x at 1/2 (de Casteljau), for the window search.
-void measure(Side& s) {
+// The curve's size and its point at 1/2 (de Casteljau, halves added so that nothing
+// overflows), for the grid search; false where either is not finite (such a side stays its
+// own: its points are within a factor of two of the largest double).
+bool measure(Side& s) {
     double lo[3], hi[3];
     for (int c = 0; c < 3; ++c) lo[c] = hi[c] = s.pts[c];
     for (std::size_t i = 0; i < s.pts.size(); i += 3)
@@ -61,11 +66,22 @@ void measure(Side& s) {
             hi[c] = std::max(hi[c], s.pts[i + c]);
         }
     s.extent = std::hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]);
-    std::vector<double> x;
-    for (std::size_t i = 0; i < s.pts.size(); i += 3) x.push_back(s.pts[i]);
-    for (std::size_t r = 1; r < x.size(); ++r)
-        for (std::size_t i = 0; i + r < x.size(); ++i) x[i] = 0.5 * (x[i] + x[i + 1]);
-    s.mid_x = x[0];
+    std::vector<double> x(s.pts.size() / 3);
+    for (int c = 0; c < 3; ++c) {
+        for (std::size_t i = 0; i < x.size(); ++i) x[i] = s.pts[i * 3 + c];
+        for (std::size_t r = 1; r < x.size(); ++r)
+            for (std::size_t i = 0; i + r < x.size(); ++i) x[i] = 0.5 * x[i] + 0.5 * x[i + 1];
+        s.mid[c] = x[0];
+    }
+    return std::isfinite(s.extent) && std::isfinite(s.mid[0]) && std::isfinite(s.mid[1]) && std::isfinite(s.mid[2]);
+}
+
+// The grid cell of a point, cells `size` wide (indices clamped: a cell shared by far points
+// costs comparisons, never a join).
+std::array<std::int64_t, 3> cell(const double* p, double size) {
+    std::array<std::int64_t, 3> k{};
+    for (int c = 0; c < 3; ++c) k[c] = static_cast<std::int64_t>(std::clamp(std::floor(p[c] / size), -4e18, 4e18));
+    return k;
 }
 
 // `pts` raised to degree `to` into `out` (float64; the comparison's only, never a vertex).
@@ -117,8 +133,7 @@ std::vector<JoinedSides> join_sides(const std::vector<TessBatch>& batches, doubl
                 if (side.reversed)
                     for (std::size_t i = 0, j = pts.size() - 3; i < pts.size(); i += 3, j -= 3)
                         std::copy(pts.begin() + j, pts.begin() + j + 3, side.pts.begin() + i);
-                measure(side);
-                sides.push_back(std::move(side));
+                if (measure(side)) sides.push_back(std::move(side));
             }
         }
     }
@@ -137,8 +152,9 @@ std::vector<JoinedSides> join_sides(const std::vector<TessBatch>& batches, doubl
     });
     // Each side's curve: the first side of its group, in that order, within the tolerance. Two
     // curves that close have their points at 1/2 within the gap too, so only the curves whose
-    // x there lies within the group's widest tolerance are compared (many curves between two
-    // points, as the gores of a sphere, would otherwise compare each with each).
+    // point there lies in the same or a neighbouring cell of a grid as wide as the group's
+    // widest tolerance are compared (many curves between two points, as the gores of a
+    // sphere, would otherwise compare each with each).
     std::vector<std::pair<const Side*, const Side*>> joins;  // (side, the curve it takes)
     double widest = 0, widest_ratio = 0;
     std::vector<double> raised, scratch;
@@ -151,24 +167,33 @@ std::vector<JoinedSides> join_sides(const std::vector<TessBatch>& batches, doubl
                 window = std::max(window, tolerance * sides[i].extent);
                 for (double x : sides[i].pts) scale = std::max(scale, std::fabs(x));
             }
-            window += 1e-9 * scale;  // (rounding of the points at 1/2)
-            std::multimap<double, std::size_t> curves;  // x at 1/2 -> index of a curve
+            // (the rounding of the points at 1/2, down to subnormal ones)
+            window += 1e-9 * scale + 64 * std::numeric_limits<double>::denorm_min();
+            std::map<std::array<std::int64_t, 3>, std::vector<std::size_t>> curves;  // cell -> curves
             for (std::size_t i = g; i < end; ++i) {
                 const Side& s = sides[i];
                 std::size_t taken = end;
                 double taken_gap = 0;
-                for (auto it = curves.lower_bound(s.mid_x - window); it != curves.end() && it->first <= s.mid_x + window;
-                     ++it) {
-                    if (it->second > taken) continue;  // the first in order wins
-                    const Side& c = sides[it->second];
-                    const double d = gap(c, s, raised, scratch);
-                    if (d <= tolerance * c.extent) {
-                        taken = it->second;
-                        taken_gap = d;
+                const std::array<std::int64_t, 3> at = cell(s.mid, window);
+                for (int n = 0; n < 27; ++n) {
+                    std::array<std::int64_t, 3> k = at;
+                    k[0] += n % 3 - 1;
+                    k[1] += n / 3 % 3 - 1;
+                    k[2] += n / 9 - 1;
+                    const auto found = curves.find(k);
+                    if (found == curves.end()) continue;
+                    for (std::size_t ci : found->second) {
+                        if (ci > taken) continue;  // the first in order wins
+                        const Side& c = sides[ci];
+                        const double d = gap(c, s, raised, scratch);
+                        if (d <= tolerance * c.extent) {
+                            taken = ci;
+                            taken_gap = d;
+                        }
                     }
                 }
                 if (taken == end) {
-                    curves.emplace(s.mid_x, i);
+                    curves[at].push_back(i);
                 } else if (sides[taken].pts != s.pts) {
                     joins.emplace_back(&s, &sides[taken]);
                     widest = std::max(widest, taken_gap);

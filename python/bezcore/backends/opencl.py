@@ -111,9 +111,14 @@ def opencl_devices():
 def _default_device(cl):
     if os.environ.get("PYOPENCL_CTX"):
         try:
-            return cl.create_some_context(interactive=False).devices[0]
+            device = cl.create_some_context(interactive=False).devices[0]
         except Exception as e:
             raise BackendError(f"PYOPENCL_CTX={os.environ['PYOPENCL_CTX']!r} selects no usable OpenCL device: {e}") from e
+        error = _build_error(cl, device)
+        if error is not None:
+            raise BackendError(f"PYOPENCL_CTX={os.environ['PYOPENCL_CTX']!r} selects {device.name} "
+                               f"({device.platform.version}), which cannot compile a kernel: {error}")
+        return device
     devices = opencl_devices()
     if not devices:
         raise BackendError(f"no OpenCL platform or device found: {INSTALL_HINT}, or install your GPU vendor's OpenCL driver")
@@ -131,11 +136,18 @@ def _default_device(cl):
 
 
 _build_errors = {}
+_build_errors_lock = threading.Lock()
 
 
 def _build_error(cl, device):
     """None where `device` compiles and runs a one-line kernel, else the last line of why not
     (once per device and process)."""
+    with _build_errors_lock:
+        return _probe(cl, device)
+
+
+def _probe(cl, device):
+    # (_build_error's work, under its lock: threads opening the backend at once probe once)
     key = device.int_ptr
     if key not in _build_errors:
         try:
@@ -223,7 +235,8 @@ class OpenCL:
     """The OpenCL evaluation backend; pass it as ``backend=`` (or use ``backend="opencl"``).
 
     ``device``: a pyopencl Device; default: the one ``PYOPENCL_CTX`` selects when set, else the
-    first of :func:`opencl_devices`. ``strategy``: "global", "row", "vector", "local" or "auto"
+    first of :func:`opencl_devices` that compiles a kernel (BackendError where the one chosen
+    cannot). ``strategy``: "global", "row", "vector", "local" or "auto"
     (:data:`STRATEGIES`). ``max_chunk_bytes``
     caps the device memory of one batch of patches (default: the device's maximum allocation);
     larger jobs run in batches. ``fp64``: compute in float64 (default: when the device can).
