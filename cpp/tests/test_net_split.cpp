@@ -152,5 +152,59 @@ int main() {
         threw = true;
     }
     CHECK(threw);
+    // halve_rows and quarter_rows (many curves at once, the bounds' pieces) give each curve the
+    // bits halve_curve gives it alone: widths of any remainder against the vectors, degrees to 40,
+    // and the input taken as the left output
+    std::uniform_int_distribution<int> wide(1, 45), degree(1, 40);
+    for (int trial = 0; trial < 200; ++trial) {
+        const int n = degree(rng), width = wide(rng);
+        std::vector<double> rows(static_cast<std::size_t>((n + 1) * width));
+        for (double& x : rows) x = coord(rng) * (trial % 7 == 0 ? 1e-300 : 1.0);
+        std::vector<double> left(rows.size()), right(rows.size()), four(4 * rows.size());
+        halve_rows(rows.data(), n, width, left.data(), right.data());
+        quarter_rows(rows.data(), n, width, four.data());
+        for (int e = 0; e < width; ++e) {
+            std::vector<double> curve(n + 1);
+            for (int i = 0; i <= n; ++i) curve[i] = rows[i * width + e];
+            const auto own = pieces(curve, n, 1, 4);
+            std::vector<double> l(n + 1), r(n + 1);
+            halve_curve(curve.data(), n, 1, 1, l.data(), r.data());
+            for (int i = 0; i <= n; ++i) {
+                CHECK(left[i * width + e] == l[i] && right[i * width + e] == r[i]);
+                for (int p = 0; p < 4; ++p) CHECK(four[(p * (n + 1) + i) * width + e] == own[p][i]);
+            }
+        }
+        std::vector<double> in_place = rows;
+        halve_rows(in_place.data(), n, width, in_place.data(), right.data());
+        CHECK(in_place == left);
+    }
+    // quarter_net (the bounds' 4 x 4 pieces: rows, then columns laid out as rows) gives each piece
+    // the bits of cutting every column along u, then every row of each strip along v, by halve_curve
+    std::uniform_int_distribution<int> small(1, 12), dims(1, 10);
+    for (int trial = 0; trial < 60; ++trial) {
+        const int m = small(rng), n = small(rng), dim = dims(rng);
+        const long size = static_cast<long>(m + 1) * (n + 1) * dim;
+        std::vector<double> net(size), got(16 * size), want(16 * size);
+        for (double& x : net) x = coord(rng);
+        quarter_net(net.data(), m, n, dim, got.data());
+        for (int e = 0; e < dim; ++e) {  // each coordinate on its own (halve_curve takes up to 4)
+            std::vector<std::vector<std::vector<double>>> strips;  // [b][pu]: column b cut along u
+            for (int b = 0; b <= n; ++b) {
+                std::vector<double> column;
+                for (int a = 0; a <= m; ++a) column.push_back(net[(a * (n + 1) + b) * dim + e]);
+                strips.push_back(pieces(column, m, 1, 4));
+            }
+            for (int pu = 0; pu < 4; ++pu)
+                for (int a = 0; a <= m; ++a) {
+                    std::vector<double> row;  // row a of strip pu, cut along v
+                    for (int b = 0; b <= n; ++b) row.push_back(strips[b][pu][a]);
+                    const auto cells = pieces(row, n, 1, 4);
+                    for (int pv = 0; pv < 4; ++pv)
+                        for (int b = 0; b <= n; ++b)
+                            want[(pu * 4 + pv) * size + (a * (n + 1) + b) * dim + e] = cells[pv][b];
+                }
+        }
+        CHECK(got == want);
+    }
     return bztest::finish("test_net_split");
 }

@@ -120,6 +120,8 @@ void halve(const H* c, int n, int s, H* left, H* right) {
                 reinterpret_cast<double*>(right));
 }
 
+double* doubles(H* h) { return reinterpret_cast<double*>(h); }
+
 }  // namespace
 
 CurveBounds curve_bounds_net(const NetPoint* P, int n) {
@@ -440,26 +442,17 @@ double hull_ratio(const H* net, int count) {
     return m;
 }
 
-// A tensor net of degree (m, n) cut into kPieces x kPieces pieces (de Casteljau at 1/4, 1/2,
-// 3/4 along u, then along v): piece pu * kPieces + pv at [(pu * kPieces + pv) * count ..).
-std::vector<H> split_net(const H* h, int m, int n) {
-    const int count = (m + 1) * (n + 1);
-    std::vector<H> parts(kPieces * (std::max(m, n) + 1));
-    // columns (fixed b) cut along u (strips[p * count ..]), each strip's rows then along v
-    std::vector<H> strips(kPieces * count), cells(kPieces * kPieces * count);
-    for (int b = 0; b <= n; ++b) {
-        split_curve(h + b, m, n + 1, parts.data());
-        for (int p = 0; p < kPieces; ++p)
-            for (int a = 0; a <= m; ++a) strips[p * count + a * (n + 1) + b] = parts[p * (m + 1) + a];
+// hull_ratio of one of the three numerators packed 10 doubles a coefficient (TensorNetBounds:
+// N_uu, N_uv, N_vv at `offset` 0, 3, 6, and (w^3)_j), the same arithmetic.
+double packed_hull_ratio(const double* num, int count, int offset) {
+    double m = 0;
+    for (int j = 0; j < count; ++j) {
+        const double* q = num + j * 10;
+        if (!(q[9] > 0)) return INFINITY;
+        const double* x = q + offset;
+        m = std::max(m, std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]) / q[9]);
     }
-    for (int pu = 0; pu < kPieces; ++pu)
-        for (int a = 0; a <= m; ++a) {
-            split_curve(strips.data() + pu * count + a * (n + 1), n, 1, parts.data());
-            for (int pv = 0; pv < kPieces; ++pv)
-                for (int b = 0; b <= n; ++b)
-                    cells[(pu * kPieces + pv) * count + a * (n + 1) + b] = parts[pv * (n + 1) + b];
-        }
-    return cells;
+    return m;
 }
 
 // max_j |N_j| / D_j for a triangular vector numerator N raised to the degree of D (the rational
@@ -616,25 +609,21 @@ SurfaceBounds tensor_bounds(const NetPoint* P, int m, int n) {
 
 namespace {
 
-// De Casteljau at t of the curve c[0..n] (stride s), in place: its part on [0, t] (`low`) or
-// on [t, 1].
-void cut_curve(H* c, int n, int s, double t, bool low) {
-    H tmp[kMaxEvalDegree + 1], part[kMaxEvalDegree + 1];
-    for (int i = 0; i <= n; ++i) tmp[i] = c[i * s];
+// De Casteljau at t of n + 1 rows of `width` doubles (each column a curve), in place: their
+// part on [0, t] (`low`) or on [t, 1]. Each step is (1 - t) a + t b on every double of a row.
+void cut_rows(double* c, int n, long width, double t, bool low) {
+    // The part on [t, 1] is the work array itself (after step r its row n - r is final); the
+    // part on [0, t] takes each step's first row.
+    std::vector<double> part(low ? (n + 1) * width : 0);
     for (int r = 0; r <= n; ++r) {
-        if (low) part[r] = tmp[0];
-        else part[n - r] = tmp[n - r];
-        for (int i = 0; i + r < n; ++i)
-            for (int k = 0; k < 4; ++k) tmp[i].h[k] = (1 - t) * tmp[i].h[k] + t * tmp[i + 1].h[k];
+        if (low) std::copy(c, c + width, part.begin() + r * width);
+        for (int i = 0; i + r < n; ++i) {
+            double* __restrict a = c + i * width;
+            const double* __restrict b = c + (i + 1) * width;
+            for (long e = 0; e < width; ++e) a[e] = (1 - t) * a[e] + t * b[e];
+        }
     }
-    for (int i = 0; i <= n; ++i) c[i * s] = part[i];
-}
-
-std::vector<H> unpack(const std::vector<double>& flat) {
-    std::vector<H> h(flat.size() / 4);
-    for (std::size_t i = 0; i < h.size(); ++i)
-        for (int k = 0; k < 4; ++k) h[i].h[k] = flat[4 * i + k];
-    return h;
+    if (low) std::copy(part.begin(), part.end(), c);
 }
 
 void pack(const std::vector<H>& h, std::vector<double>& flat) {
@@ -642,60 +631,44 @@ void pack(const std::vector<H>& h, std::vector<double>& flat) {
     for (const H& q : h) flat.insert(flat.end(), q.h, q.h + 4);
 }
 
-// The region of the net h (degree (m, n)) within `depth` of side `side`, cut into kPieces
-// along the side: piece k at [k * count ..).
-std::vector<H> strip_net(std::vector<H> h, int m, int n, int side, double depth) {
-    const int count = (m + 1) * (n + 1);
+// The region of the net (degree (m, n), points of `dim` doubles) within `depth` of side `side`,
+// cut into kPieces along the side: piece k at out + k * count * dim.
+void strip_net(const std::vector<double>& net, int m, int n, int dim, int side, double depth, double* out) {
+    static_assert(kPieces == 4, "quarter_rows cuts into four");
+    const long size = static_cast<long>(m + 1) * (n + 1) * dim;
     const bool low = side == 0 || side == 3, along_u = side % 2 == 0;
     const double t = low ? depth : 1 - depth;
-    if (along_u)  // across v: each row of fixed a
-        for (int a = 0; a <= m; ++a) cut_curve(h.data() + a * (n + 1), n, 1, t, low);
-    else
-        for (int b = 0; b <= n; ++b) cut_curve(h.data() + b, m, n + 1, t, low);
-    std::vector<H> out(kPieces * count), parts(kPieces * (std::max(m, n) + 1));
-    if (along_u)
-        for (int b = 0; b <= n; ++b) {
-            split_curve(h.data() + b, m, n + 1, parts.data());
-            for (int p = 0; p < kPieces; ++p)
-                for (int a = 0; a <= m; ++a) out[p * count + a * (n + 1) + b] = parts[p * (m + 1) + a];
-        }
-    else
-        for (int a = 0; a <= m; ++a) {
-            split_curve(h.data() + a * (n + 1), n, 1, parts.data());
-            for (int p = 0; p < kPieces; ++p)
-                for (int b = 0; b <= n; ++b) out[p * count + a * (n + 1) + b] = parts[p * (n + 1) + b];
-        }
-    return out;
+    std::vector<double> h = net, across(size);
+    if (along_u) {  // cut across v (the columns laid out as rows), then along u (the rows)
+        transpose_points(h.data(), m + 1, n + 1, dim, across.data());
+        cut_rows(across.data(), n, static_cast<long>(m + 1) * dim, t, low);
+        transpose_points(across.data(), n + 1, m + 1, dim, h.data());
+        quarter_rows(h.data(), m, static_cast<long>(n + 1) * dim, out);
+    } else {  // across u (the rows), then along v (the columns laid out as rows)
+        cut_rows(h.data(), m, static_cast<long>(n + 1) * dim, t, low);
+        std::vector<double> parts(kPieces * size);
+        transpose_points(h.data(), m + 1, n + 1, dim, across.data());
+        quarter_rows(across.data(), n, static_cast<long>(m + 1) * dim, parts.data());
+        for (int p = 0; p < kPieces; ++p)
+            transpose_points(parts.data() + p * size, n + 1, m + 1, dim, out + p * size);
+    }
 }
 
 }  // namespace
 
 namespace {
-// Piece k's diagonal bound: the quotient rule's from its net (a patch's (a, c) is the piece's
-// (su a, sv c)) and, with numerator nets, theirs (all three over the same w^3: the same
-// de Casteljau steps on the same (w^3)_j, so the same bits; a piece where they are not, or where
-// some (w^3)_j is not positive, keeps the quotient rule alone).
+// A piece's diagonal bound: the quotient rule's from its net (a patch's (a, c) is the piece's
+// (su a, sv c)) and, with the piece's packed numerator nets `num` (all three over one w^3), theirs;
+// a piece where some (w^3)_j is not positive keeps the quotient rule alone.
 std::shared_ptr<const DiagonalSecond> diagonal_piece(const TensorDiffs& diffs, int m, int n, double su, double sv,
-                                                    bool num, const std::vector<H>& uu, const std::vector<H>& uv,
-                                                    const std::vector<H>& vv, int k, int num_count) {
+                                                    const double* num, int num_count) {
     auto d = std::make_shared<DiagonalSecond>(diagonal_second(diffs, m, n));
     d->su = su;
     d->sv = sv;
     if (!num) return d;
-    d->num.resize(static_cast<std::size_t>(num_count) * 10);
-    for (int j = 0; j < num_count; ++j) {
-        const H &a = uu[k * num_count + j], &b = uv[k * num_count + j], &c = vv[k * num_count + j];
-        if (!(a.h[3] > 0) || a.h[3] != b.h[3] || a.h[3] != c.h[3]) {
-            d->num.clear();
-            break;
-        }
-        for (int e = 0; e < 3; ++e) {
-            d->num[j * 10 + e] = a.h[e];
-            d->num[j * 10 + 3 + e] = b.h[e];
-            d->num[j * 10 + 6 + e] = c.h[e];
-        }
-        d->num[j * 10 + 9] = a.h[3];
-    }
+    for (int j = 0; j < num_count; ++j)
+        if (!(num[j * 10 + 9] > 0)) return d;
+    d->num.assign(num, num + static_cast<std::size_t>(num_count) * 10);
     return d;
 }
 }  // namespace
@@ -713,23 +686,28 @@ TensorNetBounds::TensorNetBounds(const NetPoint* P, int m, int n, bool numerator
     if (!num.ok) return;
     a_ = num.a;
     b_ = num.b;
-    pack(num.uu, uu_);
-    pack(num.uv, uv_);
-    pack(num.vv, vv_);
+    // one net of 10 doubles a coefficient, cut once: the three share w^3 (numerator_nets)
+    num_.resize(num.uu.size() * 10);
+    for (std::size_t j = 0; j < num.uu.size(); ++j) {
+        for (int e = 0; e < 3; ++e) {
+            num_[j * 10 + e] = num.uu[j].h[e];
+            num_[j * 10 + 3 + e] = num.uv[j].h[e];
+            num_[j * 10 + 6 + e] = num.vv[j].h[e];
+        }
+        num_[j * 10 + 9] = num.uu[j].h[3];
+    }
 }
 
 std::vector<SurfacePiece> TensorNetBounds::pieces() const {
+    static_assert(kPieces == 4, "quarter_net cuts into four");
     const int m = m_, n = n_, count = (m + 1) * (n + 1);
-    const std::vector<H> cells = split_net(unpack(net_).data(), m, n);
+    std::vector<H> cells(kPieces * kPieces * count);
+    quarter_net(net_.data(), m, n, 4, doubles(cells.data()));
     if (!boundable(cells.data(), static_cast<int>(cells.size()))) return unbounded_piece(scaled_.data(), count);
     const bool num = a_ > 0;
     const int num_count = (a_ + 1) * (b_ + 1);
-    std::vector<H> num_uu, num_uv, num_vv;
-    if (num) {
-        num_uu = split_net(unpack(uu_).data(), a_, b_);
-        num_uv = split_net(unpack(uv_).data(), a_, b_);
-        num_vv = split_net(unpack(vv_).data(), a_, b_);
-    }
+    std::vector<double> num_cells(num ? kPieces * kPieces * num_count * 10 : 0);
+    if (num) quarter_net(num_.data(), a_, b_, 10, num_cells.data());
     const double k2 = static_cast<double>(kPieces) * kPieces;
     std::vector<SurfacePiece> out(kPieces * kPieces);
     for (int k = 0; k < kPieces * kPieces; ++k) {
@@ -737,18 +715,17 @@ std::vector<SurfacePiece> TensorNetBounds::pieces() const {
         piece.pts = to_points(cells.data() + k * count, count);
         const TensorDiffs diffs = tensor_diffs(piece.pts.data(), m, n);
         SurfaceBounds b = diff_bounds(diffs);
+        const double* piece_num = num ? num_cells.data() + k * num_count * 10 : nullptr;
         if (b.ok && num) {  // in the whole patch's parameters: over k2 in the piece's
-            b.uu = std::min(b.uu, hull_ratio(num_uu.data() + k * num_count, num_count) / k2);
-            b.uv = std::min(b.uv, hull_ratio(num_uv.data() + k * num_count, num_count) / k2);
-            b.vv = std::min(b.vv, hull_ratio(num_vv.data() + k * num_count, num_count) / k2);
+            b.uu = std::min(b.uu, packed_hull_ratio(piece_num, num_count, 0) / k2);
+            b.uv = std::min(b.uv, packed_hull_ratio(piece_num, num_count, 3) / k2);
+            b.vv = std::min(b.vv, packed_hull_ratio(piece_num, num_count, 6) / k2);
         }
         piece.b.ok = b.ok;
         piece.b.uu = or_infinite(k2 * b.uu);
         piece.b.uv = or_infinite(k2 * b.uv);
         piece.b.vv = or_infinite(k2 * b.vv);
-        if (b.ok)
-            piece.diagonal =
-                diagonal_piece(diffs, m, n, kPieces, kPieces, num, num_uu, num_uv, num_vv, k, num_count);
+        if (b.ok) piece.diagonal = diagonal_piece(diffs, m, n, kPieces, kPieces, piece_num, num_count);
     }
     return out;
 }
@@ -793,16 +770,13 @@ std::vector<SurfacePiece> TensorNetBounds::strip(int side, double depth) const {
     if (side < 0 || side > 3 || !(depth > 0 && depth <= 1))
         throw std::invalid_argument("a strip needs a side 0..3 and a depth in (0, 1]");
     const int count = (m_ + 1) * (n_ + 1);
-    const std::vector<H> cells = strip_net(unpack(net_), m_, n_, side, depth);
+    std::vector<H> cells(kPieces * count);
+    strip_net(net_, m_, n_, 4, side, depth, doubles(cells.data()));
     if (!boundable(cells.data(), static_cast<int>(cells.size()))) return {};
     const bool num = a_ > 0;
     const int num_count = (a_ + 1) * (b_ + 1);
-    std::vector<H> nuu, nuv, nvv;
-    if (num) {
-        nuu = strip_net(unpack(uu_), a_, b_, side, depth);
-        nuv = strip_net(unpack(uv_), a_, b_, side, depth);
-        nvv = strip_net(unpack(vv_), a_, b_, side, depth);
-    }
+    std::vector<double> num_cells(num ? kPieces * num_count * 10 : 0);
+    if (num) strip_net(num_, a_, b_, 10, side, depth, num_cells.data());
     // from a piece's parameters to the patch's: kPieces along the side, 1 / depth across
     const double along = kPieces, across = 1 / depth;
     const double fu = side % 2 == 0 ? along : across, fv = side % 2 == 0 ? across : along;
@@ -813,16 +787,17 @@ std::vector<SurfacePiece> TensorNetBounds::strip(int side, double depth) const {
         const TensorDiffs diffs = tensor_diffs(piece.pts.data(), m_, n_);
         const SurfaceBounds b = diff_bounds(diffs);
         double uu = fu * fu * b.uu, uv = fu * fv * b.uv, vv = fv * fv * b.vv;
+        const double* piece_num = num ? num_cells.data() + k * num_count * 10 : nullptr;
         if (b.ok && num) {  // the numerator nets are in the patch's parameters already
-            uu = std::min(uu, hull_ratio(nuu.data() + k * num_count, num_count));
-            uv = std::min(uv, hull_ratio(nuv.data() + k * num_count, num_count));
-            vv = std::min(vv, hull_ratio(nvv.data() + k * num_count, num_count));
+            uu = std::min(uu, packed_hull_ratio(piece_num, num_count, 0));
+            uv = std::min(uv, packed_hull_ratio(piece_num, num_count, 3));
+            vv = std::min(vv, packed_hull_ratio(piece_num, num_count, 6));
         }
         piece.b.ok = b.ok;
         piece.b.uu = or_infinite(uu);
         piece.b.uv = or_infinite(uv);
         piece.b.vv = or_infinite(vv);
-        if (b.ok) piece.diagonal = diagonal_piece(diffs, m_, n_, fu, fv, num, nuu, nuv, nvv, k, num_count);
+        if (b.ok) piece.diagonal = diagonal_piece(diffs, m_, n_, fu, fv, piece_num, num_count);
     }
     return out;
 }

@@ -136,7 +136,9 @@ public:
 
 private:
     std::vector<NetPoint> scaled_;            // the net, weights scaled (unit_weights)
-    std::vector<double> net_, uu_, uv_, vv_;  // homogeneous points, 4 doubles each
+    std::vector<double> net_;                 // homogeneous points, 4 doubles each
+    // with numerators: N_uu, N_uv, N_vv and (w^3)_j, 10 doubles a coefficient (as DiagonalSecond::num)
+    std::vector<double> num_;
     int m_, n_, a_ = 0, b_ = 0;               // (a, b): the numerators' degrees, 0 when none
 };
 // The bounds, in the whole patch's parameters, of one piece of a strip beside `side` of

@@ -37,20 +37,67 @@ void halve_curve(const double* c, int n, long stride, int dim, double* left, dou
     }
 }
 
+// The widest vectors the CPU has: the same IEEE additions and halvings in any width (no
+// contraction, -ffp-contract=off), so the same bits on every machine.
+#if defined(__x86_64__) && defined(__has_attribute)
+#if __has_attribute(target_clones)
+__attribute__((target_clones("avx512f", "avx2", "default")))
+#endif
+#endif
+void halve_rows(const double* c, int n, long width, double* left, double* right) {
+    // In place in `right`: after step r its row n - r is final (later steps change only the rows
+    // before it), which is right's row n - r.
+    if (c != right) std::copy(c, c + (n + 1) * width, right);
+    for (int r = 0; r <= n; ++r) {
+        std::copy(right, right + width, left + r * width);
+        for (int i = 0; i + r < n; ++i) {
+            double* __restrict a = right + i * width;
+            const double* __restrict b = right + (i + 1) * width;
+            for (long e = 0; e < width; ++e) a[e] = (a[e] + b[e]) * 0.5;
+        }
+    }
+}
+
+void quarter_rows(const double* c, int n, long width, double* out) {
+    const long piece = (n + 1) * width;
+    halve_rows(c, n, width, out, out + 2 * piece);
+    halve_rows(out, n, width, out, out + piece);
+    halve_rows(out + 2 * piece, n, width, out + 2 * piece, out + 3 * piece);
+}
+
+void transpose_points(const double* in, int rows, int cols, int dim, double* out) {
+    for (int r = 0; r < rows; ++r)
+        for (int c = 0; c < cols; ++c)
+            std::copy(in + (static_cast<long>(r) * cols + c) * dim, in + (static_cast<long>(r) * cols + c + 1) * dim,
+                      out + (static_cast<long>(c) * rows + r) * dim);
+}
+
+void quarter_net(const double* net, int m, int n, int dim, double* out) {
+    const long size = static_cast<long>(m + 1) * (n + 1) * dim;
+    std::vector<double> strips(4 * size), across(size), parts(4 * size);
+    quarter_rows(net, m, static_cast<long>(n + 1) * dim, strips.data());
+    for (int pu = 0; pu < 4; ++pu) {
+        transpose_points(strips.data() + pu * size, m + 1, n + 1, dim, across.data());
+        quarter_rows(across.data(), n, static_cast<long>(m + 1) * dim, parts.data());
+        for (int pv = 0; pv < 4; ++pv)
+            transpose_points(parts.data() + pv * size, n + 1, m + 1, dim, out + (pu * 4 + pv) * size);
+    }
+}
+
 namespace {
 
 // One net of degree (m, n) into its four halves, out[(a * 2 + b) * count * dim ..] for the half
-// a along u and b along v: every column cut along u, then every row of each half along v.
+// a along u and b along v: cut along u (the rows as they lie), then each half along v (its
+// columns laid out as rows).
 void quarter(const double* net, int m, int n, int dim, double* out) {
-    const long count = static_cast<long>(m + 1) * (n + 1), row = static_cast<long>(n + 1) * dim;
-    std::vector<double> halves(2 * count * dim);
-    for (int b = 0; b <= n; ++b)
-        halve_curve(net + b * dim, m, row, dim, halves.data() + b * dim, halves.data() + count * dim + b * dim);
-    for (int a = 0; a < 2; ++a)
-        for (int i = 0; i <= m; ++i) {
-            const double* src = halves.data() + a * count * dim + i * row;
-            halve_curve(src, n, dim, dim, out + (a * 2) * count * dim + i * row, out + (a * 2 + 1) * count * dim + i * row);
-        }
+    const long count = static_cast<long>(m + 1) * (n + 1), size = count * dim;
+    std::vector<double> halves(2 * size), across(size), parts(2 * size);
+    halve_rows(net, m, static_cast<long>(n + 1) * dim, halves.data(), halves.data() + size);
+    for (int a = 0; a < 2; ++a) {
+        transpose_points(halves.data() + a * size, m + 1, n + 1, dim, across.data());
+        halve_rows(across.data(), n, static_cast<long>(m + 1) * dim, parts.data(), parts.data() + size);
+        for (int b = 0; b < 2; ++b) transpose_points(parts.data() + b * size, n + 1, m + 1, dim, out + (a * 2 + b) * size);
+    }
 }
 
 }  // namespace
