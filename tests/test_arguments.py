@@ -72,7 +72,12 @@ def test_weld_float64_and_meshes_without_normals(teapot):
     w32, w64 = m32.weld(), m64.weld()
     assert w64.vertices.dtype == np.float64 and len(w64.vertices) < len(m64.vertices)
     assert len(w64.vertices) == len(w32.vertices)  # the same vertices are shared
-    assert np.array_equal(w64.vertices[w64.triangles], m64.vertices[m64.triangles])  # and nothing moved
+    # and nothing moved: the triangles kept are those with three distinct corners (the teapot's
+    # collapsed sides make some with two equal ones, dropped)
+    corners = m64.vertices[m64.triangles]
+    distinct = ~(np.all(corners[:, 0] == corners[:, 1], 1) | np.all(corners[:, 1] == corners[:, 2], 1)
+                 | np.all(corners[:, 0] == corners[:, 2], 1))
+    assert 0 < np.sum(~distinct) and np.array_equal(w64.vertices[w64.triangles], corners[distinct])
     bare = Mesh(m32.vertices, None, m32.triangles, m32.patch_ids).weld()
     assert bare.normals is None and np.array_equal(bare.triangles, w32.triangles)
 

@@ -83,6 +83,24 @@ def test_cli_tessellate_and_info(tmp_path, capsys):
     assert json.loads(capsys.readouterr().out)["patches"] == 3
 
 
+def test_cli_tessellate_weld(data_dir, tmp_path, capsys):
+    # the torus welded from a view is closed (every edge twice: the file's mesh has the torus's
+    # Euler characteristic, V = T / 2); the teapot keeps its open rims
+    out = tmp_path / "tor.obj"
+    assert main(["tessellate", str(data_dir / "tor.bv"), "-o", str(out), "--azimuth", "30", "--elevation", "20",
+                 "--weld", "--json"]) == 0
+    stats = json.loads(capsys.readouterr().out)
+    assert stats["open_edges"] == 0 and stats["edges_over_two"] == 0
+    assert stats["vertices"] < stats["welded_from"] and 2 * stats["vertices"] == stats["triangles"]
+    back = bezcore.load(out).polyhedra[0]
+    assert len(back.vertices) == stats["vertices"] and back.face_count == stats["triangles"]
+    assert main(["tessellate", "example:teapot", "-o", str(tmp_path / "t.ply"), "--level", "6", "--weld"]) == 0
+    text = capsys.readouterr().out
+    assert "welded from 1568 vertices" in text and "edges of one triangle" in text
+    assert main(["tessellate", "example:teapot", "-o", str(tmp_path / "t.ply"), "--level", "6", "--json"]) == 0
+    assert "open_edges" not in json.loads(capsys.readouterr().out)
+
+
 def test_cli_reports_parse_errors(tmp_path, capsys):
     bad = tmp_path / "bad.bv"
     bad.write_text("4 3\n1 2 x\n")

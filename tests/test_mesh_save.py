@@ -144,6 +144,39 @@ def test_weld_takes_minus_and_plus_zero_as_one_point(dtype):
     assert sorted(shared.tolist()) == [[0, 0, 0], [1, 0, 0]] and not np.signbit(shared).any()  # the first's bits
 
 
+def test_weld_drops_the_triangles_that_repeat_a_vertex(data_dir):
+    # the teapot's lid and bottom are patch sides collapsed to a point: their grid triangles there
+    # have two equal corners, which welding makes one index (no area, and edges used by more than
+    # two triangles where they stayed)
+    m = bezcore.tessellate(bezcore.load(data_dir / "teapot.bv"), level=5)
+    c = m.vertices[m.triangles]
+    repeats = np.all(c[:, 0] == c[:, 1], 1) | np.all(c[:, 1] == c[:, 2], 1) | np.all(c[:, 0] == c[:, 2], 1)
+    assert repeats.sum() > 0
+    w = m.weld()
+    t = w.triangles
+    assert len(t) == np.sum(~repeats) and np.all((t[:, 0] != t[:, 1]) & (t[:, 1] != t[:, 2]) & (t[:, 0] != t[:, 2]))
+    assert np.array_equal(w.vertices[t], c[~repeats]) and np.array_equal(w.patch_ids, m.patch_ids[~repeats])
+    _, uses = w.edge_uses()
+    assert uses.max() == 2 and np.sum(uses == 1) > 0  # open (rim, lid); at level 5 no other surfaces touch
+    kept = m.weld(keep_degenerate=True)
+    assert len(kept.triangles) == len(m.triangles) and np.array_equal(kept.vertices, w.vertices)
+    _, uses = kept.edge_uses()
+    assert uses.max() > 2
+    with pytest.raises(ValueError, match="patch_ids"):
+        Mesh(m.vertices, None, m.triangles, m.patch_ids[:-1]).weld()
+
+
+def test_edge_uses():
+    # two triangles on the edge (1, 2), and one on its own: every other edge used once
+    v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0], [5, 5, 5], [6, 5, 5], [5, 6, 5]], np.float32)
+    m = Mesh(v, None, np.array([[0, 1, 2], [2, 1, 3], [4, 5, 6]], np.int32), np.zeros(3, np.int32))
+    edges, uses = m.edge_uses()
+    got = {tuple(e): int(u) for e, u in zip(edges.tolist(), uses)}
+    assert got == {(0, 1): 1, (0, 2): 1, (1, 2): 2, (1, 3): 1, (2, 3): 1, (4, 5): 1, (4, 6): 1, (5, 6): 1}
+    empty = Mesh(v, None, np.zeros((0, 3), np.int32), np.zeros(0, np.int32)).edge_uses()
+    assert empty[0].shape == (0, 2) and empty[1].shape == (0,)
+
+
 def test_weld_carries_curvature_from_the_first_vertex():
     v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]], np.float32)
     n = np.tile(np.array([0, 0, 1], np.float32), (6, 1))

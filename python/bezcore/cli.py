@@ -88,17 +88,23 @@ def cmd_tessellate(args) -> int:
         mesh = tessellate(scene, tolerance=args.world_tolerance, split=args.split, join_tolerance=args.join_tolerance)
     else:  # uniform: a --split other than auto or 1 is refused
         mesh = tessellate(scene, level=args.level, split=args.split, join_tolerance=args.join_tolerance)
+    if args.weld:
+        mesh = mesh.weld()  # (its stats are the tessellation's: "vertices" before the weld)
+        _, uses = mesh.edge_uses()
     t2 = time.perf_counter()
     mesh.save(args.output)
     t3 = time.perf_counter()
     stats = {
         "scene": scene.source, "patches": len(scene), "output": args.output,
-        "vertices": mesh.stats["vertices"], "triangles": mesh.stats["triangles"],
+        "vertices": len(mesh.vertices), "triangles": len(mesh.triangles),
         "load_ms": (t1 - t0) * 1e3, "evaluate_ms": mesh.stats.get("evaluate_ms", 0.0),
         "tessellate_ms": (t2 - t1) * 1e3, "save_ms": (t3 - t2) * 1e3, "total_ms": (t3 - t0) * 1e3,
         "mode": mesh.stats.get("mode"), "sides_joined": mesh.stats.get("sides_joined", 0),
         "join_gap": mesh.stats.get("join_gap", 0.0),
     }
+    if args.weld:
+        stats.update({"welded_from": mesh.stats["vertices"], "open_edges": int(np.sum(uses == 1)),
+                      "edges_over_two": int(np.sum(uses > 2))})
     if mesh.stats.get("mode") == "adaptive":
         stats.update({k: mesh.stats[k] for k in ("patches_culled", "max_level", "uniform_level", "tolerance_px",
                                                   "tolerance", "off_view", "split", "capped", "near_clamped", "unbounded",
@@ -110,6 +116,11 @@ def cmd_tessellate(args) -> int:
               + (f" (adaptive, {stats['patches_culled']} culled, levels up to {stats['max_level']}; "
                  f"uniform level the bounds certify: {stats['uniform_level']})"
                  if stats["mode"] == "adaptive" else ""))
+        if args.weld:
+            print(f"  welded from {stats['welded_from']} vertices (equal positions merged): "
+                  f"{stats['open_edges']} edges of one triangle (the surface's boundary, or cracks)"
+                  + (f", {stats['edges_over_two']} of more than two (surfaces that touch along a curve)"
+                     if stats["edges_over_two"] else ""))
         if stats["sides_joined"]:
             print(f"  {stats['sides_joined']} sides shared as other control points joined to one curve "
                   f"(at most {stats['join_gap']:.3g} scene units apart)")
@@ -358,6 +369,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--join-tolerance", type=float, default=1e-4, metavar="R",
                    help="sides shared as other control points (a degree-raised copy, fewer digits) are one curve "
                         "where they lie within R times its size (default 1e-4, at most 1e-2; 0: exact raisings only)")
+    s.add_argument("--weld", action="store_true",
+                   help="merge vertices of equal position (the patches' shared sides; Mesh.weld: normals and uv "
+                        "the first patch's) and report the edges of one triangle, where the surface is open")
     s.add_argument("--format", choices=["bv", "obj", "off"])
     s.add_argument("--threads", type=int, default=0)
     s.add_argument("--stats", action="store_true", help="print timings")

@@ -136,10 +136,27 @@ class Mesh:
                     np.ascontiguousarray(np.asarray(self.triangles)[:, ::-1]), self.patch_ids, self.stats, uv=self.uv,
                     curvature=curv)
 
-    def weld(self):
+    def edge_uses(self):
+        """The triangles' edges as (E, 2) vertex index pairs (the smaller index first, sorted)
+        and how many triangles use each (E,). After ``weld()`` a closed surface uses every edge
+        twice; an edge used once lies on the surface's boundary or on a crack, and one used more
+        than twice joins more than two triangles (a fin or a repeated triangle)."""
+        t = int32_indices(self.triangles, "triangles")
+        if t.ndim != 2 or t.shape[1] != 3:
+            raise ValueError(f"triangles must be (T, 3), got shape {t.shape}")
+        edges = np.sort(np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]]), axis=1)
+        if len(edges) == 0:
+            return np.zeros((0, 2), np.int32), np.zeros(0, np.int64)
+        unique, counts = np.unique(edges, axis=0, return_counts=True)
+        return unique.astype(np.int32, copy=False), counts
+
+    def weld(self, keep_degenerate=False):
         """A copy whose vertices with bit-identical positions are merged, -0 and +0 taken as one
         (normals, uv and curvature: the first vertex's, so on a shared patch edge the uv is the
-        first patch's)."""
+        first patch's). A triangle whose corners then repeat a vertex (about a side collapsed to
+        a point, as at the teapot's lid and bottom: it has no area) is dropped, with its patch id,
+        unless ``keep_degenerate``: so after welding a closed surface uses every edge twice
+        (``edge_uses``)."""
         v = np.ascontiguousarray(self.vertices)
         if v.ndim != 2 or v.shape[1] != 3:
             raise ValueError(f"vertices must be (V, 3), got shape {v.shape}")
@@ -147,9 +164,20 @@ class Mesh:
         key = same.view(np.dtype((np.void, 3 * v.dtype.itemsize))).ravel()  # float32 or float64 rows
         _, first, inverse = np.unique(key, return_index=True, return_inverse=True)
         curv = None if self.curvature is None else {k: np.asarray(vals)[first] for k, vals in self.curvature.items()}
-        return Mesh(v[first], None if self.normals is None else np.asarray(self.normals)[first],
-                    inverse.reshape(-1).astype(np.int32)[int32_indices(self.triangles, "triangles")],
-                    self.patch_ids, self.stats, uv=None if self.uv is None else self.uv[first], curvature=curv)
+        tris = inverse.reshape(-1).astype(np.int32)[int32_indices(self.triangles, "triangles")]
+        patch_ids = self.patch_ids
+        if not keep_degenerate and len(tris):
+            kept = (tris[:, 0] != tris[:, 1]) & (tris[:, 1] != tris[:, 2]) & (tris[:, 0] != tris[:, 2])
+            if not kept.all():
+                tris = tris[kept]
+                if patch_ids is not None:
+                    patch_ids = np.asarray(patch_ids)
+                    if len(patch_ids) != len(kept):
+                        raise ValueError(f"patch_ids must have one entry per triangle ({len(kept)}), "
+                                         f"got {len(patch_ids)}")
+                    patch_ids = patch_ids[kept]
+        return Mesh(v[first], None if self.normals is None else np.asarray(self.normals)[first], tris,
+                    patch_ids, self.stats, uv=None if self.uv is None else self.uv[first], curvature=curv)
 
 
 def grid_triangles(N: int) -> np.ndarray:
