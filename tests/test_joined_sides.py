@@ -10,6 +10,7 @@ import pytest
 import bezcore
 from bezcore.adaptive import join_sides, view_bounds
 from bezcore.bench.tess_error import screen_error
+from bezcore.cli import main
 from test_adaptive_tessellation import welded_edge_uses
 from test_render_raster import _inside_any
 
@@ -315,3 +316,30 @@ def test_cli_tessellate_reports_and_takes_the_join_tolerance(tmp_path, capsys, d
     assert "joined" not in capsys.readouterr().out
     assert main(["tessellate", str(data_dir / "cubeg2.bv"), "-o", out, "--tolerance", "0.5"]) == 0
     assert "48 sides shared as other control points joined" in capsys.readouterr().out
+
+
+def test_render_takes_the_join_tolerance(tmp_path, capsys):
+    """render tessellates with join_tolerance= (adaptively and with level=), as does the command
+    line's --join-tolerance; a given mesh has been joined already, so the setting is refused."""
+    first, second, _ = side_pair(np.random.default_rng(5), 1e-3)  # joined within 1e-2, not at the default
+    scene = bezcore.Scene.from_patches(first, second)
+    cam = pair_camera()
+    for level in (None, 8):
+        plain = bezcore.render(scene, 64, 48, camera=cam, level=level)
+        wide = bezcore.render(scene, 64, 48, camera=cam, level=level, join_tolerance=1e-2)
+        assert plain.stats["tessellation"]["sides_joined"] == 0, level
+        assert wide.stats["tessellation"]["sides_joined"] == 1, level
+    with pytest.raises(ValueError, match="join_tolerance"):
+        bezcore.render(bezcore.tessellate(scene, level=4), 64, 48, camera=cam, join_tolerance=1e-2)
+    with pytest.raises(ValueError, match="join_tolerance"):
+        bezcore.render(scene, 64, 48, camera=cam, mesh=bezcore.tessellate(scene, level=4), join_tolerance=0)
+    with pytest.raises(ValueError, match="join_tolerance"):
+        bezcore.render(scene, 64, 48, camera=cam, join_tolerance=1.0)
+    path = tmp_path / "pair.bv"
+    scene.save(path)
+    for extra in ([], ["--level", "8"]):
+        args = ["render", str(path), "-o", str(tmp_path / "p.png"), "--size", "64x48", "--json", *extra]
+        assert main(args) == 0
+        assert json.loads(capsys.readouterr().out)["frames"][0]["tessellation"]["sides_joined"] == 0
+        assert main(args + ["--join-tolerance", "1e-2"]) == 0
+        assert json.loads(capsys.readouterr().out)["frames"][0]["tessellation"]["sides_joined"] == 1

@@ -235,6 +235,15 @@ def checked_off_view(off_view, cull=True):
     raise ValueError(f"off_view must be 'coarse', 'exact' or a positive number of scene units, got {off_view!r}")
 
 
+def checked_join_tolerance(join_tolerance):
+    """`join_tolerance` as a float, or ValueError: a number from 0 to JOIN_TOLERANCE_MAX (not a bool)."""
+    if isinstance(join_tolerance, bool) or not (isinstance(join_tolerance, numbers.Real)
+                                                and 0 <= join_tolerance <= JOIN_TOLERANCE_MAX):
+        raise ValueError(f"join_tolerance must be a number from 0 to {JOIN_TOLERANCE_MAX:g} (a fraction of a "
+                         f"side's size), got {join_tolerance!r}")
+    return float(join_tolerance)
+
+
 def join_sides(scene: Scene, join_tolerance=JOIN_TOLERANCE) -> dict:
     """The sides of `scene`'s patches that share their end points with another's and lie within
     `join_tolerance` times the size of its curve (the diagonal of its control points' box) of
@@ -245,10 +254,7 @@ def join_sides(scene: Scene, join_tolerance=JOIN_TOLERANCE) -> dict:
     size, "joins": (J, 7) rows (bucket, patch in it, side; the same of the side whose curve it
     takes; 1 where the two run in opposite directions)}. 0 joins only sides that are exact
     degree raisings."""
-    if isinstance(join_tolerance, bool) or not (isinstance(join_tolerance, numbers.Real)
-                                                and 0 <= join_tolerance <= JOIN_TOLERANCE_MAX):
-        raise ValueError(f"join_tolerance must be a number from 0 to {JOIN_TOLERANCE_MAX:g} (a fraction of a "
-                         f"side's size), got {join_tolerance!r}")
+    join_tolerance = checked_join_tolerance(join_tolerance)
     parts = []
     for b in scene.buckets:
         pts = b.control_points(np.float64)
@@ -325,4 +331,4 @@ def _scene_uniform_level(kept):
     return int(levels.max())
 
 
-__all__ = ["tessellate_adaptive", "join_sides", "JOIN_TOLERANCE", "view_bounds", "camera_view", "checked_off_view", "checked_tolerance_px", "MAX_LEVEL"]
+__all__ = ["tessellate_adaptive", "join_sides", "checked_join_tolerance", "JOIN_TOLERANCE", "view_bounds", "camera_view", "checked_off_view", "checked_tolerance_px", "MAX_LEVEL"]

@@ -225,10 +225,12 @@ def cmd_render(args) -> int:
     load_ms = (time.perf_counter() - t0) * 1e3
     width, height = args.size
     # a uniform level: one mesh for every frame; otherwise each frame is tessellated for its view
-    mesh = tessellate(scene, level=args.level) if args.level is not None else None
+    mesh = tessellate(scene, level=args.level, join_tolerance=args.join_tolerance) if args.level is not None else None
     quality = {"ground": args.ground, "shadow_size": args.shadow_size, "pcf": args.pcf, "mesh": mesh,
                "tolerance_px": args.tolerance, "split": args.split, "off_view": args.off_view,
                "tight_bounds": args.tight_bounds}
+    if mesh is None:
+        quality["join_tolerance"] = args.join_tolerance
     if args.ssao_samples:
         quality["ssao_samples"] = args.ssao_samples
     quality.update(curvature_range=args.curvature_range, curvature_style=args.curvature_style, legend=not args.no_legend)
@@ -412,6 +414,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--off-view", type=_off_view, default=None, metavar="coarse|exact|U",
                    help="adaptive: parts of patches outside the view (default: coarse, or with shadows the "
                         "tolerance in shadow-map texels, exact for --anaglyph; tessellate --off-view)")
+    s.add_argument("--join-tolerance", type=float, default=1e-4, metavar="R",
+                   help="sides shared as other control points (a degree-raised copy, fewer digits) are one curve "
+                        "where they lie within R times its size (default 1e-4, at most 1e-2; 0: exact raisings only)")
     s.add_argument("--camera", type=_numbers, default=None, metavar="EX,EY,EZ,TX,TY,TZ[,FOV]",
                    help="eye, target (and vertical field of view); default: framed from --azimuth/--elevation")
     s.add_argument("--shadow-size", type=int, default=2048)

@@ -17,7 +17,7 @@ from .highlight_lines import (DEFAULT_STEP_FRACTION, LINE_VIEWS, check_light_lin
                               line_image)
 from .lights import DirectionalLight, PointLight, default_lights
 from .point_bounds import point_bounds
-from .adaptive import checked_off_view, checked_tolerance_px, tessellate_adaptive, view_bounds
+from .adaptive import JOIN_TOLERANCE, checked_join_tolerance, checked_off_view, checked_tolerance_px, tessellate_adaptive, view_bounds
 from .mesh import Mesh, int32_indices, tessellate
 from .scene import Scene
 
@@ -55,6 +55,8 @@ QUALITY = {
                              # fewer triangles made no frame faster, for about twice the tessellation time
     "off_view": None,        # adaptive: parts off the view, as bezcore.tessellate's off_view; None: coarse, or
                              # tolerance_px shadow-map texels where lights cast shadows (an anaglyph: per eye)
+    "join_tolerance": JOIN_TOLERANCE,  # adaptive and level=: bezcore.tessellate's join_tolerance (sides shared
+                             # as other control points tessellated as one curve)
     "mesh": None,            # a tessellation of the scene to reuse (turntables)
     "shadow_size": 2048,     # shadow map texels a side
     "pcf": 3,                # PCF kernel width: 1, 3, 5 or 7
@@ -510,6 +512,10 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
                          f"(got split={q['split']!r})")
     if q["tight_bounds"] is not False and (isinstance(scene, Mesh) or q["mesh"] is not None or q["level"] is not None):
         raise ValueError("tight_bounds= applies where render tessellates adaptively, not with level= or a given mesh")
+    if "join_tolerance" in quality and (isinstance(scene, Mesh) or q["mesh"] is not None):
+        raise ValueError("join_tolerance= applies where render tessellates (adaptively or with level=), "
+                         "not with a given mesh")
+    q["join_tolerance"] = checked_join_tolerance(q["join_tolerance"])
     if q["off_view"] is not None:
         if isinstance(scene, Mesh) or q["mesh"] is not None or q["level"] is not None:
             raise ValueError("off_view= applies where render tessellates adaptively, not with level= or a given mesh")
@@ -560,7 +566,7 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
     if given is not None:
         meshes = [given]
     elif q["level"] is not None:
-        meshes = [tessellate(scene, level=q["level"])]
+        meshes = [tessellate(scene, level=q["level"], join_tolerance=q["join_tolerance"])]
     else:
         # Culling may drop only what cannot reach the image: not shadow casters, not back faces
         # that a flip turns or whose wireframe would show.
@@ -582,7 +588,7 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
                                       cull=bool(q["cull"]) and not casts, off_view=off_view,
                                       two_sided=bool(q["two_sided"]) or bool(q["flip_normals"]) or bool(q["wireframe"]),
                                       split=q["split"], near=eye.near_for(*all_sphere), threads=q["threads"] or None,
-                                      tight_bounds=q["tight_bounds"],
+                                      tight_bounds=q["tight_bounds"], join_tolerance=q["join_tolerance"],
                                       warn_rounding=False)  # (an image is rasterized in float32 anyway)
                   for eye in eyes]
     full_meshes = meshes  # before flip and cut: their stats go into Frame.stats
