@@ -24,7 +24,8 @@ DATA = Path(__file__).resolve().parents[2] / "shared" / "data"
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--split", default="1", help="1, 2, 4, ... or auto (tessellate's default)")
+    ap.add_argument("--split", default="1", choices=["auto"] + [str(2**i) for i in range(7)],
+                    help="1, 2, 4, ... 64 or auto (tessellate's default)")
     ap.add_argument("--clock", choices=("wall", "cpu"), default="wall")
     args = ap.parse_args()
     clock = time.perf_counter if args.clock == "wall" else time.process_time

@@ -335,6 +335,11 @@ def test_render_takes_the_join_tolerance(tmp_path, capsys):
         bezcore.render(scene, 64, 48, camera=cam, mesh=bezcore.tessellate(scene, level=4), join_tolerance=0)
     with pytest.raises(ValueError, match="join_tolerance"):
         bezcore.render(scene, 64, 48, camera=cam, join_tolerance=1.0)
+    # the default with a mesh is no request: the settings spread from QUALITY still render
+    mesh = bezcore.tessellate(scene, level=4)
+    for frame in (bezcore.render(scene, 64, 48, camera=cam, **{**bezcore.rendering.QUALITY, "mesh": mesh}),
+                  bezcore.render(mesh, 64, 48, camera=cam, join_tolerance=1e-4)):
+        assert frame.stats["triangles"] == len(mesh.triangles)
     path = tmp_path / "pair.bv"
     scene.save(path)
     for extra in ([], ["--level", "8"]):

@@ -94,9 +94,18 @@ def test_cli_tessellate_weld(data_dir, tmp_path, capsys):
     assert stats["vertices"] < stats["welded_from"] and 2 * stats["vertices"] == stats["triangles"]
     back = bezcore.load(out).polyhedra[0]
     assert len(back.vertices) == stats["vertices"] and back.face_count == stats["triangles"]
+    # the teapot at level 6: open (its rims), 24 triangles of no area beside its collapsed sides
+    # dropped, its lid's sides lying along grid lines of the patches below (edges of four
+    # triangles), and creases where its patches meet at an angle
+    assert main(["tessellate", "example:teapot", "-o", str(tmp_path / "t.ply"), "--level", "6", "--weld",
+                 "--json"]) == 0
+    stats = json.loads(capsys.readouterr().out)
+    assert (stats["welded_from"], stats["triangles"], stats["dropped_triangles"]) == (32 * 49, 32 * 72 - 24, 24)
+    assert stats["open_edges"] > 0 and stats["edges_over_two"] == 8 and stats["creases"] > 0
     assert main(["tessellate", "example:teapot", "-o", str(tmp_path / "t.ply"), "--level", "6", "--weld"]) == 0
     text = capsys.readouterr().out
-    assert "welded from 1568 vertices" in text and "edges of one triangle" in text
+    assert "welded from 1568 vertices" in text and "24 triangles of no area dropped" in text
+    assert "8 of more than two" in text and "a crease" in text
     assert main(["tessellate", "example:teapot", "-o", str(tmp_path / "t.ply"), "--level", "6", "--json"]) == 0
     assert "open_edges" not in json.loads(capsys.readouterr().out)
 

@@ -158,12 +158,30 @@ def test_weld_drops_the_triangles_that_repeat_a_vertex(data_dir):
     assert np.array_equal(w.vertices[t], c[~repeats]) and np.array_equal(w.patch_ids, m.patch_ids[~repeats])
     _, uses = w.edge_uses()
     assert uses.max() == 2 and np.sum(uses == 1) > 0  # open (rim, lid); at level 5 no other surfaces touch
+    weld = w.stats["weld"]
+    assert (w.stats["vertices"], w.stats["triangles"]) == (len(w.vertices), len(t))
+    assert (weld["from_vertices"], weld["from_triangles"]) == (len(m.vertices), len(m.triangles))
+    assert weld["dropped_triangles"] == repeats.sum() and np.array_equal(weld["kept_triangles"], np.nonzero(~repeats)[0])
     kept = m.weld(keep_degenerate=True)
+    assert kept.stats["weld"]["dropped_triangles"] == 0 and kept.stats["weld"]["kept_triangles"] is None
     assert len(kept.triangles) == len(m.triangles) and np.array_equal(kept.vertices, w.vertices)
     _, uses = kept.edge_uses()
     assert uses.max() > 2
-    with pytest.raises(ValueError, match="patch_ids"):
-        Mesh(m.vertices, None, m.triangles, m.patch_ids[:-1]).weld()
+    for t in (m.triangles, m.triangles[~repeats]):  # (with and without a triangle to drop)
+        with pytest.raises(ValueError, match="patch_ids"):
+            Mesh(m.vertices, None, t, np.zeros(len(t) + 1, np.int32)).weld()
+    with pytest.raises(ValueError, match="triangles"):
+        Mesh(m.vertices, None, m.triangles.reshape(-1), m.patch_ids).weld()
+
+
+def test_weld_counts_the_creases(data_dir):
+    # the cube's faces meet at right angles: its 8 corners each join three normals; the torus
+    # is smooth
+    cube = bezcore.tessellate(bezcore.loads("OFF\n8 6 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n"
+                                            "4 0 3 2 1\n4 4 5 6 7\n4 0 1 5 4\n4 1 2 6 5\n4 2 3 7 6\n4 3 0 4 7\n",
+                                            format="off")).weld()
+    assert len(cube.vertices) == 8 and cube.stats["weld"]["creases"] == 8
+    assert bezcore.tessellate(bezcore.load(data_dir / "tor.bv"), level=6).weld().stats["weld"]["creases"] == 0
 
 
 def test_edge_uses():

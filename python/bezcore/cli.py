@@ -13,7 +13,7 @@ import numpy as np
 from . import examples
 from .errors import BezcoreError
 from .info import info, set_num_threads
-from .mesh import tessellate
+from .mesh import Mesh, tessellate
 from .scene import load
 
 
@@ -88,23 +88,26 @@ def cmd_tessellate(args) -> int:
         mesh = tessellate(scene, tolerance=args.world_tolerance, split=args.split, join_tolerance=args.join_tolerance)
     else:  # uniform: a --split other than auto or 1 is refused
         mesh = tessellate(scene, level=args.level, split=args.split, join_tolerance=args.join_tolerance)
-    if args.weld:
-        mesh = mesh.weld()  # (its stats are the tessellation's: "vertices" before the weld)
-        _, uses = mesh.edge_uses()
     t2 = time.perf_counter()
+    if args.weld:
+        mesh = mesh.weld()
+        _, uses = mesh.edge_uses()
+    tw = time.perf_counter()
     mesh.save(args.output)
     t3 = time.perf_counter()
     stats = {
         "scene": scene.source, "patches": len(scene), "output": args.output,
         "vertices": len(mesh.vertices), "triangles": len(mesh.triangles),
         "load_ms": (t1 - t0) * 1e3, "evaluate_ms": mesh.stats.get("evaluate_ms", 0.0),
-        "tessellate_ms": (t2 - t1) * 1e3, "save_ms": (t3 - t2) * 1e3, "total_ms": (t3 - t0) * 1e3,
+        "tessellate_ms": (t2 - t1) * 1e3, "save_ms": (t3 - tw) * 1e3, "total_ms": (t3 - t0) * 1e3,
         "mode": mesh.stats.get("mode"), "sides_joined": mesh.stats.get("sides_joined", 0),
         "join_gap": mesh.stats.get("join_gap", 0.0),
     }
     if args.weld:
-        stats.update({"welded_from": mesh.stats["vertices"], "open_edges": int(np.sum(uses == 1)),
-                      "edges_over_two": int(np.sum(uses > 2))})
+        w = mesh.stats["weld"]
+        stats.update({"welded_from": w["from_vertices"], "dropped_triangles": w["dropped_triangles"],
+                      "creases": w["creases"], "open_edges": int(np.sum(uses == 1)),
+                      "edges_over_two": int(np.sum(uses > 2)), "weld_ms": (tw - t2) * 1e3})
     if mesh.stats.get("mode") == "adaptive":
         stats.update({k: mesh.stats[k] for k in ("patches_culled", "max_level", "uniform_level", "tolerance_px",
                                                   "tolerance", "off_view", "split", "capped", "near_clamped", "unbounded",
@@ -117,10 +120,14 @@ def cmd_tessellate(args) -> int:
                  f"uniform level the bounds certify: {stats['uniform_level']})"
                  if stats["mode"] == "adaptive" else ""))
         if args.weld:
-            print(f"  welded from {stats['welded_from']} vertices (equal positions merged): "
-                  f"{stats['open_edges']} edges of one triangle (the surface's boundary, or cracks)"
-                  + (f", {stats['edges_over_two']} of more than two (surfaces that touch along a curve)"
-                     if stats["edges_over_two"] else ""))
+            print(f"  welded from {stats['welded_from']} vertices (equal positions merged"
+                  + (f"; {stats['dropped_triangles']} triangles of no area dropped" if stats["dropped_triangles"] else "")
+                  + "): " + (f"{stats['open_edges']} edges of one triangle (the surface's boundary, or cracks)"
+                             + (f", {stats['edges_over_two']} of more than two (surfaces that touch along a curve)"
+                                if stats["edges_over_two"] else "") if stats["triangles"] else "an empty mesh"))
+            if stats["creases"]:
+                print(f"  {stats['creases']} welded positions joined normals more than {Mesh.CREASE_DEGREES:g} degree "
+                      "apart (a crease): each takes one patch's normal; write the mesh unwelded to keep both")
         if stats["sides_joined"]:
             print(f"  {stats['sides_joined']} sides shared as other control points joined to one curve "
                   f"(at most {stats['join_gap']:.3g} scene units apart)")
@@ -130,7 +137,9 @@ def cmd_tessellate(args) -> int:
                   f"{stats['near_clamped']} reaching the near plane, {stats['unbounded']} without a bound, "
                   f"{stats['strips_uncertified']} with a strip its bound does not certify (docs/LIMITS.md)")
         if args.stats:
-            for k in ("load_ms", "evaluate_ms", "tessellate_ms", "save_ms", "total_ms"):
+            for k in ("load_ms", "evaluate_ms", "tessellate_ms", "weld_ms", "save_ms", "total_ms"):
+                if k == "weld_ms" and not args.weld:
+                    continue
                 if k == "evaluate_ms" and stats["mode"] == "adaptive":
                     continue  # evaluation is inside the adaptive tessellation's time
                 print(f"  {k[:-3]:>10}: {stats[k]:8.2f} ms")
@@ -229,7 +238,7 @@ def cmd_render(args) -> int:
     quality = {"ground": args.ground, "shadow_size": args.shadow_size, "pcf": args.pcf, "mesh": mesh,
                "tolerance_px": args.tolerance, "split": args.split, "off_view": args.off_view,
                "tight_bounds": args.tight_bounds}
-    if mesh is None:
+    if mesh is None:  # (with --level the mesh above took it)
         quality["join_tolerance"] = args.join_tolerance
     if args.ssao_samples:
         quality["ssao_samples"] = args.ssao_samples
@@ -373,7 +382,8 @@ def build_parser() -> argparse.ArgumentParser:
                         "where they lie within R times its size (default 1e-4, at most 1e-2; 0: exact raisings only)")
     s.add_argument("--weld", action="store_true",
                    help="merge vertices of equal position (the patches' shared sides; Mesh.weld: normals and uv "
-                        "the first patch's) and report the edges of one triangle, where the surface is open")
+                        "the first patch's, triangles left with a repeated vertex dropped) and report the edges of "
+                        "one triangle, where the surface is open, and the creases")
     s.add_argument("--format", choices=["bv", "obj", "off"])
     s.add_argument("--threads", type=int, default=0)
     s.add_argument("--stats", action="store_true", help="print timings")

@@ -150,34 +150,61 @@ class Mesh:
         unique, counts = np.unique(edges, axis=0, return_counts=True)
         return unique.astype(np.int32, copy=False), counts
 
-    def weld(self, keep_degenerate=False):
+    #: Welded vertices whose normals were further apart than this (degrees) count as a crease.
+    CREASE_DEGREES = 1.0
+
+    def weld(self, *, keep_degenerate=False):
         """A copy whose vertices with bit-identical positions are merged, -0 and +0 taken as one
         (normals, uv and curvature: the first vertex's, so on a shared patch edge the uv is the
-        first patch's). A triangle whose corners then repeat a vertex (about a side collapsed to
-        a point, as at the teapot's lid and bottom: it has no area) is dropped, with its patch id,
-        unless ``keep_degenerate``: so after welding a closed surface uses every edge twice
-        (``edge_uses``)."""
+        first patch's, and where patches meet at a crease the normal is one patch's). A
+        triangle whose corners then repeat a vertex (about a side collapsed to a point, as at the
+        teapot's lid and bottom: it has no area) is dropped, with its patch id, unless
+        ``keep_degenerate``: so after welding a closed surface uses every edge twice
+        (``edge_uses``). Vertices that only dropped triangles used are kept. ``stats`` are
+        this mesh's with "vertices" and "triangles" counted again, and "weld": the counts
+        before, "dropped_triangles", "kept_triangles" (the indices of the triangles kept, for
+        data of one's own per triangle; None where none was dropped) and "creases" (merged
+        positions whose normals were more than CREASE_DEGREES apart)."""
         v = np.ascontiguousarray(self.vertices)
         if v.ndim != 2 or v.shape[1] != 3:
             raise ValueError(f"vertices must be (V, 3), got shape {v.shape}")
+        faces = int32_indices(self.triangles, "triangles")
+        if faces.ndim != 2 or faces.shape[1] != 3:
+            raise ValueError(f"triangles must be (T, 3), got shape {faces.shape}")
+        patch_ids = None if self.patch_ids is None else np.asarray(self.patch_ids)
+        if patch_ids is not None and len(patch_ids) != len(faces):
+            raise ValueError(f"patch_ids must have one entry per triangle ({len(faces)}), got {len(patch_ids)}")
         same = v + v.dtype.type(0)  # -0 + 0 is +0: the same point (a net and its negation give either)
         key = same.view(np.dtype((np.void, 3 * v.dtype.itemsize))).ravel()  # float32 or float64 rows
         _, first, inverse = np.unique(key, return_index=True, return_inverse=True)
+        inverse = inverse.reshape(-1)
         curv = None if self.curvature is None else {k: np.asarray(vals)[first] for k, vals in self.curvature.items()}
-        tris = inverse.reshape(-1).astype(np.int32)[int32_indices(self.triangles, "triangles")]
-        patch_ids = self.patch_ids
+        tris = inverse.astype(np.int32)[faces]
+        kept = None
         if not keep_degenerate and len(tris):
-            kept = (tris[:, 0] != tris[:, 1]) & (tris[:, 1] != tris[:, 2]) & (tris[:, 0] != tris[:, 2])
-            if not kept.all():
+            keep = (tris[:, 0] != tris[:, 1]) & (tris[:, 1] != tris[:, 2]) & (tris[:, 0] != tris[:, 2])
+            if not keep.all():
+                kept = np.nonzero(keep)[0]
                 tris = tris[kept]
-                if patch_ids is not None:
-                    patch_ids = np.asarray(patch_ids)
-                    if len(patch_ids) != len(kept):
-                        raise ValueError(f"patch_ids must have one entry per triangle ({len(kept)}), "
-                                         f"got {len(patch_ids)}")
-                    patch_ids = patch_ids[kept]
+                patch_ids = None if patch_ids is None else patch_ids[kept]
+        stats = dict(self.stats)
+        stats.update(vertices=len(first), triangles=len(tris),
+                     weld={"from_vertices": len(v), "from_triangles": len(faces),
+                           "dropped_triangles": 0 if kept is None else len(faces) - len(kept),
+                           "kept_triangles": kept, "creases": self._creases(first, inverse)})
         return Mesh(v[first], None if self.normals is None else np.asarray(self.normals)[first], tris,
-                    patch_ids, self.stats, uv=None if self.uv is None else self.uv[first], curvature=curv)
+                    patch_ids, stats, uv=None if self.uv is None else self.uv[first], curvature=curv)
+
+    def _creases(self, first, inverse):
+        """How many welded positions merged vertices whose normals lie more than
+        CREASE_DEGREES apart (0 without normals)."""
+        if self.normals is None or len(inverse) == 0:
+            return 0
+        n = np.asarray(self.normals, np.float64)
+        length = np.linalg.norm(n, axis=1)
+        unit = np.divide(n, length[:, None], out=np.zeros_like(n), where=length[:, None] > 0)
+        cos = np.sum(unit * unit[first][inverse], axis=1)
+        return int(len(np.unique(inverse[cos < np.cos(np.radians(self.CREASE_DEGREES))])))
 
 
 def grid_triangles(N: int) -> np.ndarray:

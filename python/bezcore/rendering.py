@@ -512,7 +512,7 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
                          f"(got split={q['split']!r})")
     if q["tight_bounds"] is not False and (isinstance(scene, Mesh) or q["mesh"] is not None or q["level"] is not None):
         raise ValueError("tight_bounds= applies where render tessellates adaptively, not with level= or a given mesh")
-    if "join_tolerance" in quality and (isinstance(scene, Mesh) or q["mesh"] is not None):
+    if q["join_tolerance"] != JOIN_TOLERANCE and (isinstance(scene, Mesh) or q["mesh"] is not None):
         raise ValueError("join_tolerance= applies where render tessellates (adaptively or with level=), "
                          "not with a given mesh")
     q["join_tolerance"] = checked_join_tolerance(q["join_tolerance"])
