@@ -4,6 +4,7 @@
 // neighbours cut alike keep their shared sides equal (the tessellation's crack-free rule).
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <random>
 #include <stdexcept>
 #include <vector>
@@ -55,6 +56,12 @@ static std::vector<std::vector<double>> pieces(const std::vector<double>& c, int
         cur.swap(next);
     }
     return cur;
+}
+
+// The same doubles bit for bit (== takes -0 for +0 and no NaN for itself).
+static bool same_bits(const double* a, const double* b, std::size_t n) { return std::memcmp(a, b, n * sizeof(double)) == 0; }
+static bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
+    return a.size() == b.size() && same_bits(a.data(), b.data(), a.size());
 }
 
 static std::vector<double> reversed(const std::vector<double>& c, int dim) {
@@ -160,6 +167,10 @@ int main() {
         const int n = degree(rng), width = wide(rng);
         std::vector<double> rows(static_cast<std::size_t>((n + 1) * width));
         for (double& x : rows) x = coord(rng) * (trial % 7 == 0 ? 1e-300 : 1.0);
+        if (trial % 5 == 0) {  // signed zeros, an infinity and a NaN travel as the curve split has them
+            rows[0] = -0.0;
+            rows[rows.size() / 2] = trial % 2 ? INFINITY : NAN;
+        }
         std::vector<double> left(rows.size()), right(rows.size()), four(4 * rows.size());
         halve_rows(rows.data(), n, width, left.data(), right.data());
         quarter_rows(rows.data(), n, width, four.data());
@@ -170,13 +181,13 @@ int main() {
             std::vector<double> l(n + 1), r(n + 1);
             halve_curve(curve.data(), n, 1, 1, l.data(), r.data());
             for (int i = 0; i <= n; ++i) {
-                CHECK(left[i * width + e] == l[i] && right[i * width + e] == r[i]);
-                for (int p = 0; p < 4; ++p) CHECK(four[(p * (n + 1) + i) * width + e] == own[p][i]);
+                CHECK(same_bits(&left[i * width + e], &l[i], 1) && same_bits(&right[i * width + e], &r[i], 1));
+                for (int p = 0; p < 4; ++p) CHECK(same_bits(&four[(p * (n + 1) + i) * width + e], &own[p][i], 1));
             }
         }
         std::vector<double> in_place = rows;
         halve_rows(in_place.data(), n, width, in_place.data(), right.data());
-        CHECK(in_place == left);
+        CHECK(same_bits(in_place, left));
     }
     // quarter_net (the bounds' 4 x 4 pieces: rows, then columns laid out as rows) gives each piece
     // the bits of cutting every column along u, then every row of each strip along v, by halve_curve
@@ -186,6 +197,7 @@ int main() {
         const long size = static_cast<long>(m + 1) * (n + 1) * dim;
         std::vector<double> net(size), got(16 * size), want(16 * size);
         for (double& x : net) x = coord(rng);
+        net[trial % net.size()] = -0.0;
         quarter_net(net.data(), m, n, dim, got.data());
         for (int e = 0; e < dim; ++e) {  // each coordinate on its own (halve_curve takes up to 4)
             std::vector<std::vector<std::vector<double>>> strips;  // [b][pu]: column b cut along u
@@ -204,7 +216,7 @@ int main() {
                             want[(pu * 4 + pv) * size + (a * (n + 1) + b) * dim + e] = cells[pv][b];
                 }
         }
-        CHECK(got == want);
+        CHECK(same_bits(got, want));
     }
     return bztest::finish("test_net_split");
 }

@@ -37,12 +37,13 @@ void halve_curve(const double* c, int n, long stride, int dim, double* left, dou
     }
 }
 
-// The widest vectors the CPU has: the same IEEE additions and halvings in any width (no
-// contraction, -ffp-contract=off), so the same bits on every machine.
-#if defined(__x86_64__) && defined(__has_attribute)
-#if __has_attribute(target_clones)
+// GCC on x86-64 glibc: a copy for the widest vectors the CPU has, chosen when the library loads
+// (an ifunc; BEZCORE_SIMD and set_simd do not reach it, and need not: the same IEEE additions
+// and halvings in any width, no contraction, so the same bits). Not with clang, which ignores
+// the attribute on a function declared in a header, nor where there is no ifunc (musl, MinGW,
+// macOS): the baseline copy there.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__ELF__) && defined(__GLIBC__)
 __attribute__((target_clones("avx512f", "avx2", "default")))
-#endif
 #endif
 void halve_rows(const double* c, int n, long width, double* left, double* right) {
     // In place in `right`: after step r its row n - r is final (later steps change only the rows
@@ -87,17 +88,17 @@ void quarter_net(const double* net, int m, int n, int dim, double* out) {
 namespace {
 
 // One net of degree (m, n) into its four halves, out[(a * 2 + b) * count * dim ..] for the half
-// a along u and b along v: cut along u (the rows as they lie), then each half along v (its
-// columns laid out as rows).
+// a along u and b along v: every column cut along u, then every row of each half along v.
 void quarter(const double* net, int m, int n, int dim, double* out) {
-    const long count = static_cast<long>(m + 1) * (n + 1), size = count * dim;
-    std::vector<double> halves(2 * size), across(size), parts(2 * size);
-    halve_rows(net, m, static_cast<long>(n + 1) * dim, halves.data(), halves.data() + size);
-    for (int a = 0; a < 2; ++a) {
-        transpose_points(halves.data() + a * size, m + 1, n + 1, dim, across.data());
-        halve_rows(across.data(), n, static_cast<long>(m + 1) * dim, parts.data(), parts.data() + size);
-        for (int b = 0; b < 2; ++b) transpose_points(parts.data() + b * size, n + 1, m + 1, dim, out + (a * 2 + b) * size);
-    }
+    const long count = static_cast<long>(m + 1) * (n + 1), row = static_cast<long>(n + 1) * dim;
+    std::vector<double> halves(2 * count * dim);
+    for (int b = 0; b <= n; ++b)
+        halve_curve(net + b * dim, m, row, dim, halves.data() + b * dim, halves.data() + count * dim + b * dim);
+    for (int a = 0; a < 2; ++a)
+        for (int i = 0; i <= m; ++i) {
+            const double* src = halves.data() + a * count * dim + i * row;
+            halve_curve(src, n, dim, dim, out + (a * 2) * count * dim + i * row, out + (a * 2 + 1) * count * dim + i * row);
+        }
 }
 
 }  // namespace
