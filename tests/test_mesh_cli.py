@@ -57,7 +57,7 @@ def test_uniform_grids_close_between_polynomial_and_rational_patches(data_dir, r
     # the rows replaced lie on the rational surface: its own evaluation there, to rounding
     b = next(b for b in mixed.buckets if b.points.shape[-1] == 4)
     m = bezcore.tessellate(bezcore.Scene.from_patches(b.points), level=9, dtype=np.float64, backend=backend)
-    ref = bezcore.evaluate(b.control_points(np.float32).astype(np.float64), grid=10, dtype=np.float64)
+    ref = bezcore.evaluate(b.control_points(np.float64), grid=10, dtype=np.float64)  # (a float64 mesh: the float64 net)
     assert np.max(np.abs(m.vertices - ref.points.reshape(-1, 3))) < 1e-12
 
 
@@ -121,3 +121,29 @@ def test_cli_reports_parse_errors(tmp_path, capsys):
 def test_python_dash_m():
     out = subprocess.run([sys.executable, "-m", "bezcore", "info"], capture_output=True, text=True, check=True)
     assert out.stdout.startswith("bezcore ")
+
+
+def test_uniform_float64_mesh_is_the_float64_evaluation(data_dir):
+    """dtype=np.float64 evaluates the file's float64 points: the float32 copy it took before
+    moved the teapot's vertices by up to 6.7e-7 and refused coordinates beyond float32's range
+    (docs/LIMITS.md: a uniform float64 mesh is not bound to it)."""
+    for name in ("teapot", "tor"):  # polynomial; rational (its sides of one weight evaluated again)
+        s = bezcore.load(data_dir / f"{name}.bv")
+        (b,) = s.buckets
+        m = bezcore.tessellate(s, level=7, dtype=np.float64)
+        ref = bezcore.evaluate(b.control_points(np.float64), grid=8, dtype=np.float64).points.reshape(-1, 3)
+        if name == "teapot":
+            assert np.array_equal(m.vertices, ref)
+        else:
+            assert np.max(np.abs(m.vertices - ref)) <= 1e-14 * np.max(np.abs(ref))
+        coarse = bezcore.evaluate(b.control_points(np.float32), grid=8, dtype=np.float64).points.reshape(-1, 3)
+        assert np.max(np.abs(coarse - ref)) > 1e-9 * np.max(np.abs(ref))  # (the float32 copy is another net)
+    net = np.zeros((1, 4, 4, 3))
+    for i in range(4):
+        for j in range(4):
+            net[0, i, j] = (i * 1e39, j * 1e39, (i * j % 3) * 1e39)
+    big = bezcore.Scene.from_patches(net)
+    m = bezcore.tessellate(big, level=4, dtype=np.float64)
+    assert np.array_equal(m.vertices, bezcore.evaluate(net, grid=5, dtype=np.float64).points.reshape(-1, 3))
+    with pytest.raises(bezcore.EvaluationError, match="float32"):
+        bezcore.tessellate(big, level=4)

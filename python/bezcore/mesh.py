@@ -404,8 +404,11 @@ def _tessellate_uniform(scene, level, dtype, backend, threads, join_tolerance=1e
     for b, sel, N, per, local, v0, f0 in pieces:
         v1, f1 = v0 + per * len(sel), f0 + len(local) * len(sel)
         shape = (len(sel), per) if b.triangular else (len(sel), N, N)
-        ctrl = b.control_points(np.float32)[sel]
-        ncp = None if b.normals is None else b.normals32[sel]
+        # float64 meshes from the file's float64 points (the float32 copy moved the teapot's
+        # vertices by up to 6.7e-7, and refused coordinates beyond float32's range)
+        wide = np.dtype(dtype) == np.float64
+        ctrl = b.control_points(np.float64 if wide else np.float32)[sel]
+        ncp = None if b.normals is None else (b.normals if wide else b.normals32)[sel]
         te = time.perf_counter()
         fn = evaluate_triangles if b.triangular else evaluate
         fn(ctrl, grid=N, normals=True, dtype=dtype, backend=backend, threads=threads, normal_patches=ncp,

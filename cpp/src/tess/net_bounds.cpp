@@ -661,14 +661,18 @@ namespace {
 // (su a, sv c)) and, with the piece's packed numerator nets `num` (all three over one w^3), theirs;
 // a piece where some (w^3)_j is not positive keeps the quotient rule alone.
 std::shared_ptr<const DiagonalSecond> diagonal_piece(const TensorDiffs& diffs, int m, int n, double su, double sv,
-                                                    const double* num, int num_count) {
+                                                    const std::shared_ptr<const std::vector<double>>& cells,
+                                                    std::size_t at, int num_count) {
     auto d = std::make_shared<DiagonalSecond>(diagonal_second(diffs, m, n));
     d->su = su;
     d->sv = sv;
-    if (!num) return d;
+    if (!cells) return d;
+    const double* num = cells->data() + at;
     for (int j = 0; j < num_count; ++j)
         if (!(num[j * 10 + 9] > 0)) return d;
-    d->num.assign(num, num + static_cast<std::size_t>(num_count) * 10);
+    d->num_owner = cells;
+    d->num = num;
+    d->num_size = static_cast<std::size_t>(num_count) * 10;
     return d;
 }
 }  // namespace
@@ -706,8 +710,11 @@ std::vector<SurfacePiece> TensorNetBounds::pieces() const {
     if (!boundable(cells.data(), static_cast<int>(cells.size()))) return unbounded_piece(scaled_.data(), count);
     const bool num = a_ > 0;
     const int num_count = (a_ + 1) * (b_ + 1);
-    std::vector<double> num_cells(num ? kPieces * kPieces * num_count * 10 : 0);
-    if (num) quarter_net(num_.data(), a_, b_, 10, num_cells.data());
+    std::shared_ptr<std::vector<double>> num_cells;
+    if (num) {
+        num_cells = std::make_shared<std::vector<double>>(kPieces * kPieces * num_count * 10);
+        quarter_net(num_.data(), a_, b_, 10, num_cells->data());
+    }
     const double k2 = static_cast<double>(kPieces) * kPieces;
     std::vector<SurfacePiece> out(kPieces * kPieces);
     for (int k = 0; k < kPieces * kPieces; ++k) {
@@ -715,7 +722,8 @@ std::vector<SurfacePiece> TensorNetBounds::pieces() const {
         piece.pts = to_points(cells.data() + k * count, count);
         const TensorDiffs diffs = tensor_diffs(piece.pts.data(), m, n);
         SurfaceBounds b = diff_bounds(diffs);
-        const double* piece_num = num ? num_cells.data() + k * num_count * 10 : nullptr;
+        const std::size_t at = static_cast<std::size_t>(k) * num_count * 10;
+        const double* piece_num = num ? num_cells->data() + at : nullptr;
         if (b.ok && num) {  // in the whole patch's parameters: over k2 in the piece's
             b.uu = std::min(b.uu, packed_hull_ratio(piece_num, num_count, 0) / k2);
             b.uv = std::min(b.uv, packed_hull_ratio(piece_num, num_count, 3) / k2);
@@ -725,7 +733,7 @@ std::vector<SurfacePiece> TensorNetBounds::pieces() const {
         piece.b.uu = or_infinite(k2 * b.uu);
         piece.b.uv = or_infinite(k2 * b.uv);
         piece.b.vv = or_infinite(k2 * b.vv);
-        if (b.ok) piece.diagonal = diagonal_piece(diffs, m, n, kPieces, kPieces, piece_num, num_count);
+        if (b.ok) piece.diagonal = diagonal_piece(diffs, m, n, kPieces, kPieces, num_cells, at, num_count);
     }
     return out;
 }
@@ -745,10 +753,10 @@ double DiagonalSecond::along(double a, double c) const {
     const double ra = std::fabs(pa), rc = std::fabs(pc);
     const double fd = ra * fu + rc * fv, wd = ra * wu + rc * wv, wdd = xa * wuu + 2 * ra * rc * wuv + xc * wvv;
     double bound = (std::sqrt(top) + 2 * wd * fd + wdd * R) / wmin;
-    if (!num.empty()) {
+    if (num) {
         const double na = a * a, nm = 2 * a * c, nc = c * c;
         double ratio = 0;  // the numerators' largest |N_dd,j| / (w^3)_j, squared
-        for (std::size_t j = 0; j < num.size(); j += 10) {
+        for (std::size_t j = 0; j < num_size; j += 10) {
             double s2 = 0;
             for (int k = 0; k < 3; ++k) {
                 const double v = na * num[j + k] + nm * num[j + 3 + k] + nc * num[j + 6 + k];
@@ -775,8 +783,11 @@ std::vector<SurfacePiece> TensorNetBounds::strip(int side, double depth) const {
     if (!boundable(cells.data(), static_cast<int>(cells.size()))) return {};
     const bool num = a_ > 0;
     const int num_count = (a_ + 1) * (b_ + 1);
-    std::vector<double> num_cells(num ? kPieces * num_count * 10 : 0);
-    if (num) strip_net(num_, a_, b_, 10, side, depth, num_cells.data());
+    std::shared_ptr<std::vector<double>> num_cells;
+    if (num) {
+        num_cells = std::make_shared<std::vector<double>>(kPieces * num_count * 10);
+        strip_net(num_, a_, b_, 10, side, depth, num_cells->data());
+    }
     // from a piece's parameters to the patch's: kPieces along the side, 1 / depth across
     const double along = kPieces, across = 1 / depth;
     const double fu = side % 2 == 0 ? along : across, fv = side % 2 == 0 ? across : along;
@@ -787,7 +798,8 @@ std::vector<SurfacePiece> TensorNetBounds::strip(int side, double depth) const {
         const TensorDiffs diffs = tensor_diffs(piece.pts.data(), m_, n_);
         const SurfaceBounds b = diff_bounds(diffs);
         double uu = fu * fu * b.uu, uv = fu * fv * b.uv, vv = fv * fv * b.vv;
-        const double* piece_num = num ? num_cells.data() + k * num_count * 10 : nullptr;
+        const std::size_t at = static_cast<std::size_t>(k) * num_count * 10;
+        const double* piece_num = num ? num_cells->data() + at : nullptr;
         if (b.ok && num) {  // the numerator nets are in the patch's parameters already
             uu = std::min(uu, packed_hull_ratio(piece_num, num_count, 0));
             uv = std::min(uv, packed_hull_ratio(piece_num, num_count, 3));
@@ -797,7 +809,7 @@ std::vector<SurfacePiece> TensorNetBounds::strip(int side, double depth) const {
         piece.b.uu = or_infinite(uu);
         piece.b.uv = or_infinite(uv);
         piece.b.vv = or_infinite(vv);
-        if (b.ok) piece.diagonal = diagonal_piece(diffs, m_, n_, fu, fv, piece_num, num_count);
+        if (b.ok) piece.diagonal = diagonal_piece(diffs, m_, n_, fu, fv, num_cells, at, num_count);
     }
     return out;
 }

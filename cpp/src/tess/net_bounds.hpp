@@ -71,8 +71,11 @@ struct DiagonalSecond {
     double wu = 0, wv = 0, wuu = 0, wuv = 0, wvv = 0, fu = 0, fv = 0, R = 0, wmin = 1;
     double su = 1, sv = 1;  // a patch's (a, c) is the piece's (su a, sv c)
     // Where the net has them, the exact numerators over w^3 (numerator_nets, in the patch's
-    // parameters): N_uu, N_uv, N_vv and (w^3)_j, 10 doubles a coefficient.
-    std::vector<double> num;
+    // parameters): N_uu, N_uv, N_vv and (w^3)_j, 10 doubles a coefficient, num_size doubles
+    // in all, at num (within num_owner: the cut of the whole net, which its pieces share).
+    std::shared_ptr<const std::vector<double>> num_owner;
+    const double* num = nullptr;
+    std::size_t num_size = 0;
     // sup |D^2 S[(a, c), (a, c)]| over the piece, (a, c) in the patch's parameters
     double along(double a, double c) const;
 };
