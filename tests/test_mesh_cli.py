@@ -61,6 +61,38 @@ def test_uniform_grids_close_between_polynomial_and_rational_patches(data_dir, r
     assert np.max(np.abs(m.vertices - ref.points.reshape(-1, 3))) < 1e-12
 
 
+@pytest.mark.parametrize("backend", ["cpu", "opencl"])
+@pytest.mark.parametrize("weight", [3.0, 0.1])
+def test_uniform_grids_close_beside_a_side_of_one_weight_that_is_not_a_power_of_two(rng, backend, weight):
+    """A bicubic beside a rational one whose shared side has one weight, 3 or 0.1, where x w / w
+    is x in float64 (the documented condition, docs/LIMITS.md): closed after welding in float32
+    as in float64. Divided in float32 the Euclidean side points missed the neighbour's float32
+    points in every such case here."""
+    if backend == "opencl" and not bezcore.opencl_devices():
+        pytest.skip("no OpenCL device")
+    grid = np.stack(np.meshgrid(np.arange(4) / 3, np.arange(4) / 3, indexing="ij"), -1)
+    cases = 0
+    while cases < 6:
+        a = np.concatenate([grid * [1, -1], rng.uniform(-0.2, 0.2, (4, 4, 1))], -1)
+        a[..., :2] += rng.uniform(-0.05, 0.05, (4, 4, 2))
+        a[:, 0, 1] = 0  # the shared side on y = 0
+        if not np.array_equal(a[:, 0] * weight / weight, a[:, 0]):
+            continue
+        cases += 1
+        b = np.concatenate([grid, rng.uniform(-0.2, 0.2, (4, 4, 1))], -1)
+        b[..., :2] += rng.uniform(-0.05, 0.05, (4, 4, 2))
+        b[:, 0] = a[:, 0]
+        w = rng.uniform(0.5, 2.0, (4, 4))
+        w[:, 0] = weight
+        scene = bezcore.Scene.from_patches(a[None], np.concatenate([b * w[..., None], w[..., None]], -1)[None])
+        for level in (3, 7, 10):
+            for dtype in (np.float32, np.float64):
+                m = bezcore.tessellate(scene, level=level, dtype=dtype, backend=backend).weld()
+                edges, uses = m.edge_uses()
+                on = (m.vertices[edges[:, 0], 1] == 0) & (m.vertices[edges[:, 1], 1] == 0)
+                assert on.sum() == level and np.all(uses[on] == 2), (level, dtype)
+
+
 def test_mixed_scene_and_group_hints(data_dir):
     m = bezcore.tessellate(bezcore.load(data_dir / "tp_poly.bv"), level=4)
     # one (2,2) patch: 32 triangles; two polyhedra with 3 quads each: 12 triangles

@@ -414,7 +414,8 @@ def _tessellate_uniform(scene, level, dtype, backend, threads, join_tolerance=1e
         fn(ctrl, grid=N, normals=True, dtype=dtype, backend=backend, threads=threads, normal_patches=ncp,
            out={"points": vertices[v0:v1].reshape(shape + (3,)), "normals": normals[v0:v1].reshape(shape + (3,))})
         if not b.triangular and ctrl.shape[-1] == 4:
-            _polynomial_sides(ctrl, N, dtype, backend, threads, vertices[v0:v1].reshape(shape + (3,)))
+            _polynomial_sides(ctrl, b.control_points(np.float64)[sel], N, dtype, backend, threads,
+                              vertices[v0:v1].reshape(shape + (3,)))
         eval_s += time.perf_counter() - te
         offsets = (v0 + per * np.arange(len(sel), dtype=np.int64)).astype(np.int32)  # total fits in int32
         np.add(local[None, :, :], offsets[:, None, None], out=triangles[f0:f1].reshape(len(sel), len(local), 3))
@@ -467,23 +468,27 @@ def _join_grid_rows(scene, joins, starts, vertices):
     return count
 
 
-def _polynomial_sides(ctrl, N, dtype, backend, threads, points):
-    """The rows of rational grids (`points`, (P, N, N, 3), of the homogeneous nets `ctrl`) along
-    sides whose weights are all one value, evaluated again from the polynomial net of the
-    Euclidean points: such a side is that polynomial curve, and a polynomial patch across it
-    evaluates it with the same arithmetic, so the two agree bit for bit where x w / w is x
-    (weights 1 or powers of two), as in the adaptive mode (docs/LIMITS.md). The rational grid
-    divides by a weight sum that is 1 only to rounding. Nets whose Euclidean points are not all
-    finite (a zero weight inside) keep their rows; normals keep the rational surface's."""
+def _polynomial_sides(ctrl, ctrl64, N, dtype, backend, threads, points):
+    """The rows of rational grids (`points`, (P, N, N, 3), of the homogeneous nets `ctrl`, the
+    float32 or float64 copy the grids took of the file's float64 `ctrl64`) along sides whose
+    weights are all one value, evaluated again from the polynomial net of the Euclidean points:
+    such a side is that polynomial curve, and a polynomial patch across it evaluates it with the
+    same arithmetic, so the two agree bit for bit where x w / w is x (weights 1 or powers of
+    two), as in the adaptive mode (docs/LIMITS.md). The Euclidean points are divided in float64,
+    as the adaptive mode divides, and then rounded to the grid's precision: divided in float32
+    they missed the neighbour's float32 points even where x w / w is x (every case of a test
+    at weights 3, 5 and 0.1). The rational grid divides by a weight sum that is 1 only to
+    rounding. Nets whose Euclidean points are not all finite (a zero weight inside) keep their
+    rows; normals keep the rational surface's."""
     from .evaluation import evaluate
 
-    w = ctrl[..., 3]
+    w = ctrl64[..., 3]
     # (weights along the side, where its row is in the grid)
     sides = ((w[:, 0, :], np.s_[:, 0, :]), (w[:, -1, :], np.s_[:, -1, :]),
              (w[:, :, 0], np.s_[:, :, 0]), (w[:, :, -1], np.s_[:, :, -1]))
     one = [np.all(ws == ws[:, :1], axis=1) & (ws[:, 0] != 0) for ws, _ in sides]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        euclid = ctrl[..., :3] / ctrl[..., 3:]
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        euclid = (ctrl64[..., :3] / ctrl64[..., 3:]).astype(ctrl.dtype)
     sel = np.nonzero(np.any(one, axis=0) & np.all(np.isfinite(euclid), axis=(1, 2, 3)))[0]
     if len(sel) == 0:
         return
