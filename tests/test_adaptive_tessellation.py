@@ -985,6 +985,23 @@ def test_weights_far_from_one_render_the_same_image():
     assert weights_in_float32_range(in_range) is in_range
 
 
+def test_subnormal_weights_are_scaled_in_two_steps():
+    # A largest weight under 2^-1022 needs a scale over 2^1022 for the float32 copy: 2^1061 in
+    # one step overflowed to inf (NaN points, refused as "beyond float32's range"). A dyadic net
+    # times 2^-1060 is exact in float64 (subnormal, but no bit lost): the same surface, the same
+    # uniform meshes and images.
+    net = np.zeros((1, 4, 4, 4))
+    for i in range(4):
+        for j in range(4):
+            net[0, i, j] = i, j, (i * j % 3) / 8, 1.0 + (i == j == 1)
+    tiny = net * 2.0 ** -1060
+    assert np.array_equal(np.ldexp(tiny, 1060), net)
+    assert np.array_equal(weights_in_float32_range(tiny), net / 4)  # its largest weight, 2, to 1/2
+    a, b = bezcore.Scene.from_patches(net), bezcore.Scene.from_patches(tiny)
+    assert np.array_equal(bezcore.tessellate(b, level=6).vertices, bezcore.tessellate(a, level=6).vertices)
+    assert np.array_equal(bezcore.render(b, 64, 48, level=6).rgb, bezcore.render(a, 64, 48, level=6).rgb)
+
+
 def test_coordinates_too_large_for_the_bounds_are_capped_not_coarse():
     # At 1e200 the squares in the bounds overflow (inf - inf = NaN); a NaN bound used to be dropped
     # by the max over pieces (level 1, silently). Now it is no bound: capped, and counted.

@@ -93,6 +93,66 @@ def test_uniform_grids_close_beside_a_side_of_one_weight_that_is_not_a_power_of_
                 assert on.sum() == level and np.all(uses[on] == 2), (level, dtype)
 
 
+@pytest.mark.parametrize("backend", ["cpu", "opencl"])
+def test_uniform_grids_close_where_a_rational_corner_has_three_patches(backend):
+    """Rational A's side v = 0 has weight 3 and meets polynomial C; its side u = 0 has weights
+    that vary and meets rational B. Their common corner: A's row along C is its Euclidean
+    points' (divided in float64), B's grid corner was divided in float32, an ulp apart (a
+    review's case). Every rational grid corner is now the float64 division, rounded."""
+    if backend == "opencl" and not bezcore.opencl_devices():
+        pytest.skip("no OpenCL device")
+    g = np.arange(4) / 3
+
+    def net(x0, y0, z):
+        n = np.zeros((4, 4, 3))
+        n[..., 0], n[..., 1], n[..., 2] = x0 + g[:, None], y0 + g[None, :], z
+        return n
+
+    z = 0.1 * np.sin(np.arange(16).reshape(4, 4))
+    a = net(0, 0, z)
+    a[0, 0] = (0.0, 0.0, 0.123456789)
+    wa = np.full((4, 4), 1.25)
+    wa[:, 0], wa[0, 1:] = 3.0, (1.5, 0.75, 1.1)
+    ha = np.concatenate([a * wa[..., None], wa[..., None]], -1)
+    assert np.array_equal(a[:, 0] * 3 / 3, a[:, 0])
+    c = net(0, -1, -z)
+    c[:, -1] = a[:, 0]
+    b = net(-1, 0, z[::-1])
+    hb = np.concatenate([b * 0.9, np.full((4, 4, 1), 0.9)], -1)
+    hb[-1] = ha[0]
+    scene = bezcore.Scene.from_patches(c[None], np.stack([ha, hb]))
+    for level in (2, 4, 7):
+        for dtype in (np.float32, np.float64):
+            m = bezcore.tessellate(scene, level=level, dtype=dtype, backend=backend).weld()
+            _, uses = m.edge_uses()
+            assert np.sum(uses == 1) == 8 * level, (level, dtype)  # the outline of the three, nothing inside
+
+
+def test_uniform_grid_rows_keep_their_sides_beside_points_beyond_float32():
+    """A rational net whose inner Euclidean point lies beyond float32's range (x w = 1e31, w =
+    1e-8): its float32 rows along a side of weight 3 are still its side points' polynomial curve
+    (the whole net had to be finite before, and the side stayed open)."""
+    rng = np.random.default_rng(4)
+    grid = np.stack(np.meshgrid(np.arange(4) / 3, np.arange(4) / 3, indexing="ij"), -1)
+    while True:
+        a = np.concatenate([grid * [1, -1], rng.uniform(-0.2, 0.2, (4, 4, 1))], -1)
+        a[:, 0, 1] = 0  # the shared side on y = 0
+        if np.array_equal(a[:, 0] * 3 / 3, a[:, 0]):
+            break
+    b = np.concatenate([grid, rng.uniform(-0.2, 0.2, (4, 4, 1))], -1)
+    b[:, 0] = a[:, 0]
+    w = np.full((4, 4), 1.0)
+    w[:, 0] = 3.0
+    hb = np.concatenate([b * w[..., None], w[..., None]], -1)
+    hb[2, 2] = (1e31, 1e31, 1e31, 1e-8)  # Euclidean 1e39
+    scene = bezcore.Scene.from_patches(a[None], hb[None])
+    for level in (3, 5, 6, 7):
+        m = bezcore.tessellate(scene, level=level).weld()
+        edges, uses = m.edge_uses()
+        on = (m.vertices[edges[:, 0], 1] == 0) & (m.vertices[edges[:, 1], 1] == 0)
+        assert on.sum() == level and np.all(uses[on] == 2), level
+
+
 def test_mixed_scene_and_group_hints(data_dir):
     m = bezcore.tessellate(bezcore.load(data_dir / "tp_poly.bv"), level=4)
     # one (2,2) patch: 32 triangles; two polyhedra with 3 quads each: 12 triangles

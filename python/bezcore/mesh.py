@@ -478,22 +478,34 @@ def _polynomial_sides(ctrl, ctrl64, N, dtype, backend, threads, points):
     as the adaptive mode divides, and then rounded to the grid's precision: divided in float32
     they missed the neighbour's float32 points even where x w / w is x (every case of a test
     at weights 3, 5 and 0.1). The rational grid divides by a weight sum that is 1 only to
-    rounding. Nets whose Euclidean points are not all finite (a zero weight inside) keep their
-    rows; normals keep the rational surface's."""
+    rounding. Every rational grid's four corners are those points too, whatever its sides: a
+    corner is also on the crossing side, and a rational neighbour there must meet the same
+    value (its grid's own corner, divided in float32, missed it by an ulp). A side whose own
+    points are not all finite (a zero weight on it, or beyond float32's range) keeps its row;
+    normals keep the rational surface's."""
     from .evaluation import evaluate
 
     w = ctrl64[..., 3]
-    # (weights along the side, where its row is in the grid)
-    sides = ((w[:, 0, :], np.s_[:, 0, :]), (w[:, -1, :], np.s_[:, -1, :]),
-             (w[:, :, 0], np.s_[:, :, 0]), (w[:, :, -1], np.s_[:, :, -1]))
-    one = [np.all(ws == ws[:, :1], axis=1) & (ws[:, 0] != 0) for ws, _ in sides]
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         euclid = (ctrl64[..., :3] / ctrl64[..., 3:]).astype(ctrl.dtype)
-    sel = np.nonzero(np.any(one, axis=0) & np.all(np.isfinite(euclid), axis=(1, 2, 3)))[0]
+    finite = np.all(np.isfinite(euclid), axis=-1)  # (P, m + 1, n + 1)
+    for at in ((0, 0), (0, -1), (-1, 0), (-1, -1)):
+        ok = finite[(slice(None),) + at]
+        points[(np.nonzero(ok)[0],) + at] = euclid[(np.nonzero(ok)[0],) + at] + ctrl.dtype.type(0)  # (-0 as +0)
+    # (weights along the side, and whether its points are finite; where its row is in the grid)
+    sides = ((w[:, 0, :], finite[:, 0, :], np.s_[:, 0, :]), (w[:, -1, :], finite[:, -1, :], np.s_[:, -1, :]),
+             (w[:, :, 0], finite[:, :, 0], np.s_[:, :, 0]), (w[:, :, -1], finite[:, :, -1], np.s_[:, :, -1]))
+    one = [np.all(ws == ws[:, :1], axis=1) & (ws[:, 0] != 0) & np.all(fs, axis=1) for ws, fs, _ in sides]
+    sel = np.nonzero(np.any(one, axis=0))[0]
     if len(sel) == 0:
         return
-    poly = evaluate(euclid[sel], grid=N, dtype=dtype, backend=backend, threads=threads).points
-    for (_, rows), o in zip(sides, one):
+    nets = euclid[sel]
+    # Points off the sides that are not finite would spoil every row (0 x inf): taken as 0 in
+    # such nets, which leaves a side's row its own points' (the evaluation at v = 0 adds 0 x
+    # the others). Nets that are finite throughout keep their values, and so their bits.
+    nets[~np.all(np.isfinite(nets), axis=-1)] = 0
+    poly = evaluate(nets, grid=N, dtype=dtype, backend=backend, threads=threads).points
+    for (_, _, rows), o in zip(sides, one):
         keep = o[sel]
         points[(sel[keep],) + rows[1:]] = poly[(np.nonzero(keep)[0],) + rows[1:]]
 

@@ -61,9 +61,15 @@ def weights_in_float32_range(points: np.ndarray) -> np.ndarray:
     off = (top > 0) & np.isfinite(top) & ((top > 2.0 ** WEIGHT_RANGE) | (top < 2.0 ** -WEIGHT_RANGE))
     if not off.any():
         return points
-    exponent = np.frexp(np.where(off, top, 1.0))[1]
-    scale = np.ldexp(1.0, np.where(off, -exponent, 0))
-    return (flat * scale[:, None, None]).reshape(points.shape)
+    exponent = np.where(off, -np.frexp(np.where(off, top, 1.0))[1], 0)
+    # 2^-e overflows for a largest weight under 2^-1022 (subnormal, e.g. 1e-310): such patches
+    # take it in two exact halves; the others in one step, as before (the same bits)
+    wide = exponent > 1000
+    half = np.where(wide, exponent // 2, 0)
+    scaled = flat * np.ldexp(1.0, exponent - half)[:, None, None]
+    if wide.any():
+        scaled[wide] *= np.ldexp(1.0, half[wide])[:, None, None]
+    return scaled.reshape(points.shape)
 
 
 class PatchBucket:
