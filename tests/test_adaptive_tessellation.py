@@ -989,7 +989,7 @@ def test_subnormal_weights_are_scaled_in_two_steps():
     # A largest weight under 2^-1022 needs a scale over 2^1022 for the float32 copy: 2^1061 in
     # one step overflowed to inf (NaN points, refused as "beyond float32's range"). A dyadic net
     # times 2^-1060 is exact in float64 (subnormal, but no bit lost): the same surface, the same
-    # uniform meshes and images.
+    # meshes and images.
     net = np.zeros((1, 4, 4, 4))
     for i in range(4):
         for j in range(4):
@@ -1000,6 +1000,12 @@ def test_subnormal_weights_are_scaled_in_two_steps():
     a, b = bezcore.Scene.from_patches(net), bezcore.Scene.from_patches(tiny)
     assert np.array_equal(bezcore.tessellate(b, level=6).vertices, bezcore.tessellate(a, level=6).vertices)
     assert np.array_equal(bezcore.render(b, 64, 48, level=6).rgb, bezcore.render(a, 64, 48, level=6).rgb)
+    # the adaptive mode and float64 meshes evaluate the scaled net too: evaluated as it is, its
+    # subnormal sums lost bits (vertices 1e-4 of their size off)
+    assert np.array_equal(bezcore.tessellate(b, level=6, dtype=np.float64).vertices,
+                          bezcore.tessellate(a, level=6, dtype=np.float64).vertices)
+    cam = bezcore.Camera.frame(view_bounds(a), aspect=4 / 3)
+    assert np.array_equal(bezcore.tessellate(b, cam, 320, 240).vertices, bezcore.tessellate(a, cam, 320, 240).vertices)
 
 
 def test_coordinates_too_large_for_the_bounds_are_capped_not_coarse():

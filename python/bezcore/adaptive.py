@@ -257,7 +257,7 @@ def join_sides(scene: Scene, join_tolerance=JOIN_TOLERANCE) -> dict:
     join_tolerance = checked_join_tolerance(join_tolerance)
     parts = []
     for b in scene.buckets:
-        pts = b.control_points(np.float64)
+        pts = b.points_scaled  # (the float64 points, weights far from 1 scaled: the same surface)
         degu, degv = ((triangle_degree(pts.shape[1]),) * 2 if b.triangular else (pts.shape[1] - 1, pts.shape[2] - 1))
         parts.append((np.ascontiguousarray(pts), bool(b.triangular), int(degu), int(degv)))
     buckets, joins, gap, ratio = _core.join_sides(parts, float(join_tolerance))
@@ -280,7 +280,7 @@ def _buckets(scene, cam, tol, max_level, cull_frustum, cull_backface, coarse_off
               "strips_uncertified": 0, "max_level": 0, "sub_patches_kept": 0, "back_faces_dropped": 0}
     nvert = 0
     for bi, b in enumerate(scene.buckets):
-        pts = b.control_points(np.float64)
+        pts = b.points_scaled  # (the float64 points, weights far from 1 scaled: the same surface)
         if b.triangular:
             degu = degv = triangle_degree(pts.shape[1])
         else:

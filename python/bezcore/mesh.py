@@ -407,14 +407,14 @@ def _tessellate_uniform(scene, level, dtype, backend, threads, join_tolerance=1e
         # float64 meshes from the file's float64 points (the float32 copy moved the teapot's
         # vertices by up to 6.7e-7, and refused coordinates beyond float32's range)
         wide = np.dtype(dtype) == np.float64
-        ctrl = b.control_points(np.float64 if wide else np.float32)[sel]
+        ctrl = (b.points_scaled if wide else b.control_points(np.float32))[sel]
         ncp = None if b.normals is None else (b.normals if wide else b.normals32)[sel]
         te = time.perf_counter()
         fn = evaluate_triangles if b.triangular else evaluate
         fn(ctrl, grid=N, normals=True, dtype=dtype, backend=backend, threads=threads, normal_patches=ncp,
            out={"points": vertices[v0:v1].reshape(shape + (3,)), "normals": normals[v0:v1].reshape(shape + (3,))})
         if not b.triangular and ctrl.shape[-1] == 4:
-            _polynomial_sides(ctrl, b.control_points(np.float64)[sel], N, dtype, backend, threads,
+            _polynomial_sides(ctrl, b.points_scaled[sel], N, dtype, backend, threads,
                               vertices[v0:v1].reshape(shape + (3,)))
         eval_s += time.perf_counter() - te
         offsets = (v0 + per * np.arange(len(sel), dtype=np.int64)).astype(np.int32)  # total fits in int32

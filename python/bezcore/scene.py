@@ -91,6 +91,7 @@ class PatchBucket:
         self.patch_index = np.arange(count, dtype=np.int32) if patch_index is None else patch_index
         self.group = np.full(count, -1, dtype=np.int32) if group is None else group
         self._points32 = None
+        self._points_scaled = None
         self._normals32 = None
 
     @property
@@ -109,10 +110,20 @@ class PatchBucket:
         return self.points.shape[-1] == 4
 
     @property
+    def points_scaled(self) -> np.ndarray:
+        """``points`` with each rational patch whose largest |weight| is outside 2^+-30 scaled by
+        a power of two (weights_in_float32_range): the same surface, and the same evaluation to
+        the bit, but where that weight is subnormal (its patch's sums lost bits: 1e-4 of the
+        vertices' size at weights 2^-1060) or its products overflow. What tessellation
+        evaluates (made once, on first use, as ``points32``); ``points`` keeps the file's values."""
+        if self._points_scaled is None:
+            self._points_scaled = weights_in_float32_range(self.points) if self.rational else self.points
+        return self._points_scaled
+
+    @property
     def points32(self) -> np.ndarray:
         if self._points32 is None:
-            pts = weights_in_float32_range(self.points) if self.rational else self.points
-            self._points32 = self._as_float32(pts, "control point")
+            self._points32 = self._as_float32(self.points_scaled, "control point")
         return self._points32
 
     @property
