@@ -404,8 +404,9 @@ def _tessellate_uniform(scene, level, dtype, backend, threads, join_tolerance=1e
     for b, sel, N, per, local, v0, f0 in pieces:
         v1, f1 = v0 + per * len(sel), f0 + len(local) * len(sel)
         shape = (len(sel), per) if b.triangular else (len(sel), N, N)
-        # float64 meshes from the file's float64 points (the float32 copy moved the teapot's
-        # vertices by up to 6.7e-7, and refused coordinates beyond float32's range)
+        # float64 meshes from the float64 points (points_scaled: weights far from 1 scaled, the
+        # same surface); the float32 copy moved the teapot's vertices by up to 6.7e-7, and
+        # refused coordinates beyond float32's range
         wide = np.dtype(dtype) == np.float64
         ctrl = (b.points_scaled if wide else b.control_points(np.float32))[sel]
         ncp = None if b.normals is None else (b.normals if wide else b.normals32)[sel]
@@ -470,7 +471,7 @@ def _join_grid_rows(scene, joins, starts, vertices):
 
 def _polynomial_sides(ctrl, ctrl64, N, dtype, backend, threads, points):
     """The rows of rational grids (`points`, (P, N, N, 3), of the homogeneous nets `ctrl`, the
-    float32 or float64 copy the grids took of the file's float64 `ctrl64`) along sides whose
+    float32 or float64 copy the grids took of the float64 nets `ctrl64`) along sides whose
     weights are all one value, evaluated again from the polynomial net of the Euclidean points:
     such a side is that polynomial curve, and a polynomial patch across it evaluates it with the
     same arithmetic, so the two agree bit for bit where x w / w is x (weights 1 or powers of
