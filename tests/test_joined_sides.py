@@ -130,7 +130,8 @@ def curve_size(points):
 
 def test_sides_beyond_the_join_tolerance_stay_their_own():
     """Points about 1e-3 apart on a side of size about 1 are other curves at the default (1e-4
-    of the curve's size) and one within 1e-2; end points that differ are never joined."""
+    of the curve's size) and one within 1e-2; so are end points that differ (their corner then
+    moves), and none is joined at 0."""
     rng = np.random.default_rng(5)
     first, second, gap = side_pair(rng, 1e-3)
     size = curve_size(first[0][:, 0])
@@ -142,13 +143,20 @@ def test_sides_beyond_the_join_tolerance_stay_their_own():
     assert wide["gap_ratio"] == pytest.approx(gap / size, rel=1e-9)
     moved = second.copy()
     moved[0, -1, 0, 0] += 1e-9  # an end point: the sides no longer meet there
-    assert join_sides(bezcore.Scene.from_patches(first, moved), 1e-2)["joined"] == 0
+    for tolerance, joined in ((1e-2, 1), (1e-4, 0), (0, 0)):
+        j = join_sides(bezcore.Scene.from_patches(first, moved), tolerance)
+        assert j["joined"] == joined and len(j["corner_moves"]) == joined, tolerance
+    np.testing.assert_array_equal(j_moves(first, moved), [[moved[0, -1, 0], first[0, -1, 0]]])
     for bad in (-1e-6, 2e-2, float("nan"), True, "1e-5"):
         with pytest.raises(ValueError, match="join_tolerance"):
             join_sides(scene, bad)
     cam = pair_camera()
     with pytest.raises(ValueError, match="join_tolerance"):
         bezcore.tessellate(scene, cam, W, H, join_tolerance=1.0)
+
+
+def j_moves(first, second, tolerance=1e-2):
+    return join_sides(bezcore.Scene.from_patches(first, second), tolerance)["corner_moves"]
 
 
 def test_cubeg2_cubic_and_quintic_patches_meet_without_cracks(data_dir, rng):
@@ -253,10 +261,12 @@ def test_a_rational_patch_joined_on_one_side_keeps_its_other_neighbour():
     """A rational patch P joined along one side (weight 3 there) shares a corner with a
     rational neighbour R across its other side (weights that vary, the same points). In the
     uniform mode the corner stays P's own, so the side P shares with R stays closed (a
-    review's case: copying the whole row, corners too, opened it). Weight 3 also shows the
-    documented limit: P's corners, (3 x) / 3 in float32, can miss the polynomial neighbour's x,
-    so the joined side is closed but for the edges at its ends."""
-    rng = np.random.default_rng(1)  # (a case where the float32 corner misses, checked below)
+    review's case: copying the whole row, corners too, opened it). Weight 3: P's corners,
+    (3 x) / 3, are x here in float64, and the float32 grid's corners are that division rounded,
+    so the joined side is closed at its ends too, in both precisions (they were open in float32
+    while the grid divided in float32). test_corners_move_where_a_side_of_one_weight_misses_its_neighbour
+    has the corners that miss."""
+    rng = np.random.default_rng(1)
     first, second, _ = side_pair(rng, 1e-7)
     q = second[0]
     w = np.full(q.shape[:2], 3.0)
@@ -270,11 +280,11 @@ def test_a_rational_patch_joined_on_one_side_keeps_its_other_neighbour():
     r[-1] = p[0]
     scene = bezcore.Scene.from_patches(first, np.stack([p, r]))
     for level in (4, 7):
-        mesh = bezcore.tessellate(scene, level=level)
-        assert mesh.stats["sides_joined"] == 1
-        assert side_closed(mesh, lambda v: (v[:, 0] == 0) & (v[:, 1] <= 0)), level  # the side P shares with R
-        a, b = on_side(mesh, 0), on_side(mesh, 1) - on_side(mesh, 2)  # (R's side v = 0 lies on y = 0 too)
-        assert len(a ^ b) > 0 and len(a - b) <= 2 and len(b - a) <= 2, level  # only the corners differ
+        for dtype in (np.float32, np.float64):
+            mesh = bezcore.tessellate(scene, level=level, dtype=dtype)
+            assert mesh.stats["sides_joined"] == 1
+            assert side_closed(mesh, lambda v: (v[:, 0] == 0) & (v[:, 1] <= 0)), level  # the side P shares with R
+            assert on_side(mesh, 0) == on_side(mesh, 1) and len(on_side(mesh, 0)) == level + 1, (level, dtype)
 
 
 def test_which_sides_join_depends_on_the_sides_alone(rng):
@@ -348,3 +358,143 @@ def test_render_takes_the_join_tolerance(tmp_path, capsys):
         assert json.loads(capsys.readouterr().out)["frames"][0]["tessellation"]["sides_joined"] == 0
         assert main(args + ["--join-tolerance", "1e-2"]) == 0
         assert json.loads(capsys.readouterr().out)["frames"][0]["tessellation"]["sides_joined"] == 1
+
+
+def one_weight_neighbours(rng, weight):
+    """A bicubic on y <= 0 and a rational bicubic on y >= 0 whose shared side (on y = 0) is the
+    bicubic's side, written as x w, w with weight `weight` along it, chosen so that x w / w is
+    not x at an end point: the two sides are other curves by an ulp, their corners too."""
+    grid = np.stack(np.meshgrid(np.arange(4) / 3, np.arange(4) / 3, indexing="ij"), -1)
+    while True:
+        a = np.concatenate([grid * [1, -1], rng.uniform(-0.2, 0.2, (4, 4, 1))], -1)
+        a[..., :2] += rng.uniform(-0.05, 0.05, (4, 4, 2))
+        a[:, 0, 1] = 0
+        if not np.array_equal(a[[0, -1], 0] * weight / weight, a[[0, -1], 0]):
+            break
+    b = np.concatenate([grid, rng.uniform(-0.2, 0.2, (4, 4, 1))], -1)
+    b[..., :2] += rng.uniform(-0.05, 0.05, (4, 4, 2))
+    b[:, 0] = a[:, 0]
+    w = rng.uniform(0.5, 2.0, (4, 4))
+    w[:, 0] = weight
+    return a, np.concatenate([b * w[..., None], w[..., None]], -1)
+
+
+def shared_side_closed(mesh):
+    """After welding, every edge on y = 0 (the shared side) is used twice, and there are some."""
+    m = mesh.weld()
+    edges, uses = m.edge_uses()
+    on = (m.vertices[edges[:, 0], 1] == 0) & (m.vertices[edges[:, 1], 1] == 0)
+    return on.sum() >= 2 and bool(np.all(uses[on] == 2))
+
+
+def meshes_of_both_modes(scene, backend="cpu"):
+    """The scene's meshes: uniform levels 3 and 7, world tolerances, and from a view at split 1
+    and 2 (adaptive on the CPU only), each in float32 and float64."""
+    runs = [dict(level=3), dict(level=7)]
+    if backend == "cpu":
+        runs += [dict(tolerance=1e-2), dict(tolerance=1e-3)]
+        runs += [dict(camera=pair_camera(), width=W, height=H, split=k, cull=False) for k in (1, 2)]
+    for kw in runs:
+        for dtype in (np.float32, np.float64):
+            yield kw, dtype, bezcore.tessellate(scene, dtype=dtype, backend=backend, **kw)
+
+
+@pytest.mark.parametrize("backend", ["cpu", "opencl"])
+@pytest.mark.parametrize("weight", [3.0, 0.1])
+def test_corners_move_where_a_side_of_one_weight_misses_its_neighbour(rng, backend, weight):
+    """A rational side of one weight whose x w / w is not the polynomial neighbour's x, at an end
+    point too: joined with end points that differ, and both patches' corners there take the
+    curve's end point, so the side closes in both modes and precisions (it stayed open: 100 of
+    200 such meshes). The corners move by an ulp, which join_gap reports."""
+    if backend == "opencl" and not bezcore.opencl_devices():
+        pytest.skip("no OpenCL device")
+    for _ in range(3):
+        a, hb = one_weight_neighbours(rng, weight)
+        scene = bezcore.Scene.from_patches(a[None], hb[None])
+        j = join_sides(scene)
+        assert j["joined"] == 1 and 1 <= len(j["corner_moves"]) <= 2
+        # each corner moves from the rational side's end, x w / w, to the bicubic's
+        ends = a[[0, -1], 0]
+        for frm, to in j["corner_moves"]:
+            k = np.nonzero(np.all(ends == to, axis=1))[0]
+            assert len(k) == 1 and np.array_equal(frm, hb[[0, -1][k[0]], 0, :3] / weight)
+        assert 0 < j["gap"] < 1e-15
+        for kw, dtype, mesh in meshes_of_both_modes(scene, backend):
+            assert mesh.stats["corners_moved"] == len(j["corner_moves"]) and mesh.stats["sides_joined"] == 1
+            assert shared_side_closed(mesh), (kw, dtype)
+        # join_tolerance=0 joins exact raisings only: the side stays open
+        assert not shared_side_closed(bezcore.tessellate(scene, level=7, dtype=np.float64, join_tolerance=0))
+
+
+def test_a_moved_corner_moves_for_the_neighbour_across_the_other_side(rng):
+    """Rational A's side v = 0 (weight 3, missing polynomial C's corner) joins C's; its side
+    u = 0 (weights that vary) is rational B's, bit for bit. A's corner there moves onto C's, and
+    B's corner, the same point as A's, moves with it: nothing opens inside the three."""
+    g = np.arange(4) / 3
+
+    def net(x0, y0, z):
+        n = np.zeros((4, 4, 3))
+        n[..., 0], n[..., 1], n[..., 2] = x0 + g[:, None], y0 + g[None, :], z
+        return n
+
+    z = 0.1 * np.sin(np.arange(16).reshape(4, 4))
+    a = net(0, 0, z)
+    while True:
+        a[0, 0] = (0.0, 0.0, rng.uniform(0.05, 0.2))
+        if not np.array_equal(a[0, 0] * 3 / 3, a[0, 0]):
+            break
+    wa = np.full((4, 4), 1.25)
+    wa[:, 0], wa[0, 1:] = 3.0, (1.5, 0.75, 1.1)
+    ha = np.concatenate([a * wa[..., None], wa[..., None]], -1)
+    c = net(0, -1, -z)
+    c[:, -1] = a[:, 0]
+    b = net(-1, 0, z[::-1])
+    hb = np.concatenate([b * 0.9, np.full((4, 4, 1), 0.9)], -1)
+    hb[-1] = ha[0]
+    scene = bezcore.Scene.from_patches(c[None], np.stack([ha, hb]))
+    for kw, dtype, mesh in meshes_of_both_modes(scene):
+        assert mesh.stats["corners_moved"] == 1, kw
+        m = mesh.weld()
+        edges, uses = m.edge_uses()
+        mid = m.vertices[edges].mean(axis=1)
+        outline = ((np.abs(np.abs(mid[:, 0]) - 1) < 1e-6) | (np.abs(np.abs(mid[:, 1]) - 1) < 1e-6)
+                   | ((mid[:, 0] == 0) & (mid[:, 1] < 0)) | ((mid[:, 1] == 0) & (mid[:, 0] < 0)))
+        assert np.all(uses[~outline] == 2) and np.all(uses <= 2), (kw, dtype)
+
+
+def test_sides_whose_end_points_were_rounded_apart_are_sewn(rng):
+    """Two bicubics sharing a side whose every point, end points included, was rounded apart by
+    about 1e-9 (data written with few digits): joined, the corners moved, closed in both modes;
+    at 1e-10 of the side's size they stay apart, and open."""
+    grid = np.stack(np.meshgrid(np.arange(4) / 3, np.arange(4) / 3, indexing="ij"), -1)
+    a = np.concatenate([grid * [1, -1], rng.uniform(-0.2, 0.2, (4, 4, 1))], -1)
+    a[:, 0, 1] = 0
+    b = np.concatenate([grid, rng.uniform(-0.2, 0.2, (4, 4, 1))], -1)
+    b[:, 0] = a[:, 0]
+    b[:, 0, [0, 2]] += rng.uniform(-1e-9, 1e-9, (4, 2))  # y stays 0: the side's points are those with y = 0
+    scene = bezcore.Scene.from_patches(np.stack([a, b]))
+    j = join_sides(scene)
+    assert j["joined"] == 1 and len(j["corner_moves"]) == 2 and 0 < j["gap"] < 2e-9
+    for kw, dtype, mesh in meshes_of_both_modes(scene):
+        assert mesh.stats["join_gap"] == j["gap"] and shared_side_closed(mesh), (kw, dtype)
+    apart = bezcore.tessellate(scene, level=7, dtype=np.float64, join_tolerance=1e-10)
+    assert apart.stats["sides_joined"] == 0 and not shared_side_closed(apart)
+
+
+def test_cli_reports_the_corners_moved(tmp_path, capsys, rng):
+    """`bezcore tessellate` says how many corner points moved, in --json and in words."""
+    a, hb = one_weight_neighbours(rng, 3.0)
+    path = tmp_path / "pair.bv"
+    bezcore.Scene.from_patches(a[None], hb[None]).save(path)
+    moved = len(join_sides(bezcore.load(path))["corner_moves"])
+    assert moved >= 1
+    out = str(tmp_path / "pair.obj")
+    assert main(["tessellate", str(path), "-o", out, "--level", "5", "--json"]) == 0
+    stats = json.loads(capsys.readouterr().out)
+    assert stats["sides_joined"] == 1 and stats["corners_moved"] == moved and 0 < stats["join_gap"] < 1e-15
+    assert main(["tessellate", str(path), "-o", out, "--tolerance", "0.5"]) == 0
+    assert f"{moved} corner point{'s' if moved > 1 else ''} moved onto a neighbour's" in capsys.readouterr().out
+    # welded, only the outline is open: 6 sides of 6 edges (the seam's float32 vertices would
+    # mostly agree even apart: the float64 tests above show the crack)
+    assert main(["tessellate", str(path), "-o", out, "--level", "6", "--weld", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["open_edges"] == 36

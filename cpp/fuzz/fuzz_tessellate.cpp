@@ -412,7 +412,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         double scale = 0;
         for (double c : high_ctrl) scale = std::max(scale, std::fabs(c));
         bezcore::JoinReport report;
-        if (std::isfinite(scale)) joins = bezcore::join_sides({batch, high}, 1e-6, &report);
+        if (std::isfinite(scale)) joins = bezcore::join_sides({batch, high}, 1e-6, report);
         if (joins.size() == 2 && !joins[1].degree.empty()) {
             high.side_curve = joins[1].curve.data();
             high.curve_degree = joins[1].degree.data();

@@ -573,7 +573,8 @@ py::dict tessellate_adaptive_py(const py::array& ctrl, bool triangular, int degu
                                 const py::object& normal_ctrl, int ndegu, int ndegv, const py::object& camera,
                                 double tolerance, int max_level, bool cull_frustum, bool cull_backface,
                                 bool coarse_off_view, double off_view_tolerance, int split, int threads,
-                                bool float64, bool screen_numerators, const py::object& joined) {
+                                bool float64, bool screen_numerators, const py::object& joined,
+                                const py::object& corner_moves) {
     auto c = py::array_t<double, py::array::c_style>::ensure(ctrl);
     if (!c) throw std::invalid_argument("control points must be a float64 array");
     EvalJob shape = job_for(c, triangular, degu, degv);
@@ -596,6 +597,21 @@ py::dict tessellate_adaptive_py(const py::array& ctrl, bool triangular, int degu
         batch.curve_points = points.data();
         batch.curves = static_cast<long>(degree.shape(0));
         batch.curve_max_degree = static_cast<int>(points.shape(1)) - 1;
+    }
+    py::array_t<double, py::array::c_style> moves;
+    if (!corner_moves.is_none()) {  // join_sides' corner moves, (M, 2, 3) sorted by their first point
+        moves = py::array_t<double, py::array::c_style>::ensure(corner_moves);
+        if (!moves || moves.ndim() != 3 || moves.shape(1) != 2 || moves.shape(2) != 3)
+            throw std::invalid_argument("corner moves must be (M, 2, 3) float64 points");
+        const double* m = moves.data();
+        for (py::ssize_t i = 0; i < moves.shape(0); ++i) {
+            for (int k = 0; k < 6; ++k)
+                if (!std::isfinite(m[i * 6 + k])) throw std::invalid_argument("corner moves must be finite");
+            if (i > 0 && !point_order(m + (i - 1) * 6, m + i * 6))
+                throw std::invalid_argument("corner moves must be sorted by their first point, each once");
+        }
+        batch.corner_moves = m;
+        batch.corner_move_count = static_cast<long>(moves.shape(0));
     }
     batch_shape(batch, c, shape, triangular, degu, degv);
     py::array_t<double, py::array::c_style> nc;
@@ -677,7 +693,8 @@ py::dict tessellate_adaptive_py(const py::array& ctrl, bool triangular, int degu
 // join_sides over the buckets (ctrl, triangular, degu, degv) of a scene: per bucket None or
 // (side curves (P, 4) int32, degrees (J,) int32, points (J, D + 1, 3) float64) for
 // tessellate_adaptive; the joins, (J, 7) int64 rows (bucket, patch, side, the curve's bucket,
-// patch and side, opposite); the widest gap, in scene units and over the curve's size.
+// patch and side, opposite); the widest gap, in scene units and over the curve's size; the
+// corner moves, (M, 2, 3) float64 (from, to), for tessellate_adaptive's every bucket.
 py::tuple join_sides_py(const py::list& buckets, double tolerance) {
     std::vector<py::array_t<double, py::array::c_style>> keep;
     std::vector<TessBatch> batches;
@@ -696,7 +713,7 @@ py::tuple join_sides_py(const py::list& buckets, double tolerance) {
     std::vector<JoinedSides> joined;
     {
         py::gil_scoped_release release;
-        joined = join_sides(batches, tolerance, &report);
+        joined = join_sides(batches, tolerance, report);
     }
     py::list out;
     for (std::size_t i = 0; i < joined.size(); ++i) {
@@ -715,7 +732,9 @@ py::tuple join_sides_py(const py::list& buckets, double tolerance) {
                                std::int64_t(j.curve_patch), std::int64_t(j.curve_side), std::int64_t(j.opposite)})
             rows.push_back(x);
     const py::ssize_t J = static_cast<py::ssize_t>(report.joins.size());
-    return py::make_tuple(out, to_numpy(std::move(rows), {J, 7}), report.gap, report.gap_ratio);
+    const py::ssize_t M = static_cast<py::ssize_t>(report.corner_moves.size() / 6);
+    return py::make_tuple(out, to_numpy(std::move(rows), {J, 7}), report.gap, report.gap_ratio,
+                          to_numpy(std::move(report.corner_moves), {M, 2, 3}));
 }
 
 py::array_t<std::int32_t> raster_coverage_py(const py::array& xy, int width, int height, int threads) {
@@ -781,7 +800,8 @@ PYBIND11_MODULE(_core, m) {
           py::arg("degv"), py::arg("normal_ctrl"), py::arg("ndegu"), py::arg("ndegv"), py::arg("camera"),
           py::arg("tolerance"), py::arg("max_level"), py::arg("cull_frustum"), py::arg("cull_backface"),
           py::arg("coarse_off_view"), py::arg("off_view_tolerance"), py::arg("split"), py::arg("threads"),
-          py::arg("float64") = false, py::arg("screen_numerators") = false, py::arg("joined") = py::none());
+          py::arg("float64") = false, py::arg("screen_numerators") = false, py::arg("joined") = py::none(),
+          py::arg("corner_moves") = py::none());
     m.def("join_sides", &join_sides_py, py::arg("buckets"), py::arg("tolerance"));
     m.def("raster_coverage", &raster_coverage_py, py::arg("triangles"), py::arg("width"), py::arg("height"),
           py::arg("threads"));

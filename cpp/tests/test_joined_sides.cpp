@@ -1,6 +1,7 @@
 // join_sides (cpp/src/tess/joined_sides.cpp): a side shared as a degree-raised copy takes the
-// lower degree's curve, in its own direction; sides further apart than the tolerance, sides
-// whose end points differ and rational sides whose weights vary are left alone.
+// lower degree's curve, in its own direction; one whose end point moved within the tolerance
+// too, with the corner moved onto the curve's; sides further apart than the tolerance and
+// rational sides whose weights vary are left alone.
 #include <cmath>
 #include <stdexcept>
 #include <vector>
@@ -46,7 +47,7 @@ int main() {
     const std::vector<double> low = net(cubic, 3, 0.3), high = net(quartic, 4, -0.3);
 
     JoinReport report;
-    std::vector<JoinedSides> j = join_sides({batch(low, 3, 3), batch(high, 4, 3)}, 1e-8, &report);
+    std::vector<JoinedSides> j = join_sides({batch(low, 3, 3), batch(high, 4, 3)}, 1e-8, report);
     CHECK(j.size() == 2 && j[0].curve.empty() && j[0].degree.empty());
     CHECK(j[1].degree.size() == 1 && j[1].max_degree == 3 && report.joins.size() == 1);
     CHECK(j[1].curve.size() == 4 && j[1].curve[0] == 0 && j[1].curve[1] == -1 && j[1].curve[2] == -1 &&
@@ -60,18 +61,46 @@ int main() {
     // the raised patch held the other way along the side: the curve comes reversed
     std::vector<double> flipped;
     for (int a = 4; a >= 0; --a) flipped.insert(flipped.end(), high.begin() + a * 12, high.begin() + (a + 1) * 12);
-    j = join_sides({batch(low, 3, 3), batch(flipped, 4, 3)}, 1e-8, &report);
+    j = join_sides({batch(low, 3, 3), batch(flipped, 4, 3)}, 1e-8, report);
     CHECK(j[1].degree.size() == 1 && report.joins.size() == 1 && report.joins[0].opposite);
     for (int i = 0; i < 4; ++i)
         for (int c = 0; c < 3; ++c) CHECK(j[1].points[i * 3 + c] == cubic[(3 - i) * 3 + c]);
 
-    // beyond the tolerance (3e-9 is 2.6e-9 of the size), or with an end point moved, each keeps its own
-    j = join_sides({batch(low, 3, 3), batch(high, 4, 3)}, 2e-9, &report);
-    CHECK(j[1].degree.empty() && report.joins.empty());
+    // beyond the tolerance (3e-9 is 2.6e-9 of the size), each keeps its own
+    j = join_sides({batch(low, 3, 3), batch(high, 4, 3)}, 2e-9, report);
+    CHECK(j[1].degree.empty() && report.joins.empty() && report.corner_moves.empty());
+
+    // an end point moved within the tolerance: joined, and the corner moves onto the curve's
+    // end point, in either direction along the side; beyond it, or with tolerance 0, not
     std::vector<double> moved = high;
     moved[0] += 1e-12;
-    j = join_sides({batch(low, 3, 3), batch(moved, 4, 3)}, 1e-3, &report);
-    CHECK(j[1].degree.empty() && report.joins.empty());
+    for (int flip = 0; flip < 2; ++flip) {
+        std::vector<double> m = moved;
+        if (flip) {
+            m.clear();
+            for (int a = 4; a >= 0; --a) m.insert(m.end(), moved.begin() + a * 12, moved.begin() + (a + 1) * 12);
+        }
+        j = join_sides({batch(low, 3, 3), batch(m, 4, 3)}, 1e-3, report);
+        CHECK(j[1].degree.size() == 1 && report.joins.size() == 1 && report.joins[0].opposite == (flip == 1));
+        CHECK(report.corner_moves == std::vector<double>({1e-12, 0, 0.1, 0, 0, 0.1}));
+        CHECK(std::fabs(report.gap - 3e-9) < 1e-15);  // the widest: the inner point's
+        for (int i = 0; i < 4; ++i)
+            for (int c = 0; c < 3; ++c) CHECK(j[1].points[i * 3 + c] == cubic[(flip ? 3 - i : i) * 3 + c]);
+    }
+    for (double far : {1e-2, 0.0}) {
+        std::vector<double> m = high;
+        m[0] += far == 0 ? 1e-12 : far;
+        j = join_sides({batch(low, 3, 3), batch(m, 4, 3)}, far == 0 ? 0.0 : 1e-3, report);
+        CHECK(j[1].degree.empty() && report.joins.empty() && report.corner_moves.empty());
+    }
+    // moved_corner finds each `from` among several, and nothing else
+    const std::vector<double> moves = {-1, 5, 5, 9, 9, 9, 0, -0.0, 2, 7, 7, 7, 0, 1, -3, 8, 8, 8};
+    const double at_zero[3] = {0, 0, 2}, between[3] = {0, 0.5, 0}, nan[3] = {0, NAN, -3};
+    CHECK(moved_corner(moves.data(), 3, moves.data()) == moves.data() + 3);
+    CHECK(moved_corner(moves.data(), 3, at_zero) == moves.data() + 9);  // -0 and +0 alike
+    CHECK(moved_corner(moves.data(), 3, moves.data() + 12) == moves.data() + 15);
+    CHECK(!moved_corner(moves.data(), 3, between) && !moved_corner(moves.data(), 3, nan) &&
+          !moved_corner(moves.data(), 0, moves.data()));
 
     // a rational copy: weight 2 along the side joins (its Euclidean points are the curve), a
     // weight that varies along it does not
@@ -83,12 +112,12 @@ int main() {
             for (int c = 0; c < 3; ++c) h.push_back(high[i + c] * w);
             h.push_back(w);
         }
-        j = join_sides({batch(low, 3, 3), batch(h, 4, 3, 4)}, 1e-8, &report);
+        j = join_sides({batch(low, 3, 3), batch(h, 4, 3, 4)}, 1e-8, report);
         CHECK(vary ? j[1].degree.empty() : j[1].degree.size() == 1);
     }
     bool threw = false;
     try {
-        join_sides({batch(low, 3, 3)}, -1, &report);
+        join_sides({batch(low, 3, 3)}, -1, report);
     } catch (const std::invalid_argument&) {
         threw = true;
     }

@@ -134,7 +134,7 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
 
     def run(k, culling):
         return _buckets(scene, cam, tol, max_level, culling, culling and not two_sided, coarse, off_tolerance, k,
-                        nthreads, dtype == np.float64, bool(tight_bounds), joins["buckets"])
+                        nthreads, dtype == np.float64, bool(tight_bounds), joins)
 
     if split == "auto":
         # With the parts off the view coarse, the choice is made with culling on: what lies off
@@ -182,7 +182,8 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
                   "tolerance": None if camera is not None else tol,
                   "off_view": off_view if camera is not None else None,
                   "split": k, "split_tried": tried,
-                  "sides_joined": joins["joined"], "join_gap": joins["gap"], "join_gap_ratio": joins["gap_ratio"],
+                  "sides_joined": joins["joined"], "corners_moved": len(joins["corner_moves"]),
+                  "join_gap": joins["gap"], "join_gap_ratio": joins["gap_ratio"],
                   "edge_levels": edge_levels, "interior_levels": interior_levels,
                   "uniform_levels": uniform_levels, "uniform_level": _scene_uniform_level(kept_uniform),
                   **_rounding(mesh, cam, tol, off_tolerance, warn_rounding),
@@ -250,25 +251,29 @@ def join_sides(scene: Scene, join_tolerance=JOIN_TOLERANCE) -> dict:
     it, its degree raised, joined to one curve, the lowest degree's (the core's join_sides;
     docs/TESSELLATION.md, "Joined sides"): {"buckets": per bucket None or the core's (side curves, degrees, points), "joined":
     the sides that take another's curve, "gap": the widest distance between such a side's
-    control points and the curve's, in scene units, "gap_ratio": the widest over the curve's
-    size, "joins": (J, 7) rows (bucket, patch in it, side; the same of the side whose curve it
-    takes; 1 where the two run in opposite directions)}. 0 joins only sides that are exact
-    degree raisings."""
+    control points and the curve's, or a moved corner and where it moved, in scene units,
+    "gap_ratio": the widest over the curve's size, "joins": (J, 7) rows (bucket, patch in it,
+    side; the same of the side whose curve it takes; 1 where the two run in opposite
+    directions), "corner_moves": (M, 2, 3) float64, each point where joined sides' end points
+    differed and the point every patch corner there takes instead (sorted by the first)}.
+    Sides whose end points differ are joined too, after the others, where every control point
+    is within the tolerance (end points rounded apart, or a rational side of one weight whose
+    x w / w is not x). 0 joins only sides that are exact degree raisings."""
     join_tolerance = checked_join_tolerance(join_tolerance)
     parts = []
     for b in scene.buckets:
         pts = b.points_scaled  # (the float64 points, weights far from 1 scaled: the same surface)
         degu, degv = ((triangle_degree(pts.shape[1]),) * 2 if b.triangular else (pts.shape[1] - 1, pts.shape[2] - 1))
         parts.append((np.ascontiguousarray(pts), bool(b.triangular), int(degu), int(degv)))
-    buckets, joins, gap, ratio = _core.join_sides(parts, float(join_tolerance))
-    return {"buckets": buckets, "joined": len(joins), "gap": float(gap), "gap_ratio": float(ratio), "joins": joins}
+    buckets, joins, gap, ratio, moves = _core.join_sides(parts, float(join_tolerance))
+    return {"buckets": buckets, "joined": len(joins), "gap": float(gap), "gap_ratio": float(ratio), "joins": joins,
+            "corner_moves": moves}
 
 
 def _buckets(scene, cam, tol, max_level, cull_frustum, cull_backface, coarse_off_view, off_tolerance, split,
              nthreads, float64=False, screen_numerators=False, joins=None):
     """Every bucket of `scene` through the core with these options: the mesh parts, per-patch
-    levels and the summed counts (tessellate_adaptive puts them together); `joins`: join_sides'
-    per bucket."""
+    levels and the summed counts (tessellate_adaptive puts them together); `joins`: join_sides'."""
     verts, norms, tris, pids, uvs = [], [], [], [], []
     ordinals = [int(np.max(b.patch_index)) for b in scene.buckets if b.count] + [p.patch_index for p in scene.polyhedra]
     # per patch ordinal (polyhedra keep zeros): the levels chosen, 0 for a culled patch
@@ -296,7 +301,9 @@ def _buckets(scene, cam, tol, max_level, cull_frustum, cull_backface, coarse_off
                                       int(ndu), int(ndv), cam, tol, int(max_level), bool(cull_frustum),
                                       bool(cull_backface), bool(coarse_off_view), float(off_tolerance),
                                       int(split if not b.triangular else 1),
-                                      nthreads, bool(float64), bool(screen_numerators), joins[bi] if joins else None)
+                                      nthreads, bool(float64), bool(screen_numerators),
+                                      joins["buckets"][bi] if joins else None,
+                                      joins["corner_moves"] if joins and len(joins["corner_moves"]) else None)
         if nvert + len(r["vertices"]) > _INT32_MAX:
             raise ValueError("the mesh would have more than 2^31 vertices; raise the tolerance")
         verts.append(r["vertices"])

@@ -101,7 +101,7 @@ def cmd_tessellate(args) -> int:
         "load_ms": (t1 - t0) * 1e3, "evaluate_ms": mesh.stats.get("evaluate_ms", 0.0),
         "tessellate_ms": (t2 - t1) * 1e3, "save_ms": (t3 - tw) * 1e3, "total_ms": (t3 - t0) * 1e3,
         "mode": mesh.stats.get("mode"), "sides_joined": mesh.stats.get("sides_joined", 0),
-        "join_gap": mesh.stats.get("join_gap", 0.0),
+        "corners_moved": mesh.stats.get("corners_moved", 0), "join_gap": mesh.stats.get("join_gap", 0.0),
     }
     if args.weld:
         w = mesh.stats["weld"]
@@ -129,8 +129,10 @@ def cmd_tessellate(args) -> int:
                 print(f"  {stats['creases']} welded positions joined normals more than {Mesh.CREASE_DEGREES:g} degree "
                       "apart (a crease): each takes one patch's normal; write the mesh unwelded to keep both")
         if stats["sides_joined"]:
-            print(f"  {stats['sides_joined']} sides shared as other control points joined to one curve "
-                  f"(at most {stats['join_gap']:.3g} scene units apart)")
+            moved = stats["corners_moved"]
+            print(f"  {stats['sides_joined']} sides shared as other control points joined to one curve"
+                  + (f", {moved} corner point{'s' if moved != 1 else ''} moved onto a neighbour's" if moved else "")
+                  + f" (at most {stats['join_gap']:.3g} scene units apart)")
         uncertified = ("capped", "near_clamped", "unbounded", "strips_uncertified")
         if stats["mode"] == "adaptive" and sum(stats[k] for k in uncertified):
             print(f"  not certified within the tolerance: {stats['capped']} patches capped at max_level, "

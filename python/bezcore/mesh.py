@@ -8,7 +8,7 @@ import numpy as np
 
 from . import _core
 from .arguments import integer, thread_count
-from .scene import Scene
+from .scene import Scene, triangle_degree
 
 #: Segments per patch side when neither ``level`` nor a group's ``#N`` hint says otherwise.
 DEFAULT_LEVEL = 16
@@ -423,6 +423,7 @@ def _tessellate_uniform(scene, level, dtype, backend, threads, join_tolerance=1e
         patch_ids[f0:f1].reshape(len(sel), len(local))[:] = b.patch_index[sel][:, None]
         uv[v0:v1].reshape(len(sel), per, 2)[:] = (triangle_grid_uv(N) if b.triangular else grid_uv(N))[None]
     joined = _join_grid_rows(scene, joins["joins"], starts, vertices)
+    _move_grid_corners(scene, joins["corner_moves"], starts, vertices)
     v, t = nvert, ntri
     for pv, pn, pt, pp, pu in zip(poly_verts, poly_norms, poly_tris, poly_pids, poly_uvs):
         vertices[v:v + len(pv)], normals[v:v + len(pv)], uv[v:v + len(pv)] = pv, pn, pu
@@ -432,7 +433,8 @@ def _tessellate_uniform(scene, level, dtype, backend, threads, join_tolerance=1e
     mesh.stats = {"vertices": int(len(mesh.vertices)), "triangles": int(len(mesh.triangles)),
                   "evaluate_ms": eval_s * 1e3, "total_ms": (time.perf_counter() - t0) * 1e3,
                   "level": None if level is None else int(level), "mode": "uniform",
-                  "sides_joined": joined, "join_gap": joins["gap"] if joined else 0.0,
+                  "sides_joined": joined, "corners_moved": len(joins["corner_moves"]),
+                  "join_gap": joins["gap"] if joined or len(joins["corner_moves"]) else 0.0,
                   "join_gap_ratio": joins["gap_ratio"] if joined else 0.0}
     return mesh
 
@@ -467,6 +469,35 @@ def _join_grid_rows(scene, joins, starts, vertices):
         vertices[dst[1:-1]] = vertices[(src[::-1] if opposite else src)[1:-1]]
         count += 1
     return count
+
+
+def _move_grid_corners(scene, moves, starts, vertices):
+    """The uniform mode's moved corners (adaptive.join_sides' "corner_moves"): a grid corner
+    at the Euclidean corner point of a patch (float64, as join_sides divides) where joined
+    sides' end points differed takes the point every patch corner there takes, rounded to the
+    mesh's precision."""
+    if len(moves) == 0:
+        return
+    row = np.dtype((np.void, 3 * 8))
+    key = lambda p: np.ascontiguousarray(p + 0.0).view(row).ravel()  # (-0 as +0, as join_sides compares)
+    moved = dict(zip(key(moves[:, 0]).tolist(), moves[:, 1]))
+    for b, (first, n) in zip(scene.buckets, starts):
+        pts = b.points_scaled
+        corners = [(0, 0), (-1, 0), (0, -1)] if b.triangular else [(0, 0), (-1, 0), (0, -1), (-1, -1)]
+        for at in corners:
+            if b.triangular:  # BezierView order: the corners are entries 0, n - 1 (row 0) and the last
+                c = {(0, 0): 0, (-1, 0): triangle_degree(pts.shape[1]), (0, -1): pts.shape[1] - 1}[at]
+                ctrl = pts[:, c]
+                grid = {(0, 0): 0 * n, (-1, 0): n - 1, (0, -1): n * (n + 1) // 2 - 1}[at]
+            else:
+                ctrl = pts[:, at[0], at[1]]
+                i, j = (0 * n if a == 0 else n - 1 for a in at)
+                grid = i * n + j
+            with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+                euclid = ctrl[:, :3] / ctrl[:, 3:] if ctrl.shape[-1] == 4 else ctrl
+            hit = np.nonzero(np.isin(key(euclid), np.array(list(moved), dtype=row)))[0]
+            for p, k in zip(hit, key(euclid[hit]).tolist()):
+                vertices[first[p] + grid[p]] = moved[k] + 0.0
 
 
 def _polynomial_sides(ctrl, ctrl64, N, dtype, backend, threads, points):

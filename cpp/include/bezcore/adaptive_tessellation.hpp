@@ -97,6 +97,13 @@ struct TessBatch {
     const double* curve_points = nullptr;
     long curves = 0;
     int curve_max_degree = 0;
+    // Corners moved where joined sides' end points differ (JoinReport::corner_moves, the same
+    // for every batch of a scene): corner_move_count pairs of Euclidean points (from, to),
+    // sorted by `from` (point_order). A vertex at a corner of a patch (a sub-patch's only where
+    // it is its patch's) at a `from` point takes its `to`; so may a joined curve's end point
+    // differ from its side's.
+    const double* corner_moves = nullptr;
+    long corner_move_count = 0;
 };
 
 struct TessResult {

@@ -28,9 +28,20 @@ struct SideJoin {
 
 struct JoinReport {
     std::vector<SideJoin> joins;  // every side that takes another patch's curve
-    double gap = 0;        // the largest distance between such a side's control points and the curve's, at one degree
+    double gap = 0;        // the largest distance between such a side's control points and the curve's, at one degree,
+                           // or between a moved corner and where it moved (below)
     double gap_ratio = 0;  // the largest such distance over the curve's size
+    // Corners moved where sides were joined whose end points differ: M x 6 doubles, a point
+    // (Euclidean, as the side gave it) and the point every patch corner there takes instead,
+    // sorted by the first (point_order). TessBatch::corner_moves.
+    std::vector<double> corner_moves;
 };
+
+// The order corner_moves is sorted in: x, then y, then z (-0 and +0 the same).
+bool point_order(const double* a, const double* b);
+
+// Where corner_moves (count pairs) moves the point p: its `to`, or null.
+const double* moved_corner(const double* moves, long count, const double* p);
 
 // Sides of every batch compared with each other: polynomial ones (a rational side of one weight
 // throughout as the polynomial curve of its Euclidean points), with finite points (and a
@@ -39,7 +50,11 @@ struct JoinReport {
 // points, the lower degree raised, lie within `tolerance` (>= 0) times the size of the lower
 // degree's curve (the diagonal of its control points' box) of each other are one curve: the
 // lowest degree's (the first in batch, patch and side order among equals). Where the sides'
-// points are already the same, nothing changes.
-std::vector<JoinedSides> join_sides(const std::vector<TessBatch>& batches, double tolerance, JoinReport* report);
+// points are already the same, nothing changes. Then the sides that found no partner so are
+// compared the same way with end points that differ (within the tolerance, as the other
+// points): a rational side of one weight w whose x w / w is not x, or end points rounded apart.
+// Their corners then move onto the curve's end points (report.corner_moves, which the
+// tessellation takes with the curves).
+std::vector<JoinedSides> join_sides(const std::vector<TessBatch>& batches, double tolerance, JoinReport& report);
 
 }  // namespace bezcore

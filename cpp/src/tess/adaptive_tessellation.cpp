@@ -15,6 +15,7 @@
 #include "bezcore/cpu_features.hpp"
 #include "bezcore/errors.hpp"
 #include "bezcore/evaluate.hpp"
+#include "bezcore/joined_sides.hpp"
 #include "bezcore/limits.hpp"
 #include "net_bounds.hpp"
 #include "net_split.hpp"
@@ -967,24 +968,41 @@ private:
             }
             return false;
         };
+        // A patch corner where joined sides' end points differed takes the one point every
+        // patch there takes (TessBatch::corner_moves); on a side collapsed to a point, every
+        // vertex is the corner.
+        const long split_k = batch.triangular ? 1 : opt.split, split_at = p % (split_k * split_k);
+        auto patch_corner = [&](const tess::LocalVertex& lv) {
+            if (point[lv.side]) return true;
+            if (lv.k != 0 && lv.k != lv.E) return false;
+            if (split_k == 1) return true;
+            const double ends[2] = {static_cast<double>(split_at / split_k) + lv.p[0],
+                                    static_cast<double>(split_at % split_k) + lv.p[1]};
+            return (ends[0] == 0 || ends[0] == split_k) && (ends[1] == 0 || ends[1] == split_k);
+        };
         std::vector<double> scratch(std::max({batch.degu, batch.degv, batch.curve_max_degree}) + 1);
         for (long i = 0; i < V; ++i) {
             const tess::LocalVertex& lv = local.verts[i];
             if (lv.side < 0) continue;
             NetPoint q;
+            double x[3];
             if (point[lv.side] || corner_point(lv, q)) {
                 const NetPoint& v = point[lv.side] ? at[lv.side] : q;
                 // (+ 0: a -0 coordinate as +0, as the curve's sums give it)
-                for (int c = 0; c < 3; ++c) out.vertices.set(i * 3 + c, v.x[c] + 0.0);
-                continue;
+                for (int c = 0; c < 3; ++c) x[c] = v.x[c] + 0.0;
+            } else {
+                const int dim = curve_dim[lv.side];
+                double h[4];
+                const double s = static_cast<double>(lv.k) / lv.E, r = static_cast<double>(lv.E - lv.k) / lv.E;
+                f64::curve_eval(curve_degree[lv.side], dim, curves[lv.side].data(), dim, s, r,
+                                scratch.data(), h);
+                // (+ 0 after the division too: a negative weight turns a +0 sum into -0)
+                for (int c = 0; c < 3; ++c) x[c] = dim == 4 ? h[c] / h[3] + 0.0 : h[c];
             }
-            const int dim = curve_dim[lv.side];
-            double h[4];
-            const double s = static_cast<double>(lv.k) / lv.E, r = static_cast<double>(lv.E - lv.k) / lv.E;
-            f64::curve_eval(curve_degree[lv.side], dim, curves[lv.side].data(), dim, s, r,
-                            scratch.data(), h);
-            // (+ 0 after the division too: a negative weight turns a +0 sum into -0)
-            for (int c = 0; c < 3; ++c) out.vertices.set(i * 3 + c, dim == 4 ? h[c] / h[3] + 0.0 : h[c]);
+            if (batch.corner_move_count > 0 && patch_corner(lv))
+                if (const double* to = moved_corner(batch.corner_moves, batch.corner_move_count, x))
+                    for (int c = 0; c < 3; ++c) x[c] = to[c] + 0.0;
+            for (int c = 0; c < 3; ++c) out.vertices.set(i * 3 + c, x[c]);
         }
         // Mesh.uv in the parameters of the patch the file gave: sub-patch (i, j) of a split
         // covers [i, i + 1] / k x [j, j + 1] / k of it (split_tensor_nets' order).
@@ -1190,12 +1208,16 @@ TessResult tessellate_adaptive(const TessBatch& batch, const TessView& view, con
             const double* c = batch.curve_points + j * (batch.curve_max_degree + 1) * 3;
             for (int k = 0; k < (n + 1) * 3; ++k)
                 if (!std::isfinite(c[k])) throw std::invalid_argument("joined sides: a curve point is not finite");
+            // (or, where the corner moved, another's: joined_sides.hpp)
             const std::vector<int> idx = tess::side_indices(batch, static_cast<int>(i % 4));
             for (int end = 0; end < 2; ++end) {
                 const double* q = batch.ctrl + ((i / 4) * npts + (end ? idx.back() : idx.front())) * batch.dim;
-                for (int k = 0; k < 3; ++k)
-                    if (c[(end ? n : 0) * 3 + k] != (batch.dim == 4 ? q[k] / q[3] : q[k]))
-                        throw std::invalid_argument("joined sides: a curve's end points are not its side's");
+                double own[3];
+                for (int k = 0; k < 3; ++k) own[k] = batch.dim == 4 ? q[k] / q[3] : q[k];
+                bool same = true;
+                for (int k = 0; k < 3; ++k) same = same && c[(end ? n : 0) * 3 + k] == own[k];
+                if (!same && !moved_corner(batch.corner_moves, batch.corner_move_count, own))
+                    throw std::invalid_argument("joined sides: a curve's end points are not its side's");
             }
         }
     }

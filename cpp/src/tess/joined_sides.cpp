@@ -8,10 +8,30 @@
 #include <limits>
 #include <map>
 #include <stdexcept>
+#include <unordered_map>
 
 #include "patch_sides.hpp"
 
 namespace bezcore {
+
+bool point_order(const double* a, const double* b) {
+    for (int c = 0; c < 3; ++c)
+        if (a[c] != b[c]) return a[c] < b[c];
+    return false;
+}
+
+const double* moved_corner(const double* moves, long count, const double* p) {
+    long lo = 0, hi = count;  // the first pair whose `from` is not before p
+    while (lo < hi) {
+        const long mid = lo + (hi - lo) / 2;
+        if (point_order(moves + mid * 6, p)) lo = mid + 1;
+        else hi = mid;
+    }
+    if (lo == count) return nullptr;
+    const double* from = moves + lo * 6;
+    return from[0] == p[0] && from[1] == p[1] && from[2] == p[2] ? from + 3 : nullptr;
+}
+
 namespace {
 
 struct Side {
@@ -22,14 +42,20 @@ struct Side {
     std::vector<double> pts;  // Euclidean, (degree + 1) x 3, the smaller end point first
     double extent = 0;        // the diagonal of the points' box: the curve's size
     double mid[3] = {0, 0, 0};  // the curve at 1/2, for the grid search
+    bool paired = false;        // joined to another side, or the same points as one
     int degree() const { return static_cast<int>(pts.size() / 3) - 1; }
+    const double* first() const { return pts.data(); }
+    const double* last() const { return pts.data() + pts.size() - 3; }
 };
 
-bool point_less(const double* a, const double* b) {
-    for (int c = 0; c < 3; ++c)
-        if (a[c] != b[c]) return a[c] < b[c];
-    return false;
-}
+// A side that takes another's curve; `flip`: the curve's points run the other way from the
+// side's (only where their end points differ: equal ones sort alike).
+struct Join {
+    const Side* side;
+    const Side* curve;
+    bool flip;
+    double gap;
+};
 
 bool point_equal(const double* a, const double* b) { return a[0] == b[0] && a[1] == b[1] && a[2] == b[2]; }
 
@@ -101,77 +127,59 @@ void raise(const std::vector<double>& pts, int to, std::vector<double>& out, std
     }
 }
 
-// The largest distance between the control points of `lower` (raised) and `higher`.
-double gap(const Side& lower, const Side& higher, std::vector<double>& raised, std::vector<double>& scratch) {
+// The largest distance between the control points of `lower` (raised; run backwards where
+// `flip`) and `higher`.
+double gap(const Side& lower, const Side& higher, std::vector<double>& raised, std::vector<double>& scratch,
+           bool flip = false) {
     raise(lower.pts, higher.degree(), raised, scratch);
     double g = 0;
-    for (std::size_t i = 0; i < raised.size(); i += 3)
-        g = std::max(g, std::hypot(raised[i] - higher.pts[i], raised[i + 1] - higher.pts[i + 1],
-                                   raised[i + 2] - higher.pts[i + 2]));
+    const std::size_t n = raised.size();
+    for (std::size_t i = 0; i < n; i += 3) {
+        const double* r = raised.data() + (flip ? n - 3 - i : i);
+        g = std::max(g, std::hypot(r[0] - higher.pts[i], r[1] - higher.pts[i + 1], r[2] - higher.pts[i + 2]));
+    }
     return g;
 }
 
-}  // namespace
+double distance(const double* a, const double* b) { return std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]); }
 
-std::vector<JoinedSides> join_sides(const std::vector<TessBatch>& batches, double tolerance, JoinReport* report) {
-    if (!(tolerance >= 0) || !std::isfinite(tolerance)) throw std::invalid_argument("the join tolerance must be >= 0");
-    std::vector<Side> sides;
-    std::vector<double> pts;
-    for (std::size_t bi = 0; bi < batches.size(); ++bi) {
-        const TessBatch& b = batches[bi];
-        if (b.patches <= 0) continue;
-        for (int s = 0; s < (b.triangular ? 3 : 4); ++s) {
-            const std::vector<int> idx = tess::side_indices(b, s);
-            for (long p = 0; p < b.patches; ++p) {
-                if (!side_points(b, idx, p, pts)) continue;
-                Side side;
-                side.batch = static_cast<int>(bi);
-                side.patch = p;
-                side.side = s;
-                side.reversed = point_less(pts.data() + pts.size() - 3, pts.data());
-                side.pts = pts;
-                if (side.reversed)
-                    for (std::size_t i = 0, j = pts.size() - 3; i < pts.size(); i += 3, j -= 3)
-                        std::copy(pts.begin() + j, pts.begin() + j + 3, side.pts.begin() + i);
-                if (measure(side)) sides.push_back(std::move(side));
-            }
-        }
-    }
-    // by end points, then degree, then order in the scene: a group's candidate curves first
+// Where the point at 1/2 may lie from another curve's within `reach` of its points: also
+// its rounding (down to subnormal points).
+double mid_window(double reach, const Side& s) {
+    double scale = 0;
+    for (double x : s.pts) scale = std::max(scale, std::fabs(x));
+    return reach + 1e-9 * scale + 64 * std::numeric_limits<double>::denorm_min();
+}
+
+bool side_order(const Side* a, const Side* b) {
+    if (a->degree() != b->degree()) return a->degree() < b->degree();
+    if (a->batch != b->batch) return a->batch < b->batch;
+    return a->patch != b->patch ? a->patch < b->patch : a->side < b->side;
+}
+
+
+// Sides with the same two end points, joined within the tolerance (join_sides' first step).
+// `sides` sorted by end points, then side_order.
+void join_equal_ends(std::vector<Side>& sides, double tolerance, std::vector<Join>& joins) {
     auto ends_less = [](const Side& a, const Side& b) {
-        const double* a1 = a.pts.data() + a.pts.size() - 3;
-        const double* b1 = b.pts.data() + b.pts.size() - 3;
-        if (!point_equal(a.pts.data(), b.pts.data())) return point_less(a.pts.data(), b.pts.data());
-        return point_less(a1, b1);
+        if (!point_equal(a.first(), b.first())) return point_order(a.first(), b.first());
+        return point_order(a.last(), b.last());
     };
-    std::stable_sort(sides.begin(), sides.end(), [&](const Side& a, const Side& b) {
-        if (ends_less(a, b) || ends_less(b, a)) return ends_less(a, b);
-        if (a.degree() != b.degree()) return a.degree() < b.degree();
-        if (a.batch != b.batch) return a.batch < b.batch;
-        return a.patch != b.patch ? a.patch < b.patch : a.side < b.side;
-    });
     // Each side's curve: the first side of its group, in that order, within the tolerance. Two
     // curves that close have their points at 1/2 within the gap too, so only the curves whose
     // point there lies in the same or a neighbouring cell of a grid as wide as the group's
     // widest tolerance are compared (many curves between two points, as the gores of a
     // sphere, would otherwise compare each with each).
-    std::vector<std::pair<const Side*, const Side*>> joins;  // (side, the curve it takes)
-    double widest = 0, widest_ratio = 0;
     std::vector<double> raised, scratch;
     for (std::size_t g = 0; g < sides.size();) {
         std::size_t end = g + 1;
         while (end < sides.size() && !ends_less(sides[g], sides[end])) ++end;
         if (end - g >= 2) {
-            double window = 0, scale = 0;
-            for (std::size_t i = g; i < end; ++i) {
-                window = std::max(window, tolerance * sides[i].extent);
-                for (double x : sides[i].pts) scale = std::max(scale, std::fabs(x));
-            }
-            // (the rounding of the points at 1/2, down to subnormal ones)
-            window += 1e-9 * scale + 64 * std::numeric_limits<double>::denorm_min();
+            double window = 0;
+            for (std::size_t i = g; i < end; ++i) window = std::max(window, mid_window(tolerance * sides[i].extent, sides[i]));
             std::map<std::array<std::int64_t, 3>, std::vector<std::size_t>> curves;  // cell -> curves
             for (std::size_t i = g; i < end; ++i) {
-                const Side& s = sides[i];
+                Side& s = sides[i];
                 std::size_t taken = end;
                 double taken_gap = 0;
                 const std::array<std::int64_t, 3> at = cell(s.mid, window);
@@ -194,38 +202,239 @@ std::vector<JoinedSides> join_sides(const std::vector<TessBatch>& batches, doubl
                 }
                 if (taken == end) {
                     curves[at].push_back(i);
-                } else if (sides[taken].pts != s.pts) {
-                    joins.emplace_back(&s, &sides[taken]);
-                    widest = std::max(widest, taken_gap);
-                    if (sides[taken].extent > 0) widest_ratio = std::max(widest_ratio, taken_gap / sides[taken].extent);
+                    continue;
                 }
+                s.paired = sides[taken].paired = true;
+                if (sides[taken].pts != s.pts) joins.push_back({&s, &sides[taken], false, taken_gap});
             }
         }
         g = end;
     }
+}
+
+// A cell of one of join_near_ends' grids: the power of two of its width, and its indices.
+struct CellKey {
+    int exponent;
+    std::array<std::int64_t, 3> at;
+    bool operator==(const CellKey& o) const { return exponent == o.exponent && at == o.at; }
+};
+
+struct CellHash {
+    std::size_t operator()(const CellKey& k) const {
+        std::uint64_t h = static_cast<std::uint64_t>(k.exponent) * 0x9E3779B97F4A7C15ull;
+        for (std::int64_t x : k.at) {  // (splitmix64's finaliser on each index in turn)
+            h ^= static_cast<std::uint64_t>(x) + 0x9E3779B97F4A7C15ull + (h << 6) + (h >> 2);
+            h = (h ^ (h >> 30)) * 0xBF58476D1CE4E5B9ull;
+            h = (h ^ (h >> 27)) * 0x94D049BB133111EBull;
+            h ^= h >> 31;
+        }
+        return static_cast<std::size_t>(h);
+    }
+};
+
+// The sides left without a partner compared again with end points that may differ, within the
+// tolerance as every other point (join_sides' second step). A side's two ends must lie further
+// apart than twice its reach, so that a join never draws them together. The candidates:
+// - A curve is filed by its point at 1/2 (the same bits either way along it), in the grid of
+//   the power of two 2^e at or above its window (mid_window), whose cells are 16 times as wide.
+// - Two sides that join have sizes and largest coordinates within 3.5 times the tolerance of
+//   each other (every point within the tolerance times the size), so at a tolerance up to
+//   0.01 their windows lie within a factor of 1.0625: a side looks in the grids of the powers
+//   of two that window can reach (mostly one), all of them at larger tolerances.
+// - In a grid it looks in its cell, and in the next one along each axis where it lies within
+//   that window of the cell's edge: 1.4 cells on average, where 2 x 2 x 2 cells of a grid as
+//   wide as the window cost a hash look-up each, for every side of a scene of separate
+//   patches.
+void join_near_ends(std::vector<Side>& sides, double tolerance, std::vector<Join>& joins) {
+    if (!(tolerance > 0)) return;
+    std::vector<Side*> alone;
+    for (Side& s : sides)
+        if (!s.paired) alone.push_back(&s);
+    std::sort(alone.begin(), alone.end(), side_order);
+    std::unordered_map<CellKey, std::vector<std::size_t>, CellHash> cells;
+    cells.reserve(alone.size());
+    std::vector<int> exponents;  // the grids filed into, ascending
+    const double spread = tolerance <= 0.01 ? 1.0625 : std::numeric_limits<double>::infinity();
+    std::vector<double> raised, scratch;
+    for (std::size_t i = 0; i < alone.size(); ++i) {
+        Side& s = *alone[i];
+        const double reach = tolerance * s.extent, window = mid_window(reach, s);
+        if (!(distance(s.first(), s.last()) > 2 * reach)) continue;
+        int lowest = 0, highest = 0;
+        std::frexp(window / spread, &lowest);
+        std::frexp(window * spread, &highest);
+        if (!std::isfinite(window * spread)) lowest = std::numeric_limits<int>::min(), highest = std::numeric_limits<int>::max();
+        std::size_t taken = alone.size();
+        bool taken_flip = false;
+        double taken_gap = 0;
+        for (auto e = std::lower_bound(exponents.begin(), exponents.end(), lowest);
+             e != exponents.end() && *e <= highest; ++e) {
+            const double width = std::ldexp(1.0, *e + 4);
+            const double near_edge = std::min(window * spread, std::ldexp(1.0, *e)) / width;  // in cells
+            const std::array<std::int64_t, 3> at = cell(s.mid, width);
+            std::array<std::int64_t, 3> step{};
+            for (int c = 0; c < 3; ++c) {
+                const double in = s.mid[c] / width - static_cast<double>(at[c]);
+                step[c] = in < near_edge ? -1 : in > 1 - near_edge ? 1 : 0;
+            }
+            for (int n = 0; n < 8; ++n) {
+                CellKey k{*e, at};
+                bool used = true;
+                for (int c = 0; c < 3; ++c)
+                    if (n >> c & 1) {
+                        used = used && step[c] != 0;
+                        k.at[c] += step[c];
+                    }
+                if (!used) continue;
+                const auto found = cells.find(k);
+                if (found == cells.end()) continue;
+                for (std::size_t ci : found->second) {
+                    if (ci > taken) continue;  // the first in order wins
+                    const Side& c = *alone[ci];
+                    const bool flip = distance(c.first(), s.last()) < distance(c.first(), s.first());
+                    const double near = tolerance * c.extent;
+                    if (!(distance(c.first(), flip ? s.last() : s.first()) <= near &&
+                          distance(c.last(), flip ? s.first() : s.last()) <= near))
+                        continue;  // (the end points alone are too far apart)
+                    const double d = gap(c, s, raised, scratch, flip);
+                    if (d <= near) {
+                        taken = ci;
+                        taken_flip = flip;
+                        taken_gap = d;
+                    }
+                }
+            }
+        }
+        if (taken == alone.size()) {
+            int exponent = 0;
+            std::frexp(window, &exponent);  // 2^exponent >= the window
+            cells[{exponent, cell(s.mid, std::ldexp(1.0, exponent + 4))}].push_back(i);
+            const auto e = std::lower_bound(exponents.begin(), exponents.end(), exponent);
+            if (e == exponents.end() || *e != exponent) exponents.insert(e, exponent);
+            continue;
+        }
+        s.paired = alone[taken]->paired = true;
+        joins.push_back({&s, alone[taken], taken_flip, taken_gap});
+    }
+}
+
+// Where joined sides' end points differ: every such point, and every other point drawn to it
+// through a chain of such joins, moves to one point of the group, the least (point_order) of
+// the curves' end points there, so that every patch corner there takes one value. Returns
+// the largest move, and its ratio to the smallest curve size of the joins in its group.
+std::pair<double, double> move_corners(const std::vector<Join>& joins, std::vector<double>& moves) {
+    struct Ordered {
+        bool operator()(const std::array<double, 3>& a, const std::array<double, 3>& b) const {
+            return point_order(a.data(), b.data());
+        }
+    };
+    std::map<std::array<double, 3>, int, Ordered> index;
+    std::vector<int> parent;
+    std::vector<bool> curve_end;
+    std::vector<double> extent;
+    auto node = [&](const double* p, bool is_curve, double size) {
+        const auto [it, fresh] = index.try_emplace({p[0], p[1], p[2]}, static_cast<int>(parent.size()));
+        if (fresh) {
+            parent.push_back(it->second);
+            curve_end.push_back(false);
+            extent.push_back(size);
+        }
+        curve_end[it->second] = curve_end[it->second] || is_curve;
+        extent[it->second] = std::min(extent[it->second], size);
+        return it->second;
+    };
+    auto root = [&](int a) {
+        while (parent[a] != a) a = parent[a] = parent[parent[a]];
+        return a;
+    };
+    for (const Join& j : joins)
+        for (int end = 0; end < 2; ++end) {
+            const double* p = end == 0 ? j.side->first() : j.side->last();
+            const double* q = (end == 0) != j.flip ? j.curve->first() : j.curve->last();
+            if (point_equal(p, q)) continue;
+            const int a = root(node(p, false, j.curve->extent)), b = root(node(q, true, j.curve->extent));
+            parent[std::max(a, b)] = std::min(a, b);
+        }
+    std::vector<const double*> target(parent.size(), nullptr);
+    std::vector<double> smallest(parent.size(), std::numeric_limits<double>::infinity());
+    for (const auto& [p, i] : index) {  // in point order: a group's first curve end point is its least
+        const int r = root(i);
+        if (curve_end[i] && !target[r]) target[r] = p.data();
+        smallest[r] = std::min(smallest[r], extent[i]);
+    }
+    double widest = 0, widest_ratio = 0;
+    moves.clear();
+    for (const auto& [p, i] : index) {
+        const int r = root(i);
+        if (point_equal(p.data(), target[r])) continue;
+        moves.insert(moves.end(), p.begin(), p.end());
+        moves.insert(moves.end(), target[r], target[r] + 3);
+        const double d = distance(p.data(), target[r]);
+        widest = std::max(widest, d);
+        if (smallest[r] > 0) widest_ratio = std::max(widest_ratio, d / smallest[r]);
+    }
+    return {widest, widest_ratio};
+}
+
+}  // namespace
+
+std::vector<JoinedSides> join_sides(const std::vector<TessBatch>& batches, double tolerance, JoinReport& report) {
+    if (!(tolerance >= 0) || !std::isfinite(tolerance)) throw std::invalid_argument("the join tolerance must be >= 0");
+    std::vector<Side> sides;
+    std::vector<double> pts;
+    for (std::size_t bi = 0; bi < batches.size(); ++bi) {
+        const TessBatch& b = batches[bi];
+        if (b.patches <= 0) continue;
+        for (int s = 0; s < (b.triangular ? 3 : 4); ++s) {
+            const std::vector<int> idx = tess::side_indices(b, s);
+            for (long p = 0; p < b.patches; ++p) {
+                if (!side_points(b, idx, p, pts)) continue;
+                Side side;
+                side.batch = static_cast<int>(bi);
+                side.patch = p;
+                side.side = s;
+                side.reversed = point_order(pts.data() + pts.size() - 3, pts.data());
+                side.pts = pts;
+                if (side.reversed)
+                    for (std::size_t i = 0, j = pts.size() - 3; i < pts.size(); i += 3, j -= 3)
+                        std::copy(pts.begin() + j, pts.begin() + j + 3, side.pts.begin() + i);
+                if (measure(side)) sides.push_back(std::move(side));
+            }
+        }
+    }
+    // by end points, then side_order: a group's candidate curves first
+    std::stable_sort(sides.begin(), sides.end(), [](const Side& a, const Side& b) {
+        if (!point_equal(a.first(), b.first())) return point_order(a.first(), b.first());
+        if (!point_equal(a.last(), b.last())) return point_order(a.last(), b.last());
+        return side_order(&a, &b);
+    });
+    std::vector<Join> joins;
+    join_equal_ends(sides, tolerance, joins);
+    join_near_ends(sides, tolerance, joins);
     std::vector<JoinedSides> out(batches.size());
-    for (const auto& [side, curve] : joins) out[side->batch].max_degree = std::max(out[side->batch].max_degree, curve->degree());
-    for (const auto& [side, curve] : joins) {
-        JoinedSides& o = out[side->batch];
-        if (o.curve.empty()) o.curve.assign(batches[side->batch].patches * 4, -1);
-        o.curve[side->patch * 4 + side->side] = static_cast<std::int32_t>(o.degree.size());
-        const int n = curve->degree();
+    for (const Join& j : joins) out[j.side->batch].max_degree = std::max(out[j.side->batch].max_degree, j.curve->degree());
+    double widest = 0, widest_ratio = 0;
+    report.joins.clear();
+    for (const Join& j : joins) {
+        JoinedSides& o = out[j.side->batch];
+        if (o.curve.empty()) o.curve.assign(batches[j.side->batch].patches * 4, -1);
+        o.curve[j.side->patch * 4 + j.side->side] = static_cast<std::int32_t>(o.degree.size());
+        const int n = j.curve->degree();
         o.degree.push_back(n);
         const std::size_t at = o.points.size();
         o.points.resize(at + (o.max_degree + 1) * 3, 0.0);
         for (int i = 0; i <= n; ++i) {
-            const int from = side->reversed ? n - i : i;  // back to the side's own direction
-            for (int c = 0; c < 3; ++c) o.points[at + i * 3 + c] = curve->pts[from * 3 + c];
+            const int from = j.side->reversed != j.flip ? n - i : i;  // back to the side's own direction
+            for (int c = 0; c < 3; ++c) o.points[at + i * 3 + c] = j.curve->pts[from * 3 + c];
         }
+        report.joins.push_back({j.side->batch, j.side->side, j.curve->batch, j.curve->side, j.side->patch,
+                                j.curve->patch, (j.side->reversed != j.curve->reversed) != j.flip});
+        widest = std::max(widest, j.gap);
+        if (j.curve->extent > 0) widest_ratio = std::max(widest_ratio, j.gap / j.curve->extent);
     }
-    if (report) {
-        report->joins.clear();
-        for (const auto& [side, curve] : joins)
-            report->joins.push_back({side->batch, side->side, curve->batch, curve->side, side->patch, curve->patch,
-                                     side->reversed != curve->reversed});
-        report->gap = widest;
-        report->gap_ratio = widest_ratio;
-    }
+    const auto [moved, moved_ratio] = move_corners(joins, report.corner_moves);
+    report.gap = std::max(widest, moved);
+    report.gap_ratio = std::max(widest_ratio, moved_ratio);
     return out;
 }
 
