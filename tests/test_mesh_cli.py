@@ -159,6 +159,10 @@ def test_mixed_scene_and_group_hints(data_dir):
     assert len(m.triangles) == 32 + 12
     s = bezcore.loads("group 1 fine #3\n4 1\n0 0 0 1 0 0 0 1 0 1 1 0\n")
     assert len(bezcore.tessellate(s).triangles) == 2 * 8 * 8
+    # #0 is one segment a side (2^0; it was taken as no hint, 16), #12 is capped at 2^10
+    for hint, segments in ((0, 1), (12, 1024)):
+        s = bezcore.loads(f"group 1 g #{hint}\n4 1\n0 0 0 1 0 0 0 1 0 1 1 0\n")
+        assert len(bezcore.tessellate(s).triangles) == 2 * segments * segments, hint
     tri = bezcore.tessellate(bezcore.load(data_dir / "tri1.bv"), level=4)
     assert len(tri.triangles) == 3 * 16
 
@@ -239,3 +243,81 @@ def test_uniform_float64_mesh_is_the_float64_evaluation(data_dir):
     assert np.array_equal(m.vertices, bezcore.evaluate(net, grid=5, dtype=np.float64).points.reshape(-1, 3))
     with pytest.raises(bezcore.EvaluationError, match="float32"):
         bezcore.tessellate(big, level=4)
+
+
+def test_cli_tessellate_refuses_what_it_cannot_do(tmp_path, capsys):
+    """An output that cannot be written, a size that is not positive, and view settings without
+    a view: a one-line error and exit code 2 (a traceback or a silently ignored flag before)."""
+    assert main(["tessellate", "example:teapot", "-o", str(tmp_path / "no" / "t.obj"), "--level", "2"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("bezcore: error: [Errno 2]") and "t.obj" in err and "Traceback" not in err
+    for size in ("0x0", "5x0", "-3x4"):
+        with pytest.raises(SystemExit) as e:
+            main(["tessellate", "example:tor", "-o", str(tmp_path / "t.obj"), "--tolerance", "1", f"--size={size}"])
+        assert e.value.code == 2 and "positive WxH" in capsys.readouterr().err
+    for flags in (["--size", "64x48"], ["--no-cull"], ["--off-view", "exact"], ["--no-tight-bounds"]):
+        for mode in ([], ["--level", "3"], ["--world-tolerance", "0.1"]):
+            assert main(["tessellate", "example:tor", "-o", str(tmp_path / "t.obj"), *mode, *flags]) == 2
+            err = capsys.readouterr().err
+            assert f"{flags[0].replace('--no-tight', '--[no-]tight')} applies to a view: give --tolerance" in err, err
+    assert not (tmp_path / "t.obj").exists()
+    assert main(["tessellate", "example:tor", "-o", str(tmp_path / "t.obj"), "--size", "64x48", "--no-cull",
+                 "--azimuth", "30"]) == 0  # with a view they apply
+
+
+def test_cli_render_numbers_frames_in_the_file_name(tmp_path, capsys):
+    """A turntable's frames are numbered in the file's name, not in a directory's that has a
+    dot, and without a suffix they are PNG; --camera (one fixed view) is refused with --frames."""
+    (tmp_path / "out.d").mkdir()
+    assert main(["render", "example:tor", "-o", str(tmp_path / "out.d" / "img"), "--frames", "2", "--size", "16x12",
+                 "--no-ssao", "--no-shadows"]) == 0
+    assert sorted(p.name for p in (tmp_path / "out.d").iterdir()) == ["img_0000.png", "img_0001.png"]
+    assert main(["render", "example:tor", "-o", str(tmp_path / "c.png"), "--frames", "2",
+                 "--camera", "5,0,2,0,0,0"]) == 2
+    assert "--camera" in capsys.readouterr().err and not (tmp_path / "c_0000.png").exists()
+
+
+def test_render_refuses_tessellation_settings_it_would_not_use(data_dir):
+    """level= with a given mesh, tolerance_px= with level= or a mesh: refused, as split= and the
+    others are (they were dropped silently)."""
+    scene = bezcore.load(data_dir / "tor.bv")
+    mesh = bezcore.tessellate(scene, level=4)
+    for kw in (dict(mesh=mesh, level=8), dict(level=4, tolerance_px=2.0), dict(mesh=mesh, tolerance_px=0.25)):
+        with pytest.raises(ValueError, match="level=|tolerance_px="):
+            bezcore.render(scene, 16, 12, ssao=False, shadows=False, **kw)
+    with pytest.raises(ValueError, match="tolerance_px="):
+        bezcore.render(mesh, 16, 12, tolerance_px=2.0)
+    bezcore.render(scene, 16, 12, ssao=False, shadows=False, level=4, tolerance_px=0.5)  # (the default: fine)
+
+
+def test_camera_views_at_any_finite_scale():
+    """Eye and target 1e-200 apart, or 1e200: a finite view matrix (the squared length left
+    float64's range and gave NaN: a silent 16-triangle mesh); a difference beyond float64's range
+    is refused."""
+    for eye, target in (((1e-200, 0, 0), (0, 0, 0)), ((1e200, 3e199, -2e199), (0, 0, 0)), ((5, 1e-300, 3), (0, 0, 0))):
+        v = bezcore.Camera(eye, target).view_matrix()
+        assert np.all(np.isfinite(v))
+        d = np.subtract(target, eye) / np.max(np.abs(np.subtract(target, eye)))
+        np.testing.assert_allclose(-v[2, :3], d / np.linalg.norm(d), rtol=1e-15)
+    with pytest.raises(ValueError, match="target - eye"):
+        bezcore.Camera((1e308, 0, 0), (-1e308, 0, 0))
+
+
+def test_weld_and_edge_uses_refuse_indices_beyond_the_vertices():
+    m = bezcore.Mesh(np.eye(3, dtype=np.float32), None, np.array([[0, 1, 2], [0, 1, 3]], np.int32), np.zeros(2, np.int32))
+    for f in (m.weld, m.edge_uses):
+        with pytest.raises(ValueError, match=r"triangle 1 is \[0, 1, 3\]"):
+            f()
+
+
+def test_cli_tessellate_writes_float64_meshes(tmp_path):
+    """--dtype float64: the float64 mesh, written as doubles (the PrecisionWarning's advice can
+    be taken on the command line)."""
+    from test_mesh_save import read_ply
+
+    for dtype, ply in (("float64", "<f8"), ("float32", "<f4")):
+        out = tmp_path / f"t{dtype}.ply"
+        assert main(["tessellate", "example:teapot", "-o", str(out), "--level", "3", "--dtype", dtype]) == 0
+        v = read_ply(out)["vertex"]
+        ref = bezcore.tessellate(bezcore.load(bezcore.examples.path("teapot")), level=3, dtype=np.dtype(dtype))
+        assert v.dtype["x"] == np.dtype(ply) and np.array_equal(np.stack([v["x"], v["y"], v["z"]], 1), ref.vertices)

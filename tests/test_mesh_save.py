@@ -92,8 +92,8 @@ def test_curvature_errors(tmp_path, rng):
 
 @pytest.mark.parametrize("suffix", [".obj", ".ply"])
 def test_values_a_file_cannot_hold_are_refused_and_nothing_is_written(tmp_path, rng, suffix):
-    """NaN, infinities (float64 beyond float32's range becomes one) and wrong shapes name the
-    array and the row; a degenerate flag other than 0/1 is not wrapped into a byte."""
+    """NaN, infinities (float64 normals beyond float32's range become one) and wrong shapes name
+    the array and the row; a degenerate flag other than 0/1 is not wrapped into a byte."""
     m = curved_mesh(rng)
     path = tmp_path / f"m{suffix}"
     cases = []
@@ -101,8 +101,11 @@ def test_values_a_file_cannot_hold_are_refused_and_nothing_is_written(tmp_path, 
     v[7, 1] = np.nan
     cases.append((Mesh(v, m.normals, m.triangles, m.patch_ids, uv=m.uv), "vertices row 7"))
     big = m.vertices.astype(np.float64)
-    big[3] = 1e300
-    cases.append((Mesh(big, m.normals, m.triangles, m.patch_ids, uv=m.uv), "vertices row 3"))
+    big[3] = np.inf
+    cases.append((Mesh(big, m.normals, m.triangles, m.patch_ids, uv=m.uv), "vertices row 3 .* float64"))
+    big = m.normals.astype(np.float64)
+    big[5] = 1e300  # (normals are written as float32)
+    cases.append((Mesh(m.vertices, big, m.triangles, m.patch_ids, uv=m.uv), "normals row 5 .* float32"))
     n = m.normals.copy()
     n[11] = np.inf
     cases.append((Mesh(m.vertices, n, m.triangles, m.patch_ids, uv=m.uv), "normals row 11"))
@@ -220,3 +223,48 @@ def test_tessellated_mesh_round_trip_with_curvature(tmp_path, data_dir):
     v = read_ply(tmp_path / "t.ply")["vertex"]
     np.testing.assert_array_equal(v["gaussian"], i / 7)
     np.testing.assert_array_equal(v["degenerate"] == 1, i % 5 == 0)
+
+
+@pytest.mark.parametrize("suffix", [".obj", ".ply"])
+def test_vertices_are_written_in_their_precision(tmp_path, data_dir, suffix):
+    """A float64 mesh's vertices are written as doubles (17 digits, PLY double) and a float32
+    mesh's as floats (9 digits, PLY float): read back bit for bit. The teapot moved to x = 1e5
+    (a review's case) lost up to 0.0044 scene units when its float64 vertices were written as
+    float32."""
+    scene = bezcore.load(data_dir / "teapot.bv")
+    far = bezcore.Scene.from_patches(scene.buckets[0].points + [1e5, 0, 0])
+    for dtype, ply_type in ((np.float64, "<f8"), (np.float32, "<f4")):
+        m = bezcore.tessellate(far, level=6, dtype=dtype)
+        assert m.vertices.dtype == dtype
+        path = tmp_path / f"far{suffix}"
+        m.save(path)
+        if suffix == ".obj":
+            back = bezcore.load(path).polyhedra[0].vertices  # (float64, as parsed)
+            assert np.array_equal(back.astype(dtype), m.vertices)
+        else:
+            v = read_ply(path)["vertex"]
+            assert v.dtype["x"] == np.dtype(ply_type) and v.dtype["nx"] == np.dtype("<f4")
+            assert np.array_equal(np.stack([v["x"], v["y"], v["z"]], 1), m.vertices)
+    huge = Mesh(np.array([[1e300, 0, 0], [0, 1e-300, 0], [0, 0, -1e300]]), None,
+                np.array([[0, 1, 2]], np.int32), np.zeros(1, np.int32))
+    huge.save(tmp_path / f"h{suffix}")  # finite doubles beyond float32's range: written as they are
+    if suffix == ".ply":
+        v = read_ply(tmp_path / "h.ply")["vertex"]
+        assert v["x"][0] == 1e300 and v["y"][1] == 1e-300
+
+
+def test_a_file_that_cannot_be_written_raises_oserror(tmp_path):
+    """OSError with errno and the file name (FileNotFoundError, IsADirectoryError), not a bare
+    RuntimeError, and nothing left behind; a file name that is not UTF-8 (bytes) is written as
+    the file system has it."""
+    m = Mesh(np.eye(3, dtype=np.float32), None, np.array([[0, 1, 2]], np.int32), np.zeros(1, np.int32))
+    with pytest.raises(FileNotFoundError) as e:
+        m.save(tmp_path / "missing" / "m.obj")
+    assert e.value.filename == str(tmp_path / "missing" / "m.obj") and e.value.errno
+    (tmp_path / "d.ply").mkdir()
+    with pytest.raises(IsADirectoryError):
+        m.save(tmp_path / "d.ply")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["d.ply"]
+    odd = bytes(tmp_path) + b"/\xff.obj"
+    m.save(odd)
+    assert open(odd, "rb").read().startswith(b"# written by bezcore")

@@ -369,12 +369,24 @@ py::dict triangulate(const py::array_t<double, py::array::c_style | py::array::f
     return d;
 }
 
-void save_mesh_py(const std::string& path, const py::array_t<float, py::array::c_style>& vertices,
+// `vertices`: float32, or float64 (written as doubles). `path`: bytes, as the file system has it.
+void save_mesh_py(const py::bytes& path_bytes, const py::array& vertices_in,
                   const py::object& normals, const py::array_t<std::int32_t, py::array::c_style>& triangles,
                   const py::object& patch_ids, const py::object& uv, const py::object& curvature) {
+    const std::string path = path_bytes;
     MeshView v;
-    v.vertices = vertices.data();
-    v.nverts = static_cast<long>(vertices.size() / 3);
+    py::array_t<float, py::array::c_style> vertices;
+    py::array_t<double, py::array::c_style> vertices64;
+    if (vertices_in.dtype().is(py::dtype::of<double>())) {
+        vertices64 = py::array_t<double, py::array::c_style>::ensure(vertices_in);
+        v.vertices64 = vertices64.data();
+        v.nverts = static_cast<long>(vertices64.size() / 3);
+    } else {
+        vertices = py::array_t<float, py::array::c_style>::ensure(vertices_in);
+        if (!vertices) throw std::invalid_argument("vertices must be float32 or float64");
+        v.vertices = vertices.data();
+        v.nverts = static_cast<long>(vertices.size() / 3);
+    }
     v.triangles = triangles.data();
     v.ntris = static_cast<long>(triangles.size() / 3);
     for (py::ssize_t i = 0; i < triangles.size(); ++i)
@@ -383,7 +395,7 @@ void save_mesh_py(const std::string& path, const py::array_t<float, py::array::c
     py::array_t<std::int32_t, py::array::c_style> ids;
     if (!normals.is_none()) {
         n = normals.cast<py::array_t<float, py::array::c_style>>();
-        if (n.size() != vertices.size()) throw std::invalid_argument("normals must match vertices");
+        if (n.size() != 3 * v.nverts) throw std::invalid_argument("normals must match vertices");
         v.normals = n.data();
     }
     if (!patch_ids.is_none()) {
@@ -764,6 +776,12 @@ PYBIND11_MODULE(_core, m) {
         } catch (const EvaluationError& e) {
             py::object cls = py::module_::import("bezcore.errors").attr("EvaluationError");
             PyErr_SetObject(cls.ptr(), cls(e.what()).ptr());
+        } catch (const FileError& e) {
+            // OSError(errno, message, filename): the subclass errno picks (FileNotFoundError, ...)
+            py::object name = py::reinterpret_steal<py::object>(
+                PyUnicode_DecodeFSDefaultAndSize(e.path.data(), static_cast<Py_ssize_t>(e.path.size())));
+            py::object exc = py::reinterpret_borrow<py::object>(PyExc_OSError)(e.error_number, e.what(), name);
+            PyErr_SetObject(reinterpret_cast<PyObject*>(Py_TYPE(exc.ptr())), exc.ptr());
         }
     });
     m.def("load", &load, py::arg("path"), py::arg("format"), py::arg("max_degree"),

@@ -1,9 +1,12 @@
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <initializer_list>
 #include <memory>
 #include <stdexcept>
 #include <string>
 
+#include "bezcore/errors.hpp"
 #include "bezcore/mesh_build.hpp"
 
 namespace bezcore {
@@ -12,20 +15,41 @@ namespace {
 using File = std::unique_ptr<std::FILE, int (*)(std::FILE*)>;
 
 File open_for_write(const std::string& path) {
+    errno = 0;
     File f(std::fopen(path.c_str(), "wb"), &std::fclose);
-    if (!f) throw std::runtime_error("cannot open '" + path + "' for writing");
+    if (!f) throw FileError("cannot open the file for writing: " + std::string(std::strerror(errno)), errno, path);
     return f;
 }
 
-void check(std::FILE* f, const std::string& path) {
-    if (std::ferror(f)) throw std::runtime_error("error while writing '" + path + "'");
+// Flushed and closed, so that a full disk is reported rather than a short file (removed: what
+// it holds is no mesh).
+void finish(File& f, const std::string& path) {
+    errno = 0;
+    const bool failed = std::ferror(f.get()) || std::fflush(f.get()) != 0;
+    int error = errno;
+    const bool closed = std::fclose(f.release()) == 0;
+    if (!error) error = errno;
+    if (failed || !closed) {
+        std::remove(path.c_str());
+        throw FileError("error while writing the file: " + std::string(std::strerror(error)), error, path);
+    }
+}
+
+// Vertex i's coordinates as doubles, from whichever precision the view holds.
+void vertex(const MeshView& m, long i, double out[3]) {
+    for (int c = 0; c < 3; ++c) out[c] = m.vertices64 ? m.vertices64[3 * i + c] : m.vertices[3 * i + c];
 }
 
 void write_obj(const std::string& path, const MeshView& m) {
     File f = open_for_write(path);
     std::fprintf(f.get(), "# written by bezcore: %ld vertices, %ld triangles\n", m.nverts, m.ntris);
-    for (long i = 0; i < m.nverts; ++i)
-        std::fprintf(f.get(), "v %.9g %.9g %.9g\n", m.vertices[3 * i], m.vertices[3 * i + 1], m.vertices[3 * i + 2]);
+    // (9 digits give a float back exactly, 17 a double)
+    const char* format = m.vertices64 ? "v %.17g %.17g %.17g\n" : "v %.9g %.9g %.9g\n";
+    for (long i = 0; i < m.nverts; ++i) {
+        double v[3];
+        vertex(m, i, v);
+        std::fprintf(f.get(), format, v[0], v[1], v[2]);
+    }
     if (m.uv)
         for (long i = 0; i < m.nverts; ++i) std::fprintf(f.get(), "vt %.9g %.9g\n", m.uv[2 * i], m.uv[2 * i + 1]);
     if (m.normals)
@@ -43,14 +67,15 @@ void write_obj(const std::string& path, const MeshView& m) {
         else
             std::fprintf(f.get(), "f %d %d %d\n", v[0] + 1, v[1] + 1, v[2] + 1);
     }
-    check(f.get(), path);
+    finish(f, path);
 }
 
 void write_ply(const std::string& path, const MeshView& m) {
     File f = open_for_write(path);
     std::string header = "ply\nformat binary_little_endian 1.0\ncomment written by bezcore\n";
     header += "element vertex " + std::to_string(m.nverts) + "\n";
-    header += "property float x\nproperty float y\nproperty float z\n";
+    header += m.vertices64 ? "property double x\nproperty double y\nproperty double z\n"
+                           : "property float x\nproperty float y\nproperty float z\n";
     if (m.normals) header += "property float nx\nproperty float ny\nproperty float nz\n";
     if (m.uv) header += "property float u\nproperty float v\n";
     if (m.gaussian)
@@ -62,7 +87,8 @@ void write_ply(const std::string& path, const MeshView& m) {
     header += "end_header\n";
     std::fwrite(header.data(), 1, header.size(), f.get());
     for (long i = 0; i < m.nverts; ++i) {
-        std::fwrite(m.vertices + 3 * i, sizeof(float), 3, f.get());
+        if (m.vertices64) std::fwrite(m.vertices64 + 3 * i, sizeof(double), 3, f.get());
+        else std::fwrite(m.vertices + 3 * i, sizeof(float), 3, f.get());
         if (m.normals) std::fwrite(m.normals + 3 * i, sizeof(float), 3, f.get());
         if (m.uv) std::fwrite(m.uv + 2 * i, sizeof(float), 2, f.get());
         if (m.gaussian) {
@@ -76,7 +102,7 @@ void write_ply(const std::string& path, const MeshView& m) {
         std::fwrite(m.triangles + 3 * t, sizeof(std::int32_t), 3, f.get());
         if (m.patch_ids) std::fwrite(m.patch_ids + t, sizeof(std::int32_t), 1, f.get());
     }
-    check(f.get(), path);
+    finish(f, path);
 }
 
 bool ends_with(const std::string& s, const std::string& suffix) {

@@ -207,7 +207,7 @@ def _rounding(mesh, cam, tol, off_tolerance, warn):
     if math.isfinite(limit) and limit > 0 and world >= WARN_SHARE * limit:
         over.append(f"{world:.3g} scene units against {limit:g}")
     if over and warn:
-        wider = "ask for dtype=np.float64, " if mesh.vertices.dtype == np.float32 else ""
+        wider = "ask for dtype=np.float64 (bezcore tessellate --dtype float64), " if mesh.vertices.dtype == np.float32 else ""
         warnings.warn(f"{mesh.vertices.dtype} vertices: rounding can move the mesh by up to " + " and ".join(over)
                       + f", beyond the error its bounds certify (docs/LIMITS.md); {wider}move the scene nearer the "
                       "origin or raise the tolerance", PrecisionWarning, stacklevel=4)  # (tessellate's caller)

@@ -32,12 +32,25 @@ def bounding_sphere(lo, hi):
     return c, (r if r > 0 else 1.0)
 
 
+def _unit(v, what):
+    """v over its length, scaled by its largest entry first, so that lengths below 1e-154 or
+    above 1e154 (whose squares leave float64's range) still give a unit vector."""
+    v = np.asarray(v, np.float64)
+    big = float(np.max(np.abs(v)))
+    if not (math.isfinite(big) and big > 0):
+        raise ValueError(f"{what} must be a finite, non-zero vector, got {v.tolist()}")
+    v = v / big
+    return v / np.linalg.norm(v)
+
+
 def look_at(eye, target, up):
     """World -> view matrix: the camera at `eye` looks down its -z axis at `target`, +y is up."""
-    f = target - eye
-    f = f / np.linalg.norm(f)
+    with np.errstate(over="ignore", invalid="ignore"):
+        d = target - eye
+    f = _unit(d, "target - eye")
+    up = _unit(up, "up")
     s = np.cross(f, up)
-    if np.linalg.norm(s) < 1e-9 * np.linalg.norm(up):
+    if np.linalg.norm(s) < 1e-9:
         # up parallel to the view direction: any perpendicular will do
         alt = np.array([1.0, 0, 0]) if abs(f[0]) < 0.9 else np.array([0, 1.0, 0])
         s = np.cross(f, alt)
@@ -63,6 +76,9 @@ class Camera:
             raise ValueError("eye and target must differ")
         if not np.any(self.up):
             raise ValueError("up must not be zero")
+        with np.errstate(over="ignore", invalid="ignore"):
+            if not np.all(np.isfinite(self.target - self.eye)):
+                raise ValueError(f"target - eye must be finite, got {self.target.tolist()} - {self.eye.tolist()}")
         self.fov = float(fov)
         if not (0.1 <= self.fov <= 179.0):
             raise ValueError(f"fov must be between 0.1 and 179 degrees, got {fov}")

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 import time
 
@@ -78,16 +79,25 @@ def cmd_tessellate(args) -> int:
     if sum([args.level is not None, view_given, args.world_tolerance is not None]) > 1:
         raise ValueError("give one of --level, a view (--tolerance/--camera/--azimuth/--elevation) and "
                          "--world-tolerance")
+    view_only = [flag for flag, given in (("--size", args.size is not None), ("--no-cull", args.no_cull),
+                                          ("--off-view", args.off_view is not None),
+                                          ("--[no-]tight-bounds", args.tight_bounds is not None)) if given]
+    if view_only and not view_given:
+        raise ValueError(f"{', '.join(view_only)} appl{'y' if len(view_only) > 1 else 'ies'} to a view: give "
+                         "--tolerance, --camera, --azimuth or --elevation too")
     if view_given:
-        width, height = args.size
+        width, height = args.size or (1024, 768)
         mesh = tessellate(scene, _camera(args, scene, width, height), width, height,
                           tolerance_px=0.5 if args.tolerance is None else args.tolerance, cull=not args.no_cull,
-                          off_view=args.off_view, split=args.split, tight_bounds=args.tight_bounds,
-                          join_tolerance=args.join_tolerance)
+                          off_view=args.off_view, split=args.split,
+                          tight_bounds=True if args.tight_bounds is None else args.tight_bounds,
+                          join_tolerance=args.join_tolerance, dtype=args.dtype)
     elif args.world_tolerance is not None:
-        mesh = tessellate(scene, tolerance=args.world_tolerance, split=args.split, join_tolerance=args.join_tolerance)
+        mesh = tessellate(scene, tolerance=args.world_tolerance, split=args.split, join_tolerance=args.join_tolerance,
+                          dtype=args.dtype)
     else:  # uniform: a --split other than auto or 1 is refused
-        mesh = tessellate(scene, level=args.level, split=args.split, join_tolerance=args.join_tolerance)
+        mesh = tessellate(scene, level=args.level, split=args.split, join_tolerance=args.join_tolerance,
+                          dtype=args.dtype)
     t2 = time.perf_counter()
     if args.weld:
         mesh = mesh.weld()
@@ -175,6 +185,8 @@ def _size(text):
         w, h = (int(v) for v in text.lower().split("x"))
     except ValueError:
         raise argparse.ArgumentTypeError(f"--size wants WxH, e.g. 1024x768; got {text!r}") from None
+    if w < 1 or h < 1:
+        raise argparse.ArgumentTypeError(f"--size wants a positive WxH, got {text!r}")
     return w, h
 
 
@@ -215,10 +227,8 @@ def _numbered(path, k, n):
     """OUT.png -> OUT_0007.png for frame k of a turntable of n."""
     if n == 1:
         return path
-    stem, dot, ext = path.rpartition(".")
-    if not dot:
-        stem, ext = path, "png"
-    return f"{stem}_{k:0{max(4, len(str(n - 1)))}d}.{ext}"
+    stem, ext = os.path.splitext(path)  # (a dot in a directory's name is not the suffix)
+    return f"{stem}_{k:0{max(4, len(str(n - 1)))}d}{ext or '.png'}"
 
 
 def cmd_render(args) -> int:
@@ -229,8 +239,8 @@ def cmd_render(args) -> int:
         set_num_threads(args.threads)
     if args.frames < 1:
         raise ValueError("--frames must be at least 1")
-    if min(args.size) < 1:
-        raise ValueError(f"--size must be positive, got {args.size[0]}x{args.size[1]}")
+    if args.frames > 1 and args.camera is not None:
+        raise ValueError("--frames turns the view about the scene from --azimuth; --camera is one fixed view")
     t0 = time.perf_counter()
     scene = load(scene_path(args.scene), args.format)
     load_ms = (time.perf_counter() - t0) * 1e3
@@ -364,7 +374,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="the view for --tolerance: eye, target (and vertical field of view, default 40)")
     s.add_argument("--azimuth", type=float, default=None, help="the view for --tolerance: the scene framed from here")
     s.add_argument("--elevation", type=float, default=None)
-    s.add_argument("--size", type=_size, default=(1024, 768), help="the view's WxH pixels (default 1024x768)")
+    s.add_argument("--size", type=_size, default=None, help="the view's WxH pixels (default 1024x768)")
     s.add_argument("--no-cull", action="store_true", help="keep patches off-screen")
     s.add_argument("--off-view", type=_off_view, default=None, metavar="coarse|exact|U",
                    help="parts of patches outside the view: as coarse as the joins allow, held to the "
@@ -374,7 +384,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="adaptive: cut every tensor-product patch into KxK sub-patches (K a power of two), "
                         "or auto (default): K doubled up to 64 while the sub-patches average 64 triangles or more "
                         "and the count falls")
-    s.add_argument("--tight-bounds", action=argparse.BooleanOptionalAction, default=True,
+    s.add_argument("--tight-bounds", action=argparse.BooleanOptionalAction, default=None,
                    help="adaptive with a view: bound polynomial patches on screen by the exact numerators too "
                         "(default on: fewer triangles for about twice the time)")
     s.add_argument("--world-tolerance", type=float, default=None, metavar="U",
@@ -382,6 +392,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--join-tolerance", type=float, default=1e-4, metavar="R",
                    help="sides shared as other control points (a degree-raised copy, fewer digits) are one curve "
                         "where they lie within R times its size (default 1e-4, at most 1e-2; 0: exact raisings only)")
+    s.add_argument("--dtype", choices=["float32", "float64"], default="float32",
+                   help="the mesh's vertices and normals, and the vertices written (default float32; float64 "
+                        "keeps far-off scenes within the tolerance: OBJ with 17 digits, PLY double)")
     s.add_argument("--weld", action="store_true",
                    help="merge vertices of equal position (the patches' shared sides; Mesh.weld: normals and uv "
                         "the first patch's, triangles left with a repeated vertex dropped) and report the edges of "

@@ -26,10 +26,24 @@ def int32_indices(values, name: str) -> np.ndarray:
     return np.ascontiguousarray(a, np.int32)
 
 
-def _finite_rows(values, width, name, count=None):
-    """values as C-contiguous float32 for a file: shape (count, width) (or (count,) when width is
-    None), every entry finite after the cast. A NaN or an infinity (a float64 beyond float32's
-    range becomes one) is refused with its row, not written where readers would choke on it."""
+def _triangle_rows(triangles, nvertices):
+    """`triangles` as (T, 3) int32 whose every index names one of `nvertices` vertices, or
+    ValueError naming the first that does not."""
+    t = int32_indices(triangles, "triangles")
+    if t.ndim != 2 or t.shape[1] != 3:
+        raise ValueError(f"triangles must be (T, 3), got shape {t.shape}")
+    bad = np.nonzero(np.any((t < 0) | (t >= nvertices), axis=1))[0]
+    if len(bad):
+        raise ValueError(f"triangle {int(bad[0])} is {t[bad[0]].tolist()}: its vertex indices must lie from 0 "
+                         f"to {nvertices - 1} (the mesh has {nvertices} vertices)")
+    return t
+
+
+def _finite_rows(values, width, name, count=None, dtype=np.float32):
+    """values as C-contiguous `dtype` (float32, or float64) for a file: shape (count, width) (or
+    (count,) when width is None), every entry finite after the cast. A NaN or an infinity (a
+    float64 beyond float32's range becomes one) is refused with its row, not written where
+    readers would choke on it."""
     a = np.asarray(values)
     if a.dtype.kind not in "biuf":
         raise TypeError(f"{name} must be real numbers, got dtype {a.dtype}")
@@ -39,11 +53,11 @@ def _finite_rows(values, width, name, count=None):
     if count is not None and len(a) != count:
         raise ValueError(f"{name} has {len(a)} rows for {count} vertices")
     with np.errstate(over="ignore", invalid="ignore"):
-        out = np.ascontiguousarray(a, np.float32)
+        out = np.ascontiguousarray(a, dtype)
     bad = ~np.isfinite(out).all(axis=tuple(range(1, out.ndim)))  # per row (an empty mesh has none)
     if bad.any():
         i = int(np.argmax(bad))
-        raise ValueError(f"{name} row {i} is {a[i].tolist()!r}: not finite in float32, so not written")
+        raise ValueError(f"{name} row {i} is {a[i].tolist()!r}: not finite in {np.dtype(dtype).name}, so not written")
     return out
 
 
@@ -84,7 +98,11 @@ class Mesh:
         """Writes .obj (text; ``vt`` lines from ``uv``) or .ply (binary, with normals, the vertex
         properties ``u``, ``v`` and the face property ``patch_id``). ``curvature=True`` adds
         ``mesh.curvature`` as the PLY vertex properties float ``gaussian``, ``mean``, ``k1``,
-        ``k2`` and uchar ``degenerate``; .ply only (OBJ has no per-vertex scalars)."""
+        ``k2`` and uchar ``degenerate``; .ply only (OBJ has no per-vertex scalars). Vertices
+        are written in their precision: float32 (OBJ with 9 digits, PLY ``float``), float64
+        (17 digits, ``double``), either read back bit for bit; normals, uv and curvature as
+        float32. A file that cannot be written raises OSError (FileNotFoundError, ...) and
+        leaves nothing behind."""
         path = os.fsdecode(os.fspath(path))
         if not path.lower().endswith((".obj", ".ply")):
             raise ValueError(f"cannot save {path!r}: expected a .obj or .ply file name")
@@ -96,11 +114,13 @@ class Mesh:
             if self.curvature is None:
                 raise ValueError("this mesh has no curvature: set mesh.curvature = bezcore.mesh_curvature(scene, mesh)")
             curv = self._curvature_arrays()
-        vertices = _finite_rows(self.vertices, 3, "vertices")
+        # (float64 vertices as doubles: a float64 mesh keeps its precision in the file)
+        wide = np.asarray(self.vertices).dtype == np.float64
+        vertices = _finite_rows(self.vertices, 3, "vertices", dtype=np.float64 if wide else np.float32)
         n = len(vertices)
         normals = None if self.normals is None else _finite_rows(self.normals, 3, "normals", n)
         uv = None if self.uv is None else _finite_rows(self.uv, 2, "uv", n)
-        _core.save_mesh(path, vertices, normals, int32_indices(self.triangles, "triangles"),
+        _core.save_mesh(os.fsencode(path), vertices, normals, int32_indices(self.triangles, "triangles"),
                         None if obj else int32_indices(self.patch_ids, "patch_ids"), uv, curv)
 
     def _curvature_arrays(self):
@@ -141,9 +161,7 @@ class Mesh:
         and how many triangles use each (E,). After ``weld()`` a closed surface uses every edge
         twice; an edge used once lies on the surface's boundary or on a crack, and one used more
         than twice joins more than two triangles (a fin or a repeated triangle)."""
-        t = int32_indices(self.triangles, "triangles")
-        if t.ndim != 2 or t.shape[1] != 3:
-            raise ValueError(f"triangles must be (T, 3), got shape {t.shape}")
+        t = _triangle_rows(self.triangles, len(self.vertices))
         edges = np.sort(np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]]), axis=1)
         if len(edges) == 0:
             return np.zeros((0, 2), np.int32), np.zeros(0, np.int64)
@@ -168,9 +186,7 @@ class Mesh:
         v = np.ascontiguousarray(self.vertices)
         if v.ndim != 2 or v.shape[1] != 3:
             raise ValueError(f"vertices must be (V, 3), got shape {v.shape}")
-        faces = int32_indices(self.triangles, "triangles")
-        if faces.ndim != 2 or faces.shape[1] != 3:
-            raise ValueError(f"triangles must be (T, 3), got shape {faces.shape}")
+        faces = _triangle_rows(self.triangles, len(v))
         patch_ids = None if self.patch_ids is None else np.asarray(self.patch_ids)
         if patch_ids is not None and len(patch_ids) != len(faces):
             raise ValueError(f"patch_ids must have one entry per triangle ({len(faces)}), got {len(patch_ids)}")
@@ -249,12 +265,13 @@ def triangle_grid_uv(N: int) -> np.ndarray:
 
 def _levels(scene: Scene, bucket, level):
     """Segments per side for each patch of a bucket: `level`, else the group hint (2^N, as
-    BezierView's subdivision depth), else DEFAULT_LEVEL."""
+    BezierView's subdivision depth, #0 one segment; N above 10 taken as 10: 1024 segments),
+    else DEFAULT_LEVEL."""
     if level is not None:
         return np.full(bucket.count, int(level))
     out = np.full(bucket.count, DEFAULT_LEVEL)
     for k, g in enumerate(bucket.group):
-        if g >= 0 and scene.groups[g].subdivision:
+        if g >= 0 and scene.groups[g].subdivision is not None:
             out[k] = 2 ** min(int(scene.groups[g].subdivision), 10)
     return out
 
@@ -311,7 +328,7 @@ def tessellate(scene: Scene, camera=None, width=1024, height=768, *, tolerance_p
     ``PrecisionWarning`` from 5% of it on (docs/LIMITS.md).
 
     Uniform (``level=N``, with or without a camera, or no camera and no tolerance): every patch side cut into N segments
-    (default: each group's ``#N`` hint as 2^N segments, else 16). Polyhedra are fan-triangulated
+    (default: each group's ``#N`` hint as 2^N segments, N up to 10, else 16). Polyhedra are fan-triangulated
     with flat normals in both modes."""
     if camera is not None and not hasattr(camera, "view_matrix"):
         raise TypeError(f"camera must be a bezcore.Camera, got {type(camera).__name__} "

@@ -512,6 +512,12 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
                          f"(got split={q['split']!r})")
     if q["tight_bounds"] is not False and (isinstance(scene, Mesh) or q["mesh"] is not None or q["level"] is not None):
         raise ValueError("tight_bounds= applies where render tessellates adaptively, not with level= or a given mesh")
+    if q["level"] is not None and (isinstance(scene, Mesh) or q["mesh"] is not None):
+        raise ValueError("level= tessellates the scene, not with a given mesh (which is used as it is)")
+    if q["tolerance_px"] != QUALITY["tolerance_px"] and (
+            isinstance(scene, Mesh) or q["mesh"] is not None or q["level"] is not None):
+        raise ValueError("tolerance_px= applies where render tessellates adaptively, not with level= or a given "
+                         f"mesh (got tolerance_px={q['tolerance_px']!r})")
     if q["join_tolerance"] != JOIN_TOLERANCE and (isinstance(scene, Mesh) or q["mesh"] is not None):
         raise ValueError("join_tolerance= applies where render tessellates (adaptively or with level=), "
                          "not with a given mesh")

@@ -25,6 +25,16 @@ private:
     }
 };
 
+// A file that cannot be opened or written: the C errno and the path (Python's OSError).
+class FileError : public std::runtime_error {
+public:
+    FileError(const std::string& what, int error_number, std::string path)
+        : std::runtime_error(what), error_number(error_number), path(std::move(path)) {}
+
+    int error_number;
+    std::string path;
+};
+
 // A patch that cannot be evaluated as asked (a rational weight vanishing in the domain, ...).
 class EvaluationError : public std::runtime_error {
 public:

@@ -18,6 +18,7 @@ FlatMesh triangulate_polyhedron(const double* vertices, long nverts, const std::
 
 struct MeshView {
     const float* vertices = nullptr;
+    const double* vertices64 = nullptr;  // instead of `vertices`: written as doubles (.obj: 17 digits)
     const float* normals = nullptr;  // optional
     long nverts = 0;
     const std::int32_t* triangles = nullptr;
@@ -34,7 +35,7 @@ struct MeshView {
 // .obj (text, "v", "vt", "vn", "f i/i/i") or .ply (binary little-endian, with normals, uv as
 // vertex properties u, v, curvature as float gaussian, mean, k1, k2 and uchar degenerate, and
 // patch ids). Curvature with an .obj path throws std::invalid_argument.
-// Throws std::runtime_error naming the path when the file cannot be written.
+// Throws FileError (errno and path) when the file cannot be opened or written.
 void save_mesh(const std::string& path, const MeshView& mesh);
 
 }  // namespace bezcore
