@@ -498,3 +498,30 @@ def test_cli_reports_the_corners_moved(tmp_path, capsys, rng):
     # mostly agree even apart: the float64 tests above show the crack)
     assert main(["tessellate", str(path), "-o", out, "--level", "6", "--weld", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["open_edges"] == 36
+
+
+def test_a_sheet_whose_patches_were_rounded_apart_is_sewn(rng):
+    """A 6 x 6 sheet of bicubics, every control point of every patch moved by up to 1e-7 on its
+    own (patches fitted one by one): every inner side is joined, and at each inner corner the
+    four patches' corners (four points) move onto one, through chains of joins (a review's
+    case: the core's check of a joined curve's end points refused one whose side's own end
+    was the point the others moved to). Welded, only the outline is open, in both modes."""
+    n = 6
+    g = np.stack(np.meshgrid(np.arange(3 * n + 1) / 3, np.arange(3 * n + 1) / 3, indexing="ij"), -1)
+    pts = np.concatenate([g, 0.3 * np.sin(g[..., :1]) * np.cos(g[..., 1:])], -1)
+    nets = np.stack([pts[3 * i:3 * i + 4, 3 * j:3 * j + 4] + rng.uniform(-1e-7, 1e-7, (4, 4, 3))
+                     for i in range(n) for j in range(n)])
+    scene = bezcore.Scene.from_patches(nets)
+    j = join_sides(scene)
+    assert j["joined"] == 2 * n * (n - 1) and len(j["corner_moves"]) == 3 * (n - 1) ** 2 + 4 * (n - 1)
+    assert j["gap"] < 4e-7
+    cam = bezcore.Camera((n / 2, -n, n), (n / 2, n / 2, 0))
+    runs = [dict(level=5), dict(tolerance=1e-3), dict(camera=cam, width=W, height=H, cull=False),
+            dict(camera=cam, width=W, height=H, cull=False, split=2)]
+    for kw in runs:
+        for dtype in (np.float32, np.float64):
+            m = bezcore.tessellate(scene, dtype=dtype, **kw).weld()
+            edges, uses = m.edge_uses()
+            mid = m.vertices[edges].mean(axis=1)
+            outline = np.any((np.abs(mid[:, :2]) < 1e-6) | (np.abs(mid[:, :2] - n) < 1e-6), axis=1)
+            assert np.all(uses[~outline] == 2) and np.all(uses <= 2) and outline.sum() > 0, (kw, dtype)

@@ -1208,15 +1208,18 @@ TessResult tessellate_adaptive(const TessBatch& batch, const TessView& view, con
             const double* c = batch.curve_points + j * (batch.curve_max_degree + 1) * 3;
             for (int k = 0; k < (n + 1) * 3; ++k)
                 if (!std::isfinite(c[k])) throw std::invalid_argument("joined sides: a curve point is not finite");
-            // (or, where the corner moved, another's: joined_sides.hpp)
+            // (or, where corners moved, the two move to one point: joined_sides.hpp)
             const std::vector<int> idx = tess::side_indices(batch, static_cast<int>(i % 4));
+            auto moved = [&](const double* x) {
+                const double* to = moved_corner(batch.corner_moves, batch.corner_move_count, x);
+                return to ? to : x;
+            };
             for (int end = 0; end < 2; ++end) {
                 const double* q = batch.ctrl + ((i / 4) * npts + (end ? idx.back() : idx.front())) * batch.dim;
                 double own[3];
                 for (int k = 0; k < 3; ++k) own[k] = batch.dim == 4 ? q[k] / q[3] : q[k];
-                bool same = true;
-                for (int k = 0; k < 3; ++k) same = same && c[(end ? n : 0) * 3 + k] == own[k];
-                if (!same && !moved_corner(batch.corner_moves, batch.corner_move_count, own))
+                const double *a = moved(own), *b = moved(c + (end ? n : 0) * 3);
+                if (a[0] != b[0] || a[1] != b[1] || a[2] != b[2])
                     throw std::invalid_argument("joined sides: a curve's end points are not its side's");
             }
         }

@@ -8,7 +8,6 @@
 #include <limits>
 #include <map>
 #include <stdexcept>
-#include <unordered_map>
 
 #include "patch_sides.hpp"
 
@@ -83,7 +82,7 @@ bool side_points(const TessBatch& b, const std::vector<int>& idx, long p, std::v
 // The curve's size and its point at 1/2 (de Casteljau, halves added so that nothing
 // overflows), for the grid search; false where either is not finite (such a side stays its
 // own: its points are within a factor of two of the largest double).
-bool measure(Side& s) {
+bool measure(Side& s, std::vector<double>& x) {
     double lo[3], hi[3];
     for (int c = 0; c < 3; ++c) lo[c] = hi[c] = s.pts[c];
     for (std::size_t i = 0; i < s.pts.size(); i += 3)
@@ -92,7 +91,7 @@ bool measure(Side& s) {
             hi[c] = std::max(hi[c], s.pts[i + c]);
         }
     s.extent = std::hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]);
-    std::vector<double> x(s.pts.size() / 3);
+    x.resize(s.pts.size() / 3);
     for (int c = 0; c < 3; ++c) {
         for (std::size_t i = 0; i < x.size(); ++i) x[i] = s.pts[i * 3 + c];
         for (std::size_t r = 1; r < x.size(); ++r)
@@ -160,26 +159,27 @@ bool side_order(const Side* a, const Side* b) {
 
 // Sides with the same two end points, joined within the tolerance (join_sides' first step).
 // `sides` sorted by end points, then side_order.
-void join_equal_ends(std::vector<Side>& sides, double tolerance, std::vector<Join>& joins) {
+void join_equal_ends(const std::vector<Side*>& order, double tolerance, std::vector<Join>& joins) {
     auto ends_less = [](const Side& a, const Side& b) {
         if (!point_equal(a.first(), b.first())) return point_order(a.first(), b.first());
         return point_order(a.last(), b.last());
     };
+    auto sides = [&](std::size_t i) -> Side& { return *order[i]; };
     // Each side's curve: the first side of its group, in that order, within the tolerance. Two
     // curves that close have their points at 1/2 within the gap too, so only the curves whose
     // point there lies in the same or a neighbouring cell of a grid as wide as the group's
     // widest tolerance are compared (many curves between two points, as the gores of a
     // sphere, would otherwise compare each with each).
     std::vector<double> raised, scratch;
-    for (std::size_t g = 0; g < sides.size();) {
+    for (std::size_t g = 0; g < order.size();) {
         std::size_t end = g + 1;
-        while (end < sides.size() && !ends_less(sides[g], sides[end])) ++end;
+        while (end < order.size() && !ends_less(sides(g), sides(end))) ++end;
         if (end - g >= 2) {
             double window = 0;
-            for (std::size_t i = g; i < end; ++i) window = std::max(window, mid_window(tolerance * sides[i].extent, sides[i]));
+            for (std::size_t i = g; i < end; ++i) window = std::max(window, mid_window(tolerance * sides(i).extent, sides(i)));
             std::map<std::array<std::int64_t, 3>, std::vector<std::size_t>> curves;  // cell -> curves
             for (std::size_t i = g; i < end; ++i) {
-                Side& s = sides[i];
+                Side& s = sides(i);
                 std::size_t taken = end;
                 double taken_gap = 0;
                 const std::array<std::int64_t, 3> at = cell(s.mid, window);
@@ -192,7 +192,7 @@ void join_equal_ends(std::vector<Side>& sides, double tolerance, std::vector<Joi
                     if (found == curves.end()) continue;
                     for (std::size_t ci : found->second) {
                         if (ci > taken) continue;  // the first in order wins
-                        const Side& c = sides[ci];
+                        const Side& c = sides(ci);
                         const double d = gap(c, s, raised, scratch);
                         if (d <= tolerance * c.extent) {
                             taken = ci;
@@ -204,8 +204,8 @@ void join_equal_ends(std::vector<Side>& sides, double tolerance, std::vector<Joi
                     curves[at].push_back(i);
                     continue;
                 }
-                s.paired = sides[taken].paired = true;
-                if (sides[taken].pts != s.pts) joins.push_back({&s, &sides[taken], false, taken_gap});
+                s.paired = sides(taken).paired = true;
+                if (sides(taken).pts != s.pts) joins.push_back({&s, &sides(taken), false, taken_gap});
             }
         }
         g = end;
@@ -214,22 +214,61 @@ void join_equal_ends(std::vector<Side>& sides, double tolerance, std::vector<Joi
 
 // A cell of one of join_near_ends' grids: the power of two of its width, and its indices.
 struct CellKey {
-    int exponent;
-    std::array<std::int64_t, 3> at;
+    int exponent = 0;
+    std::array<std::int64_t, 3> at{};
     bool operator==(const CellKey& o) const { return exponent == o.exponent && at == o.at; }
 };
 
-struct CellHash {
-    std::size_t operator()(const CellKey& k) const {
-        std::uint64_t h = static_cast<std::uint64_t>(k.exponent) * 0x9E3779B97F4A7C15ull;
-        for (std::int64_t x : k.at) {  // (splitmix64's finaliser on each index in turn)
-            h ^= static_cast<std::uint64_t>(x) + 0x9E3779B97F4A7C15ull + (h << 6) + (h >> 2);
-            h = (h ^ (h >> 30)) * 0xBF58476D1CE4E5B9ull;
-            h = (h ^ (h >> 27)) * 0x94D049BB133111EBull;
-            h ^= h >> 31;
-        }
-        return static_cast<std::size_t>(h);
+std::uint64_t cell_hash(const CellKey& k) {
+    std::uint64_t h = static_cast<std::uint64_t>(k.exponent) * 0x9E3779B97F4A7C15ull;
+    for (std::int64_t x : k.at) {  // (splitmix64's finaliser on each index in turn)
+        h ^= static_cast<std::uint64_t>(x) + 0x9E3779B97F4A7C15ull + (h << 6) + (h >> 2);
+        h = (h ^ (h >> 30)) * 0xBF58476D1CE4E5B9ull;
+        h = (h ^ (h >> 27)) * 0x94D049BB133111EBull;
+        h ^= h >> 31;
     }
+    return h;
+}
+
+// The curves filed by cell: an open-addressing table of cells (linear probing, at most half
+// full), each the head of a list through `next` (one entry a curve), with no allocation per
+// cell or curve.
+class CellTable {
+public:
+    explicit CellTable(std::size_t curves) : next_(curves, -1) {
+        std::size_t n = 16;
+        while (n < 2 * curves) n *= 2;
+        keys_.resize(n);
+        heads_.assign(n, -1);
+    }
+    // The first curve filed in cell k (then next(i)), or -1.
+    std::int32_t first(const CellKey& k) const {
+        for (std::size_t at = slot(k);; at = (at + 1) & (keys_.size() - 1)) {
+            if (heads_[at] < 0) return -1;
+            if (keys_[at] == k) return heads_[at];
+        }
+    }
+    std::int32_t next(std::int32_t i) const { return next_[i]; }
+    void file(const CellKey& k, std::int32_t i) {
+        std::size_t at = slot(k);
+        while (heads_[at] >= 0 && !(keys_[at] == k)) at = (at + 1) & (keys_.size() - 1);
+        keys_[at] = k;
+        next_[i] = heads_[at];
+        heads_[at] = i;
+    }
+
+private:
+    std::size_t slot(const CellKey& k) const { return static_cast<std::size_t>(cell_hash(k)) & (keys_.size() - 1); }
+    std::vector<CellKey> keys_;
+    std::vector<std::int32_t> heads_, next_;
+};
+
+// What join_near_ends reads of a side, side by side in its order (the sides themselves lie
+// scattered, each with its points on the heap).
+struct Alone {
+    double mid[3], first[3], last[3];
+    double extent, reach, window;
+    Side* side;
 };
 
 // The sides left without a partner compared again with end points that may differ, within the
@@ -243,34 +282,45 @@ struct CellHash {
 //   of two that window can reach (mostly one), all of them at larger tolerances.
 // - In a grid it looks in its cell, and in the next one along each axis where it lies within
 //   that window of the cell's edge: 1.4 cells on average, where 2 x 2 x 2 cells of a grid as
-//   wide as the window cost a hash look-up each, for every side of a scene of separate
-//   patches.
+//   wide as the window cost a look-up each, for every side of a scene of separate patches.
 void join_near_ends(std::vector<Side>& sides, double tolerance, std::vector<Join>& joins) {
     if (!(tolerance > 0)) return;
-    std::vector<Side*> alone;
+    std::vector<Side*> lonely;
     for (Side& s : sides)
-        if (!s.paired) alone.push_back(&s);
-    std::sort(alone.begin(), alone.end(), side_order);
-    std::unordered_map<CellKey, std::vector<std::size_t>, CellHash> cells;
-    cells.reserve(alone.size());
+        if (!s.paired) lonely.push_back(&s);
+    std::sort(lonely.begin(), lonely.end(), side_order);
+    std::vector<Alone> alone;
+    alone.reserve(lonely.size());
+    for (Side* s : lonely) {
+        Alone a{};
+        std::copy(s->mid, s->mid + 3, a.mid);
+        std::copy(s->first(), s->first() + 3, a.first);
+        std::copy(s->last(), s->last() + 3, a.last);
+        a.extent = s->extent;
+        a.reach = tolerance * s->extent;
+        a.window = mid_window(a.reach, *s);
+        a.side = s;
+        if (distance(a.first, a.last) > 2 * a.reach) alone.push_back(a);
+    }
+    if (alone.size() > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()))
+        throw std::length_error("join_sides: too many sides");
+    CellTable cells(alone.size());
     std::vector<int> exponents;  // the grids filed into, ascending
     const double spread = tolerance <= 0.01 ? 1.0625 : std::numeric_limits<double>::infinity();
     std::vector<double> raised, scratch;
     for (std::size_t i = 0; i < alone.size(); ++i) {
-        Side& s = *alone[i];
-        const double reach = tolerance * s.extent, window = mid_window(reach, s);
-        if (!(distance(s.first(), s.last()) > 2 * reach)) continue;
+        const Alone& s = alone[i];
         int lowest = 0, highest = 0;
-        std::frexp(window / spread, &lowest);
-        std::frexp(window * spread, &highest);
-        if (!std::isfinite(window * spread)) lowest = std::numeric_limits<int>::min(), highest = std::numeric_limits<int>::max();
-        std::size_t taken = alone.size();
+        std::frexp(s.window / spread, &lowest);
+        std::frexp(s.window * spread, &highest);
+        if (!std::isfinite(s.window * spread)) lowest = std::numeric_limits<int>::min(), highest = std::numeric_limits<int>::max();
+        std::int32_t taken = -1;
         bool taken_flip = false;
         double taken_gap = 0;
         for (auto e = std::lower_bound(exponents.begin(), exponents.end(), lowest);
              e != exponents.end() && *e <= highest; ++e) {
             const double width = std::ldexp(1.0, *e + 4);
-            const double near_edge = std::min(window * spread, std::ldexp(1.0, *e)) / width;  // in cells
+            const double near_edge = std::min(s.window * spread, std::ldexp(1.0, *e)) / width;  // in cells
             const std::array<std::int64_t, 3> at = cell(s.mid, width);
             std::array<std::int64_t, 3> step{};
             for (int c = 0; c < 3; ++c) {
@@ -286,17 +336,15 @@ void join_near_ends(std::vector<Side>& sides, double tolerance, std::vector<Join
                         k.at[c] += step[c];
                     }
                 if (!used) continue;
-                const auto found = cells.find(k);
-                if (found == cells.end()) continue;
-                for (std::size_t ci : found->second) {
-                    if (ci > taken) continue;  // the first in order wins
-                    const Side& c = *alone[ci];
-                    const bool flip = distance(c.first(), s.last()) < distance(c.first(), s.first());
+                for (std::int32_t ci = cells.first(k); ci >= 0; ci = cells.next(ci)) {
+                    if (taken >= 0 && ci > taken) continue;  // the first in order wins
+                    const Alone& c = alone[ci];
+                    const bool flip = distance(c.first, s.last) < distance(c.first, s.first);
                     const double near = tolerance * c.extent;
-                    if (!(distance(c.first(), flip ? s.last() : s.first()) <= near &&
-                          distance(c.last(), flip ? s.first() : s.last()) <= near))
+                    if (!(distance(c.first, flip ? s.last : s.first) <= near &&
+                          distance(c.last, flip ? s.first : s.last) <= near))
                         continue;  // (the end points alone are too far apart)
-                    const double d = gap(c, s, raised, scratch, flip);
+                    const double d = gap(*c.side, *s.side, raised, scratch, flip);
                     if (d <= near) {
                         taken = ci;
                         taken_flip = flip;
@@ -305,16 +353,16 @@ void join_near_ends(std::vector<Side>& sides, double tolerance, std::vector<Join
                 }
             }
         }
-        if (taken == alone.size()) {
+        if (taken < 0) {
             int exponent = 0;
-            std::frexp(window, &exponent);  // 2^exponent >= the window
-            cells[{exponent, cell(s.mid, std::ldexp(1.0, exponent + 4))}].push_back(i);
+            std::frexp(s.window, &exponent);  // 2^exponent >= the window
+            cells.file({exponent, cell(s.mid, std::ldexp(1.0, exponent + 4))}, static_cast<std::int32_t>(i));
             const auto e = std::lower_bound(exponents.begin(), exponents.end(), exponent);
             if (e == exponents.end() || *e != exponent) exponents.insert(e, exponent);
             continue;
         }
-        s.paired = alone[taken]->paired = true;
-        joins.push_back({&s, alone[taken], taken_flip, taken_gap});
+        s.side->paired = alone[taken].side->paired = true;
+        joins.push_back({s.side, alone[taken].side, taken_flip, taken_gap});
     }
 }
 
@@ -381,7 +429,7 @@ std::pair<double, double> move_corners(const std::vector<Join>& joins, std::vect
 std::vector<JoinedSides> join_sides(const std::vector<TessBatch>& batches, double tolerance, JoinReport& report) {
     if (!(tolerance >= 0) || !std::isfinite(tolerance)) throw std::invalid_argument("the join tolerance must be >= 0");
     std::vector<Side> sides;
-    std::vector<double> pts;
+    std::vector<double> pts, scratch;
     for (std::size_t bi = 0; bi < batches.size(); ++bi) {
         const TessBatch& b = batches[bi];
         if (b.patches <= 0) continue;
@@ -398,18 +446,37 @@ std::vector<JoinedSides> join_sides(const std::vector<TessBatch>& batches, doubl
                 if (side.reversed)
                     for (std::size_t i = 0, j = pts.size() - 3; i < pts.size(); i += 3, j -= 3)
                         std::copy(pts.begin() + j, pts.begin() + j + 3, side.pts.begin() + i);
-                if (measure(side)) sides.push_back(std::move(side));
+                if (measure(side, scratch)) sides.push_back(std::move(side));
             }
         }
     }
-    // by end points, then side_order: a group's candidate curves first
-    std::stable_sort(sides.begin(), sides.end(), [](const Side& a, const Side& b) {
-        if (!point_equal(a.first(), b.first())) return point_order(a.first(), b.first());
-        if (!point_equal(a.last(), b.last())) return point_order(a.last(), b.last());
-        return side_order(&a, &b);
+    // by end points, then side_order (a total order: a group's candidate curves first), on
+    // compact keys rather than the sides themselves (the sort moved their points' vectors)
+    struct Key {
+        double ends[6];
+        long rank[4];  // degree, batch, patch, side
+        Side* side;
+    };
+    std::vector<Key> keys(sides.size());
+    for (std::size_t i = 0; i < sides.size(); ++i) {
+        Side& a = sides[i];
+        std::copy(a.first(), a.first() + 3, keys[i].ends);
+        std::copy(a.last(), a.last() + 3, keys[i].ends + 3);
+        keys[i].rank[0] = a.degree();
+        keys[i].rank[1] = a.batch;
+        keys[i].rank[2] = a.patch;
+        keys[i].rank[3] = a.side;
+        keys[i].side = &a;
+    }
+    std::sort(keys.begin(), keys.end(), [](const Key& a, const Key& b) {
+        for (int e = 0; e < 2; ++e)
+            if (!point_equal(a.ends + 3 * e, b.ends + 3 * e)) return point_order(a.ends + 3 * e, b.ends + 3 * e);
+        return std::lexicographical_compare(a.rank, a.rank + 4, b.rank, b.rank + 4);
     });
+    std::vector<Side*> order(sides.size());
+    for (std::size_t i = 0; i < keys.size(); ++i) order[i] = keys[i].side;
     std::vector<Join> joins;
-    join_equal_ends(sides, tolerance, joins);
+    join_equal_ends(order, tolerance, joins);
     join_near_ends(sides, tolerance, joins);
     std::vector<JoinedSides> out(batches.size());
     for (const Join& j : joins) out[j.side->batch].max_degree = std::max(out[j.side->batch].max_degree, j.curve->degree());
