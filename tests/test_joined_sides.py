@@ -525,3 +525,98 @@ def test_a_sheet_whose_patches_were_rounded_apart_is_sewn(rng):
             mid = m.vertices[edges].mean(axis=1)
             outline = np.any((np.abs(mid[:, :2]) < 1e-6) | (np.abs(mid[:, :2] - n) < 1e-6), axis=1)
             assert np.all(uses[~outline] == 2) and np.all(uses <= 2) and outline.sum() > 0, (kw, dtype)
+
+
+def pole_fan(rng, moved=np.zeros(3), count=6):
+    """`count` bicubics around a pole at the origin, each with its side u = 0 collapsed to it,
+    neighbours sharing their radial sides; patch 0's copy of the pole (its collapsed side and
+    its radial sides' ends there) moved by `moved`."""
+    z = {(k, i): rng.uniform(-0.2, 0.2) for k in range(count) for i in range(1, 4)}
+
+    def radial(k, i):
+        a = 2 * np.pi * (k % count) / count
+        return np.array([i / 3 * np.cos(a), i / 3 * np.sin(a), z[(k % count, i)]]) if i else np.zeros(3)
+
+    nets = np.zeros((count, 4, 4, 3))
+    for k in range(count):
+        for i in range(4):
+            for j in range(4):
+                a = 2 * np.pi * (k + j / 3) / count
+                nets[k, i, j] = (radial(k, i) if j == 0 else radial(k + 1, i) if j == 3 else np.zeros(3) if i == 0 else
+                                 (i / 3 * np.cos(a), i / 3 * np.sin(a), rng.uniform(-0.2, 0.2)))
+    nets[0, 0] += moved
+    return nets
+
+
+def test_a_pole_rounded_apart_in_one_patch_stays_one_point(rng):
+    """Six patches about a pole; patch 0's pole is 1e-9 off the others'. Its radial sides join
+    its neighbours' and every patch's pole moves onto one point: the whole collapsed row, not
+    only its corners, in the uniform mode, and every sub-patch corner on it with split (a
+    review's case: the pole became an edge used by up to 30 triangles). Closed but for the
+    outer rim, nothing used more than twice."""
+    scene = bezcore.Scene.from_patches(pole_fan(rng, np.array([1e-9, -7e-10, 3e-10])))
+    assert len(join_sides(scene)["corner_moves"]) == 1
+    runs = [dict(level=4), dict(level=7)] + [dict(tolerance=1e-3, split=k) for k in (1, 2, 4)]
+    for kw in runs:
+        for dtype in (np.float32, np.float64):
+            m = bezcore.tessellate(scene, dtype=dtype, **kw).weld()
+            edges, uses = m.edge_uses()
+            rim = np.all(m.uv[edges][..., 0] == 1, axis=1)  # (the outer sides, u = 1, shared with none)
+            assert np.all(uses[~rim] == 2) and np.all(uses <= 2) and rim.sum() > 0, (kw, dtype)
+
+
+def test_a_strip_thinner_than_the_tolerance_keeps_its_width():
+    """A bicubic strip 1 long and 5e-5 wide (below 1e-4 of its length): its two long sides are
+    within the tolerance of each other, but joining them would draw each short side's ends
+    onto one point and collapse the strip (a review's case: area 0, or folded in the uniform
+    mode). A join is undone when a corner it moves bends any side by more than the tolerance
+    times that side's size."""
+    def strip(x0):
+        return np.array([[(x0 + i / 3, 5e-5 * j / 3, 0.05 * np.sin(3 * (x0 + i / 3))) for j in range(4)] for i in range(4)])
+
+    for count in (1, 3):
+        scene = bezcore.Scene.from_patches(np.stack([strip(k) for k in range(count)]))
+        j = join_sides(scene)
+        assert j["joined"] == 0 and len(j["corner_moves"]) == 0
+        for kw in (dict(level=6), dict(tolerance=1e-4)):
+            m = bezcore.tessellate(scene, dtype=np.float64, **kw)
+            v, t = m.vertices, m.triangles
+            area = 0.5 * np.linalg.norm(np.cross(v[t[:, 1]] - v[t[:, 0]], v[t[:, 2]] - v[t[:, 0]]), axis=1).sum()
+            assert area == pytest.approx(5e-5 * count, rel=0.01), kw
+
+
+def test_a_raised_copy_with_end_points_apart_joins_at_every_scale():
+    """A quadratic side and its raising to degree 3, the raised copy's end points 1e-12 of the
+    size apart: joined at every scale (the raised polygon's box is 2/3 as tall, so the two
+    windows fall in grids of other powers of two: the search missed 6 of 25 scales)."""
+    def pair(scale):
+        q = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 3.0], [2.0, 0.0, 0.0]]) * scale
+        a = np.stack([q + [0, j / 3 * scale, 0.1 * scale * (j > 0)] for j in range(4)], 1)
+        r = np.array([q[0], (q[0] + 2 * q[1]) / 3, (2 * q[1] + q[2]) / 3, q[2]])
+        b = np.stack([r + [0, -j / 3 * scale, -0.1 * scale * (j > 0)] for j in range(4)], 1)
+        b[0, 0, 0] += 1e-12 * scale
+        b[-1, 0, 0] -= 1e-12 * scale
+        return bezcore.Scene.from_patches(a[None], b[None])
+
+    for scale in np.geomspace(1, 4, 25):
+        scene = pair(scale)
+        assert join_sides(scene)["joined"] == 1, scale
+        assert shared_side_closed(bezcore.tessellate(scene, level=6, dtype=np.float64)), scale
+
+
+def test_uniform_stats_report_the_moves_when_no_row_is_copied(rng):
+    """Patches whose groups give other levels copy no row, but their corners still move: the
+    stats say so, with the gap and its ratio (the ratio read 0 while the gap did not)."""
+    a = one_weight_neighbours(rng, 3.0)[0]
+    grid = np.stack(np.meshgrid(np.arange(4) / 3, np.arange(4) / 3, indexing="ij"), -1)
+    b = np.concatenate([grid, rng.uniform(-0.2, 0.2, (4, 4, 1))], -1)
+    b[:, 0] = a[:, 0]
+    b[0, 0, 0] += 1e-9
+    def rows(net):
+        return "\n".join(" ".join(repr(float(x)) for x in p) for p in net.reshape(-1, 3))
+
+    text = f"group 1 coarse #2\n4 3\n{rows(a)}\ngroup 2 fine #3\n4 3\n{rows(b)}\n"
+    m = bezcore.tessellate(bezcore.loads(text))
+    assert len(m.triangles) == 2 * 4 * 4 + 2 * 8 * 8
+    assert m.stats["sides_joined"] == 0 and m.stats["corners_moved"] == 1
+    assert m.stats["join_gap"] > 0 and m.stats["join_gap_ratio"] > 0

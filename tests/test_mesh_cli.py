@@ -229,7 +229,19 @@ def test_uniform_float64_mesh_is_the_float64_evaluation(data_dir):
         m = bezcore.tessellate(s, level=7, dtype=np.float64)
         ref = bezcore.evaluate(b.control_points(np.float64), grid=8, dtype=np.float64).points.reshape(-1, 3)
         if name == "teapot":
-            assert np.array_equal(m.vertices, ref)
+            # but for the rows along sides collapsed to a point (the lid's pole), which are that
+            # point exactly (the grid's sum of equal points can miss it by an ulp)
+            pole = np.zeros(len(ref), bool)
+            pts = b.control_points(np.float64)
+            for p in range(b.count):
+                for side, row in ((pts[p, :, 0], np.s_[:, 0]), (pts[p, :, -1], np.s_[:, -1]),
+                                  (pts[p, 0, :], np.s_[0, :]), (pts[p, -1, :], np.s_[-1, :])):
+                    if np.all(side == side[0]):
+                        grid = np.arange(64).reshape(8, 8)[row] + 64 * p
+                        pole[grid] = True
+                        assert np.all(m.vertices[grid] == side[0])
+            assert pole.sum() == 4 * 8 and np.array_equal(m.vertices[~pole], ref[~pole])  # (the lid's 4 patches)
+            assert np.max(np.abs(m.vertices - ref)) < 1e-15 * np.max(np.abs(ref))
         else:
             assert np.max(np.abs(m.vertices - ref)) <= 1e-14 * np.max(np.abs(ref))
         coarse = bezcore.evaluate(b.control_points(np.float32), grid=8, dtype=np.float64).points.reshape(-1, 3)

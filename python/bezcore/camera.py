@@ -32,25 +32,24 @@ def bounding_sphere(lo, hi):
     return c, (r if r > 0 else 1.0)
 
 
-def _unit(v, what):
-    """v over its length, scaled by its largest entry first, so that lengths below 1e-154 or
-    above 1e154 (whose squares leave float64's range) still give a unit vector."""
+def _in_range(v, what):
+    """v, or beyond 2^+-500 (where its squares leave float64's range: lengths below 1e-154 or
+    above 1e154 gave NaN) v times a power of two, the same direction, bit for bit."""
     v = np.asarray(v, np.float64)
     big = float(np.max(np.abs(v)))
     if not (math.isfinite(big) and big > 0):
         raise ValueError(f"{what} must be a finite, non-zero vector, got {v.tolist()}")
-    v = v / big
-    return v / np.linalg.norm(v)
+    return v if 2.0**-500 < big < 2.0**500 else v * 2.0 ** -math.frexp(big)[1]
 
 
 def look_at(eye, target, up):
     """World -> view matrix: the camera at `eye` looks down its -z axis at `target`, +y is up."""
     with np.errstate(over="ignore", invalid="ignore"):
-        d = target - eye
-    f = _unit(d, "target - eye")
-    up = _unit(up, "up")
+        f = _in_range(target - eye, "target - eye")
+    up = _in_range(up, "up")
+    f = f / np.linalg.norm(f)
     s = np.cross(f, up)
-    if np.linalg.norm(s) < 1e-9:
+    if np.linalg.norm(s) < 1e-9 * np.linalg.norm(up):
         # up parallel to the view direction: any perpendicular will do
         alt = np.array([1.0, 0, 0]) if abs(f[0]) < 0.9 else np.array([0, 1.0, 0])
         s = np.cross(f, alt)

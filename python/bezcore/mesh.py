@@ -440,6 +440,7 @@ def _tessellate_uniform(scene, level, dtype, backend, threads, join_tolerance=1e
         patch_ids[f0:f1].reshape(len(sel), len(local))[:] = b.patch_index[sel][:, None]
         uv[v0:v1].reshape(len(sel), per, 2)[:] = (triangle_grid_uv(N) if b.triangular else grid_uv(N))[None]
     joined = _join_grid_rows(scene, joins["joins"], starts, vertices)
+    _collapsed_rows(scene, starts, vertices)
     _move_grid_corners(scene, joins["corner_moves"], starts, vertices)
     v, t = nvert, ntri
     for pv, pn, pt, pp, pu in zip(poly_verts, poly_norms, poly_tris, poly_pids, poly_uvs):
@@ -452,7 +453,7 @@ def _tessellate_uniform(scene, level, dtype, backend, threads, join_tolerance=1e
                   "level": None if level is None else int(level), "mode": "uniform",
                   "sides_joined": joined, "corners_moved": len(joins["corner_moves"]),
                   "join_gap": joins["gap"] if joined or len(joins["corner_moves"]) else 0.0,
-                  "join_gap_ratio": joins["gap_ratio"] if joined else 0.0}
+                  "join_gap_ratio": joins["gap_ratio"] if joined or len(joins["corner_moves"]) else 0.0}
     return mesh
 
 
@@ -488,33 +489,68 @@ def _join_grid_rows(scene, joins, starts, vertices):
     return count
 
 
+def _collapsed_rows(scene, starts, vertices):
+    """The grid rows along a side collapsed to one point (a pole: every Euclidean control point
+    on it the same, float64) set to that point, rounded to the mesh's precision, as the adaptive
+    mode makes them: the grid's sum of equal points at other parameters can come out an ulp
+    off, which Mesh.weld left as an edge of no length used by four triangles."""
+    for b, (first, n) in zip(scene.buckets, starts):
+        if b.count == 0:
+            continue
+        pts = b.points_scaled.reshape(b.count, -1, b.points_scaled.shape[-1])
+        for side in range(3 if b.triangular else 4):
+            with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+                euclid = _euclidean(pts[:, _ctrl_side(b, side)])
+            collapsed = np.all(euclid == euclid[:, :1], axis=(1, 2)) & np.all(np.isfinite(euclid[:, 0]), axis=1)
+            for N in np.unique(n[collapsed]):
+                sel = np.nonzero(collapsed & (n == N))[0]
+                rows = first[sel, None] + _grid_side(b.triangular, int(N), side)[None, :]
+                vertices[rows] = euclid[sel, :1] + 0.0  # (-0 as +0)
+
+
+def _euclidean(points):
+    """Homogeneous (..., 4) points divided (float64), or (..., 3) ones as they are."""
+    return points[..., :3] / points[..., 3:] if points.shape[-1] == 4 else points
+
+
 def _move_grid_corners(scene, moves, starts, vertices):
     """The uniform mode's moved corners (adaptive.join_sides' "corner_moves"): a grid corner
     at the Euclidean corner point of a patch (float64, as join_sides divides) where joined
     sides' end points differed takes the point every patch corner there takes, rounded to the
-    mesh's precision."""
+    mesh's precision; so does every vertex of a grid row along a side collapsed to that point
+    (a pole: its row is that point, corners and all)."""
     if len(moves) == 0:
         return
     row = np.dtype((np.void, 3 * 8))
     key = lambda p: np.ascontiguousarray(p + 0.0).view(row).ravel()  # (-0 as +0, as join_sides compares)
     moved = dict(zip(key(moves[:, 0]).tolist(), moves[:, 1]))
+    froms = np.array(list(moved), dtype=row)
     for b, (first, n) in zip(scene.buckets, starts):
-        pts = b.points_scaled
-        corners = [(0, 0), (-1, 0), (0, -1)] if b.triangular else [(0, 0), (-1, 0), (0, -1), (-1, -1)]
-        for at in corners:
-            if b.triangular:  # BezierView order: the corners are entries 0, n - 1 (row 0) and the last
-                c = {(0, 0): 0, (-1, 0): triangle_degree(pts.shape[1]), (0, -1): pts.shape[1] - 1}[at]
-                ctrl = pts[:, c]
-                grid = {(0, 0): 0 * n, (-1, 0): n - 1, (0, -1): n * (n + 1) // 2 - 1}[at]
-            else:
-                ctrl = pts[:, at[0], at[1]]
-                i, j = (0 * n if a == 0 else n - 1 for a in at)
-                grid = i * n + j
+        if b.count == 0:
+            continue
+        pts = b.points_scaled.reshape(b.count, -1, b.points_scaled.shape[-1])
+        for side in range(3 if b.triangular else 4):
+            idx = _ctrl_side(b, side)
             with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-                euclid = ctrl[:, :3] / ctrl[:, 3:] if ctrl.shape[-1] == 4 else ctrl
-            hit = np.nonzero(np.isin(key(euclid), np.array(list(moved), dtype=row)))[0]
-            for p, k in zip(hit, key(euclid[hit]).tolist()):
-                vertices[first[p] + grid[p]] = moved[k] + 0.0
+                euclid = _euclidean(pts[:, idx])
+            collapsed = np.all(euclid == euclid[:, :1], axis=(1, 2))
+            for end in (0, -1):
+                hit = np.nonzero(np.isin(key(euclid[:, end]), froms))[0]
+                for p, k in zip(hit, key(euclid[hit, end]).tolist()):
+                    grid = _grid_side(b.triangular, int(n[p]), side)
+                    at = grid if collapsed[p] else grid[[end]]
+                    vertices[first[p] + at] = moved[k] + 0.0
+
+
+def _ctrl_side(bucket, side):
+    """The indices, within a patch's control points (flattened, BezierView order), of those on
+    `side` (the core's side order, as _grid_side), in the side's own direction."""
+    if bucket.triangular:
+        return _grid_side(True, triangle_degree(bucket.points.shape[1]) + 1, side)
+    m, n = bucket.points.shape[1], bucket.points.shape[2]
+    t = np.arange(max(m, n))
+    i, j = ((t[:m], 0 * t[:m]), (m - 1 + 0 * t[:n], t[:n]), (t[:m], n - 1 + 0 * t[:m]), (0 * t[:n], t[:n]))[side]
+    return i * n + j
 
 
 def _polynomial_sides(ctrl, ctrl64, N, dtype, backend, threads, points):

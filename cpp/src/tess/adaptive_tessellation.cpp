@@ -969,8 +969,10 @@ private:
             return false;
         };
         // A patch corner where joined sides' end points differed takes the one point every
-        // patch there takes (TessBatch::corner_moves); on a side collapsed to a point, every
-        // vertex is the corner.
+        // patch there takes (TessBatch::corner_moves). So does every vertex of a side collapsed
+        // to that point, and every sub-patch corner on the patch's sides (on a side collapsed
+        // to a point, the sub-patch corners along it are that point too); the patch across a
+        // side makes the same vertices there, and moves them alike.
         const long split_k = batch.triangular ? 1 : opt.split, split_at = p % (split_k * split_k);
         auto patch_corner = [&](const tess::LocalVertex& lv) {
             if (point[lv.side]) return true;
@@ -978,7 +980,7 @@ private:
             if (split_k == 1) return true;
             const double ends[2] = {static_cast<double>(split_at / split_k) + lv.p[0],
                                     static_cast<double>(split_at % split_k) + lv.p[1]};
-            return (ends[0] == 0 || ends[0] == split_k) && (ends[1] == 0 || ends[1] == split_k);
+            return ends[0] == 0 || ends[0] == split_k || ends[1] == 0 || ends[1] == split_k;
         };
         std::vector<double> scratch(std::max({batch.degu, batch.degv, batch.curve_max_degree}) + 1);
         for (long i = 0; i < V; ++i) {

@@ -8,6 +8,7 @@
 #include <limits>
 #include <map>
 #include <stdexcept>
+#include <tuple>
 
 #include "patch_sides.hpp"
 
@@ -54,6 +55,7 @@ struct Join {
     const Side* curve;
     bool flip;
     double gap;
+    bool near_ends = false;  // made by the second step (end points that may differ)
 };
 
 bool point_equal(const double* a, const double* b) { return a[0] == b[0] && a[1] == b[1] && a[2] == b[2]; }
@@ -142,12 +144,15 @@ double gap(const Side& lower, const Side& higher, std::vector<double>& raised, s
 
 double distance(const double* a, const double* b) { return std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]); }
 
-// Where the point at 1/2 may lie from another curve's within `reach` of its points: also
-// its rounding (down to subnormal points).
+// Where the point at 1/2 may lie from another curve's within `reach` of its points: also the
+// two points' rounding. Each of at most 64 halvings (kMaxEvalDegree) rounds by half an ulp of
+// the largest coordinate, so 2^-44 of it covers both four times over (and 64 subnormal steps
+// the smallest points). 1e-9 of it, as before, put every side of a scene far from the origin
+// (sizes below 1e-9 of the coordinates) in one cell: 32,000 sides compared each with each.
 double mid_window(double reach, const Side& s) {
     double scale = 0;
     for (double x : s.pts) scale = std::max(scale, std::fabs(x));
-    return reach + 1e-9 * scale + 64 * std::numeric_limits<double>::denorm_min();
+    return reach + std::ldexp(scale, -44) + 64 * std::numeric_limits<double>::denorm_min();
 }
 
 bool side_order(const Side* a, const Side* b) {
@@ -230,18 +235,17 @@ std::uint64_t cell_hash(const CellKey& k) {
     return h;
 }
 
-// The curves filed by cell: an open-addressing table of cells (linear probing, at most half
-// full), each the head of a list through `next` (one entry a curve), with no allocation per
-// cell or curve.
+// Entries filed by cell: an open-addressing table of cells (linear probing, at most half
+// full), each the head of a list through `next`, with no allocation per cell or entry.
 class CellTable {
 public:
-    explicit CellTable(std::size_t curves) : next_(curves, -1) {
+    explicit CellTable(std::size_t entries) : next_(entries, -1) {
         std::size_t n = 16;
-        while (n < 2 * curves) n *= 2;
+        while (n < 2 * entries) n *= 2;
         keys_.resize(n);
         heads_.assign(n, -1);
     }
-    // The first curve filed in cell k (then next(i)), or -1.
+    // The first entry filed in cell k (then next(i)), or -1.
     std::int32_t first(const CellKey& k) const {
         for (std::size_t at = slot(k);; at = (at + 1) & (keys_.size() - 1)) {
             if (heads_[at] < 0) return -1;
@@ -266,7 +270,7 @@ private:
 // What join_near_ends reads of a side, side by side in its order (the sides themselves lie
 // scattered, each with its points on the heap).
 struct Alone {
-    double mid[3], first[3], last[3];
+    double first[3], last[3];
     double extent, reach, window;
     Side* side;
 };
@@ -274,15 +278,20 @@ struct Alone {
 // The sides left without a partner compared again with end points that may differ, within the
 // tolerance as every other point (join_sides' second step). A side's two ends must lie further
 // apart than twice its reach, so that a join never draws them together. The candidates:
-// - A curve is filed by its point at 1/2 (the same bits either way along it), in the grid of
-//   the power of two 2^e at or above its window (mid_window), whose cells are 16 times as wide.
-// - Two sides that join have sizes and largest coordinates within 3.5 times the tolerance of
-//   each other (every point within the tolerance times the size), so at a tolerance up to
-//   0.01 their windows lie within a factor of 1.0625: a side looks in the grids of the powers
-//   of two that window can reach (mostly one), all of them at larger tolerances.
+// - A curve is filed by each of its two end points (so that a side finds it by its first end
+//   point, running either way), in the grid of the power of two 2^e at or above its window
+//   (mid_window), whose cells are 16 times as wide. (By the points at 1/2, as the first step
+//   files, every side through one point, spokes of a wheel, fell in one cell: 16,000 patches
+//   took 2.8 s.)
+// - A curve a side takes has its degree or a lower one. Raised, its control points lie in its
+//   own points' hull, and they lie within the tolerance times its size of the side's, so its
+//   size is at least the side's over 1 + 3.5 times the tolerance (the raising can shrink the
+//   box: a quadratic's raised to a cubic is 2/3 as tall, so there is no bound the other way),
+//   and at a tolerance up to 0.01 its window at least the side's over 1.0625: a side looks in
+//   the grids from the power of two that reaches up (all of them at larger tolerances).
 // - In a grid it looks in its cell, and in the next one along each axis where it lies within
-//   that window of the cell's edge: 1.4 cells on average, where 2 x 2 x 2 cells of a grid as
-//   wide as the window cost a look-up each, for every side of a scene of separate patches.
+//   the grid's widest window (1/16 of a cell) of the cell's edge: 1.4 cells on average, where
+//   2 x 2 x 2 cells of a grid as wide as the window cost a look-up each.
 void join_near_ends(std::vector<Side>& sides, double tolerance, std::vector<Join>& joins) {
     if (!(tolerance > 0)) return;
     std::vector<Side*> lonely;
@@ -293,7 +302,6 @@ void join_near_ends(std::vector<Side>& sides, double tolerance, std::vector<Join
     alone.reserve(lonely.size());
     for (Side* s : lonely) {
         Alone a{};
-        std::copy(s->mid, s->mid + 3, a.mid);
         std::copy(s->first(), s->first() + 3, a.first);
         std::copy(s->last(), s->last() + 3, a.last);
         a.extent = s->extent;
@@ -302,29 +310,26 @@ void join_near_ends(std::vector<Side>& sides, double tolerance, std::vector<Join
         a.side = s;
         if (distance(a.first, a.last) > 2 * a.reach) alone.push_back(a);
     }
-    if (alone.size() > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()))
+    if (alone.size() > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max() / 2))
         throw std::length_error("join_sides: too many sides");
-    CellTable cells(alone.size());
+    CellTable cells(2 * alone.size());
     std::vector<int> exponents;  // the grids filed into, ascending
     const double spread = tolerance <= 0.01 ? 1.0625 : std::numeric_limits<double>::infinity();
     std::vector<double> raised, scratch;
     for (std::size_t i = 0; i < alone.size(); ++i) {
         const Alone& s = alone[i];
-        int lowest = 0, highest = 0;
-        std::frexp(s.window / spread, &lowest);
-        std::frexp(s.window * spread, &highest);
-        if (!std::isfinite(s.window * spread)) lowest = std::numeric_limits<int>::min(), highest = std::numeric_limits<int>::max();
+        int lowest = std::numeric_limits<int>::min();
+        if (std::isfinite(spread)) std::frexp(s.window / spread, &lowest);
         std::int32_t taken = -1;
         bool taken_flip = false;
         double taken_gap = 0;
-        for (auto e = std::lower_bound(exponents.begin(), exponents.end(), lowest);
-             e != exponents.end() && *e <= highest; ++e) {
+        for (auto e = std::lower_bound(exponents.begin(), exponents.end(), lowest); e != exponents.end(); ++e) {
             const double width = std::ldexp(1.0, *e + 4);
-            const double near_edge = std::min(s.window * spread, std::ldexp(1.0, *e)) / width;  // in cells
-            const std::array<std::int64_t, 3> at = cell(s.mid, width);
+            const double near_edge = 1.0 / 16;  // (in cells: every window filed in this grid is at most 2^e)
+            const std::array<std::int64_t, 3> at = cell(s.first, width);
             std::array<std::int64_t, 3> step{};
             for (int c = 0; c < 3; ++c) {
-                const double in = s.mid[c] / width - static_cast<double>(at[c]);
+                const double in = s.first[c] / width - static_cast<double>(at[c]);
                 step[c] = in < near_edge ? -1 : in > 1 - near_edge ? 1 : 0;
             }
             for (int n = 0; n < 8; ++n) {
@@ -336,7 +341,8 @@ void join_near_ends(std::vector<Side>& sides, double tolerance, std::vector<Join
                         k.at[c] += step[c];
                     }
                 if (!used) continue;
-                for (std::int32_t ci = cells.first(k); ci >= 0; ci = cells.next(ci)) {
+                for (std::int32_t entry = cells.first(k); entry >= 0; entry = cells.next(entry)) {
+                    const std::int32_t ci = entry / 2;  // (each curve is filed twice, by either end)
                     if (taken >= 0 && ci > taken) continue;  // the first in order wins
                     const Alone& c = alone[ci];
                     const bool flip = distance(c.first, s.last) < distance(c.first, s.first);
@@ -356,13 +362,15 @@ void join_near_ends(std::vector<Side>& sides, double tolerance, std::vector<Join
         if (taken < 0) {
             int exponent = 0;
             std::frexp(s.window, &exponent);  // 2^exponent >= the window
-            cells.file({exponent, cell(s.mid, std::ldexp(1.0, exponent + 4))}, static_cast<std::int32_t>(i));
+            for (int end = 0; end < 2; ++end)
+                cells.file({exponent, cell(end ? s.last : s.first, std::ldexp(1.0, exponent + 4))},
+                           static_cast<std::int32_t>(2 * i + end));
             const auto e = std::lower_bound(exponents.begin(), exponents.end(), exponent);
             if (e == exponents.end() || *e != exponent) exponents.insert(e, exponent);
             continue;
         }
         s.side->paired = alone[taken].side->paired = true;
-        joins.push_back({s.side, alone[taken].side, taken_flip, taken_gap});
+        joins.push_back({s.side, alone[taken].side, taken_flip, taken_gap, true});
     }
 }
 
@@ -424,6 +432,63 @@ std::pair<double, double> move_corners(const std::vector<Join>& joins, std::vect
     return {widest, widest_ratio};
 }
 
+// The points corners move to (after corner_moves) where a move bends some side of some patch,
+// joined or not, by more than the tolerance times that side's size (the diagonal of its
+// Euclidean control points' box): two ends of a patch's short side drawn onto one point (a
+// strip thinner than the tolerance, its long sides joined to each other), or a chain of joins
+// that carries a corner further than a side there can take. A side whose two ends draw
+// together is bent by half their distance at least, so only a loop much longer than that
+// distance (a seam that closes) may.
+std::vector<std::array<double, 3>> bending_moves(const std::vector<TessBatch>& batches, double tolerance,
+                                                 const std::vector<double>& moves) {
+    std::vector<std::array<double, 3>> bent;
+    if (moves.empty()) return bent;
+    const long count = static_cast<long>(moves.size() / 6);
+    std::vector<double> pts;
+    for (const TessBatch& b : batches) {
+        if (b.patches <= 0) continue;
+        const long npts = b.triangular ? static_cast<long>(b.degu + 1) * (b.degu + 2) / 2
+                                       : static_cast<long>(b.degu + 1) * (b.degv + 1);
+        for (int side = 0; side < (b.triangular ? 3 : 4); ++side) {
+            const std::vector<int> idx = tess::side_indices(b, side);
+            for (long p = 0; p < b.patches; ++p) {
+                const double* ctrl = b.ctrl + p * npts * b.dim;
+                pts.clear();
+                bool finite = true;
+                for (int i : idx)
+                    for (int c = 0; c < 3; ++c) {
+                        const double x = b.dim == 4 ? ctrl[i * 4 + c] / ctrl[i * 4 + 3] : ctrl[i * 3 + c];
+                        finite = finite && std::isfinite(x);
+                        pts.push_back(x);
+                    }
+                const double* ends[2] = {pts.data(), pts.data() + pts.size() - 3};
+                if (!finite || point_equal(ends[0], ends[1])) continue;  // (a side collapsed to a point stays one)
+                const double* to[2];
+                double move = 0;
+                for (int e = 0; e < 2; ++e) {
+                    to[e] = moved_corner(moves.data(), count, ends[e]);
+                    if (to[e]) move = std::max(move, distance(to[e], ends[e]));
+                }
+                if (move == 0) continue;
+                double lo[3], hi[3];
+                for (int c = 0; c < 3; ++c) lo[c] = hi[c] = pts[c];
+                for (std::size_t i = 0; i < pts.size(); i += 3)
+                    for (int c = 0; c < 3; ++c) {
+                        lo[c] = std::min(lo[c], pts[i + c]);
+                        hi[c] = std::max(hi[c], pts[i + c]);
+                    }
+                if (move <= tolerance * std::hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2])) continue;
+                for (int e = 0; e < 2; ++e) {
+                    const double* q = to[e] ? to[e] : ends[e];
+                    bent.push_back({q[0], q[1], q[2]});
+                }
+            }
+        }
+    }
+    std::sort(bent.begin(), bent.end(), [](const auto& a, const auto& b) { return point_order(a.data(), b.data()); });
+    return bent;
+}
+
 }  // namespace
 
 std::vector<JoinedSides> join_sides(const std::vector<TessBatch>& batches, double tolerance, JoinReport& report) {
@@ -478,6 +543,28 @@ std::vector<JoinedSides> join_sides(const std::vector<TessBatch>& batches, doubl
     std::vector<Join> joins;
     join_equal_ends(order, tolerance, joins);
     join_near_ends(sides, tolerance, joins);
+    // The second step's joins whose corners would bend a side beyond the tolerance are undone,
+    // until none would (each round undoes some, so this ends).
+    double moved = 0, moved_ratio = 0;
+    for (;;) {
+        std::tie(moved, moved_ratio) = move_corners(joins, report.corner_moves);
+        const std::vector<std::array<double, 3>> bent = bending_moves(batches, tolerance, report.corner_moves);
+        if (bent.empty()) break;
+        const long count = static_cast<long>(report.corner_moves.size() / 6);
+        auto bends = [&](const double* p) {
+            const double* to = moved_corner(report.corner_moves.data(), count, p);
+            const double* q = to ? to : p;
+            return std::binary_search(bent.begin(), bent.end(), std::array<double, 3>{q[0], q[1], q[2]},
+                                      [](const auto& a, const auto& b) { return point_order(a.data(), b.data()); });
+        };
+        const std::size_t before = joins.size();
+        joins.erase(std::remove_if(joins.begin(), joins.end(), [&](const Join& j) {
+                        return j.near_ends && (bends(j.side->first()) || bends(j.side->last()) ||
+                                               bends(j.curve->first()) || bends(j.curve->last()));
+                    }),
+                    joins.end());
+        if (joins.size() == before) break;  // (bent by joins of the first step alone: cannot happen, they move nothing)
+    }
     std::vector<JoinedSides> out(batches.size());
     for (const Join& j : joins) out[j.side->batch].max_degree = std::max(out[j.side->batch].max_degree, j.curve->degree());
     double widest = 0, widest_ratio = 0;
@@ -499,7 +586,6 @@ std::vector<JoinedSides> join_sides(const std::vector<TessBatch>& batches, doubl
         widest = std::max(widest, j.gap);
         if (j.curve->extent > 0) widest_ratio = std::max(widest_ratio, j.gap / j.curve->extent);
     }
-    const auto [moved, moved_ratio] = move_corners(joins, report.corner_moves);
     report.gap = std::max(widest, moved);
     report.gap_ratio = std::max(widest_ratio, moved_ratio);
     return out;
