@@ -620,3 +620,34 @@ def test_uniform_stats_report_the_moves_when_no_row_is_copied(rng):
     assert len(m.triangles) == 2 * 4 * 4 + 2 * 8 * 8
     assert m.stats["sides_joined"] == 0 and m.stats["corners_moved"] == 1
     assert m.stats["join_gap"] > 0 and m.stats["join_gap_ratio"] > 0
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_grids_with_some_sides_rounded_apart_close(seed):
+    """A 3 x 3 grid of bicubics in which one to three patches' copies of a side were rounded
+    apart by up to 1e-9, end points included or not: exact joins, joins with end points that
+    differ and corners shared with patches that were not moved, mixed (a review's random
+    grids: 12 of 30 refused in the adaptive mode before its fix). Closed but for the outline in
+    both modes, at split 1, 2 and auto."""
+    rng = np.random.default_rng(seed)
+    n = 3
+    g = np.stack(np.meshgrid(np.arange(3 * n + 1) / 3, np.arange(3 * n + 1) / 3, indexing="ij"), -1)
+    pts = np.concatenate([g, rng.uniform(-0.3, 0.3, g.shape[:2] + (1,))], -1)
+    nets = np.stack([pts[3 * i:3 * i + 4, 3 * j:3 * j + 4] for i in range(n) for j in range(n)])
+    for _ in range(int(rng.integers(1, 4))):
+        k, side = int(rng.integers(n * n)), int(rng.integers(4))
+        rows = [(slice(None), 0), (-1, slice(None)), (slice(None), -1), (0, slice(None))][side]
+        idx = np.arange(4) if rng.integers(2) else np.arange(1, 3)
+        copy = nets[k][rows]
+        copy[idx] += rng.uniform(-1e-9, 1e-9, (len(idx), 3))
+        nets[k][rows] = copy
+    scene = bezcore.Scene.from_patches(nets)
+    cam = bezcore.Camera((n / 2, -n, n), (n / 2, n / 2, 0))
+    runs = [dict(level=2), dict(level=5)] + [dict(camera=cam, width=W, height=H, cull=False, split=k) for k in (1, 2, "auto")]
+    for kw in runs:
+        for dtype in (np.float32, np.float64):
+            m = bezcore.tessellate(scene, dtype=dtype, **kw).weld()
+            edges, uses = m.edge_uses()
+            mid = m.vertices[edges].mean(axis=1)
+            outline = np.any((np.abs(mid[:, :2]) < 1e-6) | (np.abs(mid[:, :2] - n) < 1e-6), axis=1)
+            assert np.all(uses[~outline] == 2) and np.all(uses <= 2), (kw, dtype)
