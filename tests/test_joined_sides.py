@@ -651,3 +651,23 @@ def test_grids_with_some_sides_rounded_apart_close(seed):
             mid = m.vertices[edges].mean(axis=1)
             outline = np.any((np.abs(mid[:, :2]) < 1e-6) | (np.abs(mid[:, :2] - n) < 1e-6), axis=1)
             assert np.all(uses[~outline] == 2) and np.all(uses <= 2), (kw, dtype)
+
+
+def test_a_pole_with_one_corner_written_apart_joins_its_seams(rng):
+    """Six patches about a pole; patch 0's corner at the pole (one point of its collapsed side)
+    is 1.3e-9 off. Its radial side joins the neighbour's: the pole side then draws together,
+    which the bending rule allows for a side under 1/64 of the join's reach (it counts as a
+    point already). The seams close; what stays open is that side's own row, within 1e-8 of
+    the pole (it is not a point in the net, so its vertices are its curve's)."""
+    nets = pole_fan(rng)
+    nets[0, 0, 0] += [1e-9, -7e-10, 3e-10]
+    scene = bezcore.Scene.from_patches(nets)
+    j = join_sides(scene)
+    assert j["joined"] == 1 and len(j["corner_moves"]) == 1
+    for kw in (dict(level=3), dict(level=6), dict(tolerance=1e-3), dict(tolerance=1e-3, split=2)):
+        for dtype in (np.float32, np.float64):
+            m = bezcore.tessellate(scene, dtype=dtype, **kw).weld()
+            edges, uses = m.edge_uses()
+            rim = np.all(m.uv[edges][..., 0] == 1, axis=1)
+            near_pole = np.all(np.linalg.norm(m.vertices[edges], axis=2) < 1e-8, axis=1)
+            assert np.all(uses[~rim & ~near_pole] == 2) and np.all(uses <= 2), (kw, dtype)

@@ -377,8 +377,10 @@ void join_near_ends(std::vector<Side>& sides, double tolerance, std::vector<Join
 // Where joined sides' end points differ: every such point, and every other point drawn to it
 // through a chain of such joins, moves to one point of the group, the least (point_order) of
 // the curves' end points there, so that every patch corner there takes one value. Returns
-// the largest move, and its ratio to the smallest curve size of the joins in its group.
-std::pair<double, double> move_corners(const std::vector<Join>& joins, std::vector<double>& moves) {
+// the largest move, and its ratio to the smallest curve size of the joins in its group;
+// `sizes`, per move, that smallest size.
+std::pair<double, double> move_corners(const std::vector<Join>& joins, std::vector<double>& moves,
+                                       std::vector<double>& sizes) {
     struct Ordered {
         bool operator()(const std::array<double, 3>& a, const std::array<double, 3>& b) const {
             return point_order(a.data(), b.data());
@@ -420,11 +422,13 @@ std::pair<double, double> move_corners(const std::vector<Join>& joins, std::vect
     }
     double widest = 0, widest_ratio = 0;
     moves.clear();
+    sizes.clear();
     for (const auto& [p, i] : index) {
         const int r = root(i);
         if (point_equal(p.data(), target[r])) continue;
         moves.insert(moves.end(), p.begin(), p.end());
         moves.insert(moves.end(), target[r], target[r] + 3);
+        sizes.push_back(smallest[r]);
         const double d = distance(p.data(), target[r]);
         widest = std::max(widest, d);
         if (smallest[r] > 0) widest_ratio = std::max(widest_ratio, d / smallest[r]);
@@ -438,9 +442,11 @@ std::pair<double, double> move_corners(const std::vector<Join>& joins, std::vect
 // strip thinner than the tolerance, its long sides joined to each other), or a chain of joins
 // that carries a corner further than a side there can take. A side whose two ends draw
 // together is bent by half their distance at least, so only a loop much longer than that
-// distance (a seam that closes) may.
+// distance (a seam that closes) may. A side no larger than 1/64 of the moves' reach (the
+// tolerance times the smallest curve joined there: `sizes`) counts as a point already and may
+// be drawn to one (a pole whose corner was written apart in one patch).
 std::vector<std::array<double, 3>> bending_moves(const std::vector<TessBatch>& batches, double tolerance,
-                                                 const std::vector<double>& moves) {
+                                                 const std::vector<double>& moves, const std::vector<double>& sizes) {
     std::vector<std::array<double, 3>> bent;
     if (moves.empty()) return bent;
     const long count = static_cast<long>(moves.size() / 6);
@@ -464,10 +470,12 @@ std::vector<std::array<double, 3>> bending_moves(const std::vector<TessBatch>& b
                 const double* ends[2] = {pts.data(), pts.data() + pts.size() - 3};
                 if (!finite || point_equal(ends[0], ends[1])) continue;  // (a side collapsed to a point stays one)
                 const double* to[2];
-                double move = 0;
+                double move = 0, reach = 0;
                 for (int e = 0; e < 2; ++e) {
                     to[e] = moved_corner(moves.data(), count, ends[e]);
-                    if (to[e]) move = std::max(move, distance(to[e], ends[e]));
+                    if (!to[e]) continue;
+                    move = std::max(move, distance(to[e], ends[e]));
+                    reach = std::max(reach, tolerance * sizes[(to[e] - 3 - moves.data()) / 6]);
                 }
                 if (move == 0) continue;
                 double lo[3], hi[3];
@@ -477,7 +485,8 @@ std::vector<std::array<double, 3>> bending_moves(const std::vector<TessBatch>& b
                         lo[c] = std::min(lo[c], pts[i + c]);
                         hi[c] = std::max(hi[c], pts[i + c]);
                     }
-                if (move <= tolerance * std::hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2])) continue;
+                const double size = std::hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]);
+                if (move <= tolerance * size || size <= reach / 64) continue;
                 for (int e = 0; e < 2; ++e) {
                     const double* q = to[e] ? to[e] : ends[e];
                     bent.push_back({q[0], q[1], q[2]});
@@ -546,9 +555,10 @@ std::vector<JoinedSides> join_sides(const std::vector<TessBatch>& batches, doubl
     // The second step's joins whose corners would bend a side beyond the tolerance are undone,
     // until none would (each round undoes some, so this ends).
     double moved = 0, moved_ratio = 0;
+    std::vector<double> sizes;
     for (;;) {
-        std::tie(moved, moved_ratio) = move_corners(joins, report.corner_moves);
-        const std::vector<std::array<double, 3>> bent = bending_moves(batches, tolerance, report.corner_moves);
+        std::tie(moved, moved_ratio) = move_corners(joins, report.corner_moves, sizes);
+        const std::vector<std::array<double, 3>> bent = bending_moves(batches, tolerance, report.corner_moves, sizes);
         if (bent.empty()) break;
         const long count = static_cast<long>(report.corner_moves.size() / 6);
         auto bends = [&](const double* p) {
