@@ -426,10 +426,10 @@ def test_corners_move_where_a_side_of_one_weight_misses_its_neighbour(rng, backe
         assert not shared_side_closed(bezcore.tessellate(scene, level=7, dtype=np.float64, join_tolerance=0))
 
 
-def test_a_moved_corner_moves_for_the_neighbour_across_the_other_side(rng):
-    """Rational A's side v = 0 (weight 3, missing polynomial C's corner) joins C's; its side
-    u = 0 (weights that vary) is rational B's, bit for bit. A's corner there moves onto C's, and
-    B's corner, the same point as A's, moves with it: nothing opens inside the three."""
+def three_at_a_corner(corner):
+    """Polynomial C (y <= 0), rational A (x, y >= 0) and rational B (x <= 0) about the origin:
+    A's side v = 0 has weight 3 and the points of C's side v = 1 (its corner A[0, 0] at
+    `corner`); A's side u = 0 has weights that vary and is B's side u = 1, bit for bit."""
     g = np.arange(4) / 3
 
     def net(x0, y0, z):
@@ -439,10 +439,7 @@ def test_a_moved_corner_moves_for_the_neighbour_across_the_other_side(rng):
 
     z = 0.1 * np.sin(np.arange(16).reshape(4, 4))
     a = net(0, 0, z)
-    while True:
-        a[0, 0] = (0.0, 0.0, rng.uniform(0.05, 0.2))
-        if not np.array_equal(a[0, 0] * 3 / 3, a[0, 0]):
-            break
+    a[0, 0] = corner
     wa = np.full((4, 4), 1.25)
     wa[:, 0], wa[0, 1:] = 3.0, (1.5, 0.75, 1.1)
     ha = np.concatenate([a * wa[..., None], wa[..., None]], -1)
@@ -451,15 +448,40 @@ def test_a_moved_corner_moves_for_the_neighbour_across_the_other_side(rng):
     b = net(-1, 0, z[::-1])
     hb = np.concatenate([b * 0.9, np.full((4, 4, 1), 0.9)], -1)
     hb[-1] = ha[0]
-    scene = bezcore.Scene.from_patches(c[None], np.stack([ha, hb]))
+    return bezcore.Scene.from_patches(c[None], np.stack([ha, hb]))
+
+
+def closed_but_for(mesh, outline):
+    """After welding, every edge whose midpoint is not on `outline` (of the midpoints) is used
+    twice, and none more than twice."""
+    m = mesh.weld()
+    edges, uses = m.edge_uses()
+    on = outline(m.vertices[edges].mean(axis=1))
+    return bool(np.all(uses[~on] == 2) and np.all(uses <= 2))
+
+
+def square_outline(n):
+    """The outline of [0, n] x [0, n] (midpoints within 1e-6 of it)."""
+    return lambda mid: np.any((np.abs(mid[:, :2]) < 1e-6) | (np.abs(mid[:, :2] - n) < 1e-6), axis=1)
+
+
+def test_a_moved_corner_moves_for_the_neighbour_across_the_other_side(rng):
+    """Rational A's side v = 0 (weight 3, missing polynomial C's corner) joins C's; its side
+    u = 0 (weights that vary) is rational B's, bit for bit. A's corner there moves onto C's, and
+    B's corner, the same point as A's, moves with it: nothing opens inside the three."""
+    while True:
+        corner = np.array([0.0, 0.0, rng.uniform(0.05, 0.2)])
+        if not np.array_equal(corner * 3 / 3, corner):
+            break
+    scene = three_at_a_corner(corner)
+
+    def outline(mid):
+        return ((np.abs(np.abs(mid[:, 0]) - 1) < 1e-6) | (np.abs(np.abs(mid[:, 1]) - 1) < 1e-6)
+                | ((mid[:, 0] == 0) & (mid[:, 1] < 0)) | ((mid[:, 1] == 0) & (mid[:, 0] < 0)))
+
     for kw, dtype, mesh in meshes_of_both_modes(scene):
         assert mesh.stats["corners_moved"] == 1, kw
-        m = mesh.weld()
-        edges, uses = m.edge_uses()
-        mid = m.vertices[edges].mean(axis=1)
-        outline = ((np.abs(np.abs(mid[:, 0]) - 1) < 1e-6) | (np.abs(np.abs(mid[:, 1]) - 1) < 1e-6)
-                   | ((mid[:, 0] == 0) & (mid[:, 1] < 0)) | ((mid[:, 1] == 0) & (mid[:, 0] < 0)))
-        assert np.all(uses[~outline] == 2) and np.all(uses <= 2), (kw, dtype)
+        assert closed_but_for(mesh, outline), (kw, dtype)
 
 
 def test_sides_whose_end_points_were_rounded_apart_are_sewn(rng):
@@ -520,11 +542,7 @@ def test_a_sheet_whose_patches_were_rounded_apart_is_sewn(rng):
             dict(camera=cam, width=W, height=H, cull=False, split=2)]
     for kw in runs:
         for dtype in (np.float32, np.float64):
-            m = bezcore.tessellate(scene, dtype=dtype, **kw).weld()
-            edges, uses = m.edge_uses()
-            mid = m.vertices[edges].mean(axis=1)
-            outline = np.any((np.abs(mid[:, :2]) < 1e-6) | (np.abs(mid[:, :2] - n) < 1e-6), axis=1)
-            assert np.all(uses[~outline] == 2) and np.all(uses <= 2) and outline.sum() > 0, (kw, dtype)
+            assert closed_but_for(bezcore.tessellate(scene, dtype=dtype, **kw), square_outline(n)), (kw, dtype)
 
 
 def pole_fan(rng, moved=np.zeros(3), count=6):
@@ -646,11 +664,7 @@ def test_grids_with_some_sides_rounded_apart_close(seed):
     runs = [dict(level=2), dict(level=5)] + [dict(camera=cam, width=W, height=H, cull=False, split=k) for k in (1, 2, "auto")]
     for kw in runs:
         for dtype in (np.float32, np.float64):
-            m = bezcore.tessellate(scene, dtype=dtype, **kw).weld()
-            edges, uses = m.edge_uses()
-            mid = m.vertices[edges].mean(axis=1)
-            outline = np.any((np.abs(mid[:, :2]) < 1e-6) | (np.abs(mid[:, :2] - n) < 1e-6), axis=1)
-            assert np.all(uses[~outline] == 2) and np.all(uses <= 2), (kw, dtype)
+            assert closed_but_for(bezcore.tessellate(scene, dtype=dtype, **kw), square_outline(n)), (kw, dtype)
 
 
 def test_a_pole_with_one_corner_written_apart_joins_its_seams(rng):

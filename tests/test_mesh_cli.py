@@ -9,6 +9,7 @@ import pytest
 import bezcore
 from bezcore.cli import main
 from test_adaptive_tessellation import welded_edge_uses
+from test_joined_sides import three_at_a_corner
 from test_sub_patches import half_rational_hex
 
 
@@ -101,26 +102,10 @@ def test_uniform_grids_close_where_a_rational_corner_has_three_patches(backend):
     review's case). Every rational grid corner is now the float64 division, rounded."""
     if backend == "opencl" and not bezcore.opencl_devices():
         pytest.skip("no OpenCL device")
-    g = np.arange(4) / 3
-
-    def net(x0, y0, z):
-        n = np.zeros((4, 4, 3))
-        n[..., 0], n[..., 1], n[..., 2] = x0 + g[:, None], y0 + g[None, :], z
-        return n
-
-    z = 0.1 * np.sin(np.arange(16).reshape(4, 4))
-    a = net(0, 0, z)
-    a[0, 0] = (0.0, 0.0, 0.123456789)
-    wa = np.full((4, 4), 1.25)
-    wa[:, 0], wa[0, 1:] = 3.0, (1.5, 0.75, 1.1)
-    ha = np.concatenate([a * wa[..., None], wa[..., None]], -1)
-    assert np.array_equal(a[:, 0] * 3 / 3, a[:, 0])
-    c = net(0, -1, -z)
-    c[:, -1] = a[:, 0]
-    b = net(-1, 0, z[::-1])
-    hb = np.concatenate([b * 0.9, np.full((4, 4, 1), 0.9)], -1)
-    hb[-1] = ha[0]
-    scene = bezcore.Scene.from_patches(c[None], np.stack([ha, hb]))
+    scene = three_at_a_corner(np.array([0.0, 0.0, 0.123456789]))
+    ha = next(b for b in scene.buckets if b.points.shape[-1] == 4).points[0]
+    c = next(b for b in scene.buckets if b.points.shape[-1] == 3).points[0]
+    assert np.array_equal(ha[:, 0, :3] / ha[:, 0, 3:], c[:, -1])  # x w / w is x along A's side
     for level in (2, 4, 7):
         for dtype in (np.float32, np.float64):
             m = bezcore.tessellate(scene, level=level, dtype=dtype, backend=backend).weld()
