@@ -300,6 +300,21 @@ def test_camera_views_at_any_finite_scale():
         bezcore.Camera((1e308, 0, 0), (-1e308, 0, 0))
 
 
+def test_an_adaptive_view_refuses_a_camera_beyond_2_500(data_dir):
+    """A camera 1e300 away: the view's distances overflowed when squared (the near plane became
+    infinite: 16 triangles, silently, and overflow warnings); refused. At 1e150 the torus is a
+    speck: the coarsest mesh, no warning."""
+    import warnings
+
+    s = bezcore.load(data_dir / "tor.bv")
+    with pytest.raises(ValueError, match="2\\^500"):
+        bezcore.tessellate(s, bezcore.Camera((1e300, 0, 0), (0, 0, 0)), 64, 48)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        m = bezcore.tessellate(s, bezcore.Camera((1e150, 0, 0), (0, 0, 0)), 64, 48)
+    assert m.stats["uniform_level"] == 1 and m.stats["max_level"] == 1
+
+
 def test_weld_and_edge_uses_refuse_indices_beyond_the_vertices():
     m = bezcore.Mesh(np.eye(3, dtype=np.float32), None, np.array([[0, 1, 2], [0, 1, 3]], np.int32), np.zeros(2, np.int32))
     for f in (m.weld, m.edge_uses):

@@ -73,6 +73,12 @@ def camera_view(camera: Camera, width: int, height: int, near: float, tolerance_
             "tan_y": 1.0 / proj[1, 1], "tolerance_px": float(tolerance_px), "eye": camera.eye.tolist()}
 
 
+#: The largest |coordinate| of a camera's eye and target in the adaptive mode: the view's
+#: distances are squared in float64 (a camera 1e300 away overflowed them: the near plane became
+#: infinite and the mesh 16 triangles, silently).
+MAX_CAMERA_COORDINATE = 2.0**500
+
+
 def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, tolerance_px=0.5, tolerance=None,
                         cull=True, two_sided=True, off_view=None, max_level=MAX_LEVEL, split="auto", threads=None,
                         near=None, warn_rounding=True, dtype=np.float32, tight_bounds=True,
@@ -98,6 +104,10 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
     if camera is not None:
         if not isinstance(camera, Camera):
             raise TypeError(f"camera must be a bezcore.Camera, got {type(camera).__name__}")
+        far = max(float(np.max(np.abs(camera.eye))), float(np.max(np.abs(camera.target))))
+        if not far <= MAX_CAMERA_COORDINATE:
+            raise ValueError(f"the camera is at coordinates of {far:.3g}; an adaptive view takes at most "
+                             f"{MAX_CAMERA_COORDINATE:.3g} (2^500: the view's distances are squared in float64)")
         for name, v in (("width", width), ("height", height)):
             if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or not (1 <= v <= 16384):
                 raise ValueError(f"{name} must be an integer between 1 and 16384, got {v!r}")
