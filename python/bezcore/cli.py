@@ -138,7 +138,7 @@ def cmd_tessellate(args) -> int:
             if stats["creases"]:
                 print(f"  {stats['creases']} welded positions joined normals more than {Mesh.CREASE_DEGREES:g} degree "
                       "apart (a crease): each takes one patch's normal; write the mesh unwelded to keep both")
-        if stats["sides_joined"]:
+        if stats["sides_joined"] or stats["corners_moved"]:  # (grids of other levels copy no row, but move)
             moved = stats["corners_moved"]
             print(f"  {stats['sides_joined']} sides shared as other control points joined to one curve"
                   + (f", {moved} corner point{'s' if moved != 1 else ''} moved onto a neighbour's" if moved else "")
