@@ -15,24 +15,20 @@ the second step's worst case). Also the tessellate call that pays for it, for sc
 from __future__ import annotations
 
 import argparse
-import time
 from pathlib import Path
 
 import numpy as np
 
 import bezcore
 from bezcore.adaptive import join_sides
+from eval_throughput import best_of
 
 DATA = Path(__file__).resolve().parents[2] / "shared" / "data"
 
 
 def best(fn, repeat):
-    out = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        fn()
-        out.append(time.perf_counter() - t)
-    return min(out) * 1e3
+    """The best of `repeat` runs of fn, in ms (eval_throughput's timer)."""
+    return best_of(fn, repeat) * 1e3
 
 
 def scenes(teapots, separate):
