@@ -227,10 +227,10 @@ def test_tessellated_mesh_round_trip_with_curvature(tmp_path, data_dir):
 
 @pytest.mark.parametrize("suffix", [".obj", ".ply"])
 def test_vertices_are_written_in_their_precision(tmp_path, data_dir, suffix):
-    """A float64 mesh's vertices are written as doubles (17 digits, PLY double) and a float32
-    mesh's as floats (9 digits, PLY float): read back bit for bit. The teapot moved to x = 1e5
-    (a review's case) lost up to 0.0044 scene units when its float64 vertices were written as
-    float32."""
+    """A float64 mesh's vertices and normals are written as doubles (17 digits, PLY double) and
+    a float32 mesh's as floats (9 digits, PLY float): read back bit for bit. The teapot moved
+    to x = 1e5 (a review's case) lost up to 0.0044 scene units when its float64 vertices were
+    written as float32; its float64 normals lost their last 29 bits."""
     scene = bezcore.load(data_dir / "teapot.bv")
     far = bezcore.Scene.from_patches(scene.buckets[0].points + [1e5, 0, 0])
     for dtype, ply_type in ((np.float64, "<f8"), (np.float32, "<f4")):
@@ -238,13 +238,19 @@ def test_vertices_are_written_in_their_precision(tmp_path, data_dir, suffix):
         assert m.vertices.dtype == dtype
         path = tmp_path / f"far{suffix}"
         m.save(path)
+        assert m.normals.dtype == dtype
+        if dtype == np.float64:  # (normals that float32 could hold would not show a loss)
+            assert not np.array_equal(m.normals.astype(np.float32).astype(np.float64), m.normals)
         if suffix == ".obj":
             back = bezcore.load(path).polyhedra[0].vertices  # (float64, as parsed)
             assert np.array_equal(back.astype(dtype), m.vertices)
+            vn = [line.split()[1:] for line in path.read_text().splitlines() if line.startswith("vn ")]
+            assert np.array_equal(np.array(vn, np.float64).astype(dtype), m.normals)
         else:
             v = read_ply(path)["vertex"]
-            assert v.dtype["x"] == np.dtype(ply_type) and v.dtype["nx"] == np.dtype("<f4")
+            assert v.dtype["x"] == np.dtype(ply_type) and v.dtype["nx"] == np.dtype(ply_type)
             assert np.array_equal(np.stack([v["x"], v["y"], v["z"]], 1), m.vertices)
+            assert np.array_equal(np.stack([v["nx"], v["ny"], v["nz"]], 1), m.normals)
     huge = Mesh(np.array([[1e300, 0, 0], [0, 1e-300, 0], [0, 0, -1e300]]), None,
                 np.array([[0, 1, 2]], np.int32), np.zeros(1, np.int32))
     huge.save(tmp_path / f"h{suffix}")  # finite doubles beyond float32's range: written as they are

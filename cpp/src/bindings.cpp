@@ -369,7 +369,8 @@ py::dict triangulate(const py::array_t<double, py::array::c_style | py::array::f
     return d;
 }
 
-// `vertices`: float32, or float64 (written as doubles). `path`: bytes, as the file system has it.
+// `vertices`: float32, or float64 (written as doubles, and the normals with them). `path`: bytes, as
+// the file system has it.
 void save_mesh_py(const py::bytes& path_bytes, const py::array& vertices_in,
                   const py::object& normals, const py::array_t<std::int32_t, py::array::c_style>& triangles,
                   const py::object& patch_ids, const py::object& uv, const py::object& curvature) {
@@ -392,8 +393,13 @@ void save_mesh_py(const py::bytes& path_bytes, const py::array& vertices_in,
     for (py::ssize_t i = 0; i < triangles.size(); ++i)
         if (triangles.data()[i] < 0 || triangles.data()[i] >= v.nverts) throw std::invalid_argument("triangle index out of range");
     py::array_t<float, py::array::c_style> n;
+    py::array_t<double, py::array::c_style> n64;  // a float64 mesh's normals, written as doubles too
     py::array_t<std::int32_t, py::array::c_style> ids;
-    if (!normals.is_none()) {
+    if (!normals.is_none() && v.vertices64) {
+        n64 = normals.cast<py::array_t<double, py::array::c_style>>();
+        if (n64.size() != 3 * v.nverts) throw std::invalid_argument("normals must match vertices");
+        v.normals64 = n64.data();
+    } else if (!normals.is_none()) {
         n = normals.cast<py::array_t<float, py::array::c_style>>();
         if (n.size() != 3 * v.nverts) throw std::invalid_argument("normals must match vertices");
         v.normals = n.data();

@@ -40,6 +40,13 @@ void vertex(const MeshView& m, long i, double out[3]) {
     for (int c = 0; c < 3; ++c) out[c] = m.vertices64 ? m.vertices64[3 * i + c] : m.vertices[3 * i + c];
 }
 
+bool has_normals(const MeshView& m) { return m.normals || m.normals64; }
+
+// Normal i as doubles, likewise.
+void normal(const MeshView& m, long i, double out[3]) {
+    for (int c = 0; c < 3; ++c) out[c] = m.normals64 ? m.normals64[3 * i + c] : m.normals[3 * i + c];
+}
+
 void write_obj(const std::string& path, const MeshView& m) {
     File f = open_for_write(path);
     std::fprintf(f.get(), "# written by bezcore: %ld vertices, %ld triangles\n", m.nverts, m.ntris);
@@ -52,17 +59,22 @@ void write_obj(const std::string& path, const MeshView& m) {
     }
     if (m.uv)
         for (long i = 0; i < m.nverts; ++i) std::fprintf(f.get(), "vt %.9g %.9g\n", m.uv[2 * i], m.uv[2 * i + 1]);
-    if (m.normals)
-        for (long i = 0; i < m.nverts; ++i)
-            std::fprintf(f.get(), "vn %.9g %.9g %.9g\n", m.normals[3 * i], m.normals[3 * i + 1], m.normals[3 * i + 2]);
+    if (has_normals(m)) {
+        const char* vn = m.normals64 ? "vn %.17g %.17g %.17g\n" : "vn %.9g %.9g %.9g\n";
+        for (long i = 0; i < m.nverts; ++i) {
+            double n[3];
+            normal(m, i, n);
+            std::fprintf(f.get(), vn, n[0], n[1], n[2]);
+        }
+    }
     for (long t = 0; t < m.ntris; ++t) {
         const std::int32_t* v = m.triangles + 3 * t;
-        if (m.uv && m.normals)
+        if (m.uv && has_normals(m))
             std::fprintf(f.get(), "f %d/%d/%d %d/%d/%d %d/%d/%d\n", v[0] + 1, v[0] + 1, v[0] + 1, v[1] + 1, v[1] + 1,
                          v[1] + 1, v[2] + 1, v[2] + 1, v[2] + 1);
         else if (m.uv)
             std::fprintf(f.get(), "f %d/%d %d/%d %d/%d\n", v[0] + 1, v[0] + 1, v[1] + 1, v[1] + 1, v[2] + 1, v[2] + 1);
-        else if (m.normals)
+        else if (has_normals(m))
             std::fprintf(f.get(), "f %d//%d %d//%d %d//%d\n", v[0] + 1, v[0] + 1, v[1] + 1, v[1] + 1, v[2] + 1, v[2] + 1);
         else
             std::fprintf(f.get(), "f %d %d %d\n", v[0] + 1, v[1] + 1, v[2] + 1);
@@ -76,7 +88,8 @@ void write_ply(const std::string& path, const MeshView& m) {
     header += "element vertex " + std::to_string(m.nverts) + "\n";
     header += m.vertices64 ? "property double x\nproperty double y\nproperty double z\n"
                            : "property float x\nproperty float y\nproperty float z\n";
-    if (m.normals) header += "property float nx\nproperty float ny\nproperty float nz\n";
+    if (m.normals64) header += "property double nx\nproperty double ny\nproperty double nz\n";
+    else if (m.normals) header += "property float nx\nproperty float ny\nproperty float nz\n";
     if (m.uv) header += "property float u\nproperty float v\n";
     if (m.gaussian)
         header += "property float gaussian\nproperty float mean\nproperty float k1\nproperty float k2\n"
@@ -89,7 +102,8 @@ void write_ply(const std::string& path, const MeshView& m) {
     for (long i = 0; i < m.nverts; ++i) {
         if (m.vertices64) std::fwrite(m.vertices64 + 3 * i, sizeof(double), 3, f.get());
         else std::fwrite(m.vertices + 3 * i, sizeof(float), 3, f.get());
-        if (m.normals) std::fwrite(m.normals + 3 * i, sizeof(float), 3, f.get());
+        if (m.normals64) std::fwrite(m.normals64 + 3 * i, sizeof(double), 3, f.get());
+        else if (m.normals) std::fwrite(m.normals + 3 * i, sizeof(float), 3, f.get());
         if (m.uv) std::fwrite(m.uv + 2 * i, sizeof(float), 2, f.get());
         if (m.gaussian) {
             for (const float* c : {m.gaussian, m.mean, m.k1, m.k2}) std::fwrite(c + i, sizeof(float), 1, f.get());

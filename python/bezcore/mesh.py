@@ -99,10 +99,10 @@ class Mesh:
         properties ``u``, ``v`` and the face property ``patch_id``). ``curvature=True`` adds
         ``mesh.curvature`` as the PLY vertex properties float ``gaussian``, ``mean``, ``k1``,
         ``k2`` and uchar ``degenerate``; .ply only (OBJ has no per-vertex scalars). Vertices
-        are written in their precision: float32 (OBJ with 9 digits, PLY ``float``), float64
-        (17 digits, ``double``), either read back bit for bit; normals, uv and curvature as
-        float32. A file that cannot be written raises OSError (FileNotFoundError, ...) and
-        leaves nothing behind."""
+        and normals are written in the vertices' precision: float32 (OBJ with 9 digits, PLY
+        ``float``), float64 (17 digits, ``double``), either read back bit for bit; uv and
+        curvature (float32 in every mesh) as float32. A file that cannot be written raises
+        OSError (FileNotFoundError, ...) and leaves nothing behind."""
         path = os.fsdecode(os.fspath(path))
         if not path.lower().endswith((".obj", ".ply")):
             raise ValueError(f"cannot save {path!r}: expected a .obj or .ply file name")
@@ -114,11 +114,11 @@ class Mesh:
             if self.curvature is None:
                 raise ValueError("this mesh has no curvature: set mesh.curvature = bezcore.mesh_curvature(scene, mesh)")
             curv = self._curvature_arrays()
-        # (float64 vertices as doubles: a float64 mesh keeps its precision in the file)
-        wide = np.asarray(self.vertices).dtype == np.float64
-        vertices = _finite_rows(self.vertices, 3, "vertices", dtype=np.float64 if wide else np.float32)
+        # (a float64 mesh keeps its precision in the file: vertices and normals as doubles)
+        precision = np.float64 if np.asarray(self.vertices).dtype == np.float64 else np.float32
+        vertices = _finite_rows(self.vertices, 3, "vertices", dtype=precision)
         n = len(vertices)
-        normals = None if self.normals is None else _finite_rows(self.normals, 3, "normals", n)
+        normals = None if self.normals is None else _finite_rows(self.normals, 3, "normals", n, dtype=precision)
         uv = None if self.uv is None else _finite_rows(self.uv, 2, "uv", n)
         _core.save_mesh(os.fsencode(path), vertices, normals, int32_indices(self.triangles, "triangles"),
                         None if obj else int32_indices(self.patch_ids, "patch_ids"), uv, curv)

@@ -20,6 +20,7 @@ struct MeshView {
     const float* vertices = nullptr;
     const double* vertices64 = nullptr;  // instead of `vertices`: written as doubles (.obj: 17 digits)
     const float* normals = nullptr;  // optional
+    const double* normals64 = nullptr;  // instead of `normals`: written as doubles (with vertices64)
     long nverts = 0;
     const std::int32_t* triangles = nullptr;
     long ntris = 0;
