@@ -47,6 +47,7 @@ add_library(bezcore_core STATIC
   cpp/src/tess/bernstein_poly.cpp
   cpp/src/tess/net_bounds.cpp
   cpp/src/tess/net_split.cpp
+  cpp/src/tess/triangle_split.cpp
   cpp/src/tess/stitch.cpp
   cpp/src/tess/strip_bound.cpp
   cpp/src/tess/patch_cull.cpp
@@ -92,7 +93,7 @@ endif()
 
 if(BEZCORE_BUILD_TESTS)
   enable_testing()
-  foreach(name test_bernstein test_decasteljau test_parser test_evaluate test_eval_methods test_raster test_stitch test_diagonal_bound test_net_split test_zero_weights test_triangle_setup test_shadow_lookup test_joined_sides)
+  foreach(name test_bernstein test_decasteljau test_parser test_evaluate test_eval_methods test_raster test_stitch test_diagonal_bound test_net_split test_zero_weights test_triangle_setup test_shadow_lookup test_joined_sides test_triangle_split)
     add_executable(${name} cpp/tests/${name}.cpp)
     target_link_libraries(${name} PRIVATE bezcore_core)
     target_compile_options(${name} PRIVATE -Wall -Wextra -ffp-contract=off)

@@ -1,5 +1,6 @@
-"""Sub-patches (tessellate's split=): every tensor-product patch cut into k x k sub-patches, each
-with levels of its own, against one grid per patch (split=1). A measurement, not a test
+"""Sub-patches (tessellate's split=): every tensor-product patch cut into k x k sub-patches (a
+triangular one into the k^2 triangles of its lattice: tri1), each with levels of its own, against
+one grid per patch (split=1). A measurement, not a test
 (tests/test_sub_patches.py checks the tolerance, watertightness and the "auto" rule).
 
 For each scene and view (Camera.frame's, from 1, 0.5, 0.25 and 0.1 of its distance, and from the
@@ -26,7 +27,7 @@ from bezcore.bench.tess_error import screen_error
 
 from tessellation import DATA, best_ms, save_rows
 
-SCENES = ("teapot", "tor", "cubeg2", "hex", "tp_poly")
+SCENES = ("teapot", "tor", "cubeg2", "hex", "tp_poly", "tri1")
 SPLITS = (1, 2, 4, 8, 16)
 
 

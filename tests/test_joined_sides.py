@@ -238,8 +238,8 @@ def turned_triangle(points, turn):
 def test_joined_sides_on_every_side_in_both_modes(rng, turn, lower):
     """The lower degree's patch holds the side as any of its sides (a triangle turned; a tensor
     patch reversed, so that both patches run the side from its larger end point), in the
-    adaptive mode and in the uniform one: closed, and every vertex within the gap of where it
-    was."""
+    adaptive mode (whole and cut into sub-patches) and in the uniform one: closed, and every
+    vertex within the gap of where it was."""
     first, second, _ = side_pair(rng, 1e-7, lower)
     if turn:
         first = (turned_triangle(first[0], turn) if lower == "triangle" else first[:, ::-1] if turn == 1
@@ -247,14 +247,42 @@ def test_joined_sides_on_every_side_in_both_modes(rng, turn, lower):
             np.ascontiguousarray(first[:, ::-1] if turn == 1 else first[:, ::-1].transpose(0, 2, 1, 3))
     for shape in (lambda q: q, lambda q: q[:, ::-1]):
         scene = bezcore.Scene.from_patches(np.ascontiguousarray(first), np.ascontiguousarray(shape(second)))
-        mesh = bezcore.tessellate(scene, pair_camera(), W, H, tolerance_px=0.5, split=1)
-        assert mesh.stats["sides_joined"] == 1 and on_side(mesh, 0) == on_side(mesh, 1) and side_closed(mesh)
-        assert max(screen_error(scene, mesh, pair_camera(), W, H, samples=21).values()) <= 0.5
+        for split in (1, 2, 4):  # (the triangle's sub-triangles take the curve's pieces as the tensor's do)
+            mesh = bezcore.tessellate(scene, pair_camera(), W, H, tolerance_px=0.5, split=split, dtype=np.float64)
+            assert mesh.stats["sides_joined"] == 1 and on_side(mesh, 0) == on_side(mesh, 1) and side_closed(mesh)
+            assert max(screen_error(scene, mesh, pair_camera(), W, H, samples=21).values()) <= 0.5
         for level in (3, 6):
             grid = bezcore.tessellate(scene, level=level)
             own = bezcore.tessellate(scene, level=level, join_tolerance=0)
             assert grid.stats["sides_joined"] == 1 and on_side(grid, 0) == on_side(grid, 1) and side_closed(grid)
             assert np.abs(grid.vertices.astype(float) - own.vertices).max() < 1e-6
+
+
+@pytest.mark.parametrize("turn", [0, 1, 2])
+def test_a_triangle_takes_a_lower_degree_curve_in_its_sub_triangles(rng, turn):
+    """A cubic triangle whose side is a quadratic tensor side raised (exactly, then moved by
+    1e-7): the triangle takes the tensor's curve, and cut into sub-triangles each sub-triangle
+    side on it takes that curve's piece along it, the tensor's own halves, whichever of its
+    sides the triangle holds it as (turned): closed at every split, within the tolerance."""
+    first = np.zeros((3, 4, 3))  # degree (2, 3) on y >= 0; its side v = 0 (along u) on y = 0
+    for i in range(3):
+        for j in range(4):
+            first[i, j] = (i / 2, j / 3, rng.uniform(-0.3, 0.3) if j else 0.2 * (i - 1) ** 2)
+    raised = np.array([[float(c) for c in row] for row in raised_exactly(first[:, 0], 3)])
+    raised[1:3, [0, 2]] += rng.uniform(-1e-7, 1e-7, (2, 2))
+    tri = [*raised]  # row k = 0 is side 0 (w = 0); the other rows on y < 0
+    for k in range(1, 4):
+        tri += [(j / 3 + k / 6, -k / 3, rng.uniform(-0.2, 0.2)) for j in range(4 - k)]
+    second = turned_triangle(np.array(tri), turn)[None]
+    scene = bezcore.Scene.from_patches(first[None], second)
+    for split in (1, 2, 4):
+        mesh = bezcore.tessellate(scene, pair_camera(), W, H, tolerance_px=0.5, split=split, dtype=np.float64)
+        assert mesh.stats["sides_joined"] == 1 and mesh.stats["split"] == split
+        assert on_side(mesh, 0) == on_side(mesh, 1) and side_closed(mesh), split
+        assert max(screen_error(scene, mesh, pair_camera(), W, H, samples=21).values()) <= 0.5
+    apart = bezcore.tessellate(scene, pair_camera(), W, H, tolerance_px=0.5, split=4, join_tolerance=0,
+                               dtype=np.float64)
+    assert apart.stats["sides_joined"] == 0 and not side_closed(apart)
 
 
 def test_a_rational_patch_joined_on_one_side_keeps_its_other_neighbour():

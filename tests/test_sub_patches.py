@@ -1,13 +1,16 @@
 """Sub-patches (tessellate's split=): every tensor-product patch cut into k x k sub-patches by
-de Casteljau at 1/2, each with levels of its own. The mesh stays within the tolerance, its
-vertices lie on the patch at their (u, v), shared sides stay crack-free (the torus closed, also
-with neighbours reversed and transposed), and split="auto" cuts only while the sub-patches
-average fine grids and the count falls, leaving far views as they were, bit for bit."""
+de Casteljau at 1/2, every triangular patch into the k^2 triangles of its lattice of step 1/k,
+each with levels of its own. The mesh stays within the tolerance, its vertices lie on the patch
+at their parameters, shared sides stay crack-free (the torus closed, also with neighbours
+reversed and transposed; a prism of triangles and quads closed), and split="auto" cuts only
+while the sub-patches average fine grids and the count falls, leaving far views as they were,
+bit for bit."""
 import numpy as np
 import pytest
 
 import bezcore
-from bezcore.adaptive import AUTO_SPLIT_MAX, AUTO_SPLIT_SUB_PATCHES, AUTO_SPLIT_TRIANGLES, view_bounds
+from bezcore.adaptive import (AUTO_SPLIT_MAX, AUTO_SPLIT_SUB_PATCHES, AUTO_SPLIT_TRIANGLE_WEIGHT, AUTO_SPLIT_TRIANGLES,
+                              view_bounds)
 from bezcore.bench.tess_error import screen_error, world_error
 from bezcore.evaluation import evaluate
 from test_adaptive_tessellation import _half_cylinders, framed, welded_edge_uses
@@ -309,13 +312,7 @@ def test_auto_split_counts_what_a_whole_exact_mesh_holds(data_dir):
     assert culled.stats["split"] > 1 and culled.stats["capped"] == 0 and len(culled.triangles) < len(auto.triangles) / 10
 
 
-def test_split_with_triangular_patches_and_bad_values_is_refused(data_dir):
-    tri = bezcore.load(data_dir / "tri1.bv")
-    cam = framed(tri, 0.25)
-    m = bezcore.tessellate(tri, cam, W, H)
-    assert m.stats["split"] == 1 and m.stats["split_tried"] == {1: len(m.triangles)}
-    with pytest.raises(ValueError, match="triangular"):
-        bezcore.tessellate(tri, cam, W, H, split=2)
+def test_split_with_bad_values_is_refused(data_dir):
     teapot = bezcore.load(data_dir / "teapot.bv")
     for bad in (0, 3, 128, True, "2", 2.0, None):
         with pytest.raises(ValueError, match="split"):
@@ -373,3 +370,103 @@ def test_sub_patches_are_deterministic_across_threads_and_certify_their_uniform_
     assert level is not None and level % 4 == 0
     uniform = bezcore.tessellate(scene, level=level)
     assert max(screen_error(scene, uniform, c, W, H, samples=9).values()) <= 0.5
+
+
+def prism():
+    """A closed curved prism: two cubic triangular caps and three bicubic sides. Every control
+    point is an integer point of the flat prism's lattices (so exact, and the same from both
+    patches of a side) moved by one smooth map, so the patches across a side hold the same
+    points bit for bit."""
+    base = np.array([[0.0, 0, 0], [6, 0, 0], [0, 6, 0]])
+    up = np.array([0.0, 0, 6])
+
+    def warp(p):
+        return p + 0.9 * np.sin(0.4 * p[..., [1, 2, 0]] + 0.3) * np.array([1.0, -1.0, 0.7])
+
+    def rows(points):
+        return "\n".join(" ".join(repr(float(c)) for c in q) for q in warp(np.asarray(points))) + "\n"
+
+    text = ""
+    for corners in (base[[0, 2, 1]], base + up):  # the caps, each facing out
+        # BezierView order: rows k, columns j, i = 3 - j - k with corner 0
+        text += "3 3\n" + rows([(( 3 - j - k) * corners[0] + j * corners[1] + k * corners[2]) / 3
+                                 for k in range(4) for j in range(4 - k)])
+    for a, b in ((0, 1), (1, 2), (2, 0)):  # the sides, rows along the base edge
+        text += "5 3 3\n" + rows([((3 - i) * base[a] + i * base[b]) / 3 + j * up / 3
+                                   for i in range(4) for j in range(4)])
+    return bezcore.loads(text)
+
+
+@pytest.mark.parametrize("split", [2, 4, 8])
+def test_sub_triangles_and_sub_patches_of_a_closed_prism_stay_watertight(rng, split):
+    """Triangular caps and tensor sides cut alike: the sub-triangle sides on a cap's side are the
+    halves of halves the tensor patch across makes of it, and the two sub-triangles on a side
+    between them make one curve of it, so the prism stays closed after welding by exact
+    position, at mixed levels and from any side."""
+    scene = prism()
+    assert sorted(b.kind.name for b in scene.buckets) == ["TENSOR_GENERAL", "TRIANGLE"]
+    w, h = 200, 150
+    mixed = 0
+    for _ in range(6):
+        cam = bezcore.Camera.frame(view_bounds(scene), azimuth=rng.uniform(0, 360), elevation=rng.uniform(-89, 89),
+                                   aspect=w / h, margin=rng.uniform(0.5, 1.2))
+        mesh = bezcore.tessellate(scene, cam, w, h, tolerance_px=float(rng.uniform(0.4, 2.0)) / split,
+                                  cull=False, split=split, dtype=np.float64)
+        # (finer with k: mixed levels along the sides; float64, where a last-bit difference
+        # between two sub-triangles' rows shows: float32 vertices round most of them away)
+        assert mesh.stats["split"] == split
+        assert np.all(welded_edge_uses(mesh) == 2)
+        mixed += len(np.unique(mesh.stats["edge_levels"][:2, :3])) > 1  # (the caps' sides)
+        f = bezcore.render(mesh, w, h, camera=cam, ssao=False, shadows=False, view="albedo", two_sided=False)
+        inside = _inside_any(mesh, cam, w, h)
+        assert inside.sum() > 100 and not (inside & (f.patch_id < 0)).any()
+    assert mixed >= 3  # the caps' sides did take different levels
+
+
+def test_sub_triangles_keep_the_tolerance_and_lie_on_their_patch(data_dir):
+    """tri1 cut at k = 2 and 4: within the tolerance (measured), and every vertex is its file
+    patch's point at its Mesh.uv (float64 evaluation of the whole patch, independent of the
+    split); each side of a patch cut into its edge level's segments, summed over the
+    sub-triangles along it."""
+    scene = bezcore.load(data_dir / "tri1.bv")
+    b = scene.buckets[0]
+    radius = float(np.linalg.norm(np.subtract(*view_bounds(scene))))
+    for scale in (0.4, 1.0):
+        cam = framed(scene, scale)
+        for split in (2, 4):
+            m = bezcore.tessellate(scene, cam, W, H, split=split)
+            assert m.stats["split"] == split and m.stats["capped"] == 0
+            assert np.all(m.stats["edge_levels"][:, 3] == -1)  # (no fourth side, as without split)
+            worst = max(screen_error(scene, m, cam, W, H, samples=17).values())
+            assert 0.1 < worst <= 0.5, (scale, split, worst)
+            for p, net in zip(b.patch_index, b.points):
+                verts = np.unique(m.triangles[m.patch_ids == p])
+                uv = m.uv[verts].astype(np.float64)
+                ref = bezcore.evaluate_triangles(net[None], bary=uv, dtype=np.float64).points.reshape(-1, 3)
+                assert np.max(np.abs(ref - m.vertices[verts])) < 1e-6 * radius
+                s, t = m.uv[verts, 0], m.uv[verts, 1]
+                for side, on, along in ((0, t == 0, s), (1, s + t == 1, t), (2, s == 0, t)):
+                    assert len(np.unique(along[on])) == m.stats["edge_levels"][p, side] + 1, (p, side)
+
+
+def test_auto_split_cuts_triangular_patches_seen_close_by(data_dir, monkeypatch):
+    """From close by, where one lattice per patch reaches the near plane and is capped, "auto"
+    cuts tri1 and keeps the tolerance with a small fraction of the triangles; a sub-triangle
+    counts AUTO_SPLIT_TRIANGLE_WEIGHT times against the cap on sub-patches. From
+    Camera.frame's distance cutting adds triangles, so it stays at k = 1, bit for bit."""
+    scene = bezcore.load(data_dir / "tri1.bv")
+    near = framed(scene, 0.1)
+    one = bezcore.tessellate(scene, near, W, H, split=1)
+    auto = bezcore.tessellate(scene, near, W, H)
+    assert one.stats["capped"] > 0 and auto.stats["split"] > 4 and auto.stats["capped"] == 0
+    assert len(auto.triangles) < len(one.triangles) / 10
+    assert max(screen_error(scene, auto, near, W, H, samples=17).values()) <= 0.5
+    monkeypatch.setattr(bezcore.adaptive, "AUTO_SPLIT_SUB_PATCHES", 3 * 4 ** 2 * AUTO_SPLIT_TRIANGLE_WEIGHT)
+    held = bezcore.tessellate(scene, near, W, H)
+    assert held.stats["split"] == 4 and sorted(held.stats["split_tried"]) == [1, 2, 4]
+    monkeypatch.undo()
+    mid = framed(scene, 1.0)
+    whole = bezcore.tessellate(scene, mid, W, H, split=1)
+    auto = bezcore.tessellate(scene, mid, W, H)
+    assert auto.stats["split"] == 1 and sorted(auto.stats["split_tried"]) == [1, 2]
+    assert auto.triangles.tobytes() == whole.triangles.tobytes() and auto.vertices.tobytes() == whole.vertices.tobytes()

@@ -443,6 +443,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         compare_raised = join && joins[0].degree.empty() && join->curve_batch == 0 &&
                          ((join->curve_patch == 0 && join->curve_side == 1) || (join->curve_patch == 1 && join->curve_side == 3));
     }
+    // last (an input used up reads as 1, as before triangular patches could be cut):
+    // triangular patches cut into the k^2 triangles of their lattice
+    if (batch.triangular) opt.split = 1 << in.ConsumeIntegralInRange<int>(0, 2);
     try {
         const bezcore::TessResult r = bezcore::tessellate_adaptive(batch, view, opt);
         check(r, batch.patches, opt.max_level, opt.split, batch.triangular, moderate);
@@ -452,25 +455,31 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         const bool back_faces = opt.cull_backface && view.has_camera && !batch.triangular;
         bezcore::TessOptions all_opt = opt;
         all_opt.cull_backface = !back_faces && opt.cull_backface;
+        // Cut triangles culled beside a shared side in one patch and not in the other leave
+        // pieces of it that check_shared_side cannot pair (it pairs tensor sub-patches): their
+        // sides are compared on the mesh without culling.
+        const bool cut_triangles = batch.triangular && opt.split > 1 && (opt.cull_frustum || opt.cull_backface);
+        if (cut_triangles) all_opt.cull_frustum = all_opt.cull_backface = false;
         const bool culling = all_opt.cull_frustum || all_opt.cull_backface;
+        const bool compare_all = back_faces || cut_triangles;
         bezcore::TessResult all;
-        if (back_faces) {
+        if (compare_all) {
             all = bezcore::tessellate_adaptive(batch, view, all_opt);
             check(all, batch.patches, opt.max_level, opt.split, batch.triangular, moderate);
-            check_subset(r, all, view, opt.split);
+            if (back_faces) check_subset(r, all, view, opt.split);
         }
-        const bezcore::TessResult& sides = back_faces ? all : r;
+        const bezcore::TessResult& sides = compare_all ? all : r;
         if (shared) check_shared_side(sides, batch.triangular, opt.split, reversed, culling);
         if (mixed) {
             const bezcore::TessResult rp = bezcore::tessellate_adaptive(poly, view, opt);
             check(rp, 1, opt.max_level, opt.split, batch.triangular, poly_moderate);
             bezcore::TessResult rp_all;
-            if (back_faces) {
+            if (compare_all) {
                 rp_all = bezcore::tessellate_adaptive(poly, view, all_opt);
                 check(rp_all, 1, opt.max_level, opt.split, batch.triangular, poly_moderate);
-                check_subset(rp, rp_all, view, opt.split);
+                if (back_faces) check_subset(rp, rp_all, view, opt.split);
             }
-            check_same_side(sides, back_faces ? rp_all : rp, opt.split, culling,
+            check_same_side(sides, compare_all ? rp_all : rp, opt.split, culling,
                             "a rational side of one weight and the polynomial side of its points");
         }
         if (compare_raised) {

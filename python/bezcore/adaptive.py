@@ -29,10 +29,14 @@ _INT32_MAX = np.iinfo(np.int32).max
 AUTO_SPLIT_TRIANGLES = 64
 #: split="auto" cuts a patch into at most this many sub-patches per side (split='s own limit).
 AUTO_SPLIT_MAX = 64
-#: ... and tries no k that makes more sub-patches than this over the scene's tensor patches:
+#: ... and tries no k that makes more sub-patches than this over the scene's patches:
 #: each is cut and tested for culling even where few are kept (the teapot's 32 patches at k = 32
 #: make 32,768; at k = 64, 131,072 took 1.8 to 3.9 s from close by).
 AUTO_SPLIT_SUB_PATCHES = 1 << 15
+#: ... a sub-triangle counting as this many: its bounds cost 5 to 12 times a tensor sub-patch's
+#: (tri1 about 290 us a sub-triangle at k = 8 to 32, the teapot 23 to 56 us a sub-patch), so
+#: the cap holds a trial to about the same time.
+AUTO_SPLIT_TRIANGLE_WEIGHT = 8
 #: Sides with the same end points whose control points (at one degree) lie within this fraction
 #: of the lower degree's curve's size of each other are tessellated as one curve (join_sides):
 #: a degree-elevated copy of a side, or one written with fewer digits (cubeg2.bv's 48 sides
@@ -134,10 +138,6 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
     if split != "auto" and not (isinstance(split, (int, np.integer)) and not isinstance(split, bool)
                                 and 1 <= split <= 64 and split & (split - 1) == 0):
         raise ValueError(f"split must be 'auto' or a power of two from 1 to 64, got {split!r}")
-    tensor_only = not any(b.triangular for b in scene.buckets)
-    if split != "auto" and split > 1 and not tensor_only:
-        raise ValueError("split applies to tensor-product patches and this scene has triangular ones "
-                         "(cutting only some patches would open cracks); use split=1 or 'auto'")
     coarse = cam is not None and off_view != "exact"
     off_tolerance = float(off_view) if coarse and off_view != "coarse" else math.inf
     joins = join_sides(scene, join_tolerance)
@@ -157,8 +157,8 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
         # the near plane, its sub-patches there are capped again, none culled, so cutting
         # multiplies triangles). Triangles dropped as facing away count: the grids they were cut
         # from are as fine, and the rule is about the sub-patches' size.
-        tensor_patches = sum(b.count for b in scene.buckets)
-        while (tensor_only and k < AUTO_SPLIT_MAX and tensor_patches * (2 * k) ** 2 <= AUTO_SPLIT_SUB_PATCHES
+        patches = sum(b.count * (AUTO_SPLIT_TRIANGLE_WEIGHT if b.triangular else 1) for b in scene.buckets)
+        while (k < AUTO_SPLIT_MAX and patches * (2 * k) ** 2 <= AUTO_SPLIT_SUB_PATCHES
                and (parts["triangles"] + parts["totals"]["back_faces_dropped"])
                >= AUTO_SPLIT_TRIANGLES * max(1, parts["totals"]["sub_patches_kept"])
                and (choose_culled or parts["totals"]["capped"] == 0)):
@@ -310,7 +310,7 @@ def _buckets(scene, cam, tol, max_level, cull_frustum, cull_backface, coarse_off
         r = _core.tessellate_adaptive(np.ascontiguousarray(pts), bool(b.triangular), int(degu), int(degv), nctrl,
                                       int(ndu), int(ndv), cam, tol, int(max_level), bool(cull_frustum),
                                       bool(cull_backface), bool(coarse_off_view), float(off_tolerance),
-                                      int(split if not b.triangular else 1),
+                                      int(split),
                                       nthreads, bool(float64), bool(screen_numerators),
                                       joins["buckets"][bi] if joins else None,
                                       joins["corner_moves"] if joins and len(joins["corner_moves"]) else None)

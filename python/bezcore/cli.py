@@ -381,7 +381,8 @@ def build_parser() -> argparse.ArgumentParser:
                         "tolerance too, or to the tolerance or U scene units, whichever is coarser "
                         "(default: coarse, exact with --no-cull)")
     s.add_argument("--split", type=_split, default="auto", metavar="K",
-                   help="adaptive: cut every tensor-product patch into KxK sub-patches (K a power of two), "
+                   help="adaptive: cut every patch into KxK sub-patches (K a power of two; a triangular "
+                        "patch into the K^2 triangles of its lattice of step 1/K), "
                         "or auto (default): K doubled up to 64 while the sub-patches average 64 triangles or more "
                         "and the count falls")
     s.add_argument("--tight-bounds", action=argparse.BooleanOptionalAction, default=None,
@@ -430,8 +431,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--tolerance", type=float, default=0.5, metavar="PX",
                    help="adaptive tessellation: at most PX pixels from the surface (default 0.5)")
     s.add_argument("--split", type=_split, default=1, metavar="K",
-                   help="adaptive: cut every tensor-product patch into KxK sub-patches (K a power of two, "
-                        "default 1), or auto: K doubled up to 64 while the sub-patches average 64 triangles or more "
+                   help="adaptive: cut every patch into KxK sub-patches (K a power of two, default 1; a "
+                        "triangular patch into the K^2 triangles of its lattice of step 1/K), or auto: K doubled up to 64 while the sub-patches average 64 triangles or more "
                         "and the count falls")
     s.add_argument("--tight-bounds", action=argparse.BooleanOptionalAction, default=False,
                    help="adaptive: bound polynomial patches on screen by the exact numerators too (fewer "

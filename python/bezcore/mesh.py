@@ -299,10 +299,11 @@ def tessellate(scene: Scene, camera=None, width=1024, height=768, *, tolerance_p
     to the near plane, as beside or behind the eye), as a shadow map needs, with ``cull=False``
     (``render`` gives U = ``tolerance_px`` shadow-map texels). ``max_level`` caps the segments per edge or
     direction (default 256; of each sub-patch with ``split``). ``split=k`` (a power of two) cuts every tensor-product patch into
-    k x k sub-patches, each with levels of its own, so that the levels follow the view within a
-    patch; ``"auto"`` (the default) cuts them in two each way, and again, while the sub-patches
+    k x k sub-patches and every triangular one into the k^2 triangles of its lattice of step
+    1/k, each with levels of its own, so that the levels follow the view within a patch;
+    ``"auto"`` (the default) cuts them in two each way, and again, while the sub-patches
     not culled average at least 64 triangles (32 grid cells) and the triangle count falls,
-    up to 64 x 64 (``mesh.stats["split"]`` says which; scenes with triangular patches stay at 1).
+    up to 64 x 64 (``mesh.stats["split"]`` says which).
     ``tight_bounds`` (default True) bounds the polynomial patches on screen, which are rational
     there, by the quotient rule's exact numerators too, as rational patches always are: fewer
     triangles (a median 6.5% fewer over the benchmark views) for about twice the time; ``render``

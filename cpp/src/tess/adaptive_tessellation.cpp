@@ -23,6 +23,7 @@
 #include "patch_sides.hpp"
 #include "stitch.hpp"
 #include "strip_bound.hpp"
+#include "triangle_split.hpp"
 #include "zero_weights.hpp"
 
 namespace bezcore {
@@ -69,6 +70,16 @@ public:
         npts = b.triangular ? (b.degu + 1) * (b.degu + 2) / 2 : (b.degu + 1) * (b.degv + 1);
         nnpts = b.triangular ? (b.ndegu + 1) * (b.ndegu + 2) / 2 : (b.ndegu + 1) * (b.ndegv + 1);
         for (int s = 0; s < (b.triangular ? 3 : 4); ++s) sides.push_back(tess::side_indices(b, s));
+        if (b.triangular) {
+            lattice = tess::triangle_lattice(o.split);
+            lattice_piece.assign(3 * o.split, -1);
+            for (long sub = 0; sub < static_cast<long>(lattice.size()); ++sub)
+                for (int r = 0; r < 3; ++r) {
+                    int piece = 0;
+                    const int side = tess::patch_side_of(lattice[sub], r, o.split, &piece);
+                    if (side >= 0) lattice_piece[side * o.split + piece] = sub * 4 + r;
+                }
+        }
     }
 
     void run(long p, PatchOut& out) const {
@@ -191,6 +202,8 @@ private:
     const TessBatch& batch;
     const TessView& view;
     const TessOptions& opt;
+    std::vector<tess::SubTriangle> lattice;  // triangular patches: split_triangle_nets' sub-triangles
+    std::vector<long> lattice_piece;         // and per patch side s, piece t: sub-triangle * 4 + its side there
     int npts = 0, nnpts = 0;
     std::vector<std::vector<int>> sides;
 
@@ -289,10 +302,67 @@ private:
     // Whether side s of patch p takes another patch's curve (TessBatch::side_curve).
     bool joined(long p, int s) const { return batch.side_curve && batch.side_curve[p * 4 + s] >= 0; }
 
-    // Whether side s of sub-patch p (split_tensor_nets' order) lies on a side of its patch.
+    // Whether side s of sub-patch p (split_tensor_nets' or split_triangle_nets' order) lies on a
+    // side of its patch.
     bool on_patch_side(long p, int s) const {
         const long k = opt.split, sub = p % (k * k), i = sub / k, j = sub % k;
+        if (batch.triangular) return tess::patch_side_of(lattice[sub], s, opt.split, nullptr) >= 0;
         return s == 0 ? j == 0 : s == 1 ? i == k - 1 : s == 2 ? j == k - 1 : i == 0;
+    }
+
+    // The curve side s of patch p's side vertices are evaluated on: Euclidean (dim 3) where the
+    // side is of one weight or joined (side_points), else the homogeneous row; point: the side
+    // is one point, `at`.
+    void vertex_curve(long p, const double* ctrl, int s, std::vector<double>& curve, int& dim, int& degree,
+                      bool& point, NetPoint& at) const {
+        const std::vector<NetPoint> pts = side_points(p, ctrl, s);
+        const bool euclidean = (batch.dim == 4 && polynomial_side(p, ctrl, s)) || joined(p, s);
+        dim = euclidean ? 3 : batch.dim;
+        degree = static_cast<int>(pts.size()) - 1;
+        curve.clear();
+        for (std::size_t j = 0; j < pts.size(); ++j)
+            for (int c = 0; c < dim; ++c) curve.push_back(euclidean ? pts[j].x[c] : ctrl[sides[s][j] * batch.dim + c]);
+        point = is_point(pts);
+        at = pts[0];
+        // a patch side collapsed to a point is that point in every sub-patch side on it,
+        // whatever its weights (their homogeneous halves, divided, need not be equal)
+        if (!point && !joined(p, s) && batch.dim == 4 && batch.euclidean && opt.split > 1 && on_patch_side(p, s)) {
+            std::vector<NetPoint> halves;
+            for (int i : sides[s]) {
+                NetPoint q{};
+                for (int c = 0; c < 3; ++c) q.x[c] = batch.euclidean[(p * npts + i) * 3 + c];
+                halves.push_back(q);
+            }
+            point = is_point(halves);
+            at = halves[0];
+        }
+    }
+
+    // An inverted sub-triangle (triangle_lattice) has corners on its patch's sides but no side
+    // along them. Its vertex at such a corner is the point the sub-triangle with a side along it
+    // there makes (corner_point's rule: a Euclidean or collapsed side's end point), which a
+    // joined curve's piece, a rational side's Euclidean halves or a collapsed side's point can
+    // differ from in the last bits. False where that sub-triangle evaluates the homogeneous
+    // side, whose end is this sub-triangle's own corner point, bit for bit, and where lv is no
+    // such corner.
+    bool lattice_side_point(long p, const tess::LocalVertex& lv, NetPoint& q) const {
+        if (!batch.triangular || opt.split == 1 || (lv.k != 0 && lv.k != lv.E)) return false;
+        const int k = opt.split;
+        const long sub = p % (static_cast<long>(k) * k);
+        const int* at = lattice[sub].corner[tess::kTriangleSide[lv.side][lv.k == 0 ? 0 : 1]];
+        const int side = at[1] == 0 ? 0 : at[0] + at[1] == k ? 1 : at[0] == 0 ? 2 : -1;
+        const int pos = side == 0 ? at[0] : at[1];
+        if (side < 0 || pos == 0 || pos == k) return false;  // (patch corners: every sub-triangle there has a side on it)
+        const long holder = lattice_piece[side * k + pos] / 4, other = p - sub + holder;  // piece pos starts here
+        const int r = static_cast<int>(lattice_piece[side * k + pos] % 4);
+        std::vector<double> curve;
+        int dim = 0, degree = 0;
+        bool point = false;
+        NetPoint single{};
+        vertex_curve(other, batch.ctrl + other * npts * batch.dim, r, curve, dim, degree, point, single);
+        if (!(dim == 3 || point)) return false;
+        for (int c = 0; c < 3; ++c) q.x[c] = point ? single.x[c] : curve[c];
+        return true;
     }
 
     // Every point of the side is the same finite point (bit for bit).
@@ -925,29 +995,8 @@ private:
         int curve_dim[4] = {0, 0, 0, 0}, curve_degree[4] = {0, 0, 0, 0};
         bool point[4] = {false, false, false, false};
         NetPoint at[4] = {};  // a collapsed side's point
-        for (int s = 0; s < nsides; ++s) {
-            const std::vector<NetPoint> pts = side_points(p, ctrl, s);
-            const bool euclidean = (batch.dim == 4 && polynomial_side(p, ctrl, s)) || joined(p, s);
-            curve_dim[s] = euclidean ? 3 : batch.dim;
-            curve_degree[s] = static_cast<int>(pts.size()) - 1;
-            for (std::size_t j = 0; j < pts.size(); ++j)
-                for (int c = 0; c < curve_dim[s]; ++c)
-                    curves[s].push_back(euclidean ? pts[j].x[c] : ctrl[sides[s][j] * batch.dim + c]);
-            point[s] = is_point(pts);
-            at[s] = pts[0];
-            // a patch side collapsed to a point is that point in every sub-patch side on it,
-            // whatever its weights (their homogeneous halves, divided, need not be equal)
-            if (!point[s] && !joined(p, s) && batch.dim == 4 && batch.euclidean && opt.split > 1 && on_patch_side(p, s)) {
-                std::vector<NetPoint> halves;
-                for (int i : sides[s]) {
-                    NetPoint q{};
-                    for (int c = 0; c < 3; ++c) q.x[c] = batch.euclidean[(p * npts + i) * 3 + c];
-                    halves.push_back(q);
-                }
-                point[s] = is_point(halves);
-                at[s] = halves[0];
-            }
-        }
+        for (int s = 0; s < nsides; ++s)
+            vertex_curve(p, ctrl, s, curves[s], curve_dim[s], curve_degree[s], point[s], at[s]);
         // A corner on a patch's side of one weight (or collapsed to a point) is that side's end
         // point, whichever side the stitch made it on: the crossing side's curve (of weights
         // that vary) would divide by its weight there, and with split the sub-patch corners
@@ -973,11 +1022,14 @@ private:
         // to that point, and every sub-patch corner on the patch's sides (on a side collapsed
         // to a point, the sub-patch corners along it are that point too); the patch across a
         // side makes the same vertices there, and moves them alike.
-        const long split_k = batch.triangular ? 1 : opt.split, split_at = p % (split_k * split_k);
+        const long split_k = opt.split, split_at = p % (split_k * split_k);
         auto patch_corner = [&](const tess::LocalVertex& lv) {
             if (point[lv.side]) return true;
             if (lv.k != 0 && lv.k != lv.E) return false;
             if (split_k == 1) return true;
+            if (batch.triangular)
+                return tess::on_patch_boundary(lattice[split_at].corner[tess::kTriangleSide[lv.side][lv.k == 0 ? 0 : 1]],
+                                               opt.split);
             const double ends[2] = {static_cast<double>(split_at / split_k) + lv.p[0],
                                     static_cast<double>(split_at % split_k) + lv.p[1]};
             return ends[0] == 0 || ends[0] == split_k || ends[1] == 0 || ends[1] == split_k;
@@ -988,7 +1040,7 @@ private:
             if (lv.side < 0) continue;
             NetPoint q;
             double x[3];
-            if (point[lv.side] || corner_point(lv, q)) {
+            if (point[lv.side] || corner_point(lv, q) || lattice_side_point(p, lv, q)) {
                 const NetPoint& v = point[lv.side] ? at[lv.side] : q;
                 // (+ 0: a -0 coordinate as +0, as the curve's sums give it)
                 for (int c = 0; c < 3; ++c) x[c] = v.x[c] + 0.0;
@@ -1006,14 +1058,24 @@ private:
                     for (int c = 0; c < 3; ++c) x[c] = to[c] + 0.0;
             for (int c = 0; c < 3; ++c) out.vertices.set(i * 3 + c, x[c]);
         }
-        // Mesh.uv in the parameters of the patch the file gave: sub-patch (i, j) of a split
-        // covers [i, i + 1] / k x [j, j + 1] / k of it (split_tensor_nets' order).
-        const long k = batch.triangular ? 1 : opt.split, sub = p % (k * k);
+        // Mesh.uv in the parameters of the patch the file gave: tensor sub-patch (i, j) of a
+        // split covers [i, i + 1] / k x [j, j + 1] / k of it (split_tensor_nets' order), a
+        // sub-triangle the lattice triangle of its corners (split_triangle_nets').
+        const long k = opt.split, sub = p % (k * k);
         const double offset[2] = {static_cast<double>(sub / k), static_cast<double>(sub % k)};
         out.uv.resize(V * 2);
         for (long i = 0; i < V; ++i)
-            for (int c = 0; c < 2; ++c)
-                out.uv[i * 2 + c] = static_cast<float>(k == 1 ? local.verts[i].p[c] : (offset[c] + local.verts[i].p[c]) / k);
+            for (int c = 0; c < 2; ++c) {
+                const tess::LocalVertex& lv = local.verts[i];
+                double x = lv.p[c];
+                if (k > 1 && batch.triangular) {
+                    const tess::SubTriangle& t = lattice[sub];
+                    x = (lv.bary[0] * t.corner[0][c] + lv.bary[1] * t.corner[1][c] + lv.bary[2] * t.corner[2][c]) / k;
+                } else if (k > 1) {
+                    x = (offset[c] + lv.p[c]) / k;
+                }
+                out.uv[i * 2 + c] = static_cast<float>(x);
+            }
         out.triangles.assign(local.tris.begin(), local.tris.end());
     }
 };
@@ -1084,12 +1146,24 @@ TessResult tessellate_patches(const TessBatch& batch, const TessView& view, cons
     return res;
 }
 
-// The sub-patches' results of a split batch (k x k sub-patches per patch, split_tensor_nets'
-// order) as the patches' own: triangles numbered by patch, levels and flags per patch
-// (TessResult's comments say how). `flags` holds each sub-patch's culled, near_clamped,
-// capped, unbounded and strips_uncertified bits.
-void gather_split(TessResult& res, long P, long k, const std::vector<unsigned char>& flags) {
+// The patch side (-1: none) that side s of sub-patch `sub` lies on: tensor sides v = 0 (j = 0),
+// u = 1 (i = k - 1), v = 1 (j = k - 1), u = 0 (i = 0) (split_tensor_nets' order); sub-triangles
+// by their lattice corners (split_triangle_nets'; `lattice` null for tensor patches).
+int sub_patch_side(const std::vector<tess::SubTriangle>* lattice, long sub, int s, long k) {
+    if (lattice) return s > 2 ? -1 : tess::patch_side_of((*lattice)[sub], s, static_cast<int>(k), nullptr);
+    const long i = sub / k, j = sub % k;
+    const bool on[4] = {j == 0, i == k - 1, j == k - 1, i == 0};
+    return on[s] ? s : -1;
+}
+
+// The sub-patches' results of a split batch (k x k sub-patches per patch, split_tensor_nets' or
+// split_triangle_nets' order) as the patches' own: triangles numbered by patch, levels and
+// flags per patch (TessResult's comments say how). `flags` holds each sub-patch's culled,
+// near_clamped, capped, unbounded and strips_uncertified bits.
+void gather_split(TessResult& res, long P, long k, bool triangular, const std::vector<unsigned char>& flags) {
     const long kk = k * k;
+    const std::vector<tess::SubTriangle> lattice = triangular ? tess::triangle_lattice(static_cast<int>(k))
+                                                              : std::vector<tess::SubTriangle>();
     for (std::int32_t& p : res.patch) p = static_cast<std::int32_t>(p / kk);
     std::vector<std::int32_t> edge(P * 4, 0), interior(P * 2, 0), uniform(P, 0);
     res.culled_frustum = res.culled_backface = res.near_clamped = res.capped = res.unbounded = res.strips_uncertified = 0;
@@ -1098,15 +1172,15 @@ void gather_split(TessResult& res, long P, long k, const std::vector<unsigned ch
         unsigned char any = 0;
         std::int32_t finest_uniform = 0;
         for (long sub = 0; sub < kk; ++sub) {
-            const long q = p * kk + sub, i = sub / k, j = sub % k;
+            const long q = p * kk + sub;
             const unsigned char f = flags[q];
             any |= f;
             all_culled = all_culled && (f & 3);
             all_backface = all_backface && (f & 2);
-            // sides v = 0 (j = 0), u = 1 (i = k - 1), v = 1 (j = k - 1), u = 0 (i = 0)
-            const bool on[4] = {j == 0, i == k - 1, j == k - 1, i == 0};
-            for (int s = 0; s < 4; ++s)
-                if (on[s]) edge[p * 4 + s] += res.edge_levels[q * 4 + s];
+            for (int s = 0; s < 4; ++s) {
+                const int side = sub_patch_side(triangular ? &lattice : nullptr, sub, s, k);
+                if (side >= 0) edge[p * 4 + side] += res.edge_levels[q * 4 + s];
+            }
             for (int s = 0; s < 2; ++s) interior[p * 2 + s] = std::max(interior[p * 2 + s], res.interior_levels[q * 2 + s]);
             if (!(f & 3)) {
                 finest_uniform = std::max(finest_uniform, res.uniform_levels[q]);
@@ -1119,6 +1193,7 @@ void gather_split(TessResult& res, long P, long k, const std::vector<unsigned ch
         } else if (uniform_ok && finest_uniform * k <= kMaxUniformLevel) {
             uniform[p] = static_cast<std::int32_t>(finest_uniform * k);
         }
+        if (triangular) edge[p * 4 + 3] = -1;  // (no fourth side, as without split)
         res.near_clamped += (any & 4) != 0;
         res.capped += (any & 8) != 0;
         res.unbounded += (any & 16) != 0;
@@ -1130,9 +1205,9 @@ void gather_split(TessResult& res, long P, long k, const std::vector<unsigned ch
 }
 
 // The joined sides' curves of the batch's patches (TessBatch::side_curve) cut as
-// split_tensor_nets cuts the nets (k x k): a sub-patch side on a joined side of its patch takes
-// that curve's piece along it, halves of halves, which is the piece the patch across makes of
-// its own side, bit for bit (net_split.hpp).
+// split_tensor_nets or split_triangle_nets cuts the nets (k x k): a sub-patch side on a joined
+// side of its patch takes that curve's piece along it, halves of halves, which is the piece the
+// patch across makes of its own side, bit for bit (net_split.hpp).
 struct SplitCurves {
     std::vector<std::int32_t> side_curve, degree;
     std::vector<double> points;
@@ -1142,6 +1217,25 @@ SplitCurves split_joined_sides(const TessBatch& batch, long k) {
     const long P = batch.patches, kk = k * k, stride = (batch.curve_max_degree + 1) * 3;
     SplitCurves out;
     out.side_curve.assign(P * kk * 4, -1);
+    // where piece t of each patch side goes: sub-patch side (sub * 4 + its side)
+    std::vector<long> piece_at(4 * k, -1);
+    if (batch.triangular) {
+        const std::vector<tess::SubTriangle> lattice = tess::triangle_lattice(static_cast<int>(k));
+        for (long sub = 0; sub < kk; ++sub)
+            for (int r = 0; r < 3; ++r) {
+                int t = 0;
+                const int side = tess::patch_side_of(lattice[sub], r, static_cast<int>(k), &t);
+                if (side >= 0) piece_at[side * k + t] = sub * 4 + r;
+            }
+    } else {
+        // sides 0 (v = 0) and 2 (v = 1) run along u, 1 (u = 1) and 3 (u = 0) along v
+        for (int s = 0; s < 4; ++s)
+            for (long t = 0; t < k; ++t) {
+                const long i = s == 0 || s == 2 ? t : s == 1 ? k - 1 : 0;
+                const long jj = s == 1 || s == 3 ? t : s == 0 ? 0 : k - 1;
+                piece_at[s * k + t] = (i * k + jj) * 4 + s;
+            }
+    }
     std::vector<double> pieces, next;
     for (long p = 0; p < P; ++p)
         for (int s = 0; s < 4; ++s) {
@@ -1158,11 +1252,8 @@ SplitCurves split_joined_sides(const TessBatch& batch, long k) {
                                       next.data() + (2 * i + 1) * size);
                 pieces.swap(next);
             }
-            // piece t along side s: sides 0 (v = 0) and 2 (v = 1) run along u, 1 (u = 1) and 3 (u = 0) along v
             for (long t = 0; t < k; ++t) {
-                const long i = s == 0 || s == 2 ? t : s == 1 ? k - 1 : 0;
-                const long jj = s == 1 || s == 3 ? t : s == 0 ? 0 : k - 1;
-                out.side_curve[(p * kk + i * k + jj) * 4 + s] = static_cast<std::int32_t>(out.degree.size());
+                out.side_curve[p * kk * 4 + piece_at[s * k + t]] = static_cast<std::int32_t>(out.degree.size());
                 out.degree.push_back(n);
                 const std::size_t at = out.points.size();
                 out.points.resize(at + stride, 0.0);
@@ -1178,8 +1269,6 @@ TessResult tessellate_adaptive(const TessBatch& batch, const TessView& view, con
     if (opt.max_level < 1 || opt.max_level > 4096) throw std::invalid_argument("max_level must be between 1 and 4096");
     if (opt.split < 1 || opt.split > 64 || (opt.split & (opt.split - 1)) != 0)
         throw std::invalid_argument("split must be a power of two from 1 to 64");
-    if (opt.split > 1 && batch.triangular)
-        throw std::invalid_argument("split applies to tensor-product patches; give triangular patches split 1");
     if (!(opt.off_view_tolerance > 0))  // (infinity: none)
         throw std::invalid_argument("off_view_tolerance must be positive");
     if (view.has_camera) {
@@ -1243,18 +1332,24 @@ TessResult tessellate_adaptive(const TessBatch& batch, const TessView& view, con
     if (opt.split == 1) return tessellate_patches(batch, view, opt, 1);
 
     const long k = opt.split, kk = k * k;
-    const std::vector<double> ctrl = tess::split_tensor_nets(batch.ctrl, P, batch.degu, batch.degv, batch.dim, opt.split);
+    // tensor nets k x k, triangular ones into the lattice's k^2 sub-triangles
+    auto split_nets = [&](const double* nets, int degu, int degv, int dim) {
+        return batch.triangular ? tess::split_triangle_nets(nets, P, degu, dim, opt.split)
+                                : tess::split_tensor_nets(nets, P, degu, degv, dim, opt.split);
+    };
+    const std::vector<double> ctrl = split_nets(batch.ctrl, batch.degu, batch.degv, batch.dim);
     std::vector<double> normal_ctrl, euclidean;
     TessBatch sub = batch;
     sub.ctrl = ctrl.data();
     sub.patches = P * kk;
     if (batch.dim == 4) {  // the Euclidean nets cut alike (TessBatch::euclidean)
-        const long npts = static_cast<long>(batch.degu + 1) * (batch.degv + 1);
+        const long npts = batch.triangular ? static_cast<long>(batch.degu + 1) * (batch.degu + 2) / 2
+                                           : static_cast<long>(batch.degu + 1) * (batch.degv + 1);
         std::vector<double> whole(static_cast<std::size_t>(P * npts * 3));
         for (long i = 0; i < P * npts; ++i)
             for (int c = 0; c < 3; ++c)
                 whole[i * 3 + c] = batch.ctrl[i * 4 + c] / batch.ctrl[i * 4 + 3];
-        euclidean = tess::split_tensor_nets(whole.data(), P, batch.degu, batch.degv, 3, opt.split);
+        euclidean = split_nets(whole.data(), batch.degu, batch.degv, 3);
         sub.euclidean = euclidean.data();
     }
     SplitCurves curves;
@@ -1266,12 +1361,12 @@ TessResult tessellate_adaptive(const TessBatch& batch, const TessView& view, con
         sub.curves = static_cast<long>(curves.degree.size());
     }
     if (batch.normal_ctrl) {
-        normal_ctrl = tess::split_tensor_nets(batch.normal_ctrl, P, batch.ndegu, batch.ndegv, 3, opt.split);
+        normal_ctrl = split_nets(batch.normal_ctrl, batch.ndegu, batch.ndegv, 3);
         sub.normal_ctrl = normal_ctrl.data();
     }
     std::vector<unsigned char> flags;
     TessResult res = tessellate_patches(sub, view, opt, kk, &flags);
-    gather_split(res, P, k, flags);
+    gather_split(res, P, k, batch.triangular, flags);
     return res;
 }
 
