@@ -5,14 +5,17 @@ at their parameters, shared sides stay crack-free (the torus closed, also with n
 reversed and transposed; a prism of triangles and quads closed), and split="auto" cuts only
 while the sub-patches average fine grids and the count falls, leaving far views as they were,
 bit for bit."""
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 import bezcore
 from bezcore.adaptive import (AUTO_SPLIT_MAX, AUTO_SPLIT_SUB_PATCHES, AUTO_SPLIT_TRIANGLE_WEIGHT, AUTO_SPLIT_TRIANGLES,
-                              view_bounds)
+                              auto_split_weight, view_bounds)
 from bezcore.bench.tess_error import screen_error, world_error
 from bezcore.evaluation import evaluate
+from bezcore.scene import triangle_degree
 from test_adaptive_tessellation import _half_cylinders, framed, welded_edge_uses
 from test_render_raster import _inside_any
 
@@ -470,3 +473,54 @@ def test_auto_split_cuts_triangular_patches_seen_close_by(data_dir, monkeypatch)
     auto = bezcore.tessellate(scene, mid, W, H)
     assert auto.stats["split"] == 1 and sorted(auto.stats["split_tried"]) == [1, 2]
     assert auto.triangles.tobytes() == whole.triangles.tobytes() and auto.vertices.tobytes() == whole.vertices.tobytes()
+
+
+def test_sub_triangles_along_a_collapsed_side_keep_the_mesh_manifold():
+    """A ball of three gores from (0, 0, -1) to (0, 0, 1): two quintic triangles, each with a side
+    collapsed to a pole, and a 5 x 5 tensor patch (tests/data/gore_ball.bv, a helper's case).
+    An upright sub-triangle along a collapsed side has two corners at the pole, so its other two
+    sides are two curves between the same two points; at level 1 both were one chord, which its
+    inner triangles and its neighbours' shared: an edge of four triangles after welding at
+    split = 8. Such sides take level 2 at least."""
+    scene = bezcore.load(Path(__file__).parent / "data" / "gore_ball.bv")
+    cam = bezcore.Camera((1.33941378, 4.13604741, 0.6934456), (0.24990833, -0.0032014, 0.0), fov=40.0)
+    for split in (1, 2, 4, 8, 16):
+        m = bezcore.tessellate(scene, cam, 240, 180, tolerance_px=2.0, cull=False, split=split, dtype=np.float64)
+        assert np.all(welded_edge_uses(m) == 2), split
+
+
+def raised_triangles(nets):
+    """Triangular nets (P, (d+1)(d+2)/2, 3) in BezierView order raised by one degree (float64):
+    the same surfaces."""
+    d = triangle_degree(nets.shape[1])
+    at = lambda j, k, n: k * (n + 1) - k * (k - 1) // 2 + j
+    out = np.zeros((len(nets), (d + 2) * (d + 3) // 2, nets.shape[2]))
+    for k in range(d + 2):
+        for j in range(d + 2 - k):
+            i = d + 1 - j - k
+            for count, jj, kk in ((i, j, k), (j, j - 1, k), (k, j, k - 1)):
+                if count:
+                    out[:, at(j, k, d + 1)] += count * nets[:, at(jj, kk, d)]
+            out[:, at(j, k, d + 1)] /= d + 1
+    return out
+
+
+def test_auto_split_weighs_sub_triangles_by_degree(data_dir, monkeypatch):
+    """A sub-triangle counts AUTO_SPLIT_TRIANGLE_WEIGHT (d / 3)^2 against the cap on
+    sub-patches (their cut and bounds cost grows with the degree): tri1 raised to degree 6, the
+    same surface, stops a doubling before tri1 under the same cap."""
+    cubic = bezcore.load(data_dir / "tri1.bv")
+    nets = cubic.buckets[0].points
+    for _ in range(3):
+        nets = raised_triangles(nets)
+    sextic = bezcore.Scene.from_patches(nets)
+    bary = np.random.default_rng(3).dirichlet(np.ones(3), 50)
+    same = [bezcore.evaluate_triangles(s.buckets[0].points, bary=bary, dtype=np.float64).points for s in (cubic, sextic)]
+    assert np.abs(same[0] - same[1]).max() < 1e-12 * np.abs(same[0]).max()
+    assert [auto_split_weight(b) for b in (cubic.buckets[0], sextic.buckets[0])] == [8, 32]
+    assert auto_split_weight(bezcore.load(data_dir / "teapot.bv").buckets[0]) == 1
+    near = framed(cubic, 0.1)
+    monkeypatch.setattr(bezcore.adaptive, "AUTO_SPLIT_SUB_PATCHES", 3 * 4 ** 2 * 8)
+    assert max(bezcore.tessellate(cubic, near, W, H).stats["split_tried"]) == 4
+    held = bezcore.tessellate(sextic, near, W, H)
+    assert held.stats["split"] == 2 and sorted(held.stats["split_tried"]) == [1, 2]

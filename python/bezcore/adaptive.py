@@ -33,10 +33,20 @@ AUTO_SPLIT_MAX = 64
 #: each is cut and tested for culling even where few are kept (the teapot's 32 patches at k = 32
 #: make 32,768; at k = 64, 131,072 took 1.8 to 3.9 s from close by).
 AUTO_SPLIT_SUB_PATCHES = 1 << 15
-#: ... a sub-triangle counting as this many: its bounds cost 5 to 12 times a tensor sub-patch's
-#: (tri1 about 290 us a sub-triangle at k = 8 to 32, the teapot 23 to 56 us a sub-patch), so
-#: the cap holds a trial to about the same time.
+#: ... a cubic sub-triangle counting as this many, one of degree d as (d / 3)^2 times that (at
+#: least 1): a sub-triangle's cut and bounds cost 3 to 12 times a bicubic sub-patch's at degree
+#: 3, and 14 times at 6, 70 at 12, 330 at 32 (docs/TESSELLATION.md, "Sub-patches"), so the cap
+#: holds a trial to about the same time.
 AUTO_SPLIT_TRIANGLE_WEIGHT = 8
+
+
+def auto_split_weight(bucket) -> int:
+    """What one sub-patch of `bucket` counts against AUTO_SPLIT_SUB_PATCHES: 1 for a tensor
+    patch, AUTO_SPLIT_TRIANGLE_WEIGHT (d / 3)^2 (rounded, at least 1) for a triangle of degree d."""
+    if not bucket.triangular:
+        return 1
+    d = triangle_degree(bucket.points.shape[1])
+    return max(1, round(AUTO_SPLIT_TRIANGLE_WEIGHT * (d / 3) ** 2))
 #: Sides with the same end points whose control points (at one degree) lie within this fraction
 #: of the lower degree's curve's size of each other are tessellated as one curve (join_sides):
 #: a degree-elevated copy of a side, or one written with fewer digits (cubeg2.bv's 48 sides
@@ -157,7 +167,7 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
         # the near plane, its sub-patches there are capped again, none culled, so cutting
         # multiplies triangles). Triangles dropped as facing away count: the grids they were cut
         # from are as fine, and the rule is about the sub-patches' size.
-        patches = sum(b.count * (AUTO_SPLIT_TRIANGLE_WEIGHT if b.triangular else 1) for b in scene.buckets)
+        patches = sum(b.count * auto_split_weight(b) for b in scene.buckets)
         while (k < AUTO_SPLIT_MAX and patches * (2 * k) ** 2 <= AUTO_SPLIT_SUB_PATCHES
                and (parts["triangles"] + parts["totals"]["back_faces_dropped"])
                >= AUTO_SPLIT_TRIANGLES * max(1, parts["totals"]["sub_patches_kept"])

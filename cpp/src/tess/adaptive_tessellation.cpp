@@ -117,6 +117,8 @@ public:
             const std::vector<NetPoint> edge = side_net(p, ctrl, file_net, s);
             collapsed[s] = is_point(edge);
             out.edge[s] = edge_level(edge, polynomial_side(p, ctrl, s), out);
+            // (both sub-triangles on such a side ask this, and its curve is the same in both)
+            if (lens_side(p, s)) out.edge[s] = std::max(out.edge[s], std::min(2L, static_cast<long>(opt.max_level)));
         }
         // Interior levels from the world-space bound and, where the hull is in front of the
         // camera, from the screen-space one: both bound the distance to the projected mesh, so
@@ -363,6 +365,35 @@ private:
         if (!(dim == 3 || point)) return false;
         for (int c = 0; c < 3; ++c) q.x[c] = point ? single.x[c] : curve[c];
         return true;
+    }
+
+    // Whether side s of sub-triangle p runs between sub-triangles from a patch side collapsed to
+    // a point. An upright sub-triangle along such a side has two corners at that point: its two
+    // other sides are two curves between the same two points, and at level 1 both would be the
+    // same chord, which its inner triangles and its neighbours' would then share: an edge of
+    // four triangles. Such a side takes level 2 at least.
+    bool lens_side(long p, int s) const {
+        if (!batch.triangular || opt.split == 1 || on_patch_side(p, s)) return false;
+        const int k = opt.split;
+        const long sub = p % (static_cast<long>(k) * k);
+        for (int end = 0; end < 2; ++end) {
+            const int* at = lattice[sub].corner[tess::kTriangleSide[s][end]];
+            const int sides_at[3][2] = {{0, at[0]}, {1, at[1]}, {2, at[1]}};  // (patch side, place along it)
+            const bool on[3] = {at[1] == 0, at[0] + at[1] == k, at[0] == 0};
+            for (int r = 0; r < 3; ++r) {
+                if (!on[r]) continue;
+                const long piece = lattice_piece[sides_at[r][0] * k + std::min(sides_at[r][1], k - 1)];
+                const long other = p - sub + piece / 4;
+                std::vector<double> curve;
+                int dim = 0, degree = 0;
+                bool point = false;
+                NetPoint single{};
+                vertex_curve(other, batch.ctrl + other * npts * batch.dim, static_cast<int>(piece % 4), curve, dim,
+                             degree, point, single);
+                if (point) return true;
+            }
+        }
+        return false;
     }
 
     // Every point of the side is the same finite point (bit for bit).

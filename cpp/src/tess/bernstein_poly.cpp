@@ -27,6 +27,21 @@ const std::vector<double>& row(int n) {
 // Multinomial d! / (i! j! k!) with i = d - j - k.
 double multinomial(int d, int j, int k) { return row(d)[j] * row(d - j)[k]; }
 
+// multinomial(d, j, k) for every point of a degree-d net, in tri_index order: made once per
+// degree (the products' loops took a fifth of a triangle's bounds looking them up).
+const double* multinomials(int d) {
+    static const std::vector<std::vector<double>> tables = [] {
+        std::vector<std::vector<double>> t(57);
+        for (int n = 0; n <= 56; ++n) {
+            t[n].resize(static_cast<std::size_t>(n + 1) * (n + 2) / 2);
+            for (int k = 0; k <= n; ++k)
+                for (int j = 0; j + k <= n; ++j) t[n][f64::tri_index(j, k, n)] = multinomial(n, j, k);
+        }
+        return t;
+    }();
+    return tables[d].data();
+}
+
 // Scaled Bernstein coefficients: each coefficient times its basis function's constant (C(a, i)
 // C(b, j), or a! / (i! j! k!) on a triangle). In that basis a product is a plain convolution, so
 // the constants are applied once per coefficient instead of once per term.
@@ -93,12 +108,9 @@ void add_product_triangle(Poly& h, const Poly& f, const Poly& g, double sign) {
     check_product_degree(h, f, g);
     ProductScratch& s = scratch();
     auto scaled = [](const Poly& p, std::vector<double>& out) {
+        const double* m = multinomials(p.a);
         out.resize(p.c.size());
-        for (int k = 0; k <= p.a; ++k)
-            for (int j = 0; j + k <= p.a; ++j) {
-                const int i = f64::tri_index(j, k, p.a);
-                out[i] = p.c[i] * multinomial(p.a, j, k);
-            }
+        for (std::size_t i = 0; i < p.c.size(); ++i) out[i] = p.c[i] * m[i];
     };
     scaled(f, s.f);
     scaled(g, s.g);
@@ -113,11 +125,8 @@ void add_product_triangle(Poly& h, const Poly& f, const Poly& g, double sign) {
                 for (int j2 = 0; j2 + k2 <= g.a; ++j2) out[j2] += fv * gk[j2];
             }
         }
-    for (int k = 0; k <= h.a; ++k)
-        for (int j = 0; j + k <= h.a; ++j) {
-            const int i = f64::tri_index(j, k, h.a);
-            h.c[i] += sign * s.h[i] / multinomial(h.a, j, k);
-        }
+    const double* m = multinomials(h.a);
+    for (std::size_t i = 0; i < h.c.size(); ++i) h.c[i] += sign * s.h[i] / m[i];
 }
 
 Poly derivative_u(const Poly& f) {

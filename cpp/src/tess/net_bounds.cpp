@@ -12,6 +12,7 @@
 #include "bezcore/limits.hpp"
 #include "net_split.hpp"
 #include "stitch.hpp"
+#include "triangle_split.hpp"
 
 namespace bezcore::tess {
 namespace {
@@ -862,47 +863,11 @@ SurfaceBounds triangle_bounds(const NetPoint* P, int d) {
 
 namespace {
 
-// One de Casteljau step of a triangular net of degree deg at barycentric point r: the net of
-// degree deg - 1 whose points are r's combination of each point and its two neighbours.
-void casteljau_step(const H* cur, int deg, const double* r, H* next) {
-    for (int kk = 0; kk <= deg - 1; ++kk)
-        for (int jj = 0; jj + kk <= deg - 1; ++jj) {
-            const H& p0 = cur[f64::tri_index(jj, kk, deg)];
-            const H& p1 = cur[f64::tri_index(jj + 1, kk, deg)];
-            const H& p2 = cur[f64::tri_index(jj, kk + 1, deg)];
-            H& q = next[f64::tri_index(jj, kk, deg - 1)];
-            for (int e = 0; e < 4; ++e) q.h[e] = r[0] * p0.h[e] + r[1] * p1.h[e] + r[2] * p2.h[e];
-        }
-}
-
-// The control net of the sub-triangle with barycentric corners (a, b, c) of a triangular net of
-// degree d (homogeneous, tri_index order): point (j, k) is the blossom at a^i b^j c^k, the net
-// stepped i times at a, then j times at b, then k times at c. The steps at a and at b are
-// shared by the points that need them (the same arithmetic in the same order as stepping each
-// point from the whole net, so the same bits, at about a fifth of the work).
+// The sub-triangle with barycentric corners (a, b, c) of a homogeneous triangular net
+// (triangle_split.hpp's sub_triangle_net: the blossom at a^i b^j c^k, steps shared).
 std::vector<H> sub_triangle(const std::vector<H>& net, int d, const double* a, const double* b, const double* c) {
-    const std::size_t count = net.size();
-    std::vector<H> out(count), by_a = net, by_a_next(count), by_b(count), by_b_next(count), by_c(count), by_c_next(count);
-    for (int i = 0; i <= d; ++i) {
-        if (i > 0) {
-            casteljau_step(by_a.data(), d - i + 1, a, by_a_next.data());
-            by_a.swap(by_a_next);
-        }
-        std::copy(by_a.begin(), by_a.begin() + (d - i + 1) * (d - i + 2) / 2, by_b.begin());
-        for (int j = 0; i + j <= d; ++j) {
-            if (j > 0) {
-                casteljau_step(by_b.data(), d - i - j + 1, b, by_b_next.data());
-                by_b.swap(by_b_next);
-            }
-            const int k = d - i - j;
-            std::copy(by_b.begin(), by_b.begin() + (k + 1) * (k + 2) / 2, by_c.begin());
-            for (int step = 0; step < k; ++step) {
-                casteljau_step(by_c.data(), k - step, c, by_c_next.data());
-                by_c.swap(by_c_next);
-            }
-            out[f64::tri_index(j, k, d)] = by_c[0];
-        }
-    }
+    std::vector<H> out(net.size());
+    sub_triangle_net(reinterpret_cast<const double*>(net.data()), d, a, b, c, reinterpret_cast<double*>(out.data()));
     return out;
 }
 

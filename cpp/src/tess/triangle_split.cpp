@@ -35,36 +35,36 @@ int patch_side_of(const SubTriangle& t, int r, int k, int* piece) {
 
 namespace {
 
-// The patch's blossom at d points (barycentric triples) by de Casteljau, one argument per step:
-// each step is tri_lerp, as evaluation's.
-void blossom(const double* net, int d, int dim, const std::array<double, 3>* args, double* out, std::vector<double>& work) {
-    const int npts = (d + 1) * (d + 2) / 2;
-    work.assign(net, net + npts * dim);
-    for (int m = d; m > 0; --m) {
-        const double* g = args[d - m].data();
-        for (int kk = 0; kk < m; ++kk)
-            for (int j = 0; j + kk < m; ++j) {
-                double* q = work.data() + f64::tri_index(j, kk, m - 1) * dim;
-                const double* p0 = work.data() + f64::tri_index(j, kk, m) * dim;
-                const double* p1 = work.data() + f64::tri_index(j + 1, kk, m) * dim;
-                const double* p2 = work.data() + f64::tri_index(j, kk + 1, m) * dim;
-                // (index (j, kk) at degree m - 1 is never after the three read at degree m)
-                for (int e = 0; e < dim; ++e) q[e] = f64::tri_lerp(p0[e], p1[e], p2[e], g[0], g[1], g[2]);
-            }
-    }
-    std::copy(work.begin(), work.begin() + dim, out);
+// A homogeneous point: what the de Casteljau steps work on (any net padded to four doubles).
+struct Point4 {
+    double h[4];
+};
+
+// One de Casteljau step of a triangular net of degree deg at barycentric point r: the net of
+// degree deg - 1 whose points are r's combination of each point and its two neighbours.
+void casteljau_step(const Point4* cur, int deg, const double* r, Point4* next) {
+    for (int kk = 0; kk <= deg - 1; ++kk)
+        for (int jj = 0; jj + kk <= deg - 1; ++jj) {
+            const Point4& p0 = cur[f64::tri_index(jj, kk, deg)];
+            const Point4& p1 = cur[f64::tri_index(jj + 1, kk, deg)];
+            const Point4& p2 = cur[f64::tri_index(jj, kk + 1, deg)];
+            Point4& q = next[f64::tri_index(jj, kk, deg - 1)];
+            for (int e = 0; e < 4; ++e) q.h[e] = f64::tri_lerp(p0.h[e], p1.h[e], p2.h[e], r[0], r[1], r[2]);
+        }
 }
 
 // One patch cut into its sub-triangles.
 class PatchCutter {
 public:
-    PatchCutter(const double* net, int d, int dim, int k) : net_(net), d_(d), dim_(dim), k_(k), args_(d > 0 ? d : 1) {
+    PatchCutter(const double* net, int d, int dim, int k) : d_(d), dim_(dim), k_(k), net_((d + 1) * (d + 2) / 2) {
+        for (std::size_t i = 0; i < net_.size(); ++i)
+            for (int e = 0; e < 4; ++e) net_[i].h[e] = e < dim ? net[i * dim + e] : 0.0;
         // the patch's sides (side_indices' order) halved into k pieces each
         const int row = (d + 1) * dim;
         for (int r = 0; r < 3; ++r) {
             std::vector<double> pieces(row), next;
             for (int q = 0; q <= d; ++q) {
-                const int i = r == 0 ? f64::tri_index(q, 0, d) : r == 1 ? f64::tri_index(d - q, q, d) : f64::tri_index(0, q, d);
+                const int i = side_index(r, q);
                 std::copy(net + i * dim, net + (i + 1) * dim, pieces.begin() + q * dim);
             }
             for (int count = 1; count < k; count *= 2) {
@@ -78,37 +78,64 @@ public:
         }
     }
 
-    // Sub-triangle t's net into out ((d + 1)(d + 2) / 2 points).
+    // Sub-triangle t's net into out ((d + 1)(d + 2) / 2 points of dim doubles).
     void cut(const SubTriangle& t, double* out) {
         const int d = d_, dim = dim_;
+        double corner[3][3];
+        for (int c = 0; c < 3; ++c) barycentric(t.corner[c], corner[c]);
+        sub_net_.resize(net_.size());
+        sub_triangle_net(net_[0].h, d, corner[0], corner[1], corner[2], sub_net_[0].h);
+        for (std::size_t i = 0; i < net_.size(); ++i) std::copy(sub_net_[i].h, sub_net_[i].h + dim, out + i * dim);
         std::vector<double> row((d + 1) * dim);
         for (int r = 0; r < 3; ++r) {
             side_row(t, r, row.data());
             for (int q = 0; q <= d; ++q) {
-                const int i = r == 0 ? f64::tri_index(q, 0, d) : r == 1 ? f64::tri_index(d - q, q, d) : f64::tri_index(0, q, d);
+                const int i = side_index(r, q);
                 std::copy(row.begin() + q * dim, row.begin() + (q + 1) * dim, out + i * dim);
             }
         }
-        for (int kk = 1; kk < d; ++kk)
-            for (int j = 1; j + kk < d; ++j) {
-                const int i = d - j - kk;
-                int a = 0;
-                for (int c = 0; c < i; ++c) set_arg(a++, t.corner[0]);
-                for (int c = 0; c < j; ++c) set_arg(a++, t.corner[1]);
-                for (int c = 0; c < kk; ++c) set_arg(a++, t.corner[2]);
-                blossom(net_, d, dim, args_.data(), out + f64::tri_index(j, kk, d) * dim, work_);
-            }
     }
 
 private:
-    void set_arg(int a, const int p[2]) {
-        args_[a][0] = static_cast<double>(k_ - p[0] - p[1]) / k_;
-        args_[a][1] = static_cast<double>(p[0]) / k_;
-        args_[a][2] = static_cast<double>(p[1]) / k_;
+    // Point q of side r in tri_index order (patch_sides.cpp's order).
+    int side_index(int r, int q) const {
+        return r == 0 ? f64::tri_index(q, 0, d_) : r == 1 ? f64::tri_index(d_ - q, q, d_) : f64::tri_index(0, q, d_);
+    }
+
+    void barycentric(const int p[2], double* out) const {
+        out[0] = static_cast<double>(k_ - p[0] - p[1]) / k_;
+        out[1] = static_cast<double>(p[0]) / k_;
+        out[2] = static_cast<double>(p[1]) / k_;
+    }
+
+    // The curve of the patch along the lattice edge from lo to hi (lattice points): point q is
+    // the blossom at lo^(d - q) hi^q, the net stepped d - q times at lo, then q times at hi (the
+    // steps at lo shared). Every point but its ends; `row` holds d + 1 points of dim doubles.
+    void edge_curve(const int lo[2], const int hi[2], double* row, bool forward) {
+        const int d = d_, dim = dim_;
+        double a[3], b[3];
+        barycentric(lo, a);
+        barycentric(hi, b);
+        by_a_ = net_;
+        for (int i = 1; i < d; ++i) {  // (the ends, i = 0 and d, are the lattice points' own values)
+            step(by_a_, d - i + 1, a);
+            const int q = d - i;  // steps at hi
+            by_b_.assign(by_a_.begin(), by_a_.begin() + (q + 1) * (q + 2) / 2);
+            for (int s = 0; s < q; ++s) step(by_b_, q - s, b);
+            std::copy(by_b_[0].h, by_b_[0].h + dim, row + (forward ? q : d - q) * dim);
+        }
+    }
+
+    // net (of degree deg) stepped once at r, in place.
+    void step(std::vector<Point4>& net, int deg, const double* r) {
+        scratch_.resize(net.size());
+        casteljau_step(net.data(), deg, r, scratch_.data());
+        std::copy(scratch_.begin(), scratch_.begin() + deg * (deg + 1) / 2, net.begin());
     }
 
     // The patch's point at lattice point p: on a side of the patch, that side's pieces' end;
-    // inside, its blossom at p^d (the same bits for every sub-triangle at p).
+    // inside, its blossom at p^d (the net stepped d times at p: the same bits for every
+    // sub-triangle at p).
     void vertex(const int p[2], double* out) {
         const int k = k_, d = d_, dim = dim_, row = (d + 1) * dim;
         auto end_of = [&](int r, int pos) {
@@ -118,14 +145,17 @@ private:
         if (p[1] == 0) return end_of(0, p[0]);
         if (p[0] + p[1] == k) return end_of(1, p[1]);
         if (p[0] == 0) return end_of(2, p[1]);
-        for (int a = 0; a < d; ++a) set_arg(a, p);
-        blossom(net_, d, dim, args_.data(), out, work_);
+        double at[3];
+        barycentric(p, at);
+        by_a_ = net_;
+        for (int deg = d; deg > 0; --deg) step(by_a_, deg, at);
+        std::copy(by_a_[0].h, by_a_[0].h + dim, out);
     }
 
     // Side r of sub-triangle t, from its corner kTriangleSide[r][0] to [1]: on a patch side,
-    // that side's piece; between sub-triangles, the blossom of the lattice edge in one direction
-    // (the lesser corner first, so both sub-triangles on it get the same bits) with the lattice
-    // points' own values at its ends.
+    // that side's piece; between sub-triangles, the patch's curve along the lattice edge in one
+    // direction (the lesser corner first, so both sub-triangles on it get the same bits) with
+    // the lattice points' own values at its ends.
     void side_row(const SubTriangle& t, int r, double* row) {
         const int d = d_, dim = dim_;
         int piece = 0;
@@ -140,22 +170,14 @@ private:
         const bool forward = a[0] < b[0] || (a[0] == b[0] && a[1] < b[1]);
         const int* lo = forward ? a : b;
         const int* hi = forward ? b : a;
-        for (int q = 0; q <= d; ++q) {
-            double* at = row + (forward ? q : d - q) * dim;
-            if (q == 0 || q == d) {
-                vertex(q == 0 ? lo : hi, at);
-                continue;
-            }
-            for (int c = 0; c < d; ++c) set_arg(c, c < d - q ? lo : hi);
-            blossom(net_, d, dim, args_.data(), at, work_);
-        }
+        edge_curve(lo, hi, row, forward);
+        vertex(lo, row + (forward ? 0 : d) * dim);
+        vertex(hi, row + (forward ? d : 0) * dim);
     }
 
-    const double* net_;
     int d_, dim_, k_;
+    std::vector<Point4> net_, sub_net_, by_a_, by_b_, scratch_;
     std::vector<double> sides_[3];
-    std::vector<std::array<double, 3>> args_;
-    std::vector<double> work_;
 };
 
 }  // namespace
@@ -171,6 +193,35 @@ std::vector<double> split_triangle_nets(const double* ctrl, long P, int d, int d
         for (long i = 0; i < kk; ++i) cutter.cut(lattice[i], out.data() + (p * kk + i) * npts * dim);
     }
     return out;
+}
+
+void sub_triangle_net(const double* net, int d, const double* a, const double* b, const double* c, double* out) {
+    static_assert(sizeof(Point4) == 4 * sizeof(double), "Point4 is four doubles");
+    const std::size_t count = static_cast<std::size_t>(d + 1) * (d + 2) / 2;
+    const Point4* in = reinterpret_cast<const Point4*>(net);
+    Point4* result = reinterpret_cast<Point4*>(out);
+    std::vector<Point4> by_a(in, in + count), by_a_next(count), by_b(count), by_b_next(count), by_c(count),
+        by_c_next(count);
+    for (int i = 0; i <= d; ++i) {
+        if (i > 0) {
+            casteljau_step(by_a.data(), d - i + 1, a, by_a_next.data());
+            by_a.swap(by_a_next);
+        }
+        std::copy(by_a.begin(), by_a.begin() + (d - i + 1) * (d - i + 2) / 2, by_b.begin());
+        for (int j = 0; i + j <= d; ++j) {
+            if (j > 0) {
+                casteljau_step(by_b.data(), d - i - j + 1, b, by_b_next.data());
+                by_b.swap(by_b_next);
+            }
+            const int k = d - i - j;
+            std::copy(by_b.begin(), by_b.begin() + (k + 1) * (k + 2) / 2, by_c.begin());
+            for (int step = 0; step < k; ++step) {
+                casteljau_step(by_c.data(), k - step, c, by_c_next.data());
+                by_c.swap(by_c_next);
+            }
+            result[f64::tri_index(j, k, d)] = by_c[0];
+        }
+    }
 }
 
 }  // namespace bezcore::tess

@@ -30,7 +30,15 @@ inline bool on_patch_boundary(const int p[2], int k) { return p[0] == 0 || p[1] 
 // The k^2 sub-triangles (k a power of two, 1 to 64) of P triangular nets of degree d, points of
 // `dim` doubles (homogeneous for rational nets) in BezierView order. Sub-triangle i of patch p
 // (triangle_lattice's order) is net p * k * k + i of the result. Points off the sub-triangle
-// sides are blossoms of the patch at the corners, in float64.
+// sides are blossoms of the patch at the corners (sub_triangle_net), in float64.
 std::vector<double> split_triangle_nets(const double* ctrl, long P, int d, int dim, int k);
+
+// The control net of the sub-triangle with barycentric corners a, b, c of a triangular net of
+// degree d, points of 4 doubles (homogeneous), tri_index order: point (j, k) is the blossom at
+// a^i b^j c^k, the net stepped i times at a, then j times at b, then k times at c (each step
+// tri_lerp's). The steps at a and at b are shared by the points that need them: the same
+// arithmetic in the same order as stepping each point from the whole net, so the same bits, at
+// about a fifth of the work. The bounds' pieces (net_bounds.cpp) take their nets from it too.
+void sub_triangle_net(const double* net, int d, const double* a, const double* b, const double* c, double* out);
 
 }  // namespace bezcore::tess
