@@ -524,3 +524,28 @@ def test_auto_split_weighs_sub_triangles_by_degree(data_dir, monkeypatch):
     assert max(bezcore.tessellate(cubic, near, W, H).stats["split_tried"]) == 4
     held = bezcore.tessellate(sextic, near, W, H)
     assert held.stats["split"] == 2 and sorted(held.stats["split_tried"]) == [1, 2]
+
+
+def test_a_rational_sub_triangle_side_collapsed_with_weights_that_vary_is_one_point():
+    """A rational quadratic triangle whose side u = 0 is one point Q with weights that vary
+    (a review's case; (Q w) / w == Q for each): cut into pieces, some pieces' homogeneous
+    points divided to one point an ulp from Q while the others did not, so vertices at the
+    pole were Q in one sub-triangle and Q' in the next (at k = 4). The side's Euclidean halves,
+    Q itself, come first now: one position at the pole at every split."""
+    q = np.array([0.1234567891, -0.3141592653, 1.0123456789])
+    net = np.array([
+        [-0.0928153265923016, 0.03712613063692064, -1.8333811461777334, 1.856306531846032],
+        [1.0022833251341934, -0.2984112162663587, -0.03877265612316167, 0.9995796236495774],
+        [0.23464716085933865, -0.5971043001984306, 1.9241067347838927, 1.9006420187169653],
+        [-0.6241480630056683, 1.0893173727931387, 0.09114267946410264, 1.1889935423049482],
+        [0.11240199303397197, -0.2860282355246217, 0.921696350417147, 0.9104561511228544],
+        [0.23464716085933865, -0.5971043001984306, 1.9241067347838927, 1.9006420187169653]])
+    assert all(np.all(net[i, :3] / net[i, 3] == q) for i in (2, 4, 5))  # side 1: points 2, 4, 5
+    from bezcore.scene import PatchBucket, PatchKind
+    scene = bezcore.Scene([PatchBucket(PatchKind.TRIANGLE, 2, net[None], patch_index=np.array([0], np.int32))])
+    cam = bezcore.Camera((0.10260699487293462, 0.0353831594774577, -2.1227936248771284),
+                         (0.06814362108707428, -0.08511777222156525, 0.01234784722328186), fov=40.0)
+    for split in (1, 2, 4, 8):
+        m = bezcore.tessellate(scene, cam, 240, 180, tolerance_px=2.0, cull=False, split=split, dtype=np.float64)
+        near = m.vertices[np.linalg.norm(m.vertices - q, axis=1) < 1e-9]
+        assert len(near) > 1 and np.all(near == q), split

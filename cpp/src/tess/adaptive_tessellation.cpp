@@ -326,17 +326,21 @@ private:
             for (int c = 0; c < dim; ++c) curve.push_back(euclidean ? pts[j].x[c] : ctrl[sides[s][j] * batch.dim + c]);
         point = is_point(pts);
         at = pts[0];
-        // a patch side collapsed to a point is that point in every sub-patch side on it,
-        // whatever its weights (their homogeneous halves, divided, need not be equal)
-        if (!point && !joined(p, s) && batch.dim == 4 && batch.euclidean && opt.split > 1 && on_patch_side(p, s)) {
+        // A patch side collapsed to a point is that point in every sub-patch side on it,
+        // whatever its weights: its Euclidean halves are that point, while its homogeneous
+        // halves, divided, need not be equal, or may all divide to a point an ulp away (some
+        // pieces of a side, and not the others: a review's case, cracks at the pole).
+        if (!joined(p, s) && batch.dim == 4 && batch.euclidean && opt.split > 1 && on_patch_side(p, s)) {
             std::vector<NetPoint> halves;
             for (int i : sides[s]) {
                 NetPoint q{};
                 for (int c = 0; c < 3; ++c) q.x[c] = batch.euclidean[(p * npts + i) * 3 + c];
                 halves.push_back(q);
             }
-            point = is_point(halves);
-            at = halves[0];
+            if (is_point(halves)) {
+                point = true;
+                at = halves[0];
+            }
         }
     }
 
