@@ -549,3 +549,26 @@ def test_a_rational_sub_triangle_side_collapsed_with_weights_that_vary_is_one_po
         m = bezcore.tessellate(scene, cam, 240, 180, tolerance_px=2.0, cull=False, split=split, dtype=np.float64)
         near = m.vertices[np.linalg.norm(m.vertices - q, axis=1) < 1e-9]
         assert len(near) > 1 and np.all(near == q), split
+
+
+@pytest.mark.xfail(strict=True, reason="known, open: a rational bi-quintic with a pole measures 0.207 px "
+                                       "for 0.2 (issue 6's note of the twenty-fifth session)")
+def test_a_closed_rational_ball_with_poles_keeps_the_tolerance():
+    """A closed ball of two rational quintic triangles and two rational bi-quintic tensor
+    patches, each with a side collapsed to a pole (tests/data/rational_pole_ball.npz, from a
+    second review's generator). Watertight at every split; but at 0.2 px the last tensor patch
+    measures 0.2072 px, over the tolerance, with and without sub-patches' code (found at
+    ebae540 and e6b5124 alike), not yet understood. Kept as a strict xfail so that a fix
+    shows."""
+    from bezcore.scene import PatchBucket, PatchKind
+    z = np.load(Path(__file__).parent / "data" / "rational_pole_ball.npz")
+    scene = bezcore.Scene([
+        PatchBucket(PatchKind.TRIANGLE, 5, z["triangles"], patch_index=np.array([0, 1], np.int32)),
+        PatchBucket(PatchKind.RATIONAL, (5, 5), z["tensor0"], patch_index=np.array([2], np.int32)),
+        PatchBucket(PatchKind.RATIONAL, (5, 5), z["tensor1"], patch_index=np.array([3], np.int32))])
+    cam = bezcore.Camera(z["eye"], z["target"], z["up"], fov=float(z["fov"]))
+    for split in (1, 2, 4):
+        m = bezcore.tessellate(scene, cam, 240, 180, tolerance_px=0.2, cull=False, split=split, dtype=np.float64)
+        assert np.all(welded_edge_uses(m) == 2), split
+    m = bezcore.tessellate(scene, cam, 240, 180, tolerance_px=0.2, cull=False, split=1, dtype=np.float64)
+    assert max(screen_error(scene, m, cam, 240, 180, samples=17).values()) <= 0.2
