@@ -2,7 +2,6 @@
 #include "triangle_split.hpp"
 
 #include <algorithm>
-#include <array>
 #include <stdexcept>
 
 #include "bezcore/bezier_math.hpp"
