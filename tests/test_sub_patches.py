@@ -551,15 +551,15 @@ def test_a_rational_sub_triangle_side_collapsed_with_weights_that_vary_is_one_po
         assert len(near) > 1 and np.all(near == q), split
 
 
-@pytest.mark.xfail(strict=True, reason="known, open: a rational bi-quintic with a pole measures 0.207 px "
-                                       "for 0.2 (issue 6's note of the twenty-fifth session)")
-def test_a_closed_rational_ball_with_poles_keeps_the_tolerance():
+def test_a_closed_rational_ball_with_poles_keeps_the_tolerance_where_certified():
     """A closed ball of two rational quintic triangles and two rational bi-quintic tensor
     patches, each with a side collapsed to a pole (tests/data/rational_pole_ball.npz, from a
-    second review's generator). Watertight at every split; but at 0.2 px the last tensor patch
-    measures 0.2072 px, over the tolerance, with and without sub-patches' code (found at
-    ebae540 and e6b5124 alike), not yet understood. Kept as a strict xfail so that a fix
-    shows."""
+    second review's generator). Whole at 0.2 px, the rational bounds ask more than max_level
+    (256) of three patches: stats count them capped, and one measured 0.2072 px (the open case
+    of the twenty-fifth session). Where nothing is capped, by a higher max_level or by
+    sub-patches, the mesh is within the tolerance; and "auto", kept whole, cuts it (it stopped
+    at k = 1 on any capped patch, though none reaches the near plane: 279,464 triangles,
+    uncertified, against 48,718 at k = 16)."""
     from bezcore.scene import PatchBucket, PatchKind
     z = np.load(Path(__file__).parent / "data" / "rational_pole_ball.npz")
     scene = bezcore.Scene([
@@ -567,8 +567,14 @@ def test_a_closed_rational_ball_with_poles_keeps_the_tolerance():
         PatchBucket(PatchKind.RATIONAL, (5, 5), z["tensor0"], patch_index=np.array([2], np.int32)),
         PatchBucket(PatchKind.RATIONAL, (5, 5), z["tensor1"], patch_index=np.array([3], np.int32))])
     cam = bezcore.Camera(z["eye"], z["target"], z["up"], fov=float(z["fov"]))
-    for split in (1, 2, 4):
-        m = bezcore.tessellate(scene, cam, 240, 180, tolerance_px=0.2, cull=False, split=split, dtype=np.float64)
-        assert np.all(welded_edge_uses(m) == 2), split
-    m = bezcore.tessellate(scene, cam, 240, 180, tolerance_px=0.2, cull=False, split=1, dtype=np.float64)
-    assert max(screen_error(scene, m, cam, 240, 180, samples=17).values()) <= 0.2
+    whole = dict(tolerance_px=0.2, cull=False, dtype=np.float64)
+    capped = bezcore.tessellate(scene, cam, 240, 180, split=1, **whole)
+    assert capped.stats["capped"] > 0 and capped.stats["near_clamped"] == 0
+    assert np.all(welded_edge_uses(capped) == 2)
+    meshes = [bezcore.tessellate(scene, cam, 240, 180, split=1, max_level=1024, **whole)]
+    meshes += [bezcore.tessellate(scene, cam, 240, 180, split=k, **whole) for k in (2, 4)]
+    auto = bezcore.tessellate(scene, cam, 240, 180, **whole)
+    assert auto.stats["split"] > 1 and len(auto.triangles) < len(capped.triangles) / 4
+    for m in meshes + [auto]:
+        assert m.stats["capped"] == 0 and np.all(welded_edge_uses(m) == 2)
+        assert max(screen_error(scene, m, cam, 240, 180, samples=17).values()) <= 0.2

@@ -163,15 +163,16 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
         choose_culled = cull or (coarse and off_view == "coarse")
         k, parts = 1, run(1, choose_culled)
         tried = {1: parts["triangles"]}
-        # (not while a patch is capped in a mesh kept whole and held to a tolerance: it reaches
-        # the near plane, its sub-patches there are capped again, none culled, so cutting
-        # multiplies triangles). Triangles dropped as facing away count: the grids they were cut
-        # from are as fine, and the rule is about the sub-patches' size.
+        # (not while a patch is clamped at the near plane in a mesh kept whole and held to a
+        # tolerance: its sub-patches there are capped again, none culled, so cutting multiplies
+        # triangles; a patch capped in front of it, by a loose bound, is tried: cut, its bounds
+        # tighten). Triangles dropped as facing away count: the grids they were cut from are
+        # as fine, and the rule is about the sub-patches' size.
         patches = sum(b.count * auto_split_weight(b) for b in scene.buckets)
         while (k < AUTO_SPLIT_MAX and patches * (2 * k) ** 2 <= AUTO_SPLIT_SUB_PATCHES
                and (parts["triangles"] + parts["totals"]["back_faces_dropped"])
                >= AUTO_SPLIT_TRIANGLES * max(1, parts["totals"]["sub_patches_kept"])
-               and (choose_culled or parts["totals"]["capped"] == 0)):
+               and (choose_culled or parts["totals"]["near_clamped"] == 0)):
             finer = run(2 * k, choose_culled)
             tried[2 * k] = finer["triangles"]
             if finer["triangles"] >= parts["triangles"]:
