@@ -145,3 +145,25 @@ def test_from_patches_shapes_and_degrees():
     with pytest.raises(ValueError, match="limit of 64"):
         bezcore.Scene.from_patches(np.zeros((1, 66 * 67 // 2, 3)))
     assert bezcore.Scene.from_patches(np.zeros((1, 65, 2, 3))).buckets[0].degree == (64, 1)
+
+
+def test_from_patches_takes_rational_triangles():
+    """(P, (d+1)(d+2)/2, 4) is a bucket of rational triangles (homogeneous, as rational tensor
+    nets); it was refused, though the core evaluates and tessellates them. Its grid points
+    against exact rational arithmetic of the homogeneous Bernstein sum, divided."""
+    from fractions import Fraction
+    from exact import triangle_point
+    rng = np.random.default_rng(7)
+    net = rng.standard_normal((2, 10, 4))
+    net[..., 3] = rng.uniform(0.25, 4.0, (2, 10))  # weights of one sign
+    bucket = bezcore.Scene.from_patches(net).buckets[0]
+    assert (bucket.kind, bucket.degree, bucket.rational) == (bezcore.PatchKind.TRIANGLE, 3, True)
+    got = bezcore.Scene.from_patches(net).evaluate(5, dtype=np.float64)[0].points  # (2, 15, 3)
+    st = bezcore.mesh.triangle_grid_uv(5).astype(np.float64)  # quarters: exact
+    for p in range(2):
+        for (s, t), point in zip(st, got[p]):
+            s, t = Fraction(s), Fraction(t)
+            h = triangle_point(net[p].tolist(), 3, 1 - s - t, s, t)
+            np.testing.assert_allclose(point, [float(c / h[3]) for c in h[:3]], rtol=1e-13, atol=1e-13)
+    with pytest.raises(ValueError, match=r"\(P, \(d\+1\)\(d\+2\)/2, 3\|4\)"):
+        bezcore.Scene.from_patches(np.zeros((1, 10, 5)))

@@ -107,3 +107,22 @@ def test_patches_out_of_group_order(tmp_path):
     b.group = np.array([0, -1, 0], np.int32)
     with pytest.raises(ValueError, match="without a group"):
         scene.save(tmp_path / "u.bv")
+
+
+def test_what_bv_cannot_hold_is_refused_and_no_file_written(tmp_path):
+    """No .bv kind holds a rational triangle: a weight written as a fourth number loaded as the
+    next point's x, or failed to parse, though save returned as if it had written the scene.
+    A kind's points with the wrong count of numbers are refused the same way."""
+    from bezcore.scene import PatchBucket, PatchKind
+    tri = np.ones((1, 6, 4))
+    tensor4 = np.ones((1, 2, 2, 4))
+    for bucket, what in ((PatchBucket(PatchKind.TRIANGLE, 2, tri, patch_index=np.array([3], np.int32)),
+                          "patch 3: .*rational triangular patches .*no .bv kind"),
+                         (PatchBucket(PatchKind.TENSOR, (1, 1), tensor4), "kind 4 takes 3 numbers per point"),
+                         (PatchBucket(PatchKind.RATIONAL, (1, 1), np.ones((1, 2, 2, 3))), "kind 8 takes 4")):
+        scene = bezcore.Scene([bucket])
+        with pytest.raises(ValueError, match=what):
+            scene.save(tmp_path / "x.bv")
+        assert not (tmp_path / "x.bv").exists()
+    polynomial = bezcore.Scene.from_patches(tri[..., :3])  # the same triangle, weights dropped, writes
+    assert_same_scene(polynomial, bezcore.load(polynomial.save(tmp_path / "x.bv")))

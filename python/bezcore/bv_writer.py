@@ -68,6 +68,16 @@ def _group_line(g) -> str:
 
 def _patch_head(bucket) -> str:
     kind = bucket.kind
+    width = np.asarray(bucket.points).shape[-1]
+    if width != (4 if kind == PatchKind.RATIONAL else 3):
+        # the parser reads a kind's points by their count of numbers: a weight written where
+        # none is expected would load as the next point's x (or fail), so refuse to write it
+        what = ("rational triangular patches (homogeneous points) have no .bv kind; only tensor-product ones (kind 8)"
+                if kind.triangular and width == 4 else
+                f"kind {int(kind)} takes {4 if kind == PatchKind.RATIONAL else 3} numbers per point")
+        first = f"patch {int(bucket.patch_index[0])}: " if bucket.count else ""
+        raise ValueError(f"{first}cannot write a {bucket.kind.name} bucket with {width} numbers per control "
+                         f"point to .bv: {what}")
     if kind in (PatchKind.TRIANGLE,):
         return f"{int(kind)} {bucket.degree}"
     if kind == PatchKind.PN_TRIANGLE:

@@ -76,7 +76,8 @@ class PatchBucket:
     """All patches of one (kind, degree), as arrays.
 
     ``points`` is float64: tensor kinds ``(P, m+1, n+1, 3|4)`` (row index with u), triangular
-    kinds ``(P, (d+1)(d+2)/2, 3)`` in BezierView order. ``normals`` holds the PN kinds' normal
+    kinds ``(P, (d+1)(d+2)/2, 3)`` in BezierView order (4 coordinates: rational, homogeneous, which
+    ``Scene.from_patches`` makes for triangles and no ``.bv`` kind holds). ``normals`` holds the PN kinds' normal
     patches. ``patch_index`` is each patch's ordinal in the file, ``group`` its index into
     ``Scene.groups`` (-1: none). ``points32`` is a float32 copy made once, on first use.
     """
@@ -217,8 +218,10 @@ class Scene:
         """Builds a scene from control-point arrays.
 
         Each array is one bucket: ``(P, m+1, n+1, 3)`` tensor-product, ``(P, m+1, n+1, 4)``
-        rational, or ``(P, (d+1)(d+2)/2, 3)`` triangular. ``groups`` optionally names a group
-        (a name or a :class:`Group`) per array.
+        rational, ``(P, (d+1)(d+2)/2, 3)`` triangular or ``(P, (d+1)(d+2)/2, 4)`` rational
+        triangular (homogeneous ``(x w, y w, z w, w)``, as rational tensor nets; its weights
+        must keep one sign; no ``.bv`` kind holds it, so :meth:`save` refuses it). ``groups``
+        optionally names a group (a name or a :class:`Group`) per array.
         """
         if groups is not None and len(groups) != len(arrays):
             raise ValueError("groups must name one group per array")
@@ -235,7 +238,7 @@ class Scene:
                     raise ValueError(f"array {k}: degrees must be at least 1")
                 kind = PatchKind.RATIONAL if a.shape[-1] == 4 else (PatchKind.TENSOR if m == n else PatchKind.TENSOR_GENERAL)
                 degree = (m, n)
-            elif a.ndim == 3 and a.shape[-1] == 3:
+            elif a.ndim == 3 and a.shape[-1] in (3, 4):
                 try:
                     degree = triangle_degree(a.shape[1])
                 except ValueError as e:
@@ -243,7 +246,7 @@ class Scene:
                                      "(one tensor-product patch of shape (m+1, n+1, 3) is passed as P[None])") from None
                 kind = PatchKind.TRIANGLE
             else:
-                raise ValueError(f"array {k} has shape {a.shape}: expected (P, m+1, n+1, 3|4) or (P, (d+1)(d+2)/2, 3)")
+                raise ValueError(f"array {k} has shape {a.shape}: expected (P, m+1, n+1, 3|4) or (P, (d+1)(d+2)/2, 3|4)")
             if max(np.atleast_1d(degree)) > DEFAULT_MAX_DEGREE:
                 raise ValueError(f"array {k}: degree {degree} is over the limit of {DEFAULT_MAX_DEGREE} (docs/LIMITS.md)")
             gid = -1
@@ -260,7 +263,8 @@ class Scene:
     def save(self, path):
         """Writes the scene as BezierView ``.bv`` (:mod:`bezcore.bv_writer`): it loads back
         with the same buckets, control points and weights (bit for bit), PN normal patches,
-        polyhedra and groups. Returns the path; OSError when it cannot be written."""
+        polyhedra and groups. Returns the path; OSError when it cannot be written; ValueError,
+        and no file, for what .bv cannot hold (rational triangular patches, among others)."""
         from .bv_writer import save_bv
 
         return save_bv(self, path)
