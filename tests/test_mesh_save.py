@@ -274,3 +274,20 @@ def test_a_file_that_cannot_be_written_raises_oserror(tmp_path):
     odd = bytes(tmp_path) + b"/\xff.obj"
     m.save(odd)
     assert open(odd, "rb").read().startswith(b"# written by bezcore")
+
+
+def test_rows_of_the_wrong_shape_are_refused_not_read_as_triples(tmp_path):
+    """(T, 4) quads were written as the flat list read three at a time: [[0,1,2,3],[0,2,3,1]]
+    became f 1 2 3 and f 4 1 3, with no error. An index out of range names its row; a PLY
+    of a mesh without patch ids writes -1 (no patch) for each face."""
+    v = np.eye(4, 3, dtype=np.float32)
+    for tris, what in ((np.array([[0, 1, 2, 3], [0, 2, 3, 1]], np.int32), r"\(T, 3\), got shape \(2, 4\)"),
+                       (np.array([[0, 1, 2], [0, 3, 4]], np.int32), r"triangle 1 is \[0, 3, 4\]")):
+        for suffix in (".obj", ".ply"):
+            with pytest.raises(ValueError, match=what):
+                Mesh(v, None, tris, np.zeros(len(tris), np.int32)).save(tmp_path / f"m{suffix}")
+    with pytest.raises(ValueError, match="one per triangle"):
+        Mesh(v, None, np.array([[0, 1, 2]], np.int32), np.zeros(2, np.int32)).save(tmp_path / "m.ply")
+    assert list(tmp_path.iterdir()) == []
+    Mesh(v, None, np.array([[0, 1, 2], [0, 2, 3]], np.int32), None).save(tmp_path / "m.ply")
+    assert read_ply(tmp_path / "m.ply")["face"]["patch_id"].tolist() == [-1, -1]

@@ -112,15 +112,21 @@ def test_patches_out_of_group_order(tmp_path):
 def test_what_bv_cannot_hold_is_refused_and_no_file_written(tmp_path):
     """No .bv kind holds a rational triangle: a weight written as a fourth number loaded as the
     next point's x, or failed to parse, though save returned as if it had written the scene.
-    A kind's points with the wrong count of numbers are refused the same way."""
+    A kind's points with the wrong count of numbers, degrees over the parser's 64 and
+    polyhedron faces it refuses (under 3 vertices, an index out of range) are refused the same
+    way, before any file is written."""
     from bezcore.scene import PatchBucket, PatchKind
     tri = np.ones((1, 6, 4))
     tensor4 = np.ones((1, 2, 2, 4))
-    for bucket, what in ((PatchBucket(PatchKind.TRIANGLE, 2, tri, patch_index=np.array([3], np.int32)),
-                          "patch 3: .*rational triangular patches .*no .bv kind"),
-                         (PatchBucket(PatchKind.TENSOR, (1, 1), tensor4), "kind 4 takes 3 numbers per point"),
-                         (PatchBucket(PatchKind.RATIONAL, (1, 1), np.ones((1, 2, 2, 3))), "kind 8 takes 4")):
-        scene = bezcore.Scene([bucket])
+    from bezcore.scene import Polyhedron
+    for scene, what in ((PatchBucket(PatchKind.TRIANGLE, 2, tri, patch_index=np.array([3], np.int32)),
+                         "patch 3: .*rational triangular patches .*no .bv kind"),
+                        (PatchBucket(PatchKind.TENSOR, (1, 1), tensor4), "kind 4 takes 3 numbers per point"),
+                        (PatchBucket(PatchKind.RATIONAL, (1, 1), np.ones((1, 2, 2, 3))), "kind 8 takes 4"),
+                        (PatchBucket(PatchKind.TENSOR, (70, 70), np.zeros((1, 71, 71, 3))), "degrees 1 to 64"),
+                        (Polyhedron(np.eye(3), np.array([0, 2]), np.array([0, 1])), r"face 0 is \[0, 1\]"),
+                        (Polyhedron(np.eye(3), np.array([0, 3]), np.array([0, 1, 7])), "from 0 to 2")):
+        scene = (bezcore.Scene(polyhedra=[scene]) if isinstance(scene, Polyhedron) else bezcore.Scene([scene]))
         with pytest.raises(ValueError, match=what):
             scene.save(tmp_path / "x.bv")
         assert not (tmp_path / "x.bv").exists()

@@ -3,8 +3,10 @@
 Numbers are written with Python's ``repr`` (the shortest text that parses back to the same
 float64), so control points and weights survive bit for bit. Patches are written in file
 order (``patch_index``); a group line goes before the first patch of its group, so each patch
-loads back into the group it came from (a group whose patches are not contiguous is declared
-again before each run, and loads back as that many groups of the same name and colour). Polyhedra (kind 1) are written with 0-based indices,
+loads back into the group it came from (a group is declared again wherever, in file order, a
+patch belongs to a group declared before the current one: its patches are not contiguous, or
+come before those of a group listed before it; it loads back as that many groups of the same
+name and colour). Polyhedra (kind 1) are written with 0-based indices,
 which is also how scenes loaded from OBJ/OFF become `.bv`.
 """
 from __future__ import annotations
@@ -15,7 +17,8 @@ import re
 
 import numpy as np
 
-from .scene import PatchKind
+from .atomic_write import replacing
+from .scene import DEFAULT_MAX_DEGREE, PatchKind
 
 log = logging.getLogger("bezcore")
 
@@ -68,6 +71,11 @@ def _group_line(g) -> str:
 
 def _patch_head(bucket) -> str:
     kind = bucket.kind
+    for d in np.atleast_1d(bucket.degree).tolist() + np.atleast_1d(bucket.normal_degree or 1).tolist():
+        if not 1 <= d <= DEFAULT_MAX_DEGREE:
+            raise ValueError(f"cannot write a {bucket.kind.name} bucket of degree {bucket.degree}"
+                             + (f" (normals {bucket.normal_degree})" if bucket.normal_degree else "")
+                             + f" to .bv: the parser takes degrees 1 to {DEFAULT_MAX_DEGREE}")
     width = np.asarray(bucket.points).shape[-1]
     if width != (4 if kind == PatchKind.RATIONAL else 3):
         # the parser reads a kind's points by their count of numbers: a weight written where
@@ -106,6 +114,11 @@ def _bucket_texts(bucket) -> list:
 
 def _polyhedron_text(p) -> str:
     faces = p.faces
+    nv = len(p.vertices)
+    for i, f in enumerate(faces):  # what the parser refuses is not written
+        if len(f) < 3 or np.any((np.asarray(f) < 0) | (np.asarray(f) >= nv)):
+            raise ValueError(f"polyhedron {p.patch_index}: face {i} is {np.asarray(f).tolist()}; .bv faces need at "
+                             f"least 3 vertex indices from 0 to {nv - 1}")
     lines = [f"{int(PatchKind.POLYHEDRON)}", f"{len(p.vertices)} {len(faces)}"]
     if len(p.vertices):
         lines.append(_rows(p.vertices))
@@ -148,15 +161,16 @@ def scene_to_bv(scene) -> str:
 
 
 def save_bv(scene, path) -> str:
-    """Writes ``scene`` to ``path`` as .bv; returns the path. Raises OSError naming the path
-    when it cannot be written."""
+    """Writes ``scene`` to ``path`` as .bv; returns the path. The file appears whole or not at
+    all (written beside it, then moved over it): OSError naming the path when it cannot be
+    written, and the file there before is kept."""
     path = os.fspath(path)
     text = scene_to_bv(scene)
     try:
-        with open(path, "w", encoding="utf-8", newline="\n") as f:
+        with replacing(os.fsdecode(path)) as tmp, open(tmp, "w", encoding="utf-8", newline="\n") as f:
             f.write(text)
     except OSError as exc:
-        raise OSError(exc.errno, f"cannot write '{path}': {exc.strerror}") from exc
+        raise type(exc)(exc.errno, f"cannot write '{os.fsdecode(path)}': {exc.strerror}", path) from exc
     return path
 
 

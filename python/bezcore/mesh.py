@@ -8,6 +8,7 @@ import numpy as np
 
 from . import _core
 from .arguments import integer, thread_count
+from .atomic_write import replacing
 from .scene import Scene, triangle_degree
 
 #: Segments per patch side when neither ``level`` nor a group's ``#N`` hint says otherwise.
@@ -101,8 +102,10 @@ class Mesh:
         ``k2`` and uchar ``degenerate``; .ply only (OBJ has no per-vertex scalars). Vertices
         and normals are written in the vertices' precision: float32 (OBJ with 9 digits, PLY
         ``float``), float64 (17 digits, ``double``), either read back bit for bit; uv and
-        curvature (float32 in every mesh) as float32. A file that cannot be written raises
-        OSError (FileNotFoundError, ...) and leaves nothing behind."""
+        curvature (float32 in every mesh) as float32; ``patch_id`` -1 where ``patch_ids`` is None.
+        The file appears whole or not at all (written beside it, then moved over it): one that
+        cannot be written raises OSError (FileNotFoundError, ...) naming it, and leaves what
+        was there before. ValueError for arrays of the wrong shape, naming the bad row."""
         path = os.fsdecode(os.fspath(path))
         if not path.lower().endswith((".obj", ".ply")):
             raise ValueError(f"cannot save {path!r}: expected a .obj or .ply file name")
@@ -120,8 +123,19 @@ class Mesh:
         n = len(vertices)
         normals = None if self.normals is None else _finite_rows(self.normals, 3, "normals", n, dtype=precision)
         uv = None if self.uv is None else _finite_rows(self.uv, 2, "uv", n)
-        _core.save_mesh(os.fsencode(path), vertices, normals, int32_indices(self.triangles, "triangles"),
-                        None if obj else int32_indices(self.patch_ids, "patch_ids"), uv, curv)
+        triangles = _triangle_rows(self.triangles, n)  # (T, 3): other rows would be read as triples
+        patch_ids = None if obj else self._patch_id_rows(len(triangles))
+        with replacing(path) as tmp:  # whole or not at all: a failed save keeps the file there before
+            _core.save_mesh(os.fsencode(tmp), vertices, normals, triangles, patch_ids, uv, curv)
+
+    def _patch_id_rows(self, count):
+        """patch_ids as (T,) int32 for PLY's face property; -1 (no patch) where the mesh has none."""
+        if self.patch_ids is None:
+            return np.full(count, -1, np.int32)
+        ids = int32_indices(self.patch_ids, "patch_ids")
+        if ids.shape != (count,):
+            raise ValueError(f"patch_ids must be (T,) = ({count},), one per triangle, got shape {ids.shape}")
+        return ids
 
     def _curvature_arrays(self):
         missing = [k for k in self.CURVATURE_KEYS if k not in self.curvature]

@@ -262,8 +262,9 @@ class Scene:
 
     def save(self, path):
         """Writes the scene as BezierView ``.bv`` (:mod:`bezcore.bv_writer`): it loads back
-        with the same buckets, control points and weights (bit for bit), PN normal patches,
-        polyhedra and groups. Returns the path; OSError when it cannot be written; ValueError,
+        with the same patches (kinds, degrees, ``patch_index``; buckets of one kind and degree
+        merged, empty ones dropped), control points and weights (bit for bit), PN normal
+        patches, polyhedra and groups (see bv_writer for when a group is declared twice). Returns the path; OSError when it cannot be written; ValueError,
         and no file, for what .bv cannot hold (rational triangular patches, among others)."""
         from .bv_writer import save_bv
 

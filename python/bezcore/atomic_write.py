@@ -1,0 +1,42 @@
+"""Writing a file so that it appears whole or not at all.
+
+A save that fails midway (a full disk, an error while formatting) must not leave a truncated
+file where a good one was: the new file is written beside the target under a temporary name and
+moved over it in one step (os.replace, atomic on POSIX and Windows within one directory)."""
+from __future__ import annotations
+
+import contextlib
+import os
+import secrets
+
+
+@contextlib.contextmanager
+def replacing(path: str):
+    """Yields a temporary path in `path`'s directory, with `path`'s suffix (writers that choose
+    the format by suffix see the same one). When the block returns, the file written there
+    replaces `path`; when it raises, the temporary file is removed and `path` keeps what it
+    held. An OSError names `path`, not the temporary name."""
+    head, tail = os.path.split(path)
+    suffix = os.path.splitext(tail)[1]
+    tmp = os.path.join(head, f".{tail}.{secrets.token_hex(6)}.tmp{suffix}")
+    try:
+        if os.path.isdir(path):
+            raise IsADirectoryError(21, "Is a directory", path)
+        yield tmp
+        os.replace(tmp, path)
+    except OSError as exc:
+        _remove(tmp)
+        if exc.filename == path:
+            raise
+        raise type(exc)(exc.errno, exc.strerror or str(exc), path) from None
+    except BaseException:
+        _remove(tmp)
+        raise
+
+
+def _remove(path):
+    with contextlib.suppress(OSError):
+        os.remove(path)
+
+
+__all__ = ["replacing"]
