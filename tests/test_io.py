@@ -1,4 +1,6 @@
 """Loading every shipped .bv file with the counts the files really hold; OBJ/OFF; arrays API."""
+import os
+
 import numpy as np
 import pytest
 
@@ -173,7 +175,10 @@ def test_obj_and_off(tmp_path):
     s = bezcore.load(obj)
     assert [g.name for g in s.groups] == ["first", "second"]
     assert [p.face_count for p in s.polyhedra] == [1, 1]
-    assert s.polyhedra[1].faces[0].tolist() == [0, 2, 3]
+    # each group holds the vertices its faces use, in file order (not a copy of all of them)
+    assert s.polyhedra[1].faces[0].tolist() == [0, 1, 2]
+    assert s.polyhedra[1].vertices.tolist() == [[0, 0, 0], [1, 1, 0], [0, 1, 0]]
+    assert len(s.polyhedra[0].vertices) == 4
     off = tmp_path / "tri.off"
     off.write_text("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n")
     s = bezcore.load(off)
@@ -265,3 +270,73 @@ def test_off_counts_first_colours_and_extra_faces():
         with pytest.raises(bezcore.ParseError) as info:
             bezcore.loads(body + tail, format="off", path="m.off")
         assert (info.value.line, info.value.column) == (line, column) and expected in info.value.expected
+
+
+def test_names_and_paths_that_are_not_utf8(tmp_path):
+    """A Latin-1 group name (older CAD exports) raised UnicodeDecodeError with no path or line,
+    and so did a file name that is not UTF-8 (bytes, or the str os.fsdecode makes of it). Names
+    are UTF-8 where they are, else Latin-1, byte for character; paths as the file system has them."""
+    (tmp_path / "latin1.bv").write_bytes(b"group 1 caf\xe9\n4 1\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n")
+    (tmp_path / "latin1.obj").write_bytes(b"v 0 0 0\nv 1 0 0\nv 0 1 0\ng Fl\xe4che\nf 1 2 3\n")
+    (tmp_path / "utf8.bv").write_bytes("group 1 café\n4 1\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n".encode())
+    assert bezcore.load(tmp_path / "latin1.bv").groups[0].name == "café"
+    assert bezcore.load(tmp_path / "utf8.bv").groups[0].name == "café"
+    assert bezcore.load(tmp_path / "latin1.obj").groups[0].name == "Fläche"
+    odd = bytes(tmp_path) + b"/bad\xffname.bv"
+    open(odd, "wb").write(b"4 1\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n")
+    for p in (odd, os.fsdecode(odd)):
+        scene = bezcore.load(p)
+        assert len(scene) == 1 and scene.source == os.fsdecode(odd)
+    with pytest.raises(bezcore.ParseError) as e:
+        bezcore.load(bytes(tmp_path) + b"/missing\xff.bv")
+    assert e.value.path == os.fsdecode(bytes(tmp_path) + b"/missing\xff.bv")
+    assert "No such file or directory" in str(e.value)
+
+
+def test_what_is_not_a_regular_file_is_named(tmp_path):
+    """A directory read as a file of 2^63 - 1 bytes; a FIFO with no writer blocked in fopen
+    for ever. Both are refused before opening, saying what they are."""
+    (tmp_path / "d.bv").mkdir()
+    os.mkfifo(tmp_path / "p.bv")
+    for name, what in (("d.bv", "found a directory"), ("p.bv", r"found a pipe \(FIFO\)")):
+        with pytest.raises(bezcore.ParseError, match=what):
+            bezcore.load(tmp_path / name)
+
+
+def test_obj_groups_hold_the_vertices_they_use():
+    """Every group's polyhedron held a copy of all vertices read so far: 499 groups of a
+    250,000-vertex file took 2 GB and were refused over the value budget. Now each holds what
+    its faces use (a vertex two groups share, in both), the same surface."""
+    n = 60
+    lines = [f"v {i} {j} {i * j}" for i in range(n) for j in range(n)]
+    for i in range(n - 1):
+        lines += [f"g strip{i}"] + [f"f {i*n+j+1} {i*n+j+2} {i*n+j+n+2} {i*n+j+n+1}" for j in range(n - 1)]
+    # (within a budget of 100,000 numbers: the copies took 59 x 10,800)
+    s = bezcore.loads("\n".join(lines) + "\n", "obj", max_values=100_000)
+    assert len(s.polyhedra) == n - 1 and all(len(p.vertices) == 2 * n for p in s.polyhedra)
+    for i, p in enumerate(s.polyhedra):  # the faces name the same positions as the file's indices
+        for j, f in enumerate(p.faces):
+            k = [i * n + j, i * n + j + 1, i * n + j + n + 1, i * n + j + n]
+            assert p.vertices[f].tolist() == [[q // n, q % n, (q // n) * (q % n)] for q in k]
+
+
+@pytest.mark.parametrize("text, fmt, line, column", [
+    ("4 1\n+-1 0 0\n1 0 0\n0 1 0\n1 1 0\n", "bv", 2, 1),      # strtod refuses "+-1"; it was read as -1
+    ("4 1\n++1 0 0\n1 0 0\n0 1 0\n1 1 0\n", "bv", 2, 1),
+    ("v +-1 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "obj", 1, 3),
+    ("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 +-0 1 2\n", "off", 6, 3),  # an index too
+    ("v 1 2\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "obj", 1, 6),        # was found on line 2
+    ("4 1\r0 0 0\r1 0 0\r0 1 x\r", "bv", 4, 5),                  # lines ended by CR alone
+])
+def test_signs_and_line_ends_where_they_are(text, fmt, line, column):
+    with pytest.raises(bezcore.ParseError) as e:
+        bezcore.loads(text, fmt)
+    assert (e.value.line, e.value.column) == (line, column), str(e.value)
+
+
+def test_lines_ended_by_cr_alone():
+    """Old Mac text: a group line swallowed the rest of the file, every error said line 1."""
+    s = bezcore.loads("group 1 a\r4 1\r+0 0 0\r1 0 0\r0 1 0\r1 1 0\rgroup 2 b\r")
+    assert [g.name for g in s.groups] == ["a", "b"] and len(s) == 1
+    assert s.buckets[0].points[0, 0, 0].tolist() == [0, 0, 0]
+    assert len(bezcore.loads("v 0 0 0\rv 1 0 0\rv 0 1 0\rf 1 2 3\r", "obj").polyhedra[0].vertices) == 3

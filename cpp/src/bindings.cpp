@@ -37,14 +37,32 @@ py::array_t<T> to_numpy(std::vector<T, A>&& v, std::vector<py::ssize_t> shape) {
     return py::array_t<T>(shape, heap->data(), owner);
 }
 
+// A file path (or a message holding one) as the file system spells it: a name that is not
+// UTF-8 keeps its bytes (surrogateescape), as os.fsdecode gives, not a UnicodeDecodeError.
+py::object fs_text(const std::string& s) {
+    return py::reinterpret_steal<py::object>(PyUnicode_DecodeFSDefaultAndSize(s.data(), static_cast<Py_ssize_t>(s.size())));
+}
+
+// A name read from a file (a group): UTF-8 where it is, else Latin-1 (each byte one character:
+// nothing lost, and the usual encoding of older CAD exports), not a UnicodeDecodeError.
+py::str name_text(const std::string& s) {
+    PyObject* u = PyUnicode_DecodeUTF8(s.data(), static_cast<Py_ssize_t>(s.size()), "strict");
+    if (!u) {
+        PyErr_Clear();
+        u = PyUnicode_DecodeLatin1(s.data(), static_cast<Py_ssize_t>(s.size()), "strict");
+    }
+    if (!u) throw py::error_already_set();
+    return py::reinterpret_steal<py::str>(u);
+}
+
 py::dict scene_to_python(SceneData&& s) {
     py::dict out;
-    out["source"] = s.source;
+    out["source"] = fs_text(s.source);
     out["patch_count"] = s.patch_count;
     py::list groups;
     for (const Group& g : s.groups) {
         py::dict d;
-        d["name"] = g.name;
+        d["name"] = name_text(g.name);
         d["color"] = g.color;
         d["subdivision"] = g.subdivision < 0 ? py::object(py::none()) : py::object(py::int_(g.subdivision));
         d["line"] = g.line;
@@ -777,15 +795,14 @@ PYBIND11_MODULE(_core, m) {
             if (p) std::rethrow_exception(p);
         } catch (const ParseError& e) {
             py::object cls = py::module_::import("bezcore.errors").attr("ParseError");
-            py::object exc = cls(e.what(), e.path, e.line, e.column, e.expected, e.found);
+            py::object exc = cls(fs_text(e.what()), fs_text(e.path), e.line, e.column, e.expected, e.found);
             PyErr_SetObject(cls.ptr(), exc.ptr());
         } catch (const EvaluationError& e) {
             py::object cls = py::module_::import("bezcore.errors").attr("EvaluationError");
             PyErr_SetObject(cls.ptr(), cls(e.what()).ptr());
         } catch (const FileError& e) {
             // OSError(errno, message, filename): the subclass errno picks (FileNotFoundError, ...)
-            py::object name = py::reinterpret_steal<py::object>(
-                PyUnicode_DecodeFSDefaultAndSize(e.path.data(), static_cast<Py_ssize_t>(e.path.size())));
+            py::object name = fs_text(e.path);
             py::object exc = py::reinterpret_borrow<py::object>(PyExc_OSError)(e.error_number, e.what(), name);
             PyErr_SetObject(reinterpret_cast<PyObject*>(Py_TYPE(exc.ptr())), exc.ptr());
         }

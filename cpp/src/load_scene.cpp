@@ -1,14 +1,40 @@
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <memory>
+#include <system_error>
 
 #include "bezcore/errors.hpp"
 #include "bezcore/loaders.hpp"
 
 namespace bezcore {
 
+// What `path` is, when it is not a regular file ("" when it is): asked before opening it, so that
+// a directory is called one (its "size" read as 2^63 - 1 bytes) and a pipe with no writer is
+// refused instead of blocking in fopen.
+static std::string not_a_regular_file(const std::string& path) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    const fs::file_status st = fs::status(fs::path(path), ec);
+    if (ec) return "it cannot be opened: " + ec.message();
+    switch (st.type()) {
+        case fs::file_type::regular: return "";
+        case fs::file_type::directory: return "a directory";
+        case fs::file_type::fifo: return "a pipe (FIFO)";
+        case fs::file_type::character: return "a character device";
+        case fs::file_type::block: return "a block device";
+        case fs::file_type::socket: return "a socket";
+        default: return "not a regular file";
+    }
+}
+
 std::string read_text_file(const std::string& path, const LoadLimits& limits) {
+    const std::string kind = not_a_regular_file(path);
+    if (!kind.empty()) throw ParseError(path, 0, 0, "a readable regular file", kind);
+    errno = 0;
     std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
-    if (!f) throw ParseError(path, 0, 0, "a readable file", "it cannot be opened");
+    if (!f) throw ParseError(path, 0, 0, "a readable file", "it cannot be opened: " + std::string(std::strerror(errno)));
     if (std::fseek(f.get(), 0, SEEK_END) != 0) throw ParseError(path, 0, 0, "a regular file", "no size");
     long size = std::ftell(f.get());
     if (size < 0) throw ParseError(path, 0, 0, "a regular file", "no size");

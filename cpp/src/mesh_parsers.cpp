@@ -98,13 +98,21 @@ SceneData parse_obj(std::string_view text, const std::string& path, const LoadLi
     std::int64_t values = 0;
     auto flush = [&](const Token& at) {
         if (current.face_offsets.size() > 1) {
-            // OBJ indices are global: every polyhedron holds its own copy of all vertices so far.
-            // The "v" lines paid for one copy; each further one counts against the budget too.
-            if (!scene.polyhedra.empty()) values += static_cast<std::int64_t>(verts.size());
+            // OBJ indices are global; each group's polyhedron holds the vertices its faces use, in
+            // file order (a copy of all vertices per group made 499 groups of a 250k-vertex file
+            // take 2 GB). The "v" lines paid for one copy; a vertex two groups share counts twice.
+            std::vector<std::int32_t> used(current.face_indices);
+            std::sort(used.begin(), used.end());
+            used.erase(std::unique(used.begin(), used.end()), used.end());
+            if (!scene.polyhedra.empty()) values += 3 * static_cast<std::int64_t>(used.size());
             if (values > limits.max_values)
                 in.fail(at, "a mesh within the memory budget of " + std::to_string(limits.max_values) +
-                                " numbers (every group holds a copy of the vertices)");
-            current.vertices = verts;
+                                " numbers (a vertex in several groups counts in each)");
+            for (std::int32_t& i : current.face_indices)
+                i = static_cast<std::int32_t>(std::lower_bound(used.begin(), used.end(), i) - used.begin());
+            current.vertices.resize(3 * used.size());
+            for (std::size_t k = 0; k < used.size(); ++k)
+                for (int c = 0; c < 3; ++c) current.vertices[3 * k + c] = verts[3 * static_cast<std::size_t>(used[k]) + c];
             current.patch_index = static_cast<std::int32_t>(scene.patch_count++);
             scene.polyhedra.push_back(std::move(current));
         }
@@ -118,8 +126,13 @@ SceneData parse_obj(std::string_view text, const std::string& path, const LoadLi
         if (t.text[0] == '#') {
             in.rest_of_line();
         } else if (t.text == "v") {
-            for (int c = 0; c < 3; ++c)
-                verts.push_back(in.read_double_described([&] { return std::string("vertex coordinate ") + "xyz"[c]; }));
+            for (int c = 0; c < 3; ++c) {  // on the "v" line: a missing one is found there, not on the next
+                const Token x = in.next_on_line();
+                double value = 0;
+                if (const char* problem = in.number_problem(x, value))
+                    in.fail(x, std::string("vertex coordinate ") + "xyz"[c] + problem);
+                verts.push_back(value);
+            }
             skip_numbers(in, 4, "a vertex's w or colour");
             values += 3;
         } else if (t.text == "f") {

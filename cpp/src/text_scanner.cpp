@@ -40,14 +40,20 @@ static long characters(std::string_view text) {
     return n;
 }
 
+// Whether a line ends at text[i]: "\n", or a "\r" not followed by "\n" (old Mac text ends its
+// lines with "\r" alone; in "\r\n" the "\n" ends the line and the "\r" is space before it).
+static bool line_break(std::string_view text, std::size_t i) {
+    return text[i] == '\n' || (text[i] == '\r' && (i + 1 == text.size() || text[i + 1] != '\n'));
+}
+
 void TextScanner::skip_comment() {  // to the end of the line; the newline stays
     const std::size_t start = pos_;
-    while (pos_ < text_.size() && text_[pos_] != '\n') ++pos_;
+    while (pos_ < text_.size() && !line_break(text_, pos_)) ++pos_;
     column_ += characters(text_.substr(start, pos_ - start));
 }
 
 void TextScanner::skip_line_space() {  // up to the newline, which stays
-    while (pos_ < text_.size() && text_[pos_] != '\n' && is_space(text_[pos_])) {
+    while (pos_ < text_.size() && !line_break(text_, pos_) && is_space(text_[pos_])) {
         ++pos_;
         ++column_;
     }
@@ -60,7 +66,7 @@ void TextScanner::skip_space() {
             continue;
         }
         if (!is_space(text_[pos_])) break;
-        if (text_[pos_] == '\n') {
+        if (line_break(text_, pos_)) {
             ++line_;
             column_ = 1;
         } else {
@@ -85,7 +91,7 @@ Token TextScanner::next() {
 Token TextScanner::next_on_line() {
     skip_line_space();
     if (comments_ && pos_ < text_.size() && text_[pos_] == '#') skip_comment();
-    if (pos_ >= text_.size() || text_[pos_] == '\n') {
+    if (pos_ >= text_.size() || line_break(text_, pos_)) {
         Token t;
         t.line = line_;
         t.column = column_;
@@ -111,7 +117,7 @@ Token TextScanner::rest_of_line() {
     t.line = line_;
     t.column = column_;
     std::size_t start = pos_;
-    while (pos_ < text_.size() && text_[pos_] != '\n') ++pos_;
+    while (pos_ < text_.size() && !line_break(text_, pos_)) ++pos_;
     std::size_t end = pos_;
     while (end > start && is_space(text_[end - 1])) --end;
     column_ += characters(text_.substr(start, pos_ - start));
@@ -144,11 +150,17 @@ void TextScanner::fail(const Token& at, const std::string& expected) const {
     throw ParseError(path_, at.line, at.column, expected, shown(at.text, at.line_end));
 }
 
+// A number's text without the one leading '+' strtod allows (from_chars takes none). A sign
+// after it stays, so that from_chars fails on "+-1" as strtod does.
+static std::string_view without_plus(std::string_view s) {
+    if (s.size() > 1 && s[0] == '+' && s[1] != '-' && s[1] != '+') s.remove_prefix(1);
+    return s;
+}
+
 std::int64_t TextScanner::read_int(const std::string& what, std::int64_t lo, std::int64_t hi) {
     Token t = next();
     if (t.at_end()) fail(t, what);
-    std::string_view s = t.text;
-    if (s.size() > 1 && s[0] == '+') s.remove_prefix(1);
+    std::string_view s = without_plus(t.text);
     std::int64_t value = 0;
     auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), value);
     if (ec != std::errc() || ptr != s.data() + s.size()) fail(t, what + " (an integer)");
@@ -161,8 +173,7 @@ double TextScanner::read_double(const std::string& what) { return to_double(next
 
 const char* TextScanner::number_problem(const Token& t, double& value) const {
     if (t.at_end()) return "";
-    std::string_view s = t.text;
-    if (s.size() > 1 && s[0] == '+') s.remove_prefix(1);
+    std::string_view s = without_plus(t.text);
     auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), value);
     if (ec == std::errc::result_out_of_range) return " (a number within float64 range)";
     if (ec != std::errc() || ptr != s.data() + s.size()) return " (a number)";

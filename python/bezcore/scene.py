@@ -330,7 +330,7 @@ def load(path, format=None, *, max_degree=DEFAULT_MAX_DEGREE, max_file_bytes=DEF
     Raises :class:`bezcore.ParseError` with path, line and column on bad input; never returns
     a partial scene.
     """
-    path = os.fspath(path)
+    path = os.fsencode(path)  # bytes: a file name that is not UTF-8 is opened as the file system has it
     return Scene._from_core(_core.load(path, format or "", max_degree, max_file_bytes, max_values))
 
 

@@ -1,5 +1,6 @@
 // Whitespace-separated token scanner over an in-memory text, tracking 1-based line and column
-// so that every parse error can say exactly where it happened.
+// so that every parse error can say exactly where it happened. Lines end with "\n", "\r\n" or
+// "\r" alone.
 #pragma once
 #include <cstdint>
 #include <string>
