@@ -165,5 +165,9 @@ def test_from_patches_takes_rational_triangles():
             s, t = Fraction(s), Fraction(t)
             h = triangle_point(net[p].tolist(), 3, 1 - s - t, s, t)
             np.testing.assert_allclose(point, [float(c / h[3]) for c in h[:3]], rtol=1e-13, atol=1e-13)
+    mixed = net.copy()
+    mixed[1, 4, 3] = -0.5
+    with pytest.raises(ValueError, match="array 0, patch 1: a rational triangle needs weights of one sign"):
+        bezcore.Scene.from_patches(mixed)
     with pytest.raises(ValueError, match=r"\(P, \(d\+1\)\(d\+2\)/2, 3\|4\)"):
         bezcore.Scene.from_patches(np.zeros((1, 10, 5)))

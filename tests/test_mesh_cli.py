@@ -1,5 +1,6 @@
 """Uniform tessellation, mesh export and the command line."""
 import json
+import re
 import subprocess
 import sys
 
@@ -333,3 +334,21 @@ def test_cli_tessellate_writes_float64_meshes(tmp_path):
         v = read_ply(out)["vertex"]
         ref = bezcore.tessellate(bezcore.load(bezcore.examples.path("teapot")), level=3, dtype=np.dtype(dtype))
         assert v.dtype["x"] == np.dtype(ply) and np.array_equal(np.stack([v["x"], v["y"], v["z"]], 1), ref.vertices)
+
+
+def test_output_names_are_checked_before_the_work(tmp_path, monkeypatch, capsys):
+    """tessellate -o x.stl failed after tessellating, render -o r.xyz after rendering (with
+    Pillow's "unknown file extension" that named no file); -o r without a suffix failed for one
+    frame but was PNG with --frames. The name is checked first (nothing is loaded), and a
+    name without a suffix is PNG either way."""
+    import bezcore.cli as cli
+    loads = []
+    real = cli.load
+    monkeypatch.setattr(cli, "load", lambda *a, **k: loads.append(a) or real(*a, **k))
+    for argv, what in ((["tessellate", "example:tor", "-o", str(tmp_path / "t.stl"), "--level", "2"], "t.stl'.*.obj or .ply"),
+                       (["render", "example:tor", "-o", str(tmp_path / "r.xyz"), "--size", "16x12"], "r.xyz'.*'.xyz'")):
+        assert main(argv) == 2
+        assert re.search(what, capsys.readouterr().err)
+    assert loads == [] and list(tmp_path.iterdir()) == []
+    assert main(["render", "example:tor", "-o", str(tmp_path / "r"), "--size", "16x12", "--level", "2"]) == 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r.png"]

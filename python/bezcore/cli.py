@@ -13,6 +13,7 @@ import numpy as np
 
 from . import examples
 from .errors import BezcoreError
+from .frame import image_format
 from .info import info, set_num_threads
 from .mesh import Mesh, tessellate
 from .scene import load
@@ -69,6 +70,8 @@ def cmd_inspect(args) -> int:
 
 
 def cmd_tessellate(args) -> int:
+    if not os.fsdecode(args.output).lower().endswith((".obj", ".ply")):  # before the work, not after it
+        raise ValueError(f"cannot save {args.output!r}: expected a .obj or .ply file name")
     if args.threads:
         set_num_threads(args.threads)
     t0 = time.perf_counter()
@@ -224,10 +227,11 @@ def _range(text):
 
 
 def _numbered(path, k, n):
-    """OUT.png -> OUT_0007.png for frame k of a turntable of n."""
+    """OUT.png -> OUT_0007.png for frame k of a turntable of n; a name without a suffix is PNG
+    (OUT -> OUT.png, or OUT_0007.png)."""
+    stem, ext = os.path.splitext(path)
     if n == 1:
-        return path
-    stem, ext = os.path.splitext(path)  # (a dot in a directory's name is not the suffix)
+        return path if ext else path + ".png"  # (a dot in a directory's name is not the suffix)
     return f"{stem}_{k:0{max(4, len(str(n - 1)))}d}{ext or '.png'}"
 
 
@@ -241,6 +245,8 @@ def cmd_render(args) -> int:
         raise ValueError("--frames must be at least 1")
     if args.frames > 1 and args.camera is not None:
         raise ValueError("--frames turns the view about the scene from --azimuth; --camera is one fixed view")
+    for k in {0, args.frames - 1}:  # before the work, not after it
+        image_format(_numbered(args.output, k, args.frames))
     t0 = time.perf_counter()
     scene = load(scene_path(args.scene), args.format)
     load_ms = (time.perf_counter() - t0) * 1e3
@@ -407,7 +413,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.set_defaults(func=cmd_tessellate)
     s = sub.add_parser("render", help="render a shaded image (.png): shadows, SSAO, any buffer")
     s.add_argument("scene", help="a .bv/.obj/.off file, or example:teapot")
-    s.add_argument("-o", "--output", required=True, help="image file: .png, or any format Pillow infers from the suffix (.jpg, .tif, ...); with --frames, numbered")
+    s.add_argument("-o", "--output", required=True, help="image file: .png, or any format Pillow infers from the suffix (.jpg, .tif, ...); a name without a suffix is PNG; with --frames, numbered")
     s.add_argument("--size", type=_size, default=(1024, 768), help="WxH pixels (default 1024x768)")
     s.add_argument("--view", default="composite",
                    choices=["composite", "albedo", "normal", "depth", "position", "ao", "shadow", "shadow_map", "uv",

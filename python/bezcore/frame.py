@@ -6,6 +6,7 @@ import os
 
 import numpy as np
 
+from .atomic_write import replacing
 from .errors import BezcoreError
 
 
@@ -61,9 +62,13 @@ class Frame:
         return Image.fromarray(np.ascontiguousarray(self.rgb), "RGB")
 
     def save(self, path):
-        """Writes ``rgb`` as an image file (PNG, or whatever Pillow infers from the suffix)."""
-        path = os.fspath(path)
-        self._image().save(path)
+        """Writes ``rgb`` as an image file (PNG, or whatever Pillow infers from the suffix); the
+        file appears whole or not at all. ValueError for a suffix Pillow cannot write."""
+        path = os.fsdecode(os.fspath(path))
+        image = self._image()
+        image_format(path)
+        with replacing(path) as tmp:
+            image.save(tmp)
         return path
 
     def _repr_png_(self):
@@ -72,4 +77,19 @@ class Frame:
         return buf.getvalue()
 
 
-__all__ = ["Frame"]
+def image_format(path) -> str:
+    """The Pillow format that writes `path` (by its suffix, as Image.save picks it), or
+    ValueError naming the file: asked before a frame is rendered, not after."""
+    from PIL import Image
+
+    ext = os.path.splitext(os.fsdecode(path))[1].lower()
+    Image.init()
+    fmt = Image.registered_extensions().get(ext)
+    if fmt is None or fmt not in Image.SAVE:
+        raise ValueError(f"cannot save an image as {os.fsdecode(path)!r}: "
+                         + (f"no image format writes '{ext}' files" if ext else "the name has no suffix")
+                         + " (.png, .jpg, .tif, ...)")
+    return fmt
+
+
+__all__ = ["Frame", "image_format"]

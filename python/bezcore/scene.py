@@ -245,6 +245,13 @@ class Scene:
                     raise ValueError(f"array {k} of shape {a.shape} is read as triangular patches: {e} "
                                      "(one tensor-product patch of shape (m+1, n+1, 3) is passed as P[None])") from None
                 kind = PatchKind.TRIANGLE
+                if a.shape[-1] == 4:  # the evaluator's rule for rational triangles, said here
+                    w = a[..., 3]
+                    mixed = ~(np.all(w > 0, axis=1) | np.all(w < 0, axis=1))
+                    if mixed.any():
+                        p = int(np.argmax(mixed))
+                        raise ValueError(f"array {k}, patch {p}: a rational triangle needs weights of one sign "
+                                         f"(nonzero), got {w[p].min():g} to {w[p].max():g}")
             else:
                 raise ValueError(f"array {k} has shape {a.shape}: expected (P, m+1, n+1, 3|4) or (P, (d+1)(d+2)/2, 3|4)")
             if max(np.atleast_1d(degree)) > DEFAULT_MAX_DEGREE:
