@@ -76,12 +76,18 @@ def test_obj_scene_saves_to_bv(tmp_path):
     obj = tmp_path / "m.obj"
     obj.write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\ng my part\nf 1 2 3 4\ng other\nf 1 3 4\n")
     scene = bezcore.load(obj)
-    again = bezcore.load(scene.save(tmp_path / "m.bv"))
+    with pytest.warns(UserWarning, match="'my part' written to .bv as 'my_part'"):  # (it was logged, unseen)
+        again = bezcore.load(scene.save(tmp_path / "m.bv"))
     assert len(again.polyhedra) == 2
     for p, q in zip(scene.polyhedra, again.polyhedra):
         assert np.array_equal(p.vertices, q.vertices) and np.array_equal(p.face_indices, q.face_indices)
-    # .bv names are one token: white space becomes '_'
+    # .bv names are one token: white space becomes '_', and only what the parser splits on (a
+    # no-break space was replaced too); a colour must be an integer (2.9 was written as 2)
     assert [g.name for g in again.groups] == ["my_part", "other"]
+    nbsp = bezcore.Scene(polyhedra=scene.polyhedra[:1], groups=[Group("a\u00a0b")])
+    assert bezcore.load(nbsp.save(tmp_path / "n.bv")).groups[0].name == "a\u00a0b"
+    with pytest.raises(ValueError, match="colour index 2.9 is not an integer"):
+        bezcore.Scene(polyhedra=scene.polyhedra[:1], groups=[Group("a", 2.9)]).save(tmp_path / "c.bv")
 
 
 def test_unwritable_path_is_a_clear_error(tmp_path):
@@ -99,7 +105,8 @@ def test_patches_out_of_group_order(tmp_path):
     pts[:, :, :, 2] = np.arange(3)[:, None, None]
     b = bezcore.PatchBucket(bezcore.PatchKind.TENSOR, (1, 1), pts, group=np.array([0, 1, 0], np.int32))
     scene = bezcore.Scene([b], groups=[Group("a", 1), Group("b", 2)])
-    again = bezcore.load(scene.save(tmp_path / "o.bv"))
+    with pytest.warns(UserWarning, match="'a' written twice"):
+        again = bezcore.load(scene.save(tmp_path / "o.bv"))
     names = [again.groups[g].name for g in again.buckets[0].group]
     assert names == ["a", "b", "a"]
     assert np.array_equal(again.buckets[0].points, pts)

@@ -11,16 +11,14 @@ which is also how scenes loaded from OBJ/OFF become `.bv`.
 """
 from __future__ import annotations
 
-import logging
 import os
 import re
+import warnings
 
 import numpy as np
 
 from .atomic_write import replacing
 from .scene import DEFAULT_MAX_DEGREE, PatchKind
-
-log = logging.getLogger("bezcore")
 
 #: The parser's ceilings for a group line (cpp/src/bv_parser.cpp).
 MAX_GROUP_COLOR = 1 << 30
@@ -47,16 +45,24 @@ def _rows(points) -> str:
     return "\n".join(_row_texts(points))
 
 
+#: What the parser takes for white space (cpp/src/text_scanner.cpp): only these split a name.
+_PARSER_SPACE = "[ \t\n\r\f\v]+"
+
+
 def _group_name(name: str) -> str:
     """A .bv group name is one token on the group line: white space becomes '_' (OBJ group
-    names may hold spaces), an empty name 'unnamed'."""
-    token = re.sub(r"\s+", "_", name.strip()) or "unnamed"
+    names may hold spaces), an empty name 'unnamed'; a UserWarning says so (the scene's own
+    name is not changed, the file's is)."""
+    token = re.sub(_PARSER_SPACE, "_", name.strip(" \t\n\r\f\v")) or "unnamed"
     if token != name:
-        log.warning("group name %r written to .bv as %r", name, token)
+        warnings.warn(f"group name {name!r} written to .bv as {token!r} (a .bv group name is one token)",
+                      UserWarning, stacklevel=5)
     return token
 
 
 def _group_line(g) -> str:
+    if isinstance(g.color, bool) or not float(g.color).is_integer():
+        raise ValueError(f"group {g.name!r}: colour index {g.color!r} is not an integer")
     color = int(g.color)
     if not (0 <= color <= MAX_GROUP_COLOR):
         raise ValueError(f"group {g.name!r}: colour index {color} is outside 0..{MAX_GROUP_COLOR}")
@@ -152,7 +158,8 @@ def scene_to_bv(scene) -> str:
                 declared = g + 1
             else:
                 # patches out of group order: the group is declared again (a second Group entry)
-                log.warning("group %r written twice: its patches are not contiguous", groups[g].name)
+                warnings.warn(f"group {groups[g].name!r} written twice: a patch in file order belongs to it after "
+                              "another group's (it loads back as two groups of that name)", UserWarning, stacklevel=4)
                 out.append(_group_line(groups[g]))
             current = g
         out.append(text)
