@@ -327,6 +327,7 @@ def test_obj_groups_hold_the_vertices_they_use():
     ("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 +-0 1 2\n", "off", 6, 3),  # an index too
     ("v 1 2\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "obj", 1, 6),        # was found on line 2
     ("4 1\r0 0 0\r1 0 0\r0 1 x\r", "bv", 4, 5),                  # lines ended by CR alone
+    ("OFF\n3 0 0\n0 0 0\n1 0 0\n0 1 0\n", "off", 2, 3),          # no face: an empty scene, which .bv and OBJ refuse
 ])
 def test_signs_and_line_ends_where_they_are(text, fmt, line, column):
     with pytest.raises(bezcore.ParseError) as e:

@@ -186,7 +186,7 @@ SceneData parse_off(std::string_view text, const std::string& path, const LoadLi
     const std::int64_t kMax = (1LL << 31) - 1;
     const Token at_counts = in.peek();
     std::int64_t nv = in.read_int("vertex count", 0, kMax);
-    std::int64_t nf = in.read_int("face count", 0, kMax);
+    std::int64_t nf = in.read_int("face count (at least 1: a scene has a patch, as .bv and OBJ ask)", 1, kMax);
     in.read_int("edge count", 0, kMax * 4);
     std::int64_t values = nv * 3 + nf * 4;  // 3 indices and an offset per face; larger faces add below
     if (values > limits.max_values)

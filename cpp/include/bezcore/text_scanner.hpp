@@ -18,7 +18,8 @@ struct Token {
 class TextScanner {
 public:
     // A UTF-8 byte order mark at the start (Windows editors write one) is skipped. `comments`:
-    // '#' to the end of the line counts as space (OFF's comments; .bv and OBJ handle '#' themselves).
+    // '#' to the end of the line counts as space (OFF's comments; OBJ handles '#' itself, and .bv
+    // has no comments: '#' there starts a group's subdivision hint, anywhere else an error).
     TextScanner(std::string_view text, std::string path, bool comments = false)
         : text_(text), path_(std::move(path)), comments_(comments) {
         if (text_.substr(0, 3) == "\xEF\xBB\xBF") pos_ = 3;
