@@ -112,7 +112,8 @@ def test_mesh_uv_polyhedra_weld_and_empty(tmp_path):
     assert len(w.vertices) == 9 + 9 - 3 and w.uv.shape == (len(w.vertices), 2)
     key = {tuple(v): tuple(t) for v, t in zip(m.vertices[::-1], m.uv[::-1])}  # first occurrence wins
     assert all(key[tuple(v)] == tuple(t) for v, t in zip(w.vertices, w.uv))
-    empty = bezcore.tessellate(bezcore.loads("OFF\n3 0 0\n0 0 0\n1 0 0\n0 1 0\n", format="off"))
+    faceless = bezcore.Polyhedron(np.eye(3), np.array([0], np.int32), np.zeros(0, np.int32))  # (OFF refuses it)
+    empty = bezcore.tessellate(bezcore.Scene(polyhedra=[faceless]))
     assert empty.uv.shape == (0, 2)
 
 
