@@ -92,7 +92,10 @@ inline bool all_finite(const std::vector<double>& v) {
 }
 
 inline void check_error(const ParseError& e, std::string_view text, const char* parser) {
-    long lines = 1 + static_cast<long>(std::count(text.begin(), text.end(), '\n'));
+    // lines end with "\n", "\r\n" or a "\r" alone (text_scanner.hpp)
+    long lines = 1;
+    for (std::size_t i = 0; i < text.size(); ++i)
+        lines += text[i] == '\n' || (text[i] == '\r' && (i + 1 == text.size() || text[i + 1] != '\n'));
     require(e.path == kPath, parser, "ParseError names another path: " + e.path);
     require(e.line >= 0 && e.line <= lines, parser,
             "ParseError line " + std::to_string(e.line) + " outside 0.." + std::to_string(lines));
