@@ -171,3 +171,12 @@ def test_from_patches_takes_rational_triangles():
         bezcore.Scene.from_patches(mixed)
     with pytest.raises(ValueError, match=r"\(P, \(d\+1\)\(d\+2\)/2, 3\|4\)"):
         bezcore.Scene.from_patches(np.zeros((1, 10, 5)))
+
+
+def test_empty_rational_buckets_give_an_empty_mesh():
+    """An empty rational bucket failed inside NumPy ("cannot reshape array of size 0") where an
+    empty polynomial one gave no triangles (a review's case)."""
+    cam = bezcore.Camera((0.5, -2, 2), (0.5, 0.5, 0))
+    for shape in ((0, 6, 3), (0, 6, 4), (0, 3, 3, 3), (0, 3, 3, 4)):
+        scene = bezcore.Scene.from_patches(np.zeros(shape))
+        assert len(bezcore.tessellate(scene, cam, 64, 48).triangles) == 0, shape

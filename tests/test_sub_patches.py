@@ -5,6 +5,7 @@ at their parameters, shared sides stay crack-free (the torus closed, also with n
 reversed and transposed; a prism of triangles and quads closed), and split="auto" cuts only
 while the sub-patches average fine grids and the count falls, leaving far views as they were,
 bit for bit."""
+import itertools
 from pathlib import Path
 
 import numpy as np
@@ -578,3 +579,47 @@ def test_a_closed_rational_ball_with_poles_keeps_the_tolerance_where_certified()
     for m in meshes + [auto]:
         assert m.stats["capped"] == 0 and np.all(welded_edge_uses(m) == 2)
         assert max(screen_error(scene, m, cam, 240, 180, samples=17).values()) <= 0.2
+
+
+def pinched_octahedron_ball(weights, d=2):
+    """Eight rational triangles of degree d over the octahedron's faces, on the unit sphere
+    but for the edge from +z to +x, pinched to one point P = (1, 0, 1) / sqrt(2) with the side's
+    weights `weights` (P w, w), the same points in both triangles on it."""
+    e = np.eye(3, dtype=int)
+    p = np.array([1.0, 0, 1]) / np.sqrt(2)
+    pinched = {tuple((d - t) * e[2] + t * e[0]): weights[t] for t in range(d + 1)}
+    nets = []
+    for sx, sy, sz in itertools.product((1, -1), repeat=3):
+        c = [sx * e[0], sy * e[1], sz * e[2]]
+        if sx * sy * sz < 0:
+            c = [c[0], c[2], c[1]]  # outward
+        net = []
+        for k in range(d + 1):  # BezierView order
+            for j in range(d + 1 - k):
+                key = tuple((d - j - k) * c[0] + j * c[1] + k * c[2])
+                x, w = (p, pinched[key]) if key in pinched else (np.array(key, float) / np.linalg.norm(key), 1.0)
+                net.append(np.concatenate([x * w, [w]]))
+        nets.append(net)
+    return bezcore.Scene.from_patches(np.array(nets))
+
+
+def test_a_side_pinched_to_a_point_its_weights_divide_an_ulp_off_has_no_crack():
+    """A side of three control points at one point P with weights 3.5, 2.1 and 0.8: (P 3.5) /
+    3.5 is an ulp off P, so its Euclidean points are not one point. Cut in two, one piece's
+    Euclidean halves were one point (P), the other's not (it took its homogeneous points, an
+    ulp off): at the lattice point between them the patch had two positions, a crack (split 2
+    and 8; a review's case). A side is taken as one point by its pieces only where the whole
+    side is. Split 1 and 2 close; from 4 on, the side's own vertices (P and an ulp off, a
+    sliver row) leave an edge between those two points used by more than two triangles
+    (LIMITS), but none by one."""
+    scene = pinched_octahedron_ball([3.5, 2.1, 0.8])
+    cam = bezcore.Camera((3.0, -2.0, 2.5), (0, 0, 0), fov=40.0)
+    for split in (1, 2, 4, 8):
+        m = bezcore.tessellate(scene, cam, 240, 180, tolerance_px=1.0, split=split, dtype=np.float64, cull=False)
+        uses = welded_edge_uses(m)
+        assert np.all(uses >= 2) and (split > 2 or np.all(uses == 2)), (split, np.unique(uses))
+        at = {}
+        for t in range(len(m.triangles)):
+            for v in m.triangles[t]:
+                key = (int(m.patch_ids[t]), *m.uv[v].tolist())
+                assert at.setdefault(key, m.vertices[v].tolist()) == m.vertices[v].tolist(), (split, key)

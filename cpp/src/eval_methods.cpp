@@ -603,7 +603,7 @@ void evaluate_with_method(const EvalJob& job, bool triangular, int threads) {
     };
     for_patch_blocks(job.patches, threads, range);
     if (bad.load() >= 0)
-        throw EvaluationError("patch " + std::to_string(bad.load()) + ": the rational weight vanishes at a sample point");
+        throw EvaluationError("patch " + std::to_string(bad.load()) + ": the rational weight vanishes at a sample point (|w| at most 1e-12 of the patch's largest |weight|)");
 }
 
 }  // namespace bezcore

@@ -219,7 +219,7 @@ void run(const EvalJob& job, bool triangular) {
     long bad = plan.bad_weight.load();
     if (bad >= 0)
         throw EvaluationError("patch " + std::to_string(bad) +
-                              ": the rational weight vanishes at a sample point");
+                              ": the rational weight vanishes at a sample point (|w| at most 1e-12 of the patch's largest |weight|)");
 }
 
 }  // namespace

@@ -56,6 +56,8 @@ def weights_in_float32_range(points: np.ndarray) -> np.ndarray:
     same surface (homogeneous coordinates times a constant), and a float32 copy that neither
     underflows (weights 1e-100 read as 0: "the weight vanishes") nor overflows (1e300: "non-finite").
     Other patches keep their values, so their float32 copies and images do not change."""
+    if points.shape[0] == 0:  # an empty bucket (reshape cannot infer its middle axis)
+        return points
     flat = points.reshape(points.shape[0], -1, 4)
     top = np.abs(flat[..., 3]).max(axis=1) if flat.shape[1] else np.zeros(len(flat))
     off = (top > 0) & np.isfinite(top) & ((top > 2.0 ** WEIGHT_RANGE) | (top < 2.0 ** -WEIGHT_RANGE))

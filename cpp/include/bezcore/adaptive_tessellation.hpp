@@ -87,6 +87,11 @@ struct TessBatch {
     // A sub-patch side of one weight on a side of its patch takes its points from them, so
     // that they are the halves of that side's own points, as a polynomial neighbour's are.
     const double* euclidean = nullptr;
+    // With euclidean: per whole patch and side (4 a patch), 1 where the patch side's Euclidean
+    // points are one point, bit for bit. Every sub-patch side on such a side is that point (its
+    // Euclidean halves are); asked of the whole side, not of each piece, whose halves can be one
+    // point on one piece and not on the next where the side's points differ in the last bits.
+    const unsigned char* side_collapsed = nullptr;
     // Sides joined to another patch's curve (joined_sides.hpp; null: every side its own): per
     // patch and side (4 a patch), the index of the polynomial curve the side takes instead of
     // its own, -1 for its own; curve j has degree curve_degree[j] and its points at

@@ -46,6 +46,7 @@ constexpr double kMinThinWidth = 1.0 / 65536;
 // The finest uniform level a split patch reports (tessellate's level= takes at most this).
 constexpr long kMaxUniformLevel = 4096;
 
+
 // A tensor patch's pieces (tensor_pieces) and their tolerances, in world or screen space.
 struct PieceBounds {
     std::vector<tess::SurfacePiece> pieces;
@@ -304,6 +305,13 @@ private:
     // Whether side s of patch p takes another patch's curve (TessBatch::side_curve).
     bool joined(long p, int s) const { return batch.side_curve && batch.side_curve[p * 4 + s] >= 0; }
 
+    // The side of its patch that side s of sub-patch p lies on (on_patch_side): the same index
+    // for a tensor sub-patch, patch_side_of's for a sub-triangle.
+    int patch_side(long p, int s) const {
+        const long k = opt.split;
+        return batch.triangular ? tess::patch_side_of(lattice[p % (k * k)], s, opt.split, nullptr) : s;
+    }
+
     // Whether side s of sub-patch p (split_tensor_nets' or split_triangle_nets' order) lies on a
     // side of its patch.
     bool on_patch_side(long p, int s) const {
@@ -330,17 +338,14 @@ private:
         // whatever its weights: its Euclidean halves are that point, while its homogeneous
         // halves, divided, need not be equal, or may all divide to a point an ulp away (some
         // pieces of a side, and not the others: a review's case, cracks at the pole).
-        if (!joined(p, s) && batch.dim == 4 && batch.euclidean && opt.split > 1 && on_patch_side(p, s)) {
-            std::vector<NetPoint> halves;
-            for (int i : sides[s]) {
-                NetPoint q{};
-                for (int c = 0; c < 3; ++c) q.x[c] = batch.euclidean[(p * npts + i) * 3 + c];
-                halves.push_back(q);
-            }
-            if (is_point(halves)) {
-                point = true;
-                at = halves[0];
-            }
+        // Asked of the whole patch side (TessBatch::side_collapsed): a piece's halves alone can
+        // be one point where the next piece's are not (points an ulp apart: another review's
+        // case, cracks at split 2 and 8).
+        if (!joined(p, s) && batch.dim == 4 && batch.euclidean && batch.side_collapsed && opt.split > 1 &&
+            on_patch_side(p, s) && batch.side_collapsed[(p / (opt.split * opt.split)) * 4 + patch_side(p, s)]) {
+            point = true;  // (the halves of one point are that point, bit for bit)
+            for (int c = 0; c < 3; ++c) at.x[c] = batch.euclidean[(p * npts + sides[s][0]) * 3 + c];
+            at.w = 1;
         }
     }
 
@@ -1248,6 +1253,15 @@ struct SplitCurves {
     std::vector<double> points;
 };
 
+// Whether a patch side is collapsed (TessBatch::side_collapsed): its Euclidean points (3
+// doubles each) one finite point, bit for bit.
+static bool collapsed_side(const std::vector<const double*>& pts) {
+    for (const double* q : pts)
+        for (int c = 0; c < 3; ++c)
+            if (!std::isfinite(q[c]) || q[c] != pts[0][c]) return false;
+    return true;
+}
+
 SplitCurves split_joined_sides(const TessBatch& batch, long k) {
     const long P = batch.patches, kk = k * k, stride = (batch.curve_max_degree + 1) * 3;
     SplitCurves out;
@@ -1374,6 +1388,7 @@ TessResult tessellate_adaptive(const TessBatch& batch, const TessView& view, con
     };
     const std::vector<double> ctrl = split_nets(batch.ctrl, batch.degu, batch.degv, batch.dim);
     std::vector<double> normal_ctrl, euclidean;
+    std::vector<unsigned char> side_collapsed;
     TessBatch sub = batch;
     sub.ctrl = ctrl.data();
     sub.patches = P * kk;
@@ -1386,6 +1401,16 @@ TessResult tessellate_adaptive(const TessBatch& batch, const TessView& view, con
                 whole[i * 3 + c] = batch.ctrl[i * 4 + c] / batch.ctrl[i * 4 + 3];
         euclidean = split_nets(whole.data(), batch.degu, batch.degv, 3);
         sub.euclidean = euclidean.data();
+        side_collapsed.assign(static_cast<std::size_t>(P * 4), 0);
+        for (int s = 0; s < (batch.triangular ? 3 : 4); ++s) {
+            const std::vector<int> idx = tess::side_indices(batch, s);
+            for (long p = 0; p < P; ++p) {
+                std::vector<const double*> pts;
+                for (int i : idx) pts.push_back(&whole[(p * npts + i) * 3]);
+                side_collapsed[p * 4 + s] = collapsed_side(pts);
+            }
+        }
+        sub.side_collapsed = side_collapsed.data();
     }
     SplitCurves curves;
     if (batch.side_curve) {

@@ -479,7 +479,7 @@ class OpenCL:
         self.last_profile["batches"] = batches
         self.last_profile["in_place"] = in_place
         if bad[0] != _NO_BAD_PATCH:
-            raise EvaluationError(f"patch {bad[0]}: the rational weight vanishes at a sample point")
+            raise EvaluationError(f"patch {bad[0]}: the rational weight vanishes at a sample point (|w| at most 1e-12 of the patch's largest |weight|)")
 
     def _evaluate_method(self, ctrl, triangular, degrees, grid, params, derivatives, normals, outputs, method,
                          work64=False):
