@@ -43,3 +43,18 @@ def test_a_failed_save_keeps_the_file_there_before(tmp_path):
     assert np.array_equal(bezcore.load(tmp_path / "scene.bv").buckets[0].points, small)  # the first, whole
     assert len(bezcore.load(tmp_path / "mesh.obj").polyhedra[0].vertices) == 4  # level 1: the 4 corners
     assert (tmp_path / "mesh.ply").read_bytes().startswith(b"ply") and (tmp_path / "mesh.ply").stat().st_size < 8192
+
+
+def test_a_save_through_a_link_replaces_the_file_it_names_and_keeps_its_mode(tmp_path):
+    import os
+    import numpy as np
+    import bezcore
+    scene = bezcore.Scene.from_patches(np.zeros((1, 2, 2, 3)))
+    real = tmp_path / "real.bv"
+    scene.save(real)
+    os.chmod(real, 0o640)
+    (tmp_path / "link.bv").symlink_to(real)
+    bezcore.Scene.from_patches(np.ones((1, 2, 2, 3))).save(tmp_path / "link.bv")
+    assert (tmp_path / "link.bv").is_symlink() and bezcore.load(real).buckets[0].points.min() == 1
+    assert (real.stat().st_mode & 0o777) == 0o640
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["link.bv", "real.bv"]

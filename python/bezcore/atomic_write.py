@@ -6,8 +6,10 @@ moved over it in one step (os.replace, atomic on POSIX and Windows within one di
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
 import secrets
+import shutil
 
 
 @contextlib.contextmanager
@@ -15,15 +17,20 @@ def replacing(path: str):
     """Yields a temporary path in `path`'s directory, with `path`'s suffix (writers that choose
     the format by suffix see the same one). When the block returns, the file written there
     replaces `path`; when it raises, the temporary file is removed and `path` keeps what it
-    held. An OSError names `path`, not the temporary name."""
-    head, tail = os.path.split(path)
+    held. A link is followed: the file it names is replaced, with its permissions kept. An
+    OSError names `path`, not the temporary name."""
+    # through a link to the file it names (replacing the link would leave that file as it was)
+    target = os.path.realpath(path) if os.path.islink(path) else path
+    head, tail = os.path.split(target)
     suffix = os.path.splitext(tail)[1]
     tmp = os.path.join(head, f".{tail}.{secrets.token_hex(6)}.tmp{suffix}")
     try:
-        if os.path.isdir(path):
-            raise IsADirectoryError(21, "Is a directory", path)
+        if os.path.isdir(target):
+            raise IsADirectoryError(errno.EISDIR, os.strerror(errno.EISDIR), path)
         yield tmp
-        os.replace(tmp, path)
+        if os.path.exists(target):
+            shutil.copymode(target, tmp)  # the file keeps its permissions
+        os.replace(tmp, target)
     except OSError as exc:
         _remove(tmp)
         if exc.filename == path:
