@@ -78,9 +78,9 @@ class PatchBucket:
     """All patches of one (kind, degree), as arrays.
 
     ``points`` is float64: tensor kinds ``(P, m+1, n+1, 3|4)`` (row index with u), triangular
-    kinds ``(P, (d+1)(d+2)/2, 3)`` in BezierView order (4 coordinates: rational, homogeneous, which
-    ``Scene.from_patches`` makes for triangles and no ``.bv`` kind holds). ``normals`` holds the PN kinds' normal
-    patches. ``patch_index`` is each patch's ordinal in the file, ``group`` its index into
+    kinds ``(P, (d+1)(d+2)/2, 3)`` in BezierView order (4 coordinates: rational, homogeneous,
+    which ``Scene.from_patches`` makes for triangles and no ``.bv`` kind holds). ``normals``
+    holds the PN kinds' normal patches. ``patch_index`` is each patch's ordinal in the file, ``group`` its index into
     ``Scene.groups`` (-1: none). ``points32`` is a float32 copy made once, on first use.
     """
 
@@ -273,8 +273,9 @@ class Scene:
         """Writes the scene as BezierView ``.bv`` (:mod:`bezcore.bv_writer`): it loads back
         with the same patches (kinds, degrees, ``patch_index``; buckets of one kind and degree
         merged, empty ones dropped), control points and weights (bit for bit), PN normal
-        patches, polyhedra and groups (see bv_writer for when a group is declared twice). Returns the path; OSError when it cannot be written; ValueError,
-        and no file, for what .bv cannot hold (rational triangular patches, among others)."""
+        patches, polyhedra and groups (see bv_writer for when a group is declared twice).
+        Returns the path; OSError when it cannot be written; ValueError, and no file, for what
+        .bv cannot hold (rational triangular patches, among others)."""
         from .bv_writer import save_bv
 
         return save_bv(self, path)
