@@ -79,6 +79,22 @@ def test_back_face_culling_matches_cpu(backend):
     compare(mesh, cam, 120, 90, backend, two_sided=False)
 
 
+def test_triangles_wound_against_their_normals_match_cpu(backend):
+    """Half the teapot's triangles wound the other way: lit two-sided, both backends take the
+    normals' side as the front (bezcore.winding), so the buffers agree as for the mesh as made;
+    one-sided, the winding culls on both alike."""
+    mesh = scene_mesh("teapot")
+    tris = mesh.triangles.copy()
+    tris[::2] = tris[::2, ::-1]
+    rewound = Mesh(mesh.vertices, mesh.normals, tris, mesh.patch_ids, uv=mesh.uv)
+    lo, hi = mesh.vertices.min(0), mesh.vertices.max(0)
+    cam = Camera.frame((lo, hi), azimuth=30.0, elevation=-20.0, aspect=4 / 3)
+    cpu, got = compare(rewound, cam, 120, 90, backend)
+    made, _ = compare(mesh, cam, 120, 90, backend)
+    np.testing.assert_allclose(cpu.normal, made.normal, rtol=0, atol=1e-6)
+    compare(rewound, cam, 120, 90, backend, two_sided=False)
+
+
 def test_near_plane_and_guard_band_clipping_match_cpu(backend):
     """The eye inside the torus's bounding sphere, close to its tube: triangles behind the eye
     and far outside the view are clipped into fans (clip-space Sutherland-Hodgman)."""

@@ -222,3 +222,38 @@ def test_point_light_plane_has_no_acne():
         covered = f.patch_id >= 0
         assert covered.sum() > 1000
         assert np.all(f.shadow[covered] == 1.0), (pos, (f.shadow[covered] < 1).sum())
+
+
+def test_lit_two_sided_the_normals_not_the_winding_say_which_side_is_the_front():
+    """A sphere as given, with every triangle wound the other way, and with its normals turned
+    inward: lit two-sided the three are one image, each pixel lit by Lambert's law with the
+    sphere's outward normal at the point seen (before, the two rewound ones were lit from
+    behind: black). One-sided, the winding decides what is culled: the rewound sphere shows its
+    inside (the far half, lit through its inward-facing triangles)."""
+    sphere = uv_sphere((0, 0, 0), 1.0, nu=48, nv=96)
+    v, n, t = sphere.vertices.astype(np.float64), sphere.normals, sphere.triangles
+    face = np.cross(v[t[:, 1]] - v[t[:, 0]], v[t[:, 2]] - v[t[:, 0]])
+    wound = np.einsum("ij,ij->i", face, n[t].sum(1))
+    assert np.all(wound[np.linalg.norm(face, axis=1) > 0] > 0)  # counter-clockwise about its normals
+    rewound = Mesh(sphere.vertices, n, np.ascontiguousarray(t[:, ::-1]), sphere.patch_ids)
+    inward = Mesh(sphere.vertices, -n, t, sphere.patch_ids)
+    cam = Camera((0, 0, 6), (0, 0, 0), up=(0, 1, 0), fov=25)
+    light = DirectionalLight((0, 0, -1), intensity=1.0)
+    kw = dict(camera=cam, lights=[light], ssao=False, shadows=False, ambient=0.0, specular=0.0,
+              albedo=(0.8, 0.8, 0.8))
+    frames = [bezcore.render(m, 64, 64, **kw) for m in (sphere, rewound, inward)]
+    covered = frames[0].patch_id >= 0
+    assert covered.sum() > 1000
+    for f in frames[1:]:
+        np.testing.assert_array_equal(f.rgb, frames[0].rgb)
+        # (the rewound corners interpolate in another order: the last bit can differ)
+        np.testing.assert_allclose(f.normal, frames[0].normal, rtol=0, atol=1e-6)
+    # the view-space normal faces the camera (z > 0) and Lambert's law holds on it, away from
+    # the silhouette (interpolated normals there lean off the sphere's)
+    inner = covered & (frames[0].normal[..., 2] > 0.3)
+    assert inner.sum() > 0.8 * covered.sum()
+    expected = np.round(255 * srgb(0.8 * frames[0].normal[..., 2].astype(np.float64)))
+    assert np.abs(frames[0].rgb[inner][:, 0].astype(int) - expected[inner]).max() <= 1
+    one_sided = bezcore.render(rewound, 64, 64, two_sided=False, **kw)
+    assert (one_sided.patch_id >= 0).sum() == covered.sum()  # the far half: the same disc
+    assert np.all(one_sided.depth[covered] > frames[0].depth[covered])

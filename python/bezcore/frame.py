@@ -13,7 +13,8 @@ from .errors import BezcoreError
 class Frame:
     """``rgb`` (H, W, 3) uint8, top row first: the chosen ``view``. Float32 buffers:
     ``depth`` (H, W) view distance along the axis (inf on the background), ``position``
-    (H, W, 3) and ``normal`` (H, W, 3) in view space (normals face the camera), ``albedo``
+    (H, W, 3) and ``normal`` (H, W, 3) in view space (lit two-sided, turned to the side of its triangle the camera
+    sees: at a silhouette the interpolated normal can lean a little away), ``albedo``
     (H, W, 3) linear, ``ao`` (H, W) (1: unoccluded; all ones without SSAO), ``shadow`` (H, W)
     visibility of the first shadowed light (1: lit), ``patch_id`` (H, W) int32 (-1: background,
     -2: the ground plane), ``uv`` (H, W, 2) the patch parameters (u, v) at each pixel,

@@ -66,7 +66,9 @@ class Mesh:
     """Triangles with per-vertex normals: ``vertices`` (V, 3) float32 (or float64, as
     ``tessellate(..., dtype=)`` asked), ``normals`` (V, 3) (or
     None: rendered flat, each triangle with its geometric normal, as polyhedra are),
-    ``triangles`` (T, 3) int32 (counter-clockwise about the normal), ``patch_ids`` (T,) the
+    ``triangles`` (T, 3) int32 (counter-clockwise about the normal: lit two-sided, a triangle
+    wound the other way about its vertex normals is drawn as if it were not; one-sided, the
+    winding decides which triangles are culled), ``patch_ids`` (T,) the
     file ordinal of each triangle's patch, ``uv`` (V, 2) float32 the patch parameters of each
     vertex (or None), and ``stats``. Vertices are per patch; shared patch edges carry
     bit-identical positions, so :meth:`weld` joins them exactly.

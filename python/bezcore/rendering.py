@@ -20,6 +20,7 @@ from .point_bounds import point_bounds
 from .adaptive import JOIN_TOLERANCE, checked_join_tolerance, checked_off_view, checked_tolerance_px, tessellate_adaptive, view_bounds
 from .mesh import Mesh, int32_indices, tessellate
 from .scene import Scene
+from .winding import wound_by_normals
 
 log = logging.getLogger("bezcore")
 
@@ -425,6 +426,8 @@ def _frame_arrays(mesh, src_scene, q, radius, ground):
     """What the passes take of a mesh: its arrays (and the ground plane's, `ground` = its
     vertices, normals and triangles, or None), each triangle's material, the scene's radius."""
     verts, norms, tris, pids, uv = mesh_arrays(mesh)
+    if q["two_sided"]:
+        tris = wound_by_normals(verts, norms, tris)
     if ground is not None:
         gv, gn, gt = ground
         tris = np.concatenate([tris, gt + len(verts)])

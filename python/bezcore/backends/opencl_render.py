@@ -27,6 +27,7 @@ import numpy as np
 
 from ..errors import BackendError
 from ..point_bounds import point_bounds
+from ..winding import wound_by_normals
 
 GBUFFER_FILE = "gbuffer.cl"
 SHADING_FILE = "shading.cl"
@@ -240,6 +241,8 @@ def gbuffer(mesh, camera, width, height, *, materials=None, tri_material=None, t
     W, H = int(width), int(height)
     _check_size(W, H)
     verts, norms, tris, pids, uv, materials, tri_material = _mesh_arrays(mesh, materials, tri_material)
+    if two_sided:  # as render: lit two-sided, the normals say which side is the front
+        tris = wound_by_normals(verts, norms, tris)
     if len(verts):
         lo, hi = (b.astype(np.float64) for b in point_bounds([verts]))
     else:
