@@ -165,3 +165,76 @@ def test_a_mesh_without_normals_renders_flat(teapot):
     smooth = bezcore.render(m, 96, 72)
     assert (a.patch_id >= 0).sum() == (smooth.patch_id >= 0).sum() > 500
     assert np.abs(a.rgb.astype(int) - smooth.rgb).max() > 10  # faceted, not the smooth normals
+
+
+@pytest.mark.parametrize("kw, error, match", [
+    (dict(background=(300, 0, 0)), ValueError, "0..255"),      # was 44 in some views, 255 in others
+    (dict(background=(-1, 0, 0)), ValueError, "0..255"),
+    (dict(background=(1.5, 0.5, 0.5)), ValueError, "whole numbers"),  # was almost black
+    (dict(background="white"), ValueError, "background"),
+    (dict(ambient=-0.1), ValueError, "ambient must be finite and non-negative"),
+    (dict(albedo=(0.5, -0.1, 0.5)), ValueError, "albedo must be finite and non-negative"),
+    (dict(specular=-1.0), ValueError, "specular"),
+    (dict(shininess=1e300), ValueError, "shininess must be at most"),  # overflowed float32
+    (dict(curvature_bands=1), ValueError, "curvature_bands"),  # checked in every view now
+    (dict(mesh="abc"), TypeError, "mesh= takes a bezcore.Mesh"),  # was AttributeError
+])
+def test_settings_out_of_range_are_refused_in_every_view(teapot, kw, error, match):
+    with pytest.raises(error, match=match):
+        bezcore.render(teapot, 8, 8, **({} if "mesh" in kw else {"level": 2}), **kw)
+
+
+def test_background_codes_and_fractions_are_one_colour_in_every_view(teapot):
+    """(0..255 whole codes, or 0..1): every view shows the same background pixel."""
+    for bg in [(0.2, 0.4, 0.6), (51, 102, 153)]:
+        for view in ("composite", "albedo", "depth", "highlight", "mean"):
+            f = bezcore.render(teapot, 16, 12, level=2, background=bg, view=view, ssao=False, shadows=False)
+            assert f.rgb[0, 0].tolist() == [51, 102, 153], (bg, view)
+
+
+def test_lights_and_cameras_refuse_what_they_cannot_mean():
+    with pytest.raises(ValueError, match="color must be finite and non-negative"):
+        DirectionalLight((0, 0, -1), color=(1, -1, 1))
+    with pytest.raises(ValueError, match="color must be finite and non-negative"):
+        PointLight((0, 0, 9), color=-2)
+    with pytest.raises(TypeError, match="fov must be a number"):
+        Camera((3, 0, 0), (0, 0, 0), fov="40")  # was taken as 40
+    with pytest.raises(ValueError, match="up must be a finite, non-zero vector"):
+        with np.errstate(all="raise"):  # no NumPy warning first (it had a 0/0 and named the eye)
+            Camera.frame(((0, 0, 0), (1, 1, 1)), up=(0, 0, 0))
+
+
+def test_an_empty_list_of_clip_planes_clips_nothing(teapot):
+    ref = bezcore.render(teapot, 24, 18, level=2, ssao=False)
+    for empty in ([], (), np.zeros((0, 4))):
+        np.testing.assert_array_equal(bezcore.render(teapot, 24, 18, level=2, ssao=False, clip=empty).rgb, ref.rgb)
+
+
+def test_curvature_views_of_a_mesh_without_uv_are_refused(teapot):
+    """Each pixel's curvature is evaluated at its (u, v): without them, every pixel was its
+    patch's corner (one colour per patch, no error)."""
+    m = bezcore.tessellate(teapot, level=4)
+    bare = bezcore.Mesh(m.vertices, m.normals, m.triangles, m.patch_ids)
+    with pytest.raises(ValueError, match="needs its uv"):
+        bezcore.render(teapot, 16, 12, mesh=bare, view="mean")
+    f = bezcore.render(teapot, 16, 12, mesh=m, view="mean")  # with them, as before
+    assert f.stats["curvature"]["quantity"] == "mean"
+
+
+def test_raster_coverage_refuses_coordinates_past_the_guard_band():
+    from bezcore.rendering import MAX_RASTER_COORDINATE, raster_coverage
+
+    c = MAX_RASTER_COORDINATE
+    assert raster_coverage(np.array([[[-c, -c], [c, -c], [0, c]]]), 16, 16).sum() == 256  # covers all
+    for bad in ([[np.nan, 0], [10, 0], [0, 10]], [[-6e6, -6e6], [6e6, -6e6], [0, 6e6]]):  # 0 pixels before
+        with pytest.raises(ValueError, match="triangle 0 .* must be finite and within"):
+            raster_coverage(np.array([bad], float), 16, 16)
+
+
+@pytest.mark.parametrize("name", ["out.xbm", "out.palm", "out.h5"])
+def test_image_names_pillow_cannot_write_rgb_to_are_refused_before_the_work(name):
+    from bezcore.frame import image_format
+
+    with pytest.raises(ValueError, match="Pillow cannot write it as"):
+        image_format(name)
+    assert image_format("out.png") == "PNG"

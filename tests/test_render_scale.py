@@ -34,6 +34,21 @@ def test_power_of_two_scales_give_the_same_image(teapot, k):
     assert (ref.patch_id >= 0).sum() > 600  # the teapot covers a tenth of the frame and more
 
 
+@pytest.mark.parametrize("k", [-100, 20, 40, 100])
+@pytest.mark.parametrize("view", ["gaussian", "mean"])
+def test_power_of_two_scales_give_the_same_curvature_image(teapot, k, view):
+    """The automatic range's floor scales with the scene (curvature_view.MIN_SCENE_SPAN): with a
+    fixed floor of 1e-12 the Gaussian view went one colour from 2^20, the mean view from 2^40."""
+    kw = dict(view=view, ssao=False, shadows=False)
+    ref = bezcore.render(teapot, W, H, **kw)
+    f = bezcore.render(scaled(teapot, 2.0**k), W, H, **kw)
+    np.testing.assert_array_equal(f.rgb, ref.rgb)
+    on = ref.patch_id >= 0
+    assert len(np.unique(ref.rgb[on], axis=0)) > 50  # a spread of colours, not one
+    power = 2 if view == "gaussian" else 1
+    assert f.stats["curvature"]["range"] == tuple(v * 2.0 ** (-k * power) for v in ref.stats["curvature"]["range"])
+
+
 @pytest.mark.skipif(not ocl.opencl_devices(), reason=f"no OpenCL device ({ocl.INSTALL_HINT})")
 @pytest.mark.parametrize("k", [-128, 111])
 def test_opencl_renders_the_extreme_scales_as_the_cpu(teapot, k):

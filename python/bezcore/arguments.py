@@ -30,10 +30,24 @@ def real(value, name: str, *, positive: bool = False, non_negative: bool = False
     return v
 
 
+def colour(value, name: str):
+    """`value`, one number or three (linear RGB), as a (3,) float64 array: finite and
+    non-negative (a negative light or albedo would take light away: no image means that)."""
+    import numpy as np
+
+    try:
+        a = np.broadcast_to(np.asarray(value, dtype=np.float64), (3,)).copy()
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be one number or three (R, G, B), got {value!r}") from None
+    if not (np.all(np.isfinite(a)) and np.all(a >= 0)):
+        raise ValueError(f"{name} must be finite and non-negative, got {a.tolist()}")
+    return a
+
+
 def thread_count(threads) -> int:
     """The `threads=` of a call: None or 0 for the default (bezcore.set_num_threads, OpenMP's),
     else 1 to MAX_THREADS."""
     return 0 if threads is None else integer(threads, "threads", 0, MAX_THREADS)
 
 
-__all__ = ["MAX_THREADS", "integer", "real", "thread_count"]
+__all__ = ["MAX_THREADS", "colour", "integer", "real", "thread_count"]

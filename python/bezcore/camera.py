@@ -78,10 +78,14 @@ class Camera:
         with np.errstate(over="ignore", invalid="ignore"):
             if not np.all(np.isfinite(self.target - self.eye)):
                 raise ValueError(f"target - eye must be finite, got {self.target.tolist()} - {self.eye.tolist()}")
+        if isinstance(fov, bool) or not isinstance(fov, numbers.Real):
+            raise TypeError(f"fov must be a number of degrees, got {fov!r}")
         self.fov = float(fov)
         if not (0.1 <= self.fov <= 179.0):
             raise ValueError(f"fov must be between 0.1 and 179 degrees, got {fov}")
         for name, v in (("near", near), ("far", far)):
+            if v is not None and (isinstance(v, bool) or not isinstance(v, numbers.Real)):
+                raise TypeError(f"{name} must be a number, got {v!r}")
             if v is not None and not (math.isfinite(float(v)) and float(v) > 0):
                 raise ValueError(f"{name} must be a positive finite number, got {v}")
         self.near = None if near is None else float(near)
@@ -107,7 +111,7 @@ class Camera:
             raise ValueError("azimuth and elevation must be finite")
         if not (math.isfinite(float(aspect)) and float(aspect) > 0):
             raise ValueError(f"aspect must be a positive number, got {aspect}")
-        upv = _vec3(up, "up")
+        upv = _in_range(_vec3(up, "up"), "up")  # (zero refused; huge or tiny scaled, as look_at)
         upv = upv / np.linalg.norm(upv)
         # a horizontal frame orthogonal to up
         ref = np.array([1.0, 0, 0]) if abs(upv[0]) < 0.9 else np.array([0, 1.0, 0])

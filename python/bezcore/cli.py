@@ -445,7 +445,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "triangles, up to twice the tessellation time; default off)")
     s.add_argument("--off-view", type=_off_view, default=None, metavar="coarse|exact|U",
                    help="adaptive: parts of patches outside the view (default: coarse, or with shadows the "
-                        "tolerance in shadow-map texels, exact for --anaglyph; tessellate --off-view)")
+                        "tolerance in shadow-map texels; with --anaglyph, each eye's own mesh; tessellate --off-view)")
     s.add_argument("--join-tolerance", type=float, default=1e-4, metavar="R",
                    help="sides shared as other control points (a degree-raised copy, fewer digits) are one curve "
                         "where they lie within R times its size (default 1e-4, at most 1e-2; 0: exact raisings only)")

@@ -27,6 +27,8 @@ def check_planes(planes):
         raise ValueError(f"clip must be a list of (a, b, c, d) planes, got {planes!r}") from None
     if arr.ndim == 1 and arr.shape == (4,):
         arr = arr[None]
+    if arr.size == 0:  # clip=[]: no plane
+        arr = arr.reshape(0, 4)
     if arr.ndim != 2 or arr.shape[1] != 4:
         raise ValueError(f"clip must be a list of (a, b, c, d) planes, got shape {arr.shape}")
     for k, p in enumerate(arr):

@@ -27,7 +27,10 @@ PERCENTILES = (2.0, 98.0)
 #: a range narrower than this fraction of its magnitude is widened to it (a sphere: one colour,
 #: the middle of the map, rather than its rounding noise stretched over the whole map)
 MIN_RELATIVE_SPAN = 1e-3
-MIN_ABSOLUTE_SPAN = 1e-12
+#: ... and one narrower than this fraction of a sphere's curvature, the sphere as large as the
+#: scene (1 / R for mean, k1, k2; 1 / R^2 for Gaussian), to that: a plane is one colour, the
+#: middle of the map, at any scale (a fixed floor turned a scene 2^20 across all one colour)
+MIN_SCENE_SPAN = 1e-12
 
 
 def check_settings(q):
@@ -71,12 +74,14 @@ def pixel_curvature(scene, view, r, *, flip=False, backend="cpu", threads=None):
     return values, degenerate
 
 
-def auto_range(values):
-    """The PERCENTILES of ``values`` (finite, defined, visible), widened to MIN_RELATIVE_SPAN."""
+def auto_range(values, sphere_curvature):
+    """The PERCENTILES of ``values`` (finite, defined, visible), widened to MIN_RELATIVE_SPAN of
+    their magnitude and to MIN_SCENE_SPAN of ``sphere_curvature`` (the value of the view on a
+    sphere as large as the scene)."""
     if len(values) == 0:
         return -1.0, 1.0
     lo, hi = (float(v) for v in np.percentile(values, PERCENTILES))
-    need = max(MIN_RELATIVE_SPAN * max(abs(lo), abs(hi)), MIN_ABSOLUTE_SPAN)
+    need = max(MIN_RELATIVE_SPAN * max(abs(lo), abs(hi)), MIN_SCENE_SPAN * sphere_curvature)
     if hi - lo < need:
         mid = 0.5 * (lo + hi)
         lo, hi = mid - 0.5 * need, mid + 0.5 * need
@@ -131,9 +136,10 @@ def draw_legend(img, lo, hi, style, bands, degenerate_pixels):
     return (int(x0), int(y0), int(x1), int(y1))
 
 
-def shade(scene, view, eyes, bg, q, *, backend="cpu"):
+def shade(scene, view, eyes, bg, q, *, radius, backend="cpu"):
     """The images of a curvature view, one per eye's G-buffer in ``eyes`` (one range for all,
-    from the first), with the first eye's per-pixel buffers and the ``stats["curvature"]`` entry.
+    from the first), with the first eye's per-pixel buffers and the ``stats["curvature"]`` entry;
+    ``radius``: the scene's bounding sphere's (the automatic range's floor).
 
     Range: ``curvature_range`` if given, else the PERCENTILES of the first eye's visible defined
     values (not the ground). Background pixels keep ``bg``; degenerate pixels are DEGENERATE_RGB.
@@ -147,7 +153,10 @@ def shade(scene, view, eyes, bg, q, *, backend="cpu"):
     computed = [pixel_curvature(scene, view, r, flip=flip, backend=backend, threads=threads) for r in eyes]
     values, degenerate = computed[0]
     defined = (eyes[0]["patch_id"] >= 0) & ~degenerate
-    lo, hi = rng if rng is not None else auto_range(values[defined])
+    sphere = 1.0 / (radius * radius) if view == "gaussian" else 1.0 / radius
+    if not (np.isfinite(sphere) and sphere > 0):  # (a radius 0 or beyond float64's square)
+        sphere = 0.0
+    lo, hi = rng if rng is not None else auto_range(values[defined], sphere)
     bg8 = (np.asarray(bg) * 255 + 0.5).astype(np.uint8)
     images = []
     for (vals, deg), r in zip(computed, eyes):
@@ -170,7 +179,9 @@ def shade(scene, view, eyes, bg, q, *, backend="cpu"):
     stats = {"quantity": quantity, "range": (float(lo), float(hi)),
              "range_rule": "explicit" if rng is not None else f"percentiles {PERCENTILES[0]:g}-{PERCENTILES[1]:g}",
              "style": style, "degenerate_pixels": ndeg, "legend_box": box}
-    buffers = {"curvature": values.astype(np.float32), "curvature_degenerate": degenerate}
+    with np.errstate(over="ignore"):  # past float32 (a scene 2^-100 across): an infinity, as mesh_curvature
+        shown = values.astype(np.float32)
+    buffers = {"curvature": shown, "curvature_degenerate": degenerate}
     return images, buffers, stats
 
 

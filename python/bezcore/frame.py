@@ -90,6 +90,11 @@ def image_format(path) -> str:
         raise ValueError(f"cannot save an image as {os.fsdecode(path)!r}: "
                          + (f"no image format writes '{ext}' files" if ext else "the name has no suffix")
                          + " (.png, .jpg, .tif, ...)")
+    try:  # some formats take no RGB (XBM, Palm) or have no writer installed (HDF5, GRIB, BUFR)
+        Image.new("RGB", (1, 1)).save(io.BytesIO(), format=fmt)
+    except Exception as e:  # (Pillow raises OSError, KeyError or ValueError, by format)
+        raise ValueError(f"cannot save an image as {os.fsdecode(path)!r}: Pillow cannot write it as {fmt} "
+                         f"({e}); use .png, .jpg, .tif, ...") from None
     return fmt
 
 

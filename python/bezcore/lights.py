@@ -7,12 +7,13 @@ import math
 
 import numpy as np
 
+from .arguments import colour
 from .camera import _vec3, look_at, mul
 
 
 def _emission(light, color, intensity, shadows):
     """The colour, intensity and shadow switch every light has, checked."""
-    light.color = _vec3(color, "color")
+    light.color = colour(color, "color")
     light.intensity = float(intensity)
     if not np.isfinite(light.intensity) or light.intensity < 0:
         raise ValueError("intensity must be a non-negative finite number")

@@ -8,7 +8,7 @@ import time
 import numpy as np
 
 from . import _core, curvature_view, overlays
-from .arguments import integer, real, thread_count
+from .arguments import colour, integer, real, thread_count
 from .camera import Camera, bounding_sphere, mul
 from .clipping import check_planes, clip_mesh
 from .errors import BezcoreError
@@ -143,6 +143,11 @@ def _flat(verts, tris, pids, uv):
             np.arange(count, dtype=np.int32).reshape(-1, 3), pids, np.ascontiguousarray(uv[tris].reshape(-1, 2)))
 
 
+#: Blinn-Phong's exponent at most this: the highlight is then a few thousandths of a degree
+#: wide, and the power stays within float32 (1e300 overflowed in the shading).
+MAX_SHININESS = 1e6
+
+
 def _check_numbers(q):
     """The numeric settings: integers in range and finite reals (NaN got through the old checks
     and filled the AO buffer with NaN), checked once, before any work; `q` gets the checked values."""
@@ -157,6 +162,14 @@ def _check_numbers(q):
             q[name] = real(q[name], name, positive=True)
     if q["level"] is not None:
         q["level"] = integer(q["level"], "level", 1, 4096)
+    colour(q["ambient"], "ambient")
+    background_rgb(q["background"])
+    if q["albedo"] is not None:
+        colour(q["albedo"], "albedo")
+    q["specular"] = real(q["specular"], "specular", non_negative=True)
+    q["shininess"] = real(q["shininess"], "shininess", non_negative=True)
+    if q["shininess"] > MAX_SHININESS:
+        raise ValueError(f"shininess must be at most {MAX_SHININESS:g}, got {q['shininess']!r}")
 
 
 #: Rendering works in float32 (like the GPU it mirrors): coordinates of the scene and the camera
@@ -227,10 +240,20 @@ def _check_size(width, height, shadow_size, nlights):
                           f"{avail / 2**30:.1f} GiB is available")
 
 
-def _rgb(value, what):
-    a = np.broadcast_to(np.asarray(value, dtype=np.float64), (3,)).copy()
-    if not np.all(np.isfinite(a)):
-        raise ValueError(f"{what} must be finite")
+def background_rgb(value):
+    """``background=`` as sRGB in 0..1 (3,): one number or three in 0..1, or whole codes in
+    0..255 (any component above 1 makes them codes, so (1.5, 0.5, 0.5) is refused: neither)."""
+    try:
+        a = np.broadcast_to(np.asarray(value, dtype=np.float64), (3,)).copy()
+    except (TypeError, ValueError):
+        raise ValueError(f"background must be one number or three (R, G, B), got {value!r}") from None
+    if not (np.all(np.isfinite(a)) and np.all(a >= 0) and np.all(a <= 255)):
+        raise ValueError(f"background must be sRGB in 0..1 or codes in 0..255, got {a.tolist()}")
+    if np.any(a > 1):
+        if np.any(a != np.round(a)):
+            raise ValueError(f"background {a.tolist()}: a component above 1 reads them as codes 0..255, "
+                             "which are whole numbers (or give all three in 0..1)")
+        a = a / 255.0
     return a
 
 
@@ -250,12 +273,11 @@ def ground_plane(lo, hi, scale=1.6):
 
 def _materials(scene, mesh, q):
     """Material table (M, 5) and one material per triangle: group colours, then the ground."""
-    spec, shin = float(q["specular"]), float(q["shininess"])
-    if not (np.isfinite(spec) and np.isfinite(shin) and shin >= 0):
-        raise ValueError("specular and shininess must be finite (shininess >= 0)")
+    spec = real(q["specular"], "specular", non_negative=True)
+    shin = real(q["shininess"], "shininess", non_negative=True)
     rows = [tuple(c) for c in PALETTE]
     if q["albedo"] is not None:
-        rows = [tuple(_rgb(q["albedo"], "albedo"))]
+        rows = [tuple(colour(q["albedo"], "albedo"))]
     mats = np.array([(*c, spec, shin) for c in rows] + [(*GROUND_ALBEDO, 0.0, 1.0)], np.float32)
     pids = np.asarray(mesh.patch_ids, np.int64)
     tri_mat = np.zeros(len(pids), np.int32)
@@ -321,10 +343,8 @@ def _render_eye(mesh_arrays, camera, width, height, lights, shadows, ssao, q, sp
     view = camera.view_matrix()
     proj = camera.projection(width / height, camera.near_for(center, radius))
     rows, specs = _light_rows(lights, view, center, radius, shadows, q)
-    amb = _rgb(q["ambient"], "ambient")
-    bg = _rgb(q["background"], "background")
-    if np.any(bg > 1):
-        bg = bg / 255.0
+    amb = colour(q["ambient"], "ambient")
+    bg = background_rgb(q["background"])
     ao_radius = q["ssao_radius"] if q["ssao_radius"] is not None else 0.08 * mesh_arrays["radius"]
     opts = {"ambient": amb.tolist(), "background": bg.tolist(), "two_sided": bool(q["two_sided"]),
             "pcf": int(q["pcf"]), "bias_constant": float(q["bias_constant"]), "bias_slope": float(q["bias_slope"]),
@@ -502,8 +522,8 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
         raise ValueError(f"view must be one of {', '.join(VIEWS)}; got {view!r}")
     if view == "shadow_map" and anaglyph:
         raise ValueError("view='shadow_map' cannot be an anaglyph")
+    curvature_view.check_settings(q)  # (in every view, as the highlight settings: a typo fails at once)
     if view in curvature_view.CURVATURE_VIEWS:
-        curvature_view.check_settings(q)
         if isinstance(scene, Mesh):
             raise ValueError(f"view={view!r} needs a Scene (curvature is evaluated on its patches), not a Mesh")
     if not (isinstance(q["pcf"], (int, np.integer)) and not isinstance(q["pcf"], bool) and q["pcf"] in (1, 3, 5, 7)):
@@ -545,6 +565,13 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
     ms = {}
     src_scene = None if isinstance(scene, Mesh) else scene
     given = scene if isinstance(scene, Mesh) else q["mesh"]
+    if given is not None and not isinstance(given, Mesh):
+        raise TypeError(f"mesh= takes a bezcore.Mesh (a tessellation of the scene), got {type(given).__name__}")
+    if view in curvature_view.CURVATURE_VIEWS and q["mesh"] is not None and q["mesh"].uv is None:
+        # (each pixel's curvature is evaluated at its (u, v): without them every pixel would be
+        # its patch's corner (0, 0))
+        raise ValueError(f"view={view!r} evaluates the patches at each pixel's (u, v): mesh= needs its uv "
+                         "(a mesh from bezcore.tessellate has them)")
     # What the frame is fitted to (camera, near plane, lights, ground, SSAO radius): a Mesh's
     # vertices, or a Scene's sampled surface, which no tessellation or culling can change.
     if src_scene is None:
@@ -630,7 +657,7 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
     t0 = time.perf_counter()
     if view in curvature_view.CURVATURE_VIEWS:
         bases, curvature_buffers, curvature_stats = curvature_view.shade(src_scene, view, [res for res, _ in results],
-                                                                         bg, q)
+                                                                         bg, q, radius=scene_sphere[1])
     else:
         bases = [None] * len(results)
     images = [_eye_image(view, res, bg, cam, width, height, all_sphere, analyses[k if len(analyses) > 1 else 0], base)
@@ -659,11 +686,26 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
     return Frame(rgb, buffers, stats, view)
 
 
+#: raster_coverage's coordinates at most this many pixels from the origin: the reach of render's
+#: guard band at the largest image (32 half-widths of 16384 pixels), which keeps the fixed-point
+#: edge functions within int64 (beyond about 4e6 pixels they overflowed and covered nothing).
+MAX_RASTER_COORDINATE = 2.0**19
+
+
 def raster_coverage(triangles, width, height, threads=0):
     """How many triangles cover each pixel: (T, 3, 2) pixel coordinates (x right, y down, pixel
-    centres at +0.5) through the renderer's own fixed-point rasterizer. For fill-rule tests."""
-    return _core.raster_coverage(np.ascontiguousarray(triangles, np.float64), integer(width, "width", 1, MAX_SIDE),
-                                 integer(height, "height", 1, MAX_SIDE), thread_count(threads))
+    centres at +0.5; finite, within MAX_RASTER_COORDINATE) through the renderer's own
+    fixed-point rasterizer. For fill-rule tests."""
+    xy = np.ascontiguousarray(triangles, np.float64)
+    w, h = integer(width, "width", 1, MAX_SIDE), integer(height, "height", 1, MAX_SIDE)
+    if xy.ndim != 3 or xy.shape[1:] != (3, 2):
+        raise ValueError(f"triangles must be (T, 3, 2) pixel coordinates, got shape {xy.shape}")
+    bad = ~np.all(np.isfinite(xy) & (np.abs(xy) <= MAX_RASTER_COORDINATE), axis=(1, 2))
+    if bad.any():
+        k = int(np.argmax(bad))
+        raise ValueError(f"triangle {k} {xy[k].tolist()}: pixel coordinates must be finite and within "
+                         f"{MAX_RASTER_COORDINATE:g} of the origin (render clips at its guard band)")
+    return _core.raster_coverage(xy, w, h, thread_count(threads))
 
 
 __all__ = ["render", "raster_coverage", "RenderError", "QUALITY", "VIEWS", "PALETTE", "ground_plane"]
