@@ -470,6 +470,47 @@ def test_bench_accuracy_cli_writes_charts_and_json(tmp_path):
     assert max(r["cond"] for r in res["condition"]) > 1e30
     assert res["reference_checks"][0]["reference_max_rel_error_vs_fraction"] <= 1e-15
     assert main(["bench", "accuracy", "--precision", "float16", "-o", str(chart)]) == 2
+    assert res["charts"] == [str(chart), str(tmp_path / "acc_condition.png")]
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--repeat", "0"], "--repeat must be at least 1"),  # was a ZeroDivisionError after the work
+    (["--precision", ","], "--precision takes"),  # failed at the chart, after the work
+    (["-o", "chart.xyz"], "cannot write a chart as"),  # found after minutes of measuring
+    (["-o", "no/such/folder/a.png"], "no folder"),
+    (["--json", "no/such/folder/a.json"], "no folder"),
+])
+def test_bench_accuracy_refuses_bad_arguments_before_measuring(tmp_path, monkeypatch, capsys, args, message):
+    pytest.importorskip("matplotlib")
+    from bezcore.bench import accuracy
+    from bezcore.cli import main
+
+    monkeypatch.chdir(tmp_path)
+
+    def no_measuring(*a, **k):
+        raise AssertionError("measured before the arguments were checked")
+
+    monkeypatch.setattr(accuracy, "throughput_rows", no_measuring)
+    assert main(["bench", "accuracy", "--quiet", *args]) == 2
+    assert message in capsys.readouterr().err
+
+
+def test_bench_accuracy_writes_its_json_before_the_charts(tmp_path, monkeypatch):
+    """A chart that fails (here matplotlib itself) leaves the measurements on disk."""
+    pytest.importorskip("matplotlib")
+    import json
+
+    from bezcore.bench import accuracy
+
+    def broken(results, chart):
+        raise RuntimeError("the chart failed")
+
+    monkeypatch.setattr(accuracy, "plot", broken)
+    js = tmp_path / "acc.json"
+    with pytest.raises(RuntimeError, match="the chart failed"):
+        accuracy.run((3,), ("float64",), str(tmp_path / "acc.png"), str(js), repeat=1, points=4096,
+                     default_row=False)
+    assert json.loads(js.read_text())["throughput"]
 
 
 def test_methods_do_not_depend_on_the_simd_kernels(rng):

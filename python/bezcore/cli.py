@@ -335,9 +335,13 @@ def _csv(kind):
 def cmd_bench_accuracy(args) -> int:
     from .bench import accuracy
 
-    for p in args.precision:
-        if p not in ("float32", "float64"):
-            raise ValueError(f"--precision takes float32 and/or float64, got {p!r}")
+    if not args.precision or any(p not in ("float32", "float64") for p in args.precision):
+        raise ValueError(f"--precision takes float32 and/or float64, got {','.join(args.precision)!r}")
+    if args.repeat < 1:
+        raise ValueError(f"--repeat must be at least 1, got {args.repeat}")
+    if args.json and not os.path.isdir(os.path.dirname(os.path.abspath(args.json))):
+        raise ValueError(f"cannot write {args.json!r}: no folder {os.path.dirname(os.path.abspath(args.json))!r}")
+    accuracy.check_chart_path(args.output)
     if not args.degrees or min(args.degrees) < 1 or max(args.degrees) > 56:
         raise ValueError("--degrees must be between 1 and 56")
 

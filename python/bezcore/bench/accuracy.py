@@ -24,6 +24,7 @@ from math import comb
 
 import numpy as np
 
+from ..atomic_write import replacing
 from ..errors import BezcoreError
 from ..evaluation import evaluate
 from ..info import info
@@ -203,6 +204,29 @@ def condition_rows(precisions, progress=None):
     return rows
 
 
+def chart_paths(chart_path):
+    """The two files plot writes: the throughput chart and NAME_condition beside it."""
+    root, ext = os.path.splitext(str(chart_path))
+    return [str(chart_path), root + "_condition" + (ext or ".png")]
+
+
+def check_chart_path(chart_path):
+    """BezcoreError (no matplotlib) or ValueError (a suffix it cannot write, or no such folder)
+    before any measuring: found after it, the run's minutes were lost."""
+    try:
+        from matplotlib.backend_bases import FigureCanvasBase
+    except ImportError:
+        raise BezcoreError("the charts need matplotlib: pip install 'bezcore[plot]'") from None
+    ext = os.path.splitext(str(chart_path))[1].lower().lstrip(".")
+    kinds = FigureCanvasBase.get_supported_filetypes()
+    if ext and ext not in kinds:
+        raise ValueError(f"cannot write a chart as {str(chart_path)!r}: matplotlib writes {', '.join(sorted(kinds))}")
+    for path in chart_paths(chart_path):
+        folder = os.path.dirname(os.path.abspath(path))
+        if not os.path.isdir(folder):
+            raise ValueError(f"cannot write {path!r}: no folder {folder!r}")
+
+
 def plot(results, chart_path):
     try:
         import matplotlib
@@ -213,6 +237,7 @@ def plot(results, chart_path):
     import matplotlib.pyplot as plt
 
     paths = []
+    chart_path, cond_path = chart_paths(chart_path)
     fig, ax = plt.subplots(figsize=(8, 5.5))
     tiny = {"float32": 1e-9, "float64": 1e-18}
     for r in results["throughput"]:
@@ -232,12 +257,11 @@ def plot(results, chart_path):
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7, loc="best")
     fig.tight_layout()
-    fig.savefig(chart_path, dpi=110)
+    with replacing(chart_path) as tmp:
+        fig.savefig(tmp, dpi=110)
     plt.close(fig)
     paths.append(str(chart_path))
 
-    root, ext = os.path.splitext(str(chart_path))
-    cond_path = root + "_condition" + (ext or ".png")
     precs = sorted({r["precision"] for r in results["condition"]})
     fig, axes = plt.subplots(1, len(precs), figsize=(6.5 * len(precs), 5), squeeze=False)
     cgrid = np.logspace(0, 35, 200)
@@ -264,7 +288,8 @@ def plot(results, chart_path):
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(cond_path, dpi=110)
+    with replacing(cond_path) as tmp:
+        fig.savefig(tmp, dpi=110)
     plt.close(fig)
     paths.append(cond_path)
     return paths
@@ -297,6 +322,12 @@ def summarise(results):
 
 def run(degrees=(3, 5, 10, 20), precisions=("float32", "float64"), chart="accuracy.png", json_path=None,
         repeat=5, progress=None, default_row=True, points=1_000_000):
+    if isinstance(repeat, bool) or not isinstance(repeat, int) or repeat < 1:
+        raise ValueError(f"repeat must be an integer of at least 1, got {repeat!r}")
+    if not precisions or any(p not in ("float32", "float64") for p in precisions):
+        raise ValueError(f"precisions must be float32 and/or float64, got {list(precisions)!r}")
+    if chart:
+        check_chart_path(chart)
     inf = info()
     results = {
         "machine": {"platform": platform.platform(), "processor": platform.processor(), "simd": inf["simd"],
@@ -316,8 +347,10 @@ def run(degrees=(3, 5, 10, 20), precisions=("float32", "float64"), chart="accura
             progress("default method, bicubic W1 workload")
         results["default_bicubic"] = default_bicubic_row(repeat)
     results["targets"] = summarise(results)
-    results["charts"] = plot(results, chart) if chart else []
-    if json_path:
-        with open(json_path, "w") as f:
+    results["charts"] = chart_paths(chart) if chart else []
+    if json_path:  # first: the measurements stay if a chart fails
+        with replacing(json_path) as tmp, open(tmp, "w") as f:
             json.dump(results, f, indent=1)
+    if chart:
+        plot(results, chart)
     return results
