@@ -36,3 +36,49 @@ def test_cli_zero_plane_is_an_error(tmp_path, capsys):
     assert main(["render", "example:teapot", "-o", str(tmp_path / "x.png"), "--size", "32x24", "--level", "2",
                  "--clip", "0,0,0,1"]) == 2
     assert "zero normal" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--ssao-samples", "0"], "ssao_samples must be between 1 and 256"),  # was taken as 16
+    (["--ssao-samples", "8", "--no-ssao"], "--ssao-samples applies to SSAO"),
+    (["--curvature-range=-1,1"], "--curvature-range applies to the curvature views"),
+    (["--curvature-style", "bands", "--view", "depth"], "--curvature-style applies to the curvature views"),
+    (["--no-legend"], "--no-legend applies to the curvature views"),
+    (["--highlight-step", "0.1", "--view", "mean"], "--highlight-step applies to --view highlight or reflection"),
+    (["--shadow-size", "512", "--no-shadows"], "--shadow-size applies to shadows"),
+    (["--pcf", "5", "--no-shadows"], "--pcf applies to shadows"),
+])
+def test_cli_render_refuses_options_that_would_change_nothing(tmp_path, capsys, args, message):
+    out = tmp_path / "x.png"
+    assert main(["render", "example:teapot", "-o", str(out), "--size", "16x12", "--level", "2", *args]) == 2
+    assert message in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_cli_render_passes_the_pass_options_on(tmp_path):
+    """--ssao-samples, --shadow-size and --pcf reach render (the images differ from the defaults')."""
+    base = ["render", "example:teapot", "--size", "48x36", "--level", "3"]
+    images = {}
+    for name, extra in (("default", []), ("ssao", ["--ssao-samples", "2"]), ("shadow", ["--shadow-size", "64"]),
+                        ("pcf", ["--pcf", "7"])):
+        out = tmp_path / f"{name}.png"
+        assert main(base + ["-o", str(out), *extra]) == 0
+        images[name] = np.asarray(Image.open(out))
+    for name in ("ssao", "shadow", "pcf"):
+        assert (images[name] != images["default"]).any(), name
+
+
+def test_cli_numbers_may_start_with_a_minus(tmp_path):
+    """--camera -300,0,100,... was taken for an option ("expected one argument"); only the
+    --opt=VALUE form worked."""
+    imgs = []
+    for form in (["--camera", "-30,0,10,0,0,1"], ["--camera=-30,0,10,0,0,1"]):
+        out = tmp_path / f"{len(imgs)}.png"
+        assert main(["render", "example:teapot", "-o", str(out), "--size", "32x24", "--level", "2", *form]) == 0
+        imgs.append(np.asarray(Image.open(out)))
+    np.testing.assert_array_equal(imgs[0], imgs[1])
+    out = tmp_path / "clip.png"
+    assert main(["render", "example:teapot", "-o", str(out), "--size", "32x24", "--level", "2",
+                 "--clip", "-1,0,0,0.5", "--curvature-range", "-1e-1,2", "--view", "mean"]) == 0
+    with pytest.raises(SystemExit):  # an unknown option is still one
+        main(["render", "example:teapot", "-o", str(out), "-x"])

@@ -6,6 +6,7 @@ import argparse
 import json
 import math
 import os
+import re
 import sys
 import time
 
@@ -247,20 +248,22 @@ def cmd_render(args) -> int:
         raise ValueError("--frames turns the view about the scene from --azimuth; --camera is one fixed view")
     for k in {0, args.frames - 1}:  # before the work, not after it
         image_format(_numbered(args.output, k, args.frames))
+    _check_render_options(args)
     t0 = time.perf_counter()
     scene = load(scene_path(args.scene), args.format)
     load_ms = (time.perf_counter() - t0) * 1e3
     width, height = args.size
     # a uniform level: one mesh for every frame; otherwise each frame is tessellated for its view
     mesh = tessellate(scene, level=args.level, join_tolerance=args.join_tolerance) if args.level is not None else None
-    quality = {"ground": args.ground, "shadow_size": args.shadow_size, "pcf": args.pcf, "mesh": mesh,
-               "tolerance_px": args.tolerance, "split": args.split, "off_view": args.off_view,
-               "tight_bounds": args.tight_bounds}
+    quality = {"ground": args.ground, "mesh": mesh, "tolerance_px": args.tolerance, "split": args.split,
+               "off_view": args.off_view, "tight_bounds": args.tight_bounds}
     if mesh is None:  # (with --level the mesh above took it)
         quality["join_tolerance"] = args.join_tolerance
-    if args.ssao_samples:
-        quality["ssao_samples"] = args.ssao_samples
-    quality.update(curvature_range=args.curvature_range, curvature_style=args.curvature_style, legend=not args.no_legend)
+    for name in ("shadow_size", "pcf", "ssao_samples"):  # (None: render's default)
+        if getattr(args, name) is not None:
+            quality[name] = getattr(args, name)
+    quality.update(curvature_range=args.curvature_range, curvature_style=args.curvature_style or "color",
+                   legend=not args.no_legend)
     quality.update(_analysis_settings(args))
     records = []
     for k in range(args.frames):
@@ -294,6 +297,26 @@ def cmd_render(args) -> int:
             if name != "tessellate":
                 print(f"  {name:>10}: {ms:8.2f} ms" + ("  (last frame)" if args.frames > 1 else ""))
     return 0
+
+
+def _check_render_options(args):
+    """Options given where they change nothing are refused, as tessellate's are: a user who
+    asked for them expects an effect (--ssao-samples 0 was taken as the default, 16)."""
+    curvature = args.view in ("gaussian", "mean", "max", "min")
+    lines = args.view in ("highlight", "reflection")
+    unused = [(flag, why) for flag, given, why in (
+        ("--curvature-range", args.curvature_range is not None and not curvature, "the curvature views"),
+        ("--curvature-style", args.curvature_style is not None and not curvature, "the curvature views"),
+        ("--no-legend", args.no_legend and not curvature, "the curvature views"),
+        ("--highlight-step", args.highlight_step is not None and not lines, "--view highlight or reflection"),
+        ("--highlight-line", args.highlight_line is not None and not lines, "--view highlight or reflection"),
+        ("--highlight-width", args.highlight_width is not None and not lines, "--view highlight or reflection"),
+        ("--shadow-size", args.shadow_size is not None and args.no_shadows, "shadows (not with --no-shadows)"),
+        ("--pcf", args.pcf is not None and args.no_shadows, "shadows (not with --no-shadows)"),
+        ("--ssao-samples", args.ssao_samples is not None and args.no_ssao, "SSAO (not with --no-ssao)"),
+    ) if given]
+    if unused:
+        raise ValueError("; ".join(f"{flag} applies to {why}" for flag, why in unused))
 
 
 def _floats(n, what):
@@ -426,9 +449,9 @@ def build_parser() -> argparse.ArgumentParser:
                         "curvature, exact per pixel; highlight, reflection: stripes of light lines)")
     s.add_argument("--curvature-range", type=_range, default=None, metavar="LO,HI",
                    help="curvature views: the values at the ends of the colour map (default: 2nd-98th percentiles); "
-                        "write a negative LO as --curvature-range=-1,0.5")
-    s.add_argument("--curvature-style", choices=["color", "bands", "gray"], default="color",
-                   help="curvature views: smooth colours, iso-bands or gray")
+                        "e.g. -1,0.5")
+    s.add_argument("--curvature-style", choices=["color", "bands", "gray"], default=None,
+                   help="curvature views: smooth colours (default), iso-bands or gray")
     s.add_argument("--no-legend", action="store_true", help="curvature views: no colour bar")
     s.add_argument("--anaglyph", action="store_true", help="red-cyan stereo")
     s.add_argument("--no-ssao", action="store_true")
@@ -455,9 +478,12 @@ def build_parser() -> argparse.ArgumentParser:
                         "where they lie within R times its size (default 1e-4, at most 1e-2; 0: exact raisings only)")
     s.add_argument("--camera", type=_numbers, default=None, metavar="EX,EY,EZ,TX,TY,TZ[,FOV]",
                    help="eye, target (and vertical field of view); default: framed from --azimuth/--elevation")
-    s.add_argument("--shadow-size", type=int, default=2048)
-    s.add_argument("--pcf", type=int, default=3, choices=[1, 3, 5, 7])
-    s.add_argument("--ssao-samples", type=int, default=0)
+    s.add_argument("--shadow-size", type=int, default=None, metavar="S",
+                   help="shadow map S x S texels (default 2048)")
+    s.add_argument("--pcf", type=int, default=None, choices=[1, 3, 5, 7],
+                   help="shadow filter: PCF over N x N texels (default 3)")
+    s.add_argument("--ssao-samples", type=int, default=None, metavar="N",
+                   help="ambient occlusion samples per pixel, 1 to 256 (default 16)")
     s.add_argument("--highlight-step", type=float, default=None,
                    help="world units between highlight/reflection light lines (default 0.2 x the bounding radius)")
     s.add_argument("--highlight-line", type=_floats(6, "--highlight-line"), default=None, metavar="PX,PY,PZ,DX,DY,DZ",
@@ -486,7 +512,25 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--points", type=int, default=1_000_000, help="grid points per row at degree 3 (fewer at higher degrees)")
     b.add_argument("--quiet", action="store_true", help="no progress lines")
     b.set_defaults(func=cmd_bench_accuracy)
+    _negative_numbers_are_values(p)
     return p
+
+
+#: an argument that starts with "-" and is numbers: a value, not an option (argparse's own rule
+#: takes "-300" but not "-300,0,0", so --camera -300,0,0,0,0,0 failed with "expected one argument")
+_NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
+_NEGATIVE_NUMBERS = re.compile(rf"^-(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?(?:,{_NUMBER})*$")
+
+
+def _negative_numbers_are_values(parser):
+    """`parser` and its subcommands' parsers read "-1,2,3" as a value (argparse's private
+    matcher, which it asks before taking an argument for an option; no option of ours looks
+    like a number)."""
+    parser._negative_number_matcher = _NEGATIVE_NUMBERS
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for sub in action.choices.values():
+                _negative_numbers_are_values(sub)
 
 
 def main(argv=None) -> int:
