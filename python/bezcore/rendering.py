@@ -18,6 +18,7 @@ from .highlight_lines import (DEFAULT_STEP_FRACTION, LINE_VIEWS, check_light_lin
 from .lights import DirectionalLight, PointLight, default_lights
 from .point_bounds import point_bounds
 from .adaptive import JOIN_TOLERANCE, checked_join_tolerance, checked_off_view, checked_tolerance_px, tessellate_adaptive, view_bounds
+from .memory import available_memory
 from .mesh import Mesh, int32_indices, tessellate
 from .scene import Scene
 from .winding import wound_by_normals
@@ -95,17 +96,6 @@ QUALITY = {
 
 class RenderError(BezcoreError, ValueError):
     """A frame that cannot be rendered as asked (e.g. more memory than is available)."""
-
-
-def _available_memory():
-    try:
-        with open("/proc/meminfo") as f:
-            for line in f:
-                if line.startswith("MemAvailable:"):
-                    return int(line.split()[1]) * 1024
-    except OSError:
-        pass
-    return None
 
 
 def mesh_arrays(mesh):
@@ -234,7 +224,7 @@ def _check_size(width, height, shadow_size, nlights):
     if int(width) * int(height) > MAX_PIXELS:
         raise RenderError(f"a {width}x{height} frame has more than {MAX_PIXELS} pixels")
     need = int(width) * int(height) * BYTES_PER_PIXEL + nlights * int(shadow_size) ** 2 * 8
-    avail = _available_memory()
+    avail = available_memory()
     if avail is not None and need > 0.8 * avail:
         raise RenderError(f"a {width}x{height} frame needs about {need / 2**30:.1f} GiB; "
                           f"{avail / 2**30:.1f} GiB is available")
@@ -284,18 +274,18 @@ def _materials(scene, mesh, q):
     if q["albedo"] is None and scene is not None and len(pids):
         # patch ordinal -> group -> colour index
         npatch = max(int(pids.max()) + 1, 1)
-        colour = np.zeros(npatch, np.int32)
+        palette_index = np.zeros(npatch, np.int32)
         groups = scene.groups
         for b in scene.buckets:
             g = np.asarray(b.group)
             ok = (g >= 0) & (np.asarray(b.patch_index) < npatch)
             idx = np.asarray(b.patch_index)[ok]
-            colour[idx] = [groups[k].color % len(PALETTE) for k in g[ok]]
+            palette_index[idx] = [groups[k].color % len(PALETTE) for k in g[ok]]
         for p in scene.polyhedra:
             if 0 <= p.group < len(groups) and p.patch_index < npatch:
-                colour[p.patch_index] = groups[p.group].color % len(PALETTE)
+                palette_index[p.patch_index] = groups[p.group].color % len(PALETTE)
         valid = pids >= 0
-        tri_mat[valid] = colour[pids[valid]]
+        tri_mat[valid] = palette_index[pids[valid]]
     tri_mat[pids == GROUND_PATCH_ID] = len(mats) - 1
     return mats, tri_mat
 
