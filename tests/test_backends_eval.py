@@ -508,3 +508,31 @@ def test_no_platform_names_what_to_install(monkeypatch):
     monkeypatch.setattr(cl, "get_platforms", lambda: [])
     with pytest.raises(bezcore.BackendError, match="pocl-binary-distribution"):
         ocl.OpenCL()
+
+
+@needs_opencl
+def test_high_degrees_within_the_limit_do_not_overflow_the_device_stack():
+    """A degree-(64, 64) net per work-item in the "vector" kernel (800 KiB), or horner's blocks
+    at degree 52, times 64 work-items, passed the 8 MiB stack PoCL runs a work-group on: the
+    process died (SIGSEGV). The work-groups are smaller now where the nets are large. Run in a
+    child process, so a crash fails this test instead of ending the run."""
+    import subprocess
+    import textwrap
+
+    script = textwrap.dedent("""
+        import numpy as np, bezcore
+        rng = np.random.default_rng(0)
+        for strategy in ("vector", "row"):
+            be = bezcore.OpenCL(strategy=strategy)
+            c = rng.standard_normal((2, 65, 65, 3))
+            ev, ref = (bezcore.evaluate(c, grid=5, normals=True, backend=b) for b in (be, "cpu"))
+            assert np.array_equal(ev.points, ref.points) and np.array_equal(ev.normals, ref.normals), strategy
+        w = rng.uniform(0.5, 2, (1, 49, 49, 1))
+        r = np.concatenate([rng.standard_normal((1, 49, 49, 3)) * w, w], -1)
+        assert np.array_equal(bezcore.evaluate(r, grid=5, backend="opencl").points, bezcore.evaluate(r, grid=5).points)
+        c = rng.standard_normal((2, 53, 53, 3))
+        bezcore.evaluate(c, grid=9, backend="opencl", method="horner", precision="float32")
+        print("done")
+    """)
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0 and run.stdout.strip() == "done", (run.returncode, run.stderr[-2000:])

@@ -129,9 +129,11 @@ def cmd_tessellate(args) -> int:
     if args.json:
         print(json.dumps(stats, indent=2))
     else:
-        print(f"wrote {args.output}: {stats['vertices']} vertices, {stats['triangles']} triangles from {len(scene)} patches"
-              + (f" (adaptive, {stats['patches_culled']} culled, levels up to {stats['max_level']}; "
-                 f"uniform level the bounds certify: {stats['uniform_level']})"
+        certified = (f"uniform level the bounds certify: {stats['uniform_level']}" if stats.get("uniform_level")
+                     else "no uniform level certified: a patch's level capped, or no patch kept")
+        print(f"wrote {args.output}: {stats['vertices']} vertices, {stats['triangles']} triangles from {len(scene)} "
+              f"patch{'' if len(scene) == 1 else 'es'}"
+              + (f" (adaptive, {stats['patches_culled']} culled, levels up to {stats['max_level']}; {certified})"
                  if stats["mode"] == "adaptive" else ""))
         if args.weld:
             print(f"  welded from {stats['welded_from']} vertices (equal positions merged"
@@ -537,6 +539,14 @@ def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
+    except BrokenPipeError:  # (bezcore inspect ... | head): the reader has all it wanted
+        # Python would report the pipe again when it flushes stdout at exit: point it elsewhere
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141  # as a process ended by SIGPIPE
+    except MemoryError:
+        print("bezcore: error: out of memory (a lower --level, a larger --tolerance or a smaller --size "
+              "needs less)", file=sys.stderr)
+        return 2
     except (BezcoreError, OSError, ValueError) as exc:
         print(f"bezcore: error: {exc}", file=sys.stderr)
         return 2

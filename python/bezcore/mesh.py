@@ -9,6 +9,7 @@ import numpy as np
 from . import _core
 from .arguments import integer, thread_count
 from .atomic_write import replacing
+from .memory import check_fits
 from .scene import Scene, triangle_degree
 
 #: Segments per patch side when neither ``level`` nor a group's ``#N`` hint says otherwise.
@@ -102,8 +103,9 @@ class Mesh:
         properties ``u``, ``v`` and the face property ``patch_id``). ``curvature=True`` adds
         ``mesh.curvature`` as the PLY vertex properties float ``gaussian``, ``mean``, ``k1``,
         ``k2`` and uchar ``degenerate``; .ply only (OBJ has no per-vertex scalars). Vertices
-        and normals are written in the vertices' precision: float32 (OBJ with 9 digits, PLY
-        ``float``), float64 (17 digits, ``double``), either read back bit for bit; uv and
+        and normals are written in the vertices' precision: float32 (and float16: OBJ with 9
+        digits, PLY ``float``), float64 (and any other type, integers too: 17 digits,
+        ``double``), either read back bit for bit; uv and
         curvature (float32 in every mesh) as float32; ``patch_id`` -1 where ``patch_ids`` is None.
         The file appears whole or not at all (written beside it, then moved over it): one that
         cannot be written raises OSError (FileNotFoundError, ...) naming it, and leaves what
@@ -120,7 +122,10 @@ class Mesh:
                 raise ValueError("this mesh has no curvature: set mesh.curvature = bezcore.mesh_curvature(scene, mesh)")
             curv = self._curvature_arrays()
         # (a float64 mesh keeps its precision in the file: vertices and normals as doubles)
-        precision = np.float64 if np.asarray(self.vertices).dtype == np.float64 else np.float32
+        # (float16 and float32 as float32; anything else, integers and long doubles too, as doubles:
+        # float32 wrote the integer 16777217 as 16777216)
+        kind = np.asarray(self.vertices).dtype
+        precision = np.float32 if kind in (np.float16, np.float32) else np.float64
         vertices = _finite_rows(self.vertices, 3, "vertices", dtype=precision)
         n = len(vertices)
         normals = None if self.normals is None else _finite_rows(self.normals, 3, "normals", n, dtype=precision)
@@ -225,7 +230,7 @@ class Mesh:
                            "dropped_triangles": 0 if kept is None else len(faces) - len(kept),
                            "kept_triangles": kept, "creases": self._creases(first, inverse)})
         return Mesh(v[first], None if self.normals is None else np.asarray(self.normals)[first], tris,
-                    patch_ids, stats, uv=None if self.uv is None else self.uv[first], curvature=curv)
+                    patch_ids, stats, uv=None if self.uv is None else np.asarray(self.uv)[first], curvature=curv)
 
     def _creases(self, first, inverse):
         """How many welded positions merged vertices whose normals lie more than
@@ -365,6 +370,22 @@ def tessellate(scene: Scene, camera=None, width=1024, height=768, *, tolerance_p
     thread_count(threads)
     if level is not None and tolerance is not None:
         raise ValueError("level= is the uniform mode and tolerance= the adaptive one; give one")
+    for name, v in (("cull", cull), ("two_sided", two_sided), ("tight_bounds", tight_bounds)):
+        if not isinstance(v, (bool, np.bool_)):  # ("no" was taken as true)
+            raise TypeError(f"{name} must be True or False, got {v!r}")
+    if tolerance is not None and isinstance(tolerance, (bool, np.bool_)):
+        raise TypeError(f"tolerance must be a number of scene units, got {tolerance!r}")
+    if camera is None and (width, height) != (1024, 768):
+        raise ValueError(f"width and height are the camera's image (got {width!r} x {height!r} without a camera)")
+    if not adaptive:
+        # what the uniform mode would ignore, given: refused (a user who set it expects an effect)
+        ignored = [name for name, given in (("tolerance_px", tolerance_px != 0.5), ("cull", cull is not True),
+                                            ("two_sided", two_sided is not True), ("off_view", off_view is not None),
+                                            ("max_level", max_level is not None)) if given]
+        if ignored:
+            raise ValueError(f"{', '.join(ignored)} appl{'y' if len(ignored) > 1 else 'ies'} to the adaptive mode "
+                             "(a camera or tolerance=, without level=); the uniform mode cuts every patch side "
+                             "into its level's segments")
     if adaptive:
         if backend not in ("cpu", "auto"):
             raise ValueError("adaptive tessellation runs on the CPU backend; use backend='cpu' (or level=N)")
@@ -421,11 +442,17 @@ def _tessellate_uniform(scene, level, dtype, backend, threads, join_tolerance=1e
             sel = np.nonzero(levels == lv)[0]
             N = int(lv) + 1
             per = N * (N + 1) // 2 if b.triangular else N * N
-            local = triangle_grid_triangles(N) if b.triangular else grid_triangles(N)
-            pieces.append((b, sel, N, per, local, nvert, ntri))  # ... and its first vertex and triangle
+            cells = (N - 1) ** 2 * (1 if b.triangular else 2)  # len(grid_triangles(N)), made below
+            pieces.append((b, sel, N, per, cells, nvert, ntri))  # ... and its first vertex and triangle
             starts[-1][0][sel] = nvert + per * np.arange(len(sel))
             nvert += per * len(sel)
-            ntri += len(local) * len(sel)
+            ntri += cells * len(sel)
+    if nvert > np.iinfo(np.int32).max:
+        raise ValueError("the mesh would have more than 2^31 vertices; lower the level")
+    # vertices and normals, uv, triangles and patch ids, and the evaluation's copy of a piece
+    check_fits(nvert * (6 * np.dtype(dtype).itemsize + 8) + ntri * 16 + max((p[3] * len(p[1]) for p in pieces),
+                                                                             default=0) * 48,
+               f"a uniform mesh of {nvert:,} vertices and {ntri:,} triangles", "lower the level")
     poly_verts, poly_norms, poly_tris, poly_pids, poly_uvs = [], [], [], [], []
     total = append_polyhedra(scene, nvert, dtype, poly_verts, poly_norms, poly_tris, poly_pids, poly_uvs)
     if total > np.iinfo(np.int32).max:
@@ -435,8 +462,9 @@ def _tessellate_uniform(scene, level, dtype, backend, threads, join_tolerance=1e
     uv = np.empty((total, 2), np.float32)
     triangles, patch_ids = np.empty((ntotal, 3), np.int32), np.empty(ntotal, np.int32)
     eval_s = 0.0
-    for b, sel, N, per, local, v0, f0 in pieces:
-        v1, f1 = v0 + per * len(sel), f0 + len(local) * len(sel)
+    for b, sel, N, per, cells, v0, f0 in pieces:
+        local = triangle_grid_triangles(N) if b.triangular else grid_triangles(N)
+        v1, f1 = v0 + per * len(sel), f0 + cells * len(sel)
         shape = (len(sel), per) if b.triangular else (len(sel), N, N)
         # float64 meshes from the float64 points (points_scaled: weights far from 1 scaled, the
         # same surface); the float32 copy moved the teapot's vertices by up to 6.7e-7, and

@@ -70,6 +70,11 @@ _MAX_EXACT_BINOMIAL_DEGREE = 56  # cpp/src/method_eval.hpp
 _MAX_TRIANGLE_HORNER_DEGREE = 33  # cpp/src/method_eval.hpp: kMaxTriangleHornerDegree
 _NO_BAD_PATCH = np.iinfo(np.int32).max
 _GROUP = 64  # work-items per work-group: fixed, so PoCL compiles one work-group function per kernel
+#: ... but fewer where the work-items' private arrays (the control net, copied per work-item)
+#: would together pass this: PoCL's CPU device keeps a work-group's private arrays on one
+#: thread's stack (8 MiB where ulimit -s is 8 MiB; 64 items of 128 KiB crashed, 64 of 120 did
+#: not), so a degree-(64, 64) net in the "vector" kernel (800 KiB an item) ended the process.
+_GROUP_PRIVATE_BYTES = 2 << 20
 
 
 def _import_pyopencl():
@@ -344,12 +349,13 @@ class OpenCL:
                                                                                                   np.int32])
         return kernels
 
-    def _group_size(self, kernel) -> int:
+    def _group_size(self, kernel, private_bytes=0) -> int:
         """_GROUP, or the largest power of two the kernel allows on this device (private arrays
-        of high degrees can limit it on GPUs)."""
+        of high degrees can limit it on GPUs), and whose work-items' `private_bytes` each (an
+        estimate from the kernel's arrays) stay within _GROUP_PRIVATE_BYTES together."""
         limit = kernel.get_work_group_info(self._cl.kernel_work_group_info.WORK_GROUP_SIZE, self.device)
         size = _GROUP
-        while size > limit:
+        while size > limit or (size > 1 and size * private_bytes > _GROUP_PRIVATE_BYTES):
             size //= 2
         return max(size, 1)
 
@@ -581,10 +587,14 @@ class OpenCL:
         try:
             prepare = kernels["prepare"]
             kernel = kernels[("fwd_tri" if triangular else "fwd_rows") if forward else name]
-            group, pgroup = self._group_size(kernel), self._group_size(prepare)
+            # (eval_methods.cl: the kernels hold up to about 6 nets a work-item, horner's
+            # power-basis blocks among them, in doubles; 8 is the estimate)
+            net_bytes = npts * dim * 8
+            group = self._group_size(kernel, 8 * net_bytes)
+            pgroup = self._group_size(prepare, 8 * net_bytes)
             if forward and not triangular:
                 cols = kernels["fwd_cols"]
-                cgroup = self._group_size(cols)
+                cgroup = self._group_size(cols, 8 * net_bytes)
                 q_buf = self._buffer("m_q", chunk * qpatch * w)
             src_buf = self._buffer("m_src", chunk * npts * dim * prep.itemsize)
             ctrl_buf = self._buffer("m_ctrl", chunk * npts * dim * w)
@@ -727,7 +737,11 @@ class OpenCL:
         bad = np.array([_NO_BAD_PATCH], dtype=np.int32)
         try:
             kernel, frames = kernels[name], kernels["frames"]
-            group, fgroup = self._group_size(kernel), self._group_size(frames)
+            # (evaluate.cl: a net copied per work-item, as vectors of _LANES in grid_lanes, and
+            # de Casteljau's rows; twice the net is the estimate)
+            net_bytes = (npts * dim + pn_npts * 3) * real.itemsize
+            group = self._group_size(kernel, 2 * net_bytes * (_LANES if lanes else 1))
+            fgroup = self._group_size(frames, 2 * net_bytes)
             if self.strategy == "local":
                 if group < lt * ls:
                     raise BackendError(f"strategy 'local' needs work-groups of {lt * ls} items for degree "
