@@ -180,3 +180,47 @@ def test_empty_rational_buckets_give_an_empty_mesh():
     for shape in ((0, 6, 3), (0, 6, 4), (0, 3, 3, 3), (0, 3, 3, 4)):
         scene = bezcore.Scene.from_patches(np.zeros(shape))
         assert len(bezcore.tessellate(scene, cam, 64, 48).triangles) == 0, shape
+
+
+def test_evaluation_flags_and_counts_are_what_they_say(rng):
+    """derivatives=True or 1.0 passed `in (0, 1, 2)`: the CPU took True, pybind11 refused 1.0,
+    the OpenCL build pasted "-DDERIVS=True" into the compiler; threads=-1 reached OpenCL."""
+    P = rng.standard_normal((1, 4, 4, 3))
+    from bezcore.backends import opencl
+
+    backends = ["cpu"] + (["opencl"] if opencl.opencl_devices() else [])
+    for backend in backends:
+        for bad in (True, 1.0, np.float64(2.0), "1"):
+            with pytest.raises(TypeError, match="derivatives must be an integer"):
+                bezcore.evaluate(P, grid=3, derivatives=bad, backend=backend)
+        with pytest.raises(ValueError, match="threads must be between 0"):
+            bezcore.evaluate(P, grid=3, threads=-1, backend=backend)
+        with pytest.raises(TypeError, match="normals must be True or False"):
+            bezcore.evaluate(P, grid=3, normals="yes", backend=backend)
+        assert bezcore.evaluate(P, grid=3, derivatives=np.int64(2), backend=backend).duv.shape == (1, 3, 3, 3)
+
+
+def test_barycentric_rows_sum_to_one(rng):
+    """Rows that sum to 1.1 (or 0) gave a point off the patch, a different one per method."""
+    t = rng.standard_normal((1, 10, 3))
+    for bad in ([[0.2, 0.3, 0.6]], [[0.0, 0.0, 0.0]], [[0.8, 1.2, 0.0]]):
+        for method in ("bernstein", "horner", "decasteljau"):
+            with pytest.raises(ValueError, match="bary row 0 .* sums to"):
+                bezcore.evaluate_triangles(t, bary=bad, method=method)
+    ok = np.array([[0.1, 0.2, 0.7]], np.float32)  # (1e-8 off in float32: within the tolerance)
+    ref = bezcore.evaluate_triangles(t, bary=[[0.2, 0.7]]).points  # v, w with u = 1 - v - w
+    got = bezcore.evaluate_triangles(t, bary=ok).points
+    np.testing.assert_allclose(got, bezcore.evaluate_triangles(t, bary=ok.astype(np.float64)).points)
+    assert np.isfinite(ref).all() and np.isfinite(got).all()
+    outside = bezcore.evaluate_triangles(t, bary=[[1.5, -0.25, -0.25]]).points  # extrapolated, allowed
+    assert np.isfinite(outside).all()
+    with pytest.raises(TypeError, match="parameters must be real"):  # was cast with a ComplexWarning
+        bezcore.evaluate_triangles(t, bary=np.array([[0.2 + 1j, 0.3, 0.5]]))
+
+
+@pytest.mark.parametrize("bad", [np.ones((1, 4, 4, 3), bool), np.full((1, 4, 4, 3), "1.5")])
+def test_control_points_are_numbers(bad):
+    with pytest.raises(TypeError, match="must be real numbers"):
+        bezcore.evaluate(bad, grid=3)
+    with pytest.raises(TypeError, match="must be real numbers"):
+        bezcore.Scene.from_patches(bad)

@@ -6,7 +6,7 @@ from typing import Optional
 import numpy as np
 
 from . import methods as _methods
-from .arguments import integer
+from .arguments import integer, thread_count
 from .backends import resolve_backend
 from .coordinate_scale import restore_scale, scale_into_range
 from .scene import triangle_degree
@@ -65,8 +65,8 @@ def _prepare_ctrl(ctrl, ndim_patch: int, what: str):
         a = a[None]
     if a.ndim != ndim_patch + 1 or a.shape[-1] not in (3, 4):
         raise ValueError(f"{what} must have shape {'(P, m+1, n+1, 3|4)' if ndim_patch == 3 else '(P, (d+1)(d+2)/2, 3|4)'}, got {np.shape(ctrl)}")
-    if a.dtype.kind == "c":
-        raise TypeError(f"{what} must be real, got dtype {a.dtype}")
+    if a.dtype.kind not in "iuf" and a.dtype != object:  # (bools, strings, dates: not coordinates)
+        raise TypeError(f"{what} must be real numbers, got dtype {a.dtype}")
     if a.dtype.kind == "f" and a.dtype.itemsize in (4, 8):
         a = a.astype(a.dtype.newbyteorder("="), copy=False)  # float32 stays float32 in any byte order
     else:
@@ -119,7 +119,7 @@ def evaluate(ctrl, grid: Optional[int] = None, uv=None, *, derivatives: int = 0,
              curvature: bool = False) -> Evaluation:
     """Evaluates tensor-product patches ``ctrl`` of shape ``(P, m+1, n+1, 3)`` (polynomial) or
     ``(P, m+1, n+1, 4)`` (homogeneous rational, x*w y*w z*w w) on ``grid=N`` (u_i = i/(N-1),
-    v_j = j/(N-1)) or at ``uv=(K, 2)``.
+    v_j = j/(N-1)) or at ``uv=(K, 2)`` (outside [0, 1] the polynomial is extrapolated).
 
     ``derivatives`` 1 adds du, dv; 2 adds duu, duv, dvv. ``normals`` adds unit normals (the
     limit normal at degenerate points). ``dtype`` defaults to the input's. ``out`` reuses
@@ -146,36 +146,62 @@ def evaluate_triangles(ctrl, grid: Optional[int] = None, bary=None, *, derivativ
                        normal_patches=None, method: str = "auto", precision: Optional[str] = None,
                        tol: Optional[float] = None, curvature: bool = False) -> Evaluation:
     """Evaluates triangular patches ``(P, (d+1)(d+2)/2, 3|4)`` (BezierView order) on ``grid=N``
-    (N points per side) or at barycentric ``bary=(K, 3)`` (or (K, 2): v, w with u = 1 - v - w).
+    (N points per side) or at barycentric ``bary=(K, 3)`` (or (K, 2): v, w with u = 1 - v - w),
+    each row summing to 1 (within BARY_SUM_TOLERANCE; else ValueError); negative coordinates
+    extrapolate the polynomial beyond the triangle.
     ``method``/``precision``/``tol`` as for :func:`evaluate`, every method included ("horner",
     "vs" and "forward" compute points only; "forward" needs ``grid=``). ``curvature`` as for
     :func:`evaluate` (with respect to S_s x S_t)."""
     a, single = _prepare_ctrl(ctrl, 2, "ctrl")
     d = triangle_degree(a.shape[1])
     if bary is not None:
-        b = np.asarray(bary, dtype=np.float64)
+        b = _real_parameters(bary, "bary")
         if b.ndim == 2 and b.shape[1] == 2:
             b = np.column_stack([1.0 - b[:, 0] - b[:, 1], b[:, 0], b[:, 1]])
+        elif b.ndim == 2 and b.shape[1] == 3 and len(b):
+            # (u, v, w) that do not sum to 1 are no point of the patch: the methods read them
+            # differently (horner renormalised them, the others took the homogeneous form)
+            off = np.abs(b.sum(axis=1) - 1.0) > BARY_SUM_TOLERANCE * np.maximum(1.0, np.abs(b).sum(axis=1))
+            if np.any(off & np.all(np.isfinite(b), axis=1)):
+                k = int(np.argmax(off))
+                raise ValueError(f"bary row {k} {b[k].tolist()} sums to {float(b[k].sum())!r}: barycentric coordinates sum to "
+                                 f"1 (within {BARY_SUM_TOLERANCE:g}; or give (K, 2): v, w with u = 1 - v - w)")
         bary = b
     return _run(a, single, True, (d, d), grid, bary, derivatives, normals, dtype, out, backend, threads, normal_patches,
                 method, precision, tol, curvature)
+
+
+#: evaluate_triangles(bary=(K, 3)): each row sums to 1 within this (relative to its size, at
+#: least 1): float32 rows (1e-7 off) pass, a typo's 1.1 does not.
+BARY_SUM_TOLERANCE = 1e-6
+
+
+def _real_parameters(params, name):
+    """`params` as float64, refused where complex (a cast kept the real part, with a warning)."""
+    if np.asarray(params).dtype.kind == "c":
+        raise TypeError(f"the parameters must be real, got dtype {np.asarray(params).dtype}")
+    try:
+        return np.asarray(params, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be an array of numbers, got {params!r}") from None
 
 
 def _run(a, single, triangular, degrees, grid, params, derivatives, normals, dtype, out, backend, threads, normal_patches,
          method="auto", precision=None, tol=None, curvature=False):
     if (grid is None) == (params is None):
         raise ValueError("give exactly one of grid= and uv=/bary=")
-    if derivatives not in (0, 1, 2):
-        raise ValueError("derivatives must be 0, 1 or 2")
+    derivatives = integer(derivatives, "derivatives", 0, 2)  # (True and 1.0 reached the kernels' build)
+    for name, flag in (("normals", normals), ("curvature", curvature)):
+        if not isinstance(flag, (bool, np.bool_)):
+            raise TypeError(f"{name} must be True or False, got {flag!r}")
+    thread_count(threads)  # (every backend: OpenCL took threads=-1)
     dt = _resolve_dtype(dtype, a)
     P = a.shape[0]
     if grid is not None:
         grid = integer(grid, "grid", 1, 32768)
         samples = (grid * (grid + 1) // 2,) if triangular else (grid, grid)
     else:
-        if np.asarray(params).dtype.kind == "c":
-            raise TypeError(f"the parameters must be real, got dtype {np.asarray(params).dtype}")
-        params = np.ascontiguousarray(params, dtype=np.float64)
+        params = np.ascontiguousarray(_real_parameters(params, "bary" if triangular else "uv"))
         width = 3 if triangular else 2
         if params.ndim != 2 or params.shape[1] != width:
             raise ValueError(f"{'bary' if triangular else 'uv'} must have shape (K, {width})")

@@ -229,8 +229,11 @@ class Scene:
             raise ValueError("groups must name one group per array")
         buckets, group_list, offset = [], [], 0
         for k, a in enumerate(arrays):
-            if np.asarray(a).dtype.kind == "c":
-                raise TypeError(f"array {k} must be real, got dtype {np.asarray(a).dtype}")
+            given = np.asarray(a).dtype
+            if given.kind == "c":
+                raise TypeError(f"array {k} must be real, got dtype {given}")
+            if given.kind not in "iuf" and given != object:  # (bools, strings, dates: not coordinates)
+                raise TypeError(f"array {k} must be real numbers, got dtype {given}")
             a = np.array(a, dtype=np.float64, order="C")
             if not np.all(np.isfinite(a)):
                 raise ValueError(f"array {k} holds NaN or infinite control points")
