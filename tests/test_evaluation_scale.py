@@ -52,6 +52,21 @@ def test_decimal_scales_give_the_same_normals(data_dir):
             assert np.abs(n - ref).max() < 1e-12, (name, s)
 
 
+@pytest.mark.parametrize("method", ["bernstein", "decasteljau", "compensated"])
+@pytest.mark.parametrize("k", [-60, -40, 20, 40, 60])
+def test_float32_working_precision_scales_too(data_dir, method, k):
+    """In float32, |S_u x S_v|^2 overflowed from about 1e10 (normals zero) and underflowed
+    below about 1e-12 (the control net's fallback normal): patches past 2^+-16 are scaled in
+    that precision (coordinate_scale.RANGE32), so 2^k gives the same normals bit for bit."""
+    for name, ctrl, fn, params in nets(data_dir):
+        kw = dict(derivatives=1, normals=True, dtype=np.float64, method=method, precision="float32", **params)
+        ref = fn(ctrl, **kw)
+        ev = fn(scaled(ctrl, k), **kw)
+        np.testing.assert_array_equal(ev.normals, ref.normals, err_msg=f"{name} at 2^{k}")
+        np.testing.assert_array_equal(ev.points, np.ldexp(ref.points, k), err_msg=f"{name} at 2^{k}")
+        assert np.all(np.abs(np.linalg.norm(ev.normals, axis=-1) - 1) < 1e-6)
+
+
 def test_mixed_scales_in_one_call(data_dir):
     _, ctrl, fn, params = nets(data_dir)[0]
     ref = fn(ctrl, normals=True, dtype=np.float64, **params)

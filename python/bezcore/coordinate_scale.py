@@ -20,18 +20,23 @@ import numpy as np
 #: Coordinates up to 2^RANGE in magnitude (and down to 2^-RANGE) are evaluated as given: the
 #: sixth power of 2^64 is still far inside float64's range (2^1023).
 RANGE = 64
-HI, LO = 2.0**RANGE, 2.0**-RANGE
+#: ... and in float32 working precision (methods with precision="float32") up to 2^RANGE32:
+#: |S_u x S_v|^2, the fourth power, overflowed float32 from about 1e10 (a zero normal) and
+#: underflowed below about 1e-12 (the control net's fallback normal, wrong).
+RANGE32 = 16
 
 
-def scale_into_range(ctrl):
+def scale_into_range(ctrl, bits=RANGE):
     """ctrl (P, ..., 3|4) -> (the same array or a scaled copy, exponents (P,) int or None). Each
-    patch whose largest |coordinate| lies outside 2^+-RANGE gets its coordinates multiplied by
+    patch whose largest |coordinate| lies outside 2^+-bits (RANGE, or RANGE32 for float32
+    working precision) gets its coordinates multiplied by
     2^-e (e the exponent of that largest one); a rational patch (x w, y w, z w, w) first has
     all four columns brought to a largest |weight| in [1/2, 1) (the same surface), and e is then
     taken from its x w, y w, z w. Other patches keep their values; None when none is off."""
     if ctrl.size == 0:
         return ctrl, None
     P = ctrl.shape[0]
+    HI, LO = 2.0**bits, 2.0**-bits
     rational = ctrl.shape[-1] == 4
     # The common case first, in one pass: every patch's largest |value| (weights included) in
     # range, and for a rational net its largest |weight| and |x w, y w, z w| in range too.
@@ -39,18 +44,18 @@ def scale_into_range(ctrl):
     if peak.max() <= HI and peak.min() >= LO and not rational:
         return ctrl, None
     flat = ctrl.reshape(P, -1, ctrl.shape[-1])
-    if rational and np.all(_in_range(np.abs(flat[..., 3]).max(axis=1))) and \
-            np.all(_in_range(np.abs(flat[..., :3]).max(axis=(1, 2)))):
+    if rational and np.all(_in_range(np.abs(flat[..., 3]).max(axis=1), bits)) and \
+            np.all(_in_range(np.abs(flat[..., :3]).max(axis=(1, 2)), bits)):
         return ctrl, None
-    if not rational and np.all(_in_range(peak)):
+    if not rational and np.all(_in_range(peak, bits)):
         return ctrl, None
     weight_exp = np.zeros(len(flat), np.int64)
     if rational:
         top_w = np.abs(flat[..., 3]).max(axis=1)
-        off_w = ~_in_range(top_w)
+        off_w = ~_in_range(top_w, bits)
         weight_exp = np.where(off_w, np.frexp(np.where(off_w, top_w, 1.0))[1], 0)
     top = np.ldexp(np.abs(flat[..., :3]).max(axis=(1, 2)).astype(np.float64), -weight_exp)
-    off = ~_in_range(top)
+    off = ~_in_range(top, bits)
     if not off.any() and not weight_exp.any():
         return ctrl, None
     exponent = np.where(off, np.frexp(np.where(off, top, 1.0))[1], 0)
@@ -60,9 +65,9 @@ def scale_into_range(ctrl):
     return np.ascontiguousarray(scaled.reshape(ctrl.shape)), (exponent if off.any() else None)
 
 
-def _in_range(top):
-    """Zero, non-finite (refused later, by the evaluator) or within 2^+-RANGE: left alone."""
-    return (top == 0) | ~np.isfinite(top) | ((top <= HI) & (top >= LO))
+def _in_range(top, bits=RANGE):
+    """Zero, non-finite (refused later, by the evaluator) or within 2^+-bits: left alone."""
+    return (top == 0) | ~np.isfinite(top) | ((top <= 2.0**bits) & (top >= 2.0**-bits))
 
 
 #: How each output scales with the coordinates: points and derivatives as they do, normals and

@@ -8,7 +8,7 @@ import numpy as np
 from . import methods as _methods
 from .arguments import integer, thread_count
 from .backends import resolve_backend
-from .coordinate_scale import restore_scale, scale_into_range
+from .coordinate_scale import RANGE, RANGE32, restore_scale, scale_into_range
 from .scene import triangle_degree
 
 OUTPUT_NAMES = ("points", "normals", "du", "dv", "duu", "duv", "dvv")
@@ -220,7 +220,8 @@ def _run(a, single, triangular, degrees, grid, params, derivatives, normals, dty
     available = be.available_methods(triangular) if hasattr(be, "available_methods") else None
     meth, prec = _methods.choose(a, triangular, degrees, grid, derivatives > 0 or normals, method, precision, tol, dt.name,
                                  available)
-    a, exponent = scale_into_range(a)  # the method is chosen on the given coordinates (tol is in their units)
+    # (the method is chosen on the given coordinates: tol is in their units)
+    a, exponent = scale_into_range(a, RANGE32 if prec == "float32" else RANGE)
     if (meth, prec) == ("bernstein", "float64"):
         be.evaluate_arrays(a, triangular, degrees, grid or 0, params, derivatives, normals, outs, npatch, threads)
     elif getattr(be, "name", "") in ("cpu", "opencl"):
