@@ -557,7 +557,8 @@ def test_degenerate_pixels_get_their_colour():
     pid = np.array([[0, 0, 0, 0, -1]], np.int32)
     uv = np.array([[[0.0, 0.2], [0.0, 0.9], [0.0, 0.5], [0.5, 0.5], [np.nan, np.nan]]], np.float32)
     q = {**bezcore.rendering.QUALITY, "legend": False}
-    images, buffers, stats = curvature_view.shade(scene, "mean", [{"patch_id": pid, "uv": uv}], np.ones(3), q)
+    images, buffers, stats = curvature_view.shade(scene, "mean", [{"patch_id": pid, "uv": uv}], np.ones(3), q,
+                                                 radius=1.0)
     img = images[0]
     assert stats["degenerate_pixels"] == 3
     assert np.all(img[0, :3] == curvature_view.DEGENERATE_RGB) and tuple(img[0, 3]) != curvature_view.DEGENERATE_RGB
@@ -576,7 +577,7 @@ def test_flipped_normals_flip_the_signs():
            for k, p in enumerate((0, 3, 5))]
     for view, name, sign in (("gaussian", "gaussian", 1), ("mean", "mean", -1), ("max", "k2", -1), ("min", "k1", -1)):
         q = {**bezcore.rendering.QUALITY, "flip_normals": True}
-        _, buffers, _ = curvature_view.shade(scene, view, [r], np.ones(3), q)
+        _, buffers, _ = curvature_view.shade(scene, view, [r], np.ones(3), q, radius=1.0)
         expected = np.array([sign * getattr(e, name)[0] for e in ref])
         assert np.allclose(buffers["curvature"][0], expected, rtol=1e-6), view
 
