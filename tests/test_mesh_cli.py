@@ -248,7 +248,7 @@ def test_cli_tessellate_refuses_what_it_cannot_do(tmp_path, capsys):
     a view: a one-line error and exit code 2 (a traceback or a silently ignored flag before)."""
     assert main(["tessellate", "example:teapot", "-o", str(tmp_path / "no" / "t.obj"), "--level", "2"]) == 2
     err = capsys.readouterr().err
-    assert err.startswith("bezcore: error: [Errno 2]") and "t.obj" in err and "Traceback" not in err
+    assert err.startswith("bezcore: error: cannot write") and "t.obj" in err and "Traceback" not in err
     for size in ("0x0", "5x0", "-3x4"):
         with pytest.raises(SystemExit) as e:
             main(["tessellate", "example:tor", "-o", str(tmp_path / "t.obj"), "--tolerance", "1", f"--size={size}"])
@@ -352,3 +352,41 @@ def test_output_names_are_checked_before_the_work(tmp_path, monkeypatch, capsys)
     assert loads == [] and list(tmp_path.iterdir()) == []
     assert main(["render", "example:tor", "-o", str(tmp_path / "r"), "--size", "16x12", "--level", "2"]) == 0
     assert sorted(p.name for p in tmp_path.iterdir()) == ["r.png"]
+
+
+def test_cli_output_folders_are_checked_before_the_work(tmp_path, capsys):
+    from bezcore.cli import main
+
+    for command, name in (("tessellate", "a.obj"), ("render", "a.png")):
+        assert main([command, "example:teapot", "-o", str(tmp_path / "no" / name)]) == 2
+        assert "no folder" in capsys.readouterr().err
+
+
+def test_cli_warnings_are_one_line_and_a_closed_pipe_is_quiet(tmp_path, capsys, monkeypatch):
+    import sys
+    import warnings
+
+    from bezcore import cli
+
+    before = warnings.formatwarning
+    seen = []
+    monkeypatch.setattr(cli, "cmd_info", lambda args: seen.append(warnings.formatwarning(
+        "far from the origin", UserWarning, "adaptive.py", 1)) or 0)
+    assert cli.main(["info"]) == 0
+    assert seen == ["bezcore: warning: far from the origin\n"]  # (was Python's file, line and source)
+    assert warnings.formatwarning is before  # the process's own again
+
+    class ClosedPipe:
+        def write(self, text):
+            raise BrokenPipeError(32, "Broken pipe")
+
+        def flush(self):
+            pass
+
+        def fileno(self):
+            raise ValueError("no descriptor")
+
+    monkeypatch.setattr(sys, "stdout", ClosedPipe())
+    monkeypatch.setattr(cli, "cmd_info", lambda args: print("x" * 100) or 0)
+    assert cli.main(["info"]) == 141  # (was "bezcore: error: [Errno 32] Broken pipe", status 2)
+    assert capsys.readouterr().err == ""

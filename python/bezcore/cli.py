@@ -9,6 +9,7 @@ import os
 import re
 import sys
 import time
+import warnings
 
 import numpy as np
 
@@ -70,9 +71,18 @@ def cmd_inspect(args) -> int:
     return 0
 
 
+def _check_folder(path):
+    """ValueError where the folder `path` would be written in does not exist: found before the
+    work, not after it."""
+    folder = os.path.dirname(os.path.abspath(os.fsdecode(path)))
+    if not os.path.isdir(folder):
+        raise ValueError(f"cannot write {os.fsdecode(path)!r}: no folder {folder!r}")
+
+
 def cmd_tessellate(args) -> int:
     if not os.fsdecode(args.output).lower().endswith((".obj", ".ply")):  # before the work, not after it
         raise ValueError(f"cannot save {args.output!r}: expected a .obj or .ply file name")
+    _check_folder(args.output)
     if args.threads:
         set_num_threads(args.threads)
     t0 = time.perf_counter()
@@ -250,6 +260,7 @@ def cmd_render(args) -> int:
         raise ValueError("--frames turns the view about the scene from --azimuth; --camera is one fixed view")
     for k in {0, args.frames - 1}:  # before the work, not after it
         image_format(_numbered(args.output, k, args.frames))
+    _check_folder(args.output)
     _check_render_options(args)
     t0 = time.perf_counter()
     scene = load(scene_path(args.scene), args.format)
@@ -535,13 +546,22 @@ def _negative_numbers_are_values(parser):
                 _negative_numbers_are_values(sub)
 
 
+def _warning_line(message, category, filename, lineno, line=None):
+    """Warnings as one line, "bezcore: warning: ...", not Python's file, line and source."""
+    return f"bezcore: warning: {message}\n"
+
+
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
+    shown, warnings.formatwarning = warnings.formatwarning, _warning_line
     try:
         return args.func(args)
     except BrokenPipeError:  # (bezcore inspect ... | head): the reader has all it wanted
         # Python would report the pipe again when it flushes stdout at exit: point it elsewhere
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        try:
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        except (OSError, ValueError):  # (a stdout without a file descriptor: nothing to flush)
+            pass
         return 141  # as a process ended by SIGPIPE
     except MemoryError:
         print("bezcore: error: out of memory (a lower --level, a larger --tolerance or a smaller --size "
@@ -550,6 +570,8 @@ def main(argv=None) -> int:
     except (BezcoreError, OSError, ValueError) as exc:
         print(f"bezcore: error: {exc}", file=sys.stderr)
         return 2
+    finally:
+        warnings.formatwarning = shown  # (main called from Python leaves the process's own)
 
 
 if __name__ == "__main__":

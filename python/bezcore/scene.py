@@ -147,8 +147,9 @@ class PatchBucket:
             i = int(np.argmin(finite))
             big = float(np.abs(np.asarray(values[i], np.float64)).max())
             raise EvaluationError(f"patch {int(self.patch_index[i])}: a {what} coordinate of {big:.3g} is beyond "
-                                  "float32's range (3.4e38), which tessellation and rendering use; evaluate it "
-                                  "in float64 (evaluate(..., dtype=np.float64)) or scale the scene down")
+                                  "float32's range (3.4e38), which rendering and tessellation use (all but a uniform "
+                                  "float64 mesh: tessellate(scene, level=N, dtype=np.float64)); scale the scene "
+                                  "down, or evaluate it in float64 (evaluate(..., dtype=np.float64))")
         return out
 
     def control_points(self, dtype=np.float64) -> np.ndarray:
