@@ -185,10 +185,12 @@ BZ_FN void BZ_NS(normalize)(BZ_REAL* n, BZ_REAL len2) {
  * collapsed edge or corner), use the first-order limit of S_u x S_v along the direction
  * (du, dv) that points into the domain:
  *     du (S_uu x S_v + S_u x S_uv) + dv (S_uv x S_v + S_u x S_vv)
- * which on a collapsed edge reduces to S_u x S_uv (or S_uv x S_v). If that vanishes too, use
- * `fallback` (the caller's control-net normal). Second derivatives may be null when the caller
- * knows the point is regular. Returns 0 for a regular point, 1 for a limit normal, 2 for the
- * fallback. */
+ * which on a collapsed edge reduces to S_u x S_uv (or S_uv x S_v). Where S_u and S_v both
+ * vanish (a corner whose two legs have zero length) that is zero, and S_u x S_v grows as t^2
+ * along (du, dv): the second-order limit (du S_uu + dv S_uv) x (du S_uv + dv S_vv) is next.
+ * If that vanishes too, use `fallback` (the caller's control-net normal). Second derivatives
+ * may be null when the caller knows the point is regular. Returns 0 for a regular point, 1 for
+ * a limit normal, 2 for the fallback. */
 BZ_FN int BZ_NS(unit_normal)(const BZ_REAL* Su, const BZ_REAL* Sv, const BZ_REAL* Suu,
                              const BZ_REAL* Suv, const BZ_REAL* Svv, BZ_REAL du, BZ_REAL dv,
                              BZ_REAL tiny, const BZ_REAL* fallback, BZ_REAL* n) {
@@ -205,7 +207,17 @@ BZ_FN int BZ_NS(unit_normal)(const BZ_REAL* Su, const BZ_REAL* Sv, const BZ_REAL
             BZ_NS(cross)(Su, Svv, d);
             for (int i = 0; i < 3; ++i) n[i] = du * (a[i] + b[i]) + dv * (c[i] + d[i]);
             len2 = BZ_NS(dot3)(n, n);
-            if (len2 > tiny * tiny) status = 1;
+            if (len2 > tiny * tiny) {
+                status = 1;
+            } else {
+                for (int i = 0; i < 3; ++i) {
+                    a[i] = du * Suu[i] + dv * Suv[i];
+                    b[i] = du * Suv[i] + dv * Svv[i];
+                }
+                BZ_NS(cross)(a, b, n);
+                len2 = BZ_NS(dot3)(n, n);
+                if (len2 > tiny * tiny) status = 1;
+            }
         }
         if (status == 2) {
             for (int i = 0; i < 3; ++i) n[i] = fallback[i];

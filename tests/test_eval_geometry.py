@@ -76,6 +76,45 @@ def test_teapot_degenerate_normals(data_dir):
             assert np.sum(edge * inner, -1).min() > 0.9
 
 
+def power_to_bernstein(c, n):
+    """Bernstein coefficients of degree n of the polynomial sum c[k] t^k (exact zeros where the
+    low powers are absent)."""
+    from math import comb
+
+    return np.array([sum(comb(i, k) / comb(n, k) * c[k] for k in range(min(i, len(c) - 1) + 1)) for i in range(n + 1)])
+
+
+def both_legs_collapsed():
+    """x = u^2, y = v^2, z = x + y + 5 x^2 (degree (4, 2)): S_u = S_v = 0 at the corner (0, 0),
+    where the surface is smooth with the limit normal (-1, -1, 1) / sqrt(3) from every side."""
+    bu, bu4 = power_to_bernstein([0, 0, 1], 4), power_to_bernstein([0, 0, 0, 0, 1], 4)
+    bv = power_to_bernstein([0, 0, 1], 2)
+    P = np.zeros((5, 3, 3))
+    P[..., 0] = np.outer(bu, np.ones(3))
+    P[..., 1] = np.outer(np.ones(5), bv)
+    P[..., 2] = np.outer(bu + 5 * bu4, np.ones(3)) + np.outer(np.ones(5), bv)
+    return P
+
+
+@pytest.mark.parametrize("precision", ["float64", "float32"])
+def test_a_corner_with_both_legs_collapsed_has_its_limit_normal(precision):
+    """The first-order limit vanishes there too; the second-order one, (S_uu + S_uv) x (S_uv +
+    S_vv) along the diagonal, is the surface's normal (before: the control net's, a dot
+    product of -0.75 with it), on every backend."""
+    from bezcore.backends import opencl as ocl
+
+    P = both_legs_collapsed()
+    true = np.array([-1.0, -1.0, 1.0]) / np.sqrt(3)
+    uv = np.array([[0.0, 0.0], [1e-7, 1e-7], [0.5, 0.5]])
+    backends = ["cpu"] + (["opencl"] if ocl.opencl_devices() else [])
+    for backend in backends:
+        ev = bezcore.evaluate(P, uv=uv, normals=True, derivatives=2, backend=backend, method="bernstein",
+                              precision=precision)
+        assert np.abs(ev.du[0]).max() == 0 and np.abs(ev.dv[0]).max() == 0  # both legs: zero
+        assert ev.normals[0] @ true > 1 - 1e-6, (backend, ev.normals[0])
+        assert ev.normals[1] @ true > 1 - 1e-6  # and beside it, regular, the same
+
+
 def boundary_sequences(ctrl):
     """(edge name, control sequence) for the four boundaries of each tensor patch."""
     return {"u0": ctrl[0], "u1": ctrl[-1], "v0": ctrl[:, 0], "v1": ctrl[:, -1]}

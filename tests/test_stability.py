@@ -182,6 +182,15 @@ def test_horner_loses_orders_of_magnitude_at_degree_20(precision):
     assert np.max(e_h) >= 1e4 * np.max(e_dc)
 
 
+def test_a_method_that_leaves_its_working_range_is_an_error(rng):
+    """horner's power-basis coefficients pass float32's range from degree 44: the points were
+    NaN, without a word. Float64 stays finite there (and inaccurate, as its bound says)."""
+    c = rng.standard_normal((1, 45, 45, 3))
+    with pytest.raises(bezcore.EvaluationError, match="method 'horner' in float32 gave NaN at degree"):
+        bezcore.evaluate(c, grid=9, method="horner", precision="float32")
+    assert np.isfinite(bezcore.evaluate(c, grid=9, method="horner", precision="float64").points).all()
+
+
 def _core_points(P, uv, method, precision, reflect):
     out = np.empty((P.shape[0], len(uv), 3))
     _core.evaluate(P, False, P.shape[1] - 1, P.shape[2] - 1, 0, np.ascontiguousarray(uv), 0, False,

@@ -9,6 +9,7 @@ from . import methods as _methods
 from .arguments import integer, thread_count
 from .backends import resolve_backend
 from .coordinate_scale import RANGE, RANGE32, restore_scale, scale_into_range
+from .errors import EvaluationError
 from .scene import triangle_degree
 
 OUTPUT_NAMES = ("points", "normals", "du", "dv", "duu", "duv", "dvv")
@@ -231,6 +232,11 @@ def _run(a, single, triangular, degrees, grid, params, derivatives, normals, dty
     else:
         raise ValueError(f"the {getattr(be, 'name', backend)} backend evaluates with method 'bernstein' in float64 only; "
                          f"use backend='cpu' for method '{meth}' in {prec}")
+    if (meth, prec) != ("bernstein", "float64") and any(np.isnan(v).any() for v in outs.values()):
+        # finite control points and parameters give no NaN: the method's own steps left the
+        # working range (horner's power-basis coefficients at high degree in float32)
+        raise EvaluationError(f"method {meth!r} in {prec} gave NaN at degree {degrees}: its intermediate values "
+                              "passed the working precision's range; use method='bernstein' or precision='float64'")
     if curvature:
         from .curvature import evaluation_curvature
 
