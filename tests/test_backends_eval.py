@@ -531,7 +531,10 @@ def test_high_degrees_within_the_limit_do_not_overflow_the_device_stack():
         r = np.concatenate([rng.standard_normal((1, 49, 49, 3)) * w, w], -1)
         assert np.array_equal(bezcore.evaluate(r, grid=5, backend="opencl").points, bezcore.evaluate(r, grid=5).points)
         c = rng.standard_normal((2, 53, 53, 3))
-        bezcore.evaluate(c, grid=9, backend="opencl", method="horner", precision="float32")
+        try:  # (the kernels run; horner's float32 power basis then overflows at this degree)
+            bezcore.evaluate(c, grid=9, backend="opencl", method="horner", precision="float32")
+        except bezcore.EvaluationError as e:
+            assert "gave NaN" in str(e)
         print("done")
     """)
     run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=600)
