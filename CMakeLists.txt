@@ -35,6 +35,7 @@ add_library(bezcore_core STATIC
   cpp/src/mesh_io.cpp
   cpp/src/store_rate.cpp
   cpp/src/render/triangle_setup.cpp
+  cpp/src/render/normal_winding.cpp
   cpp/src/render/tile_raster.cpp
   cpp/src/render/visibility.cpp
   cpp/src/render/gbuffer.cpp

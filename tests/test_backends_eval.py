@@ -539,3 +539,13 @@ def test_high_degrees_within_the_limit_do_not_overflow_the_device_stack():
     """)
     run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=600)
     assert run.returncode == 0 and run.stdout.strip() == "done", (run.returncode, run.stderr[-2000:])
+
+
+@needs_opencl
+def test_the_local_strategy_takes_degrees_whose_nets_are_large():
+    """The private-array cap on work-groups (for PoCL's stack) must not apply to "local", whose
+    net sits in local memory and whose group is its own: from degree 26 it was refused."""
+    rng = np.random.default_rng(3)
+    c = rng.standard_normal((1, 31, 28, 3))
+    got = bezcore.evaluate(c, grid=5, backend=make_backend("opencl-local")).points
+    np.testing.assert_allclose(got, bezcore.evaluate(c, grid=5).points, rtol=0, atol=1e-12)

@@ -179,7 +179,7 @@ def test_a_mesh_without_normals_renders_flat(teapot):
     (dict(curvature_bands=1), ValueError, "curvature_bands"),  # checked in every view now
     (dict(mesh="abc"), TypeError, "mesh= takes a bezcore.Mesh"),  # was AttributeError
 ])
-def test_settings_out_of_range_are_refused_in_every_view(teapot, kw, error, match):
+def test_settings_out_of_range_are_refused_before_any_work(teapot, kw, error, match):
     with pytest.raises(error, match=match):
         bezcore.render(teapot, 8, 8, **({} if "mesh" in kw else {"level": 2}), **kw)
 
@@ -199,6 +199,7 @@ def test_lights_and_cameras_refuse_what_they_cannot_mean():
         PointLight((0, 0, 9), color=-2)
     with pytest.raises(TypeError, match="fov must be a number"):
         Camera((3, 0, 0), (0, 0, 0), fov="40")  # was taken as 40
+    assert Camera((3, 0, 0), (0, 0, 0), fov=np.array(40.0)).fov == 40.0
     with pytest.raises(ValueError, match="up must be a finite, non-zero vector"):
         with np.errstate(all="raise"):  # no NumPy warning first (it had a 0/0 and named the eye)
             Camera.frame(((0, 0, 0), (1, 1, 1)), up=(0, 0, 0))
@@ -225,6 +226,7 @@ def test_raster_coverage_refuses_coordinates_past_the_guard_band():
     from bezcore.rendering import MAX_RASTER_COORDINATE, raster_coverage
 
     c = MAX_RASTER_COORDINATE
+    assert raster_coverage([], 4, 4).sum() == 0  # no triangle
     assert raster_coverage(np.array([[[-c, -c], [c, -c], [0, c]]]), 16, 16).sum() == 256  # covers all
     for bad in ([[np.nan, 0], [10, 0], [0, 10]], [[-6e6, -6e6], [6e6, -6e6], [0, 6e6]]):  # 0 pixels before
         with pytest.raises(ValueError, match="triangle 0 .* must be finite and within"):

@@ -504,6 +504,20 @@ def test_bench_accuracy_refuses_bad_arguments_before_measuring(tmp_path, monkeyp
     assert message in capsys.readouterr().err
 
 
+def test_bench_accuracy_chart_names_without_a_suffix_are_png(tmp_path):
+    """-o acc wrote acc.png before the charts were written beside their targets; the temporary
+    name then made matplotlib look for a format "tmp"."""
+    pytest.importorskip("matplotlib")
+    from bezcore.bench import accuracy
+
+    res = accuracy.run((3,), ("float64",), str(tmp_path / "acc"), None, repeat=np.int64(1), points=4096,
+                       default_row=False)
+    assert res["charts"] == [str(tmp_path / "acc.png"), str(tmp_path / "acc_condition.png")]
+    assert all((tmp_path / n).stat().st_size > 0 for n in ("acc.png", "acc_condition.png"))
+    with pytest.raises(ValueError, match="no folder"):  # the API checks the JSON's folder first too
+        accuracy.run((3,), ("float64",), None, str(tmp_path / "no" / "a.json"), repeat=1)
+
+
 def test_bench_accuracy_writes_its_json_before_the_charts(tmp_path, monkeypatch):
     """A chart that fails (here matplotlib itself) leaves the measurements on disk."""
     pytest.importorskip("matplotlib")

@@ -48,6 +48,7 @@ def test_the_modes_still_take_their_own_arguments(teapot):
                               max_level=8).stats["mode"] == "adaptive"
     assert bezcore.tessellate(teapot, tolerance=0.05, max_level=8).stats["mode"] == "adaptive"
     assert len(bezcore.tessellate(teapot, cam, level=3).triangles) == 32 * 18  # a camera with level=: uniform
+    assert len(bezcore.tessellate(teapot, level=3, cull=np.True_, two_sided=np.True_).triangles) == 32 * 18
 
 
 def test_a_uniform_mesh_past_the_memory_is_refused_before_it_is_made(teapot, monkeypatch, tmp_path, capsys):

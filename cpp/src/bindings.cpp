@@ -15,6 +15,7 @@
 #include "bezcore/limits.hpp"
 #include "bezcore/loaders.hpp"
 #include "bezcore/mesh_build.hpp"
+#include "bezcore/render/normal_winding.hpp"
 #include "bezcore/render/render_frame.hpp"
 #include "bezcore/store_rate.hpp"
 #include "method_eval.hpp"  // test hooks: forward_curve
@@ -481,6 +482,26 @@ py::array_t<T, py::array::c_style> rows_of(const py::array& a, py::ssize_t cols,
     return r;
 }
 
+// Lit two-sided: triangles wound against their vertex normals get corners 1 and 2 swapped
+// (render/normal_winding.hpp); the given array where none is, else a new one.
+py::object wound_by_normals_py(const py::array& vertices, const py::array& normals, const py::array& triangles,
+                               int threads) {
+    auto V = rows_of<float>(vertices, 3, "vertices");
+    auto N = rows_of<float>(normals, 3, "normals");
+    auto T = rows_of<std::int32_t>(triangles, 3, "triangles");
+    if (N.shape(0) != V.shape(0)) throw std::invalid_argument("mesh.normals must have one row per vertex");
+    threads = checked_threads(threads);
+    py::array_t<std::int32_t> out({T.shape(0), static_cast<py::ssize_t>(3)});
+    std::size_t swapped = 0;
+    {
+        py::gil_scoped_release release;
+        std::copy(T.data(), T.data() + T.size(), out.mutable_data());
+        swapped = render::wind_by_normals(V.data(), N.data(), static_cast<std::size_t>(V.shape(0)), out.mutable_data(),
+                                          static_cast<std::size_t>(T.shape(0)), threads);
+    }
+    return swapped ? py::object(out) : py::object(T);
+}
+
 py::dict render_frame_py(const py::array& vertices, const py::array& normals, const py::array& triangles,
                          const py::array& tri_material, const py::array& tri_patch, const py::array& materials,
                          int width, int height, const py::array_t<double>& view, const py::array_t<double>& proj,
@@ -830,6 +851,8 @@ PYBIND11_MODULE(_core, m) {
     m.def("save_mesh", &save_mesh_py, py::arg("path"), py::arg("vertices"), py::arg("normals"),
           py::arg("triangles"), py::arg("patch_ids"), py::arg("uv") = py::none(), py::arg("curvature") = py::none());
     m.def("parallel_fill", &fill, py::arg("buffer"), py::arg("value"), py::arg("threads"));
+    m.def("wound_by_normals", &wound_by_normals_py, py::arg("vertices"), py::arg("normals"), py::arg("triangles"),
+          py::arg("threads"));
     m.def("render_frame", &render_frame_py, py::arg("vertices"), py::arg("normals"), py::arg("triangles"),
           py::arg("tri_material"), py::arg("tri_patch"), py::arg("materials"), py::arg("width"), py::arg("height"),
           py::arg("view"), py::arg("proj"), py::arg("lights"), py::arg("shadows"), py::arg("options"),

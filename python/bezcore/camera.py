@@ -78,7 +78,7 @@ class Camera:
         with np.errstate(over="ignore", invalid="ignore"):
             if not np.all(np.isfinite(self.target - self.eye)):
                 raise ValueError(f"target - eye must be finite, got {self.target.tolist()} - {self.eye.tolist()}")
-        if isinstance(fov, bool) or not isinstance(fov, numbers.Real):
+        if isinstance(fov, (bool, np.bool_)) or np.ndim(fov) != 0 or np.asarray(fov).dtype.kind not in "iuf":
             raise TypeError(f"fov must be a number of degrees, got {fov!r}")
         self.fov = float(fov)
         if not (0.1 <= self.fov <= 179.0):

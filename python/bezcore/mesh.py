@@ -379,8 +379,8 @@ def tessellate(scene: Scene, camera=None, width=1024, height=768, *, tolerance_p
         raise ValueError(f"width and height are the camera's image (got {width!r} x {height!r} without a camera)")
     if not adaptive:
         # what the uniform mode would ignore, given: refused (a user who set it expects an effect)
-        ignored = [name for name, given in (("tolerance_px", tolerance_px != 0.5), ("cull", cull is not True),
-                                            ("two_sided", two_sided is not True), ("off_view", off_view is not None),
+        ignored = [name for name, given in (("tolerance_px", tolerance_px != 0.5), ("cull", not cull),
+                                            ("two_sided", not two_sided), ("off_view", off_view is not None),
                                             ("max_level", max_level is not None)) if given]
         if ignored:
             raise ValueError(f"{', '.join(ignored)} appl{'y' if len(ignored) > 1 else 'ies'} to the adaptive mode "

@@ -437,7 +437,7 @@ def _frame_arrays(mesh, src_scene, q, radius, ground):
     vertices, normals and triangles, or None), each triangle's material, the scene's radius."""
     verts, norms, tris, pids, uv = mesh_arrays(mesh)
     if q["two_sided"]:
-        tris = wound_by_normals(verts, norms, tris)
+        tris = wound_by_normals(verts, norms, tris, q["threads"])
     if ground is not None:
         gv, gn, gt = ground
         tris = np.concatenate([tris, gt + len(verts)])
@@ -687,6 +687,8 @@ def raster_coverage(triangles, width, height, threads=0):
     centres at +0.5; finite, within MAX_RASTER_COORDINATE) through the renderer's own
     fixed-point rasterizer. For fill-rule tests."""
     xy = np.ascontiguousarray(triangles, np.float64)
+    if xy.size == 0:  # (an empty list: no triangle)
+        xy = xy.reshape(0, 3, 2)
     w, h = integer(width, "width", 1, MAX_SIDE), integer(height, "height", 1, MAX_SIDE)
     if xy.ndim != 3 or xy.shape[1:] != (3, 2):
         raise ValueError(f"triangles must be (T, 3, 2) pixel coordinates, got shape {xy.shape}")

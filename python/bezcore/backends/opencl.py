@@ -354,6 +354,8 @@ class OpenCL:
         of high degrees can limit it on GPUs), and whose work-items' `private_bytes` each (an
         estimate from the kernel's arrays) stay within _GROUP_PRIVATE_BYTES together."""
         limit = kernel.get_work_group_info(self._cl.kernel_work_group_info.WORK_GROUP_SIZE, self.device)
+        if not self.device.type & self._cl.device_type.CPU:  # (a GPU spills private arrays to memory)
+            private_bytes = 0
         size = _GROUP
         while size > limit or (size > 1 and size * private_bytes > _GROUP_PRIVATE_BYTES):
             size //= 2
@@ -740,7 +742,8 @@ class OpenCL:
             # (evaluate.cl: a net copied per work-item, as vectors of _LANES in grid_lanes, and
             # de Casteljau's rows; twice the net is the estimate)
             net_bytes = (npts * dim + pn_npts * 3) * real.itemsize
-            group = self._group_size(kernel, 2 * net_bytes * (_LANES if lanes else 1))
+            # ("local" keeps its net in local memory, not per work-item, and needs its own group)
+            group = self._group_size(kernel, 0 if self.strategy == "local" else 2 * net_bytes * (_LANES if lanes else 1))
             fgroup = self._group_size(frames, 2 * net_bytes)
             if self.strategy == "local":
                 if group < lt * ls:

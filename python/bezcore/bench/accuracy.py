@@ -16,6 +16,7 @@ prod_{j=1..20}(s - j/20) at s = (2j-1)/72, lifted to patches; reference and cond
 from __future__ import annotations
 
 import json
+import numbers
 import os
 import platform
 import time
@@ -205,9 +206,10 @@ def condition_rows(precisions, progress=None):
 
 
 def chart_paths(chart_path):
-    """The two files plot writes: the throughput chart and NAME_condition beside it."""
+    """The two files plot writes: the throughput chart and NAME_condition beside it (a name
+    without a suffix is PNG: NAME.png and NAME_condition.png)."""
     root, ext = os.path.splitext(str(chart_path))
-    return [str(chart_path), root + "_condition" + (ext or ".png")]
+    return [root + (ext or ".png"), root + "_condition" + (ext or ".png")]
 
 
 def check_chart_path(chart_path):
@@ -322,12 +324,14 @@ def summarise(results):
 
 def run(degrees=(3, 5, 10, 20), precisions=("float32", "float64"), chart="accuracy.png", json_path=None,
         repeat=5, progress=None, default_row=True, points=1_000_000):
-    if isinstance(repeat, bool) or not isinstance(repeat, int) or repeat < 1:
+    if isinstance(repeat, bool) or not isinstance(repeat, numbers.Integral) or repeat < 1:
         raise ValueError(f"repeat must be an integer of at least 1, got {repeat!r}")
     if not precisions or any(p not in ("float32", "float64") for p in precisions):
         raise ValueError(f"precisions must be float32 and/or float64, got {list(precisions)!r}")
     if chart:
         check_chart_path(chart)
+    if json_path and not os.path.isdir(os.path.dirname(os.path.abspath(json_path))):
+        raise ValueError(f"cannot write {json_path!r}: no folder {os.path.dirname(os.path.abspath(json_path))!r}")
     inf = info()
     results = {
         "machine": {"platform": platform.platform(), "processor": platform.processor(), "simd": inf["simd"],
