@@ -542,6 +542,34 @@ def test_high_degrees_within_the_limit_do_not_overflow_the_device_stack():
 
 
 @needs_opencl
+def test_a_smaller_thread_stack_gives_smaller_groups():
+    """PoCL's threads take the soft ulimit -s; under 512 KiB the fixed 2 MiB budget crashed the
+    vector kernel at degree 64 (one work-item of 800 KiB). The budget follows the stack limit
+    (a quarter of it), and the row kernels, with one copy of the net, serve where the vector
+    kernel's would not fit."""
+    import subprocess
+    import textwrap
+
+    script = textwrap.dedent("""
+        import numpy as np, bezcore
+        rng = np.random.default_rng(1)
+        for d in (20, 40, 64):
+            c = rng.standard_normal((1, d + 1, d + 1, 3))
+            ev, ref = (bezcore.evaluate(c, grid=5, normals=True, backend=b) for b in ("opencl", "cpu"))
+            assert np.array_equal(ev.points, ref.points) and np.array_equal(ev.normals, ref.normals), d
+        c = rng.standard_normal((1, 61, 61, 3))
+        ev, ref = (bezcore.evaluate(c, grid=5, backend=b, method="decasteljau", precision="float32")
+                   for b in ("opencl", "cpu"))
+        assert np.allclose(ev.points, ref.points, rtol=0, atol=1e-4)
+        print("done")
+    """)
+    # (the shell sets the soft limit, KiB, before Python starts: glibc reads it at start)
+    run = subprocess.run(["bash", "-c", 'ulimit -S -s 512 && exec "$0" -c "$1"', sys.executable, script],
+                         capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0 and run.stdout.strip() == "done", (run.returncode, run.stderr[-2000:])
+
+
+@needs_opencl
 def test_the_local_strategy_takes_degrees_whose_nets_are_large():
     """The private-array cap on work-groups (for PoCL's stack) must not apply to "local", whose
     net sits in local memory and whose group is its own: from degree 26 it was refused."""

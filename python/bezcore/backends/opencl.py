@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import importlib.resources
 import logging
+import math
 import os
 import re
 import threading
@@ -74,7 +75,22 @@ _GROUP = 64  # work-items per work-group: fixed, so PoCL compiles one work-group
 #: would together pass this: PoCL's CPU device keeps a work-group's private arrays on one
 #: thread's stack (8 MiB where ulimit -s is 8 MiB; 64 items of 128 KiB crashed, 64 of 120 did
 #: not), so a degree-(64, 64) net in the "vector" kernel (800 KiB an item) ended the process.
+#: Where ulimit -s is smaller, a quarter of it (_private_budget).
 _GROUP_PRIVATE_BYTES = 2 << 20
+
+
+def _private_budget() -> int:
+    """_GROUP_PRIVATE_BYTES, or a quarter of a thread's stack where that is smaller: PoCL's
+    threads take the soft ulimit -s (at 2 MiB, 64 items of 40 KiB crashed)."""
+    try:
+        import resource
+
+        soft = resource.getrlimit(resource.RLIMIT_STACK)[0]
+    except (ImportError, OSError, ValueError):
+        return _GROUP_PRIVATE_BYTES
+    if soft == resource.RLIM_INFINITY or soft <= 0:
+        return _GROUP_PRIVATE_BYTES
+    return min(_GROUP_PRIVATE_BYTES, soft // 4)
 
 
 def _import_pyopencl():
@@ -349,15 +365,20 @@ class OpenCL:
                                                                                                   np.int32])
         return kernels
 
+    def _private_bytes_fit(self, private_bytes) -> bool:
+        """Whether one work-item's `private_bytes` fit _private_budget on this device (a GPU
+        spills private arrays to memory: always)."""
+        return not self.device.type & self._cl.device_type.CPU or private_bytes <= _private_budget()
+
     def _group_size(self, kernel, private_bytes=0) -> int:
         """_GROUP, or the largest power of two the kernel allows on this device (private arrays
         of high degrees can limit it on GPUs), and whose work-items' `private_bytes` each (an
-        estimate from the kernel's arrays) stay within _GROUP_PRIVATE_BYTES together."""
+        estimate from the kernel's arrays, 2 to 8 times what they hold) stay within
+        _private_budget together, on a CPU device (one work-item at least)."""
         limit = kernel.get_work_group_info(self._cl.kernel_work_group_info.WORK_GROUP_SIZE, self.device)
-        if not self.device.type & self._cl.device_type.CPU:  # (a GPU spills private arrays to memory)
-            private_bytes = 0
+        budget = _private_budget() if self.device.type & self._cl.device_type.CPU else math.inf
         size = _GROUP
-        while size > limit or (size > 1 and size * private_bytes > _GROUP_PRIVATE_BYTES):
+        while size > limit or (size > 1 and size * private_bytes > budget):
             size //= 2
         return max(size, 1)
 
@@ -689,7 +710,11 @@ class OpenCL:
         if self.strategy == "local":
             defines.update(self._local_shape(triangular, degu, degv, npts * dim * real.itemsize,
                                              max(derivatives, int(bool(normals)))))
-        lanes = self.strategy == "vector" and not triangular and grid > 0 and not pn_npts
+        net_bytes = (npts * dim + pn_npts * 3) * real.itemsize
+        # (the vector kernel copies the net as vectors of _LANES: where that would not fit the
+        # stack, the row kernels, with one copy, serve)
+        lanes = self.strategy == "vector" and not triangular and grid > 0 and not pn_npts and \
+            self._private_bytes_fit(2 * net_bytes * _LANES)
         lanes_error = None
         if lanes:
             try:
@@ -741,7 +766,6 @@ class OpenCL:
             kernel, frames = kernels[name], kernels["frames"]
             # (evaluate.cl: a net copied per work-item, as vectors of _LANES in grid_lanes, and
             # de Casteljau's rows; twice the net is the estimate)
-            net_bytes = (npts * dim + pn_npts * 3) * real.itemsize
             # ("local" keeps its net in local memory, not per work-item, and needs its own group)
             group = self._group_size(kernel, 0 if self.strategy == "local" else 2 * net_bytes * (_LANES if lanes else 1))
             fgroup = self._group_size(frames, 2 * net_bytes)
