@@ -350,8 +350,11 @@ def tessellate(scene: Scene, camera=None, width=1024, height=768, *, tolerance_p
     ``PrecisionWarning`` from 5% of it on (docs/LIMITS.md).
 
     Uniform (``level=N``, with or without a camera, or no camera and no tolerance): every patch side cut into N segments
-    (default: each group's ``#N`` hint as 2^N segments, N up to 10, else 16). Polyhedra are fan-triangulated
-    with flat normals in both modes."""
+    (default: each group's ``#N`` hint as 2^N segments, N up to 10, else 16); the adaptive mode's
+    ``tolerance_px``, ``cull``, ``two_sided``, ``off_view``, ``max_level`` and ``split`` (but 1 or
+    "auto") are refused there, as are ``width``/``height`` without a camera: they would change
+    nothing. A uniform mesh past 80% of the available memory is refused before it is made.
+    Polyhedra are fan-triangulated with flat normals in both modes."""
     if camera is not None and not hasattr(camera, "view_matrix"):
         raise TypeError(f"camera must be a bezcore.Camera, got {type(camera).__name__} "
                         "(for a uniform level write tessellate(scene, level=N))")
