@@ -43,6 +43,8 @@ add_library(bezcore_core STATIC
   cpp/src/render/lighting.cpp
   cpp/src/render/ssao.cpp
   cpp/src/render/composite.cpp
+  cpp/src/render/srgb_codes.cpp
+  cpp/src/render/resolve.cpp
   cpp/src/render/render_frame.cpp
   cpp/src/render/pixel_buffer.cpp
   cpp/src/tess/bernstein_poly.cpp
@@ -94,7 +96,7 @@ endif()
 
 if(BEZCORE_BUILD_TESTS)
   enable_testing()
-  foreach(name test_bernstein test_decasteljau test_parser test_evaluate test_eval_methods test_raster test_stitch test_diagonal_bound test_net_split test_zero_weights test_triangle_setup test_shadow_lookup test_joined_sides test_triangle_split)
+  foreach(name test_bernstein test_decasteljau test_parser test_evaluate test_eval_methods test_raster test_stitch test_diagonal_bound test_net_split test_zero_weights test_triangle_setup test_shadow_lookup test_joined_sides test_triangle_split test_resolve)
     add_executable(${name} cpp/tests/${name}.cpp)
     target_link_libraries(${name} PRIVATE bezcore_core)
     target_compile_options(${name} PRIVATE -Wall -Wextra -ffp-contract=off)

@@ -152,6 +152,14 @@ BZ_SFN double bz_srgb_encode(double c) {
     return c <= 0.0031308 ? 12.92 * c : 1.055 * pow(c, 1.0 / 2.4) - 0.055;
 }
 
+/* sRGB [0, 1] -> linear [0, 1], the inverse of bz_srgb_encode (IEC 61966-2-1): how much light
+ * an 8-bit code k stands for is bz_srgb_decode(k / 255.0). */
+BZ_SFN double bz_srgb_decode(double s) {
+    if (!(s > 0.0)) return 0.0;
+    s = s < 1.0 ? s : 1.0;
+    return s <= 0.04045 ? s / 12.92 : pow((s + 0.055) / 1.055, 2.4);
+}
+
 /* The smallest linear value whose code round(255 * srgb) is at least k (1..255), by bisection:
  * a value's code is the number of these steps at or below it. */
 BZ_SFN double bz_srgb_step(int k) {

@@ -17,6 +17,7 @@
 #include "bezcore/mesh_build.hpp"
 #include "bezcore/render/normal_winding.hpp"
 #include "bezcore/render/render_frame.hpp"
+#include "bezcore/render/resolve.hpp"
 #include "bezcore/store_rate.hpp"
 #include "method_eval.hpp"  // test hooks: forward_curve
 #include "standard_form.hpp"
@@ -807,6 +808,24 @@ py::array_t<std::int32_t> raster_coverage_py(const py::array& xy, int width, int
     }
     return to_numpy(std::move(c), {height, width});
 }
+// A supersampled image (factor H, factor W, 3) uint8, averaged as light to (H, W, 3)
+// (render/resolve.hpp).
+py::array_t<std::uint8_t> resolve_samples_py(const py::array& samples, int factor, int threads) {
+    auto a = py::array_t<std::uint8_t, py::array::c_style>::ensure(samples);
+    if (!a || a.ndim() != 3 || a.shape(2) != 3)
+        throw std::invalid_argument("samples must be an (H, W, 3) uint8 image");
+    if (factor < 1 || a.shape(0) % factor || a.shape(1) % factor)
+        throw std::invalid_argument("the image's sides must be multiples of the factor (at least 1)");
+    const int height = static_cast<int>(a.shape(0) / factor), width = static_cast<int>(a.shape(1) / factor);
+    threads = checked_threads(threads);
+    py::array_t<std::uint8_t> out({static_cast<py::ssize_t>(height), static_cast<py::ssize_t>(width),
+                                   static_cast<py::ssize_t>(3)});
+    {
+        py::gil_scoped_release release;
+        render::resolve_samples(a.data(), width, height, factor, out.mutable_data(), threads);
+    }
+    return out;
+}
 }  // namespace
 
 PYBIND11_MODULE(_core, m) {
@@ -867,6 +886,7 @@ PYBIND11_MODULE(_core, m) {
           py::arg("float64") = false, py::arg("screen_numerators") = false, py::arg("joined") = py::none(),
           py::arg("corner_moves") = py::none());
     m.def("join_sides", &join_sides_py, py::arg("buckets"), py::arg("tolerance"));
+    m.def("resolve_samples", &resolve_samples_py, py::arg("samples"), py::arg("factor"), py::arg("threads"));
     m.def("raster_coverage", &raster_coverage_py, py::arg("triangles"), py::arg("width"), py::arg("height"),
           py::arg("threads"));
 }
