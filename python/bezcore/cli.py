@@ -272,7 +272,7 @@ def cmd_render(args) -> int:
                "off_view": args.off_view, "tight_bounds": args.tight_bounds}
     if mesh is None:  # (with --level the mesh above took it)
         quality["join_tolerance"] = args.join_tolerance
-    for name in ("shadow_size", "pcf", "ssao_samples"):  # (None: render's default)
+    for name in ("supersample", "shadow_size", "pcf", "ssao_samples"):  # (None: render's default)
         if getattr(args, name) is not None:
             quality[name] = getattr(args, name)
     quality.update(curvature_range=args.curvature_range, curvature_style=args.curvature_style or "color",
@@ -324,6 +324,8 @@ def _check_render_options(args):
         ("--highlight-step", args.highlight_step is not None and not lines, "--view highlight or reflection"),
         ("--highlight-line", args.highlight_line is not None and not lines, "--view highlight or reflection"),
         ("--highlight-width", args.highlight_width is not None and not lines, "--view highlight or reflection"),
+        ("--supersample", args.supersample is not None and args.view == "shadow_map",
+         "the camera's views (not --view shadow_map, whose size is --shadow-size)"),
         ("--shadow-size", args.shadow_size is not None and args.no_shadows, "shadows (not with --no-shadows)"),
         ("--pcf", args.pcf is not None and args.no_shadows, "shadows (not with --no-shadows)"),
         ("--ssao-samples", args.ssao_samples is not None and args.no_ssao, "SSAO (not with --no-ssao)"),
@@ -455,6 +457,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("scene", help="a .bv/.obj/.off file, or example:teapot")
     s.add_argument("-o", "--output", required=True, help="image file: .png, or any format Pillow infers from the suffix (.jpg, .tif, ...); a name without a suffix is PNG; with --frames, numbered")
     s.add_argument("--size", type=_size, default=(1024, 768), help="WxH pixels (default 1024x768)")
+    s.add_argument("--supersample", type=int, default=None, metavar="N",
+                   help="antialiasing: N x N samples a pixel, averaged as light, 1 to 8 (default 1; the passes' "
+                        "time and memory grow as N^2)")
     s.add_argument("--view", default="composite",
                    choices=["composite", "albedo", "normal", "depth", "position", "ao", "shadow", "shadow_map", "uv",
                             "gaussian", "mean", "max", "min", "highlight", "reflection"],

@@ -136,7 +136,7 @@ def draw_legend(img, lo, hi, style, bands, degenerate_pixels):
     return (int(x0), int(y0), int(x1), int(y1))
 
 
-def shade(scene, view, eyes, bg, q, *, radius, backend="cpu"):
+def shade(scene, view, eyes, bg, q, *, radius, backend="cpu", before_legend=None):
     """The images of a curvature view, one per eye's G-buffer in ``eyes`` (one range for all,
     from the first), with the first eye's per-pixel buffers and the ``stats["curvature"]`` entry;
     ``radius``: the scene's bounding sphere's (the automatic range's floor).
@@ -144,6 +144,8 @@ def shade(scene, view, eyes, bg, q, *, radius, backend="cpu"):
     Range: ``curvature_range`` if given, else the PERCENTILES of the first eye's visible defined
     values (not the ground). Background pixels keep ``bg``; degenerate pixels are DEGENERATE_RGB.
     With ``q["flip_normals"]`` (where render has it) the signs follow the flipped normals.
+    ``before_legend``: a function of each image before the legend is drawn on what it returns
+    (render's resolve of supersampled images: the legend is drawn in the image's own pixels).
     """
     if scene is None:
         raise ValueError(f"view={view!r} needs a Scene (curvature is evaluated on the patches); a Mesh has none")
@@ -167,7 +169,7 @@ def shade(scene, view, eyes, bg, q, *, radius, backend="cpu"):
         img[on] = colorize((vals[on] - lo) / (hi - lo), style, bands)
         img[deg] = DEGENERATE_RGB
         img[pid == -2] = GROUND_RGB
-        images.append(img)
+        images.append(np.array(before_legend(img)) if before_legend is not None else img)
     box = None
     ndeg = int(degenerate.sum())
     if legend:

@@ -25,7 +25,9 @@ class Frame:
     (H, W) bool where it is undefined (docs/CURVATURE.md).
     ``stats``: ``ms`` per pass in order, ``total_ms``, ``triangles``, ``pixels``, ...
     For an anaglyph, ``rgb`` is the red-cyan image and the buffers are the left eye's (the
-    pass times add both eyes).
+    pass times add both eyes). With ``supersample=N`` the buffers (not ``shadow_map``) hold every
+    sample, (N H, N W), and ``rgb`` is resolved from them; ``stats["covered_pixels"]`` counts the
+    pixels with a sample on the surface.
     """
 
     def __init__(self, rgb, buffers, stats, view="composite"):

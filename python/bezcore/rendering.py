@@ -19,6 +19,7 @@ from .lights import DirectionalLight, PointLight, default_lights
 from .point_bounds import point_bounds
 from .adaptive import JOIN_TOLERANCE, checked_join_tolerance, checked_off_view, checked_tolerance_px, tessellate_adaptive, view_bounds
 from .memory import available_memory
+from .supersampling import checked_supersample, nearest_depth, resolve
 from .mesh import Mesh, int32_indices, tessellate
 from .scene import Scene
 from .winding import wound_by_normals
@@ -60,6 +61,8 @@ QUALITY = {
     "join_tolerance": JOIN_TOLERANCE,  # adaptive and level=: bezcore.tessellate's join_tolerance (sides shared
                              # as other control points tessellated as one curve)
     "mesh": None,            # a tessellation of the scene to reuse (turntables)
+    "supersample": 1,        # samples a side of each pixel (N x N, averaged as light: bezcore.supersampling);
+                             # 1: one sample, edges not antialiased
     "shadow_size": 2048,     # shadow map texels a side
     "pcf": 3,                # PCF kernel width: 1, 3, 5 or 7
     "bias_constant": 1.5,    # shadow bias, texels
@@ -142,6 +145,7 @@ def _check_numbers(q):
     """The numeric settings: integers in range and finite reals (NaN got through the old checks
     and filled the AO buffer with NaN), checked once, before any work; `q` gets the checked values."""
     q["threads"] = thread_count(q["threads"])
+    q["supersample"] = checked_supersample(q["supersample"])
     q["ssao_samples"] = integer(q["ssao_samples"], "ssao_samples", 1, 256)
     q["blur_radius"] = integer(q["blur_radius"], "blur_radius", 0, 32)
     for name in ("bias_constant", "bias_slope"):
@@ -215,19 +219,24 @@ def _check_scale(lo, hi, camera, scene=None, lights=()):
                                   f"{MAX_COORDINATE:.3g} (2^120)")
 
 
-def _check_size(width, height, shadow_size, nlights):
+def _check_size(width, height, shadow_size, nlights, factor=1):
+    """The image's sides, the shadow maps', and what the passes hold at `factor` x `factor`
+    samples a pixel (their buffers have factor times the sides: those are bounded)."""
     for name, v in (("width", width), ("height", height), ("shadow_size", shadow_size)):
         if not isinstance(v, (int, np.integer)) or isinstance(v, bool):
             raise ValueError(f"{name} must be an integer, got {v!r}")
         if not (1 <= v <= MAX_SIDE):
             raise ValueError(f"{name} must be between 1 and {MAX_SIDE}, got {v}")
-    if int(width) * int(height) > MAX_PIXELS:
-        raise RenderError(f"a {width}x{height} frame has more than {MAX_PIXELS} pixels")
-    need = int(width) * int(height) * BYTES_PER_PIXEL + nlights * int(shadow_size) ** 2 * 8
+    sw, sh = int(width) * factor, int(height) * factor
+    what = f"a {width}x{height} frame" + (f" at supersample={factor} ({sw}x{sh} samples)" if factor > 1 else "")
+    if max(sw, sh) > MAX_SIDE:
+        raise RenderError(f"{what} has a side over {MAX_SIDE} samples: take a smaller supersample")
+    if sw * sh > MAX_PIXELS:
+        raise RenderError(f"{what} has more than {MAX_PIXELS} " + ("samples" if factor > 1 else "pixels"))
+    need = sw * sh * BYTES_PER_PIXEL + nlights * int(shadow_size) ** 2 * 8
     avail = available_memory()
     if avail is not None and need > 0.8 * avail:
-        raise RenderError(f"a {width}x{height} frame needs about {need / 2**30:.1f} GiB; "
-                          f"{avail / 2**30:.1f} GiB is available")
+        raise RenderError(f"{what} needs about {need / 2**30:.1f} GiB; {avail / 2**30:.1f} GiB is available")
 
 
 def background_rgb(value):
@@ -341,8 +350,8 @@ def _render_eye(mesh_arrays, camera, width, height, lights, shadows, ssao, q, sp
             "ssao": bool(ssao), "ssao_samples": int(q["ssao_samples"]), "ssao_radius": float(ao_radius),
             "ssao_bias": float(q["ssao_bias"]), "blur_radius": int(q["blur_radius"]),
             "ssao_half": bool(q["ssao_half"]), "threads": int(q["threads"])}
-    if not (1 <= opts["ssao_samples"] <= 256) or opts["ssao_radius"] <= 0 or not (0 <= opts["blur_radius"] <= 32):
-        raise ValueError("ssao_samples must be 1..256, ssao_radius > 0, blur_radius 0..32")
+    if not (1 <= opts["ssao_samples"] <= 256) or opts["ssao_radius"] <= 0 or opts["blur_radius"] < 0:
+        raise ValueError("ssao_samples must be 1..256, ssao_radius > 0, blur_radius >= 0")
     m = mesh_arrays
     return (frame_fn or _core.render_frame)(m["vertices"], m["normals"], m["triangles"], m["tri_material"], m["patch_ids"],
                               m["materials"], int(width), int(height), view, proj, rows, specs, opts, m["uv"]), bg
@@ -401,9 +410,11 @@ def _view_image(view, r, bg):
     return img
 
 
-def _eye_image(view, res, bg, cam, width, height, sphere, analysis, base=None):
-    """The view's image for one eye (`base`: one made already, e.g. a curvature view), with the
-    overlays drawn over it."""
+def _eye_image(view, res, bg, cam, width, height, sphere, analysis, q, base=None):
+    """The view's image for one eye, resolved from its samples to width x height (`base`: one
+    made and resolved already, e.g. a curvature view), with the overlays drawn over it in its
+    pixels."""
+    factor = q["supersample"]
     if base is not None:
         img = base
     elif view in LINE_VIEWS:
@@ -411,15 +422,27 @@ def _eye_image(view, res, bg, cam, width, height, sphere, analysis, base=None):
                          analysis["width"], bg, mask=res["patch_id"] != -1)
     else:
         img = _view_image(view, res, bg)
+    if base is None and view != "shadow_map":
+        img = resolve(img, factor, q["threads"])
     if analysis["segments"]:
         if view == "shadow_map":
             raise ValueError("overlays are drawn on the camera's image, not on view='shadow_map'")
         img = np.array(img)
         near = cam.near_for(*sphere)
         vm, proj = cam.view_matrix(), cam.projection(width / height, near)
+        depth = nearest_depth(res["depth"], factor)
         for segs, color in analysis["segments"]:
-            overlays.draw_segments(img, res["depth"], segs, vm, proj, near, color)
+            overlays.draw_segments(img, depth, segs, vm, proj, near, color)
     return img
+
+
+def _covered_pixels(res, factor):
+    """Pixels of the image with a sample on the surface (or the ground)."""
+    if factor == 1:
+        return int(res["covered_pixels"])
+    on = res["patch_id"] != -1
+    h, w = on.shape[0] // factor, on.shape[1] // factor
+    return int(np.count_nonzero(on.reshape(h, factor, w, factor).any(axis=(1, 3))))
 
 
 def _mesh_bounds(mesh):
@@ -489,7 +512,9 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
     ``flip_normals=True`` reverses every patch's orientation; ``control_net``, ``wireframe``,
     ``bounding_box`` draw lines over the image, hidden where the surface is nearer
     (:mod:`bezcore.overlays`).
-    ``anaglyph``: red-cyan stereo from two eyes. Quality settings (keywords): see
+    ``anaglyph``: red-cyan stereo from two eyes. ``supersample=N`` (a quality setting, 1 to 8):
+    antialiasing, the passes at N times the size each way and each pixel the mean light of its
+    N x N samples (:mod:`bezcore.supersampling`); the buffers keep every sample. Quality settings (keywords): see
     ``bezcore.rendering.QUALITY`` for names and defaults. ``backend``: "cpu" (the C++ passes)
     or "opencl" / a ``bezcore.OpenCL``: the same passes on that device
     (:mod:`bezcore.backends.opencl_render`).
@@ -512,6 +537,9 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
         raise ValueError(f"view must be one of {', '.join(VIEWS)}; got {view!r}")
     if view == "shadow_map" and anaglyph:
         raise ValueError("view='shadow_map' cannot be an anaglyph")
+    if view == "shadow_map" and quality.get("supersample", 1) != 1:
+        raise ValueError("supersample= applies to the camera's views, not to view='shadow_map' (its size is "
+                         "shadow_size)")
     curvature_view.check_settings(q)  # (in every view, as the highlight settings: a typo fails at once)
     if view in curvature_view.CURVATURE_VIEWS:
         if isinstance(scene, Mesh):
@@ -548,7 +576,7 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
         if not isinstance(L, (DirectionalLight, PointLight)):
             raise TypeError(f"lights must be DirectionalLight or PointLight, got {type(L).__name__}")
     n_shadow = 1 if light_list is None else sum(1 for L in light_list if L.shadows)
-    _check_size(width, height, q["shadow_size"], n_shadow if shadows else 0)
+    _check_size(width, height, q["shadow_size"], n_shadow if shadows else 0, q["supersample"])
 
     if not isinstance(scene, (Mesh, Scene)):
         raise TypeError(f"render() takes a bezcore.Scene or bezcore.Mesh, got {type(scene).__name__}")
@@ -636,9 +664,15 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
     # one mesh for both eyes, or each its own
     per_eye = [k if len(meshes) > 1 else 0 for k in range(len(eyes))]
 
+    # The passes run at the samples' size (the mesh was made for the image's pixels: its
+    # tolerance is theirs); the AO blur covers as much of the image as without supersampling.
+    factor = q["supersample"]
+    sample_w, sample_h = factor * int(width), factor * int(height)
+    q_samples = {**q, "blur_radius": q["blur_radius"] * factor}
     results = []
     for cam, k in zip(eyes, per_eye):
-        results.append(_render_eye(per_mesh[k], cam, width, height, light_list, shadows, ssao, q, all_sphere, frame_fn))
+        results.append(_render_eye(per_mesh[k], cam, sample_w, sample_h, light_list, shadows, ssao, q_samples,
+                                   all_sphere, frame_fn))
     r, bg = results[0]
     for res, _ in results:
         for name, t in res["timings"]:
@@ -646,16 +680,18 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
 
     t0 = time.perf_counter()
     if view in curvature_view.CURVATURE_VIEWS:
-        bases, curvature_buffers, curvature_stats = curvature_view.shade(src_scene, view, [res for res, _ in results],
-                                                                         bg, q, radius=scene_sphere[1])
+        bases, curvature_buffers, curvature_stats = curvature_view.shade(
+            src_scene, view, [res for res, _ in results], bg, q, radius=scene_sphere[1],
+            before_legend=lambda img: resolve(img, factor, q["threads"]))
     else:
         bases = [None] * len(results)
-    images = [_eye_image(view, res, bg, cam, width, height, all_sphere, analyses[k if len(analyses) > 1 else 0], base)
+    images = [_eye_image(view, res, bg, cam, width, height, all_sphere, analyses[k if len(analyses) > 1 else 0],
+                         q, base)
               for (res, _), cam, base, k in zip(results, eyes, bases, per_eye)]
     rgb = np.concatenate([images[0][..., :1], images[1][..., 1:]], axis=2) if anaglyph else images[0]
     ms["view"] = (time.perf_counter() - t0) * 1e3
 
-    ao = r["ao"] if r["ao"] is not None else np.ones((height, width), np.float32)
+    ao = r["ao"] if r["ao"] is not None else np.ones((sample_h, sample_w), np.float32)
     buffers = {"depth": r["depth"], "position": r["position"], "normal": r["normal"], "albedo": r["albedo"], "ao": ao,
                "shadow": r["shadow"], "patch_id": r["patch_id"], "uv": r["uv"],
                "shadow_map": r["shadow_maps"][0] if r["shadow_maps"] else None}
@@ -663,8 +699,9 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
     stats = {"ms": ms, "total_ms": (time.perf_counter() - t_start) * 1e3,
              "triangles": int(len(per_mesh[0]["triangles"])), "tessellation": tess_stats[0],
              "raster_triangles": int(sum(res["raster_triangles"] for res, _ in results)),
-             "pixels": int(width) * int(height), "covered_pixels": int(r["covered_pixels"]),
-             "width": int(width), "height": int(height), "view": view, "anaglyph": bool(anaglyph),
+             "pixels": int(width) * int(height), "covered_pixels": _covered_pixels(r, factor),
+             "width": int(width), "height": int(height), "supersample": factor, "view": view,
+             "anaglyph": bool(anaglyph),
              "lights": len(light_list), "shadow_size": int(q["shadow_size"]) if shadows else 0}
     if len(full_meshes) > 1:  # an anaglyph's eyes, left and right ("tessellation" is the left's)
         stats["tessellation_eyes"] = tess_stats

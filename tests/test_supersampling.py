@@ -1,0 +1,179 @@
+"""render(..., supersample=N): N x N samples a pixel, averaged as light.
+
+References: an edge across the image, whose every sample is counted in float64 on its side of
+the projected line, and the IEC 61966-2-1 formulas evaluated here; the pixel's area on each
+side of the line, integrated on a fine grid."""
+import numpy as np
+import pytest
+
+import bezcore
+from bezcore import Camera
+from bezcore.cli import main
+from bezcore.mesh import Mesh
+from bezcore.supersampling import MAX_SUPERSAMPLE
+
+W, H = 48, 36
+ALBEDO = (0.8, 0.3, 0.1)
+FLAT = dict(ssao=False, shadows=False, view="albedo", albedo=ALBEDO)
+
+
+def decode(code):
+    s = np.asarray(code, np.float64) / 255
+    return np.where(s <= 0.04045, s / 12.92, ((s + 0.055) / 1.055) ** 2.4)
+
+
+def encode(c):
+    c = np.clip(c, 0, 1)
+    return np.where(c <= 0.0031308, 12.92 * c, 1.055 * c ** (1 / 2.4) - 0.055)
+
+
+# A triangle in the plane z = 0, seen from above: only its edge from A to B crosses the view.
+A, B, C = np.array([-3.0, -1.1, 0]), np.array([3.0, 0.9, 0]), np.array([0.0, -40.0, 0])
+CAMERA = Camera((0, 0, 5), (0, 0, 0), up=(0, 1, 0), fov=40)
+
+
+def edge_mesh():
+    v = np.array([A, B, C], np.float32)
+    n = np.tile(np.array([0, 0, 1], np.float32), (3, 1))
+    return Mesh(v, n, np.array([[0, 1, 2]], np.int32), np.zeros(1, np.int32))
+
+
+def screen(p):
+    """Pixel coordinates (x right, y down) of world points, in float64."""
+    clip = CAMERA.projection(W / H, 1.0) @ CAMERA.view_matrix() @ np.append(p, 1.0)
+    return np.array([(clip[0] / clip[3] * 0.5 + 0.5) * W, (0.5 - clip[1] / clip[3] * 0.5) * H])
+
+
+def side(x, y):
+    """Signed distance (pixels) of pixel-space points from the edge's line; > 0 on C's side."""
+    a, b, c = screen(A), screen(B), screen(C)
+    d = b - a
+    n = np.array([-d[1], d[0]]) / np.hypot(*d)
+    if np.dot(c - a, n) < 0:
+        n = -n
+    return (x - a[0]) * n[0] + (y - a[1]) * n[1]
+
+
+def sample_fraction(n):
+    """(H, W): the fraction of each pixel's n x n sample centres inside the triangle, and whether
+    a sample lies within 0.01 px of the edge (its side is the rasterizer's rounding's to say)."""
+    s = (np.arange(n * W) + 0.5) / n, (np.arange(n * H) + 0.5) / n
+    d = side(s[0][None, :], s[1][:, None]).reshape(H, n, W, n)
+    return (d > 0).mean(axis=(1, 3)), (np.abs(d) < 0.01).any(axis=(1, 3))
+
+
+def area_fraction():
+    f, _ = sample_fraction(64)  # the pixel's area inside, within 1/64
+    return f
+
+
+def test_each_pixel_is_the_mean_light_of_its_samples():
+    mesh = edge_mesh()
+    for n in (1, 2, 3, 4):
+        frame = bezcore.render(mesh, W, H, camera=CAMERA, supersample=n, **FLAT)
+        fraction, near_edge = sample_fraction(n)
+        inside = frame.rgb[fraction == 1][0].astype(np.float64)
+        assert np.all(frame.rgb[fraction == 1] == inside) and np.all(frame.rgb[fraction == 0] == 255)
+        light = fraction[..., None] * decode(inside) + (1 - fraction[..., None]) * decode(255)
+        expected = np.floor(255 * encode(light) + 0.5)
+        ok = ~near_edge
+        edge = ok & (fraction > 0) & (fraction < 1)
+        if n > 1:
+            assert edge.sum() >= W // 2  # the edge crosses the image: mixed pixels
+        assert np.abs(frame.rgb[ok] - expected[ok]).max() <= 1, n  # (1: a pow's last bit at a tie)
+        assert np.mean(frame.rgb[ok] == expected[ok]) > 0.99
+
+
+def test_edge_pixels_approach_the_area_they_cover():
+    mesh = edge_mesh()
+    area = area_fraction()
+    band = (area > 0) & (area < 1)
+    errors = []
+    for n in (1, 2, 4, 8):
+        frame = bezcore.render(mesh, W, H, camera=CAMERA, supersample=n, **FLAT)
+        inside = decode(frame.rgb[area == 1][0])
+        # the covered fraction it shows, in blue (the channel farthest from the white background)
+        shown = (decode(frame.rgb[..., 2]) - decode(255)) / (inside[2] - decode(255))
+        err = np.abs(shown - area)[band]
+        assert err.max() <= 1.0 / n + 1 / 64 + 0.02, (n, err.max())  # a line misses at most a row of samples
+        errors.append(err.mean())
+    assert errors[0] > 0.2 and errors[-1] < errors[0] / 6, errors
+
+
+def test_one_sample_is_the_plain_render_and_the_buffers_keep_every_sample():
+    scene = bezcore.load(bezcore.examples.path("teapot"))
+    plain = bezcore.render(scene, 64, 48, ground=True, shadow_size=256)
+    one = bezcore.render(scene, 64, 48, ground=True, shadow_size=256, supersample=1)
+    np.testing.assert_array_equal(one.rgb, plain.rgb)
+    three = bezcore.render(scene, 64, 48, ground=True, shadow_size=256, supersample=3)
+    assert three.rgb.shape == (48, 64, 3) and three.depth.shape == (144, 192) and three.ao.shape == (144, 192)
+    assert three.normal.shape == (144, 192, 3) and three.patch_id.shape == (144, 192)
+    assert three.stats["supersample"] == 3 and three.stats["pixels"] == 64 * 48
+    assert three.stats["width"] == 64 and plain.stats["supersample"] == 1
+    # a pixel is covered where any of its samples is
+    on = (three.patch_id != -1).reshape(48, 3, 64, 3).any(axis=(1, 3))
+    assert three.stats["covered_pixels"] == int(on.sum()) >= plain.stats["covered_pixels"] - 64
+    # the same image as the plain one, up to the edges (mean difference well under a code)
+    assert np.abs(three.rgb.astype(int) - plain.rgb).mean() < 3
+
+
+def test_supersampled_images_are_the_same_bits_run_to_run_and_for_any_thread_count():
+    scene = bezcore.load(bezcore.examples.path("teapot"))
+    kw = dict(ground=True, shadow_size=256, supersample=2)
+    a = bezcore.render(scene, 60, 40, threads=1, **kw)
+    b = bezcore.render(scene, 60, 40, threads=2, **kw)
+    c = bezcore.render(scene, 60, 40, **kw)
+    np.testing.assert_array_equal(a.rgb, b.rgb)
+    np.testing.assert_array_equal(a.rgb, c.rgb)
+
+
+def test_the_curvature_legend_is_drawn_in_the_image_pixels():
+    scene = bezcore.load(bezcore.examples.path("teapot"))
+    kw = dict(ssao=False, shadows=False, view="mean", curvature_range=(-1.0, 1.0))
+    one = bezcore.render(scene, 200, 120, **kw)
+    two = bezcore.render(scene, 200, 120, supersample=2, **kw)
+    box = one.stats["curvature"]["legend_box"]
+    assert box is not None and two.stats["curvature"]["legend_box"] == box
+    x0, y0, x1, y1 = box
+    np.testing.assert_array_equal(two.rgb[y0:y1, x0:x1], one.rgb[y0:y1, x0:x1])
+    assert two.curvature.shape == (240, 400)
+
+
+def test_overlays_are_lines_of_the_image_pixels_hidden_by_the_nearest_sample():
+    scene = bezcore.load(bezcore.examples.path("teapot"))
+    kw = dict(ssao=False, shadows=False, bounding_box=True, level=6)
+    one = bezcore.render(scene, 120, 90, **kw)
+    four = bezcore.render(scene, 120, 90, supersample=4, **kw)
+    line = np.array(bezcore.overlays.BOUNDING_BOX_RGB) * 255 + 0.5
+    drawn = [np.all(f.rgb == line.astype(np.uint8), axis=2) for f in (one, four)]
+    # the same box, one pixel wide, not a line of a quarter pixel faded into the image
+    assert drawn[0].sum() > 100 and abs(int(drawn[1].sum()) - int(drawn[0].sum())) < 0.1 * drawn[0].sum()
+
+
+def test_anaglyph_and_line_views_take_samples_too():
+    scene = bezcore.load(bezcore.examples.path("teapot"))
+    for kw in (dict(anaglyph=True), dict(view="highlight"), dict(view="normal")):
+        f = bezcore.render(scene, 40, 30, ssao=False, shadows=False, level=4, supersample=2, **kw)
+        assert f.rgb.shape == (30, 40, 3) and f.depth.shape == (60, 80), kw
+        assert len(np.unique(f.rgb.reshape(-1, 3), axis=0)) > 20, kw  # edges mixed, not two colours
+
+
+def test_bad_supersample_is_refused():
+    scene = bezcore.load(bezcore.examples.path("teapot"))
+    for bad, err in ((0, ValueError), (MAX_SUPERSAMPLE + 1, ValueError), (2.0, TypeError), (True, TypeError),
+                     ("2", TypeError)):
+        with pytest.raises(err, match="supersample"):
+            bezcore.render(scene, 16, 12, supersample=bad)
+    with pytest.raises(ValueError, match="shadow_map"):
+        bezcore.render(scene, 16, 12, view="shadow_map", supersample=2)
+    with pytest.raises(bezcore.rendering.RenderError, match="supersample=8 .*16384"):
+        bezcore.render(scene, 4000, 3000, supersample=8)
+
+
+def test_cli_supersample(tmp_path, capsys):
+    out = tmp_path / "t.png"
+    assert main(["render", "example:teapot", "-o", str(out), "--size", "40x30", "--supersample", "2", "--json"]) == 0
+    rec = __import__("json").loads(capsys.readouterr().out)["frames"][0]
+    assert rec["supersample"] == 2 and rec["width"] == 40 and out.is_file()
+    assert main(["render", "example:teapot", "-o", str(out), "--view", "shadow_map", "--supersample", "2"]) == 2
+    assert "--supersample applies to the camera's views" in capsys.readouterr().err
