@@ -3,10 +3,6 @@
 #include <map>
 #include <mutex>
 
-#if defined(__linux__)
-#include <sys/mman.h>
-#endif
-
 namespace bezcore::render {
 namespace {
 
@@ -25,23 +21,6 @@ Pool& pool() {
 // not straddle one line more than they must.
 constexpr std::align_val_t kBlockAlign{64};
 
-// Blocks too large for the pool to keep many of (a 4K or supersampled frame's buffers) are
-// faulted in fresh every frame; on 2 MiB pages (where the kernel grants them: Linux's
-// transparent huge pages, "madvise" mode included) that is 512 times fewer faults.
-constexpr std::size_t kHugePage = std::size_t(2) << 20;
-constexpr std::size_t kHugeMin = std::size_t(16) << 20;
-constexpr std::align_val_t kHugeAlign{kHugePage};
-
-std::align_val_t block_align(std::size_t bytes) { return bytes >= kHugeMin ? kHugeAlign : kBlockAlign; }
-
-void* new_block(std::size_t bytes) {
-    void* p = ::operator new(bytes, block_align(bytes));
-#ifdef MADV_HUGEPAGE
-    if (bytes >= kHugeMin) madvise(p, bytes / kHugePage * kHugePage, MADV_HUGEPAGE);  // (advice: may fail)
-#endif
-    return p;
-}
-
 }  // namespace
 
 void* pixel_pool_allocate(std::size_t bytes) {
@@ -55,7 +34,7 @@ void* pixel_pool_allocate(std::size_t bytes) {
             P.bytes -= bytes;
             return b;
         }
-        return new_block(bytes);
+        return ::operator new(bytes, kBlockAlign);
     }
     return ::operator new(bytes);
 }
@@ -70,7 +49,7 @@ void pixel_pool_free(void* p, std::size_t bytes) {
             P.bytes += bytes;
             return;
         }
-        ::operator delete(p, block_align(bytes));
+        ::operator delete(p, kBlockAlign);
         return;
     }
     ::operator delete(p);
@@ -84,7 +63,7 @@ void pixel_pool_trim() {
         blocks.swap(P.blocks);
         P.bytes = 0;
     }
-    for (auto& b : blocks) ::operator delete(b.second, block_align(b.first));
+    for (auto& b : blocks) ::operator delete(b.second, kBlockAlign);
 }
 
 std::size_t pixel_pool_bytes() {

@@ -6,9 +6,7 @@
 // Large buffers (1 MiB and up) come from a small pool of freed blocks of the same size when one
 // is there: the next frame of the same size (a turntable, a benchmark) reuses the pages of the
 // last one's freed buffers instead of faulting in fresh zeroed pages from the kernel. The pool
-// keeps at most kPixelPoolBytes; pixel_pool_trim() hands it all back. Blocks of 16 MiB and up
-// are asked for on 2 MiB pages (Linux's transparent huge pages): frames past the pool (4K, or
-// supersampled) fault their buffers in fresh every time, 512 times fewer faults that way.
+// keeps at most kPixelPoolBytes; pixel_pool_trim() hands it all back.
 #pragma once
 #include <cstddef>
 #include <memory>
