@@ -166,6 +166,8 @@ def test_bad_supersample_is_refused():
             bezcore.render(scene, 16, 12, supersample=bad)
     with pytest.raises(ValueError, match="shadow_map"):
         bezcore.render(scene, 16, 12, view="shadow_map", supersample=2)
+    with pytest.raises(TypeError, match="supersample"):  # (the type first, whatever the view)
+        bezcore.render(scene, 16, 12, view="shadow_map", supersample=np.array([2, 2]))
     with pytest.raises(bezcore.rendering.RenderError, match="supersample=8 .*16384"):
         bezcore.render(scene, 4000, 3000, supersample=8)
 
@@ -177,3 +179,87 @@ def test_cli_supersample(tmp_path, capsys):
     assert rec["supersample"] == 2 and rec["width"] == 40 and out.is_file()
     assert main(["render", "example:teapot", "-o", str(out), "--view", "shadow_map", "--supersample", "2"]) == 2
     assert "--supersample applies to the camera's views" in capsys.readouterr().err
+
+
+def reference_resolve(big, n, as_light):
+    """The resolve in float64 NumPy: each pixel the code of its samples' mean light, or their
+    mean code (a half rounded up)."""
+    h, w = big.shape[0] // n, big.shape[1] // n
+    blocks = big.reshape(h, n, w, n, 3).astype(np.float64)
+    if not as_light:
+        return np.floor(blocks.mean(axis=(1, 3)) + 0.5)
+    return np.floor(255 * encode(decode(blocks).mean(axis=(1, 3))) + 0.5)
+
+
+@pytest.mark.parametrize("kw", [dict(view="composite", ground=True), dict(view="albedo"),
+                                dict(view="normal", ssao=False), dict(view="shadow", ground=True),
+                                dict(view="depth", ssao=False, shadows=False), dict(view="uv", ssao=False),
+                                dict(view="highlight", shadows=False), dict(anaglyph=True, ssao=False)],
+                         ids=lambda kw: kw.get("view", "anaglyph"))
+def test_a_supersampled_frame_is_the_resolve_of_a_frame_of_its_samples(kw):
+    # the same mesh and camera at twice the size, with the AO blur twice as wide: the buffers bit
+    # for bit, and the image the resolve of that frame's (as light; the data views as codes)
+    scene = bezcore.load(bezcore.examples.path("teapot"))
+    mesh = bezcore.tessellate(scene, level=6)
+    cam = Camera.frame(scene, aspect=4 / 3)
+    common = dict(camera=cam, shadow_size=256, **kw)
+    small = bezcore.render(mesh, 64, 48, supersample=2, blur_radius=3, **common)
+    big = bezcore.render(mesh, 128, 96, blur_radius=6, **common)
+    for name in ("depth", "normal", "ao", "shadow", "patch_id"):
+        np.testing.assert_array_equal(getattr(small, name), getattr(big, name), err_msg=name)
+    data = kw.get("view") in bezcore.rendering.DATA_VIEWS
+    expected = reference_resolve(big.rgb, 2, as_light=not data)
+    diff = np.abs(small.rgb - expected)
+    assert diff.max() <= (0 if data else 1)  # (light: float64 sums in another order, a tie's last bit)
+    assert np.mean(diff == 0) > 0.999
+    assert (np.abs(reference_resolve(big.rgb, 2, as_light=data) - small.rgb) > 1).any()  # the other rule differs
+
+
+def test_a_pixel_half_in_shadow_shows_half_the_visibility():
+    scene = bezcore.load(bezcore.examples.path("teapot"))
+    f = bezcore.render(scene, 120, 90, view="shadow", supersample=4, ground=True, pcf=1, ssao=False, shadow_size=1024)
+    vis = f.shadow.reshape(90, 4, 120, 4).mean(axis=(1, 3))
+    covered = (f.patch_id != -1).reshape(90, 4, 120, 4).all(axis=(1, 3))
+    mixed = covered & (vis > 0.2) & (vis < 0.8)
+    assert mixed.sum() > 20
+    assert np.abs(f.rgb[..., 0][mixed] - 255 * vis[mixed]).max() <= 1
+
+
+def test_the_mesh_is_made_for_the_image_pixels():
+    scene = bezcore.load(bezcore.examples.path("teapot"))
+    one = bezcore.render(scene, 80, 60, ssao=False, shadows=False)
+    three = bezcore.render(scene, 80, 60, ssao=False, shadows=False, supersample=3)
+    drop = ("total_ms", "ms")
+    assert {k: v for k, v in three.stats["tessellation"].items() if k not in drop and "ms" not in k} == \
+        {k: v for k, v in one.stats["tessellation"].items() if k not in drop and "ms" not in k}
+    assert three.stats["triangles"] == one.stats["triangles"]
+
+
+def test_overlays_are_hidden_by_each_pixel_s_nearest_sample():
+    depth = np.array([[np.inf, 5.0, 2.0, np.inf], [7.0, np.inf, 3.0, 1.0]], np.float32)
+    got = bezcore.supersampling.nearest_depth(depth, 2)
+    assert got.tolist() == [[5.0, 1.0]]
+    assert bezcore.supersampling.nearest_depth(depth, 1) is depth
+
+
+def test_degenerate_pixels_are_counted_in_pixels():
+    from test_curvature import cone_patch
+
+    cone = bezcore.Scene.from_patches(cone_patch()[None])
+    mesh = bezcore.tessellate(cone, level=4)
+    uv = np.array(mesh.uv)
+    uv[:, 0] = 0  # every pixel at the apex: curvature undefined
+    apex = Mesh(mesh.vertices, mesh.normals, mesh.triangles, mesh.patch_ids, uv=uv)
+    for n in (1, 3):
+        f = bezcore.render(cone, 60, 45, mesh=apex, view="mean", supersample=n, ssao=False, shadows=False)
+        st = f.stats["curvature"]["degenerate_pixels"]
+        assert 0 < st == f.stats["covered_pixels"] <= 60 * 45, n
+
+
+def test_resolve_takes_codes_only():
+    with pytest.raises(TypeError, match="uint8"):
+        bezcore.supersampling.resolve(np.ones((4, 4, 3)) / 2, 2)
+    with pytest.raises(ValueError, match="uint8"):
+        bezcore._core.resolve_samples(np.ones((4, 4, 3), bool), 2, True, 1)
+    with pytest.raises(ValueError, match="multiples"):
+        bezcore.supersampling.resolve(np.zeros((5, 4, 3), np.uint8), 2)

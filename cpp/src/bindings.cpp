@@ -810,7 +810,9 @@ py::array_t<std::int32_t> raster_coverage_py(const py::array& xy, int width, int
 }
 // A supersampled image (factor H, factor W, 3) uint8, averaged as light to (H, W, 3)
 // (render/resolve.hpp).
-py::array_t<std::uint8_t> resolve_samples_py(const py::array& samples, int factor, int threads) {
+py::array_t<std::uint8_t> resolve_samples_py(const py::array& samples, int factor, bool as_light, int threads) {
+    if (!samples.dtype().is(py::dtype::of<std::uint8_t>()))  // (not cast: floats 0..1 would become 0)
+        throw std::invalid_argument("samples must be an (H, W, 3) uint8 image");
     auto a = py::array_t<std::uint8_t, py::array::c_style>::ensure(samples);
     if (!a || a.ndim() != 3 || a.shape(2) != 3)
         throw std::invalid_argument("samples must be an (H, W, 3) uint8 image");
@@ -822,7 +824,7 @@ py::array_t<std::uint8_t> resolve_samples_py(const py::array& samples, int facto
                                    static_cast<py::ssize_t>(3)});
     {
         py::gil_scoped_release release;
-        render::resolve_samples(a.data(), width, height, factor, out.mutable_data(), threads);
+        render::resolve_samples(a.data(), width, height, factor, as_light, out.mutable_data(), threads);
     }
     return out;
 }
@@ -886,7 +888,8 @@ PYBIND11_MODULE(_core, m) {
           py::arg("float64") = false, py::arg("screen_numerators") = false, py::arg("joined") = py::none(),
           py::arg("corner_moves") = py::none());
     m.def("join_sides", &join_sides_py, py::arg("buckets"), py::arg("tolerance"));
-    m.def("resolve_samples", &resolve_samples_py, py::arg("samples"), py::arg("factor"), py::arg("threads"));
+    m.def("resolve_samples", &resolve_samples_py, py::arg("samples"), py::arg("factor"), py::arg("as_light"),
+          py::arg("threads"));
     m.def("raster_coverage", &raster_coverage_py, py::arg("triangles"), py::arg("width"), py::arg("height"),
           py::arg("threads"));
 }

@@ -55,17 +55,20 @@ int main() {
     std::vector<std::uint8_t> codes(3 * width * height);
     for (std::size_t i = 0; i < codes.size(); ++i) codes[i] = static_cast<std::uint8_t>((i * 37 + 11) % 256);
     for (int factor = 1; factor <= 8; ++factor) {
-        // Uniform blocks give their code back.
+        // Uniform blocks give their code back, either way.
         const auto s = blocks(codes, width, height, factor, false);
-        std::vector<std::uint8_t> out(codes.size());
-        resolve_samples(s.data(), width, height, factor, out.data(), 1);
-        CHECK(out == codes);
+        for (const bool light : {true, false}) {
+            std::vector<std::uint8_t> out(codes.size());
+            resolve_samples(s.data(), width, height, factor, light, out.data(), 1);
+            CHECK(out == codes);
+        }
         // A checkerboard of k and 255 - k: the code of the mean light of its samples.
         const auto c = blocks(codes, width, height, factor, true);
-        std::vector<std::uint8_t> one(codes.size()), two(codes.size());
-        resolve_samples(c.data(), width, height, factor, one.data(), 1);
-        resolve_samples(c.data(), width, height, factor, two.data(), 2);
+        std::vector<std::uint8_t> one(codes.size()), two(codes.size()), by_code(codes.size());
+        resolve_samples(c.data(), width, height, factor, true, one.data(), 1);
+        resolve_samples(c.data(), width, height, factor, true, two.data(), 2);
         CHECK(one == two);  // the same bits for any thread count
+        resolve_samples(c.data(), width, height, factor, false, by_code.data(), 2);
         for (std::size_t i = 0; i < codes.size(); ++i) {
             const int px = static_cast<int>(i / 3) % width, py = static_cast<int>(i / 3) / width;
             int odd = 0;  // samples of the block that hold 255 - k
@@ -74,14 +77,18 @@ int main() {
             const int n = factor * factor;
             const long double mean = ((n - odd) * decode(codes[i] / 255.0L) + odd * decode((255 - codes[i]) / 255.0L)) / n;
             const long double e = 255 * encode(mean);
-            if (std::fabs(e - std::floor(e) - 0.5L) < 1e-9L) continue;
-            CHECK(one[i] == std::lround(e));
+            if (std::fabs(e - std::floor(e) - 0.5L) >= 1e-9L) CHECK(one[i] == std::lround(e));
+            // as codes: the mean code, a half rounded up
+            const int sum = (n - odd) * codes[i] + odd * (255 - codes[i]);
+            CHECK(by_code[i] == static_cast<int>(std::floor(static_cast<double>(sum) / n + 0.5)));
         }
     }
     // Black and white half and half: the code of half the light (188), not the mean code (128).
     const std::vector<std::uint8_t> bw = {0, 0, 0, 255, 255, 255, 255, 255, 255, 0, 0, 0};  // 2x2 samples
     std::uint8_t px[3];
-    resolve_samples(bw.data(), 1, 1, 2, px, 1);
+    resolve_samples(bw.data(), 1, 1, 2, true, px, 1);
     CHECK(px[0] == 188 && px[1] == 188 && px[2] == 188);
+    resolve_samples(bw.data(), 1, 1, 2, false, px, 1);  // as data: half of 255, rounded up
+    CHECK(px[0] == 128 && px[1] == 128 && px[2] == 128);
     return bztest::finish("test_resolve");
 }

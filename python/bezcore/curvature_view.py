@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from .curvature import scene_curvature
+from .supersampling import pixels_with_any
 
 #: view name -> the curvature array it shows
 CURVATURE_VIEWS = {"gaussian": "gaussian", "mean": "mean", "max": "k1", "min": "k2"}
@@ -171,7 +172,7 @@ def shade(scene, view, eyes, bg, q, *, radius, backend="cpu", before_legend=None
         img[pid == -2] = GROUND_RGB
         images.append(np.array(before_legend(img)) if before_legend is not None else img)
     box = None
-    ndeg = int(degenerate.sum())
+    ndeg = pixels_with_any(degenerate, int(q.get("supersample", 1)))  # (pixels, not samples)
     if legend:
         for img in images:
             box = draw_legend(img, lo, hi, style, bands, ndeg)

@@ -19,7 +19,7 @@ from .lights import DirectionalLight, PointLight, default_lights
 from .point_bounds import point_bounds
 from .adaptive import JOIN_TOLERANCE, checked_join_tolerance, checked_off_view, checked_tolerance_px, tessellate_adaptive, view_bounds
 from .memory import available_memory
-from .supersampling import checked_supersample, nearest_depth, resolve
+from .supersampling import checked_supersample, nearest_depth, pixels_with_any, resolve
 from .mesh import Mesh, int32_indices, tessellate
 from .scene import Scene
 from .winding import wound_by_normals
@@ -28,6 +28,9 @@ log = logging.getLogger("bezcore")
 
 VIEWS = ("composite", "albedo", "normal", "depth", "position", "ao", "shadow", "shadow_map", "uv",
          *curvature_view.CURVATURE_VIEWS) + LINE_VIEWS
+#: Views whose codes are linear in the buffer they show: supersampled, their samples' codes are
+#: averaged as numbers (a pixel half in shadow shows half the visibility), the others' as light.
+DATA_VIEWS = ("normal", "depth", "position", "ao", "shadow", "uv")
 MAX_SIDE = 16384
 #: At most this many pixels a frame (about 20 GiB of buffers), whatever memory is free.
 MAX_PIXELS = 2 ** 27
@@ -145,7 +148,6 @@ def _check_numbers(q):
     """The numeric settings: integers in range and finite reals (NaN got through the old checks
     and filled the AO buffer with NaN), checked once, before any work; `q` gets the checked values."""
     q["threads"] = thread_count(q["threads"])
-    q["supersample"] = checked_supersample(q["supersample"])
     q["ssao_samples"] = integer(q["ssao_samples"], "ssao_samples", 1, 256)
     q["blur_radius"] = integer(q["blur_radius"], "blur_radius", 0, 32)
     for name in ("bias_constant", "bias_slope"):
@@ -423,7 +425,7 @@ def _eye_image(view, res, bg, cam, width, height, sphere, analysis, q, base=None
     else:
         img = _view_image(view, res, bg)
     if base is None and view != "shadow_map":
-        img = resolve(img, factor, q["threads"])
+        img = resolve(img, factor, q["threads"], as_light=view not in DATA_VIEWS)
     if analysis["segments"]:
         if view == "shadow_map":
             raise ValueError("overlays are drawn on the camera's image, not on view='shadow_map'")
@@ -440,9 +442,7 @@ def _covered_pixels(res, factor):
     """Pixels of the image with a sample on the surface (or the ground)."""
     if factor == 1:
         return int(res["covered_pixels"])
-    on = res["patch_id"] != -1
-    h, w = on.shape[0] // factor, on.shape[1] // factor
-    return int(np.count_nonzero(on.reshape(h, factor, w, factor).any(axis=(1, 3))))
+    return pixels_with_any(res["patch_id"] != -1, factor)
 
 
 def _mesh_bounds(mesh):
@@ -524,6 +524,7 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
     if unknown:
         raise TypeError(f"render() got unknown settings: {', '.join(sorted(unknown))}")
     q = {**QUALITY, **quality}
+    q["supersample"] = checked_supersample(q["supersample"])  # (before the views' checks read it)
     frame_fn = None  # the passes of one eye: _core.render_frame, or their OpenCL twin
     if backend == "opencl" or getattr(backend, "name", None) == "opencl":
         from functools import partial
@@ -537,7 +538,7 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
         raise ValueError(f"view must be one of {', '.join(VIEWS)}; got {view!r}")
     if view == "shadow_map" and anaglyph:
         raise ValueError("view='shadow_map' cannot be an anaglyph")
-    if view == "shadow_map" and quality.get("supersample", 1) != 1:
+    if view == "shadow_map" and q["supersample"] != 1:
         raise ValueError("supersample= applies to the camera's views, not to view='shadow_map' (its size is "
                          "shadow_size)")
     curvature_view.check_settings(q)  # (in every view, as the highlight settings: a typo fails at once)

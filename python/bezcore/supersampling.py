@@ -1,9 +1,11 @@
 """Supersampling (``render(..., supersample=N)``): the passes run at N times the size each way,
 and each pixel of the image is the mean light of its N x N samples, so that edges, silhouettes
 and detail finer than a pixel (the teapot lid's gap, thin highlight stripes) are antialiased
-rather than dotted. The mean is taken of light, not of codes (sRGB codes decoded, averaged,
-encoded: ``_core.resolve_samples``, cpp/src/render/resolve.cpp), as a mean of codes would darken
-every edge between light and dark."""
+rather than dotted. Images of colour are averaged as light, not as codes (sRGB codes decoded,
+averaged, encoded: ``_core.resolve_samples``, cpp/src/render/resolve.cpp), as a mean of codes
+would darken every edge between light and dark; images of data whose codes are linear in the
+value (render's views shadow, ao, depth, normal, position, uv) as codes, so that a pixel half in
+shadow shows half the visibility."""
 from __future__ import annotations
 
 import numpy as np
@@ -21,12 +23,23 @@ def checked_supersample(value) -> int:
     return integer(value, "supersample", 1, MAX_SUPERSAMPLE)
 
 
-def resolve(samples, factor: int, threads: int = 0):
-    """An (factor H, factor W, 3) uint8 image averaged down to (H, W, 3), as light; the image
-    itself where ``factor`` is 1."""
+def resolve(samples, factor: int, threads: int = 0, *, as_light: bool = True):
+    """An (factor H, factor W, 3) uint8 image averaged down to (H, W, 3): as light (sRGB
+    colour), or with ``as_light=False`` as codes (data shown linearly); the image itself where
+    ``factor`` is 1."""
+    samples = np.asarray(samples)
+    if samples.dtype != np.uint8:  # (a cast would make colours in 0..1 black)
+        raise TypeError(f"resolve takes a uint8 image of codes, got {samples.dtype}")
     if factor == 1:
         return samples
-    return _core.resolve_samples(np.ascontiguousarray(samples, np.uint8), int(factor), int(threads))
+    return _core.resolve_samples(samples, int(factor), bool(as_light), int(threads))
+
+
+def pixels_with_any(mask, factor: int) -> int:
+    """How many pixels have a sample where the (factor H, factor W) ``mask`` is True."""
+    mask = np.asarray(mask, bool)
+    h, w = mask.shape[0] // factor, mask.shape[1] // factor
+    return int(np.count_nonzero(mask.reshape(h, factor, w, factor).any(axis=(1, 3))))
 
 
 def nearest_depth(depth, factor: int):
@@ -38,4 +51,4 @@ def nearest_depth(depth, factor: int):
     return depth.reshape(h, factor, w, factor).min(axis=(1, 3))
 
 
-__all__ = ["MAX_SUPERSAMPLE", "checked_supersample", "resolve", "nearest_depth"]
+__all__ = ["MAX_SUPERSAMPLE", "checked_supersample", "resolve", "pixels_with_any", "nearest_depth"]
