@@ -208,14 +208,16 @@ def test_default_render_with_ssao_matches_cpu(backend):
 
 
 def test_supersampled_render_matches_cpu(backend):
-    """supersample=2: the passes at twice the size each way (the AO blur twice as wide), the
-    image resolved from them; the same resolve on both backends."""
+    """supersample=2 over a transparent background: the passes at twice the size each way (the
+    AO blur twice as wide), the image and its alpha resolved from them; the same resolve on both
+    backends."""
     scene = bezcore.load(DATA / "teapot.bv")
-    kw = dict(level=8, ground=True, supersample=2, shadow_size=512)
+    kw = dict(level=8, ground=True, supersample=2, shadow_size=512, transparent=True)
     cpu = bezcore.render(scene, 80, 60, **kw)
     got = bezcore.render(scene, 80, 60, backend=backend, **kw)
     assert got.rgb.shape == (60, 80, 3) and got.depth.shape == (120, 160)
     compare_frames(cpu, got)
+    np.testing.assert_array_equal(got.alpha, cpu.alpha)  # (from the coverage, the same on both)
     if backend.fp64:
         np.testing.assert_array_equal(got.ao, cpu.ao)
         np.testing.assert_array_equal(got.rgb, cpu.rgb)

@@ -263,3 +263,59 @@ def test_resolve_takes_codes_only():
         bezcore._core.resolve_samples(np.ones((4, 4, 3), bool), 2, True, 1)
     with pytest.raises(ValueError, match="multiples"):
         bezcore.supersampling.resolve(np.zeros((5, 4, 3), np.uint8), 2)
+
+
+def test_transparent_alpha_is_the_covered_share_and_the_colour_that_of_the_covered_samples():
+    mesh = edge_mesh()
+    for n in (1, 2, 4):
+        f = bezcore.render(mesh, W, H, camera=CAMERA, supersample=n, transparent=True, **FLAT)
+        fraction, near_edge = sample_fraction(n)
+        ok = ~near_edge
+        assert f.alpha.shape == (H, W) and f.alpha.dtype == np.uint8
+        np.testing.assert_array_equal(f.alpha[ok], np.floor(255 * fraction[ok] + 0.5))
+        inside = f.rgb[fraction == 1][0]
+        assert np.all(f.rgb[f.alpha > 0] == inside)  # no white fringe: the background is not mixed in
+        assert np.all(f.rgb[f.alpha == 0] == 255)
+        np.testing.assert_array_equal(f.rgba[..., :3], f.rgb)
+        np.testing.assert_array_equal(f.rgba[..., 3], f.alpha)
+    plain = bezcore.render(mesh, W, H, camera=CAMERA, **FLAT)
+    assert plain.alpha is None and np.all(plain.rgba[..., 3] == 255)
+
+
+def test_transparent_frames_save_as_rgba_and_refuse_formats_without_alpha(tmp_path):
+    from PIL import Image
+
+    scene = bezcore.load(bezcore.examples.path("teapot"))
+    f = bezcore.render(scene, 40, 30, ssao=False, shadow_size=256, supersample=2, transparent=True)
+    assert 0 < np.mean(f.alpha == 0) < 1 and np.any((f.alpha > 0) & (f.alpha < 255))
+    for name in ("t.png", "t.tif"):
+        f.save(tmp_path / name)
+        back = np.asarray(Image.open(tmp_path / name))
+        np.testing.assert_array_equal(back, f.rgba)
+    for name in ("t.jpg", "t.gif", "t.bmp"):
+        with pytest.raises(ValueError, match="transparent"):
+            f.save(tmp_path / name)
+        assert not (tmp_path / name).exists()
+    out = tmp_path / "cli.jpg"
+    assert main(["render", "example:teapot", "-o", str(out), "--transparent"]) == 2
+    assert not out.exists()
+
+
+def test_transparent_overlays_and_legend_are_opaque():
+    scene = bezcore.load(bezcore.examples.path("teapot"))
+    f = bezcore.render(scene, 200, 120, ssao=False, shadows=False, view="mean", bounding_box=True, supersample=2,
+                       transparent=True)
+    line = (np.array(bezcore.overlays.BOUNDING_BOX_RGB) * 255 + 0.5).astype(np.uint8)
+    drawn = np.all(f.rgb == line, axis=2)
+    off_surface = drawn & ((f.patch_id != -1).reshape(120, 2, 200, 2).sum(axis=(1, 3)) == 0)
+    assert off_surface.sum() > 50 and np.all(f.alpha[off_surface] == 255)  # box lines over the background
+    x0, y0, x1, y1 = f.stats["curvature"]["legend_box"]
+    assert np.all(f.alpha[y0:y1, x0:x1] == 255)
+
+
+def test_bad_transparent_is_refused():
+    scene = bezcore.load(bezcore.examples.path("teapot"))
+    with pytest.raises(TypeError, match="transparent"):
+        bezcore.render(scene, 16, 12, transparent="yes")
+    with pytest.raises(ValueError, match="shadow_map"):
+        bezcore.render(scene, 16, 12, view="shadow_map", transparent=True)

@@ -808,9 +808,10 @@ py::array_t<std::int32_t> raster_coverage_py(const py::array& xy, int width, int
     }
     return to_numpy(std::move(c), {height, width});
 }
-// A supersampled image (factor H, factor W, 3) uint8, averaged as light to (H, W, 3)
-// (render/resolve.hpp).
-py::array_t<std::uint8_t> resolve_samples_py(const py::array& samples, int factor, bool as_light, int threads) {
+// A supersampled image (factor H, factor W, 3) uint8, averaged to (H, W, 3) (render/resolve.hpp);
+// with a `covered` mask (factor H, factor W) bool, the pair (image, alpha).
+py::object resolve_samples_py(const py::array& samples, int factor, bool as_light, int threads,
+                              const py::object& covered) {
     if (!samples.dtype().is(py::dtype::of<std::uint8_t>()))  // (not cast: floats 0..1 would become 0)
         throw std::invalid_argument("samples must be an (H, W, 3) uint8 image");
     auto a = py::array_t<std::uint8_t, py::array::c_style>::ensure(samples);
@@ -822,11 +823,25 @@ py::array_t<std::uint8_t> resolve_samples_py(const py::array& samples, int facto
     threads = checked_threads(threads);
     py::array_t<std::uint8_t> out({static_cast<py::ssize_t>(height), static_cast<py::ssize_t>(width),
                                    static_cast<py::ssize_t>(3)});
+    const bool masked = !covered.is_none();
+    py::array_t<bool, py::array::c_style> mask;
+    py::array_t<std::uint8_t> alpha;
+    if (masked) {
+        if (!py::isinstance<py::array>(covered) || !py::array(covered).dtype().is(py::dtype::of<bool>()))
+            throw std::invalid_argument("covered must be a bool mask of the samples");
+        mask = py::array_t<bool, py::array::c_style>::ensure(covered);
+        if (!mask || mask.ndim() != 2 || mask.shape(0) != a.shape(0) || mask.shape(1) != a.shape(1))
+            throw std::invalid_argument("covered must be an (H, W) bool mask of the samples");
+        alpha = py::array_t<std::uint8_t>({static_cast<py::ssize_t>(height), static_cast<py::ssize_t>(width)});
+    }
     {
         py::gil_scoped_release release;
-        render::resolve_samples(a.data(), width, height, factor, as_light, out.mutable_data(), threads);
+        render::resolve_samples(a.data(), width, height, factor, as_light, out.mutable_data(), threads,
+                                masked ? reinterpret_cast<const std::uint8_t*>(mask.data()) : nullptr,
+                                masked ? alpha.mutable_data() : nullptr);
     }
-    return out;
+    if (masked) return py::make_tuple(out, alpha);
+    return std::move(out);
 }
 }  // namespace
 
@@ -889,7 +904,7 @@ PYBIND11_MODULE(_core, m) {
           py::arg("corner_moves") = py::none());
     m.def("join_sides", &join_sides_py, py::arg("buckets"), py::arg("tolerance"));
     m.def("resolve_samples", &resolve_samples_py, py::arg("samples"), py::arg("factor"), py::arg("as_light"),
-          py::arg("threads"));
+          py::arg("threads"), py::arg("covered") = py::none());
     m.def("raster_coverage", &raster_coverage_py, py::arg("triangles"), py::arg("width"), py::arg("height"),
           py::arg("threads"));
 }

@@ -90,5 +90,18 @@ int main() {
     CHECK(px[0] == 188 && px[1] == 188 && px[2] == 188);
     resolve_samples(bw.data(), 1, 1, 2, false, px, 1);  // as data: half of 255, rounded up
     CHECK(px[0] == 128 && px[1] == 128 && px[2] == 128);
+    // With a mask: the covered samples' mean, and their share as alpha (1 of 4: 64 = round(63.75)).
+    const std::uint8_t covered[4] = {1, 0, 0, 0}, none[4] = {0, 0, 0, 0};
+    std::uint8_t alpha = 0;
+    resolve_samples(bw.data(), 1, 1, 2, true, px, 1, covered, &alpha);
+    CHECK(px[0] == 0 && alpha == 64);  // sample 0 is black: no white mixed in
+    resolve_samples(bw.data(), 1, 1, 2, true, px, 1, none, &alpha);
+    CHECK(px[0] == 188 && alpha == 0);  // none covered: the mean of all
+    for (int k = 0; k <= 64; ++k) {  // alpha of k covered of 8 x 8, against round(255 k / 64)
+        std::vector<std::uint8_t> s(3 * 64, 200), m(64, 0);
+        for (int i = 0; i < k; ++i) m[(i * 37) % 64] = 1;
+        resolve_samples(s.data(), 1, 1, 8, false, px, 1, m.data(), &alpha);
+        CHECK(alpha == static_cast<int>(std::floor(255.0 * k / 64 + 0.5)) && px[0] == 200);
+    }
     return bztest::finish("test_resolve");
 }

@@ -259,7 +259,7 @@ def cmd_render(args) -> int:
     if args.frames > 1 and args.camera is not None:
         raise ValueError("--frames turns the view about the scene from --azimuth; --camera is one fixed view")
     for k in {0, args.frames - 1}:  # before the work, not after it
-        image_format(_numbered(args.output, k, args.frames))
+        image_format(_numbered(args.output, k, args.frames), alpha=args.transparent)
     _check_folder(args.output)
     _check_render_options(args)
     t0 = time.perf_counter()
@@ -268,7 +268,7 @@ def cmd_render(args) -> int:
     width, height = args.size
     # a uniform level: one mesh for every frame; otherwise each frame is tessellated for its view
     mesh = tessellate(scene, level=args.level, join_tolerance=args.join_tolerance) if args.level is not None else None
-    quality = {"ground": args.ground, "mesh": mesh, "tolerance_px": args.tolerance, "split": args.split,
+    quality = {"ground": args.ground, "mesh": mesh, "transparent": args.transparent, "tolerance_px": args.tolerance, "split": args.split,
                "off_view": args.off_view, "tight_bounds": args.tight_bounds}
     if mesh is None:  # (with --level the mesh above took it)
         quality["join_tolerance"] = args.join_tolerance
@@ -326,6 +326,7 @@ def _check_render_options(args):
         ("--highlight-width", args.highlight_width is not None and not lines, "--view highlight or reflection"),
         ("--supersample", args.supersample is not None and args.view == "shadow_map",
          "the camera's views (not --view shadow_map, whose size is --shadow-size)"),
+        ("--transparent", args.transparent and args.view == "shadow_map", "the camera's views (not --view shadow_map)"),
         ("--shadow-size", args.shadow_size is not None and args.no_shadows, "shadows (not with --no-shadows)"),
         ("--pcf", args.pcf is not None and args.no_shadows, "shadows (not with --no-shadows)"),
         ("--ssao-samples", args.ssao_samples is not None and args.no_ssao, "SSAO (not with --no-ssao)"),
@@ -460,6 +461,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--supersample", type=int, default=None, metavar="N",
                    help="antialiasing: N x N samples a pixel, averaged as light, 1 to 8 (default 1; the passes' "
                         "time and memory grow as N^2)")
+    s.add_argument("--transparent", action="store_true",
+                   help="a transparent background: an RGBA image (.png, .tif, .webp), each pixel's opacity the share "
+                        "of it the surface covers (with --supersample, edges partly opaque)")
     s.add_argument("--view", default="composite",
                    choices=["composite", "albedo", "normal", "depth", "position", "ao", "shadow", "shadow_map", "uv",
                             "gaussian", "mean", "max", "min", "highlight", "reflection"],

@@ -106,9 +106,10 @@ def _label(v):
     return f"{v:.4g}"
 
 
-def draw_legend(img, lo, hi, style, bands, degenerate_pixels):
+def draw_legend(img, lo, hi, style, bands, degenerate_pixels, painted=None):
     """Draws a colour bar (top: hi, bottom: lo) at the right edge, with its labels where the image
-    is large enough for text; returns the bar's box (x0, y0, x1, y1), pixel bounds, exclusive."""
+    is large enough for text; returns the bar's box (x0, y0, x1, y1), pixel bounds, exclusive.
+    ``painted`` (H, W) bool, if given, is set True over all it draws (bar, frame, label boxes)."""
     from PIL import Image, ImageDraw
 
     H, W = img.shape[:2]
@@ -121,23 +122,31 @@ def draw_legend(img, lo, hi, style, bands, degenerate_pixels):
         return None
     t = 1.0 - (np.arange(bar_h) + 0.5) / bar_h
     img[y0:y1, x0:x1] = colorize(t, style, bands)[:, None, :]
+    rects = [(x0, y0, x1 - 1, y1 - 1)]  # (inclusive corners, as PIL draws them)
     if H >= 96 and W >= 160:  # room for the labels beside the object
         pil = Image.fromarray(img)
         draw = ImageDraw.Draw(pil)
         draw.rectangle([x0 - 1, y0 - 1, x1, y1], outline=(0, 0, 0))
+        rects.append((x0 - 1, y0 - 1, x1, y1))
         for text, y in ((_label(hi), y0), (_label(lo), y1 - 10)):
             tw = draw.textlength(text)
             bx = max(0, x0 - 4 - tw)
             draw.rectangle([bx - 1, y - 1, x0 - 3, y + 10], fill=(255, 255, 255))
             draw.text((bx, y), text, fill=(0, 0, 0))
+            rects.append((bx - 1, y - 1, x0 - 3, y + 10))
         if degenerate_pixels:
             draw.rectangle([x0, y1 + 4, x1 - 1, y1 + 4 + bar_w], fill=DEGENERATE_RGB, outline=(0, 0, 0))
-            draw.text((max(0, x0 - 4 - draw.textlength("undefined")), y1 + 4), "undefined", fill=(0, 0, 0))
+            tx = max(0, x0 - 4 - draw.textlength("undefined"))
+            draw.text((tx, y1 + 4), "undefined", fill=(0, 0, 0))
+            rects += [(x0, y1 + 4, x1 - 1, y1 + 4 + bar_w), (int(tx), y1 + 4, x0 - 1, y1 + 14)]
         img[...] = np.asarray(pil)
+    if painted is not None:
+        for a, b, c, d in rects:
+            painted[max(int(b), 0):int(d) + 1, max(int(a), 0):int(c) + 1] = True
     return (int(x0), int(y0), int(x1), int(y1))
 
 
-def shade(scene, view, eyes, bg, q, *, radius, backend="cpu", before_legend=None):
+def shade(scene, view, eyes, bg, q, *, radius, backend="cpu"):
     """The images of a curvature view, one per eye's G-buffer in ``eyes`` (one range for all,
     from the first), with the first eye's per-pixel buffers and the ``stats["curvature"]`` entry;
     ``radius``: the scene's bounding sphere's (the automatic range's floor).
@@ -145,8 +154,6 @@ def shade(scene, view, eyes, bg, q, *, radius, backend="cpu", before_legend=None
     Range: ``curvature_range`` if given, else the PERCENTILES of the first eye's visible defined
     values (not the ground). Background pixels keep ``bg``; degenerate pixels are DEGENERATE_RGB.
     With ``q["flip_normals"]`` (where render has it) the signs follow the flipped normals.
-    ``before_legend``: a function of each image before the legend is drawn on what it returns
-    (render's resolve of supersampled images: the legend is drawn in the image's own pixels).
     """
     if scene is None:
         raise ValueError(f"view={view!r} needs a Scene (curvature is evaluated on the patches); a Mesh has none")
@@ -170,7 +177,7 @@ def shade(scene, view, eyes, bg, q, *, radius, backend="cpu", before_legend=None
         img[on] = colorize((vals[on] - lo) / (hi - lo), style, bands)
         img[deg] = DEGENERATE_RGB
         img[pid == -2] = GROUND_RGB
-        images.append(np.array(before_legend(img)) if before_legend is not None else img)
+        images.append(img)
     box = None
     ndeg = pixels_with_any(degenerate, int(q.get("supersample", 1)))  # (pixels, not samples)
     if legend:

@@ -28,10 +28,14 @@ class Frame:
     pass times add both eyes). With ``supersample=N`` the buffers (not ``shadow_map``) hold every
     sample, (N H, N W), and ``rgb`` is resolved from them; ``stats["covered_pixels"]`` counts the
     pixels with a sample on the surface.
+    ``alpha`` (H, W) uint8: with ``transparent=True``, each pixel's opacity (the share of its
+    samples on the surface or the ground; 255 where the legend or an overlay line is drawn),
+    ``rgb`` then the colour of those samples alone; else None. ``rgba`` stacks the two.
     """
 
-    def __init__(self, rgb, buffers, stats, view="composite"):
+    def __init__(self, rgb, buffers, stats, view="composite", alpha=None):
         self.rgb = rgb
+        self.alpha = alpha
         self.depth = buffers.get("depth")
         self.position = buffers.get("position")
         self.normal = buffers.get("normal")
@@ -57,19 +61,28 @@ class Frame:
     def __repr__(self):
         return f"Frame({self.width}x{self.height}, view={self.view!r}, {self.stats.get('total_ms', 0):.1f} ms)"
 
+    @property
+    def rgba(self):
+        """(H, W, 4) uint8: ``rgb`` and ``alpha`` (all 255 without ``transparent=True``)."""
+        alpha = self.alpha if self.alpha is not None else np.full(self.rgb.shape[:2], 255, np.uint8)
+        return np.concatenate([self.rgb, alpha[..., None]], axis=2)
+
     def _image(self):
         try:
             from PIL import Image
         except ImportError as exc:  # pillow is a dependency; a broken install still gets a clear message
             raise BezcoreError("saving images needs Pillow: pip install pillow") from exc
+        if self.alpha is not None:
+            return Image.fromarray(np.ascontiguousarray(self.rgba), "RGBA")
         return Image.fromarray(np.ascontiguousarray(self.rgb), "RGB")
 
     def save(self, path):
-        """Writes ``rgb`` as an image file (PNG, or whatever Pillow infers from the suffix); the
-        file appears whole or not at all. ValueError for a suffix Pillow cannot write."""
+        """Writes ``rgb`` (and ``alpha``, with ``transparent=True``: RGBA) as an image file (PNG,
+        or whatever Pillow infers from the suffix); the file appears whole or not at all.
+        ValueError for a suffix Pillow cannot write (with alpha: one that holds none, as .jpg)."""
         path = os.fsdecode(os.fspath(path))
         image = self._image()
-        image_format(path)
+        image_format(path, alpha=self.alpha is not None)
         with replacing(path) as tmp:
             image.save(tmp)
         return path
@@ -80,9 +93,10 @@ class Frame:
         return buf.getvalue()
 
 
-def image_format(path) -> str:
+def image_format(path, alpha=False) -> str:
     """The Pillow format that writes `path` (by its suffix, as Image.save picks it), or
-    ValueError naming the file: asked before a frame is rendered, not after."""
+    ValueError naming the file: asked before a frame is rendered, not after. `alpha`: the image
+    has an alpha channel, which the format must hold."""
     from PIL import Image
 
     ext = os.path.splitext(os.fsdecode(path))[1].lower()
@@ -97,7 +111,25 @@ def image_format(path) -> str:
     except Exception as e:  # (Pillow raises OSError, KeyError or ValueError, by format)
         raise ValueError(f"cannot save an image as {os.fsdecode(path)!r}: Pillow cannot write it as {fmt} "
                          f"({e}); use .png, .jpg, .tif, ...") from None
+    if alpha and not _keeps_alpha(fmt):
+        raise ValueError(f"cannot save a transparent image as {os.fsdecode(path)!r}: {fmt} files do not keep "
+                         "its alpha (partial opacity); use .png, .tif or .webp")
     return fmt
+
+
+def _keeps_alpha(fmt) -> bool:
+    """Whether Pillow writes and reads back an RGBA pixel of opacity 128 as `fmt` (JPEG refuses
+    RGBA; GIF and PPM would drop or threshold it without a word)."""
+    from PIL import Image
+
+    buf = io.BytesIO()
+    try:
+        Image.new("RGBA", (1, 1), (10, 200, 30, 128)).save(buf, format=fmt)
+        buf.seek(0)
+        back = Image.open(buf)
+        return back.mode in ("RGBA", "LA", "PA") and back.convert("RGBA").getpixel((0, 0))[3] == 128
+    except Exception:  # (a format that cannot write or read RGBA)
+        return False
 
 
 __all__ = ["Frame", "image_format"]

@@ -91,9 +91,10 @@ def _clip_segments(c0, c1, near):
     return t0, t1
 
 
-def draw_segments(img, depth, segments, view, proj, near, color):
+def draw_segments(img, depth, segments, view, proj, near, color, drawn=None):
     """Draws world-space ``segments`` (S, 2, 3) into ``img`` (H, W, 3) uint8 in place, hidden
-    where the G-buffer ``depth`` (H, W; view distance, inf on the background) is nearer."""
+    where the G-buffer ``depth`` (H, W; view distance, inf on the background) is nearer;
+    ``drawn`` (H, W) bool, if given, is set True where a line was drawn."""
     segs = np.asarray(segments, np.float64).reshape(-1, 2, 3)
     if len(segs) == 0:
         return img
@@ -131,6 +132,8 @@ def draw_segments(img, depth, segments, view, proj, near, color):
     surf = depth_with_slack(depth)[iy, ix]
     visible = dist <= surf
     img[iy[visible], ix[visible]] = (np.asarray(color, np.float64) * 255 + 0.5).astype(np.uint8)
+    if drawn is not None:
+        drawn[iy[visible], ix[visible]] = True
     return img
 
 

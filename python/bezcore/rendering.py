@@ -66,6 +66,8 @@ QUALITY = {
     "mesh": None,            # a tessellation of the scene to reuse (turntables)
     "supersample": 1,        # samples a side of each pixel (N x N, averaged as light: bezcore.supersampling);
                              # 1: one sample, edges not antialiased
+    "transparent": False,    # a transparent background: Frame.alpha, each pixel's covered share (the colour
+                             # of its covered samples alone); saved as RGBA
     "shadow_size": 2048,     # shadow map texels a side
     "pcf": 3,                # PCF kernel width: 1, 3, 5 or 7
     "bias_constant": 1.5,    # shadow bias, texels
@@ -412,10 +414,11 @@ def _view_image(view, r, bg):
     return img
 
 
-def _eye_image(view, res, bg, cam, width, height, sphere, analysis, q, base=None):
+def _eye_image(view, res, bg, cam, width, height, sphere, analysis, q, base=None, legend=None):
     """The view's image for one eye, resolved from its samples to width x height (`base`: one
-    made and resolved already, e.g. a curvature view), with the overlays drawn over it in its
-    pixels."""
+    made already at the samples' size, e.g. a curvature view; `legend`: the curvature legend's
+    (lo, hi, style, bands, degenerate pixels)), with the legend and the overlays drawn over it
+    in its pixels. Returns (image, alpha or None: opacity with q["transparent"], legend box)."""
     factor = q["supersample"]
     if base is not None:
         img = base
@@ -424,8 +427,20 @@ def _eye_image(view, res, bg, cam, width, height, sphere, analysis, q, base=None
                          analysis["width"], bg, mask=res["patch_id"] != -1)
     else:
         img = _view_image(view, res, bg)
-    if base is None and view != "shadow_map":
-        img = resolve(img, factor, q["threads"], as_light=view not in DATA_VIEWS)
+    alpha = None
+    if view != "shadow_map":
+        covered = res["patch_id"] != -1 if q["transparent"] else None
+        img = resolve(img, factor, q["threads"], as_light=view not in DATA_VIEWS, covered=covered)
+        if covered is not None:
+            img, alpha = img
+            alpha = np.array(alpha)
+    box = None
+    if legend is not None:
+        img = np.array(img)
+        painted = np.zeros(img.shape[:2], bool)
+        box = curvature_view.draw_legend(img, *legend, painted=painted)
+        if alpha is not None:  # (opaque where it drew)
+            alpha[painted] = 255
     if analysis["segments"]:
         if view == "shadow_map":
             raise ValueError("overlays are drawn on the camera's image, not on view='shadow_map'")
@@ -433,9 +448,12 @@ def _eye_image(view, res, bg, cam, width, height, sphere, analysis, q, base=None
         near = cam.near_for(*sphere)
         vm, proj = cam.view_matrix(), cam.projection(width / height, near)
         depth = nearest_depth(res["depth"], factor)
+        drawn = np.zeros(img.shape[:2], bool)
         for segs, color in analysis["segments"]:
-            overlays.draw_segments(img, depth, segs, vm, proj, near, color)
-    return img
+            overlays.draw_segments(img, depth, segs, vm, proj, near, color, drawn=drawn)
+        if alpha is not None:
+            alpha[drawn] = 255
+    return img, alpha, box
 
 
 def _covered_pixels(res, factor):
@@ -538,6 +556,10 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
         raise ValueError(f"view must be one of {', '.join(VIEWS)}; got {view!r}")
     if view == "shadow_map" and anaglyph:
         raise ValueError("view='shadow_map' cannot be an anaglyph")
+    if not isinstance(q["transparent"], (bool, np.bool_)):
+        raise TypeError(f"transparent must be True or False, got {q['transparent']!r}")
+    if view == "shadow_map" and q["transparent"]:
+        raise ValueError("transparent= applies to the camera's views, not to view='shadow_map'")
     if view == "shadow_map" and q["supersample"] != 1:
         raise ValueError("supersample= applies to the camera's views, not to view='shadow_map' (its size is "
                          "shadow_size)")
@@ -680,16 +702,25 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
             ms[name] = ms.get(name, 0.0) + t
 
     t0 = time.perf_counter()
+    legend = None
     if view in curvature_view.CURVATURE_VIEWS:
+        # (the legend is drawn after the resolve, in the image's pixels)
         bases, curvature_buffers, curvature_stats = curvature_view.shade(
-            src_scene, view, [res for res, _ in results], bg, q, radius=scene_sphere[1],
-            before_legend=lambda img: resolve(img, factor, q["threads"]))
+            src_scene, view, [res for res, _ in results], bg, {**q, "legend": False}, radius=scene_sphere[1])
+        _, style, bands, show_legend = curvature_view.check_settings(q)
+        if show_legend:
+            legend = (*curvature_stats["range"], style, bands, curvature_stats["degenerate_pixels"])
     else:
         bases = [None] * len(results)
     images = [_eye_image(view, res, bg, cam, width, height, all_sphere, analyses[k if len(analyses) > 1 else 0],
-                         q, base)
+                         q, base, legend)
               for (res, _), cam, base, k in zip(results, eyes, bases, per_eye)]
-    rgb = np.concatenate([images[0][..., :1], images[1][..., 1:]], axis=2) if anaglyph else images[0]
+    if legend is not None:
+        curvature_stats["legend_box"] = images[0][2]
+    rgb = np.concatenate([images[0][0][..., :1], images[1][0][..., 1:]], axis=2) if anaglyph else images[0][0]
+    alpha = None
+    if q["transparent"]:  # (an anaglyph: opaque where either eye sees the surface)
+        alpha = np.maximum(images[0][1], images[1][1]) if anaglyph else images[0][1]
     ms["view"] = (time.perf_counter() - t0) * 1e3
 
     ao = r["ao"] if r["ao"] is not None else np.ones((sample_h, sample_w), np.float32)
@@ -711,7 +742,7 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
         buffers.update(curvature_buffers)
         stats["curvature"] = curvature_stats
     log.debug("rendered %dx%d in %.1f ms", width, height, stats["total_ms"])
-    return Frame(rgb, buffers, stats, view)
+    return Frame(rgb, buffers, stats, view, alpha=alpha)
 
 
 #: raster_coverage's coordinates at most this many pixels from the origin: the reach of render's

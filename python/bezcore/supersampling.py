@@ -23,16 +23,20 @@ def checked_supersample(value) -> int:
     return integer(value, "supersample", 1, MAX_SUPERSAMPLE)
 
 
-def resolve(samples, factor: int, threads: int = 0, *, as_light: bool = True):
+def resolve(samples, factor: int, threads: int = 0, *, as_light: bool = True, covered=None):
     """An (factor H, factor W, 3) uint8 image averaged down to (H, W, 3): as light (sRGB
     colour), or with ``as_light=False`` as codes (data shown linearly); the image itself where
-    ``factor`` is 1."""
+    ``factor`` is 1. With ``covered`` (factor H, factor W) bool, the pair (image, alpha): each
+    pixel the mean of its covered samples (of all, where none is) and its covered share as a
+    code, for an image over a transparent background."""
     samples = np.asarray(samples)
     if samples.dtype != np.uint8:  # (a cast would make colours in 0..1 black)
         raise TypeError(f"resolve takes a uint8 image of codes, got {samples.dtype}")
     if factor == 1:
-        return samples
-    return _core.resolve_samples(samples, int(factor), bool(as_light), int(threads))
+        return samples if covered is None else (samples, np.where(covered, 255, 0).astype(np.uint8))
+    if covered is None:
+        return _core.resolve_samples(samples, int(factor), bool(as_light), int(threads))
+    return _core.resolve_samples(samples, int(factor), bool(as_light), int(threads), np.asarray(covered, bool))
 
 
 def pixels_with_any(mask, factor: int) -> int:
