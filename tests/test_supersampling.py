@@ -288,10 +288,12 @@ def test_transparent_frames_save_as_rgba_and_refuse_formats_without_alpha(tmp_pa
     scene = bezcore.load(bezcore.examples.path("teapot"))
     f = bezcore.render(scene, 40, 30, ssao=False, shadow_size=256, supersample=2, transparent=True)
     assert 0 < np.mean(f.alpha == 0) < 1 and np.any((f.alpha > 0) & (f.alpha < 255))
-    for name in ("t.png", "t.tif"):
+    for name in ("t.png", "t.tif", "t.tga"):
         f.save(tmp_path / name)
-        back = np.asarray(Image.open(tmp_path / name))
-        np.testing.assert_array_equal(back, f.rgba)
+        back = np.asarray(Image.open(tmp_path / name).convert("RGBA"))
+        np.testing.assert_array_equal(back, f.rgba, err_msg=name)
+    f.save(tmp_path / "t.webp")  # lossy colour, but the alpha kept
+    assert np.abs(np.asarray(Image.open(tmp_path / "t.webp").convert("RGBA"))[..., 3].astype(int) - f.alpha).max() <= 2
     for name in ("t.jpg", "t.gif", "t.bmp"):
         with pytest.raises(ValueError, match="transparent"):
             f.save(tmp_path / name)
@@ -313,9 +315,55 @@ def test_transparent_overlays_and_legend_are_opaque():
     assert np.all(f.alpha[y0:y1, x0:x1] == 255)
 
 
-def test_bad_transparent_is_refused():
+def test_bad_transparent_is_refused(tmp_path, capsys):
     scene = bezcore.load(bezcore.examples.path("teapot"))
     with pytest.raises(TypeError, match="transparent"):
         bezcore.render(scene, 16, 12, transparent="yes")
     with pytest.raises(ValueError, match="shadow_map"):
         bezcore.render(scene, 16, 12, view="shadow_map", transparent=True)
+    with pytest.raises(ValueError, match="anaglyph"):  # (one alpha cannot hold both eyes)
+        bezcore.render(scene, 16, 12, anaglyph=True, transparent=True)
+    assert main(["render", "example:teapot", "-o", str(tmp_path / "a.png"), "--transparent", "--anaglyph"]) == 2
+    assert "--transparent applies to one eye's image" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("view", ["composite", "albedo", "mean", "highlight", "normal", "shadow", "depth"])
+def test_a_transparent_frame_blended_over_a_colour_is_the_frame_rendered_over_it(view):
+    # blended as the view was resolved: the colour views in linear light, the data views in codes
+    scene = bezcore.load(bezcore.examples.path("teapot"))
+    kw = dict(ssao=False, shadow_size=256, supersample=4, view=view, ground=view == "shadow")
+    if view == "mean":
+        kw["curvature_range"] = (-0.3, 0.05)
+    colour = np.array([30, 90, 200])
+    f = bezcore.render(scene, 100, 75, transparent=True, **kw)
+    over = bezcore.render(scene, 100, 75, background=tuple(int(c) for c in colour), **kw)
+    a = f.alpha[..., None] / 255.0
+    if view in bezcore.rendering.DATA_VIEWS:
+        blended = np.floor(a * f.rgb + (1 - a) * colour + 0.5)
+    else:
+        blended = np.floor(255 * encode(a * decode(f.rgb) + (1 - a) * decode(colour)) + 0.5)
+    diff = np.abs(blended - over.rgb)
+    edge = (f.alpha > 0) & (f.alpha < 255)
+    assert edge.sum() > 50
+    assert diff.max() <= 2, view  # (alpha in 8 bits: half a code of opacity)
+    assert np.mean(diff <= 1) > 0.99
+
+
+def test_the_legend_words_are_opaque_not_a_box_behind_them():
+    from test_curvature import cone_patch
+
+    cone = bezcore.Scene.from_patches(cone_patch()[None])
+    mesh = bezcore.tessellate(cone, level=4)
+    uv = np.array(mesh.uv)
+    uv[::3, 0] = 0  # some pixels at the apex: the legend says "undefined"
+    apex = Mesh(mesh.vertices, mesh.normals, mesh.triangles, mesh.patch_ids, uv=uv)
+    f = bezcore.render(cone, 240, 180, mesh=apex, view="mean", ssao=False, shadows=False, supersample=2,
+                       transparent=True, background=(128, 0, 128))
+    assert f.stats["curvature"]["degenerate_pixels"] > 0
+    x0, y0, x1, y1 = f.stats["curvature"]["legend_box"]
+    rows, cols = slice(y1 + 4, y1 + 15), slice(0, x0 - 1)  # the row of "undefined", left of the bar
+    off = ~(f.patch_id != -1).reshape(180, 2, 240, 2).any(axis=(1, 3))[rows, cols]  # no surface there
+    background = off & (f.alpha[rows, cols] == 0)
+    drawn = f.rgb[rows, cols][off & (f.alpha[rows, cols] > 0)]
+    assert background.sum() > 0.5 * off.sum()  # the glyphs, not a box behind them
+    assert len(drawn) > 20 and np.all(drawn == 0)  # black text, no purple in its edges

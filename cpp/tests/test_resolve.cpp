@@ -97,6 +97,11 @@ int main() {
     CHECK(px[0] == 0 && alpha == 64);  // sample 0 is black: no white mixed in
     resolve_samples(bw.data(), 1, 1, 2, true, px, 1, none, &alpha);
     CHECK(px[0] == 188 && alpha == 0);  // none covered: the mean of all
+    const std::uint8_t two[4] = {1, 1, 0, 0};  // black and white covered: their mean light, not code
+    resolve_samples(bw.data(), 1, 1, 2, true, px, 1, two, &alpha);
+    CHECK(px[0] == 188 && alpha == 128);
+    resolve_samples(bw.data(), 1, 1, 2, false, px, 1, two, &alpha);
+    CHECK(px[0] == 128 && alpha == 128);
     for (int k = 0; k <= 64; ++k) {  // alpha of k covered of 8 x 8, against round(255 k / 64)
         std::vector<std::uint8_t> s(3 * 64, 200), m(64, 0);
         for (int i = 0; i < k; ++i) m[(i * 37) % 64] = 1;

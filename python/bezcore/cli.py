@@ -327,6 +327,8 @@ def _check_render_options(args):
         ("--supersample", args.supersample is not None and args.view == "shadow_map",
          "the camera's views (not --view shadow_map, whose size is --shadow-size)"),
         ("--transparent", args.transparent and args.view == "shadow_map", "the camera's views (not --view shadow_map)"),
+        ("--transparent", args.transparent and args.anaglyph, "one eye's image (not --anaglyph: one alpha cannot "
+         "hold both eyes)"),
         ("--shadow-size", args.shadow_size is not None and args.no_shadows, "shadows (not with --no-shadows)"),
         ("--pcf", args.pcf is not None and args.no_shadows, "shadows (not with --no-shadows)"),
         ("--ssao-samples", args.ssao_samples is not None and args.no_ssao, "SSAO (not with --no-ssao)"),
@@ -462,8 +464,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="antialiasing: N x N samples a pixel, averaged as light, 1 to 8 (default 1; the passes' "
                         "time and memory grow as N^2)")
     s.add_argument("--transparent", action="store_true",
-                   help="a transparent background: an RGBA image (.png, .tif, .webp), each pixel's opacity the share "
-                        "of it the surface covers (with --supersample, edges partly opaque)")
+                   help="a transparent background: an RGBA image (.png or .tif), each pixel's opacity the share of "
+                        "it the surface or the ground covers, opaque under the legend and overlay lines (with "
+                        "--supersample, edges partly opaque); not with --anaglyph")
     s.add_argument("--view", default="composite",
                    choices=["composite", "albedo", "normal", "depth", "position", "ao", "shadow", "shadow_map", "uv",
                             "gaussian", "mean", "max", "min", "highlight", "reflection"],

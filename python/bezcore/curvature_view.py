@@ -109,7 +109,9 @@ def _label(v):
 def draw_legend(img, lo, hi, style, bands, degenerate_pixels, painted=None):
     """Draws a colour bar (top: hi, bottom: lo) at the right edge, with its labels where the image
     is large enough for text; returns the bar's box (x0, y0, x1, y1), pixel bounds, exclusive.
-    ``painted`` (H, W) bool, if given, is set True over all it draws (bar, frame, label boxes)."""
+    ``painted`` (H, W) uint8, if given (an image over a transparent background), gets the
+    opacity of what it draws: 255 over the bar, its frame and the label boxes, the glyphs'
+    coverage for the word "undefined" (which has no box; its pixels are then the text's black)."""
     from PIL import Image, ImageDraw
 
     H, W = img.shape[:2]
@@ -138,11 +140,17 @@ def draw_legend(img, lo, hi, style, bands, degenerate_pixels, painted=None):
             draw.rectangle([x0, y1 + 4, x1 - 1, y1 + 4 + bar_w], fill=DEGENERATE_RGB, outline=(0, 0, 0))
             tx = max(0, x0 - 4 - draw.textlength("undefined"))
             draw.text((tx, y1 + 4), "undefined", fill=(0, 0, 0))
-            rects += [(x0, y1 + 4, x1 - 1, y1 + 4 + bar_w), (int(tx), y1 + 4, x0 - 1, y1 + 14)]
+            rects.append((x0, y1 + 4, x1 - 1, y1 + 4 + bar_w))
         img[...] = np.asarray(pil)
+        if degenerate_pixels and painted is not None:  # the word's own pixels, as opaque as its glyphs
+            glyphs = Image.new("L", (W, H), 0)
+            ImageDraw.Draw(glyphs).text((tx, y1 + 4), "undefined", fill=255)
+            cover = np.asarray(glyphs)
+            img[cover > 0] = 0
+            np.maximum(painted, cover, out=painted)
     if painted is not None:
         for a, b, c, d in rects:
-            painted[max(int(b), 0):int(d) + 1, max(int(a), 0):int(c) + 1] = True
+            painted[max(int(b), 0):int(d) + 1, max(int(a), 0):int(c) + 1] = 255
     return (int(x0), int(y0), int(x1), int(y1))
 
 

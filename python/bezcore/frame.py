@@ -113,7 +113,7 @@ def image_format(path, alpha=False) -> str:
                          f"({e}); use .png, .jpg, .tif, ...") from None
     if alpha and not _keeps_alpha(fmt):
         raise ValueError(f"cannot save a transparent image as {os.fsdecode(path)!r}: {fmt} files do not keep "
-                         "its alpha (partial opacity); use .png, .tif or .webp")
+                         "its alpha (partial opacity); use .png or .tif")
     return fmt
 
 

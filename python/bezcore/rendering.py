@@ -437,10 +437,10 @@ def _eye_image(view, res, bg, cam, width, height, sphere, analysis, q, base=None
     box = None
     if legend is not None:
         img = np.array(img)
-        painted = np.zeros(img.shape[:2], bool)
+        painted = np.zeros(img.shape[:2], np.uint8) if alpha is not None else None
         box = curvature_view.draw_legend(img, *legend, painted=painted)
         if alpha is not None:  # (opaque where it drew)
-            alpha[painted] = 255
+            np.maximum(alpha, painted, out=alpha)
     if analysis["segments"]:
         if view == "shadow_map":
             raise ValueError("overlays are drawn on the camera's image, not on view='shadow_map'")
@@ -560,6 +560,9 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
         raise TypeError(f"transparent must be True or False, got {q['transparent']!r}")
     if view == "shadow_map" and q["transparent"]:
         raise ValueError("transparent= applies to the camera's views, not to view='shadow_map'")
+    if anaglyph and q["transparent"]:  # (red from one eye, green and blue from the other: one alpha cannot say both)
+        raise ValueError("transparent= cannot be an anaglyph: its eyes cover different pixels, and one alpha "
+                         "channel cannot hold both")
     if view == "shadow_map" and q["supersample"] != 1:
         raise ValueError("supersample= applies to the camera's views, not to view='shadow_map' (its size is "
                          "shadow_size)")
@@ -718,9 +721,7 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
     if legend is not None:
         curvature_stats["legend_box"] = images[0][2]
     rgb = np.concatenate([images[0][0][..., :1], images[1][0][..., 1:]], axis=2) if anaglyph else images[0][0]
-    alpha = None
-    if q["transparent"]:  # (an anaglyph: opaque where either eye sees the surface)
-        alpha = np.maximum(images[0][1], images[1][1]) if anaglyph else images[0][1]
+    alpha = images[0][1]  # (None unless transparent, which no anaglyph is)
     ms["view"] = (time.perf_counter() - t0) * 1e3
 
     ao = r["ao"] if r["ao"] is not None else np.ones((sample_h, sample_w), np.float32)
@@ -732,7 +733,8 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
              "triangles": int(len(per_mesh[0]["triangles"])), "tessellation": tess_stats[0],
              "raster_triangles": int(sum(res["raster_triangles"] for res, _ in results)),
              "pixels": int(width) * int(height), "covered_pixels": _covered_pixels(r, factor),
-             "width": int(width), "height": int(height), "supersample": factor, "view": view,
+             "width": int(width), "height": int(height), "supersample": factor,
+             "transparent": bool(q["transparent"]), "view": view,
              "anaglyph": bool(anaglyph),
              "lights": len(light_list), "shadow_size": int(q["shadow_size"]) if shadows else 0}
     if len(full_meshes) > 1:  # an anaglyph's eyes, left and right ("tessellation" is the left's)
