@@ -240,3 +240,16 @@ def test_image_names_pillow_cannot_write_rgb_to_are_refused_before_the_work(name
     with pytest.raises(ValueError, match="Pillow cannot write it as"):
         image_format(name)
     assert image_format("out.png") == "PNG"
+
+
+def test_image_formats_that_change_the_size_are_refused(tmp_path, frame):
+    # ICNS writes its own icon sizes (1024 x 1024 for any frame); ICO none for a wide frame
+    from bezcore.frame import image_format
+
+    with pytest.raises(ValueError, match="would not keep its size"):
+        image_format("out.icns")
+    with pytest.raises(ValueError, match="ICO"):
+        frame.save(tmp_path / "out.ico")
+    assert not (tmp_path / "out.ico").exists()
+    for ok in ("out.png", "out.tif", "out.jpg", "out.bmp", "out.pdf"):  # (PDF: written, not read back)
+        assert image_format(ok)

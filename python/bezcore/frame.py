@@ -106,15 +106,37 @@ def image_format(path, alpha=False) -> str:
         raise ValueError(f"cannot save an image as {os.fsdecode(path)!r}: "
                          + (f"no image format writes '{ext}' files" if ext else "the name has no suffix")
                          + " (.png, .jpg, .tif, ...)")
+    buf = io.BytesIO()
     try:  # some formats take no RGB (XBM, Palm) or have no writer installed (HDF5, GRIB, BUFR)
-        Image.new("RGB", (1, 1)).save(io.BytesIO(), format=fmt)
+        Image.new("RGB", PROBE_SIZE).save(buf, format=fmt)
     except Exception as e:  # (Pillow raises OSError, KeyError or ValueError, by format)
         raise ValueError(f"cannot save an image as {os.fsdecode(path)!r}: Pillow cannot write it as {fmt} "
                          f"({e}); use .png, .jpg, .tif, ...") from None
+    size = _size_read_back(buf)
+    if size is not None and size != PROBE_SIZE:  # (icons: ICO and ICNS scale the image to their sizes)
+        raise ValueError(f"cannot save an image as {os.fsdecode(path)!r}: {fmt} files would not keep its size "
+                         f"({PROBE_SIZE[0]}x{PROBE_SIZE[1]} read back as {size[0]}x{size[1]}); use .png, .jpg, .tif, ...")
     if alpha and not _keeps_alpha(fmt):
         raise ValueError(f"cannot save a transparent image as {os.fsdecode(path)!r}: {fmt} files do not keep "
                          "its alpha (partial opacity); use .png or .tif")
     return fmt
+
+
+#: The image a format is tried on: not square, wider than an icon.
+PROBE_SIZE = (300, 7)
+
+
+def _size_read_back(buf):
+    """The size Pillow reads back from an image file in `buf`, or None where it cannot read
+    the format (PDF, EPS without Ghostscript: then only the writer is known to work)."""
+    from PIL import Image
+
+    buf.seek(0)
+    try:
+        with Image.open(buf) as back:
+            return back.size
+    except Exception:
+        return None
 
 
 def _keeps_alpha(fmt) -> bool:
