@@ -64,8 +64,8 @@ QUALITY = {
     "join_tolerance": JOIN_TOLERANCE,  # adaptive and level=: bezcore.tessellate's join_tolerance (sides shared
                              # as other control points tessellated as one curve)
     "mesh": None,            # a tessellation of the scene to reuse (turntables)
-    "supersample": 1,        # samples a side of each pixel (N x N, averaged as light: bezcore.supersampling);
-                             # 1: one sample, edges not antialiased
+    "supersample": 1,        # samples a side of each pixel (N x N, averaged as light, DATA_VIEWS as codes:
+                             # bezcore.supersampling); 1: one sample, edges not antialiased
     "transparent": False,    # a transparent background: Frame.alpha, each pixel's covered share (the colour
                              # of its covered samples alone); saved as RGBA
     "shadow_size": 2048,     # shadow map texels a side
@@ -532,7 +532,10 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
     (:mod:`bezcore.overlays`).
     ``anaglyph``: red-cyan stereo from two eyes. ``supersample=N`` (a quality setting, 1 to 8):
     antialiasing, the passes at N times the size each way and each pixel the mean light of its
-    N x N samples (:mod:`bezcore.supersampling`); the buffers keep every sample. Quality settings (keywords): see
+    N x N samples (the mean code in DATA_VIEWS; :mod:`bezcore.supersampling`); the buffers keep
+    every sample. ``transparent=True`` (a quality setting, not with ``anaglyph``):
+    ``Frame.alpha``, each pixel's share of samples on the surface (or the ground), the colour
+    that of those samples alone; ``Frame.save`` writes RGBA. Quality settings (keywords): see
     ``bezcore.rendering.QUALITY`` for names and defaults. ``backend``: "cpu" (the C++ passes)
     or "opencl" / a ``bezcore.OpenCL``: the same passes on that device
     (:mod:`bezcore.backends.opencl_render`).
