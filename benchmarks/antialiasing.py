@@ -11,7 +11,7 @@ llvmpipe at 1 and 4 samples (a float render target that writes 1 inside, resolve
 framebuffer blit: its mean is the covered share of its samples).
 
 A2, time: the Utah teapot (level 16 mesh) at 1024x768, the best of --repeat calls. bezcore's
-whole default frame (shadows, SSAO) and its lit G-buffer alone (no shadows, no SSAO) at N = 1
+whole frame (shadows, SSAO, a ground plane) and its lit G-buffer alone (no shadows, no SSAO) at N = 1
 to 4; llvmpipe a forward Blinn-Phong pass of the same mesh into an RGBA8 + depth target with 1
 and 4 samples, blitted and read back. The ratios to one sample are the comparison: MSAA shades
 once a pixel and tests coverage per sample, supersampling shades every sample.

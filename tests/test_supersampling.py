@@ -367,3 +367,9 @@ def test_the_legend_words_are_opaque_not_a_box_behind_them():
     drawn = f.rgb[rows, cols][off & (f.alpha[rows, cols] > 0)]
     assert background.sum() > 0.5 * off.sum()  # the glyphs, not a box behind them
     assert len(drawn) > 20 and np.all(drawn == 0)  # black text, no purple in its edges
+    # over the surface, where the image is opaque already, the word is drawn as without transparent
+    plain = bezcore.render(cone, 240, 180, mesh=apex, view="mean", ssao=False, shadows=False, supersample=2,
+                           background=(128, 0, 128))
+    solid = (f.patch_id != -1).reshape(180, 2, 240, 2).all(axis=(1, 3))
+    assert solid[rows, cols].sum() > 20
+    np.testing.assert_array_equal(f.rgb[solid], plain.rgb[solid])

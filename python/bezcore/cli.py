@@ -462,11 +462,11 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--size", type=_size, default=(1024, 768), help="WxH pixels (default 1024x768)")
     s.add_argument("--supersample", type=int, default=None, metavar="N",
                    help="antialiasing: N x N samples a pixel, averaged as light, 1 to 8 (default 1; the passes' "
-                        "time and memory grow as N^2)")
+                        "time and memory grow as N^2 or faster)")
     s.add_argument("--transparent", action="store_true",
-                   help="a transparent background: an RGBA image (.png or .tif), each pixel's opacity the share of "
-                        "it the surface or the ground covers, opaque under the legend and overlay lines (with "
-                        "--supersample, edges partly opaque); not with --anaglyph")
+                   help="a transparent background: an RGBA image (.png or .tif; also .webp, lossy, .tga, ...), each "
+                        "pixel's opacity the share of it the surface or the ground covers, opaque under overlay "
+                        "lines and the legend (with --supersample, edges partly opaque); not with --anaglyph")
     s.add_argument("--view", default="composite",
                    choices=["composite", "albedo", "normal", "depth", "position", "ao", "shadow", "shadow_map", "uv",
                             "gaussian", "mean", "max", "min", "highlight", "reflection"],

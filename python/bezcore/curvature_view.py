@@ -106,12 +106,13 @@ def _label(v):
     return f"{v:.4g}"
 
 
-def draw_legend(img, lo, hi, style, bands, degenerate_pixels, painted=None):
+def draw_legend(img, lo, hi, style, bands, degenerate_pixels, alpha=None):
     """Draws a colour bar (top: hi, bottom: lo) at the right edge, with its labels where the image
     is large enough for text; returns the bar's box (x0, y0, x1, y1), pixel bounds, exclusive.
-    ``painted`` (H, W) uint8, if given (an image over a transparent background), gets the
-    opacity of what it draws: 255 over the bar, its frame and the label boxes, the glyphs'
-    coverage for the word "undefined" (which has no box; its pixels are then the text's black)."""
+    ``alpha`` (H, W) uint8, if given (an image over a transparent background), is raised to the
+    opacity of what it draws: 255 over the bar, its frame and the label boxes; the word
+    "undefined" has no box, so where it lies over pixels not already opaque they become the
+    text's black at the glyphs' coverage (Pillow's, which blends in codes)."""
     from PIL import Image, ImageDraw
 
     H, W = img.shape[:2]
@@ -142,15 +143,16 @@ def draw_legend(img, lo, hi, style, bands, degenerate_pixels, painted=None):
             draw.text((tx, y1 + 4), "undefined", fill=(0, 0, 0))
             rects.append((x0, y1 + 4, x1 - 1, y1 + 4 + bar_w))
         img[...] = np.asarray(pil)
-        if degenerate_pixels and painted is not None:  # the word's own pixels, as opaque as its glyphs
+        if degenerate_pixels and alpha is not None:  # the word over what is not opaque: black, as its glyphs
             glyphs = Image.new("L", (W, H), 0)
             ImageDraw.Draw(glyphs).text((tx, y1 + 4), "undefined", fill=255)
             cover = np.asarray(glyphs)
-            img[cover > 0] = 0
-            np.maximum(painted, cover, out=painted)
-    if painted is not None:
+            see_through = (cover > 0) & (alpha < 255)
+            img[see_through] = 0
+            alpha[see_through] = np.maximum(alpha[see_through], cover[see_through])
+    if alpha is not None:
         for a, b, c, d in rects:
-            painted[max(int(b), 0):int(d) + 1, max(int(a), 0):int(c) + 1] = 255
+            alpha[max(int(b), 0):int(d) + 1, max(int(a), 0):int(c) + 1] = 255
     return (int(x0), int(y0), int(x1), int(y1))
 
 
@@ -161,11 +163,13 @@ def shade(scene, view, eyes, bg, q, *, radius, backend="cpu"):
 
     Range: ``curvature_range`` if given, else the PERCENTILES of the first eye's visible defined
     values (not the ground). Background pixels keep ``bg``; degenerate pixels are DEGENERATE_RGB.
+    No legend: render draws it (:func:`draw_legend`) after the resolve of supersampled images,
+    in the image's pixels; ``stats["legend_box"]`` is None until then.
     With ``q["flip_normals"]`` (where render has it) the signs follow the flipped normals.
     """
     if scene is None:
         raise ValueError(f"view={view!r} needs a Scene (curvature is evaluated on the patches); a Mesh has none")
-    rng, style, bands, legend = check_settings(q)
+    rng, style, bands, _ = check_settings(q)
     threads = int(q.get("threads") or 0) or None
     flip = bool(q.get("flip_normals", False))
     computed = [pixel_curvature(scene, view, r, flip=flip, backend=backend, threads=threads) for r in eyes]
@@ -186,17 +190,13 @@ def shade(scene, view, eyes, bg, q, *, radius, backend="cpu"):
         img[deg] = DEGENERATE_RGB
         img[pid == -2] = GROUND_RGB
         images.append(img)
-    box = None
     ndeg = pixels_with_any(degenerate, int(q.get("supersample", 1)))  # (pixels, not samples)
-    if legend:
-        for img in images:
-            box = draw_legend(img, lo, hi, style, bands, ndeg)
     quantity = CURVATURE_VIEWS[view]
     if q.get("flip_normals") and view in ("mean", "max", "min"):
         quantity = {"mean": "-H", "max": "-k2", "min": "-k1"}[view]  # the flipped surface's own value
     stats = {"quantity": quantity, "range": (float(lo), float(hi)),
              "range_rule": "explicit" if rng is not None else f"percentiles {PERCENTILES[0]:g}-{PERCENTILES[1]:g}",
-             "style": style, "degenerate_pixels": ndeg, "legend_box": box}
+             "style": style, "bands": int(bands), "degenerate_pixels": ndeg, "legend_box": None}
     with np.errstate(over="ignore"):  # past float32 (a scene 2^-100 across): an infinity, as mesh_curvature
         shown = values.astype(np.float32)
     buffers = {"curvature": shown, "curvature_degenerate": degenerate}

@@ -29,7 +29,8 @@ class Frame:
     sample, (N H, N W), and ``rgb`` is resolved from them; ``stats["covered_pixels"]`` counts the
     pixels with a sample on the surface.
     ``alpha`` (H, W) uint8: with ``transparent=True``, each pixel's opacity (the share of its
-    samples on the surface or the ground; 255 where the legend or an overlay line is drawn),
+    samples on the surface or the ground; 255 where an overlay line or the legend's bar and labels
+    are drawn, the glyphs' coverage for its boxless word "undefined" over the background),
     ``rgb`` then the colour of those samples alone; else None. ``rgba`` stacks the two.
     """
 

@@ -437,10 +437,7 @@ def _eye_image(view, res, bg, cam, width, height, sphere, analysis, q, base=None
     box = None
     if legend is not None:
         img = np.array(img)
-        painted = np.zeros(img.shape[:2], np.uint8) if alpha is not None else None
-        box = curvature_view.draw_legend(img, *legend, painted=painted)
-        if alpha is not None:  # (opaque where it drew)
-            np.maximum(alpha, painted, out=alpha)
+        box = curvature_view.draw_legend(img, *legend, alpha=alpha)  # (alpha: raised where it draws)
     if analysis["segments"]:
         if view == "shadow_map":
             raise ValueError("overlays are drawn on the camera's image, not on view='shadow_map'")
@@ -712,19 +709,20 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
     if view in curvature_view.CURVATURE_VIEWS:
         # (the legend is drawn after the resolve, in the image's pixels)
         bases, curvature_buffers, curvature_stats = curvature_view.shade(
-            src_scene, view, [res for res, _ in results], bg, {**q, "legend": False}, radius=scene_sphere[1])
-        _, style, bands, show_legend = curvature_view.check_settings(q)
-        if show_legend:
-            legend = (*curvature_stats["range"], style, bands, curvature_stats["degenerate_pixels"])
+            src_scene, view, [res for res, _ in results], bg, q, radius=scene_sphere[1])
+        if q["legend"]:
+            cs = curvature_stats
+            legend = (*cs["range"], cs["style"], cs["bands"], cs["degenerate_pixels"])
     else:
         bases = [None] * len(results)
-    images = [_eye_image(view, res, bg, cam, width, height, all_sphere, analyses[k if len(analyses) > 1 else 0],
-                         q, base, legend)
-              for (res, _), cam, base, k in zip(results, eyes, bases, per_eye)]
+    images, alphas, boxes = zip(*[
+        _eye_image(view, res, bg, cam, width, height, all_sphere, analyses[k if len(analyses) > 1 else 0], q, base,
+                   legend)
+        for (res, _), cam, base, k in zip(results, eyes, bases, per_eye)])
     if legend is not None:
-        curvature_stats["legend_box"] = images[0][2]
-    rgb = np.concatenate([images[0][0][..., :1], images[1][0][..., 1:]], axis=2) if anaglyph else images[0][0]
-    alpha = images[0][1]  # (None unless transparent, which no anaglyph is)
+        curvature_stats["legend_box"] = boxes[0]
+    rgb = np.concatenate([images[0][..., :1], images[1][..., 1:]], axis=2) if anaglyph else images[0]
+    alpha = alphas[0]  # (None unless transparent, which no anaglyph is)
     ms["view"] = (time.perf_counter() - t0) * 1e3
 
     ao = r["ao"] if r["ao"] is not None else np.ones((sample_h, sample_w), np.float32)

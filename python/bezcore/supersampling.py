@@ -34,9 +34,8 @@ def resolve(samples, factor: int, threads: int = 0, *, as_light: bool = True, co
         raise TypeError(f"resolve takes a uint8 image of codes, got {samples.dtype}")
     if factor == 1:
         return samples if covered is None else (samples, np.where(covered, 255, 0).astype(np.uint8))
-    if covered is None:
-        return _core.resolve_samples(samples, int(factor), bool(as_light), int(threads))
-    return _core.resolve_samples(samples, int(factor), bool(as_light), int(threads), np.asarray(covered, bool))
+    return _core.resolve_samples(samples, int(factor), bool(as_light), int(threads),
+                                 None if covered is None else np.asarray(covered, bool))
 
 
 def pixels_with_any(mask, factor: int) -> int:

@@ -8,8 +8,6 @@
 
 namespace bezcore::render {
 
-double srgb_encode(double c) { return bz_srgb_encode(c); }
-
 void composite(const RenderJob& job, int threads, RenderResult& out) {
     const std::int64_t n = static_cast<std::int64_t>(out.width) * out.height;
     out.rgb.resize(3 * n);  // unfilled: every byte is written below

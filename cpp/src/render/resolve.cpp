@@ -34,8 +34,10 @@ void resolve_samples(const std::uint8_t* samples, int width, int height, int fac
                     for (int sx = 0; sx < factor; ++sx) {
                         const std::int64_t s = first + sy * sample_width + sx;
                         if (!all && !covered[s]) continue;
-                        light += codes.linear(samples[3 * s + j]);
-                        code_sum += samples[3 * s + j];
+                        if (as_light)
+                            light += codes.linear(samples[3 * s + j]);
+                        else
+                            code_sum += samples[3 * s + j];
                     }
                 pixels[(static_cast<std::int64_t>(y) * width + x) * 3 + j] =
                     as_light ? codes.code(light / count) : static_cast<std::uint8_t>((code_sum + count / 2) / count);
