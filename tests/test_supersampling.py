@@ -373,3 +373,15 @@ def test_the_legend_words_are_opaque_not_a_box_behind_them():
     solid = (f.patch_id != -1).reshape(180, 2, 240, 2).all(axis=(1, 3))
     assert solid[rows, cols].sum() > 20
     np.testing.assert_array_equal(f.rgb[solid], plain.rgb[solid])
+
+
+def test_srgb_codes_are_the_standard_s_rounded():
+    # the composite's (and the albedo view's) codes against IEC 61966-2-1 in float64, off ties
+    rng = np.random.default_rng(7)
+    linear = np.concatenate([rng.random(19998), [0.0, 1.0, -0.5, 2.0, 0.0031308, 1e-9]]).reshape(2, -1, 3)
+    got = bezcore._core.srgb_codes(linear)
+    exact = 255 * encode(linear)
+    off_ties = np.abs(exact - np.floor(exact) - 0.5) > 1e-9
+    assert got.shape == linear.shape and got.dtype == np.uint8
+    np.testing.assert_array_equal(got[off_ties], np.floor(exact + 0.5)[off_ties])
+    assert bezcore._core.srgb_codes(np.array([np.nan]))[0] == 0

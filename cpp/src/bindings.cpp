@@ -18,6 +18,7 @@
 #include "bezcore/render/normal_winding.hpp"
 #include "bezcore/render/render_frame.hpp"
 #include "bezcore/render/resolve.hpp"
+#include "bezcore/render/srgb_codes.hpp"
 #include "bezcore/store_rate.hpp"
 #include "method_eval.hpp"  // test hooks: forward_curve
 #include "standard_form.hpp"
@@ -808,6 +809,17 @@ py::array_t<std::int32_t> raster_coverage_py(const py::array& xy, int width, int
     }
     return to_numpy(std::move(c), {height, width});
 }
+// The 8-bit sRGB codes of linear values, any shape (render/srgb_codes.hpp): the composite's own.
+py::array_t<std::uint8_t> srgb_codes_py(const py::array_t<double, py::array::c_style | py::array::forcecast>& linear) {
+    std::vector<py::ssize_t> shape(linear.shape(), linear.shape() + linear.ndim());
+    py::array_t<std::uint8_t> out(shape);
+    const double* in = linear.data();
+    std::uint8_t* o = out.mutable_data();
+    const render::SrgbCodes& codes = render::srgb_codes();
+    for (py::ssize_t i = 0; i < linear.size(); ++i) o[i] = codes.code(in[i]);
+    return out;
+}
+
 // A supersampled image (factor H, factor W, 3) uint8, averaged to (H, W, 3) (render/resolve.hpp);
 // with a `covered` mask (factor H, factor W) bool, the pair (image, alpha).
 py::object resolve_samples_py(const py::array& samples, int factor, bool as_light, int threads,
@@ -903,6 +915,7 @@ PYBIND11_MODULE(_core, m) {
           py::arg("float64") = false, py::arg("screen_numerators") = false, py::arg("joined") = py::none(),
           py::arg("corner_moves") = py::none());
     m.def("join_sides", &join_sides_py, py::arg("buckets"), py::arg("tolerance"));
+    m.def("srgb_codes", &srgb_codes_py, py::arg("linear"));
     m.def("resolve_samples", &resolve_samples_py, py::arg("samples"), py::arg("factor"), py::arg("as_light"),
           py::arg("threads"), py::arg("covered") = py::none());
     m.def("raster_coverage", &raster_coverage_py, py::arg("triangles"), py::arg("width"), py::arg("height"),

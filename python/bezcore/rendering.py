@@ -374,9 +374,7 @@ def _view_image(view, r, bg):
     if view == "composite":
         return r["rgb"]
     if view == "albedo":
-        a = np.clip(r["albedo"], 0, 1)
-        s = np.where(a <= 0.0031308, 12.92 * a, 1.055 * a ** (1 / 2.4) - 0.055)
-        img = (s * 255 + 0.5).astype(np.uint8)
+        img = _core.srgb_codes(r["albedo"])  # (the composite's exact codes: kernels/shading.h)
     elif view == "normal":
         img = ((r["normal"] * 0.5 + 0.5).clip(0, 1) * 255 + 0.5).astype(np.uint8)
     elif view == "depth":
