@@ -179,6 +179,8 @@ def test_cli_supersample(tmp_path, capsys):
     assert rec["supersample"] == 2 and rec["width"] == 40 and out.is_file()
     assert main(["render", "example:teapot", "-o", str(out), "--view", "shadow_map", "--supersample", "2"]) == 2
     assert "--supersample applies to the camera's views" in capsys.readouterr().err
+    assert main(["render", "example:teapot", "-o", str(out), "--supersample", "9"]) == 2
+    assert "--supersample must be between 1 and 8, got 9" in capsys.readouterr().err
 
 
 def reference_resolve(big, n, as_light):

@@ -14,11 +14,13 @@ import warnings
 import numpy as np
 
 from . import examples
+from .arguments import integer
 from .errors import BezcoreError
 from .frame import image_format
 from .info import info, set_num_threads
 from .mesh import Mesh, tessellate
 from .scene import load
+from .supersampling import MAX_SUPERSAMPLE
 
 
 def scene_path(name: str) -> str:
@@ -335,6 +337,8 @@ def _check_render_options(args):
     ) if given]
     if unused:
         raise ValueError("; ".join(f"{flag} applies to {why}" for flag, why in unused))
+    if args.supersample is not None:  # (named as the flag, not as render's keyword)
+        integer(args.supersample, "--supersample", 1, MAX_SUPERSAMPLE)
 
 
 def _floats(n, what):
