@@ -39,7 +39,7 @@ def test_cli_zero_plane_is_an_error(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("args, message", [
-    (["--ssao-samples", "0"], "ssao_samples must be between 1 and 256"),  # was taken as 16
+    (["--ssao-samples", "0"], "--ssao-samples must be between 1 and 256"),  # was taken as 16
     (["--ssao-samples", "8", "--no-ssao"], "--ssao-samples applies to SSAO"),
     (["--curvature-range=-1,1"], "--curvature-range applies to the curvature views"),
     (["--curvature-style", "bands", "--view", "depth"], "--curvature-style applies to the curvature views"),

@@ -252,7 +252,7 @@ def test_cli_tessellate_refuses_what_it_cannot_do(tmp_path, capsys):
     for size in ("0x0", "5x0", "-3x4"):
         with pytest.raises(SystemExit) as e:
             main(["tessellate", "example:tor", "-o", str(tmp_path / "t.obj"), "--tolerance", "1", f"--size={size}"])
-        assert e.value.code == 2 and "positive WxH" in capsys.readouterr().err
+        assert e.value.code == 2 and "each side from 1 to" in capsys.readouterr().err
     for flags in (["--size", "64x48"], ["--no-cull"], ["--off-view", "exact"], ["--no-tight-bounds"]):
         for mode in ([], ["--level", "3"], ["--world-tolerance", "0.1"]):
             assert main(["tessellate", "example:tor", "-o", str(tmp_path / "t.obj"), *mode, *flags]) == 2

@@ -143,7 +143,7 @@ def test_cli_render(tmp_path, capsys):
     assert len(d["frames"]) == 2 and (tmp_path / "s_0000.png").is_file() and (tmp_path / "s_0001.png").is_file()
     with pytest.raises(SystemExit) as e:  # (argparse's own refusal: exit code 2)
         main(["render", "example:tor", "-o", str(tmp_path / "x.png"), "--size", "0x10"])
-    assert e.value.code == 2 and "positive WxH" in capsys.readouterr().err
+    assert e.value.code == 2 and "each side from 1 to" in capsys.readouterr().err
 
 
 def test_a_mesh_without_normals_renders_flat(teapot):

@@ -12,7 +12,7 @@ import warnings
 import numpy as np
 
 from . import _core
-from .arguments import thread_count
+from .arguments import MAX_SEGMENTS, MAX_SIDE, thread_count
 from .camera import Camera, bounding_sphere, mul
 from .errors import PrecisionWarning
 from .vertex_rounding import WARN_SHARE, screen_rounding, world_rounding
@@ -123,8 +123,8 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
             raise ValueError(f"the camera is at coordinates of {far:.3g}; an adaptive view takes at most "
                              f"{MAX_CAMERA_COORDINATE:.3g} (2^500: the view's distances are squared in float64)")
         for name, v in (("width", width), ("height", height)):
-            if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or not (1 <= v <= 16384):
-                raise ValueError(f"{name} must be an integer between 1 and 16384, got {v!r}")
+            if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or not (1 <= v <= MAX_SIDE):
+                raise ValueError(f"{name} must be an integer between 1 and {MAX_SIDE}, got {v!r}")
         if tolerance is not None:
             raise ValueError("give a camera (with tolerance_px) or a world tolerance=, not both")
         checked_tolerance_px(tolerance_px)
@@ -134,16 +134,14 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
         cam = camera_view(camera, int(width), int(height), near, tolerance_px)
         tol = 0.0
     else:
-        if not (isinstance(tolerance, numbers.Real) and math.isfinite(tolerance) and tolerance > 0):
-            raise ValueError(f"tolerance must be a positive number of scene units, got {tolerance!r}")
-        cam, tol = None, float(tolerance)
+        cam, tol = None, checked_world_tolerance(tolerance)
         for b in scene.buckets:  # an EvaluationError beyond float32's range, as view_bounds
             b.control_points(np.float32)  # raises with a camera (it evaluates that copy)
     off_view = checked_off_view(off_view, cull)
     if not isinstance(tight_bounds, (bool, np.bool_)):
         raise TypeError(f"tight_bounds must be True or False, got {tight_bounds!r}")
-    if not (isinstance(max_level, (int, np.integer)) and 1 <= max_level <= 4096):
-        raise ValueError(f"max_level must be an integer between 1 and 4096, got {max_level!r}")
+    if not (isinstance(max_level, (int, np.integer)) and 1 <= max_level <= MAX_SEGMENTS):
+        raise ValueError(f"max_level must be an integer between 1 and {MAX_SEGMENTS}, got {max_level!r}")
 
     if split != "auto" and not (isinstance(split, (int, np.integer)) and not isinstance(split, bool)
                                 and 1 <= split <= 64 and split & (split - 1) == 0):
@@ -235,12 +233,21 @@ def _rounding(mesh, cam, tol, off_tolerance, warn):
     return {"vertex_rounding": float(world), "vertex_rounding_px": None if px is None else float(px)}
 
 
-def checked_tolerance_px(tolerance_px):
-    """`tolerance_px` as a float, or ValueError: a positive finite number (not a bool)."""
+def checked_tolerance_px(tolerance_px, name="tolerance_px"):
+    """`tolerance_px` as a float, or ValueError: a positive finite number (not a bool). `name`
+    is what the message calls it (the CLI's flag there)."""
     if isinstance(tolerance_px, bool) or not (isinstance(tolerance_px, numbers.Real) and math.isfinite(tolerance_px)
                                               and tolerance_px > 0):
-        raise ValueError(f"tolerance_px must be a positive number, got {tolerance_px!r}")
+        raise ValueError(f"{name} must be a positive number, got {tolerance_px!r}")
     return float(tolerance_px)
+
+
+def checked_world_tolerance(tolerance, name="tolerance"):
+    """`tolerance` (scene units) as a float, or ValueError: a positive finite number."""
+    if isinstance(tolerance, bool) or not (isinstance(tolerance, numbers.Real) and math.isfinite(tolerance)
+                                           and tolerance > 0):
+        raise ValueError(f"{name} must be a positive number of scene units, got {tolerance!r}")
+    return float(tolerance)
 
 
 def checked_off_view(off_view, cull=True):
@@ -257,11 +264,11 @@ def checked_off_view(off_view, cull=True):
     raise ValueError(f"off_view must be 'coarse', 'exact' or a positive number of scene units, got {off_view!r}")
 
 
-def checked_join_tolerance(join_tolerance):
+def checked_join_tolerance(join_tolerance, name="join_tolerance"):
     """`join_tolerance` as a float, or ValueError: a number from 0 to JOIN_TOLERANCE_MAX (not a bool)."""
     if isinstance(join_tolerance, bool) or not (isinstance(join_tolerance, numbers.Real)
                                                 and 0 <= join_tolerance <= JOIN_TOLERANCE_MAX):
-        raise ValueError(f"join_tolerance must be a number from 0 to {JOIN_TOLERANCE_MAX:g} (a fraction of a "
+        raise ValueError(f"{name} must be a number from 0 to {JOIN_TOLERANCE_MAX:g} (a fraction of a "
                          f"side's size), got {join_tolerance!r}")
     return float(join_tolerance)
 
@@ -359,4 +366,5 @@ def _scene_uniform_level(kept):
     return int(levels.max())
 
 
-__all__ = ["tessellate_adaptive", "join_sides", "checked_join_tolerance", "JOIN_TOLERANCE", "view_bounds", "camera_view", "checked_off_view", "checked_tolerance_px", "MAX_LEVEL"]
+__all__ = ["tessellate_adaptive", "join_sides", "checked_join_tolerance", "JOIN_TOLERANCE", "view_bounds", "camera_view", "checked_off_view", "checked_tolerance_px", "checked_world_tolerance",
+           "MAX_LEVEL"]

@@ -9,6 +9,13 @@ import numbers
 #: largest int (50,000 threads ended the process), so the count is checked before it gets there.
 MAX_THREADS = 1024
 
+#: The most segments a patch side is cut into: tessellate's level= and the adaptive max_level=
+#: (docs/LIMITS.md).
+MAX_SEGMENTS = 4096
+
+#: The longest side of an image or a shadow map, in pixels, samples or texels (docs/LIMITS.md).
+MAX_SIDE = 16384
+
 
 def integer(value, name: str, lo: int, hi: int) -> int:
     """`value` as an int in [lo, hi]: a Python or NumPy integer (not a bool, float or string)."""

@@ -14,18 +14,42 @@ import warnings
 import numpy as np
 
 from . import examples
-from .arguments import integer
-from .errors import BezcoreError
+from .adaptive import checked_join_tolerance, checked_tolerance_px, checked_world_tolerance
+from .arguments import MAX_SEGMENTS, MAX_SIDE, MAX_THREADS, integer, real
+from .camera import Camera
+from .clipping import plane_problem
+from .curvature_view import checked_range
+from .errors import BezcoreError, ParseError
 from .frame import image_format
 from .info import info, set_num_threads
 from .mesh import Mesh, tessellate
 from .scene import load
+from .highlight_lines import check_light_line, checked_step, checked_width
+from .rendering import MAX_SSAO_SAMPLES
 from .supersampling import MAX_SUPERSAMPLE
 
 
 def scene_path(name: str) -> str:
     """A file path, or `example:NAME` for a scene shipped with bezcore."""
     return examples.path(name.split(":", 1)[1]) if name.startswith("example:") else name
+
+
+SCENE_HELP = "a .bv/.obj/.off file, or example:teapot"
+
+#: what load expects of a name when no format is given (the start of its ParseError's `expected`)
+_NAMED_FORMATS = "a .bv, .obj or .off file"
+
+
+def _load_scene(args):
+    """The scene argument: a file or example:NAME."""
+    path = scene_path(args.scene)
+    try:
+        return load(path, args.format)
+    except ParseError as exc:  # (load's message names its keyword, format=)
+        if args.format is None and exc.line == 0 and exc.expected.startswith(_NAMED_FORMATS):
+            raise ValueError(f"{exc.path}: expected {_NAMED_FORMATS} (or --format bv, obj or off), "
+                             f"found {exc.found}") from None
+        raise
 
 
 def cmd_info(args) -> int:
@@ -49,7 +73,7 @@ def cmd_info(args) -> int:
 
 def cmd_inspect(args) -> int:
     t0 = time.perf_counter()
-    scene = load(scene_path(args.scene), args.format)
+    scene = _load_scene(args)
     ms = (time.perf_counter() - t0) * 1e3
     lo, hi = scene.bounds()
     d = {
@@ -85,11 +109,9 @@ def cmd_tessellate(args) -> int:
     if not os.fsdecode(args.output).lower().endswith((".obj", ".ply")):  # before the work, not after it
         raise ValueError(f"cannot save {args.output!r}: expected a .obj or .ply file name")
     _check_folder(args.output)
+    _check_numbers(args)
     if args.threads:
         set_num_threads(args.threads)
-    t0 = time.perf_counter()
-    scene = load(scene_path(args.scene), args.format)
-    t1 = time.perf_counter()
     view_given = args.tolerance is not None or args.camera is not None or args.azimuth is not None \
         or args.elevation is not None
     if sum([args.level is not None, view_given, args.world_tolerance is not None]) > 1:
@@ -101,19 +123,25 @@ def cmd_tessellate(args) -> int:
     if view_only and not view_given:
         raise ValueError(f"{', '.join(view_only)} appl{'y' if len(view_only) > 1 else 'ies'} to a view: give "
                          "--tolerance, --camera, --azimuth or --elevation too")
+    if args.split is not None and not (view_given or args.world_tolerance is not None):
+        raise ValueError("--split applies to adaptive tessellation: give a view (--tolerance, --camera, --azimuth "
+                         "or --elevation) or --world-tolerance too")
+    split = "auto" if args.split is None else args.split
+    t0 = time.perf_counter()
+    scene = _load_scene(args)
+    t1 = time.perf_counter()
     if view_given:
         width, height = args.size or (1024, 768)
         mesh = tessellate(scene, _camera(args, scene, width, height), width, height,
                           tolerance_px=0.5 if args.tolerance is None else args.tolerance, cull=not args.no_cull,
-                          off_view=args.off_view, split=args.split,
+                          off_view=args.off_view, split=split,
                           tight_bounds=True if args.tight_bounds is None else args.tight_bounds,
                           join_tolerance=args.join_tolerance, dtype=args.dtype)
     elif args.world_tolerance is not None:
-        mesh = tessellate(scene, tolerance=args.world_tolerance, split=args.split, join_tolerance=args.join_tolerance,
+        mesh = tessellate(scene, tolerance=args.world_tolerance, split=split, join_tolerance=args.join_tolerance,
                           dtype=args.dtype)
-    else:  # uniform: a --split other than auto or 1 is refused
-        mesh = tessellate(scene, level=args.level, split=args.split, join_tolerance=args.join_tolerance,
-                          dtype=args.dtype)
+    else:
+        mesh = tessellate(scene, level=args.level, join_tolerance=args.join_tolerance, dtype=args.dtype)
     t2 = time.perf_counter()
     if args.weld:
         mesh = mesh.weld()
@@ -176,16 +204,64 @@ def cmd_tessellate(args) -> int:
     return 0
 
 
+#: The numeric flags (argparse's dest) and the API's check of each: `check(value, flag)` raises
+#: with the flag's name in the message, before any work.
+_NUMBER_CHECKS = (
+    ("level", lambda v, flag: integer(v, flag, 1, MAX_SEGMENTS)),
+    ("tolerance", checked_tolerance_px),
+    ("world_tolerance", checked_world_tolerance),
+    ("join_tolerance", checked_join_tolerance),
+    ("supersample", lambda v, flag: integer(v, flag, 1, MAX_SUPERSAMPLE)),
+    ("shadow_size", lambda v, flag: integer(v, flag, 1, MAX_SIDE)),
+    ("ssao_samples", lambda v, flag: integer(v, flag, 1, MAX_SSAO_SAMPLES)),
+    ("highlight_step", checked_step),
+    ("highlight_width", checked_width),
+    ("highlight_line", lambda v, flag: check_light_line((v[:3], v[3:]), flag)),
+    ("curvature_range", checked_range),
+    ("azimuth", real),
+    ("elevation", real),
+    ("frames", lambda v, flag: _at_least_one(v, flag)),
+    ("threads", lambda v, flag: integer(v, flag, 0, MAX_THREADS)),
+)
+
+
+def _at_least_one(value, flag):
+    if value < 1:
+        raise ValueError(f"{flag} must be at least 1, got {value}")
+
+
+def _check_numbers(args):
+    """Every numeric flag the command has, by the checks render and tessellate make, but named
+    as the flag (their messages said tolerance_px, join_tolerance, ...); --camera and --clip are
+    checked whole, their messages led by the flag."""
+    for dest, check in _NUMBER_CHECKS:
+        value = getattr(args, dest, None)
+        if value is not None:
+            check(value, "--" + dest.replace("_", "-"))
+    if getattr(args, "camera", None) is not None:
+        _fixed_camera(args.camera)
+    for plane in getattr(args, "clip", None) or ():
+        if plane_problem(plane):
+            raise ValueError(f"--clip {','.join(f'{v:g}' for v in plane)}: the plane {plane_problem(plane)}")
+
+
+def _fixed_camera(numbers):
+    """The Camera of --camera EX,EY,EZ,TX,TY,TZ[,FOV] (its messages led by the flag)."""
+    if len(numbers) not in (6, 7):
+        raise ValueError(f"--camera wants EX,EY,EZ,TX,TY,TZ[,FOV], got {len(numbers)} "
+                         f"number{'' if len(numbers) == 1 else 's'}")
+    try:
+        return Camera(numbers[:3], numbers[3:6], fov=numbers[6] if len(numbers) == 7 else 40.0)
+    except ValueError as exc:
+        raise ValueError(f"--camera: {exc}") from None
+
+
 def _camera(args, scene, width, height, azimuth=None):
     """The view of --camera EX,EY,EZ,TX,TY,TZ[,FOV], or the scene framed from --azimuth/--elevation."""
     from .adaptive import view_bounds
-    from .camera import Camera
 
     if args.camera is not None:
-        c = args.camera
-        if len(c) not in (6, 7):
-            raise ValueError(f"--camera wants EX,EY,EZ,TX,TY,TZ[,FOV], got {len(c)} numbers")
-        return Camera(c[:3], c[3:6], fov=c[6] if len(c) == 7 else 40.0)
+        return _fixed_camera(args.camera)
     az = azimuth if azimuth is not None else (args.azimuth if args.azimuth is not None else -60.0)
     el = args.elevation if args.elevation is not None else 25.0
     return Camera.frame(view_bounds(scene), azimuth=az, elevation=el, aspect=width / height)
@@ -203,8 +279,8 @@ def _size(text):
         w, h = (int(v) for v in text.lower().split("x"))
     except ValueError:
         raise argparse.ArgumentTypeError(f"--size wants WxH, e.g. 1024x768; got {text!r}") from None
-    if w < 1 or h < 1:
-        raise argparse.ArgumentTypeError(f"--size wants a positive WxH, got {text!r}")
+    if not (1 <= w <= MAX_SIDE and 1 <= h <= MAX_SIDE):
+        raise argparse.ArgumentTypeError(f"--size wants each side from 1 to {MAX_SIDE} pixels, got {text!r}")
     return w, h
 
 
@@ -251,13 +327,11 @@ def _numbered(path, k, n):
 
 
 def cmd_render(args) -> int:
-    from .camera import Camera
     from .rendering import render
 
+    _check_numbers(args)
     if args.threads:
         set_num_threads(args.threads)
-    if args.frames < 1:
-        raise ValueError("--frames must be at least 1")
     if args.frames > 1 and args.camera is not None:
         raise ValueError("--frames turns the view about the scene from --azimuth; --camera is one fixed view")
     for k in {0, args.frames - 1}:  # before the work, not after it
@@ -265,13 +339,16 @@ def cmd_render(args) -> int:
     _check_folder(args.output)
     _check_render_options(args)
     t0 = time.perf_counter()
-    scene = load(scene_path(args.scene), args.format)
+    scene = _load_scene(args)
     load_ms = (time.perf_counter() - t0) * 1e3
     width, height = args.size
     # a uniform level: one mesh for every frame; otherwise each frame is tessellated for its view
     mesh = tessellate(scene, level=args.level, join_tolerance=args.join_tolerance) if args.level is not None else None
-    quality = {"ground": args.ground, "mesh": mesh, "transparent": args.transparent, "tolerance_px": args.tolerance, "split": args.split,
-               "off_view": args.off_view, "tight_bounds": args.tight_bounds}
+    quality = {"ground": args.ground, "mesh": mesh, "transparent": args.transparent}
+    for name, value in (("tolerance_px", args.tolerance), ("split", args.split), ("off_view", args.off_view),
+                        ("tight_bounds", args.tight_bounds)):  # (None: render's default)
+        if value is not None:
+            quality[name] = value
     if mesh is None:  # (with --level the mesh above took it)
         quality["join_tolerance"] = args.join_tolerance
     for name in ("supersample", "shadow_size", "pcf", "ssao_samples"):  # (None: render's default)
@@ -334,11 +411,13 @@ def _check_render_options(args):
         ("--shadow-size", args.shadow_size is not None and args.no_shadows, "shadows (not with --no-shadows)"),
         ("--pcf", args.pcf is not None and args.no_shadows, "shadows (not with --no-shadows)"),
         ("--ssao-samples", args.ssao_samples is not None and args.no_ssao, "SSAO (not with --no-ssao)"),
+        *((flag, given and args.level is not None, "adaptive tessellation (not with --level)")
+          for flag, given in (("--tolerance", args.tolerance is not None), ("--split", args.split is not None),
+                              ("--off-view", args.off_view is not None),
+                              ("--[no-]tight-bounds", args.tight_bounds is not None))),
     ) if given]
     if unused:
         raise ValueError("; ".join(f"{flag} applies to {why}" for flag, why in unused))
-    if args.supersample is not None:  # (named as the flag, not as render's keyword)
-        integer(args.supersample, "--supersample", 1, MAX_SUPERSAMPLE)
 
 
 def _floats(n, what):
@@ -414,12 +493,12 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--json", action="store_true")
     s.set_defaults(func=cmd_info)
     s = sub.add_parser("inspect", help="what a scene file holds")
-    s.add_argument("scene", help="a .bv/.obj/.off file, or example:teapot")
+    s.add_argument("scene", help=SCENE_HELP)
     s.add_argument("--format", choices=["bv", "obj", "off"])
     s.add_argument("--json", action="store_true")
     s.set_defaults(func=cmd_inspect)
     s = sub.add_parser("tessellate", help="write a triangle mesh (.obj or .ply)")
-    s.add_argument("scene", help="a .bv/.obj/.off file, or example:teapot")
+    s.add_argument("scene", help=SCENE_HELP)
     s.add_argument("-o", "--output", required=True, help="mesh file: .obj or .ply")
     s.add_argument("--level", type=int, default=None,
                    help="uniform: segments per patch side (default without a view: group hints, else 16)")
@@ -435,7 +514,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="parts of patches outside the view: as coarse as the joins allow, held to the "
                         "tolerance too, or to the tolerance or U scene units, whichever is coarser "
                         "(default: coarse, exact with --no-cull)")
-    s.add_argument("--split", type=_split, default="auto", metavar="K",
+    s.add_argument("--split", type=_split, default=None, metavar="K",
                    help="adaptive: cut every patch into KxK sub-patches (K a power of two; a triangular "
                         "patch into the K^2 triangles of its lattice of step 1/K), "
                         "or auto (default): K doubled up to 64 while the sub-patches average 64 triangles or more "
@@ -456,12 +535,13 @@ def build_parser() -> argparse.ArgumentParser:
                         "the first patch's, triangles left with a repeated vertex dropped) and report the edges of "
                         "one triangle, where the surface is open, and the creases")
     s.add_argument("--format", choices=["bv", "obj", "off"])
-    s.add_argument("--threads", type=int, default=0)
+    s.add_argument("--threads", type=int, default=0, metavar="N",
+                   help=f"CPU threads, at most {MAX_THREADS} (default 0: OpenMP's default, OMP_NUM_THREADS or every core)")
     s.add_argument("--stats", action="store_true", help="print timings")
     s.add_argument("--json", action="store_true", help="print the statistics as JSON")
     s.set_defaults(func=cmd_tessellate)
     s = sub.add_parser("render", help="render a shaded image (.png): shadows, SSAO, any buffer")
-    s.add_argument("scene", help="a .bv/.obj/.off file, or example:teapot")
+    s.add_argument("scene", help=SCENE_HELP)
     s.add_argument("-o", "--output", required=True, help="image file: .png, or any format Pillow infers from the suffix (.jpg, .tif, ...); a name without a suffix is PNG; with --frames, numbered")
     s.add_argument("--size", type=_size, default=(1024, 768), help="WxH pixels (default 1024x768)")
     s.add_argument("--supersample", type=int, default=None, metavar="N",
@@ -490,13 +570,13 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--frames", type=int, default=1, help="a turntable of N frames")
     s.add_argument("--ground", action="store_true", help="add a ground plane for the shadows")
     s.add_argument("--level", type=int, default=None, help="uniform tessellation level (default: adaptive for the view)")
-    s.add_argument("--tolerance", type=float, default=0.5, metavar="PX",
+    s.add_argument("--tolerance", type=float, default=None, metavar="PX",
                    help="adaptive tessellation: at most PX pixels from the surface (default 0.5)")
-    s.add_argument("--split", type=_split, default=1, metavar="K",
+    s.add_argument("--split", type=_split, default=None, metavar="K",
                    help="adaptive: cut every patch into KxK sub-patches (K a power of two, default 1; a "
                         "triangular patch into the K^2 triangles of its lattice of step 1/K), or auto: K doubled up to 64 while the sub-patches average 64 triangles or more "
                         "and the count falls")
-    s.add_argument("--tight-bounds", action=argparse.BooleanOptionalAction, default=False,
+    s.add_argument("--tight-bounds", action=argparse.BooleanOptionalAction, default=None,
                    help="adaptive: bound polynomial patches on screen by the exact numerators too (fewer "
                         "triangles, up to twice the tessellation time; default off)")
     s.add_argument("--off-view", type=_off_view, default=None, metavar="coarse|exact|U",
@@ -525,7 +605,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--wireframe", action="store_true", help="draw the mesh's triangle edges")
     s.add_argument("--bounding-box", action="store_true", help="draw the scene's bounding box")
     s.add_argument("--format", choices=["bv", "obj", "off"])
-    s.add_argument("--threads", type=int, default=0)
+    s.add_argument("--threads", type=int, default=0, metavar="N",
+                   help=f"CPU threads, at most {MAX_THREADS} (default 0: OpenMP's default, OMP_NUM_THREADS or every core)")
     s.add_argument("--stats", action="store_true", help="print the time of every pass")
     s.add_argument("--json", action="store_true", help="print the statistics as JSON")
     s.set_defaults(func=cmd_render)

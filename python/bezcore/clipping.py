@@ -32,11 +32,20 @@ def check_planes(planes):
     if arr.ndim != 2 or arr.shape[1] != 4:
         raise ValueError(f"clip must be a list of (a, b, c, d) planes, got shape {arr.shape}")
     for k, p in enumerate(arr):
-        if not np.all(np.isfinite(p)):
-            raise ValueError(f"clip plane {k} {p.tolist()} is not finite")
-        if not np.any(p[:3] != 0):
-            raise ValueError(f"clip plane {k} {p.tolist()} has a zero normal (a, b, c)")
+        problem = plane_problem(p)
+        if problem:
+            raise ValueError(f"clip plane {k} {p.tolist()} {problem}")
     return arr
+
+
+def plane_problem(plane) -> str:
+    """What is wrong with one (a, b, c, d) plane, or "" (finite, with a non-zero normal)."""
+    p = np.asarray(plane, dtype=np.float64)
+    if not np.all(np.isfinite(p)):
+        return "is not finite"
+    if not np.any(p[:3] != 0):
+        return "has a zero normal (a, b, c)"
+    return ""
 
 
 def _vertex_arrays(mesh):

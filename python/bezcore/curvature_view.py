@@ -34,6 +34,17 @@ MIN_RELATIVE_SPAN = 1e-3
 MIN_SCENE_SPAN = 1e-12
 
 
+def checked_range(rng, name="curvature_range"):
+    """(lo, hi) as floats, finite with lo < hi; `name` is what the messages call it."""
+    try:
+        lo, hi = (float(v) for v in rng)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be (lo, hi), got {rng!r}") from None
+    if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
+        raise ValueError(f"{name} must be finite with lo < hi, got ({lo}, {hi})")
+    return lo, hi
+
+
 def check_settings(q):
     """Validates the curvature keywords of ``render``; returns (range or None, style, bands, legend)."""
     style = q["curvature_style"]
@@ -43,15 +54,7 @@ def check_settings(q):
     if not isinstance(bands, (int, np.integer)) or isinstance(bands, bool) or not (2 <= bands <= 256):
         raise ValueError(f"curvature_bands must be an integer from 2 to 256, got {bands!r}")
     rng = q["curvature_range"]
-    if rng is not None:
-        try:
-            lo, hi = (float(v) for v in rng)
-        except (TypeError, ValueError):
-            raise ValueError(f"curvature_range must be (lo, hi), got {rng!r}") from None
-        if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
-            raise ValueError(f"curvature_range must be finite with lo < hi, got ({lo}, {hi})")
-        rng = (lo, hi)
-    return rng, style, int(bands), bool(q["legend"])
+    return None if rng is None else checked_range(rng), style, int(bands), bool(q["legend"])
 
 
 #: with the normals flipped (render's flip_normals), the view shows -H, and k1, k2 become -k2, -k1

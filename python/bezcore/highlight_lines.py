@@ -47,27 +47,39 @@ def default_light_line(center, radius, up=(0, 0, 1)):
     return np.asarray(center, np.float64) + DEFAULT_HEIGHT * radius * up, direction / np.linalg.norm(direction)
 
 
-def check_light_line(line):
-    """(point, direction) as two finite float64 3-vectors with a non-zero direction."""
+def check_light_line(line, name="highlight_line"):
+    """(point, direction) as two finite float64 3-vectors with a non-zero direction; `name` is
+    what the messages call it (the CLI's flag there)."""
     try:
         point, direction = (np.asarray(v, np.float64).reshape(3) for v in line)
     except (TypeError, ValueError):
-        raise ValueError(f"highlight_line must be (point, direction), two 3-vectors; got {line!r}") from None
+        raise ValueError(f"{name} must be (point, direction), two 3-vectors; got {line!r}") from None
     if not (np.all(np.isfinite(point)) and np.all(np.isfinite(direction))):
-        raise ValueError("highlight_line must be finite")
+        raise ValueError(f"{name} must be finite")
     n = np.linalg.norm(direction)
     if n == 0:
-        raise ValueError("highlight_line's direction must not be zero")
+        raise ValueError(f"{name}'s direction must not be zero")
     return point, direction / n
 
 
-def check_step(step, width):
-    step, width = float(step), float(width)
+def checked_step(step, name="highlight_step"):
+    """The distance between light lines: a positive finite number."""
+    step = float(step)
     if not (np.isfinite(step) and step > 0):
-        raise ValueError(f"highlight_step must be a positive number, got {step}")
+        raise ValueError(f"{name} must be a positive number, got {step}")
+    return step
+
+
+def checked_width(width, name="highlight_width"):
+    """A stripe's width, a fraction of the step strictly between 0 and 1."""
+    width = float(width)
     if not (0 < width < 1):
-        raise ValueError(f"highlight_width is a fraction of the step, between 0 and 1; got {width}")
-    return step, width
+        raise ValueError(f"{name} is a fraction of the step, between 0 and 1; got {width}")
+    return width
+
+
+def check_step(step, width):
+    return checked_step(step), checked_width(width)
 
 
 def _xyz(v):

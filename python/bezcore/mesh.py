@@ -7,7 +7,7 @@ import time
 import numpy as np
 
 from . import _core
-from .arguments import integer, thread_count
+from .arguments import MAX_SEGMENTS, integer, thread_count
 from .atomic_write import replacing
 from .memory import check_fits
 from .scene import Scene, triangle_degree
@@ -361,7 +361,7 @@ def tessellate(scene: Scene, camera=None, width=1024, height=768, *, tolerance_p
     if not isinstance(scene, Scene):
         raise TypeError(f"tessellate() takes a bezcore.Scene, got {type(scene).__name__}")
     if level is not None:
-        level = integer(level, "level", 1, 4096)
+        level = integer(level, "level", 1, MAX_SEGMENTS)
     from .adaptive import checked_off_view
 
     checked_off_view(off_view)

@@ -8,7 +8,7 @@ import time
 import numpy as np
 
 from . import _core, curvature_view, overlays
-from .arguments import colour, integer, real, thread_count
+from .arguments import MAX_SEGMENTS, MAX_SIDE, colour, integer, real, thread_count
 from .camera import Camera, bounding_sphere, mul
 from .clipping import check_planes, clip_mesh
 from .errors import BezcoreError
@@ -31,7 +31,6 @@ VIEWS = ("composite", "albedo", "normal", "depth", "position", "ao", "shadow", "
 #: Views whose codes are linear in the buffer they show: supersampled, their samples' codes are
 #: averaged as numbers (a pixel half in shadow shows half the visibility), the others' as light.
 DATA_VIEWS = ("normal", "depth", "position", "ao", "shadow", "uv")
-MAX_SIDE = 16384
 #: At most this many pixels a frame (about 20 GiB of buffers), whatever memory is free.
 MAX_PIXELS = 2 ** 27
 #: Bytes per pixel the CPU passes hold at once (buffers in C++ plus the NumPy views of them).
@@ -145,12 +144,15 @@ def _flat(verts, tris, pids, uv):
 #: wide, and the power stays within float32 (1e300 overflowed in the shading).
 MAX_SHININESS = 1e6
 
+#: SSAO's samples a pixel at most (docs/LIMITS.md)
+MAX_SSAO_SAMPLES = 256
+
 
 def _check_numbers(q):
     """The numeric settings: integers in range and finite reals (NaN got through the old checks
     and filled the AO buffer with NaN), checked once, before any work; `q` gets the checked values."""
     q["threads"] = thread_count(q["threads"])
-    q["ssao_samples"] = integer(q["ssao_samples"], "ssao_samples", 1, 256)
+    q["ssao_samples"] = integer(q["ssao_samples"], "ssao_samples", 1, MAX_SSAO_SAMPLES)
     q["blur_radius"] = integer(q["blur_radius"], "blur_radius", 0, 32)
     for name in ("bias_constant", "bias_slope"):
         q[name] = real(q[name], name, non_negative=True)
@@ -159,7 +161,7 @@ def _check_numbers(q):
         if q[name] is not None:
             q[name] = real(q[name], name, positive=True)
     if q["level"] is not None:
-        q["level"] = integer(q["level"], "level", 1, 4096)
+        q["level"] = integer(q["level"], "level", 1, MAX_SEGMENTS)
     colour(q["ambient"], "ambient")
     background_rgb(q["background"])
     if q["albedo"] is not None:
@@ -354,7 +356,7 @@ def _render_eye(mesh_arrays, camera, width, height, lights, shadows, ssao, q, sp
             "ssao": bool(ssao), "ssao_samples": int(q["ssao_samples"]), "ssao_radius": float(ao_radius),
             "ssao_bias": float(q["ssao_bias"]), "blur_radius": int(q["blur_radius"]),
             "ssao_half": bool(q["ssao_half"]), "threads": int(q["threads"])}
-    if not (1 <= opts["ssao_samples"] <= 256) or opts["ssao_radius"] <= 0 or opts["blur_radius"] < 0:
+    if not (1 <= opts["ssao_samples"] <= MAX_SSAO_SAMPLES) or opts["ssao_radius"] <= 0 or opts["blur_radius"] < 0:
         raise ValueError("ssao_samples must be 1..256, ssao_radius > 0, blur_radius >= 0")
     m = mesh_arrays
     return (frame_fn or _core.render_frame)(m["vertices"], m["normals"], m["triangles"], m["tri_material"], m["patch_ids"],

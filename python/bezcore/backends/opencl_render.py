@@ -26,6 +26,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import BackendError
+from ..arguments import MAX_SIDE
 from ..point_bounds import point_bounds
 from ..winding import wound_by_normals
 
@@ -218,8 +219,8 @@ def _mesh_arrays(mesh, materials, tri_material):
 def _check_size(W, H):
     from .. import rendering
 
-    if not (1 <= W <= rendering.MAX_SIDE and 1 <= H <= rendering.MAX_SIDE):
-        raise ValueError(f"width and height must be between 1 and {rendering.MAX_SIDE}")
+    if not (1 <= W <= MAX_SIDE and 1 <= H <= MAX_SIDE):
+        raise ValueError(f"width and height must be between 1 and {MAX_SIDE}")
 
 
 def gbuffer(mesh, camera, width, height, *, materials=None, tri_material=None, two_sided=True, backend=None):
@@ -337,8 +338,8 @@ def render_frame(vertices, normals, triangles, tri_material, patch_ids, material
         if not (-1 <= int(L["shadow"]) < len(shadows)):
             raise ValueError("light names a missing shadow map")
     for spec in shadows:
-        if not (1 <= int(spec["size"]) <= 16384):
-            raise ValueError("shadow map size must be between 1 and 16384")
+        if not (1 <= int(spec["size"]) <= MAX_SIDE):
+            raise ValueError(f"shadow map size must be between 1 and {MAX_SIDE}")
     light_rows = np.array([[float(L["type"]), *L["vec"], *L["color"], float(L["shadow"])] for L in lights],
                           np.float64).reshape(-1, 8)
     first_shadowed = next((i for i, L in enumerate(lights) if int(L["shadow"]) >= 0), -1)
