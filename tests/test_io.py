@@ -293,14 +293,14 @@ def test_names_and_paths_that_are_not_utf8(tmp_path):
     assert "No such file or directory" in str(e.value)
 
 
-def test_what_is_not_a_regular_file_is_named(tmp_path):
-    """A directory read as a file of 2^63 - 1 bytes; a FIFO with no writer blocked in fopen
-    for ever. Both are refused before opening, saying what they are."""
+def test_what_cannot_be_read_is_named(tmp_path):
+    """A directory read as a file of 2^63 - 1 bytes; devices would be read without end
+    (/dev/zero). Both are refused before opening, saying what they are (pipes are read:
+    tests/test_load_pipes.py)."""
     (tmp_path / "d.bv").mkdir()
-    os.mkfifo(tmp_path / "p.bv")
-    for name, what in (("d.bv", "found a directory"), ("p.bv", r"found a pipe \(FIFO\)")):
+    for path, what in ((tmp_path / "d.bv", "found a directory"), ("/dev/zero", "found a character device")):
         with pytest.raises(bezcore.ParseError, match=what):
-            bezcore.load(tmp_path / name)
+            bezcore.load(path, format="bv")
 
 
 def test_obj_groups_hold_the_vertices_they_use():

@@ -34,15 +34,26 @@ def scene_path(name: str) -> str:
     return examples.path(name.split(":", 1)[1]) if name.startswith("example:") else name
 
 
-SCENE_HELP = "a .bv/.obj/.off file, or example:teapot"
+SCENE_HELP = "a .bv/.obj/.off file or pipe, example:teapot, or - for standard input (with --format)"
 
 #: what load expects of a name when no format is given (the start of its ParseError's `expected`)
 _NAMED_FORMATS = "a .bv, .obj or .off file"
 
 
 def _load_scene(args):
-    """The scene argument: a file or example:NAME."""
+    """The scene argument: a file (a pipe too: a shell's <(...), a named FIFO), example:NAME, or
+    - for standard input, which has no name to tell its format by: --format is needed."""
     path = scene_path(args.scene)
+    if args.scene == "-":
+        if args.format is None:
+            raise ValueError("- reads the scene from standard input, which has no file name to tell its format: "
+                             "give --format bv, obj or off")
+        if sys.stdin is None or sys.stdin.isatty():
+            raise ValueError("- reads the scene from standard input, which is a terminal here: pipe a scene in "
+                             "(cat scene.bv | bezcore ... - --format bv)")
+        if not os.path.exists("/dev/stdin"):
+            raise ValueError("- reads the scene from /dev/stdin, which this system does not have")
+        path = "/dev/stdin"
     try:
         return load(path, args.format)
     except ParseError as exc:  # (load's message names its keyword, format=)

@@ -339,7 +339,8 @@ def triangle_degree(count: int) -> int:
 
 def load(path, format=None, *, max_degree=DEFAULT_MAX_DEGREE, max_file_bytes=DEFAULT_MAX_FILE_BYTES,
          max_values=DEFAULT_MAX_VALUES) -> Scene:
-    """Loads a .bv, .obj or .off scene (by extension; ``format=`` overrides).
+    """Loads a .bv, .obj or .off scene (by extension; ``format=`` overrides) from a file or a
+    pipe (``/dev/stdin``, a shell's ``<(...)``, a named FIFO whose writer is there: docs/LIMITS.md).
 
     Raises :class:`bezcore.ParseError` with path, line and column on bad input; never returns
     a partial scene.

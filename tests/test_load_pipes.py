@@ -1,0 +1,138 @@
+"""Scenes read from pipes: a shell's <(...) and a piped standard input (/dev/fd/N, /dev/stdin),
+named FIFOs, and files whose size says nothing (/proc's say 0). A FIFO no process writes to
+was refused (fopen would have waited for ever); now it is read when a writer is there and
+refused at once, saying so, when none is."""
+import os
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import bezcore
+
+TEAPOT = bezcore.examples.path("teapot")
+pytestmark = pytest.mark.skipif(not os.path.exists("/dev/fd"), reason="pipes by name need /dev/fd")
+
+
+def _same_scene(a, b):
+    assert len(a) == len(b) and [x.kind for x in a.buckets] == [x.kind for x in b.buckets]
+    for x, y in zip(a.buckets, b.buckets):
+        assert np.array_equal(x.control_points(), y.control_points())
+
+
+def _pipe_holding(data: bytes):
+    """The read end of a pipe that holds `data`, its writer closed (data under the pipe's 64 KiB)."""
+    r, w = os.pipe()
+    os.write(w, data)
+    os.close(w)
+    return r
+
+
+def test_an_anonymous_pipe_is_read_to_its_end():
+    data = open(TEAPOT, "rb").read()
+    assert len(data) < 60_000
+    r = _pipe_holding(data)
+    try:
+        scene = bezcore.load(f"/dev/fd/{r}", format="bv")
+    finally:
+        os.close(r)
+    _same_scene(scene, bezcore.load(TEAPOT))
+    assert scene.source == f"/dev/fd/{r}"
+
+
+def test_a_pipe_larger_than_the_limit_is_refused():
+    r = _pipe_holding(b"4 1\n" + b"0 0 0\n" * 2000)
+    try:
+        with pytest.raises(bezcore.ParseError, match="expected a file of at most 1000 bytes, found more than 1000"):
+            bezcore.load(f"/dev/fd/{r}", format="bv", max_file_bytes=1000)
+    finally:
+        os.close(r)
+
+
+def _opened(path):
+    """How many of this process's file descriptors are open on `path`."""
+    fds = os.listdir("/proc/self/fd")
+    return sum(os.path.realpath(f"/proc/self/fd/{fd}") == str(path) for fd in fds if os.path.exists(f"/proc/self/fd/{fd}"))
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc/self/fd"), reason="needs /proc/self/fd (Linux)")
+def test_a_named_fifo_with_a_writer_is_read(tmp_path):
+    """The writer is there first, as a `cat scene.bv > fifo &` waiting for its reader is. The
+    test holds the FIFO open read-write (a writer that does not wait, on Linux), writes the
+    scene, lets load open it in a thread, then closes its end: load reads to that end."""
+    fifo = tmp_path / "scene.bv"
+    os.mkfifo(fifo)
+    keep = os.open(fifo, os.O_RDWR)
+    os.write(keep, open(TEAPOT, "rb").read())
+    result = {}
+
+    def read():
+        try:
+            result["scene"] = bezcore.load(fifo)  # (by its extension)
+        except Exception as exc:  # (reported below, not lost in the thread)
+            result["error"] = exc
+
+    reader = threading.Thread(target=read, daemon=True)
+    reader.start()
+    deadline = time.monotonic() + 60
+    while _opened(fifo) < 2 and reader.is_alive() and time.monotonic() < deadline:
+        time.sleep(0.005)
+    os.close(keep)
+    reader.join(60)
+    assert not reader.is_alive() and "error" not in result, result
+    _same_scene(result["scene"], bezcore.load(TEAPOT))
+
+
+def test_a_named_fifo_no_process_writes_to_is_refused_at_once(tmp_path):
+    """In a child, with a timeout: before the change, fopen blocked for ever here."""
+    fifo = tmp_path / "scene.bv"
+    os.mkfifo(fifo)
+    code = ("import sys, bezcore\n"
+            "try:\n    bezcore.load(sys.argv[1])\nexcept bezcore.ParseError as e:\n    print(e)\n")
+    out = subprocess.run([sys.executable, "-c", code, str(fifo)], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    assert "expected a scene written to the pipe, found no data (no process had it open for writing" in out.stdout
+
+
+def test_a_file_whose_size_says_zero_is_read():
+    """/proc's files have size 0: they were read as empty ("found end of file" at 1:1)."""
+    assert os.stat("/proc/self/status").st_size == 0
+    with pytest.raises(bezcore.ParseError) as e:
+        bezcore.load("/proc/self/status", format="obj")
+    assert e.value.line == 1 and e.value.found.startswith("'Name:")
+
+
+def _cli(args, stdin):
+    return subprocess.run([sys.executable, "-m", "bezcore", *args], input=stdin, capture_output=True, timeout=300)
+
+
+def test_cli_reads_standard_input_as_dash(tmp_path):
+    data = open(TEAPOT, "rb").read()
+    out = _cli(["inspect", "-", "--format", "bv", "--json"], data)
+    assert out.returncode == 0, out.stderr
+    assert b'"patches": 32' in out.stdout
+    png = tmp_path / "t.png"
+    out = _cli(["render", "-", "--format", "bv", "-o", str(png), "--size", "32x24", "--level", "2"], data)
+    assert out.returncode == 0, out.stderr
+    ref = bezcore.render(bezcore.load(TEAPOT), 32, 24, level=2)
+    from PIL import Image
+    assert np.array_equal(np.asarray(Image.open(png).convert("RGB")), ref.rgb)
+
+
+def test_cli_standard_input_needs_a_format():
+    out = _cli(["inspect", "-"], b"")
+    assert out.returncode == 2
+    assert b"standard input, which has no file name to tell its format: give --format bv, obj or off" in out.stderr
+
+
+def test_cli_names_its_flag_where_load_names_its_keyword(tmp_path, capsys):
+    from bezcore.cli import main
+
+    (tmp_path / "scene.txt").write_text("4 1\n")
+    assert main(["inspect", str(tmp_path / "scene.txt")]) == 2
+    err = capsys.readouterr().err
+    assert "expected a .bv, .obj or .off file (or --format bv, obj or off), found 'txt'" in err
+    assert "format=" not in err
