@@ -253,3 +253,37 @@ def test_image_formats_that_change_the_size_are_refused(tmp_path, frame):
     assert not (tmp_path / "out.ico").exists()
     for ok in ("out.png", "out.tif", "out.jpg", "out.bmp", "out.pdf"):  # (PDF: written, not read back)
         assert image_format(ok)
+
+
+def test_save_takes_a_format_and_a_file_object(tmp_path, frame, teapot):
+    """Frame.save("name") without a suffix raised with no way round it, and no frame could be
+    written to memory; format= names the format, for a path or a binary file object."""
+    import io
+
+    from PIL import Image
+
+    buf = io.BytesIO()
+    assert frame.save(buf, format="png") is buf
+    back = Image.open(io.BytesIO(buf.getvalue()))
+    assert back.format == "PNG" and np.array_equal(np.asarray(back.convert("RGB")), frame.rgb)
+    assert frame.save(tmp_path / "figure", format="tif") == str(tmp_path / "figure")
+    back = Image.open(tmp_path / "figure")
+    assert back.format == "TIFF" and np.array_equal(np.asarray(back.convert("RGB")), frame.rgb)
+    frame.save(tmp_path / "named.png", format="JPEG")  # (format= overrides the suffix)
+    assert Image.open(tmp_path / "named.png").format == "JPEG"
+    with pytest.raises(ValueError, match="a file object needs format="):
+        frame.save(io.BytesIO())
+    with pytest.raises(ValueError, match="no image format is called 'nope'"):
+        frame.save(tmp_path / "x.png", format="nope")
+    with pytest.raises(TypeError, match="format must be a str"):
+        frame.save(tmp_path / "x.png", format=3)
+    with pytest.raises(ValueError, match="the name has no suffix .*or format="):
+        frame.save(tmp_path / "x")
+    clear = bezcore.render(teapot, 16, 12, level=2, transparent=True)
+    with pytest.raises(ValueError, match="do not keep its alpha"):
+        clear.save(io.BytesIO(), format="jpeg")
+    buf = io.BytesIO()
+    clear.save(buf, format="png")
+    back = np.asarray(Image.open(io.BytesIO(buf.getvalue())))
+    assert back.shape == (12, 16, 4) and np.array_equal(back, clear.rgba)
+    assert not any(p.name.startswith("x") for p in tmp_path.iterdir())

@@ -77,15 +77,21 @@ class Frame:
             return Image.fromarray(np.ascontiguousarray(self.rgba), "RGBA")
         return Image.fromarray(np.ascontiguousarray(self.rgb), "RGB")
 
-    def save(self, path):
-        """Writes ``rgb`` (and ``alpha``, with ``transparent=True``: RGBA) as an image file (PNG,
-        or whatever Pillow infers from the suffix); the file appears whole or not at all.
-        ValueError for a suffix Pillow cannot write (with alpha: one that holds none, as .jpg)."""
-        path = os.fsdecode(os.fspath(path))
+    def save(self, path, format=None):
+        """Writes ``rgb`` (and ``alpha``, with ``transparent=True``: RGBA) as an image: to a file,
+        which appears whole or not at all, or to a binary file object (``io.BytesIO``, an open
+        file). The format is Pillow's for the name's suffix (PNG for .png, JPEG for .jpg, ...) or
+        ``format=`` (a Pillow format name or a suffix: "png", "jpeg", "tif"), which a file
+        object needs. ValueError for a format Pillow cannot write (with alpha: one that holds
+        none, as JPEG). Returns the path, or the file object."""
         image = self._image()
-        image_format(path, alpha=self.alpha is not None)
+        if hasattr(path, "write"):
+            image.save(path, format=image_format(None, alpha=self.alpha is not None, format=format))
+            return path
+        path = os.fsdecode(os.fspath(path))
+        fmt = image_format(path, alpha=self.alpha is not None, format=format)
         with replacing(path) as tmp:
-            image.save(tmp)
+            image.save(tmp, format=fmt)
         return path
 
     def _repr_png_(self):
@@ -94,31 +100,43 @@ class Frame:
         return buf.getvalue()
 
 
-def image_format(path, alpha=False) -> str:
-    """The Pillow format that writes `path` (by its suffix, as Image.save picks it), or
-    ValueError naming the file: asked before a frame is rendered, not after. `alpha`: the image
-    has an alpha channel, which the format must hold."""
+def image_format(path, alpha=False, format=None) -> str:
+    """The Pillow format that writes `path`: ``format`` (a Pillow format name or a suffix, "png",
+    "jpg"), else the one for the path's suffix, as Image.save picks it; or ValueError naming the
+    file: asked before a frame is rendered, not after. `path` None: a file object. `alpha`: the
+    image has an alpha channel, which the format must hold."""
     from PIL import Image
 
-    ext = os.path.splitext(os.fsdecode(path))[1].lower()
+    what = "a file object" if path is None else repr(os.fsdecode(path))
     Image.init()
-    fmt = Image.registered_extensions().get(ext)
-    if fmt is None or fmt not in Image.SAVE:
-        raise ValueError(f"cannot save an image as {os.fsdecode(path)!r}: "
-                         + (f"no image format writes '{ext}' files" if ext else "the name has no suffix")
-                         + " (.png, .jpg, .tif, ...)")
+    if format is not None:
+        if not isinstance(format, str):
+            raise TypeError(f"format must be a str such as 'png', got {format!r}")
+        fmt = Image.registered_extensions().get("." + format.lower().lstrip("."), format.upper())
+        if fmt not in Image.SAVE:
+            raise ValueError(f"cannot save an image as {what}: no image format is called {format!r} "
+                             "('png', 'jpeg', 'tiff', ...)")
+    elif path is None:
+        raise ValueError("saving to a file object needs format= ('png', 'jpeg', 'tiff', ...)")
+    else:
+        ext = os.path.splitext(os.fsdecode(path))[1].lower()
+        fmt = Image.registered_extensions().get(ext)
+        if fmt is None or fmt not in Image.SAVE:
+            raise ValueError(f"cannot save an image as {what}: "
+                             + (f"no image format writes '{ext}' files" if ext else "the name has no suffix")
+                             + " (.png, .jpg, .tif, ...; or format=)")
     buf = io.BytesIO()
     try:  # some formats take no RGB (XBM, Palm) or have no writer installed (HDF5, GRIB, BUFR)
         Image.new("RGB", PROBE_SIZE).save(buf, format=fmt)
     except Exception as e:  # (Pillow raises OSError, KeyError or ValueError, by format)
-        raise ValueError(f"cannot save an image as {os.fsdecode(path)!r}: Pillow cannot write it as {fmt} "
+        raise ValueError(f"cannot save an image as {what}: Pillow cannot write it as {fmt} "
                          f"({e}); use .png, .jpg, .tif, ...") from None
     size = _size_read_back(buf)
     if size is not None and size != PROBE_SIZE:  # (icons: ICO and ICNS scale the image to their sizes)
-        raise ValueError(f"cannot save an image as {os.fsdecode(path)!r}: {fmt} files would not keep its size "
+        raise ValueError(f"cannot save an image as {what}: {fmt} files would not keep its size "
                          f"({PROBE_SIZE[0]}x{PROBE_SIZE[1]} read back as {size[0]}x{size[1]}); use .png, .jpg, .tif, ...")
     if alpha and not _keeps_alpha(fmt):
-        raise ValueError(f"cannot save a transparent image as {os.fsdecode(path)!r}: {fmt} files do not keep "
+        raise ValueError(f"cannot save a transparent image as {what}: {fmt} files do not keep "
                          "its alpha (partial opacity); use .png or .tif")
     return fmt
 
