@@ -1,6 +1,7 @@
 """The CLI's numeric flags are checked before any work by the checks render and tessellate
 make, and their messages name the flag (they said tolerance_px, join_tolerance, ssao_samples:
 render's keywords, which mean nothing on a command line)."""
+import numpy as np
 import pytest
 
 import bezcore
@@ -26,8 +27,7 @@ RENDER_CASES = [
     (["--azimuth", "nan"], "--azimuth must be a finite number"),
     (["--elevation", "inf"], "--elevation must be a finite number"),
     (["--frames", "0"], "--frames must be at least 1"),
-    (["--threads", "-1"], "--threads must be between 0 and 1024"),
-    (["--threads", "5000"], "--threads must be between 0 and 1024"),
+    (["--threads", "5000"], "--threads must be at most 1024"),
     (["--camera", "1,2,3,0,0,0,500"], "--camera: fov must be between 0.1 and 179 degrees"),
     (["--camera", "1,1,1,1,1,1"], "--camera: eye and target must differ"),
     (["--camera", "1,2"], "--camera wants EX,EY,EZ,TX,TY,TZ[,FOV], got 2 numbers"),
@@ -38,6 +38,10 @@ RENDER_CASES = [
     (["--level", "2", "--split", "2"], "--split applies to adaptive tessellation (not with --level)"),
     (["--level", "2", "--off-view", "exact"], "--off-view applies to adaptive tessellation (not with --level)"),
     (["--level", "2", "--tight-bounds"], "--[no-]tight-bounds applies to adaptive tessellation"),
+    # the shadow map's view with options of the camera's (render said view='shadow_map', shadows=True)
+    (["--view", "shadow_map", "--anaglyph"], "--anaglyph applies to the camera's views"),
+    (["--view", "shadow_map", "--wireframe"], "--wireframe applies to the camera's views"),
+    (["--view", "shadow_map", "--no-shadows"], "--no-shadows applies to the camera's views"),
 ]
 
 TESSELLATE_CASES = [
@@ -47,13 +51,14 @@ TESSELLATE_CASES = [
     (["--level", "0"], "--level must be between 1 and 4096"),
     (["--azimuth", "nan"], "--azimuth must be a finite number"),
     (["--camera", "0,0,0,0,0,0"], "--camera: eye and target must differ"),
-    (["--threads", "2000"], "--threads must be between 0 and 1024"),
-    (["--level", "2", "--split", "2"], "--split applies to adaptive tessellation"),
-    (["--split", "4"], "--split applies to adaptive tessellation"),
+    (["--threads", "2000"], "--threads must be at most 1024"),
+    (["--level", "2", "--split", "2"], "--split 2 applies to adaptive tessellation (not with --level)"),
+    (["--split", "4"], "--split 4 applies to adaptive tessellation: give a view"),
 ]
 
 API_NAMES = ("tolerance_px", "join_tolerance", "ssao_samples", "shadow_size", "highlight_", "curvature_range",
-             "the thread count", "azimuth and elevation", "clip plane", "split=", "off_view", "tight_bounds", "level=")
+             "the thread count", "azimuth and elevation", "clip plane", "split=", "off_view", "tight_bounds", "level=",
+             "view=", "shadows=", "format=")
 
 
 def _check(capsys, argv, message):
@@ -104,3 +109,25 @@ def test_valid_flags_still_render(tmp_path):
                  "--tolerance", "0.75", "--join-tolerance", "0", "--azimuth", "-10", "--elevation", "5",
                  "--camera", "-300,0,100,0,0,30,35", "--clip", "1,0,0,0"]) == 0
     assert out.exists()
+
+
+def test_what_the_api_takes_the_cli_takes(tmp_path):
+    """--threads 0 or less is the default, as set_num_threads has it; tessellate's --split auto
+    and 1 are the uniform mode's own (tessellate() takes them)."""
+    for threads in ("-1", "0"):
+        assert main(["render", "example:teapot", "-o", str(tmp_path / f"t{threads}.png"), "--size", "16x12",
+                     "--level", "2", "--threads", threads]) == 0
+    for split in ("auto", "1"):
+        assert main(["tessellate", "example:teapot", "-o", str(tmp_path / f"s{split}.obj"), "--level", "2",
+                     "--split", split]) == 0
+
+
+def test_a_highlight_line_of_huge_numbers_keeps_its_direction(tmp_path):
+    """The norm of (1e308, 1e308, 0) overflowed: the direction came out zero, refused past the
+    CLI's check under render's name."""
+    from bezcore.highlight_lines import check_light_line
+
+    _, d = check_light_line(((0, 0, 0), (1e308, 1e308, 0)))
+    assert np.allclose(d, [2 ** -0.5, 2 ** -0.5, 0])
+    assert main(["render", "example:teapot", "-o", str(tmp_path / "h.png"), "--size", "16x12", "--level", "2",
+                 "--view", "highlight", "--highlight-line", "0,0,0,1e308,1e308,0"]) == 0

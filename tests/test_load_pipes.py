@@ -86,15 +86,99 @@ def test_a_named_fifo_with_a_writer_is_read(tmp_path):
     _same_scene(result["scene"], bezcore.load(TEAPOT))
 
 
-def test_a_named_fifo_no_process_writes_to_is_refused_at_once(tmp_path):
-    """In a child, with a timeout: before the change, fopen blocked for ever here."""
+def test_a_fifo_writer_that_opens_late_is_waited_for(tmp_path):
+    """A writer started just before load, but at its open only after load opened the FIFO (a
+    shell's `cat scene.bv > fifo &`): it was refused ('no data') and the writer hung."""
     fifo = tmp_path / "scene.bv"
     os.mkfifo(fifo)
-    code = ("import sys, bezcore\n"
-            "try:\n    bezcore.load(sys.argv[1])\nexcept bezcore.ParseError as e:\n    print(e)\n")
-    out = subprocess.run([sys.executable, "-c", code, str(fifo)], capture_output=True, text=True, timeout=60)
+    writer = subprocess.Popen(["sh", "-c", 'sleep 0.5; exec cat "$0" > "$1"', TEAPOT, str(fifo)])
+    try:
+        scene = bezcore.load(fifo)
+    finally:
+        assert writer.wait(timeout=60) == 0
+    _same_scene(scene, bezcore.load(TEAPOT))
+
+
+def test_a_fifo_no_process_writes_to_is_refused_in_seconds(tmp_path):
+    """In a child, with a timeout: before pipes were read, fopen blocked for ever here."""
+    fifo = tmp_path / "scene.bv"
+    os.mkfifo(fifo)
+    code = ("import sys, time, bezcore\nt = time.monotonic()\n"
+            "try:\n    bezcore.load(sys.argv[1])\nexcept bezcore.ParseError as e:\n"
+            "    print(e)\nprint(time.monotonic() - t)\n")
+    out = subprocess.run([sys.executable, "-c", code, str(fifo)], capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
-    assert "expected a scene written to the pipe, found no data (no process had it open for writing" in out.stdout
+    message, waited = out.stdout.splitlines()
+    assert "expected a scene written to the pipe, found no writer within 5 s" in message
+    assert 4.5 < float(waited) < 60
+
+
+SIGNAL_CHILD = """
+import signal, subprocess, sys, bezcore
+teapot = bezcore.examples.path("teapot")
+# 100 bytes, then a pause: the alarm lands in the read (or in the wait for the first bytes)
+writer = subprocess.Popen(["sh", "-c", f"head -c 100 {teapot}; sleep 1; tail -c +101 {teapot}"],
+                          stdout=subprocess.PIPE)
+def stop(*_):
+    raise TimeoutError("the handler's own exception")
+signal.signal(signal.SIGALRM, stop if sys.argv[1] == "raise" else (lambda *_: None))
+signal.setitimer(signal.ITIMER_REAL, float(sys.argv[2]))
+try:
+    print(len(bezcore.load(f"/dev/fd/{writer.stdout.fileno()}", format="bv")))
+except TimeoutError as e:
+    print("TimeoutError:", e)
+writer.kill()
+"""
+
+
+@pytest.mark.parametrize("when", [0.05, 0.4])  # in the wait for data, in the read after 100 bytes
+def test_a_signal_during_the_read_runs_its_handler(when):
+    """Python installs its handlers without SA_RESTART, so a signal ended the read as an error
+    ("Interrupted system call"). Now the handler runs and the read goes on, or, where the
+    handler raises, the load ends with its exception (Ctrl-C: KeyboardInterrupt)."""
+    quiet = subprocess.run([sys.executable, "-c", SIGNAL_CHILD, "quiet", str(when)], capture_output=True, text=True,
+                           timeout=120)
+    assert quiet.returncode == 0 and quiet.stdout.strip() == "32", quiet.stdout + quiet.stderr
+    raised = subprocess.run([sys.executable, "-c", SIGNAL_CHILD, "raise", str(when)], capture_output=True,
+                            text=True, timeout=120)
+    assert raised.returncode == 0 and raised.stdout.strip() == "TimeoutError: the handler's own exception", \
+        raised.stdout + raised.stderr
+
+
+@pytest.mark.parametrize("through_a_pipe", [False, True])
+def test_the_byte_limit_is_exact(tmp_path, through_a_pipe):
+    """A file of exactly max_file_bytes loads, whether its size is known or not; one byte over
+    is refused (at 65,537: just past the reader's 64 KiB chunk)."""
+    data = open(TEAPOT, "rb").read()
+    pad = b" " * (65_536 - len(data)) + b"\n"  # (blanks at the end: the same scene)
+    data = data + pad
+    assert len(data) == 65_537
+    f = tmp_path / "padded.bv"
+    f.write_bytes(data)
+    for limit, ok in ((len(data), True), (len(data) - 1, False)):
+        if through_a_pipe:  # (a writer process: the pipe holds 64 KiB)
+            writer = subprocess.Popen(["cat", str(f)], stdout=subprocess.PIPE)
+            path = f"/dev/fd/{writer.stdout.fileno()}"
+        try:
+            if ok:
+                _same_scene(bezcore.load(path if through_a_pipe else f, format="bv", max_file_bytes=limit),
+                            bezcore.load(TEAPOT))
+            else:
+                with pytest.raises(bezcore.ParseError, match=f"expected a file of at most {limit} bytes"):
+                    bezcore.load(path if through_a_pipe else f, format="bv", max_file_bytes=limit)
+        finally:
+            if through_a_pipe:
+                writer.stdout.close()
+                writer.wait(timeout=60)
+
+
+def test_threads_with_small_stacks_can_load():
+    """The reader's 64 KiB chunk was on the stack: a thread of 64 KiB ended the process (SIGSEGV)."""
+    code = ("import threading, bezcore\nthreading.stack_size(65536)\nout = []\n"
+            "t = threading.Thread(target=lambda: out.append(len(bezcore.load(bezcore.examples.path('teapot')))))\n"
+            "t.start(); t.join(); print(out)\n")
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0 and run.stdout.strip() == "[32]", (run.returncode, run.stdout, run.stderr)
 
 
 def test_a_file_whose_size_says_zero_is_read():

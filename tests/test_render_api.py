@@ -286,4 +286,8 @@ def test_save_takes_a_format_and_a_file_object(tmp_path, frame, teapot):
     clear.save(buf, format="png")
     back = np.asarray(Image.open(io.BytesIO(buf.getvalue())))
     assert back.shape == (12, 16, 4) and np.array_equal(back, clear.rgba)
-    assert not any(p.name.startswith("x") for p in tmp_path.iterdir())
+    with open(tmp_path / "text.png", "w") as text:
+        with pytest.raises(TypeError, match="binary mode"):
+            frame.save(text, format="png")
+    # nothing but the files written (no temporary .NAME.HEX.tmp.SUFFIX left)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["figure", "named.png", "text.png"]

@@ -127,10 +127,18 @@ LoadLimits make_limits(int max_degree, std::int64_t max_file_bytes, std::int64_t
 py::dict load(const std::string& path, const std::string& format, int max_degree,
               std::int64_t max_file_bytes, std::int64_t max_values) {
     LoadLimits limits = make_limits(max_degree, max_file_bytes, max_values);
+    // A signal during a read (a slow pipe): Python's handlers run, as for its own reads (PEP 475);
+    // one that raises (Ctrl-C's KeyboardInterrupt) ends the load with its exception.
+    limits.interrupted = [] {
+        py::gil_scoped_acquire hold;
+        return PyErr_CheckSignals() != 0;
+    };
     SceneData s;
-    {
+    try {
         py::gil_scoped_release release;
         s = load_scene(path, format, limits);
+    } catch (const LoadInterrupted&) {
+        throw py::error_already_set();  // (the handler's exception, set by PyErr_CheckSignals)
     }
     return scene_to_python(std::move(s));
 }

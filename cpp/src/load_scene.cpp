@@ -1,12 +1,16 @@
+#include <algorithm>
 #include <cerrno>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <memory>
 #include <system_error>
+#include <vector>
 
 #if !defined(_WIN32)
 #include <fcntl.h>
+#include <poll.h>
 #include <unistd.h>
 #endif
 
@@ -41,27 +45,46 @@ static std::string unreadable_kind(const std::string& path, bool& is_pipe) {
 
 using File = std::unique_ptr<std::FILE, int (*)(std::FILE*)>;
 
+// How long a pipe no process has opened for writing yet is waited on: its writer may have been
+// started just before (a shell's `cat scene.bv > fifo &` not yet at its open).
+constexpr int kPipeWriterWaitMs = 5000;
+
 // A pipe is opened without waiting for a writer (fopen waited for ever on a FIFO no process
-// writes to), then read blocking: it ends when its writers have closed it. A writer already
-// waiting on a named FIFO, a shell's <(...) and a piped standard input are all there by then.
-static File open_for_reading(const std::string& path, bool is_pipe) {
+// writes to); then its first data or its end is waited for, at most kPipeWriterWaitMs (poll
+// waits for a writer on a FIFO that has had none), and it is read blocking to its end.
+// Returns null with errno set, or ETIMEDOUT when no writer came.
+static File open_for_reading(const std::string& path, bool is_pipe, const LoadLimits& limits) {
 #if !defined(_WIN32)
     if (is_pipe) {
         const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
         if (fd < 0) return File(nullptr, &std::fclose);
-        const int flags = ::fcntl(fd, F_GETFL);
-        if (flags < 0 || ::fcntl(fd, F_SETFL, flags & ~O_NONBLOCK) < 0) {
-            const int saved = errno;
+        auto fail = [fd](int err) {
             ::close(fd);
-            errno = saved;
+            errno = err;
             return File(nullptr, &std::fclose);
+        };
+        const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(kPipeWriterWaitMs);
+        for (;;) {
+            const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(until - std::chrono::steady_clock::now());
+            pollfd p{fd, POLLIN, 0};
+            const int ready = ::poll(&p, 1, static_cast<int>(std::max<std::int64_t>(left.count(), 0)));
+            if (ready > 0) break;  // data, or its writers have come and gone (POLLHUP): read it
+            if (ready == 0) return fail(ETIMEDOUT);
+            if (errno != EINTR) return fail(errno);
+            if (limits.interrupted && limits.interrupted()) {
+                ::close(fd);
+                throw LoadInterrupted{};
+            }
         }
+        const int flags = ::fcntl(fd, F_GETFL);
+        if (flags < 0 || ::fcntl(fd, F_SETFL, flags & ~O_NONBLOCK) < 0) return fail(errno);
         std::FILE* f = ::fdopen(fd, "rb");
-        if (!f) ::close(fd);
+        if (!f) return fail(errno);
         return File(f, &std::fclose);
     }
 #endif
     (void)is_pipe;
+    (void)limits;
     return File(std::fopen(path.c_str(), "rb"), &std::fclose);
 }
 
@@ -70,7 +93,11 @@ std::string read_text_file(const std::string& path, const LoadLimits& limits) {
     const std::string kind = unreadable_kind(path, is_pipe);
     if (!kind.empty()) throw ParseError(path, 0, 0, "a readable regular file or pipe", kind);
     errno = 0;
-    File f = open_for_reading(path, is_pipe);
+    File f = open_for_reading(path, is_pipe, limits);
+    if (!f && errno == ETIMEDOUT)
+        throw ParseError(path, 0, 0, "a scene written to the pipe",
+                         "no writer within " + std::to_string(kPipeWriterWaitMs / 1000) +
+                             " s (no process opened it for writing)");
     if (!f) throw ParseError(path, 0, 0, "a readable file", "it cannot be opened: " + std::string(std::strerror(errno)));
     const std::string most = "a file of at most " + std::to_string(limits.max_file_bytes) + " bytes";
     std::string text;
@@ -81,22 +108,24 @@ std::string read_text_file(const std::string& path, const LoadLimits& limits) {
             throw ParseError(path, 0, 0, most, std::to_string(size) + " bytes");
         if (!ec) text.reserve(static_cast<std::size_t>(size));
     }
-    // Read to the end, whatever the size said: /proc's files say 0, pipes say nothing
-    char chunk[1 << 16];
+    // Read to the end, whatever the size said: /proc's files say 0, pipes say nothing. (On the
+    // heap: 64 KiB on the stack overflowed threads made with small stacks.)
+    std::vector<char> chunk(std::size_t(1) << 16);
     for (;;) {
-        const std::size_t n = std::fread(chunk, 1, sizeof chunk, f.get());
-        if (n > 0) {
-            if (static_cast<std::int64_t>(text.size() + n) > limits.max_file_bytes)
-                throw ParseError(path, 0, 0, most, "more than " + std::to_string(limits.max_file_bytes) + " bytes");
-            text.append(chunk, n);
-        }
-        if (n < sizeof chunk) break;
+        const std::size_t n = std::fread(chunk.data(), 1, chunk.size(), f.get());
+        if (static_cast<std::int64_t>(text.size() + n) > limits.max_file_bytes)
+            throw ParseError(path, 0, 0, most, "more than " + std::to_string(limits.max_file_bytes) + " bytes");
+        text.append(chunk.data(), n);
+        if (n == chunk.size()) continue;
+        if (!std::ferror(f.get())) break;  // the end
+        if (errno != EINTR)
+            throw ParseError(path, 0, 0, "a readable file", "a read error: " + std::string(std::strerror(errno)));
+        // A signal (Python installs its handlers without SA_RESTART): read on, unless asked to stop
+        if (limits.interrupted && limits.interrupted()) throw LoadInterrupted{};
+        std::clearerr(f.get());
     }
-    if (std::ferror(f.get()))
-        throw ParseError(path, 0, 0, "a readable file", "a read error: " + std::string(std::strerror(errno)));
     if (is_pipe && text.empty())
-        throw ParseError(path, 0, 0, "a scene written to the pipe",
-                         "no data (no process had it open for writing, or its writer wrote nothing)");
+        throw ParseError(path, 0, 0, "a scene written to the pipe", "no data (its writer wrote nothing)");
     return text;
 }
 

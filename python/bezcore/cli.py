@@ -49,7 +49,8 @@ def _load_scene(args):
             raise ValueError("- reads the scene from standard input, which has no file name to tell its format: "
                              "give --format bv, obj or off")
         if sys.stdin is None or sys.stdin.isatty():
-            raise ValueError("- reads the scene from standard input, which is a terminal here: pipe a scene in "
+            raise ValueError("- reads the scene from standard input, which is "
+                             + ("closed" if sys.stdin is None else "a terminal") + " here: pipe a scene in "
                              "(cat scene.bv | bezcore ... - --format bv)")
         if not os.path.exists("/dev/stdin"):
             raise ValueError("- reads the scene from /dev/stdin, which this system does not have")
@@ -134,9 +135,10 @@ def cmd_tessellate(args) -> int:
     if view_only and not view_given:
         raise ValueError(f"{', '.join(view_only)} appl{'y' if len(view_only) > 1 else 'ies'} to a view: give "
                          "--tolerance, --camera, --azimuth or --elevation too")
-    if args.split is not None and not (view_given or args.world_tolerance is not None):
-        raise ValueError("--split applies to adaptive tessellation: give a view (--tolerance, --camera, --azimuth "
-                         "or --elevation) or --world-tolerance too")
+    if args.split not in (None, "auto", 1) and not (view_given or args.world_tolerance is not None):
+        raise ValueError(f"--split {args.split} applies to adaptive tessellation" + (
+            " (not with --level)" if args.level is not None else ": give a view (--tolerance, --camera, --azimuth "
+            "or --elevation) or --world-tolerance too"))
     split = "auto" if args.split is None else args.split
     t0 = time.perf_counter()
     scene = _load_scene(args)
@@ -232,8 +234,13 @@ _NUMBER_CHECKS = (
     ("azimuth", real),
     ("elevation", real),
     ("frames", lambda v, flag: _at_least_one(v, flag)),
-    ("threads", lambda v, flag: integer(v, flag, 0, MAX_THREADS)),
+    ("threads", lambda v, flag: _at_most_max_threads(v, flag)),
 )
+
+
+def _at_most_max_threads(value, flag):  # (set_num_threads' rule: 0 or less is the default)
+    if value > MAX_THREADS:
+        raise ValueError(f"{flag} must be at most {MAX_THREADS} (0 or less: the default), got {value}")
 
 
 def _at_least_one(value, flag):
@@ -417,6 +424,11 @@ def _check_render_options(args):
         ("--supersample", args.supersample is not None and args.view == "shadow_map",
          "the camera's views (not --view shadow_map, whose size is --shadow-size)"),
         ("--transparent", args.transparent and args.view == "shadow_map", "the camera's views (not --view shadow_map)"),
+        *((flag, given and args.view == "shadow_map", "the camera's views (not --view shadow_map)")
+          for flag, given in (("--anaglyph", args.anaglyph), ("--wireframe", args.wireframe),
+                              ("--control-net", args.control_net), ("--bounding-box", args.bounding_box))),
+        ("--no-shadows", args.no_shadows and args.view == "shadow_map",
+         "the camera's views (--view shadow_map shows the shadow map itself)"),
         ("--transparent", args.transparent and args.anaglyph, "one eye's image (not --anaglyph: one alpha cannot "
          "hold both eyes)"),
         ("--shadow-size", args.shadow_size is not None and args.no_shadows, "shadows (not with --no-shadows)"),
@@ -547,7 +559,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "one triangle, where the surface is open, and the creases")
     s.add_argument("--format", choices=["bv", "obj", "off"])
     s.add_argument("--threads", type=int, default=0, metavar="N",
-                   help=f"CPU threads, at most {MAX_THREADS} (default 0: OpenMP's default, OMP_NUM_THREADS or every core)")
+                   help=f"CPU threads, at most {MAX_THREADS} (default 0, or less: OpenMP's default, OMP_NUM_THREADS or every core)")
     s.add_argument("--stats", action="store_true", help="print timings")
     s.add_argument("--json", action="store_true", help="print the statistics as JSON")
     s.set_defaults(func=cmd_tessellate)
@@ -617,7 +629,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--bounding-box", action="store_true", help="draw the scene's bounding box")
     s.add_argument("--format", choices=["bv", "obj", "off"])
     s.add_argument("--threads", type=int, default=0, metavar="N",
-                   help=f"CPU threads, at most {MAX_THREADS} (default 0: OpenMP's default, OMP_NUM_THREADS or every core)")
+                   help=f"CPU threads, at most {MAX_THREADS} (default 0, or less: OpenMP's default, OMP_NUM_THREADS or every core)")
     s.add_argument("--stats", action="store_true", help="print the time of every pass")
     s.add_argument("--json", action="store_true", help="print the statistics as JSON")
     s.set_defaults(func=cmd_render)

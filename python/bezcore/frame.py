@@ -83,13 +83,15 @@ class Frame:
         file). The format is Pillow's for the name's suffix (PNG for .png, JPEG for .jpg, ...) or
         ``format=`` (a Pillow format name or a suffix: "png", "jpeg", "tif"), which a file
         object needs. ValueError for a format Pillow cannot write (with alpha: one that holds
-        none, as JPEG). Returns the path, or the file object."""
+        none, as JPEG). Returns the path, or the file object (TIFF needs one that can seek)."""
         image = self._image()
+        if isinstance(path, io.TextIOBase):
+            raise TypeError("Frame.save writes bytes: open the file in binary mode ('wb'), or use io.BytesIO")
         if hasattr(path, "write"):
             image.save(path, format=image_format(None, alpha=self.alpha is not None, format=format))
             return path
         path = os.fsdecode(os.fspath(path))
-        fmt = image_format(path, alpha=self.alpha is not None, format=format)
+        fmt = image_format(path, alpha=self.alpha is not None, format=format, hint="; or format=")
         with replacing(path) as tmp:
             image.save(tmp, format=fmt)
         return path
@@ -100,11 +102,12 @@ class Frame:
         return buf.getvalue()
 
 
-def image_format(path, alpha=False, format=None) -> str:
+def image_format(path, alpha=False, format=None, hint="") -> str:
     """The Pillow format that writes `path`: ``format`` (a Pillow format name or a suffix, "png",
     "jpg"), else the one for the path's suffix, as Image.save picks it; or ValueError naming the
     file: asked before a frame is rendered, not after. `path` None: a file object. `alpha`: the
-    image has an alpha channel, which the format must hold."""
+    image has an alpha channel, which the format must hold. `hint` ends the list of suffixes in
+    the message of a name Pillow has no format for (Frame.save: "; or format=")."""
     from PIL import Image
 
     what = "a file object" if path is None else repr(os.fsdecode(path))
@@ -124,7 +127,7 @@ def image_format(path, alpha=False, format=None) -> str:
         if fmt is None or fmt not in Image.SAVE:
             raise ValueError(f"cannot save an image as {what}: "
                              + (f"no image format writes '{ext}' files" if ext else "the name has no suffix")
-                             + " (.png, .jpg, .tif, ...; or format=)")
+                             + f" (.png, .jpg, .tif, ...{hint})")
     buf = io.BytesIO()
     try:  # some formats take no RGB (XBM, Palm) or have no writer installed (HDF5, GRIB, BUFR)
         Image.new("RGB", PROBE_SIZE).save(buf, format=fmt)

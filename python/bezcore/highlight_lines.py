@@ -56,10 +56,11 @@ def check_light_line(line, name="highlight_line"):
         raise ValueError(f"{name} must be (point, direction), two 3-vectors; got {line!r}") from None
     if not (np.all(np.isfinite(point)) and np.all(np.isfinite(direction))):
         raise ValueError(f"{name} must be finite")
-    n = np.linalg.norm(direction)
-    if n == 0:
+    scale = np.max(np.abs(direction))  # (so that the norm of 1e308s does not overflow)
+    if scale == 0:
         raise ValueError(f"{name}'s direction must not be zero")
-    return point, direction / n
+    direction = direction / scale
+    return point, direction / np.linalg.norm(direction)
 
 
 def checked_step(step, name="highlight_step"):

@@ -2,6 +2,7 @@
 // from Python (bezcore.load(..., max_degree=, max_file_bytes=, max_values=)).
 #pragma once
 #include <cstdint>
+#include <functional>
 
 namespace bezcore {
 
@@ -9,7 +10,13 @@ struct LoadLimits {
     int max_degree = 64;                          // per direction, for every patch kind
     std::int64_t max_file_bytes = 1LL << 30;      // 1 GiB of text
     std::int64_t max_values = 1LL << 28;          // numbers stored for the whole scene (2 GiB as float64)
+    // Asked when a signal interrupts a read (a slow pipe): true ends the load with
+    // LoadInterrupted, false reads on (Python: its handlers run, and one that raises ends it).
+    std::function<bool()> interrupted;
 };
+
+// A load ended by `interrupted` (the caller has the reason, e.g. a pending KeyboardInterrupt).
+struct LoadInterrupted {};
 
 // Degrees the evaluators accept (private scratch arrays in the kernels are sized by it).
 constexpr int kMaxEvalDegree = 64;
