@@ -96,7 +96,7 @@ endif()
 
 if(BEZCORE_BUILD_TESTS)
   enable_testing()
-  foreach(name test_bernstein test_decasteljau test_parser test_evaluate test_eval_methods test_raster test_stitch test_diagonal_bound test_net_split test_zero_weights test_triangle_setup test_shadow_lookup test_joined_sides test_triangle_split test_resolve)
+  foreach(name test_bernstein test_decasteljau test_parser test_evaluate test_eval_methods test_raster test_stitch test_diagonal_bound test_net_split test_zero_weights test_triangle_setup test_shadow_lookup test_joined_sides test_triangle_split test_resolve test_pixel_pool)
     add_executable(${name} cpp/tests/${name}.cpp)
     target_link_libraries(${name} PRIVATE bezcore_core)
     target_compile_options(${name} PRIVATE -Wall -Wextra -ffp-contract=off)

@@ -914,7 +914,10 @@ PYBIND11_MODULE(_core, m) {
           py::arg("view"), py::arg("proj"), py::arg("lights"), py::arg("shadows"), py::arg("options"),
           py::arg("uv") = py::none());
     m.def("render_pool_bytes", &render::pixel_pool_bytes,
-          "Bytes of freed frame buffers kept for reuse by the next frame (at most 512 MiB).");
+          "Bytes of freed frame buffers kept for reuse by the next frame (at most render_pool_limit()).");
+    m.def("render_pool_set_limit", &render::pixel_pool_set_limit, py::arg("bytes"),
+          "The most the pool keeps (never under 512 MiB); blocks past a lowered limit are freed. Returns it.");
+    m.def("render_pool_limit", &render::pixel_pool_limit, "The most the pool keeps now.");
     m.def("render_pool_trim", &render::pixel_pool_trim, "Frees the frame buffers kept for reuse.");
     m.def("tessellate_adaptive", &tessellate_adaptive_py, py::arg("ctrl"), py::arg("triangular"), py::arg("degu"),
           py::arg("degv"), py::arg("normal_ctrl"), py::arg("ndegu"), py::arg("ndegv"), py::arg("camera"),

@@ -227,7 +227,8 @@ def _check_scale(lo, hi, camera, scene=None, lights=()):
 
 def _check_size(width, height, shadow_size, nlights, factor=1):
     """The image's sides, the shadow maps', and what the passes hold at `factor` x `factor`
-    samples a pixel (their buffers have factor times the sides: those are bounded)."""
+    samples a pixel (their buffers have factor times the sides: those are bounded). Returns
+    the bytes the frame's buffers take, about."""
     for name, v in (("width", width), ("height", height), ("shadow_size", shadow_size)):
         if not isinstance(v, (int, np.integer)) or isinstance(v, bool):
             raise ValueError(f"{name} must be an integer, got {v!r}")
@@ -241,8 +242,25 @@ def _check_size(width, height, shadow_size, nlights, factor=1):
         raise RenderError(f"{what} has more than {MAX_PIXELS} " + ("samples" if factor > 1 else "pixels"))
     need = sw * sh * BYTES_PER_PIXEL + nlights * int(shadow_size) ** 2 * 8
     avail = available_memory()
+    if avail is not None:
+        avail += _core.render_pool_bytes()  # (the pool's freed buffers are this frame's to reuse)
     if avail is not None and need > 0.8 * avail:
         raise RenderError(f"{what} needs about {need / 2**30:.1f} GiB; {avail / 2**30:.1f} GiB is available")
+    return need
+
+
+#: The last frame's (samples wide, samples high, shadow texels, shadow maps). A frame the same
+#: as the last (a turntable, a benchmark, a notebook cell run again) raises the buffer pool's
+#: limit to its buffers, so that the next one reuses their pages instead of faulting in fresh
+#: ones (a 1024x768 frame at supersample=4 spent about a third of its time there); a single
+#: large frame, or one of another size, brings it back to the default (512 MiB), freeing the rest.
+_last_frame = None
+
+
+def _keep_buffers_for(key, need):
+    global _last_frame
+    _core.render_pool_set_limit(int(need) if key == _last_frame else 0)
+    _last_frame = key
 
 
 def background_rgb(value):
@@ -602,7 +620,9 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
         if not isinstance(L, (DirectionalLight, PointLight)):
             raise TypeError(f"lights must be DirectionalLight or PointLight, got {type(L).__name__}")
     n_shadow = 1 if light_list is None else sum(1 for L in light_list if L.shadows)
-    _check_size(width, height, q["shadow_size"], n_shadow if shadows else 0, q["supersample"])
+    need = _check_size(width, height, q["shadow_size"], n_shadow if shadows else 0, q["supersample"])
+    _keep_buffers_for((width * q["supersample"], height * q["supersample"], int(q["shadow_size"]),
+                       n_shadow if shadows else 0), need)
 
     if not isinstance(scene, (Mesh, Scene)):
         raise TypeError(f"render() takes a bezcore.Scene or bezcore.Mesh, got {type(scene).__name__}")

@@ -1,7 +1,9 @@
 #include "bezcore/render/pixel_buffer.hpp"
 
+#include <iterator>
 #include <map>
 #include <mutex>
+#include <vector>
 
 namespace bezcore::render {
 namespace {
@@ -10,6 +12,7 @@ struct Pool {
     std::mutex mu;
     std::multimap<std::size_t, void*> blocks;  // freed blocks by size
     std::size_t bytes = 0;
+    std::size_t limit = kPixelPoolBytes;
 };
 
 Pool& pool() {
@@ -44,7 +47,7 @@ void pixel_pool_free(void* p, std::size_t bytes) {
     if (bytes >= kPixelPoolMin) {
         Pool& P = pool();
         std::lock_guard<std::mutex> lock(P.mu);
-        if (P.bytes + bytes <= kPixelPoolBytes) {
+        if (P.bytes + bytes <= P.limit) {
             P.blocks.emplace(bytes, p);
             P.bytes += bytes;
             return;
@@ -64,6 +67,30 @@ void pixel_pool_trim() {
         P.bytes = 0;
     }
     for (auto& b : blocks) ::operator delete(b.second, kBlockAlign);
+}
+
+std::size_t pixel_pool_set_limit(std::size_t bytes) {
+    Pool& P = pool();
+    std::vector<void*> freed;
+    std::size_t limit;
+    {
+        std::lock_guard<std::mutex> lock(P.mu);
+        P.limit = limit = bytes < kPixelPoolBytes ? kPixelPoolBytes : bytes;
+        while (P.bytes > P.limit) {
+            auto largest = std::prev(P.blocks.end());
+            P.bytes -= largest->first;
+            freed.push_back(largest->second);
+            P.blocks.erase(largest);
+        }
+    }
+    for (void* b : freed) ::operator delete(b, kBlockAlign);  // (outside the lock)
+    return limit;
+}
+
+std::size_t pixel_pool_limit() {
+    Pool& P = pool();
+    std::lock_guard<std::mutex> lock(P.mu);
+    return P.limit;
 }
 
 std::size_t pixel_pool_bytes() {

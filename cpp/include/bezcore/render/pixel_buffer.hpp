@@ -6,7 +6,8 @@
 // Large buffers (1 MiB and up) come from a small pool of freed blocks of the same size when one
 // is there: the next frame of the same size (a turntable, a benchmark) reuses the pages of the
 // last one's freed buffers instead of faulting in fresh zeroed pages from the kernel. The pool
-// keeps at most kPixelPoolBytes; pixel_pool_trim() hands it all back.
+// keeps at most its limit: kPixelPoolBytes, or more where the caller raises it for frames
+// larger than that (pixel_pool_set_limit); pixel_pool_trim() hands it all back.
 #pragma once
 #include <cstddef>
 #include <memory>
@@ -18,12 +19,16 @@
 namespace bezcore::render {
 
 constexpr std::size_t kPixelPoolMin = std::size_t(1) << 20;    // smaller blocks: operator new
-constexpr std::size_t kPixelPoolBytes = std::size_t(512) << 20;  // most the pool keeps
+constexpr std::size_t kPixelPoolBytes = std::size_t(512) << 20;  // most the pool keeps by default
 
 void* pixel_pool_allocate(std::size_t bytes);
 void pixel_pool_free(void* p, std::size_t bytes);
 void pixel_pool_trim();                   // frees every pooled block
 std::size_t pixel_pool_bytes();           // bytes held by the pool now
+// The most the pool keeps from now on: `bytes`, but never under kPixelPoolBytes; blocks past a
+// lowered limit are freed at once (largest first). Returns the limit set.
+std::size_t pixel_pool_set_limit(std::size_t bytes);
+std::size_t pixel_pool_limit();
 
 // std::allocator, except that value-initialization (resize(n)) leaves the elements unset.
 template <class T>
