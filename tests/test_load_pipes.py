@@ -99,6 +99,28 @@ def test_a_fifo_writer_that_opens_late_is_waited_for(tmp_path):
     _same_scene(scene, bezcore.load(TEAPOT))
 
 
+def test_a_slow_writer_is_waited_for_past_the_writer_wait():
+    """A writer that has the pipe open but writes after longer than the 5 s a FIFO is waited on
+    for a writer (a slow <(gunzip -c ...)): it was refused as 'no writer'."""
+    writer = subprocess.Popen(["sh", "-c", 'sleep 5.5; exec cat "$0"', TEAPOT], stdout=subprocess.PIPE)
+    try:
+        scene = bezcore.load(f"/dev/fd/{writer.stdout.fileno()}", format="bv")
+    finally:
+        writer.stdout.close()
+        assert writer.wait(timeout=60) == 0
+    _same_scene(scene, bezcore.load(TEAPOT))
+
+
+def test_a_pipe_whose_writer_wrote_nothing_is_refused_at_once():
+    writer = subprocess.Popen(["true"], stdout=subprocess.PIPE)
+    writer.wait(timeout=60)
+    t = time.monotonic()
+    with pytest.raises(bezcore.ParseError, match="found no data \\(its writer wrote nothing\\)"):
+        bezcore.load(f"/dev/fd/{writer.stdout.fileno()}", format="bv")
+    assert time.monotonic() - t < 4
+    writer.stdout.close()
+
+
 def test_a_fifo_no_process_writes_to_is_refused_in_seconds(tmp_path):
     """In a child, with a timeout: before pipes were read, fopen blocked for ever here."""
     fifo = tmp_path / "scene.bv"

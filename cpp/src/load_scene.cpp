@@ -45,15 +45,52 @@ static std::string unreadable_kind(const std::string& path, bool& is_pipe) {
 
 using File = std::unique_ptr<std::FILE, int (*)(std::FILE*)>;
 
-// How long a pipe no process has opened for writing yet is waited on: its writer may have been
-// started just before (a shell's `cat scene.bv > fifo &` not yet at its open).
+// How long a pipe no process has open for writing is waited on for a writer: it may have been
+// started just before (a shell's `cat scene.bv > fifo &` not yet at its open). A writer that is
+// there but slow (`<(gunzip -c big.bv.gz)`) is waited on as long as it takes, as by `cat`.
 constexpr int kPipeWriterWaitMs = 5000;
 
-// A pipe is opened without waiting for a writer (fopen waited for ever on a FIFO no process
-// writes to); then its first data or its end is waited for, at most kPipeWriterWaitMs (poll
-// waits for a writer on a FIFO that has had none), and it is read blocking to its end.
-// Returns null with errno set, or ETIMEDOUT when no writer came.
-static File open_for_reading(const std::string& path, bool is_pipe, const LoadLimits& limits) {
+#if !defined(_WIN32)
+// Waits on a pipe opened without blocking (`fd`) until a writer has it open or has come and gone,
+// at most kPipeWriterWaitMs; appends the first byte, where one was read, to `text`. Returns 0,
+// ETIMEDOUT when no writer came, or an errno.
+static int wait_for_writer(int fd, std::string& text, const LoadLimits& limits) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(kPipeWriterWaitMs);
+    bool came_and_went = false;
+    for (;;) {
+        char first;
+        const ssize_t r = ::read(fd, &first, 1);  // (without blocking: the fd is O_NONBLOCK)
+        if (r == 1) {
+            text.push_back(first);
+            return 0;
+        }
+        if (r < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) return 0;  // a writer, nothing yet
+        if (r < 0 && errno != EINTR) return errno;
+        if (r == 0) {  // no writer has it open now
+            if (came_and_went) return 0;  // what it wrote (nothing) is all there is
+            const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(until - std::chrono::steady_clock::now());
+            pollfd p{fd, POLLIN, 0};  // (on a FIFO that has had no writer, poll waits for one)
+            const int ready = ::poll(&p, 1, static_cast<int>(std::max<std::int64_t>(left.count(), 0)));
+            if (ready == 0) return ETIMEDOUT;
+            if (ready > 0) {
+                came_and_went = (p.revents & POLLHUP) && !(p.revents & POLLIN);
+                continue;  // read again: data, or the end it left
+            }
+            if (errno != EINTR) return errno;
+        }
+        // A signal (Python's handlers have no SA_RESTART): wait on, unless asked to stop
+        if (limits.interrupted && limits.interrupted()) {
+            ::close(fd);
+            throw LoadInterrupted{};
+        }
+    }
+}
+#endif
+
+// A pipe is opened without blocking (fopen waited for ever on a FIFO no process writes to),
+// its writer waited for (wait_for_writer), then read blocking to its end. Null with errno set
+// (ETIMEDOUT: no writer came).
+static File open_for_reading(const std::string& path, bool is_pipe, std::string& text, const LoadLimits& limits) {
 #if !defined(_WIN32)
     if (is_pipe) {
         const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
@@ -63,19 +100,7 @@ static File open_for_reading(const std::string& path, bool is_pipe, const LoadLi
             errno = err;
             return File(nullptr, &std::fclose);
         };
-        const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(kPipeWriterWaitMs);
-        for (;;) {
-            const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(until - std::chrono::steady_clock::now());
-            pollfd p{fd, POLLIN, 0};
-            const int ready = ::poll(&p, 1, static_cast<int>(std::max<std::int64_t>(left.count(), 0)));
-            if (ready > 0) break;  // data, or its writers have come and gone (POLLHUP): read it
-            if (ready == 0) return fail(ETIMEDOUT);
-            if (errno != EINTR) return fail(errno);
-            if (limits.interrupted && limits.interrupted()) {
-                ::close(fd);
-                throw LoadInterrupted{};
-            }
-        }
+        if (const int err = wait_for_writer(fd, text, limits)) return fail(err);
         const int flags = ::fcntl(fd, F_GETFL);
         if (flags < 0 || ::fcntl(fd, F_SETFL, flags & ~O_NONBLOCK) < 0) return fail(errno);
         std::FILE* f = ::fdopen(fd, "rb");
@@ -84,6 +109,7 @@ static File open_for_reading(const std::string& path, bool is_pipe, const LoadLi
     }
 #endif
     (void)is_pipe;
+    (void)text;
     (void)limits;
     return File(std::fopen(path.c_str(), "rb"), &std::fclose);
 }
@@ -93,14 +119,14 @@ std::string read_text_file(const std::string& path, const LoadLimits& limits) {
     const std::string kind = unreadable_kind(path, is_pipe);
     if (!kind.empty()) throw ParseError(path, 0, 0, "a readable regular file or pipe", kind);
     errno = 0;
-    File f = open_for_reading(path, is_pipe, limits);
+    std::string text;
+    File f = open_for_reading(path, is_pipe, text, limits);
     if (!f && errno == ETIMEDOUT)
         throw ParseError(path, 0, 0, "a scene written to the pipe",
                          "no writer within " + std::to_string(kPipeWriterWaitMs / 1000) +
                              " s (no process opened it for writing)");
     if (!f) throw ParseError(path, 0, 0, "a readable file", "it cannot be opened: " + std::string(std::strerror(errno)));
     const std::string most = "a file of at most " + std::to_string(limits.max_file_bytes) + " bytes";
-    std::string text;
     if (!is_pipe) {  // the size, where it is known, refuses a large file before reading it
         std::error_code ec;
         const auto size = std::filesystem::file_size(std::filesystem::path(path), ec);
