@@ -167,6 +167,33 @@ def test_a_signal_during_the_read_runs_its_handler(when):
         raised.stdout + raised.stderr
 
 
+def test_a_signal_while_waiting_for_a_writer_runs_its_handler(tmp_path):
+    """The wait for a FIFO's writer (poll) ends with a raising handler's exception, its file
+    descriptor closed; a quiet handler's signal leaves the wait going."""
+    fifo = tmp_path / "scene.bv"
+    os.mkfifo(fifo)
+    code = """
+import os, signal, sys, time, bezcore
+def stop(*_):
+    raise TimeoutError("stop")
+fds = len(os.listdir("/proc/self/fd"))
+for raising in (True, False):
+    signal.signal(signal.SIGALRM, stop if raising else (lambda *_: None))
+    signal.setitimer(signal.ITIMER_REAL, 0.3)
+    t = time.monotonic()
+    try:
+        bezcore.load(sys.argv[1])
+    except TimeoutError:
+        print("raised", round(time.monotonic() - t, 1) < 3)
+    except bezcore.ParseError as e:
+        print("waited", round(time.monotonic() - t, 1) >= 4.5, "no writer within 5 s" in str(e))
+print("fds", len(os.listdir("/proc/self/fd")) == fds)
+"""
+    out = subprocess.run([sys.executable, "-c", code, str(fifo)], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split() == ["raised", "True", "waited", "True", "True", "fds", "True"], out.stdout
+
+
 @pytest.mark.parametrize("through_a_pipe", [False, True])
 def test_the_byte_limit_is_exact(tmp_path, through_a_pipe):
     """A file of exactly max_file_bytes loads, whether its size is known or not; one byte over

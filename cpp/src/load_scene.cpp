@@ -50,10 +50,12 @@ using File = std::unique_ptr<std::FILE, int (*)(std::FILE*)>;
 // there but slow (`<(gunzip -c big.bv.gz)`) is waited on as long as it takes, as by `cat`.
 constexpr int kPipeWriterWaitMs = 5000;
 
+constexpr int kNoWriter = -1;  // (not an errno: ETIMEDOUT could be a file system's own)
+
 #if !defined(_WIN32)
 // Waits on a pipe opened without blocking (`fd`) until a writer has it open or has come and gone,
 // at most kPipeWriterWaitMs; appends the first byte, where one was read, to `text`. Returns 0,
-// ETIMEDOUT when no writer came, or an errno.
+// kNoWriter when none came, or an errno.
 static int wait_for_writer(int fd, std::string& text, const LoadLimits& limits) {
     const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(kPipeWriterWaitMs);
     bool came_and_went = false;
@@ -71,7 +73,7 @@ static int wait_for_writer(int fd, std::string& text, const LoadLimits& limits) 
             const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(until - std::chrono::steady_clock::now());
             pollfd p{fd, POLLIN, 0};  // (on a FIFO that has had no writer, poll waits for one)
             const int ready = ::poll(&p, 1, static_cast<int>(std::max<std::int64_t>(left.count(), 0)));
-            if (ready == 0) return ETIMEDOUT;
+            if (ready == 0) return kNoWriter;
             if (ready > 0) {
                 came_and_went = (p.revents & POLLHUP) && !(p.revents & POLLIN);
                 continue;  // read again: data, or the end it left
@@ -88,9 +90,11 @@ static int wait_for_writer(int fd, std::string& text, const LoadLimits& limits) 
 #endif
 
 // A pipe is opened without blocking (fopen waited for ever on a FIFO no process writes to),
-// its writer waited for (wait_for_writer), then read blocking to its end. Null with errno set
-// (ETIMEDOUT: no writer came).
-static File open_for_reading(const std::string& path, bool is_pipe, std::string& text, const LoadLimits& limits) {
+// its writer waited for (wait_for_writer), then read blocking to its end. Null with errno set,
+// or with `no_writer` set where none came.
+static File open_for_reading(const std::string& path, bool is_pipe, std::string& text, bool& no_writer,
+                             const LoadLimits& limits) {
+    no_writer = false;
 #if !defined(_WIN32)
     if (is_pipe) {
         const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
@@ -100,7 +104,10 @@ static File open_for_reading(const std::string& path, bool is_pipe, std::string&
             errno = err;
             return File(nullptr, &std::fclose);
         };
-        if (const int err = wait_for_writer(fd, text, limits)) return fail(err);
+        if (const int err = wait_for_writer(fd, text, limits)) {
+            no_writer = err == kNoWriter;
+            return fail(no_writer ? 0 : err);
+        }
         const int flags = ::fcntl(fd, F_GETFL);
         if (flags < 0 || ::fcntl(fd, F_SETFL, flags & ~O_NONBLOCK) < 0) return fail(errno);
         std::FILE* f = ::fdopen(fd, "rb");
@@ -120,8 +127,9 @@ std::string read_text_file(const std::string& path, const LoadLimits& limits) {
     if (!kind.empty()) throw ParseError(path, 0, 0, "a readable regular file or pipe", kind);
     errno = 0;
     std::string text;
-    File f = open_for_reading(path, is_pipe, text, limits);
-    if (!f && errno == ETIMEDOUT)
+    bool no_writer = false;
+    File f = open_for_reading(path, is_pipe, text, no_writer, limits);
+    if (no_writer)
         throw ParseError(path, 0, 0, "a scene written to the pipe",
                          "no writer within " + std::to_string(kPipeWriterWaitMs / 1000) +
                              " s (no process opened it for writing)");
@@ -139,13 +147,14 @@ std::string read_text_file(const std::string& path, const LoadLimits& limits) {
     std::vector<char> chunk(std::size_t(1) << 16);
     for (;;) {
         const std::size_t n = std::fread(chunk.data(), 1, chunk.size(), f.get());
+        const int read_errno = errno;  // (before the append, which may allocate)
         if (static_cast<std::int64_t>(text.size() + n) > limits.max_file_bytes)
             throw ParseError(path, 0, 0, most, "more than " + std::to_string(limits.max_file_bytes) + " bytes");
         text.append(chunk.data(), n);
         if (n == chunk.size()) continue;
         if (!std::ferror(f.get())) break;  // the end
-        if (errno != EINTR)
-            throw ParseError(path, 0, 0, "a readable file", "a read error: " + std::string(std::strerror(errno)));
+        if (read_errno != EINTR)
+            throw ParseError(path, 0, 0, "a readable file", "a read error: " + std::string(std::strerror(read_errno)));
         // A signal (Python installs its handlers without SA_RESTART): read on, unless asked to stop
         if (limits.interrupted && limits.interrupted()) throw LoadInterrupted{};
         std::clearerr(f.get());

@@ -15,15 +15,25 @@ int main() {
     CHECK(pixel_pool_limit() == kPixelPoolBytes);
     CHECK(pixel_pool_set_limit(0) == kPixelPoolBytes);  // (never under the default)
 
-    // At the default limit, of three freed 256 MiB blocks only two are kept
+    // At the default limit, of three freed 256 MiB blocks the two freed last are kept
     void* a[3];
     for (void*& p : a) p = pixel_pool_allocate(256 * MiB);
     for (void* p : a) pixel_pool_free(p, 256 * MiB);
     CHECK(pixel_pool_bytes() == 512 * MiB);
     void* again = pixel_pool_allocate(256 * MiB);  // a kept block is handed back
-    CHECK(again == a[0] || again == a[1] || again == a[2]);
-    CHECK(pixel_pool_bytes() == 256 * MiB);
+    void* again2 = pixel_pool_allocate(256 * MiB);
+    CHECK((again == a[1] && again2 == a[2]) || (again == a[2] && again2 == a[1]));
+    CHECK(pixel_pool_bytes() == 0);
     pixel_pool_free(again, 256 * MiB);
+    pixel_pool_free(again2, 256 * MiB);
+
+    // Full, a newly freed block of another size puts out the oldest (not itself)
+    void* other = pixel_pool_allocate(3 * MiB);
+    pixel_pool_free(other, 3 * MiB);
+    CHECK(pixel_pool_bytes() == 256 * MiB + 3 * MiB);
+    void* kept = pixel_pool_allocate(3 * MiB);
+    CHECK(kept == other);
+    pixel_pool_free(kept, 3 * MiB);
     pixel_pool_trim();
     CHECK(pixel_pool_bytes() == 0);
 

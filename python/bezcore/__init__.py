@@ -16,6 +16,7 @@ from .curvature import mesh_curvature
 from .frame import Frame
 from .lights import DirectionalLight, PointLight
 from .rendering import RenderError, render
+from .frame_buffers import free_frame_buffers
 from .scene import Group, PatchBucket, PatchKind, Polyhedron, Scene, load, loads
 
 __version__ = "0.1.0"
@@ -43,4 +44,5 @@ __all__ = [
     "evaluate_triangles", "info", "set_num_threads", "set_simd", "Mesh", "tessellate", "Group",
     "PatchBucket", "PatchKind", "Polyhedron", "Scene", "load", "loads", "opencl_devices", "examples",
     "render", "Camera", "Frame", "DirectionalLight", "PointLight", "RenderError", "mesh_curvature",
+    "free_frame_buffers",
 ]

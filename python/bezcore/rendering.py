@@ -7,7 +7,7 @@ import time
 
 import numpy as np
 
-from . import _core, curvature_view, overlays
+from . import _core, curvature_view, frame_buffers, overlays
 from .arguments import MAX_SEGMENTS, MAX_SIDE, colour, integer, real, thread_count
 from .camera import Camera, bounding_sphere, mul
 from .clipping import check_planes, clip_mesh
@@ -225,10 +225,11 @@ def _check_scale(lo, hi, camera, scene=None, lights=()):
                                   f"{MAX_COORDINATE:.3g} (2^120)")
 
 
-def _check_size(width, height, shadow_size, nlights, factor=1):
+def _check_size(width, height, shadow_size, nlights, factor=1, reusable=0):
     """The image's sides, the shadow maps', and what the passes hold at `factor` x `factor`
-    samples a pixel (their buffers have factor times the sides: those are bounded). Returns
-    the bytes the frame's buffers take, about."""
+    samples a pixel (their buffers have factor times the sides: those are bounded), against the
+    memory available and `reusable` bytes of kept buffers. Returns the bytes the frame's buffers
+    take, about."""
     for name, v in (("width", width), ("height", height), ("shadow_size", shadow_size)):
         if not isinstance(v, (int, np.integer)) or isinstance(v, bool):
             raise ValueError(f"{name} must be an integer, got {v!r}")
@@ -243,24 +244,10 @@ def _check_size(width, height, shadow_size, nlights, factor=1):
     need = sw * sh * BYTES_PER_PIXEL + nlights * int(shadow_size) ** 2 * 8
     avail = available_memory()
     if avail is not None:
-        avail += _core.render_pool_bytes()  # (the pool's freed buffers are this frame's to reuse)
+        avail += reusable  # (kept buffers this frame reuses or frees)
     if avail is not None and need > 0.8 * avail:
         raise RenderError(f"{what} needs about {need / 2**30:.1f} GiB; {avail / 2**30:.1f} GiB is available")
     return need
-
-
-#: The last frame's (samples wide, samples high, shadow texels, shadow maps). A frame the same
-#: as the last (a turntable, a benchmark, a notebook cell run again) raises the buffer pool's
-#: limit to its buffers, so that the next one reuses their pages instead of faulting in fresh
-#: ones (a 1024x768 frame at supersample=4 spent about a third of its time there); a single
-#: large frame, or one of another size, brings it back to the default (512 MiB), freeing the rest.
-_last_frame = None
-
-
-def _keep_buffers_for(key, need):
-    global _last_frame
-    _core.render_pool_set_limit(int(need) if key == _last_frame else 0)
-    _last_frame = key
 
 
 def background_rgb(value):
@@ -620,9 +607,12 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
         if not isinstance(L, (DirectionalLight, PointLight)):
             raise TypeError(f"lights must be DirectionalLight or PointLight, got {type(L).__name__}")
     n_shadow = 1 if light_list is None else sum(1 for L in light_list if L.shadows)
-    need = _check_size(width, height, q["shadow_size"], n_shadow if shadows else 0, q["supersample"])
-    _keep_buffers_for((width * q["supersample"], height * q["supersample"], int(q["shadow_size"]),
-                       n_shadow if shadows else 0), need)
+    # what the frame's buffers are (frame_buffers.py): the CPU passes' sizes; OpenCL's take none
+    # from the pool
+    buffers = None if frame_fn is not None else (width * q["supersample"], height * q["supersample"], anaglyph,
+                                                int(q["shadow_size"]), n_shadow if shadows else 0)
+    need = _check_size(width, height, q["shadow_size"], n_shadow if shadows else 0, q["supersample"],
+                       reusable=frame_buffers.reusable_bytes(buffers))
 
     if not isinstance(scene, (Mesh, Scene)):
         raise TypeError(f"render() takes a bezcore.Scene or bezcore.Mesh, got {type(scene).__name__}")
@@ -662,6 +652,7 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
         eyes = [Camera(camera.eye + s * 0.5 * sep * right, camera.target, camera.up, camera.fov, camera.near, camera.far)
                 for s in (-1, 1)]
 
+    frame_buffers.keep_for(buffers, need * len(eyes))  # (every check passed: a frame will be made)
     t0 = time.perf_counter()
     if given is not None:
         meshes = [given]

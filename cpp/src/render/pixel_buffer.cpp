@@ -1,5 +1,6 @@
 #include "bezcore/render/pixel_buffer.hpp"
 
+#include <cstdint>
 #include <iterator>
 #include <map>
 #include <mutex>
@@ -8,11 +9,17 @@
 namespace bezcore::render {
 namespace {
 
+struct Block {
+    void* p;
+    std::uint64_t freed;  // when it came in (a count): the oldest go first when the pool is full
+};
+
 struct Pool {
     std::mutex mu;
-    std::multimap<std::size_t, void*> blocks;  // freed blocks by size
+    std::multimap<std::size_t, Block> blocks;  // freed blocks by size
     std::size_t bytes = 0;
     std::size_t limit = kPixelPoolBytes;
+    std::uint64_t count = 0;
 };
 
 Pool& pool() {
@@ -32,7 +39,7 @@ void* pixel_pool_allocate(std::size_t bytes) {
         std::lock_guard<std::mutex> lock(P.mu);
         auto it = P.blocks.find(bytes);
         if (it != P.blocks.end()) {
-            void* b = it->second;
+            void* b = it->second.p;
             P.blocks.erase(it);
             P.bytes -= bytes;
             return b;
@@ -46,13 +53,27 @@ void pixel_pool_free(void* p, std::size_t bytes) {
     if (!p) return;
     if (bytes >= kPixelPoolMin) {
         Pool& P = pool();
-        std::lock_guard<std::mutex> lock(P.mu);
-        if (P.bytes + bytes <= P.limit) {
-            P.blocks.emplace(bytes, p);
-            P.bytes += bytes;
-            return;
+        std::vector<void*> evicted;
+        {
+            std::lock_guard<std::mutex> lock(P.mu);
+            if (bytes <= P.limit) {
+                // Full: the oldest blocks make room (a size no frame asks for again, as the
+                // vertex buffers of a frame long gone, would otherwise keep the newest out)
+                while (P.bytes + bytes > P.limit) {
+                    auto oldest = P.blocks.begin();
+                    for (auto it = P.blocks.begin(); it != P.blocks.end(); ++it)
+                        if (it->second.freed < oldest->second.freed) oldest = it;
+                    P.bytes -= oldest->first;
+                    evicted.push_back(oldest->second.p);
+                    P.blocks.erase(oldest);
+                }
+                P.blocks.emplace(bytes, Block{p, P.count++});
+                P.bytes += bytes;
+                p = nullptr;
+            }
         }
-        ::operator delete(p, kBlockAlign);
+        for (void* b : evicted) ::operator delete(b, kBlockAlign);  // (outside the lock)
+        if (p) ::operator delete(p, kBlockAlign);
         return;
     }
     ::operator delete(p);
@@ -60,13 +81,13 @@ void pixel_pool_free(void* p, std::size_t bytes) {
 
 void pixel_pool_trim() {
     Pool& P = pool();
-    std::multimap<std::size_t, void*> blocks;
+    std::multimap<std::size_t, Block> blocks;
     {
         std::lock_guard<std::mutex> lock(P.mu);
         blocks.swap(P.blocks);
         P.bytes = 0;
     }
-    for (auto& b : blocks) ::operator delete(b.second, kBlockAlign);
+    for (auto& b : blocks) ::operator delete(b.second.p, kBlockAlign);
 }
 
 std::size_t pixel_pool_set_limit(std::size_t bytes) {
@@ -79,7 +100,7 @@ std::size_t pixel_pool_set_limit(std::size_t bytes) {
         while (P.bytes > P.limit) {
             auto largest = std::prev(P.blocks.end());
             P.bytes -= largest->first;
-            freed.push_back(largest->second);
+            freed.push_back(largest->second.p);
             P.blocks.erase(largest);
         }
     }

@@ -7,7 +7,8 @@
 // is there: the next frame of the same size (a turntable, a benchmark) reuses the pages of the
 // last one's freed buffers instead of faulting in fresh zeroed pages from the kernel. The pool
 // keeps at most its limit: kPixelPoolBytes, or more where the caller raises it for frames
-// larger than that (pixel_pool_set_limit); pixel_pool_trim() hands it all back.
+// larger than that (pixel_pool_set_limit); when full, the oldest blocks make room for a newly
+// freed one. pixel_pool_trim() hands it all back.
 #pragma once
 #include <cstddef>
 #include <memory>
