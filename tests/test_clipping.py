@@ -161,3 +161,18 @@ def test_cut_through_mesh_vertices_stays_watertight(torus):
         edges = boundary_edges(cut)
         assert len(edges) > 8
         assert np.abs(side(cut, plane)[edges]).max() < 1e-5
+
+
+def test_planes_of_any_scale_cut_alike(torus):
+    """(1e308, 1e308, 0, 0) overflowed in the distances: every vertex NaN, "mesh.uv has NaN or
+    infinite values". Planes are scaled by a power of two first, exactly: the same cut, bit for
+    bit, at any power-of-two scale."""
+    mesh = bezcore.tessellate(torus, level=8)
+    ref = clip_mesh(mesh, check_planes([(1.0, 1.0, 0.0, 0.25)]))
+    for k in (1000, -1000, 3, 0):
+        scale = 2.0 ** k
+        cut = clip_mesh(mesh, check_planes([(scale, scale, 0.0, 0.25 * scale)]))
+        assert np.array_equal(cut.vertices, ref.vertices) and np.array_equal(cut.triangles, ref.triangles), k
+    huge = clip_mesh(mesh, check_planes([(1e308, 1e308, 0.0, 0.0)]))
+    assert np.all(np.isfinite(huge.vertices)) and len(huge.triangles) > 0
+    assert np.all(huge.vertices[:, 0] + huge.vertices[:, 1] >= -1e-9)

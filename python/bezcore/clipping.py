@@ -64,6 +64,9 @@ def _vertex_arrays(mesh):
 
 def _clip_once(arrays, tris, pids, plane):
     pos = arrays["vertices"]
+    # The plane scaled by a power of two, its largest normal component in [0.5, 1): exact, so
+    # every cut is the same bits, but (1e308, 1e308, 0, 0) no longer overflows into NaN
+    plane = np.ldexp(plane, -np.frexp(np.max(np.abs(plane[:3])))[1])
     s = np.einsum("ij,j->i", pos, plane[:3]) + plane[3]  # no BLAS: its threads would spin beside ours
     inside = s >= 0
     ins = inside[tris]
