@@ -109,3 +109,13 @@ def test_the_memory_check_counts_what_the_frame_reuses(monkeypatch):
     with pytest.raises(rendering.RenderError, match="needs about"):
         rendering._check_size(2000, 2000, 2048, 1)
     assert rendering._check_size(2000, 2000, 2048, 1, reusable=2 * MiB) == need
+
+
+def test_an_anaglyph_needs_both_eyes_buffers(teapot, monkeypatch):
+    """Its two eyes' passes are held at once: the memory check counted one, so an anaglyph
+    passed where only one eye fitted."""
+    one = rendering._check_size(400, 300, 2048, 1)
+    monkeypatch.setattr(rendering, "available_memory", lambda: int(one / 0.8) + MiB)  # one eye fits
+    assert bezcore.render(teapot, 400, 300, level=2).rgb.shape == (300, 400, 3)
+    with pytest.raises(rendering.RenderError, match="needs about"):
+        bezcore.render(teapot, 400, 300, level=2, anaglyph=True)

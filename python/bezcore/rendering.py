@@ -225,11 +225,11 @@ def _check_scale(lo, hi, camera, scene=None, lights=()):
                                   f"{MAX_COORDINATE:.3g} (2^120)")
 
 
-def _check_size(width, height, shadow_size, nlights, factor=1, reusable=0):
+def _check_size(width, height, shadow_size, nlights, factor=1, reusable=0, eyes=1):
     """The image's sides, the shadow maps', and what the passes hold at `factor` x `factor`
-    samples a pixel (their buffers have factor times the sides: those are bounded), against the
-    memory available and `reusable` bytes of kept buffers. Returns the bytes the frame's buffers
-    take, about."""
+    samples a pixel (their buffers have factor times the sides: those are bounded) for `eyes`
+    eyes (an anaglyph's two are held at once), against the memory available and `reusable`
+    bytes of kept buffers. Returns the bytes the frame's buffers take, about."""
     for name, v in (("width", width), ("height", height), ("shadow_size", shadow_size)):
         if not isinstance(v, (int, np.integer)) or isinstance(v, bool):
             raise ValueError(f"{name} must be an integer, got {v!r}")
@@ -241,7 +241,7 @@ def _check_size(width, height, shadow_size, nlights, factor=1, reusable=0):
         raise RenderError(f"{what} has a side over {MAX_SIDE} samples: take a smaller supersample")
     if sw * sh > MAX_PIXELS:
         raise RenderError(f"{what} has more than {MAX_PIXELS} " + ("samples" if factor > 1 else "pixels"))
-    need = sw * sh * BYTES_PER_PIXEL + nlights * int(shadow_size) ** 2 * 8
+    need = eyes * sw * sh * BYTES_PER_PIXEL + nlights * int(shadow_size) ** 2 * 8
     avail = available_memory()
     if avail is not None:
         avail += reusable  # (kept buffers this frame reuses or frees)
@@ -612,7 +612,7 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
     buffers = None if frame_fn is not None else (width * q["supersample"], height * q["supersample"], anaglyph,
                                                 int(q["shadow_size"]), n_shadow if shadows else 0)
     need = _check_size(width, height, q["shadow_size"], n_shadow if shadows else 0, q["supersample"],
-                       reusable=frame_buffers.reusable_bytes(buffers))
+                       reusable=frame_buffers.reusable_bytes(buffers), eyes=2 if anaglyph else 1)
 
     if not isinstance(scene, (Mesh, Scene)):
         raise TypeError(f"render() takes a bezcore.Scene or bezcore.Mesh, got {type(scene).__name__}")
@@ -652,7 +652,7 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
         eyes = [Camera(camera.eye + s * 0.5 * sep * right, camera.target, camera.up, camera.fov, camera.near, camera.far)
                 for s in (-1, 1)]
 
-    frame_buffers.keep_for(buffers, need * len(eyes))  # (every check passed: a frame will be made)
+    frame_buffers.keep_for(buffers, need)  # (every check passed: a frame will be made)
     t0 = time.perf_counter()
     if given is not None:
         meshes = [given]
