@@ -291,3 +291,33 @@ def test_rows_of_the_wrong_shape_are_refused_not_read_as_triples(tmp_path):
     assert list(tmp_path.iterdir()) == []
     Mesh(v, None, np.array([[0, 1, 2], [0, 2, 3]], np.int32), None).save(tmp_path / "m.ply")
     assert read_ply(tmp_path / "m.ply")["face"]["patch_id"].tolist() == [-1, -1]
+
+
+def test_save_takes_a_format_and_a_file_object(tmp_path, rng):
+    """As Frame.save: format= for a name without its suffix, and binary file objects (which
+    need it); the bytes are the file's."""
+    import io
+
+    mesh = curved_mesh(rng)
+    mesh.curvature = None
+    for fmt in ("obj", "ply"):
+        mesh.save(tmp_path / f"ref.{fmt}")
+        ref = (tmp_path / f"ref.{fmt}").read_bytes()
+        buf = io.BytesIO()
+        mesh.save(buf, format=fmt)
+        assert buf.getvalue() == ref
+        mesh.save(tmp_path / f"plain_{fmt}", format=fmt)
+        assert (tmp_path / f"plain_{fmt}").read_bytes() == ref
+    mesh.save(tmp_path / "named.obj", format="ply")  # (format= overrides the suffix)
+    assert (tmp_path / "named.obj").read_bytes() == (tmp_path / "ref.ply").read_bytes()
+    with pytest.raises(ValueError, match="give format='obj' or 'ply'"):
+        mesh.save(io.BytesIO())
+    with pytest.raises(ValueError, match="format must be 'obj' or 'ply', got 'stl'"):
+        mesh.save(tmp_path / "x.obj", format="stl")
+    with pytest.raises(ValueError, match=r"expected a .obj or .ply file name \(or format="):
+        mesh.save(tmp_path / "x")
+    with open(tmp_path / "text.obj", "w") as text:
+        with pytest.raises(TypeError, match="binary mode"):
+            mesh.save(text, format="obj")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["named.obj", "plain_obj", "plain_ply", "ref.obj",
+                                                          "ref.ply", "text.obj"]

@@ -13,16 +13,16 @@ import shutil
 
 
 @contextlib.contextmanager
-def replacing(path: str):
-    """Yields a temporary path in `path`'s directory, with `path`'s suffix (writers that choose
-    the format by suffix see the same one). When the block returns, the file written there
+def replacing(path: str, suffix: str | None = None):
+    """Yields a temporary path in `path`'s directory, with `path`'s suffix or `suffix` (writers
+    that choose the format by suffix see the one meant). When the block returns, the file written there
     replaces `path`; when it raises, the temporary file is removed and `path` keeps what it
     held. A link is followed: the file it names is replaced, with its permissions kept. An
     OSError names `path`, not the temporary name."""
     # through a link to the file it names (replacing the link would leave that file as it was)
     target = os.path.realpath(path) if os.path.islink(path) else path
     head, tail = os.path.split(target)
-    suffix = os.path.splitext(tail)[1]
+    suffix = os.path.splitext(tail)[1] if suffix is None else suffix
     tmp = os.path.join(head, f".{tail}.{secrets.token_hex(6)}.tmp{suffix}")
     try:
         if os.path.isdir(target):

@@ -98,7 +98,7 @@ class Mesh:
     def __repr__(self):
         return f"Mesh({len(self.vertices)} vertices, {len(self.triangles)} triangles)"
 
-    def save(self, path, curvature=False):
+    def save(self, path, curvature=False, format=None):
         """Writes .obj (text; ``vt`` lines from ``uv``) or .ply (binary, with normals, the vertex
         properties ``u``, ``v`` and the face property ``patch_id``). ``curvature=True`` adds
         ``mesh.curvature`` as the PLY vertex properties float ``gaussian``, ``mean``, ``k1``,
@@ -109,15 +109,29 @@ class Mesh:
         curvature (float32 in every mesh) as float32; ``patch_id`` -1 where ``patch_ids`` is None.
         The file appears whole or not at all (written beside it, then moved over it): one that
         cannot be written raises OSError (FileNotFoundError, ...) naming it, and leaves what
-        was there before. ValueError for arrays of the wrong shape, naming the bad row."""
-        path = os.fsdecode(os.fspath(path))
-        if not path.lower().endswith((".obj", ".ply")):
-            raise ValueError(f"cannot save {path!r}: expected a .obj or .ply file name")
-        obj = path.lower().endswith(".obj")
+        was there before. ValueError for arrays of the wrong shape, naming the bad row.
+        ``path`` may be a binary file object (``io.BytesIO``, a file opened "wb"): then
+        ``format=`` ("obj" or "ply") says which, as it does for a name without the suffix."""
+        import io
+
+        if isinstance(path, io.TextIOBase):
+            raise TypeError("Mesh.save writes bytes: open the file in binary mode ('wb'), or use io.BytesIO")
+        stream = path if hasattr(path, "write") else None
+        name = "a file object" if stream is not None else repr(os.fsdecode(os.fspath(path)))
+        if format is not None and format not in ("obj", "ply"):
+            raise ValueError(f"cannot save {name}: format must be 'obj' or 'ply', got {format!r}")
+        if format is None:
+            suffix = "" if stream is not None else os.path.splitext(os.fsdecode(os.fspath(path)))[1].lower()
+            if suffix not in (".obj", ".ply"):
+                raise ValueError(f"cannot save {name}: expected a .obj or .ply file name"
+                                 + (" (or format='obj' or 'ply')" if stream is None else ": give format='obj' or 'ply'"))
+            format = suffix[1:]
+        obj = format == "obj"
+        path = name if stream is not None else os.fsdecode(os.fspath(path))
         curv = None
         if curvature:
             if obj:
-                raise ValueError(f"cannot save curvature to {path!r}: OBJ has no per-vertex scalars; use .ply")
+                raise ValueError(f"cannot save curvature to {name}: OBJ has no per-vertex scalars; use .ply")
             if self.curvature is None:
                 raise ValueError("this mesh has no curvature: set mesh.curvature = bezcore.mesh_curvature(scene, mesh)")
             curv = self._curvature_arrays()
@@ -132,7 +146,17 @@ class Mesh:
         uv = None if self.uv is None else _finite_rows(self.uv, 2, "uv", n)
         triangles = _triangle_rows(self.triangles, n)  # (T, 3): other rows would be read as triples
         patch_ids = None if obj else self._patch_id_rows(len(triangles))
-        with replacing(path) as tmp:  # whole or not at all: a failed save keeps the file there before
+        if stream is not None:  # (the core writes files: one beside nothing, then its bytes)
+            import shutil
+            import tempfile
+
+            with tempfile.TemporaryDirectory() as folder:
+                tmp = os.path.join(folder, "mesh." + format)
+                _core.save_mesh(os.fsencode(tmp), vertices, normals, triangles, patch_ids, uv, curv)
+                with open(tmp, "rb") as f:
+                    shutil.copyfileobj(f, stream)
+            return
+        with replacing(path, suffix="." + format) as tmp:  # whole or not at all: a failed save keeps the file
             _core.save_mesh(os.fsencode(tmp), vertices, normals, triangles, patch_ids, uv, curv)
 
     def _patch_id_rows(self, count):
