@@ -8,14 +8,23 @@ import bezcore
 from bezcore.cli import main
 
 #: (flag and value, what the message says); the scene does not exist, so a message about the flag
-#: shows it was checked before the scene was read
-RENDER_CASES = [
+#: shows it was checked before the scene was read. The flags both commands have, tried on each:
+SHARED_CASES = [
     (["--tolerance", "0"], "--tolerance must be a positive number"),
     (["--tolerance", "nan"], "--tolerance must be a positive number"),
     (["--join-tolerance", "-1"], "--join-tolerance must be a number from 0 to 0.01"),
     (["--join-tolerance", "nan"], "--join-tolerance must be a number from 0 to 0.01"),
     (["--level", "0"], "--level must be between 1 and 4096"),
     (["--level", "5000"], "--level must be between 1 and 4096"),
+    (["--azimuth", "nan"], "--azimuth must be a finite number"),
+    (["--elevation", "inf"], "--elevation must be a finite number"),
+    (["--threads", "5000"], "--threads must be at most 1024"),
+    (["--camera", "1,2,3,0,0,0,500"], "--camera: fov must be between 0.1 and 179 degrees"),
+    (["--camera", "1,1,1,1,1,1"], "--camera: eye and target must differ"),
+    (["--camera", "1,2"], "--camera wants EX,EY,EZ,TX,TY,TZ[,FOV], got 2 numbers"),
+]
+
+RENDER_CASES = SHARED_CASES + [
     (["--supersample", "9"], "--supersample must be between 1 and 8"),
     (["--shadow-size", "0"], "--shadow-size must be between 1 and 16384"),
     (["--ssao-samples", "257"], "--ssao-samples must be between 1 and 256"),
@@ -24,13 +33,7 @@ RENDER_CASES = [
     (["--view", "highlight", "--highlight-line", "0,0,0,0,0,0"], "--highlight-line's direction must not be zero"),
     (["--view", "highlight", "--highlight-line", "0,0,nan,1,0,0"], "--highlight-line must be finite"),
     (["--view", "mean", "--curvature-range", "2,1"], "--curvature-range must be finite with lo < hi"),
-    (["--azimuth", "nan"], "--azimuth must be a finite number"),
-    (["--elevation", "inf"], "--elevation must be a finite number"),
     (["--frames", "0"], "--frames must be at least 1"),
-    (["--threads", "5000"], "--threads must be at most 1024"),
-    (["--camera", "1,2,3,0,0,0,500"], "--camera: fov must be between 0.1 and 179 degrees"),
-    (["--camera", "1,1,1,1,1,1"], "--camera: eye and target must differ"),
-    (["--camera", "1,2"], "--camera wants EX,EY,EZ,TX,TY,TZ[,FOV], got 2 numbers"),
     (["--clip", "1,0,0,0", "--clip", "0,0,0,1"], "--clip 0,0,0,1: the plane has a zero normal"),
     (["--clip", "nan,0,0,0"], "--clip nan,0,0,0: the plane is not finite"),
     # adaptive-only flags with a uniform level (render's messages said tolerance_px=, split=, ...)
@@ -44,14 +47,8 @@ RENDER_CASES = [
     (["--view", "shadow_map", "--no-shadows"], "--no-shadows applies to the camera's views"),
 ]
 
-TESSELLATE_CASES = [
-    (["--tolerance", "-1"], "--tolerance must be a positive number"),
+TESSELLATE_CASES = SHARED_CASES + [
     (["--world-tolerance", "0"], "--world-tolerance must be a positive number of scene units"),
-    (["--join-tolerance", "1"], "--join-tolerance must be a number from 0 to 0.01"),
-    (["--level", "0"], "--level must be between 1 and 4096"),
-    (["--azimuth", "nan"], "--azimuth must be a finite number"),
-    (["--camera", "0,0,0,0,0,0"], "--camera: eye and target must differ"),
-    (["--threads", "2000"], "--threads must be at most 1024"),
     (["--level", "2", "--split", "2"], "--split 2 applies to adaptive tessellation (not with --level)"),
     (["--split", "4"], "--split 4 applies to adaptive tessellation: give a view"),
 ]
