@@ -128,3 +128,22 @@ def test_a_highlight_line_of_huge_numbers_keeps_its_direction(tmp_path):
     assert np.allclose(d, [2 ** -0.5, 2 ** -0.5, 0])
     assert main(["render", "example:teapot", "-o", str(tmp_path / "h.png"), "--size", "16x12", "--level", "2",
                  "--view", "highlight", "--highlight-line", "0,0,0,1e308,1e308,0"]) == 0
+
+
+def test_messages_after_the_load_name_no_keyword(tmp_path, capsys, data_dir):
+    """What render and tessellate find once the scene is read (the frame's samples against the
+    limits, the vertices' rounding against the tolerance) is said in words both the API and the
+    CLI share (they said supersample=8 and tolerance_px=0.5)."""
+    assert main(["render", "example:teapot", "-o", str(tmp_path / "big.png"), "--size", "4000x3000",
+                 "--supersample", "8", "--level", "2"]) == 2
+    err = capsys.readouterr().err
+    assert "8x8 samples a pixel (32000x24000 samples) has a side over 16384 samples: supersample less" in err
+    assert "supersample=" not in err and not any(name in err for name in API_NAMES), err
+    far = bezcore.Scene.from_patches(bezcore.load(data_dir / "teapot.bv").buckets[0].points[:1] + 1e5)
+    far.save(tmp_path / "far.bv")
+    with pytest.warns(bezcore.PrecisionWarning) as caught:
+        assert main(["tessellate", str(tmp_path / "far.bv"), "-o", str(tmp_path / "far.obj"), "--tolerance", "0.5",
+                     "--azimuth", "30", "--elevation", "40"]) == 0
+    said = " ".join(str(w.message) for w in caught)
+    assert "px against the tolerance of 0.5 px" in said and "--dtype float64" in said
+    assert not any(name in said for name in API_NAMES), said

@@ -168,7 +168,7 @@ def test_bad_supersample_is_refused():
         bezcore.render(scene, 16, 12, view="shadow_map", supersample=2)
     with pytest.raises(TypeError, match="supersample"):  # (the type first, whatever the view)
         bezcore.render(scene, 16, 12, view="shadow_map", supersample=np.array([2, 2]))
-    with pytest.raises(bezcore.rendering.RenderError, match="supersample=8 .*16384"):
+    with pytest.raises(bezcore.rendering.RenderError, match="8x8 samples a pixel .*16384.*supersample less"):
         bezcore.render(scene, 4000, 3000, supersample=8)
 
 

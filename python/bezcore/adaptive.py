@@ -221,7 +221,7 @@ def _rounding(mesh, cam, tol, off_tolerance, warn):
     px = None if cam is None or not warn else screen_rounding(mesh, cam, world, enough=WARN_SHARE * cam["tolerance_px"])
     over = []
     if px is not None and px >= WARN_SHARE * cam["tolerance_px"]:
-        over.append(f"{px:.3g} px against tolerance_px={cam['tolerance_px']:g}")
+        over.append(f"{px:.3g} px against the tolerance of {cam['tolerance_px']:g} px")
     limit = tol if cam is None else off_tolerance  # scene units: the world tolerance, off_view=U
     if math.isfinite(limit) and limit > 0 and world >= WARN_SHARE * limit:
         over.append(f"{world:.3g} scene units against {limit:g}")

@@ -236,9 +236,11 @@ def _check_size(width, height, shadow_size, nlights, factor=1, reusable=0, eyes=
         if not (1 <= v <= MAX_SIDE):
             raise ValueError(f"{name} must be between 1 and {MAX_SIDE}, got {v}")
     sw, sh = int(width) * factor, int(height) * factor
-    what = f"a {width}x{height} frame" + (f" at supersample={factor} ({sw}x{sh} samples)" if factor > 1 else "")
+    # (in words the API and the CLI share: no keyword, no flag)
+    what = f"a {width}x{height} frame" + (f" at {factor}x{factor} samples a pixel ({sw}x{sh} samples)"
+                                          if factor > 1 else "")
     if max(sw, sh) > MAX_SIDE:
-        raise RenderError(f"{what} has a side over {MAX_SIDE} samples: take a smaller supersample")
+        raise RenderError(f"{what} has a side over {MAX_SIDE} samples: supersample less")
     if sw * sh > MAX_PIXELS:
         raise RenderError(f"{what} has more than {MAX_PIXELS} " + ("samples" if factor > 1 else "pixels"))
     need = eyes * sw * sh * BYTES_PER_PIXEL + nlights * int(shadow_size) ** 2 * 8
