@@ -321,3 +321,39 @@ def test_save_takes_a_format_and_a_file_object(tmp_path, rng):
             mesh.save(text, format="obj")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["named.obj", "plain_obj", "plain_ply", "ref.obj",
                                                           "ref.ply", "text.obj"]
+
+
+def test_save_to_a_stream_that_takes_part_of_each_write(tmp_path, rng):
+    """A raw stream (a pipe) may take fewer bytes than a write gives it: the rest are written
+    after them (shutil.copyfileobj dropped them); a stream that takes none is an error, not a
+    loop; a file-like object whose write returns None is taken as having taken them all."""
+    import io
+
+    class Trickle(io.RawIOBase):
+        def __init__(self, most):
+            self.data, self.most = bytearray(), most
+
+        def writable(self):
+            return True
+
+        def write(self, b):
+            b = bytes(b)[:self.most]
+            self.data += b
+            return len(b)
+
+    class Quiet:  # (a write without a return value)
+        def __init__(self):
+            self.data = bytearray()
+
+        def write(self, b):
+            self.data += bytes(b)
+
+    mesh = curved_mesh(rng)
+    mesh.curvature = None
+    mesh.save(tmp_path / "ref.ply")
+    ref = (tmp_path / "ref.ply").read_bytes()
+    for stream in (Trickle(997), Quiet()):
+        mesh.save(stream, format="ply")
+        assert bytes(stream.data) == ref
+    with pytest.raises(BlockingIOError, match="took none of the bytes"):
+        mesh.save(Trickle(0), format="ply")

@@ -1,4 +1,5 @@
 """bezcore.render: the Frame, views, anaglyph, cameras and lights, bad input, and the CLI."""
+import io
 import json
 
 import numpy as np
@@ -291,3 +292,36 @@ def test_save_takes_a_format_and_a_file_object(tmp_path, frame, teapot):
             frame.save(text, format="png")
     # nothing but the files written (no temporary .NAME.HEX.tmp.SUFFIX left)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["figure", "named.png", "text.png"]
+
+
+class _Pipe(io.RawIOBase):
+    """A stream that only appends, as a pipe: no seek, no tell; it takes at most `most` bytes a
+    write, as a raw pipe may."""
+
+    def __init__(self, most=None):
+        self.data, self.most = bytearray(), most
+
+    def writable(self):
+        return True
+
+    def write(self, b):
+        b = bytes(b)[:self.most]
+        self.data += b
+        return len(b)
+
+
+def test_save_to_a_stream_that_cannot_seek(frame):
+    """TIFF seeks back to write its directory (Pillow failed on a pipe): an image for a stream
+    that cannot seek is made in memory first, and has the bytes a seekable one gets, whole where
+    each write takes part of them."""
+    from PIL import Image
+
+    for fmt, most in (("tiff", None), ("png", 1000), ("jpeg", 7)):
+        pipe, buf = _Pipe(most), io.BytesIO()
+        assert not pipe.seekable() and frame.save(pipe, format=fmt) is pipe
+        frame.save(buf, format=fmt)
+        assert bytes(pipe.data) == buf.getvalue()
+        back = Image.open(io.BytesIO(bytes(pipe.data)))
+        assert back.format == fmt.upper() and back.size == (frame.width, frame.height)
+        if fmt != "jpeg":  # (lossless)
+            assert np.array_equal(np.asarray(back.convert("RGB")), frame.rgb)

@@ -17,6 +17,7 @@ from . import examples
 from .adaptive import checked_join_tolerance, checked_tolerance_px, checked_world_tolerance
 from .arguments import MAX_SEGMENTS, MAX_SIDE, MAX_THREADS, integer, real
 from .camera import Camera
+from .cli_streams import STREAM, output_aside, stdin_path
 from .clipping import plane_problem
 from .curvature_view import checked_range
 from .errors import BezcoreError, ParseError
@@ -48,13 +49,7 @@ def _load_scene(args):
         if args.format is None:
             raise ValueError("- reads the scene from standard input, which has no file name to tell its format: "
                              "give --format bv, obj or off")
-        if sys.stdin is None or sys.stdin.isatty():
-            raise ValueError("- reads the scene from standard input, which is "
-                             + ("closed" if sys.stdin is None else "a terminal") + " here: pipe a scene in "
-                             "(cat scene.bv | bezcore ... - --format bv)")
-        if not os.path.exists("/dev/stdin"):
-            raise ValueError("- reads the scene from /dev/stdin, which this system does not have")
-        path = "/dev/stdin"
+        path = stdin_path()
     try:
         return load(path, args.format)
     except ParseError as exc:  # (load's message names its keyword, format=)
@@ -109,6 +104,11 @@ def cmd_inspect(args) -> int:
     return 0
 
 
+def _written(output):
+    """The output's name in a report."""
+    return "standard output" if output == STREAM else output
+
+
 def _check_folder(path):
     """ValueError where the folder `path` would be written in does not exist: found before the
     work, not after it."""
@@ -117,10 +117,21 @@ def _check_folder(path):
         raise ValueError(f"cannot write {os.fsdecode(path)!r}: no folder {folder!r}")
 
 
-def cmd_tessellate(args) -> int:
-    if not os.fsdecode(args.output).lower().endswith((".obj", ".ply")):  # before the work, not after it
-        raise ValueError(f"cannot save {args.output!r}: expected a .obj or .ply file name")
+def _mesh_format(args):
+    """The format of tessellate's output: --output-format (obj by default) for -o -, else the
+    file name's suffix, checked before the work, not after it."""
+    if args.output == STREAM:
+        return args.output_format or "obj"
+    if args.output_format is not None:
+        raise ValueError("--output-format applies to -o - (a file's suffix, .obj or .ply, names its format)")
+    if not os.fsdecode(args.output).lower().endswith((".obj", ".ply")):
+        raise ValueError(f"cannot save {args.output!r}: expected a .obj or .ply file name (or - for standard output)")
     _check_folder(args.output)
+    return None
+
+
+def cmd_tessellate(args) -> int:
+    mesh_format = _mesh_format(args)
     _check_numbers(args)
     if args.threads:
         set_num_threads(args.threads)
@@ -160,7 +171,11 @@ def cmd_tessellate(args) -> int:
         mesh = mesh.weld()
         _, uses = mesh.edge_uses()
     tw = time.perf_counter()
-    mesh.save(args.output)
+    if args.stream is not None:
+        mesh.save(args.stream, format=mesh_format)
+        args.stream.flush()
+    else:
+        mesh.save(args.output)
     t3 = time.perf_counter()
     stats = {
         "scene": scene.source, "patches": len(scene), "output": args.output,
@@ -184,7 +199,7 @@ def cmd_tessellate(args) -> int:
     else:
         certified = (f"uniform level the bounds certify: {stats['uniform_level']}" if stats.get("uniform_level")
                      else "no uniform level certified: a patch's level capped, or no patch kept")
-        print(f"wrote {args.output}: {stats['vertices']} vertices, {stats['triangles']} triangles from {len(scene)} "
+        print(f"wrote {_written(args.output)}: {stats['vertices']} vertices, {stats['triangles']} triangles from {len(scene)} "
               f"patch{'' if len(scene) == 1 else 'es'}"
               + (f" (adaptive, {stats['patches_culled']} culled, levels up to {stats['max_level']}; {certified})"
                  if stats["mode"] == "adaptive" else ""))
@@ -344,6 +359,22 @@ def _numbered(path, k, n):
     return f"{stem}_{k:0{max(4, len(str(n - 1)))}d}{ext or '.png'}"
 
 
+def _image_format(args):
+    """The format of render's output: --output-format (PNG by default) for -o -, one image; else
+    each numbered file name's suffix; checked before the work, not after it."""
+    if args.output == STREAM:
+        if args.frames > 1:
+            raise ValueError("-o - writes one image to standard output: --frames needs a file name to number")
+        return image_format(None, alpha=args.transparent, format=args.output_format or "png",
+                            name="standard output")
+    if args.output_format is not None:
+        raise ValueError("--output-format applies to -o - (a file's suffix names its format: .png, .jpg, .tif, ...)")
+    for k in {0, args.frames - 1}:
+        image_format(_numbered(args.output, k, args.frames), alpha=args.transparent)
+    _check_folder(args.output)
+    return None
+
+
 def cmd_render(args) -> int:
     from .rendering import render
 
@@ -352,9 +383,7 @@ def cmd_render(args) -> int:
         set_num_threads(args.threads)
     if args.frames > 1 and args.camera is not None:
         raise ValueError("--frames turns the view about the scene from --azimuth; --camera is one fixed view")
-    for k in {0, args.frames - 1}:  # before the work, not after it
-        image_format(_numbered(args.output, k, args.frames), alpha=args.transparent)
-    _check_folder(args.output)
+    image_fmt = _image_format(args)
     _check_render_options(args)
     t0 = time.perf_counter()
     scene = _load_scene(args)
@@ -381,8 +410,13 @@ def cmd_render(args) -> int:
         cam = _camera(args, scene, width, height, azimuth=az)
         frame = render(scene, width, height, camera=cam, ssao=not args.no_ssao, shadows=not args.no_shadows,
                        view=args.view, anaglyph=args.anaglyph, **quality)
-        out = _numbered(args.output, k, args.frames)
-        frame.save(out)
+        if args.stream is not None:
+            out = STREAM
+            frame.save(args.stream, format=image_fmt)
+            args.stream.flush()
+        else:
+            out = _numbered(args.output, k, args.frames)
+            frame.save(out)
         records.append({"output": out, "azimuth": az, **frame.stats})
         if args.frames > 1 and not args.json:
             done = (k + 1) * 30 // args.frames
@@ -398,7 +432,7 @@ def cmd_render(args) -> int:
         print(json.dumps(stats, indent=2))
         return 0
     last = records[-1]
-    print(f"wrote {last['output'] if args.frames == 1 else str(args.frames) + ' frames'}: {width}x{height}, "
+    print(f"wrote {_written(last['output']) if args.frames == 1 else str(args.frames) + ' frames'}: {width}x{height}, "
           f"{stats['triangles']} triangles, {total_ms:.1f} ms")
     if args.stats:
         print(f"  {'load':>10}: {load_ms:8.2f} ms")
@@ -522,7 +556,10 @@ def build_parser() -> argparse.ArgumentParser:
     s.set_defaults(func=cmd_inspect)
     s = sub.add_parser("tessellate", help="write a triangle mesh (.obj or .ply)")
     s.add_argument("scene", help=SCENE_HELP)
-    s.add_argument("-o", "--output", required=True, help="mesh file: .obj or .ply")
+    s.add_argument("-o", "--output", required=True,
+                   help="mesh file: .obj or .ply; - for standard output (then the report goes to standard error)")
+    s.add_argument("--output-format", choices=["obj", "ply"], default=None,
+                   help="the format written to -o - (default obj)")
     s.add_argument("--level", type=int, default=None,
                    help="uniform: segments per patch side (default without a view: group hints, else 16)")
     s.add_argument("--tolerance", type=float, default=None, metavar="PX",
@@ -562,10 +599,12 @@ def build_parser() -> argparse.ArgumentParser:
                    help=f"CPU threads, at most {MAX_THREADS} (default 0, or less: OpenMP's default, OMP_NUM_THREADS or every core)")
     s.add_argument("--stats", action="store_true", help="print timings")
     s.add_argument("--json", action="store_true", help="print the statistics as JSON")
-    s.set_defaults(func=cmd_tessellate)
+    s.set_defaults(func=cmd_tessellate, stream_what="the mesh")
     s = sub.add_parser("render", help="render a shaded image (.png): shadows, SSAO, any buffer")
     s.add_argument("scene", help=SCENE_HELP)
-    s.add_argument("-o", "--output", required=True, help="image file: .png, or any format Pillow infers from the suffix (.jpg, .tif, ...); a name without a suffix is PNG; with --frames, numbered")
+    s.add_argument("-o", "--output", required=True, help="image file: .png, or any format Pillow infers from the suffix (.jpg, .tif, ...); a name without a suffix is PNG; with --frames, numbered; - for standard output (then the report goes to standard error)")
+    s.add_argument("--output-format", default=None, metavar="FORMAT",
+                   help="the image format written to -o -: png (the default), jpeg, tiff, ... (Pillow's names)")
     s.add_argument("--size", type=_size, default=(1024, 768), help="WxH pixels (default 1024x768)")
     s.add_argument("--supersample", type=int, default=None, metavar="N",
                    help="antialiasing: N x N samples a pixel, averaged as light, 1 to 8 (default 1; the passes' "
@@ -632,7 +671,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help=f"CPU threads, at most {MAX_THREADS} (default 0, or less: OpenMP's default, OMP_NUM_THREADS or every core)")
     s.add_argument("--stats", action="store_true", help="print the time of every pass")
     s.add_argument("--json", action="store_true", help="print the statistics as JSON")
-    s.set_defaults(func=cmd_render)
+    s.set_defaults(func=cmd_render, stream_what="the image")
     s = sub.add_parser("bench", help="benchmarks: speed against accuracy")
     bsub = s.add_subparsers(dest="bench", required=True)
     b = bsub.add_parser("accuracy", help="every evaluation method: throughput vs error, error vs condition (PNG + JSON)")
@@ -675,7 +714,8 @@ def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     shown, warnings.formatwarning = warnings.formatwarning, _warning_line
     try:
-        return args.func(args)
+        with output_aside(args):
+            return args.func(args)
     except BrokenPipeError:  # (bezcore inspect ... | head): the reader has all it wanted
         # Python would report the pipe again when it flushes stdout at exit: point it elsewhere
         try:

@@ -7,6 +7,7 @@ import os
 import numpy as np
 
 from .atomic_write import replacing
+from .stream_write import write_all
 from .errors import BezcoreError
 
 
@@ -83,12 +84,18 @@ class Frame:
         file). The format is Pillow's for the name's suffix (PNG for .png, JPEG for .jpg, ...) or
         ``format=`` (a Pillow format name or a suffix: "png", "jpeg", "tif"), which a file
         object needs. ValueError for a format Pillow cannot write (with alpha: one that holds
-        none, as JPEG). Returns the path, or the file object (TIFF needs one that can seek)."""
+        none, as JPEG). Returns the path, or the file object."""
         image = self._image()
         if isinstance(path, io.TextIOBase):
             raise TypeError("Frame.save writes bytes: open the file in binary mode ('wb'), or use io.BytesIO")
         if hasattr(path, "write"):
-            image.save(path, format=image_format(None, alpha=self.alpha is not None, format=format))
+            fmt = image_format(None, alpha=self.alpha is not None, format=format)
+            if _seekable(path):
+                image.save(path, format=fmt)
+            else:  # (a pipe: TIFF seeks back to write its directory, so the image is made in memory first)
+                buf = io.BytesIO()
+                image.save(buf, format=fmt)
+                write_all(path, buf.getbuffer())
             return path
         path = os.fsdecode(os.fspath(path))
         fmt = image_format(path, alpha=self.alpha is not None, format=format, hint="; or format=")
@@ -102,15 +109,23 @@ class Frame:
         return buf.getvalue()
 
 
-def image_format(path, alpha=False, format=None, hint="") -> str:
+def _seekable(stream) -> bool:
+    try:
+        return bool(stream.seekable())
+    except (AttributeError, OSError, ValueError):  # (no seekable(), or a closed stream: written as it comes)
+        return False
+
+
+def image_format(path, alpha=False, format=None, hint="", name=None) -> str:
     """The Pillow format that writes `path`: ``format`` (a Pillow format name or a suffix, "png",
     "jpg"), else the one for the path's suffix, as Image.save picks it; or ValueError naming the
     file: asked before a frame is rendered, not after. `path` None: a file object. `alpha`: the
     image has an alpha channel, which the format must hold. `hint` ends the list of suffixes in
-    the message of a name Pillow has no format for (Frame.save: "; or format=")."""
+    the message of a name Pillow has no format for (Frame.save: "; or format="). `name`: what
+    the messages call a file object (the CLI's "standard output")."""
     from PIL import Image
 
-    what = "a file object" if path is None else repr(os.fsdecode(path))
+    what = (name or "a file object") if path is None else repr(os.fsdecode(path))
     Image.init()
     if format is not None:
         if not isinstance(format, str):

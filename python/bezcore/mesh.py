@@ -9,6 +9,7 @@ import numpy as np
 from . import _core
 from .arguments import MAX_SEGMENTS, integer, thread_count
 from .atomic_write import replacing
+from .stream_write import copy_all
 from .memory import check_fits
 from .scene import Scene, triangle_degree
 
@@ -147,14 +148,13 @@ class Mesh:
         triangles = _triangle_rows(self.triangles, n)  # (T, 3): other rows would be read as triples
         patch_ids = None if obj else self._patch_id_rows(len(triangles))
         if stream is not None:  # (the core writes files: one beside nothing, then its bytes)
-            import shutil
             import tempfile
 
             with tempfile.TemporaryDirectory() as folder:
                 tmp = os.path.join(folder, "mesh." + format)
                 _core.save_mesh(os.fsencode(tmp), vertices, normals, triangles, patch_ids, uv, curv)
                 with open(tmp, "rb") as f:
-                    shutil.copyfileobj(f, stream)
+                    copy_all(f, stream)
             return
         with replacing(path, suffix="." + format) as tmp:  # whole or not at all: a failed save keeps the file
             _core.save_mesh(os.fsencode(tmp), vertices, normals, triangles, patch_ids, uv, curv)

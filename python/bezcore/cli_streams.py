@@ -1,0 +1,57 @@
+"""The command line's `-`: a scene read from standard input, an image or a mesh written to
+standard output. Both are checked before any work (a terminal takes no scene and shows no
+image), and a command writing to standard output reports on standard error."""
+from __future__ import annotations
+
+import contextlib
+import os
+import stat
+import sys
+
+STREAM = "-"
+
+
+def stdin_path() -> str:
+    """The path load reads standard input by, or ValueError where it cannot: closed, a terminal,
+    or a file read from past its start (the path opens the file anew, from byte 0)."""
+    if sys.stdin is None or sys.stdin.isatty():
+        raise ValueError("- reads the scene from standard input, which is "
+                         + ("closed" if sys.stdin is None else "a terminal") + " here: pipe a scene in "
+                         "(cat scene.bv | bezcore ... - --format bv)")
+    if not os.path.exists("/dev/stdin"):
+        raise ValueError("- reads the scene from /dev/stdin, which this system does not have")
+    try:
+        fd = sys.stdin.fileno()
+        offset = os.lseek(fd, 0, os.SEEK_CUR) if stat.S_ISREG(os.fstat(fd).st_mode) else 0
+    except (OSError, ValueError):  # (no descriptor, or one that cannot seek: a pipe is read as it comes)
+        offset = 0
+    if offset:
+        raise ValueError(f"standard input is a file the shell has read {offset} bytes of already, and - would "
+                         "read it from its start: give the file's name, or pipe the rest in")
+    return "/dev/stdin"
+
+
+def stdout_binary(what: str):
+    """Standard output as a binary stream to write `what` ("the image", "the mesh") to, or
+    ValueError: closed, or a terminal (its bytes would be shown as text)."""
+    if sys.stdout is None:
+        raise ValueError(f"-o - writes {what} to standard output, which is closed here")
+    if sys.stdout.isatty():
+        raise ValueError(f"-o - writes {what} to standard output, which is a terminal here: redirect it "
+                         "(> out.png) or pipe it to a program")
+    return sys.stdout.buffer
+
+
+@contextlib.contextmanager
+def output_aside(args):
+    """Runs a command whose `-o -` (where its parser sets `stream_what`) writes to standard
+    output: `args.stream` is that output as binary (checked first), and the command's prints
+    (its report, --json) go to standard error meanwhile. Elsewhere `args.stream` is None."""
+    what = getattr(args, "stream_what", None)
+    if what is None or args.output != STREAM:
+        args.stream = None
+        yield
+        return
+    args.stream = stdout_binary(what)
+    with contextlib.redirect_stdout(sys.stderr):
+        yield

@@ -1,0 +1,124 @@
+"""The command line's `-o -`: an image or a mesh written to standard output (a real pipe here),
+the same bytes as the file; the report on standard error; what cannot be written there refused
+before any work. And `-` for a scene on a standard input that is a file read part-way."""
+import io
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import bezcore
+from bezcore.cli import main
+
+TEAPOT = bezcore.examples.path("teapot")
+RENDER = ["render", "example:teapot", "--size", "48x36", "--level", "3"]
+
+
+def _cli(args, **kw):
+    return subprocess.run([sys.executable, "-m", "bezcore", *args], capture_output=True, timeout=300, **kw)
+
+
+def test_render_to_standard_output_writes_the_files_bytes(tmp_path):
+    out = _cli([*RENDER, "-o", "-"])
+    assert out.returncode == 0, out.stderr
+    assert _cli([*RENDER, "-o", str(tmp_path / "t.png")]).returncode == 0
+    assert out.stdout == (tmp_path / "t.png").read_bytes()
+    assert out.stderr.startswith(b"wrote standard output: 48x36, ")  # (the report, off the image's stream)
+
+
+def test_render_json_goes_to_standard_error_with_the_image_on_standard_output():
+    out = _cli([*RENDER, "-o", "-", "--json"])
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.startswith(b"\x89PNG\r\n\x1a\n")
+    stats = json.loads(out.stderr)
+    assert stats["frames"][0]["output"] == "-" and stats["frames"][0]["width"] == 48
+
+
+@pytest.mark.parametrize("fmt, pil", [("tiff", "TIFF"), ("tif", "TIFF"), ("jpeg", "JPEG"), ("png", "PNG")])
+def test_render_output_format_on_a_pipe(fmt, pil):
+    """TIFF seeks back to write its directory: through a pipe it is made in memory first."""
+    from PIL import Image
+
+    out = _cli([*RENDER, "-o", "-", "--output-format", fmt])
+    assert out.returncode == 0, out.stderr
+    back = Image.open(io.BytesIO(out.stdout))
+    assert back.format == pil and back.size == (48, 36)
+    if pil != "JPEG":
+        ref = bezcore.render(bezcore.load(TEAPOT), 48, 36, level=3)
+        assert np.array_equal(np.asarray(back.convert("RGB")), ref.rgb)
+
+
+@pytest.mark.parametrize("fmt", ["obj", "ply"])
+def test_tessellate_to_standard_output_writes_the_files_bytes(tmp_path, fmt):
+    args = ["tessellate", "example:teapot", "--level", "3"]
+    out = _cli([*args, "-o", "-"] + (["--output-format", fmt] if fmt != "obj" else []))  # (obj: the default)
+    assert out.returncode == 0, out.stderr
+    assert _cli([*args, "-o", str(tmp_path / f"t.{fmt}")]).returncode == 0
+    assert out.stdout == (tmp_path / f"t.{fmt}").read_bytes()
+    assert out.stderr.startswith(b"wrote standard output: ")
+
+
+def test_stdin_to_stdout():
+    data = open(TEAPOT, "rb").read()
+    a = _cli(["render", "-", "--format", "bv", "-o", "-", "--size", "48x36", "--level", "3"], input=data)
+    b = _cli([*RENDER, "-o", "-"])
+    assert a.returncode == 0 and a.stdout == b.stdout
+
+
+@pytest.mark.parametrize("args, message", [
+    ([*RENDER, "-o", "-", "--frames", "2"], "-o - writes one image to standard output: --frames needs a file name"),
+    ([*RENDER, "-o", "-", "--output-format", "jpeg", "--transparent"],
+     "cannot save a transparent image as standard output: JPEG files do not keep its alpha"),
+    ([*RENDER, "-o", "-", "--output-format", "nope"], "as standard output: no image format is called 'nope'"),
+    ([*RENDER, "-o", "x.png", "--output-format", "png"], "--output-format applies to -o -"),
+    (["tessellate", "example:teapot", "-o", "x.obj", "--output-format", "ply"], "--output-format applies to -o -"),
+    (["tessellate", "example:teapot", "-o", "x.stl"], "expected a .obj or .ply file name (or - for standard output)"),
+])
+def test_what_cannot_be_written_is_refused_first(tmp_path, monkeypatch, capsys, args, message):
+    monkeypatch.chdir(tmp_path)
+    assert main(args) == 2
+    assert message in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+
+
+class _Terminal(io.TextIOWrapper):
+    def isatty(self):
+        return True
+
+
+def test_a_terminal_is_not_written_to(monkeypatch, capsys):
+    """Its bytes would show as text: refused, before the scene is read."""
+    for command, what in ((["render", "no-such-scene.bv"], "the image"),
+                          (["tessellate", "no-such-scene.bv"], "the mesh")):
+        terminal = _Terminal(io.BytesIO())
+        monkeypatch.setattr(sys, "stdout", terminal)
+        assert main([*command, "-o", "-"]) == 2
+        monkeypatch.undo()
+        err = capsys.readouterr().err
+        assert f"-o - writes {what} to standard output, which is a terminal here" in err
+        assert "no-such-scene" not in err and terminal.buffer.getvalue() == b""
+
+
+def test_a_reader_that_stops_early_ends_the_command_quietly():
+    """(bezcore render ... -o - | head -c 100): as a process ended by SIGPIPE, no traceback."""
+    big = ["render", "example:teapot", "--size", "512x512", "--level", "2", "--output-format", "tiff", "-o", "-"]
+    proc = subprocess.Popen([sys.executable, "-m", "bezcore", *big], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    head = proc.stdout.read(100)  # (a 768 KiB image: more than a pipe holds)
+    proc.stdout.close()
+    err = proc.stderr.read()
+    assert proc.wait(timeout=300) == 141 and len(head) == 100
+    assert b"Traceback" not in err and b"Error" not in err
+
+
+def test_a_standard_input_file_read_part_way_is_refused(tmp_path):
+    """- opens standard input anew (/dev/stdin), from the file's start: where the shell read part
+    of it first, that is not what it meant, so it is refused; from its start it is read."""
+    with open(TEAPOT, "rb") as f:
+        whole = _cli(["inspect", "-", "--format", "bv", "--json"], stdin=f)
+        f.seek(10)
+        part = _cli(["inspect", "-", "--format", "bv", "--json"], stdin=f)
+    assert whole.returncode == 0 and json.loads(whole.stdout)["patches"] == 32
+    assert part.returncode == 2
+    assert b"standard input is a file the shell has read 10 bytes of already" in part.stderr
