@@ -327,19 +327,7 @@ def test_save_to_a_stream_that_takes_part_of_each_write(tmp_path, rng):
     """A raw stream (a pipe) may take fewer bytes than a write gives it: the rest are written
     after them (shutil.copyfileobj dropped them); a stream that takes none is an error, not a
     loop; a file-like object whose write returns None is taken as having taken them all."""
-    import io
-
-    class Trickle(io.RawIOBase):
-        def __init__(self, most):
-            self.data, self.most = bytearray(), most
-
-        def writable(self):
-            return True
-
-        def write(self, b):
-            b = bytes(b)[:self.most]
-            self.data += b
-            return len(b)
+    from trickle import Trickle
 
     class Quiet:  # (a write without a return value)
         def __init__(self):

@@ -8,6 +8,7 @@ import pytest
 import bezcore
 from bezcore import Camera, DirectionalLight, PointLight
 from bezcore.cli import main
+from trickle import Trickle
 
 VIEWS = ["composite", "albedo", "normal", "depth", "position", "ao", "shadow", "shadow_map"]
 
@@ -294,22 +295,6 @@ def test_save_takes_a_format_and_a_file_object(tmp_path, frame, teapot):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["figure", "named.png", "text.png"]
 
 
-class _Pipe(io.RawIOBase):
-    """A stream that only appends, as a pipe: no seek, no tell; it takes at most `most` bytes a
-    write, as a raw pipe may."""
-
-    def __init__(self, most=None):
-        self.data, self.most = bytearray(), most
-
-    def writable(self):
-        return True
-
-    def write(self, b):
-        b = bytes(b)[:self.most]
-        self.data += b
-        return len(b)
-
-
 def test_save_to_a_stream_that_cannot_seek(frame):
     """TIFF seeks back to write its directory (Pillow failed on a pipe): an image for a stream
     that cannot seek is made in memory first, and has the bytes a seekable one gets, whole where
@@ -317,7 +302,7 @@ def test_save_to_a_stream_that_cannot_seek(frame):
     from PIL import Image
 
     for fmt, most in (("tiff", None), ("png", 1000), ("jpeg", 7)):
-        pipe, buf = _Pipe(most), io.BytesIO()
+        pipe, buf = Trickle(most), io.BytesIO()
         assert not pipe.seekable() and frame.save(pipe, format=fmt) is pipe
         frame.save(buf, format=fmt)
         assert bytes(pipe.data) == buf.getvalue()
