@@ -1,6 +1,7 @@
-"""The command line's `-o -`: an image or a mesh written to standard output (a real pipe here),
-the same bytes as the file; the report on standard error; what cannot be written there refused
-before any work. And `-` for a scene on a standard input that is a file read part-way."""
+"""Where the command line writes: `-o -`, an image or a mesh on standard output (a real pipe
+here), the same bytes as the file, the report on standard error; what cannot be written there,
+or a folder given for a file, refused before any work. And `-` for a scene on a standard input
+that is a file read part-way."""
 import io
 import json
 import subprocess
@@ -75,12 +76,19 @@ def test_stdin_to_stdout():
     ([*RENDER, "-o", "x.png", "--output-format", "png"], "--output-format applies to -o -"),
     (["tessellate", "example:teapot", "-o", "x.obj", "--output-format", "ply"], "--output-format applies to -o -"),
     (["tessellate", "example:teapot", "-o", "x.stl"], "expected a .obj or .ply file name (or - for standard output)"),
+    # a folder for a file name: render wrote FOLDER.png beside it, or said FOLDER/.png had no suffix
+    ([*RENDER, "-o", "."], "cannot write '.': it is a folder; give a file name, such as './image.png'"),
+    ([*RENDER, "-o", "sub/"], "cannot write 'sub/': it is a folder; give a file name, such as 'sub/image.png'"),
+    (["tessellate", "example:teapot", "-o", "."], "it is a folder; give a file name, such as './mesh.obj'"),
+    (["tessellate", "example:teapot", "-o", "sub/.obj"], "cannot save 'sub/.obj': expected a .obj or .ply file"),
 ])
 def test_what_cannot_be_written_is_refused_first(tmp_path, monkeypatch, capsys, args, message):
     monkeypatch.chdir(tmp_path)
+    (tmp_path / "sub").mkdir()
     assert main(args) == 2
-    assert message in capsys.readouterr().err
-    assert list(tmp_path.iterdir()) == []
+    err = capsys.readouterr().err
+    assert message in err and "format=" not in err
+    assert [p.name for p in tmp_path.rglob("*")] == ["sub"]
 
 
 class _Terminal(io.TextIOWrapper):

@@ -109,12 +109,17 @@ def _written(output):
     return "standard output" if output == STREAM else output
 
 
-def _check_folder(path):
-    """ValueError where the folder `path` would be written in does not exist: found before the
-    work, not after it."""
-    folder = os.path.dirname(os.path.abspath(os.fsdecode(path)))
+def _check_folder(path, example):
+    """ValueError where `path` names a folder (it ends in a separator, or is one: the image would
+    have been written beside it, as FOLDER.png) or the folder it would be written in does not
+    exist: found before the work, not after it. `example` is a file name to suggest."""
+    name = os.fsdecode(path)
+    if name.endswith(tuple(filter(None, (os.sep, os.altsep)))) or os.path.isdir(name):
+        raise ValueError(f"cannot write {name!r}: it is a folder; give a file name, such as "
+                         f"{os.path.join(name, example)!r}")
+    folder = os.path.dirname(os.path.abspath(name))
     if not os.path.isdir(folder):
-        raise ValueError(f"cannot write {os.fsdecode(path)!r}: no folder {folder!r}")
+        raise ValueError(f"cannot write {name!r}: no folder {folder!r}")
 
 
 def _mesh_format(args):
@@ -124,9 +129,9 @@ def _mesh_format(args):
         return args.output_format or "obj"
     if args.output_format is not None:
         raise ValueError("--output-format applies to -o - (a file's suffix, .obj or .ply, names its format)")
-    if not os.fsdecode(args.output).lower().endswith((".obj", ".ply")):
+    _check_folder(args.output, "mesh.obj")
+    if os.path.splitext(os.fsdecode(args.output))[1].lower() not in (".obj", ".ply"):  # (as Mesh.save reads it)
         raise ValueError(f"cannot save {args.output!r}: expected a .obj or .ply file name (or - for standard output)")
-    _check_folder(args.output)
     return None
 
 
@@ -369,9 +374,9 @@ def _image_format(args):
                             name="standard output")
     if args.output_format is not None:
         raise ValueError("--output-format applies to -o - (a file's suffix names its format: .png, .jpg, .tif, ...)")
+    _check_folder(args.output, "image.png")
     for k in {0, args.frames - 1}:
         image_format(_numbered(args.output, k, args.frames), alpha=args.transparent)
-    _check_folder(args.output)
     return None
 
 
