@@ -4,6 +4,7 @@ or a folder given for a file, refused before any work. And `-` for a scene on a 
 that is a file read part-way."""
 import io
 import json
+import os
 import subprocess
 import sys
 
@@ -18,7 +19,8 @@ RENDER = ["render", "example:teapot", "--size", "48x36", "--level", "3"]
 
 
 def _cli(args, **kw):
-    return subprocess.run([sys.executable, "-m", "bezcore", *args], capture_output=True, timeout=300, **kw)
+    streams = {"stdout": subprocess.PIPE, "stderr": subprocess.PIPE, **kw}
+    return subprocess.run([sys.executable, "-m", "bezcore", *args], timeout=300, **streams)
 
 
 def test_render_to_standard_output_writes_the_files_bytes(tmp_path):
@@ -130,3 +132,22 @@ def test_a_standard_input_file_read_part_way_is_refused(tmp_path):
     assert whole.returncode == 0 and json.loads(whole.stdout)["patches"] == 32
     assert part.returncode == 2
     assert b"standard input is a file the shell has read 10 bytes of already" in part.stderr
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="no /dev/full")
+def test_a_full_standard_output_is_named():
+    with open("/dev/full", "wb") as full:
+        out = _cli([*RENDER, "-o", "-"], stdout=full)
+    assert out.returncode == 2
+    assert b"cannot write the image to standard output: No space left on device" in out.stderr
+
+
+def test_tiff_to_standard_output_redirected_to_a_file(tmp_path):
+    """A file under standard output can seek, but the image is written as it comes there too."""
+    from PIL import Image
+
+    with open(tmp_path / "t.tif", "wb") as f:
+        assert _cli([*RENDER, "-o", "-", "--output-format", "tiff"], stdout=f).returncode == 0
+    assert _cli([*RENDER, "-o", str(tmp_path / "ref.tif")]).returncode == 0
+    assert (tmp_path / "t.tif").read_bytes() == (tmp_path / "ref.tif").read_bytes()
+    assert Image.open(tmp_path / "t.tif").size == (48, 36)

@@ -39,7 +39,34 @@ def stdout_binary(what: str):
     if sys.stdout.isatty():
         raise ValueError(f"-o - writes {what} to standard output, which is a terminal here: redirect it "
                          "(> out.png) or pipe it to a program")
-    return sys.stdout.buffer
+    return _Named(sys.stdout.buffer, what)
+
+
+class _Named:
+    """Standard output's binary stream, its write errors naming it ("No space left on device"
+    alone said nothing of where); a reader gone (BrokenPipeError) is left as it is, for main."""
+
+    def __init__(self, stream, what):
+        self._stream, self._what = stream, what
+
+    def seekable(self):  # (written as it comes, even where a file is under it: no seek, no tell)
+        return False
+
+    def write(self, data):
+        return self._named(self._stream.write, data)
+
+    def flush(self):
+        return self._named(self._stream.flush)
+
+    def _named(self, call, *args):
+        try:
+            return call(*args)
+        except BrokenPipeError:
+            raise
+        except OSError as e:
+            named = OSError(f"cannot write {self._what} to standard output: {e.strerror or e}")
+            named.errno = e.errno
+            raise named from None
 
 
 @contextlib.contextmanager
