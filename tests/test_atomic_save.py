@@ -58,3 +58,57 @@ def test_a_save_through_a_link_replaces_the_file_it_names_and_keeps_its_mode(tmp
     assert (tmp_path / "link.bv").is_symlink() and bezcore.load(real).buckets[0].points.min() == 1
     assert (real.stat().st_mode & 0o777) == 0o640
     assert sorted(p.name for p in tmp_path.iterdir()) == ["link.bv", "real.bv"]
+
+
+def _saves(scene):
+    """Each save a name without a suffix takes, with the bytes it writes to a regular file."""
+    import bezcore
+
+    mesh = bezcore.tessellate(scene, level=2)
+    frame = bezcore.render(scene, 16, 12, level=2)
+    return [("scene", scene.save), ("mesh", lambda p: mesh.save(p, format="ply")),
+            ("image", lambda p: frame.save(p, format="png"))]
+
+
+def test_a_named_pipe_is_written_into_not_replaced(tmp_path):
+    """Moving a file over a FIFO (a viewer reading it) left the FIFO gone and the reader waiting:
+    a pipe gets the bytes the file would hold, and stays a pipe."""
+    import os
+    import stat
+    import threading
+
+    import bezcore
+
+    scene = bezcore.load(bezcore.examples.path("teapot"))
+    for name, save in _saves(scene):
+        save(tmp_path / f"{name}.ref")
+        fifo = tmp_path / f"{name}.fifo"
+        os.mkfifo(fifo)
+        got = []
+        reader = threading.Thread(target=lambda: got.append(open(fifo, "rb").read()), daemon=True)
+        reader.start()
+        save(fifo)
+        reader.join(60)
+        assert got == [(tmp_path / f"{name}.ref").read_bytes()], name
+        assert stat.S_ISFIFO(os.stat(fifo).st_mode)
+    assert not [p for p in tmp_path.iterdir() if ".tmp" in p.name]
+
+
+def test_a_device_is_written_into_not_replaced(tmp_path):
+    """A save to a device (/dev/null) replaced its node with a regular file. A null device made
+    here (root may make one; others use /dev/null itself, which they cannot replace anyway)."""
+    import os
+    import stat
+
+    import bezcore
+
+    device = tmp_path / "null"
+    try:
+        os.mknod(device, 0o666 | stat.S_IFCHR, os.stat("/dev/null").st_rdev)
+    except (PermissionError, AttributeError):
+        device = "/dev/null"
+    scene = bezcore.load(bezcore.examples.path("teapot"))
+    for name, save in _saves(scene):
+        save(device)
+        assert stat.S_ISCHR(os.stat(device).st_mode), name
+    assert sorted(p.name for p in tmp_path.iterdir()) == (["null"] if device != "/dev/null" else [])

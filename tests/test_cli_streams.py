@@ -151,3 +151,28 @@ def test_tiff_to_standard_output_redirected_to_a_file(tmp_path):
     assert _cli([*RENDER, "-o", str(tmp_path / "ref.tif")]).returncode == 0
     assert (tmp_path / "t.tif").read_bytes() == (tmp_path / "ref.tif").read_bytes()
     assert Image.open(tmp_path / "t.tif").size == (48, 36)
+
+
+def test_a_named_pipe_for_a_file_name_gets_the_output(tmp_path):
+    """-o FIFO (a viewer reading it) or /dev/null: written into as it is, in --output-format's
+    format (PNG, obj by default); render named FIFO.png before, and tessellate refused it."""
+    import threading
+
+    for command, fmt, ref_name in ((RENDER, [], "ref.png"), (RENDER, ["--output-format", "tiff"], "ref.tif"),
+                                   (["tessellate", "example:teapot", "--level", "3"], [], "ref.obj"),
+                                   (["tessellate", "example:teapot", "--level", "3"], ["--output-format", "ply"],
+                                    "ref.ply")):
+        fifo = tmp_path / "fifo"
+        os.mkfifo(fifo)
+        got = []
+        reader = threading.Thread(target=lambda: got.append(open(fifo, "rb").read()), daemon=True)
+        reader.start()
+        out = _cli([*command, "-o", str(fifo), *fmt])
+        reader.join(60)
+        assert out.returncode == 0, out.stderr
+        assert _cli([*command, "-o", str(tmp_path / ref_name)]).returncode == 0
+        assert got == [(tmp_path / ref_name).read_bytes()], command
+        fifo.unlink()
+    assert main([*RENDER, "-o", "/dev/null"]) == 0
+    assert main([*RENDER, "-o", "/dev/null", "--frames", "2"]) == 2
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["ref.obj", "ref.ply", "ref.png", "ref.tif"]

@@ -2,7 +2,9 @@
 
 A save that fails midway (a full disk, an error while formatting) must not leave a truncated
 file where a good one was: the new file is written beside the target under a temporary name and
-moved over it in one step (os.replace, atomic on POSIX and Windows within one directory)."""
+moved over it in one step (os.replace, atomic on POSIX and Windows within one directory).
+A device or a named pipe (/dev/null, a FIFO a viewer reads) is written into, not replaced: its
+node stays (moving a file over /dev/null made it a regular file)."""
 from __future__ import annotations
 
 import contextlib
@@ -10,6 +12,10 @@ import errno
 import os
 import secrets
 import shutil
+import stat
+import tempfile
+
+from .stream_write import copy_all
 
 
 @contextlib.contextmanager
@@ -18,7 +24,12 @@ def replacing(path: str, suffix: str | None = None):
     that choose the format by suffix see the one meant). When the block returns, the file written there
     replaces `path`; when it raises, the temporary file is removed and `path` keeps what it
     held. A link is followed: the file it names is replaced, with its permissions kept. An
-    OSError names `path`, not the temporary name."""
+    OSError names `path`, not the temporary name. Where `path` is (or links to) a device, a
+    FIFO or a socket, the file is written in a temporary folder, then copied into `path` once
+    whole."""
+    if written_in_place(path):
+        yield from _into(path, suffix)
+        return
     # through a link to the file it names (replacing the link would leave that file as it was)
     target = os.path.realpath(path) if os.path.islink(path) else path
     head, tail = os.path.split(target)
@@ -41,9 +52,33 @@ def replacing(path: str, suffix: str | None = None):
         raise
 
 
+def written_in_place(path) -> bool:
+    """`path` is there (through links) and neither a regular file nor a folder."""
+    try:
+        mode = os.stat(path).st_mode
+    except OSError:  # (not there, or a dangling link: made as a file)
+        return False
+    return not (stat.S_ISREG(mode) or stat.S_ISDIR(mode))
+
+
+def _into(path, suffix):
+    """replacing's way for a device or a pipe: the writer writes a file of its own, which is then
+    copied into `path` (opened as it is: /dev/stdout is its process's output)."""
+    with tempfile.TemporaryDirectory() as folder:
+        tmp = os.path.join(folder, "file" + (os.path.splitext(path)[1] if suffix is None else suffix))
+        yield tmp
+        try:
+            with open(tmp, "rb") as source, open(path, "wb") as sink:
+                copy_all(source, sink)
+        except OSError as exc:
+            if exc.filename == path:
+                raise
+            raise type(exc)(exc.errno, exc.strerror or str(exc), path) from None
+
+
 def _remove(path):
     with contextlib.suppress(OSError):
         os.remove(path)
 
 
-__all__ = ["replacing"]
+__all__ = ["replacing", "written_in_place"]

@@ -21,6 +21,7 @@ from .cli_streams import STREAM, output_aside, stdin_path
 from .clipping import plane_problem
 from .curvature_view import checked_range
 from .errors import BezcoreError, ParseError
+from .atomic_write import written_in_place
 from .frame import image_format
 from .info import info, set_num_threads
 from .mesh import Mesh, tessellate
@@ -122,13 +123,20 @@ def _check_folder(path, example):
         raise ValueError(f"cannot write {name!r}: no folder {folder!r}")
 
 
+def _unnamed(args) -> bool:
+    """-o is standard output (-), or a device or a pipe (/dev/null, a FIFO), which is written
+    into as it is: no suffix names the format there, --output-format does."""
+    return args.output == STREAM or written_in_place(args.output)
+
+
 def _mesh_format(args):
-    """The format of tessellate's output: --output-format (obj by default) for -o -, else the
-    file name's suffix, checked before the work, not after it."""
-    if args.output == STREAM:
+    """The format of tessellate's output: --output-format (obj by default) for -o - or a device
+    or pipe, else the file name's suffix (None), checked before the work, not after it."""
+    if _unnamed(args):
         return args.output_format or "obj"
     if args.output_format is not None:
-        raise ValueError("--output-format applies to -o - (a file's suffix, .obj or .ply, names its format)")
+        raise ValueError("--output-format applies to -o - and to devices and pipes (a file's suffix, .obj or .ply, "
+                         "names its format)")
     _check_folder(args.output, "mesh.obj")
     if os.path.splitext(os.fsdecode(args.output))[1].lower() not in (".obj", ".ply"):  # (as Mesh.save reads it)
         raise ValueError(f"cannot save {args.output!r}: expected a .obj or .ply file name (or - for standard output)")
@@ -180,7 +188,7 @@ def cmd_tessellate(args) -> int:
         mesh.save(args.stream, format=mesh_format)
         args.stream.flush()
     else:
-        mesh.save(args.output)
+        mesh.save(args.output, format=mesh_format)
     t3 = time.perf_counter()
     stats = {
         "scene": scene.source, "patches": len(scene), "output": args.output,
@@ -365,15 +373,17 @@ def _numbered(path, k, n):
 
 
 def _image_format(args):
-    """The format of render's output: --output-format (PNG by default) for -o -, one image; else
-    each numbered file name's suffix; checked before the work, not after it."""
-    if args.output == STREAM:
+    """The format of render's output: --output-format (PNG by default) for one image to -o - or a
+    device or pipe; else each numbered file name's suffix (None); checked before the work, not
+    after it."""
+    if _unnamed(args):
+        where = "standard output" if args.output == STREAM else repr(os.fsdecode(args.output))
         if args.frames > 1:
-            raise ValueError("-o - writes one image to standard output: --frames needs a file name to number")
-        return image_format(None, alpha=args.transparent, format=args.output_format or "png",
-                            name="standard output")
+            raise ValueError(f"-o {args.output} writes one image to {where}: --frames needs a file name to number")
+        return image_format(None, alpha=args.transparent, format=args.output_format or "png", name=where)
     if args.output_format is not None:
-        raise ValueError("--output-format applies to -o - (a file's suffix names its format: .png, .jpg, .tif, ...)")
+        raise ValueError("--output-format applies to -o - and to devices and pipes (a file's suffix names its format: "
+                         ".png, .jpg, .tif, ...)")
     _check_folder(args.output, "image.png")
     for k in {0, args.frames - 1}:
         image_format(_numbered(args.output, k, args.frames), alpha=args.transparent)
@@ -419,6 +429,9 @@ def cmd_render(args) -> int:
             out = STREAM
             frame.save(args.stream, format=image_fmt)
             args.stream.flush()
+        elif image_fmt is not None:  # (a device or a pipe, as it is named)
+            out = args.output
+            frame.save(out, format=image_fmt)
         else:
             out = _numbered(args.output, k, args.frames)
             frame.save(out)
