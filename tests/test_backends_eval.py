@@ -311,14 +311,27 @@ def test_local_strategy_shared_tensor_edges_are_bit_identical(rng):
 
 
 @needs_opencl
-def test_float32_device_path_is_close(rng):
-    """Devices without fp64 compute in float32: close to the CPU, not identical."""
+@pytest.mark.parametrize("triangular", [False, True], ids=["tensor", "triangle"])
+def test_a_device_without_float64_says_float32(rng, triangular):
+    """Devices without fp64 (here OpenCL(fp64=False)) compute in float32: evaluate says so and
+    gives the CPU's float32 Bernstein bits; float64, and a tol only float64 meets, are refused
+    (the result was labelled float64 and 2e-7 off, and tol=1e-13 was taken)."""
     be = make_backend("opencl-fp32")
     assert not be.fp64
-    ctrl = random_tensor(rng, 6, 3, 3)
-    ref = bezcore.evaluate(ctrl, grid=9, derivatives=2, normals=True, dtype=np.float32)
-    got = bezcore.evaluate(ctrl, grid=9, derivatives=2, normals=True, dtype=np.float32, backend=be)
-    assert_matches(ref, got, np.float32, geometry_scale(ctrl), ulp_count=64, normal_tol=1e-4)
+    ctrl = random_triangles(rng, 6, 5) if triangular else random_tensor(rng, 6, 5, 5)
+    run = bezcore.evaluate_triangles if triangular else bezcore.evaluate
+    for kw in (dict(grid=9, derivatives=2, normals=True), dict(grid=9, dtype=np.float32)):
+        got = run(ctrl, backend=be, **kw)
+        assert (got.method, got.precision) == ("bernstein", "float32")
+        ref = run(ctrl, method="bernstein", precision="float32", **kw)
+        for name, value in ref.arrays().items():
+            np.testing.assert_array_equal(getattr(got, name), value, err_msg=name)
+    for kw in (dict(precision="float64"), dict(method="bernstein", precision="float64")):
+        with pytest.raises(ValueError, match="does not compute in float64"):
+            run(ctrl, grid=9, backend=be, **kw)
+    with pytest.raises(ValueError, match="no method can guarantee tol=1e-13"):
+        run(ctrl, grid=9, backend=be, tol=1e-13)
+    assert run(ctrl, grid=9, backend=be, tol=1e-3).precision == "float32"
 
 
 @needs_opencl

@@ -81,14 +81,21 @@ def error_bound(ctrl, triangular, degrees, grid, method, precision, out_dtype) -
 
 def choose(ctrl, triangular, degrees, grid, derivatives, method, precision, tol, out_dtype, available=None):
     """(method, precision) to run. ``available``: the (method, precision) pairs the backend has
-    (None: all); ``auto`` with ``tol`` chooses among those only."""
+    (None: all); ``auto`` with ``tol`` chooses among those only. A backend without float64
+    Bernstein (an OpenCL device without fp64) runs Bernstein in float32 where no precision is
+    given, labelled so, and refuses float64: its float32 is no float64 result."""
     check(method, precision)
     if tol is not None and not tol > 0:
         raise ValueError("tol must be a positive number (absolute, in scene units)")
-    if method != "auto":
-        return method, precision or "float64"
-    if tol is None:
-        return "bernstein", precision or "float64"
+    if method != "auto" or tol is None:
+        m = "bernstein" if method == "auto" else method
+        no_float64 = available is not None and ("bernstein", "float64") not in available
+        if precision is None:  # (Bernstein: float64, or float32 on a backend without float64)
+            precision = "float32" if no_float64 and m == "bernstein" else "float64"
+        if no_float64 and (m, precision) == ("bernstein", "float64"):
+            raise ValueError("this backend does not compute in float64 (an OpenCL device without fp64, or "
+                             "OpenCL(fp64=False)): ask for precision='float32', or use backend='cpu'")
+        return m, precision
     best = None
     for m, p in auto_order(degrees, grid):
         if (precision is not None and p != precision) or not supports(m, triangular, bool(grid), derivatives):

@@ -463,9 +463,12 @@ class OpenCL:
 
     def available_methods(self, triangular: bool):
         """The (method, precision) pairs this backend evaluates (``method="auto"`` with ``tol``
-        chooses among them), for tensor and triangular patches alike: float64 Bernstein and the
-        float32 methods (forward differencing where the device has fp64 for its start tables)."""
-        return tuple(e for e in METHODS if e[0] != "forward" or _has_fp64(self.device))
+        chooses among them), for tensor and triangular patches alike: float64 Bernstein where it
+        computes in float64 (``fp64``: evaluate.cl is float32 otherwise, which is no float64
+        result), and the float32 methods (forward differencing where the device has fp64 for its
+        start tables)."""
+        return tuple(e for e in METHODS if (e[0] != "forward" or _has_fp64(self.device))
+                     and (e != ("bernstein", "float64") or self.fp64))
 
     def _check_method(self, ctrl, triangular, degrees, grid, derivatives, normals, normal_patches, method, precision):
         if (method, precision) not in METHODS:
