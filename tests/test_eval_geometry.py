@@ -288,6 +288,21 @@ def test_out_buffers_that_overlap_are_refused(rng):
         bezcore.evaluate(ctrl, grid=4, normals=True, out={"points": ev.points, "normals": ev.points})
     with pytest.raises(ValueError, match="overlaps the control points"):
         bezcore.evaluate(ctrl, grid=2, out={"points": ctrl[:, :2, :2]})  # would read what it wrote
+    # the parameters and the normal patches too (the CPU read uv it had overwritten: 4e35 off)
+    buf = np.empty((2, 8, 3))
+    uv = buf.reshape(-1)[:16].reshape(8, 2)
+    uv[:] = rng.uniform(size=(8, 2))
+    with pytest.raises(ValueError, match=r"out\['points'\] overlaps the parameters \(uv\)"):
+        bezcore.evaluate(ctrl, uv=uv, out={"points": buf})
+    tri = rng.standard_normal((1, 10, 3))
+    bary = np.empty((1, 6, 3))
+    bary[0] = [[1, 0, 0], [0, 1, 0], [0, 0, 1], [0.5, 0.5, 0], [0, 0.5, 0.5], [0.5, 0, 0.5]]
+    with pytest.raises(ValueError, match=r"overlaps the parameters \(bary\)"):
+        bezcore.evaluate_triangles(tri, bary=bary[0], out={"points": bary})
+    normals = np.empty((2, 3, 3, 3))
+    with pytest.raises(ValueError, match=r"out\['normals'\] overlaps normal_patches"):
+        bezcore.evaluate(ctrl, grid=3, normals=True, normal_patches=normals,
+                         out={"points": np.empty((2, 3, 3, 3)), "normals": normals})
 
 
 def test_arrays_through_pickle_work_as_the_originals(rng):

@@ -80,7 +80,8 @@ def _outputs(names, shape, dtype, out, single=False, inputs=()):
     """Fresh arrays, or the caller's `out` buffers (an Evaluation or a dict), checked in C++.
     For a single patch (`single`) the caller's arrays have no patch axis, as that call's results
     have; they are written through (1, ...) views. Buffers may overlap neither each other nor
-    `inputs` (the control points): the evaluation would read what it had just written."""
+    `inputs`, (name, array) pairs (the control points, the parameters, the normal patches): the
+    evaluation would read what it had just written."""
     if out is None:
         return {n: np.empty(shape, dtype=dtype) for n in names}
     given = out.arrays() if isinstance(out, Evaluation) else dict(out)
@@ -99,10 +100,9 @@ def _outputs(names, shape, dtype, out, single=False, inputs=()):
             got = f"shape {a.shape} and dtype {a.dtype.name}, {order}" if isinstance(a, np.ndarray) else type(a).__name__
             raise ValueError(f"out['{n}'] must be an array of shape {want} and dtype {np.dtype(dtype).name} "
                              f"in native byte order; got {got}")
-        for other, b in list(result.items()) + [("the control points", x) for x in inputs]:
+        for other, b in [(f"out['{k}']", v) for k, v in result.items()] + [x for x in inputs if x[1] is not None]:
             if np.may_share_memory(a, b):
-                name = other if other == "the control points" else f"out['{other}']"
-                raise ValueError(f"out['{n}'] overlaps {name}: every output needs its own memory")
+                raise ValueError(f"out['{n}'] overlaps {other}: every output needs its own memory")
         result[n] = a[None] if single else a
     return result
 
@@ -215,7 +215,9 @@ def _run(a, single, triangular, degrees, grid, params, derivatives, normals, dty
         if single and npatch.ndim == a.ndim - 1:
             npatch = npatch[None]
     shape = (P,) + samples + (3,)
-    outs = _outputs(_wanted(derivatives, normals), shape, dt, out, single, inputs=(a,))
+    outs = _outputs(_wanted(derivatives, normals), shape, dt, out, single,
+                    inputs=(("the control points", a), ("the parameters (" + ("bary" if triangular else "uv") + ")", params),
+                            ("normal_patches", npatch)))
     be = resolve_backend(backend)
     _methods.check_request(method, precision, triangular, grid is not None, derivatives > 0 or normals)
     available = be.available_methods(triangular) if hasattr(be, "available_methods") else None
