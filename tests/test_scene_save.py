@@ -86,8 +86,8 @@ def test_obj_scene_saves_to_bv(tmp_path):
     assert [g.name for g in again.groups] == ["my_part", "other"]
     nbsp = bezcore.Scene(polyhedra=scene.polyhedra[:1], groups=[Group("a\u00a0b")])
     assert bezcore.load(nbsp.save(tmp_path / "n.bv")).groups[0].name == "a\u00a0b"
-    with pytest.raises(ValueError, match="colour index 2.9 is not an integer"):
-        bezcore.Scene(polyhedra=scene.polyhedra[:1], groups=[Group("a", 2.9)]).save(tmp_path / "c.bv")
+    with pytest.raises(TypeError, match="the colour index of group 'a' must be an integer, got 2.9"):
+        Group("a", 2.9)
 
 
 def test_unwritable_path_is_a_clear_error(tmp_path):
@@ -139,3 +139,31 @@ def test_what_bv_cannot_hold_is_refused_and_no_file_written(tmp_path):
         assert not (tmp_path / "x.bv").exists()
     polynomial = bezcore.Scene.from_patches(tri[..., :3])  # the same triangle, weights dropped, writes
     assert_same_scene(polynomial, bezcore.load(polynomial.save(tmp_path / "x.bv")))
+
+
+def test_a_group_is_checked_when_made():
+    """A group takes what a .bv group line holds, as the parser does: a hint of -1 made its
+    patches vanish from tessellate's mesh, 2.5 was read as 2, and "3" and a colour "red" were
+    taken until a save failed on them."""
+    for args, err, message in ((("g", 0, -1), ValueError, "the subdivision hint of group 'g' must be between 0 and 9999999"),
+                               (("g", 0, 10 ** 7), ValueError, "between 0 and 9999999, got 10000000"),
+                               (("g", 0, 2.5), TypeError, "the subdivision hint of group 'g' must be an integer"),
+                               (("g", 0, "3"), TypeError, "must be an integer, got '3'"),
+                               (("g", "red"), TypeError, "the colour index of group 'g' must be an integer"),
+                               (("g", -1), ValueError, "the colour index of group 'g' must be between 0 and 1073741824"),
+                               (("g", True), TypeError, "the colour index of group 'g' must be an integer"),
+                               ((3,), TypeError, "a group's name must be a str, got 3")):
+        with pytest.raises(err, match=message):
+            Group(*args)
+    g = Group("g", np.int64(2), np.int32(4))
+    assert (g.color, g.subdivision) == (2, 4) and type(g.color) is int and type(g.subdivision) is int
+    net = np.random.default_rng(0).uniform(-1, 1, (1, 4, 4, 3))
+    assert len(bezcore.tessellate(bezcore.Scene.from_patches(net, groups=[Group("g", 0, 0)])).triangles) == 2
+
+
+def test_from_patches_takes_none_for_no_group():
+    net = np.random.default_rng(0).uniform(-1, 1, (1, 4, 4, 3))
+    scene = bezcore.Scene.from_patches(net, net, groups=[None, "a"])
+    assert scene.groups == [Group("a")] and [b.group.tolist() for b in scene.buckets] == [[-1], [0]]
+    with pytest.raises(TypeError, match=r"groups\[0\] must be a name, a Group or None, got 3"):
+        bezcore.Scene.from_patches(net, groups=[3])

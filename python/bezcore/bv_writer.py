@@ -20,11 +20,6 @@ import numpy as np
 from .atomic_write import replacing
 from .scene import DEFAULT_MAX_DEGREE, PatchKind
 
-#: The parser's ceilings for a group line (cpp/src/bv_parser.cpp).
-MAX_GROUP_COLOR = 1 << 30
-MAX_SUBDIVISION_DIGITS = 7
-
-
 def _row_texts(points) -> list:
     """One text line per point (the last axis). Integral values under 1e15 as integers ("-0.0"
     keeps its sign), the rest as repr. Checked and classified as whole arrays: per value, the
@@ -61,18 +56,9 @@ def _group_name(name: str) -> str:
 
 
 def _group_line(g) -> str:
-    if isinstance(g.color, bool) or not float(g.color).is_integer():
-        raise ValueError(f"group {g.name!r}: colour index {g.color!r} is not an integer")
-    color = int(g.color)
-    if not (0 <= color <= MAX_GROUP_COLOR):
-        raise ValueError(f"group {g.name!r}: colour index {color} is outside 0..{MAX_GROUP_COLOR}")
-    line = f"group {color} {_group_name(g.name)}"
-    if g.subdivision is not None:
-        sub = int(g.subdivision)
-        if sub < 0 or len(str(sub)) > MAX_SUBDIVISION_DIGITS:
-            raise ValueError(f"group {g.name!r}: subdivision hint {sub} is not 0..{10 ** MAX_SUBDIVISION_DIGITS - 1}")
-        line += f" #{sub}"
-    return line
+    """(Group checked its colour index and hint when it was made: each is one the parser takes.)"""
+    line = f"group {g.color} {_group_name(g.name)}"
+    return line if g.subdivision is None else line + f" #{g.subdivision}"
 
 
 def _patch_head(bucket) -> str:

@@ -9,6 +9,7 @@ from typing import Optional
 import numpy as np
 
 from . import _core
+from .arguments import integer
 from .errors import EvaluationError, ParseError
 from .point_bounds import point_bounds
 from .positive_pieces import hull_points
@@ -35,14 +36,32 @@ class PatchKind(enum.IntEnum):
         return self in (PatchKind.TRIANGLE, PatchKind.PN_TRIANGLE)
 
 
+#: what a .bv group line holds (the parser's limits): colour indices 0..2^30, hints of 1 to 7 digits
+MAX_GROUP_COLOR = 1 << 30
+MAX_SUBDIVISION = 10 ** 7 - 1
+
+
 @dataclass(frozen=True)
 class Group:
-    """A `group <color> <name> [#N]` declaration: colour index, name, subdivision hint."""
+    """A `group <color> <name> [#N]` declaration: colour index, name, subdivision hint (N: 2^N
+    segments a side in tessellate's uniform mode, at most 2^10; None: none given). Checked when
+    made, as the parser checks a file's: a hint of -1 made its patches vanish, 2.5 was read as 2."""
 
     name: str
     color: int = 0
     subdivision: Optional[int] = None
     line: int = 0
+
+    def __post_init__(self):
+        if not isinstance(self.name, str):
+            raise TypeError(f"a group's name must be a str, got {self.name!r}")
+        of = f"of group {self.name!r}"
+        # (as Python ints: NumPy's are taken too)
+        object.__setattr__(self, "color", integer(self.color, f"the colour index {of}", 0, MAX_GROUP_COLOR))
+        if self.subdivision is not None:
+            object.__setattr__(self, "subdivision",
+                               integer(self.subdivision, f"the subdivision hint {of}", 0, MAX_SUBDIVISION))
+        object.__setattr__(self, "line", integer(self.line, f"the line {of}", 0, 2 ** 63 - 1))
 
 
 #: Rational patches whose largest |weight| lies outside [2^-WEIGHT_RANGE, 2^WEIGHT_RANGE] are
@@ -224,7 +243,7 @@ class Scene:
         rational, ``(P, (d+1)(d+2)/2, 3)`` triangular or ``(P, (d+1)(d+2)/2, 4)`` rational
         triangular (homogeneous ``(x w, y w, z w, w)``, as rational tensor nets; its weights
         must keep one sign; no ``.bv`` kind holds it, so :meth:`save` refuses it). ``groups``
-        optionally names a group (a name or a :class:`Group`) per array.
+        optionally names a group (a name or a :class:`Group`; None: none) per array.
         """
         if groups is not None and len(groups) != len(arrays):
             raise ValueError("groups must name one group per array")
@@ -265,8 +284,11 @@ class Scene:
             gid = -1
             if groups is not None:
                 g = groups[k]
-                group_list.append(g if isinstance(g, Group) else Group(str(g)))
-                gid = len(group_list) - 1
+                if g is not None:  # (None: the array's patches in no group)
+                    if not isinstance(g, (Group, str)):
+                        raise TypeError(f"groups[{k}] must be a name, a Group or None, got {g!r}")
+                    group_list.append(g if isinstance(g, Group) else Group(g))
+                    gid = len(group_list) - 1
             count = a.shape[0]
             buckets.append(PatchBucket(kind, degree, a, patch_index=np.arange(offset, offset + count, dtype=np.int32),
                                        group=np.full(count, gid, dtype=np.int32)))
