@@ -341,3 +341,18 @@ def test_lines_ended_by_cr_alone():
     assert [g.name for g in s.groups] == ["a", "b"] and len(s) == 1
     assert s.buckets[0].points[0, 0, 0].tolist() == [0, 0, 0]
     assert len(bezcore.loads("v 0 0 0\rv 1 0 0\rv 0 1 0\rf 1 2 3\r", "obj").polyhedra[0].vertices) == 3
+
+
+@pytest.mark.parametrize("shape", [(0, 3, 3, 4), (0, 4, 4, 3), (0, 10, 3), (0, 10, 4)],
+                         ids=["rational", "tensor", "triangle", "rational-triangle"])
+def test_an_empty_bucket_changes_nothing(shape):
+    """A scene with an empty bucket beside others: the bounds, the framed camera, the mesh and
+    the image are the other buckets' (Scene.bounds failed on an empty rational bucket)."""
+    nets = np.random.default_rng(0).uniform(-1, 1, (2, 4, 4, 3))
+    with_empty, alone = bezcore.Scene.from_patches(np.zeros(shape), nets), bezcore.Scene.from_patches(nets)
+    assert all(np.array_equal(a, b) for a, b in zip(with_empty.bounds(), alone.bounds()))
+    cam = bezcore.Camera.frame(with_empty)
+    assert np.array_equal(cam.eye, bezcore.Camera.frame(alone).eye)
+    a, b = bezcore.tessellate(with_empty, cam, 64, 48), bezcore.tessellate(alone, cam, 64, 48)
+    assert np.array_equal(a.vertices, b.vertices) and np.array_equal(a.triangles, b.triangles)
+    assert np.array_equal(bezcore.render(with_empty, 32, 24).rgb, bezcore.render(alone, 32, 24).rgb)

@@ -315,6 +315,8 @@ class Scene:
         when its weight vanishes or changes sign on the domain."""
         pts = []
         for b in self.buckets:
+            if b.count == 0:  # (an empty bucket has no points; its reshape to patches cannot infer an axis)
+                continue
             p = b.points.reshape(-1, b.points.shape[-1])
             if b.rational:
                 w = p[:, 3:4]
