@@ -310,3 +310,33 @@ def test_save_to_a_stream_that_cannot_seek(frame):
         assert back.format == fmt.upper() and back.size == (frame.width, frame.height)
         if fmt != "jpeg":  # (lossless)
             assert np.array_equal(np.asarray(back.convert("RGB")), frame.rgb)
+
+
+def test_switches_are_true_or_false(teapot):
+    """render's switches and a light's shadows take True or False: "no" was taken as true (SSAO,
+    shadows, the ground and the overlays came on), and intensity=None failed inside float()."""
+    from bezcore.rendering import SWITCHES
+
+    for name in ("ssao", "shadows", "anaglyph") + SWITCHES:
+        for bad in ("no", 0, None):
+            with pytest.raises(TypeError, match=f"^{name} must be True or False, got {bad!r}"):
+                bezcore.render(teapot, 16, 12, level=2, **{name: bad})
+    assert "ssao" not in bezcore.render(teapot, 16, 12, level=2, ssao=np.bool_(False)).stats["ms"]  # (NumPy's bool taken)
+    for light in (DirectionalLight, lambda *a, **k: PointLight((0, 0, 300), *a[1:], **k)):
+        with pytest.raises(TypeError, match="shadows must be True or False, got 'no'"):
+            light((0, 0, -1), shadows="no")
+        with pytest.raises(TypeError, match="intensity must be a number, got None"):
+            light((0, 0, -1), intensity=None)
+
+
+def test_a_light_direction_of_any_finite_size(teapot):
+    """The norm of (1e200, 0, -1e200) overflowed (the direction came out zero, and render said
+    "target - eye" was zero); of (1e-200, 1e-200, 0) it was 0 ("must not be zero")."""
+    for scale in (1e200, 1e-200, 1e-320, 1.0):
+        d = DirectionalLight((scale, 0, -scale)).direction
+        assert np.allclose(d, [2 ** -0.5, 0, -(2 ** -0.5)], rtol=0, atol=1e-15)
+    big = bezcore.render(teapot, 32, 24, level=2, lights=[DirectionalLight((1e200, 0, -1e200))])
+    unit = bezcore.render(teapot, 32, 24, level=2, lights=[DirectionalLight((1, 0, -1))])
+    assert np.array_equal(big.rgb, unit.rgb)
+    with pytest.raises(ValueError, match="direction must not be zero"):
+        DirectionalLight((0, 0, 0))

@@ -12,7 +12,7 @@ import warnings
 import numpy as np
 
 from . import _core
-from .arguments import MAX_SEGMENTS, MAX_SIDE, thread_count
+from .arguments import MAX_SEGMENTS, MAX_SIDE, switch, thread_count
 from .camera import Camera, bounding_sphere, mul
 from .errors import PrecisionWarning
 from .vertex_rounding import WARN_SHARE, screen_rounding, world_rounding
@@ -138,8 +138,7 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
         for b in scene.buckets:  # an EvaluationError beyond float32's range, as view_bounds
             b.control_points(np.float32)  # raises with a camera (it evaluates that copy)
     off_view = checked_off_view(off_view, cull)
-    if not isinstance(tight_bounds, (bool, np.bool_)):
-        raise TypeError(f"tight_bounds must be True or False, got {tight_bounds!r}")
+    switch(tight_bounds, "tight_bounds")
     if not (isinstance(max_level, (int, np.integer)) and 1 <= max_level <= MAX_SEGMENTS):
         raise ValueError(f"max_level must be an integer between 1 and {MAX_SEGMENTS}, got {max_level!r}")
 

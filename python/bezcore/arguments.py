@@ -1,9 +1,12 @@
 """Checks of scalar arguments shared by the public functions: integers that are integers (not
-2.7, True or "3"), finite reals, and the thread count, with messages that name the argument."""
+2.7, True or "3"), switches that are True or False, finite reals, and the thread count, with
+messages that name the argument."""
 from __future__ import annotations
 
 import math
 import numbers
+
+import numpy as np
 
 #: The most threads a call may ask for (docs/LIMITS.md). OpenMP itself fails far below the
 #: largest int (50,000 threads ended the process), so the count is checked before it gets there.
@@ -26,6 +29,14 @@ def integer(value, name: str, lo: int, hi: int) -> int:
     return int(value)
 
 
+def switch(value, name: str) -> bool:
+    """`value` as a bool: True or False (NumPy's too), not a string, number or None ("no" was
+    taken as true)."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise TypeError(f"{name} must be True or False, got {value!r}")
+    return bool(value)
+
+
 def real(value, name: str, *, positive: bool = False, non_negative: bool = False) -> float:
     """`value` as a finite float (a Python or NumPy real, not a bool or string)."""
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
@@ -40,8 +51,6 @@ def real(value, name: str, *, positive: bool = False, non_negative: bool = False
 def colour(value, name: str):
     """`value`, one number or three (linear RGB), as a (3,) float64 array: finite and
     non-negative (a negative light or albedo would take light away: no image means that)."""
-    import numpy as np
-
     try:
         a = np.broadcast_to(np.asarray(value, dtype=np.float64), (3,)).copy()
     except (TypeError, ValueError):
@@ -57,4 +66,4 @@ def thread_count(threads) -> int:
     return 0 if threads is None else integer(threads, "threads", 0, MAX_THREADS)
 
 
-__all__ = ["MAX_THREADS", "colour", "integer", "real", "thread_count"]
+__all__ = ["MAX_THREADS", "colour", "integer", "real", "switch", "thread_count"]

@@ -39,7 +39,8 @@ def _in_range(v, what):
     big = float(np.max(np.abs(v)))
     if not (math.isfinite(big) and big > 0):
         raise ValueError(f"{what} must be a finite, non-zero vector, got {v.tolist()}")
-    return v if 2.0**-500 < big < 2.0**500 else v * 2.0 ** -math.frexp(big)[1]
+    # (ldexp: 2^1062, the factor for a subnormal 1e-320, is beyond float64 itself)
+    return v if 2.0**-500 < big < 2.0**500 else np.ldexp(v, -math.frexp(big)[1])
 
 
 def look_at(eye, target, up):

@@ -6,7 +6,7 @@ from typing import Optional
 import numpy as np
 
 from . import methods as _methods
-from .arguments import integer, thread_count
+from .arguments import integer, switch, thread_count
 from .backends import resolve_backend
 from .coordinate_scale import RANGE, RANGE32, restore_scale, scale_into_range
 from .errors import EvaluationError
@@ -192,9 +192,8 @@ def _run(a, single, triangular, degrees, grid, params, derivatives, normals, dty
     if (grid is None) == (params is None):
         raise ValueError("give exactly one of grid= and uv=/bary=")
     derivatives = integer(derivatives, "derivatives", 0, 2)  # (True and 1.0 reached the kernels' build)
-    for name, flag in (("normals", normals), ("curvature", curvature)):
-        if not isinstance(flag, (bool, np.bool_)):
-            raise TypeError(f"{name} must be True or False, got {flag!r}")
+    switch(normals, "normals")
+    switch(curvature, "curvature")
     thread_count(threads)  # (every backend: OpenCL took threads=-1)
     dt = _resolve_dtype(dtype, a)
     P = a.shape[0]

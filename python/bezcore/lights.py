@@ -7,17 +7,16 @@ import math
 
 import numpy as np
 
-from .arguments import colour
-from .camera import _vec3, look_at, mul
+from .arguments import colour, real, switch
+from .camera import _in_range, _vec3, look_at, mul
 
 
 def _emission(light, color, intensity, shadows):
-    """The colour, intensity and shadow switch every light has, checked."""
+    """The colour, intensity and shadow switch every light has, checked (shadows="no" was taken
+    as true, and intensity=None failed inside float())."""
     light.color = colour(color, "color")
-    light.intensity = float(intensity)
-    if not np.isfinite(light.intensity) or light.intensity < 0:
-        raise ValueError("intensity must be a non-negative finite number")
-    light.shadows = bool(shadows)
+    light.intensity = real(intensity, "intensity", non_negative=True)
+    light.shadows = switch(shadows, "shadows")
 
 
 class DirectionalLight:
@@ -26,10 +25,10 @@ class DirectionalLight:
 
     def __init__(self, direction, color=(1.0, 1.0, 1.0), intensity=1.0, shadows=True):
         d = _vec3(direction, "direction")
-        n = np.linalg.norm(d)
-        if n == 0:
+        if not np.any(d):
             raise ValueError("direction must not be zero")
-        self.direction = d / n
+        d = _in_range(d, "direction")  # (a power of two first: the norm of 1e200 overflowed, of 1e-200 was 0)
+        self.direction = d / np.linalg.norm(d)
         _emission(self, color, intensity, shadows)
 
     def __repr__(self):

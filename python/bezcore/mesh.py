@@ -7,7 +7,7 @@ import time
 import numpy as np
 
 from . import _core
-from .arguments import MAX_SEGMENTS, integer, thread_count
+from .arguments import MAX_SEGMENTS, integer, switch, thread_count
 from .atomic_write import replacing
 from .stream_write import copy_all
 from .memory import check_fits
@@ -398,8 +398,7 @@ def tessellate(scene: Scene, camera=None, width=1024, height=768, *, tolerance_p
     if level is not None and tolerance is not None:
         raise ValueError("level= is the uniform mode and tolerance= the adaptive one; give one")
     for name, v in (("cull", cull), ("two_sided", two_sided), ("tight_bounds", tight_bounds)):
-        if not isinstance(v, (bool, np.bool_)):  # ("no" was taken as true)
-            raise TypeError(f"{name} must be True or False, got {v!r}")
+        switch(v, name)
     if tolerance is not None and isinstance(tolerance, (bool, np.bool_)):
         raise TypeError(f"tolerance must be a number of scene units, got {tolerance!r}")
     if camera is None and (width, height) != (1024, 768):

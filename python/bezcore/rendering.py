@@ -8,7 +8,7 @@ import time
 import numpy as np
 
 from . import _core, curvature_view, frame_buffers, overlays
-from .arguments import MAX_SEGMENTS, MAX_SIDE, colour, integer, real, thread_count
+from .arguments import MAX_SEGMENTS, MAX_SIDE, colour, integer, real, switch, thread_count
 from .camera import Camera, bounding_sphere, mul
 from .clipping import check_planes, clip_mesh
 from .errors import BezcoreError
@@ -510,6 +510,11 @@ def _analysis(lo, hi, src_scene, camera, q):
     return {"line": line, "step": step, "width": q["highlight_width"], "segments": segments}
 
 
+#: the quality settings that are True or False
+SWITCHES = ("cull", "transparent", "ssao_half", "two_sided", "ground", "legend", "flip_normals", "control_net",
+            "wireframe", "bounding_box")
+
+
 def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True, shadows=True, view="composite",
            anaglyph=False, backend="cpu", **quality) -> Frame:
     """Renders a Scene or a Mesh to a :class:`Frame`. A Scene is tessellated adaptively for the
@@ -549,6 +554,9 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
     if unknown:
         raise TypeError(f"render() got unknown settings: {', '.join(sorted(unknown))}")
     q = {**QUALITY, **quality}
+    ssao, shadows, anaglyph = switch(ssao, "ssao"), switch(shadows, "shadows"), switch(anaglyph, "anaglyph")
+    for name in SWITCHES:  # ("no" was taken as true)
+        q[name] = switch(q[name], name)
     q["supersample"] = checked_supersample(q["supersample"])  # (before the views' checks read it)
     frame_fn = None  # the passes of one eye: _core.render_frame, or their OpenCL twin
     if backend == "opencl" or getattr(backend, "name", None) == "opencl":
@@ -563,8 +571,6 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
         raise ValueError(f"view must be one of {', '.join(VIEWS)}; got {view!r}")
     if view == "shadow_map" and anaglyph:
         raise ValueError("view='shadow_map' cannot be an anaglyph")
-    if not isinstance(q["transparent"], (bool, np.bool_)):
-        raise TypeError(f"transparent must be True or False, got {q['transparent']!r}")
     if view == "shadow_map" and q["transparent"]:
         raise ValueError("transparent= applies to the camera's views, not to view='shadow_map'")
     if anaglyph and q["transparent"]:  # (red from one eye, green and blue from the other: one alpha cannot say both)
