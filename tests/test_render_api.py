@@ -340,3 +340,11 @@ def test_a_light_direction_of_any_finite_size(teapot):
     assert np.array_equal(big.rgb, unit.rgb)
     with pytest.raises(ValueError, match="direction must not be zero"):
         DirectionalLight((0, 0, 0))
+
+
+def test_a_camera_a_subnormal_distance_from_its_target():
+    """The power of two that brings 1e-320 into range, 2^1062, is itself beyond float64: the
+    scaling overflowed (Camera and DirectionalLight share it)."""
+    view = Camera((1e-320, 0, 0), (0, 0, 0)).view_matrix()
+    assert np.all(np.isfinite(view))
+    np.testing.assert_array_equal(view[:3, :3], Camera((1, 0, 0), (0, 0, 0)).view_matrix()[:3, :3])
