@@ -46,3 +46,29 @@ def test_a_device_pyopencl_ctx_selects_must_compile(monkeypatch):
         opencl._default_device(cl)
     monkeypatch.setattr(opencl, "_build_error", lambda cl, d: None)
     assert opencl._default_device(cl) is broken
+
+
+def test_a_device_given_must_compile(monkeypatch):
+    """OpenCL(device=d) probes d as the default's choice does: a device that cannot compile was
+    taken, and its first evaluation failed with a build log; a device index or anything else but
+    a Device failed on .int_ptr."""
+    cl = types.SimpleNamespace(Device=types.SimpleNamespace)
+    broken = fake("pthread-AMD EPYC", "PoCL 3.0-rc2")
+    monkeypatch.setattr(opencl, "_build_error", lambda cl, d: "error: unknown target CPU 'generic'")
+    with pytest.raises(BackendError, match=r"pthread-AMD EPYC \(PoCL 3.0-rc2\) cannot compile a kernel: "
+                                           r"error: unknown target CPU 'generic'"):
+        opencl._check_device(cl, broken)
+    with pytest.raises(TypeError, match=r"device must be a pyopencl.Device \(one of bezcore.opencl_devices\(\)\), got 0"):
+        opencl._check_device(cl, 0)
+    monkeypatch.setattr(opencl, "_build_error", lambda cl, d: None)
+    opencl._check_device(cl, broken)
+
+
+def test_max_chunk_bytes_is_a_positive_integer():
+    pytest.importorskip("pyopencl")
+    if not opencl.opencl_devices():
+        pytest.skip("no OpenCL device")
+    for bad, err in ((-5, ValueError), (0, ValueError), (1.5, TypeError), ("4096", TypeError)):
+        with pytest.raises(err, match="max_chunk_bytes must be"):
+            opencl.OpenCL(max_chunk_bytes=bad)
+    assert opencl.OpenCL(max_chunk_bytes=4096).max_chunk_bytes == 4096

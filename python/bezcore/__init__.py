@@ -25,7 +25,9 @@ _logging.getLogger("bezcore").addHandler(_logging.NullHandler())
 
 
 def opencl_devices():
-    """OpenCL devices bezcore can use (empty when no OpenCL runtime is installed)."""
+    """The OpenCL devices present, in bezcore's order of preference (empty when no OpenCL runtime
+    is installed). Not each may compile kernels: ``OpenCL()`` takes the first that does, and
+    ``OpenCL(device=d)`` refuses one that does not."""
     from .backends.opencl import opencl_devices as _devices
 
     return _devices()

@@ -32,6 +32,7 @@ from typing import Optional
 import numpy as np
 
 from .. import _core
+from ..arguments import integer
 from ..errors import BackendError, EvaluationError
 
 log = logging.getLogger("bezcore")
@@ -111,7 +112,8 @@ def _device_order(device):
 
 def opencl_devices():
     """The OpenCL devices present, in bezcore's order of preference; [] without pyopencl or a
-    platform. Never raises."""
+    platform. Never raises. Not each can compile (PyPI's PoCL on a CPU its LLVM does not know):
+    the default device is the first that does, and OpenCL(device=) refuses one that does not."""
     try:
         cl = _import_pyopencl()
         platforms = cl.get_platforms()
@@ -154,6 +156,16 @@ def _default_device(cl):
     raise BackendError("no OpenCL device can compile a kernel: " + "; ".join(failures)
                        + ". On Debian/Ubuntu, tools/setup.sh installs the distribution's PoCL (pocl-opencl-icd) "
                        "where PyPI's cannot compile")
+
+
+def _check_device(cl, device):
+    """A device given to OpenCL(device=): a pyopencl Device that compiles a kernel (PyPI's PoCL
+    lists CPUs its LLVM cannot compile for; their first evaluation failed with a build log)."""
+    if not isinstance(device, cl.Device):
+        raise TypeError(f"device must be a pyopencl.Device (one of bezcore.opencl_devices()), got {device!r}")
+    error = _build_error(cl, device)
+    if error is not None:
+        raise BackendError(f"{device.name} ({device.platform.version}) cannot compile a kernel: {error}")
 
 
 _build_errors = {}
@@ -281,6 +293,10 @@ class OpenCL:
             raise ValueError(f"strategy must be 'auto' or one of {STRATEGIES}, got {strategy!r}")
         cl = _import_pyopencl()
         self._cl = cl
+        if device is not None:
+            _check_device(cl, device)
+        if max_chunk_bytes is not None:
+            max_chunk_bytes = integer(max_chunk_bytes, "max_chunk_bytes", 1, 2 ** 62)
         self.device = _default_device(cl) if device is None else device
         self.strategy = _auto_strategy(cl, self.device) if strategy == "auto" else strategy
         can_fp64 = _has_fp64(self.device)
@@ -289,7 +305,7 @@ class OpenCL:
         self.fp64 = can_fp64 if fp64 is None else bool(fp64)
         self._state = _device_state(cl, self.device)
         self.context, self.queue = self._state.context, self._state.queue
-        self.max_chunk_bytes = int(max_chunk_bytes) if max_chunk_bytes else int(self.device.max_mem_alloc_size)
+        self.max_chunk_bytes = max_chunk_bytes or int(self.device.max_mem_alloc_size)
         self._kernel_dir = Path(kernel_dir) if kernel_dir is not None else _kernel_dir()
         self._sources = {}  # file -> kernel source text
         self._buffers = {}  # role -> Buffer, grown on demand and reused
