@@ -214,7 +214,7 @@ def test_barycentric_rows_sum_to_one(rng):
     assert np.isfinite(ref).all() and np.isfinite(got).all()
     outside = bezcore.evaluate_triangles(t, bary=[[1.5, -0.25, -0.25]]).points  # extrapolated, allowed
     assert np.isfinite(outside).all()
-    with pytest.raises(TypeError, match="parameters must be real"):  # was cast with a ComplexWarning
+    with pytest.raises(TypeError, match="bary must be real"):  # was cast with a ComplexWarning
         bezcore.evaluate_triangles(t, bary=np.array([[0.2 + 1j, 0.3, 0.5]]))
 
 
@@ -224,3 +224,27 @@ def test_control_points_are_numbers(bad):
         bezcore.evaluate(bad, grid=3)
     with pytest.raises(TypeError, match="must be real numbers"):
         bezcore.Scene.from_patches(bad)
+
+
+def test_normal_patches_are_checked_against_the_patches():
+    """normal_patches names the shape it wants and the control points' (the core said "does not
+    match its degrees" for one patch too few, a (9, 9) array failed on a missing axis), and is
+    refused without normals=True, where nothing reads it."""
+    rng = np.random.default_rng(0)
+    ctrl, tri = rng.uniform(-1, 1, (3, 4, 4, 3)), rng.uniform(-1, 1, (2, 10, 3))
+    for bad in (np.ones((2, 3, 3, 3)), np.ones((9, 9)), np.ones((3, 3, 3, 2)), np.ones((3, 1, 3, 3))):
+        with pytest.raises(ValueError, match=r"normal_patches must have shape \(P, k\+1, l\+1, 3\), one net of "
+                                             r"3-D normals per patch, with P = 3 as the control points"):
+            bezcore.evaluate(ctrl, grid=4, normals=True, normal_patches=bad)
+    with pytest.raises(ValueError, match=r"\(P, \(k\+1\)\(k\+2\)/2, 3\).* got \(2, 5, 3\)"):
+        bezcore.evaluate_triangles(tri, grid=3, normals=True, normal_patches=np.ones((2, 5, 3)))
+    with pytest.raises(ValueError, match="which normals=True asks for"):
+        bezcore.evaluate(ctrl, grid=4, normal_patches=np.ones((3, 3, 3, 3)))
+    with pytest.raises(TypeError, match="normal_patches must be real"):
+        bezcore.evaluate(ctrl, grid=4, normals=True, normal_patches=np.ones((3, 3, 3, 3), complex))
+    # the shapes that are right still evaluate: per patch, for one patch, and for triangles
+    n = rng.uniform(-1, 1, (3, 3, 3, 3))
+    whole = bezcore.evaluate(ctrl, grid=4, normals=True, normal_patches=n).normals
+    np.testing.assert_array_equal(bezcore.evaluate(ctrl[1], grid=4, normals=True, normal_patches=n[1]).normals,
+                                  whole[1])
+    assert bezcore.evaluate_triangles(tri, grid=3, normals=True, normal_patches=np.ones((2, 6, 3))).normals.shape == (2, 6, 3)

@@ -180,11 +180,37 @@ BARY_SUM_TOLERANCE = 1e-6
 def _real_parameters(params, name):
     """`params` as float64, refused where complex (a cast kept the real part, with a warning)."""
     if np.asarray(params).dtype.kind == "c":
-        raise TypeError(f"the parameters must be real, got dtype {np.asarray(params).dtype}")
+        raise TypeError(f"{name} must be real, got dtype {np.asarray(params).dtype} (the parameters, as the "
+                        "control points, are real numbers)")
     try:
         return np.asarray(params, dtype=np.float64)
     except (TypeError, ValueError):
         raise TypeError(f"{name} must be an array of numbers, got {params!r}") from None
+
+
+def _normal_patches(normal_patches, a, single, triangular, normals):
+    """``normal_patches`` as an array like the control points: one (k+1, l+1, 3) net, or
+    (k+1)(k+2)/2 points for triangles, per patch; ValueError naming both shapes otherwise (the
+    core said "does not match its degrees", and a (9, 9) array failed on its missing axis), and
+    where ``normals`` is False (nothing reads them)."""
+    if not normals:
+        raise ValueError("normal_patches= gives the normals, which normals=True asks for (without it they are not read)")
+    npatch = np.ascontiguousarray(_real_parameters(normal_patches, "normal_patches"), dtype=a.dtype)
+    if single and npatch.ndim == a.ndim - 1:
+        npatch = npatch[None]
+    want = "(P, (k+1)(k+2)/2, 3)" if triangular else "(P, k+1, l+1, 3)"
+    ok = npatch.ndim == a.ndim and npatch.shape[0] == a.shape[0] and npatch.shape[-1] == 3 and all(
+        n >= 2 for n in npatch.shape[1:-1])
+    if ok and triangular:
+        try:
+            triangle_degree(npatch.shape[1])
+        except ValueError:
+            ok = False
+    if not ok:
+        given = tuple(np.shape(normal_patches))
+        raise ValueError(f"normal_patches must have shape {want}, one net of 3-D normals per patch, with P = "
+                         f"{a.shape[0]} as the control points {tuple(a.shape)}; got {given}")
+    return npatch
 
 
 def _run(a, single, triangular, degrees, grid, params, derivatives, normals, dtype, out, backend, threads, normal_patches,
@@ -208,11 +234,7 @@ def _run(a, single, triangular, degrees, grid, params, derivatives, normals, dty
         if not np.all(np.isfinite(params)):
             raise ValueError("parameters must be finite")
         samples = (params.shape[0],)
-    npatch = None
-    if normal_patches is not None:
-        npatch = np.ascontiguousarray(normal_patches, dtype=a.dtype)
-        if single and npatch.ndim == a.ndim - 1:
-            npatch = npatch[None]
+    npatch = None if normal_patches is None else _normal_patches(normal_patches, a, single, triangular, normals)
     shape = (P,) + samples + (3,)
     outs = _outputs(_wanted(derivatives, normals), shape, dt, out, single,
                     inputs=(("the control points", a), ("the parameters (" + ("bary" if triangular else "uv") + ")", params),

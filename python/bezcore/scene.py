@@ -345,7 +345,7 @@ class Scene:
         results = []
         for b in self.buckets:
             ctrl = b.points if curvature else b.control_points(dtype)
-            ncp = b.normals32 if np.dtype(dtype) == np.float32 else b.normals
+            ncp = None if not normals else b.normals32 if np.dtype(dtype) == np.float32 else b.normals
             fn = evaluate_triangles if b.triangular else evaluate
             results.append(fn(ctrl, grid=grid, derivatives=derivatives, normals=normals, dtype=dtype,
                               backend=backend, threads=threads, normal_patches=ncp, method=method,
