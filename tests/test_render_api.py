@@ -348,3 +348,20 @@ def test_a_camera_a_subnormal_distance_from_its_target():
     view = Camera((1e-320, 0, 0), (0, 0, 0)).view_matrix()
     assert np.all(np.isfinite(view))
     np.testing.assert_array_equal(view[:3, :3], Camera((1, 0, 0), (0, 0, 0)).view_matrix()[:3, :3])
+
+
+def test_camera_frame_takes_numbers_as_camera_does(teapot):
+    """Camera.frame took fov="40", aspect="2" and azimuth="30" (and said a ValueError of "40"),
+    where Camera() refuses a string fov with a TypeError."""
+    for kw, err, message in ((dict(fov="40"), TypeError, "fov must be a number of degrees, got '40'"),
+                             (dict(aspect="2"), TypeError, "aspect must be a number, got '2'"),
+                             (dict(azimuth="30"), TypeError, "azimuth must be a number, got '30'"),
+                             (dict(elevation=float("nan")), ValueError, "elevation must be a finite number"),
+                             (dict(aspect=0), ValueError, "aspect must be a positive number"),
+                             (dict(fov=200), ValueError, "fov must be between 0.1 and 179 degrees")):
+        with pytest.raises(err, match=message):
+            Camera.frame(teapot, **kw)
+    with pytest.raises(TypeError, match="fov must be a number of degrees, got '40'"):
+        Camera((1, 0, 0), (0, 0, 0), fov="40")
+    a, b = Camera.frame(teapot, np.float32(30), 20, fov=np.int64(40)), Camera.frame(teapot, 30.0, 20.0, fov=40.0)
+    assert np.array_equal(a.eye, b.eye) and a.fov == b.fov == 40.0

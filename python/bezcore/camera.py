@@ -6,6 +6,7 @@ import numbers
 
 import numpy as np
 
+from .arguments import real
 from .point_bounds import point_bounds
 
 
@@ -62,6 +63,15 @@ def look_at(eye, target, up):
     return m
 
 
+def checked_fov(fov) -> float:
+    """A vertical field of view in degrees: a number (not a bool or a string) from 0.1 to 179."""
+    if isinstance(fov, (bool, np.bool_)) or np.ndim(fov) != 0 or np.asarray(fov).dtype.kind not in "iuf":
+        raise TypeError(f"fov must be a number of degrees, got {fov!r}")
+    if not (0.1 <= float(fov) <= 179.0):
+        raise ValueError(f"fov must be between 0.1 and 179 degrees, got {fov}")
+    return float(fov)
+
+
 class Camera:
     """A perspective camera: ``eye`` looking at ``target``, vertical field of view ``fov``
     degrees. ``near`` defaults to just in front of the scene (or a small fraction of its size
@@ -79,11 +89,7 @@ class Camera:
         with np.errstate(over="ignore", invalid="ignore"):
             if not np.all(np.isfinite(self.target - self.eye)):
                 raise ValueError(f"target - eye must be finite, got {self.target.tolist()} - {self.eye.tolist()}")
-        if isinstance(fov, (bool, np.bool_)) or np.ndim(fov) != 0 or np.asarray(fov).dtype.kind not in "iuf":
-            raise TypeError(f"fov must be a number of degrees, got {fov!r}")
-        self.fov = float(fov)
-        if not (0.1 <= self.fov <= 179.0):
-            raise ValueError(f"fov must be between 0.1 and 179 degrees, got {fov}")
+        self.fov = checked_fov(fov)
         for name, v in (("near", near), ("far", far)):
             if v is not None and (isinstance(v, bool) or not isinstance(v, numbers.Real)):
                 raise TypeError(f"{name} must be a number, got {v!r}")
@@ -101,17 +107,11 @@ class Camera:
         looking at the centre from `azimuth` degrees about `up` (from +x) and `elevation`
         degrees above the horizontal, far enough that the bounding sphere fits both the vertical
         and the horizontal field of view (`aspect` = width / height)."""
-        if not (isinstance(fov, numbers.Real) and 0.1 <= float(fov) <= 179.0):
-            raise ValueError(f"fov must be between 0.1 and 179 degrees, got {fov!r}")
-        if not (isinstance(margin, numbers.Real) and math.isfinite(float(margin)) and float(margin) > 0):
-            raise ValueError(f"margin must be a positive number, got {margin!r}")
+        fov = checked_fov(fov)  # (each a number, as Camera() has them: "40" and "2" were taken)
+        margin, aspect = real(margin, "margin", positive=True), real(aspect, "aspect", positive=True)
+        az, el = math.radians(real(azimuth, "azimuth")), math.radians(real(elevation, "elevation"))
         lo, hi = _bounds_of(scene)
         c, r = bounding_sphere(lo, hi)
-        az, el = math.radians(float(azimuth)), math.radians(float(elevation))
-        if not (math.isfinite(az) and math.isfinite(el)):
-            raise ValueError("azimuth and elevation must be finite")
-        if not (math.isfinite(float(aspect)) and float(aspect) > 0):
-            raise ValueError(f"aspect must be a positive number, got {aspect}")
         upv = _in_range(_vec3(up, "up"), "up")  # (zero refused; huge or tiny scaled, as look_at)
         upv = upv / np.linalg.norm(upv)
         # a horizontal frame orthogonal to up
