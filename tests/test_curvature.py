@@ -622,3 +622,32 @@ def test_every_shared_file(data_dir):
         assert all(np.isfinite(mc[n]).all() for n in ("gaussian", "mean", "k1", "k2")), path.name
         f = bezcore.render(scene, 64, 48, view="min", **QUIET)
         assert np.isfinite(f.curvature[f.patch_id != -1]).all(), path.name
+
+
+def test_mesh_curvature_names_what_the_mesh_lacks():
+    """A mesh without patch ids, with too few, or with a triangle past its vertices: named (they
+    failed inside int(), or with an IndexError)."""
+    scene = bezcore.load(bezcore.examples.path("teapot"))
+    cases = ((lambda m: setattr(m, "patch_ids", None), "needs a mesh with patch_ids"),
+             (lambda m: setattr(m, "patch_ids", m.patch_ids[:5]), r"patch_ids must be \(T,\) = \(256,\)"),
+             (lambda m: setattr(m, "triangles", m.triangles + 1000), r"triangle 0 is \[1000, 1003, 1004\]"),
+             (lambda m: setattr(m, "patch_ids", m.patch_ids + 100), "patch ordinal 100 is not a patch"))
+    for spoil, message in cases:
+        mesh = bezcore.tessellate(scene, level=2)
+        spoil(mesh)
+        with pytest.raises(ValueError, match=message):
+            bezcore.mesh_curvature(scene, mesh)
+
+
+def test_weld_names_rows_that_are_not_one_per_vertex():
+    scene = bezcore.load(bezcore.examples.path("teapot"))
+    mesh = bezcore.tessellate(scene, level=2)
+    mesh.curvature = bezcore.mesh_curvature(scene, mesh)
+    assert len(mesh.weld().vertices) == 144
+    short = bezcore.tessellate(scene, level=2)
+    short.normals = short.normals[:-1]  # (was a broadcast error of shapes (511,3) (512,3))
+    with pytest.raises(ValueError, match=r"normals must be \(288, 3\), one row per vertex, got shape \(287, 3\)"):
+        short.weld()
+    mesh.curvature["mean"] = mesh.curvature["mean"][:3]
+    with pytest.raises(ValueError, match=r"curvature\['mean'\] must be \(288,\)"):
+        mesh.weld()

@@ -333,8 +333,14 @@ def mesh_curvature(scene, mesh, *, backend="cpu", threads=None) -> dict:
     uv = np.asarray(mesh.uv, np.float64)
     if uv.shape != (V, 2):
         raise ValueError(f"mesh.uv must be ({V}, 2), got {uv.shape}")
-    tris = np.asarray(mesh.triangles, np.int64)
-    pids = np.asarray(mesh.patch_ids, np.int64)
+    from .mesh import _triangle_rows, int32_indices
+
+    if getattr(mesh, "patch_ids", None) is None:
+        raise ValueError("mesh_curvature needs a mesh with patch_ids (from bezcore.tessellate): each triangle's patch")
+    tris = _triangle_rows(mesh.triangles, V).astype(np.int64)  # (an index past the vertices: its row named)
+    pids = int32_indices(mesh.patch_ids, "patch_ids").astype(np.int64)
+    if pids.shape != (len(tris),):
+        raise ValueError(f"patch_ids must be (T,) = ({len(tris)},), one per triangle, got shape {pids.shape}")
     vertex_patch = np.full(V, -1, np.int64)
     if len(tris):
         # the first triangle that uses a vertex names its patch

@@ -232,6 +232,13 @@ class Mesh:
         if v.ndim != 2 or v.shape[1] != 3:
             raise ValueError(f"vertices must be (V, 3), got shape {v.shape}")
         faces = _triangle_rows(self.triangles, len(v))
+        for name, rows, width in (("normals", self.normals, 3), ("uv", self.uv, 2)):
+            if rows is not None and np.shape(rows) != (len(v), width):  # (its rows are taken per vertex)
+                raise ValueError(f"{name} must be ({len(v)}, {width}), one row per vertex, got shape {np.shape(rows)}")
+        for name, values in (self.curvature or {}).items():
+            if np.shape(values) != (len(v),):
+                raise ValueError(f"curvature[{name!r}] must be ({len(v)},), one value per vertex, got shape "
+                                 f"{np.shape(values)}")
         patch_ids = None if self.patch_ids is None else np.asarray(self.patch_ids)
         if patch_ids is not None and len(patch_ids) != len(faces):
             raise ValueError(f"patch_ids must have one entry per triangle ({len(faces)}), got {len(patch_ids)}")
