@@ -77,3 +77,20 @@ def test_weld_takes_uv_as_a_list():
                      uv=[[0, 0], [1, 0], [0, 1], [0, 0]])
     w = m.weld()
     assert len(w.vertices) == 3 and w.uv.shape == (3, 2)
+
+
+def test_an_evaluation_past_the_memory_is_refused_before_it_is_made(monkeypatch):
+    """grid=32768 asks 25 GiB a patch and an output: NumPy's empty arrays promised it, and the
+    OOM killer took it back when they were written."""
+    from bezcore import memory
+
+    monkeypatch.setattr(memory, "available_memory", lambda: 64 << 20)  # 64 MiB
+    net = np.random.default_rng(0).uniform(size=(4, 4, 4, 3))
+    with pytest.raises(ValueError, match=r"evaluating 4 patches at 4,000,000 points each needs about 0.4 GiB; "
+                                         r"0.1 GiB is available; evaluate fewer patches or points a call"):
+        bezcore.evaluate(net, grid=2000)
+    with pytest.raises(ValueError, match="needs about 2.5 GiB"):  # (curvature's float64 evaluation behind it)
+        bezcore.evaluate(net, grid=2000, curvature=True)
+    given = {"points": np.empty((4, 2000, 2000, 3))}  # out= buffers are not made again
+    assert bezcore.evaluate(net, grid=2000, out=given).points is given["points"]
+    assert bezcore.evaluate(net, grid=100).points.shape == (4, 100, 100, 3)

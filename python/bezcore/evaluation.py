@@ -1,6 +1,7 @@
 """Array evaluation API: points, derivatives and normals of tensor-product and triangular patches."""
 from __future__ import annotations
 
+import math
 from typing import Optional
 
 import numpy as np
@@ -10,6 +11,7 @@ from .arguments import integer, switch, thread_count
 from .backends import resolve_backend
 from .coordinate_scale import RANGE, RANGE32, restore_scale, scale_into_range
 from .errors import EvaluationError
+from .memory import check_fits
 from .scene import triangle_degree
 
 OUTPUT_NAMES = ("points", "normals", "du", "dv", "duu", "duv", "dvv")
@@ -105,6 +107,19 @@ def _outputs(names, shape, dtype, out, single=False, inputs=()):
                 raise ValueError(f"out['{n}'] overlaps {other}: every output needs its own memory")
         result[n] = a[None] if single else a
     return result
+
+
+def _check_memory(shape, dtype, names, fresh, curvature):
+    """ValueError, before anything is allocated, where the arrays the evaluation makes (its
+    outputs unless out= gave them; with curvature, the float64 second-order evaluation behind it)
+    pass the memory available: grid=32768 asks 25 GiB a patch and an array, which NumPy promised
+    and the OOM killer took back."""
+    values = math.prod(shape)
+    need = (len(names) * values * dtype.itemsize if fresh else 0) + (6 * values * 8 if curvature else 0)
+    if need < 1 << 26:  # (64 MiB: small calls, often in loops, skip reading /proc/meminfo)
+        return
+    check_fits(need, f"evaluating {shape[0]} patch{'' if shape[0] == 1 else 'es'} at {math.prod(shape[1:-1]):,} "
+               "points each", "evaluate fewer patches or points a call")
 
 
 def _resolve_dtype(dtype, ctrl):
@@ -236,6 +251,7 @@ def _run(a, single, triangular, degrees, grid, params, derivatives, normals, dty
         samples = (params.shape[0],)
     npatch = None if normal_patches is None else _normal_patches(normal_patches, a, single, triangular, normals)
     shape = (P,) + samples + (3,)
+    _check_memory(shape, dt, _wanted(derivatives, normals), out is None, curvature)
     outs = _outputs(_wanted(derivatives, normals), shape, dt, out, single,
                     inputs=(("the control points", a), ("the parameters (" + ("bary" if triangular else "uv") + ")", params),
                             ("normal_patches", npatch)))
