@@ -313,25 +313,32 @@ def test_local_strategy_shared_tensor_edges_are_bit_identical(rng):
 @needs_opencl
 @pytest.mark.parametrize("triangular", [False, True], ids=["tensor", "triangle"])
 def test_a_device_without_float64_says_float32(rng, triangular):
-    """Devices without fp64 (here OpenCL(fp64=False)) compute in float32: evaluate says so and
-    gives the CPU's float32 Bernstein bits; float64, and a tol only float64 meets, are refused
-    (the result was labelled float64 and 2e-7 off, and tol=1e-13 was taken)."""
+    """Devices without fp64 (here OpenCL(fp64=False)) compute in float32, and evaluate says so
+    (it said float64, 2e-7 off, and took tol=1e-13). The default call runs the fast kernels in
+    float32 (strategies, PN normals): close to the CPU, not its bits; precision="float32"
+    and tol= give the float32 method's bits, whose bound tol is held to; float64 is refused."""
     be = make_backend("opencl-fp32")
     assert not be.fp64
     ctrl = random_triangles(rng, 6, 5) if triangular else random_tensor(rng, 6, 5, 5)
     run = bezcore.evaluate_triangles if triangular else bezcore.evaluate
-    for kw in (dict(grid=9, derivatives=2, normals=True), dict(grid=9, dtype=np.float32)):
-        got = run(ctrl, backend=be, **kw)
-        assert (got.method, got.precision) == ("bernstein", "float32")
-        ref = run(ctrl, method="bernstein", precision="float32", **kw)
-        for name, value in ref.arrays().items():
-            np.testing.assert_array_equal(getattr(got, name), value, err_msg=name)
-    for kw in (dict(precision="float64"), dict(method="bernstein", precision="float64")):
+    kw = dict(grid=9, derivatives=2, normals=True, dtype=np.float32)
+    got = run(ctrl, backend=be, **kw)
+    assert (got.method, got.precision) == ("bernstein", "float32")
+    assert_matches(run(ctrl, **kw), got, np.float32, geometry_scale(ctrl), ulp_count=64, normal_tol=1e-4)
+    normal_nets = rng.uniform(-1, 1, (6, 6, 3) if triangular else (6, 3, 3, 3))  # PN normals, as before
+    pn = run(ctrl, grid=9, normals=True, normal_patches=normal_nets, backend=be)
+    np.testing.assert_allclose(pn.normals, run(ctrl, grid=9, normals=True, normal_patches=normal_nets).normals,
+                               atol=1e-5)
+    method = run(ctrl, method="bernstein", precision="float32", backend=be, **kw)
+    ref = run(ctrl, method="bernstein", precision="float32", **kw)
+    for name, value in ref.arrays().items():
+        np.testing.assert_array_equal(getattr(method, name), value, err_msg=name)
+    assert run(ctrl, grid=9, backend=be, tol=1e-3).precision == "float32"
+    for bad in (dict(precision="float64"), dict(method="bernstein", precision="float64")):
         with pytest.raises(ValueError, match="does not compute in float64"):
-            run(ctrl, grid=9, backend=be, **kw)
+            run(ctrl, grid=9, backend=be, **bad)
     with pytest.raises(ValueError, match="no method can guarantee tol=1e-13"):
         run(ctrl, grid=9, backend=be, tol=1e-13)
-    assert run(ctrl, grid=9, backend=be, tol=1e-3).precision == "float32"
 
 
 @needs_opencl

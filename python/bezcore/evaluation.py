@@ -262,7 +262,13 @@ def _run(a, single, triangular, degrees, grid, params, derivatives, normals, dty
                                  available)
     # (the method is chosen on the given coordinates: tol is in their units)
     a, exponent = scale_into_range(a, RANGE32 if prec == "float32" else RANGE)
-    if (meth, prec) == ("bernstein", "float64"):
+    # the backend's fast Bernstein path: float64, or where the backend has no float64 (an OpenCL
+    # device without fp64) the same kernels in float32 (its strategies, PN normals), for the
+    # default call; precision="float32" asked of a backend that has float64, and tol=, take the
+    # float32 method (the CPU's bits, the bound tol is held to)
+    no_float64 = available is not None and ("bernstein", "float64") not in available
+    if (meth, prec) == ("bernstein", "float64") or (no_float64 and meth == "bernstein" and method == "auto"
+                                                    and tol is None):
         be.evaluate_arrays(a, triangular, degrees, grid or 0, params, derivatives, normals, outs, npatch, threads)
     elif getattr(be, "name", "") in ("cpu", "opencl"):
         # the OpenCL backend has the float32 methods on tensor patches; it names what it lacks

@@ -489,10 +489,12 @@ class OpenCL:
     def _check_method(self, ctrl, triangular, degrees, grid, derivatives, normals, normal_patches, method, precision):
         if (method, precision) not in METHODS:
             supported = ", ".join(f"'{m}'" for m in _METHOD_IDS)
+            fast = "'bernstein' in float64" if self.fp64 else "'bernstein' in float32 (no fp64 here)"
             raise ValueError(f"the opencl backend evaluates method '{method}' in {precision} with backend='cpu' only; "
-                             f"it has 'bernstein' in float64 and {supported} in float32")
+                             f"it has {fast} and {supported} in float32")
         if normal_patches is not None and normals:
-            raise ValueError(f"the opencl backend takes normal_patches= with method 'bernstein' in float64 only; "
+            fast = "in float64" if self.fp64 else "(in float32 here: no fp64) with no method or precision given"
+            raise ValueError(f"the opencl backend takes normal_patches= with method 'bernstein' {fast}; "
                              f"use backend='cpu' for method '{method}' in {precision}")
         # the CPU core's checks (eval_methods.cpp: check_supported), in its order
         if triangular and method == "horner" and degrees[0] > _MAX_TRIANGLE_HORNER_DEGREE:
