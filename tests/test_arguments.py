@@ -248,3 +248,19 @@ def test_normal_patches_are_checked_against_the_patches():
     np.testing.assert_array_equal(bezcore.evaluate(ctrl[1], grid=4, normals=True, normal_patches=n[1]).normals,
                                   whole[1])
     assert bezcore.evaluate_triangles(tri, grid=3, normals=True, normal_patches=np.ones((2, 6, 3))).normals.shape == (2, 6, 3)
+
+
+def test_zero_dimensional_arrays_are_their_scalars():
+    """np.array(1.5) is a number as np.float64(1.5) is: the checks that came in for strings and
+    bools refused it (Camera.frame's aspect, a light's intensity, render's switches)."""
+    from bezcore.arguments import integer, real, switch
+
+    assert real(np.array(1.5), "x") == 1.5 and integer(np.array(3), "n", 0, 9) == 3 and switch(np.array(True), "s")
+    for bad, check in ((np.array([1.5]), lambda v: real(v, "x")), (np.array("1.5"), lambda v: real(v, "x")),
+                       (np.array(1.5), lambda v: integer(v, "n", 0, 9)), (np.array(1), lambda v: switch(v, "s"))):
+        with pytest.raises(TypeError):
+            check(bad)
+    scene = bezcore.load(bezcore.examples.path("teapot"))
+    a = bezcore.Camera.frame(scene, aspect=np.array(1.5), margin=np.array(1.2))
+    assert np.array_equal(a.eye, bezcore.Camera.frame(scene, aspect=1.5, margin=1.2).eye)
+    assert bezcore.DirectionalLight((0, 0, -1), intensity=np.array(2.0)).intensity == 2.0

@@ -25,6 +25,14 @@ CHILD = textwrap.dedent('''
             thing.save(os.path.join(d, name))
         except OSError as e:
             failures.append((name, e.errno, e.filename))
+    # a device is written from a temporary file, which the limit fails too: named as the device
+    frame = bezcore.render(small, 256, 256, level=2)
+    for save in (lambda: big.save("/dev/null"), lambda: bezcore.tessellate(big, level=8).save("/dev/null", format="obj"),
+                 lambda: frame.save("/dev/null", format="tiff")):
+        try:
+            save()
+        except OSError as e:
+            failures.append(("/dev/null", e.errno, e.filename))
     print(failures)
 ''')
 
@@ -33,8 +41,9 @@ def test_a_failed_save_keeps_the_file_there_before(tmp_path):
     out = subprocess.run([sys.executable, "-c", CHILD, str(tmp_path)], capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stderr
     failures = eval(out.stdout.strip().splitlines()[-1])
-    assert [(n, e) for n, e, _ in failures] == [("scene.bv", 27), ("mesh.obj", 27), ("mesh.ply", 27)]  # EFBIG
-    assert all(f == str(tmp_path / n) for n, _, f in failures)  # named as the caller named it
+    assert [(n, e) for n, e, _ in failures] == [("scene.bv", 27), ("mesh.obj", 27), ("mesh.ply", 27)] + \
+        [("/dev/null", 27)] * 3  # EFBIG
+    assert all(f == (n if n.startswith("/") else str(tmp_path / n)) for n, _, f in failures)  # as the caller named it
     assert sorted(p.name for p in tmp_path.iterdir()) == ["mesh.obj", "mesh.ply", "scene.bv"]  # no temporary left
     import bezcore
     import numpy as np
@@ -112,3 +121,24 @@ def test_a_device_is_written_into_not_replaced(tmp_path):
         save(device)
         assert stat.S_ISCHR(os.stat(device).st_mode), name
     assert sorted(p.name for p in tmp_path.iterdir()) == (["null"] if device != "/dev/null" else [])
+
+
+def test_a_named_pipe_no_process_reads_is_refused(tmp_path, monkeypatch):
+    """Opening a FIFO to write waits for a reader for ever: a save waits READER_WAIT_S (5 s;
+    here shortened), then says so, as load does of a FIFO with no writer."""
+    import os
+    import time
+
+    import pytest
+
+    import bezcore
+    from bezcore import atomic_write
+
+    monkeypatch.setattr(atomic_write, "READER_WAIT_S", 0.3)
+    fifo = tmp_path / "nobody.png"
+    os.mkfifo(fifo)
+    frame = bezcore.render(bezcore.load(bezcore.examples.path("teapot")), 16, 12, level=2)
+    t0 = time.monotonic()
+    with pytest.raises(OSError, match=r"a named pipe no process read within 0.3 s: '.*nobody.png'"):
+        frame.save(fifo)
+    assert time.monotonic() - t0 < 30

@@ -18,8 +18,13 @@ TEAPOT = bezcore.examples.path("teapot")
 RENDER = ["render", "example:teapot", "--size", "48x36", "--level", "3"]
 
 
+#: the environment of a shell's command: standard output buffered (a test runner may set
+#: PYTHONUNBUFFERED, under which a full stdout failed differently)
+ENV = {k: v for k, v in os.environ.items() if k != "PYTHONUNBUFFERED"}
+
+
 def _cli(args, **kw):
-    streams = {"stdout": subprocess.PIPE, "stderr": subprocess.PIPE, **kw}
+    streams = {"stdout": subprocess.PIPE, "stderr": subprocess.PIPE, "env": ENV, **kw}
     return subprocess.run([sys.executable, "-m", "bezcore", *args], timeout=300, **streams)
 
 
@@ -135,11 +140,44 @@ def test_a_standard_input_file_read_part_way_is_refused(tmp_path):
 
 
 @pytest.mark.skipif(not os.path.exists("/dev/full"), reason="no /dev/full")
-def test_a_full_standard_output_is_named():
+@pytest.mark.parametrize("unbuffered", [False, True], ids=["buffered", "unbuffered"])
+def test_a_full_standard_output_is_named(unbuffered):
+    """Once: the bytes a buffered stdout still held failed again at exit ("Exception ignored",
+    status 120)."""
     with open("/dev/full", "wb") as full:
-        out = _cli([*RENDER, "-o", "-"], stdout=full)
+        out = _cli([*RENDER, "-o", "-"], stdout=full, env={**ENV, **({"PYTHONUNBUFFERED": "1"} if unbuffered else {})})
     assert out.returncode == 2
-    assert b"cannot write the image to standard output: No space left on device" in out.stderr
+    assert out.stderr.decode().strip() == "bezcore: error: cannot write the image to standard output: No space " \
+                                          "left on device"
+
+
+@pytest.mark.parametrize("unbuffered", [False, True], ids=["buffered", "unbuffered"])
+def test_a_non_blocking_standard_output_that_fills_is_an_error(unbuffered):
+    """A raw (python -u) non-blocking stdout's write returns None when full: it was taken as
+    written whole, and 64 KiB of a 768 KiB image arrived with status 0."""
+    read_end, write_end = os.pipe()
+    os.set_blocking(write_end, False)
+    big = ["render", "example:teapot", "--size", "512x512", "--level", "2", "--output-format", "tiff", "-o", "-"]
+    try:
+        out = _cli(big, stdout=write_end, env={**ENV, **({"PYTHONUNBUFFERED": "1"} if unbuffered else {})})
+    finally:
+        os.close(write_end)
+        os.close(read_end)
+    assert out.returncode == 2
+    assert b"cannot write the image to standard output" in out.stderr and b"Traceback" not in out.stderr
+
+
+def test_dev_stdout_is_standard_output(tmp_path):
+    """-o /dev/stdout is -o -: the report went into the image through a pipe, and over a file
+    the image went to a new file /dev/stdout.png."""
+    if not os.path.exists("/dev/stdout"):
+        pytest.skip("no /dev/stdout")
+    ref = _cli([*RENDER, "-o", "-"]).stdout
+    piped = _cli([*RENDER, "-o", "/dev/stdout", "--json"])
+    assert piped.returncode == 0 and piped.stdout == ref and json.loads(piped.stderr)["frames"][0]["width"] == 48
+    with open(tmp_path / "t.png", "wb") as f:
+        assert _cli([*RENDER, "-o", "/dev/stdout"], stdout=f).returncode == 0
+    assert (tmp_path / "t.png").read_bytes() == ref
 
 
 def test_tiff_to_standard_output_redirected_to_a_file(tmp_path):
@@ -173,6 +211,33 @@ def test_a_named_pipe_for_a_file_name_gets_the_output(tmp_path):
         assert _cli([*command, "-o", str(tmp_path / ref_name)]).returncode == 0
         assert got == [(tmp_path / ref_name).read_bytes()], command
         fifo.unlink()
+    # a FIFO's suffix names the format where --output-format does not (it wrote PNG to view.jpg)
+    from PIL import Image
+
+    for name, fmt, pil in (("view.jpg", [], "JPEG"), ("view.jpg", ["--output-format", "png"], "PNG")):
+        fifo = tmp_path / name
+        os.mkfifo(fifo)
+        got = []
+        reader = threading.Thread(target=lambda: got.append(open(fifo, "rb").read()), daemon=True)
+        reader.start()
+        assert _cli([*RENDER, "-o", str(fifo), *fmt]).returncode == 0
+        reader.join(60)
+        assert Image.open(io.BytesIO(got[0])).format == pil
+        fifo.unlink()
     assert main([*RENDER, "-o", "/dev/null"]) == 0
     assert main([*RENDER, "-o", "/dev/null", "--frames", "2"]) == 2
     assert sorted(p.name for p in tmp_path.iterdir()) == ["ref.obj", "ref.ply", "ref.png", "ref.tif"]
+
+
+def test_a_named_pipe_whose_reader_closes_early_is_said(tmp_path):
+    """Standard output's reader closing early ends the command quietly (status 141); a named
+    pipe given to -o is an output asked for by name: its early close is an error, named."""
+    fifo = tmp_path / "fifo.tif"
+    os.mkfifo(fifo)
+    big = ["render", "example:teapot", "--size", "512x512", "--level", "2", "-o", str(fifo)]
+    proc = subprocess.Popen([sys.executable, "-m", "bezcore", *big], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            env=ENV)
+    with open(fifo, "rb") as f:
+        f.read(100)
+    out, err = proc.communicate(timeout=300)
+    assert proc.returncode == 2 and b"Broken pipe" in err and str(fifo).encode() in err

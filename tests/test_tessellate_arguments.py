@@ -89,7 +89,7 @@ def test_an_evaluation_past_the_memory_is_refused_before_it_is_made(monkeypatch)
     with pytest.raises(ValueError, match=r"evaluating 4 patches at 4,000,000 points each needs about 0.4 GiB; "
                                          r"0.1 GiB is available; evaluate fewer patches or points a call"):
         bezcore.evaluate(net, grid=2000)
-    with pytest.raises(ValueError, match="needs about 2.5 GiB"):  # (curvature's float64 evaluation behind it)
+    with pytest.raises(ValueError, match="needs about 3.1 GiB"):  # (curvature's float64 evaluation behind it)
         bezcore.evaluate(net, grid=2000, curvature=True)
     given = {"points": np.empty((4, 2000, 2000, 3))}  # out= buffers are not made again
     assert bezcore.evaluate(net, grid=2000, out=given).points is given["points"]

@@ -20,8 +20,14 @@ MAX_SEGMENTS = 4096
 MAX_SIDE = 16384
 
 
+def _scalar(value):
+    """A 0-d NumPy array as its scalar (np.array(1.5) is a number, as np.float64(1.5) is)."""
+    return value[()] if isinstance(value, np.ndarray) and value.ndim == 0 else value
+
+
 def integer(value, name: str, lo: int, hi: int) -> int:
     """`value` as an int in [lo, hi]: a Python or NumPy integer (not a bool, float or string)."""
+    value = _scalar(value)
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
         raise TypeError(f"{name} must be an integer, got {value!r}")
     if not (lo <= int(value) <= hi):
@@ -32,6 +38,7 @@ def integer(value, name: str, lo: int, hi: int) -> int:
 def switch(value, name: str) -> bool:
     """`value` as a bool: True or False (NumPy's too), not a string, number or None ("no" was
     taken as true)."""
+    value = _scalar(value)
     if not isinstance(value, (bool, np.bool_)):
         raise TypeError(f"{name} must be True or False, got {value!r}")
     return bool(value)
@@ -39,6 +46,7 @@ def switch(value, name: str) -> bool:
 
 def real(value, name: str, *, positive: bool = False, non_negative: bool = False) -> float:
     """`value` as a finite float (a Python or NumPy real, not a bool or string)."""
+    value = _scalar(value)
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise TypeError(f"{name} must be a number, got {value!r}")
     v = float(value)

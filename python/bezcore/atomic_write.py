@@ -14,6 +14,7 @@ import secrets
 import shutil
 import stat
 import tempfile
+import time
 
 from .stream_write import copy_all
 
@@ -61,19 +62,45 @@ def written_in_place(path) -> bool:
     return not (stat.S_ISREG(mode) or stat.S_ISDIR(mode))
 
 
+#: How long a save waits for a named pipe's reader (load waits as long for a writer)
+READER_WAIT_S = 5.0
+
+
 def _into(path, suffix):
-    """replacing's way for a device or a pipe: the writer writes a file of its own, which is then
-    copied into `path` (opened as it is: /dev/stdout is its process's output)."""
+    """replacing's way for a device or a pipe: the writer writes a file of its own (in the
+    temporary folder, TMPDIR), which is then copied into `path` (opened as it is: /dev/stdout is
+    its process's output). An OSError names `path`, the writer's too."""
     with tempfile.TemporaryDirectory() as folder:
         tmp = os.path.join(folder, "file" + (os.path.splitext(path)[1] if suffix is None else suffix))
-        yield tmp
         try:
-            with open(tmp, "rb") as source, open(path, "wb") as sink:
+            yield tmp
+            with open(tmp, "rb") as source, _open_for_writing(path) as sink:
                 copy_all(source, sink)
         except OSError as exc:
             if exc.filename == path:
                 raise
             raise type(exc)(exc.errno, exc.strerror or str(exc), path) from None
+
+
+def _open_for_writing(path):
+    """`path` opened to write into; a named pipe no process reads is waited on READER_WAIT_S,
+    then refused (an open for writing would wait for a reader for ever)."""
+    if not stat.S_ISFIFO(os.stat(path).st_mode):
+        return open(path, "wb")
+    deadline = time.monotonic() + READER_WAIT_S
+    while True:
+        try:
+            fd = os.open(path, os.O_WRONLY | os.O_NONBLOCK)  # (ENXIO while no process reads it)
+            break
+        except OSError as exc:
+            if exc.errno != errno.ENXIO or time.monotonic() > deadline:
+                if exc.errno == errno.ENXIO:
+                    raise OSError(errno.ENXIO, f"a named pipe no process read within {READER_WAIT_S:g} s",
+                                  path) from None
+                raise
+            time.sleep(0.02)
+    os.set_blocking(fd, True)  # (the writes wait for the reader, however slow)
+    return os.fdopen(fd, "wb")
 
 
 def _remove(path):

@@ -105,9 +105,9 @@ def cmd_inspect(args) -> int:
     return 0
 
 
-def _written(output):
+def _written(args, output):
     """The output's name in a report."""
-    return "standard output" if output == STREAM else output
+    return "standard output" if args.stream is not None else output
 
 
 def _check_folder(path, example):
@@ -115,25 +115,38 @@ def _check_folder(path, example):
     have been written beside it, as FOLDER.png) or the folder it would be written in does not
     exist: found before the work, not after it. `example` is a file name to suggest."""
     name = os.fsdecode(path)
-    if name.endswith(tuple(filter(None, (os.sep, os.altsep)))) or os.path.isdir(name):
+    if os.path.isdir(name):
         raise ValueError(f"cannot write {name!r}: it is a folder; give a file name, such as "
                          f"{os.path.join(name, example)!r}")
+    if name.endswith(tuple(filter(None, (os.sep, os.altsep)))):
+        raise ValueError(f"cannot write {name!r}: no folder {os.path.abspath(name)!r}, and a file name has no "
+                         "separator at its end")
     folder = os.path.dirname(os.path.abspath(name))
     if not os.path.isdir(folder):
         raise ValueError(f"cannot write {name!r}: no folder {folder!r}")
 
 
 def _unnamed(args) -> bool:
-    """-o is standard output (-), or a device or a pipe (/dev/null, a FIFO), which is written
-    into as it is: no suffix names the format there, --output-format does."""
-    return args.output == STREAM or written_in_place(args.output)
+    """-o is standard output (-, /dev/stdout), or a device or a pipe (/dev/null, a FIFO), which
+    is written into as it is: --output-format names the format there, else the name's suffix
+    (a FIFO view.jpg), else the default."""
+    return args.stream is not None or written_in_place(args.output)
+
+
+def _suffix(args) -> str:
+    """The output name's suffix without its dot, lower case ("" for - and names without one)."""
+    return "" if args.output == STREAM else os.path.splitext(os.fsdecode(args.output))[1][1:].lower()
 
 
 def _mesh_format(args):
-    """The format of tessellate's output: --output-format (obj by default) for -o - or a device
-    or pipe, else the file name's suffix (None), checked before the work, not after it."""
+    """The format of tessellate's output: for standard output, a device or a pipe,
+    --output-format, the suffix's or obj; else the file name's suffix (None); checked before the
+    work, not after it."""
     if _unnamed(args):
-        return args.output_format or "obj"
+        fmt = args.output_format or _suffix(args) or "obj"
+        if fmt not in ("obj", "ply"):
+            raise ValueError(f"cannot save {args.output!r}: a .{fmt} name; give --output-format obj or ply")
+        return fmt
     if args.output_format is not None:
         raise ValueError("--output-format applies to -o - and to devices and pipes (a file's suffix, .obj or .ply, "
                          "names its format)")
@@ -212,7 +225,7 @@ def cmd_tessellate(args) -> int:
     else:
         certified = (f"uniform level the bounds certify: {stats['uniform_level']}" if stats.get("uniform_level")
                      else "no uniform level certified: a patch's level capped, or no patch kept")
-        print(f"wrote {_written(args.output)}: {stats['vertices']} vertices, {stats['triangles']} triangles from {len(scene)} "
+        print(f"wrote {_written(args, args.output)}: {stats['vertices']} vertices, {stats['triangles']} triangles from {len(scene)} "
               f"patch{'' if len(scene) == 1 else 'es'}"
               + (f" (adaptive, {stats['patches_culled']} culled, levels up to {stats['max_level']}; {certified})"
                  if stats["mode"] == "adaptive" else ""))
@@ -377,10 +390,11 @@ def _image_format(args):
     device or pipe; else each numbered file name's suffix (None); checked before the work, not
     after it."""
     if _unnamed(args):
-        where = "standard output" if args.output == STREAM else repr(os.fsdecode(args.output))
+        where = "standard output" if args.stream is not None else repr(os.fsdecode(args.output))
         if args.frames > 1:
             raise ValueError(f"-o {args.output} writes one image to {where}: --frames needs a file name to number")
-        return image_format(None, alpha=args.transparent, format=args.output_format or "png", name=where)
+        return image_format(None, alpha=args.transparent, format=args.output_format or _suffix(args) or "png",
+                            name=where)
     if args.output_format is not None:
         raise ValueError("--output-format applies to -o - and to devices and pipes (a file's suffix names its format: "
                          ".png, .jpg, .tif, ...)")
@@ -426,7 +440,7 @@ def cmd_render(args) -> int:
         frame = render(scene, width, height, camera=cam, ssao=not args.no_ssao, shadows=not args.no_shadows,
                        view=args.view, anaglyph=args.anaglyph, **quality)
         if args.stream is not None:
-            out = STREAM
+            out = args.output
             frame.save(args.stream, format=image_fmt)
             args.stream.flush()
         elif image_fmt is not None:  # (a device or a pipe, as it is named)
@@ -450,7 +464,7 @@ def cmd_render(args) -> int:
         print(json.dumps(stats, indent=2))
         return 0
     last = records[-1]
-    print(f"wrote {_written(last['output']) if args.frames == 1 else str(args.frames) + ' frames'}: {width}x{height}, "
+    print(f"wrote {_written(args, last['output']) if args.frames == 1 else str(args.frames) + ' frames'}: {width}x{height}, "
           f"{stats['triangles']} triangles, {total_ms:.1f} ms")
     if args.stats:
         print(f"  {'load':>10}: {load_ms:8.2f} ms")
@@ -577,7 +591,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("-o", "--output", required=True,
                    help="mesh file: .obj or .ply; - for standard output (then the report goes to standard error)")
     s.add_argument("--output-format", choices=["obj", "ply"], default=None,
-                   help="the format written to -o - (default obj)")
+                   help="the format written to -o - (standard output), a device or a named pipe (default: the "
+                        "name's suffix, else obj)")
     s.add_argument("--level", type=int, default=None,
                    help="uniform: segments per patch side (default without a view: group hints, else 16)")
     s.add_argument("--tolerance", type=float, default=None, metavar="PX",
@@ -622,7 +637,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("scene", help=SCENE_HELP)
     s.add_argument("-o", "--output", required=True, help="image file: .png, or any format Pillow infers from the suffix (.jpg, .tif, ...); a name without a suffix is PNG; with --frames, numbered; - for standard output (then the report goes to standard error)")
     s.add_argument("--output-format", default=None, metavar="FORMAT",
-                   help="the image format written to -o -: png (the default), jpeg, tiff, ... (Pillow's names)")
+                   help="the image format written to -o - (standard output), a device or a named pipe: png, "
+                        "jpeg, tiff, ... (Pillow's names; default: the name's suffix, else png)")
     s.add_argument("--size", type=_size, default=(1024, 768), help="WxH pixels (default 1024x768)")
     s.add_argument("--supersample", type=int, default=None, metavar="N",
                    help="antialiasing: N x N samples a pixel, averaged as light, 1 to 8 (default 1; the passes' "
@@ -728,24 +744,35 @@ def _warning_line(message, category, filename, lineno, line=None):
     return f"bezcore: warning: {message}\n"
 
 
+def _drop_stdout():
+    """Standard output pointed at the null device: Python flushes it at exit, and would report a
+    broken or full one again ("Exception ignored", status 120)."""
+    try:
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+    except (OSError, ValueError):  # (a stdout without a file descriptor: nothing to flush)
+        pass
+
+
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     shown, warnings.formatwarning = warnings.formatwarning, _warning_line
     try:
         with output_aside(args):
             return args.func(args)
-    except BrokenPipeError:  # (bezcore inspect ... | head): the reader has all it wanted
-        # Python would report the pipe again when it flushes stdout at exit: point it elsewhere
-        try:
-            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-        except (OSError, ValueError):  # (a stdout without a file descriptor: nothing to flush)
-            pass
+    except BrokenPipeError as exc:
+        if exc.filename is not None:  # (a named pipe given to -o, whose reader closed it early: said)
+            print(f"bezcore: error: {exc}", file=sys.stderr)
+            return 2
+        # (bezcore inspect ... | head): the reader has all it wanted
+        _drop_stdout()
         return 141  # as a process ended by SIGPIPE
     except MemoryError:
         print("bezcore: error: out of memory (a lower --level, a larger --tolerance or a smaller --size "
               "needs less)", file=sys.stderr)
         return 2
     except (BezcoreError, OSError, ValueError) as exc:
+        if getattr(args, "stream", None) is not None:  # (what stdout's buffer still holds would fail again at exit)
+            _drop_stdout()
         print(f"bezcore: error: {exc}", file=sys.stderr)
         return 2
     finally:

@@ -31,13 +31,26 @@ def stdin_path() -> str:
     return "/dev/stdin"
 
 
-def stdout_binary(what: str):
+def is_standard_output(output) -> bool:
+    """`output` is `-`, or a name of the process's standard output itself (/dev/stdout,
+    /dev/fd/1, /proc/self/fd/1: the same file as descriptor 1). Such a name was written as a
+    file of its own (the report landed in the image; a regular-file stdout got only the report,
+    the image going to /dev/stdout.png)."""
+    if output == STREAM:
+        return True
+    try:
+        return os.path.samestat(os.stat(output), os.fstat(sys.stdout.fileno()))
+    except (OSError, ValueError, AttributeError):  # (no such file, or no descriptor behind stdout)
+        return False
+
+
+def stdout_binary(what: str, output=STREAM):
     """Standard output as a binary stream to write `what` ("the image", "the mesh") to, or
     ValueError: closed, or a terminal (its bytes would be shown as text)."""
     if sys.stdout is None:
-        raise ValueError(f"-o - writes {what} to standard output, which is closed here")
+        raise ValueError(f"-o {output} writes {what} to standard output, which is closed here")
     if sys.stdout.isatty():
-        raise ValueError(f"-o - writes {what} to standard output, which is a terminal here: redirect it "
+        raise ValueError(f"-o {output} writes {what} to standard output, which is a terminal here: redirect it "
                          "(> out.png) or pipe it to a program")
     return _Named(sys.stdout.buffer, what)
 
@@ -53,7 +66,10 @@ class _Named:
         return False
 
     def write(self, data):
-        return self._named(self._stream.write, data)
+        n = self._named(self._stream.write, data)
+        if n is None:  # (python -u: a raw stream, non-blocking and full, took nothing)
+            raise OSError(f"cannot write {self._what} to standard output: it is non-blocking, and full")
+        return n
 
     def flush(self):
         return self._named(self._stream.flush)
@@ -71,14 +87,14 @@ class _Named:
 
 @contextlib.contextmanager
 def output_aside(args):
-    """Runs a command whose `-o -` (where its parser sets `stream_what`) writes to standard
-    output: `args.stream` is that output as binary (checked first), and the command's prints
-    (its report, --json) go to standard error meanwhile. Elsewhere `args.stream` is None."""
+    """Runs a command whose `-o` (where its parser sets `stream_what`) is standard output (`-`,
+    /dev/stdout): `args.stream` is that output as binary (checked first), and the command's
+    prints (its report, --json) go to standard error meanwhile. Elsewhere `args.stream` is None."""
     what = getattr(args, "stream_what", None)
-    if what is None or args.output != STREAM:
+    if what is None or not is_standard_output(args.output):
         args.stream = None
         yield
         return
-    args.stream = stdout_binary(what)
+    args.stream = stdout_binary(what, args.output)
     with contextlib.redirect_stdout(sys.stderr):
         yield

@@ -115,7 +115,9 @@ def _check_memory(shape, dtype, names, fresh, curvature):
     pass the memory available: grid=32768 asks 25 GiB a patch and an array, which NumPy promised
     and the OOM killer took back."""
     values = math.prod(shape)
-    need = (len(names) * values * dtype.itemsize if fresh else 0) + (6 * values * 8 if curvature else 0)
+    # (curvature: the float64 evaluation's five derivative arrays and points, and its own five outputs)
+    need = (len(names) * values * dtype.itemsize if fresh else 0) + \
+        ((6 * values * 8 + 5 * (values // 3) * dtype.itemsize) if curvature else 0)
     if need < 1 << 26:  # (64 MiB: small calls, often in loops, skip reading /proc/meminfo)
         return
     check_fits(need, f"evaluating {shape[0]} patch{'' if shape[0] == 1 else 'es'} at {math.prod(shape[1:-1]):,} "
@@ -247,7 +249,7 @@ def _run(a, single, triangular, degrees, grid, params, derivatives, normals, dty
         if params.ndim != 2 or params.shape[1] != width:
             raise ValueError(f"{'bary' if triangular else 'uv'} must have shape (K, {width})")
         if not np.all(np.isfinite(params)):
-            raise ValueError("parameters must be finite")
+            raise ValueError(f"{'bary' if triangular else 'uv'} must be finite (parameters with NaN or infinity)")
         samples = (params.shape[0],)
     npatch = None if normal_patches is None else _normal_patches(normal_patches, a, single, triangular, normals)
     shape = (P,) + samples + (3,)
