@@ -356,3 +356,11 @@ def test_an_empty_bucket_changes_nothing(shape):
     a, b = bezcore.tessellate(with_empty, cam, 64, 48), bezcore.tessellate(alone, cam, 64, 48)
     assert np.array_equal(a.vertices, b.vertices) and np.array_equal(a.triangles, b.triangles)
     assert np.array_equal(bezcore.render(with_empty, 32, 24).rgb, bezcore.render(alone, 32, 24).rgb)
+
+
+def test_an_obj_group_line_without_names_is_the_default_group():
+    """OBJ's `g` alone puts what follows in the group "default" (it was a group named "", saved
+    to .bv as "unnamed")."""
+    s = bezcore.loads("v 0 0 0\nv 1 0 0\nv 0 1 0\ng\nf 1 2 3\ng part\nf 1 2 3\no\nf 1 2 3\n", format="obj")
+    assert [g.name for g in s.groups] == ["default", "part", "default"]
+    assert [p.group for p in s.polyhedra] == [0, 1, 2]

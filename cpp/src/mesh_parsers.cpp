@@ -151,6 +151,7 @@ SceneData parse_obj(std::string_view text, const std::string& path, const LoadLi
             Group g;
             g.line = t.line;
             g.name = std::string(in.rest_of_line().text);
+            if (g.name.empty()) g.name = "default";  // OBJ's name for a group line without names
             scene.groups.push_back(g);
             current.group = static_cast<std::int32_t>(scene.groups.size()) - 1;
         } else if (obj_skipped(t.text)) {
