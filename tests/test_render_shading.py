@@ -214,6 +214,34 @@ def test_point_light_sphere_shadow(pcf):
     assert abs(area - np.pi * rho ** 2) <= tol, (area, np.pi * rho ** 2, tol)
 
 
+def test_a_point_light_shadows_the_ground_plane():
+    """ground=True with a point light above the scene: the ground plane (1.6 bounding radii
+    wide) widened the sphere the light's frustum was fitted to until the light was inside it, and
+    no shadow was cast at all. The frustum is fitted to the casters now: on the ground at z = 0
+    the sphere's shadow is the disk of radius H tan(a), sin(a) = R / (H - h)."""
+    R, h, H, S, w = 1.0, 1.0, 4.0, 1024, 200
+    sphere = uv_sphere((0, 0, h), R)
+    el = np.radians(35)
+    cam = Camera(14 * np.array([0, -np.cos(el), np.sin(el)]), (0, 0, 0), fov=30)
+    light = PointLight((0, 0, H))
+    f = bezcore.render(sphere, w, w, camera=cam, lights=[light], ssao=False, shadow_size=S, ground=True)
+    assert f.shadow_map is not None and f.stats["shadow_maps"] == 1 and f.stats["shadow_size"] == S
+    foot, step = ground_footprints(cam, w, w)
+    ground = f.patch_id == -2
+    rho = H * np.tan(np.arcsin(R / (H - h)))
+    # (the sphere, standing on the ground, hides part of its shadow: the disk's pixels the camera sees)
+    world = f.position.astype(np.float64) @ np.linalg.inv(cam.view_matrix())[:3, :3].T + \
+        np.linalg.inv(cam.view_matrix())[:3, 3]  # (Frame.position is in view space)
+    in_disk = ground & (np.hypot(world[..., 0], world[..., 1]) < rho)
+    shadowed = ground & (f.shadow < 0.5)
+    texel = 2 * np.tan(np.arcsin(np.sqrt(3) * R / (H - h))) * H / S  # (the casters' box sphere, radius R sqrt 3)
+    tol = 2 * np.pi * rho * (2 * texel + 0.5 * step[ground].max())
+    assert shadowed.sum() > 500 and abs(foot[shadowed].sum() - foot[in_disk].sum()) <= tol
+    # a light inside the casters' own sphere still casts none, and says so in the stats
+    inside = bezcore.render(sphere, 32, 32, camera=cam, lights=[PointLight((0, 0, h + 1.2))], ssao=False, ground=True)
+    assert inside.shadow_map is None and inside.stats["shadow_maps"] == 0 and inside.stats["shadow_size"] == 0
+
+
 def test_point_light_plane_has_no_acne():
     mesh = quad_mesh([(-3, -3, 0), (3, -3, 0), (3, 3, 0), (-3, 3, 0)], n=4)
     cam = Camera((0, -6, 6), (0, 0, 0), fov=50)

@@ -69,8 +69,8 @@ class PointLight:
         plane and tan of the half field of view; None when the light is inside the sphere."""
         frustum = self._frustum(center, radius, size)
         if frustum is None:
-            logging.getLogger("bezcore").warning("point light at %s is inside the scene's bounds: no shadows",
-                                                 self.position.tolist())
+            logging.getLogger("bezcore").warning("point light at %s is inside the scene's bounding sphere: no "
+                                                 "shadows", self.position.tolist())
             return None
         near, tan_half = frustum
         view = look_at(self.position, center, np.array([0.0, 0.0, 1.0]))

@@ -320,8 +320,13 @@ def rigid_inverse(m):
     return inv
 
 
-def _light_rows(lights, view, center, radius, shadows, q):
+def _light_rows(lights, view, sphere, casters, shadows, q):
+    """The lights as the passes take them, and their shadow maps' specs: a directional light's
+    frame fitted to `sphere` (everything drawn), a point light's frustum to `casters` (the scene
+    without the ground, which casts nothing: around the ground too, a light 1.6 radii above the
+    scene was inside the sphere and cast no shadow). A receiver outside a frustum is lit."""
     rows, specs = [], []
+    center, radius = sphere
     inv_view = rigid_inverse(view)
     for L in lights:
         color = (L.color * L.intensity).tolist()
@@ -336,7 +341,7 @@ def _light_rows(lights, view, center, radius, shadows, q):
             rows.append({"type": 0, "vec": mul(view[:3, :3], -L.direction).tolist(), "color": color, "shadow": shadow})
         elif isinstance(L, PointLight):
             shadow = -1
-            frame = L.shadow_frame(center, radius, q["shadow_size"]) if shadows and L.shadows else None
+            frame = L.shadow_frame(*casters, q["shadow_size"]) if shadows and L.shadows else None
             if frame is not None:
                 w2c, near, tan_half = frame
                 shadow = len(specs)
@@ -350,11 +355,11 @@ def _light_rows(lights, view, center, radius, shadows, q):
     return rows, specs
 
 
-def _render_eye(mesh_arrays, camera, width, height, lights, shadows, ssao, q, sphere, frame_fn=None):
+def _render_eye(mesh_arrays, camera, width, height, lights, shadows, ssao, q, sphere, casters, frame_fn=None):
     center, radius = sphere
     view = camera.view_matrix()
     proj = camera.projection(width / height, camera.near_for(center, radius))
-    rows, specs = _light_rows(lights, view, center, radius, shadows, q)
+    rows, specs = _light_rows(lights, view, sphere, casters, shadows, q)
     amb = colour(q["ambient"], "ambient")
     bg = background_rgb(q["background"])
     ao_radius = q["ssao_radius"] if q["ssao_radius"] is not None else 0.08 * mesh_arrays["radius"]
@@ -669,7 +674,8 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
     else:
         # Culling may drop only what cannot reach the image: not shadow casters, not back faces
         # that a flip turns or whose wireframe would show.
-        texels = [L.finest_texel(*all_sphere, q["shadow_size"]) for L in light_list if shadows and L.shadows]
+        texels = [L.finest_texel(*(scene_sphere if isinstance(L, PointLight) else all_sphere), q["shadow_size"])
+                  for L in light_list if shadows and L.shadows]  # (the spheres _light_rows fits them to)
         texels = [t for t in texels if t is not None]
         casts = bool(texels)
         # Parts off the view may be coarse under the same conditions, whether or not patches
@@ -717,7 +723,7 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
     results = []
     for cam, k in zip(eyes, per_eye):
         results.append(_render_eye(per_mesh[k], cam, sample_w, sample_h, light_list, shadows, ssao, q_samples,
-                                   all_sphere, frame_fn))
+                                   all_sphere, scene_sphere, frame_fn))
     r, bg = results[0]
     for res, _ in results:
         for name, t in res["timings"]:
@@ -756,7 +762,8 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
              "width": int(width), "height": int(height), "supersample": factor,
              "transparent": bool(q["transparent"]), "view": view,
              "anaglyph": bool(anaglyph),
-             "lights": len(light_list), "shadow_size": int(q["shadow_size"]) if shadows else 0}
+             "lights": len(light_list), "shadow_maps": len(r["shadow_maps"]),  # (0: no light cast a shadow)
+             "shadow_size": int(q["shadow_size"]) if r["shadow_maps"] else 0}
     if len(full_meshes) > 1:  # an anaglyph's eyes, left and right ("tessellation" is the left's)
         stats["tessellation_eyes"] = tess_stats
         stats["triangles_eyes"] = [int(len(a["triangles"])) for a in per_mesh]
