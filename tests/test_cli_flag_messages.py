@@ -22,6 +22,10 @@ SHARED_CASES = [
     (["--camera", "1,2,3,0,0,0,500"], "--camera: fov must be between 0.1 and 179 degrees"),
     (["--camera", "1,1,1,1,1,1"], "--camera: eye and target must differ"),
     (["--camera", "1,2"], "--camera wants EX,EY,EZ,TX,TY,TZ[,FOV], got 2 numbers"),
+    # a fixed view with a direction to frame from (the direction was ignored)
+    (["--camera", "300,-300,200,0,0,0", "--azimuth", "90"], "--azimuth and --elevation frame the scene from a "
+     "direction; --camera is a view of its own"),
+    (["--camera", "300,-300,200,0,0,0", "--elevation", "-40"], "--camera is a view of its own"),
 ]
 
 RENDER_CASES = SHARED_CASES + [
@@ -51,6 +55,10 @@ TESSELLATE_CASES = SHARED_CASES + [
     (["--world-tolerance", "0"], "--world-tolerance must be a positive number of scene units"),
     (["--level", "2", "--split", "2"], "--split 2 applies to adaptive tessellation (not with --level)"),
     (["--split", "4"], "--split 4 applies to adaptive tessellation: give a view"),
+    # the uniform mode's own split changes nothing either (render refused it; tessellate took it)
+    (["--level", "2", "--split", "1"], "--split 1 applies to adaptive tessellation (not with --level)"),
+    (["--level", "2", "--split", "auto"], "--split auto applies to adaptive tessellation (not with --level)"),
+    (["--split", "1"], "--split 1 applies to adaptive tessellation: give a view"),
 ]
 
 API_NAMES = ("tolerance_px", "join_tolerance", "ssao_samples", "shadow_size", "highlight_", "curvature_range",
@@ -104,19 +112,16 @@ def test_valid_flags_still_render(tmp_path):
     out = tmp_path / "ok.png"
     assert main(["render", "example:teapot", "-o", str(out), "--size", "24x18", "--threads", "0",
                  "--tolerance", "0.75", "--join-tolerance", "0", "--azimuth", "-10", "--elevation", "5",
-                 "--camera", "-300,0,100,0,0,30,35", "--clip", "1,0,0,0"]) == 0
+                 "--clip", "1,0,0,0"]) == 0
     assert out.exists()
+    assert main(["render", "example:teapot", "-o", str(out), "--size", "24x18", "--camera", "-300,0,100,0,0,30,35"]) == 0
 
 
 def test_what_the_api_takes_the_cli_takes(tmp_path):
-    """--threads 0 or less is the default, as set_num_threads has it; tessellate's --split auto
-    and 1 are the uniform mode's own (tessellate() takes them)."""
+    """--threads 0 or less is the default, as set_num_threads has it."""
     for threads in ("-1", "0"):
         assert main(["render", "example:teapot", "-o", str(tmp_path / f"t{threads}.png"), "--size", "16x12",
                      "--level", "2", "--threads", threads]) == 0
-    for split in ("auto", "1"):
-        assert main(["tessellate", "example:teapot", "-o", str(tmp_path / f"s{split}.obj"), "--level", "2",
-                     "--split", split]) == 0
 
 
 def test_a_highlight_line_of_huge_numbers_keeps_its_direction(tmp_path):

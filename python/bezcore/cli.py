@@ -172,7 +172,7 @@ def cmd_tessellate(args) -> int:
     if view_only and not view_given:
         raise ValueError(f"{', '.join(view_only)} appl{'y' if len(view_only) > 1 else 'ies'} to a view: give "
                          "--tolerance, --camera, --azimuth or --elevation too")
-    if args.split not in (None, "auto", 1) and not (view_given or args.world_tolerance is not None):
+    if args.split is not None and not (view_given or args.world_tolerance is not None):
         raise ValueError(f"--split {args.split} applies to adaptive tessellation" + (
             " (not with --level)" if args.level is not None else ": give a view (--tolerance, --camera, --azimuth "
             "or --elevation) or --world-tolerance too"))
@@ -297,6 +297,9 @@ def _check_numbers(args):
         value = getattr(args, dest, None)
         if value is not None:
             check(value, "--" + dest.replace("_", "-"))
+    if getattr(args, "camera", None) is not None and (args.azimuth is not None or args.elevation is not None):
+        raise ValueError("--azimuth and --elevation frame the scene from a direction; --camera is a view of its "
+                         "own: give one or the other")
     if getattr(args, "camera", None) is not None:
         _fixed_camera(args.camera)
     for plane in getattr(args, "clip", None) or ():
@@ -315,14 +318,18 @@ def _fixed_camera(numbers):
         raise ValueError(f"--camera: {exc}") from None
 
 
+#: the direction a scene is framed from without --camera, --azimuth or --elevation (degrees)
+DEFAULT_AZIMUTH, DEFAULT_ELEVATION = -60.0, 25.0
+
+
 def _camera(args, scene, width, height, azimuth=None):
     """The view of --camera EX,EY,EZ,TX,TY,TZ[,FOV], or the scene framed from --azimuth/--elevation."""
     from .adaptive import view_bounds
 
     if args.camera is not None:
         return _fixed_camera(args.camera)
-    az = azimuth if azimuth is not None else (args.azimuth if args.azimuth is not None else -60.0)
-    el = args.elevation if args.elevation is not None else 25.0
+    az = azimuth if azimuth is not None else (args.azimuth if args.azimuth is not None else DEFAULT_AZIMUTH)
+    el = args.elevation if args.elevation is not None else DEFAULT_ELEVATION
     return Camera.frame(view_bounds(scene), azimuth=az, elevation=el, aspect=width / height)
 
 
@@ -435,7 +442,7 @@ def cmd_render(args) -> int:
     quality.update(_analysis_settings(args))
     records = []
     for k in range(args.frames):
-        az = args.azimuth + 360.0 * k / args.frames
+        az = (DEFAULT_AZIMUTH if args.azimuth is None else args.azimuth) + 360.0 * k / args.frames
         cam = _camera(args, scene, width, height, azimuth=az)
         frame = render(scene, width, height, camera=cam, ssao=not args.no_ssao, shadows=not args.no_shadows,
                        view=args.view, anaglyph=args.anaglyph, **quality)
@@ -661,8 +668,10 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--anaglyph", action="store_true", help="red-cyan stereo")
     s.add_argument("--no-ssao", action="store_true")
     s.add_argument("--no-shadows", action="store_true")
-    s.add_argument("--azimuth", type=float, default=-60.0, help="degrees about the up axis (z)")
-    s.add_argument("--elevation", type=float, default=25.0, help="degrees above the horizontal")
+    s.add_argument("--azimuth", type=float, default=None, help="degrees about the up axis (z), default -60; not with "
+                   "--camera")
+    s.add_argument("--elevation", type=float, default=None, help="degrees above the horizontal, default 25; not with "
+                   "--camera")
     s.add_argument("--frames", type=int, default=1, help="a turntable of N frames")
     s.add_argument("--ground", action="store_true", help="add a ground plane for the shadows")
     s.add_argument("--level", type=int, default=None, help="uniform tessellation level (default: adaptive for the view)")
