@@ -243,3 +243,18 @@ def test_device_without_int64_atomics_is_refused(monkeypatch):
 
     with pytest.raises(bezcore.BackendError, match="cl_khr_int64_extended_atomics"):
         ocr._check_device(Fake())
+
+
+def test_render_names_backends_as_evaluate_does(monkeypatch):
+    """backend="auto" reads BEZCORE_BACKEND, and names are any case, as evaluate has them (render
+    ran the CPU for "auto" whatever the variable said, and called "OpenCL" not available)."""
+    scene = bezcore.load(bezcore.examples.path("teapot"))
+    monkeypatch.setenv("BEZCORE_BACKEND", "opencl")
+    auto = bezcore.render(scene, 32, 24, level=2, backend="auto")
+    assert "opencl_transfer" in auto.stats["ms"] and "opencl_transfer" in \
+        bezcore.render(scene, 32, 24, level=2, backend="OpenCL").stats["ms"]
+    assert np.array_equal(auto.rgb, bezcore.render(scene, 32, 24, level=2).rgb)
+    monkeypatch.delenv("BEZCORE_BACKEND")
+    assert "opencl_transfer" not in bezcore.render(scene, 32, 24, level=2, backend="auto").stats["ms"]
+    with pytest.raises(bezcore.BackendError, match="unknown backend 'gpu'"):
+        bezcore.render(scene, 32, 24, level=2, backend="gpu")

@@ -9,6 +9,7 @@ import numpy as np
 
 from . import _core, curvature_view, frame_buffers, overlays
 from .arguments import MAX_SEGMENTS, MAX_SIDE, colour, integer, real, switch, thread_count
+from .backends import resolve_backend
 from .camera import Camera, bounding_sphere, mul
 from .clipping import check_planes, clip_mesh
 from .errors import BezcoreError
@@ -564,14 +565,15 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
         q[name] = switch(q[name], name)
     q["supersample"] = checked_supersample(q["supersample"])  # (before the views' checks read it)
     frame_fn = None  # the passes of one eye: _core.render_frame, or their OpenCL twin
-    if backend == "opencl" or getattr(backend, "name", None) == "opencl":
+    be = resolve_backend(backend)  # (as evaluate names them: "auto" reads BEZCORE_BACKEND, "OpenCL" is "opencl")
+    if getattr(be, "name", None) == "opencl":
         from functools import partial
 
         from .backends import opencl_render
 
-        frame_fn = partial(opencl_render.render_frame, backend=None if backend == "opencl" else backend)
-    elif backend not in ("cpu", "auto"):
-        raise BezcoreError(f"render backend {backend!r} is not available; use backend='cpu'")
+        frame_fn = partial(opencl_render.render_frame, backend=be)
+    elif getattr(be, "name", None) != "cpu":
+        raise BezcoreError(f"render runs on backend='cpu' or 'opencl' (or a bezcore.OpenCL); got {backend!r}")
     if view not in VIEWS:
         raise ValueError(f"view must be one of {', '.join(VIEWS)}; got {view!r}")
     if view == "shadow_map" and anaglyph:
