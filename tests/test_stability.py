@@ -488,6 +488,8 @@ def test_bench_accuracy_cli_writes_charts_and_json(tmp_path):
     (["-o", "chart.xyz"], "cannot write a chart as"),  # found after minutes of measuring
     (["-o", "no/such/folder/a.png"], "no folder"),
     (["--json", "no/such/folder/a.json"], "no folder"),
+    (["-o", "-"], "-o needs a file name, not - (standard output)"),  # (wrote -.png and -_condition.png)
+    (["--json", "-"], "--json needs a file name for the measurements, not -"),  # (wrote a file named -)
 ])
 def test_bench_accuracy_refuses_bad_arguments_before_measuring(tmp_path, monkeypatch, capsys, args, message):
     pytest.importorskip("matplotlib")

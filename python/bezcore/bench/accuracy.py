@@ -219,6 +219,9 @@ def check_chart_path(chart_path):
         from matplotlib.backend_bases import FigureCanvasBase
     except ImportError:
         raise BezcoreError("the charts need matplotlib: pip install 'bezcore[plot]'") from None
+    if str(chart_path) == "-":  # (elsewhere in the command line standard output: two charts cannot go there)
+        raise ValueError("bench accuracy writes two charts, NAME.png and NAME_condition.png: -o needs a file name, "
+                         "not - (standard output)")
     ext = os.path.splitext(str(chart_path))[1].lower().lstrip(".")
     kinds = FigureCanvasBase.get_supported_filetypes()
     if ext and ext not in kinds:
@@ -330,6 +333,8 @@ def run(degrees=(3, 5, 10, 20), precisions=("float32", "float64"), chart="accura
         raise ValueError(f"precisions must be float32 and/or float64, got {list(precisions)!r}")
     if chart:
         check_chart_path(chart)
+    if json_path is not None and str(json_path) == "-":
+        raise ValueError("--json needs a file name for the measurements, not - (standard output)")
     if json_path and not os.path.isdir(os.path.dirname(os.path.abspath(json_path))):
         raise ValueError(f"cannot write {json_path!r}: no folder {os.path.dirname(os.path.abspath(json_path))!r}")
     inf = info()
