@@ -134,3 +134,25 @@ def test_no_partial_scene():
     # a good patch followed by a bad one: nothing is returned
     with pytest.raises(ParseError):
         bezcore.loads(PATCH + "4 1\n0 0 0\n")
+
+
+def test_the_loaders_limits_are_checked():
+    """max_degree=2.5 failed in the core with the whole scene text in its message, and True was
+    taken as 1; loads takes str or bytes (a file's bytes: Latin-1 group names too)."""
+    text = open(bezcore.examples.path("teapot")).read()
+    for kw, err, message in ((dict(max_degree=2.5), TypeError, "max_degree must be an integer, got 2.5"),
+                             (dict(max_degree=True), TypeError, "max_degree must be an integer, got True"),
+                             (dict(max_values=1e6), TypeError, "max_values must be an integer"),
+                             (dict(max_file_bytes=None), TypeError, "max_file_bytes must be an integer, got None"),
+                             (dict(max_degree=65), ValueError, "max_degree must be between 1 and 64")):
+        with pytest.raises(err, match=message) as e:
+            bezcore.loads(text, **kw)
+        assert len(str(e.value)) < 200
+        with pytest.raises(err, match=message):
+            bezcore.load(bezcore.examples.path("teapot"), **kw)
+    with pytest.raises(TypeError, match="loads takes the scene as a str or bytes, got NoneType"):
+        bezcore.loads(None)
+    with pytest.raises(TypeError, match="format must be 'bv', 'obj', 'off' or None, got 3"):
+        bezcore.load(bezcore.examples.path("teapot"), format=3)
+    assert bezcore.loads(text.encode()).buckets[0].points.tobytes() == bezcore.loads(text).buckets[0].points.tobytes()
+    assert bezcore.loads(b"group 1 caf\xe9\n1 3 1\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n").groups[0].name == "caf\xe9"

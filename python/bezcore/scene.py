@@ -370,13 +370,30 @@ def load(path, format=None, *, max_degree=DEFAULT_MAX_DEGREE, max_file_bytes=DEF
     a partial scene.
     """
     path = os.fsencode(path)  # bytes: a file name that is not UTF-8 is opened as the file system has it
-    return Scene._from_core(_core.load(path, format or "", max_degree, max_file_bytes, max_values))
+    if format is not None and not isinstance(format, str):
+        raise TypeError(f"format must be 'bv', 'obj', 'off' or None, got {format!r}")
+    return Scene._from_core(_core.load(path, format or "", *_limits(max_degree, max_file_bytes, max_values)))
 
 
 def loads(text: str, format="bv", *, path="<string>", max_degree=DEFAULT_MAX_DEGREE,
           max_file_bytes=DEFAULT_MAX_FILE_BYTES, max_values=DEFAULT_MAX_VALUES) -> Scene:
-    """Parses scene text (see :func:`load`)."""
-    return Scene._from_core(_core.parse_text(text, format, path, max_degree, max_file_bytes, max_values))
+    """Parses scene text, a str or bytes (as a file holds them: Latin-1 group names too), as
+    :func:`load` parses a file."""
+    if not isinstance(text, (str, bytes)):  # (the core's own refusal repeated the whole argument list)
+        raise TypeError(f"loads takes the scene as a str or bytes, got {type(text).__name__} (bezcore.load reads "
+                        "files)")
+    for name, value in (("format", format), ("path", path)):
+        if not isinstance(value, str):
+            raise TypeError(f"{name} must be a str, got {value!r}")
+    return Scene._from_core(_core.parse_text(text, format, path, *_limits(max_degree, max_file_bytes, max_values)))
+
+
+def _limits(max_degree, max_file_bytes, max_values):
+    """The loaders' limits, checked (a float or None failed in the core with the whole text in
+    its message, and True was taken as 1)."""
+    return (integer(max_degree, "max_degree", 1, DEFAULT_MAX_DEGREE),
+            integer(max_file_bytes, "max_file_bytes", 0, 2 ** 63 - 1),
+            integer(max_values, "max_values", 0, 2 ** 63 - 1))
 
 
 __all__ = ["PatchKind", "Group", "PatchBucket", "Polyhedron", "Scene", "load", "loads", "ParseError", "triangle_degree"]
