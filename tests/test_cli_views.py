@@ -82,3 +82,19 @@ def test_cli_numbers_may_start_with_a_minus(tmp_path):
                  "--clip", "-1,0,0,0.5", "--curvature-range", "-1e-1,2", "--view", "mean"]) == 0
     with pytest.raises(SystemExit):  # an unknown option is still one
         main(["render", "example:teapot", "-o", str(out), "-x"])
+
+
+def test_a_scene_with_no_points_goes_through_every_command(tmp_path, capsys):
+    """A .bv of one polyhedron with no vertices loads (as an empty OFF would not): inspect,
+    render and tessellate for a view said "an empty scene has no bounds"; render() framed it."""
+    import json
+
+    scene = tmp_path / "e.bv"
+    scene.write_text("1 0 0\n")
+    assert main(["inspect", str(scene), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["bounds"] is None
+    assert main(["render", str(scene), "-o", str(tmp_path / "e.png"), "--size", "16x12"]) == 0
+    api = bezcore.render(bezcore.load(scene), 16, 12)
+    assert np.array_equal(np.asarray(Image.open(tmp_path / "e.png")), api.rgb)
+    assert main(["tessellate", str(scene), "-o", str(tmp_path / "e.obj"), "--azimuth", "10"]) == 0
+    assert "0 vertices, 0 triangles" in capsys.readouterr().out

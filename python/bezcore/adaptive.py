@@ -75,6 +75,14 @@ def view_bounds(scene: Scene, threads=None):
     return lo.astype(np.float64), hi.astype(np.float64)
 
 
+def framed_bounds(scene: Scene, threads=None):
+    """view_bounds, or for a scene with no points (a polyhedron of none, empty buckets) the box
+    -1..1 that render frames then: the CLI frames such a scene as render does."""
+    if not (any(b.count for b in scene.buckets) or any(len(p.vertices) for p in scene.polyhedra)):
+        return -np.ones(3), np.ones(3)
+    return view_bounds(scene, threads)
+
+
 def camera_view(camera: Camera, width: int, height: int, near: float, tolerance_px: float) -> dict:
     """What the core needs of a view: world->view and world->clip (Camera's own matrices), the
     near plane, the focal length in pixels and the tangents of the half angles, read off the
@@ -129,7 +137,7 @@ def tessellate_adaptive(scene: Scene, camera=None, width=1024, height=768, *, to
             raise ValueError("give a camera (with tolerance_px) or a world tolerance=, not both")
         checked_tolerance_px(tolerance_px)
         if near is None:
-            center, radius = bounding_sphere(*view_bounds(scene, nthreads or None)) if len(scene) else (np.zeros(3), 1.0)
+            center, radius = bounding_sphere(*framed_bounds(scene, nthreads or None))
             near = camera.near_for(center, radius)
         cam = camera_view(camera, int(width), int(height), near, tolerance_px)
         tol = 0.0
@@ -365,5 +373,5 @@ def _scene_uniform_level(kept):
     return int(levels.max())
 
 
-__all__ = ["tessellate_adaptive", "join_sides", "checked_join_tolerance", "JOIN_TOLERANCE", "view_bounds", "camera_view", "checked_off_view", "checked_tolerance_px", "checked_world_tolerance",
+__all__ = ["tessellate_adaptive", "join_sides", "checked_join_tolerance", "JOIN_TOLERANCE", "view_bounds", "framed_bounds", "camera_view", "checked_off_view", "checked_tolerance_px", "checked_world_tolerance",
            "MAX_LEVEL"]

@@ -83,13 +83,14 @@ def cmd_inspect(args) -> int:
     t0 = time.perf_counter()
     scene = _load_scene(args)
     ms = (time.perf_counter() - t0) * 1e3
-    lo, hi = scene.bounds()
+    has_points = any(b.count for b in scene.buckets) or any(len(p.vertices) for p in scene.polyhedra)
+    lo, hi = scene.bounds() if has_points else (None, None)  # (a polyhedron of no vertices loads: it has none)
     d = {
         "source": scene.source, "patches": len(scene), "load_ms": ms,
         "buckets": [{"kind": b.kind.name, "degree": b.degree, "count": b.count} for b in scene.buckets],
         "polyhedra": [{"vertices": len(p.vertices), "faces": p.face_count} for p in scene.polyhedra],
         "groups": [{"name": g.name, "color": g.color, "subdivision": g.subdivision} for g in scene.groups],
-        "bounds": [lo.tolist(), hi.tolist()],
+        "bounds": [lo.tolist(), hi.tolist()] if has_points else None,
     }
     if args.json:
         print(json.dumps(d, indent=2))
@@ -101,7 +102,8 @@ def cmd_inspect(args) -> int:
         print(f"  polyhedron: {p['vertices']} vertices, {p['faces']} faces")
     for g in d["groups"]:
         print(f"  group '{g['name']}' colour {g['color']}" + (f" #{g['subdivision']}" if g["subdivision"] is not None else ""))
-    print(f"  bounds: {np.round(lo, 4).tolist()} .. {np.round(hi, 4).tolist()}")
+    print(f"  bounds: {np.round(lo, 4).tolist()} .. {np.round(hi, 4).tolist()}" if has_points
+          else "  bounds: none (no points)")
     return 0
 
 
@@ -324,13 +326,13 @@ DEFAULT_AZIMUTH, DEFAULT_ELEVATION = -60.0, 25.0
 
 def _camera(args, scene, width, height, azimuth=None):
     """The view of --camera EX,EY,EZ,TX,TY,TZ[,FOV], or the scene framed from --azimuth/--elevation."""
-    from .adaptive import view_bounds
+    from .adaptive import framed_bounds
 
     if args.camera is not None:
         return _fixed_camera(args.camera)
     az = azimuth if azimuth is not None else (args.azimuth if args.azimuth is not None else DEFAULT_AZIMUTH)
     el = args.elevation if args.elevation is not None else DEFAULT_ELEVATION
-    return Camera.frame(view_bounds(scene), azimuth=az, elevation=el, aspect=width / height)
+    return Camera.frame(framed_bounds(scene), azimuth=az, elevation=el, aspect=width / height)
 
 
 def _numbers(text):

@@ -18,7 +18,7 @@ from .highlight_lines import (DEFAULT_STEP_FRACTION, LINE_VIEWS, check_light_lin
                               line_image)
 from .lights import DirectionalLight, PointLight, default_lights
 from .point_bounds import point_bounds
-from .adaptive import JOIN_TOLERANCE, checked_join_tolerance, checked_off_view, checked_tolerance_px, tessellate_adaptive, view_bounds
+from .adaptive import JOIN_TOLERANCE, checked_join_tolerance, checked_off_view, checked_tolerance_px, framed_bounds, tessellate_adaptive, view_bounds
 from .memory import available_memory
 from .supersampling import checked_supersample, nearest_depth, pixels_with_any, resolve
 from .mesh import Mesh, int32_indices, tessellate
@@ -645,10 +645,8 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
     # vertices, or a Scene's sampled surface, which no tessellation or culling can change.
     if src_scene is None:
         lo, hi = _mesh_bounds(given)
-    elif len(src_scene.buckets) or any(len(p.vertices) for p in src_scene.polyhedra):
-        lo, hi = view_bounds(src_scene, q["threads"] or None)
     else:
-        lo, hi = -np.ones(3), np.ones(3)
+        lo, hi = framed_bounds(src_scene, q["threads"] or None)
     scene_sphere = all_sphere = bounding_sphere(lo, hi)
     if q["ground"]:
         gv, gn, gt = ground_plane(lo, hi)
