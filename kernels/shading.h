@@ -5,7 +5,8 @@
  * Also the shadow-map lookup (biased PCF, bz_shadow_visibility).
  *
  * Common subset of C++17 and OpenCL C (OpenCL: needs fp64). pow() is correctly rounded in
- * neither language's standard, so the two backends' colours agree to rounding, not bit for bit.
+ * neither language's standard: on PoCL the two backends' colours are the same bits (tested,
+ * tests/test_backends_render.py); another device's pow may differ from glibc's by rounding.
  */
 #ifndef BZ_SHADING_H
 #define BZ_SHADING_H

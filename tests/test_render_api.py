@@ -365,3 +365,23 @@ def test_camera_frame_takes_numbers_as_camera_does(teapot):
         Camera((1, 0, 0), (0, 0, 0), fov="40")
     a, b = Camera.frame(teapot, np.float32(30), 20, fov=np.int64(40)), Camera.frame(teapot, 30.0, 20.0, fov=40.0)
     assert np.array_equal(a.eye, b.eye) and a.fov == b.fov == 40.0
+
+
+def test_the_shadow_map_view_reports_its_own_size(teapot, tmp_path, capsys):
+    """view="shadow_map" is shadow_size a side: stats (and the CLI's report) gave the camera's."""
+    f = bezcore.render(teapot, 64, 48, view="shadow_map", shadow_size=128)
+    assert f.rgb.shape[:2] == (128, 128) and (f.stats["width"], f.stats["height"], f.stats["pixels"]) == (128, 128, 16384)
+    assert main(["render", "example:teapot", "-o", str(tmp_path / "m.png"), "--size", "64x48", "--view", "shadow_map",
+                 "--shadow-size", "128"]) == 0
+    assert ": 128x128, " in capsys.readouterr().out
+
+
+def test_cull_applies_where_render_tessellates_adaptively(teapot):
+    """cull=False with level= or a mesh changed nothing (as off_view= and split= there, refused)."""
+    mesh = bezcore.tessellate(teapot, level=2)
+    for kw in (dict(level=2), dict(mesh=mesh)):
+        with pytest.raises(ValueError, match="cull= applies where render tessellates adaptively"):
+            bezcore.render(teapot, 16, 12, cull=False, **kw)
+    with pytest.raises(ValueError, match="cull= applies"):
+        bezcore.render(mesh, 16, 12, cull=False)
+    assert bezcore.render(teapot, 16, 12, level=2, cull=True).rgb.shape == (12, 16, 3)

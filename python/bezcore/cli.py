@@ -473,7 +473,8 @@ def cmd_render(args) -> int:
         print(json.dumps(stats, indent=2))
         return 0
     last = records[-1]
-    print(f"wrote {_written(args, last['output']) if args.frames == 1 else str(args.frames) + ' frames'}: {width}x{height}, "
+    print(f"wrote {_written(args, last['output']) if args.frames == 1 else str(args.frames) + ' frames'}: "
+          f"{last['width']}x{last['height']}, "
           f"{stats['triangles']} triangles, {total_ms:.1f} ms")
     if args.stats:
         print(f"  {'load':>10}: {load_ms:8.2f} ms")

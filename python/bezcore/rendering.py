@@ -597,6 +597,8 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
             isinstance(q["split"], (int, np.integer)) and not isinstance(q["split"], bool) and q["split"] == 1):
         raise ValueError("split= applies where render tessellates adaptively, not with level= or a given mesh "
                          f"(got split={q['split']!r})")
+    if q["cull"] is not True and (isinstance(scene, Mesh) or q["mesh"] is not None or q["level"] is not None):
+        raise ValueError("cull= applies where render tessellates adaptively, not with level= or a given mesh")
     if q["tight_bounds"] is not False and (isinstance(scene, Mesh) or q["mesh"] is not None or q["level"] is not None):
         raise ValueError("tight_bounds= applies where render tessellates adaptively, not with level= or a given mesh")
     if q["level"] is not None and (isinstance(scene, Mesh) or q["mesh"] is not None):
@@ -764,6 +766,8 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
              "anaglyph": bool(anaglyph),
              "lights": len(light_list), "shadow_maps": len(r["shadow_maps"]),  # (0: no light cast a shadow)
              "shadow_size": int(q["shadow_size"]) if r["shadow_maps"] else 0}
+    if view == "shadow_map":  # (the image is the map, shadow_size a side; covered_pixels stays the camera's)
+        stats.update(width=int(rgb.shape[1]), height=int(rgb.shape[0]), pixels=int(rgb.shape[0] * rgb.shape[1]))
     if len(full_meshes) > 1:  # an anaglyph's eyes, left and right ("tessellation" is the left's)
         stats["tessellation_eyes"] = tess_stats
         stats["triangles_eyes"] = [int(len(a["triangles"])) for a in per_mesh]
