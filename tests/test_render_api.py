@@ -385,3 +385,16 @@ def test_cull_applies_where_render_tessellates_adaptively(teapot):
     with pytest.raises(ValueError, match="cull= applies"):
         bezcore.render(mesh, 16, 12, cull=False)
     assert bezcore.render(teapot, 16, 12, level=2, cull=True).rgb.shape == (12, 16, 3)
+
+
+def test_a_meshs_patch_ids_are_checked(teapot):
+    """Frame.patch_id's -1 is the background and -2 the ground: a mesh's triangles with those ids
+    were drawn but counted as background (a transparent frame's alpha 0 over them) or shaded as
+    the ground; too few ids were named by the backends as arrays of other lengths."""
+    for ids, message in ((None, "render needs mesh.patch_ids"), (np.full(256, -1), "must be patch ordinals, 0 or more"),
+                         (np.full(256, -2), "got -2"), (np.zeros(5, int), r"must be \(256,\), one per triangle")):
+        mesh = bezcore.tessellate(teapot, level=2)
+        mesh.patch_ids = ids
+        for backend in ("cpu", "opencl") if bezcore.opencl_devices() else ("cpu",):
+            with pytest.raises(ValueError, match=message):
+                bezcore.render(mesh, 16, 12, backend=backend)

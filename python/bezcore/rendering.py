@@ -111,7 +111,16 @@ def mesh_arrays(mesh):
     (int32) and (u, v) per vertex (float32, zeros where the mesh has none), checked."""
     verts = np.ascontiguousarray(mesh.vertices, np.float32)
     tris = int32_indices(mesh.triangles, "mesh.triangles")
+    if mesh.patch_ids is None:
+        raise ValueError("render needs mesh.patch_ids, a patch ordinal per triangle (np.zeros(T, np.int32) for a "
+                         "mesh of one part)")
     pids = int32_indices(mesh.patch_ids, "mesh.patch_ids")
+    if pids.shape != (len(tris),):  # (the backends said "arrays disagree in length", or named a material)
+        raise ValueError(f"mesh.patch_ids must be ({len(tris)},), one per triangle, got shape {pids.shape}")
+    if len(pids) and pids.min() < 0:  # (Frame.patch_id's -1 is the background, -2 the ground: such triangles
+        # were drawn but counted as background (transparent) or shaded as the ground)
+        raise ValueError(f"mesh.patch_ids must be patch ordinals, 0 or more (in Frame.patch_id -1 is the "
+                         f"background and -2 the ground); got {int(pids.min())}")
     uv = getattr(mesh, "uv", None)
     uv = np.zeros((len(verts), 2), np.float32) if uv is None else np.ascontiguousarray(uv, np.float32)
     if uv.shape != (len(verts), 2):
