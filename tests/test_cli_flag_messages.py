@@ -49,6 +49,9 @@ RENDER_CASES = SHARED_CASES + [
     (["--view", "shadow_map", "--anaglyph"], "--anaglyph applies to the camera's views"),
     (["--view", "shadow_map", "--wireframe"], "--wireframe applies to the camera's views"),
     (["--view", "shadow_map", "--no-shadows"], "--no-shadows applies to the camera's views"),
+    # a view of a pass turned off (an image of ones)
+    (["--view", "ao", "--no-ssao"], "--view ao shows the SSAO pass, which --no-ssao turns off"),
+    (["--view", "shadow", "--no-shadows"], "--view shadow shows the shadow lookup, which --no-shadows turns off"),
 ]
 
 TESSELLATE_CASES = SHARED_CASES + [

@@ -398,3 +398,11 @@ def test_a_meshs_patch_ids_are_checked(teapot):
         for backend in ("cpu", "opencl") if bezcore.opencl_devices() else ("cpu",):
             with pytest.raises(ValueError, match=message):
                 bezcore.render(mesh, 16, 12, backend=backend)
+
+
+def test_a_view_of_a_pass_turned_off_is_refused(teapot):
+    """view="ao" without SSAO and view="shadow" without shadows were images of ones."""
+    with pytest.raises(ValueError, match="view='ao' shows the SSAO pass, which ssao=False turns off"):
+        bezcore.render(teapot, 16, 12, level=2, view="ao", ssao=False)
+    with pytest.raises(ValueError, match="view='shadow' shows the shadow lookup, which shadows=False turns off"):
+        bezcore.render(teapot, 16, 12, level=2, view="shadow", shadows=False)

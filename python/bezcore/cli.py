@@ -517,6 +517,10 @@ def _check_render_options(args):
     ) if given]
     if unused:
         raise ValueError("; ".join(f"{flag} applies to {why}" for flag, why in unused))
+    for view, off, what in (("ao", args.no_ssao, "--no-ssao"), ("shadow", args.no_shadows, "--no-shadows")):
+        if args.view == view and off:
+            raise ValueError(f"--view {view} shows the {'SSAO pass' if view == 'ao' else 'shadow lookup'}, which "
+                             f"{what} turns off")
 
 
 def _floats(n, what):

@@ -587,6 +587,10 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
         raise ValueError(f"view must be one of {', '.join(VIEWS)}; got {view!r}")
     if view == "shadow_map" and anaglyph:
         raise ValueError("view='shadow_map' cannot be an anaglyph")
+    if view == "ao" and not ssao:  # (an image of ones, said nothing of why)
+        raise ValueError("view='ao' shows the SSAO pass, which ssao=False turns off")
+    if view == "shadow" and not shadows:
+        raise ValueError("view='shadow' shows the shadow lookup, which shadows=False turns off")
     if view == "shadow_map" and q["transparent"]:
         raise ValueError("transparent= applies to the camera's views, not to view='shadow_map'")
     if anaglyph and q["transparent"]:  # (red from one eye, green and blue from the other: one alpha cannot say both)
