@@ -258,3 +258,6 @@ def test_render_names_backends_as_evaluate_does(monkeypatch):
     assert "opencl_transfer" not in bezcore.render(scene, 32, 24, level=2, backend="auto").stats["ms"]
     with pytest.raises(bezcore.BackendError, match="unknown backend 'gpu'"):
         bezcore.render(scene, 32, 24, level=2, backend="gpu")
+    monkeypatch.setenv("BEZCORE_BACKEND", "bogus")  # (the message named 'auto', not the variable)
+    with pytest.raises(bezcore.BackendError, match="BEZCORE_BACKEND='bogus' names no backend"):
+        bezcore.render(scene, 32, 24, level=2, backend="auto")

@@ -93,8 +93,10 @@ def test_a_scene_with_no_points_goes_through_every_command(tmp_path, capsys):
     scene.write_text("1 0 0\n")
     assert main(["inspect", str(scene), "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["bounds"] is None
-    assert main(["render", str(scene), "-o", str(tmp_path / "e.png"), "--size", "16x12"]) == 0
-    api = bezcore.render(bezcore.load(scene), 16, 12)
+    # with the ground (under the box -1..1 render frames it in) the framing shows in the image
+    assert main(["render", str(scene), "-o", str(tmp_path / "e.png"), "--size", "32x24", "--ground"]) == 0
+    api = bezcore.render(bezcore.load(scene), 32, 24, ground=True)
+    assert (api.patch_id == -2).sum() > 50
     assert np.array_equal(np.asarray(Image.open(tmp_path / "e.png")), api.rgb)
     assert main(["tessellate", str(scene), "-o", str(tmp_path / "e.obj"), "--azimuth", "10"]) == 0
     assert "0 vertices, 0 triangles" in capsys.readouterr().out

@@ -361,6 +361,7 @@ def test_an_empty_bucket_changes_nothing(shape):
 def test_an_obj_group_line_without_names_is_the_default_group():
     """OBJ's `g` alone puts what follows in the group "default" (it was a group named "", saved
     to .bv as "unnamed")."""
-    s = bezcore.loads("v 0 0 0\nv 1 0 0\nv 0 1 0\ng\nf 1 2 3\ng part\nf 1 2 3\no\nf 1 2 3\n", format="obj")
-    assert [g.name for g in s.groups] == ["default", "part", "default"]
-    assert [p.group for p in s.polyhedra] == [0, 1, 2]
+    s = bezcore.loads("v 0 0 0\nv 1 0 0\nv 0 1 0\ng\nf 1 2 3\ng part # c\nf 1 2 3\no\nf 1 2 3\ng # note\n"
+                      "f 1 2 3\n", format="obj")
+    assert [g.name for g in s.groups] == ["default", "part", "default", "default"]  # (a comment is no name)
+    assert [p.group for p in s.polyhedra] == [0, 1, 2, 3]

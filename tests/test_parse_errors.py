@@ -154,5 +154,6 @@ def test_the_loaders_limits_are_checked():
         bezcore.loads(None)
     with pytest.raises(TypeError, match="format must be 'bv', 'obj', 'off' or None, got 3"):
         bezcore.load(bezcore.examples.path("teapot"), format=3)
-    assert bezcore.loads(text.encode()).buckets[0].points.tobytes() == bezcore.loads(text).buckets[0].points.tobytes()
+    for data in (text.encode(), bytearray(text.encode()), memoryview(text.encode())):
+        assert bezcore.loads(data).buckets[0].points.tobytes() == bezcore.loads(text).buckets[0].points.tobytes()
     assert bezcore.loads(b"group 1 caf\xe9\n1 3 1\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n").groups[0].name == "caf\xe9"

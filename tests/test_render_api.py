@@ -367,10 +367,11 @@ def test_camera_frame_takes_numbers_as_camera_does(teapot):
     assert np.array_equal(a.eye, b.eye) and a.fov == b.fov == 40.0
 
 
-def test_the_shadow_map_view_reports_its_own_size(teapot, tmp_path, capsys):
-    """view="shadow_map" is shadow_size a side: stats (and the CLI's report) gave the camera's."""
+def test_the_cli_reports_the_shadow_map_views_size(teapot, tmp_path, capsys):
+    """view="shadow_map" is shadow_size a side: the CLI's report gave the camera's size (stats
+    keep the camera's, which the other buffers have)."""
     f = bezcore.render(teapot, 64, 48, view="shadow_map", shadow_size=128)
-    assert f.rgb.shape[:2] == (128, 128) and (f.stats["width"], f.stats["height"], f.stats["pixels"]) == (128, 128, 16384)
+    assert f.rgb.shape[:2] == (128, 128) and f.patch_id.shape == (48, 64) and f.stats["width"] == 64
     assert main(["render", "example:teapot", "-o", str(tmp_path / "m.png"), "--size", "64x48", "--view", "shadow_map",
                  "--shadow-size", "128"]) == 0
     assert ": 128x128, " in capsys.readouterr().out
@@ -401,8 +402,13 @@ def test_a_meshs_patch_ids_are_checked(teapot):
 
 
 def test_a_view_of_a_pass_turned_off_is_refused(teapot):
-    """view="ao" without SSAO and view="shadow" without shadows were images of ones."""
+    """view="ao" without SSAO and view="shadow" without shadows, or without a light that casts
+    one, were images of ones."""
     with pytest.raises(ValueError, match="view='ao' shows the SSAO pass, which ssao=False turns off"):
         bezcore.render(teapot, 16, 12, level=2, view="ao", ssao=False)
     with pytest.raises(ValueError, match="view='shadow' shows the shadow lookup, which shadows=False turns off"):
         bezcore.render(teapot, 16, 12, level=2, view="shadow", shadows=False)
+    for view in ("shadow", "shadow_map"):
+        for lights in ([DirectionalLight((0, 0, -1), shadows=False)], [PointLight((10, 0, 50))]):  # (inside)
+            with pytest.raises(ValueError, match=f"view='{view}' needs a light that casts a shadow"):
+                bezcore.render(teapot, 16, 12, level=2, view=view, lights=lights)

@@ -151,6 +151,11 @@ SceneData parse_obj(std::string_view text, const std::string& path, const LoadLi
             Group g;
             g.line = t.line;
             g.name = std::string(in.rest_of_line().text);
+            const std::size_t comment = g.name.find('#');  // (a comment after the names, as on other lines)
+            if (comment != std::string::npos) {
+                g.name.erase(comment);
+                g.name.erase(g.name.find_last_not_of(" \t\r") + 1);
+            }
             if (g.name.empty()) g.name = "default";  // OBJ's name for a group line without names
             scene.groups.push_back(g);
             current.group = static_cast<std::int32_t>(scene.groups.size()) - 1;

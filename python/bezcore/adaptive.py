@@ -78,7 +78,7 @@ def view_bounds(scene: Scene, threads=None):
 def framed_bounds(scene: Scene, threads=None):
     """view_bounds, or for a scene with no points (a polyhedron of none, empty buckets) the box
     -1..1 that render frames then: the CLI frames such a scene as render does."""
-    if not (any(b.count for b in scene.buckets) or any(len(p.vertices) for p in scene.polyhedra)):
+    if not scene.has_points():
         return -np.ones(3), np.ones(3)
     return view_bounds(scene, threads)
 

@@ -63,6 +63,11 @@ def look_at(eye, target, up):
     return m
 
 
+#: the direction Camera.frame looks from by default (degrees about up from +x, and above the
+#: horizontal), the CLI's too
+DEFAULT_AZIMUTH, DEFAULT_ELEVATION = -60.0, 25.0
+
+
 def checked_fov(fov) -> float:
     """A vertical field of view in degrees: a number (not a bool or a string) from 0.1 to 179."""
     if isinstance(fov, (bool, np.bool_)) or np.ndim(fov) != 0 or np.asarray(fov).dtype.kind not in "iuf":
@@ -102,7 +107,7 @@ class Camera:
         return f"Camera(eye={self.eye.tolist()}, target={self.target.tolist()}, fov={self.fov})"
 
     @classmethod
-    def frame(cls, scene, azimuth=-60.0, elevation=25.0, *, fov=40.0, aspect=4 / 3, up=(0, 0, 1), margin=1.05):
+    def frame(cls, scene, azimuth=DEFAULT_AZIMUTH, elevation=DEFAULT_ELEVATION, *, fov=40.0, aspect=4 / 3, up=(0, 0, 1), margin=1.05):
         """A camera that fits the scene's bounds (a Scene, a Mesh, or a (lo, hi) pair) in view:
         looking at the centre from `azimuth` degrees about `up` (from +x) and `elevation`
         degrees above the horizontal, far enough that the bounding sphere fits both the vertical

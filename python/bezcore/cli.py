@@ -16,7 +16,7 @@ import numpy as np
 from . import examples
 from .adaptive import checked_join_tolerance, checked_tolerance_px, checked_world_tolerance
 from .arguments import MAX_SEGMENTS, MAX_SIDE, MAX_THREADS, integer, real
-from .camera import Camera
+from .camera import DEFAULT_AZIMUTH, DEFAULT_ELEVATION, Camera
 from .cli_streams import STREAM, output_aside, stdin_path
 from .clipping import plane_problem
 from .curvature_view import checked_range
@@ -83,7 +83,7 @@ def cmd_inspect(args) -> int:
     t0 = time.perf_counter()
     scene = _load_scene(args)
     ms = (time.perf_counter() - t0) * 1e3
-    has_points = any(b.count for b in scene.buckets) or any(len(p.vertices) for p in scene.polyhedra)
+    has_points = scene.has_points()
     lo, hi = scene.bounds() if has_points else (None, None)  # (a polyhedron of no vertices loads: it has none)
     d = {
         "source": scene.source, "patches": len(scene), "load_ms": ms,
@@ -95,7 +95,7 @@ def cmd_inspect(args) -> int:
     if args.json:
         print(json.dumps(d, indent=2))
         return 0
-    print(f"{scene.source}: {len(scene)} patches, loaded in {ms:.2f} ms")
+    print(f"{scene.source}: {len(scene)} patch{'' if len(scene) == 1 else 'es'}, loaded in {ms:.2f} ms")
     for b in d["buckets"]:
         print(f"  {b['count']:6d} x {b['kind']} degree {b['degree']}")
     for p in d["polyhedra"]:
@@ -320,10 +320,6 @@ def _fixed_camera(numbers):
         raise ValueError(f"--camera: {exc}") from None
 
 
-#: the direction a scene is framed from without --camera, --azimuth or --elevation (degrees)
-DEFAULT_AZIMUTH, DEFAULT_ELEVATION = -60.0, 25.0
-
-
 def _camera(args, scene, width, height, azimuth=None):
     """The view of --camera EX,EY,EZ,TX,TY,TZ[,FOV], or the scene framed from --azimuth/--elevation."""
     from .adaptive import framed_bounds
@@ -458,7 +454,8 @@ def cmd_render(args) -> int:
         else:
             out = _numbered(args.output, k, args.frames)
             frame.save(out)
-        records.append({"output": out, "azimuth": az, **frame.stats})
+        records.append({"output": out, "azimuth": az if args.camera is None else None, **frame.stats})
+        image_size = frame.rgb.shape[1], frame.rgb.shape[0]  # (the shadow map's view is shadow_size a side)
         if args.frames > 1 and not args.json:
             done = (k + 1) * 30 // args.frames
             print(f"\rrendering [{'#' * done}{'.' * (30 - done)}] {k + 1}/{args.frames}", end="", file=sys.stderr,
@@ -474,7 +471,7 @@ def cmd_render(args) -> int:
         return 0
     last = records[-1]
     print(f"wrote {_written(args, last['output']) if args.frames == 1 else str(args.frames) + ' frames'}: "
-          f"{last['width']}x{last['height']}, "
+          f"{image_size[0]}x{image_size[1]}, "
           f"{stats['triangles']} triangles, {total_ms:.1f} ms")
     if args.stats:
         print(f"  {'load':>10}: {load_ms:8.2f} ms")

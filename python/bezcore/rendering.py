@@ -425,10 +425,12 @@ def _view_image(view, r, bg):
     elif view == "ao":
         return _gray(r["ao"] if r["ao"] is not None else np.ones(mask.shape, np.float32), bg, mask)
     elif view == "shadow":
+        if not r["shadow_maps"]:
+            raise ValueError(NO_CASTER.format(view=view))
         return _gray(r["shadow"], bg, mask)
     elif view == "shadow_map":
         if not r["shadow_maps"]:
-            raise ValueError("view='shadow_map' needs a shadowed light (shadows=True)")
+            raise ValueError(NO_CASTER.format(view=view))
         sm = r["shadow_maps"][0]
         g = np.where(np.isfinite(sm), sm, 0.0)
         return np.repeat((g.clip(0, 1) * 255 + 0.5).astype(np.uint8)[..., None], 3, axis=2)
@@ -525,6 +527,11 @@ def _analysis(lo, hi, src_scene, camera, q):
     return {"line": line, "step": step, "width": q["highlight_width"], "segments": segments}
 
 
+#: what view="shadow" and "shadow_map" say where no light cast a shadow (their image was all lit)
+NO_CASTER = ("view={view!r} needs a light that casts a shadow: one with shadows=True (the default lights' key "
+             "light has it), not a point light inside the sphere about the scene's bounds, which casts none")
+
+
 #: the quality settings that are True or False
 SWITCHES = ("cull", "transparent", "ssao_half", "two_sided", "ground", "legend", "flip_normals", "control_net",
             "wireframe", "bounding_box")
@@ -562,7 +569,9 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
     that of those samples alone; ``Frame.save`` writes RGBA. Quality settings (keywords): see
     ``bezcore.rendering.QUALITY`` for names and defaults. ``backend``: "cpu" (the C++ passes)
     or "opencl" / a ``bezcore.OpenCL``: the same passes on that device
-    (:mod:`bezcore.backends.opencl_render`).
+    (:mod:`bezcore.backends.opencl_render`); "auto": ``BEZCORE_BACKEND``'s, as for evaluate.
+    Settings that would change nothing are refused (``cull=False`` with ``level=`` or a mesh,
+    ``view="ao"`` without SSAO, ``view="shadow"`` without a light that casts).
     """
     t_start = time.perf_counter()
     unknown = set(quality) - set(QUALITY)
@@ -573,16 +582,6 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
     for name in SWITCHES:  # ("no" was taken as true)
         q[name] = switch(q[name], name)
     q["supersample"] = checked_supersample(q["supersample"])  # (before the views' checks read it)
-    frame_fn = None  # the passes of one eye: _core.render_frame, or their OpenCL twin
-    be = resolve_backend(backend)  # (as evaluate names them: "auto" reads BEZCORE_BACKEND, "OpenCL" is "opencl")
-    if getattr(be, "name", None) == "opencl":
-        from functools import partial
-
-        from .backends import opencl_render
-
-        frame_fn = partial(opencl_render.render_frame, backend=be)
-    elif getattr(be, "name", None) != "cpu":
-        raise BezcoreError(f"render runs on backend='cpu' or 'opencl' (or a bezcore.OpenCL); got {backend!r}")
     if view not in VIEWS:
         raise ValueError(f"view must be one of {', '.join(VIEWS)}; got {view!r}")
     if view == "shadow_map" and anaglyph:
@@ -637,6 +636,18 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
         if not isinstance(L, (DirectionalLight, PointLight)):
             raise TypeError(f"lights must be DirectionalLight or PointLight, got {type(L).__name__}")
     n_shadow = 1 if light_list is None else sum(1 for L in light_list if L.shadows)
+    # the backend once the arguments are checked (an OpenCL device is set up here), named as
+    # evaluate names them: "auto" reads BEZCORE_BACKEND, "OpenCL" is "opencl"
+    frame_fn = None  # the passes of one eye: _core.render_frame, or their OpenCL twin
+    be = resolve_backend(backend)
+    if getattr(be, "name", None) == "opencl":
+        from functools import partial
+
+        from .backends import opencl_render
+
+        frame_fn = partial(opencl_render.render_frame, backend=be)
+    elif getattr(be, "name", None) != "cpu":
+        raise BezcoreError(f"render runs on backend='cpu' or 'opencl' (or a bezcore.OpenCL); got {backend!r}")
     # what the frame's buffers are (frame_buffers.py): the CPU passes' sizes; OpenCL's take none
     # from the pool
     buffers = None if frame_fn is not None else (width * q["supersample"], height * q["supersample"], anaglyph,
@@ -779,8 +790,6 @@ def render(scene, width=1024, height=768, *, camera=None, lights=None, ssao=True
              "anaglyph": bool(anaglyph),
              "lights": len(light_list), "shadow_maps": len(r["shadow_maps"]),  # (0: no light cast a shadow)
              "shadow_size": int(q["shadow_size"]) if r["shadow_maps"] else 0}
-    if view == "shadow_map":  # (the image is the map, shadow_size a side; covered_pixels stays the camera's)
-        stats.update(width=int(rgb.shape[1]), height=int(rgb.shape[0]), pixels=int(rgb.shape[0] * rgb.shape[1]))
     if len(full_meshes) > 1:  # an anaglyph's eyes, left and right ("tessellation" is the left's)
         stats["tessellation_eyes"] = tess_stats
         stats["triangles_eyes"] = [int(len(a["triangles"])) for a in per_mesh]

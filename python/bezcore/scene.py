@@ -16,6 +16,8 @@ from .positive_pieces import hull_points
 
 #: Defaults of the loader's explicit limits (see docs/LIMITS.md).
 DEFAULT_MAX_DEGREE = 64
+#: the highest degree the core evaluates (its kMaxEvalDegree), so the most max_degree= may be
+MAX_DEGREE = int(_core.info()["max_degree"])
 DEFAULT_MAX_FILE_BYTES = 1 << 30
 DEFAULT_MAX_VALUES = 1 << 28
 
@@ -306,6 +308,11 @@ class Scene:
 
         return save_bv(self, path)
 
+    def has_points(self) -> bool:
+        """Whether a patch or a polyhedron vertex is there: a scene of empty buckets, or of a
+        polyhedron with no vertices (a .bv may hold one), has none, and no bounds."""
+        return any(b.count for b in self.buckets) or any(len(p.vertices) for p in self.polyhedra)
+
     def bounds(self):
         """Axis-aligned bounds (lo, hi) of the control points (projected for rational
         patches) and polyhedron vertices: the surface lies inside them. A rational tensor
@@ -379,6 +386,8 @@ def loads(text: str, format="bv", *, path="<string>", max_degree=DEFAULT_MAX_DEG
           max_file_bytes=DEFAULT_MAX_FILE_BYTES, max_values=DEFAULT_MAX_VALUES) -> Scene:
     """Parses scene text, a str or bytes (as a file holds them: Latin-1 group names too), as
     :func:`load` parses a file."""
+    if isinstance(text, (bytearray, memoryview)):
+        text = bytes(text)
     if not isinstance(text, (str, bytes)):  # (the core's own refusal repeated the whole argument list)
         raise TypeError(f"loads takes the scene as a str or bytes, got {type(text).__name__} (bezcore.load reads "
                         "files)")
@@ -391,7 +400,7 @@ def loads(text: str, format="bv", *, path="<string>", max_degree=DEFAULT_MAX_DEG
 def _limits(max_degree, max_file_bytes, max_values):
     """The loaders' limits, checked (a float or None failed in the core with the whole text in
     its message, and True was taken as 1)."""
-    return (integer(max_degree, "max_degree", 1, DEFAULT_MAX_DEGREE),
+    return (integer(max_degree, "max_degree", 1, MAX_DEGREE),
             integer(max_file_bytes, "max_file_bytes", 0, 2 ** 63 - 1),
             integer(max_values, "max_values", 0, 2 ** 63 - 1))
 

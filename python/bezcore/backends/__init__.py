@@ -25,6 +25,9 @@ def resolve_backend(backend="cpu"):
         name = os.environ.get("BEZCORE_BACKEND", "cpu").lower()
         if name == "auto":
             name = "cpu"
+        if name not in ("cpu", "opencl"):  # (the message named 'auto', not the variable's value)
+            raise BackendError(f"BEZCORE_BACKEND={os.environ['BEZCORE_BACKEND']!r} names no backend (expected "
+                               "'cpu', 'opencl' or 'auto')")
     if name == "cpu":
         return _cpu
     if name == "opencl":
