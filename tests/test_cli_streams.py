@@ -241,3 +241,18 @@ def test_a_named_pipe_whose_reader_closes_early_is_said(tmp_path):
         f.read(100)
     out, err = proc.communicate(timeout=300)
     assert proc.returncode == 2 and b"Broken pipe" in err and str(fifo).encode() in err
+
+
+def test_a_terminal_named_for_the_output_is_refused(capsys):
+    """-o /dev/pts/N (or /dev/tty) is a device like /dev/null, but the image's bytes would show
+    as text there, as on a terminal standard output: refused, before the scene is read."""
+    leader, follower = os.openpty()
+    try:
+        name = os.ttyname(follower)
+        for command in (["render", "no-such-scene.bv"], ["tessellate", "no-such-scene.bv"]):
+            assert main([*command, "-o", name]) == 2
+            err = capsys.readouterr().err
+            assert f"-o {name} is a terminal" in err and "no-such-scene" not in err
+    finally:
+        os.close(leader)
+        os.close(follower)

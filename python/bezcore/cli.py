@@ -17,7 +17,7 @@ from . import examples
 from .adaptive import checked_join_tolerance, checked_tolerance_px, checked_world_tolerance
 from .arguments import MAX_SEGMENTS, MAX_SIDE, MAX_THREADS, integer, real
 from .camera import DEFAULT_AZIMUTH, DEFAULT_ELEVATION, Camera
-from .cli_streams import STREAM, output_aside, stdin_path
+from .cli_streams import STREAM, is_terminal, output_aside, stdin_path
 from .clipping import plane_problem
 from .curvature_view import checked_range
 from .errors import BezcoreError, ParseError
@@ -131,7 +131,10 @@ def _check_folder(path, example):
 def _unnamed(args) -> bool:
     """-o is standard output (-, /dev/stdout), or a device or a pipe (/dev/null, a FIFO), which
     is written into as it is: --output-format names the format there, else the name's suffix
-    (a FIFO view.jpg), else the default."""
+    (a FIFO view.jpg), else the default. A terminal is refused, as standard output on one is."""
+    if args.stream is None and is_terminal(args.output):
+        raise ValueError(f"-o {args.output} is a terminal, which would show the bytes as text: give a file name, "
+                         "or - and redirect or pipe standard output")
     return args.stream is not None or written_in_place(args.output)
 
 

@@ -44,6 +44,20 @@ def is_standard_output(output) -> bool:
         return False
 
 
+def is_terminal(path) -> bool:
+    """`path` names a terminal (/dev/tty, /dev/pts/N): a device the CLI writes no image into."""
+    try:
+        if not stat.S_ISCHR(os.stat(path).st_mode):
+            return False
+        fd = os.open(path, os.O_WRONLY | os.O_NOCTTY | os.O_NONBLOCK)
+    except OSError:
+        return False
+    try:
+        return os.isatty(fd)
+    finally:
+        os.close(fd)
+
+
 def stdout_binary(what: str, output=STREAM):
     """Standard output as a binary stream to write `what` ("the image", "the mesh") to, or
     ValueError: closed, or a terminal (its bytes would be shown as text)."""
